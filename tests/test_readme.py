@@ -1,0 +1,42 @@
+"""The README's promises: its commands are the ones CI runs, its example runs."""
+
+import pathlib
+import re
+import subprocess
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text()
+
+
+def shell_blocks():
+    return re.findall(r"```sh\n(.*?)```", README, flags=re.S)
+
+
+def test_readme_has_two_one_line_setup_commands():
+    blocks = [b.strip() for b in shell_blocks()]
+    assert len(blocks) == 2
+    assert all("\n" not in b for b in blocks)
+    assert "dobsmc study examples/" in blocks[0]
+    assert "pytest" in blocks[1]
+
+
+def test_ci_runs_exactly_the_readme_test_command():
+    test_command = shell_blocks()[1].strip()
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert test_command in ci.splitlines()
+
+
+def test_readme_main_job_names_a_shipped_example():
+    path = re.search(r"dobsmc study (\S+)", shell_blocks()[0]).group(1)
+    assert (ROOT / path).is_file()
+
+
+def test_readme_python_example_runs():
+    code = re.search(r"```python\n(.*?)```", README, flags=re.S).group(1)
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120
+    )
+    assert out.returncode == 0, out.stderr
+    # The example's last line prints the exact verdict for s^3 + 2s^2 + 3s + 6 (roots ±j√3).
+    assert out.stdout.strip().splitlines()[-1] == "False"
