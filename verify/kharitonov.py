@@ -1,0 +1,143 @@
+"""Kharitonov's theorem: robust stability of an interval polynomial.
+
+The family ``{ a_n s^n + … + a_0 : a_i ∈ [l_i, u_i] }`` with independent
+coefficients and a leading interval excluding 0 is Hurwitz for every member
+if and only if its four Kharitonov polynomials K1…K4 are Hurwitz
+(Kharitonov, 1978; Bhattacharyya, Chapellat & Keel, *Robust Control: The
+Parametric Approach*, 1995, Thm. 5.1). The test is necessary and sufficient,
+so the verdict is never "not certified": either every Kharitonov polynomial
+passes the exact Routh test (:data:`Verdict.CERTIFIED`), or a failing one —
+itself a member of the box — is a counterexample
+(:data:`Verdict.COUNTEREXAMPLE`).
+
+The theorem is about the polynomial family alone; it does **not** certify a
+closed loop built from an interval plant; that needs the generalized
+Kharitonov theorem and its segment polynomials.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Sequence
+
+from design.interval import IntervalPoly
+from design.polynomial import Poly
+
+from .errors import VerifyError
+from .roots import max_real_root
+from .routh import is_hurwitz
+from .verdict import Verdict
+
+__all__ = ["Counterexample", "KharitonovResult", "interval_hurwitz"]
+
+
+@dataclass(frozen=True, slots=True)
+class Counterexample:
+    """A member of a family with a root in the closed right half-plane.
+
+    Attributes
+    ----------
+    coeffs : tuple of Fraction
+        The member, exact, descending powers of s.
+    root : complex
+        A root with ``Re >= 0`` (from :func:`verify.roots.max_real_root`;
+        exactly ``complex(0, ω)`` for a root on the imaginary axis).
+    source : str
+        Where the member comes from, e.g. ``"K4"``.
+    """
+
+    coeffs: tuple[Fraction, ...]
+    root: complex
+    source: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class KharitonovResult:
+    """Outcome of :func:`interval_hurwitz`.
+
+    Attributes
+    ----------
+    family : IntervalPoly
+        The family tested.
+    verdict : Verdict
+        ``CERTIFIED`` or ``COUNTEREXAMPLE``.
+    polynomials : dict of str to Poly
+        The Kharitonov polynomials ``"K1"`` … ``"K4"``.
+    verdicts : dict of str to bool
+        Exact Routh verdict of each Kharitonov polynomial.
+    counterexample : Counterexample or None
+        The first failing Kharitonov polynomial (in the order K1…K4) and one
+        of its roots with ``Re >= 0``; None when certified.
+    certified : bool
+        True iff all four Kharitonov polynomials are Hurwitz (derived from
+        ``verdict``).
+    """
+
+    family: IntervalPoly
+    verdict: Verdict
+    polynomials: dict[str, Poly]
+    verdicts: dict[str, bool]
+    counterexample: Counterexample | None
+
+    @property
+    def certified(self) -> bool:
+        """True iff every member of the family is Hurwitz."""
+        return self.verdict.is_certified
+
+
+def interval_hurwitz(
+    lower: IntervalPoly | Sequence[object],
+    upper: Sequence[object] | None = None,
+    *,
+    field: str = "bounds",
+) -> KharitonovResult:
+    """Decide whether every member of an interval polynomial is Hurwitz.
+
+    Parameters
+    ----------
+    lower : IntervalPoly or sequence of numbers
+        The family, or its lower bounds in descending powers of s.
+    upper : sequence of numbers, optional
+        Upper bounds, same length; required with bounds, not allowed with an
+        :class:`~design.interval.IntervalPoly`.
+    field : str
+        Name of the family in error messages (e.g. ``"den_bounds"``).
+
+    Returns
+    -------
+    KharitonovResult
+
+    Raises
+    ------
+    design.errors.IntervalError
+        For inconsistent bounds (lower > upper, lengths differ, leading
+        interval containing 0), naming the coefficient index and bounds.
+    VerifyError
+        If ``upper`` is missing with bounds or given with a family.
+
+    Examples
+    --------
+    >>> result = interval_hurwitz([1, 7.2, 20.8, 19.2], [1, 10.8, 31.2, 28.8])
+    >>> result.certified, result.verdict
+    (True, <Verdict.CERTIFIED: 'certified'>)
+    >>> interval_hurwitz([1, 1, 2, 1], [1, 2, 5, 4]).counterexample.source
+    'K4'
+    """
+    if isinstance(lower, IntervalPoly):
+        if upper is not None:
+            raise VerifyError("upper", "must be omitted when an IntervalPoly is given")
+        family = lower
+    else:
+        if upper is None:
+            raise VerifyError("upper", "is required when lower bounds are given")
+        family = IntervalPoly(lower, upper, field)
+    polynomials = family.kharitonov()
+    verdicts = {name: is_hurwitz(poly, f"{field}.{name}") for name, poly in polynomials.items()}
+    failing = [name for name, ok in verdicts.items() if not ok]
+    if not failing:
+        return KharitonovResult(family, Verdict.CERTIFIED, polynomials, verdicts, None)
+    name = failing[0]
+    poly = polynomials[name]
+    witness = Counterexample(poly.coeffs, max_real_root(poly, f"{field}.{name}"), name)
+    return KharitonovResult(family, Verdict.COUNTEREXAMPLE, polynomials, verdicts, witness)
