@@ -1,0 +1,146 @@
+"""The ``dobsmc`` command line: a thin shell over :mod:`reports`' functions.
+
+Every command takes ``--json``. Bad input — a file that cannot be read,
+invalid TOML, an invalid study — prints one line ``error: <message>`` on
+stderr and exits with code 2, never a traceback.
+
+Commands (see DESIGN.md): ``study``, ``derive``, ``synth``, ``simulate``,
+``verify``, ``check``. For now only ``study`` goes further than validating
+its input: it prints the study's summary (:func:`reports.summary.study_summary`);
+the others validate and then report that they are not built yet (exit 2).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import tomllib
+from pathlib import Path
+from typing import Any, NoReturn, Optional
+
+import typer
+
+from .study import Study, load_study
+from .summary import study_summary, summary_lines
+
+__all__ = ["app", "main"]
+
+#: Exit code for bad input (and, for now, for commands not built yet).
+EXIT_BAD_INPUT = 2
+
+app = typer.Typer(
+    name="dobsmc",
+    help="Design and certify DOB, PID and sliding-mode controllers for interval plants.",
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+)
+
+STUDY_ARG = typer.Argument(..., metavar="STUDY.toml", help="Study file (TOML).", show_default=False)
+JSON_OPT = typer.Option(False, "--json", help="Print one JSON object instead of text.")
+
+
+def _fail(message: object) -> NoReturn:
+    text = " ".join(str(message).split()) or "invalid input"
+    typer.echo(f"error: {text}", err=True)
+    raise typer.Exit(EXIT_BAD_INPUT)
+
+
+def _load(path: Path) -> Study:
+    try:
+        return load_study(path)
+    except OSError as e:
+        _fail(f"cannot read {path}: {e.strerror or e}")
+    except (ValueError, TypeError, tomllib.TOMLDecodeError) as e:
+        _fail(e)
+
+
+def _not_built(command: str) -> NoReturn:
+    typer.echo(f"dobsmc {command}: not built yet", err=True)
+    raise typer.Exit(EXIT_BAD_INPUT)
+
+
+@app.command()
+def study(
+    path: Path = STUDY_ARG,
+    out: Optional[Path] = typer.Option(
+        None, "--out", metavar="DIR", help="Directory for the outputs (created if needed)."
+    ),
+    as_json: bool = JSON_OPT,
+) -> None:
+    """Run the whole flow of a study (for now: validate it and summarize it)."""
+    summary = study_summary(_load(path))
+    if out is not None:
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+            (out / "study.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+        except OSError as e:
+            _fail(f"cannot write to {out}: {e.strerror or e}")
+    if as_json:
+        typer.echo(json.dumps(summary, indent=2))
+    else:
+        for line in summary_lines(summary):
+            typer.echo(line)
+
+
+@app.command()
+def derive(path: Path = STUDY_ARG, as_json: bool = JSON_OPT) -> None:
+    """Derive the symbolic closed-loop functions and equivalent controls."""
+    _load(path)
+    _not_built("derive")
+
+
+@app.command()
+def synth(path: Path = STUDY_ARG, as_json: bool = JSON_OPT) -> None:
+    """Synthesize the gains of every controller whose gains are not given."""
+    _load(path)
+    _not_built("synth")
+
+
+@app.command()
+def simulate(path: Path = STUDY_ARG, as_json: bool = JSON_OPT) -> None:
+    """Simulate every controller under every disturbance; trajectories and metrics."""
+    _load(path)
+    _not_built("simulate")
+
+
+@app.command()
+def verify(path: Path = STUDY_ARG, as_json: bool = JSON_OPT) -> None:
+    """Certify every fully specified controller over the whole plant family."""
+    _load(path)
+    _not_built("verify")
+
+
+def _read_certificate(path: Path) -> dict[str, Any]:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as e:
+        _fail(f"cannot read {path}: {e.strerror or e}")
+    except (ValueError, TypeError) as e:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
+        _fail(f"{path}: not a JSON certificate: {e}")
+    if not isinstance(data, dict):
+        _fail(f"{path}: a certificate must be a JSON object, got {type(data).__name__}")
+    return data
+
+
+@app.command()
+def check(
+    certificate: Path = typer.Argument(
+        ..., metavar="CERTIFICATE.json", help="Certificate file (JSON).", show_default=False
+    ),
+    as_json: bool = JSON_OPT,
+) -> None:
+    """Re-verify a certificate file from its own contents."""
+    _read_certificate(certificate)
+    _not_built("check")
+
+
+def main(argv: Optional[list[str]] = None) -> None:
+    """Entry point of the ``dobsmc`` console script.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments without the program name; default ``sys.argv[1:]``.
+    """
+    app(args=sys.argv[1:] if argv is None else argv, prog_name="dobsmc")

@@ -1,0 +1,93 @@
+"""Errors raised by :mod:`reports` for an invalid study.
+
+Every message is one line naming the key path of the offending value, the
+value received and what is allowed, e.g.::
+
+    controller[1].kp: must be a finite number >= 0, got "abc"
+
+The command line prints it as ``error: <message>`` and exits with code 2.
+"""
+
+from __future__ import annotations
+
+__all__ = ["StudyError", "show"]
+
+
+class StudyError(ValueError):
+    """An invalid study file or study mapping.
+
+    Parameters
+    ----------
+    field : str
+        Key path of the offending value, e.g. ``"controller[1].kp"`` or
+        ``"plant.den_bounds[0]"``; empty for errors about the whole file.
+    message : str
+        What was received and what is allowed.
+
+    Attributes
+    ----------
+    field : str
+        The key path.
+    detail : str
+        The message without the key path.
+
+    Examples
+    --------
+    >>> str(StudyError("controller[1].kp", 'must be a finite number >= 0, got "abc"'))
+    'controller[1].kp: must be a finite number >= 0, got "abc"'
+    """
+
+    def __init__(self, field: str, message: str):
+        self.field = field
+        self.detail = " ".join(str(message).split())
+        super().__init__(f"{field}: {self.detail}" if field else self.detail)
+
+    def at(self, prefix: str) -> "StudyError":
+        """Return the same error with ``prefix`` prepended to its key path.
+
+        Parameters
+        ----------
+        prefix : str
+            Key path of the enclosing table, e.g. ``"plant"``.
+
+        Returns
+        -------
+        StudyError
+        """
+        if not self.field:
+            return StudyError(prefix, self.detail)
+        joiner = "" if self.field.startswith("[") else "."
+        return StudyError(f"{prefix}{joiner}{self.field}", self.detail)
+
+
+def show(value: object) -> str:
+    """Render a received value for an error message, TOML-like and on one line.
+
+    Parameters
+    ----------
+    value : object
+        The value as parsed from TOML.
+
+    Returns
+    -------
+    str
+        Strings in double quotes, booleans as ``true``/``false``, tables as
+        ``{...}``; long renderings are shortened.
+
+    Examples
+    --------
+    >>> show("abc"), show(True), show(float("nan")), show([1, 2.5])
+    ('"abc"', 'true', 'nan', '[1, 2.5]')
+    """
+    if isinstance(value, bool):
+        text = "true" if value else "false"
+    elif isinstance(value, str):
+        text = '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    elif isinstance(value, (list, tuple)):
+        text = "[" + ", ".join(show(v) for v in value) + "]"
+    elif isinstance(value, dict):
+        text = "{" + ", ".join(f"{k} = {show(v)}" for k, v in value.items()) + "}"
+    else:
+        text = repr(value)
+    text = " ".join(text.split())
+    return text if len(text) <= 80 else text[:77] + "..."

@@ -1,0 +1,435 @@
+"""Studies: a TOML file naming one interval plant family and what to do with it.
+
+:func:`load_study` reads a file, :func:`parse_study` a parsed mapping; both
+return a frozen :class:`Study` whose parts are validated at construction.
+Every key is declared in :mod:`reports.schema`; anything else — an unknown
+key, a string or boolean where a number belongs, NaN, an infinite value, an
+interval with lower > upper, a leading interval containing 0, an improper
+plant, an unbuildable DOB — raises :class:`~reports.errors.StudyError` whose
+one-line message starts with the key path (``plant.den_bounds[0]: …``).
+
+Coefficients are in descending powers of s. Numbers are kept as floats in
+the specs; :func:`design.polynomial.exact` recovers the decimal the user
+typed exactly (``0.1622`` → ``811/5000``), and the plant family is exact.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Callable, Mapping
+
+from design import exact
+
+from . import schema
+from .errors import StudyError, show
+from .plant_spec import DobSpec, PlantSpec, parse_dob, parse_plant
+from .schema import Context, Field, parse_table
+
+__all__ = [
+    "Study", "PlantSpec", "DobSpec", "ControllerSpec", "DisturbanceSpec",
+    "SimulationSpec", "VerificationSpec", "load_study", "parse_study",
+]
+
+TOP_LEVEL = ("name", "plant", "dob", "controller", "disturbance", "simulation", "verification")
+
+
+def _frozen(mapping: Mapping[str, Any]) -> Mapping[str, Any]:
+    return MappingProxyType(dict(mapping))
+
+
+def _exact_value(value: object) -> Fraction | tuple[Fraction, ...] | None:
+    if isinstance(value, float) or (isinstance(value, int) and not isinstance(value, bool)):
+        return exact(value)
+    if isinstance(value, tuple) and all(isinstance(v, float) for v in value):
+        return tuple(exact(v) for v in value)
+    return None
+
+
+def _revalidate(values: Mapping[str, Any], fields: Mapping[str, Field], path: str) -> None:
+    for key, value in values.items():
+        if key not in fields:
+            raise StudyError(f"{path}.{key}", f"unknown key; allowed keys: {', '.join(fields)}")
+        if value is not None:
+            fields[key].check(value, f"{path}.{key}")
+
+
+# --------------------------------------------------------------------------- controllers
+
+
+@dataclass(frozen=True, slots=True)
+class ControllerSpec:
+    """One controller of the comparison.
+
+    Parameters
+    ----------
+    type : {"pid", "smc", "msmc", "pidsmc", "tf"}
+        See :data:`reports.schema.CONTROLLER_TYPES` for the keys of each.
+    name : str
+        Label, unique within the study.
+    params : mapping
+        Per-type values, read-only; numbers as floats, lists as tuples, gains
+        left out (to be synthesized) as ``None``.
+    lpf_tau : float, optional
+        Time constant [s] of a low-pass filter on the control signal.
+    u_max : float, optional
+        Actuator saturation.
+    dob : bool
+        Whether this controller runs with the study's DOB.
+    """
+
+    type: str
+    name: str
+    params: Mapping[str, Any]
+    lpf_tau: float | None = None
+    u_max: float | None = None
+    dob: bool = False
+
+    def __post_init__(self):
+        schema.CONTROLLER_COMMON["type"].check(self.type, "controller.type")
+        schema.text()(self.name, "controller.name")
+        for key in ("lpf_tau", "u_max"):
+            if getattr(self, key) is not None:
+                schema.CONTROLLER_COMMON[key].check(getattr(self, key), f"controller.{key}")
+        schema.boolean()(self.dob, "controller.dob")
+        _revalidate(self.params, schema.CONTROLLER_TYPES[self.type].fields, f"controller({self.name})")
+        object.__setattr__(self, "params", _frozen(self.params))
+
+    def missing_gains(self) -> tuple[str, ...]:
+        """The gains left out of the study, to be synthesized (empty if fully specified).
+
+        Examples
+        --------
+        >>> ControllerSpec("pid", "PID", {"kp": 2.0, "ki": None, "kd": None}).missing_gains()
+        ('ki', 'kd')
+        """
+        gains = schema.CONTROLLER_TYPES[self.type].gains
+        return tuple(k for k in gains if k in self.params and self.params[k] is None)
+
+    def exact_params(self) -> Mapping[str, Fraction | tuple[Fraction, ...]]:
+        """The numeric parameters as exact Fractions, as typed (``0.05`` → ``1/20``)."""
+        out = {}
+        for key, value in self.params.items():
+            as_exact = _exact_value(value)
+            if as_exact is not None:
+                out[key] = as_exact
+        return MappingProxyType(out)
+
+
+def _parse_controllers(tables: object, context: Context) -> tuple[ControllerSpec, ...]:
+    if tables is None:
+        raise StudyError("controller", "at least one [[controller]] table is required")
+    if not isinstance(tables, list) or not tables:
+        raise StudyError("controller", f"must be a non-empty array of tables [[controller]], got {show(tables)}")
+    parsed = []
+    for i, table in enumerate(tables):
+        path = f"controller[{i}]"
+        if not isinstance(table, dict):
+            raise StudyError(path, f"must be a table, got {show(table)}")
+        if "type" not in table:
+            raise StudyError(f"{path}.type", f"is required; one of {', '.join(schema.CONTROLLER_TYPES)}")
+        kind = schema.CONTROLLER_COMMON["type"].check(table["type"], f"{path}.type")
+        spec = schema.CONTROLLER_TYPES[kind]
+        fields = {**schema.CONTROLLER_COMMON, **spec.fields}
+        values = parse_table(table, fields, path)
+        params = {k: values[k] for k in spec.fields}
+        if spec.post_check is not None:
+            params = spec.post_check(params, frozenset(table), path, context)
+        dob = values["dob"] if values["dob"] is not None else context.has_dob
+        if dob and not context.has_dob:
+            raise StudyError(f"{path}.dob", "is true but the study has no [dob] table")
+        parsed.append((path, kind, values, params, dob))
+    names = _names(
+        [(p, k, v["name"]) for p, k, v, _, _ in parsed],
+        lambda kind: schema.CONTROLLER_TYPES[kind].default_name,
+    )
+    return tuple(
+        ControllerSpec(kind, name, params, values["lpf_tau"], values["u_max"], dob)
+        for (path, kind, values, params, dob), name in zip(parsed, names)
+    )
+
+
+def _names(items: list[tuple[str, str, str | None]], base_of: Callable[[str], str]) -> list[str]:
+    """Explicit names must be unique; missing ones are ``base``, ``base 2``, … avoiding those taken."""
+    taken: dict[str, str] = {}
+    for path, _, name in items:
+        if name is not None:
+            if name in taken:
+                raise StudyError(f"{path}.name", f"{show(name)} is already the name of {taken[name]}")
+            taken[name] = path
+    out, counts = [], {}
+    for path, kind, name in items:
+        if name is None:
+            base = base_of(kind)
+            while True:
+                counts[base] = counts.get(base, 0) + 1
+                name = base if counts[base] == 1 else f"{base} {counts[base]}"
+                if name not in taken:
+                    break
+            taken[name] = path
+        out.append(name)
+    return out
+
+
+# --------------------------------------------------------------------------- disturbances
+
+
+@dataclass(frozen=True, slots=True)
+class DisturbanceSpec:
+    """One input disturbance profile ``d(t)``, zero before ``start``.
+
+    Parameters
+    ----------
+    type : {"step", "sine", "square", "sawtooth", "staircase"}
+        See :data:`reports.schema.DISTURBANCE_TYPES`.
+    name : str
+        Label, unique within the study.
+    params : mapping
+        Per-type values, read-only: ``amplitude``; for periodic ones both
+        ``frequency`` [Hz] and ``period`` [s] (one given, one derived); for
+        staircase ``step_time`` [s] and ``step_height`` or ``levels``.
+    start : float
+        Start time [s], >= 0.
+    offset : float
+        Constant added from ``start`` on.
+    """
+
+    type: str
+    name: str
+    params: Mapping[str, Any]
+    start: float = 0.0
+    offset: float = 0.0
+
+    def __post_init__(self):
+        schema.DISTURBANCE_COMMON["type"].check(self.type, "disturbance.type")
+        schema.text()(self.name, "disturbance.name")
+        schema.DISTURBANCE_COMMON["start"].check(self.start, "disturbance.start")
+        schema.DISTURBANCE_COMMON["offset"].check(self.offset, "disturbance.offset")
+        _revalidate(self.params, schema.DISTURBANCE_TYPES[self.type].fields, f"disturbance({self.name})")
+        object.__setattr__(self, "params", _frozen(self.params))
+
+
+def _parse_disturbances(tables: object) -> tuple[DisturbanceSpec, ...]:
+    if tables is None:
+        return ()
+    if not isinstance(tables, list):
+        raise StudyError("disturbance", f"must be an array of tables [[disturbance]], got {show(tables)}")
+    parsed = []
+    for i, table in enumerate(tables):
+        path = f"disturbance[{i}]"
+        if not isinstance(table, dict):
+            raise StudyError(path, f"must be a table, got {show(table)}")
+        if "type" not in table:
+            raise StudyError(f"{path}.type", f"is required; one of {', '.join(schema.DISTURBANCE_TYPES)}")
+        kind = schema.DISTURBANCE_COMMON["type"].check(table["type"], f"{path}.type")
+        spec = schema.DISTURBANCE_TYPES[kind]
+        values = parse_table(table, {**schema.DISTURBANCE_COMMON, **spec.fields}, path)
+        params = {k: values[k] for k in spec.fields}
+        if spec.post_check is not None:
+            params = spec.post_check(params, frozenset(table), path)
+        parsed.append((path, kind, values, params))
+    names = _names([(path, kind, values["name"]) for path, kind, values, _ in parsed], lambda kind: kind)
+    return tuple(
+        DisturbanceSpec(kind, name, params, values["start"], values["offset"])
+        for (path, kind, values, params), name in zip(parsed, names)
+    )
+
+
+# --------------------------------------------------------------------------- settings
+
+
+@dataclass(frozen=True, slots=True)
+class SimulationSpec:
+    """``[simulation]``: horizon [s] > 0, step reference, output sample time [s]
+    (0 < sample_time < horizon), measurement-noise standard deviation >= 0 and
+    its seed (integer >= 0)."""
+
+    horizon: float = 10.0
+    reference: float = 1.0
+    sample_time: float = 0.001
+    noise_std: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self):
+        for key, f in schema.SIMULATION.items():
+            object.__setattr__(self, key, f.check(getattr(self, key), f"simulation.{key}"))
+        if self.sample_time >= self.horizon:
+            raise StudyError(
+                "simulation.sample_time",
+                f"must be < horizon = {self.horizon:g}, got {self.sample_time:g}",
+            )
+
+
+@dataclass(frozen=True, slots=True)
+class VerificationSpec:
+    """``[verification]``: the tolerances that can change a verdict.
+
+    Parameters
+    ----------
+    margin : float
+        Stability margin >= 0: every closed-loop root must have Re <= -margin.
+    samples : int
+        Random plants drawn from the box for falsification (>= 0).
+    seed : int
+        Seed of those draws (>= 0).
+    lmi_margin : float
+        ``P >= lmi_margin·I`` in Lyapunov certificates (> 0).
+    """
+
+    margin: float = 0.0
+    samples: int = 2000
+    seed: int = 0
+    lmi_margin: float = 1e-6
+
+    def __post_init__(self):
+        for key, f in schema.VERIFICATION.items():
+            object.__setattr__(self, key, f.check(getattr(self, key), f"verification.{key}"))
+
+
+# --------------------------------------------------------------------------- study
+
+
+@dataclass(frozen=True, slots=True)
+class Study:
+    """A whole study: one plant family, an optional DOB, the controllers
+    compared, the disturbances applied and the simulation and verification
+    settings.
+
+    Parameters
+    ----------
+    name : str
+    plant : PlantSpec
+    dob : DobSpec or None
+    controllers : tuple of ControllerSpec
+    disturbances : tuple of DisturbanceSpec
+        May be empty.
+    simulation : SimulationSpec
+    verification : VerificationSpec
+    source : str
+        Where the study came from (a path or ``"<string>"``).
+    """
+
+    name: str
+    plant: PlantSpec
+    dob: DobSpec | None
+    controllers: tuple[ControllerSpec, ...]
+    disturbances: tuple[DisturbanceSpec, ...]
+    simulation: SimulationSpec
+    verification: VerificationSpec
+    source: str = "<string>"
+
+    def __post_init__(self):
+        schema.text()(self.name, "name")
+        checks = (
+            ("plant", self.plant, PlantSpec), ("simulation", self.simulation, SimulationSpec),
+            ("verification", self.verification, VerificationSpec),
+        )
+        for key, value, kind in checks:
+            if not isinstance(value, kind):
+                raise StudyError(key, f"must be a {kind.__name__}, got {type(value).__name__}")
+        if self.dob is not None and not isinstance(self.dob, DobSpec):
+            raise StudyError("dob", f"must be a DobSpec or None, got {type(self.dob).__name__}")
+        object.__setattr__(self, "controllers", tuple(self.controllers))
+        object.__setattr__(self, "disturbances", tuple(self.disturbances))
+        if not self.controllers or not all(isinstance(c, ControllerSpec) for c in self.controllers):
+            raise StudyError("controller", "must be a non-empty tuple of ControllerSpec")
+        if not all(isinstance(d, DisturbanceSpec) for d in self.disturbances):
+            raise StudyError("disturbance", "must be a tuple of DisturbanceSpec")
+        for label, items in (("controller", self.controllers), ("disturbance", self.disturbances)):
+            names = [x.name for x in items]
+            for i, n in enumerate(names):
+                if n in names[:i]:
+                    raise StudyError(f"{label}[{i}].name", f"{show(n)} is not unique")
+        for i, c in enumerate(self.controllers):
+            if c.dob and self.dob is None:
+                raise StudyError(f"controller[{i}].dob", "is true but the study has no [dob] table")
+
+
+def parse_study(mapping: Mapping[str, Any], source: str = "<string>") -> Study:
+    """Build a :class:`Study` from a parsed TOML mapping.
+
+    Parameters
+    ----------
+    mapping : mapping
+        As returned by :func:`tomllib.loads`.
+    source : str
+        Where it came from, kept in :attr:`Study.source`.
+
+    Returns
+    -------
+    Study
+
+    Raises
+    ------
+    StudyError
+        Naming the key path, the value received and what is allowed.
+
+    Examples
+    --------
+    >>> import tomllib
+    >>> s = parse_study(tomllib.loads('''
+    ... name = "demo"
+    ... [plant]
+    ... num = [24.0]
+    ... den = [1.0, 9.0, 26.0, 24.0]
+    ... tolerance = 0.2
+    ... [[controller]]
+    ... type = "pid"
+    ... kp = 2.0
+    ... '''))
+    >>> s.controllers[0].name, s.controllers[0].missing_gains()
+    ('PID', ('ki', 'kd'))
+    >>> len(s.plant.family.vertices())
+    8
+    """
+    if not isinstance(mapping, Mapping):
+        raise StudyError("", f"a study must be a table, got {show(mapping)}")
+    for key in mapping:
+        if key not in TOP_LEVEL:
+            raise StudyError(key, f"unknown key; allowed keys: {', '.join(TOP_LEVEL)}")
+    if "name" not in mapping:
+        raise StudyError("name", "is required (a non-empty string naming the study)")
+    name = schema.text()(mapping["name"], "name")
+    if "plant" not in mapping:
+        raise StudyError("plant", "is required ([plant] table)")
+    plant = parse_plant(mapping["plant"])
+    dob = parse_dob(mapping["dob"], plant) if "dob" in mapping else None
+    context = Context(relative_degree=plant.relative_degree, has_dob=dob is not None)
+    controllers = _parse_controllers(mapping.get("controller"), context)
+    disturbances = _parse_disturbances(mapping.get("disturbance"))
+    simulation = SimulationSpec(**parse_table(mapping.get("simulation", {}), schema.SIMULATION, "simulation"))
+    verification = VerificationSpec(
+        **parse_table(mapping.get("verification", {}), schema.VERIFICATION, "verification")
+    )
+    return Study(name, plant, dob, controllers, disturbances, simulation, verification, source)
+
+
+def load_study(path: str | Path) -> Study:
+    """Read and validate a study file (TOML, UTF-8).
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    Study
+
+    Raises
+    ------
+    OSError
+        If the file cannot be read.
+    StudyError
+        If it is not valid TOML or not a valid study.
+    """
+    path = Path(path)
+    try:
+        mapping = tomllib.loads(path.read_bytes().decode("utf-8"))
+    except UnicodeDecodeError as e:
+        raise StudyError("", f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from e
+    except tomllib.TOMLDecodeError as e:
+        raise StudyError("", f"{path}: invalid TOML: {e}") from e
+    return parse_study(mapping, source=str(path))

@@ -1,0 +1,140 @@
+"""Tests of the dobsmc command line (reports.cli), in-process with typer's
+CliRunner and as a subprocess (``python -m reports``)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from reports.cli import app
+
+ROOT = Path(__file__).resolve().parents[2]
+THIRD_ORDER = ROOT / "examples" / "paper-third-order.toml"
+COMMANDS = ("study", "derive", "synth", "simulate", "verify", "check")
+
+runner = CliRunner()
+
+BAD_STUDIES = {
+    "unknown_key": ('name = "t"\ncolour = 1\n', "colour"),
+    "nan_gain": (
+        'name = "t"\n[plant]\nnum = [1]\nden = [1, 2]\ntolerance = 0.1\n'
+        '[[controller]]\ntype = "pid"\nkp = nan\n',
+        "controller[0].kp",
+    ),
+    "leading_zero": (
+        'name = "t"\n[plant]\nnum_bounds = [[1, 2]]\nden_bounds = [[-1, 2], [1, 2]]\n'
+        '[[controller]]\ntype = "pid"\n',
+        "plant.den_bounds[0]",
+    ),
+    "invalid_toml": ('name = "t\n', "invalid TOML"),
+}
+
+
+def run_module(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "reports", *args], cwd=ROOT, capture_output=True, text=True, timeout=120
+    )
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "study.toml"
+    path.write_text(text)
+    return path
+
+
+def test_help_lists_the_six_commands():
+    result = run_module("--help")
+    assert result.returncode == 0
+    for command in COMMANDS:
+        assert command in result.stdout
+
+
+@pytest.mark.parametrize("case", sorted(BAD_STUDIES))
+def test_bad_study_is_one_line_exit_2_and_writes_nothing(tmp_path, case):
+    text, key = BAD_STUDIES[case]
+    out = tmp_path / "out"
+    result = runner.invoke(app, ["study", str(write(tmp_path, text)), "--out", str(out)])
+    assert result.exit_code == 2
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and key in lines[0]
+    assert "Traceback" not in result.stderr and result.stdout == ""
+    assert not out.exists()
+
+
+def test_bad_study_as_subprocess_has_no_traceback(tmp_path):
+    text, key = BAD_STUDIES["leading_zero"]
+    result = run_module("study", str(write(tmp_path, text)), "--json", "--out", str(tmp_path / "out"))
+    assert result.returncode == 2
+    assert result.stderr.splitlines() == [
+        "error: plant.den_bounds[0]: interval [-1, 2] contains 0; "
+        "the leading coefficient must keep one sign over the box"
+    ]
+    assert result.stdout == "" and not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("command", ["study", "derive", "synth", "simulate", "verify"])
+def test_unreadable_study_is_exit_2(tmp_path, command):
+    result = runner.invoke(app, [command, str(tmp_path / "missing.toml"), "--json"])
+    assert result.exit_code == 2
+    assert len(result.stderr.splitlines()) == 1 and "cannot read" in result.stderr
+
+
+@pytest.mark.parametrize("command", ["derive", "synth", "simulate", "verify"])
+def test_commands_not_built_yet_validate_first(tmp_path, command):
+    bad = runner.invoke(app, [command, str(write(tmp_path, BAD_STUDIES["nan_gain"][0]))])
+    assert bad.exit_code == 2 and bad.stderr.startswith("error: controller[0].kp")
+    good = runner.invoke(app, [command, str(THIRD_ORDER), "--json"])
+    assert good.exit_code == 2
+    assert good.stderr.splitlines() == [f"dobsmc {command}: not built yet"]
+
+
+def test_check_reads_json(tmp_path):
+    bad = tmp_path / "certificate.json"
+    bad.write_text("{not json")
+    result = runner.invoke(app, ["check", str(bad)])
+    assert result.exit_code == 2 and len(result.stderr.splitlines()) == 1
+    assert result.stderr.startswith("error: ")
+    good = tmp_path / "ok.json"
+    good.write_text('{"controllers": []}')
+    result = runner.invoke(app, ["check", str(good), "--json"])
+    assert result.exit_code == 2 and result.stderr.splitlines() == ["dobsmc check: not built yet"]
+
+
+def test_study_json_summary_of_third_order_example():
+    result = run_module("study", str(THIRD_ORDER), "--json")
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout)
+    # The numerator 24 ± 20 % is a constant interval, whose Kharitonov
+    # polynomials are just its two bounds 19.2 and 28.8; the cubic denominator
+    # has 4 distinct ones (all its intervals are non-degenerate): 2 × 4 = 8.
+    assert summary["vertices"]["count"] == 8
+    assert len(summary["vertices"]["labels"]) == 8
+    assert summary["name"] == "third-order interval plant"
+    assert summary["plant"]["den_bounds"]["float"][1] == [7.2, 10.8]
+    assert [c["name"] for c in summary["controllers"]] == ["PID", "SMC", "M-SMC", "PID-SMC"]
+    assert all(c["missing_gains"] == [] for c in summary["controllers"])
+    assert len(summary["disturbances"]) == 5
+
+
+def test_study_text_summary_lists_missing_gains(tmp_path):
+    text = (
+        'name = "t"\n[plant]\nnum = [8]\nden = [1, 4, 8]\ntolerance = 0.2\n'
+        '[[controller]]\ntype = "pid"\nkp = 2\n'
+    )
+    result = runner.invoke(app, ["study", str(write(tmp_path, text))])
+    assert result.exit_code == 0
+    assert "to synthesize: ki, kd" in result.stdout
+    assert "8 vertex plants" in result.stdout
+
+
+def test_study_out_writes_study_json(tmp_path):
+    out = tmp_path / "new" / "dir"
+    result = runner.invoke(app, ["study", str(THIRD_ORDER), "--out", str(out)])
+    assert result.exit_code == 0
+    written = json.loads((out / "study.json").read_text())
+    assert written["vertices"]["count"] == 8
