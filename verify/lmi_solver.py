@@ -1,0 +1,222 @@
+"""The SDP adapter: a common quadratic Lyapunov function by cvxpy + Clarabel.
+
+This is the only module of :mod:`verify` that imports cvxpy, and it does so
+lazily, inside :func:`solve_common_lyapunov`. It returns a *candidate* only:
+floating-point output of an interior-point solver is never a proof.
+:func:`verify.lyapunov.quadratic_stability` rationalizes the candidate and
+re-checks it exactly before it issues a certificate.
+
+The problem solved is the maximum-margin form of the common-Lyapunov LMI
+
+.. math::
+
+    \\max_{P = P^T,\\ t} \\; t \\quad \\text{s.t.} \\quad
+    t I \\preceq P \\preceq I, \\qquad
+    A_i^T P + P A_i \\preceq -t I \\quad (i = 1, …, N).
+
+The LMI is homogeneous in ``P``, so without the normalization ``P ⪯ I`` any
+strictly feasible ``P`` could be scaled to meet any margin; with it, ``t`` is
+a scale-free robustness measure. The problem is always feasible (``P = 0,
+t = 0``) and bounded (``t <= 1``); a common quadratic Lyapunov function with
+margin ``m`` exists iff the optimum ``t* >= m``. Maximizing ``t`` also leaves
+the returned ``P`` as far inside the constraints as possible, which is what
+the exact re-check after rounding needs.
+
+Solver statuses are mapped through :data:`STATUS_TABLE`; every status it
+does not list is :attr:`LMIStatus.FAILED`.
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+__all__ = ["LMIStatus", "LMISolution", "STATUS_TABLE", "SOLVER", "solve_common_lyapunov"]
+
+#: The solver, always named explicitly (never cvxpy's automatic choice).
+SOLVER = "CLARABEL"
+
+
+class LMIStatus(enum.Enum):
+    """What a solver's answer may be used for.
+
+    ``CANDIDATE``
+        The solver reports ``optimal``: ``P`` is a candidate, to be rounded
+        and re-checked exactly. Not a certificate.
+    ``INACCURATE``
+        The solver reports reduced accuracy; never certified.
+    ``INFEASIBLE``
+        The solver reports the LMI infeasible: no common quadratic Lyapunov
+        function was found.
+    ``FAILED``
+        Any other outcome (solver error, unbounded, unknown status, missing
+        solver); never certified.
+    """
+
+    CANDIDATE = "candidate"
+    INACCURATE = "inaccurate"
+    INFEASIBLE = "infeasible"
+    FAILED = "failed"
+
+
+#: cvxpy status string -> LMIStatus. Anything not listed maps to FAILED.
+STATUS_TABLE: dict[str, LMIStatus] = {
+    "optimal": LMIStatus.CANDIDATE,
+    "optimal_inaccurate": LMIStatus.INACCURATE,
+    "infeasible": LMIStatus.INFEASIBLE,
+    "infeasible_inaccurate": LMIStatus.INACCURATE,
+}
+
+
+@dataclass(frozen=True, slots=True)
+class LMISolution:
+    """A solver's answer to the common-Lyapunov LMI (a candidate, not a proof).
+
+    Attributes
+    ----------
+    status : LMIStatus
+        The mapped status (:data:`STATUS_TABLE`, default ``FAILED``).
+    solver_status : str
+        The raw status string reported through cvxpy.
+    P : tuple of tuple of float or None
+        The candidate matrix (symmetric up to solver precision) when the
+        solver returned one, else None.
+    margin_found : float or None
+        The optimal ``t*``: the largest margin with ``t I ⪯ P ⪯ I`` and
+        ``A_iᵀP + P A_i ⪯ −t I`` found by the solver.
+    solver : str
+        ``"CLARABEL"``.
+    solver_version, cvxpy_version : str
+        Package versions, ``"unavailable"`` when not importable.
+    iterations : int or None
+        Interior-point iterations, when reported.
+    solve_time : float or None
+        Wall-clock seconds of the whole call (problem build and solve).
+    message : str
+        One line for reports.
+    """
+
+    status: LMIStatus
+    solver_status: str
+    P: tuple[tuple[float, ...], ...] | None
+    margin_found: float | None
+    solver: str
+    solver_version: str
+    cvxpy_version: str
+    iterations: int | None
+    solve_time: float | None
+    message: str
+
+
+@dataclass(frozen=True, slots=True)
+class _RawAnswer:
+    status: str
+    P: np.ndarray | None
+    t: float | None
+    iterations: int | None
+    solver_version: str
+    cvxpy_version: str
+
+
+def _run(matrices: Sequence[np.ndarray]) -> _RawAnswer:
+    """Build and solve the SDP with cvxpy + Clarabel; no interpretation of the answer."""
+    try:
+        import cvxpy as cp
+    except ImportError:  # pragma: no cover - cvxpy is a declared dependency
+        return _RawAnswer("cvxpy_unavailable", None, None, None, "unavailable", "unavailable")
+    try:
+        import clarabel
+
+        solver_version = str(getattr(clarabel, "__version__", "unknown"))
+    except ImportError:  # pragma: no cover - clarabel is a declared dependency
+        solver_version = "unavailable"
+    n = matrices[0].shape[0]
+    P = cp.Variable((n, n), symmetric=True)
+    t = cp.Variable()
+    eye = np.eye(n)
+    constraints = [P - t * eye >> 0, eye - P >> 0]
+    for A in matrices:
+        lyap = A.T @ P + P @ A
+        # symmetrize explicitly: cvxpy's PSD constraint requires a symmetric expression
+        constraints.append(-(lyap + lyap.T) / 2 - t * eye >> 0)
+    problem = cp.Problem(cp.Maximize(t), constraints)
+    try:
+        problem.solve(solver=SOLVER)
+    except cp.error.SolverError as e:
+        return _RawAnswer(f"solver_error: {e}", None, None, None, solver_version, cp.__version__)
+    stats = problem.solver_stats
+    iterations = getattr(stats, "num_iters", None) if stats is not None else None
+    P_value = None if P.value is None else np.array(P.value, dtype=float)
+    t_value = None if t.value is None else float(t.value)
+    return _RawAnswer(str(problem.status), P_value, t_value, iterations, solver_version, cp.__version__)
+
+
+def solve_common_lyapunov(matrices: Sequence[np.ndarray]) -> LMISolution:
+    """Search a common quadratic Lyapunov function for a set of matrices.
+
+    Parameters
+    ----------
+    matrices : sequence of (n, n) float arrays
+        The vertex matrices ``A_i``, at least one, all the same size.
+
+    Returns
+    -------
+    LMISolution
+        ``status`` is ``CANDIDATE`` only when Clarabel reports ``optimal``;
+        whether ``margin_found`` is large enough, and whether the rounded
+        ``P`` really works, is decided by the caller in exact arithmetic.
+
+    Raises
+    ------
+    ValueError
+        If ``matrices`` is empty, not square, of unequal sizes or not finite.
+
+    Examples
+    --------
+    >>> sol = solve_common_lyapunov([np.array([[-1.0, 0.0], [0.0, -2.0]])])
+    >>> sol.status.value, round(sol.margin_found, 3) > 0
+    ('candidate', True)
+    """
+    arrays = [np.asarray(A, dtype=float) for A in matrices]
+    if not arrays:
+        raise ValueError("matrices: is empty; give at least one square matrix")
+    n = arrays[0].shape[0] if arrays[0].ndim == 2 else -1
+    for i, A in enumerate(arrays):
+        if A.ndim != 2 or A.shape != (n, n) or n < 1:
+            raise ValueError(f"matrices[{i}]: has shape {A.shape}; all must be square and of equal size")
+        if not np.all(np.isfinite(A)):
+            raise ValueError(f"matrices[{i}]: contains NaN or infinity; entries must be finite")
+    start = time.perf_counter()
+    raw = _run(arrays)
+    elapsed = time.perf_counter() - start
+    status = STATUS_TABLE.get(raw.status, LMIStatus.FAILED)
+    P = None
+    if raw.P is not None:
+        P = tuple(tuple(float(x) for x in row) for row in raw.P)
+    if status is LMIStatus.CANDIDATE and (P is None or raw.t is None):
+        status = LMIStatus.FAILED
+    message = {
+        LMIStatus.CANDIDATE: f"solver optimal, margin t* = {raw.t:.6g} (a candidate, re-checked exactly)"
+        if raw.t is not None
+        else "solver optimal but returned no value",
+        LMIStatus.INACCURATE: f"solver status {raw.status!r}: reduced accuracy, never certified",
+        LMIStatus.INFEASIBLE: "no common quadratic Lyapunov function found "
+        "(quadratic stability is sufficient, not necessary)",
+        LMIStatus.FAILED: f"solver status {raw.status!r}: failed, never certified",
+    }[status]
+    return LMISolution(
+        status=status,
+        solver_status=raw.status,
+        P=P,
+        margin_found=raw.t,
+        solver=SOLVER,
+        solver_version=raw.solver_version,
+        cvxpy_version=raw.cvxpy_version,
+        iterations=raw.iterations,
+        solve_time=elapsed,
+        message=message,
+    )

@@ -1,0 +1,541 @@
+"""Quadratic stability of an interval plant's closed loop: a common Lyapunov function.
+
+The closed loop of a strictly proper interval plant ``N/D`` and a fixed proper
+controller ``C = Nc/Dc`` (unity negative feedback, ``u = C (r − y)``) is
+written in state space with the plant in controllable canonical form with
+**normalized** coefficients ``α_k = a_k / a_n`` and ``β_k = b_k / a_n``
+(``a_n`` the denominator's leading coefficient). The closed-loop matrix
+
+.. math::
+
+    A(α, β) = \\begin{bmatrix} A_p(α) − B_p D_c C_p(β) & B_p C_c \\\\
+                              −B_c C_p(β) & A_c \\end{bmatrix}
+
+is affine in ``(α, β)``. The normalized coefficients are bounded by a box
+computed exactly: ``c / a_n`` with ``c ∈ [l, u]`` and ``a_n ∈ [l_n, u_n]`` (one
+sign) takes its extremes at the four corners. Every plant of the family maps
+into the box (the box over-bounds the family, because the ratios share
+``a_n``; sound but possibly conservative when ``a_n`` is uncertain).
+
+Because ``A`` is affine and ``P ↦ AᵀP + PA`` is linear, one ``P ≻ 0`` with
+``A_iᵀP + PA_i ≺ 0`` at the ``2^k`` vertices of the box (``k`` uncertain
+normalized coefficients) proves ``AᵀP + PA ≺ 0`` on the whole box
+(*quadratic stability*; Boyd, El Ghaoui, Feron & Balakrishnan, *Linear Matrix
+Inequalities in System and Control Theory*, SIAM 1994, §5.1). This is
+**sufficient, not necessary** for robust stability: when no such ``P`` is
+found, the family may still be stable, and the verdict is
+``NOT_CERTIFIED``, never "unstable".
+
+The candidate ``P`` comes from the SDP adapter :mod:`verify.lmi_solver`; it
+is rounded to rationals, symmetrized exactly, and re-checked in exact
+arithmetic (:func:`check_lyapunov`) before a certificate is issued.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Sequence
+
+import numpy as np
+
+from design.plant import IntervalPlant
+from design.polynomial import Poly, exact, exact_tuple
+
+from . import lmi_solver
+from .errors import VerifyError
+from .verdict import Verdict
+
+__all__ = [
+    "NormalizedBox",
+    "ClosedLoopVertices",
+    "LyapunovCertificate",
+    "normalized_box",
+    "closed_loop_vertex_matrices",
+    "quadratic_stability",
+    "check_lyapunov",
+    "positive_definite_pivots",
+]
+
+Matrix = tuple[tuple[Fraction, ...], ...]
+
+#: Denominators tried, coarse to fine, when rounding the solver's ``P`` to rationals.
+ROUNDING_DENOMINATORS: tuple[int, ...] = (10**3, 10**6, 10**9, 10**12)
+
+
+@dataclass(frozen=True, slots=True)
+class NormalizedBox:
+    """The exact box of a plant's normalized coefficients.
+
+    Attributes
+    ----------
+    den_lower, den_upper : tuple of Fraction
+        Bounds of ``a_k / a_n`` in descending powers (``den[0]`` is 1).
+    num_lower, num_upper : tuple of Fraction
+        Bounds of ``b_k / a_n`` in descending powers of the numerator.
+    """
+
+    den_lower: tuple[Fraction, ...]
+    den_upper: tuple[Fraction, ...]
+    num_lower: tuple[Fraction, ...]
+    num_upper: tuple[Fraction, ...]
+
+
+def _ratio_interval(lo: Fraction, hi: Fraction, lead_lo: Fraction, lead_hi: Fraction) -> tuple[Fraction, Fraction]:
+    corners = (lo / lead_lo, lo / lead_hi, hi / lead_lo, hi / lead_hi)
+    return min(corners), max(corners)
+
+
+def normalized_box(plant: IntervalPlant) -> NormalizedBox:
+    """Exact bounds of the plant's coefficients divided by the leading denominator coefficient.
+
+    For ``c ∈ [l, u]`` and ``a_n ∈ [l_n, u_n]`` with ``0 ∉ [l_n, u_n]``, the ratio
+    ``c / a_n`` is monotone in each argument, so its range is spanned by the
+    four corner ratios. The result contains the normalized coefficients of
+    every member of the family.
+
+    Parameters
+    ----------
+    plant : IntervalPlant
+
+    Returns
+    -------
+    NormalizedBox
+
+    Examples
+    --------
+    >>> from design.plant import IntervalPlant
+    >>> box = normalized_box(IntervalPlant.from_bounds([[2, 4]], [[1, 2], [3, 4], [5, 6]]))
+    >>> [str(x) for x in box.den_lower], [str(x) for x in box.den_upper]
+    (['1', '3/2', '5/2'], ['1', '4', '6'])
+    >>> [str(x) for x in box.num_lower + box.num_upper]
+    ['1', '4']
+    """
+    ln, un = plant.den.lower[0], plant.den.upper[0]
+    den = [_ratio_interval(lo, hi, ln, un) for lo, hi in zip(plant.den.lower, plant.den.upper)]
+    den[0] = (Fraction(1), Fraction(1))
+    num = [_ratio_interval(lo, hi, ln, un) for lo, hi in zip(plant.num.lower, plant.num.upper)]
+    return NormalizedBox(
+        tuple(d[0] for d in den), tuple(d[1] for d in den),
+        tuple(b[0] for b in num), tuple(b[1] for b in num),
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class ClosedLoopVertices:
+    """The closed-loop matrices at the vertices of the normalized-coefficient box.
+
+    Attributes
+    ----------
+    matrices : tuple of Matrix
+        Exact closed-loop matrices ``A_i`` (rows of Fractions), one per vertex.
+        States: the plant's ``(z, ż, …, z^(n−1))`` then the controller's.
+    parameters : tuple of str
+        Names of the uncertain normalized coefficients, e.g. ``"den[1]/den[0]"``
+        (descending indices of the plant's polynomials).
+    vertices : tuple of tuple of Fraction
+        The values of ``parameters`` at each vertex, aligned with ``matrices``.
+    box : NormalizedBox
+        The normalized-coefficient box the vertices span.
+    plant_states, controller_states : int
+        State dimensions.
+    """
+
+    matrices: tuple[Matrix, ...]
+    parameters: tuple[str, ...]
+    vertices: tuple[tuple[Fraction, ...], ...]
+    box: NormalizedBox
+    plant_states: int
+    controller_states: int
+
+
+def _controller(controller_num: Sequence[object], controller_den: Sequence[object]):
+    num = Poly(controller_num, "controller.num")
+    den = Poly(controller_den, "controller.den")
+    if den.is_zero:
+        raise VerifyError("controller.den", "is the zero polynomial; give a nonzero denominator")
+    if num.degree > den.degree:
+        raise VerifyError(
+            "controller.num",
+            f"has degree {num.degree} but controller.den has degree {den.degree}; the controller "
+            "must be proper (a PID needs its derivative filter, Kd s / (tau s + 1))",
+        )
+    lead = den.leading
+    m = den.degree
+    a = [c / lead for c in den.ascending()]  # a_0 … a_m (a_m = 1)
+    b = [c / lead for c in num.ascending()] + [Fraction(0)] * (m + 1 - len(num.coeffs))
+    Ac = [[Fraction(0)] * m for _ in range(m)]
+    for i in range(m - 1):
+        Ac[i][i + 1] = Fraction(1)
+    if m:
+        Ac[m - 1] = [-a[k] for k in range(m)]
+    Bc = [Fraction(0)] * m
+    if m:
+        Bc[m - 1] = Fraction(1)
+    Cc = [b[k] - b[m] * a[k] for k in range(m)]
+    return Ac, Bc, Cc, b[m]
+
+
+def closed_loop_vertex_matrices(
+    plant: IntervalPlant,
+    controller_num: Sequence[object],
+    controller_den: Sequence[object],
+    *,
+    max_vertices: int = 4096,
+) -> ClosedLoopVertices:
+    """Exact closed-loop state matrices at the vertices of the normalized box.
+
+    Parameters
+    ----------
+    plant : IntervalPlant
+        A strictly proper interval plant (``deg N < deg D``); build one from
+        bounds with :meth:`design.plant.IntervalPlant.from_bounds`.
+    controller_num, controller_den : sequence of numbers
+        The controller ``C = Nc/Dc``, descending powers of s, proper
+        (``deg Nc <= deg Dc``), exact (floats are read as typed decimals).
+        Unity negative feedback ``u = C (r − y)``.
+    max_vertices : int
+        Refuse boxes with more than this many vertices (``2^k``).
+
+    Returns
+    -------
+    ClosedLoopVertices
+
+    Raises
+    ------
+    VerifyError
+        ``controller.num`` if the controller is improper, ``plant.num`` if the
+        plant is not strictly proper (then the loop is not affine in the
+        coefficients), ``max_vertices`` if the box has too many vertices.
+
+    Examples
+    --------
+    >>> from design.plant import IntervalPlant
+    >>> P = IntervalPlant.from_bounds([[1, 1]], [[1, 1], [2, 3]])   # 1/(s + a), a ∈ [2, 3]
+    >>> cl = closed_loop_vertex_matrices(P, [5], [1])
+    >>> [[str(x) for x in A[0]] for A in cl.matrices]
+    [['-7'], ['-8']]
+    """
+    if not isinstance(plant, IntervalPlant):
+        raise VerifyError("plant", f"must be an IntervalPlant, got {type(plant).__name__}")
+    if plant.num.degree >= plant.den.degree:
+        raise VerifyError(
+            "plant.num",
+            f"has degree {plant.num.degree} and plant.den degree {plant.den.degree}; the Lyapunov "
+            "certificate needs a strictly proper plant (deg num < deg den)",
+        )
+    Ac, Bc, Cc, Dc = _controller(controller_num, controller_den)
+    box = normalized_box(plant)
+    n = plant.den.degree
+    nc = len(Ac)
+    # parameters: den[1..n]/den[0], num[j]/den[0]
+    names, lows, highs = [], [], []
+    for i in range(1, n + 1):
+        names.append(f"den[{i}]/den[0]")
+        lows.append(box.den_lower[i])
+        highs.append(box.den_upper[i])
+    for j in range(len(box.num_lower)):
+        names.append(f"num[{j}]/den[0]")
+        lows.append(box.num_lower[j])
+        highs.append(box.num_upper[j])
+    uncertain = [k for k in range(len(names)) if lows[k] != highs[k]]
+    if 2 ** len(uncertain) > max_vertices:
+        raise VerifyError(
+            "max_vertices",
+            f"the box has {len(uncertain)} uncertain normalized coefficients, 2^{len(uncertain)} "
+            f"vertices; at most {max_vertices} allowed",
+        )
+    matrices, vertices = [], []
+    for choice in itertools.product((0, 1), repeat=len(uncertain)):
+        values = list(lows)
+        for k, c in zip(uncertain, choice):
+            values[k] = highs[k] if c else lows[k]
+        den_desc = [Fraction(1)] + values[:n]
+        num_desc = values[n:]
+        alpha = den_desc[::-1][:n]  # α_0 … α_{n−1}
+        beta = list(num_desc[::-1]) + [Fraction(0)] * (n - len(num_desc))  # β_0 … β_{n−1}
+        size = n + nc
+        A = [[Fraction(0)] * size for _ in range(size)]
+        for i in range(n - 1):
+            A[i][i + 1] = Fraction(1)
+        for k in range(n):
+            A[n - 1][k] = -alpha[k] - Dc * beta[k]  # A_p − B_p D_c C_p
+        for k in range(nc):
+            A[n - 1][n + k] = Cc[k]  # B_p C_c
+            for j in range(nc):
+                A[n + k][n + j] = Ac[k][j]
+            for j in range(n):
+                A[n + k][j] = -Bc[k] * beta[j]  # −B_c C_p
+        matrices.append(tuple(tuple(row) for row in A))
+        vertices.append(tuple(values))
+    return ClosedLoopVertices(
+        matrices=tuple(matrices),
+        parameters=tuple(names),
+        vertices=tuple(vertices),
+        box=box,
+        plant_states=n,
+        controller_states=nc,
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class LyapunovCertificate:
+    """Outcome of the quadratic-stability test.
+
+    Attributes
+    ----------
+    verdict : Verdict
+        ``CERTIFIED`` only after the exact re-check passed; otherwise
+        ``NOT_CERTIFIED`` (never ``COUNTEREXAMPLE``: quadratic stability is
+        sufficient, not necessary).
+    P : Matrix or None
+        The exact symmetric ``P`` that passed (or, when the re-check failed,
+        the rounded candidate that was rejected); None when the solver gave none.
+    margin : Fraction
+        The margin checked: ``P − margin·I ≻ 0`` and
+        ``−(A_iᵀP + PA_i) − margin·I ≻ 0`` for every vertex.
+    reason : str
+        Why, in one sentence.
+    solver_status : str
+        The raw solver status.
+    margin_found : float or None
+        The solver's optimal margin ``t*`` (with ``P ⪯ I``).
+    solver, solver_version, cvxpy_version : str
+    iterations : int or None
+    solve_time : float or None
+        Seconds in the solver adapter.
+    vertex_count : int
+    """
+
+    verdict: Verdict
+    P: Matrix | None
+    margin: Fraction
+    reason: str
+    solver_status: str
+    margin_found: float | None
+    solver: str
+    solver_version: str
+    cvxpy_version: str
+    iterations: int | None
+    solve_time: float | None
+    vertex_count: int
+
+
+def positive_definite_pivots(M: Sequence[Sequence[Fraction]]) -> tuple[tuple[Fraction, ...], int | None]:
+    """Exact LDLᵀ pivots of a symmetric matrix, stopping at the first one ``<= 0``.
+
+    A symmetric matrix is positive definite iff every pivot of its LDLᵀ
+    factorization without pivoting is positive (equivalently, all leading
+    principal minors are positive — Sylvester's criterion; the k-th pivot is
+    the ratio of the k-th to the (k−1)-th leading minor).
+
+    Parameters
+    ----------
+    M : square matrix of Fraction
+        Assumed symmetric (the caller checks).
+
+    Returns
+    -------
+    pivots : tuple of Fraction
+        The pivots computed, up to and including the first non-positive one.
+    failed_at : int or None
+        Index of the first non-positive pivot, or None if ``M ≻ 0``.
+
+    Examples
+    --------
+    >>> F = Fraction
+    >>> positive_definite_pivots([[F(2), F(1)], [F(1), F(2)]])
+    ((Fraction(2, 1), Fraction(3, 2)), None)
+    >>> positive_definite_pivots([[F(1), F(2)], [F(2), F(1)]])[1]
+    1
+    """
+    work = [list(row) for row in M]
+    n = len(work)
+    pivots = []
+    for k in range(n):
+        d = work[k][k]
+        pivots.append(d)
+        if d <= 0:
+            return tuple(pivots), k
+        for i in range(k + 1, n):
+            f = work[i][k] / d
+            if f:
+                row_i, row_k = work[i], work[k]
+                for j in range(k + 1, n):
+                    row_i[j] -= f * row_k[j]
+    return tuple(pivots), None
+
+
+def _as_matrices(vertex_matrices) -> tuple[Matrix, ...]:
+    source = vertex_matrices.matrices if isinstance(vertex_matrices, ClosedLoopVertices) else vertex_matrices
+    mats = []
+    for i, A in enumerate(source):
+        rows = tuple(exact_tuple(row, f"vertex_matrices[{i}]") for row in A)
+        n = len(rows)
+        if n == 0 or any(len(r) != n for r in rows):
+            raise VerifyError(f"vertex_matrices[{i}]", "must be a nonempty square matrix")
+        mats.append(rows)
+    if not mats:
+        raise VerifyError("vertex_matrices", "is empty; give at least one matrix")
+    if len({len(A) for A in mats}) != 1:
+        raise VerifyError("vertex_matrices", "matrices have different sizes; all must be equal")
+    return tuple(mats)
+
+
+def _exact_check(mats: Sequence[Matrix], P: Matrix, margin: Fraction) -> str | None:
+    """None if P certifies every matrix with the margin, else the reason."""
+    n = len(mats[0])
+    if len(P) != n or any(len(r) != n for r in P):
+        return f"P is not {n}×{n}"
+    for i in range(n):
+        for j in range(i + 1, n):
+            if P[i][j] != P[j][i]:
+                return f"P is not symmetric at ({i}, {j})"
+    shifted = [[P[i][j] - (margin if i == j else 0) for j in range(n)] for i in range(n)]
+    pivots, failed = positive_definite_pivots(shifted)
+    if failed is not None:
+        return f"P − margin·I is not positive definite: LDLᵀ pivot {failed} is {pivots[failed]}"
+    for v, A in enumerate(mats):
+        # Q = −(AᵀP + PA) − margin·I
+        PA = [[sum(P[i][k] * A[k][j] for k in range(n)) for j in range(n)] for i in range(n)]
+        Q = [
+            [-(PA[j][i] + PA[i][j]) - (margin if i == j else 0) for j in range(n)]
+            for i in range(n)
+        ]
+        pivots, failed = positive_definite_pivots(Q)
+        if failed is not None:
+            return (
+                f"vertex {v}: −(AᵀP + PA) − margin·I is not positive definite: "
+                f"LDLᵀ pivot {failed} is {float(pivots[failed]):.6g}"
+            )
+    return None
+
+
+def _margin(margin: object) -> Fraction:
+    value = exact(margin, "margin")
+    if value <= 0:
+        raise VerifyError("margin", f"is {value}; the margin must be > 0")
+    return value
+
+
+def check_lyapunov(vertex_matrices, P: Sequence[Sequence[object]], margin: object) -> bool:
+    """Exactly re-check a Lyapunov certificate: ``P ≻ margin·I`` and ``−(AᵢᵀP + PAᵢ) ≻ margin·I``.
+
+    Usable from a certificate file: everything is exact rational arithmetic,
+    no solver is involved.
+
+    Parameters
+    ----------
+    vertex_matrices : ClosedLoopVertices or sequence of square matrices
+        Exact matrices (entries int, Fraction or rational strings).
+    P : square matrix of numbers
+        The claimed Lyapunov matrix; must be exactly symmetric.
+    margin : number
+        ``> 0``.
+
+    Returns
+    -------
+    bool
+        True iff ``P`` is symmetric, ``P − margin·I`` is positive definite and
+        so is ``−(AᵢᵀP + PAᵢ) − margin·I`` for every ``Aᵢ``.
+
+    Examples
+    --------
+    >>> check_lyapunov([[[-1, 0], [0, -2]]], [[1, 0], [0, 1]], "1/10")
+    True
+    >>> check_lyapunov([[[1, 0], [0, -2]]], [[1, 0], [0, 1]], "1/10")
+    False
+    """
+    mats = _as_matrices(vertex_matrices)
+    P_exact = tuple(exact_tuple(row, "P") for row in P)
+    return _exact_check(mats, P_exact, _margin(margin)) is None
+
+
+def _rationalize(P: Sequence[Sequence[float]], denominator: int) -> Matrix:
+    n = len(P)
+    out = [[Fraction(0)] * n for _ in range(n)]
+    for i in range(n):
+        for j in range(i, n):
+            value = Fraction((P[i][j] + P[j][i]) / 2).limit_denominator(denominator)
+            out[i][j] = out[j][i] = value
+    return tuple(tuple(row) for row in out)
+
+
+def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertificate:
+    """Certify quadratic stability: one ``P`` for every vertex matrix, re-checked exactly.
+
+    The SDP (:func:`verify.lmi_solver.solve_common_lyapunov`, Clarabel) gives
+    a candidate ``P`` with the largest margin ``t*`` under ``P ⪯ I``. If the
+    solver's status is not ``optimal`` the verdict is ``NOT_CERTIFIED``. If
+    ``t* < margin`` no common quadratic Lyapunov function with that margin
+    exists (up to solver accuracy): ``NOT_CERTIFIED``. Otherwise ``P`` is
+    rounded to rationals with denominators up to ``10^3, 10^6, 10^9, 10^12``
+    in turn, symmetrized exactly, and :func:`check_lyapunov` decides; only a
+    passing exact check gives ``CERTIFIED``.
+
+    Parameters
+    ----------
+    vertex_matrices : ClosedLoopVertices or sequence of square matrices
+        Exact vertex matrices (e.g. from :func:`closed_loop_vertex_matrices`).
+    margin : number
+        ``> 0``; the certificate proves ``P ≻ margin·I`` and
+        ``AᵢᵀP + PAᵢ ≺ −margin·I``. Recorded in the result.
+
+    Returns
+    -------
+    LyapunovCertificate
+
+    Examples
+    --------
+    >>> cert = quadratic_stability([[[-1, 3], [0, -1]]], margin="1/1000")
+    >>> cert.verdict.value
+    'certified'
+    >>> cert = quadratic_stability([[[-1, 10], [0, -1]], [[-1, 0], [10, -1]]], margin="1/1000")
+    >>> cert.verdict.value, "sufficient, not necessary" in cert.reason
+    ('not_certified', True)
+    """
+    mats = _as_matrices(vertex_matrices)
+    m = _margin(margin)
+    floats = [np.array([[float(x) for x in row] for row in A]) for A in mats]
+    sol = lmi_solver.solve_common_lyapunov(floats)
+
+    def result(verdict: Verdict, P: Matrix | None, reason: str) -> LyapunovCertificate:
+        return LyapunovCertificate(
+            verdict=verdict, P=P, margin=m, reason=reason,
+            solver_status=sol.solver_status, margin_found=sol.margin_found,
+            solver=sol.solver, solver_version=sol.solver_version,
+            cvxpy_version=sol.cvxpy_version, iterations=sol.iterations,
+            solve_time=sol.solve_time, vertex_count=len(mats),
+        )
+
+    no_cqlf = (
+        "no common quadratic Lyapunov function found (quadratic stability is sufficient, "
+        "not necessary; the family may still be robustly stable)"
+    )
+    if sol.status is lmi_solver.LMIStatus.INFEASIBLE:
+        return result(Verdict.NOT_CERTIFIED, None, no_cqlf)
+    if sol.status is not lmi_solver.LMIStatus.CANDIDATE:
+        return result(Verdict.NOT_CERTIFIED, None, f"not certified: {sol.message}")
+    if sol.P is None or sol.margin_found is None:  # CANDIDATE guarantees both; stay safe
+        return result(Verdict.NOT_CERTIFIED, None, "not certified: the solver returned no P")
+    if sol.margin_found < float(m):
+        return result(
+            Verdict.NOT_CERTIFIED, None,
+            f"{no_cqlf}: best margin {sol.margin_found:.3g} < required {float(m):.3g}",
+        )
+    last_reason, last_P = "", None
+    for denominator in ROUNDING_DENOMINATORS:
+        P = _rationalize(sol.P, denominator)
+        reason = _exact_check(mats, P, m)
+        if reason is None:
+            return result(
+                Verdict.CERTIFIED, P,
+                f"common quadratic Lyapunov function verified exactly at all {len(mats)} vertices "
+                f"(P rounded to denominators <= {denominator})",
+            )
+        last_reason, last_P = reason, P
+    return result(
+        Verdict.NOT_CERTIFIED, last_P,
+        f"the solver's P failed the exact re-check after rounding: {last_reason}",
+    )
