@@ -121,6 +121,8 @@ class IntervalPoly:
         tolerance : number or sequence of numbers
             Relative tolerance ``t >= 0``, one for all coefficients or one per
             coefficient. Negative nominal coefficients get ``[c(1+t), c(1-t)]``.
+        field : str
+            Name of the family used in error messages.
         """
         nominal = exact_tuple(coeffs, field)
         if isinstance(tolerance, (list, tuple)):

@@ -101,6 +101,8 @@ class Poly:
     ----------
     coeffs : sequence of numbers
         ``coeffs[0] * s**n + ... + coeffs[n]``; converted with :func:`exact`.
+    field : str
+        Name used in error messages (an index is appended, ``den[2]``).
 
     Examples
     --------
