@@ -306,6 +306,8 @@ class LyapunovCertificate:
     solve_time : float or None
         Seconds in the solver adapter.
     vertex_count : int
+        Number of vertex matrices given (identical ones are solved and
+        checked once).
     """
 
     verdict: Verdict
@@ -495,7 +497,9 @@ def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertifica
     >>> cert.verdict.value, "sufficient, not necessary" in cert.reason
     ('not_certified', True)
     """
-    mats = _as_matrices(vertex_matrices)
+    given = _as_matrices(vertex_matrices)
+    # vertices that give the same matrix (e.g. den[n]/den[0] and num[0]/den[0] enter only as a sum) once
+    mats = tuple(dict.fromkeys(given))
     m = _margin(margin)
     floats = [np.array([[float(x) for x in row] for row in A]) for A in mats]
     sol = lmi_solver.solve_common_lyapunov(floats)
@@ -506,7 +510,7 @@ def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertifica
             solver_status=sol.solver_status, margin_found=sol.margin_found,
             solver=sol.solver, solver_version=sol.solver_version,
             cvxpy_version=sol.cvxpy_version, iterations=sol.iterations,
-            solve_time=sol.solve_time, vertex_count=len(mats),
+            solve_time=sol.solve_time, vertex_count=len(given),
         )
 
     no_cqlf = (
@@ -531,7 +535,7 @@ def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertifica
         if reason is None:
             return result(
                 Verdict.CERTIFIED, P,
-                f"common quadratic Lyapunov function verified exactly at all {len(mats)} vertices "
+                f"common quadratic Lyapunov function verified exactly at all {len(given)} vertices "
                 f"(P rounded to denominators <= {denominator})",
             )
         last_reason, last_P = reason, P

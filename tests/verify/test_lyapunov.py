@@ -132,6 +132,33 @@ def test_interval_plant_with_gain_is_certified_and_samples_are_stable():
         assert np.linalg.eigvalsh(A.T @ Pf + Pf @ A).max() < 0
 
 
+def test_quadratic_stability_is_sufficient_not_necessary_on_the_paper_plant():
+    # 24/(s^3 + 9 s^2 + 26 s + 24) with unit feedback: δ = s^3 + a2 s^2 + a1 s + (a0 + b).
+    # Kharitonov's theorem (independent method) proves the ±20 % family robustly
+    # stable, yet no common quadratic Lyapunov function exists for its box
+    # (confirmed infeasible by a second solver, SCS, below); at ±1 % one exists.
+    from design.interval import IntervalPoly
+    from verify.routh import is_hurwitz
+
+    wide = IntervalPlant.from_nominal([24], [1, 9, 26, 24], F(1, 5))
+    lo, hi = wide.den.lower, wide.den.upper
+    delta = IntervalPoly(lo[:3] + (lo[3] + wide.num.lower[0],), hi[:3] + (hi[3] + wide.num.upper[0],))
+    assert all(is_hurwitz(k) for k in delta.kharitonov().values())
+    cl = closed_loop_vertex_matrices(wide, [1], [1])
+    cert = quadratic_stability(cl, margin=MARGIN)
+    assert cert.verdict is Verdict.NOT_CERTIFIED and cert.verdict is not Verdict.COUNTEREXAMPLE
+    assert "sufficient, not necessary" in cert.reason
+    cvxpy = pytest.importorskip("cvxpy")
+    X = cvxpy.Variable((3, 3), symmetric=True)
+    cons = [X >> np.eye(3)] + [-(_float(A).T @ X + X @ _float(A)) >> 1e-3 * np.eye(3) for A in cl.matrices]
+    problem = cvxpy.Problem(cvxpy.Minimize(cvxpy.trace(X)), cons)
+    problem.solve(solver="SCS")
+    assert problem.status in ("infeasible", "infeasible_inaccurate")
+    narrow = IntervalPlant.from_nominal([24], [1, 9, 26, 24], F(1, 100))
+    cert = quadratic_stability(closed_loop_vertex_matrices(narrow, [1], [1]), margin=MARGIN)
+    assert cert.verdict is Verdict.CERTIFIED and cert.vertex_count == 16
+
+
 def test_unstable_vertex_is_not_certified():
     # 1/(s^2 + a1 s + 1) with a1 ∈ [−1, 2] and unit gain: a1 = −1 is unstable
     plant = IntervalPlant.from_bounds([[1, 1]], [[1, 1], [-1, 2], [1, 1]])
@@ -274,3 +301,32 @@ def test_result_is_frozen():
     with pytest.raises(AttributeError):
         cert.verdict = Verdict.CERTIFIED
     assert isinstance(closed_loop_vertex_matrices(IntervalPlant.fixed([1], [1, 1]), [1], [1]), ClosedLoopVertices)
+
+
+def test_property_certified_families_have_stable_sampled_members():
+    # seeded: random second- and third-order boxes with a PI controller; whenever
+    # the certificate says CERTIFIED, 200 sampled members have all eigenvalues in
+    # the open left half-plane (numpy, an independent method)
+    rng = np.random.default_rng(2026)
+    certified = 0
+    for case in range(20):
+        order = 2 + case % 2
+        nominal = [1] + [int(x) for x in rng.integers(2, 12, size=order)]
+        tol = F(int(rng.integers(1, 15)), 100)
+        plant = IntervalPlant.from_nominal([int(rng.integers(1, 10))], nominal, tol)
+        kp, ki = F(int(rng.integers(1, 20)), 10), F(int(rng.integers(0, 10)), 10)
+        cl = closed_loop_vertex_matrices(plant, [kp, ki], [1, 0])
+        cert = quadratic_stability(cl, margin=MARGIN)
+        if cert.verdict is not Verdict.CERTIFIED:
+            continue
+        certified += 1
+        assert check_lyapunov(cl, cert.P, MARGIN)
+        lo, hi = np.array([float(x) for x in plant.den.lower]), np.array([float(x) for x in plant.den.upper])
+        blo, bhi = float(plant.num.lower[0]), float(plant.num.upper[0])
+        for _ in range(200):
+            den = rng.uniform(lo, hi)
+            b = rng.uniform(blo, bhi)
+            # δ = s·D + b (kp s + ki)
+            delta = np.polyadd(np.polymul([1, 0], den), b * np.array([float(kp), float(ki)]))
+            assert np.roots(delta).real.max() < 0
+    assert certified >= 5, f"only {certified} of 20 random cases certified; the test checks too little"
