@@ -1,0 +1,160 @@
+"""Text, LaTeX and JSON renderings of derived expressions.
+
+Renderers only render: the data are :class:`Section` values built by the
+caller (e.g. :mod:`reports.derive_cmd`) from the derivations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Sequence
+
+import sympy as sp
+
+from ..polynomial import Poly, format_poly
+from ._common import s
+
+__all__ = ["Entry", "Section", "to_text", "to_latex", "render_text", "render_latex", "render_json"]
+
+_LATEX_NAMES = {sp.Symbol("int_e"): r"\int e\,dt", sp.Symbol("sigma"): r"\sigma"}
+
+
+@dataclass(frozen=True, slots=True)
+class Entry:
+    """One derived quantity.
+
+    Attributes
+    ----------
+    label : str
+        Its name, e.g. ``"y/r"`` or ``"u_eq"``.
+    value : sympy.Expr, Poly, number or str
+    note : str
+        A short remark shown after the value (may be empty).
+    """
+
+    label: str
+    value: object
+    note: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class Section:
+    """A titled group of entries."""
+
+    title: str
+    entries: tuple[Entry, ...]
+
+
+def _numeric_rational(expr: sp.Expr) -> tuple[Poly, Poly] | None:
+    """``(num, den)`` if ``expr`` is a rational function of s with rational coefficients."""
+    if not isinstance(expr, sp.Expr) or expr.free_symbols - {s} or s not in expr.free_symbols:
+        return None
+    num, den = sp.fraction(sp.cancel(expr))
+    try:
+        pn, pd = sp.Poly(num, s), sp.Poly(den, s)
+    except sp.PolynomialError:
+        return None
+    coeffs = pn.all_coeffs() + pd.all_coeffs()
+    if not all(c.is_Rational for c in coeffs):
+        return None
+    lead = pd.LC()
+    pn, pd = pn * (1 / lead), pd * (1 / lead)  # monic denominator
+    conv = lambda p: Poly([Fraction(int(c.p), int(c.q)) for c in p.all_coeffs()])  # noqa: E731
+    return conv(pn), conv(pd)
+
+
+def to_text(value: object) -> str:
+    """Plain text: a numeric rational function of s as ``(num) / (den)``, else sympy's ``str``."""
+    if isinstance(value, Poly):
+        return format_poly(value.coeffs)
+    if isinstance(value, sp.Expr):
+        pair = _numeric_rational(value)
+        if pair is not None:
+            num, den = pair
+            if den.coeffs == (Fraction(1),):
+                return format_poly(num.coeffs)
+            return f"({format_poly(num.coeffs)}) / ({format_poly(den.coeffs)})"
+        return sp.sstr(value)
+    return str(value)
+
+
+def to_latex(value: object) -> str:
+    """LaTeX of an expression, polynomial or number (``int_e`` shown as ``\\int e\\,dt``)."""
+    if isinstance(value, Poly):
+        value = sp.Poly([sp.Rational(c.numerator, c.denominator) for c in value.coeffs], s).as_expr()
+    if isinstance(value, sp.Expr):
+        pair = _numeric_rational(value)
+        if pair is not None:
+            num, den = (_poly_latex(p) for p in pair)
+            return num if den == "1" else f"\\frac{{{num}}}{{{den}}}"
+    if isinstance(value, sp.Basic):
+        return sp.latex(value, symbol_names=_LATEX_NAMES)
+    if isinstance(value, str):
+        return r"\text{" + value.replace("_", r"\_") + "}"
+    return sp.latex(sp.sympify(value))
+
+
+def _poly_latex(p: Poly) -> str:
+    expr = sp.Poly([sp.Rational(c.numerator, c.denominator) for c in p.coeffs], s).as_expr()
+    return sp.latex(expr)
+
+
+def render_text(sections: Sequence[Section], title: str = "") -> str:
+    """Readable text, one ``label = value`` line per entry."""
+    lines = [title, "=" * len(title)] if title else []
+    for sec in sections:
+        lines += ["", sec.title, "-" * len(sec.title)]
+        for e in sec.entries:
+            line = f"{e.label} = {to_text(e.value)}"
+            if e.note:
+                line += f"    ({e.note})"
+            lines.append(line)
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def _latex_label(label: str) -> str:
+    return r"\text{" + label.replace("_", r"\_").replace("|", r"$|$") + "}"
+
+
+def render_latex(sections: Sequence[Section], title: str = "") -> str:
+    """A LaTeX fragment: one ``\\subsection*`` and one ``align*`` per section."""
+    out = [f"\\section*{{{title}}}"] if title else []
+    for sec in sections:
+        out.append(f"\\subsection*{{{sec.title}}}")
+        out.append(r"\begin{align*}")
+        rows = [f"{_latex_label(e.label)} &= {to_latex(e.value)}" for e in sec.entries]
+        out.append(" \\\\\n".join(rows))
+        out.append(r"\end{align*}")
+    return "\n".join(out) + "\n"
+
+
+def _json_value(value: object) -> dict:
+    out: dict = {"text": to_text(value), "latex": to_latex(value)}
+    if isinstance(value, Poly):
+        out["coefficients"] = [str(c) for c in value.coeffs]
+    elif isinstance(value, sp.Expr):
+        pair = _numeric_rational(value)
+        if pair is not None:
+            out["num"] = [str(c) for c in pair[0].coeffs]
+            out["den"] = [str(c) for c in pair[1].coeffs]
+    elif isinstance(value, (int, float)):
+        out["value"] = value
+    return out
+
+
+def render_json(sections: Sequence[Section], title: str = "") -> dict:
+    """A JSON-ready dict: ``{"title", "sections": [{"title", "entries": [{"label", "text", "latex", …}]}]}``.
+
+    Exact coefficients are strings (``"3/2500"``), descending powers of s.
+    """
+    return {
+        "title": title,
+        "sections": [
+            {
+                "title": sec.title,
+                "entries": [{"label": e.label, **_json_value(e.value), "note": e.note} for e in sec.entries],
+            }
+            for sec in sections
+        ],
+    }
