@@ -482,7 +482,11 @@ def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertifica
         Exact vertex matrices (e.g. from :func:`closed_loop_vertex_matrices`).
     margin : number
         ``> 0``; the certificate proves ``P ≻ margin·I`` and
-        ``AᵢᵀP + PAᵢ ≺ −margin·I``. Recorded in the result.
+        ``AᵢᵀP + PAᵢ ≺ −margin·I``. Recorded in the result. The LMI is
+        homogeneous in ``P``, so the margin is meaningful relative to the
+        search's normalization ``P ⪯ I`` (then ``t*`` bounds the decay rate
+        of ``xᵀPx`` from below); the exact re-check itself needs no
+        normalization and is a proof for any margin ``> 0``.
 
     Returns
     -------
