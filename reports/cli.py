@@ -84,10 +84,20 @@ def study(
 
 
 @app.command()
-def derive(path: Path = STUDY_ARG, as_json: bool = JSON_OPT) -> None:
+def derive(
+    path: Path = STUDY_ARG,
+    as_json: bool = JSON_OPT,
+    latex: bool = typer.Option(False, "--latex", help="Print LaTeX instead of text."),
+) -> None:
     """Derive the symbolic closed-loop functions and equivalent controls."""
-    _load(path)
-    _not_built("derive")
+    from .derive_cmd import derive_output
+
+    study_ = _load(path)
+    try:
+        text = derive_output(study_, latex=latex, as_json=as_json)
+    except (ValueError, TypeError) as e:
+        _fail(e)
+    typer.echo(text, nl=False)
 
 
 @app.command()
@@ -105,10 +115,26 @@ def simulate(path: Path = STUDY_ARG, as_json: bool = JSON_OPT) -> None:
 
 
 @app.command()
-def verify(path: Path = STUDY_ARG, as_json: bool = JSON_OPT) -> None:
+def verify(
+    path: Path = STUDY_ARG,
+    as_json: bool = JSON_OPT,
+    out: Optional[Path] = typer.Option(
+        None, "--out", metavar="DIR", help="Directory for certificate.json (created if needed)."
+    ),
+    lyapunov: bool = typer.Option(False, "--lyapunov", help="Also search common quadratic Lyapunov functions."),
+) -> None:
     """Certify every fully specified controller over the whole plant family."""
-    _load(path)
-    _not_built("verify")
+    from .verify_cmd import run_verify
+
+    study_ = _load(path)
+    try:
+        code, text = run_verify(study_, as_json=as_json, out=out, lyapunov=lyapunov)
+    except OSError as e:
+        _fail(f"cannot write to {out}: {e.strerror or e}")
+    except (ValueError, TypeError) as e:
+        _fail(e)
+    typer.echo(text)
+    raise typer.Exit(code)
 
 
 def _read_certificate(path: Path) -> dict[str, Any]:
@@ -131,8 +157,12 @@ def check(
     as_json: bool = JSON_OPT,
 ) -> None:
     """Re-verify a certificate file from its own contents."""
+    from .verify_cmd import run_check
+
     _read_certificate(certificate)
-    _not_built("check")
+    code, text = run_check(certificate, as_json=as_json)
+    typer.echo(text)
+    raise typer.Exit(code)
 
 
 def main(argv: Optional[list[str]] = None) -> None:

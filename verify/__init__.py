@@ -9,6 +9,14 @@ from .kharitonov import Counterexample, KharitonovResult, interval_hurwitz
 from .roots import max_real_root
 from .routh import RouthResult, is_hurwitz, routh_hurwitz, routh_table
 from .verdict import Verdict
+from .closed_loop import (
+    ClosedLoop, DisturbanceObserver, LinearController, closed_loop, controller_from_params,
+    disturbance_observer, pid, transfer_function, with_low_pass,
+)
+from .segments import SegmentAnalysis, decide_segments, generalized_kharitonov_segments, segment_hurwitz
+from .falsify import Falsification, falsify
+from .certify import Certificate, certify
+from .certificate import CheckResult, check_certificate
 
 __all__ = [
     "VerifyError",
@@ -16,4 +24,10 @@ __all__ = [
     "max_real_root",
     "RouthResult", "is_hurwitz", "routh_hurwitz", "routh_table",
     "Verdict",
+    "ClosedLoop", "DisturbanceObserver", "LinearController", "closed_loop", "controller_from_params",
+    "disturbance_observer", "pid", "transfer_function", "with_low_pass",
+    "SegmentAnalysis", "decide_segments", "generalized_kharitonov_segments", "segment_hurwitz",
+    "Falsification", "falsify",
+    "Certificate", "certify",
+    "CheckResult", "check_certificate",
 ]

@@ -1,0 +1,290 @@
+"""``dobsmc verify`` and ``dobsmc check``: robust-stability certificates of a study.
+
+:func:`verify_study` is the pure function (a study in, frozen results out);
+:func:`run_verify` and :func:`run_check` are what the command line calls.
+
+``dobsmc verify STUDY.toml [--json] [--out DIR] [--lyapunov]``
+
+1. *Validation first*: every controller's linear loop is built — exact
+   controller, DOB (buildability), closed-loop degree invariance — before
+   anything is certified; any error is bad input (exit 2, one line naming the
+   key, no certificate written).
+2. Each fully specified controller is certified (:func:`verify.certify.certify`)
+   with the study's ``[verification]`` tolerances. A controller with gains
+   left out is reported as not certified, reason ``"gains not given"``. The
+   plain SMC (``sign`` switching) has no linear loop: not certified, with the
+   reason (its reaching condition needs a declared operating region, which
+   the study schema does not have).
+3. With ``--out DIR`` one file ``DIR/certificate.json`` holds the
+   certificates of all controllers (:mod:`verify.certificate`).
+
+Exit codes: 0 every controller certified, 1 some not, 2 bad input.
+``dobsmc check CERTIFICATE.json``: 0 valid, 1 invalid, 2 unreadable.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+from design.plant import IntervalPlant
+from verify.certificate import (
+    certificate_document, certificate_entry, check_certificate, not_verified_entry, write_certificate_file,
+)
+from verify.certify import Certificate, certify
+from verify.closed_loop import (
+    DisturbanceObserver, LinearController, binomial_q_filter, closed_loop, controller_from_params, missing_gains,
+)
+from verify.errors import VerifyError
+
+from .errors import StudyError
+from .study import ControllerSpec, Study
+
+__all__ = ["ControllerVerification", "dob_from_spec", "verify_study", "verify_json", "run_verify", "run_check"]
+
+EXIT_OK, EXIT_NOT_CERTIFIED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+@dataclass(frozen=True, slots=True)
+class ControllerVerification:
+    """The verification of one controller of a study.
+
+    Attributes
+    ----------
+    spec : ControllerSpec
+    certificate : Certificate or None
+        None when the controller was not verified (see ``reason``).
+    reason : str
+        Why it was not verified; empty when ``certificate`` is given.
+    """
+
+    spec: ControllerSpec
+    certificate: Certificate | None
+    reason: str = ""
+
+    @property
+    def certified(self) -> bool:
+        """True iff a certificate with verdict ``CERTIFIED`` exists."""
+        return self.certificate is not None and self.certificate.certified
+
+
+def dob_from_spec(study: Study) -> DisturbanceObserver | None:
+    """The verifier's own exact DOB from the study's ``[dob]`` (None without one).
+
+    Parameters
+    ----------
+    study : Study
+
+    Returns
+    -------
+    DisturbanceObserver or None
+    """
+    spec = study.dob
+    if spec is None:
+        return None
+    if spec.q is not None:
+        nq, dq = spec.q.num, spec.q.den
+    else:
+        nq, dq = binomial_q_filter(spec.q_order, spec.q_tau, spec.q_relative_degree, spec.q_coefficients)
+    return DisturbanceObserver(spec.pn.num, spec.pn.den, nq, dq)
+
+
+def _at(error: VerifyError, index: int) -> StudyError:
+    field = error.field or "controller"
+    if field.startswith("controller."):
+        field = f"controller[{index}]." + field[len("controller."):]
+    elif field == "controller":
+        field = f"controller[{index}]"
+    return StudyError(field, error.detail)
+
+
+def _linear(spec: ControllerSpec, plant: IntervalPlant) -> LinearController | str:
+    """The controller's linear loop, or the reason there is none."""
+    if spec.type == "smc":
+        return ("sign switching (plain SMC) is not a linear loop; its reaching condition needs a declared "
+                "operating region (eta and state bounds), which the study does not give")
+    return controller_from_params(spec.type, spec.params, plant=plant, lpf_tau=spec.lpf_tau)
+
+
+def verify_study(study: Study, *, lyapunov: bool = False) -> tuple[ControllerVerification, ...]:
+    """Certify every fully specified controller of a study.
+
+    Parameters
+    ----------
+    study : Study
+    lyapunov : bool
+        Also search a common quadratic Lyapunov function (``lmi_margin`` of
+        the study; supplementary to the exact segment decision).
+
+    Returns
+    -------
+    tuple of ControllerVerification
+
+    Raises
+    ------
+    StudyError
+        For a loop that cannot be built or is not degree invariant, naming
+        ``controller[i]`` or ``dob`` — raised before anything is certified.
+    """
+    plant = study.plant.family
+    try:
+        dob = dob_from_spec(study)
+    except VerifyError as e:
+        raise StudyError(e.field or "dob", e.detail) from e
+    v = study.verification
+    planned: list[tuple[ControllerSpec, Any]] = []
+    for i, spec in enumerate(study.controllers):
+        if missing_gains(spec.type, spec.params):
+            planned.append((spec, "gains not given"))
+            continue
+        try:
+            linear = _linear(spec, plant)
+            if isinstance(linear, LinearController):
+                closed_loop(plant, linear, dob=dob if spec.dob else None)
+        except VerifyError as e:
+            raise _at(e, i) from e
+        planned.append((spec, linear))
+    out = []
+    for spec, linear in planned:
+        if isinstance(linear, str):
+            out.append(ControllerVerification(spec, None, linear))
+            continue
+        cert = certify(plant, linear, dob=dob if spec.dob else None, margin=v.margin, samples=v.samples,
+                       seed=v.seed, lmi_margin=v.lmi_margin if lyapunov else None, name=spec.name)
+        out.append(ControllerVerification(spec, cert))
+    return tuple(out)
+
+
+def _cx_json(cx: dict | None) -> dict | None:
+    if cx is None:
+        return None
+    root = complex(cx["root"])
+    return {"num": [float(c) for c in cx["num"]], "den": [float(c) for c in cx["den"]],
+            "root": [root.real, root.imag],
+            "num_exact": [str(Fraction(c)) for c in cx["num"]], "den_exact": [str(Fraction(c)) for c in cx["den"]],
+            "source": cx.get("source", "")}
+
+
+def verify_json(results: tuple[ControllerVerification, ...]) -> dict:
+    """The ``--json`` object ``{"controllers": [...]}`` of :func:`verify_study`'s results.
+
+    Parameters
+    ----------
+    results : tuple of ControllerVerification
+
+    Returns
+    -------
+    dict
+    """
+    rows = []
+    for r in results:
+        c = r.certificate
+        row = {"name": r.spec.name, "type": r.spec.type, "certified": r.certified,
+               "verdict": "not_certified" if c is None else c.verdict.value,
+               "method": None if c is None else c.method,
+               "reason": r.reason if c is None else c.reason,
+               "counterexample": None if c is None else _cx_json(c.counterexample),
+               "dob": r.spec.dob, "lpf_tau": r.spec.lpf_tau}
+        if c is not None:
+            seg = c.segments
+            row["vertices_alone_pass"] = c.vertices_alone_pass
+            row["margin"] = float(c.margin)
+            row["stability_margin_estimate"] = None if seg is None else -seg.sampled_max_real_root
+            lyap = c.lyapunov
+            row["lyapunov"] = None if lyap is None else (lyap if isinstance(lyap, str) else lyap.verdict.value)
+        rows.append(row)
+    return {"controllers": rows}
+
+
+def _document(study: Study, results: tuple[ControllerVerification, ...]) -> dict:
+    entries = []
+    for r in results:
+        if r.certificate is None:
+            entries.append(not_verified_entry(r.spec.name, r.spec.type, r.reason))
+        else:
+            entries.append(certificate_entry(r.certificate, kind=r.spec.type))
+    return certificate_document(entries, study=study.name)
+
+
+def _text(results: tuple[ControllerVerification, ...]) -> list[str]:
+    lines = []
+    for r in results:
+        c = r.certificate
+        if c is None:
+            lines.append(f"{r.spec.name} ({r.spec.type}): not certified — {r.reason}")
+            continue
+        lines.append(f"{r.spec.name} ({r.spec.type}): {c.verdict.value} — {c.reason}")
+        lines.append(f"  method: {c.method}")
+        if c.counterexample is not None:
+            cx = c.counterexample
+            lines.append(f"  counterexample: num={[float(x) for x in cx['num']]}, den={[float(x) for x in cx['den']]}, "
+                         f"root={complex(cx['root']):.6g}")
+            if c.vertices_alone_pass:
+                lines.append("  note: every vertex plant is stable — checking vertices alone would have passed")
+    return lines
+
+
+def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool = False) -> tuple[int, str]:
+    """Run ``dobsmc verify`` on a loaded study.
+
+    Parameters
+    ----------
+    study : Study
+    as_json : bool
+        Print the JSON object instead of text.
+    out : Path or None
+        Directory for ``certificate.json`` (created if needed).
+    lyapunov : bool
+        Also search Lyapunov certificates.
+
+    Returns
+    -------
+    (int, str)
+        Exit code and the text to print on stdout.
+
+    Raises
+    ------
+    StudyError
+        Bad input (exit 2; nothing written).
+    OSError
+        If ``out`` cannot be written.
+    """
+    results = verify_study(study, lyapunov=lyapunov)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        write_certificate_file(out / "certificate.json", _document(study, results))
+    text = json.dumps(verify_json(results), indent=2) if as_json else "\n".join(_text(results))
+    code = EXIT_OK if all(r.certified for r in results) else EXIT_NOT_CERTIFIED
+    return code, text
+
+
+def run_check(path: Path, *, as_json: bool) -> tuple[int, str]:
+    """Run ``dobsmc check`` on a certificate file.
+
+    Parameters
+    ----------
+    path : Path
+    as_json : bool
+
+    Returns
+    -------
+    (int, str)
+        Exit code (0 valid, 1 invalid) and the text to print.
+
+    Raises
+    ------
+    OSError, ValueError
+        Unreadable file or not JSON (the caller maps them to exit 2).
+    """
+    result = check_certificate(path)
+    if as_json:
+        text = json.dumps({"valid": result.valid, "problems": list(result.problems),
+                           "checked": list(result.checked)}, indent=2)
+    else:
+        head = "valid" if result.valid else "INVALID"
+        text = "\n".join([f"{path}: {head}", *(f"  {c}" for c in result.checked),
+                          *(f"  problem: {p}" for p in result.problems)])
+    return (EXIT_OK if result.valid else EXIT_NOT_CERTIFIED), text

@@ -1,0 +1,162 @@
+"""Falsification: look for an unstable member of the closed-loop family by sampling.
+
+Seeded sampling of the coefficient box — Kharitonov vertex plants, random
+points on the Kharitonov edges, random interior points — with numerical
+roots of the closed-loop polynomial, batched (one eigenvalue call for all
+companion matrices). It finds counterexamples fast; it proves nothing.
+A sample whose numerical roots look unstable is converted to an exact member
+of the box (its float coefficients are exact rationals, clipped into the
+box) and confirmed by the exact Routh test of ``δ(s − margin)`` before it is
+returned. A sampled "stable" is never reported as certified.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from design.polynomial import Poly, exact
+
+from .closed_loop import ClosedLoop, shift
+from .roots import max_real_root
+from .routh import is_hurwitz
+
+__all__ = ["Falsification", "falsify", "batch_max_real_part"]
+
+
+@dataclass(frozen=True, slots=True)
+class Falsification:
+    """Outcome of :func:`falsify`.
+
+    Attributes
+    ----------
+    samples : int
+        Members tested (vertices + edge points + interior points).
+    seed : int
+        Seed of the draws.
+    counterexample : dict or None
+        ``{"num", "den" (tuples of Fraction), "root" (complex), "source"}``,
+        confirmed by exact Routh; None if none was found (which proves nothing).
+    max_real_part : float
+        Largest real part of a closed-loop root over all samples (numerical,
+        informative).
+    """
+
+    samples: int
+    seed: int
+    counterexample: dict | None
+    max_real_part: float
+
+
+def batch_max_real_part(coeffs: np.ndarray) -> np.ndarray:
+    """Largest real part of the roots of each row (descending powers), batched.
+
+    Parameters
+    ----------
+    coeffs : ndarray, shape (m, n + 1)
+        Rows with nonzero leading coefficient, ``n >= 1``.
+
+    Returns
+    -------
+    ndarray, shape (m,)
+    """
+    coeffs = np.asarray(coeffs, dtype=float)
+    m, n1 = coeffs.shape
+    n = n1 - 1
+    companion = np.zeros((m, n, n))
+    companion[:, 0, :] = -coeffs[:, 1:] / coeffs[:, :1]
+    if n > 1:
+        companion[:, np.arange(1, n), np.arange(n - 1)] = 1.0
+    return np.linalg.eigvals(companion).real.max(axis=1)
+
+
+def _times(rows: np.ndarray, f: np.ndarray, width: int) -> np.ndarray:
+    """Each row (descending) times the fixed polynomial ``f``, right-aligned to ``width``."""
+    m, k = rows.shape
+    out = np.zeros((m, width))
+    for j, c in enumerate(f):
+        shift_ = len(f) - 1 - j  # power contributed by f[j]
+        start = width - k - shift_
+        out[:, start:start + k] += c * rows
+    return out
+
+
+def _exact_member(values: np.ndarray, lower, upper) -> Poly:
+    out = []
+    for v, a, b in zip(values, lower, upper):
+        x = Fraction(float(v))
+        out.append(min(max(x, a), b))
+    return Poly(out)
+
+
+def falsify(loop: ClosedLoop, *, samples: int, seed: int, margin: object = 0,
+            edge_fraction: float = 0.25) -> Falsification:
+    """Sample the box and return an exactly confirmed unstable member, if one is found.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+    samples : int
+        Random members (``>= 0``); the Kharitonov vertices are always added.
+    seed : int
+        Seed of :func:`numpy.random.default_rng`.
+    margin : number
+        ``α >= 0``: a member counts as a counterexample when ``δ(s − α)`` is
+        not Hurwitz (some root has ``Re >= −α``).
+    edge_fraction : float
+        Share of the random samples drawn on Kharitonov edges (``0..1``).
+
+    Returns
+    -------
+    Falsification
+    """
+    if samples < 0:
+        raise ValueError(f"samples must be >= 0, got {samples}")
+    alpha = exact(margin, "margin")
+    plant = loop.plant
+    rng = np.random.default_rng(seed)
+    nums, dens, sources = [], [], []
+    for nl, n in plant.num.kharitonov().items():
+        for dl, d in plant.den.kharitonov().items():
+            nums.append(n.to_float())
+            dens.append(d.to_float())
+            sources.append(f"vertex N:{nl}/D:{dl}")
+    n_edge = int(samples * edge_fraction)
+    kn, kd = plant.num.kharitonov(), plant.den.kharitonov()
+    en, ed = list(plant.num.kharitonov_edges().values()), list(plant.den.kharitonov_edges().values())
+    for _ in range(n_edge):
+        lam = rng.random()
+        if rng.random() < 0.5:
+            a, b = ed[rng.integers(4)]
+            nums.append(list(kn.values())[rng.integers(4)].to_float())
+            dens.append((1 - lam) * a.to_float() + lam * b.to_float())
+            sources.append("edge of D")
+        else:
+            a, b = en[rng.integers(4)]
+            nums.append((1 - lam) * a.to_float() + lam * b.to_float())
+            dens.append(list(kd.values())[rng.integers(4)].to_float())
+            sources.append("edge of N")
+    inner_n, inner_d = plant.sample(rng, samples - n_edge)
+    nums += list(inner_n)
+    dens += list(inner_d)
+    sources += ["interior"] * (samples - n_edge)
+    N, D = np.array(nums, dtype=float), np.array(dens, dtype=float)
+    f1, f2 = loop.F1.to_float(), loop.F2.to_float()
+    width = loop.degree + 1
+    delta = _times(D, f1, width) + _times(N, f2, width)
+    worst = batch_max_real_part(delta)
+    order = np.argsort(-worst)
+    counterexample = None
+    for i in order[:50]:
+        if worst[i] < -float(alpha) - 1e-6 * max(1.0, abs(worst[i])):
+            break
+        num = _exact_member(N[i], plant.num.lower, plant.num.upper)
+        den = _exact_member(D[i], plant.den.lower, plant.den.upper)
+        member = loop.delta(num, den)
+        if not is_hurwitz(shift(member, alpha)):
+            counterexample = {"num": num.coeffs, "den": den.coeffs, "root": max_real_root(member),
+                              "source": sources[i]}
+            break
+    return Falsification(len(N), seed, counterexample, float(worst.max()))

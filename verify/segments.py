@@ -1,0 +1,418 @@
+"""The generalized Kharitonov theorem, with every segment decided exactly.
+
+**Theorem** (Chapellat & Bhattacharyya, 1989; Bhattacharyya, Chapellat &
+Keel, *Robust Control: The Parametric Approach*, 1995, Thm. 7.1). Let
+``δ(s) = F1(s)·D(s) + F2(s)·N(s)`` with fixed real ``F1, F2`` and
+independent interval polynomials ``D, N``, of constant degree over the box.
+Every member is Hurwitz iff the 32 *generalized Kharitonov segments*
+
+    ``F1·K_i(D) + F2·E_j(N)``  and  ``F1·E_j(D) + F2·K_i(N)``
+
+are, with ``K_i`` the four Kharitonov polynomials and ``E_j`` the four
+Kharitonov edges K1–K3, K1–K4, K2–K3, K2–K4. Vertices alone do not suffice
+in general.
+
+**Segment lemma** (ibid., Ch. 2, "the Segment Lemma"; Chapellat &
+Bhattacharyya 1989). Write ``p(jω) = e(ω²) + j·ω·o(ω²)``. A segment
+``(1 − λ)·p0 + λ·p1``, ``λ ∈ [0, 1]``, with Hurwitz endpoints and constant
+degree is Hurwitz iff no ``x = ω² > 0`` and ``λ ∈ [0, 1]`` make both parts
+vanish. Both vanish for some ``λ`` at ``x`` iff ``h = e0·o1 − e1·o0`` is zero
+at ``x`` and the vectors ``(e0, o0)``, ``(e1, o1)`` — both nonzero because the
+endpoints are Hurwitz — point in opposite directions: ``e0·e1 <= 0`` and
+``o0·o1 <= 0``. We isolate the positive real roots of ``h`` over ℚ (sympy),
+decide the signs of ``e0, e1, o0, o1`` at each root exactly (exact zero via a
+gcd; otherwise refining the isolating interval until the polynomial has no
+root in it), and never answer "Hurwitz" when a step is not proven.
+
+**Margins.** ``Re < −α`` for every root is Hurwitz stability of
+``δ(s − α)``. The shift mixes the coefficients of ``D`` and ``N``, so the
+shifted family is a polytope, not an interval family, and the generalized
+Kharitonov theorem does not apply to it. For ``α > 0`` we use the edge
+theorem (Bartlett, Hollot & Lin, 1988): a polytope of constant degree is
+stable iff its exposed edges are; the edges of the image of a box under an
+affine map are images of box edges, so all box edges are tested (sound and
+exact, ``k·2^(k−1)`` segments for ``k`` uncertain coefficients).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+import sympy
+from sympy.polys.domains import QQ
+
+from design.plant import IntervalPlant
+from design.polynomial import Poly, exact
+
+from .closed_loop import ClosedLoop, shift
+from .routh import is_hurwitz
+from .roots import max_real_root
+from .verdict import Verdict
+
+__all__ = [
+    "SegmentDecision", "segment_hurwitz", "Segment", "SegmentResult", "VertexResult",
+    "SegmentAnalysis", "generalized_kharitonov_segments", "box_edges", "decide_segments",
+    "MAX_EDGE_PARAMETERS",
+]
+
+_X = sympy.Symbol("x")
+
+#: Largest number of uncertain coefficients for the edge theorem (``k·2^(k−1)`` edges).
+MAX_EDGE_PARAMETERS = 9
+
+
+@dataclass(frozen=True, slots=True)
+class SegmentDecision:
+    """Exact outcome of :func:`segment_hurwitz`.
+
+    Attributes
+    ----------
+    hurwitz : bool or None
+        True: every member Hurwitz (proven). False: some member is not.
+        None: undecided (never reported as certified).
+    reason : str
+    crossing : (float, float) or None
+        ``(ω, λ)`` of an imaginary-axis crossing (rounded, informative).
+    unstable_lambda : Fraction or None
+        A rational ``λ ∈ [0, 1]`` whose member fails the exact Routh test.
+    """
+
+    hurwitz: bool | None
+    reason: str
+    crossing: tuple[float, float] | None = None
+    unstable_lambda: Fraction | None = None
+
+
+def _qq(values) -> list:
+    return [QQ(v.numerator, v.denominator) for v in values]
+
+
+def _even_odd(p: Poly) -> tuple[sympy.Poly, sympy.Poly]:
+    """``p(jω) = e(ω²) + j·ω·o(ω²)`` as sympy polynomials in ``x = ω²``."""
+    asc = p.ascending()
+    even = [(-1) ** (k // 2) * asc[k] for k in range(0, len(asc), 2)]
+    odd = [(-1) ** (k // 2) * asc[k] for k in range(1, len(asc), 2)]
+    to_poly = lambda c: sympy.Poly.from_list(_qq(c[::-1]) if c else [QQ(0)], _X, domain=QQ)
+    return to_poly(even), to_poly(odd)
+
+
+def _sgn(value) -> int:
+    value = sympy.Rational(value)
+    return 1 if value.is_positive else -1 if value.is_negative else 0
+
+
+def _sign_at_root(f: sympy.Poly, a, b, q: sympy.Poly) -> int:
+    """Exact sign of ``q`` at the unique root of square-free ``f`` in ``[a, b]``."""
+    if q.is_zero:
+        return 0
+    if a == b:
+        return _sgn(q.eval(a))
+    common = sympy.gcd(f, q)
+    if common.degree() > 0 and common.count_roots(a, b) > 0:
+        return 0
+    for _ in range(400):
+        if q.count_roots(a, b) == 0:
+            return _sgn(q.eval((a + b) / 2))
+        a, b = f.refine_root(a, b, eps=(b - a) / 16)
+        if a == b:
+            return _sgn(q.eval(a))
+    raise ArithmeticError("could not separate a root of q from a root of f")  # pragma: no cover
+
+
+def _lambda_candidates(f: sympy.Poly, a, b, e0, e1, o0, o1) -> tuple[float, list[Fraction]]:
+    """``ω`` of the crossing and rationals near ``λ* = e0/(e0 − e1)`` (or ``o0/(o0 − o1)``).
+
+    Larger offsets come first, so that a found member has its root clearly
+    inside the right half-plane; any candidate is re-checked by exact Routh.
+    """
+    if a != b:
+        a, b = f.refine_root(a, b, eps=sympy.Rational(1, 10**40) * max(1, abs(b)))
+    x = (a + b) / 2
+    E0, E1, O0, O1 = (sympy.Rational(q.eval(x)) for q in (e0, e1, o0, o1))
+    lam = E0 / (E0 - E1) if abs(E0 - E1) >= abs(O0 - O1) else O0 / (O0 - O1)
+    centre = Fraction(int(lam.p), int(lam.q))
+    out = []
+    for k in range(2, 130, 2):
+        step = Fraction(1, 2**k)
+        out += [centre.limit_denominator(2**k), (centre - step).limit_denominator(2**(k + 4)),
+                (centre + step).limit_denominator(2**(k + 4))]
+    out.append(centre)
+    return float(np.sqrt(float(x))), [c for c in out if 0 <= c <= 1]
+
+
+def segment_hurwitz(p0: Poly, p1: Poly) -> SegmentDecision:
+    """Decide exactly whether every ``(1 − λ)·p0 + λ·p1``, ``λ ∈ [0, 1]``, is Hurwitz.
+
+    Parameters
+    ----------
+    p0, p1 : Poly
+        Endpoints, descending powers of s. The caller guarantees that every
+        member has the same degree (degree invariance); it is checked again.
+
+    Returns
+    -------
+    SegmentDecision
+
+    Examples
+    --------
+    >>> segment_hurwitz(Poly([1, 2, 3, 1]), Poly([1, 2, 3, 5])).hurwitz
+    True
+    >>> d = segment_hurwitz(Poly([1, 8, 5, 5, 1]), Poly([1, 1, 7, 4, 11]))
+    >>> d.hurwitz, 0 < d.unstable_lambda < 1
+    (False, True)
+    """
+    if p0.degree != p1.degree or p0.leading * p1.leading <= 0:
+        return SegmentDecision(None, "endpoints differ in degree or leading sign; degree may drop")
+    if not is_hurwitz(p0):
+        return SegmentDecision(False, "endpoint λ=0 not Hurwitz (exact Routh)", None, Fraction(0))
+    if not is_hurwitz(p1):
+        return SegmentDecision(False, "endpoint λ=1 not Hurwitz (exact Routh)", None, Fraction(1))
+    if p0 == p1:
+        return SegmentDecision(True, "a single Hurwitz polynomial (exact Routh)")
+    # constant leading sign along the segment (convex combination of equal signs): degree constant
+    if p0.coeffs[-1] * p1.coeffs[-1] <= 0:  # pragma: no cover - excluded by Hurwitz endpoints
+        return SegmentDecision(None, "constant terms of opposite sign")
+    e0, o0 = _even_odd(p0)
+    e1, o1 = _even_odd(p1)
+    h = e0 * o1 - e1 * o0
+    if h.is_zero:
+        # (e1, o1) = c(ω)·(e0, o0) with c continuous, nonzero, and c(0) = p1(0)/p0(0) > 0
+        return SegmentDecision(True, "e0·o1 − e1·o0 ≡ 0: the endpoints' values are positively proportional")
+    _, factors = h.sqf_list()
+    for f, _mult in factors:
+        while f.degree() > 0 and f.eval(0) == 0:
+            f = sympy.Poly(sympy.quo(f, sympy.Poly(_X, _X, domain=QQ)), _X, domain=QQ)
+        if f.degree() <= 0:
+            continue
+        for (a, b), _k in f.intervals(inf=0):
+            if b <= 0:
+                continue
+            if a < 0:
+                a = QQ(0)
+            s = [_sign_at_root(f, a, b, q) for q in (e0, e1, o0, o1)]
+            if s[0] * s[1] <= 0 and s[2] * s[3] <= 0:
+                omega, candidates = _lambda_candidates(f, a, b, e0, e1, o0, o1)
+                for lam in candidates:
+                    member = p0 * (1 - lam) + p1 * lam
+                    if not is_hurwitz(member):
+                        return SegmentDecision(False, f"imaginary-axis crossing at ω ≈ {omega:.6g}",
+                                               (omega, float(lam)), lam)
+                return SegmentDecision(
+                    None, f"a member touches the imaginary axis at ω ≈ {omega:.6g} but no rational "
+                    "member with a root Re >= 0 was found (tangential crossing)", (omega, float("nan")))
+    return SegmentDecision(True, "Hurwitz endpoints, no imaginary-axis crossing (segment lemma, exact)")
+
+
+# --------------------------------------------------------------------------- family
+
+
+@dataclass(frozen=True, slots=True)
+class Segment:
+    """One segment of plants: ``num = (1−λ)·num0 + λ·num1``, ``den`` likewise."""
+
+    label: str
+    num0: Poly
+    num1: Poly
+    den0: Poly
+    den1: Poly
+
+    def member(self, lam: Fraction) -> tuple[Poly, Poly]:
+        """The plant ``(num, den)`` at ``λ``."""
+        return self.num0 * (1 - lam) + self.num1 * lam, self.den0 * (1 - lam) + self.den1 * lam
+
+
+@dataclass(frozen=True, slots=True)
+class SegmentResult:
+    """A segment and its exact decision."""
+
+    segment: Segment
+    decision: SegmentDecision
+
+    @property
+    def label(self) -> str:
+        """The segment's label."""
+        return self.segment.label
+
+
+@dataclass(frozen=True, slots=True)
+class VertexResult:
+    """A vertex plant and the exact Routh verdict of its closed loop."""
+
+    label: str
+    num: Poly
+    den: Poly
+    hurwitz: bool
+
+
+@dataclass(frozen=True, slots=True)
+class SegmentAnalysis:
+    """Outcome of :func:`decide_segments`.
+
+    Attributes
+    ----------
+    verdict : Verdict
+    method : str
+    reason : str
+    vertices : tuple of VertexResult
+        The Kharitonov vertex plants (``K_i(N)/K_j(D)``).
+    vertices_alone_pass : bool
+        True if every vertex closed loop is stable — what vertex checking alone
+        would have concluded.
+    segments : tuple of SegmentResult
+    counterexample : dict or None
+        ``{"num", "den" (tuples of Fraction), "root" (complex), "segment",
+        "lambda" (Fraction)}`` — a plant inside the box whose closed loop has
+        a root with ``Re >= −margin``.
+    sampled_max_real_root : float
+        Largest real part of the closed-loop roots over sampled segment
+        points (numerical, informative only).
+    """
+
+    verdict: Verdict
+    method: str
+    reason: str
+    vertices: tuple[VertexResult, ...]
+    vertices_alone_pass: bool
+    segments: tuple[SegmentResult, ...]
+    counterexample: dict | None
+    sampled_max_real_root: float
+
+
+def _distinct(polys: dict[str, Poly]) -> list[tuple[str, Poly]]:
+    out: list[tuple[list[str], Poly]] = []
+    for name, p in polys.items():
+        for names, q in out:
+            if q == p:
+                names.append(name)
+                break
+        else:
+            out.append(([name], p))
+    return [("=".join(n), p) for n, p in out]
+
+
+def generalized_kharitonov_segments(plant: IntervalPlant) -> tuple[Segment, ...]:
+    """The 32 generalized Kharitonov segments (as plant segments), duplicates merged.
+
+    Returns
+    -------
+    tuple of Segment
+        ``D:Ka-Kb / N:Ki`` (D along an edge) and ``D:Ki / N:Ka-Kb``; a
+        segment whose two ends coincide is still listed (it is a vertex).
+    """
+    KN, KD = plant.num.kharitonov(), plant.den.kharitonov()
+    EN, ED = plant.num.kharitonov_edges(), plant.den.kharitonov_edges()
+    raw: list[Segment] = []
+    for e, (a, b) in ED.items():
+        for k, n in KN.items():
+            raw.append(Segment(f"D:{e} / N:{k}", n, n, a, b))
+    for k, d in KD.items():
+        for e, (a, b) in EN.items():
+            raw.append(Segment(f"D:{k} / N:{e}", a, b, d, d))
+    merged: dict[tuple, list] = {}
+    for seg in raw:
+        key = (seg.num0, seg.num1, seg.den0, seg.den1)
+        rev = (seg.num1, seg.num0, seg.den1, seg.den0)
+        if rev in merged:
+            key = rev
+        merged.setdefault(key, [seg.num0, seg.num1, seg.den0, seg.den1, []])[4].append(seg.label)
+    return tuple(Segment(", ".join(v[4]), v[0], v[1], v[2], v[3]) for v in merged.values())
+
+
+def box_edges(plant: IntervalPlant) -> tuple[Segment, ...]:
+    """Every edge of the coefficient box (for the edge theorem).
+
+    Raises
+    ------
+    ValueError
+        If more than :data:`MAX_EDGE_PARAMETERS` coefficients are uncertain.
+    """
+    lows = list(plant.num.lower) + list(plant.den.lower)
+    highs = list(plant.num.upper) + list(plant.den.upper)
+    free = [i for i, (a, b) in enumerate(zip(lows, highs)) if a != b]
+    if len(free) > MAX_EDGE_PARAMETERS:
+        raise ValueError(f"{len(free)} uncertain coefficients; the edge theorem is limited to {MAX_EDGE_PARAMETERS}")
+    n_num = len(plant.num.lower)
+    edges = []
+    for i in free:
+        others = [j for j in free if j != i]
+        for bits in itertools.product((0, 1), repeat=len(others)):
+            base = list(lows)
+            for j, bit in zip(others, bits):
+                base[j] = highs[j] if bit else lows[j]
+            lo_v, hi_v = list(base), list(base)
+            lo_v[i], hi_v[i] = lows[i], highs[i]
+            label = f"edge c{i} | " + "".join(str(b) for b in bits)
+            edges.append(Segment(label, Poly(lo_v[:n_num]), Poly(hi_v[:n_num]),
+                                 Poly(lo_v[n_num:]), Poly(hi_v[n_num:])))
+    return tuple(edges)
+
+
+def decide_segments(loop: ClosedLoop, *, margin: object = 0, samples_per_segment: int = 9) -> SegmentAnalysis:
+    """Decide robust stability of the closed-loop family exactly.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+        The degree-invariant family ``F1·D + F2·N``.
+    margin : number
+        ``α >= 0``: require every root to have ``Re < −α``. ``α = 0`` uses the
+        generalized Kharitonov theorem (32 segments); ``α > 0`` the edge
+        theorem on every box edge (see module docstring).
+    samples_per_segment : int
+        Points per segment for the *informative* numerical margin.
+
+    Returns
+    -------
+    SegmentAnalysis
+    """
+    alpha = exact(margin, "margin")
+    if alpha < 0:
+        raise ValueError(f"margin must be >= 0, got {margin!r}")
+    plant = loop.plant
+    if alpha == 0:
+        segments = generalized_kharitonov_segments(plant)
+        method = "generalized Kharitonov theorem (Chapellat–Bhattacharyya), 32 segments, exact segment lemma"
+    else:
+        segments = box_edges(plant)
+        method = (f"edge theorem on all {len(segments)} box edges of δ(s − {alpha}), exact segment lemma "
+                  "(margin > 0: the shifted family is not an interval family)")
+    delta = lambda num, den: shift(loop.delta(num, den), alpha)
+
+    vertices = []
+    for nl, n in _distinct(plant.num.kharitonov()):
+        for dl, d in _distinct(plant.den.kharitonov()):
+            vertices.append(VertexResult(f"N:{nl}/D:{dl}", n, d, is_hurwitz(delta(n, d))))
+    vertices_pass = all(v.hurwitz for v in vertices)
+
+    results = []
+    worst = -np.inf
+    counterexample = None
+    undecided = []
+    lams = np.linspace(0, 1, samples_per_segment)
+    for seg in segments:
+        p0, p1 = delta(seg.num0, seg.den0), delta(seg.num1, seg.den1)
+        decision = segment_hurwitz(p0, p1)
+        results.append(SegmentResult(seg, decision))
+        f0 = loop.delta(seg.num0, seg.den0).to_float()
+        f1 = loop.delta(seg.num1, seg.den1).to_float()
+        for lam in lams:
+            worst = max(worst, float(np.max(np.roots((1 - lam) * f0 + lam * f1).real)))
+        if decision.hurwitz is None:
+            undecided.append(seg.label)
+        elif decision.hurwitz is False and counterexample is None:
+            lam = decision.unstable_lambda
+            num, den = seg.member(lam)
+            root = max_real_root(loop.delta(num, den))
+            counterexample = {"num": num.coeffs, "den": den.coeffs, "root": root,
+                              "segment": seg.label, "lambda": lam}
+    if counterexample is not None:
+        verdict, reason = Verdict.COUNTEREXAMPLE, f"segment {counterexample['segment']} is not Hurwitz"
+    elif undecided:
+        verdict, reason = Verdict.NOT_CERTIFIED, f"undecided segments: {'; '.join(undecided)}"
+    else:
+        verdict, reason = Verdict.CERTIFIED, f"all {len(results)} distinct segments Hurwitz"
+    return SegmentAnalysis(verdict, method, reason, tuple(vertices), vertices_pass, tuple(results),
+                           counterexample, worst)
