@@ -55,7 +55,7 @@ For the second-order plant ``ẅ = −A ẇ − B w + c u`` (e.g. ``A = 24``,
 
 the reference term is the *second* derivative ``ẅ_d`` (not ``ẇ_d``; both
 vanish for a constant reference), and the term ``λ3 B w`` is missing in the
-paper — without it ``Ṡ = −λ3 B w ≠ 0`` on the surface. This module derives
+paper — with the paper's law ``Ṡ = λ3 B w ≠ 0`` (constant reference). This module derives
 the correct form (the test suite checks it, and that ``Ṡ = 0``).
 """
 
@@ -147,6 +147,8 @@ def pid_surface(
     lambda2: object = None,
     lambda3: object = None,
     higher: Sequence[object] | None = None,
+    *,
+    omega: object = None,
 ) -> Surface:
     """The PID surface ``S = λ1 e + λ2 ∫e + λ3 ė + λ4 ë + … + λ_{r+1} e^(r−1)`` (§XI).
 
@@ -162,6 +164,22 @@ def pid_surface(
         The sliding dynamics are ``(λ_{r+1} s^r + … + λ3 s^2 + λ1 s + λ2) ∫e = 0``,
         Hurwitz only with every higher weight chosen accordingly (all > 0 is
         necessary), so there is no default value.
+    omega : number or sympy expression, optional
+        Instead of ``higher``: the generalization ``S_r = (d/dt + ω)^(r−2) S_2``
+        of the second-order surface ``S_2 = λ1 e + λ2 ∫e + λ3 ė``, whose sliding
+        dynamics are those of ``S_2`` times ``(s + ω)^(r−2)``. This is the
+        generalization of :class:`design.controllers.PIDSMC` (there with the
+        default ``ω = λ1/λ3``).
+
+    Notes
+    -----
+    The paper's §XI gives ``u_eq = 1/(λ3 c) [λ1 ė + λ2 e + λ3 ẇ_d + λ3 A ẇ]``
+    for this surface. That is not what ``Ṡ = 0`` yields for the plant
+    ``ẅ = −A ẇ − B w + c u``: :func:`derive_sliding` gives
+    ``u_eq = 1/(λ3 c) [λ1 ė + λ2 e + λ3 ẅ_d + λ3 A ẇ + λ3 B w]`` — the
+    reference enters through its second derivative, and the paper omits
+    ``λ3 B w``, so its law leaves ``Ṡ = λ3 B w`` (constant reference). See
+    the module docstring.
 
     Examples
     --------
@@ -174,6 +192,13 @@ def pid_surface(
         raise DesignError(
             "type", "the PID surface λ1 e + λ2 ∫e + λ3 ė needs a plant of relative degree >= 2, the plant has 1"
         )
+    if omega is not None:
+        if higher is not None:
+            raise DesignError("omega", "give either higher or omega, not both")
+        return _filtered_pid_surface(
+            relative_degree, _sym(lambda1, "lambda_1"), _sym(lambda2, "lambda_2"), _sym(lambda3, "lambda_3"),
+            _sym(omega, "omega"),
+        )
     if higher is None:
         higher = [None] * (relative_degree - 2)
     higher = list(higher)
@@ -185,6 +210,14 @@ def pid_surface(
         _sym(v, f"lambda_{i + 4}") for i, v in enumerate(higher)
     )
     return Surface("pid", c, _sym(lambda2, "lambda_2"))
+
+
+def _filtered_pid_surface(r: int, l1: sp.Expr, l2: sp.Expr, l3: sp.Expr, w: sp.Expr) -> Surface:
+    """``(d/dt + ω)^(r−2) (λ1 e + λ2 ∫e + λ3 ė)`` as weights on ``∫e, e, …, e^(r−1)``."""
+    D = sp.Symbol("D")  # d/dt acting on ∫e
+    op = sp.Poly(sp.expand((D + w) ** (r - 2) * (l3 * D**2 + l1 * D + l2)), D)
+    weights = [op.coeff_monomial(D**k) for k in range(r + 1)]
+    return Surface("pid", tuple(sp.expand(x) for x in weights[1:]), sp.expand(weights[0]))
 
 
 def _check_r(r: object) -> None:

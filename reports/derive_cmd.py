@@ -1,0 +1,263 @@
+"""``dobsmc derive STUDY.toml [--latex] [--json]``: the study's symbolic derivations.
+
+:func:`derive_sections` computes the data (pure; a tuple of
+:class:`design.symbolic.render.Section`), :func:`derive_output` renders it as
+text, LaTeX or JSON. The command line calls :func:`derive_output` and maps
+``ValueError``/``TypeError`` (``StudyError``, ``DesignError``) to one line on
+stderr and exit code 2.
+
+What is derived, for the study's plant family ``P = N/D``:
+
+* the plant: the family, the nominal centre, the symbolic coefficients;
+* with a ``[dob]``: Q (eq. 5/6) with DC gain, −3 dB bandwidth and the
+  frequency where ``|1 − Q|`` crosses 1; the DOB loop of eq. (1)–(3) in
+  general form and at ``P = Pn``;
+* each ``pid``/``tf`` controller: ``C(s)``, the closed loop at the nominal
+  plant (with DOB and low-pass filter as configured) and ``δ = F1·D + F2·N``
+  with exact F1, F2;
+* each ``smc``/``msmc``/``pidsmc`` controller: the surface S, the equivalent
+  control for a constant and a time-varying reference (nominal model), the
+  mismatch Δ in the interval coefficients, ``V̇ = S·Ṡ`` and the control law.
+  Gains left to synthesis stay symbols.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from fractions import Fraction
+from typing import Mapping
+
+import sympy as sp
+
+from design.errors import DesignError
+from design.polynomial import exact
+from design.symbolic import (
+    characteristic_polynomial, check_relative_degree, conventional_surface, derive_sliding,
+    dob_inner_loop, dob_loop, explicit_q, feedback_loop, generic_characteristic, pid_surface,
+    pid_transfer, umeno_hori_q,
+)
+from design.symbolic._common import poly_expr, s
+from design.symbolic.characteristic import POLY_SYMBOLS
+from design.symbolic.render import Entry, Section, render_json, render_latex, render_text
+from design.transfer import TransferFunction
+
+__all__ = ["derive_sections", "derive_output", "controller_transfer"]
+
+
+def _q_of(dob):
+    if dob.q is not None:
+        return explicit_q(dob.q)
+    return umeno_hori_q(dob.q_order, dob.q_tau, dob.q_relative_degree, dob.q_coefficients or "binomial")
+
+
+def _value(params: Mapping, key: str, symbol: str):
+    v = params.get(key)
+    if v is None:
+        return sp.Symbol(symbol)
+    return sp.Rational(v.numerator, v.denominator) if isinstance(v, Fraction) else sp.nsimplify(v)
+
+
+def controller_transfer(spec) -> TransferFunction | sp.Expr:
+    """``C(s)`` of a ``pid`` or ``tf`` controller spec: exact when every gain is given, else a sympy expression.
+
+    Parameters
+    ----------
+    spec : reports.study.ControllerSpec
+        ``type`` ``"pid"`` (parallel ``kp, ki, kd`` or ideal ``kp, ti, td``;
+        derivative filter ``n``) or ``"tf"``.
+    """
+    p = spec.exact_params()
+    if spec.type == "tf":
+        return TransferFunction(p["num"], p["den"])
+    n = p.get("n")
+    if spec.params.get("form", "parallel") == "ideal":
+        kp, ti, td = (_value(p, k, k) for k in ("kp", "ti", "td"))
+        ki, kd = kp / ti, kp * td
+    else:
+        kp, ki, kd = (_value(p, k, k) for k in ("kp", "ki", "kd"))
+    if all(x.is_Rational for x in (kp, ki, kd)):
+        fr = lambda x: Fraction(int(x.p), int(x.q))  # noqa: E731
+        return pid_transfer(fr(kp), fr(ki), fr(kd), n)
+    deriv = kd * s if n is None else kd * sp.Rational(n.numerator, n.denominator) * s / (s + sp.Rational(n.numerator, n.denominator))
+    return kp + ki / s + deriv
+
+
+def _tf_sym(tf: TransferFunction) -> sp.Expr:
+    return poly_expr(tf.num.coeffs) / poly_expr(tf.den.coeffs)
+
+
+def _plant_section(study) -> Section:
+    fam = study.plant.family
+    nominal = fam.nominal()
+    return Section("Plant", (
+        Entry("family", f"{fam.num}  /  {fam.den}", "coefficient intervals, descending powers of s"),
+        Entry("P_nominal", _tf_sym(nominal), "centre of the box"),
+        Entry("order", fam.order),
+        Entry("relative degree", fam.relative_degree),
+    ))
+
+
+def _dob_sections(study, timings: dict) -> tuple[Section, ...]:
+    dob = study.dob
+    t0 = time.perf_counter()
+    q = _q_of(dob)
+    try:
+        check_relative_degree(q, dob.pn)
+    except DesignError as e:
+        raise e.at("dob") from e
+    generic = dob_inner_loop()
+    nominal = dob_inner_loop(dob.pn, dob.pn, q)
+    timings["dob"] = time.perf_counter() - t0
+    q_entries = (
+        Entry("Q", q.expr, f"{q.coefficients}, order {q.order}, relative degree {q.relative_degree}"
+              + ("" if q.tau is None else f", tau = {float(q.tau):g} s")),
+        Entry("Q(0)", q.dc_gain),
+        Entry("bandwidth", f"{q.bandwidth():.6g} rad/s", "-3 dB"),
+        Entry("|1 - Q| = 1 at", f"{q.sensitivity_crossover():.6g} rad/s", "disturbance attenuated below, amplified above"),
+        Entry("P_n", _tf_sym(dob.pn)),
+    )
+    return (
+        Section("Q-filter (eq. 5/6)", q_entries),
+        Section("DOB loop, general form (eq. 1-3)", tuple(Entry(k, v) for k, v in generic.items())),
+        Section("DOB loop at P = P_n", tuple(Entry(k, v) for k, v in nominal.items())),
+    )
+
+
+def _linear_controller_section(study, spec, timings: dict) -> Section:
+    t0 = time.perf_counter()
+    fam = study.plant.family
+    P = fam.nominal()
+    C = controller_transfer(spec)
+    use_dob = spec.dob and study.dob is not None
+    q = _q_of(study.dob) if use_dob else None
+    lpf = None if spec.lpf_tau is None else exact(spec.lpf_tau, "lpf_tau")
+    C_loop = C
+    if lpf is not None:
+        tau = sp.Rational(lpf.numerator, lpf.denominator)
+        C_expr = (_tf_sym(C) if isinstance(C, TransferFunction) else C) / (tau * s + 1)
+        C_loop = C_expr
+    entries = [Entry("C(s)", _tf_sym(C) if isinstance(C, TransferFunction) else C)]
+    if lpf is not None:
+        entries.append(Entry("LPF", 1 / (sp.Rational(lpf.numerator, lpf.denominator) * s + 1), "on the control signal"))
+    loop = dob_loop(P, study.dob.pn, q, C_loop) if use_dob else feedback_loop(P, C_loop)
+    where = "with DOB" if use_dob else "without DOB"
+    entries += [Entry(k + " (nominal P)", v, where) for k, v in loop.items() if k.startswith(("y/", "u/r"))]
+    if isinstance(C, TransferFunction):
+        cp = characteristic_polynomial(C, nominal=study.dob.pn if use_dob else None, q=q, lpf_tau=lpf)
+        entries += [
+            Entry("delta (generic)", cp.generic, "derived from the block diagram"),
+            Entry("F1", cp.F1), Entry("F2", cp.F2),
+            Entry("delta (nominal P)", cp.delta(P)),
+        ]
+    else:
+        kind = ("dob+controller" if use_dob else "controller") + ("+lpf" if lpf is not None else "")
+        delta, F1, F2 = generic_characteristic(kind)
+        num, den = sp.fraction(sp.cancel(sp.together(C)))
+        g = POLY_SYMBOLS
+        subs = {g["N_c"]: num, g["D_c"]: den}
+        if use_dob:
+            subs.update({g["N_n"]: poly_expr(study.dob.pn.num.coeffs), g["D_n"]: poly_expr(study.dob.pn.den.coeffs),
+                         g["N_Q"]: poly_expr(q.tf.num.coeffs), g["D_Q"]: poly_expr(q.tf.den.coeffs)})
+        if lpf is not None:
+            subs[g["L"]] = sp.Rational(lpf.numerator, lpf.denominator) * s + 1
+        entries += [
+            Entry("delta (generic)", delta, "derived from the block diagram"),
+            Entry("F1", sp.expand(F1.subs(subs)), "gains to be synthesized"),
+            Entry("F2", sp.expand(F2.subs(subs)), "gains to be synthesized"),
+        ]
+    timings[spec.name] = time.perf_counter() - t0
+    return Section(f"{spec.name} ({spec.type})", tuple(entries))
+
+
+def _sliding_section(study, spec, timings: dict) -> Section:
+    t0 = time.perf_counter()
+    fam = study.plant.family
+    n, r = fam.order, fam.relative_degree
+    p = spec.exact_params()
+    notes = []
+    if spec.type == "pidsmc":
+        lambdas = [p.get(k) for k in ("lambda1", "lambda2", "lambda3")]
+        omega = None
+        if r > 2:
+            # the simulator's generalization (design.controllers.PIDSMC): S_r = (d/dt + ω)^(r−2) S_2, ω = λ1/λ3
+            l1, l3 = lambdas[0], lambdas[2]
+            omega = sp.Symbol("omega") if l1 is None or l3 is None else (l1 / l3 if l1 > 0 else 1)
+            shown = omega if isinstance(omega, sp.Symbol) else f"{float(omega):g}"
+            notes.append(Entry(
+                "surface",
+                f"relative degree {r}: S = (d/dt + omega)^{r - 2} (lambda1 e + lambda2 int e + lambda3 de/dt), "
+                f"omega = lambda1/lambda3 = {shown}",
+                "the generalization of design.controllers.PIDSMC",
+            ))
+        surface = pid_surface(r, *lambdas, omega=omega)
+    else:
+        c = spec.params.get("c")
+        surface = conventional_surface(r, None if c is None else list(p["c"]))
+    d = derive_sliding(n, r, surface, fam.nominal())
+    S = sp.Symbol("S")
+    if spec.type == "smc":
+        law = sp.Symbol("u_eq") + _value(p, "k", "K") * sp.sign(S)
+    elif spec.type == "msmc" and spec.params.get("switching") == "tanh":
+        law = sp.Symbol("u_eq") + _value(p, "k", "K") * sp.tanh(S / _value(p, "phi", "phi"))
+    elif spec.type == "msmc":
+        law = sp.Symbol("u_eq") + _value(p, "k", "K") * S / (sp.Abs(S) + _value(p, "epsilon", "epsilon"))
+    else:
+        law = sp.Symbol("u_eq") + _value(p, "k_sw", "K_sw") * sp.Function("sat")(S / _value(p, "phi", "phi"))
+    v = ", ".join(str(x) for x in d.variables["v"])
+    entries = (
+        *notes,
+        Entry("coordinates", f"{d.coordinates}: {v}"),
+        Entry("S", d.S),
+        Entry("u_eq (constant r)", d.u_eq_constant, "nominal model"),
+        Entry("u_eq (time-varying r)", d.u_eq),
+        Entry("dS/dt gain b", d.control_gain, "dS/dt = b*u_sw + Delta with u = u_eq + u_sw"),
+        Entry("Delta", d.mismatch, "mismatch, interval coefficients q_k, p_k (ascending)"),
+        Entry("S*dS/dt", d.reaching, "V = S^2/2, u = u_eq + u_sw"),
+        Entry("u", law),
+    )
+    timings[spec.name] = time.perf_counter() - t0
+    return Section(f"{spec.name} ({spec.type})", entries)
+
+
+def derive_sections(study) -> tuple[tuple[Section, ...], dict[str, float]]:
+    """The derivations of a study as data, and the time each took [s].
+
+    Parameters
+    ----------
+    study : reports.study.Study
+
+    Returns
+    -------
+    sections : tuple of Section
+    timings : dict
+        Seconds per part (``"dob"`` and each controller's name).
+
+    Raises
+    ------
+    DesignError
+        If a derivation is impossible (e.g. Q's relative degree below Pn's).
+    """
+    timings: dict[str, float] = {}
+    sections = [_plant_section(study)]
+    if study.dob is not None:
+        sections += _dob_sections(study, timings)
+    for spec in study.controllers:
+        if spec.type in ("pid", "tf"):
+            sections.append(_linear_controller_section(study, spec, timings))
+        else:
+            sections.append(_sliding_section(study, spec, timings))
+    return tuple(sections), timings
+
+
+def derive_output(study, *, latex: bool = False, as_json: bool = False) -> str:
+    """Render :func:`derive_sections` as text (default), LaTeX or JSON (JSON wins if both)."""
+    sections, timings = derive_sections(study)
+    title = f"dobsmc derive: {study.name}"
+    if as_json:
+        data = render_json(sections, title)
+        data["timings_s"] = timings
+        return json.dumps(data, indent=2) + "\n"
+    if latex:
+        return render_latex(sections, title)
+    return render_text(sections, title)
