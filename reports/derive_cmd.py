@@ -205,6 +205,11 @@ def _sliding_section(study, spec, timings: dict) -> Section:
     else:
         law = sp.Symbol("u_eq") + _value(p, "k_sw", "K_sw") * sp.Function("sat")(S / _value(p, "phi", "phi"))
     v = ", ".join(str(x) for x in d.variables["v"])
+    if spec.dob and study.dob is not None:
+        notes.append(Entry(
+            "with DOB", "u = u_eq + u_sw is the DOB's command u_r (eq. 1); at P = Pn the DOB is transparent, "
+            "y = Pn u_r, so u_eq is derived for the plant alone",
+        ))
     entries = (
         *notes,
         Entry("coordinates", f"{d.coordinates}: {v}"),

@@ -65,7 +65,11 @@ def _numeric_rational(expr: sp.Expr) -> tuple[Poly, Poly] | None:
 
 
 def to_text(value: object) -> str:
-    """Plain text: a numeric rational function of s as ``(num) / (den)``, else sympy's ``str``."""
+    """Plain text: a numeric rational function of s as ``(num) / (den)``, else sympy's ``str``.
+
+    For reading only: rationals with denominators above 10^6 are shown as
+    10-digit floats; :func:`render_json` carries the exact coefficients.
+    """
     if isinstance(value, Poly):
         return format_poly(value.coeffs)
     if isinstance(value, sp.Expr):
@@ -75,8 +79,14 @@ def to_text(value: object) -> str:
             if den.coeffs == (Fraction(1),):
                 return format_poly(num.coeffs)
             return f"({format_poly(num.coeffs)}) / ({format_poly(den.coeffs)})"
-        return sp.sstr(value)
+        return sp.sstr(_readable(value))
     return str(value)
+
+
+def _readable(expr: sp.Expr) -> sp.Expr:
+    """Show rationals with huge denominators (rounded Butterworth coefficients) as 10-digit floats."""
+    big = [q for q in expr.atoms(sp.Rational) if not q.is_Integer and q.q > 10**6]
+    return expr.xreplace({q: sp.Float(q, 10) for q in big}) if big else expr
 
 
 def to_latex(value: object) -> str:
