@@ -1,0 +1,102 @@
+"""Q-filters of the disturbance observer (paper §III, Umeno–Hori form).
+
+The regular form of Umeno and Hori (paper eq. 5) is
+
+``Q(s) = (1 + Σ_{k=1}^{N−r} a_k (τs)^k) / (1 + Σ_{k=1}^{N} a_k (τs)^k)``
+
+of order ``N`` and relative degree ``r``. With binomial coefficients
+``a_k = C(N, k)`` the denominator is ``(τs + 1)^N``; with Butterworth
+coefficients it is the normalized Butterworth polynomial in ``τs``. Both keep
+``Q(0) = 1`` and, because the numerator repeats the low-order denominator
+terms, ``1 − Q`` has a zero of order ``N − r + 1`` at ``s = 0``.
+
+This module is numeric and self-contained; the symbolic derivations of
+:mod:`design.symbolic` do not depend on it, nor it on them.
+"""
+
+from __future__ import annotations
+
+from math import comb
+
+import numpy as np
+
+from .errors import DesignError
+from .polynomial import exact
+from .transfer import TransferFunction
+
+__all__ = ["umeno_hori_q", "check_dob_buildable"]
+
+
+def _butterworth(order: int) -> list[float]:
+    """Ascending coefficients of the normalized Butterworth polynomial."""
+    k = np.arange(order)
+    poles = np.exp(1j * np.pi * (2 * k + order + 1) / (2 * order))
+    coeffs = np.real(np.poly(poles))[::-1]  # ascending, monic → constant term 1
+    return [float(c) for c in coeffs / coeffs[0]]
+
+
+def umeno_hori_q(order: int, tau: float, relative_degree: int, coefficients: str = "binomial") -> TransferFunction:
+    """Q-filter of order ``order``, time constant ``tau`` [s] and the given relative degree.
+
+    Parameters
+    ----------
+    order : int
+        ``N >= 1``, the degree of the denominator.
+    tau : float
+        Time constant ``τ > 0`` [s]; the bandwidth is about ``1/τ`` rad/s.
+    relative_degree : int
+        ``1 <= r <= N``; it must be at least the nominal model's for ``Q/Pn``
+        to be proper.
+    coefficients : {"binomial", "butterworth"}
+        ``a_k = C(N, k)`` (denominator ``(τs+1)^N``) or Butterworth.
+
+    Returns
+    -------
+    TransferFunction
+        ``Q`` with ``Q(0) = 1``, descending powers of s.
+
+    Examples
+    --------
+    >>> print(umeno_hori_q(2, 0.5, 2))
+    (1) / (0.25 s^2 + s + 1)
+    >>> umeno_hori_q(3, 0.1, 1).relative_degree
+    1
+    """
+    if isinstance(order, bool) or not isinstance(order, int) or order < 1:
+        raise DesignError("q_order", f"must be an integer >= 1, got {order!r}")
+    if not (isinstance(tau, (int, float)) and np.isfinite(tau) and tau > 0):
+        raise DesignError("q_tau", f"must be a finite number > 0 [s], got {tau!r}")
+    if isinstance(relative_degree, bool) or not isinstance(relative_degree, int) or not 1 <= relative_degree <= order:
+        raise DesignError("q_relative_degree", f"must be an integer in [1, q_order = {order}], got {relative_degree!r}")
+    if coefficients == "binomial":
+        a = [comb(order, k) for k in range(order + 1)]
+    elif coefficients == "butterworth":
+        a = _butterworth(order)
+    else:
+        raise DesignError("q_coefficients", f'must be "binomial" or "butterworth", got {coefficients!r}')
+    t = exact(tau, "q_tau")
+    den_asc = [exact(a[k], "q_coefficients") * t**k for k in range(order + 1)]
+    num_asc = den_asc[: order - relative_degree + 1]
+    return TransferFunction(num_asc[::-1], den_asc[::-1])
+
+
+def check_dob_buildable(pn: TransferFunction, q: TransferFunction) -> None:
+    """Raise :class:`DesignError` unless a DOB with nominal model ``pn`` and filter ``q`` can be built.
+
+    The DOB evaluates ``Q/Pn`` on the measured output and ``Q`` on the plant
+    input, so ``Q/Pn`` must be proper (``reldeg Q >= reldeg Pn``), ``Q`` strictly
+    proper (no algebraic loop through ``u = u_r − d̂``), ``Pn`` minimum phase
+    (its zeros become poles of ``Q/Pn``) and ``Q`` stable.
+    """
+    if q.relative_degree < pn.relative_degree:
+        raise DesignError(
+            "dob.q",
+            f"Q = {q} has relative degree {q.relative_degree} but Pn = {pn} has relative degree "
+            f"{pn.relative_degree}; Q/Pn must be proper, so Q's relative degree must be at least Pn's",
+        )
+    if q.relative_degree < 1:
+        raise DesignError("dob.q", f"Q = {q} must be strictly proper (relative degree >= 1)")
+    if pn.num.degree > 0 and np.any(np.real(pn.num.roots()) >= 0):
+        raise DesignError("dob.pn", f"Pn = {pn} has a zero with Re >= 0; the DOB inverts Pn, so it must be minimum phase")
+    if q.den.degree > 0 and np.any(np.real(q.den.roots()) >= 0):
+        raise DesignError("dob.q", f"Q = {q} has a pole with Re >= 0; Q must be stable")

@@ -1,0 +1,645 @@
+"""Batch closed-loop simulation of sampled-data controllers on plant members.
+
+The model of one run
+--------------------
+The controller is **digital**: at every sample ``t_k = k·h`` it reads the
+measurements, evaluates its law (:mod:`design.laws`) and holds the command
+``u_c`` constant until ``t_{k+1}`` (zero-order hold). Everything else is
+**continuous and linear** and is integrated *exactly*:
+
+- the plant ``P`` (controllable canonical realization, strictly proper);
+- the optional low-pass filter ``u_r = u_c/(τ s + 1)``;
+- the optional DOB ``d̂ = Q/Pn·(y + ν) − Q·u``, ``u = u_r − d̂`` (analog, so
+  it sees the continuous output);
+- the plant input is ``u + d`` with the disturbance ``d``; the measured
+  output is ``y + ν`` with measurement noise ``ν``.
+
+These parts form one linear system ``ẋ = A x + B_v u_c + B_w (d, ν)``, which is
+discretized per distinct structure with one matrix exponential of an
+augmented matrix: zero-order hold on ``u_c``, first-order hold on the
+piecewise-linear part of ``d`` (using its right limit at ``t_k`` and left limit
+at ``t_{k+1}``, so steps and ramps are exact when their edges are on the grid,
+which :func:`design.disturbances.check_on_grid` enforces) and on ``ν``, and
+exact sinusoid responses (from the exponential of ``A`` augmented with a
+harmonic oscillator). The result is the *exact* sampled-data trajectory, up
+to round-off: no ODE solver, no step-size control to be confused by sign().
+
+The batch
+---------
+All runs are stacked into one array (state padded with zeros to the largest
+dimension) and advanced with one batched matrix product per sample, which
+also produces the next measurements; runs are sorted so that runs with the
+same law (PID, or the sliding law with a given switching function and
+relative degree) are contiguous, and each law is evaluated once per sample
+on its slice, vectorized. The only Python loop is over samples. Exogenous
+inputs are shared by runs with the same linear structure and disturbance and
+are precomputed per chunk of samples.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from .controllers import PID, Strategy
+from .disturbances import BandLimitedNoise, Disturbance, Step, check_on_grid, evaluate
+from .errors import DesignError
+from .laws import NUMPY, pid_step, sliding_step
+from .polynomial import Poly
+from .transfer import TransferFunction, controllable_canonical
+
+__all__ = ["Run", "Trajectories", "simulate", "expm", "closed_loop_matrices"]
+
+
+# --------------------------------------------------------------------------- values
+
+
+@dataclass(frozen=True, slots=True)
+class Run:
+    """One closed-loop run.
+
+    Parameters
+    ----------
+    plant : TransferFunction
+        The plant member (strictly proper).
+    strategy : Strategy
+        Controller, optional low-pass filter and DOB.
+    disturbance : profile, optional
+        Input disturbance (added to the plant input); ``None`` for none.
+    reference : float
+        Constant step reference applied at ``t = 0``.
+    noise : BandLimitedNoise, optional
+        Measurement noise on the output.
+    nominal : TransferFunction, optional
+        The model the sliding laws use for ``u_eq`` when the controller has
+        none (default: the plant itself).
+    labels : tuple of (key, value) pairs
+        Description of the run (plant, controller, disturbance ...).
+    """
+
+    plant: TransferFunction
+    strategy: Strategy
+    disturbance: Disturbance | None = None
+    reference: float = 1.0
+    noise: BandLimitedNoise | None = None
+    nominal: TransferFunction | None = None
+    labels: tuple = ()
+
+    def __post_init__(self):
+        if not isinstance(self.plant, TransferFunction):
+            raise DesignError("plant", f"must be a design.TransferFunction, got {type(self.plant).__name__}")
+        if self.plant.relative_degree < 1:
+            raise DesignError("plant", f"{self.plant} must be strictly proper to be simulated")
+        if not isinstance(self.strategy, Strategy):
+            raise DesignError("strategy", f"must be a design.controllers.Strategy, got {type(self.strategy).__name__}")
+        ref = float(self.reference)
+        if not math.isfinite(ref):
+            raise DesignError("reference", f"must be a finite number, got {self.reference!r}")
+        object.__setattr__(self, "reference", ref)
+        object.__setattr__(self, "labels", tuple((str(k), str(v)) for k, v in dict(self.labels).items()))
+
+    @property
+    def model(self) -> TransferFunction:
+        """The model of the sliding laws' equivalent control."""
+        c = self.strategy.controller
+        m = getattr(c, "model", None)
+        return m if m is not None else (self.nominal if self.nominal is not None else self.plant)
+
+    def describe(self) -> dict:
+        """The labels as a dict."""
+        return dict(self.labels)
+
+
+@dataclass(frozen=True, slots=True)
+class Trajectories:
+    """Result of :func:`simulate`: arrays indexed ``(run, sample)``.
+
+    Attributes
+    ----------
+    runs : tuple of Run
+        The runs, in the order given.
+    time : ndarray (K+1,)
+        Sample instants ``k·h`` [s].
+    y : ndarray (R, K+1)
+        Plant output (noise-free) at the samples.
+    u : ndarray (R, K+1)
+        Plant input (after LPF and DOB, without ``d``) just after each sample.
+    u_c : ndarray (R, K+1)
+        Controller command held over ``[t_k, t_{k+1})``.
+    d : ndarray (R, K+1)
+        Disturbance (right limit) at the samples.
+    d_hat : ndarray (R, K+1)
+        DOB estimate (0 without DOB).
+    s : ndarray (R, K+1)
+        Sliding variable S (NaN for PID).
+    noise : ndarray (R, K+1)
+        Measurement noise at the samples.
+    sample_time, horizon : float
+    wall_time : float
+        Seconds spent in :func:`simulate` (setup + stepping).
+    step_time : float
+        Seconds spent in the stepping loop.
+    groups : tuple of (law, count)
+        The law groups evaluated per sample.
+    input_index : tuple of int
+        Runs are reordered so that runs with the same law are contiguous:
+        row ``i`` is run ``input_index[i]`` of the batch passed in (and
+        ``runs[i]`` is that run). Use :meth:`row` to look a run up.
+    """
+
+    runs: tuple
+    time: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    u_c: np.ndarray
+    d: np.ndarray
+    d_hat: np.ndarray
+    s: np.ndarray
+    noise: np.ndarray
+    sample_time: float
+    horizon: float
+    wall_time: float
+    step_time: float
+    groups: tuple
+    input_index: tuple = ()
+
+    def row(self, i: int) -> int:
+        """The row of the ``i``-th run passed to :func:`simulate`."""
+        return self.input_index.index(i)
+
+    @property
+    def reference(self) -> np.ndarray:
+        """References per run, shape (R,)."""
+        return np.array([r.reference for r in self.runs])
+
+    def describe(self) -> list[dict]:
+        """Each run's labels."""
+        return [r.describe() for r in self.runs]
+
+
+# --------------------------------------------------------------------------- matrix exponential
+
+
+def expm(M: np.ndarray) -> np.ndarray:
+    """Matrix exponential of a stack ``(..., p, p)`` by scaling and squaring.
+
+    Taylor series of degree 20 on ``M/2^s`` with ``‖M/2^s‖₁ <= 1/4`` (truncation
+    below 1e-30 relative), then ``s`` squarings.
+    """
+    M = np.asarray(M, dtype=float)
+    norm = np.abs(M).sum(axis=-2).max(axis=-1) if M.size else np.zeros(M.shape[:-2])
+    s = int(max(0, np.ceil(np.log2(max(float(np.max(norm, initial=0.0)), 1e-300) / 0.25)))) if M.size else 0
+    A = M / 2.0**s
+    eye = np.broadcast_to(np.eye(M.shape[-1]), M.shape)
+    E = eye.copy()
+    term = eye.copy()
+    for j in range(1, 21):
+        term = term @ A / j
+        E = E + term
+    for _ in range(s):
+        E = E @ E
+    return E
+
+
+# --------------------------------------------------------------------------- the linear part
+
+
+def _tf_key(tf: TransferFunction) -> tuple:
+    return (tuple(tf.num.to_float()), tuple(tf.den.to_float()))
+
+
+@dataclass(frozen=True, slots=True)
+class _Linear:
+    """The continuous linear part of one structure (plant, LPF, DOB)."""
+
+    A: np.ndarray  # (n, n)
+    Bv: np.ndarray  # (n,)
+    Bw: np.ndarray  # (n, 2): d, nu
+    rows: np.ndarray  # (3, n): y, d_hat, u  (on the state)
+    d_hat_nu: float  # feedthrough of nu to d_hat
+    u_v: float  # feedthrough of u_c to u
+    u_nu: float  # feedthrough of nu to u
+    plant_A: np.ndarray
+    plant_C: np.ndarray
+
+
+def closed_loop_matrices(plant: TransferFunction, lpf_tau: float | None, pn: TransferFunction | None,
+                         q: TransferFunction | None) -> _Linear:
+    """The continuous linear part ``ẋ = A x + B_v u_c + B_w (d, ν)`` and its output rows.
+
+    State order: plant (controllable canonical), low-pass filter (if any), DOB
+    filter (if any; observable canonical realization of ``[Q/Pn, −Q]`` over
+    the common denominator ``DQ·Nn``).
+    """
+    p = controllable_canonical(plant)
+    if abs(float(p.D[0, 0])) > 0:
+        raise DesignError("plant", f"{plant} must be strictly proper to be simulated")
+    n = p.A.shape[0]
+    Ap, Bp, Cp = p.A, p.B[:, 0], p.C[0]
+    nf = 1 if lpf_tau is not None else 0
+    if pn is not None:
+        den = q.den * pn.num
+        f1 = controllable_canonical(TransferFunction(q.num * pn.den, den))
+        f2 = controllable_canonical(TransferFunction(-(q.num * pn.num), den))
+        Ao = f1.A.T
+        Bo = np.column_stack([f1.C[0], f2.C[0]])
+        Co = f1.B[:, 0]
+        D1, D2 = float(f1.D[0, 0]), float(f2.D[0, 0])
+        if D2 != 0:  # pragma: no cover - excluded by check_dob_buildable
+            raise DesignError("dob.q", "Q must be strictly proper")
+        m = Ao.shape[0]
+    else:
+        m = 0
+    N = n + nf + m
+    ip, jf, iq = slice(0, n), n, slice(n + nf, N)
+    # u = U_x x + U_v v + U_nu nu ;  d_hat = H_x x + H_nu nu
+    U_x, H_x = np.zeros(N), np.zeros(N)
+    U_v = 0.0 if nf else 1.0
+    if nf:
+        U_x[jf] = 1.0
+    H_nu = 0.0
+    if m:
+        H_x[ip] = D1 * Cp
+        H_x[iq] = Co
+        H_nu = D1
+    U_x = U_x - H_x
+    U_nu = -H_nu
+    A = np.zeros((N, N))
+    Bv = np.zeros(N)
+    Bw = np.zeros((N, 2))
+    A[ip, ip] = Ap
+    Bw[ip, 0] = Bp
+    # plant input u
+    A[ip, :] += np.outer(Bp, U_x)
+    Bv[ip] += Bp * U_v
+    Bw[ip, 1] += Bp * U_nu
+    if nf:
+        A[jf, jf] = -1.0 / lpf_tau
+        Bv[jf] = 1.0 / lpf_tau
+    if m:
+        A[iq, iq] += Ao
+        A[iq, ip] += np.outer(Bo[:, 0], Cp)
+        Bw[iq, 1] += Bo[:, 0]
+        A[iq, :] += np.outer(Bo[:, 1], U_x)
+        Bv[iq] += Bo[:, 1] * U_v
+        Bw[iq, 1] += Bo[:, 1] * U_nu
+    rows = np.zeros((3, N))
+    rows[0, ip] = Cp
+    rows[1] = H_x
+    rows[2] = U_x
+    return _Linear(A, Bv, Bw, rows, H_nu, U_v, U_nu, Ap, Cp)
+
+
+def _discretize(lin: _Linear, h: float, omegas: Sequence[float]):
+    """ZOH on u_c, FOH on (d, ν), exact sinusoids: ``Φ, Γv, Γ0, Γ1, {ω: (Γcos, Γsin)}``."""
+    N = lin.A.shape[0]
+    P = N + 1 + 2 + 2
+    M = np.zeros((P, P))
+    M[:N, :N] = lin.A
+    M[:N, N] = lin.Bv
+    M[:N, N + 1:N + 3] = lin.Bw
+    M[N + 1:N + 3, N + 3:N + 5] = np.eye(2) / h
+    E = expm(M * h)
+    Phi, Gv, G0, G1 = E[:N, :N], E[:N, N], E[:N, N + 1:N + 3], E[:N, N + 3:N + 5]
+    sines = {}
+    for w in omegas:
+        S = np.zeros((N + 2, N + 2))
+        S[:N, :N] = lin.A
+        S[:N, N] = lin.Bw[:, 0]
+        S[N, N + 1] = w
+        S[N + 1, N] = -w
+        Es = expm(S * h)
+        sines[w] = (Es[:N, N], Es[:N, N + 1])  # input cos(ωs), sin(ωs)
+    return Phi, Gv, G0, G1, sines
+
+
+# --------------------------------------------------------------------------- simulate
+
+
+def _group_key(run: Run) -> tuple:
+    c = run.strategy.controller
+    if isinstance(c, PID):
+        return ("pid", c.anti_windup)
+    return ("sliding", c.switching)
+
+
+def _progress(enabled: bool, total: int):
+    if not enabled:
+        return None
+    try:
+        from rich.progress import Progress
+    except ImportError:  # pragma: no cover
+        return None
+    bar = Progress(transient=True)
+    bar.start()
+    task = bar.add_task("simulating", total=total)
+    return bar, task
+
+
+def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, progress: bool = False,
+             chunk: int = 500) -> Trajectories:
+    """Simulate a batch of closed-loop runs over ``[0, horizon]``.
+
+    Parameters
+    ----------
+    runs : sequence of Run
+        The batch (any mix of plants, strategies, disturbances).
+    horizon : float
+        Simulated time [s] (> 0, a multiple of ``sample_time``).
+    sample_time : float
+        Controller sample time ``h`` [s] (> 0), default 1 ms.
+    progress : bool
+        Show a rich progress bar (for long batches).
+    chunk : int
+        Samples per block of precomputed exogenous inputs (memory/speed trade).
+
+    Returns
+    -------
+    Trajectories
+
+    Raises
+    ------
+    DesignError
+        Bad horizon or sample time, a disturbance edge off the sample grid, a
+        model whose order or relative degree differs from the plant's.
+    """
+    t_start = _time.perf_counter()
+    runs = tuple(runs)
+    for i, r in enumerate(runs):
+        if not isinstance(r, Run):
+            raise DesignError(f"runs[{i}]", f"must be a design.simulate.Run, got {type(r).__name__}")
+    h = float(sample_time)
+    if not (math.isfinite(h) and h > 0):
+        raise DesignError("sample_time", f"must be a finite number > 0 [s], got {sample_time!r}")
+    T = float(horizon)
+    if not (math.isfinite(T) and T > 0):
+        raise DesignError("horizon", f"must be a finite number > 0 [s], got {horizon!r}")
+    K = int(round(T / h))
+    if K < 1 or abs(K * h - T) > 1e-9 * T:
+        raise DesignError("horizon", f"must be a positive multiple of the sample time {h!r} s, got {horizon!r}")
+    if not isinstance(chunk, int) or chunk < 1:
+        raise DesignError("chunk", f"must be an integer >= 1, got {chunk!r}")
+    R = len(runs)
+    tgrid = np.arange(K + 1) * h
+    if R == 0:
+        z = np.zeros((0, K + 1))
+        return Trajectories((), tgrid, z, z, z, z, z, z, z, h, T, 0.0, 0.0, (), ())
+
+    # ---- distinct disturbances and noises
+    dist_index, dists = [], {}
+    for i, r in enumerate(runs):
+        prof = r.disturbance if r.disturbance is not None else Step(0.0)
+        check_on_grid(prof, h, T, field=f"runs[{i}].disturbance")
+        dist_index.append(dists.setdefault(prof, len(dists)))
+    dist_list = list(dists)
+    d_plus = np.array([p.piecewise_linear(tgrid, "right") for p in dist_list])  # (nd, K+1)
+    d_minus = np.array([p.piecewise_linear(tgrid, "left") for p in dist_list])
+    d_total = np.array([evaluate(p, tgrid) for p in dist_list])
+    noise_index, noises = [], {}
+    for r in runs:
+        noise_index.append(noises.setdefault(r.noise, len(noises)))
+    nu = np.array([np.zeros(K + 1) if nz is None else nz.samples(K + 1, h) for nz in noises])
+    noise_index = np.array(noise_index)
+    any_noise = bool(np.any(nu != 0))
+
+    # ---- order runs by law group
+    keys = [_group_key(r) for r in runs]
+    order = sorted(range(R), key=lambda i: keys[i])
+    inv = np.empty(R, dtype=int)
+    inv[order] = np.arange(R)
+
+    # ---- linear structures
+    lin_cache: dict = {}
+    disc_cache: dict = {}
+    lin_index = []
+    for i in order:
+        r = runs[i]
+        s = r.strategy
+        lkey = (_tf_key(r.plant), s.lpf.tau if s.lpf else None,
+                (_tf_key(s.dob.pn), _tf_key(s.dob.q)) if s.dob else None)
+        if lkey not in lin_cache:
+            lin_cache[lkey] = (len(lin_cache), closed_loop_matrices(
+                r.plant, s.lpf.tau if s.lpf else None, s.dob.pn if s.dob else None, s.dob.q if s.dob else None))
+        lin_index.append(lin_cache[lkey][0])
+    lins = [v[1] for v in sorted(lin_cache.values(), key=lambda v: v[0])]
+    n_a = max(l.A.shape[0] for l in lins)
+    r_max = max([1] + [r.model.relative_degree for r, k in zip(runs, keys) if k[0] != "pid"])
+    n_rows = 4 + (r_max - 1)  # y, d_hat, u, drift, e1..e_{r-1}
+    n_e = n_a + n_rows
+
+    # per-run measurement rows (depend on the model for sliding laws)
+    ext_rows = np.zeros((R, n_e, n_a))  # [I; rows]
+    u_v = np.zeros(R)
+    u_nu = np.zeros(R)
+    dh_nu = np.zeros(R)
+    row_keys = {}
+    for pos, i in enumerate(order):
+        r = runs[i]
+        lin = lins[lin_index[pos]]
+        N = lin.A.shape[0]
+        ext_rows[pos, :N, :N] = np.eye(N)
+        ext_rows[pos, n_a:n_a + 3, :N] = lin.rows
+        u_v[pos], u_nu[pos], dh_nu[pos] = lin.u_v, lin.u_nu, lin.d_hat_nu
+        if keys[i][0] != "pid":
+            model = r.model
+            if model.order != r.plant.order or model.relative_degree != r.plant.relative_degree:
+                raise DesignError(
+                    f"runs[{i}].model",
+                    f"the model {model} must have the plant's order {r.plant.order} and relative degree "
+                    f"{r.plant.relative_degree} for the equivalent control",
+                )
+            rk = (_tf_key(r.plant), _tf_key(model))
+            if rk not in row_keys:
+                row_keys[rk] = _sliding_rows(r.plant, model)
+            drift_row, e_rows, b = row_keys[rk]
+            n = r.plant.order
+            ext_rows[pos, n_a + 3, :n] = drift_row
+            for j, er in enumerate(e_rows):
+                ext_rows[pos, n_a + 4 + j, :n] = er
+
+    # ---- discretization per linear structure (+ sinusoid frequencies)
+    omegas_of = {}
+    for pos, i in enumerate(order):
+        prof = dist_list[dist_index[i]]
+        omegas_of.setdefault(lin_index[pos], set()).update(s.omega for s in prof.sinusoids())
+    discs = []
+    for li, lin in enumerate(lins):
+        discs.append(_discretize(lin, h, sorted(omegas_of.get(li, ()))))
+
+    # ---- per-run transition Ψ = [I; rows] Φ, Ψv, and per-combo exogenous gains
+    Psi = np.zeros((R, n_e, n_a))
+    Psi_v = np.zeros((R, n_e))
+    combos: dict = {}
+    combo_index = np.zeros(R, dtype=int)
+    for pos, i in enumerate(order):
+        li = lin_index[pos]
+        Phi, Gv, G0, G1, sines = discs[li]
+        N = Phi.shape[0]
+        E = ext_rows[pos, :, :N]
+        Psi[pos, :, :N] = E @ Phi
+        Psi_v[pos] = E @ Gv
+        ck = (li, dist_index[i], int(noise_index[i]), E.tobytes())
+        if ck not in combos:
+            combos[ck] = (len(combos), pos)
+        combo_index[pos] = combos[ck][0]
+    n_c = len(combos)
+    C0 = np.zeros((n_c, n_e, 2))
+    C1 = np.zeros((n_c, n_e, 2))
+    combo_dist = np.zeros(n_c, dtype=int)
+    combo_noise = np.zeros(n_c, dtype=int)
+    sin_terms = []  # (combo, amplitude, omega, start, phase, gcos, gsin)
+    for (li, di, ni, _), (ci, pos) in combos.items():
+        Phi, Gv, G0, G1, sines = discs[li]
+        N = Phi.shape[0]
+        E = ext_rows[pos, :, :N]
+        C0[ci] = E @ G0
+        C1[ci] = E @ G1
+        combo_dist[ci], combo_noise[ci] = di, ni
+        for s in dist_list[di].sinusoids():
+            gc, gs = sines[s.omega]
+            sin_terms.append((ci, s.amplitude, s.omega, s.start, s.phase, E @ gc, E @ gs))
+
+    # ---- law groups (contiguous slices) and parameters
+    groups = []
+    start = 0
+    sorted_keys = [keys[i] for i in order]
+    while start < R:
+        end = start
+        while end < R and sorted_keys[end] == sorted_keys[start]:
+            end += 1
+        key = sorted_keys[start]
+        members = [runs[order[p]] for p in range(start, end)]
+        groups.append((key, start, end, _group_params(key, members, row_keys, r_max)))
+        start = end
+    ref = np.array([runs[i].reference for i in order])
+
+    # ---- outputs, stored (time, run); exposed as (run, time) views
+    M3 = np.empty((K + 1, R, 3))  # y, d_hat (without ν feedthrough), u (without u_c, ν feedthrough)
+    UC = np.empty((K + 1, R))
+    S = np.full((K + 1, R), np.nan)
+    NU = nu[noise_index[order]].T if any_noise else None
+
+    # controller states
+    states = {}
+    for key, a, b, _ in groups:
+        zeros = np.zeros(b - a)
+        states[(a, b)] = (zeros.copy(), zeros.copy(), zeros.copy()) if key[0] == "pid" else zeros.copy()
+
+    x = np.zeros((R, n_a, 1))
+    ext3 = np.zeros((R, n_e, 1))
+    ext = ext3[:, :, 0]
+    v = np.zeros(R)
+    e_cols = list(range(4, 4 + r_max - 1))
+    bar = _progress(progress, K + 1)
+    t_loop = _time.perf_counter()
+    for k0 in range(0, K + 1, chunk):
+        k1 = min(K + 1, k0 + chunk)
+        W = _exogenous(k0, k1, K, h, C0, C1, combo_dist, combo_noise, d_plus, d_minus, nu, any_noise,
+                       sin_terms, n_e)
+        for k in range(k0, k1):
+            m = ext[:, n_a:]
+            e = ref - (m[:, 0] + NU[k]) if any_noise else ref - m[:, 0]
+            for key, a, b, par in groups:
+                if key[0] == "pid":
+                    u_k, states[(a, b)] = pid_step(NUMPY, e[a:b], states[(a, b)], par, h, key[1])
+                else:
+                    ed = [e[a:b]] + [m[a:b, j] for j in e_cols]
+                    u_k, S[k, a:b], states[(a, b)] = sliding_step(NUMPY, ed, m[a:b, 3], states[(a, b)], par, h, key[1])
+                v[a:b] = u_k
+            M3[k] = m[:, :3]
+            UC[k] = v
+            if k < K:
+                np.matmul(Psi, x, out=ext3)
+                ext += Psi_v * v[:, None]
+                ext += W[k - k0].take(combo_index, axis=0)
+                x[:, :, 0] = ext[:, :n_a]
+        if bar is not None:
+            bar[0].update(bar[1], completed=k1)
+    if bar is not None:
+        bar[0].stop()
+    t_mid = _time.perf_counter()
+
+    # plant input and DOB estimate: add the feedthroughs
+    U = M3[:, :, 2] + u_v * UC
+    DH = M3[:, :, 1]
+    if any_noise:
+        U += u_nu * NU
+        DH = DH + dh_nu * NU
+    else:
+        NU = np.zeros((K + 1, R))
+    t_end = _time.perf_counter()
+
+    def view(arr):
+        out = arr.T
+        out.setflags(write=False)
+        return out
+
+    D = d_total[np.array(dist_index)[order]]
+    D.setflags(write=False)
+    tgrid.setflags(write=False)
+    group_info = tuple((f"{k[0]}({k[1]})", b - a) for k, a, b, _ in groups)
+    return Trajectories(tuple(runs[i] for i in order), tgrid, view(M3[:, :, 0]), view(U), view(UC), D,
+                        view(DH), view(S), view(NU), h, T, t_end - t_start, t_mid - t_loop, group_info,
+                        tuple(order))
+
+
+def _sliding_rows(plant: TransferFunction, model: TransferFunction):
+    """Rows on the plant state: drift ``C_m A_m^r T``, ``−C_p A_p^i`` (i = 1..r−1), and ``b``."""
+    p = controllable_canonical(plant)
+    mo = controllable_canonical(model)
+    n = p.A.shape[0]
+    r = model.relative_degree
+    Op = np.vstack([p.C[0] @ np.linalg.matrix_power(p.A, i) for i in range(n)])
+    Om = np.vstack([mo.C[0] @ np.linalg.matrix_power(mo.A, i) for i in range(n)])
+    Tm = np.linalg.solve(Om, Op)
+    drift = mo.C[0] @ np.linalg.matrix_power(mo.A, r) @ Tm
+    e_rows = [-(p.C[0] @ np.linalg.matrix_power(p.A, i)) for i in range(1, r)]
+    b = float(mo.C[0] @ np.linalg.matrix_power(mo.A, r - 1) @ mo.B[:, 0])
+    return drift, e_rows, b
+
+
+def _group_params(key: tuple, members: list[Run], row_cache: dict, r_max: int):
+    if key[0] == "pid":
+        cols = np.array([m.strategy.controller.law_params() for m in members]).T
+        return tuple(cols)
+    ps = [m.strategy.controller.sliding_params(m.model.relative_degree) for m in members]
+    bs = [row_cache[(_tf_key(m.plant), _tf_key(m.model))][2] for m in members]
+    padded = [tuple(p["c"]) + (0.0,) * (r_max - len(p["c"])) for p in ps]
+    return {
+        "c": tuple(np.array([c[i] for c in padded]) for i in range(r_max)),
+        "lead": np.array([p["c"][-1] for p in ps]),
+        "ki": np.array([p["ki"] for p in ps]),
+        "k": np.array([p["k"] for p in ps]),
+        "b": np.array(bs),
+        "width": np.array([p["width"] for p in ps]),
+        "u_max": np.array([p["u_max"] for p in ps]),
+    }
+
+
+def _exogenous(k0, k1, K, h, C0, C1, combo_dist, combo_noise, d_plus, d_minus, nu, any_noise, sin_terms, n_e):
+    """Exogenous contribution to ``[x; m]`` for steps k0..k1−1, shape (k1−k0, n_combo, n_e)."""
+    ks = np.arange(k0, min(k1, K))
+    L = len(ks)
+    n_c = C0.shape[0]
+    W = np.zeros((max(k1 - k0, 1), n_c, n_e))
+    if L == 0:
+        return W
+    dp = d_plus[:, ks].T[:, combo_dist]  # (L, c)
+    dd = d_minus[:, ks + 1].T[:, combo_dist] - dp
+    W[:L] = dp[:, :, None] * C0[None, :, :, 0]
+    W[:L] += dd[:, :, None] * C1[None, :, :, 0]
+    if any_noise:
+        n0 = nu[:, ks].T[:, combo_noise]
+        n1 = nu[:, ks + 1].T[:, combo_noise] - n0
+        W[:L] += n0[:, :, None] * C0[None, :, :, 1]
+        W[:L] += n1[:, :, None] * C1[None, :, :, 1]
+    t = ks * h
+    for ci, amp, w, start, phase, gc, gs in sin_terms:
+        on = t >= start - 1e-12 * max(1.0, start)
+        theta = w * (t - start) + phase
+        W[:L, ci, :] += (amp * on * np.sin(theta))[:, None] * gc[None, :] + (amp * on * np.cos(theta))[:, None] * gs[None, :]
+    return W

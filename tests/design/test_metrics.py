@@ -1,0 +1,111 @@
+"""Metrics against hand-computable signals."""
+
+import math
+
+import numpy as np
+import pytest
+
+from design.controllers import DOB, PID, Strategy
+from design.disturbances import Step
+from design.metrics import compute_metrics, rise_time, settling_time, worst_case
+from design.qfilter import umeno_hori_q
+from design.simulate import Run, Trajectories
+from design.transfer import TransferFunction
+
+P = TransferFunction([1], [1, 1])
+
+
+def _traj(t, y, u=None, d=None, d_hat=None, runs=None):
+    y = np.atleast_2d(y)
+    R = y.shape[0]
+    z = np.zeros_like(y)
+    runs = runs or tuple(Run(P, Strategy(PID(1.0)), labels={"controller": "PID", "plant": str(i)}) for i in range(R))
+    return Trajectories(tuple(runs), t, y, z if u is None else np.atleast_2d(u), z, z if d is None else np.atleast_2d(d),
+                        z if d_hat is None else np.atleast_2d(d_hat), z, z, float(t[1] - t[0]), float(t[-1]), 0.0, 0.0,
+                        (), tuple(range(R)))
+
+
+def test_integral_criteria_of_an_exponential_error():
+    # e = exp(−t) on [0, T]: IAE = 1 − e^−T, ISE = (1 − e^−2T)/2, ITAE = 1 − (T + 1)e^−T,
+    # ITSE = 1/4 − e^−2T (2T + 1)/4
+    T, h = 8.0, 1e-4
+    t = np.arange(int(T / h) + 1) * h
+    m = compute_metrics(_traj(t, 1 - np.exp(-t)))
+    assert m.column("iae")[0] == pytest.approx(1 - math.exp(-T), rel=1e-7)
+    assert m.column("ise")[0] == pytest.approx((1 - math.exp(-2 * T)) / 2, rel=1e-7)
+    assert m.column("itae")[0] == pytest.approx(1 - (T + 1) * math.exp(-T), rel=1e-7)
+    assert m.column("itse")[0] == pytest.approx(0.25 - math.exp(-2 * T) * (2 * T + 1) / 4, rel=1e-7)
+    # first-order step: rise 10–90 % = ln 9, settling 2 % = ln 50, no overshoot
+    assert m.column("rise_time")[0] == pytest.approx(math.log(9), abs=1e-6)
+    assert m.column("settling_time")[0] == pytest.approx(math.log(50), abs=1e-6)
+    assert m.column("overshoot")[0] == 0.0
+    assert abs(m.column("steady_state_error")[0]) < 1e-3
+
+
+@pytest.mark.parametrize("zeta", [0.2, 0.5, 0.7])
+def test_overshoot_of_a_second_order_step(zeta):
+    # percent overshoot 100·exp(−πζ/√(1−ζ²)) (Ogata, Modern Control Engineering, §5-3)
+    wn, h = 2.0, 1e-4
+    t = np.arange(int(15 / h) + 1) * h
+    wd = wn * math.sqrt(1 - zeta**2)
+    y = 1 - np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta / math.sqrt(1 - zeta**2) * np.sin(wd * t))
+    m = compute_metrics(_traj(t, y))
+    assert m.column("overshoot")[0] == pytest.approx(100 * math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)), rel=1e-5)
+
+
+def test_control_effort_metrics():
+    # u = sin(2π t) + 0.5 sin(2π·100 t) on whole periods: ∫u² = T/2 + T/8, the high-frequency
+    # share of power is 0.25/1.25 = 0.2; total variation of sin(2πt) over T periods is 4T
+    T, h = 2.0, 1e-4
+    t = np.arange(int(T / h) + 1) * h
+    u = np.sin(2 * np.pi * t) + 0.5 * np.sin(2 * np.pi * 100 * t)
+    m = compute_metrics(_traj(t, np.ones_like(t), u=u), cutoff=50.0)
+    assert m.column("energy_u")[0] == pytest.approx(T / 2 + T / 8, rel=1e-6)
+    assert m.column("hf_share_u")[0] == pytest.approx(0.2, abs=2e-3)
+    assert 1.4 < m.column("peak_u")[0] <= 1.5  # the two peaks nearly coincide
+    m2 = compute_metrics(_traj(t, np.ones_like(t), u=np.sin(2 * np.pi * t)))
+    assert m2.column("tv_u")[0] == pytest.approx(4 * T, rel=1e-6)
+
+
+def test_peak_deviation_and_recovery_after_an_onset():
+    # y = 1 until t = 2, then e = 0.3·exp(−(t−2)): peak deviation 0.3, recovery to 2 % at ln(15)
+    h = 1e-4
+    t = np.arange(int(8 / h) + 1) * h
+    e = np.where(t >= 2.0, 0.3 * np.exp(-(t - 2.0)), 0.0)
+    run = Run(P, Strategy(PID(1.0)), Step(1.0, start=2.0), labels={"controller": "PID"})
+    m = compute_metrics(_traj(t, 1 - e, runs=(run,)))
+    assert m.onsets[0] == (2.0,)
+    assert m.column("peak_dev")[0] == pytest.approx(0.3, abs=1e-9)
+    assert m.column("recovery_time")[0] == pytest.approx(math.log(0.3 / 0.02), abs=1e-6)
+
+
+def test_dob_estimation_error_rms():
+    h = 1e-3
+    t = np.arange(1001) * h
+    dob = DOB(P, umeno_hori_q(2, 0.05, 1))
+    run = Run(P, Strategy(PID(1.0), dob=dob), labels={"controller": "PID"})
+    d = np.ones_like(t)
+    m = compute_metrics(_traj(t, np.ones_like(t), d=d, d_hat=d + 0.1, runs=(run,)))
+    assert m.column("dob_rms")[0] == pytest.approx(0.1)
+    assert math.isnan(compute_metrics(_traj(t, np.ones_like(t))).column("dob_rms")[0])
+
+
+def test_worst_case_and_spread_over_members():
+    h = 1e-3
+    t = np.arange(2001) * h
+    ys = np.array([1 - np.exp(-t / tau) for tau in (0.1, 0.2, 0.3)])
+    m = compute_metrics(_traj(t, ys))
+    agg = worst_case(m, by=("controller",))
+    assert agg.count.tolist() == [3]
+    iae = m.column("iae")
+    j = agg.names.index("iae")
+    assert agg.worst[0, j] == pytest.approx(iae.max())
+    assert agg.spread[0, j] == pytest.approx(iae.max() - iae.min())
+    # IAE of exp(−t/τ) is τ(1 − e^(−2/τ)) ≈ τ
+    assert agg.worst[0, j] == pytest.approx(0.3 * (1 - math.exp(-2 / 0.3)), rel=1e-5)
+
+
+def test_helpers():
+    t = np.linspace(0, 1, 11)
+    assert math.isnan(rise_time(t, 0.5 * t, 1.0))
+    assert math.isnan(settling_time(t, np.ones(11), 0.1))
