@@ -25,7 +25,9 @@ from __future__ import annotations
 
 import json
 import time
+from dataclasses import dataclass
 from fractions import Fraction
+from types import MappingProxyType
 from typing import Mapping
 
 import sympy as sp
@@ -42,7 +44,23 @@ from design.symbolic.characteristic import POLY_SYMBOLS
 from design.symbolic.render import Entry, Section, render_json, render_latex, render_text
 from design.transfer import TransferFunction
 
-__all__ = ["derive_sections", "derive_output", "controller_transfer"]
+__all__ = ["Derivation", "derive_sections", "derive_output", "controller_transfer"]
+
+
+@dataclass(frozen=True, slots=True)
+class Derivation:
+    """The derivations of one study.
+
+    Attributes
+    ----------
+    sections : tuple of Section
+        What :func:`derive_output` renders.
+    timings : mapping of str to float
+        Seconds per part: ``"dob"`` and each controller's name.
+    """
+
+    sections: tuple[Section, ...]
+    timings: Mapping[str, float]
 
 
 def _q_of(dob):
@@ -225,8 +243,8 @@ def _sliding_section(study, spec, timings: dict) -> Section:
     return Section(f"{spec.name} ({spec.type})", entries)
 
 
-def derive_sections(study) -> tuple[tuple[Section, ...], dict[str, float]]:
-    """The derivations of a study as data, and the time each took [s].
+def derive_sections(study) -> Derivation:
+    """The derivations of a study as data, and the time each took.
 
     Parameters
     ----------
@@ -234,9 +252,7 @@ def derive_sections(study) -> tuple[tuple[Section, ...], dict[str, float]]:
 
     Returns
     -------
-    sections : tuple of Section
-    timings : dict
-        Seconds per part (``"dob"`` and each controller's name).
+    Derivation
 
     Raises
     ------
@@ -252,17 +268,31 @@ def derive_sections(study) -> tuple[tuple[Section, ...], dict[str, float]]:
             sections.append(_linear_controller_section(study, spec, timings))
         else:
             sections.append(_sliding_section(study, spec, timings))
-    return tuple(sections), timings
+    return Derivation(tuple(sections), MappingProxyType(timings))
 
 
 def derive_output(study, *, latex: bool = False, as_json: bool = False) -> str:
-    """Render :func:`derive_sections` as text (default), LaTeX or JSON (JSON wins if both)."""
-    sections, timings = derive_sections(study)
+    """Render :func:`derive_sections` as text (default), LaTeX or JSON.
+
+    Parameters
+    ----------
+    study : reports.study.Study
+    latex : bool
+        LaTeX (one ``align*`` per section) instead of text.
+    as_json : bool
+        One JSON object (each entry with ``text`` and ``latex``, exact
+        coefficients as strings, and ``timings_s``); wins over ``latex``.
+
+    Returns
+    -------
+    str
+    """
+    derivation = derive_sections(study)
     title = f"dobsmc derive: {study.name}"
     if as_json:
-        data = render_json(sections, title)
-        data["timings_s"] = timings
+        data = render_json(derivation.sections, title)
+        data["timings_s"] = dict(derivation.timings)
         return json.dumps(data, indent=2) + "\n"
     if latex:
-        return render_latex(sections, title)
-    return render_text(sections, title)
+        return render_latex(derivation.sections, title)
+    return render_text(derivation.sections, title)

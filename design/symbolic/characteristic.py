@@ -169,7 +169,10 @@ def characteristic_polynomial(
     controller : TransferFunction
         ``C = Nc/Dc`` (may be improper, e.g. an unfiltered PID).
     nominal, q : TransferFunction / QFilter, optional
-        The DOB's nominal model Pn and Q-filter; both or neither.
+        The DOB's nominal model Pn and Q-filter; both or neither. A
+        :class:`QFilter` enters through its exact rational ``tf`` (irrational
+        Butterworth coefficients rounded to doubles first, as the verifier
+        does), so F1 and F2 are exact polynomials.
     lpf_tau : number, optional
         Time constant ``τ > 0`` [s] of a low-pass filter ``1/(τs+1)`` on the
         (outer) control signal.

@@ -124,11 +124,11 @@ def _block(value: object, name: str) -> tuple[tuple | None, sp.Expr | None]:
     if isinstance(value, QFilter):
         if value.is_rational:
             return ("tf", tf_key(value.tf)), None
-        return ("expr", sp.srepr(value.expr)), value.expr
+        return ("expr", value.expr), value.expr
     if isinstance(value, TransferFunction):
         return ("tf", tf_key(value)), None
     if isinstance(value, sp.Expr):
-        return ("expr", sp.srepr(value)), value
+        return ("expr", value), value
     raise DesignError(name, f"must be None (a symbol), a TransferFunction, a QFilter or a sympy expression, got {value!r}")
 
 
@@ -139,12 +139,7 @@ def _expr_of(key: tuple | None, name: str) -> sp.Expr:
     if kind == "tf":
         num, den = tf_expr(payload)
         return num / den
-    return eval_srepr(payload)
-
-
-def eval_srepr(text: str) -> sp.Expr:
-    """Rebuild a sympy expression from :func:`sympy.srepr` (used by the cache)."""
-    return sp.sympify(text, locals={"Symbol": sp.Symbol, "Integer": sp.Integer, "Rational": sp.Rational})
+    return payload
 
 
 @lru_cache(maxsize=512)

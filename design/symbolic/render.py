@@ -101,7 +101,7 @@ def to_latex(value: object) -> str:
     if isinstance(value, sp.Basic):
         return sp.latex(value, symbol_names=_LATEX_NAMES)
     if isinstance(value, str):
-        return r"\text{" + value.replace("_", r"\_") + "}"
+        return r"\text{" + _escape(value) + "}"
     return sp.latex(sp.sympify(value))
 
 
@@ -123,8 +123,17 @@ def render_text(sections: Sequence[Section], title: str = "") -> str:
     return "\n".join(lines).lstrip("\n") + "\n"
 
 
+_ESCAPES = {"\\": r"\textbackslash{}", "_": r"\_", "^": r"\^{}", "#": r"\#", "$": r"\$", "%": r"\%",
+            "&": r"\&", "{": r"\{", "}": r"\}", "~": r"\~{}", "|": r"$|$", "<": r"$<$", ">": r"$>$"}
+
+
+def _escape(text: str) -> str:
+    """Escape LaTeX's special characters for text mode."""
+    return "".join(_ESCAPES.get(ch, ch) for ch in text)
+
+
 def _latex_label(label: str) -> str:
-    return r"\text{" + label.replace("_", r"\_").replace("|", r"$|$") + "}"
+    return r"\text{" + _escape(label) + "}"
 
 
 def render_latex(sections: Sequence[Section], title: str = "") -> str:

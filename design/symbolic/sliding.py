@@ -63,7 +63,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Sequence
+from types import MappingProxyType
+from typing import Mapping, Sequence
 
 import sympy as sp
 
@@ -226,12 +227,12 @@ def _check_r(r: object) -> None:
 
 
 @lru_cache(maxsize=None)
-def variables(order: int, relative_degree: int) -> dict[str, tuple[sp.Symbol, ...] | sp.Symbol]:
+def variables(order: int, relative_degree: int) -> Mapping[str, tuple[sp.Symbol, ...] | sp.Symbol]:
     """The symbols of the derivation.
 
     Returns
     -------
-    dict
+    mapping (read-only)
         ``"v"``: coordinates (``y, y^(1), …`` or ``x_1, …``); ``"r"``: the
         reference and its derivatives ``r, r^(1), …, r^(r)``; ``"u"``;
         ``"int_e"``: the integral of e; ``"u_sw"``: the switching term.
@@ -242,7 +243,9 @@ def variables(order: int, relative_degree: int) -> dict[str, tuple[sp.Symbol, ..
     else:
         v = tuple(sp.Symbol(f"x_{k + 1}") for k in range(n))
     ref = tuple(sp.Symbol("r" if k == 0 else f"r^({k})") for k in range(r + 1))
-    return {"v": v, "r": ref, "u": sp.Symbol("u"), "int_e": sp.Symbol("int_e"), "u_sw": sp.Symbol("u_sw")}
+    return MappingProxyType(
+        {"v": v, "r": ref, "u": sp.Symbol("u"), "int_e": sp.Symbol("int_e"), "u_sw": sp.Symbol("u_sw")}
+    )
 
 
 def plant_symbols(order: int, relative_degree: int, prefix: str = "") -> tuple[tuple[sp.Symbol, ...], tuple[sp.Symbol, ...]]:
@@ -282,8 +285,8 @@ class SlidingDerivation:
     order, relative_degree : int
     coordinates : {"output", "state"}
     surface : Surface
-    variables : dict
-        See :func:`variables`.
+    variables : mapping
+        See :func:`variables` (read-only).
     true_coefficients, nominal_coefficients : tuple of (q, p)
         Ascending; the true ones are symbols of the interval coefficients.
     S : sympy.Expr
@@ -310,7 +313,7 @@ class SlidingDerivation:
     relative_degree: int
     coordinates: str
     surface: Surface
-    variables: dict
+    variables: Mapping
     true_coefficients: tuple
     nominal_coefficients: tuple
     S: sp.Expr

@@ -64,7 +64,8 @@ def test_derivation_of_the_smc_motor_reproduces_the_paper():
     path = ROOT / "examples" / "paper-smc-motor.toml"
     if not path.exists():
         pytest.skip("examples/paper-smc-motor.toml not shipped")
-    sections, timings = derive_sections(load_study(path))
+    derivation = derive_sections(load_study(path))
+    sections, timings = derivation.sections, derivation.timings
     smc = next(s for s in sections if s.title.endswith("(smc)"))
     u_eq = next(e.value for e in smc.entries if e.label == "u_eq (constant r)")
     # paper §IX with C = 10: (1/88.76)[53.25 w + ẇ (24 − 10)]
@@ -100,3 +101,15 @@ def test_renderers_only_render():
     assert render_text(sections) == "A\n-\nx = s + 2    (note)\nn = 3\n"
     assert r"\text{x} &= s + 2" in render_latex(sections)
     assert render_json(sections)["sections"][0]["entries"][0]["coefficients"] == ["1", "2"]
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+def test_latex_is_structurally_sound(path):
+    # no LaTeX compiler in CI: check that braces balance and that text mode has no raw specials
+    tex = runner.invoke(app, ["derive", str(path), "--latex"]).stdout
+    unescaped = tex.replace(r"\{", "").replace(r"\}", "")
+    assert unescaped.count("{") == unescaped.count("}")
+    assert tex.count(r"\begin{align*}") == tex.count(r"\end{align*}")
+    for chunk in tex.split(r"\text{")[1:]:
+        body = chunk.split("}", 1)[0]
+        assert "_" not in body.replace(r"\_", "") and "^" not in body.replace(r"\^", "")
