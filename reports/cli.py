@@ -108,10 +108,26 @@ def synth(path: Path = STUDY_ARG, as_json: bool = JSON_OPT) -> None:
 
 
 @app.command()
-def simulate(path: Path = STUDY_ARG, as_json: bool = JSON_OPT) -> None:
+def simulate(
+    path: Path = STUDY_ARG,
+    out: Optional[Path] = typer.Option(
+        None, "--out", metavar="DIR", help="Directory for trajectories and metrics (default STUDY-simulation)."
+    ),
+    as_json: bool = JSON_OPT,
+    csv: bool = typer.Option(False, "--csv", help="Write trajectories as CSV instead of NPZ."),
+) -> None:
     """Simulate every controller under every disturbance; trajectories and metrics."""
-    _load(path)
-    _not_built("simulate")
+    from .simulate_cmd import run_simulate
+
+    study_ = _load(path)
+    try:
+        code, text = run_simulate(study_, out=out, as_json=as_json, csv=csv, progress=not as_json and sys.stderr.isatty())
+    except OSError as e:
+        _fail(f"cannot write to {out}: {e.strerror or e}")
+    except (ValueError, TypeError) as e:
+        _fail(e)
+    typer.echo(text)
+    raise typer.Exit(code)
 
 
 @app.command()

@@ -84,7 +84,7 @@ def test_unreadable_study_is_exit_2(tmp_path, command):
     assert len(result.stderr.splitlines()) == 1 and "cannot read" in result.stderr
 
 
-@pytest.mark.parametrize("command", ["synth", "simulate", "verify"])  # derive: tests/reports/test_derive_cmd.py
+@pytest.mark.parametrize("command", ["synth", "verify"])  # derive: test_derive_cmd.py; simulate: test_simulate_cmd.py
 def test_commands_not_built_yet_validate_first(tmp_path, command):
     bad = runner.invoke(app, [command, str(write(tmp_path, BAD_STUDIES["nan_gain"][0]))])
     assert bad.exit_code == 2 and bad.stderr.startswith("error: controller[0].kp")

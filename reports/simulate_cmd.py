@@ -1,0 +1,236 @@
+"""``dobsmc simulate``: every controller of a study on every vertex plant under every disturbance.
+
+:func:`study_runs` turns a :class:`~reports.study.Study` into the batch of
+:class:`design.simulate.Run` (Kharitonov vertex plants × controllers as
+configured — each with its own LPF and DOB setting — × disturbances; one run
+without disturbance if the study lists none); :func:`run_simulate` simulates
+it, computes the metrics and their worst case over the plant members, writes
+
+- ``trajectories.npz`` (or ``trajectories.csv`` with ``csv=True``): ``time``
+  and per run ``y, u, u_c, d, d_hat, s`` plus the run labels;
+- ``metrics.csv`` and ``metrics.json`` (per run and worst case),
+
+and returns the text (or JSON) to print. Measurement noise
+(``simulation.noise_std``) is the same seeded band-limited signal in every run
+(common random numbers), band-limited to 100 Hz or a quarter of the sample
+rate, whichever is lower.
+"""
+
+from __future__ import annotations
+
+import csv as _csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from design.controllers import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
+from design.disturbances import BandLimitedNoise, from_spec
+from design.errors import DesignError
+from design.metrics import compute_metrics, worst_case
+from design.qfilter import umeno_hori_q
+from design.simulate import Run, simulate
+
+from .errors import StudyError
+
+__all__ = ["build_controller", "study_runs", "run_simulate", "TABLE_COLUMNS"]
+
+#: Columns of the printed worst-case table: (metric, header, format).
+TABLE_COLUMNS = (
+    ("iae", "IAE", "{:.4g}"), ("ise", "ISE", "{:.4g}"), ("itae", "ITAE", "{:.4g}"),
+    ("overshoot", "OS%", "{:.3g}"), ("settling_time", "Ts[s]", "{:.3g}"),
+    ("steady_state_error", "|ess|", "{:.2g}"), ("peak_u", "max|u|", "{:.3g}"),
+    ("tv_u", "TV(u)", "{:.4g}"), ("peak_dev", "dev", "{:.3g}"), ("recovery_time", "Trec[s]", "{:.3g}"),
+    ("dob_rms", "DOB rms", "{:.2g}"),
+)
+
+
+def _gains(spec) -> dict:
+    missing = spec.missing_gains()
+    if missing:
+        raise StudyError(
+            f"controller({spec.name}).{missing[0]}",
+            "is not given; simulation needs every gain (run `dobsmc synth` first or give it in the study)",
+        )
+    return dict(spec.params)
+
+
+def build_controller(spec):
+    """The :mod:`design.controllers` value of a study ``ControllerSpec`` (without LPF/DOB)."""
+    p = _gains(spec)
+    u_max = spec.u_max if spec.u_max is not None else math.inf
+    try:
+        if spec.type == "pid":
+            extra = {"n": p.get("n", 100.0), "u_max": u_max, "anti_windup": p.get("anti_windup", "clamping"),
+                     "kt": p.get("kt")}
+            if p.get("form", "parallel") == "ideal":
+                return PID.ideal(p["kp"], p["ti"], p.get("td") or 0.0, **extra)
+            return PID(p["kp"], p.get("ki") or 0.0, p.get("kd") or 0.0, **extra)
+        if spec.type == "smc":
+            return SMC(tuple(p["c"]) if p.get("c") is not None else (), p["k"], u_max=u_max)
+        if spec.type == "msmc":
+            switching = p.get("switching", "sigmoid")
+            width = p["epsilon"] if switching == "sigmoid" else p["phi"]
+            return MSMC(tuple(p["c"]) if p.get("c") is not None else (), p["k"], switching, width, u_max=u_max)
+        if spec.type == "pidsmc":
+            return PIDSMC(p["lambda1"], p["lambda2"], p["lambda3"], p["k_sw"], p.get("phi", 0.01), u_max=u_max)
+    except DesignError as e:
+        raise StudyError(f"controller({spec.name}).{e.field}", e.detail) from e
+    raise StudyError(
+        f"controller({spec.name}).type",
+        f"{spec.type!r} cannot be simulated yet; the simulator runs pid, smc, msmc and pidsmc",
+    )
+
+
+def _q_filter(dob_spec):
+    if dob_spec.q is not None:
+        return dob_spec.q
+    try:
+        return umeno_hori_q(dob_spec.q_order, float(dob_spec.q_tau), dob_spec.q_relative_degree,
+                            dob_spec.q_coefficients or "binomial")
+    except DesignError as e:
+        raise StudyError(f"dob.{e.field}", e.detail) from e
+
+
+def study_runs(study) -> list[Run]:
+    """The batch of runs of a study (see the module docstring)."""
+    family = study.plant.family
+    nominal = family.nominal()
+    dob = None
+    if study.dob is not None:
+        try:
+            dob = DOB(study.dob.pn, _q_filter(study.dob))
+        except DesignError as e:
+            raise StudyError("dob", e.detail) from e
+    sim = study.simulation
+    noise = None
+    if sim.noise_std > 0:
+        noise = BandLimitedNoise(sim.noise_std, min(100.0, 0.25 / sim.sample_time), sim.seed)
+    disturbances = [(d.name, from_spec(d)) for d in study.disturbances] or [("none", None)]
+    runs = []
+    for spec in study.controllers:
+        controller = build_controller(spec)
+        if spec.dob and dob is None:
+            raise StudyError(f"controller({spec.name}).dob", "is true but the study has no [dob] table")
+        strategy = Strategy(controller, LowPass(spec.lpf_tau) if spec.lpf_tau else None,
+                            dob if spec.dob else None, name=spec.name)
+        for vertex in family.vertices():
+            for dname, dist in disturbances:
+                runs.append(Run(vertex.tf, strategy, dist, sim.reference, noise, nominal, labels=(
+                    ("controller", spec.name), ("type", spec.type), ("lpf", spec.lpf_tau is not None),
+                    ("dob", bool(spec.dob)), ("disturbance", dname), ("plant", vertex.label))))
+    return runs
+
+
+def _fmt(fmt: str, v: float) -> str:
+    return "—" if v is None or (isinstance(v, float) and math.isnan(v)) else fmt.format(v)
+
+
+def _table(agg) -> list[str]:
+    by = list(agg.by)
+    head = ["controller", "disturbance"] + [h for _, h, _ in TABLE_COLUMNS]
+    rows = []
+    for rec in agg.as_records():
+        rows.append([str(rec["controller"]), str(rec["disturbance"])] +
+                    [_fmt(f, rec[m]) for m, _, f in TABLE_COLUMNS])
+    widths = [max(len(h), *(len(r[j]) for r in rows)) if rows else len(h) for j, h in enumerate(head)]
+    line = lambda cells: "  ".join(c.rjust(w) if j > 1 else c.ljust(w) for j, (c, w) in enumerate(zip(cells, widths)))
+    del by
+    return [line(head), line(["-" * w for w in widths])] + [line(r) for r in rows]
+
+
+def _write_outputs(out: Path, traj, table, agg, as_csv: bool) -> list[str]:
+    out.mkdir(parents=True, exist_ok=True)
+    labels = traj.describe()
+    written = []
+    if as_csv:
+        path = out / "trajectories.csv"
+        with path.open("w", newline="", encoding="utf-8") as fh:
+            w = _csv.writer(fh)
+            w.writerow(["run", "time", "y", "u", "u_c", "d", "d_hat", "s"])
+            for i in range(len(traj.runs)):
+                block = np.column_stack([np.full(traj.time.size, i), traj.time, traj.y[i], traj.u[i], traj.u_c[i],
+                                         traj.d[i], traj.d_hat[i], traj.s[i]])
+                for row in block:
+                    w.writerow([int(row[0])] + [repr(float(v)) for v in row[1:]])
+        (out / "runs.json").write_text(json.dumps(labels, indent=1) + "\n", encoding="utf-8")
+        written += [str(path), str(out / "runs.json")]
+    else:
+        path = out / "trajectories.npz"
+        np.savez_compressed(path, time=traj.time, y=traj.y, u=traj.u, u_c=traj.u_c, d=traj.d, d_hat=traj.d_hat,
+                            s=traj.s, labels=np.array(json.dumps(labels)))
+        written.append(str(path))
+    with (out / "metrics.csv").open("w", newline="", encoding="utf-8") as fh:
+        records = table.as_records()
+        w = _csv.DictWriter(fh, fieldnames=list(records[0]))
+        w.writeheader()
+        w.writerows(records)
+    payload = _payload(traj, table, agg)
+    (out / "metrics.json").write_text(json.dumps(payload, indent=1, allow_nan=False) + "\n", encoding="utf-8")
+    written += [str(out / "metrics.csv"), str(out / "metrics.json")]
+    return written
+
+
+def _clean(v):
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def _payload(traj, table, agg) -> dict:
+    return {
+        "runs": [{k: _clean(v) for k, v in r.items()} for r in table.as_records()],
+        "worst_case": [{k: _clean(v) for k, v in r.items()} for r in agg.as_records()],
+        "settings": {**table.settings, "sample_time": traj.sample_time, "horizon": traj.horizon},
+        "timing": {"wall_time": traj.wall_time, "step_time": traj.step_time, "runs": len(traj.runs)},
+    }
+
+
+def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: bool = False,
+                 progress: bool = False) -> tuple[int, str]:
+    """Simulate a study; write the outputs into ``out``; return ``(exit_code, text)``.
+
+    Parameters
+    ----------
+    study : reports.study.Study
+        A validated study.
+    out : Path, optional
+        Output directory (created); default ``<study file stem>-simulation``
+        in the current directory.
+    as_json : bool
+        Return one JSON object (metrics per run, worst case, settings, timing).
+    csv : bool
+        Write ``trajectories.csv`` (long format) and ``runs.json`` instead of
+        ``trajectories.npz``.
+    progress : bool
+        Show a progress bar while simulating.
+
+    Raises
+    ------
+    StudyError
+        A controller that cannot be simulated (gains missing, type ``tf``), a
+        disturbance edge off the sample grid, an unbuildable DOB.
+    """
+    runs = study_runs(study)
+    sim = study.simulation
+    try:
+        traj = simulate(runs, horizon=sim.horizon, sample_time=sim.sample_time, progress=progress)
+    except DesignError as e:
+        field = e.field.replace("runs[", "run[") if e.field else "simulation"
+        raise StudyError(field, e.detail) from e
+    table = compute_metrics(traj)
+    agg = worst_case(table, by=("controller", "disturbance"))
+    if out is None:
+        stem = Path(getattr(study, "source", "study")).stem or "study"
+        out = Path(f"{stem}-simulation")
+    written = _write_outputs(Path(out), traj, table, agg, csv)
+    if as_json:
+        return 0, json.dumps({**_payload(traj, table, agg), "files": written}, indent=1, allow_nan=False)
+    lines = [f"{study.name}: {len(runs)} runs ({len(study.controllers)} controllers × "
+             f"{len(study.plant.family.vertices())} vertex plants × {max(1, len(study.disturbances))} disturbances), "
+             f"{sim.horizon:g} s at h = {sim.sample_time:g} s in {traj.wall_time:.2f} s",
+             "worst case over the vertex plants:", ""]
+    lines += _table(agg)
+    lines += ["", "wrote " + ", ".join(written)]
+    return 0, "\n".join(lines)
