@@ -1,0 +1,53 @@
+"""verify/ imports only numpy, sympy, cvxpy, clarabel, the standard library and
+design's data modules (DESIGN.md, layout table): never synthesis, simulation or
+symbolic code. Checked on the source (AST), so a lazy import inside a
+function counts too."""
+
+import ast
+import sys
+from pathlib import Path
+
+import pytest
+
+VERIFY = Path(__file__).resolve().parents[2] / "verify"
+THIRD_PARTY = {"numpy", "sympy", "cvxpy", "clarabel"}
+DESIGN_DATA = {"design.polynomial", "design.interval", "design.plant", "design.errors"}
+
+
+def imported_modules(path: Path):
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield node.lineno, alias.name
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:  # relative: inside verify
+                continue
+            yield node.lineno, node.module
+
+
+FILES = sorted(VERIFY.glob("*.py"))
+
+
+def test_there_are_files_to_check():
+    assert len(FILES) >= 8
+
+
+@pytest.mark.parametrize("path", FILES, ids=[p.name for p in FILES])
+def test_verify_imports_only_allowed_modules(path):
+    bad = []
+    for line, name in imported_modules(path):
+        top = name.split(".")[0]
+        if top in sys.stdlib_module_names or top in THIRD_PARTY or name in DESIGN_DATA or top == "verify":
+            continue
+        bad.append(f"{path.name}:{line}: import {name}")
+    assert not bad, "verify may import only numpy, sympy, cvxpy, clarabel and design's data modules:\n" + "\n".join(bad)
+
+
+def test_the_scan_catches_a_forbidden_import(tmp_path):
+    # the checker itself must be able to fail
+    f = tmp_path / "x.py"
+    f.write_text("from design.synthesis import synthesize\nimport design.simulate\n")
+    names = [n for _, n in imported_modules(f)]
+    assert names == ["design.synthesis", "design.simulate"]
+    assert not any(n in DESIGN_DATA for n in names)

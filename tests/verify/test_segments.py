@@ -1,0 +1,150 @@
+"""Generalized Kharitonov segments decided exactly (verify.segments).
+
+Independent answers: numpy roots on dense λ grids (for crossings that are far
+from the boundary), Kharitonov's theorem (verify.kharitonov, a different
+theorem that must agree when F2 = 0), the edge theorem on every box edge (a
+second exact method), and hand-computed Routh conditions for boundary cases.
+"""
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from design.plant import IntervalPlant
+from design.polynomial import Poly
+from verify.closed_loop import closed_loop, pid, transfer_function
+from verify.kharitonov import interval_hurwitz
+from verify.routh import is_hurwitz
+from verify.segments import box_edges, decide_segments, generalized_kharitonov_segments, segment_hurwitz
+from verify.verdict import Verdict
+
+
+def grid_max_real(p0, p1, n=2001):
+    a, b = np.asarray(p0, float), np.asarray(p1, float)
+    return max(np.max(np.roots((1 - l) * a + l * b).real) for l in np.linspace(0, 1, n))
+
+
+# --- the segment lemma ----------------------------------------------------------------
+
+
+def test_segment_with_stable_ends_and_unstable_middle():
+    # found by a seeded numpy search; numpy on a λ grid: ends stable, max Re ≈ +0.06 near λ = 0.6
+    p0, p1 = [1, 8, 5, 5, 1], [1, 1, 7, 4, 11]
+    assert np.max(np.roots(p0).real) < 0 and np.max(np.roots(p1).real) < 0
+    assert grid_max_real(p0, p1) > 0.05
+    d = segment_hurwitz(Poly(p0), Poly(p1))
+    assert d.hurwitz is False
+    lam = d.unstable_lambda
+    member = [(1 - lam) * a + lam * b for a, b in zip(p0, p1)]
+    assert not is_hurwitz(member)
+    assert np.max(np.roots([float(c) for c in member]).real) >= 0
+
+
+def test_segment_between_stable_polynomials_that_stays_stable():
+    # (s+1)^4 and (s+2)^4: every member has positive coefficients; numpy grid confirms Re < 0
+    p0, p1 = np.poly([-1] * 4).round().astype(int).tolist(), np.poly([-2] * 4).round().astype(int).tolist()
+    assert grid_max_real(p0, p1, 201) < 0
+    assert segment_hurwitz(Poly(p0), Poly(p1)).hurwitz is True
+
+
+def test_segment_touching_the_axis_at_an_exact_rational_lambda():
+    # p0 = s^3 + 2 s^2 + 3 s + 4 (2·3 > 4), p1 = s^3 + 2 s^2 + 3 s + 8 (2·3 < 8, unstable):
+    # the member at λ = 1/2 is s^3 + 2 s^2 + 3 s + 6 with roots ±j√3 exactly (hand: (s + 2)(s^2 + 3)).
+    p0, p1 = Poly([1, 2, 3, 4]), Poly([1, 2, 3, 6])
+    d = segment_hurwitz(p0, p1)
+    # λ = 1 is exactly on the boundary: the endpoint test says so
+    assert d.hurwitz is False and d.unstable_lambda == 1
+    # floating point cannot tell: numpy's real part of ±j√3 is rounding noise
+    assert abs(np.max(np.roots([1, 2, 3, 6]).real)) < 1e-12
+
+
+def test_segment_stopping_just_short_of_the_boundary_is_hurwitz():
+    # s^3 + 2 s^2 + 3 s + a0, a0 ∈ [4, 6 − 10^-12]: Hurwitz iff a0 < 6 (Routh by hand), so certified;
+    # numpy's roots at the far end are within rounding of the axis
+    p1 = Poly([1, 2, 3, Fraction(6) - Fraction(1, 10**12)])
+    assert segment_hurwitz(Poly([1, 2, 3, 4]), p1).hurwitz is True
+    assert segment_hurwitz(Poly([1, 2, 3, 4]), Poly([1, 2, 3, 6])).hurwitz is False
+
+
+# --- whole families ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("lower, upper, stable", [
+    # Bhattacharyya, Chapellat & Keel (1995) §5 style interval cubic; K1..K4 by hand:
+    # a0 ∈ [19.2, 28.8], a1 ∈ [20.8, 31.2], a2 ∈ [7.2, 10.8]: worst K4-type a2·a1 = 7.2·20.8 > 28.8 → stable
+    ([1, 7.2, 20.8, 19.2], [1, 10.8, 31.2, 28.8], True),
+    # a0 ∈ [1, 4], a1 ∈ [2, 5], a2 ∈ [1, 2]: K4 = s^3 + s^2 + 2 s + 4, 1·2 < 4 → unstable (hand Routh)
+    ([1, 1, 2, 1], [1, 2, 5, 4], False),
+])
+def test_with_f2_zero_the_theorem_is_kharitonovs(lower, upper, stable):
+    plant = IntervalPlant.from_bounds([[1, 1]], list(zip(lower, upper)))
+    analysis = decide_segments(closed_loop(plant, transfer_function([0], [1])))
+    assert (analysis.verdict is Verdict.CERTIFIED) == stable
+    assert interval_hurwitz(lower, upper).certified == stable
+
+
+# The constructed family: found by benchmarks/find_vertex_fooling_family.py (seeded numpy
+# screen, then the exact verifier). C = (s^2 + s + 6)/(s^3 + s^2 + 9 s + 3).
+FOOLING_NUM = [[4.8, 11.2], [0.8, 3.2]]
+FOOLING_DEN = [[1, 1], [2.4, 5.6], [4, 16], [1.6, 2.4]]
+FOOLING_C = ([1, 1, 6], [1, 1, 9, 3])
+
+
+def test_vertices_pass_but_an_edge_plant_is_unstable():
+    plant = IntervalPlant.from_bounds(FOOLING_NUM, FOOLING_DEN)
+    loop = closed_loop(plant, transfer_function(*FOOLING_C))
+    F1, F2 = np.array(FOOLING_C[1], float), np.array(FOOLING_C[0], float)
+    delta = lambda n, d: np.polyadd(np.polymul(F1, d), np.polymul(F2, n))
+    # independent: the 16 vertex closed loops by numpy, Kharitonov polynomials written by hand
+    # (ascending patterns K1 = lluu, K2 = uull, K3 = luul, K4 = ullu)
+    nums = {"K1": [4.8, 0.8], "K2": [11.2, 3.2], "K3": [11.2, 0.8], "K4": [4.8, 3.2]}
+    dens = {"K1": [1, 5.6, 4, 1.6], "K2": [1, 2.4, 16, 2.4], "K3": [1, 5.6, 16, 1.6], "K4": [1, 2.4, 4, 2.4]}
+    assert all(np.max(np.roots(delta(n, d)).real) < -0.01 for n in nums.values() for d in dens.values())
+    # independent: the edge D: K2–K4 with N = K2 crosses into the right half-plane (numpy λ grid)
+    assert grid_max_real(delta(nums["K2"], dens["K2"]), delta(nums["K2"], dens["K4"])) > 1e-3
+
+    analysis = decide_segments(loop)
+    assert len(analysis.vertices) == 16 and analysis.vertices_alone_pass
+    assert analysis.verdict is Verdict.COUNTEREXAMPLE
+    cx = analysis.counterexample
+    assert plant.num.contains(Poly(cx["num"])) and plant.den.contains(Poly(cx["den"]))
+    assert cx["root"].real >= 0
+    member = delta([float(c) for c in cx["num"]], [float(c) for c in cx["den"]])
+    assert np.max(np.roots(member).real) > 0
+
+
+def test_general_family_has_32_distinct_segments():
+    plant = IntervalPlant.from_bounds(FOOLING_NUM, FOOLING_DEN)
+    assert len(generalized_kharitonov_segments(plant)) == 32
+
+
+def test_robustly_stable_third_order_family_agrees_with_the_edge_theorem():
+    # the paper's 24/((s+2)(s+3)(s+4)) ±20 % with PID (2, 1.5, 0.3, n = 100)
+    plant = IntervalPlant.from_nominal([24], [1, 9, 26, 24], "0.2")
+    loop = closed_loop(plant, pid(2, "1.5", "0.3", n=100))
+    analysis = decide_segments(loop)
+    assert analysis.verdict is Verdict.CERTIFIED
+    # second exact method: every edge of the 5-dimensional coefficient box (edge theorem)
+    edges = box_edges(plant)
+    assert len(edges) == 5 * 2**4
+    assert all(segment_hurwitz(loop.delta(e.num0, e.den0), loop.delta(e.num1, e.den1)).hurwitz for e in edges)
+    # third, numerical: 500 random members
+    rng = np.random.default_rng(3)
+    N, D = plant.sample(rng, 500)
+    for n, d in zip(N, D):
+        p = np.polyadd(np.polymul(loop.F1.to_float(), d), np.polymul(loop.F2.to_float(), n))
+        assert np.max(np.roots(p).real) < 0
+
+
+def test_margin_uses_the_edge_theorem_and_can_fail():
+    plant = IntervalPlant.from_nominal([24], [1, 9, 26, 24], "0.2")
+    loop = closed_loop(plant, pid(2, "1.5", "0.3", n=100))
+    ok = decide_segments(loop, margin="0.1")
+    assert ok.verdict is Verdict.CERTIFIED and "edge theorem" in ok.method
+    # the slowest closed-loop pole of the nominal plant is near −0.5 (numpy): margin 1 must fail
+    nominal = loop.delta(plant.num.centre(), plant.den.centre())
+    assert -1 < np.max(nominal.roots().real) < -0.1
+    bad = decide_segments(loop, margin=1)
+    assert bad.verdict is Verdict.COUNTEREXAMPLE
+    assert bad.counterexample["root"].real >= -1
