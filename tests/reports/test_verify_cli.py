@@ -1,0 +1,157 @@
+"""``dobsmc verify`` and ``dobsmc check`` (reports.verify_cmd through reports.cli).
+
+Expected verdicts are independent of the code under test: the constructed
+family's crossing was confirmed with numpy roots (tests/verify/test_segments.py);
+counterexamples are re-checked here with numpy roots and the box bounds.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from reports.cli import app
+
+ROOT = Path(__file__).resolve().parents[2]
+THIRD_ORDER = ROOT / "examples" / "paper-third-order.toml"
+runner = CliRunner()
+
+FOOLING = '''
+name = "vertices fool"
+[plant]
+num_bounds = [[4.8, 11.2], [0.8, 3.2]]
+den_bounds = [[1, 1], [2.4, 5.6], [4, 16], [1.6, 2.4]]
+[[controller]]
+type = "tf"
+name = "lag"
+num = [1, 1, 6]
+den = [1, 1, 9, 3]
+'''
+
+STABLE = '''
+name = "stable"
+[plant]
+num = [24.0]
+den = [1.0, 9.0, 26.0, 24.0]
+tolerance = 0.2
+[dob]
+q_order = 3
+q_tau = 0.02
+[[controller]]
+type = "pid"
+kp = 2.0
+ki = 1.5
+kd = 0.3
+[[controller]]
+type = "pid"
+name = "PID no DOB, LPF"
+kp = 2.0
+ki = 1.5
+kd = 0.3
+lpf_tau = 0.01
+dob = false
+'''
+
+BAD = {
+    "unbuildable_dob": ('name = "t"\n[plant]\nnum = [24.0]\nden = [1.0, 9.0, 26.0, 24.0]\ntolerance = 0.2\n'
+                        '[dob]\nq_order = 3\nq_tau = 0.02\nq_relative_degree = 1\n'
+                        '[[controller]]\ntype = "pid"\nkp = 1.0\nki = 1.0\nkd = 0.0\n', "dob.q_relative_degree"),
+    "degree_drops": ('name = "t"\n[plant]\nnum_bounds = [[-2, -0.5], [1, 1]]\nden_bounds = [[1, 1], [1, 2]]\n'
+                     '[[controller]]\ntype = "tf"\nnum = [1.0]\nden = [1.0]\n', "controller[0]"),
+    "unknown_key": ('name = "t"\n[plant]\nnum = [1.0]\nden = [1.0, 1.0]\ntolerance = 0.1\n'
+                    '[[controller]]\ntype = "pid"\nkp = 1.0\ngain = 2\n', "controller[0].gain"),
+    "nan": ('name = "t"\n[plant]\nnum = [1.0]\nden = [1.0, nan]\ntolerance = 0.1\n'
+            '[[controller]]\ntype = "pid"\nkp = 1.0\n', "plant.den"),
+}
+
+
+def write(tmp_path: Path, text: str, name: str = "study.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_third_order_example_json(tmp_path):
+    out = tmp_path / "out"
+    result = runner.invoke(app, ["verify", str(THIRD_ORDER), "--json", "--out", str(out)])
+    assert result.exit_code == 1, result.stderr  # the plain SMC has no linear loop: not certified
+    data = json.loads(result.stdout)
+    rows = {r["name"]: r for r in data["controllers"]}
+    assert set(rows) == {"PID", "SMC", "M-SMC", "PID-SMC"}
+    for name in ("PID", "M-SMC", "PID-SMC"):
+        assert rows[name]["certified"] is True and rows[name]["counterexample"] is None
+        assert "generalized Kharitonov" in rows[name]["method"]
+    assert rows["SMC"]["certified"] is False and "not a linear loop" in rows["SMC"]["reason"]
+    assert (out / "certificate.json").exists()
+    check = runner.invoke(app, ["check", str(out / "certificate.json")])
+    assert check.exit_code == 0 and "valid" in check.stdout
+
+
+def test_stable_study_exit_0_and_check(tmp_path):
+    out = tmp_path / "out"
+    result = runner.invoke(app, ["verify", str(write(tmp_path, STABLE)), "--out", str(out)])
+    assert result.exit_code == 0, result.stdout + result.stderr
+    assert result.stdout.count("certified") >= 2
+    doc = json.loads((out / "certificate.json").read_text())
+    assert [c["name"] for c in doc["certificates"]] == ["PID", "PID no DOB, LPF"]
+    assert doc["certificates"][0]["inputs"]["dob"] is not None and doc["certificates"][1]["inputs"]["dob"] is None
+    check = runner.invoke(app, ["check", str(out / "certificate.json"), "--json"])
+    assert check.exit_code == 0 and json.loads(check.stdout)["valid"] is True
+
+
+def test_counterexample_where_vertices_pass(tmp_path):
+    result = runner.invoke(app, ["verify", str(write(tmp_path, FOOLING)), "--json"])
+    assert result.exit_code == 1
+    row = json.loads(result.stdout)["controllers"][0]
+    assert row["certified"] is False and row["verdict"] == "counterexample"
+    assert row["vertices_alone_pass"] is True
+    cx = row["counterexample"]
+    lo_n, hi_n = np.array([4.8, 0.8]), np.array([11.2, 3.2])
+    lo_d, hi_d = np.array([1, 2.4, 4, 1.6]), np.array([1, 5.6, 16, 2.4])
+    assert np.all(lo_n <= cx["num"]) and np.all(np.array(cx["num"]) <= hi_n)
+    assert np.all(lo_d <= cx["den"]) and np.all(np.array(cx["den"]) <= hi_d)
+    delta = np.polyadd(np.polymul([1, 1, 9, 3], cx["den"]), np.polymul([1, 1, 6], cx["num"]))
+    roots = np.roots(delta)
+    assert np.max(roots.real) > 0 and cx["root"][0] >= 0
+    assert np.min(np.abs(roots - complex(*cx["root"]))) < 1e-6
+    text = runner.invoke(app, ["verify", str(write(tmp_path, FOOLING))])
+    assert "checking vertices alone would have passed" in text.stdout
+
+
+def test_gains_left_out_are_reported_not_certified(tmp_path):
+    text = FOOLING.replace('type = "tf"\nname = "lag"\nnum = [1, 1, 6]\nden = [1, 1, 9, 3]', 'type = "pid"\nkp = 1.0')
+    result = runner.invoke(app, ["verify", str(write(tmp_path, text)), "--json"])
+    assert result.exit_code == 1
+    row = json.loads(result.stdout)["controllers"][0]
+    assert row["certified"] is False and row["reason"] == "gains not given" and row["method"] is None
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_input_exit_2_one_line_no_certificate(tmp_path, case):
+    text, key = BAD[case]
+    out = tmp_path / "out"
+    result = runner.invoke(app, ["verify", str(write(tmp_path, text)), "--json", "--out", str(out)])
+    assert result.exit_code == 2, result.stdout
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and key in lines[0], lines
+    assert "Traceback" not in result.stderr and result.stdout == ""
+    assert not (out / "certificate.json").exists()
+
+
+def test_check_tampered_is_exit_1_and_unreadable_is_exit_2(tmp_path):
+    out = tmp_path / "out"
+    assert runner.invoke(app, ["verify", str(write(tmp_path, FOOLING)), "--out", str(out)]).exit_code == 1
+    path = out / "certificate.json"
+    doc = json.loads(path.read_text())
+    doc["certificates"][0]["counterexample"]["root"][1] += 1e-9
+    tampered = tmp_path / "tampered.json"
+    tampered.write_text(json.dumps(doc))
+    result = runner.invoke(app, ["check", str(tampered)])
+    assert result.exit_code == 1 and "INVALID" in result.stdout
+    assert runner.invoke(app, ["check", str(tmp_path / "missing.json")]).exit_code == 2
+    junk = write(tmp_path, "{not json", "junk.json")
+    assert runner.invoke(app, ["check", str(junk)]).exit_code == 2
