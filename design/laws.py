@@ -103,7 +103,7 @@ def pid_step(xp: Namespace, e, state: Sequence[Any], params: Sequence[Any], h: f
         continuous loop).
     params : (kp, ki, kd, n, u_max, kt)
         Gains, derivative-filter bandwidth ``N`` [rad/s], actuator limit
-        (``inf`` for none) and back-calculation gain ``kt`` [1/s].
+        (``inf`` or ``None`` for none) and back-calculation gain ``kt`` [1/s].
     h : float
         Sample time [s].
     anti_windup : {"clamping", "back_calculation", "none"}
@@ -126,6 +126,8 @@ def pid_step(xp: Namespace, e, state: Sequence[Any], params: Sequence[Any], h: f
     kp, ki, kd, n, u_max, kt = params
     d_now = (derivative + kd * n * (e - e_prev)) / (1.0 + n * h)
     u_unsat = kp * e + integral + d_now
+    if u_max is None:  # no actuator limit: nothing to wind up
+        return u_unsat, (integral + h * ki * e, d_now, e)
     u = _saturate(xp, u_unsat, u_max)
     if anti_windup == "clamping":
         pushing = xp.logical_or(xp.logical_and(u_unsat > u_max, e > 0), xp.logical_and(u_unsat < -u_max, e < 0))
@@ -161,12 +163,22 @@ def sliding_step(xp: Namespace, e_derivs: Sequence[Any], drift, integral, params
         ``C_m A_m^(r−1) B_m``; ``width``: ε or φ; ``u_max``.
     h : float
         Sample time [s].
-    kind : {"sign", "sigmoid", "tanh", "sat"}
-        The switching function (see :func:`switching`).
+    kind : {"sign", "sigmoid", "tanh", "sat", "mixed"}
+        The switching function (see :func:`switching`). ``"mixed"`` (numpy
+        batches only) takes ``params["segments"]``, a tuple of
+        ``(kind, start, stop)`` slices of the batch, each with its own
+        switching function.
 
     Returns
     -------
     u, s, integral_next
+
+    Notes
+    -----
+    Optional precomputed ``params`` (the numpy engine passes them to save
+    operations; they must equal what they replace): ``inv_lead_b`` =
+    ``1/(c_{r−1} b)``, ``inv_b`` = ``1/b``, ``k_sign_b`` = ``K·sgn(b)``;
+    ``u_max = None`` means no limit.
 
     Notes
     -----
@@ -181,17 +193,26 @@ def sliding_step(xp: Namespace, e_derivs: Sequence[Any], drift, integral, params
     """
     c = params["c"]
     r = len(e_derivs)
-    lead = params.get("lead", c[r - 1])
-    ki, k, b, width, u_max = params["ki"], params["k"], params["b"], params["width"], params["u_max"]
+    ki, b, width, u_max = params["ki"], params["b"], params["width"], params["u_max"]
+    inv_lead_b = params["inv_lead_b"] if "inv_lead_b" in params else 1.0 / (params.get("lead", c[r - 1]) * b)
+    inv_b = params["inv_b"] if "inv_b" in params else 1.0 / b
+    k_sign_b = params["k_sign_b"] if "k_sign_b" in params else params["k"] * xp.sign(b)
     s = ki * integral
     for i in range(r):
         s = s + c[i] * e_derivs[i]
     num = ki * e_derivs[0]
     for i in range(r - 1):
         num = num + c[i] * e_derivs[i + 1]
-    u_eq = num / (lead * b) - drift / b
-    u = u_eq + k * xp.sign(b) * switching(xp, kind, s, width)
-    u = _saturate(xp, u, u_max)
+    u_eq = num * inv_lead_b - drift * inv_b
+    if kind == "mixed":
+        sigma = np.empty_like(s)
+        for name, a, z in params["segments"]:
+            sigma[a:z] = switching(xp, name, s[a:z], width[a:z])
+    else:
+        sigma = switching(xp, kind, s, width)
+    u = u_eq + k_sign_b * sigma
+    if u_max is not None:
+        u = _saturate(xp, u, u_max)
     # conditional integration of the surface integral under saturation is not
     # needed for stability of S (u_eq is recomputed every sample); plain Euler.
     return u, s, integral + h * e_derivs[0]

@@ -39,6 +39,7 @@ are precomputed per chunk of samples.
 from __future__ import annotations
 
 import math
+import mmap
 import time as _time
 from dataclasses import dataclass, field
 from typing import Sequence
@@ -52,7 +53,7 @@ from .laws import NUMPY, pid_step, sliding_step
 from .polynomial import Poly
 from .transfer import TransferFunction, controllable_canonical
 
-__all__ = ["Run", "Trajectories", "simulate", "expm", "closed_loop_matrices"]
+__all__ = ["Run", "Trajectories", "simulate", "expm", "closed_loop_matrices", "SIGNALS"]
 
 
 # --------------------------------------------------------------------------- values
@@ -179,6 +180,19 @@ class Trajectories:
     def describe(self) -> list[dict]:
         """Each run's labels."""
         return [r.describe() for r in self.runs]
+
+
+def _big_empty(shape: tuple) -> np.ndarray:
+    """An uninitialized float array backed by an anonymous mmap.
+
+    On this project's machines first-touching ``np.empty`` memory of hundreds
+    of MB costs about 1.5 ms/MB (numpy's hugepage advice); mmap-backed memory
+    is about five times cheaper to fault in.
+    """
+    size = int(np.prod(shape)) * 8
+    if size < (1 << 22):
+        return np.empty(shape)
+    return np.frombuffer(mmap.mmap(-1, size), dtype=float).reshape(shape)
 
 
 # --------------------------------------------------------------------------- matrix exponential
@@ -327,6 +341,11 @@ def _group_key(run: Run) -> tuple:
     return ("sliding", c.switching)
 
 
+def _law_key(key: tuple) -> tuple:
+    """Sliding laws of every switching function share one group (``kind="mixed"``)."""
+    return ("sliding", "mixed") if key[0] == "sliding" else key
+
+
 def _progress(enabled: bool, total: int):
     if not enabled:
         return None
@@ -340,8 +359,12 @@ def _progress(enabled: bool, total: int):
     return bar, task
 
 
+#: The signals :func:`simulate` can record.
+SIGNALS = ("y", "u", "u_c", "d_hat", "s")
+
+
 def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, progress: bool = False,
-             chunk: int = 500) -> Trajectories:
+             record: Sequence[str] = SIGNALS, chunk: int = 500) -> Trajectories:
     """Simulate a batch of closed-loop runs over ``[0, horizon]``.
 
     Parameters
@@ -354,6 +377,11 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
         Controller sample time ``h`` [s] (> 0), default 1 ms.
     progress : bool
         Show a rich progress bar (for long batches).
+    record : sequence of str
+        Signals to keep, a subset of :data:`SIGNALS` (``y, u, u_c, d_hat,
+        s``); the others are ``None`` in the result. Each costs ``8·R·(K+1)``
+        bytes; :func:`design.metrics.compute_metrics` needs ``y``, ``u`` and
+        ``d_hat``.
     chunk : int
         Samples per block of precomputed exogenous inputs (memory/speed trade).
 
@@ -381,6 +409,10 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
     K = int(round(T / h))
     if K < 1 or abs(K * h - T) > 1e-9 * T:
         raise DesignError("horizon", f"must be a positive multiple of the sample time {h!r} s, got {horizon!r}")
+    record = tuple(record)
+    for name in record:
+        if name not in SIGNALS:
+            raise DesignError("record", f"unknown signal {name!r}; allowed: {', '.join(SIGNALS)}")
     if not isinstance(chunk, int) or chunk < 1:
         raise DesignError("chunk", f"must be an integer >= 1, got {chunk!r}")
     R = len(runs)
@@ -388,6 +420,13 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
     if R == 0:
         z = np.zeros((0, K + 1))
         return Trajectories((), tgrid, z, z, z, z, z, z, z, h, T, 0.0, 0.0, (), ())
+    return _core(runs, h, K, T, record, chunk, progress, t_start, None)
+
+
+def _core(runs, h, K, T, record, chunk, progress, t_start, out) -> Trajectories:
+    """One process: the whole batch ``runs``; ``out`` optionally gives the (K+1, R) record arrays."""
+    R = len(runs)
+    tgrid = np.arange(K + 1) * h
 
     # ---- distinct disturbances and noises
     dist_index, dists = [], {}
@@ -444,21 +483,22 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
         ext_rows[pos, :N, :N] = np.eye(N)
         ext_rows[pos, n_a:n_a + 3, :N] = lin.rows
         u_v[pos], u_nu[pos], dh_nu[pos] = lin.u_v, lin.u_nu, lin.d_hat_nu
-        if keys[i][0] != "pid":
-            model = r.model
-            if model.order != r.plant.order or model.relative_degree != r.plant.relative_degree:
-                raise DesignError(
-                    f"runs[{i}].model",
-                    f"the model {model} must have the plant's order {r.plant.order} and relative degree "
-                    f"{r.plant.relative_degree} for the equivalent control",
-                )
+        model = r.model
+        compatible = model.order == r.plant.order and model.relative_degree == r.plant.relative_degree
+        if keys[i][0] != "pid" and not compatible:
+            raise DesignError(
+                f"runs[{i}].model",
+                f"the model {model} must have the plant's order {r.plant.order} and relative degree "
+                f"{r.plant.relative_degree} for the equivalent control",
+            )
+        if compatible:  # PID runs get the rows too (unused), so runs share exogenous inputs
             rk = (_tf_key(r.plant), _tf_key(model))
             if rk not in row_keys:
                 row_keys[rk] = _sliding_rows(r.plant, model)
             drift_row, e_rows, b = row_keys[rk]
             n = r.plant.order
             ext_rows[pos, n_a + 3, :n] = drift_row
-            for j, er in enumerate(e_rows):
+            for j, er in enumerate(e_rows[: r_max - 1]):
                 ext_rows[pos, n_a + 4 + j, :n] = er
 
     # ---- discretization per linear structure (+ sinusoid frequencies)
@@ -470,120 +510,194 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
     for li, lin in enumerate(lins):
         discs.append(_discretize(lin, h, sorted(omegas_of.get(li, ()))))
 
-    # ---- per-run transition Ψ = [I; rows] Φ, Ψv, and per-combo exogenous gains
-    Psi = np.zeros((R, n_e, n_a))
-    Psi_v = np.zeros((R, n_e))
-    combos: dict = {}
-    combo_index = np.zeros(R, dtype=int)
+    # ---- per-run gains: [x; m]_{k+1} = G^T z_k with z_k = (x_k, u_c,k, d+_k, Δd_k, [ν_k, Δν_k], sinusoid slots)
+    run_sins = []
+    for i in order:
+        prof = dist_list[dist_index[i]]
+        run_sins.append(prof.sinusoids())
+    n_sin = max(len(x) for x in run_sins)
+    c_v, c_d = n_a, n_a + 1
+    c_nu = n_a + 3
+    c_sin = c_nu + (2 if any_noise else 0)
+    n_z = c_sin + 2 * n_sin
+    G = np.zeros((R, n_z, n_e))
     for pos, i in enumerate(order):
-        li = lin_index[pos]
-        Phi, Gv, G0, G1, sines = discs[li]
+        Phi, Gv, G0, G1, sines = discs[lin_index[pos]]
         N = Phi.shape[0]
         E = ext_rows[pos, :, :N]
-        Psi[pos, :, :N] = E @ Phi
-        Psi_v[pos] = E @ Gv
-        ck = (li, dist_index[i], int(noise_index[i]), E.tobytes())
-        if ck not in combos:
-            combos[ck] = (len(combos), pos)
-        combo_index[pos] = combos[ck][0]
-    n_c = len(combos)
-    C0 = np.zeros((n_c, n_e, 2))
-    C1 = np.zeros((n_c, n_e, 2))
-    combo_dist = np.zeros(n_c, dtype=int)
-    combo_noise = np.zeros(n_c, dtype=int)
-    sin_terms = []  # (combo, amplitude, omega, start, phase, gcos, gsin)
-    for (li, di, ni, _), (ci, pos) in combos.items():
-        Phi, Gv, G0, G1, sines = discs[li]
-        N = Phi.shape[0]
-        E = ext_rows[pos, :, :N]
-        C0[ci] = E @ G0
-        C1[ci] = E @ G1
-        combo_dist[ci], combo_noise[ci] = di, ni
-        for s in dist_list[di].sinusoids():
-            gc, gs = sines[s.omega]
-            sin_terms.append((ci, s.amplitude, s.omega, s.start, s.phase, E @ gc, E @ gs))
+        G[pos, :N, :] = (E @ Phi).T
+        G[pos, c_v] = E @ Gv
+        G[pos, c_d] = E @ G0[:, 0]
+        G[pos, c_d + 1] = E @ G1[:, 0]
+        if any_noise:
+            G[pos, c_nu] = E @ G0[:, 1]
+            G[pos, c_nu + 1] = E @ G1[:, 1]
+        for j, sn in enumerate(run_sins[pos]):
+            gc, gs = sines[sn.omega]
+            G[pos, c_sin + 2 * j] = E @ gc  # multiplies amplitude·sin(θ_k)
+            G[pos, c_sin + 2 * j + 1] = E @ gs  # multiplies amplitude·cos(θ_k)
+    # distinct sinusoids and which run uses which in each slot
+    sin_list: dict = {}
+    sin_index = np.full((R, max(n_sin, 1)), -1)
+    for pos, sins in enumerate(run_sins):
+        for j, sn in enumerate(sins):
+            sin_index[pos, j] = sin_list.setdefault((sn.amplitude, sn.omega, sn.start, sn.phase), len(sin_list))
+    sin_params = np.array(list(sin_list), dtype=float).reshape(-1, 4)
+    dist_sorted = np.array(dist_index)[order]
+    noise_sorted = noise_index[order]
 
     # ---- law groups (contiguous slices) and parameters
     groups = []
     start = 0
     sorted_keys = [keys[i] for i in order]
+    law_keys = [_law_key(k) for k in sorted_keys]
     while start < R:
         end = start
-        while end < R and sorted_keys[end] == sorted_keys[start]:
+        while end < R and law_keys[end] == law_keys[start]:
             end += 1
-        key = sorted_keys[start]
+        key = law_keys[start]
         members = [runs[order[p]] for p in range(start, end)]
-        groups.append((key, start, end, _group_params(key, members, row_keys, r_max)))
+        par = _group_params(key, members, row_keys, r_max)
+        if key[0] == "sliding":
+            segments, a = [], start
+            while a < end:
+                z = a
+                while z < end and sorted_keys[z] == sorted_keys[a]:
+                    z += 1
+                segments.append((sorted_keys[a][1], a - start, z - start))
+                a = z
+            if len(segments) == 1:
+                key = ("sliding", segments[0][0])
+            else:
+                par["segments"] = tuple(segments)
+        groups.append((key, start, end, par))
         start = end
     ref = np.array([runs[i].reference for i in order])
 
     # ---- outputs, stored (time, run); exposed as (run, time) views
-    M3 = np.empty((K + 1, R, 3))  # y, d_hat (without ν feedthrough), u (without u_c, ν feedthrough)
-    UC = np.empty((K + 1, R))
-    S = np.full((K + 1, R), np.nan)
-    NU = nu[noise_index[order]].T if any_noise else None
+    rec = {name: (_big_empty((K + 1, R)) if out is None else out[name]) for name in record}
+    Y, U, UC, DH = rec.get("y"), rec.get("u"), rec.get("u_c"), rec.get("d_hat")
+    S = rec.get("s")
+    if S is not None:
+        S[:] = np.nan
 
-    # controller states
     states = {}
     for key, a, b, _ in groups:
         zeros = np.zeros(b - a)
         states[(a, b)] = (zeros.copy(), zeros.copy(), zeros.copy()) if key[0] == "pid" else zeros.copy()
 
-    x = np.zeros((R, n_a, 1))
-    ext3 = np.zeros((R, n_e, 1))
-    ext = ext3[:, :, 0]
+    z3 = np.zeros((R, 1, n_z))
+    z = z3[:, 0, :]
+    ext3 = np.zeros((R, 1, n_e))
+    ext = ext3[:, 0, :]
     v = np.zeros(R)
     e_cols = list(range(4, 4 + r_max - 1))
+    chunk = min(chunk, K + 1)
+    # exogenous signals per chunk as a small table of distinct columns; each run's z entries are
+    # gathered from it with one take per step: columns [d+ | Δd | ν | Δν | a·sin θ | a·cos θ | 0]
+    n_d, n_n, n_s = len(dist_list), len(noises), len(sin_list)
+    col_zero = 2 * n_d + 2 * n_n + 2 * n_s
+    col_index = np.full((R, n_z - n_a - 1), col_zero)
+    col_index[:, 0] = dist_sorted
+    col_index[:, 1] = n_d + dist_sorted
+    if any_noise:
+        col_index[:, 2] = 2 * n_d + noise_sorted
+        col_index[:, 3] = 2 * n_d + n_n + noise_sorted
+    for j in range(n_sin):
+        idx = sin_index[:, j]
+        use = idx >= 0
+        base = c_sin - n_a - 1 + 2 * j
+        col_index[:, base] = np.where(use, 2 * n_d + 2 * n_n + idx, col_zero)
+        col_index[:, base + 1] = np.where(use, 2 * n_d + 2 * n_n + n_s + idx, col_zero)
+    table = np.zeros((chunk, col_zero + 1))
+    d_plus_T = np.ascontiguousarray(d_plus.T)
+    d_minus_T = np.ascontiguousarray(d_minus.T)
+    nu_T = np.ascontiguousarray(nu.T)
     bar = _progress(progress, K + 1)
     t_loop = _time.perf_counter()
     for k0 in range(0, K + 1, chunk):
         k1 = min(K + 1, k0 + chunk)
-        W = _exogenous(k0, k1, K, h, C0, C1, combo_dist, combo_noise, d_plus, d_minus, nu, any_noise,
-                       sin_terms, n_e)
+        L = k1 - k0
+        ks = np.arange(k0, k1)
+        kn = np.minimum(ks + 1, K)
+        table[:L, :n_d] = d_plus_T[ks]
+        table[:L, n_d:2 * n_d] = d_minus_T[kn] - d_plus_T[ks]
+        table[:L, 2 * n_d:2 * n_d + n_n] = nu_T[ks]
+        table[:L, 2 * n_d + n_n:2 * n_d + 2 * n_n] = nu_T[kn] - nu_T[ks]
+        if n_s:
+            t = ks * h
+            amp, w, t0, ph = sin_params.T
+            on = t[:, None] >= t0[None, :] - 1e-12 * np.maximum(1.0, t0)[None, :]
+            theta = w[None, :] * (t[:, None] - t0[None, :]) + ph[None, :]
+            base = 2 * n_d + 2 * n_n
+            table[:L, base:base + n_s] = np.where(on, amp * np.sin(theta), 0.0)
+            table[:L, base + n_s:base + 2 * n_s] = np.where(on, amp * np.cos(theta), 0.0)
         for k in range(k0, k1):
             m = ext[:, n_a:]
-            e = ref - (m[:, 0] + NU[k]) if any_noise else ref - m[:, 0]
+            sk = table[k - k0].take(col_index)
+            if any_noise:
+                nu_now = sk[:, 2]
+                e = ref - (m[:, 0] + nu_now)
+            else:
+                e = ref - m[:, 0]
             for key, a, b, par in groups:
                 if key[0] == "pid":
                     u_k, states[(a, b)] = pid_step(NUMPY, e[a:b], states[(a, b)], par, h, key[1])
                 else:
                     ed = [e[a:b]] + [m[a:b, j] for j in e_cols]
-                    u_k, S[k, a:b], states[(a, b)] = sliding_step(NUMPY, ed, m[a:b, 3], states[(a, b)], par, h, key[1])
+                    u_k, s_k, states[(a, b)] = sliding_step(NUMPY, ed, m[a:b, 3], states[(a, b)], par, h, key[1])
+                    if S is not None:
+                        S[k, a:b] = s_k
                 v[a:b] = u_k
-            M3[k] = m[:, :3]
-            UC[k] = v
+            if Y is not None:
+                Y[k] = m[:, 0]
+            if UC is not None:
+                UC[k] = v
+            if U is not None:
+                np.multiply(u_v, v, out=U[k])
+                U[k] += m[:, 2]
+                if any_noise:
+                    U[k] += u_nu * nu_now
+            if DH is not None:
+                DH[k] = m[:, 1]
+                if any_noise:
+                    DH[k] += dh_nu * nu_now
             if k < K:
-                np.matmul(Psi, x, out=ext3)
-                ext += Psi_v * v[:, None]
-                ext += W[k - k0].take(combo_index, axis=0)
-                x[:, :, 0] = ext[:, :n_a]
+                z[:, n_a] = v
+                z[:, n_a + 1:] = sk
+                np.matmul(z3, G, out=ext3)
+                z[:, :n_a] = ext[:, :n_a]
         if bar is not None:
             bar[0].update(bar[1], completed=k1)
     if bar is not None:
         bar[0].stop()
-    t_mid = _time.perf_counter()
-
-    # plant input and DOB estimate: add the feedthroughs
-    U = M3[:, :, 2] + u_v * UC
-    DH = M3[:, :, 1]
-    if any_noise:
-        U += u_nu * NU
-        DH = DH + dh_nu * NU
-    else:
-        NU = np.zeros((K + 1, R))
     t_end = _time.perf_counter()
 
-    def view(arr):
+    def view(name):
+        arr = rec.get(name)
+        if arr is None:
+            return None
         out = arr.T
         out.setflags(write=False)
         return out
 
-    D = d_total[np.array(dist_index)[order]]
+    if out is not None:  # the parent assembles noise and disturbances
+        return Trajectories(tuple(runs[i] for i in order), tgrid, None, None, None, None, None, None, None, h, T,
+                            t_end - t_start, t_end - t_loop, tuple((f"{k[0]}({k[1]})", b - a) for k, a, b, _ in groups),
+                            tuple(order))
+    NU = _big_empty((R, K + 1))
+    if any_noise:
+        np.take(nu, noise_sorted, axis=0, out=NU)
+    else:
+        NU.fill(0.0)
+    NU.setflags(write=False)
+    D = _big_empty((R, K + 1))
+    np.take(d_total, dist_sorted, axis=0, out=D)
     D.setflags(write=False)
     tgrid.setflags(write=False)
     group_info = tuple((f"{k[0]}({k[1]})", b - a) for k, a, b, _ in groups)
-    return Trajectories(tuple(runs[i] for i in order), tgrid, view(M3[:, :, 0]), view(U), view(UC), D,
-                        view(DH), view(S), view(NU), h, T, t_end - t_start, t_mid - t_loop, group_info,
+    return Trajectories(tuple(runs[i] for i in order), tgrid, view("y"), view("u"), view("u_c"), D,
+                        view("d_hat"), view("s"), NU, h, T, t_end - t_start, t_end - t_loop, group_info,
                         tuple(order))
 
 
@@ -604,42 +718,26 @@ def _sliding_rows(plant: TransferFunction, model: TransferFunction):
 
 def _group_params(key: tuple, members: list[Run], row_cache: dict, r_max: int):
     if key[0] == "pid":
-        cols = np.array([m.strategy.controller.law_params() for m in members]).T
+        cols = list(np.array([m.strategy.controller.law_params() for m in members]).T)
+        if np.all(np.isinf(cols[4])):
+            cols[4] = None
         return tuple(cols)
     ps = [m.strategy.controller.sliding_params(m.model.relative_degree) for m in members]
     bs = [row_cache[(_tf_key(m.plant), _tf_key(m.model))][2] for m in members]
     padded = [tuple(p["c"]) + (0.0,) * (r_max - len(p["c"])) for p in ps]
+    b = np.array(bs)
+    lead = np.array([p["c"][-1] for p in ps])
+    k = np.array([p["k"] for p in ps])
+    u_max = np.array([p["u_max"] for p in ps])
     return {
         "c": tuple(np.array([c[i] for c in padded]) for i in range(r_max)),
-        "lead": np.array([p["c"][-1] for p in ps]),
+        "lead": lead,
+        "inv_lead_b": 1.0 / (lead * b),
+        "inv_b": 1.0 / b,
+        "k_sign_b": k * np.sign(b),
         "ki": np.array([p["ki"] for p in ps]),
         "k": np.array([p["k"] for p in ps]),
         "b": np.array(bs),
         "width": np.array([p["width"] for p in ps]),
-        "u_max": np.array([p["u_max"] for p in ps]),
+        "u_max": None if np.all(np.isinf(u_max)) else u_max,
     }
-
-
-def _exogenous(k0, k1, K, h, C0, C1, combo_dist, combo_noise, d_plus, d_minus, nu, any_noise, sin_terms, n_e):
-    """Exogenous contribution to ``[x; m]`` for steps k0..k1−1, shape (k1−k0, n_combo, n_e)."""
-    ks = np.arange(k0, min(k1, K))
-    L = len(ks)
-    n_c = C0.shape[0]
-    W = np.zeros((max(k1 - k0, 1), n_c, n_e))
-    if L == 0:
-        return W
-    dp = d_plus[:, ks].T[:, combo_dist]  # (L, c)
-    dd = d_minus[:, ks + 1].T[:, combo_dist] - dp
-    W[:L] = dp[:, :, None] * C0[None, :, :, 0]
-    W[:L] += dd[:, :, None] * C1[None, :, :, 0]
-    if any_noise:
-        n0 = nu[:, ks].T[:, combo_noise]
-        n1 = nu[:, ks + 1].T[:, combo_noise] - n0
-        W[:L] += n0[:, :, None] * C0[None, :, :, 1]
-        W[:L] += n1[:, :, None] * C1[None, :, :, 1]
-    t = ks * h
-    for ci, amp, w, start, phase, gc, gs in sin_terms:
-        on = t >= start - 1e-12 * max(1.0, start)
-        theta = w * (t - start) + phase
-        W[:L, ci, :] += (amp * on * np.sin(theta))[:, None] * gc[None, :] + (amp * on * np.cos(theta))[:, None] * gs[None, :]
-    return W
