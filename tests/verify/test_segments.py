@@ -148,3 +148,26 @@ def test_margin_uses_the_edge_theorem_and_can_fail():
     bad = decide_segments(loop, margin=1)
     assert bad.verdict is Verdict.COUNTEREXAMPLE
     assert bad.counterexample["root"].real >= -1
+
+
+# --- cross-method: generalized Kharitonov (32 segments) vs edge theorem (every box edge) ----
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(derandomize=True, max_examples=25, deadline=None)
+@given(st.lists(st.integers(1, 12), min_size=4, max_size=4), st.lists(st.integers(0, 9), min_size=4, max_size=4),
+       st.lists(st.integers(-3, 9), min_size=4, max_size=4))
+def test_generalized_kharitonov_agrees_with_the_edge_theorem(centres, widths, c):
+    # N = b1 s + b0, D = s^2 + a1 s + a0 (16 vertex plants); C = (c0 s^2 + c1 s + c2)/(s^2 + c3 s + 1)
+    b1, b0, a1, a0 = centres
+    w = [Fraction(x, 10) for x in widths]
+    plant = IntervalPlant.from_bounds([[b1 * (1 - w[0]), b1 * (1 + w[0])], [b0 * (1 - w[1]), b0 * (1 + w[1])]],
+                                      [[1, 1], [a1 * (1 - w[2]), a1 * (1 + w[2])], [a0 * (1 - w[3]), a0 * (1 + w[3])]])
+    loop = closed_loop(plant, transfer_function([c[0], c[1], c[2]], [1, c[3], 1]))  # proper: degree invariant
+    gkt = decide_segments(loop)
+    edges = [segment_hurwitz(loop.delta(e.num0, e.den0), loop.delta(e.num1, e.den1)).hurwitz for e in box_edges(plant)]
+    corner = is_hurwitz(loop.delta(Poly(plant.num.lower), Poly(plant.den.lower)))  # a box without edges
+    assert None not in edges
+    assert (gkt.verdict is Verdict.CERTIFIED) == (all(edges) and corner)
