@@ -92,15 +92,38 @@ def _f(x: float | None) -> float | None:
     return x if x == x and abs(x) != float("inf") else None
 
 
+def _reaching_inputs(spec) -> dict | None:
+    if spec is None:
+        return None
+    opt = lambda v: None if v is None else _q(v)
+    return {"surface": _qs(spec.surface), "integral": _q(spec.integral), "switching_gain": _q(spec.switching_gain),
+            "d_max": _q(spec.d_max), "eta": _q(spec.eta), "output_bounds": _qs(spec.output_bounds),
+            "error_bound": opt(spec.error_bound), "switching": spec.switching,
+            "boundary_layer": opt(spec.boundary_layer), "initial_surface": opt(spec.initial_surface),
+            "nominal": "box centre"}
+
+
+def _reaching_result(result) -> dict | None:
+    if result is None:
+        return None
+    opt = lambda v: None if v is None else _q(v)
+    return {"verdict": result.verdict.value, "reason": result.reason, "surface_hurwitz": result.surface_hurwitz,
+            "surface_polynomial": _qs(result.surface_polynomial), "k_needed": _q(result.k_needed),
+            "k_given": _q(result.k_given), "max_mismatch": _q(result.max_mismatch),
+            "reaching_time_bound": opt(result.reaching_time_bound), "vertex_count": result.vertex_count}
+
+
 def _inputs(cert: Certificate, kind: str) -> dict:
     loop = cert.loop
-    P = loop.plant
-    dob = loop.dob
+    P = cert.plant
+    dob = None if loop is None else loop.dob
     return {
         "plant": {"num_lower": _qs(P.num.lower), "num_upper": _qs(P.num.upper),
                   "den_lower": _qs(P.den.lower), "den_upper": _qs(P.den.upper)},
-        "controller": {"name": cert.name, "type": kind, "num": _qs(loop.controller.num.coeffs),
-                       "den": _qs(loop.controller.den.coeffs), "description": loop.controller.description},
+        "controller": {"name": cert.name, "type": kind} if loop is None else {
+            "name": cert.name, "type": kind, "num": _qs(loop.controller.num.coeffs),
+            "den": _qs(loop.controller.den.coeffs), "description": loop.controller.description},
+        "reaching": _reaching_inputs(cert.reaching_spec),
         "dob": None if dob is None else {"pn_num": _qs(dob.pn_num.coeffs), "pn_den": _qs(dob.pn_den.coeffs),
                                          "q_num": _qs(dob.q_num.coeffs), "q_den": _qs(dob.q_den.coeffs)},
         "margin": _q(cert.margin),
@@ -159,8 +182,9 @@ def certificate_entry(cert: Certificate, *, kind: str) -> dict:
         "certified": cert.certified,
         "method": cert.method,
         "reason": cert.reason,
-        "closed_loop": {"F1": _qs(loop.F1.coeffs), "F2": _qs(loop.F2.coeffs), "degree": loop.degree,
-                        "leading_bounds": _qs(loop.leading_bounds)},
+        "closed_loop": None if loop is None else {
+            "F1": _qs(loop.F1.coeffs), "F2": _qs(loop.F2.coeffs), "degree": loop.degree,
+            "leading_bounds": _qs(loop.leading_bounds)},
         "vertices": None if seg is None else [
             {"label": v.label, "num": _qs(v.num.coeffs), "den": _qs(v.den.coeffs), "hurwitz": v.hurwitz}
             for v in seg.vertices],
@@ -171,12 +195,13 @@ def certificate_entry(cert: Certificate, *, kind: str) -> dict:
             for r in seg.segments],
         "counterexample": _counterexample(cert.counterexample),
         "lyapunov": _lyapunov(cert.lyapunov),
+        "reaching": _reaching_result(cert.reaching),
         "informative": {
             "note": "numerical (floating point), not part of the proof",
             "sampled_max_real_root_on_segments": None if seg is None else _f(seg.sampled_max_real_root),
             "stability_margin_estimate": None if seg is None else _f(-seg.sampled_max_real_root),
-            "falsification_samples": cert.falsification.samples,
-            "falsification_max_real_part": _f(cert.falsification.max_real_part),
+            "falsification_samples": None if cert.falsification is None else cert.falsification.samples,
+            "falsification_max_real_part": None if cert.falsification is None else _f(cert.falsification.max_real_part),
             "timings_s": {k: _f(v) for k, v in cert.timings.items()},
         },
     }
@@ -283,19 +308,42 @@ def _check_entry(entry: Mapping[str, Any], where: str) -> list[str]:
                      [Fraction(v) for v in inputs["plant"]["num_upper"]], "plant.num"),
         IntervalPoly([Fraction(v) for v in inputs["plant"]["den_lower"]],
                      [Fraction(v) for v in inputs["plant"]["den_upper"]], "plant.den"))
+    margin = Fraction(inputs["margin"])
+    r_in = inputs.get("reaching")
+    if r_in is not None:
+        from .certify import ReachingSpec
+
+        opt = lambda v: None if v is None else Fraction(v)
+        spec = ReachingSpec([Fraction(x) for x in r_in["surface"]], Fraction(r_in["integral"]),
+                            Fraction(r_in["switching_gain"]), Fraction(r_in["d_max"]), Fraction(r_in["eta"]),
+                            [Fraction(x) for x in r_in["output_bounds"]], opt(r_in["error_bound"]),
+                            r_in["switching"], opt(r_in["boundary_layer"]), opt(r_in["initial_surface"]))
+        redone = spec.decide(plant)
+        recorded = entry.get("reaching") or {}
+        if recorded.get("verdict") != redone.verdict.value or recorded.get("k_needed") != _q(redone.k_needed):
+            problems.append(f"{where}: the reaching-condition result differs from the exact recomputation")
+        if verdict is Verdict.CERTIFIED and not redone.verdict.is_certified:
+            problems.append(f"{where}: certified, but the reaching condition does not hold")
+    elif entry.get("reaching") is not None:
+        problems.append(f"{where}: a reaching result without reaching inputs")
     c = inputs["controller"]
+    if "num" not in c:
+        if r_in is None:
+            problems.append(f"{where}: neither a linear controller nor a reaching condition")
+        if entry.get("segments") is not None or entry.get("counterexample") is not None:
+            problems.append(f"{where}: segment results without a linear controller")
+        return problems
     controller = LinearController(_poly(c["num"], "controller.num"), _poly(c["den"], "controller.den"),
                                   c.get("type", "tf"), c.get("description", ""))
     d = inputs.get("dob")
     dob = None if d is None else DisturbanceObserver(*(_poly(d[k], f"dob.{k}") for k in ("pn_num", "pn_den", "q_num", "q_den")))
     loop = closed_loop(plant, controller, dob=dob)
-    margin = Fraction(inputs["margin"])
-    cl = entry.get("closed_loop", {})
+    cl = entry.get("closed_loop") or {}
     if cl.get("F1") != _qs(loop.F1.coeffs) or cl.get("F2") != _qs(loop.F2.coeffs) or cl.get("degree") != loop.degree:
         problems.append(f"{where}: F1, F2 or the degree differ from the recomputed closed loop")
     if entry.get("segments") is not None:
         analysis = decide_segments(loop, margin=margin)
-        if analysis.method != entry.get("method"):
+        if not str(entry.get("method")).startswith(analysis.method):
             problems.append(f"{where}: method differs from the recomputed one")
         recorded = [(s.get("label"), s.get("hurwitz")) for s in entry["segments"]]
         recomputed = [(r.label, r.decision.hurwitz) for r in analysis.segments]

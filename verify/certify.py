@@ -23,7 +23,7 @@ from fractions import Fraction
 from typing import Mapping
 
 from design.plant import IntervalPlant
-from design.polynomial import exact
+from design.polynomial import exact, exact_tuple
 
 from .closed_loop import ClosedLoop, DisturbanceObserver, LinearController, closed_loop
 from .errors import VerifyError
@@ -31,7 +31,82 @@ from .falsify import Falsification, falsify
 from .segments import SegmentAnalysis, decide_segments
 from .verdict import Verdict
 
-__all__ = ["Certificate", "certify"]
+__all__ = ["ReachingSpec", "Certificate", "certify"]
+
+
+@dataclass(frozen=True, slots=True)
+class ReachingSpec:
+    """Inputs of the sliding-mode reaching-condition certificate (:mod:`verify.reaching`).
+
+    The nominal model of ``u_eq`` is the box centre.
+
+    Parameters
+    ----------
+    surface : sequence of numbers
+        ``(c_{r−1}, …, c_0)``: coefficients of ``e^(r−1), …, e`` (descending).
+    integral : number
+        Coefficient of ``∫e`` (0 for SMC and M-SMC).
+    switching_gain : number
+        ``K >= 0``.
+    d_max : number
+        Bound of the matched disturbance ``|d|``.
+    eta : number
+        Reaching rate ``η > 0``.
+    output_bounds : sequence of numbers
+        Declared operating region ``|y^(i)| <= Y_i``, ascending derivative order.
+    error_bound : number, optional
+        ``|e| <= E``; required with an integral term.
+    switching : {"sign", "sat"}
+    boundary_layer : number, optional
+        ``φ`` for ``"sat"``.
+    initial_surface : number, optional
+        ``|S(0)|`` for the reaching-time bound.
+    """
+
+    surface: tuple[Fraction, ...]
+    integral: Fraction
+    switching_gain: Fraction
+    d_max: Fraction
+    eta: Fraction
+    output_bounds: tuple[Fraction, ...]
+    error_bound: Fraction | None = None
+    switching: str = "sign"
+    boundary_layer: Fraction | None = None
+    initial_surface: Fraction | None = None
+
+    def __init__(self, surface, integral, switching_gain, d_max, eta, output_bounds, error_bound=None,
+                 switching="sign", boundary_layer=None, initial_surface=None):
+        opt = lambda v, f: None if v is None else exact(v, f)
+        object.__setattr__(self, "surface", exact_tuple(surface, "reaching.surface"))
+        object.__setattr__(self, "integral", exact(integral, "reaching.integral"))
+        object.__setattr__(self, "switching_gain", exact(switching_gain, "reaching.switching_gain"))
+        object.__setattr__(self, "d_max", exact(d_max, "reaching.d_max"))
+        object.__setattr__(self, "eta", exact(eta, "reaching.eta"))
+        object.__setattr__(self, "output_bounds", exact_tuple(output_bounds, "reaching.output_bounds"))
+        object.__setattr__(self, "error_bound", opt(error_bound, "reaching.error_bound"))
+        if switching not in ("sign", "sat"):
+            raise VerifyError("reaching.switching", f'must be "sign" or "sat", got {switching!r}')
+        object.__setattr__(self, "switching", switching)
+        object.__setattr__(self, "boundary_layer", opt(boundary_layer, "reaching.boundary_layer"))
+        object.__setattr__(self, "initial_surface", opt(initial_surface, "reaching.initial_surface"))
+
+    def decide(self, plant: IntervalPlant):
+        """Run :func:`verify.reaching.reaching_condition` on ``plant``.
+
+        Parameters
+        ----------
+        plant : IntervalPlant
+
+        Returns
+        -------
+        verify.reaching.ReachingCertificate
+        """
+        from .reaching import OperatingRegion, SlidingSurface, reaching_condition
+
+        return reaching_condition(
+            plant, SlidingSurface(self.surface, self.integral), switching_gain=self.switching_gain,
+            d_max=self.d_max, eta=self.eta, region=OperatingRegion(self.output_bounds, self.error_bound),
+            initial_surface=self.initial_surface, switching=self.switching, boundary_layer=self.boundary_layer)
 
 
 @dataclass(frozen=True, slots=True)
@@ -40,14 +115,17 @@ class Certificate:
 
     Attributes
     ----------
+    plant : IntervalPlant
+        The family.
     verdict : Verdict
         ``CERTIFIED``, ``COUNTEREXAMPLE`` or ``NOT_CERTIFIED``.
     method : str
         The theorem used for the verdict.
     reason : str
         One sentence: why this verdict.
-    loop : ClosedLoop
-        The recomputed family ``F1·D + F2·N`` (plant, controller, DOB).
+    loop : ClosedLoop or None
+        The recomputed family ``F1·D + F2·N`` (plant, controller, DOB); None
+        for a sliding-mode law certified by its reaching condition alone.
     margin : Fraction
         Required stability margin ``α``: certified means every root has
         ``Re < −α``.
@@ -57,7 +135,7 @@ class Certificate:
         Margin of the Lyapunov LMIs; None if no Lyapunov search was asked for.
     segments : SegmentAnalysis or None
         Per-vertex and per-segment exact results (None if not run).
-    falsification : Falsification
+    falsification : Falsification or None
     lyapunov : object or None
         :class:`verify.lyapunov.LyapunovCertificate`, or a string saying why
         it was not applicable.
@@ -68,22 +146,29 @@ class Certificate:
         Seconds per stage.
     name : str
         The controller's label.
+    reaching_spec : ReachingSpec or None
+    reaching : object or None
+        :class:`verify.reaching.ReachingCertificate` when a reaching
+        condition was checked.
     """
 
+    plant: IntervalPlant
     verdict: Verdict
     method: str
     reason: str
-    loop: ClosedLoop
+    loop: ClosedLoop | None
     margin: Fraction
     samples: int
     seed: int
     lmi_margin: Fraction | None
     segments: SegmentAnalysis | None
-    falsification: Falsification
+    falsification: Falsification | None
     lyapunov: object | None
     counterexample: dict | None
     timings: Mapping[str, float] = field(default_factory=dict)
     name: str = ""
+    reaching_spec: ReachingSpec | None = None
+    reaching: object | None = None
 
     @property
     def certified(self) -> bool:
@@ -108,19 +193,21 @@ def _lyapunov(loop: ClosedLoop, lmi_margin: Fraction):
     return quadratic_stability(vertices, margin=lmi_margin)
 
 
-def certify(plant: IntervalPlant, controller: LinearController, *, dob: DisturbanceObserver | None = None,
+def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: DisturbanceObserver | None = None,
             margin: object, samples: int, seed: int, lmi_margin: object | None = None,
-            name: str = "") -> Certificate:
+            reaching: ReachingSpec | None = None, name: str = "") -> Certificate:
     """Decide whether ``controller`` stabilizes every plant of the box.
 
     Parameters
     ----------
     plant : IntervalPlant
         The family; coefficients in descending powers of s.
-    controller : LinearController
+    controller : LinearController or None
         ``C = Nc/Dc`` on ``e = r − y`` (build with :func:`verify.closed_loop.pid`,
         :func:`~verify.closed_loop.transfer_function`,
-        :func:`~verify.closed_loop.controller_from_params`, …).
+        :func:`~verify.closed_loop.controller_from_params`, …). For a
+        sliding-mode law this is its linear loop inside the boundary layer;
+        None for a law without one (``sign``), then ``reaching`` is required.
     dob : DisturbanceObserver, optional
         Wrap the loop in the disturbance observer.
     margin : number
@@ -134,6 +221,10 @@ def certify(plant: IntervalPlant, controller: LinearController, *, dob: Disturba
         If given (``> 0``), also search a common quadratic Lyapunov function
         with ``P ≽ lmi_margin·I`` (supplementary; needs a strictly proper
         plant and a proper ``F2/F1``).
+    reaching : ReachingSpec, optional
+        Also check the sliding-mode reaching condition over the box and the
+        declared region; certified then needs both the linear loop (if any)
+        and the reaching condition.
     name : str
         Label recorded in the certificate.
 
@@ -165,6 +256,17 @@ def certify(plant: IntervalPlant, controller: LinearController, *, dob: Disturba
     if lmi is not None and lmi <= 0:
         raise VerifyError("lmi_margin", f"is {lmi}; it must be > 0")
     timings: dict[str, float] = {}
+    reaching_result = None
+    if reaching is not None:
+        t0 = time.perf_counter()
+        reaching_result = reaching.decide(plant)
+        timings["reaching"] = time.perf_counter() - t0
+    if controller is None:
+        if reaching is None:
+            raise VerifyError("controller", "is None; give a linear controller or a reaching-condition spec")
+        return Certificate(plant, reaching_result.verdict, "sliding-mode reaching condition (verify.reaching)",
+                           reaching_result.reason, None, alpha, samples, seed, lmi, None, None, None, None,
+                           dict(timings), name, reaching, reaching_result)
     t0 = time.perf_counter()
     loop = closed_loop(plant, controller, dob=dob)
     timings["closed_loop"] = time.perf_counter() - t0
@@ -213,5 +315,11 @@ def certify(plant: IntervalPlant, controller: LinearController, *, dob: Disturba
         verdict, reason = Verdict.CERTIFIED, segments.reason + " (exact)"
     else:
         verdict, reason = Verdict.NOT_CERTIFIED, segments.reason
-    return Certificate(verdict, method, reason, loop, alpha, samples, seed, lmi, segments, falsification,
-                       lyapunov, counterexample, dict(timings), name)
+    if reaching_result is not None:
+        method += " + sliding-mode reaching condition outside the layer"
+        if verdict is Verdict.CERTIFIED and not reaching_result.verdict.is_certified:
+            verdict, reason = Verdict.NOT_CERTIFIED, f"linear loop certified, but the reaching condition is not: {reaching_result.reason}"
+        elif verdict is Verdict.CERTIFIED:
+            reason += f"; reaching: {reaching_result.reason}"
+    return Certificate(plant, verdict, method, reason, loop, alpha, samples, seed, lmi, segments, falsification,
+                       lyapunov, counterexample, dict(timings), name, reaching, reaching_result)

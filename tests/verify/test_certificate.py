@@ -133,3 +133,30 @@ def test_malformed_documents_are_invalid_not_crashes():
     assert not check_certificate({}).valid
     assert not check_certificate({"format": "dobsmc-certificates/1", "certificates": [{"verdict": "nope"}]}).valid
     assert not check_certificate(json.loads('{"certificates": [1, 2]}')).valid
+
+
+def test_sliding_mode_reaching_condition_is_recorded_and_rechecked(tmp_path):
+    from verify.certify import ReachingSpec
+    from verify.closed_loop import controller_from_params
+
+    # the paper's §IX plant ±20 %; gain needed computed by verify.reaching (exact, vertex maximum)
+    plant = IntervalPlant.from_nominal([88.76], [1, 24, 53.25], "0.2")
+    sign = certify(plant, None, margin=0, samples=0, seed=0, name="SMC",
+                   reaching=ReachingSpec([1, 10], 0, 25, 1, 1, [5, 50]))
+    assert sign.verdict is Verdict.CERTIFIED and sign.loop is None
+    weak = certify(plant, None, margin=0, samples=0, seed=0, name="weak SMC",
+                   reaching=ReachingSpec([1, 10], 0, 5, 1, 1, [5, 50]))
+    assert weak.verdict is Verdict.NOT_CERTIFIED and "switching gain" in weak.reason
+    law = controller_from_params("pidsmc", {"lambda1": 5.0, "lambda2": 2.0, "lambda3": 1.0, "k_sw": 40.0,
+                                            "phi": 0.05}, plant=plant)
+    both = certify(plant, law, margin=0, samples=100, seed=0, name="PID-SMC",
+                   reaching=ReachingSpec([1, 5], 2, 40, 1, 1, [5, 50], error_bound=2, switching="sat",
+                                         boundary_layer="0.05", initial_surface=3))
+    assert both.verdict is Verdict.CERTIFIED and "reaching" in both.method
+    doc = certificate_document([certificate_entry(c, kind=k) for c, k in
+                                ((sign, "smc"), (weak, "smc"), (both, "pidsmc"))])
+    assert check_certificate(doc).valid
+    forged = copy.deepcopy(doc)
+    forged["certificates"][1]["inputs"]["reaching"]["switching_gain"] = "30"  # gain raised, result kept
+    result = check_certificate(rehash(forged))
+    assert not result.valid and any("reaching" in p for p in result.problems)
