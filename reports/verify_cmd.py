@@ -106,7 +106,12 @@ def _linear(spec: ControllerSpec, plant: IntervalPlant) -> LinearController | st
     if spec.type == "smc":
         return ("sign switching (plain SMC) is not a linear loop; its reaching condition needs a declared "
                 "operating region (eta and state bounds), which the study does not give")
-    return controller_from_params(spec.type, spec.params, plant=plant, lpf_tau=spec.lpf_tau)
+    try:
+        return controller_from_params(spec.type, spec.params, plant=plant, lpf_tau=spec.lpf_tau)
+    except VerifyError as e:
+        if spec.type in ("msmc", "pidsmc") and e.field.startswith("plant."):
+            return f"not supported for this plant: {e}"
+        raise
 
 
 def verify_study(study: Study, *, lyapunov: bool = False) -> tuple[ControllerVerification, ...]:
@@ -168,6 +173,21 @@ def _cx_json(cx: dict | None) -> dict | None:
             "source": cx.get("source", "")}
 
 
+def _assumptions(r: ControllerVerification) -> list[str]:
+    out = []
+    if r.certificate is not None and r.certificate.loop is not None:
+        out.append(r.certificate.loop.controller.description)
+        if r.spec.u_max is not None:
+            out.append(f"actuator limit u_max = {r.spec.u_max:g} not modeled: the linear loop is certified, "
+                       "valid while |u| < u_max")
+        if r.spec.type == "pid" and r.spec.params.get("anti_windup") not in (None, "none") and r.spec.u_max is not None:
+            out.append("anti-windup acts only in saturation and is not part of the linear loop")
+        if r.spec.params.get("d_max") is not None:
+            out.append("d_max is used by the reaching-condition certificate, which needs a declared operating "
+                       "region the study does not give; not checked")
+    return out
+
+
 def verify_json(results: tuple[ControllerVerification, ...]) -> dict:
     """The ``--json`` object ``{"controllers": [...]}`` of :func:`verify_study`'s results.
 
@@ -187,7 +207,7 @@ def verify_json(results: tuple[ControllerVerification, ...]) -> dict:
                "method": None if c is None else c.method,
                "reason": r.reason if c is None else c.reason,
                "counterexample": None if c is None else _cx_json(c.counterexample),
-               "dob": r.spec.dob, "lpf_tau": r.spec.lpf_tau}
+               "dob": r.spec.dob, "lpf_tau": r.spec.lpf_tau, "assumptions": _assumptions(r)}
         if c is not None:
             seg = c.segments
             row["vertices_alone_pass"] = c.vertices_alone_pass
@@ -256,7 +276,13 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         write_certificate_file(out / "certificate.json", _document(study, results))
-    text = json.dumps(verify_json(results), indent=2) if as_json else "\n".join(_text(results))
+    data = verify_json(results)
+    notes = []
+    if study.plant.form == "dc_motor":
+        notes.append("the DC motor's coefficients depend on each other; the certificate covers the coefficient box "
+                     "containing every motor of the family: sound but conservative")
+    data["notes"] = notes
+    text = json.dumps(data, indent=2) if as_json else "\n".join(_text(results) + [f"note: {n}" for n in notes])
     code = EXIT_OK if all(r.certified for r in results) else EXIT_NOT_CERTIFIED
     return code, text
 

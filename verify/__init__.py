@@ -15,7 +15,7 @@ from .closed_loop import (
 )
 from .segments import SegmentAnalysis, decide_segments, generalized_kharitonov_segments, segment_hurwitz
 from .falsify import Falsification, falsify
-from .certify import Certificate, certify
+from .certify import Certificate, ReachingSpec, certify
 from .certificate import CheckResult, check_certificate
 
 __all__ = [
@@ -28,6 +28,6 @@ __all__ = [
     "disturbance_observer", "pid", "transfer_function", "with_low_pass",
     "SegmentAnalysis", "decide_segments", "generalized_kharitonov_segments", "segment_hurwitz",
     "Falsification", "falsify",
-    "Certificate", "certify",
+    "Certificate", "ReachingSpec", "certify",
     "CheckResult", "check_certificate",
 ]

@@ -37,7 +37,7 @@ Controllers
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 from math import comb
 from typing import Mapping, Sequence
@@ -353,6 +353,10 @@ def controller_from_params(kind: str, params: Mapping[str, object], *, plant: In
             )
         C = sliding_mode_boundary_layer(nominal.num, nominal.den, surface, integral=integral,
                                         gain=gain, layer=layer, kind=kind)
+        switching = params.get("switching") or ("sat" if kind == "pidsmc" else "sat (phi given)")
+        if switching in ("sigmoid", "tanh"):
+            C = replace(C, description=C.description + f"; {switching} switching replaced by its linearization "
+                        "at S = 0 (slope 1/width): the verdict is about that linearization (local)")
     if lpf_tau is not None:
         C = with_low_pass(C, lpf_tau)
     return C
