@@ -308,7 +308,7 @@ def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: D
     elif counterexample is not None:
         verdict = Verdict.COUNTEREXAMPLE
         reason = (f"a plant inside the box ({counterexample['source']}) has a closed-loop root at "
-                  f"{complex(counterexample['root']):.6g} (Re >= {-float(alpha):g})")
+                  f"{complex(counterexample['root']):.6g} (Re >= {-float(alpha) if alpha else 0:g})")
     elif segments is None:
         verdict, reason = Verdict.NOT_CERTIFIED, f"not decided: {seg_error}"
     elif segments.verdict is Verdict.CERTIFIED:

@@ -71,8 +71,10 @@ def test_segment_stopping_just_short_of_the_boundary_is_hurwitz():
 
 
 @pytest.mark.parametrize("lower, upper, stable", [
-    # Bhattacharyya, Chapellat & Keel (1995) §5 style interval cubic; K1..K4 by hand:
-    # a0 ∈ [19.2, 28.8], a1 ∈ [20.8, 31.2], a2 ∈ [7.2, 10.8]: worst K4-type a2·a1 = 7.2·20.8 > 28.8 → stable
+    # Kharitonov's theorem (Kharitonov 1978; Bhattacharyya, Chapellat & Keel 1995, Thm 5.1) with the
+    # four polynomials and their cubic Routh test a2·a1 > a0 done by hand. The paper's third-order
+    # denominator ±20 %: a0 ∈ [19.2, 28.8], a1 ∈ [20.8, 31.2], a2 ∈ [7.2, 10.8]; even the worst
+    # corner a2·a1 = 7.2·20.8 = 149.76 > 28.8 → every member stable
     ([1, 7.2, 20.8, 19.2], [1, 10.8, 31.2, 28.8], True),
     # a0 ∈ [1, 4], a1 ∈ [2, 5], a2 ∈ [1, 2]: K4 = s^3 + s^2 + 2 s + 4, 1·2 < 4 → unstable (hand Routh)
     ([1, 1, 2, 1], [1, 2, 5, 4], False),
@@ -171,3 +173,33 @@ def test_generalized_kharitonov_agrees_with_the_edge_theorem(centres, widths, c)
     corner = is_hurwitz(loop.delta(Poly(plant.num.lower), Poly(plant.den.lower)))  # a box without edges
     assert None not in edges
     assert (gkt.verdict is Verdict.CERTIFIED) == (all(edges) and corner)
+
+
+# --- DOB loops -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("pn_gain, stable", [(24, True), (2, False)])
+def test_dob_loop_robust_or_not(pn_gain, stable):
+    # Independent reasoning (hand Routh): with a fast binomial Q = 1/(τs+1)^3 the DOB's inner loop
+    # behaves like τ³s³ + 3τ²s² + 3τs + ρ, ρ = (n/a3)/(nn/an3) the high-frequency gain ratio
+    # plant/model; Hurwitz iff 3τ²·3τ > τ³·ρ, i.e. ρ < 9. For the ±20 % box and nn = 24,
+    # ρ ∈ [0.67, 1.5]; for nn = 2, ρ ∈ [8, 18] — a model that underestimates the gain tenfold.
+    from verify.closed_loop import disturbance_observer
+
+    plant = IntervalPlant.from_nominal([24], [1, 9, 26, 24], "0.2")
+    dob = disturbance_observer(plant, q_order=3, q_tau="0.001", pn_num=[pn_gain], pn_den=[1, 9, 26, 24])
+    loop = closed_loop(plant, pid(2, "1.5", "0.3", n=100), dob=dob)
+    analysis = decide_segments(loop)
+    assert (analysis.verdict is Verdict.CERTIFIED) == stable
+    if not stable:
+        tau, rho = 0.001, 28.8 / 0.8 / pn_gain
+        assert np.max(np.roots([tau**3, 3 * tau**2, 3 * tau, rho]).real) > 0  # the fast-loop model
+        cx = analysis.counterexample
+        member = loop.delta(Poly(cx["num"]), Poly(cx["den"]))
+        assert np.max(np.roots(member.to_float()).real) > 0
+    else:
+        rng = np.random.default_rng(5)
+        N, D = plant.sample(rng, 300)
+        for n, d in zip(N, D):
+            p = np.polyadd(np.polymul(loop.F1.to_float(), d), np.polymul(loop.F2.to_float(), n))
+            assert np.max(np.roots(p).real) < 0
