@@ -203,3 +203,18 @@ def test_dob_loop_robust_or_not(pn_gain, stable):
         for n, d in zip(N, D):
             p = np.polyadd(np.polymul(loop.F1.to_float(), d), np.polymul(loop.F2.to_float(), n))
             assert np.max(np.roots(p).real) < 0
+
+
+@pytest.mark.parametrize("upper, stable", [("5", False), ("4.999999999999", True)])
+def test_closed_loop_family_on_the_boundary_is_decided_exactly(upper, stable):
+    # P = 1/(s^3 + 2 s^2 + 3 s + a0), a0 ∈ [0, upper], C = 1: δ = s^3 + 2 s^2 + 3 s + a0 + 1.
+    # Hand Routh: Hurwitz iff 2·3 > a0 + 1, i.e. a0 < 5; at a0 = 5, δ = (s + 2)(s^2 + 3), roots ±j√3.
+    plant = IntervalPlant.from_bounds([[1, 1]], [[1, 1], [2, 2], [3, 3], [0, upper]])
+    loop = closed_loop(plant, transfer_function([1], [1]))
+    analysis = decide_segments(loop)
+    assert (analysis.verdict is Verdict.CERTIFIED) == stable
+    corner = np.roots(loop.delta(Poly([1]), Poly([1, 2, 3, upper])).to_float())
+    assert abs(np.max(corner.real)) < 1e-9  # floating point cannot tell either case
+    if not stable:
+        root = analysis.counterexample["root"]
+        assert root.real == 0.0 and abs(abs(root.imag) - 3**0.5) < 1e-12
