@@ -211,6 +211,10 @@ def verify_json(results: tuple[ControllerVerification, ...]) -> dict:
         if c is not None:
             seg = c.segments
             row["vertices_alone_pass"] = c.vertices_alone_pass
+            if seg is not None:
+                row["segments"] = {"distinct": len(seg.segments),
+                                   "hurwitz": sum(1 for x in seg.segments if x.decision.hurwitz is True),
+                                   "vertex_plants": len(seg.vertices)}
             row["margin"] = float(c.margin)
             row["stability_margin_estimate"] = None if seg is None else -seg.sampled_max_real_root
             lyap = c.lyapunov
