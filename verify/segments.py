@@ -132,8 +132,11 @@ def _lambda_candidates(f: sympy.Poly, a, b, e0, e1, o0, o1) -> tuple[float, list
         a, b = f.refine_root(a, b, eps=sympy.Rational(1, 10**40) * max(1, abs(b)))
     x = (a + b) / 2
     E0, E1, O0, O1 = (sympy.Rational(q.eval(x)) for q in (e0, e1, o0, o1))
-    lam = E0 / (E0 - E1) if abs(E0 - E1) >= abs(O0 - O1) else O0 / (O0 - O1)
-    centre = Fraction(int(lam.p), int(lam.q))
+    if E0 == E1 and O0 == O1:
+        centre = Fraction(1, 2)
+    else:
+        lam = E0 / (E0 - E1) if abs(E0 - E1) >= abs(O0 - O1) else O0 / (O0 - O1)
+        centre = Fraction(int(lam.p), int(lam.q))
     out = []
     for k in range(2, 130, 2):
         step = Fraction(1, 2**k)
@@ -182,6 +185,7 @@ def segment_hurwitz(p0: Poly, p1: Poly) -> SegmentDecision:
         # (e1, o1) = c(ω)·(e0, o0) with c continuous, nonzero, and c(0) = p1(0)/p0(0) > 0
         return SegmentDecision(True, "e0·o1 − e1·o0 ≡ 0: the endpoints' values are positively proportional")
     _, factors = h.sqf_list()
+    touching = None
     for f, _mult in factors:
         while f.degree() > 0 and f.eval(0) == 0:
             f = sympy.Poly(sympy.quo(f, sympy.Poly(_X, _X, domain=QQ)), _X, domain=QQ)
@@ -200,9 +204,11 @@ def segment_hurwitz(p0: Poly, p1: Poly) -> SegmentDecision:
                     if not is_hurwitz(member):
                         return SegmentDecision(False, f"imaginary-axis crossing at ω ≈ {omega:.6g}",
                                                (omega, float(lam)), lam)
-                return SegmentDecision(
+                touching = touching or SegmentDecision(
                     None, f"a member touches the imaginary axis at ω ≈ {omega:.6g} but no rational "
                     "member with a root Re >= 0 was found (tangential crossing)", (omega, float("nan")))
+    if touching is not None:
+        return touching  # never certify a segment with a member on the imaginary axis
     return SegmentDecision(True, "Hurwitz endpoints, no imaginary-axis crossing (segment lemma, exact)")
 
 

@@ -218,3 +218,17 @@ def test_closed_loop_family_on_the_boundary_is_decided_exactly(upper, stable):
     if not stable:
         root = analysis.counterexample["root"]
         assert root.real == 0.0 and abs(abs(root.imag) - 3**0.5) < 1e-12
+
+
+def test_segment_touching_the_axis_without_crossing():
+    # a4 = a3 = 1, a2 = 2 + 2t, a1 = 1 + t, a0 = 1 + 2t, t ∈ [−1/4, 1/4]: the Hurwitz determinant
+    # Δ3 = a3 a2 a1 − a1² a4 − a3² a0 = t² (by hand) vanishes only at t = 0, where the member is
+    # (s² + 1)(s² + s + 1) with roots ±j: stable on both sides, a touch at one point. Sampling λ
+    # on a grid that misses λ = 1/2 sees only stable members; the exact test finds the touch.
+    t0, t1 = Fraction(-1, 4), Fraction(1, 4)
+    member = lambda t: Poly([1, 1, 2 + 2 * t, 1 + t, 1 + 2 * t])
+    assert np.max([np.max(np.roots(member(Fraction(x)).to_float()).real)
+                   for x in np.linspace(-0.25, 0.25, 100)]) < 0  # even grid: misses t = 0
+    d = segment_hurwitz(member(t0), member(t1))
+    assert d.hurwitz is False and d.unstable_lambda == Fraction(1, 2)
+    assert member(Fraction(0)) == Poly([1, 0, 1]) * Poly([1, 1, 1])
