@@ -155,3 +155,16 @@ def test_check_tampered_is_exit_1_and_unreadable_is_exit_2(tmp_path):
     assert runner.invoke(app, ["check", str(tmp_path / "missing.json")]).exit_code == 2
     junk = write(tmp_path, "{not json", "junk.json")
     assert runner.invoke(app, ["check", str(junk)]).exit_code == 2
+
+
+def test_lyapunov_option_records_an_exact_p(tmp_path):
+    text = ('name = "lyap"\n[plant]\nnum_bounds = [[1, 2]]\nden_bounds = [[1, 1], [2, 3], [1, 2]]\n'
+            '[[controller]]\ntype = "pid"\nkp = 2.0\nki = 1.0\nkd = 0.0\n')
+    out = tmp_path / "out"
+    result = runner.invoke(app, ["verify", str(write(tmp_path, text)), "--json", "--lyapunov", "--out", str(out)])
+    assert result.exit_code == 0, result.stderr
+    row = json.loads(result.stdout)["controllers"][0]
+    assert row["certified"] is True and row["lyapunov"] == "certified"
+    entry = json.loads((out / "certificate.json").read_text())["certificates"][0]
+    assert entry["lyapunov"]["P"] is not None and entry["inputs"]["lmi_margin"] == "1/1000000"
+    assert runner.invoke(app, ["check", str(out / "certificate.json")]).exit_code == 0
