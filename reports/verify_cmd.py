@@ -16,7 +16,17 @@
    reason (its reaching condition needs a declared operating region, which
    the study schema does not have).
 3. With ``--out DIR`` one file ``DIR/certificate.json`` holds the
-   certificates of all controllers (:mod:`verify.certificate`).
+   certificates of all controllers (:mod:`verify.certificate`); without
+   ``--out`` nothing is written.
+4. ``--lyapunov`` also searches a common quadratic Lyapunov function per
+   controller (``lmi_margin`` of ``[verification]``; about a second each);
+   it is supplementary — the verdict comes from the exact segment decision,
+   which is necessary and sufficient — and its rational ``P`` is recorded and
+   re-checked by ``dobsmc check``.
+
+The linear certificate is of the loop without actuator saturation (``u_max``
+and anti-windup are noted in ``assumptions``), with M-SMC's smooth switching
+linearized at ``S = 0``.
 
 Exit codes: 0 every controller certified, 1 some not, 2 bad input.
 ``dobsmc check CERTIFICATE.json``: 0 valid, 1 invalid, 2 unreadable.
