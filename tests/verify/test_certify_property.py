@@ -68,3 +68,32 @@ def test_certified_means_stable_samples_and_counterexamples_are_real(family):
         assert complex(cx["root"]).real >= 0
     else:
         assert not cert.certified  # NOT_CERTIFIED claims nothing; it must not be reported as certified
+
+
+@st.composite
+def dob_families(draw):
+    plant, C = draw(families())
+    from verify.closed_loop import disturbance_observer
+
+    centre = plant.nominal()
+    gain = draw(st.sampled_from([Fraction(1, 4), Fraction(1), Fraction(3)]))
+    dob = disturbance_observer(plant, q_order=plant.relative_degree + draw(st.integers(0, 1)),
+                               q_tau=draw(st.sampled_from(["0.01", "0.1", "0.5"])),
+                               pn_num=[c * gain for c in centre.num.coeffs], pn_den=centre.den.coeffs)
+    return plant, C, dob
+
+
+@settings(derandomize=True, max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(dob_families())
+def test_dob_loops_certified_means_stable_samples(family):
+    plant, C, dob = family
+    cert = certify(plant, C, dob=dob, margin=0, samples=100, seed=0)
+    F1, F2 = cert.loop.F1.to_float(), cert.loop.F2.to_float()
+    if cert.verdict is Verdict.CERTIFIED:
+        worst = batch_max_real_part(members(plant, F1, F2, np.random.default_rng(1), 2000))
+        assert np.all(worst < 1e-9)
+    elif cert.verdict is Verdict.COUNTEREXAMPLE:
+        cx = cert.counterexample
+        num, den = Poly(cx["num"]), Poly(cx["den"])
+        assert plant.num.contains(num) and plant.den.contains(den)
+        assert not is_hurwitz(cert.loop.delta(num, den))
