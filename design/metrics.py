@@ -139,6 +139,9 @@ def compute_metrics(traj, *, band: float = 0.02, cutoff: float = 50.0, tail: flo
         raise DesignError("cutoff", f"must be > 0 [Hz], got {cutoff!r}")
     if not 0 < tail <= 1:
         raise DesignError("tail", f"must be in (0, 1], got {tail!r}")
+    for name in ("y", "u", "d_hat"):
+        if getattr(traj, name) is None:
+            raise DesignError("traj", f"metrics need the signal {name!r}; simulate with record including y, u, d_hat")
     t = np.asarray(traj.time)
     R = len(traj.runs)
     y = np.asarray(traj.y)

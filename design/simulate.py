@@ -27,13 +27,19 @@ to round-off: no ODE solver, no step-size control to be confused by sign().
 The batch
 ---------
 All runs are stacked into one array (state padded with zeros to the largest
-dimension) and advanced with one batched matrix product per sample, which
-also produces the next measurements; runs are sorted so that runs with the
-same law (PID, or the sliding law with a given switching function and
-relative degree) are contiguous, and each law is evaluated once per sample
-on its slice, vectorized. The only Python loop is over samples. Exogenous
-inputs are shared by runs with the same linear structure and disturbance and
-are precomputed per chunk of samples.
+dimension). Per sample, one batched matrix product ``[x; m]_{k+1} = Gᵀ z_k``
+with ``z_k = (x_k, u_c,k, d⁺_k, Δd_k, ν_k, Δν_k, a·sin θ_k, a·cos θ_k)``
+advances every run *and* produces its next measurements ``m`` (output,
+DOB estimate, plant input, model drift, output derivatives). Runs are sorted
+so that runs with the same law are contiguous — PID, and all sliding laws
+(any switching function, any relative degree: surfaces are zero-padded) —
+and each law is evaluated once per sample on its slice, vectorized. The
+exogenous entries of ``z`` are gathered each sample from a small table of
+the distinct disturbances, noises and sinusoids. The only Python loop is
+over samples.
+
+Measured on the paper's 1,280-run matrix (10 s, h = 1 ms) on the project's
+2-vCPU VM: about 1.8–2.3 s wall (see ``benchmarks/README.md``).
 """
 
 from __future__ import annotations
@@ -126,7 +132,9 @@ class Trajectories:
     time : ndarray (K+1,)
         Sample instants ``k·h`` [s].
     y : ndarray (R, K+1)
-        Plant output (noise-free) at the samples.
+        Plant output (noise-free) at the samples. This and ``u``, ``u_c``,
+        ``d_hat``, ``s`` are ``None`` when not recorded (``record=``); they
+        are read-only transposed views of time-major storage.
     u : ndarray (R, K+1)
         Plant input (after LPF and DOB, without ``d``) just after each sample.
     u_c : ndarray (R, K+1)
