@@ -84,7 +84,7 @@ def test_unreadable_study_is_exit_2(tmp_path, command):
     assert len(result.stderr.splitlines()) == 1 and "cannot read" in result.stderr
 
 
-@pytest.mark.parametrize("command", ["synth", "verify"])  # derive: test_derive_cmd.py; simulate: test_simulate_cmd.py
+@pytest.mark.parametrize("command", ["synth"])  # derive/simulate/verify: their own test_*_cmd / test_verify_cli.py
 def test_commands_not_built_yet_validate_first(tmp_path, command):
     bad = runner.invoke(app, [command, str(write(tmp_path, BAD_STUDIES["nan_gain"][0]))])
     assert bad.exit_code == 2 and bad.stderr.startswith("error: controller[0].kp")
@@ -99,10 +99,10 @@ def test_check_reads_json(tmp_path):
     result = runner.invoke(app, ["check", str(bad)])
     assert result.exit_code == 2 and len(result.stderr.splitlines()) == 1
     assert result.stderr.startswith("error: ")
-    good = tmp_path / "ok.json"
-    good.write_text('{"controllers": []}')
-    result = runner.invoke(app, ["check", str(good), "--json"])
-    assert result.exit_code == 2 and result.stderr.splitlines() == ["dobsmc check: not built yet"]
+    not_a_certificate = tmp_path / "ok.json"
+    not_a_certificate.write_text('{"controllers": []}')
+    result = runner.invoke(app, ["check", str(not_a_certificate), "--json"])
+    assert result.exit_code == 1 and json.loads(result.stdout)["valid"] is False  # readable but invalid
 
 
 def test_study_json_summary_of_third_order_example():
