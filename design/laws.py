@@ -165,9 +165,9 @@ def sliding_step(xp: Namespace, e_derivs: Sequence[Any], drift, integral, params
         Sample time [s].
     kind : {"sign", "sigmoid", "tanh", "sat", "mixed"}
         The switching function (see :func:`switching`). ``"mixed"`` (numpy
-        batches only) takes ``params["segments"]``, a tuple of
-        ``(kind, start, stop)`` slices of the batch, each with its own
-        switching function.
+        only) takes ``params["kinds"]``, a tuple of ``(kind, flat_index,
+        width)``: each switching function applies to the elements at its
+        flat indices, with their widths.
 
     Returns
     -------
@@ -204,10 +204,12 @@ def sliding_step(xp: Namespace, e_derivs: Sequence[Any], drift, integral, params
     for i in range(r - 1):
         num = num + c[i] * e_derivs[i + 1]
     u_eq = num * inv_lead_b - drift * inv_b
-    if kind == "mixed":
-        sigma = np.empty_like(s)
-        for name, a, z in params["segments"]:
-            sigma[a:z] = switching(xp, name, s[a:z], width[a:z])
+    if kind == "mixed":  # numpy only: each switching function on its own elements
+        sigma = np.empty(np.shape(s))
+        flat_s = np.ascontiguousarray(s).reshape(-1)
+        flat_sigma = sigma.reshape(-1)
+        for name, idx, w in params["kinds"]:
+            flat_sigma[idx] = switching(xp, name, flat_s[idx], w)
     else:
         sigma = switching(xp, kind, s, width)
     u = u_eq + k_sign_b * sigma

@@ -431,66 +431,58 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
     return _core(runs, h, K, T, record, chunk, progress, t_start, None)
 
 
-def _core(runs, h, K, T, record, chunk, progress, t_start, out) -> Trajectories:
-    """One process: the whole batch ``runs``; ``out`` optionally gives the (K+1, R) record arrays."""
+def _core(runs, h, K, T, record, chunk, progress, t_start, out=None) -> Trajectories:
+    """One batch: set up the grid of runs and step it (see the module docstring).
+
+    Runs are laid out on a grid ``(n_g, m)``: ``g`` indexes the distinct
+    discretized structures (plant, LPF, DOB, measurement rows) and, within a
+    structure, columns are grouped into law blocks (PID per anti-windup kind,
+    sliding) padded to the same width over all structures with inert dummy
+    runs. The per-sample product is then ``n_g`` small GEMMs
+    ``(m × n_z)·(n_z × n_e)`` — several times faster than ``R`` matrix-vector
+    products — and every law block is a 2-D slice.
+    """
     R = len(runs)
     tgrid = np.arange(K + 1) * h
 
-    # ---- distinct disturbances and noises
+    # ---- distinct disturbances, noises, sinusoid frequencies
     dist_index, dists = [], {}
     for i, r in enumerate(runs):
         prof = r.disturbance if r.disturbance is not None else Step(0.0)
         check_on_grid(prof, h, T, field=f"runs[{i}].disturbance")
         dist_index.append(dists.setdefault(prof, len(dists)))
     dist_list = list(dists)
-    d_plus = np.array([p.piecewise_linear(tgrid, "right") for p in dist_list])  # (nd, K+1)
+    d_plus = np.array([p.piecewise_linear(tgrid, "right") for p in dist_list])  # (n_d, K+1)
     d_minus = np.array([p.piecewise_linear(tgrid, "left") for p in dist_list])
-    d_total = np.array([evaluate(p, tgrid) for p in dist_list])
     noise_index, noises = [], {}
     for r in runs:
         noise_index.append(noises.setdefault(r.noise, len(noises)))
     nu = np.array([np.zeros(K + 1) if nz is None else nz.samples(K + 1, h) for nz in noises])
-    noise_index = np.array(noise_index)
     any_noise = bool(np.any(nu != 0))
+    omegas = sorted({sn.omega for p in dist_list for sn in p.sinusoids()})
+    n_slot = len(omegas)
 
-    # ---- order runs by law group
+    # ---- linear structures and measurement rows
     keys = [_group_key(r) for r in runs]
-    order = sorted(range(R), key=lambda i: keys[i])
-    inv = np.empty(R, dtype=int)
-    inv[order] = np.arange(R)
-
-    # ---- linear structures
     lin_cache: dict = {}
-    disc_cache: dict = {}
     lin_index = []
-    for i in order:
-        r = runs[i]
-        s = r.strategy
-        lkey = (_tf_key(r.plant), s.lpf.tau if s.lpf else None,
-                (_tf_key(s.dob.pn), _tf_key(s.dob.q)) if s.dob else None)
+    for r in runs:
+        st = r.strategy
+        lkey = (_tf_key(r.plant), st.lpf.tau if st.lpf else None,
+                (_tf_key(st.dob.pn), _tf_key(st.dob.q)) if st.dob else None)
         if lkey not in lin_cache:
             lin_cache[lkey] = (len(lin_cache), closed_loop_matrices(
-                r.plant, s.lpf.tau if s.lpf else None, s.dob.pn if s.dob else None, s.dob.q if s.dob else None))
+                r.plant, st.lpf.tau if st.lpf else None, st.dob.pn if st.dob else None, st.dob.q if st.dob else None))
         lin_index.append(lin_cache[lkey][0])
     lins = [v[1] for v in sorted(lin_cache.values(), key=lambda v: v[0])]
     n_a = max(l.A.shape[0] for l in lins)
     r_max = max([1] + [r.model.relative_degree for r, k in zip(runs, keys) if k[0] != "pid"])
     n_rows = 4 + (r_max - 1)  # y, d_hat, u, drift, e1..e_{r-1}
     n_e = n_a + n_rows
-
-    # per-run measurement rows (depend on the model for sliding laws)
-    ext_rows = np.zeros((R, n_e, n_a))  # [I; rows]
-    u_v = np.zeros(R)
-    u_nu = np.zeros(R)
-    dh_nu = np.zeros(R)
-    row_keys = {}
-    for pos, i in enumerate(order):
-        r = runs[i]
-        lin = lins[lin_index[pos]]
-        N = lin.A.shape[0]
-        ext_rows[pos, :N, :N] = np.eye(N)
-        ext_rows[pos, n_a:n_a + 3, :N] = lin.rows
-        u_v[pos], u_nu[pos], dh_nu[pos] = lin.u_v, lin.u_nu, lin.d_hat_nu
+    row_keys: dict = {}
+    g_ids: dict = {}
+    g_of = []
+    for i, r in enumerate(runs):
         model = r.model
         compatible = model.order == r.plant.order and model.relative_degree == r.plant.relative_degree
         if keys[i][0] != "pid" and not compatible:
@@ -499,214 +491,249 @@ def _core(runs, h, K, T, record, chunk, progress, t_start, out) -> Trajectories:
                 f"the model {model} must have the plant's order {r.plant.order} and relative degree "
                 f"{r.plant.relative_degree} for the equivalent control",
             )
-        if compatible:  # PID runs get the rows too (unused), so runs share exogenous inputs
-            rk = (_tf_key(r.plant), _tf_key(model))
-            if rk not in row_keys:
-                row_keys[rk] = _sliding_rows(r.plant, model)
-            drift_row, e_rows, b = row_keys[rk]
-            n = r.plant.order
-            ext_rows[pos, n_a + 3, :n] = drift_row
-            for j, er in enumerate(e_rows[: r_max - 1]):
-                ext_rows[pos, n_a + 4 + j, :n] = er
+        rk = (_tf_key(r.plant), _tf_key(model)) if compatible else None  # PID runs get (unused) rows too
+        if rk is not None and rk not in row_keys:
+            row_keys[rk] = _sliding_rows(r.plant, model)
+        g_of.append(g_ids.setdefault((lin_index[i], rk), len(g_ids)))
+    n_g = len(g_ids)
 
-    # ---- discretization per linear structure (+ sinusoid frequencies)
-    omegas_of = {}
-    for pos, i in enumerate(order):
-        prof = dist_list[dist_index[i]]
-        omegas_of.setdefault(lin_index[pos], set()).update(s.omega for s in prof.sinusoids())
-    discs = []
-    for li, lin in enumerate(lins):
-        discs.append(_discretize(lin, h, sorted(omegas_of.get(li, ()))))
+    # ---- grid layout: law blocks padded to a common width
+    block_of = [_law_key(k) for k in keys]
+    block_keys = sorted(set(block_of))
+    members: dict = {}
+    for i in range(R):
+        members.setdefault((g_of[i], block_of[i]), []).append(i)
+    widths = [max(len(members.get((g, L), ())) for g in range(n_g)) for L in block_keys]
+    offsets = np.concatenate([[0], np.cumsum(widths)])
+    m = int(offsets[-1])
+    grid_run = np.full((n_g, m), -1)
+    for bi, L in enumerate(block_keys):
+        for g in range(n_g):
+            for j, i in enumerate(members.get((g, L), ())):
+                grid_run[g, offsets[bi] + j] = i
+    real = grid_run >= 0
 
-    # ---- per-run gains: [x; m]_{k+1} = G^T z_k with z_k = (x_k, u_c,k, d+_k, Δd_k, [ν_k, Δν_k], sinusoid slots)
-    run_sins = []
-    for i in order:
-        prof = dist_list[dist_index[i]]
-        run_sins.append(prof.sinusoids())
-    n_sin = max(len(x) for x in run_sins)
-    c_v, c_d = n_a, n_a + 1
-    c_nu = n_a + 3
+    # ---- discretization and gains G (n_g, n_z, n_e): z = (x, u_c, d+, Δd, [ν, Δν], (sin, cos) per ω)
+    discs = [_discretize(lin, h, omegas) for lin in lins]
+    c_v, c_d, c_nu = n_a, n_a + 1, n_a + 3
     c_sin = c_nu + (2 if any_noise else 0)
-    n_z = c_sin + 2 * n_sin
-    G = np.zeros((R, n_z, n_e))
-    for pos, i in enumerate(order):
-        Phi, Gv, G0, G1, sines = discs[lin_index[pos]]
-        N = Phi.shape[0]
-        E = ext_rows[pos, :, :N]
-        G[pos, :N, :] = (E @ Phi).T
-        G[pos, c_v] = E @ Gv
-        G[pos, c_d] = E @ G0[:, 0]
-        G[pos, c_d + 1] = E @ G1[:, 0]
+    n_z = c_sin + 2 * n_slot
+    G = np.zeros((n_g, n_z, n_e))
+    u_v = np.zeros((n_g, 1))
+    u_nu = np.zeros((n_g, 1))
+    dh_nu = np.zeros((n_g, 1))
+    for (li, rk), g in g_ids.items():
+        lin = lins[li]
+        N = lin.A.shape[0]
+        E = np.zeros((n_e, N))
+        E[:N, :N] = np.eye(N)
+        E[n_a:n_a + 3] = lin.rows
+        if rk is not None:
+            drift_row, e_rows, _ = row_keys[rk]
+            n = len(drift_row)
+            E[n_a + 3, :n] = drift_row
+            for j, er in enumerate(e_rows[: r_max - 1]):
+                E[n_a + 4 + j, :n] = er
+        Phi, Gv, G0, G1, sines = discs[li]
+        G[g, :N, :] = (E @ Phi).T
+        G[g, c_v] = E @ Gv
+        G[g, c_d] = E @ G0[:, 0]
+        G[g, c_d + 1] = E @ G1[:, 0]
         if any_noise:
-            G[pos, c_nu] = E @ G0[:, 1]
-            G[pos, c_nu + 1] = E @ G1[:, 1]
-        for j, sn in enumerate(run_sins[pos]):
-            gc, gs = sines[sn.omega]
-            G[pos, c_sin + 2 * j] = E @ gc  # multiplies amplitude·sin(θ_k)
-            G[pos, c_sin + 2 * j + 1] = E @ gs  # multiplies amplitude·cos(θ_k)
-    # distinct sinusoids and which run uses which in each slot
-    sin_list: dict = {}
-    sin_index = np.full((R, max(n_sin, 1)), -1)
-    for pos, sins in enumerate(run_sins):
-        for j, sn in enumerate(sins):
-            sin_index[pos, j] = sin_list.setdefault((sn.amplitude, sn.omega, sn.start, sn.phase), len(sin_list))
-    sin_params = np.array(list(sin_list), dtype=float).reshape(-1, 4)
-    dist_sorted = np.array(dist_index)[order]
-    noise_sorted = noise_index[order]
+            G[g, c_nu] = E @ G0[:, 1]
+            G[g, c_nu + 1] = E @ G1[:, 1]
+        for j, w in enumerate(omegas):
+            gc, gs = sines[w]
+            G[g, c_sin + 2 * j] = E @ gc  # multiplies Σ a·sin(θ_k) of the run's sinusoids at ω_j
+            G[g, c_sin + 2 * j + 1] = E @ gs  # multiplies Σ a·cos(θ_k)
+        u_v[g], u_nu[g], dh_nu[g] = lin.u_v, lin.u_nu, lin.d_hat_nu
 
-    # ---- law groups (contiguous slices) and parameters
+    # ---- exogenous table columns [d+ | Δd | ν | Δν | (sin, cos) per ω | 0] and each cell's column
+    n_d, n_n = len(dist_list), len(noises)
+    base_sin = 2 * n_d + 2 * n_n
+    col_zero = base_sin + 2 * n_d * n_slot
+    dist_grid = np.where(real, np.array(dist_index)[np.maximum(grid_run, 0)], 0)
+    noise_grid = np.where(real, np.array(noise_index)[np.maximum(grid_run, 0)], 0)
+    col_index = np.full((n_g, m, n_z - n_a - 1), col_zero)
+    col_index[..., 0] = np.where(real, dist_grid, col_zero)
+    col_index[..., 1] = np.where(real, n_d + dist_grid, col_zero)
+    if any_noise:
+        col_index[..., 2] = np.where(real, 2 * n_d + noise_grid, col_zero)
+        col_index[..., 3] = np.where(real, 2 * n_d + n_n + noise_grid, col_zero)
+    for j in range(n_slot):
+        cs = c_sin - n_a - 1 + 2 * j
+        col_index[..., cs] = np.where(real, base_sin + 2 * n_d * j + dist_grid, col_zero)
+        col_index[..., cs + 1] = np.where(real, base_sin + 2 * n_d * j + n_d + dist_grid, col_zero)
+    sin_terms = [(di, omegas.index(sn.omega), sn) for di, p in enumerate(dist_list) for sn in p.sinusoids()]
+
+    # ---- law blocks and their parameters (2-D, dummies inert)
     groups = []
-    start = 0
-    sorted_keys = [keys[i] for i in order]
-    law_keys = [_law_key(k) for k in sorted_keys]
-    while start < R:
-        end = start
-        while end < R and law_keys[end] == law_keys[start]:
-            end += 1
-        key = law_keys[start]
-        members = [runs[order[p]] for p in range(start, end)]
-        par = _group_params(key, members, row_keys, r_max)
-        if key[0] == "sliding":
-            segments, a = [], start
-            while a < end:
-                z = a
-                while z < end and sorted_keys[z] == sorted_keys[a]:
-                    z += 1
-                segments.append((sorted_keys[a][1], a - start, z - start))
-                a = z
-            if len(segments) == 1:
-                key = ("sliding", segments[0][0])
+    for bi, L in enumerate(block_keys):
+        a, b = int(offsets[bi]), int(offsets[bi + 1])
+        cells = grid_run[:, a:b]
+        par, kinds = _block_params(L, cells, runs, keys, row_keys, r_max)
+        key = L
+        if L[0] == "sliding":
+            if len(kinds) == 1:
+                key = ("sliding", kinds[0][0])
             else:
-                par["segments"] = tuple(segments)
-        groups.append((key, start, end, par))
-        start = end
-    ref = np.array([runs[i].reference for i in order])
+                par["kinds"] = tuple(kinds)
+        groups.append((key, a, b, par))
+    ref = np.where(real, np.array([r.reference for r in runs])[np.maximum(grid_run, 0)], 0.0)
 
-    # ---- outputs, stored (time, run); exposed as (run, time) views
-    rec = {name: (_big_empty((K + 1, R)) if out is None else out[name]) for name in record}
-    Y, U, UC, DH = rec.get("y"), rec.get("u"), rec.get("u_c"), rec.get("d_hat")
-    S = rec.get("s")
+    # ---- outputs, stored time-major over the grid
+    P = n_g * m
+    rec = {name: _big_empty((K + 1, P)) for name in record}
+    Y, U, UC, DH, S = (rec[n].reshape(K + 1, n_g, m) if n in rec else None for n in ("y", "u", "u_c", "d_hat", "s"))
     if S is not None:
         S[:] = np.nan
 
     states = {}
     for key, a, b, _ in groups:
-        zeros = np.zeros(b - a)
-        states[(a, b)] = (zeros.copy(), zeros.copy(), zeros.copy()) if key[0] == "pid" else zeros.copy()
-
-    z3 = np.zeros((R, 1, n_z))
-    z = z3[:, 0, :]
-    ext3 = np.zeros((R, 1, n_e))
-    ext = ext3[:, 0, :]
-    v = np.zeros(R)
+        zeros = np.zeros((n_g, b - a))
+        states[a] = (zeros.copy(), zeros.copy(), zeros.copy()) if key[0] == "pid" else zeros.copy()
+    z = np.zeros((n_g, m, n_z))
+    ext = np.zeros((n_g, m, n_e))
+    v = np.zeros((n_g, m))
     e_cols = list(range(4, 4 + r_max - 1))
     chunk = min(chunk, K + 1)
-    # exogenous signals per chunk as a small table of distinct columns; each run's z entries are
-    # gathered from it with one take per step: columns [d+ | Δd | ν | Δν | a·sin θ | a·cos θ | 0]
-    n_d, n_n, n_s = len(dist_list), len(noises), len(sin_list)
-    col_zero = 2 * n_d + 2 * n_n + 2 * n_s
-    col_index = np.full((R, n_z - n_a - 1), col_zero)
-    col_index[:, 0] = dist_sorted
-    col_index[:, 1] = n_d + dist_sorted
-    if any_noise:
-        col_index[:, 2] = 2 * n_d + noise_sorted
-        col_index[:, 3] = 2 * n_d + n_n + noise_sorted
-    for j in range(n_sin):
-        idx = sin_index[:, j]
-        use = idx >= 0
-        base = c_sin - n_a - 1 + 2 * j
-        col_index[:, base] = np.where(use, 2 * n_d + 2 * n_n + idx, col_zero)
-        col_index[:, base + 1] = np.where(use, 2 * n_d + 2 * n_n + n_s + idx, col_zero)
     table = np.zeros((chunk, col_zero + 1))
     d_plus_T = np.ascontiguousarray(d_plus.T)
     d_minus_T = np.ascontiguousarray(d_minus.T)
     nu_T = np.ascontiguousarray(nu.T)
+    nu_now = None
     bar = _progress(progress, K + 1)
     t_loop = _time.perf_counter()
     for k0 in range(0, K + 1, chunk):
         k1 = min(K + 1, k0 + chunk)
-        L = k1 - k0
+        L_ = k1 - k0
         ks = np.arange(k0, k1)
         kn = np.minimum(ks + 1, K)
-        table[:L, :n_d] = d_plus_T[ks]
-        table[:L, n_d:2 * n_d] = d_minus_T[kn] - d_plus_T[ks]
-        table[:L, 2 * n_d:2 * n_d + n_n] = nu_T[ks]
-        table[:L, 2 * n_d + n_n:2 * n_d + 2 * n_n] = nu_T[kn] - nu_T[ks]
-        if n_s:
+        table[:L_, :n_d] = d_plus_T[ks]
+        table[:L_, n_d:2 * n_d] = d_minus_T[kn] - d_plus_T[ks]
+        table[:L_, 2 * n_d:2 * n_d + n_n] = nu_T[ks]
+        table[:L_, 2 * n_d + n_n:base_sin] = nu_T[kn] - nu_T[ks]
+        if sin_terms:
+            table[:L_, base_sin:col_zero] = 0.0
             t = ks * h
-            amp, w, t0, ph = sin_params.T
-            on = t[:, None] >= t0[None, :] - 1e-12 * np.maximum(1.0, t0)[None, :]
-            theta = w[None, :] * (t[:, None] - t0[None, :]) + ph[None, :]
-            base = 2 * n_d + 2 * n_n
-            table[:L, base:base + n_s] = np.where(on, amp * np.sin(theta), 0.0)
-            table[:L, base + n_s:base + 2 * n_s] = np.where(on, amp * np.cos(theta), 0.0)
+            for di, j, sn in sin_terms:
+                on = t >= sn.start - 1e-12 * max(1.0, sn.start)
+                theta = sn.omega * (t - sn.start) + sn.phase
+                table[:L_, base_sin + 2 * n_d * j + di] += np.where(on, sn.amplitude * np.sin(theta), 0.0)
+                table[:L_, base_sin + 2 * n_d * j + n_d + di] += np.where(on, sn.amplitude * np.cos(theta), 0.0)
         for k in range(k0, k1):
-            m = ext[:, n_a:]
+            mm = ext[:, :, n_a:]
             sk = table[k - k0].take(col_index)
             if any_noise:
-                nu_now = sk[:, 2]
-                e = ref - (m[:, 0] + nu_now)
+                nu_now = sk[:, :, 2]
+                e = ref - (mm[:, :, 0] + nu_now)
             else:
-                e = ref - m[:, 0]
+                e = ref - mm[:, :, 0]
             for key, a, b, par in groups:
                 if key[0] == "pid":
-                    u_k, states[(a, b)] = pid_step(NUMPY, e[a:b], states[(a, b)], par, h, key[1])
+                    u_k, states[a] = pid_step(NUMPY, e[:, a:b], states[a], par, h, key[1])
                 else:
-                    ed = [e[a:b]] + [m[a:b, j] for j in e_cols]
-                    u_k, s_k, states[(a, b)] = sliding_step(NUMPY, ed, m[a:b, 3], states[(a, b)], par, h, key[1])
+                    ed = [e[:, a:b]] + [mm[:, a:b, j] for j in e_cols]
+                    u_k, s_k, states[a] = sliding_step(NUMPY, ed, mm[:, a:b, 3], states[a], par, h, key[1])
                     if S is not None:
-                        S[k, a:b] = s_k
-                v[a:b] = u_k
+                        S[k, :, a:b] = s_k
+                v[:, a:b] = u_k
             if Y is not None:
-                Y[k] = m[:, 0]
+                Y[k] = mm[:, :, 0]
             if UC is not None:
                 UC[k] = v
             if U is not None:
                 np.multiply(u_v, v, out=U[k])
-                U[k] += m[:, 2]
+                U[k] += mm[:, :, 2]
                 if any_noise:
                     U[k] += u_nu * nu_now
             if DH is not None:
-                DH[k] = m[:, 1]
+                DH[k] = mm[:, :, 1]
                 if any_noise:
                     DH[k] += dh_nu * nu_now
             if k < K:
-                z[:, n_a] = v
-                z[:, n_a + 1:] = sk
-                np.matmul(z3, G, out=ext3)
-                z[:, :n_a] = ext[:, :n_a]
+                z[:, :, n_a] = v
+                z[:, :, n_a + 1:] = sk
+                np.matmul(z, G, out=ext)
+                z[:, :, :n_a] = ext[:, :, :n_a]
         if bar is not None:
             bar[0].update(bar[1], completed=k1)
     if bar is not None:
         bar[0].stop()
-    t_end = _time.perf_counter()
+
+    # ---- results in grid order (a view when the grid has no dummies)
+    flat = grid_run.ravel()
+    keep = np.nonzero(flat >= 0)[0]
+    order = flat[keep]
 
     def view(name):
         arr = rec.get(name)
         if arr is None:
             return None
-        out = arr.T
-        out.setflags(write=False)
-        return out
+        outv = arr.T if keep.size == P else arr.T[keep]
+        outv.setflags(write=False)
+        return outv
 
-    if out is not None:  # the parent assembles noise and disturbances
-        return Trajectories(tuple(runs[i] for i in order), tgrid, None, None, None, None, None, None, None, h, T,
-                            t_end - t_start, t_end - t_loop, tuple((f"{k[0]}({k[1]})", b - a) for k, a, b, _ in groups),
-                            tuple(order))
     NU = _big_empty((R, K + 1))
-    if any_noise:
-        np.take(nu, noise_sorted, axis=0, out=NU)
-    else:
-        NU.fill(0.0)
+    np.take(nu, np.array(noise_index)[order], axis=0, out=NU)
     NU.setflags(write=False)
     D = _big_empty((R, K + 1))
-    np.take(d_total, dist_sorted, axis=0, out=D)
+    np.take(np.array([evaluate(p, tgrid) for p in dist_list]), np.array(dist_index)[order], axis=0, out=D)
     D.setflags(write=False)
     tgrid.setflags(write=False)
-    group_info = tuple((f"{k[0]}({k[1]})", b - a) for k, a, b, _ in groups)
+    t_end = _time.perf_counter()
+    group_info = []
+    for key, a, b, _ in groups:
+        group_info.append((f"{key[0]}({key[1]})", int(real[:, a:b].sum())))
     return Trajectories(tuple(runs[i] for i in order), tgrid, view("y"), view("u"), view("u_c"), D,
-                        view("d_hat"), view("s"), NU, h, T, t_end - t_start, t_end - t_loop, group_info,
-                        tuple(order))
+                        view("d_hat"), view("s"), NU, h, T, t_end - t_start, t_end - t_loop, tuple(group_info),
+                        tuple(int(i) for i in order))
+
+
+def _block_params(L: tuple, cells: np.ndarray, runs, keys, row_cache: dict, r_max: int):
+    """2-D law parameters of one block (``cells`` holds run indices, −1 for inert dummies)."""
+    shape = cells.shape
+    flat = cells.ravel()
+    if L[0] == "pid":
+        cols = np.zeros((6, flat.size))
+        cols[4] = np.inf
+        cols[5] = 1.0
+        for j, i in enumerate(flat):
+            if i >= 0:
+                cols[:, j] = runs[i].strategy.controller.law_params()
+        par = [c.reshape(shape) for c in cols]
+        if np.all(np.isinf(cols[4])):
+            par[4] = None
+        return tuple(par), ()
+    c = np.zeros((r_max, flat.size))
+    c[0] = 1.0  # dummies: S = e
+    lead, b, ki, k, width, u_max = (np.ones(flat.size), np.ones(flat.size), np.zeros(flat.size),
+                                    np.zeros(flat.size), np.ones(flat.size), np.full(flat.size, np.inf))
+    kind_of = np.full(flat.size, "", dtype=object)
+    for j, i in enumerate(flat):
+        if i < 0:
+            continue
+        run = runs[i]
+        p = run.strategy.controller.sliding_params(run.model.relative_degree)
+        c[:len(p["c"]), j] = p["c"]
+        c[len(p["c"]):, j] = 0.0
+        lead[j] = p["c"][-1]
+        b[j] = row_cache[(_tf_key(run.plant), _tf_key(run.model))][2]
+        ki[j], k[j], width[j], u_max[j] = p["ki"], p["k"], p["width"], p["u_max"]
+        kind_of[j] = keys[i][1]
+    present = [kd for kd in ("sign", "sigmoid", "tanh", "sat") if np.any(kind_of == kd)]
+    kind_of[kind_of == ""] = present[0] if present else "sign"
+    kinds = [(kd, np.nonzero(kind_of == kd)[0], width[kind_of == kd]) for kd in present]
+    if not kinds:
+        kinds = [("sign", np.arange(flat.size), width)]
+    R2 = lambda a: a.reshape(shape)
+    par = {
+        "c": tuple(R2(c[i]) for i in range(r_max)),
+        "lead": R2(lead), "b": R2(b), "ki": R2(ki), "k": R2(k), "width": R2(width),
+        "inv_lead_b": R2(1.0 / (lead * b)), "inv_b": R2(1.0 / b), "k_sign_b": R2(k * np.sign(b)),
+        "u_max": None if np.all(np.isinf(u_max)) else R2(u_max),
+    }
+    return par, kinds
 
 
 def _sliding_rows(plant: TransferFunction, model: TransferFunction):
@@ -724,28 +751,3 @@ def _sliding_rows(plant: TransferFunction, model: TransferFunction):
     return drift, e_rows, b
 
 
-def _group_params(key: tuple, members: list[Run], row_cache: dict, r_max: int):
-    if key[0] == "pid":
-        cols = list(np.array([m.strategy.controller.law_params() for m in members]).T)
-        if np.all(np.isinf(cols[4])):
-            cols[4] = None
-        return tuple(cols)
-    ps = [m.strategy.controller.sliding_params(m.model.relative_degree) for m in members]
-    bs = [row_cache[(_tf_key(m.plant), _tf_key(m.model))][2] for m in members]
-    padded = [tuple(p["c"]) + (0.0,) * (r_max - len(p["c"])) for p in ps]
-    b = np.array(bs)
-    lead = np.array([p["c"][-1] for p in ps])
-    k = np.array([p["k"] for p in ps])
-    u_max = np.array([p["u_max"] for p in ps])
-    return {
-        "c": tuple(np.array([c[i] for c in padded]) for i in range(r_max)),
-        "lead": lead,
-        "inv_lead_b": 1.0 / (lead * b),
-        "inv_b": 1.0 / b,
-        "k_sign_b": k * np.sign(b),
-        "ki": np.array([p["ki"] for p in ps]),
-        "k": np.array([p["k"] for p in ps]),
-        "b": np.array(bs),
-        "width": np.array([p["width"] for p in ps]),
-        "u_max": None if np.all(np.isinf(u_max)) else u_max,
-    }

@@ -118,7 +118,7 @@ def test_sign_smc_quasi_sliding_invariants():
     assert np.abs(np.diff(tr.u_c[0][after])).max() > 0.9 * K
 
 
-def test_mixed_batch_order_does_not_change_results():
+def test_batch_composition_does_not_change_results():
     p = SECOND.vertices()[0].tf
     runs = [Run(p, Strategy(PID(1.0, 3.0, 0.05)), Step(0.5, start=0.1)),
             Run(p, Strategy(SMC((10.0,), 0.5)), Sine(0.5, 5.0, start=0.1)),
@@ -126,7 +126,8 @@ def test_mixed_batch_order_does_not_change_results():
     together = simulate(runs, horizon=0.2)
     for i, r in enumerate(runs):
         alone = simulate([r], horizon=0.2)
-        np.testing.assert_array_equal(together.y[together.row(i)], alone.y[0])
+        # the batch's small GEMMs may sum in another order than a lone run: equal up to round-off
+        np.testing.assert_allclose(together.y[together.row(i)], alone.y[0], rtol=0, atol=1e-13)
 
 
 def test_noise_enters_the_measurement_reproducibly():
