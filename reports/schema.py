@@ -387,6 +387,16 @@ CONTROLLER_COMMON: Mapping[str, Field] = MappingProxyType({
     "dob": Field(boolean(), doc="run with the DOB; default true when [dob] exists"),
 })
 
+#: The declared operating region of the sliding-mode reaching-condition
+#: certificate (verify.reaching): given together, they make ``dobsmc verify``
+#: check S·Ṡ <= −eta·|S| over the box, the region and |d| <= d_max.
+_REACHING: dict[str, Field] = {
+    "eta": Field(_GT0, doc="reaching rate eta of S·dS/dt <= -eta·|S| (reaching certificate)"),
+    "output_bounds": Field(number_list(0, strict=True), doc="operating region |y^(i)| <= Y_i, "
+                           "ascending derivative order y, dy/dt, ... (reaching certificate)"),
+    "initial_surface": Field(_GE0, doc="|S(0)|, for the reaching-time bound |S(0)|/eta"),
+}
+
 _SURFACE: dict[str, Field] = {
     "c": Field(number_or_list(0, strict=True, min_length=0), gain=True,
                doc="surface S = e^(r-1) + c[0] e^(r-2) + ... + c[r-2] e: a number c "
@@ -394,6 +404,7 @@ _SURFACE: dict[str, Field] = {
                    "like the monic Hurwitz polynomial s^(r-1) + c[0] s^(r-2) + ..."),
     "k": Field(_GE0, gain=True, doc="switching gain"),
     "d_max": Field(_GE0, doc="disturbance bound used by the reaching-condition certificate"),
+    **_REACHING,
 }
 
 #: Per-type keys of ``[[controller]]``, the one place to add a key.
@@ -425,6 +436,8 @@ CONTROLLER_TYPES: Mapping[str, ControllerType] = MappingProxyType({
         "k_sw": Field(_GE0, gain=True, doc="switching gain"),
         "phi": Field(_GT0, 0.01, doc="boundary layer of the switching term"),
         "d_max": Field(_GE0, doc="disturbance bound used by the reaching-condition certificate"),
+        **_REACHING,
+        "error_bound": Field(_GT0, doc="|e| <= E in the operating region (reaching certificate)"),
     })),
     "tf": ControllerType("TF", MappingProxyType({
         "num": Field(number_list(), REQUIRED, doc="numerator, descending powers of s"),

@@ -12,9 +12,12 @@
 2. Each fully specified controller is certified (:func:`verify.certify.certify`)
    with the study's ``[verification]`` tolerances. A controller with gains
    left out is reported as not certified, reason ``"gains not given"``. The
-   plain SMC (``sign`` switching) has no linear loop: not certified, with the
-   reason (its reaching condition needs a declared operating region, which
-   the study schema does not have).
+   plain SMC (``sign`` switching) has no linear loop: it is certified by its
+   reaching condition when the controller declares its operating region
+   (``eta``, ``output_bounds``, ``d_max``; :func:`reaching_from_spec`), and
+   is not certified, with the reason, otherwise. Sliding-mode laws with a
+   boundary layer get the linear loop inside the layer and, with a declared
+   region, the reaching condition outside it.
 3. With ``--out DIR`` one file ``DIR/certificate.json`` holds the
    certificates of all controllers (:mod:`verify.certificate`); without
    ``--out`` nothing is written.
@@ -35,7 +38,7 @@ Exit codes: 0 every controller certified, 1 some not, 2 bad input.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -44,7 +47,7 @@ from design.plant import IntervalPlant
 from verify.certificate import (
     certificate_document, certificate_entry, check_certificate, not_verified_entry, write_certificate_file,
 )
-from verify.certify import Certificate, certify
+from verify.certify import Certificate, ReachingSpec, certify
 from verify.closed_loop import (
     DisturbanceObserver, LinearController, binomial_q_filter, closed_loop, controller_from_params, missing_gains,
 )
@@ -53,7 +56,7 @@ from verify.errors import VerifyError
 from .errors import StudyError
 from .study import ControllerSpec, Study
 
-__all__ = ["ControllerVerification", "dob_from_spec", "verify_study", "verify_json", "run_verify", "run_check"]
+__all__ = ["ControllerVerification", "dob_from_spec", "reaching_from_spec", "verify_study", "verify_json", "run_verify", "run_check"]
 
 EXIT_OK, EXIT_NOT_CERTIFIED, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -111,11 +114,57 @@ def _at(error: VerifyError, index: int) -> StudyError:
     return StudyError(field, error.detail)
 
 
-def _linear(spec: ControllerSpec, plant: IntervalPlant) -> LinearController | str:
-    """The controller's linear loop, or the reason there is none."""
+_REGION_KEYS = ("eta", "output_bounds")
+
+
+def reaching_from_spec(spec: ControllerSpec, plant: IntervalPlant, dob: bool) -> ReachingSpec | str | None:
+    """The reaching-condition inputs of a sliding-mode controller, or why there are none.
+
+    A reaching condition is checked when the controller declares its
+    operating region: ``eta`` and ``output_bounds`` (and ``error_bound`` for
+    the PID surface), with ``d_max`` (default 0) the bound of ``|d|``.
+
+    Parameters
+    ----------
+    spec : ControllerSpec
+    plant : IntervalPlant
+    dob : bool
+        True if the controller runs inside the DOB loop.
+
+    Returns
+    -------
+    ReachingSpec, str or None
+        None when no region is declared (or the type has no reaching
+        condition); a string saying why the declared region cannot be used.
+    """
+    p = spec.params
+    if spec.type not in ("smc", "msmc", "pidsmc") or any(p.get(k) is None for k in _REGION_KEYS):
+        return None
+    if dob:
+        return ("the reaching condition covers the sliding-mode law acting on the plant alone; inside the "
+                "DOB loop the plant input also carries the estimate d̂, whose bound is not declared "
+                "(set dob = false on this controller to certify the reaching condition)")
+    if spec.type == "msmc":
+        return ("the reaching condition is decided for sign and sat switching; M-SMC's smooth switching "
+                "never reaches ±1, so its reaching rate needs a declared reach level the schema does not have")
     if spec.type == "smc":
-        return ("sign switching (plain SMC) is not a linear loop; its reaching condition needs a declared "
-                "operating region (eta and state bounds), which the study does not give")
+        surface, integral = (1, *p["c"]), 0
+        switching, layer, gain = "sign", None, p["k"]
+    else:
+        if plant.relative_degree != 2:
+            return (f"the PID-surface reaching condition is derived for relative degree 2; the plant has "
+                    f"{plant.relative_degree}")
+        surface, integral = (p["lambda3"], p["lambda1"]), p["lambda2"]
+        switching, layer, gain = "sat", p["phi"], p["k_sw"]
+    return ReachingSpec(surface, integral, gain, p.get("d_max") or 0, p["eta"], p["output_bounds"],
+                        error_bound=p.get("error_bound"), switching=switching, boundary_layer=layer,
+                        initial_surface=p.get("initial_surface"))
+
+
+def _linear(spec: ControllerSpec, plant: IntervalPlant) -> LinearController | str | None:
+    """The controller's linear loop, None for plain SMC (no linear loop), or why there is none."""
+    if spec.type == "smc":
+        return None
     try:
         return controller_from_params(spec.type, spec.params, plant=plant, lpf_tau=spec.lpf_tau)
     except VerifyError as e:
@@ -150,25 +199,32 @@ def verify_study(study: Study, *, lyapunov: bool = False) -> tuple[ControllerVer
     except VerifyError as e:
         raise StudyError(e.field or "dob", e.detail) from e
     v = study.verification
-    planned: list[tuple[ControllerSpec, Any]] = []
+    planned: list[tuple[ControllerSpec, Any, Any]] = []
     for i, spec in enumerate(study.controllers):
         if missing_gains(spec.type, spec.params):
-            planned.append((spec, "gains not given"))
+            planned.append((spec, "gains not given", None))
             continue
         try:
             linear = _linear(spec, plant)
             if isinstance(linear, LinearController):
                 closed_loop(plant, linear, dob=dob if spec.dob else None)
+            reaching = reaching_from_spec(spec, plant, dob is not None and spec.dob)
         except VerifyError as e:
             raise _at(e, i) from e
-        planned.append((spec, linear))
+        if linear is None and not isinstance(reaching, ReachingSpec):
+            linear = reaching or ("sign switching (plain SMC) is not a linear loop; its reaching condition "
+                                  "needs a declared operating region (eta and output_bounds)")
+        planned.append((spec, linear, reaching))
     out = []
-    for spec, linear in planned:
+    for spec, linear, reaching in planned:
         if isinstance(linear, str):
             out.append(ControllerVerification(spec, None, linear))
             continue
         cert = certify(plant, linear, dob=dob if spec.dob else None, margin=v.margin, samples=v.samples,
-                       seed=v.seed, lmi_margin=v.lmi_margin if lyapunov else None, name=spec.name)
+                       seed=v.seed, lmi_margin=v.lmi_margin if lyapunov else None,
+                       reaching=reaching if isinstance(reaching, ReachingSpec) else None, name=spec.name)
+        if isinstance(reaching, str) and cert.certified:
+            cert = replace(cert, reason=f"{cert.reason}; reaching condition not checked: {reaching}")
         out.append(ControllerVerification(spec, cert))
     return tuple(out)
 
@@ -192,9 +248,9 @@ def _assumptions(r: ControllerVerification) -> list[str]:
                        "valid while |u| < u_max")
         if r.spec.type == "pid" and r.spec.params.get("anti_windup") not in (None, "none") and r.spec.u_max is not None:
             out.append("anti-windup acts only in saturation and is not part of the linear loop")
-        if r.spec.params.get("d_max") is not None:
+        if r.spec.params.get("d_max") is not None and r.certificate.reaching is None:
             out.append("d_max is used by the reaching-condition certificate, which needs a declared operating "
-                       "region the study does not give; not checked")
+                       "region (eta, output_bounds) and no DOB; not checked")
     return out
 
 
@@ -229,8 +285,21 @@ def verify_json(results: tuple[ControllerVerification, ...]) -> dict:
             row["stability_margin_estimate"] = None if seg is None else -seg.sampled_max_real_root
             lyap = c.lyapunov
             row["lyapunov"] = None if lyap is None else (lyap if isinstance(lyap, str) else lyap.verdict.value)
+            row["reaching"] = None if c.reaching is None else _reaching_json(c.reaching)
         rows.append(row)
     return {"controllers": rows}
+
+
+def _reaching_json(rc) -> dict:
+    """The reaching-condition numbers of a certificate, for ``--json``."""
+    opt = lambda x: None if x is None else float(x)
+    return {"verdict": rc.verdict.value, "surface_hurwitz": rc.surface_hurwitz,
+            "switching": rc.switching, "k_given": float(rc.k_given), "k_needed": float(rc.k_needed),
+            "k_needed_exact": str(rc.k_needed), "eta": float(rc.eta), "d_max": float(rc.d_max),
+            "output_bounds": [float(y) for y in rc.region.output_bounds],
+            "error_bound": opt(rc.region.error_bound), "boundary_layer": opt(rc.boundary_layer),
+            "reaching_time_bound": opt(rc.reaching_time_bound),
+            "assumption": "trajectories stay in the declared operating region (not proven)"}
 
 
 def _document(study: Study, results: tuple[ControllerVerification, ...]) -> dict:
@@ -258,6 +327,12 @@ def _text(results: tuple[ControllerVerification, ...]) -> list[str]:
                          f"root={complex(cx['root']):.6g}")
             if c.vertices_alone_pass:
                 lines.append("  note: every vertex plant is stable — checking vertices alone would have passed")
+        if c.reaching is not None:
+            rc = c.reaching
+            bound = "" if rc.reaching_time_bound is None else f", reaching time <= {float(rc.reaching_time_bound):.4g} s"
+            lines.append(f"  reaching: K = {float(rc.k_given):g}, needed {float(rc.k_needed):.6g} "
+                         f"(eta {float(rc.eta):g}, |d| <= {float(rc.d_max):g}){bound}; assumes the states stay in "
+                         f"|y^(i)| <= {[float(y) for y in rc.region.output_bounds]}")
     return lines
 
 

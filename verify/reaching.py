@@ -52,15 +52,17 @@ iff, for every ``(α, β)`` of the box,
 The state region is a box ``|y^{(i)}| <= Y_i`` (and ``|e| <= E`` for integral
 surfaces; ``e`` is bounded on its own, which over-bounds and is sound), so
 ``max_x |Δ| = Σ |g_j| Y_j + |g_E| E`` with ``g`` the coefficients of ``Δ``.
-For each sign pattern the right-hand side is multilinear in ``(α, 1/β)``, so
-its maximum over the coefficient box is attained at a vertex; it is computed
-exactly in rationals at all ``2^k`` vertices. (This is exact; the simpler
+It is computed exactly in rationals at all ``2^k`` vertices of the plant's
+coefficient box (see below why vertices suffice). (This is exact; the simpler
 ``K β_min >= max|Δ| + β_max d_max + η`` is a sound but coarser bound.)
 
 What is and is not proven
 -------------------------
-* The box of normalized coefficients over-bounds the family when ``a_n`` is
-  uncertain (:func:`verify.lyapunov.normalized_box`): sound, conservative.
+* The maximum is taken over the vertices of the plant's own coefficient box
+  ``(a_n, …, a_0, b)``: multiplied by ``a_n``, each sign pattern of the
+  bound is a ratio of affine functions of ``(a, b)`` with a positive
+  denominator, whose maximum over a box is at a vertex. So the needed gain
+  is exact for the family, with no normalized over-bound.
 * The reaching condition is proven for states in the declared operating
   region; that trajectories stay in it is an assumption the caller declares.
 * With ``switching = "sat"`` (boundary layer ``φ``), ``sat(S/φ) = sign(S)``
@@ -81,7 +83,6 @@ from design.plant import IntervalPlant
 from design.polynomial import Poly, exact, exact_tuple
 
 from .errors import VerifyError
-from .lyapunov import normalized_box
 from .routh import is_hurwitz
 from .verdict import Verdict
 
@@ -442,12 +443,13 @@ def reaching_condition(
         s0 = exact(initial_surface, "initial_surface")
         if s0 < 0:
             raise VerifyError("initial_surface", f"is {s0}; give |S(0)| >= 0")
-    box = normalized_box(plant)
-    if box.num_lower[0] <= 0:
+    num_lo, num_hi = plant.num.lower[0], plant.num.upper[0]
+    den_lo, den_hi = plant.den.lower[0], plant.den.upper[0]
+    if num_lo * den_lo <= 0 or num_lo * num_hi <= 0 or (num_lo > 0) != (den_lo > 0):
         raise VerifyError(
             "plant.num",
-            f"b/a_n ranges over [{box.num_lower[0]}, {box.num_upper[0]}]; the control direction "
-            "must be > 0 over the box (flip the sign of u otherwise)",
+            f"b in [{num_lo}, {num_hi}] over a_n in [{den_lo}, {den_hi}]; the control direction "
+            "b/a_n must be > 0 over the box (flip the sign of u otherwise)",
         )
     if (nominal_num is None) != (nominal_den is None):
         raise VerifyError("nominal_num", "give both nominal_num and nominal_den, or neither")
@@ -456,10 +458,13 @@ def reaching_condition(
         nominal_num, nominal_den = centre.num.coeffs, centre.den.coeffs
     alpha_hat, beta_hat = _normalized_nominal(nominal_num, nominal_den, n)
 
-    # parameters: α_0 … α_{n−1} (from descending den indices n … 1), then β
-    lows = [box.den_lower[n - j] for j in range(n)] + [box.num_lower[0]]
-    highs = [box.den_upper[n - j] for j in range(n)] + [box.num_upper[0]]
-    uncertain = [k for k in range(n + 1) if lows[k] != highs[k]]
+    # Vertices of the plant's own box (a_n … a_0, b): for a fixed sign pattern
+    # of Δ, a_n·(K_needed − d_max) is a ratio of affine functions of (a, b)
+    # with b/a_n > 0, so its maximum over the box is at a vertex; the maximum
+    # over all patterns too. This is exact for the family (no normalized box).
+    lows = list(plant.den.lower) + [num_lo]
+    highs = list(plant.den.upper) + [num_hi]
+    uncertain = [k for k in range(n + 2) if lows[k] != highs[k]]
     c = surface.derivative_coeffs[::-1]
     lead = c[-1]
     Y = region.output_bounds
@@ -471,7 +476,9 @@ def reaching_condition(
         values = list(lows)
         for k, pick in zip(uncertain, choice):
             values[k] = highs[k] if pick else lows[k]
-        alpha, beta = values[:n], values[n]
+        a_n = values[0]
+        alpha = [values[n - j] / a_n for j in range(n)]
+        beta = values[n + 1] / a_n
         rho = beta / beta_hat
         g = []
         for j in range(n):
@@ -484,8 +491,8 @@ def reaching_condition(
         need = dmax + (mismatch + rate / lead) / beta
         count += 1
         if best is None or need > best[0]:
-            best = (need, mismatch, alpha, beta, g, g_e)
-    need, mismatch, alpha, beta, g, g_e = best
+            best = (need, mismatch, alpha, beta, g, g_e, tuple(values[: n + 1]), values[n + 1])
+    need, mismatch, alpha, beta, g, g_e = best[:6]
 
     hurwitz = is_hurwitz(surface.polynomial(), "surface")
     if not hurwitz:
@@ -508,7 +515,6 @@ def reaching_condition(
     if verdict is Verdict.CERTIFIED and s0 is not None:
         distance = s0 if phi is None else max(s0 - phi, Fraction(0))
         time_bound = distance / rate
-    worst_den = (Fraction(1),) + tuple(alpha[::-1])
     return ReachingCertificate(
         verdict=verdict,
         reason=reason,
@@ -521,7 +527,7 @@ def reaching_condition(
         max_mismatch=mismatch,
         reaching_time_bound=time_bound,
         initial_surface=s0,
-        worst_den=worst_den,
+        worst_den=(Fraction(1),) + tuple(alpha[::-1]),
         worst_num=(beta,),
         worst_state=tuple(Fraction(_sign(gj)) * yj for gj, yj in zip(g, Y)),
         worst_error=None if region.error_bound is None else Fraction(_sign(g_e)) * E,

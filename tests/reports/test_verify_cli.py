@@ -168,3 +168,35 @@ def test_lyapunov_option_records_an_exact_p(tmp_path):
     entry = json.loads((out / "certificate.json").read_text())["certificates"][0]
     assert entry["lyapunov"]["P"] is not None and entry["inputs"]["lmi_margin"] == "1/1000000"
     assert runner.invoke(app, ["check", str(out / "certificate.json")]).exit_code == 0
+
+
+SMC_MOTOR = ROOT / "examples" / "paper-smc-motor.toml"
+
+
+def test_plain_smc_with_declared_region_is_certified_by_its_reaching_condition():
+    # The needed gain 3.78226 of 88.76/(s^2+24s+53.25) ±10 % is derived by hand in
+    # tests/verify/test_reaching.py; the example gives K = 4 >= 3.78226.
+    out = runner.invoke(app, ["verify", str(SMC_MOTOR), "--json"])
+    assert out.exit_code == 0, out.output
+    row = json.loads(out.stdout)["controllers"][0]
+    assert row["certified"] is True
+    assert row["reaching"]["k_needed"] == pytest.approx(3.78226, abs=1e-5)
+    assert row["reaching"]["reaching_time_bound"] == pytest.approx(10.0)  # |S(0)|/η = 10/1
+
+
+def test_reaching_condition_not_claimed_inside_the_dob_loop(tmp_path):
+    text = SMC_MOTOR.read_text() + "\n[dob]\nq_order = 2\nq_tau = 0.01\n"
+    study = tmp_path / "smc-dob.toml"
+    study.write_text(text)
+    out = runner.invoke(app, ["verify", str(study), "--json"])
+    assert out.exit_code == 1
+    row = json.loads(out.stdout)["controllers"][0]
+    assert row["certified"] is False and "DOB" in row["reason"]
+
+
+def test_reaching_keys_are_validated(tmp_path):
+    study = tmp_path / "bad.toml"
+    study.write_text(SMC_MOTOR.read_text().replace("eta = 1.0", "eta = -1.0"))
+    out = runner.invoke(app, ["verify", str(study)])
+    assert out.exit_code == 2
+    assert "controller[0].eta" in out.stderr

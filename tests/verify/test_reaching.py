@@ -202,7 +202,8 @@ def test_paper_third_order_plant_by_sampling():
     surface = SlidingSurface([1, 6, 9])
     region = OperatingRegion([2, 4, 8])
     cert = reaching_condition(plant, surface, switching_gain=10, d_max="0.5", eta=1, region=region)
-    assert cert.vertex_count == 16
+    # every one of a3, a2, a1, a0 and b is uncertain: 2^5 vertices of the plant's own box
+    assert cert.vertex_count == 32
     _check_by_sampling(plant, surface, region, cert, np.random.default_rng(11))
     _worst_case_is_tight(surface, cert)
 
@@ -275,3 +276,19 @@ def test_surface_and_region_validation():
                               switching_gain=1, d_max=0, eta=1, region=OperatingRegion([1]))
     with pytest.raises(AttributeError):
         cert.k_needed = 0
+
+
+def test_needed_gain_is_exact_over_the_plant_box_not_the_normalized_one():
+    # The paper's SMC plant 88.76/(s^2 + 24 s + 53.25), every coefficient ±10 %
+    # (leading one included), S = 10 e + ė, |w| <= 2, |ẇ| <= 50, d_max = 0.5, η = 1.
+    # By hand: a2·Ṡ = (a1 − 10 a2 − (b/88.76)·14)·ẇ + (a0 − (b/88.76)·53.25)·w − b·K·sgn S − b·d,
+    # so K >= (|Δ| + η a2)/b + d_max, maximal at a2 = 0.9, a1 = 26.4, a0 = 58.575,
+    # b = 79.884, w = −2, ẇ = −50: |Δ| = 2.44·50 + 10.65·2 ... evaluated exactly below.
+    plant = IntervalPlant.from_nominal(["88.76"], [1, 24, "53.25"], F(1, 10))
+    cert = reaching_condition(plant, SlidingSurface([1, 10]), switching_gain=1, d_max="0.5", eta=1,
+                              region=OperatingRegion([2, 50]))
+    a2, a1, a0, b = F("0.9"), F("26.4"), F("58.575"), F("79.884")
+    delta = (a1 - 10 * a2 - b / F("88.76") * 14) * 50 + (a0 - b / F("88.76") * F("53.25")) * 2
+    assert cert.k_needed == (abs(delta) + a2) / b + F(1, 2)
+    assert float(cert.k_needed) == pytest.approx(3.78226, abs=1e-5)
+    assert cert.verdict is Verdict.NOT_CERTIFIED
