@@ -26,20 +26,22 @@ to round-off: no ODE solver, no step-size control to be confused by sign().
 
 The batch
 ---------
-All runs are stacked into one array (state padded with zeros to the largest
-dimension). Per sample, one batched matrix product ``[x; m]_{k+1} = Gᵀ z_k``
-with ``z_k = (x_k, u_c,k, d⁺_k, Δd_k, ν_k, Δν_k, a·sin θ_k, a·cos θ_k)``
-advances every run *and* produces its next measurements ``m`` (output,
-DOB estimate, plant input, model drift, output derivatives). Runs are sorted
-so that runs with the same law are contiguous — PID, and all sliding laws
-(any switching function, any relative degree: surfaces are zero-padded) —
-and each law is evaluated once per sample on its slice, vectorized. The
-exogenous entries of ``z`` are gathered each sample from a small table of
-the distinct disturbances, noises and sinusoids. The only Python loop is
-over samples.
+All runs are stacked (state padded with zeros to the largest dimension) on
+a grid ``(structure g, column)``: ``g`` is a distinct discretized structure
+(plant member, LPF, DOB, measurement rows), and the columns of every
+structure are grouped into law blocks — PID (per anti-windup kind) and
+sliding (any switching function, any relative degree: surfaces are
+zero-padded) — padded to a common width with inert dummy runs. Per sample,
+one batched product ``[x; m]_{k+1} = z_k G_g`` (a small GEMM per structure)
+with ``z_k = (x_k, u_c,k, d⁺_k, Δd_k, ν_k, Δν_k, Σa·sin θ_k, Σa·cos θ_k per ω)``
+advances every run *and* yields its next measurements ``m`` (output, DOB
+estimate, plant input, model drift, output derivatives); each law block is
+evaluated once per sample on its 2-D slice. The exogenous entries of ``z``
+are gathered each sample from a small table of the distinct disturbances,
+noises and sinusoid frequencies. The only Python loop is over samples.
 
 Measured on the paper's 1,280-run matrix (10 s, h = 1 ms) on the project's
-2-vCPU VM: about 1.8–2.3 s wall (see ``benchmarks/README.md``).
+2-vCPU VM: about 1.4–2.1 s wall (see ``benchmarks/README.md``).
 """
 
 from __future__ import annotations
@@ -128,7 +130,7 @@ class Trajectories:
     Attributes
     ----------
     runs : tuple of Run
-        The runs, in the order given.
+        The runs, in the simulator's order (see ``input_index``).
     time : ndarray (K+1,)
         Sample instants ``k·h`` [s].
     y : ndarray (R, K+1)
@@ -155,7 +157,7 @@ class Trajectories:
     groups : tuple of (law, count)
         The law groups evaluated per sample.
     input_index : tuple of int
-        Runs are reordered so that runs with the same law are contiguous:
+        Runs are reordered onto the simulator's grid (by structure and law):
         row ``i`` is run ``input_index[i]`` of the batch passed in (and
         ``runs[i]`` is that run). Use :meth:`row` to look a run up.
     """
@@ -428,10 +430,10 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
     if R == 0:
         z = np.zeros((0, K + 1))
         return Trajectories((), tgrid, z, z, z, z, z, z, z, h, T, 0.0, 0.0, (), ())
-    return _core(runs, h, K, T, record, chunk, progress, t_start, None)
+    return _core(runs, h, K, T, record, chunk, progress, t_start)
 
 
-def _core(runs, h, K, T, record, chunk, progress, t_start, out=None) -> Trajectories:
+def _core(runs, h, K, T, record, chunk, progress, t_start) -> Trajectories:
     """One batch: set up the grid of runs and step it (see the module docstring).
 
     Runs are laid out on a grid ``(n_g, m)``: ``g`` indexes the distinct

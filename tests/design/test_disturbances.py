@@ -80,3 +80,21 @@ def test_noise_is_seeded_band_limited_and_scaled():
     spec = np.abs(np.fft.rfft(a))
     assert spec[freqs > 20.0].max() < 1e-9 * spec.max()
     assert not np.array_equal(a, BandLimitedNoise(0.1, cutoff=20.0, seed=8).samples(4096, 0.001))
+
+
+from hypothesis import given, settings, strategies as st
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(kind=st.sampled_from(["square", "sawtooth"]), amp=st.floats(-2, 2), freq_k=st.integers(1, 20),
+       start_k=st.integers(0, 50), offset=st.floats(-1, 1))
+def test_left_and_right_limits_differ_only_at_breakpoints(kind, amp, freq_k, start_k, offset):
+    h = 0.01
+    freq = 1.0 / (2 * freq_k * h)  # half period = freq_k samples: edges on the grid
+    cls = Square if kind == "square" else Sawtooth
+    d = cls(amp, freq, start=start_k * h, offset=offset)
+    check_on_grid(d, h, 2.0)
+    t = np.arange(201) * h
+    jumps = np.abs(d.piecewise_linear(t, "right") - d.piecewise_linear(t, "left")) > 1e-9
+    edges = {round(bt / h) for _, bt in d.breakpoints(2.0)}
+    assert set(np.nonzero(jumps)[0]) <= edges

@@ -170,3 +170,16 @@ def test_disturbance_edge_off_grid_is_rejected():
 def test_improper_or_biproper_plant_is_rejected():
     with pytest.raises(DesignError, match="strictly proper"):
         Run(TransferFunction([1, 1], [1, 2]), Strategy(PID(1.0)))
+
+
+def test_sum_of_sinusoids_at_two_frequencies_and_a_ramp():
+    # two ω slots and a sawtooth ramp in one profile, PID with an actuator limit (clamping active)
+    from design.disturbances import Sum
+
+    plant = SECOND.vertices()[5].tf
+    dist = Sum((Sine(0.3, 5.0, start=0.05), Sine(0.2, 7.0, start=0.1), Sawtooth(0.2, 10.0, start=0.1)))
+    strat = Strategy(PID(3.0, 20.0, 0.05, u_max=1.2), LowPass(0.01))
+    tr = simulate([Run(plant, strat, dist), Run(plant, Strategy(PID(1.0, 3.0, 0.05)), Step(0.2))], horizon=0.3)
+    y_ref, u_ref = reference(plant, strat, dist, horizon=0.3, h=1e-3)
+    assert np.max(np.abs(u_ref)) == pytest.approx(1.2)  # the limit is reached
+    np.testing.assert_allclose(tr.y[tr.row(0)], y_ref, rtol=0, atol=1e-6)
