@@ -160,3 +160,32 @@ def test_clamping_freezes_integral_under_saturation():
     u, (integ, _, _) = pid_step(NUMPY, np.array([10.0]), (np.array([0.0]), np.array([0.0]), np.array([10.0])),
                                 (1.0, 1.0, 0.0, 100.0, 1.0, 1.0), 1e-3, "clamping")
     assert u[0] == 1.0 and integ[0] == 0.0
+
+
+def test_numeric_equivalent_control_agrees_with_design_symbolic():
+    # second way: the sympy derivation of design.symbolic (issue 3) for the third-order plant,
+    # PID surface generalized with (d/dt + ω), evaluated at random output derivatives
+    sp = pytest.importorskip("sympy")
+    sliding = pytest.importorskip("design.symbolic.sliding")
+    P = TransferFunction([24], [1, 9, 26, 24])
+    Pn = TransferFunction([20], [1, 8, 30, 20])  # u_eq from a model that is not the plant
+    ctrl = PIDSMC(4.0, 3.0, 1.0, 0.0, 0.1, omega=2.0)
+    p = ctrl.sliding_params(3)
+    surface = sliding.pid_surface(3, 4, 3, 1, omega=2)
+    assert tuple(float(v) for v in surface.c) == pytest.approx(p["c"])
+    assert float(surface.k_integral) == pytest.approx(p["ki"])
+    d = sliding.derive_sliding(3, 3, surface, Pn)
+    var = d.variables
+    drift_row, e_rows, b = _sliding_rows(P, Pn)
+    ss = controllable_canonical(P)
+    O = np.vstack([ss.C[0] @ np.linalg.matrix_power(ss.A, i) for i in range(3)])
+    rng = np.random.default_rng(5)
+    for ys in rng.normal(size=(4, 3)):
+        x = np.linalg.solve(O, ys)  # the plant state with these output derivatives
+        integral, ref = 0.4, 1.0
+        ed = [np.array(ref - ys[0])] + [np.array(r @ x) for r in e_rows]
+        u, s, _ = sliding_step(NUMPY, ed, np.array(drift_row @ x), np.array(integral), {**p, "b": b}, 1e-3, "sat")
+        subs = {var["v"][i]: ys[i] for i in range(3)}
+        subs.update({var["r"][0]: ref, var["int_e"]: integral})
+        assert float(u) == pytest.approx(float(d.u_eq_constant.subs(subs)), rel=1e-9)
+        assert float(s) == pytest.approx(float(d.constant_reference(d.S).subs(subs)), rel=1e-9)
