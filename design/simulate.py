@@ -47,9 +47,8 @@ Measured on the paper's 1,280-run matrix (10 s, h = 1 ms) on the project's
 from __future__ import annotations
 
 import math
-import mmap
 import time as _time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
@@ -58,8 +57,10 @@ from .controllers import PID, Strategy
 from .disturbances import BandLimitedNoise, Disturbance, Step, check_on_grid, evaluate
 from .errors import DesignError
 from .laws import NUMPY, pid_step, sliding_step
-from .polynomial import Poly
-from .transfer import TransferFunction, controllable_canonical
+from .discretize import big_empty, closed_loop_matrices, discretize, expm, sliding_rows, tf_key
+from .transfer import TransferFunction
+
+_sliding_rows = sliding_rows  # the earlier private name, used by tests
 
 __all__ = ["Run", "Trajectories", "simulate", "expm", "closed_loop_matrices", "SIGNALS"]
 
@@ -192,155 +193,6 @@ class Trajectories:
         return [r.describe() for r in self.runs]
 
 
-def _big_empty(shape: tuple) -> np.ndarray:
-    """An uninitialized float array backed by an anonymous mmap.
-
-    On this project's machines first-touching ``np.empty`` memory of hundreds
-    of MB costs about 1.5 ms/MB (numpy's hugepage advice); mmap-backed memory
-    is about five times cheaper to fault in.
-    """
-    size = int(np.prod(shape)) * 8
-    if size < (1 << 22):
-        return np.empty(shape)
-    return np.frombuffer(mmap.mmap(-1, size), dtype=float).reshape(shape)
-
-
-# --------------------------------------------------------------------------- matrix exponential
-
-
-def expm(M: np.ndarray) -> np.ndarray:
-    """Matrix exponential of a stack ``(..., p, p)`` by scaling and squaring.
-
-    Taylor series of degree 20 on ``M/2^s`` with ``‖M/2^s‖₁ <= 1/4`` (truncation
-    below 1e-30 relative), then ``s`` squarings.
-    """
-    M = np.asarray(M, dtype=float)
-    norm = np.abs(M).sum(axis=-2).max(axis=-1) if M.size else np.zeros(M.shape[:-2])
-    s = int(max(0, np.ceil(np.log2(max(float(np.max(norm, initial=0.0)), 1e-300) / 0.25)))) if M.size else 0
-    A = M / 2.0**s
-    eye = np.broadcast_to(np.eye(M.shape[-1]), M.shape)
-    E = eye.copy()
-    term = eye.copy()
-    for j in range(1, 21):
-        term = term @ A / j
-        E = E + term
-    for _ in range(s):
-        E = E @ E
-    return E
-
-
-# --------------------------------------------------------------------------- the linear part
-
-
-def _tf_key(tf: TransferFunction) -> tuple:
-    return (tuple(tf.num.to_float()), tuple(tf.den.to_float()))
-
-
-@dataclass(frozen=True, slots=True)
-class _Linear:
-    """The continuous linear part of one structure (plant, LPF, DOB)."""
-
-    A: np.ndarray  # (n, n)
-    Bv: np.ndarray  # (n,)
-    Bw: np.ndarray  # (n, 2): d, nu
-    rows: np.ndarray  # (3, n): y, d_hat, u  (on the state)
-    d_hat_nu: float  # feedthrough of nu to d_hat
-    u_v: float  # feedthrough of u_c to u
-    u_nu: float  # feedthrough of nu to u
-    plant_A: np.ndarray
-    plant_C: np.ndarray
-
-
-def closed_loop_matrices(plant: TransferFunction, lpf_tau: float | None, pn: TransferFunction | None,
-                         q: TransferFunction | None) -> _Linear:
-    """The continuous linear part ``ẋ = A x + B_v u_c + B_w (d, ν)`` and its output rows.
-
-    State order: plant (controllable canonical), low-pass filter (if any), DOB
-    filter (if any; observable canonical realization of ``[Q/Pn, −Q]`` over
-    the common denominator ``DQ·Nn``).
-    """
-    p = controllable_canonical(plant)
-    if abs(float(p.D[0, 0])) > 0:
-        raise DesignError("plant", f"{plant} must be strictly proper to be simulated")
-    n = p.A.shape[0]
-    Ap, Bp, Cp = p.A, p.B[:, 0], p.C[0]
-    nf = 1 if lpf_tau is not None else 0
-    if pn is not None:
-        den = q.den * pn.num
-        f1 = controllable_canonical(TransferFunction(q.num * pn.den, den))
-        f2 = controllable_canonical(TransferFunction(-(q.num * pn.num), den))
-        Ao = f1.A.T
-        Bo = np.column_stack([f1.C[0], f2.C[0]])
-        Co = f1.B[:, 0]
-        D1, D2 = float(f1.D[0, 0]), float(f2.D[0, 0])
-        if D2 != 0:  # pragma: no cover - excluded by check_dob_buildable
-            raise DesignError("dob.q", "Q must be strictly proper")
-        m = Ao.shape[0]
-    else:
-        m = 0
-    N = n + nf + m
-    ip, jf, iq = slice(0, n), n, slice(n + nf, N)
-    # u = U_x x + U_v v + U_nu nu ;  d_hat = H_x x + H_nu nu
-    U_x, H_x = np.zeros(N), np.zeros(N)
-    U_v = 0.0 if nf else 1.0
-    if nf:
-        U_x[jf] = 1.0
-    H_nu = 0.0
-    if m:
-        H_x[ip] = D1 * Cp
-        H_x[iq] = Co
-        H_nu = D1
-    U_x = U_x - H_x
-    U_nu = -H_nu
-    A = np.zeros((N, N))
-    Bv = np.zeros(N)
-    Bw = np.zeros((N, 2))
-    A[ip, ip] = Ap
-    Bw[ip, 0] = Bp
-    # plant input u
-    A[ip, :] += np.outer(Bp, U_x)
-    Bv[ip] += Bp * U_v
-    Bw[ip, 1] += Bp * U_nu
-    if nf:
-        A[jf, jf] = -1.0 / lpf_tau
-        Bv[jf] = 1.0 / lpf_tau
-    if m:
-        A[iq, iq] += Ao
-        A[iq, ip] += np.outer(Bo[:, 0], Cp)
-        Bw[iq, 1] += Bo[:, 0]
-        A[iq, :] += np.outer(Bo[:, 1], U_x)
-        Bv[iq] += Bo[:, 1] * U_v
-        Bw[iq, 1] += Bo[:, 1] * U_nu
-    rows = np.zeros((3, N))
-    rows[0, ip] = Cp
-    rows[1] = H_x
-    rows[2] = U_x
-    return _Linear(A, Bv, Bw, rows, H_nu, U_v, U_nu, Ap, Cp)
-
-
-def _discretize(lin: _Linear, h: float, omegas: Sequence[float]):
-    """ZOH on u_c, FOH on (d, ν), exact sinusoids: ``Φ, Γv, Γ0, Γ1, {ω: (Γcos, Γsin)}``."""
-    N = lin.A.shape[0]
-    P = N + 1 + 2 + 2
-    M = np.zeros((P, P))
-    M[:N, :N] = lin.A
-    M[:N, N] = lin.Bv
-    M[:N, N + 1:N + 3] = lin.Bw
-    M[N + 1:N + 3, N + 3:N + 5] = np.eye(2) / h
-    E = expm(M * h)
-    Phi, Gv, G0, G1 = E[:N, :N], E[:N, N], E[:N, N + 1:N + 3], E[:N, N + 3:N + 5]
-    sines = {}
-    for w in omegas:
-        S = np.zeros((N + 2, N + 2))
-        S[:N, :N] = lin.A
-        S[:N, N] = lin.Bw[:, 0]
-        S[N, N + 1] = w
-        S[N + 1, N] = -w
-        Es = expm(S * h)
-        sines[w] = (Es[:N, N], Es[:N, N + 1])  # input cos(ωs), sin(ωs)
-    return Phi, Gv, G0, G1, sines
-
-
 # --------------------------------------------------------------------------- simulate
 
 
@@ -470,8 +322,8 @@ def _core(runs, h, K, T, record, chunk, progress, t_start) -> Trajectories:
     lin_index = []
     for r in runs:
         st = r.strategy
-        lkey = (_tf_key(r.plant), st.lpf.tau if st.lpf else None,
-                (_tf_key(st.dob.pn), _tf_key(st.dob.q)) if st.dob else None)
+        lkey = (tf_key(r.plant), st.lpf.tau if st.lpf else None,
+                (tf_key(st.dob.pn), tf_key(st.dob.q)) if st.dob else None)
         if lkey not in lin_cache:
             lin_cache[lkey] = (len(lin_cache), closed_loop_matrices(
                 r.plant, st.lpf.tau if st.lpf else None, st.dob.pn if st.dob else None, st.dob.q if st.dob else None))
@@ -493,9 +345,9 @@ def _core(runs, h, K, T, record, chunk, progress, t_start) -> Trajectories:
                 f"the model {model} must have the plant's order {r.plant.order} and relative degree "
                 f"{r.plant.relative_degree} for the equivalent control",
             )
-        rk = (_tf_key(r.plant), _tf_key(model)) if compatible else None  # PID runs get (unused) rows too
+        rk = (tf_key(r.plant), tf_key(model)) if compatible else None  # PID runs get (unused) rows too
         if rk is not None and rk not in row_keys:
-            row_keys[rk] = _sliding_rows(r.plant, model)
+            row_keys[rk] = sliding_rows(r.plant, model)
         g_of.append(g_ids.setdefault((lin_index[i], rk), len(g_ids)))
     n_g = len(g_ids)
 
@@ -516,7 +368,7 @@ def _core(runs, h, K, T, record, chunk, progress, t_start) -> Trajectories:
     real = grid_run >= 0
 
     # ---- discretization and gains G (n_g, n_z, n_e): z = (x, u_c, d+, Δd, [ν, Δν], (sin, cos) per ω)
-    discs = [_discretize(lin, h, omegas) for lin in lins]
+    discs = [discretize(lin, h, omegas) for lin in lins]
     c_v, c_d, c_nu = n_a, n_a + 1, n_a + 3
     c_sin = c_nu + (2 if any_noise else 0)
     n_z = c_sin + 2 * n_slot
@@ -585,7 +437,7 @@ def _core(runs, h, K, T, record, chunk, progress, t_start) -> Trajectories:
 
     # ---- outputs, stored time-major over the grid
     P = n_g * m
-    rec = {name: _big_empty((K + 1, P)) for name in record}
+    rec = {name: big_empty((K + 1, P)) for name in record}
     Y, U, UC, DH, S = (rec[n].reshape(K + 1, n_g, m) if n in rec else None for n in ("y", "u", "u_c", "d_hat", "s"))
     if S is not None:
         S[:] = np.nan
@@ -676,10 +528,10 @@ def _core(runs, h, K, T, record, chunk, progress, t_start) -> Trajectories:
         outv.setflags(write=False)
         return outv
 
-    NU = _big_empty((R, K + 1))
+    NU = big_empty((R, K + 1))
     np.take(nu, np.array(noise_index)[order], axis=0, out=NU)
     NU.setflags(write=False)
-    D = _big_empty((R, K + 1))
+    D = big_empty((R, K + 1))
     np.take(np.array([evaluate(p, tgrid) for p in dist_list]), np.array(dist_index)[order], axis=0, out=D)
     D.setflags(write=False)
     tgrid.setflags(write=False)
@@ -720,7 +572,7 @@ def _block_params(L: tuple, cells: np.ndarray, runs, keys, row_cache: dict, r_ma
         c[:len(p["c"]), j] = p["c"]
         c[len(p["c"]):, j] = 0.0
         lead[j] = p["c"][-1]
-        b[j] = row_cache[(_tf_key(run.plant), _tf_key(run.model))][2]
+        b[j] = row_cache[(tf_key(run.plant), tf_key(run.model))][2]
         ki[j], k[j], width[j], u_max[j] = p["ki"], p["k"], p["width"], p["u_max"]
         kind_of[j] = keys[i][1]
     present = [kd for kd in ("sign", "sigmoid", "tanh", "sat") if np.any(kind_of == kd)]
@@ -736,20 +588,3 @@ def _block_params(L: tuple, cells: np.ndarray, runs, keys, row_cache: dict, r_ma
         "u_max": None if np.all(np.isinf(u_max)) else R2(u_max),
     }
     return par, kinds
-
-
-def _sliding_rows(plant: TransferFunction, model: TransferFunction):
-    """Rows on the plant state: drift ``C_m A_m^r T``, ``−C_p A_p^i`` (i = 1..r−1), and ``b``."""
-    p = controllable_canonical(plant)
-    mo = controllable_canonical(model)
-    n = p.A.shape[0]
-    r = model.relative_degree
-    Op = np.vstack([p.C[0] @ np.linalg.matrix_power(p.A, i) for i in range(n)])
-    Om = np.vstack([mo.C[0] @ np.linalg.matrix_power(mo.A, i) for i in range(n)])
-    Tm = np.linalg.solve(Om, Op)
-    drift = mo.C[0] @ np.linalg.matrix_power(mo.A, r) @ Tm
-    e_rows = [-(p.C[0] @ np.linalg.matrix_power(p.A, i)) for i in range(1, r)]
-    b = float(mo.C[0] @ np.linalg.matrix_power(mo.A, r - 1) @ mo.B[:, 0])
-    return drift, e_rows, b
-
-
