@@ -5,9 +5,8 @@ invalid TOML, an invalid study — prints one line ``error: <message>`` on
 stderr and exits with code 2, never a traceback.
 
 Commands (see DESIGN.md): ``study``, ``derive``, ``synth``, ``simulate``,
-``verify``, ``check``. For now only ``study`` goes further than validating
-its input: it prints the study's summary (:func:`reports.summary.study_summary`);
-the others validate and then report that they are not built yet (exit 2).
+``verify``, ``check``. ``synth`` validates its input and then reports that it
+is not built yet (exit 2).
 """
 
 from __future__ import annotations
@@ -25,7 +24,7 @@ from .summary import study_summary, summary_lines
 
 __all__ = ["app", "main"]
 
-#: Exit code for bad input (and, for now, for commands not built yet).
+#: Exit code for bad input (and for a command not built yet).
 EXIT_BAD_INPUT = 2
 
 app = typer.Typer(
@@ -68,19 +67,18 @@ def study(
     ),
     as_json: bool = JSON_OPT,
 ) -> None:
-    """Run the whole flow of a study (for now: validate it and summarize it)."""
-    summary = study_summary(_load(path))
-    if out is not None:
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-            (out / "study.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-        except OSError as e:
-            _fail(f"cannot write to {out}: {e.strerror or e}")
-    if as_json:
-        typer.echo(json.dumps(summary, indent=2))
-    else:
-        for line in summary_lines(summary):
-            typer.echo(line)
+    """Run the whole flow: summary, certificates and simulation of every controller."""
+    from .study_cmd import run_study
+
+    study_ = _load(path)
+    try:
+        code, text = run_study(study_, out=out, as_json=as_json, progress=not as_json and sys.stderr.isatty())
+    except OSError as e:
+        _fail(f"cannot write to {out}: {e.strerror or e}")
+    except (ValueError, TypeError) as e:
+        _fail(e)
+    typer.echo(text)
+    raise typer.Exit(code)
 
 
 @app.command()

@@ -21,6 +21,7 @@ from __future__ import annotations
 import csv as _csv
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +35,7 @@ from design.simulate import Run, simulate
 
 from .errors import StudyError
 
-__all__ = ["build_controller", "study_runs", "run_simulate", "TABLE_COLUMNS"]
+__all__ = ["build_controller", "study_runs", "StudySimulation", "simulate_study", "run_simulate", "TABLE_COLUMNS"]
 
 #: Columns of the printed worst-case table: (metric, header, format).
 TABLE_COLUMNS = (
@@ -46,19 +47,27 @@ TABLE_COLUMNS = (
 )
 
 
-def _gains(spec) -> dict:
+def _gains(spec, where: str) -> dict:
     missing = spec.missing_gains()
     if missing:
         raise StudyError(
-            f"controller({spec.name}).{missing[0]}",
+            f"{where}.{missing[0]}",
             "is not given; simulation needs every gain (run `dobsmc synth` first or give it in the study)",
         )
     return dict(spec.params)
 
 
-def build_controller(spec):
-    """The :mod:`design.controllers` value of a study ``ControllerSpec`` (without LPF/DOB)."""
-    p = _gains(spec)
+def build_controller(spec, where: str = "controller"):
+    """The :mod:`design.controllers` value of a study ``ControllerSpec`` (without LPF/DOB).
+
+    Parameters
+    ----------
+    spec : reports.study.ControllerSpec
+    where : str
+        Key path of the controller in the study, for error messages
+        (``"controller[2]"``).
+    """
+    p = _gains(spec, where)
     u_max = spec.u_max if spec.u_max is not None else math.inf
     try:
         if spec.type == "pid":
@@ -76,9 +85,9 @@ def build_controller(spec):
         if spec.type == "pidsmc":
             return PIDSMC(p["lambda1"], p["lambda2"], p["lambda3"], p["k_sw"], p.get("phi", 0.01), u_max=u_max)
     except DesignError as e:
-        raise StudyError(f"controller({spec.name}).{e.field}", e.detail) from e
+        raise StudyError(f"{where}.{e.field}", e.detail) from e
     raise StudyError(
-        f"controller({spec.name}).type",
+        f"{where}.type",
         f"{spec.type!r} cannot be simulated yet; the simulator runs pid, smc, msmc and pidsmc",
     )
 
@@ -109,10 +118,10 @@ def study_runs(study) -> list[Run]:
         noise = BandLimitedNoise(sim.noise_std, min(100.0, 0.25 / sim.sample_time), sim.seed)
     disturbances = [(d.name, from_spec(d)) for d in study.disturbances] or [("none", None)]
     runs = []
-    for spec in study.controllers:
-        controller = build_controller(spec)
+    for i, spec in enumerate(study.controllers):
+        controller = build_controller(spec, f"controller[{i}]")
         if spec.dob and dob is None:
-            raise StudyError(f"controller({spec.name}).dob", "is true but the study has no [dob] table")
+            raise StudyError(f"controller[{i}].dob", "is true but the study has no [dob] table")
         strategy = Strategy(controller, LowPass(spec.lpf_tau) if spec.lpf_tau else None,
                             dob if spec.dob else None, name=spec.name)
         for vertex in family.vertices():
@@ -187,6 +196,67 @@ def _payload(traj, table, agg) -> dict:
     }
 
 
+@dataclass(frozen=True, slots=True)
+class StudySimulation:
+    """The simulation of a study: its runs, trajectories, metrics and their worst case.
+
+    Attributes
+    ----------
+    runs : tuple of design.simulate.Run
+    trajectories : design.simulate.Trajectories
+    metrics : design.metrics.MetricsTable
+    worst_case : design.metrics.Aggregate
+        Worst case over the vertex plants, by controller and disturbance.
+    """
+
+    runs: tuple
+    trajectories: object
+    metrics: object
+    worst_case: object
+
+    def payload(self) -> dict:
+        """JSON-ready metrics per run, worst case, settings and timing."""
+        return _payload(self.trajectories, self.metrics, self.worst_case)
+
+    def write(self, out: Path, *, csv: bool = False) -> list[str]:
+        """Write trajectories and metrics into ``out``; return the paths written."""
+        return _write_outputs(Path(out), self.trajectories, self.metrics, self.worst_case, csv)
+
+    def table_lines(self) -> list[str]:
+        """The printed worst-case table."""
+        return _table(self.worst_case)
+
+
+def simulate_study(study, *, progress: bool = False) -> StudySimulation:
+    """Simulate every run of a study and compute its metrics; writes nothing.
+
+    Parameters
+    ----------
+    study : reports.study.Study
+    progress : bool
+        Show a progress bar while simulating.
+
+    Returns
+    -------
+    StudySimulation
+
+    Raises
+    ------
+    StudyError
+        A controller that cannot be simulated, a disturbance edge off the
+        sample grid, an unbuildable DOB.
+    """
+    runs = study_runs(study)
+    sim = study.simulation
+    try:
+        traj = simulate(runs, horizon=sim.horizon, sample_time=sim.sample_time, progress=progress)
+    except DesignError as e:
+        field = e.field.replace("runs[", "run[") if e.field else "simulation"
+        raise StudyError(field, e.detail) from e
+    table = compute_metrics(traj)
+    return StudySimulation(tuple(runs), traj, table, worst_case(table, by=("controller", "disturbance")))
+
+
 def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: bool = False,
                  progress: bool = False) -> tuple[int, str]:
     """Simulate a study; write the outputs into ``out``; return ``(exit_code, text)``.
@@ -212,15 +282,9 @@ def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: 
         A controller that cannot be simulated (gains missing, type ``tf``), a
         disturbance edge off the sample grid, an unbuildable DOB.
     """
-    runs = study_runs(study)
+    result = simulate_study(study, progress=progress)
+    runs, traj, table, agg = result.runs, result.trajectories, result.metrics, result.worst_case
     sim = study.simulation
-    try:
-        traj = simulate(runs, horizon=sim.horizon, sample_time=sim.sample_time, progress=progress)
-    except DesignError as e:
-        field = e.field.replace("runs[", "run[") if e.field else "simulation"
-        raise StudyError(field, e.detail) from e
-    table = compute_metrics(traj)
-    agg = worst_case(table, by=("controller", "disturbance"))
     if out is None:
         stem = Path(getattr(study, "source", "study")).stem or "study"
         out = Path(f"{stem}-simulation")

@@ -56,7 +56,8 @@ from verify.errors import VerifyError
 from .errors import StudyError
 from .study import ControllerSpec, Study
 
-__all__ = ["ControllerVerification", "dob_from_spec", "reaching_from_spec", "verify_study", "verify_json", "run_verify", "run_check"]
+__all__ = ["ControllerVerification", "dob_from_spec", "reaching_from_spec", "verify_study", "verify_json",
+           "verification_report", "verification_lines", "write_study_certificate", "run_verify", "run_check"]
 
 EXIT_OK, EXIT_NOT_CERTIFIED, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -363,17 +364,56 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
     """
     results = verify_study(study, lyapunov=lyapunov)
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        write_certificate_file(out / "certificate.json", _document(study, results))
-    data = verify_json(results)
-    notes = []
-    if study.plant.form == "dc_motor":
-        notes.append("the DC motor's coefficients depend on each other; the certificate covers the coefficient box "
-                     "containing every motor of the family: sound but conservative")
-    data["notes"] = notes
-    text = json.dumps(data, indent=2) if as_json else "\n".join(_text(results) + [f"note: {n}" for n in notes])
+        write_study_certificate(out, study, results)
+    data = verification_report(study, results)
+    text = json.dumps(data, indent=2) if as_json else "\n".join(verification_lines(study, results))
     code = EXIT_OK if all(r.certified for r in results) else EXIT_NOT_CERTIFIED
     return code, text
+
+
+def _notes(study: Study) -> list[str]:
+    if study.plant.form == "dc_motor":
+        return ["the DC motor's coefficients depend on each other; the certificate covers the coefficient box "
+                "containing every motor of the family: sound but conservative"]
+    return []
+
+
+def verification_report(study: Study, results: tuple[ControllerVerification, ...]) -> dict:
+    """The ``verify --json`` object: :func:`verify_json` plus the study's notes.
+
+    Parameters
+    ----------
+    study : Study
+    results : tuple of ControllerVerification
+    """
+    return {**verify_json(results), "notes": _notes(study)}
+
+
+def verification_lines(study: Study, results: tuple[ControllerVerification, ...]) -> list[str]:
+    """The text ``dobsmc verify`` prints.
+
+    Parameters
+    ----------
+    study : Study
+    results : tuple of ControllerVerification
+    """
+    return _text(results) + [f"note: {n}" for n in _notes(study)]
+
+
+def write_study_certificate(out: Path, study: Study, results: tuple[ControllerVerification, ...]) -> Path:
+    """Write ``out/certificate.json`` (one file, every controller); return its path.
+
+    Parameters
+    ----------
+    out : Path
+        Directory, created if needed.
+    study : Study
+    results : tuple of ControllerVerification
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "certificate.json"
+    write_certificate_file(path, _document(study, results))
+    return path
 
 
 def run_check(path: Path, *, as_json: bool) -> tuple[int, str]:

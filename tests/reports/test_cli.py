@@ -107,8 +107,11 @@ def test_check_reads_json(tmp_path):
 
 def test_study_json_summary_of_third_order_example():
     result = run_module("study", str(THIRD_ORDER), "--json")
-    assert result.returncode == 0, result.stderr
-    summary = json.loads(result.stdout)
+    # Exit 1: the plain SMC (sign switching, inside the DOB loop, no declared
+    # operating region) has no certificate, so not every controller is certified.
+    assert result.returncode == 1, result.stderr
+    results = json.loads(result.stdout)
+    summary = results["study"]
     # The numerator 24 ± 20 % is a constant interval, whose Kharitonov
     # polynomials are just its two bounds 19.2 and 28.8; the cubic denominator
     # has 4 distinct ones (all its intervals are non-degenerate): 2 × 4 = 8.
@@ -119,6 +122,10 @@ def test_study_json_summary_of_third_order_example():
     assert [c["name"] for c in summary["controllers"]] == ["PID", "SMC", "M-SMC", "PID-SMC"]
     assert all(c["missing_gains"] == [] for c in summary["controllers"])
     assert len(summary["disturbances"]) == 5
+    verdicts = {c["name"]: c["certified"] for c in results["verification"]["controllers"]}
+    assert verdicts["SMC"] is False
+    # 4 controllers × 8 vertex plants × 5 disturbances
+    assert len(results["simulation"]["runs"]) == 160
 
 
 def test_study_text_summary_lists_missing_gains(tmp_path):
@@ -127,14 +134,31 @@ def test_study_text_summary_lists_missing_gains(tmp_path):
         '[[controller]]\ntype = "pid"\nkp = 2\n'
     )
     result = runner.invoke(app, ["study", str(write(tmp_path, text))])
-    assert result.exit_code == 0
+    assert result.exit_code == 1  # a controller with gains left out is not certified
     assert "to synthesize: ki, kd" in result.stdout
     assert "8 vertex plants" in result.stdout
+    assert "gains not given" in result.stdout and "not simulated: PID" in result.stdout
 
 
-def test_study_out_writes_study_json(tmp_path):
+def test_study_out_writes_results_and_a_certificate_that_checks(tmp_path):
     out = tmp_path / "new" / "dir"
-    result = runner.invoke(app, ["study", str(THIRD_ORDER), "--out", str(out)])
-    assert result.exit_code == 0
-    written = json.loads((out / "study.json").read_text())
-    assert written["vertices"]["count"] == 8
+    # The SMC motor example's controller is certified by its reaching condition
+    # (needed gain 3.78 <= 4, derived by hand in tests/verify/test_reaching.py).
+    smc_motor = THIRD_ORDER.parent / "paper-smc-motor.toml"
+    result = runner.invoke(app, ["study", str(smc_motor), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    written = json.loads((out / "results.json").read_text())
+    assert written["study"]["vertices"]["count"] == 8
+    assert written["verification"]["controllers"][0]["certified"] is True
+    assert {"certificate.json", "trajectories.npz", "metrics.csv", "metrics.json"} <= {p.name for p in out.iterdir()}
+    check = runner.invoke(app, ["check", str(out / "certificate.json")])
+    assert check.exit_code == 0, check.output
+
+
+def test_study_bad_input_writes_nothing(tmp_path):
+    out = tmp_path / "never"
+    bad = THIRD_ORDER.read_text().replace("q_tau = 0.02", "q_tau = -0.02")
+    result = runner.invoke(app, ["study", str(write(tmp_path, bad)), "--out", str(out)])
+    assert result.exit_code == 2
+    assert result.stderr.startswith("error: dob.q_tau") and len(result.stderr.splitlines()) == 1
+    assert not out.exists()

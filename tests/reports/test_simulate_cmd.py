@@ -76,4 +76,5 @@ def test_missing_gain_is_exit_2(tmp_path):
     body = BASE.format(controller='type = "smc"\nc = 5.0', horizon=1.0)
     result = runner.invoke(app, ["simulate", str(_study(tmp_path, body)), "--out", str(tmp_path / "o")])
     assert result.exit_code == 2
-    assert result.stderr.startswith("error: controller(") and "synth" in result.stderr
+    assert result.stderr.startswith("error: controller[0].k:") and "synth" in result.stderr
+    assert not (tmp_path / "o").exists()
