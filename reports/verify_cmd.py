@@ -174,6 +174,20 @@ def _linear(spec: ControllerSpec, plant: IntervalPlant) -> LinearController | st
         raise
 
 
+def _scope(spec: ControllerSpec, cert: Certificate) -> str:
+    """What a linear-loop verdict covers for a nonlinear law ("global" for linear controllers)."""
+    if cert.loop is None or spec.type not in ("msmc", "pidsmc"):
+        return "global"
+    if spec.type == "msmc":
+        return ("local: the smooth switching is linearized at S = 0, so this proves local exponential "
+                "stability of the equilibrium for every plant of the box")
+    if cert.reaching is not None and cert.reaching.verdict.is_certified:
+        return ("inside the boundary layer |S| <= phi the loop is linear and certified; outside it the "
+                "reaching condition holds over the declared region")
+    return ("local: the loop is linear, and certified, inside the boundary layer |S| <= phi; reaching the "
+            "layer is not proven (declare eta and output_bounds for the reaching condition)")
+
+
 def verify_study(study: Study, *, lyapunov: bool = False) -> tuple[ControllerVerification, ...]:
     """Certify every fully specified controller of a study.
 
@@ -224,6 +238,9 @@ def verify_study(study: Study, *, lyapunov: bool = False) -> tuple[ControllerVer
         cert = certify(plant, linear, dob=dob if spec.dob else None, margin=v.margin, samples=v.samples,
                        seed=v.seed, lmi_margin=v.lmi_margin if lyapunov else None,
                        reaching=reaching if isinstance(reaching, ReachingSpec) else None, name=spec.name)
+        scope = _scope(spec, cert)
+        if scope != "global" and cert.certified:
+            cert = replace(cert, reason=f"{cert.reason} — {scope}")
         if isinstance(reaching, str) and cert.certified:
             cert = replace(cert, reason=f"{cert.reason}; reaching condition not checked: {reaching}")
         out.append(ControllerVerification(spec, cert))
@@ -274,7 +291,8 @@ def verify_json(results: tuple[ControllerVerification, ...]) -> dict:
                "method": None if c is None else c.method,
                "reason": r.reason if c is None else c.reason,
                "counterexample": None if c is None else _cx_json(c.counterexample),
-               "dob": r.spec.dob, "lpf_tau": r.spec.lpf_tau, "assumptions": _assumptions(r)}
+               "dob": r.spec.dob, "lpf_tau": r.spec.lpf_tau, "assumptions": _assumptions(r),
+               "scope": None if c is None or not c.certified else _scope(r.spec, c)}
         if c is not None:
             seg = c.segments
             row["vertices_alone_pass"] = c.vertices_alone_pass

@@ -200,3 +200,12 @@ def test_reaching_keys_are_validated(tmp_path):
     out = runner.invoke(app, ["verify", str(study)])
     assert out.exit_code == 2
     assert "controller[0].eta" in out.stderr
+
+
+def test_nonlinear_laws_certified_through_a_linear_loop_say_the_result_is_local():
+    out = runner.invoke(app, ["verify", str(ROOT / "examples" / "paper-second-order.toml"), "--json"])
+    rows = {r["type"]: r for r in json.loads(out.stdout)["controllers"]}
+    assert rows["pid"]["scope"] == "global"
+    for kind in ("msmc", "pidsmc"):
+        if rows[kind]["certified"]:
+            assert rows[kind]["scope"].startswith("local") and "local" in rows[kind]["reason"]
