@@ -51,3 +51,17 @@ def test_the_scan_catches_a_forbidden_import(tmp_path):
     names = [n for _, n in imported_modules(f)]
     assert names == ["design.synthesis", "design.simulate"]
     assert not any(n in DESIGN_DATA for n in names)
+
+
+def test_importing_verify_loads_no_synthesis_simulation_or_symbolic_code():
+    # A second method: run the imports and look at what got loaded.
+    import subprocess
+
+    code = ("import sys, verify, verify.certify, verify.certificate, verify.lyapunov, verify.reaching\n"
+            "print(','.join(sorted(m for m in sys.modules if m.startswith('design'))))")
+    root = Path(__file__).resolve().parents[2]
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, check=True)
+    loaded = set(out.stdout.strip().split(","))
+    forbidden = {m for m in loaded if m.split(".")[1:2] and m.split(".")[1] in
+                 {"simulate", "symbolic", "controllers", "laws", "metrics", "disturbances", "discretize", "synthesis"}}
+    assert not forbidden, f"verify pulled in {sorted(forbidden)}"
