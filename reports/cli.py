@@ -15,12 +15,11 @@ import json
 import sys
 import tomllib
 from pathlib import Path
-from typing import Any, NoReturn, Optional
+from typing import Any, Callable, NoReturn, Optional
 
 import typer
 
 from .study import Study, load_study
-from .summary import study_summary, summary_lines
 
 __all__ = ["app", "main"]
 
@@ -54,6 +53,18 @@ def _load(path: Path) -> Study:
         _fail(e)
 
 
+def _run(command: Callable[..., tuple[int, str]], target: Optional[Path], **kwargs: Any) -> NoReturn:
+    """Call a ``run_*`` function; print its text and exit with its code (2 and one line on bad input)."""
+    try:
+        code, text = command(**kwargs)
+    except OSError as e:
+        _fail(f"cannot write to {target}: {e.strerror or e}")
+    except (ValueError, TypeError) as e:
+        _fail(e)
+    typer.echo(text)
+    raise typer.Exit(code)
+
+
 def _not_built(command: str) -> NoReturn:
     typer.echo(f"dobsmc {command}: not built yet", err=True)
     raise typer.Exit(EXIT_BAD_INPUT)
@@ -70,15 +81,8 @@ def study(
     """Run the whole flow: summary, certificates and simulation of every controller."""
     from .study_cmd import run_study
 
-    study_ = _load(path)
-    try:
-        code, text = run_study(study_, out=out, as_json=as_json, progress=not as_json and sys.stderr.isatty())
-    except OSError as e:
-        _fail(f"cannot write to {out}: {e.strerror or e}")
-    except (ValueError, TypeError) as e:
-        _fail(e)
-    typer.echo(text)
-    raise typer.Exit(code)
+    _run(run_study, out, study=_load(path), out=out, as_json=as_json,
+         progress=not as_json and sys.stderr.isatty())
 
 
 @app.command()
@@ -117,15 +121,8 @@ def simulate(
     """Simulate every controller under every disturbance; trajectories and metrics."""
     from .simulate_cmd import run_simulate
 
-    study_ = _load(path)
-    try:
-        code, text = run_simulate(study_, out=out, as_json=as_json, csv=csv, progress=not as_json and sys.stderr.isatty())
-    except OSError as e:
-        _fail(f"cannot write to {out}: {e.strerror or e}")
-    except (ValueError, TypeError) as e:
-        _fail(e)
-    typer.echo(text)
-    raise typer.Exit(code)
+    _run(run_simulate, out, study=_load(path), out=out, as_json=as_json, csv=csv,
+         progress=not as_json and sys.stderr.isatty())
 
 
 @app.command()
@@ -140,15 +137,7 @@ def verify(
     """Certify every fully specified controller over the whole plant family."""
     from .verify_cmd import run_verify
 
-    study_ = _load(path)
-    try:
-        code, text = run_verify(study_, as_json=as_json, out=out, lyapunov=lyapunov)
-    except OSError as e:
-        _fail(f"cannot write to {out}: {e.strerror or e}")
-    except (ValueError, TypeError) as e:
-        _fail(e)
-    typer.echo(text)
-    raise typer.Exit(code)
+    _run(run_verify, out, study=_load(path), as_json=as_json, out=out, lyapunov=lyapunov)
 
 
 def _read_certificate(path: Path) -> dict[str, Any]:
