@@ -251,10 +251,12 @@ class PIDSMC:
     def sliding_params(self, r: int) -> dict:
         """Parameters of :func:`design.laws.sliding_step` for relative degree ``r``."""
         l1, l2, l3 = self.lambda1, self.lambda2, self.lambda3
-        if r == 1:
-            if l1 <= 0:
-                raise DesignError("lambda1", "must be > 0 for a model of relative degree 1 (S = λ1 e + λ2 ∫e)")
-            coeffs, ki = (l1,), l2
+        if r < 2:
+            raise DesignError(
+                "lambda3",
+                f"weights ė in S = λ1 e + λ2 ∫e + λ3 ė, which needs relative degree >= 2 (u must not "
+                f"appear in S itself); the plant has relative degree {r}",
+            )
         else:
             m = r - 2
             w = self.omega if self.omega is not None else (l1 / l3 if l1 > 0 else 1.0)

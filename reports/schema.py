@@ -360,6 +360,16 @@ def _msmc_check(params: dict, given: frozenset, path: str, ctx: Context) -> dict
     return out
 
 
+def _pidsmc_check(params: dict, given: frozenset, path: str, ctx: Context) -> dict:
+    if ctx.relative_degree < 2:
+        raise StudyError(
+            _join(path, "type"),
+            f"the PID surface S = lambda1·e + lambda2·∫e + lambda3·ė needs a plant of relative degree >= 2 "
+            f"(u must not appear in S itself); the plant has relative degree {ctx.relative_degree}",
+        )
+    return params
+
+
 def _tf_check(params: dict, given: frozenset, path: str, ctx: Context) -> dict:
     num, den = params["num"], params["den"]
     try:
@@ -438,7 +448,7 @@ CONTROLLER_TYPES: Mapping[str, ControllerType] = MappingProxyType({
         "d_max": Field(_GE0, doc="disturbance bound used by the reaching-condition certificate"),
         **_REACHING,
         "error_bound": Field(_GT0, doc="|e| <= E in the operating region (reaching certificate)"),
-    })),
+    }), _pidsmc_check),
     "tf": ControllerType("TF", MappingProxyType({
         "num": Field(number_list(), REQUIRED, doc="numerator, descending powers of s"),
         "den": Field(number_list(), REQUIRED, doc="denominator, descending powers of s"),

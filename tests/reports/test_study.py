@@ -360,3 +360,13 @@ def test_invalid_toml_is_a_study_error(tmp_path):
 def test_every_controller_type_has_a_default_name():
     assert {t: s.default_name for t, s in CONTROLLER_TYPES.items()} == {
         "pid": "PID", "smc": "SMC", "msmc": "M-SMC", "pidsmc": "PID-SMC", "tf": "TF"}
+
+
+def test_pid_surface_smc_needs_relative_degree_two():
+    # S = λ1 e + λ2 ∫e + λ3 ė: for a relative-degree-1 plant ė already contains u.
+    text = ('name = "r1"\n[plant]\nnum = [2.0]\nden = [1.0, 3.0]\ntolerance = 0.1\n'
+            '[[controller]]\ntype = "pidsmc"\nlambda1 = 1.0\nlambda2 = 1.0\nlambda3 = 1.0\nk_sw = 1.0\n')
+    import tomllib
+    from reports import parse_study
+    with pytest.raises(StudyError, match=r"controller\[0\]\.type: the PID surface .* relative degree 1"):
+        parse_study(tomllib.loads(text))
