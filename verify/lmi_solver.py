@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import enum
 import time
+import warnings
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -145,7 +146,11 @@ def _run(matrices: Sequence[np.ndarray]) -> _RawAnswer:
         constraints.append(-(lyap + lyap.T) / 2 - t * eye >> 0)
     problem = cp.Problem(cp.Maximize(t), constraints)
     try:
-        problem.solve(solver=SOLVER)
+        with warnings.catch_warnings():
+            # "Solution may be inaccurate" is carried by the status ("optimal_inaccurate"), which the
+            # status table maps to INACCURATE; the warning itself would only clutter stderr.
+            warnings.simplefilter("ignore", UserWarning)
+            problem.solve(solver=SOLVER)
     except cp.error.SolverError as e:
         return _RawAnswer(f"solver_error: {e}", None, None, None, solver_version, cp.__version__)
     stats = problem.solver_stats

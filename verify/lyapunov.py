@@ -54,6 +54,7 @@ __all__ = [
     "normalized_box",
     "closed_loop_vertex_matrices",
     "quadratic_stability",
+    "balancing_scale",
     "check_lyapunov",
     "positive_definite_pivots",
 ]
@@ -467,8 +468,13 @@ def _rationalize(P: Sequence[Sequence[float]], denominator: int) -> Matrix:
 def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertificate:
     """Certify quadratic stability: one ``P`` for every vertex matrix, re-checked exactly.
 
-    The SDP (:func:`verify.lmi_solver.solve_common_lyapunov`, Clarabel) gives
-    a candidate ``P`` with the largest margin ``t*`` under ``P ⪯ I``. If the
+    The realization is first balanced by a diagonal power-of-two similarity
+    ``T`` (:func:`balancing_scale`; DOB loops span six orders of magnitude).
+    The SDP (:func:`verify.lmi_solver.solve_common_lyapunov`, Clarabel) on
+    ``T⁻¹AᵢT`` gives a candidate ``P'`` with the largest margin ``t*`` under
+    ``P' ⪯ I``; it is mapped back exactly, ``P = c·T⁻ᵀP'T⁻¹`` with a power of
+    two ``c`` chosen for the margin (the LMI is homogeneous), and the
+    unbalanced search is tried too if that fails. If the
     solver's status is not ``optimal`` the verdict is ``NOT_CERTIFIED``. If
     ``t* < margin`` no common quadratic Lyapunov function with that margin
     exists (up to solver accuracy): ``NOT_CERTIFIED``. Otherwise ``P`` is
@@ -506,7 +512,65 @@ def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertifica
     mats = tuple(dict.fromkeys(given))
     m = _margin(margin)
     floats = [np.array([[float(x) for x in row] for row in A]) for A in mats]
-    sol = lmi_solver.solve_common_lyapunov(floats)
+    scale = balancing_scale(floats)
+    attempts = [scale] if all(t == 1 for t in scale) else [scale, (1,) * len(scale)]
+    first = None
+    for t in attempts:
+        outcome = _attempt(mats, floats, t, m, len(given))
+        if outcome.verdict is Verdict.CERTIFIED:
+            return outcome
+        first = first or outcome
+    return first
+
+
+def balancing_scale(matrices: Sequence[np.ndarray], sweeps: int = 20) -> tuple[int | Fraction, ...]:
+    """Diagonal power-of-two scaling ``T`` that balances ``T⁻¹ A T`` (Osborne's iteration).
+
+    Closed loops with a DOB have entries from 1 to 10⁶ in their companion
+    realizations; the SDP solver then finds only margins near its tolerance.
+    The search is done for ``T⁻¹AᵢT`` and mapped back exactly:
+    ``P = T⁻ᵀ P' T⁻¹``. Powers of two keep every step exact.
+
+    Parameters
+    ----------
+    matrices : sequence of (n, n) float arrays
+        Balanced on their entrywise mean magnitude.
+    sweeps : int
+        Largest number of passes over the rows.
+
+    Returns
+    -------
+    tuple of int or Fraction
+        The diagonal of ``T``, powers of two.
+    """
+    M = np.mean([np.abs(A) for A in matrices], axis=0)
+    n = M.shape[0]
+    exponents = np.zeros(n, dtype=int)
+    for _ in range(sweeps):
+        changed = False
+        for i in range(n):
+            scaled = M * np.exp2(exponents[None, :] - exponents[:, None])  # (T⁻¹ M T)_ij
+            col = np.sum(scaled[:, i]) - scaled[i, i]
+            row = np.sum(scaled[i, :]) - scaled[i, i]
+            if col == 0 or row == 0:
+                continue
+            # T_ii *= 2^k multiplies column i by 2^k and row i by 2^-k
+            k = int(np.round(np.log2(row / col) / 2))
+            if k != 0:
+                exponents[i] += k
+                changed = True
+        if not changed:
+            break
+    return tuple(Fraction(2) ** int(e) for e in exponents)
+
+
+def _attempt(mats: Sequence[Matrix], floats: Sequence[np.ndarray], scale: Sequence[Fraction], m: Fraction,
+             vertex_count: int) -> LyapunovCertificate:
+    """One SDP on ``T⁻¹AT`` and the exact re-check of ``c·T⁻ᵀP'T⁻¹`` on the original matrices."""
+    t = np.array([float(x) for x in scale])
+    scaled = [A * t[None, :] / t[:, None] for A in floats]
+    sol = lmi_solver.solve_common_lyapunov(scaled)
+    balanced = any(x != 1 for x in scale)
 
     def result(verdict: Verdict, P: Matrix | None, reason: str) -> LyapunovCertificate:
         return LyapunovCertificate(
@@ -514,7 +578,7 @@ def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertifica
             solver_status=sol.solver_status, margin_found=sol.margin_found,
             solver=sol.solver, solver_version=sol.solver_version,
             cvxpy_version=sol.cvxpy_version, iterations=sol.iterations,
-            solve_time=sol.solve_time, vertex_count=len(given),
+            solve_time=sol.solve_time, vertex_count=vertex_count,
         )
 
     no_cqlf = (
@@ -533,17 +597,41 @@ def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertifica
             f"{no_cqlf}: best margin {sol.margin_found:.3g} < required {float(m):.3g}",
         )
     last_reason, last_P = "", None
+    n = len(scale)
     for denominator in ROUNDING_DENOMINATORS:
-        P = _rationalize(sol.P, denominator)
+        Ps = _rationalize(sol.P, denominator)
+        P = tuple(tuple(Ps[i][j] / (scale[i] * scale[j]) for j in range(n)) for i in range(n))
+        P = _scaled_to_margin(mats, P, m)
         reason = _exact_check(mats, P, m)
         if reason is None:
+            how = " after diagonal balancing of the realization" if balanced else ""
             return result(
                 Verdict.CERTIFIED, P,
-                f"common quadratic Lyapunov function verified exactly at all {len(given)} vertices "
-                f"(P rounded to denominators <= {denominator})",
+                f"common quadratic Lyapunov function verified exactly at all {vertex_count} vertices "
+                f"(P rounded to denominators <= {denominator}{how})",
             )
         last_reason, last_P = reason, P
     return result(
         Verdict.NOT_CERTIFIED, last_P,
         f"the solver's P failed the exact re-check after rounding: {last_reason}",
     )
+
+
+def _scaled_to_margin(mats: Sequence[Matrix], P: Matrix, m: Fraction) -> Matrix:
+    """``c·P`` with a power of two ``c`` large enough for both margins (the LMI is homogeneous).
+
+    Only a candidate: the exact re-check decides. A ``P`` that is not
+    strictly feasible is returned unchanged (and fails the re-check).
+    """
+    Pf = np.array([[float(x) for x in row] for row in P])
+    smallest = np.linalg.eigvalsh(Pf).min()
+    for A in mats:
+        Af = np.array([[float(x) for x in row] for row in A])
+        smallest = min(smallest, np.linalg.eigvalsh(-(Af.T @ Pf + Pf @ Af)).min())
+    if not np.isfinite(smallest) or smallest <= 0:
+        return P
+    need = 2 * float(m) / smallest
+    if need <= 1:
+        return P
+    c = Fraction(2) ** int(np.ceil(np.log2(need)))
+    return tuple(tuple(c * x for x in row) for row in P)

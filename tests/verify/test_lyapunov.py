@@ -330,3 +330,45 @@ def test_property_certified_families_have_stable_sampled_members():
             delta = np.polyadd(np.polymul([1, 0], den), b * np.array([float(kp), float(ki)]))
             assert np.roots(delta).real.max() < 0
     assert certified >= 5, f"only {certified} of 20 random cases certified; the test checks too little"
+
+
+def test_balancing_scale_is_powers_of_two_and_a_similarity():
+    from verify.lyapunov import balancing_scale
+
+    A = np.array([[0.0, 1e4, 0.0], [0.0, 0.0, 1e4], [-1e-6, -3.0, -5.0]])
+    t = balancing_scale([A])
+    assert all(x > 0 and (x.numerator & (x.numerator - 1)) == 0 and (x.denominator & (x.denominator - 1)) == 0
+               for x in map(F, t))
+    tf = np.array([float(x) for x in t])
+    B = A * tf[None, :] / tf[:, None]  # T⁻¹ A T
+    # a similarity: same eigenvalues (numpy, second method); and much better balanced
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(B)), np.sort_complex(np.linalg.eigvals(A)),
+                               rtol=1e-6, atol=1e-9)
+    assert np.abs(B).max() < np.abs(A).max() / 10
+
+
+def test_dob_loop_gets_an_exact_lyapunov_certificate_after_balancing():
+    # 8/(s^2 + 4 s + 8) ± 20 %, PID with derivative filter, DOB with Q = 1/(0.02 s + 1)^2.
+    # Unbalanced, the SDP's margin is ~1e-11 (below any useful margin); balanced, a
+    # P is found, and it must (a) pass the exact re-check, (b) agree with the exact
+    # generalized Kharitonov verdict (quadratic stability implies robust stability),
+    # (c) satisfy the Lyapunov inequality at random interior members (convexity).
+    from verify.closed_loop import DisturbanceObserver, binomial_q_filter, closed_loop, pid
+    from verify.segments import decide_segments
+
+    plant = IntervalPlant.from_nominal([8], [1, 4, 8], F(1, 5))
+    nq, dq = binomial_q_filter(2, F(1, 50), 2)
+    dob = DisturbanceObserver(plant.nominal().num, plant.nominal().den, nq, dq)
+    loop = closed_loop(plant, pid(2, F(3, 2), F(3, 10), n=100), dob=dob)
+    vertices = closed_loop_vertex_matrices(plant, loop.F2.coeffs, loop.F1.coeffs)
+    cert = quadratic_stability(vertices, margin=F(1, 10**6))
+    assert cert.verdict is Verdict.CERTIFIED, cert.reason
+    assert check_lyapunov(vertices, cert.P, F(1, 10**6))
+    assert decide_segments(loop, margin=0).verdict is Verdict.CERTIFIED
+    P = np.array([[float(x) for x in row] for row in cert.P])
+    mats = [np.array([[float(x) for x in row] for row in A]) for A in vertices.matrices]
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        w = rng.dirichlet(np.ones(len(mats)))
+        A = sum(wi * Ai for wi, Ai in zip(w, mats))
+        assert np.linalg.eigvalsh(A.T @ P + P @ A).max() < 0
