@@ -86,17 +86,27 @@ def check_dob_buildable(pn: TransferFunction, q: TransferFunction) -> None:
     The DOB evaluates ``Q/Pn`` on the measured output and ``Q`` on the plant
     input, so ``Q/Pn`` must be proper (``reldeg Q >= reldeg Pn``), ``Q`` strictly
     proper (no algebraic loop through ``u = u_r − d̂``), ``Pn`` minimum phase
-    (its zeros become poles of ``Q/Pn``) and ``Q`` stable.
+    (its zeros become poles of ``Q/Pn``) and ``Q`` stable. Errors name the
+    study key that decides each property (``dob.q_relative_degree``,
+    ``dob.pn_num``, ``dob.q_den``).
     """
+    if pn.relative_degree < 0:
+        raise DesignError("dob.pn_num", f"Pn = {pn} must be proper")
     if q.relative_degree < pn.relative_degree:
         raise DesignError(
-            "dob.q",
+            "dob.q_relative_degree",
             f"Q = {q} has relative degree {q.relative_degree} but Pn = {pn} has relative degree "
             f"{pn.relative_degree}; Q/Pn must be proper, so Q's relative degree must be at least Pn's",
         )
     if q.relative_degree < 1:
-        raise DesignError("dob.q", f"Q = {q} must be strictly proper (relative degree >= 1)")
-    if pn.num.degree > 0 and np.any(np.real(pn.num.roots()) >= 0):
-        raise DesignError("dob.pn", f"Pn = {pn} has a zero with Re >= 0; the DOB inverts Pn, so it must be minimum phase")
+        raise DesignError("dob.q_relative_degree", f"Q = {q} must be strictly proper (relative degree >= 1)")
+    zeros = pn.num.roots()
+    if zeros.size and np.any(np.real(zeros) >= 0):
+        worst = zeros[np.argmax(np.real(zeros))]
+        raise DesignError(
+            "dob.pn_num",
+            f"Pn = {pn} has a zero at {complex(worst):.4g} with Re >= 0; the DOB inverts Pn, "
+            "so it must be minimum phase",
+        )
     if q.den.degree > 0 and np.any(np.real(q.den.roots()) >= 0):
-        raise DesignError("dob.q", f"Q = {q} has a pole with Re >= 0; Q must be stable")
+        raise DesignError("dob.q_den", f"Q = {q} has a pole with Re >= 0; Q must be stable")

@@ -7,8 +7,9 @@
 :class:`~reports.errors.StudyError` with the study's key path. ``[dob]``
 gives the nominal model ``Pn`` (default the box centre) and the Q-filter,
 generated (``q_order``, ``q_tau``) or explicit (``q_num``, ``q_den``), and
-checks that the DOB can be built: Pn proper and minimum phase, Q stable and
-of relative degree at least Pn's. Coefficients in descending powers of s.
+checks that the DOB can be built (:func:`design.qfilter.check_dob_buildable`:
+Pn proper and minimum phase, Q strictly proper, stable and of relative degree
+at least Pn's). Coefficients in descending powers of s.
 """
 
 from __future__ import annotations
@@ -17,10 +18,10 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any, Mapping
 
-import numpy as np
 
 from design import DesignError, IntervalPlant, TransferFunction, dc_motor_family
 from design.dc_motor import PARAMETERS
+from design.qfilter import check_dob_buildable, umeno_hori_q
 
 from . import schema
 from .errors import StudyError, show
@@ -244,23 +245,29 @@ class DobSpec:
                     f"must be <= q_order = {self.q_order}, got {self.q_relative_degree}",
                 )
         schema.integer(0)(self.q_relative_degree, "dob.q_relative_degree")
-        pn_key = "dob.pn_num" if self.pn_given else "dob"
-        if self.pn.relative_degree < 0:
-            raise StudyError(pn_key, f"Pn = {self.pn} must be proper")
-        zeros = self.pn.num.roots() if self.pn.num.degree > 0 else np.array([])
-        if np.any(np.real(zeros) >= 0):
-            worst = zeros[np.argmax(np.real(zeros))]
-            raise StudyError(
-                pn_key,
-                f"Pn = {self.pn} has a zero at {complex(worst):.4g} with Re >= 0; "
-                "the DOB inverts Pn, so it must be minimum phase",
-            )
-        if self.q_relative_degree < self.pn.relative_degree:
-            raise StudyError(
-                "dob.q_den" if self.q is not None else "dob.q_relative_degree",
-                f"Q has relative degree {self.q_relative_degree} but Pn has {self.pn.relative_degree}; "
-                "Q/Pn must be proper, so Q's relative degree must be at least Pn's",
-            )
+        try:
+            check_dob_buildable(self.pn, self.filter)
+        except DesignError as e:
+            raise StudyError(self._key(e.field), e.detail) from e
+
+    def _key(self, field: str) -> str:
+        """The study key of a buildability error (a default Pn is the whole ``[dob]``'s choice)."""
+        if field == "dob.pn_num" and not self.pn_given:
+            return "dob"
+        if field == "dob.q_relative_degree" and self.q is not None:
+            return "dob.q_den"
+        return field
+
+    @property
+    def filter(self) -> TransferFunction:
+        """The Q-filter: the explicit one, or the Umeno–Hori form of ``q_order``, ``q_tau``, ``q_coefficients``."""
+        if self.q is not None:
+            return self.q
+        try:
+            return umeno_hori_q(self.q_order, float(self.q_tau), self.q_relative_degree,
+                                self.q_coefficients or "binomial")
+        except DesignError as e:
+            raise StudyError(f"dob.{e.field}", e.detail) from e
 
     @property
     def explicit_q(self) -> bool:
@@ -316,11 +323,6 @@ def parse_dob(table: object, plant: PlantSpec) -> DobSpec:
             if v[key] is not None:
                 raise StudyError(f"dob.{key}", "is not allowed with an explicit Q (q_num, q_den)")
         q = _transfer(v["q_num"], v["q_den"], "dob.q")
-        if q.relative_degree < 0:
-            raise StudyError("dob.q_num", f"Q = {q} must be proper")
-        poles = q.den.roots()
-        if np.any(np.real(poles) >= 0):
-            raise StudyError("dob.q_den", f"Q = {q} must be stable (every pole with Re < 0)")
         return DobSpec(pn, q.relative_degree, q=q, q_coefficients=None, pn_given=pn_given)
     for key in ("q_order", "q_tau"):
         if v[key] is None:

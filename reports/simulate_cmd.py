@@ -30,7 +30,6 @@ from design.controllers import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
 from design.disturbances import BandLimitedNoise, from_spec
 from design.errors import DesignError
 from design.metrics import compute_metrics, worst_case
-from design.qfilter import umeno_hori_q
 from design.simulate import Run, simulate
 
 from .errors import StudyError
@@ -92,16 +91,6 @@ def build_controller(spec, where: str = "controller"):
     )
 
 
-def _q_filter(dob_spec):
-    if dob_spec.q is not None:
-        return dob_spec.q
-    try:
-        return umeno_hori_q(dob_spec.q_order, float(dob_spec.q_tau), dob_spec.q_relative_degree,
-                            dob_spec.q_coefficients or "binomial")
-    except DesignError as e:
-        raise StudyError(f"dob.{e.field}", e.detail) from e
-
-
 def study_runs(study) -> list[Run]:
     """The batch of runs of a study (see the module docstring)."""
     family = study.plant.family
@@ -109,7 +98,7 @@ def study_runs(study) -> list[Run]:
     dob = None
     if study.dob is not None:
         try:
-            dob = DOB(study.dob.pn, _q_filter(study.dob))
+            dob = DOB(study.dob.pn, study.dob.filter)
         except DesignError as e:
             raise StudyError("dob", e.detail) from e
     sim = study.simulation
