@@ -207,8 +207,8 @@ class PIDSMC:
 
     For relative degree ``r != 2`` the surface is generalized as
     ``S_r = (d/dt + ω)^(r−2) S_2`` (``r >= 2``), whose sliding dynamics are
-    those of ``S_2`` times ``(s + ω)^(r−2)`` (Hurwitz for ``λ's, ω > 0``); for
-    ``r = 1`` it is ``S = λ1 e + λ2 ∫e`` (needs ``λ1 > 0``).
+    those of ``S_2`` times ``(s + ω)^(r−2)`` (Hurwitz for ``λ's, ω > 0``). For
+    ``r = 1``, ``ė`` already contains ``u``: :meth:`sliding_params` raises.
 
     Parameters
     ----------
@@ -257,17 +257,16 @@ class PIDSMC:
                 f"weights ė in S = λ1 e + λ2 ∫e + λ3 ė, which needs relative degree >= 2 (u must not "
                 f"appear in S itself); the plant has relative degree {r}",
             )
-        else:
-            m = r - 2
-            w = self.omega if self.omega is not None else (l1 / l3 if l1 > 0 else 1.0)
-            coeffs = [0.0] * r
-            for j in range(m + 1):
-                weight = comb(m, j) * w ** (m - j)
-                if j >= 1:
-                    coeffs[j - 1] += weight * l2
-                coeffs[j] += weight * l1
-                coeffs[j + 1] += weight * l3
-            coeffs, ki = tuple(coeffs), w**m * l2
+        m = r - 2
+        w = self.omega if self.omega is not None else (l1 / l3 if l1 > 0 else 1.0)
+        coeffs = [0.0] * r
+        for j in range(m + 1):
+            weight = comb(m, j) * w ** (m - j)
+            if j >= 1:
+                coeffs[j - 1] += weight * l2
+            coeffs[j] += weight * l1
+            coeffs[j + 1] += weight * l3
+        coeffs, ki = tuple(coeffs), w**m * l2
         return {"c": coeffs, "ki": ki, "k": self.k_sw, "width": self.phi, "u_max": self.u_max, "kind": "sat"}
 
 

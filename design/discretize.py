@@ -6,7 +6,7 @@ DOB filter ``[Q/Pn, −Q]`` — as ``ẋ = A x + B_v u_c + B_w (d, ν)`` with it
 output rows; :func:`discretize` turns it into the exact sampled-data maps
 (zero-order hold on ``u_c``, first-order hold on ``d`` and ``ν``, exact
 sinusoid responses) with one matrix exponential of an augmented matrix
-(:func:`expm`, numpy only). :func:`sliding_rows` gives the rows on the plant
+(:func:`scipy.linalg.expm`). :func:`sliding_rows` gives the rows on the plant
 state that the sliding laws measure. Used by :mod:`design.simulate`.
 """
 
@@ -17,11 +17,12 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+from scipy.linalg import expm
 
 from .errors import DesignError
 from .transfer import TransferFunction, controllable_canonical
 
-__all__ = ["expm", "closed_loop_matrices", "discretize", "sliding_rows", "big_empty", "tf_key"]
+__all__ = ["closed_loop_matrices", "discretize", "sliding_rows", "big_empty", "tf_key"]
 
 
 def big_empty(shape: tuple) -> np.ndarray:
@@ -35,30 +36,6 @@ def big_empty(shape: tuple) -> np.ndarray:
     if size < (1 << 22):
         return np.empty(shape)
     return np.frombuffer(mmap.mmap(-1, size), dtype=float).reshape(shape)
-
-
-# --------------------------------------------------------------------------- matrix exponential
-
-
-def expm(M: np.ndarray) -> np.ndarray:
-    """Matrix exponential of a stack ``(..., p, p)`` by scaling and squaring.
-
-    Taylor series of degree 20 on ``M/2^s`` with ``‖M/2^s‖₁ <= 1/4`` (truncation
-    below 1e-30 relative), then ``s`` squarings.
-    """
-    M = np.asarray(M, dtype=float)
-    norm = np.abs(M).sum(axis=-2).max(axis=-1) if M.size else np.zeros(M.shape[:-2])
-    s = int(max(0, np.ceil(np.log2(max(float(np.max(norm, initial=0.0)), 1e-300) / 0.25)))) if M.size else 0
-    A = M / 2.0**s
-    eye = np.broadcast_to(np.eye(M.shape[-1]), M.shape)
-    E = eye.copy()
-    term = eye.copy()
-    for j in range(1, 21):
-        term = term @ A / j
-        E = E + term
-    for _ in range(s):
-        E = E @ E
-    return E
 
 
 # --------------------------------------------------------------------------- the linear part

@@ -68,8 +68,9 @@ class Sinusoid:
     phase: float = 0.0
 
 
-def _pl(t: np.ndarray, start: float, value_after) -> np.ndarray:
-    return np.where(t >= start, value_after, 0.0)
+def _on(t: np.ndarray, start: float, side: str) -> np.ndarray:
+    """Where a profile that switches on at ``start`` is on: ``t >= start`` (right limit) or ``t > start`` (left)."""
+    return t >= start if side == "right" else t > start
 
 
 @dataclass(frozen=True, slots=True)
@@ -87,7 +88,7 @@ class Step:
 
     def piecewise_linear(self, t: np.ndarray, side: str) -> np.ndarray:
         """Value of the piecewise-linear part; ``side="right"`` (t+) or ``"left"`` (t−)."""
-        on = t >= self.start if side == "right" else t > self.start
+        on = _on(t, self.start, side)
         return np.where(on, self.amplitude + self.offset, 0.0)
 
     def sinusoids(self) -> tuple[Sinusoid, ...]:
@@ -139,7 +140,7 @@ class Sine(_Periodic):
 
     def piecewise_linear(self, t: np.ndarray, side: str) -> np.ndarray:
         """The offset step at ``start`` (the sine itself is in :meth:`sinusoids`)."""
-        on = t >= self.start if side == "right" else t > self.start
+        on = _on(t, self.start, side)
         return np.where(on, self.offset, 0.0)
 
     def sinusoids(self) -> tuple[Sinusoid, ...]:
@@ -160,7 +161,7 @@ class Square(_Periodic):
         _, frac = self._phase(t, side)
         first_half = frac < 0.5 if side == "right" else frac <= 0.5
         v = self.offset + np.where(first_half, self.amplitude, -self.amplitude)
-        on = t >= self.start if side == "right" else t > self.start
+        on = _on(t, self.start, side)
         return np.where(on, v, 0.0)
 
     def sinusoids(self) -> tuple[Sinusoid, ...]:
@@ -181,7 +182,7 @@ class Sawtooth(_Periodic):
         """Value at ``t+`` or ``t−``."""
         _, frac = self._phase(t, side)
         v = self.offset + self.amplitude * (2 * frac - 1)
-        on = t >= self.start if side == "right" else t > self.start
+        on = _on(t, self.start, side)
         return np.where(on, v, 0.0)
 
     def sinusoids(self) -> tuple[Sinusoid, ...]:
@@ -232,7 +233,7 @@ class Staircase:
             v = self.offset + self.step_height * (j + 1)
         else:
             v = self.offset + np.asarray(self.levels)[np.minimum(j, len(self.levels) - 1).astype(int)]
-        on = t >= self.start if side == "right" else t > self.start
+        on = _on(t, self.start, side)
         return np.where(on, v, 0.0)
 
     def sinusoids(self) -> tuple[Sinusoid, ...]:
@@ -341,8 +342,16 @@ class BandLimitedNoise:
         return x * (self.std / sd) if sd > 0 else x
 
 
-def from_spec(spec) -> Disturbance:
-    """Build a profile from a study ``DisturbanceSpec`` (``.type``, ``.params``, ``.start``, ``.offset``)."""
+def from_spec(spec, where: str = "disturbance") -> Disturbance:
+    """Build a profile from a study ``DisturbanceSpec`` (``.type``, ``.params``, ``.start``, ``.offset``).
+
+    Parameters
+    ----------
+    spec : reports.study.DisturbanceSpec
+    where : str
+        Key path of the disturbance in the study, for error messages
+        (``"disturbance[2]"``).
+    """
     p = dict(spec.params)
     kind = spec.type
     try:
@@ -355,5 +364,5 @@ def from_spec(spec) -> Disturbance:
         if kind == "staircase":
             return Staircase(p["step_time"], p.get("step_height"), p.get("levels"), spec.start, spec.offset)
     except DesignError as e:
-        raise e.at(f"disturbance({spec.name})") from e
-    raise DesignError(f"disturbance({spec.name}).type", f"must be step, sine, square, sawtooth or staircase, got {kind!r}")
+        raise e.at(where) from e
+    raise DesignError(f"{where}.type", f"must be step, sine, square, sawtooth or staircase, got {kind!r}")

@@ -180,8 +180,6 @@ def sliding_step(xp: Namespace, e_derivs: Sequence[Any], drift, integral, params
     ``1/(c_{r−1} b)``, ``inv_b`` = ``1/b``, ``k_sign_b`` = ``K·sgn(b)``;
     ``u_max = None`` means no limit.
 
-    Notes
-    -----
     With constant reference ``e^(r) = −(drift + b u)``, so
     ``Ṡ = λ_I e + Σ_{i<r−1} c_i e^(i+1) − c_{r−1} (drift + b u)`` and ``Ṡ = 0`` gives
 

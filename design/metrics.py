@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+from scipy.integrate import trapezoid
 
 from .errors import DesignError
 
@@ -38,11 +39,6 @@ __all__ = ["METRICS", "MetricsTable", "compute_metrics", "worst_case", "rise_tim
 #: The metric names, in table order.
 METRICS = ("iae", "ise", "itae", "itse", "overshoot", "rise_time", "settling_time", "steady_state_error",
            "peak_u", "energy_u", "tv_u", "hf_share_u", "peak_dev", "recovery_time", "dob_rms")
-
-
-def _trapz(f: np.ndarray, t: np.ndarray) -> np.ndarray:
-    dt = np.diff(t)
-    return ((f[..., 1:] + f[..., :-1]) * 0.5 * dt).sum(axis=-1)
 
 
 def _crossing(t: np.ndarray, y: np.ndarray, level: float) -> float:
@@ -152,12 +148,12 @@ def compute_metrics(traj, *, band: float = 0.02, cutoff: float = 50.0, tail: flo
     col = {n: j for j, n in enumerate(METRICS)}
     if R == 0:
         return MetricsTable(METRICS, vals, (), (), {"band": band, "cutoff": cutoff, "tail": tail})
-    vals[:, col["iae"]] = _trapz(np.abs(e), t)
-    vals[:, col["ise"]] = _trapz(e * e, t)
-    vals[:, col["itae"]] = _trapz(t * np.abs(e), t)
-    vals[:, col["itse"]] = _trapz(t * e * e, t)
+    vals[:, col["iae"]] = trapezoid(np.abs(e), t)
+    vals[:, col["ise"]] = trapezoid(e * e, t)
+    vals[:, col["itae"]] = trapezoid(t * np.abs(e), t)
+    vals[:, col["itse"]] = trapezoid(t * e * e, t)
     vals[:, col["peak_u"]] = np.abs(u).max(axis=1)
-    vals[:, col["energy_u"]] = _trapz(u * u, t)
+    vals[:, col["energy_u"]] = trapezoid(u * u, t)
     vals[:, col["tv_u"]] = np.abs(np.diff(u, axis=1)).sum(axis=1)
     uc = u - u.mean(axis=1, keepdims=True)
     spec = np.abs(np.fft.rfft(uc, axis=1)) ** 2

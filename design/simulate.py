@@ -57,12 +57,10 @@ from .controllers import PID, Strategy
 from .disturbances import BandLimitedNoise, Disturbance, Step, check_on_grid, evaluate
 from .errors import DesignError
 from .laws import NUMPY, pid_step, sliding_step
-from .discretize import big_empty, closed_loop_matrices, discretize, expm, sliding_rows, tf_key
+from .discretize import big_empty, closed_loop_matrices, discretize, sliding_rows, tf_key
 from .transfer import TransferFunction
 
-_sliding_rows = sliding_rows  # the earlier private name, used by tests
-
-__all__ = ["Run", "Trajectories", "simulate", "expm", "closed_loop_matrices", "SIGNALS"]
+__all__ = ["Run", "Trajectories", "simulate", "closed_loop_matrices", "SIGNALS"]
 
 
 # --------------------------------------------------------------------------- values

@@ -105,7 +105,8 @@ def study_runs(study) -> list[Run]:
     noise = None
     if sim.noise_std > 0:
         noise = BandLimitedNoise(sim.noise_std, min(100.0, 0.25 / sim.sample_time), sim.seed)
-    disturbances = [(d.name, from_spec(d)) for d in study.disturbances] or [("none", None)]
+    disturbances = [(d.name, from_spec(d, f"disturbance[{i}]")) for i, d in enumerate(study.disturbances)]
+    disturbances = disturbances or [("none", None)]
     runs = []
     for i, spec in enumerate(study.controllers):
         controller = build_controller(spec, f"controller[{i}]")

@@ -308,8 +308,8 @@ def controller_from_params(kind: str, params: Mapping[str, object], *, plant: In
         lambda1 (e), lambda2 (∫e), lambda3 (ė), k_sw, phi; for relative
         degree ``r != 2`` the surface is generalized as in
         :class:`design.controllers.PIDSMC`: ``σ = (s + ω)^(r−2)·(λ3 s² + λ1 s
-        + λ2)`` with ``ω = λ1/λ3`` (1 if ``λ1 = 0``), exact, and
-        ``σ = λ1 s + λ2`` for ``r = 1``). Other keys
+        + λ2)`` with ``ω = λ1/λ3`` (1 if ``λ1 = 0``), exact; relative
+        degree 1 is refused). Other keys
         (``d_max``, ``anti_windup``, …) do not affect the linear loop.
     plant : IntervalPlant
         Its box centre is the nominal model of the sliding-mode ``u_eq``.
@@ -365,10 +365,9 @@ def controller_from_params(kind: str, params: Mapping[str, object], *, plant: In
 def _pid_surface(params: Mapping[str, object], r: int) -> Poly:
     """``σ(s)`` of the PID surface ``S = (σ/s)·e`` for relative degree ``r``."""
     l1, l2, l3 = (exact(params[k], f"controller.{k}") for k in ("lambda1", "lambda2", "lambda3"))
-    if r == 1:
-        if l1 <= 0:
-            raise VerifyError("controller.lambda1", "must be > 0 for relative degree 1 (S = λ1 e + λ2 ∫e)")
-        return Poly([l1, l2])
+    if r < 2:
+        raise VerifyError("controller.lambda3",
+                          f"weights ė in the PID surface, which needs relative degree >= 2; the plant has {r}")
     if l3 <= 0:
         raise VerifyError("controller.lambda3", f"must be > 0, got {l3}")
     omega = l1 / l3 if l1 > 0 else Fraction(1)

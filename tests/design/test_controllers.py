@@ -9,7 +9,7 @@ from design.controllers import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
 from design.errors import DesignError
 from design.laws import NUMPY, casadi_namespace, pid_step, sliding_step
 from design.qfilter import umeno_hori_q
-from design.simulate import _sliding_rows
+from design.discretize import sliding_rows
 from design.transfer import TransferFunction, controllable_canonical
 
 PAPER = TransferFunction([88.76], [1, 24, 53.25])  # paper §IX
@@ -70,7 +70,7 @@ def test_strategy_names():
 def test_equivalent_control_reproduces_the_paper():
     # paper §IX: u_eq = (1/88.76)[53.25 w + ẇ (24 − C)] for S = C e + ė, constant reference
     C = 7.5
-    drift_row, e_rows, b = _sliding_rows(PAPER, PAPER)
+    drift_row, e_rows, b = sliding_rows(PAPER, PAPER)
     rng = np.random.default_rng(1)
     ss = controllable_canonical(PAPER)
     for x in rng.normal(size=(5, 2)):
@@ -91,7 +91,7 @@ def test_equivalent_control_zeroes_surface_derivative_for_relative_degree_three(
     P = TransferFunction([24], [1, 9, 26, 24])
     ss = controllable_canonical(P)
     A, B, Cm = ss.A, ss.B[:, 0], ss.C[0]
-    drift_row, e_rows, b = _sliding_rows(P, P)
+    drift_row, e_rows, b = sliding_rows(P, P)
     ctrl = PIDSMC(10.0, 20.0, 1.0, 0.0, 0.1, omega=5.0)
     p = ctrl.sliding_params(3)
     x = np.array([0.3, -0.2, 0.5])
@@ -176,7 +176,7 @@ def test_numeric_equivalent_control_agrees_with_design_symbolic():
     assert float(surface.k_integral) == pytest.approx(p["ki"])
     d = sliding.derive_sliding(3, 3, surface, Pn)
     var = d.variables
-    drift_row, e_rows, b = _sliding_rows(P, Pn)
+    drift_row, e_rows, b = sliding_rows(P, Pn)
     ss = controllable_canonical(P)
     O = np.vstack([ss.C[0] @ np.linalg.matrix_power(ss.A, i) for i in range(3)])
     rng = np.random.default_rng(5)

@@ -2,14 +2,13 @@
 
 import numpy as np
 import pytest
-from scipy.linalg import expm as scipy_expm
 
 from design.controllers import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
 from design.disturbances import BandLimitedNoise, Sawtooth, Sine, Square, Staircase, Step
 from design.errors import DesignError
 from design.plant import IntervalPlant
 from design.qfilter import umeno_hori_q
-from design.simulate import Run, expm, simulate
+from design.simulate import Run, simulate
 from design.transfer import TransferFunction
 
 from tests.design.sampled_reference import reference
@@ -139,14 +138,6 @@ def test_noise_enters_the_measurement_reproducibly():
     np.testing.assert_array_equal(a.y, b.y)
     np.testing.assert_allclose(a.noise[a.row(0)], noise.samples(201, 1e-3))
     assert np.abs(a.y[a.row(0)] - a.y[a.row(1)]).max() > 1e-5
-
-
-def test_expm_matches_scipy():
-    rng = np.random.default_rng(0)
-    M = rng.normal(size=(6, 7, 7)) * 3
-    ours = expm(M)
-    for a, b in zip(ours, M):
-        np.testing.assert_allclose(a, scipy_expm(b), rtol=1e-11, atol=1e-11)
 
 
 @pytest.mark.parametrize("kwargs, field", [
