@@ -28,11 +28,17 @@ __all__ = ["umeno_hori_q", "check_dob_buildable"]
 
 
 def _butterworth(order: int) -> list[float]:
-    """Ascending coefficients of the normalized Butterworth polynomial."""
-    k = np.arange(order)
-    poles = np.exp(1j * np.pi * (2 * k + order + 1) / (2 * order))
-    coeffs = np.real(np.poly(poles))[::-1]  # ascending, monic → constant term 1
-    return [float(c) for c in coeffs / coeffs[0]]
+    """Ascending coefficients ``(1, a_1, …, a_N)`` of the normalized Butterworth polynomial.
+
+    Closed form ``a_k = a_{k−1}·cos((k−1)γ)/sin(kγ)``, ``γ = π/(2N)`` (the
+    recursion :mod:`design.symbolic.qfilter` evaluates exactly).
+    """
+    gamma = np.pi / (2 * order)
+    out = [1.0]
+    for k in range(1, order + 1):
+        out.append(out[-1] * np.cos((k - 1) * gamma) / np.sin(k * gamma))
+    out[-1] = 1.0  # a_N = 1 exactly
+    return out
 
 
 def umeno_hori_q(order: int, tau: float, relative_degree: int, coefficients: str = "binomial") -> TransferFunction:
@@ -42,11 +48,12 @@ def umeno_hori_q(order: int, tau: float, relative_degree: int, coefficients: str
     ----------
     order : int
         ``N >= 1``, the degree of the denominator.
-    tau : float
-        Time constant ``τ > 0`` [s]; the bandwidth is about ``1/τ`` rad/s.
+    tau : number
+        Time constant ``τ > 0`` [s], read exactly (:func:`design.polynomial.exact`);
+        the bandwidth is about ``1/τ`` rad/s.
     relative_degree : int
-        ``1 <= r <= N``; it must be at least the nominal model's for ``Q/Pn``
-        to be proper.
+        ``0 <= r <= N``; a DOB needs ``r >= 1`` and at least the nominal
+        model's relative degree (:func:`check_dob_buildable`).
     coefficients : {"binomial", "butterworth"}
         ``a_k = C(N, k)`` (denominator ``(τs+1)^N``) or Butterworth.
 
@@ -64,17 +71,17 @@ def umeno_hori_q(order: int, tau: float, relative_degree: int, coefficients: str
     """
     if isinstance(order, bool) or not isinstance(order, int) or order < 1:
         raise DesignError("q_order", f"must be an integer >= 1, got {order!r}")
-    if not (isinstance(tau, (int, float)) and np.isfinite(tau) and tau > 0):
+    t = exact(tau, "q_tau")
+    if t <= 0:
         raise DesignError("q_tau", f"must be a finite number > 0 [s], got {tau!r}")
-    if isinstance(relative_degree, bool) or not isinstance(relative_degree, int) or not 1 <= relative_degree <= order:
-        raise DesignError("q_relative_degree", f"must be an integer in [1, q_order = {order}], got {relative_degree!r}")
+    if isinstance(relative_degree, bool) or not isinstance(relative_degree, int) or not 0 <= relative_degree <= order:
+        raise DesignError("q_relative_degree", f"must be an integer in [0, q_order = {order}], got {relative_degree!r}")
     if coefficients == "binomial":
         a = [comb(order, k) for k in range(order + 1)]
     elif coefficients == "butterworth":
         a = _butterworth(order)
     else:
         raise DesignError("q_coefficients", f'must be "binomial" or "butterworth", got {coefficients!r}')
-    t = exact(tau, "q_tau")
     den_asc = [exact(a[k], "q_coefficients") * t**k for k in range(order + 1)]
     num_asc = den_asc[: order - relative_degree + 1]
     return TransferFunction(num_asc[::-1], den_asc[::-1])

@@ -28,6 +28,7 @@ import sympy as sp
 
 from ..errors import DesignError
 from ..polynomial import Poly, exact
+from ..qfilter import umeno_hori_q as rational_q
 from ..transfer import TransferFunction
 from ._common import poly_expr, s
 
@@ -44,8 +45,9 @@ class QFilter:
     Attributes
     ----------
     tf : TransferFunction
-        Exact rational Q; Butterworth coefficients that are irrational (order
-        2, 4, 5, …) are rounded to the nearest double first.
+        The rational Q the simulator and the reports use
+        (:func:`design.qfilter.umeno_hori_q`); irrational Butterworth
+        coefficients (order 2, 4, 5, …) are its double-precision values.
     expr : sympy.Expr
         ``Q(s)`` exactly (with ``sqrt(2)`` etc. for Butterworth).
     order, relative_degree : int
@@ -120,12 +122,6 @@ def _den_coefficients(order: int, kind: str) -> tuple[sp.Expr, ...]:
     raise DesignError("q_coefficients", f'must be "binomial" or "butterworth", got {kind!r}')
 
 
-def _to_fraction(c: sp.Expr) -> Fraction:
-    if c.is_Rational:
-        return Fraction(int(c.p), int(c.q))
-    return exact(float(c))
-
-
 def umeno_hori_q(order: int, tau: object, relative_degree: int, coefficients: str = "binomial") -> QFilter:
     """The Q-filter of eq. (5).
 
@@ -175,10 +171,8 @@ def _umeno_hori_cached(order: int, tau: Fraction, r: int, kind: str) -> QFilter:
     ts = sp.Rational(tau.numerator, tau.denominator) * s
     num = sp.Add(*[a[k] * ts**k for k in range(order - r + 1)])
     den = sp.Add(*[a[k] * ts**k for k in range(order + 1)])
-    tau_pow = [tau**k for k in range(order + 1)]
-    num_c = [_to_fraction(a[k]) * tau_pow[k] for k in range(order - r + 1)][::-1]
-    den_c = [_to_fraction(a[k]) * tau_pow[k] for k in range(order + 1)][::-1]
-    return QFilter(TransferFunction(num_c, den_c), num / den, order, r, tau, kind)
+    # the rational Q is the one the simulator runs (design.qfilter); expr keeps the exact coefficients
+    return QFilter(rational_q(order, tau, r, kind), num / den, order, r, tau, kind)
 
 
 def explicit_q(q: TransferFunction) -> QFilter:
