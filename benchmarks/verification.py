@@ -6,6 +6,9 @@ polynomial of degree 8 — decided in under 2 s. Measured here end to end
 segments), plus the parts, the margin variant (edge theorem, 80 edges), the
 re-check of the certificate file, and, for scale, numpy roots of the same
 2,000 samples (what a sampling-only "verifier" costs — and proves nothing).
+Then two quality figures: the SMC reaching gain over the plant's own box
+versus the normalized over-bound, and the Lyapunov SDP margin with and
+without balancing the realization.
 
 Run: ``PYTHONPATH=. python benchmarks/verification.py``
 """
@@ -64,6 +67,50 @@ def main() -> None:
     rows = np.array([np.polyadd(np.polymul(F1, d), np.polymul(F2, n)) for n, d in zip(N, D)])
     t, _ = timed(lambda: batch_max_real_part(rows))
     print(f"for scale: batched companion eigvals of 2000:      {t * 1000:8.1f} ms")
+    quality()
+
+
+def quality() -> None:
+    """Two quality figures: exact vs over-bounded reaching gain; balanced vs unbalanced LMI."""
+    import itertools
+
+    from verify import lmi_solver
+    from verify.closed_loop import DisturbanceObserver, binomial_q_filter
+    from verify.lyapunov import balancing_scale, closed_loop_vertex_matrices, quadratic_stability
+    from verify.reaching import OperatingRegion, SlidingSurface, reaching_condition
+
+    print()
+    motor = IntervalPlant.from_nominal(["88.76"], [1, 24, "53.25"], "0.1")
+    cert = reaching_condition(motor, SlidingSurface([1, 10]), switching_gain=4, d_max="0.5", eta=1,
+                              region=OperatingRegion([2, 50]))
+    # the same bound over the normalized box (a_i/a_2 and b/a_2 as independent intervals): the over-bound
+    c, bn, a1n, a0n = 10, 88.76, 24.0, 53.25
+    ratio = lambda lo, hi, dlo, dhi: (lo / dhi, hi / dlo)
+    boxes = [ratio(21.6, 26.4, 0.9, 1.1), ratio(47.925, 58.575, 0.9, 1.1), ratio(79.884, 97.636, 0.9, 1.1)]
+    worst = 0.0
+    for a1, a0, b in itertools.product(*boxes):
+        for w, wd in itertools.product((-2, 2), (-50, 50)):
+            delta = (a1 - c - b / bn * (a1n - c)) * wd + (a0 - b / bn * a0n) * w
+            worst = max(worst, (abs(delta) + 1) / b + 0.5)
+    print("SMC reaching condition, 88.76/(s^2 + 24 s + 53.25) ±10 %, S = 10 e + ė, |w| <= 2, |ẇ| <= 50, "
+          "d_max 0.5, eta 1:")
+    print(f"  needed gain over the plant's own box (exact):       {float(cert.k_needed):.5f}")
+    print(f"  needed gain over the normalized box (over-bound):   {worst:.5f}")
+
+    plant = IntervalPlant.from_nominal([8], [1, 4, 8], "0.2")
+    nq, dq = binomial_q_filter(2, "0.02", 2)
+    dob = DisturbanceObserver(plant.nominal().num, plant.nominal().den, nq, dq)
+    loop = closed_loop(plant, pid(2, "1.5", "0.3", n=100), dob=dob)
+    vertices = closed_loop_vertex_matrices(plant, loop.F2.coeffs, loop.F1.coeffs)
+    mats = [np.array([[float(x) for x in row] for row in A]) for A in vertices.matrices]
+    t = np.array([float(x) for x in balancing_scale(mats)])
+    raw = lmi_solver.solve_common_lyapunov(mats)
+    balanced = lmi_solver.solve_common_lyapunov([A * t[None, :] / t[:, None] for A in mats])
+    lyap = quadratic_stability(vertices, margin="1/1000000")
+    print("common quadratic Lyapunov function, 8/(s^2 + 4 s + 8) ±20 %, PID + DOB (Q = 1/(0.02 s + 1)^2):")
+    print(f"  SDP margin t*, realization as is:   {raw.margin_found:.3g} ({raw.status.value})")
+    print(f"  SDP margin t*, balanced:            {balanced.margin_found:.3g} ({balanced.status.value})")
+    print(f"  quadratic_stability verdict:        {lyap.verdict.value}")
 
 
 if __name__ == "__main__":
