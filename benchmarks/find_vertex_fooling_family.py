@@ -23,36 +23,41 @@ def max_re(p):
     return np.max(np.roots(p).real)
 
 
-rng = np.random.default_rng(7)
-lams = np.linspace(0, 1, 41)
-for trial in range(200000):
-    n = rng.integers(1, 10, 2)
-    d = rng.integers(1, 12, 3)
-    w = rng.integers(1, 8, 5) / 10
-    num_b = [(int(n[0]) * (1 - w[0]), int(n[0]) * (1 + w[0])), (int(n[1]) * (1 - w[1]), int(n[1]) * (1 + w[1]))]
-    den_b = [(1, 1)] + [(int(d[i]) * (1 - w[i + 2]), int(d[i]) * (1 + w[i + 2])) for i in range(3)]
-    c = rng.integers(0, 10, 5)
-    num_c, den_c = [1, int(c[0]), int(c[1]) + 1], [1, int(c[2]), int(c[3]) + 1, int(c[4])]
-    plant = IntervalPlant.from_bounds([[round(a, 2), round(b, 2)] for a, b in num_b],
-                                      [[round(a, 2), round(b, 2)] for a, b in den_b])
-    F1, F2 = np.array(den_c, float), np.array(num_c, float)
-    delta = lambda N, D: np.polyadd(np.polymul(F1, D.to_float()), np.polymul(F2, N.to_float()))
-    if any(max_re(delta(N, D)) > -0.01 for N in plant.num.kharitonov().values() for D in plant.den.kharitonov().values()):
-        continue
-    bad = False
-    for seg in generalized_kharitonov_segments(plant):
-        p0, p1 = delta(seg.num0, seg.den0), delta(seg.num1, seg.den1)
-        if max(max_re((1 - l) * p0 + l * p1) for l in lams) > 1e-3:
-            bad = True
+def main() -> None:
+    rng = np.random.default_rng(7)
+    lams = np.linspace(0, 1, 41)
+    for trial in range(200000):
+        n = rng.integers(1, 10, 2)
+        d = rng.integers(1, 12, 3)
+        w = rng.integers(1, 8, 5) / 10
+        num_b = [(int(n[0]) * (1 - w[0]), int(n[0]) * (1 + w[0])), (int(n[1]) * (1 - w[1]), int(n[1]) * (1 + w[1]))]
+        den_b = [(1, 1)] + [(int(d[i]) * (1 - w[i + 2]), int(d[i]) * (1 + w[i + 2])) for i in range(3)]
+        c = rng.integers(0, 10, 5)
+        num_c, den_c = [1, int(c[0]), int(c[1]) + 1], [1, int(c[2]), int(c[3]) + 1, int(c[4])]
+        plant = IntervalPlant.from_bounds([[round(a, 2), round(b, 2)] for a, b in num_b],
+                                          [[round(a, 2), round(b, 2)] for a, b in den_b])
+        F1, F2 = np.array(den_c, float), np.array(num_c, float)
+        delta = lambda N, D: np.polyadd(np.polymul(F1, D.to_float()), np.polymul(F2, N.to_float()))
+        if any(max_re(delta(N, D)) > -0.01 for N in plant.num.kharitonov().values() for D in plant.den.kharitonov().values()):
+            continue
+        bad = False
+        for seg in generalized_kharitonov_segments(plant):
+            p0, p1 = delta(seg.num0, seg.den0), delta(seg.num1, seg.den1)
+            if max(max_re((1 - l) * p0 + l * p1) for l in lams) > 1e-3:
+                bad = True
+                break
+        if not bad:
+            continue
+        loop = closed_loop(plant, transfer_function(num_c, den_c))
+        a = decide_segments(loop)
+        if a.vertices_alone_pass and a.counterexample is not None and len(a.vertices) == 16:
+            cx = a.counterexample
+            f = loop.delta(Poly(cx["num"]), Poly(cx["den"]))
+            print(trial, "num_bounds", plant.num, "den_bounds", plant.den, "C", num_c, "/", den_c)
+            print("   counterexample", [float(x) for x in cx["num"]], [float(x) for x in cx["den"]], cx["root"],
+                  max_re(f.to_float()), cx["segment"])
             break
-    if not bad:
-        continue
-    loop = closed_loop(plant, transfer_function(num_c, den_c))
-    a = decide_segments(loop)
-    if a.vertices_alone_pass and a.counterexample is not None and len(a.vertices) == 16:
-        cx = a.counterexample
-        f = loop.delta(Poly(cx["num"]), Poly(cx["den"]))
-        print(trial, "num_bounds", plant.num, "den_bounds", plant.den, "C", num_c, "/", den_c)
-        print("   counterexample", [float(x) for x in cx["num"]], [float(x) for x in cx["den"]], cx["root"],
-              max_re(f.to_float()), cx["segment"])
-        break
+
+
+if __name__ == "__main__":
+    main()

@@ -46,7 +46,8 @@ sys.path.insert(0, str(HERE))
 
 from design.controllers import PID  # noqa: E402
 from design.disturbances import evaluate  # noqa: E402
-from design.simulate import SIGNALS, closed_loop_matrices, simulate, _sliding_rows  # noqa: E402
+from design.discretize import sliding_rows  # noqa: E402
+from design.simulate import SIGNALS, closed_loop_matrices, simulate  # noqa: E402
 from paper_matrix import paper_runs  # noqa: E402
 
 HORIZON, H = 10.0, 1e-3
@@ -102,7 +103,7 @@ def continuous_rhs(run):
 
         return f, N + 2, t_grid
     r = run.model.relative_degree
-    drift_row, e_rows, b = _sliding_rows(run.plant, run.model)
+    drift_row, e_rows, b = sliding_rows(run.plant, run.model)
     p = ctrl.sliding_params(r)
     c, lam, K, width, kind = p["c"], p["ki"], p["k"], p["width"], p["kind"]
     sb = math.copysign(1.0, b)

@@ -40,8 +40,8 @@ evaluated once per sample on its 2-D slice. The exogenous entries of ``z``
 are gathered each sample from a small table of the distinct disturbances,
 noises and sinusoid frequencies. The only Python loop is over samples.
 
-Measured on the paper's 1,280-run matrix (10 s, h = 1 ms) on the project's
-2-vCPU VM: about 1.4–2.1 s wall (see ``benchmarks/README.md``).
+Its speed on the paper's 1,280-run matrix (10 s, h = 1 ms) is measured by
+``benchmarks/simulation.py``; the figures are in ``benchmarks/README.md``.
 """
 
 from __future__ import annotations
