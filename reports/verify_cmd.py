@@ -227,8 +227,10 @@ def verify_study(study: Study, *, lyapunov: bool = False) -> tuple[ControllerVer
         except VerifyError as e:
             raise _at(e, i) from e
         if linear is None and not isinstance(reaching, ReachingSpec):
+            in_dob = dob is not None and spec.dob
             linear = reaching or ("sign switching (plain SMC) is not a linear loop; its reaching condition "
-                                  "needs a declared operating region (eta and output_bounds)")
+                                  "needs a declared operating region (eta and output_bounds)"
+                                  + (" and does not cover the DOB loop" if in_dob else ""))
         planned.append((spec, linear, reaching))
     out = []
     for spec, linear, reaching in planned:
