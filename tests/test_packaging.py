@@ -1,0 +1,121 @@
+"""What ``pip install .`` ships: every module of the source tree, and a console
+script whose every command works from a folder outside the checkout.
+
+The rest of the suite imports the source tree; these tests use the wheel built
+from it (``tests/conftest.py``), so a subpackage left out of the wheel — as
+``design.symbolic`` once was — fails here.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("design", "verify", "reports")
+THIRD_ORDER = ROOT / "examples" / "paper-third-order.toml"
+SECOND_ORDER = ROOT / "examples" / "paper-second-order.toml"
+
+
+def source_modules() -> set[str]:
+    """Every tracked or new (not ignored) ``.py`` file of the three packages."""
+    listed = subprocess.run(
+        ["git", "-C", str(ROOT), "ls-files", "--cached", "--others", "--exclude-standard", *PACKAGES],
+        check=True, capture_output=True, text=True,
+    ).stdout.split()
+    return {name for name in listed if name.endswith(".py") and (ROOT / name).is_file()}
+
+
+def test_source_tree_has_subpackages():
+    # The boundary the wheel test guards: without subpackages it would prove little.
+    assert any(name.count("/") >= 2 for name in source_modules()), "no subpackage found"
+
+
+def test_wheel_ships_every_module_and_nothing_else(wheel):
+    with zipfile.ZipFile(wheel) as archive:
+        names = set(archive.namelist())
+    missing = sorted(source_modules() - names)
+    assert not missing, f"modules missing from {wheel.name}: {missing}"
+    top = {name.split("/")[0] for name in names if not name.startswith("dobsmc-")}
+    assert top == set(PACKAGES), f"unexpected top-level entries in the wheel: {sorted(top)}"
+
+
+def test_wheel_declares_the_console_script(wheel):
+    with zipfile.ZipFile(wheel) as archive:
+        (entry_points,) = [n for n in archive.namelist() if n.endswith(".dist-info/entry_points.txt")]
+        text = archive.read(entry_points).decode()
+    assert "dobsmc = reports.cli:main" in text
+
+
+def test_installed_package_is_not_the_checkout(installed_dobsmc):
+    result = installed_dobsmc.python("import design.symbolic, reports; print(reports.__file__)")
+    assert result.returncode == 0, result.stderr
+    where = Path(result.stdout.strip()).resolve()
+    assert installed_dobsmc.site.resolve() in where.parents
+    assert ROOT not in where.parents
+
+
+def test_installed_help_lists_every_command(installed_dobsmc):
+    result = installed_dobsmc.run("--help")
+    assert result.returncode == 0, result.stderr
+    for command in ("study", "derive", "synth", "simulate", "verify", "check"):
+        assert command in result.stdout
+
+
+def test_installed_derive_latex(installed_dobsmc):
+    result = installed_dobsmc.run("derive", THIRD_ORDER, "--latex")
+    assert result.returncode == 0, result.stderr
+    assert "Traceback" not in result.stderr
+    # Eq. (1)'s nominal plant, as LaTeX: 24 / (s^3 + 9 s^2 + 26 s + 24).
+    assert r"\frac{24}{s^{3} + 9 s^{2} + 26 s + 24}" in result.stdout
+
+
+def test_installed_verify_and_check(installed_dobsmc, tmp_path):
+    out = tmp_path / "verify"
+    result = installed_dobsmc.run("verify", SECOND_ORDER, "--out", out, "--json")
+    assert result.returncode in (0, 1), result.stderr
+    report = json.loads(result.stdout)
+    assert report["controllers"], "no controller verified"
+    certificate = out / "certificate.json"
+    assert certificate.is_file()
+    checked = installed_dobsmc.run("check", certificate)
+    assert checked.returncode == 0, checked.stdout + checked.stderr
+    assert "valid" in checked.stdout
+
+
+def test_installed_simulate(installed_dobsmc, tmp_path):
+    out = tmp_path / "simulate"
+    result = installed_dobsmc.run("simulate", SECOND_ORDER, "--out", out)
+    assert result.returncode == 0, result.stderr
+    assert (out / "trajectories.npz").is_file()
+
+
+def test_installed_study(installed_dobsmc, tmp_path):
+    out = tmp_path / "study"
+    result = installed_dobsmc.run("study", THIRD_ORDER, "--out", out, "--json")
+    # The plain sign-SMC inside the DOB loop has no certificate: exit 1 (README).
+    assert result.returncode == 1, result.stderr
+    assert "Traceback" not in result.stderr
+    results = json.loads((out / "results.json").read_text())
+    assert results
+    assert installed_dobsmc.run("check", out / "certificate.json").returncode == 0
+
+
+def test_installed_synth_reads_the_study(installed_dobsmc, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "t"\ncolour = 1\n')
+    result = installed_dobsmc.run("synth", bad)
+    assert result.returncode == 2
+    assert result.stderr.count("\n") == 1 and "colour" in result.stderr
+
+
+@pytest.mark.parametrize("command", ["study", "derive", "simulate", "verify", "synth"])
+def test_installed_commands_refuse_a_missing_file(installed_dobsmc, command):
+    result = installed_dobsmc.run(command, "no-such-study.toml")
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr
+    assert "no-such-study.toml" in result.stderr
