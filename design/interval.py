@@ -59,11 +59,17 @@ class IntervalPoly:
     ----------
     lower, upper : sequence of numbers
         Bounds in descending powers of s, same length, ``lower[i] <= upper[i]``,
-        finite. The leading interval ``[lower[0], upper[0]]`` must not contain
-        0, so that every member has the same degree (Kharitonov's theorem
-        needs this).
+        finite.
     field : str
         Name of the family used in error messages (e.g. ``"den_bounds"``).
+    leading_may_vanish : bool
+        Whether the leading interval ``[lower[0], upper[0]]`` may contain 0.
+        False (the default): it must not, so that every member has the same
+        degree — Kharitonov's theorem needs this, and so does a plant's
+        denominator. True: allowed (a plant's numerator, whose degree may
+        drop inside the box, see :attr:`degree_invariant`); a leading
+        interval ``[0, 0]`` is still refused (drop the coefficient). This is
+        a check of the use, not a property of the value: it is not stored.
 
     Raises
     ------
@@ -80,7 +86,8 @@ class IntervalPoly:
     lower: tuple[Fraction, ...]
     upper: tuple[Fraction, ...]
 
-    def __init__(self, lower: Sequence[object], upper: Sequence[object], field: str = "bounds"):
+    def __init__(self, lower: Sequence[object], upper: Sequence[object], field: str = "bounds", *,
+                 leading_may_vanish: bool = False):
         lo = exact_tuple(lower, f"{field}.lower")
         hi = exact_tuple(upper, f"{field}.upper")
         if len(lo) != len(hi):
@@ -94,23 +101,57 @@ class IntervalPoly:
                 raise IntervalError(
                     f"{field}[{i}]", f"interval [{_num(a)}, {_num(b)}] has lower > upper"
                 )
-        if lo[0] <= 0 <= hi[0]:
+        if not isinstance(leading_may_vanish, bool):
+            raise IntervalError("leading_may_vanish", f"must be True or False, got {leading_may_vanish!r}")
+        if lo[0] == hi[0] == 0:
             raise IntervalError(
                 f"{field}[0]",
-                f"interval [{_num(lo[0])}, {_num(hi[0])}] contains 0; "
-                "the leading coefficient must keep one sign over the box",
+                "interval [0, 0] contains 0; every member has a lower degree, so give the "
+                "coefficients without the leading zero" if len(lo) > 1 else
+                "interval [0, 0] contains 0; the polynomial is identically 0",
             )
         object.__setattr__(self, "lower", lo)
         object.__setattr__(self, "upper", hi)
+        if not leading_may_vanish:
+            self.require_degree_invariant(field)
+
+    def require_degree_invariant(self, field: str = "bounds") -> None:
+        """Raise unless the leading interval excludes 0 (every member has degree :attr:`degree`).
+
+        Parameters
+        ----------
+        field : str
+            Name of the family in the error message (``field[0]`` is named).
+
+        Raises
+        ------
+        IntervalError
+            ``field[0]: interval [l, u] contains 0; …``.
+        """
+        if not self.degree_invariant:
+            raise IntervalError(
+                f"{field}[0]",
+                f"interval [{_num(self.lower[0])}, {_num(self.upper[0])}] contains 0; "
+                "the leading coefficient must keep one sign over the box",
+            )
 
     @classmethod
     def point(cls, coeffs: Sequence[object], field: str = "coefficients") -> "IntervalPoly":
-        """The degenerate family containing one polynomial."""
+        """The degenerate family containing one polynomial.
+
+        Parameters
+        ----------
+        coeffs : sequence of numbers
+            The polynomial, descending powers, leading coefficient nonzero.
+        field : str
+            Name of the family used in error messages.
+        """
         return cls(coeffs, coeffs, field)
 
     @classmethod
     def from_nominal(
-        cls, coeffs: Sequence[object], tolerance: object, field: str = "coefficients"
+        cls, coeffs: Sequence[object], tolerance: object, field: str = "coefficients", *,
+        leading_may_vanish: bool = False,
     ) -> "IntervalPoly":
         """Family ``c_i · (1 ± t_i)``.
 
@@ -123,9 +164,12 @@ class IntervalPoly:
             coefficient. Negative nominal coefficients get ``[c(1+t), c(1-t)]``.
         field : str
             Name of the family used in error messages.
+        leading_may_vanish : bool
+            As for the constructor: whether the leading interval may contain 0
+            (a tolerance ``>= 1`` on the leading coefficient).
         """
         nominal = exact_tuple(coeffs, field)
-        if isinstance(tolerance, (list, tuple)):
+        if isinstance(tolerance, (list, tuple, np.ndarray)):
             tol = exact_tuple(tolerance, f"{field}.tolerance")
             if len(tol) != len(nominal):
                 raise IntervalError(
@@ -141,12 +185,23 @@ class IntervalPoly:
                 )
         lo = [min(c * (1 - t), c * (1 + t)) for c, t in zip(nominal, tol)]
         hi = [max(c * (1 - t), c * (1 + t)) for c, t in zip(nominal, tol)]
-        return cls(lo, hi, field)
+        return cls(lo, hi, field, leading_may_vanish=leading_may_vanish)
 
     @property
     def degree(self) -> int:
-        """Degree of every member."""
+        """Formal degree ``len(lower) − 1``: the degree of every member when
+        :attr:`degree_invariant`, otherwise the largest degree in the family."""
         return len(self.lower) - 1
+
+    @property
+    def degree_invariant(self) -> bool:
+        """True if the leading interval excludes 0, so every member has degree :attr:`degree`."""
+        return not self.lower[0] <= 0 <= self.upper[0]
+
+    @property
+    def leading_bounds(self) -> tuple[Fraction, Fraction]:
+        """``(lower[0], upper[0])``, the interval of the leading coefficient."""
+        return self.lower[0], self.upper[0]
 
     def is_point(self) -> bool:
         """True if every interval is degenerate."""
@@ -177,11 +232,39 @@ class IntervalPoly:
         return Poly(coeffs)
 
     def contains(self, poly: Poly | Sequence[object]) -> bool:
-        """True if ``poly`` (same degree) is a member of the family."""
-        coeffs = poly.coeffs if isinstance(poly, Poly) else exact_tuple(poly)
-        if len(coeffs) != len(self.lower):
+        """True if ``poly`` is a member of the family.
+
+        Parameters
+        ----------
+        poly : Poly or sequence of numbers
+            Descending powers. A member of lower degree than :attr:`degree`
+            (possible when the leading interval contains 0) is read with
+            leading zeros.
+        """
+        coeffs = exact_tuple(poly, "poly")
+        if len(coeffs) > len(self.lower):
             return False
+        coeffs = (Fraction(0),) * (len(self.lower) - len(coeffs)) + tuple(coeffs)
         return all(a <= c <= b for a, c, b in zip(self.lower, coeffs, self.upper))
+
+    def padded(self, poly: Poly) -> tuple[Fraction, ...]:
+        """The coefficients of ``poly`` with leading zeros up to the formal degree.
+
+        Parameters
+        ----------
+        poly : Poly
+            A polynomial of degree at most :attr:`degree` (e.g. a Kharitonov
+            polynomial whose leading coefficient is 0).
+
+        Returns
+        -------
+        tuple of Fraction
+            ``degree + 1`` coefficients, descending powers.
+        """
+        coeffs = exact_tuple(poly, "poly")
+        if len(coeffs) > len(self.lower):
+            raise IntervalError("poly", f"has degree {len(coeffs) - 1}; the family has degree {self.degree}")
+        return (Fraction(0),) * (len(self.lower) - len(coeffs)) + tuple(coeffs)
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` members drawn uniformly from the box, as a float array ``(n, degree+1)``.

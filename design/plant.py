@@ -53,14 +53,30 @@ class IntervalPlant:
     ----------
     num, den : IntervalPoly
         Numerator and denominator families, descending powers of s. The plant
-        must be proper (``deg N <= deg D``); the numerator's leading interval
-        must exclude 0 (so the relative degree is the same for every member),
-        as must the denominator's.
+        must be proper for every member: the numerator's formal degree is at
+        most the denominator's (``deg N <= deg D``). The denominator's leading
+        interval must exclude 0, so every member has the same order. The
+        numerator's leading interval may contain 0 (build it with
+        ``leading_may_vanish=True``): the plant's zero then moves through
+        infinity inside the box and members with a zero leading coefficient
+        have a higher relative degree — still a proper family. The
+        closed-loop verifier decides such families exactly (it needs the
+        closed-loop polynomial's degree, not the numerator's, to be constant).
 
     Raises
     ------
     ImproperPlantError
         If ``deg N > deg D``.
+    IntervalError
+        If the denominator's leading interval contains 0 (``plant.den[0]``).
+
+    Notes
+    -----
+    Relative degree: :attr:`relative_degree` is the nominal model's (the box
+    centre's), the model the DOB's nominal ``Pn`` and the sliding-mode
+    equivalent control are built on by default; it is every member's when
+    :attr:`relative_degree_invariant`. :attr:`relative_degree_range` gives the
+    smallest and largest relative degree over the box.
 
     Examples
     --------
@@ -77,6 +93,7 @@ class IntervalPlant:
     def __post_init__(self):
         if not isinstance(self.num, IntervalPoly) or not isinstance(self.den, IntervalPoly):
             raise DesignError("plant", "num and den must be IntervalPoly values")
+        self.den.require_degree_invariant("plant.den")
         if self.num.degree > self.den.degree:
             raise ImproperPlantError(
                 "plant.num",
@@ -112,7 +129,7 @@ class IntervalPlant:
         else:
             tol_num = tol_den = tolerance
         return cls(
-            IntervalPoly.from_nominal(num, tol_num, "plant.num"),
+            IntervalPoly.from_nominal(num, tol_num, "plant.num", leading_may_vanish=True),
             IntervalPoly.from_nominal(den, tol_den, "plant.den"),
         )
 
@@ -122,8 +139,16 @@ class IntervalPlant:
         num_bounds: Sequence[Sequence[object]],
         den_bounds: Sequence[Sequence[object]],
     ) -> "IntervalPlant":
-        """Family from explicit ``[[lower, upper], …]`` pairs, descending powers."""
-        return cls(_from_pairs(num_bounds, "plant.num_bounds"), _from_pairs(den_bounds, "plant.den_bounds"))
+        """Family from explicit ``[[lower, upper], …]`` pairs, descending powers.
+
+        Parameters
+        ----------
+        num_bounds, den_bounds : sequence of [lower, upper] pairs, or array of shape (n, 2)
+            Coefficient intervals, descending powers of s. The numerator's
+            leading interval may contain 0, the denominator's may not.
+        """
+        return cls(_from_pairs(num_bounds, "plant.num_bounds", leading_may_vanish=True),
+                   _from_pairs(den_bounds, "plant.den_bounds"))
 
     @classmethod
     def fixed(cls, num: Sequence[object], den: Sequence[object]) -> "IntervalPlant":
@@ -137,8 +162,32 @@ class IntervalPlant:
 
     @property
     def relative_degree(self) -> int:
-        """``deg D − deg N``, the same for every member."""
-        return self.den.degree - self.num.degree
+        """The nominal model's (box centre's) ``deg D − deg N``.
+
+        Every member's when :attr:`relative_degree_invariant`; otherwise see
+        :attr:`relative_degree_range`.
+        """
+        return self.nominal().relative_degree
+
+    @property
+    def relative_degree_invariant(self) -> bool:
+        """True if every member has the same relative degree (numerator's leading interval excludes 0)."""
+        return self.num.degree_invariant
+
+    @property
+    def relative_degree_range(self) -> tuple[int, int]:
+        """``(smallest, largest)`` relative degree over the box.
+
+        The smallest is ``deg D − deg N`` (formal degrees); the largest is
+        reached where the leading numerator coefficients whose intervals
+        contain 0 all vanish (``deg D`` if every numerator interval contains 0,
+        where the member ``N = 0`` has no relative degree).
+        """
+        k = 0
+        while k < len(self.num.lower) and self.num.lower[k] <= 0 <= self.num.upper[k]:
+            k += 1
+        smallest = self.den.degree - self.num.degree
+        return smallest, min(self.den.degree, smallest + k)
 
     def nominal(self) -> TransferFunction:
         """The centre of the coefficient box."""
@@ -194,16 +243,23 @@ class IntervalPlant:
         return controllable_canonical(tf)
 
 
-def _from_pairs(pairs: Sequence[Sequence[object]], field: str) -> IntervalPoly:
+def _from_pairs(pairs: Sequence[Sequence[object]], field: str, *, leading_may_vanish: bool = False) -> IntervalPoly:
+    if isinstance(pairs, np.ndarray):
+        if pairs.ndim != 2 or pairs.shape[1] != 2 or pairs.shape[0] == 0:
+            raise IntervalError(field, f"must be a non-empty list of [lower, upper] pairs (shape (n, 2)), "
+                                f"got an array of shape {pairs.shape}")
+        pairs = [tuple(row) for row in pairs]
     if isinstance(pairs, (str, bytes)) or not isinstance(pairs, Sequence) or not pairs:
         raise IntervalError(field, f"must be a non-empty list of [lower, upper] pairs, got {pairs!r}")
     lo, hi = [], []
     for i, pair in enumerate(pairs):
+        if isinstance(pair, np.ndarray) and pair.shape == (2,):
+            pair = tuple(pair)
         if isinstance(pair, (str, bytes)) or not isinstance(pair, Sequence) or len(pair) != 2:
             raise IntervalError(f"{field}[{i}]", f"must be a [lower, upper] pair, got {pair!r}")
         lo.append(pair[0])
         hi.append(pair[1])
-    return IntervalPoly(lo, hi, field)
+    return IntervalPoly(lo, hi, field, leading_may_vanish=leading_may_vanish)
 
 
 def _distinct(polys: dict[str, Poly]) -> list[tuple[str, Poly]]:

@@ -15,17 +15,18 @@ NaN, infinities and booleans are rejected.
 
 from __future__ import annotations
 
+import decimal
 import math
 import numbers
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Iterable, Sequence
+from typing import Sequence
 
 import numpy as np
 
 from .errors import InvalidCoefficientError
 
-__all__ = ["exact", "exact_tuple", "Poly"]
+__all__ = ["exact", "exact_tuple", "coefficient_sequence", "Poly"]
 
 
 def exact(value: object, field: str = "value") -> Fraction:
@@ -33,9 +34,10 @@ def exact(value: object, field: str = "value") -> Fraction:
 
     Parameters
     ----------
-    value : int, float, str, Fraction or numpy scalar
+    value : int, float, str, Fraction, Decimal, numpy scalar or 0-d numeric array
         The number. Floats are read through their shortest decimal
         representation (``repr``); strings as decimal or ``p/q`` literals.
+        Booleans, None, complex numbers and sequences are refused.
     field : str
         Name used in the error message.
 
@@ -55,6 +57,8 @@ def exact(value: object, field: str = "value") -> Fraction:
     >>> exact("3/7")
     Fraction(3, 7)
     """
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
+        value = value[()]  # a 0-d numeric array is a scalar
     if isinstance(value, (bool, np.bool_)):
         raise InvalidCoefficientError(field, f"must be a finite real number, got {value!r}")
     if isinstance(value, Fraction):
@@ -66,6 +70,10 @@ def exact(value: object, field: str = "value") -> Fraction:
         if not math.isfinite(as_float):
             raise InvalidCoefficientError(field, f"must be a finite real number, got {as_float!r}")
         return Fraction(repr(as_float))
+    if isinstance(value, decimal.Decimal):
+        if not value.is_finite():
+            raise InvalidCoefficientError(field, f"must be a finite real number, got {value!r}")
+        return Fraction(value)
     if isinstance(value, str):
         try:
             result = Fraction(value.strip())
@@ -77,11 +85,86 @@ def exact(value: object, field: str = "value") -> Fraction:
     raise InvalidCoefficientError(field, f"must be a finite real number, got {value!r}")
 
 
-def exact_tuple(values: Iterable[object], field: str = "coefficients") -> tuple[Fraction, ...]:
-    """Convert a sequence of numbers with :func:`exact`, naming the index on error."""
-    if isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
-        raise InvalidCoefficientError(field, f"must be a list of numbers, got {values!r}")
-    return tuple(exact(v, f"{field}[{i}]") for i, v in enumerate(values))
+def _describe(value: object) -> str:
+    """Short description of a rejected argument for error messages."""
+    if isinstance(value, np.ndarray):
+        return f"a {value.ndim}-d array of shape {value.shape}"
+    text = repr(value)
+    if len(text) > 60:
+        text = text[:57] + "..."
+    return f"{type(value).__name__} {text}"
+
+
+def coefficient_sequence(values: object, field: str = "coefficients") -> tuple[object, ...]:
+    """Check that ``values`` is a one-dimensional sequence and return its items.
+
+    The one shared argument check of dobsmc for "a list of numbers" (used by
+    :func:`exact_tuple`, hence by :class:`Poly`, the interval polynomials and
+    the verifier): lists, tuples, 1-d arrays, ranges and :class:`Poly` (its
+    coefficients) are accepted; None, numbers, 0-d and multi-dimensional
+    arrays, strings, bytes, mappings, sets, iterators and nested sequences
+    are refused with an error naming ``field``.
+
+    Parameters
+    ----------
+    values : object
+        The argument to check.
+    field : str
+        Name of the argument in error messages.
+
+    Returns
+    -------
+    tuple
+        The items, unconverted.
+
+    Raises
+    ------
+    InvalidCoefficientError
+        Naming ``field``, what was received and what is allowed.
+
+    Examples
+    --------
+    >>> coefficient_sequence(np.array([1.0, 2.0]), "den")
+    (np.float64(1.0), np.float64(2.0))
+    >>> coefficient_sequence(np.array(3.0), "coeffs")
+    Traceback (most recent call last):
+    ...
+    design.errors.InvalidCoefficientError: coeffs: must be a 1-d sequence of numbers (a list, tuple or 1-d array, descending powers of s), got a 0-d array of shape ()
+    """
+    allowed = "must be a 1-d sequence of numbers (a list, tuple or 1-d array, descending powers of s)"
+    if isinstance(values, Poly):
+        return values.coeffs
+    if isinstance(values, np.ndarray):
+        if values.ndim != 1:
+            raise InvalidCoefficientError(field, f"{allowed}, got {_describe(values)}")
+        return tuple(values)
+    if isinstance(values, (list, tuple, range)):
+        items = tuple(values)
+        for i, item in enumerate(items):
+            if isinstance(item, (list, tuple, range, np.ndarray, Poly)):
+                raise InvalidCoefficientError(
+                    f"{field}[{i}]", f"must be a number ({field} is one polynomial, a 1-d sequence), "
+                    f"got {_describe(item)}"
+                )
+        return items
+    raise InvalidCoefficientError(field, f"{allowed}, got {_describe(values)}")
+
+
+def exact_tuple(values: object, field: str = "coefficients") -> tuple[Fraction, ...]:
+    """Convert a sequence of numbers with :func:`exact`, naming the index on error.
+
+    Parameters
+    ----------
+    values : sequence of numbers
+        Checked by :func:`coefficient_sequence` (a 1-d list, tuple or array).
+    field : str
+        Name used in error messages; ``field[i]`` for an entry.
+
+    Returns
+    -------
+    tuple of Fraction
+    """
+    return tuple(exact(v, f"{field}[{i}]") for i, v in enumerate(coefficient_sequence(values, field)))
 
 
 def _strip(coeffs: tuple[Fraction, ...]) -> tuple[Fraction, ...]:

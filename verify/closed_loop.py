@@ -556,8 +556,46 @@ class ClosedLoop:
     leading_bounds: tuple[Fraction, Fraction]
 
     def delta(self, num: Poly, den: Poly) -> Poly:
-        """δ for one member ``num/den`` of the family."""
+        """δ for one member ``num/den`` of the family.
+
+        Parameters
+        ----------
+        num, den : Poly
+            The member's numerator and denominator, descending powers of s.
+        """
         return self.F1 * den + self.F2 * num
+
+    def degree_invariance(self) -> str:
+        """Why δ has the same degree for every member — the hypothesis of the
+        generalized Kharitonov theorem — in one sentence (for certificates).
+
+        Returns
+        -------
+        str
+        """
+        N, D = self.plant.num, self.plant.den
+        lo, hi = self.leading_bounds
+        top = f"its s^{self.degree} coefficient ranges over [{_show(lo)}, {_show(hi)}], which excludes 0"
+        num_top = not self.F2.is_zero and self.F2.degree + N.degree == self.degree
+        den_top = not self.F1.is_zero and self.F1.degree + D.degree == self.degree
+        if num_top and den_top:
+            how = (f"{top} (F1's leading coefficient {_show(self.F1.leading)} × D's leading coefficient "
+                   f"∈ [{_show(D.lower[0])}, {_show(D.upper[0])}] + F2's leading coefficient "
+                   f"{_show(self.F2.leading)} × N's leading coefficient ∈ [{_show(N.lower[0])}, {_show(N.upper[0])}])")
+        elif den_top:
+            how = (f"deg F2 + deg N = {self.F2.degree + N.degree if not self.F2.is_zero else '-∞'} < "
+                   f"deg F1 + deg D = {self.degree}, so N's leading coefficient does not reach δ's, and {top} "
+                   f"(F1's leading coefficient {_show(self.F1.leading)} × D's leading coefficient ∈ "
+                   f"[{_show(D.lower[0])}, {_show(D.upper[0])}])")
+        else:
+            how = top
+        text = f"the closed-loop polynomial δ = F1·D + F2·N has degree {self.degree} for every member: {how}"
+        if not N.degree_invariant:
+            rmin, rmax = self.plant.relative_degree_range
+            text = (f"the numerator's leading coefficient interval [{_show(N.lower[0])}, {_show(N.upper[0])}] "
+                    f"contains 0 (the plant's relative degree ranges over {rmin}…{rmax}; the theorem needs "
+                    f"degree invariance of δ, not of N); " + text)
+        return text
 
 
 def closed_loop(plant: IntervalPlant, controller: LinearController, *,
@@ -587,6 +625,13 @@ def closed_loop(plant: IntervalPlant, controller: LinearController, *,
     >>> L.delta(Poly([1]), Poly([1, 1]))
     Poly([1, 3, 1])
     """
+    if not isinstance(plant, IntervalPlant):
+        raise VerifyError("plant", f"must be a design.IntervalPlant, got {type(plant).__name__}")
+    if not isinstance(controller, LinearController):
+        raise VerifyError("controller", f"must be a verify.LinearController (see pid, transfer_function), "
+                          f"got {type(controller).__name__}")
+    if dob is not None and not isinstance(dob, DisturbanceObserver):
+        raise VerifyError("dob", f"must be None or a verify.DisturbanceObserver, got {type(dob).__name__}")
     Nc, Dc = controller.num, controller.den
     if dob is None:
         F1, F2 = Dc, Nc
@@ -596,6 +641,17 @@ def closed_loop(plant: IntervalPlant, controller: LinearController, *,
     if F1.is_zero:
         raise VerifyError("dob.q_num", "Q = 1 makes F1 = 0; the DOB loop is not defined")
     degree, lo, hi = _leading_range(F1, plant.den, F2, plant.num)
+    if lo <= 0 <= hi and not plant.num.degree_invariant and not F2.is_zero \
+            and F2.degree + plant.num.degree == degree:
+        N = plant.num
+        raise VerifyError(
+            "plant.num_bounds[0]",
+            f"the numerator's leading coefficient interval [{_show(N.lower[0])}, {_show(N.upper[0])}] contains 0 "
+            f"and reaches the closed-loop polynomial's leading coefficient (s^{degree}), which then ranges over "
+            f"[{_show(lo)}, {_show(hi)}] and vanishes for some plant of the box: the loop is ill-posed there "
+            "(1 + P·C = 0 at s = ∞, the closed-loop degree drops); the degree of δ must be constant over "
+            "the family (generalized Kharitonov theorem)",
+        )
     if lo <= 0 <= hi:
         raise VerifyError(
             "controller",
@@ -619,6 +675,11 @@ def _leading_range(F1: Poly, D: IntervalPoly, F2: Poly, N: IntervalPoly) -> tupl
             lo += min(f * a, f * b)
             hi += max(f * a, f * b)
     return degree, lo, hi
+
+
+def _show(x: Fraction) -> str:
+    """Short decimal rendering of an exact number for reasons."""
+    return str(x.numerator) if x.denominator == 1 else f"{float(x):g}"
 
 
 def shift(poly: Poly, margin: object) -> Poly:

@@ -20,6 +20,7 @@ import numpy as np
 from design.polynomial import Poly, exact
 
 from .closed_loop import ClosedLoop, shift
+from .errors import VerifyError
 from .roots import max_real_root
 from .routh import is_hurwitz
 
@@ -112,16 +113,26 @@ def falsify(loop: ClosedLoop, *, samples: int, seed: int, margin: object = 0,
     -------
     Falsification
     """
-    if samples < 0:
-        raise ValueError(f"samples must be >= 0, got {samples}")
+    if not isinstance(loop, ClosedLoop):
+        raise VerifyError("loop", f"must be a verify.ClosedLoop (see verify.closed_loop), got {type(loop).__name__}")
+    for name, value in (("samples", samples), ("seed", seed)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+            raise VerifyError(name, f"must be an integer >= 0, got {value!r}")
+    if isinstance(edge_fraction, bool) or not isinstance(edge_fraction, (int, float)) \
+            or not 0 <= edge_fraction <= 1:
+        raise VerifyError("edge_fraction", f"must be a number in [0, 1], got {edge_fraction!r}")
     alpha = exact(margin, "margin")
     plant = loop.plant
     rng = np.random.default_rng(seed)
+    # Kharitonov polynomials of a numerator whose leading interval contains 0 may
+    # have a zero leading coefficient: every row is padded to the formal degree.
+    num_row = lambda p: np.array([float(c) for c in plant.num.padded(p)])
+    den_row = lambda p: np.array([float(c) for c in plant.den.padded(p)])
     nums, dens, sources = [], [], []
     for nl, n in plant.num.kharitonov().items():
         for dl, d in plant.den.kharitonov().items():
-            nums.append(n.to_float())
-            dens.append(d.to_float())
+            nums.append(num_row(n))
+            dens.append(den_row(d))
             sources.append(f"vertex N:{nl}/D:{dl}")
     n_edge = int(samples * edge_fraction)
     kn, kd = plant.num.kharitonov(), plant.den.kharitonov()
@@ -130,13 +141,13 @@ def falsify(loop: ClosedLoop, *, samples: int, seed: int, margin: object = 0,
         lam = rng.random()
         if rng.random() < 0.5:
             a, b = ed[rng.integers(4)]
-            nums.append(list(kn.values())[rng.integers(4)].to_float())
-            dens.append((1 - lam) * a.to_float() + lam * b.to_float())
+            nums.append(num_row(list(kn.values())[rng.integers(4)]))
+            dens.append((1 - lam) * den_row(a) + lam * den_row(b))
             sources.append("edge of D")
         else:
             a, b = en[rng.integers(4)]
-            nums.append((1 - lam) * a.to_float() + lam * b.to_float())
-            dens.append(list(kd.values())[rng.integers(4)].to_float())
+            nums.append((1 - lam) * num_row(a) + lam * num_row(b))
+            dens.append(den_row(list(kd.values())[rng.integers(4)]))
             sources.append("edge of N")
     inner_n, inner_d = plant.sample(rng, samples - n_edge)
     nums += list(inner_n)

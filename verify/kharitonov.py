@@ -112,9 +112,13 @@ def interval_hurwitz(
     ------
     design.errors.IntervalError
         For inconsistent bounds (lower > upper, lengths differ, leading
-        interval containing 0), naming the coefficient index and bounds.
+        interval containing 0 — also for an IntervalPoly built with
+        ``leading_may_vanish=True``: the theorem needs a constant degree),
+        naming the coefficient index and bounds.
+    design.errors.InvalidCoefficientError
+        If bounds are not 1-d sequences of finite numbers (naming the argument).
     VerifyError
-        If ``upper`` is missing with bounds or given with a family.
+        If ``lower`` is None, or ``upper`` is missing with bounds or given with a family.
 
     Examples
     --------
@@ -128,9 +132,17 @@ def interval_hurwitz(
         if upper is not None:
             raise VerifyError("upper", "must be omitted when an IntervalPoly is given")
         family = lower
+        # Kharitonov's theorem needs every member to have the same degree
+        family.require_degree_invariant(field)
     else:
+        if lower is None:
+            raise VerifyError(
+                "lower", "is required: give an IntervalPoly, or lower and upper bounds "
+                "(1-d sequences of numbers, descending powers of s)")
         if upper is None:
-            raise VerifyError("upper", "is required when lower bounds are given")
+            raise VerifyError(
+                "upper", "is required when lower bounds are given (a 1-d sequence of numbers, "
+                "descending powers of s, as long as lower)")
         family = IntervalPoly(lower, upper, field)
     polynomials = family.kharitonov()
     verdicts = {name: is_hurwitz(poly, f"{field}.{name}") for name, poly in polynomials.items()}

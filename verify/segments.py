@@ -3,7 +3,10 @@
 **Theorem** (Chapellat & Bhattacharyya, 1989; Bhattacharyya, Chapellat &
 Keel, *Robust Control: The Parametric Approach*, 1995, Thm. 7.1). Let
 ``δ(s) = F1(s)·D(s) + F2(s)·N(s)`` with fixed real ``F1, F2`` and
-independent interval polynomials ``D, N``, of constant degree over the box.
+independent interval polynomials ``D, N``, such that ``δ`` has constant
+degree over the box (degree invariance of ``δ`` — its leading coefficient's
+interval excludes 0; ``N`` itself may lose degree, e.g. a numerator whose
+leading interval contains 0, see :meth:`verify.closed_loop.ClosedLoop.degree_invariance`).
 Every member is Hurwitz iff the 32 *generalized Kharitonov segments*
 
     ``F1·K_i(D) + F2·E_j(N)``  and  ``F1·E_j(D) + F2·K_i(N)``
@@ -48,6 +51,7 @@ from design.plant import IntervalPlant
 from design.polynomial import Poly, exact
 
 from .closed_loop import ClosedLoop, shift
+from .errors import VerifyError
 from .routh import is_hurwitz
 from .roots import max_real_root
 from .verdict import Verdict
@@ -151,9 +155,10 @@ def segment_hurwitz(p0: Poly, p1: Poly) -> SegmentDecision:
 
     Parameters
     ----------
-    p0, p1 : Poly
+    p0, p1 : Poly or sequence of numbers
         Endpoints, descending powers of s. The caller guarantees that every
-        member has the same degree (degree invariance); it is checked again.
+        member has the same degree (degree invariance); it is checked again
+        (same degree and leading sign at both ends, otherwise undecided).
 
     Returns
     -------
@@ -167,6 +172,10 @@ def segment_hurwitz(p0: Poly, p1: Poly) -> SegmentDecision:
     >>> d.hurwitz, 0 < d.unstable_lambda < 1
     (False, True)
     """
+    p0 = p0 if isinstance(p0, Poly) else Poly(p0, "p0")
+    p1 = p1 if isinstance(p1, Poly) else Poly(p1, "p1")
+    if p0.is_zero or p1.is_zero:
+        raise VerifyError("p0" if p0.is_zero else "p1", "is the zero polynomial; stability is undefined for it")
     if p0.degree != p1.degree or p0.leading * p1.leading <= 0:
         return SegmentDecision(None, "endpoints differ in degree or leading sign; degree may drop")
     if not is_hurwitz(p0):
@@ -307,7 +316,17 @@ def generalized_kharitonov_segments(plant: IntervalPlant) -> tuple[Segment, ...]
     tuple of Segment
         ``D:Ka-Kb / N:Ki`` (D along an edge) and ``D:Ki / N:Ka-Kb``; a
         segment whose two ends coincide is still listed (it is a vertex).
+        A Kharitonov polynomial of ``N`` may have a zero leading coefficient
+        (a numerator whose leading interval contains 0); it is a member of
+        the box all the same.
+
+    Parameters
+    ----------
+    plant : IntervalPlant
+        The plant family.
     """
+    if not isinstance(plant, IntervalPlant):
+        raise VerifyError("plant", f"must be a design.IntervalPlant, got {type(plant).__name__}")
     KN, KD = plant.num.kharitonov(), plant.den.kharitonov()
     EN, ED = plant.num.kharitonov_edges(), plant.den.kharitonov_edges()
     raw: list[Segment] = []
@@ -374,9 +393,13 @@ def decide_segments(loop: ClosedLoop, *, margin: object = 0, samples_per_segment
     -------
     SegmentAnalysis
     """
+    if not isinstance(loop, ClosedLoop):
+        raise VerifyError("loop", f"must be a verify.ClosedLoop (see verify.closed_loop), got {type(loop).__name__}")
+    if isinstance(samples_per_segment, bool) or not isinstance(samples_per_segment, int) or samples_per_segment < 2:
+        raise VerifyError("samples_per_segment", f"must be an integer >= 2, got {samples_per_segment!r}")
     alpha = exact(margin, "margin")
     if alpha < 0:
-        raise ValueError(f"margin must be >= 0, got {margin!r}")
+        raise VerifyError("margin", f"must be >= 0, got {margin!r}")
     plant = loop.plant
     if alpha == 0:
         segments = generalized_kharitonov_segments(plant)
@@ -419,6 +442,11 @@ def decide_segments(loop: ClosedLoop, *, margin: object = 0, samples_per_segment
     elif undecided:
         verdict, reason = Verdict.NOT_CERTIFIED, f"undecided segments: {'; '.join(undecided)}"
     else:
-        verdict, reason = Verdict.CERTIFIED, f"all {len(results)} distinct segments Hurwitz"
+        theorem = ("generalized Kharitonov theorem" if alpha == 0 else "edge theorem (δ(s − α) keeps δ's "
+                   "leading coefficient)")
+        verdict, reason = Verdict.CERTIFIED, (
+            f"all {len(results)} distinct segments Hurwitz; the {theorem} applies: F1 = {loop.F1} and "
+            f"F2 = {loop.F2} are fixed, D and N independent interval polynomials, and "
+            f"{loop.degree_invariance()}")
     return SegmentAnalysis(verdict, method, reason, tuple(vertices), vertices_pass, tuple(results),
                            counterexample, worst)
