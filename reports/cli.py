@@ -7,11 +7,20 @@ stderr and exits with code 2, never a traceback.
 Commands (see DESIGN.md): ``study``, ``derive``, ``synth``, ``simulate``,
 ``verify``, ``check``. ``synth`` validates its input and then reports that it
 is not built yet (exit 2).
+
+Output folders (:mod:`reports.outputs`): ``study``, ``simulate`` and
+``verify`` write into ``--out DIR`` or, without it, ``./dobsmc-out``, and name
+the folder on stdout (``wrote DIR: ...``; ``"out"`` and ``"files"`` with
+``--json``). ``derive`` and ``check`` write nothing. SIGTERM, SIGINT (and
+SIGHUP) become an exception in the main thread, so a run stopped by one
+removes its temporary files and leaves only complete files; it prints one
+line ``error: interrupted by SIGTERM`` and exits with 128 + the signal number.
 """
 
 from __future__ import annotations
 
 import json
+import signal
 import sys
 import tomllib
 from pathlib import Path
@@ -19,9 +28,10 @@ from typing import Any, Callable, NoReturn, Optional
 
 import typer
 
+from .outputs import output_dir
 from .study import Study, load_study
 
-__all__ = ["app", "main"]
+__all__ = ["app", "main", "Interrupted"]
 
 #: Exit code for bad input (and for a command not built yet).
 EXIT_BAD_INPUT = 2
@@ -36,6 +46,8 @@ app = typer.Typer(
 
 STUDY_ARG = typer.Argument(..., metavar="STUDY.toml", help="Study file (TOML).", show_default=False)
 JSON_OPT = typer.Option(False, "--json", help="Print one JSON object instead of text.")
+OUT_HELP = ("Output folder (created if needed; default ./dobsmc-out). The files an earlier dobsmc run "
+            "wrote there are removed; other files are left alone.")
 
 
 def _fail(message: object) -> NoReturn:
@@ -58,7 +70,7 @@ def _run(command: Callable[..., tuple[int, str]], target: Optional[Path], **kwar
     try:
         code, text = command(**kwargs)
     except OSError as e:
-        _fail(f"cannot write to {target}: {e.strerror or e}")
+        _fail(f"cannot write {e.filename or target}: {e.strerror or e}")
     except (ValueError, TypeError) as e:
         _fail(e)
     typer.echo(text)
@@ -73,15 +85,18 @@ def _not_built(command: str) -> NoReturn:
 @app.command()
 def study(
     path: Path = STUDY_ARG,
-    out: Optional[Path] = typer.Option(
-        None, "--out", metavar="DIR", help="Directory for the outputs (created if needed)."
-    ),
+    out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False),
     as_json: bool = JSON_OPT,
 ) -> None:
-    """Run the whole flow: summary, certificates and simulation of every controller."""
+    """Run the whole flow: summary, certificates and simulation of every controller.
+
+    Writes results.json, certificate.json, trajectories.npz, metrics.csv and
+    metrics.json into --out DIR, or ./dobsmc-out without it, and names the
+    folder on the last line (in "out" and "files" with --json).
+    """
     from .study_cmd import run_study
 
-    _run(run_study, out, study=_load(path), out=out, as_json=as_json,
+    _run(run_study, output_dir(out), study=_load(path), out=out, as_json=as_json,
          progress=not as_json and sys.stderr.isatty())
 
 
@@ -112,16 +127,19 @@ def synth(path: Path = STUDY_ARG, as_json: bool = JSON_OPT) -> None:
 @app.command()
 def simulate(
     path: Path = STUDY_ARG,
-    out: Optional[Path] = typer.Option(
-        None, "--out", metavar="DIR", help="Directory for trajectories and metrics (default STUDY-simulation)."
-    ),
+    out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False),
     as_json: bool = JSON_OPT,
     csv: bool = typer.Option(False, "--csv", help="Write trajectories as CSV instead of NPZ."),
 ) -> None:
-    """Simulate every controller under every disturbance; trajectories and metrics."""
+    """Simulate every controller under every disturbance; trajectories and metrics.
+
+    Writes trajectories.npz (or trajectories.csv and runs.json), metrics.csv
+    and metrics.json into --out DIR, or ./dobsmc-out without it, and names the
+    folder on the last line (in "out" and "files" with --json).
+    """
     from .simulate_cmd import run_simulate
 
-    _run(run_simulate, out, study=_load(path), out=out, as_json=as_json, csv=csv,
+    _run(run_simulate, output_dir(out), study=_load(path), out=out, as_json=as_json, csv=csv,
          progress=not as_json and sys.stderr.isatty())
 
 
@@ -129,24 +147,29 @@ def simulate(
 def verify(
     path: Path = STUDY_ARG,
     as_json: bool = JSON_OPT,
-    out: Optional[Path] = typer.Option(
-        None, "--out", metavar="DIR", help="Directory for certificate.json (created if needed)."
-    ),
+    out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False),
     lyapunov: bool = typer.Option(False, "--lyapunov", help="Also search common quadratic Lyapunov functions."),
 ) -> None:
-    """Certify every fully specified controller over the whole plant family."""
+    """Certify every fully specified controller over the whole plant family.
+
+    Writes certificate.json into --out DIR, or ./dobsmc-out without it, and
+    names the folder on the last line (in "out" and "files" with --json).
+    """
     from .verify_cmd import run_verify
 
-    _run(run_verify, out, study=_load(path), as_json=as_json, out=out, lyapunov=lyapunov)
+    _run(run_verify, output_dir(out), study=_load(path), as_json=as_json, out=out, lyapunov=lyapunov)
 
 
 def _read_certificate(path: Path) -> dict[str, Any]:
+    """The parsed certificate, or exit 2 with one line (unreadable, not bounded finite JSON, not an object)."""
+    from verify.certificate import CertificateUnreadable, load_certificate
+
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = load_certificate(path)
     except OSError as e:
         _fail(f"cannot read {path}: {e.strerror or e}")
-    except (ValueError, TypeError) as e:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
-        _fail(f"{path}: not a JSON certificate: {e}")
+    except CertificateUnreadable as e:
+        _fail(f"{path}: unreadable certificate: {str(e)[:300]}")
     if not isinstance(data, dict):
         _fail(f"{path}: a certificate must be a JSON object, got {type(data).__name__}")
     return data
@@ -159,21 +182,88 @@ def check(
     ),
     as_json: bool = JSON_OPT,
 ) -> None:
-    """Re-verify a certificate file from its own contents."""
+    """Re-verify a certificate file from its own contents (0 valid, 1 invalid, 2 unreadable)."""
     from .verify_cmd import run_check
 
-    _read_certificate(certificate)
-    code, text = run_check(certificate, as_json=as_json)
+    document = _read_certificate(certificate)
+    code, text = run_check(certificate, as_json=as_json, document=document)
     typer.echo(text)
     raise typer.Exit(code)
 
 
+class Interrupted(BaseException):
+    """A termination signal, raised in the main thread so that ``finally`` blocks clean up.
+
+    A ``BaseException`` (like ``KeyboardInterrupt``), so that no
+    ``except Exception`` swallows it.
+
+    Parameters
+    ----------
+    signum : int
+        The signal number.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = int(signum)
+
+    @property
+    def name(self) -> str:
+        """The signal's name (``"SIGTERM"``)."""
+        try:
+            return signal.Signals(self.signum).name
+        except ValueError:
+            return f"signal {self.signum}"
+
+
+#: The signals turned into :class:`Interrupted` while the command line runs.
+INTERRUPT_SIGNALS = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGINT", "SIGHUP") if hasattr(signal, name))
+
+
+def _install_signal_handlers() -> dict:
+    """Raise :class:`Interrupted` on the first termination signal; ignore repeats during clean-up."""
+    state = {"raised": False}
+
+    def handler(signum, frame) -> None:
+        if state["raised"]:
+            return
+        state["raised"] = True
+        raise Interrupted(signum)
+
+    previous = {}
+    for signum in INTERRUPT_SIGNALS:
+        try:
+            previous[signum] = signal.signal(signum, handler)
+        except (ValueError, OSError):  # not the main thread, or not settable here
+            pass
+    return previous
+
+
 def main(argv: Optional[list[str]] = None) -> None:
     """Entry point of the ``dobsmc`` console script.
+
+    A SIGTERM, SIGINT or SIGHUP stops the command: its temporary files are
+    removed (complete files stay), one line ``error: interrupted by SIGNAL``
+    goes to stderr, and the exit code is 128 + the signal number.
 
     Parameters
     ----------
     argv : list of str, optional
         Arguments without the program name; default ``sys.argv[1:]``.
     """
-    app(args=sys.argv[1:] if argv is None else argv, prog_name="dobsmc")
+    previous = _install_signal_handlers()
+    try:
+        app(args=sys.argv[1:] if argv is None else argv, prog_name="dobsmc")
+    except Interrupted as e:
+        try:
+            typer.echo(f"error: interrupted by {e.name}", err=True)
+        except (OSError, ValueError):
+            pass
+        sys.exit(128 + e.signum)
+    finally:
+        for signum, old in previous.items():
+            if old is not None:
+                try:
+                    signal.signal(signum, old)
+                except (ValueError, OSError):
+                    pass

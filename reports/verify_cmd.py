@@ -18,9 +18,10 @@
    is not certified, with the reason, otherwise. Sliding-mode laws with a
    boundary layer get the linear loop inside the layer and, with a declared
    region, the reaching condition outside it.
-3. With ``--out DIR`` one file ``DIR/certificate.json`` holds the
-   certificates of all controllers (:mod:`verify.certificate`); without
-   ``--out`` nothing is written.
+3. One file ``DIR/certificate.json`` holds the certificates of all
+   controllers (:mod:`verify.certificate`), in ``--out DIR`` or, without it,
+   ``./dobsmc-out`` (:mod:`reports.outputs`: atomic, and the files of an
+   earlier dobsmc run in that folder are removed).
 4. ``--lyapunov`` also searches a common quadratic Lyapunov function per
    controller (``lmi_margin`` of ``[verification]``; about a second each);
    it is supplementary — the verdict comes from the exact segment decision,
@@ -54,6 +55,7 @@ from verify.closed_loop import (
 from verify.errors import VerifyError
 
 from .errors import StudyError
+from .outputs import OutputFolder, output_dir
 from .study import ControllerSpec, Study
 
 __all__ = ["ControllerVerification", "dob_from_spec", "reaching_from_spec", "verify_study", "verify_json",
@@ -123,7 +125,12 @@ def reaching_from_spec(spec: ControllerSpec, plant: IntervalPlant, dob: bool) ->
 
     A reaching condition is checked when the controller declares its
     operating region: ``eta`` and ``output_bounds`` (and ``error_bound`` for
-    the PID surface), with ``d_max`` (default 0) the bound of ``|d|``.
+    the PID surface), with ``d_max`` (default 0) the bound of ``|d|``. The
+    controller's ``u_max`` and ``lpf_tau`` go into the spec (the certificate
+    is of the controller as declared: saturation proved harmless or the
+    claim refused; a low-pass filter refused). A numerator that is not a
+    constant, or whose high-frequency gain changes sign over the box, gives
+    the reason instead.
 
     Parameters
     ----------
@@ -148,6 +155,15 @@ def reaching_from_spec(spec: ControllerSpec, plant: IntervalPlant, dob: bool) ->
     if spec.type == "msmc":
         return ("the reaching condition is decided for sign and sat switching; M-SMC's smooth switching "
                 "never reaches ±1, so its reaching rate needs a declared reach level the schema does not have")
+    if plant.num.degree != 0:
+        return (f"the reaching condition is derived for a constant numerator (relative degree = order); this "
+                f"plant's numerator has degree {plant.num.degree}")
+    b_lo, b_hi = plant.num.lower[0], plant.num.upper[0]
+    a_lo = plant.den.lower[0]
+    if b_lo <= 0 <= b_hi or (b_lo > 0) != (a_lo > 0):
+        return (f"the high-frequency gain b/a_n (b in [{float(b_lo):g}, {float(b_hi):g}]) "
+                + ("changes sign over the box" if b_lo <= 0 <= b_hi else "is negative over the box")
+                + "; the reaching condition needs one known control direction b/a_n > 0")
     if spec.type == "smc":
         surface, integral = (1, *p["c"]), 0
         switching, layer, gain = "sign", None, p["k"]
@@ -159,7 +175,7 @@ def reaching_from_spec(spec: ControllerSpec, plant: IntervalPlant, dob: bool) ->
         switching, layer, gain = "sat", p["phi"], p["k_sw"]
     return ReachingSpec(surface, integral, gain, p.get("d_max") or 0, p["eta"], p["output_bounds"],
                         error_bound=p.get("error_bound"), switching=switching, boundary_layer=layer,
-                        initial_surface=p.get("initial_surface"))
+                        initial_surface=p.get("initial_surface"), u_max=spec.u_max, lpf_tau=spec.lpf_tau)
 
 
 def _linear(spec: ControllerSpec, plant: IntervalPlant) -> LinearController | str | None:
@@ -366,7 +382,10 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
     as_json : bool
         Print the JSON object instead of text.
     out : Path or None
-        Directory for ``certificate.json`` (created if needed).
+        Directory for ``certificate.json`` (created if needed); None is
+        :data:`reports.outputs.DEFAULT_OUT` (``./dobsmc-out``). Files an
+        earlier dobsmc run left there are removed
+        (:class:`reports.outputs.OutputFolder`).
     lyapunov : bool
         Also search Lyapunov certificates.
 
@@ -383,10 +402,14 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
         If ``out`` cannot be written.
     """
     results = verify_study(study, lyapunov=lyapunov)
-    if out is not None:
-        write_study_certificate(out, study, results)
+    folder_path = output_dir(out)
+    with OutputFolder(folder_path, command="verify", study=study.name) as folder:
+        path = write_study_certificate(folder, study, results)
     data = verification_report(study, results)
-    text = json.dumps(data, indent=2) if as_json else "\n".join(verification_lines(study, results))
+    if as_json:
+        text = json.dumps({**data, "out": str(folder_path), "files": [str(path)]}, indent=2)
+    else:
+        text = "\n".join(verification_lines(study, results) + [f"wrote {folder_path}: {path.name}"])
     code = EXIT_OK if all(r.certified for r in results) else EXIT_NOT_CERTIFIED
     return code, text
 
@@ -420,46 +443,58 @@ def verification_lines(study: Study, results: tuple[ControllerVerification, ...]
     return _text(results) + [f"note: {n}" for n in _notes(study)]
 
 
-def write_study_certificate(out: Path, study: Study, results: tuple[ControllerVerification, ...]) -> Path:
-    """Write ``out/certificate.json`` (one file, every controller); return its path.
+def write_study_certificate(folder: OutputFolder, study: Study, results: tuple[ControllerVerification, ...]) -> Path:
+    """Write ``certificate.json`` (one file, every controller) atomically into an open output folder.
 
     Parameters
     ----------
-    out : Path
-        Directory, created if needed.
+    folder : reports.outputs.OutputFolder
+        Inside its ``with`` block.
     study : Study
     results : tuple of ControllerVerification
+
+    Returns
+    -------
+    Path
+        The certificate's path.
     """
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / "certificate.json"
-    write_certificate_file(path, _document(study, results))
-    return path
+    document = _document(study, results)
+    return folder.write_path("certificate.json", lambda tmp: write_certificate_file(tmp, document))
 
 
-def run_check(path: Path, *, as_json: bool) -> tuple[int, str]:
+def run_check(path: Path, *, as_json: bool, document: dict | None = None) -> tuple[int, str]:
     """Run ``dobsmc check`` on a certificate file.
 
     Parameters
     ----------
     path : Path
+        The file (read with :func:`verify.certificate.load_certificate` unless
+        ``document`` is given).
     as_json : bool
+        Print ``{"valid", "problems", "checked"}`` instead of text.
+    document : dict, optional
+        The file's parsed contents, when the caller has read it already.
 
     Returns
     -------
     (int, str)
-        Exit code (0 valid, 1 invalid) and the text to print.
+        Exit code (0 valid, 1 invalid) and the text to print; every problem is
+        one line.
 
     Raises
     ------
     OSError, ValueError
-        Unreadable file or not JSON (the caller maps them to exit 2).
+        Unreadable file or not bounded, finite JSON
+        (:class:`verify.certificate.CertificateUnreadable`; the caller maps
+        them to exit 2).
     """
-    result = check_certificate(path)
+    result = check_certificate(path if document is None else document)
+    problems = [" ".join(p.split()) for p in result.problems]
     if as_json:
-        text = json.dumps({"valid": result.valid, "problems": list(result.problems),
+        text = json.dumps({"valid": result.valid, "problems": problems,
                            "checked": list(result.checked)}, indent=2)
     else:
         head = "valid" if result.valid else "INVALID"
         text = "\n".join([f"{path}: {head}", *(f"  {c}" for c in result.checked),
-                          *(f"  problem: {p}" for p in result.problems)])
+                          *(f"  problem: {p}" for p in problems)])
     return (EXIT_OK if result.valid else EXIT_NOT_CERTIFIED), text

@@ -61,6 +61,10 @@ class ReachingSpec:
         ``φ`` for ``"sat"``.
     initial_surface : number, optional
         ``|S(0)|`` for the reaching-time bound.
+    u_max : number, optional
+        The controller's actuator limit ``|u| <= u_max``.
+    lpf_tau : number, optional
+        The controller's low-pass filter time constant on ``u``.
     """
 
     surface: tuple[Fraction, ...]
@@ -73,9 +77,11 @@ class ReachingSpec:
     switching: str = "sign"
     boundary_layer: Fraction | None = None
     initial_surface: Fraction | None = None
+    u_max: Fraction | None = None
+    lpf_tau: Fraction | None = None
 
     def __init__(self, surface, integral, switching_gain, d_max, eta, output_bounds, error_bound=None,
-                 switching="sign", boundary_layer=None, initial_surface=None):
+                 switching="sign", boundary_layer=None, initial_surface=None, u_max=None, lpf_tau=None):
         opt = lambda v, f: None if v is None else exact(v, f)
         object.__setattr__(self, "surface", exact_tuple(surface, "reaching.surface"))
         object.__setattr__(self, "integral", exact(integral, "reaching.integral"))
@@ -89,6 +95,8 @@ class ReachingSpec:
         object.__setattr__(self, "switching", switching)
         object.__setattr__(self, "boundary_layer", opt(boundary_layer, "reaching.boundary_layer"))
         object.__setattr__(self, "initial_surface", opt(initial_surface, "reaching.initial_surface"))
+        object.__setattr__(self, "u_max", opt(u_max, "reaching.u_max"))
+        object.__setattr__(self, "lpf_tau", opt(lpf_tau, "reaching.lpf_tau"))
 
     def decide(self, plant: IntervalPlant):
         """Run :func:`verify.reaching.reaching_condition` on ``plant``.
@@ -106,7 +114,8 @@ class ReachingSpec:
         return reaching_condition(
             plant, SlidingSurface(self.surface, self.integral), switching_gain=self.switching_gain,
             d_max=self.d_max, eta=self.eta, region=OperatingRegion(self.output_bounds, self.error_bound),
-            initial_surface=self.initial_surface, switching=self.switching, boundary_layer=self.boundary_layer)
+            initial_surface=self.initial_surface, switching=self.switching, boundary_layer=self.boundary_layer,
+            u_max=self.u_max, lpf_tau=self.lpf_tau)
 
 
 @dataclass(frozen=True, slots=True)

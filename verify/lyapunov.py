@@ -29,6 +29,18 @@ found, the family may still be stable, and the verdict is
 The candidate ``P`` comes from the SDP adapter :mod:`verify.lmi_solver`; it
 is rounded to rationals, symmetrized exactly, and re-checked in exact
 arithmetic (:func:`check_lyapunov`) before a certificate is issued.
+
+What a certificate states
+-------------------------
+The vertices counted are those of the *normalized* box (``k`` uncertain
+normalized coefficients, ``2^k`` corners), not of the plant's own box: the
+normalized box contains every plant of the family, ``AᵀP + PA`` is affine on
+it, so the decrease proved at its corners holds for every plant.
+The LMI is homogeneous in ``P``, so ``P ≽ margin·I`` is met by rescaling
+``P`` and says nothing; the certificate reports the scale-free **decay rate**
+``γ`` instead: ``AᵢᵀP + PAᵢ + γP ≺ 0`` at every vertex, proved exactly, so
+``V̇ <= −γ V`` for ``V = xᵀPx`` and every plant of the family
+(``‖x(t)‖ <= √cond(P)·e^{−γt/2}‖x(0)‖``). Unchanged by ``P ↦ cP``.
 """
 
 from __future__ import annotations
@@ -56,6 +68,8 @@ __all__ = [
     "quadratic_stability",
     "balancing_scale",
     "check_lyapunov",
+    "check_decay_rate",
+    "certified_reason",
     "positive_definite_pivots",
 ]
 
@@ -309,6 +323,13 @@ class LyapunovCertificate:
     vertex_count : int
         Number of vertex matrices given (identical ones are solved and
         checked once).
+    decay_rate : Fraction or None
+        Scale-free margin, proved exactly when certified: ``γ > 0`` with
+        ``AᵢᵀP + PAᵢ + γP ≺ 0`` at every vertex (so ``V̇ <= −γV``); None when
+        not certified.
+    normalized_box : bool
+        True when the vertices are those of a plant's normalized coefficient
+        box (:func:`closed_loop_vertex_matrices`).
     """
 
     verdict: Verdict
@@ -323,6 +344,8 @@ class LyapunovCertificate:
     iterations: int | None
     solve_time: float | None
     vertex_count: int
+    decay_rate: Fraction | None = None
+    normalized_box: bool = False
 
 
 def positive_definite_pivots(M: Sequence[Sequence[Fraction]]) -> tuple[tuple[Fraction, ...], int | None]:
@@ -413,6 +436,100 @@ def _exact_check(mats: Sequence[Matrix], P: Matrix, margin: Fraction) -> str | N
                 f"LDLᵀ pivot {failed} is {float(pivots[failed]):.6g}"
             )
     return None
+
+
+def _decrease_minus(A: Matrix, P: Matrix, gamma: Fraction) -> list[list[Fraction]]:
+    """``−(AᵀP + PA) − γP``."""
+    n = len(P)
+    PA = [[sum(P[i][k] * A[k][j] for k in range(n)) for j in range(n)] for i in range(n)]
+    return [[-(PA[j][i] + PA[i][j]) - gamma * P[i][j] for j in range(n)] for i in range(n)]
+
+
+def check_decay_rate(vertex_matrices, P: Sequence[Sequence[object]], decay_rate: object) -> bool:
+    """Exactly check the scale-free margin: ``AᵢᵀP + PAᵢ + γP ≺ 0`` at every vertex, ``P ≻ 0``, ``γ > 0``.
+
+    Then ``V = xᵀPx`` satisfies ``V̇ <= −γ V`` on the whole (convex hull of the)
+    vertex set; ``γ`` is unchanged when ``P`` is scaled.
+
+    Parameters
+    ----------
+    vertex_matrices : ClosedLoopVertices or sequence of square matrices
+    P : square matrix of numbers
+        Exactly symmetric.
+    decay_rate : number
+        ``γ``.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> check_decay_rate([[[-1, 0], [0, -2]]], [[1, 0], [0, 1]], 2)
+    False
+    >>> check_decay_rate([[[-1, 0], [0, -2]]], [[1, 0], [0, 7]], "19/10")
+    True
+    """
+    mats = _as_matrices(vertex_matrices)
+    Pe = tuple(exact_tuple(row, "P") for row in P)
+    gamma = exact(decay_rate, "decay_rate")
+    n = len(mats[0])
+    if gamma <= 0 or len(Pe) != n or any(len(r) != n for r in Pe):
+        return False
+    if any(Pe[i][j] != Pe[j][i] for i in range(n) for j in range(n)):
+        return False
+    if positive_definite_pivots(Pe)[1] is not None:
+        return False
+    return all(positive_definite_pivots(_decrease_minus(A, Pe, gamma))[1] is None for A in mats)
+
+
+def _decay_rate(mats: Sequence[Matrix], P: Matrix) -> Fraction | None:
+    """The largest ``γ`` (3 significant digits, rounded down) that :func:`check_decay_rate` proves."""
+    Pf = np.array([[float(x) for x in row] for row in P])
+    try:
+        L = np.linalg.cholesky(Pf)
+    except np.linalg.LinAlgError:
+        return None
+    Linv = np.linalg.inv(L)
+    estimate = np.inf
+    for A in mats:
+        Af = np.array([[float(x) for x in row] for row in A])
+        M = Linv @ (-(Af.T @ Pf + Pf @ Af)) @ Linv.T
+        estimate = min(estimate, float(np.linalg.eigvalsh((M + M.T) / 2).min()))
+    if not np.isfinite(estimate) or estimate <= 0:
+        return None
+    exponent = int(np.floor(np.log10(estimate))) - 2
+    gamma = Fraction(int(np.floor(estimate * 0.999 / 10.0**exponent))) * Fraction(10) ** exponent
+    for _ in range(12):
+        if gamma > 0 and check_decay_rate(mats, P, gamma):
+            return gamma
+        gamma /= 2
+    return None
+
+
+def certified_reason(vertex_count: int, decay_rate: Fraction | None, normalized_box: bool) -> str:
+    """What a Lyapunov certificate proves, in one sentence (recomputed by ``dobsmc check``).
+
+    Parameters
+    ----------
+    vertex_count : int
+        Number of vertex matrices.
+    decay_rate : Fraction or None
+        The proved ``γ``.
+    normalized_box : bool
+        Whether the vertices are the corners of the normalized coefficient box.
+
+    Returns
+    -------
+    str
+    """
+    where = (f"at all {vertex_count} corners of the normalized coefficient box (the plant's coefficients "
+             "divided by the leading denominator coefficient; the box contains every plant of the family "
+             "and AᵀP + PA is affine on it, so V = xᵀPx decreases for every plant of the family)"
+             if normalized_box else f"at all {vertex_count} vertex matrices (hence on their convex hull)")
+    rate = "" if decay_rate is None else (f"; scale-free decay rate γ = {float(decay_rate):.3g}: "
+                                          "AᵀP + PA + γP ≺ 0, so dV/dt <= −γ·V")
+    return f"common quadratic Lyapunov function verified exactly {where}{rate}"
 
 
 def _margin(margin: object) -> Fraction:
@@ -508,6 +625,7 @@ def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertifica
     ('not_certified', True)
     """
     given = _as_matrices(vertex_matrices)
+    normalized = isinstance(vertex_matrices, ClosedLoopVertices)
     # vertices that give the same matrix (e.g. den[n]/den[0] and num[0]/den[0] enter only as a sum) once
     mats = tuple(dict.fromkeys(given))
     m = _margin(margin)
@@ -516,7 +634,7 @@ def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertifica
     attempts = [scale] if all(t == 1 for t in scale) else [scale, (1,) * len(scale)]
     first = None
     for t in attempts:
-        outcome = _attempt(mats, floats, t, m, len(given))
+        outcome = _attempt(mats, floats, t, m, len(given), normalized)
         if outcome.verdict is Verdict.CERTIFIED:
             return outcome
         first = first or outcome
@@ -565,20 +683,20 @@ def balancing_scale(matrices: Sequence[np.ndarray], sweeps: int = 20) -> tuple[i
 
 
 def _attempt(mats: Sequence[Matrix], floats: Sequence[np.ndarray], scale: Sequence[Fraction], m: Fraction,
-             vertex_count: int) -> LyapunovCertificate:
+             vertex_count: int, normalized: bool) -> LyapunovCertificate:
     """One SDP on ``T⁻¹AT`` and the exact re-check of ``c·T⁻ᵀP'T⁻¹`` on the original matrices."""
     t = np.array([float(x) for x in scale])
     scaled = [A * t[None, :] / t[:, None] for A in floats]
     sol = lmi_solver.solve_common_lyapunov(scaled)
-    balanced = any(x != 1 for x in scale)
 
-    def result(verdict: Verdict, P: Matrix | None, reason: str) -> LyapunovCertificate:
+    def result(verdict: Verdict, P: Matrix | None, reason: str, decay: Fraction | None = None) -> LyapunovCertificate:
         return LyapunovCertificate(
             verdict=verdict, P=P, margin=m, reason=reason,
             solver_status=sol.solver_status, margin_found=sol.margin_found,
             solver=sol.solver, solver_version=sol.solver_version,
             cvxpy_version=sol.cvxpy_version, iterations=sol.iterations,
             solve_time=sol.solve_time, vertex_count=vertex_count,
+            decay_rate=decay, normalized_box=normalized,
         )
 
     no_cqlf = (
@@ -604,12 +722,8 @@ def _attempt(mats: Sequence[Matrix], floats: Sequence[np.ndarray], scale: Sequen
         P = _scaled_to_margin(mats, P, m)
         reason = _exact_check(mats, P, m)
         if reason is None:
-            how = " after diagonal balancing of the realization" if balanced else ""
-            return result(
-                Verdict.CERTIFIED, P,
-                f"common quadratic Lyapunov function verified exactly at all {vertex_count} vertices "
-                f"(P rounded to denominators <= {denominator}{how})",
-            )
+            decay = _decay_rate(mats, P)
+            return result(Verdict.CERTIFIED, P, certified_reason(vertex_count, decay, normalized), decay)
         last_reason, last_P = reason, P
     return result(
         Verdict.NOT_CERTIFIED, last_P,

@@ -70,6 +70,36 @@ What is and is not proven
   is reached in time ``<= (|S(0)| − φ)/η``. Inside the layer the loop is
   linear; it is certified by the generalized Kharitonov segment method
   (:mod:`verify.segments`), not here.
+
+Actuator saturation ``u = sat(u_c, u_max)`` (``u_max`` given)
+--------------------------------------------------------------
+Write ``Ṡ = c_{n−1}[Δ_0 − β(u + d)]`` with ``Δ_0`` the drift of ``S`` without
+any input (``Δ`` above with ``u_eq`` removed: coefficients
+``α_j − c_{j−1}/c_{n−1}`` on ``y^(j)`` and ``c_I/c_{n−1}`` on ``e``). For
+``S > 0`` the reaching condition is the *lower* bound
+``u >= L = d_max + (Δ_0 + η/c_{n−1})/β`` on the applied input (mirror image
+for ``S < 0``). Two sound arguments are tried, both exact:
+
+1. *Saturation never acts*: ``|u_c| <= Σ|g_i|Y_i + |g_E|E + K`` over the
+   region (``u_eq`` is the nominal law, linear in the state), and if that is
+   ``<= u_max`` the applied input is the command and the unsaturated proof
+   stands.
+2. *The limit itself suffices*: if ``u_max >= max L`` over the box and the
+   region (``U_sat`` below: per sign pattern ``a_n·L`` is a ratio of affine
+   functions of ``(a, b)`` with ``b > 0``, so the maximum is at a vertex of
+   the plant's box), then whenever the command saturates at ``+u_max`` the
+   condition holds, and when it saturates at ``−u_max`` (``u_c < −u_max``)
+   the applied input is larger than a command that already satisfies the
+   lower bound. With the unsaturated proof, the condition holds for
+   ``sat(u_c)`` everywhere.
+
+Neither holding, the certificate is refused with both figures.
+
+Low-pass filter on the control signal (``lpf_tau`` given)
+----------------------------------------------------------
+The plant then receives the filtered command, which lags (at ``t = 0`` it
+is 0 whatever ``S``); no argument here covers it, so the reaching condition
+is refused, with that reason.
 """
 
 from __future__ import annotations
@@ -239,6 +269,15 @@ class ReachingCertificate:
     switching : str
     boundary_layer : Fraction or None
     vertex_count : int
+    u_max : Fraction or None
+        The declared actuator limit ``|u| <= u_max`` (None: no limit).
+    lpf_tau : Fraction or None
+        The declared low-pass filter time constant on ``u`` (None: none).
+    command_bound : Fraction
+        ``max |u_c|`` over the region: ``Σ|g_i|Y_i + |g_E|E + K``.
+    saturation_level_needed : Fraction
+        ``U_sat``: the smallest ``u_max`` for which a saturated command still
+        satisfies the reaching condition (module docstring).
     """
 
     verdict: Verdict
@@ -261,6 +300,10 @@ class ReachingCertificate:
     switching: str
     boundary_layer: Fraction | None
     vertex_count: int
+    u_max: Fraction | None = None
+    lpf_tau: Fraction | None = None
+    command_bound: Fraction = Fraction(0)
+    saturation_level_needed: Fraction = Fraction(0)
 
 
 def _normalized_nominal(num: Sequence[object], den: Sequence[object], n: int) -> tuple[tuple[Fraction, ...], Fraction]:
@@ -339,6 +382,8 @@ def reaching_condition(
     initial_surface: object | None = None,
     switching: str = "sign",
     boundary_layer: object | None = None,
+    u_max: object | None = None,
+    lpf_tau: object | None = None,
 ) -> ReachingCertificate:
     """Certify a sliding-mode controller on an interval plant: sliding dynamics and reaching.
 
@@ -371,6 +416,13 @@ def reaching_condition(
     switching : {"sign", "sat"}
     boundary_layer : number, optional
         ``φ > 0``; required for ``"sat"``, refused for ``"sign"``.
+    u_max : number, optional
+        ``> 0``: the actuator limit, ``u = sat(u_c, u_max)``. Certified only
+        when saturation provably never acts or the limit itself suffices
+        (module docstring).
+    lpf_tau : number, optional
+        ``> 0``: a low-pass filter on the control signal; the reaching
+        condition is then refused (the filtered input lags the command).
 
     Returns
     -------
@@ -438,6 +490,16 @@ def reaching_condition(
             raise VerifyError("boundary_layer", f"is {phi}; it must be > 0")
     elif boundary_layer is not None:
         raise VerifyError("boundary_layer", "is given but switching is 'sign'; use 'sat' or leave it out")
+    u_limit = None
+    if u_max is not None:
+        u_limit = exact(u_max, "u_max")
+        if u_limit <= 0:
+            raise VerifyError("u_max", f"is {u_limit}; it must be > 0")
+    tau = None
+    if lpf_tau is not None:
+        tau = exact(lpf_tau, "lpf_tau")
+        if tau <= 0:
+            raise VerifyError("lpf_tau", f"is {tau}; it must be > 0")
     s0 = None
     if initial_surface is not None:
         s0 = exact(initial_surface, "initial_surface")
@@ -448,8 +510,9 @@ def reaching_condition(
     if num_lo * den_lo <= 0 or num_lo * num_hi <= 0 or (num_lo > 0) != (den_lo > 0):
         raise VerifyError(
             "plant.num",
-            f"b in [{num_lo}, {num_hi}] over a_n in [{den_lo}, {den_hi}]; the control direction "
-            "b/a_n must be > 0 over the box (flip the sign of u otherwise)",
+            f"b in [{num_lo}, {num_hi}] over a_n in [{den_lo}, {den_hi}]: the high-frequency gain b/a_n "
+            "must be > 0 over the box (it changes sign, or is negative: flip the sign of u); the reaching "
+            "condition divides by it",
         )
     if (nominal_num is None) != (nominal_den is None):
         raise VerifyError("nominal_num", "give both nominal_num and nominal_den, or neither")
@@ -471,6 +534,7 @@ def reaching_condition(
     E = region.error_bound if region.error_bound is not None else Fraction(0)
 
     best = None
+    saturated_need = None
     count = 0
     for choice in itertools.product((0, 1), repeat=len(uncertain)):
         values = list(lows)
@@ -489,11 +553,18 @@ def reaching_condition(
         g_e = (1 - rho) * surface.integral / lead
         mismatch = sum(abs(gj) * yj for gj, yj in zip(g, Y)) + abs(g_e) * E
         need = dmax + (mismatch + rate / lead) / beta
+        # the drift of S without input (Δ with u_eq removed): for the saturated-command argument
+        drift = sum(abs(alpha[j] - (c[j - 1] / lead if j >= 1 else 0)) * Y[j] for j in range(n))
+        drift += abs(surface.integral / lead) * E
+        level = dmax + (drift + rate / lead) / beta
+        saturated_need = level if saturated_need is None else max(saturated_need, level)
         count += 1
         if best is None or need > best[0]:
             best = (need, mismatch, alpha, beta, g, g_e, tuple(values[: n + 1]), values[n + 1])
     need, mismatch, alpha, beta, g, g_e = best[:6]
 
+    ueq = _equivalent_control(alpha_hat, beta_hat, surface)
+    command_bound = (sum(abs(gj) * yj for gj, yj in zip(ueq.output_gains, Y)) + abs(ueq.error_gain) * E + K)
     hurwitz = is_hurwitz(surface.polynomial(), "surface")
     if not hurwitz:
         verdict, reason = Verdict.NOT_CERTIFIED, (
@@ -511,6 +582,24 @@ def reaching_condition(
             + (" (outside the boundary layer; the linear loop inside it is certified separately)"
                if phi is not None else "")
         )
+    if verdict is Verdict.CERTIFIED and tau is not None:
+        verdict, reason = Verdict.NOT_CERTIFIED, (
+            f"not certified: the low-pass filter on the control signal (lpf_tau = {_num(tau)}) delays the "
+            "switching command; the reaching condition is proved only for u applied directly"
+        )
+    if verdict is Verdict.CERTIFIED and u_limit is not None:
+        if command_bound <= u_limit:
+            reason += (f"; the actuator limit u_max = {_num(u_limit)} never acts: |u| <= "
+                       f"{float(command_bound):.6g} over the region")
+        elif u_limit >= saturated_need:
+            reason += (f"; with the actuator limit u_max = {_num(u_limit)} the saturated command still "
+                       f"reaches: u_max >= {float(saturated_need):.6g}, the input level the condition needs")
+        else:
+            verdict, reason = Verdict.NOT_CERTIFIED, (
+                f"not certified: the actuator limit u_max = {_num(u_limit)} can saturate the command "
+                f"(|u| up to {float(command_bound):.6g} over the region) and is below "
+                f"{float(saturated_need):.6g}, the input level the reaching condition needs when saturated"
+            )
     time_bound = None
     if verdict is Verdict.CERTIFIED and s0 is not None:
         distance = s0 if phi is None else max(s0 - phi, Fraction(0))
@@ -532,8 +621,17 @@ def reaching_condition(
         worst_state=tuple(Fraction(_sign(gj)) * yj for gj, yj in zip(g, Y)),
         worst_error=None if region.error_bound is None else Fraction(_sign(g_e)) * E,
         region=region,
-        equivalent_control=_equivalent_control(alpha_hat, beta_hat, surface),
+        equivalent_control=ueq,
         switching=switching,
         boundary_layer=phi,
         vertex_count=count,
+        u_max=u_limit,
+        lpf_tau=tau,
+        command_bound=command_bound,
+        saturation_level_needed=saturated_need,
     )
+
+
+def _num(x: Fraction) -> str:
+    """A number for a reason string (``%g``)."""
+    return f"{float(x):g}"

@@ -109,9 +109,13 @@ def test_forged_plant_with_recomputed_digests_fails(documents):
 def test_rehashed_edit_that_stays_true_is_a_valid_certificate_of_the_new_claim(documents):
     # digests catch accidents; soundness rests on the recomputation: an edited file whose
     # claims are all true of its (edited) inputs checks valid — it certifies what it says
+    # (issue 8: an entry's name must match its inputs' controller, so renaming one of them is invalid
+    # even with both digests recomputed; renaming both consistently is a true certificate of the label)
     doc = copy.deepcopy(documents)
     doc["certificates"][0]["inputs"]["controller"]["name"] = "renamed"
     assert not check_certificate(doc).valid
+    assert not check_certificate(rehash(doc)).valid
+    doc["certificates"][0]["name"] = "renamed"
     assert check_certificate(rehash(doc)).valid
 
 
