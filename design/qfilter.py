@@ -16,10 +16,12 @@ This module is numeric and self-contained; the symbolic derivations of
 
 from __future__ import annotations
 
+import math
 from math import comb
 
 import numpy as np
 
+from . import limits
 from .errors import DesignError
 from .polynomial import exact
 from .transfer import TransferFunction
@@ -69,8 +71,10 @@ def umeno_hori_q(order: int, tau: float, relative_degree: int, coefficients: str
     >>> umeno_hori_q(3, 0.1, 1).relative_degree
     1
     """
-    if isinstance(order, bool) or not isinstance(order, int) or order < 1:
-        raise DesignError("q_order", f"must be an integer >= 1, got {order!r}")
+    if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= limits.MAX_Q_ORDER:
+        raise DesignError("q_order", f"must be an integer in [1, {limits.MAX_Q_ORDER}], got {order!r} "
+                                     "(beyond, the filter's multiple pole is not computable in floating "
+                                     "point; design.limits.MAX_Q_ORDER)")
     t = exact(tau, "q_tau")
     if t <= 0:
         raise DesignError("q_tau", f"must be a finite number > 0 [s], got {tau!r}")
@@ -83,8 +87,30 @@ def umeno_hori_q(order: int, tau: float, relative_degree: int, coefficients: str
     else:
         raise DesignError("q_coefficients", f'must be "binomial" or "butterworth", got {coefficients!r}')
     den_asc = [exact(a[k], "q_coefficients") * t**k for k in range(order + 1)]
+    _check_coefficient_range(den_asc, tau, order)
     num_asc = den_asc[: order - relative_degree + 1]
     return TransferFunction(num_asc[::-1], den_asc[::-1])
+
+
+def _scientific(x) -> str:
+    """An exact positive rational as ``1e+300``-style text, without converting it to float."""
+    exponent = math.log10(x.numerator) - math.log10(x.denominator)
+    mantissa = 10 ** (exponent - math.floor(exponent))
+    return f"{mantissa:.3g}e{math.floor(exponent):+d}"
+
+
+def _check_coefficient_range(den_asc: list, tau: object, order: int) -> None:
+    """Refuse a τ whose powers ``a_k τ^k`` leave :data:`design.limits.Q_COEFFICIENT_RANGE`."""
+    low, high = limits.Q_COEFFICIENT_RANGE
+    for k, c in enumerate(den_asc):
+        if not low <= abs(c) <= high:
+            # the admissible τ for this order: a_k τ^k within range for every k (bounded by k = N)
+            raise DesignError(
+                "q_tau",
+                f"{tau!r} s gives Q's denominator coefficient of s^{k} = {_scientific(c)} (q_order = {order}); "
+                f"every coefficient must lie within [{low:g}, {high:g}] so that the closed-loop "
+                f"polynomials stay within floating-point range (design.limits.Q_COEFFICIENT_RANGE)",
+            )
 
 
 def check_dob_buildable(pn: TransferFunction, q: TransferFunction) -> None:

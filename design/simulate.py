@@ -55,12 +55,14 @@ import numpy as np
 
 from .controllers import PID, Strategy
 from .disturbances import BandLimitedNoise, Disturbance, Step, check_on_grid, evaluate
+from . import limits
 from .errors import DesignError
 from .laws import NUMPY, pid_step, sliding_step
 from .discretize import big_empty, closed_loop_matrices, discretize, sliding_rows, tf_key
 from .transfer import TransferFunction
 
-__all__ = ["Run", "Trajectories", "simulate", "closed_loop_matrices", "SIGNALS"]
+__all__ = ["Run", "Trajectories", "simulate", "closed_loop_matrices", "SIGNALS", "ARRAYS_PER_RUN",
+           "MemoryEstimate", "memory_estimate"]
 
 
 # --------------------------------------------------------------------------- values
@@ -223,8 +225,74 @@ def _progress(enabled: bool, total: int):
 SIGNALS = ("y", "u", "u_c", "d_hat", "s")
 
 
+#: Arrays of one float per sample and run that a study's simulation holds at
+#: its peak: the recorded :data:`SIGNALS`, the disturbance and the noise of
+#: :class:`Trajectories`, and four temporaries of
+#: :func:`design.metrics.compute_metrics` (the error, its absolute value, the
+#: time-weighted error and the spectrum of ``u_c``).
+ARRAYS_PER_RUN = len(SIGNALS) + 2 + 4
+
+
+@dataclass(frozen=True, slots=True)
+class MemoryEstimate:
+    """The memory a batch simulation needs, estimated before anything is allocated.
+
+    Parameters
+    ----------
+    samples : int
+        Sample instants per run, ``K + 1``.
+    runs : int
+        Runs in the batch.
+    arrays_per_run : int
+        Arrays of ``samples`` floats held per run.
+    bytes : int
+        ``8 · samples · (runs · arrays_per_run + 3 · profiles + 2)``: the
+        per-run arrays, three per distinct disturbance profile, the time grid
+        and one noise signal.
+    """
+
+    samples: int
+    runs: int
+    arrays_per_run: int
+    bytes: int
+
+    def describe(self) -> str:
+        """One phrase, e.g. ``"2e+09 samples × 160 runs × 11 arrays of 8 bytes = 28 TB"``."""
+        return (f"{self.samples:.3g} samples × {self.runs} runs × {self.arrays_per_run} arrays of 8 bytes "
+                f"= {limits.format_bytes(self.bytes)}")
+
+
+def memory_estimate(runs: int, samples: int, *, profiles: int = 1,
+                    arrays_per_run: int = ARRAYS_PER_RUN) -> MemoryEstimate:
+    """Estimate the memory of a batch simulation (see :class:`MemoryEstimate`).
+
+    Parameters
+    ----------
+    runs : int
+        Runs in the batch.
+    samples : int
+        Sample instants per run, ``horizon / sample_time + 1``.
+    profiles : int
+        Distinct disturbance profiles.
+    arrays_per_run : int
+        Arrays of ``samples`` floats per run, default :data:`ARRAYS_PER_RUN`.
+
+    Returns
+    -------
+    MemoryEstimate
+
+    Examples
+    --------
+    >>> memory_estimate(160, 10_001).describe()
+    '1e+04 samples × 160 runs × 11 arrays of 8 bytes = 141 MB'
+    """
+    size = 8 * int(samples) * (int(runs) * int(arrays_per_run) + 3 * int(profiles) + 2)
+    return MemoryEstimate(int(samples), int(runs), int(arrays_per_run), size)
+
+
 def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, progress: bool = False,
-             record: Sequence[str] = SIGNALS, chunk: int = 500) -> Trajectories:
+             record: Sequence[str] = SIGNALS, chunk: int = 500,
+             memory_budget: int | None = None) -> Trajectories:
     """Simulate a batch of closed-loop runs over ``[0, horizon]``.
 
     Parameters
@@ -244,6 +312,11 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
         ``d_hat``.
     chunk : int
         Samples per block of precomputed exogenous inputs (memory/speed trade).
+    memory_budget : int, optional
+        Bytes the trajectories may take (:func:`memory_estimate` of the
+        recorded signals, the disturbance and the noise); default
+        :func:`design.limits.default_memory_budget`. Checked before anything
+        is allocated.
 
     Returns
     -------
@@ -276,6 +349,12 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
     if not isinstance(chunk, int) or chunk < 1:
         raise DesignError("chunk", f"must be an integer >= 1, got {chunk!r}")
     R = len(runs)
+    budget = limits.default_memory_budget() if memory_budget is None else memory_budget
+    estimate = memory_estimate(R, K + 1, profiles=len({r.disturbance for r in runs}) or 1,
+                               arrays_per_run=len(record) + 2)
+    if estimate.bytes > budget:
+        raise DesignError("horizon", f"{T:g} s at sample_time {h:g} s is {estimate.describe()}; "
+                                     f"the memory budget is {limits.format_bytes(budget)}")
     tgrid = np.arange(K + 1) * h
     if R == 0:
         z = np.zeros((0, K + 1))

@@ -87,7 +87,13 @@ def show(value: object) -> str:
         text = "[" + ", ".join(show(v) for v in value) + "]"
     elif isinstance(value, dict):
         text = "{" + ", ".join(f"{k} = {show(v)}" for k, v in value.items()) + "}"
+    elif isinstance(value, int) and value.bit_length() > 256:
+        # never convert a huge int to text in full (Python refuses above 4,300 digits)
+        digits = int(value.bit_length() * 0.30103) + 1
+        text = f"{'-' if value < 0 else ''}<an integer of about {digits} digits>"
     else:
         text = repr(value)
+    if len(text) > 4000:
+        text = text[:200]
     text = " ".join(text.split())
     return text if len(text) <= 80 else text[:77] + "..."

@@ -20,6 +20,7 @@ from typing import Any, Mapping
 
 
 from design import DesignError, IntervalPlant, TransferFunction, dc_motor_family
+from design import limits
 from design.dc_motor import PARAMETERS
 from design.qfilter import check_dob_buildable, umeno_hori_q
 
@@ -72,7 +73,8 @@ class PlantSpec:
 
     @property
     def relative_degree(self) -> int:
-        """``deg D − deg N`` of every member."""
+        """``deg D − deg N`` of the nominal model (the box centre): every member's, unless the
+        numerator's leading interval contains 0 (see :attr:`design.IntervalPlant.relative_degree_range`)."""
         return self.family.relative_degree
 
 
@@ -236,7 +238,7 @@ class DobSpec:
         if (self.q is None) == (self.q_order is None):
             raise StudyError("dob", "give either q_order and q_tau (generated Q) or q_num and q_den (explicit Q)")
         if self.q is None:
-            schema.integer(1)(self.q_order, "dob.q_order")
+            _q_order(self.q_order, "dob.q_order")
             schema.number(0, strict=True)(self.q_tau, "dob.q_tau")
             schema.choice("binomial", "butterworth")(self.q_coefficients, "dob.q_coefficients")
             if self.q_relative_degree > self.q_order:
@@ -276,7 +278,7 @@ class DobSpec:
 
 
 _DOB_FIELDS = MappingProxyType({
-    "q_order": Field(schema.integer(1), doc="order of Q"),
+    "q_order": Field(lambda value, path: _q_order(value, path), doc="order of Q (design.limits.MAX_Q_ORDER)"),
     "q_tau": Field(schema.number(0, strict=True), doc="time constant of Q [s]"),
     "q_relative_degree": Field(schema.integer(0), doc="relative degree of Q, default the plant's"),
     "q_coefficients": Field(schema.choice("binomial", "butterworth"), doc="denominator of Q"),
@@ -285,6 +287,15 @@ _DOB_FIELDS = MappingProxyType({
     "q_num": Field(schema.number_list(), doc="explicit Q numerator"),
     "q_den": Field(schema.number_list(), doc="explicit Q denominator"),
 })
+
+
+def _q_order(value: object, path: str) -> int:
+    """``dob.q_order``: an integer in [1, MAX_Q_ORDER], with the reason for the upper limit."""
+    try:
+        return schema.integer(1, limits.MAX_Q_ORDER)(value, path)
+    except StudyError as e:
+        raise StudyError(path, f"{e.detail} (design.limits.MAX_Q_ORDER: beyond it the floating-point "
+                               "poles of Q's multiple pole are off by more than 10 %)") from e
 
 
 def _both_or_neither(v: Mapping[str, Any], a: str, b: str) -> bool:

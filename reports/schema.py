@@ -10,6 +10,12 @@ A validator is a callable ``check(value, path) -> normalized`` that raises
 what is allowed. Numbers are returned as finite ``float`` (the exact decimal
 the user typed is recovered with :func:`design.polynomial.exact`, which reads
 a float through its shortest representation); lists as tuples.
+
+Every number is checked against the limits of :mod:`design.limits` (declared
+there once, with the reasons) *before* it is converted: 0 or a magnitude
+within [1e-12, 1e12]; integers at most 2**53 unless a key declares less. A
+400-digit integer or ``1e400`` is refused naming its key, never an
+``OverflowError``.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
 from design import DesignError, TransferFunction
+from design import limits
 
 from .errors import StudyError, show
 
@@ -127,8 +134,11 @@ def number(lower: float | None = None, strict: bool = False) -> Check:
     allowed = _bound_text(lower, strict)
 
     def check(value: object, path: str) -> float:
-        if not _is_number(value) or not math.isfinite(value):
+        if not _is_number(value) or (isinstance(value, float) and not math.isfinite(value)):
             raise _fail(path, allowed, value)
+        problem = limits.magnitude_problem(value)
+        if problem is not None:
+            raise StudyError(path, f"must be {allowed}, got {show(value)}, which {problem}")
         if lower is not None and (value <= lower if strict else value < lower):
             raise _fail(path, allowed, value)
         return float(value)
@@ -136,14 +146,37 @@ def number(lower: float | None = None, strict: bool = False) -> Check:
     return check
 
 
-def integer(lower: int | None = None) -> Check:
-    """Validator of an integer (TOML integer, not float), optionally ``>= lower``."""
-    allowed = "an integer" if lower is None else f"an integer >= {lower}"
+def integer(lower: int | None = None, upper: int | None = None) -> Check:
+    """Validator of an integer (TOML integer, not float), ``lower <= value <= upper``.
+
+    Parameters
+    ----------
+    lower : int, optional
+        Smallest value allowed.
+    upper : int, optional
+        Largest value allowed; default :data:`design.limits.MAX_INTEGER`
+        (``2**53``, exact as a float).
+
+    Returns
+    -------
+    callable
+        ``check(value, path) -> int``.
+
+    Examples
+    --------
+    >>> integer(1, 12)(3, "dob.q_order")
+    3
+    """
+    top = limits.MAX_INTEGER if upper is None else upper
+    if lower is None:
+        allowed = f"an integer with magnitude <= {top}"
+    else:
+        allowed = f"an integer >= {lower}" + (f" and <= {top}" if upper is not None else f" (at most {top})")
 
     def check(value: object, path: str) -> int:
         if not isinstance(value, int) or isinstance(value, bool):
             raise _fail(path, allowed, value)
-        if lower is not None and value < lower:
+        if (lower is not None and value < lower) or abs(value) > top or (upper is not None and value > upper):
             raise _fail(path, allowed, value)
         return int(value)
 
@@ -531,6 +564,8 @@ SIMULATION: Mapping[str, Field] = MappingProxyType({
     "sample_time": Field(_GT0, 0.001, doc="output sample time [s], < horizon"),
     "noise_std": Field(_GE0, 0.0, doc="standard deviation of measurement noise"),
     "seed": Field(integer(0), 0, doc="noise seed"),
+    "memory_budget_gb": Field(_GT0, doc="memory the simulation may use [GB]; default a quarter of "
+                                        "this machine's memory (design.limits.MEMORY_FRACTION)"),
 })
 
 #: ``[verification]`` keys and defaults (the tolerances that can change a verdict).

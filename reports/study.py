@@ -22,7 +22,8 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
-from design import exact
+from design import exact, limits
+from design.simulate import memory_estimate
 
 from . import schema
 from .errors import StudyError, show
@@ -31,7 +32,7 @@ from .schema import Context, Field, parse_table
 
 __all__ = [
     "Study", "PlantSpec", "DobSpec", "ControllerSpec", "DisturbanceSpec",
-    "SimulationSpec", "VerificationSpec", "load_study", "parse_study",
+    "SimulationSpec", "VerificationSpec", "load_study", "loads_study", "parse_study", "check_memory",
 ]
 
 TOP_LEVEL = ("name", "plant", "dob", "controller", "disturbance", "simulation", "verification")
@@ -243,24 +244,48 @@ def _parse_disturbances(tables: object) -> tuple[DisturbanceSpec, ...]:
 
 @dataclass(frozen=True, slots=True)
 class SimulationSpec:
-    """``[simulation]``: horizon [s] > 0, step reference, output sample time [s]
-    (0 < sample_time < horizon), measurement-noise standard deviation >= 0 and
-    its seed (integer >= 0)."""
+    """``[simulation]``: horizon [s] > 0 (a multiple of the sample time), step
+    reference, output sample time [s] (0 < sample_time < horizon),
+    measurement-noise standard deviation >= 0, its seed (integer >= 0) and
+    the memory budget [GB] of the simulation (default ``None``: a quarter of
+    the machine's memory, :func:`design.limits.default_memory_budget`)."""
 
     horizon: float = 10.0
     reference: float = 1.0
     sample_time: float = 0.001
     noise_std: float = 0.0
     seed: int = 0
+    memory_budget_gb: float | None = None
 
     def __post_init__(self):
         for key, f in schema.SIMULATION.items():
+            if getattr(self, key) is None and f.default is schema.OPTIONAL:
+                continue
             object.__setattr__(self, key, f.check(getattr(self, key), f"simulation.{key}"))
         if self.sample_time >= self.horizon:
             raise StudyError(
                 "simulation.sample_time",
                 f"must be < horizon = {self.horizon:g}, got {self.sample_time:g}",
             )
+        k = round(self.horizon / self.sample_time)
+        if abs(k * self.sample_time - self.horizon) > 1e-9 * self.horizon:
+            raise StudyError(
+                "simulation.horizon",
+                f"must be a whole number of sample times (sample_time = {self.sample_time!r} s), "
+                f"got {self.horizon!r} s = {self.horizon / self.sample_time:.6g} samples",
+            )
+
+    @property
+    def samples(self) -> int:
+        """Sample instants of one run, ``horizon / sample_time + 1``."""
+        return round(self.horizon / self.sample_time) + 1
+
+    @property
+    def memory_budget(self) -> int:
+        """The memory budget in bytes (the study's ``memory_budget_gb`` or the default)."""
+        if self.memory_budget_gb is not None:
+            return int(self.memory_budget_gb * 1e9)
+        return limits.default_memory_budget()
 
 
 @dataclass(frozen=True, slots=True)
@@ -404,7 +429,49 @@ def parse_study(mapping: Mapping[str, Any], source: str = "<string>") -> Study:
     verification = VerificationSpec(
         **parse_table(mapping.get("verification", {}), schema.VERIFICATION, "verification")
     )
-    return Study(name, plant, dob, controllers, disturbances, simulation, verification, source)
+    study = Study(name, plant, dob, controllers, disturbances, simulation, verification, source)
+    check_memory(study, given=mapping.get("simulation", {}))
+    return study
+
+
+def check_memory(study: Study, given: Mapping[str, Any] | None = None) -> None:
+    """Refuse a study whose simulation would not fit its memory budget, before anything is allocated.
+
+    The estimate (:func:`design.simulate.memory_estimate`) counts, per run
+    (controllers × vertex plants × disturbances, as ``dobsmc simulate`` runs
+    them), every array of one value per sample the simulation and its
+    metrics hold at their peak.
+
+    Parameters
+    ----------
+    study : Study
+        A validated study.
+    given : mapping, optional
+        The ``[simulation]`` table as written, to name the key the user set
+        (``simulation.sample_time`` when it is below the default, else
+        ``simulation.horizon``).
+
+    Raises
+    ------
+    StudyError
+        Naming the key, the estimate and the budget.
+    """
+    sim = study.simulation
+    runs = len(study.controllers) * len(study.plant.family.vertices()) * max(1, len(study.disturbances))
+    estimate = memory_estimate(runs, sim.samples, profiles=max(1, len(study.disturbances)))
+    budget = sim.memory_budget
+    if estimate.bytes <= budget:
+        return
+    given = given if isinstance(given, Mapping) else {}
+    default_h = schema.SIMULATION["sample_time"].default
+    key = "sample_time" if "sample_time" in given and sim.sample_time < default_h else "horizon"
+    source = ("simulation.memory_budget_gb" if sim.memory_budget_gb is not None else
+              f"simulation.memory_budget_gb, default {limits.MEMORY_FRACTION:.0%} of this machine's memory")
+    raise StudyError(
+        f"simulation.{key}",
+        f"{sim.horizon:g} s at sample_time {sim.sample_time:g} s is {estimate.describe()}; "
+        f"the budget is {limits.format_bytes(budget)} ({source})",
+    )
 
 
 def load_study(path: str | Path) -> Study:
@@ -427,9 +494,46 @@ def load_study(path: str | Path) -> Study:
     """
     path = Path(path)
     try:
-        mapping = tomllib.loads(path.read_bytes().decode("utf-8"))
+        return loads_study(path.read_bytes(), source=str(path))
     except UnicodeDecodeError as e:
         raise StudyError("", f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from e
+
+
+def loads_study(data: str | bytes, source: str = "<string>") -> Study:
+    """Parse and validate a study from TOML text, within the input limits.
+
+    The text's size (:data:`design.limits.MAX_TEXT_BYTES`), nesting depth
+    (:data:`design.limits.MAX_NESTING`) and number literals
+    (:data:`design.limits.MAX_DIGITS`) are checked *before* it is parsed.
+
+    Parameters
+    ----------
+    data : str or bytes
+        The TOML text (bytes are decoded as UTF-8).
+    source : str
+        Where it came from, for messages and :attr:`Study.source`.
+
+    Returns
+    -------
+    Study
+
+    Raises
+    ------
+    UnicodeDecodeError
+        If ``data`` is bytes that are not UTF-8.
+    StudyError
+        If it is too large, too deep, not valid TOML or not a valid study.
+    """
+    try:
+        limits.check_text(data, source)
+        text = data.decode("utf-8") if isinstance(data, bytes) else data
+        limits.check_nesting(text, source, syntax="toml")
+    except limits.LimitError as e:
+        raise StudyError(e.field, e.detail) from e
+    try:
+        mapping = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise StudyError("", f"{path}: invalid TOML: {e}") from e
-    return parse_study(mapping, source=str(path))
+        raise StudyError("", f"{source}: invalid TOML: {e}") from e
+    except (ValueError, RecursionError) as e:  # int() digit limit, deep nesting the pre-scan missed
+        raise StudyError("", f"{source}: TOML beyond the input limits: {type(e).__name__}") from e
+    return parse_study(mapping, source=source)

@@ -26,6 +26,7 @@ from math import comb
 import numpy as np
 import sympy as sp
 
+from .. import limits
 from ..errors import DesignError
 from ..polynomial import Poly, exact
 from ..qfilter import umeno_hori_q as rational_q
@@ -153,8 +154,9 @@ def umeno_hori_q(order: int, tau: object, relative_degree: int, coefficients: st
     >>> q.dc_gain
     Fraction(1, 1)
     """
-    if isinstance(order, bool) or not isinstance(order, int) or order < 1:
-        raise DesignError("q_order", f"must be an integer >= 1, got {order!r}")
+    if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= limits.MAX_Q_ORDER:
+        raise DesignError("q_order", f"must be an integer in [1, {limits.MAX_Q_ORDER}], got {order!r} "
+                                     "(design.limits.MAX_Q_ORDER)")
     t = exact(tau, "q_tau")
     if t <= 0:
         raise DesignError("q_tau", f"must be > 0 [s], got {t}")
@@ -162,6 +164,7 @@ def umeno_hori_q(order: int, tau: object, relative_degree: int, coefficients: st
         raise DesignError(
             "q_relative_degree", f"must be an integer in [0, q_order = {order}], got {relative_degree!r}"
         )
+    rational_q(order, tau, relative_degree, coefficients)  # refuses a τ whose powers leave float range
     return _umeno_hori_cached(order, t, relative_degree, coefficients)
 
 
