@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from design.controllers import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
-from design.disturbances import BandLimitedNoise, from_spec
+from design.disturbances import BandLimitedNoise, check_on_grid, from_spec
 from design.errors import DesignError
 from design.metrics import compute_metrics, worst_case
 from design.simulate import Run, simulate
@@ -93,6 +93,18 @@ def build_controller(spec, where: str = "controller"):
 
 def study_runs(study) -> list[Run]:
     """The batch of runs of a study (see the module docstring)."""
+def _edge_spacing(spec) -> tuple[str, float] | None:
+    """The key and time [s] between successive edges of a study disturbance (None: edges only at start)."""
+    p = spec.params
+    if spec.type == "square":
+        return "period", p["period"] / 2
+    if spec.type == "sawtooth":
+        return "period", p["period"]
+    if spec.type == "staircase":
+        return "step_time", p["step_time"]
+    return None
+
+
     family = study.plant.family
     nominal = family.nominal()
     dob = None
@@ -105,7 +117,21 @@ def study_runs(study) -> list[Run]:
     noise = None
     if sim.noise_std > 0:
         noise = BandLimitedNoise(sim.noise_std, min(100.0, 0.25 / sim.sample_time), sim.seed)
-    disturbances = [(d.name, from_spec(d, f"disturbance[{i}]")) for i, d in enumerate(study.disturbances)]
+    disturbances = []
+    for i, d in enumerate(study.disturbances):
+        spacing = _edge_spacing(d)
+        if spacing is not None and spacing[1] < sim.sample_time * (1 - 1e-9):
+            raise StudyError(
+                f"disturbance[{i}].{spacing[0]}",
+                f"puts an edge every {spacing[1]:g} s, closer than the sample time {sim.sample_time:g} s; "
+                "edges must land on simulation steps",
+            )
+        try:
+            profile = from_spec(d, f"disturbance[{i}]")
+            check_on_grid(profile, sim.sample_time, sim.horizon, field=f"disturbance[{i}]")
+        except DesignError as e:
+            raise StudyError(e.field, e.detail) from e
+        disturbances.append((d.name, profile))
     disturbances = disturbances or [("none", None)]
     runs = []
     for i, spec in enumerate(study.controllers):
@@ -239,7 +265,8 @@ def simulate_study(study, *, progress: bool = False) -> StudySimulation:
     runs = study_runs(study)
     sim = study.simulation
     try:
-        traj = simulate(runs, horizon=sim.horizon, sample_time=sim.sample_time, progress=progress)
+        traj = simulate(runs, horizon=sim.horizon, sample_time=sim.sample_time, progress=progress,
+                        memory_budget=sim.memory_budget)
     except DesignError as e:
         field = e.field.replace("runs[", "run[") if e.field else "simulation"
         raise StudyError(field, e.detail) from e
