@@ -5,6 +5,7 @@
 configured — each with its own LPF and DOB setting — × disturbances; one run
 without disturbance if the study lists none); :func:`run_simulate` simulates
 it, computes the metrics and their worst case over the plant members, writes
+into the output folder (``--out DIR``, default ``./dobsmc-out``; :mod:`reports.outputs`)
 
 - ``trajectories.npz`` (or ``trajectories.csv`` with ``csv=True``): ``time``
   and per run ``y, u, u_c, d, d_hat, s`` plus the run labels;
@@ -33,6 +34,7 @@ from design.metrics import compute_metrics, worst_case
 from design.simulate import Run, simulate
 
 from .errors import StudyError
+from .outputs import OutputFolder, output_dir
 
 __all__ = ["build_controller", "study_runs", "StudySimulation", "simulate_study", "run_simulate", "TABLE_COLUMNS"]
 
@@ -91,8 +93,6 @@ def build_controller(spec, where: str = "controller"):
     )
 
 
-def study_runs(study) -> list[Run]:
-    """The batch of runs of a study (see the module docstring)."""
 def _edge_spacing(spec) -> tuple[str, float] | None:
     """The key and time [s] between successive edges of a study disturbance (None: edges only at start)."""
     p = spec.params
@@ -105,6 +105,8 @@ def _edge_spacing(spec) -> tuple[str, float] | None:
     return None
 
 
+def study_runs(study) -> list[Run]:
+    """The batch of runs of a study (see the module docstring)."""
     family = study.plant.family
     nominal = family.nominal()
     dob = None
@@ -165,13 +167,12 @@ def _table(agg) -> list[str]:
     return [line(head), line(["-" * w for w in widths])] + [line(r) for r in rows]
 
 
-def _write_outputs(out: Path, traj, table, agg, as_csv: bool) -> list[str]:
-    out.mkdir(parents=True, exist_ok=True)
+def _write_outputs(folder: OutputFolder, traj, table, agg, as_csv: bool) -> list[str]:
+    """Write trajectories and metrics atomically into an open output folder; return the paths."""
     labels = traj.describe()
-    written = []
+    before = len(folder.names)
     if as_csv:
-        path = out / "trajectories.csv"
-        with path.open("w", newline="", encoding="utf-8") as fh:
+        def trajectories(fh) -> None:
             w = _csv.writer(fh)
             w.writerow(["run", "time", "y", "u", "u_c", "d", "d_hat", "s"])
             for i in range(len(traj.runs)):
@@ -179,22 +180,20 @@ def _write_outputs(out: Path, traj, table, agg, as_csv: bool) -> list[str]:
                                          traj.d[i], traj.d_hat[i], traj.s[i]])
                 for row in block:
                     w.writerow([int(row[0])] + [repr(float(v)) for v in row[1:]])
-        (out / "runs.json").write_text(json.dumps(labels, indent=1) + "\n", encoding="utf-8")
-        written += [str(path), str(out / "runs.json")]
+        folder.write_csv("trajectories.csv", trajectories)
+        folder.write_text("runs.json", json.dumps(labels, indent=1) + "\n")
     else:
-        path = out / "trajectories.npz"
-        np.savez_compressed(path, time=traj.time, y=traj.y, u=traj.u, u_c=traj.u_c, d=traj.d, d_hat=traj.d_hat,
-                            s=traj.s, labels=np.array(json.dumps(labels)))
-        written.append(str(path))
-    with (out / "metrics.csv").open("w", newline="", encoding="utf-8") as fh:
-        records = table.as_records()
+        folder.save_npz("trajectories.npz", time=traj.time, y=traj.y, u=traj.u, u_c=traj.u_c, d=traj.d,
+                        d_hat=traj.d_hat, s=traj.s, labels=np.array(json.dumps(labels)))
+    records = table.as_records()
+
+    def metrics(fh) -> None:
         w = _csv.DictWriter(fh, fieldnames=list(records[0]))
         w.writeheader()
         w.writerows(records)
-    payload = _payload(traj, table, agg)
-    (out / "metrics.json").write_text(json.dumps(payload, indent=1, allow_nan=False) + "\n", encoding="utf-8")
-    written += [str(out / "metrics.csv"), str(out / "metrics.json")]
-    return written
+    folder.write_csv("metrics.csv", metrics)
+    folder.write_json("metrics.json", _payload(traj, table, agg))
+    return [str(p) for p in folder.files[before:]]
 
 
 def _clean(v):
@@ -234,9 +233,23 @@ class StudySimulation:
         """JSON-ready metrics per run, worst case, settings and timing."""
         return _payload(self.trajectories, self.metrics, self.worst_case)
 
-    def write(self, out: Path, *, csv: bool = False) -> list[str]:
-        """Write trajectories and metrics into ``out``; return the paths written."""
-        return _write_outputs(Path(out), self.trajectories, self.metrics, self.worst_case, csv)
+    def write(self, folder: OutputFolder, *, csv: bool = False) -> list[str]:
+        """Write trajectories and metrics atomically into an open output folder.
+
+        Parameters
+        ----------
+        folder : reports.outputs.OutputFolder
+            Inside its ``with`` block.
+        csv : bool
+            Write ``trajectories.csv`` and ``runs.json`` instead of
+            ``trajectories.npz``.
+
+        Returns
+        -------
+        list of str
+            The paths written.
+        """
+        return _write_outputs(folder, self.trajectories, self.metrics, self.worst_case, csv)
 
     def table_lines(self) -> list[str]:
         """The printed worst-case table."""
@@ -283,10 +296,13 @@ def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: 
     study : reports.study.Study
         A validated study.
     out : Path, optional
-        Output directory (created); default ``<study file stem>-simulation``
-        in the current directory.
+        Output directory (created); default :data:`reports.outputs.DEFAULT_OUT`
+        (``./dobsmc-out``). Files an earlier dobsmc run left there are
+        removed (:class:`reports.outputs.OutputFolder`); nothing is written
+        when the study does not validate.
     as_json : bool
-        Return one JSON object (metrics per run, worst case, settings, timing).
+        Return one JSON object (metrics per run, worst case, settings, timing,
+        and ``out``/``files``: the folder and the paths written).
     csv : bool
         Write ``trajectories.csv`` (long format) and ``runs.json`` instead of
         ``trajectories.npz``.
@@ -298,20 +314,23 @@ def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: 
     StudyError
         A controller that cannot be simulated (gains missing, type ``tf``), a
         disturbance edge off the sample grid, an unbuildable DOB.
+    OSError
+        If the folder cannot be written.
     """
     result = simulate_study(study, progress=progress)
     runs, traj, table, agg = result.runs, result.trajectories, result.metrics, result.worst_case
     sim = study.simulation
-    if out is None:
-        stem = Path(getattr(study, "source", "study")).stem or "study"
-        out = Path(f"{stem}-simulation")
-    written = _write_outputs(Path(out), traj, table, agg, csv)
+    folder_path = output_dir(out)
+    with OutputFolder(folder_path, command="simulate", study=study.name) as folder:
+        written = _write_outputs(folder, traj, table, agg, csv)
+        names = folder.names
     if as_json:
-        return 0, json.dumps({**_payload(traj, table, agg), "files": written}, indent=1, allow_nan=False)
+        return 0, json.dumps({**_payload(traj, table, agg), "out": str(folder_path), "files": written},
+                             indent=1, allow_nan=False)
     lines = [f"{study.name}: {len(runs)} runs ({len(study.controllers)} controllers × "
              f"{len(study.plant.family.vertices())} vertex plants × {max(1, len(study.disturbances))} disturbances), "
              f"{sim.horizon:g} s at h = {sim.sample_time:g} s in {traj.wall_time:.2f} s",
              "worst case over the vertex plants:", ""]
     lines += _table(agg)
-    lines += ["", "wrote " + ", ".join(written)]
+    lines += ["", f"wrote {folder_path}: " + ", ".join(names)]
     return 0, "\n".join(lines)

@@ -13,7 +13,9 @@
    runs (pid, smc, msmc, pidsmc) is simulated on every Kharitonov vertex plant
    under every disturbance (:func:`reports.simulate_cmd.simulate_study`);
    the others are listed as skipped, with the reason.
-4. With ``--out DIR``: ``results.json`` (the summary, the verification
+4. Into ``--out DIR`` or, without it, ``./dobsmc-out`` (:mod:`reports.outputs`:
+   atomic files; the files of an earlier dobsmc run there are removed; the
+   folder is named on stdout): ``results.json`` (the summary, the verification
    object of ``dobsmc verify --json`` and the simulation's metrics per run and
    worst case — the source of truth for any report), ``certificate.json``
    (re-checkable with ``dobsmc check``), ``trajectories.npz``,
@@ -31,6 +33,7 @@ import dataclasses
 import json
 from pathlib import Path
 
+from .outputs import OutputFolder, output_dir
 from .simulate_cmd import StudySimulation, simulate_study
 from .study import Study
 from .summary import study_summary, summary_lines
@@ -92,8 +95,10 @@ def run_study(study: Study, *, out: Path | None, as_json: bool, progress: bool =
     ----------
     study : Study
     out : Path or None
-        Output directory (created only after everything validated); None
-        writes nothing.
+        Output directory (created only after everything validated); None is
+        :data:`reports.outputs.DEFAULT_OUT` (``./dobsmc-out``). Files an
+        earlier dobsmc run left there are removed, every file is written
+        atomically (:class:`reports.outputs.OutputFolder`).
     as_json : bool
         Print the ``results.json`` object instead of text.
     progress : bool
@@ -115,18 +120,18 @@ def run_study(study: Study, *, out: Path | None, as_json: bool, progress: bool =
     to_simulate, skipped = simulated_controllers(study)
     simulation = None if to_simulate is None else simulate_study(to_simulate, progress=progress)
     results = _results(study, verification, simulation, skipped)
-    written: list[str] = []
-    if out is not None:
-        out = Path(out)
-        out.mkdir(parents=True, exist_ok=True)
+    results_text = json.dumps(results, indent=1, allow_nan=False) + "\n"  # fails before anything is written
+    folder_path = output_dir(out)
+    with OutputFolder(folder_path, command="study", study=study.name) as folder:
         if simulation is not None:
-            written += simulation.write(out)
-        written.append(str(write_study_certificate(out, study, verification)))
-        (out / "results.json").write_text(json.dumps(results, indent=1, allow_nan=False) + "\n", encoding="utf-8")
-        written.append(str(out / "results.json"))
+            simulation.write(folder)
+        write_study_certificate(folder, study, verification)
+        folder.write_text("results.json", results_text)
+        written = [str(p) for p in folder.files]
+        names = folder.names
     code = EXIT_OK if all(r.certified for r in verification) else EXIT_NOT_CERTIFIED
     if as_json:
-        return code, json.dumps({**results, "files": written}, indent=1, allow_nan=False)
+        return code, json.dumps({**results, "out": str(folder_path), "files": written}, indent=1, allow_nan=False)
     lines = summary_lines(results["study"]) + ["", "robust stability over the whole family:"]
     lines += ["  " + line for line in verification_lines(study, verification)]
     if simulation is not None:
@@ -138,6 +143,5 @@ def run_study(study: Study, *, out: Path | None, as_json: bool, progress: bool =
     for s in skipped:
         lines.append(f"not simulated: {s['name']} ({s['type']}): {s['reason']}")
     lines += ["", "report.html, report.pdf: not rendered (HTML and PDF reports are not built yet)"]
-    if written:
-        lines.append("wrote " + ", ".join(written))
+    lines.append(f"wrote {folder_path}: " + ", ".join(names))
     return code, "\n".join(lines)

@@ -105,8 +105,8 @@ def test_check_reads_json(tmp_path):
     assert result.exit_code == 1 and json.loads(result.stdout)["valid"] is False  # readable but invalid
 
 
-def test_study_json_summary_of_third_order_example():
-    result = run_module("study", str(THIRD_ORDER), "--json")
+def test_study_json_summary_of_third_order_example(tmp_path):
+    result = run_module("study", str(THIRD_ORDER), "--json", "--out", str(tmp_path / "out"))
     # Exit 1: the plain SMC (sign switching, inside the DOB loop, no declared
     # operating region) has no certificate, so not every controller is certified.
     assert result.returncode == 1, result.stderr
