@@ -59,6 +59,7 @@ from .outputs import OutputFolder, output_dir
 from .study import ControllerSpec, Study
 
 __all__ = ["ControllerVerification", "dob_from_spec", "reaching_from_spec", "verify_study", "verify_json",
+           "study_certificate_document",
            "verification_report", "verification_lines", "write_study_certificate", "run_verify", "run_check"]
 
 EXIT_OK, EXIT_NOT_CERTIFIED, EXIT_BAD_INPUT = 0, 1, 2
@@ -339,7 +340,20 @@ def _reaching_json(rc) -> dict:
             "assumption": "trajectories stay in the declared operating region (not proven)"}
 
 
-def _document(study: Study, results: tuple[ControllerVerification, ...]) -> dict:
+def study_certificate_document(study: Study, results: tuple[ControllerVerification, ...]) -> dict:
+    """The ``certificate.json`` document of a study's verification (what ``verify`` writes).
+
+    Parameters
+    ----------
+    study : Study
+    results : tuple of ControllerVerification
+        From :func:`verify_study`.
+
+    Returns
+    -------
+    dict
+        :func:`verify.certificate.certificate_document` of every controller.
+    """
     entries = []
     for r in results:
         if r.certificate is None:
@@ -347,6 +361,9 @@ def _document(study: Study, results: tuple[ControllerVerification, ...]) -> dict
         else:
             entries.append(certificate_entry(r.certificate, kind=r.spec.type))
     return certificate_document(entries, study=study.name)
+
+
+_document = study_certificate_document
 
 
 def _text(results: tuple[ControllerVerification, ...]) -> list[str]:
