@@ -509,9 +509,12 @@ def _periodic_check(params: dict, given: frozenset, path: str) -> dict:
             "give exactly one of frequency [Hz] and period [s]"
             + (", not both" if has_f else ""),
         )
-    if has_f:
-        return {**params, "period": 1.0 / params["frequency"]}
-    return {**params, "frequency": 1.0 / params["period"]}
+    given, derived = ("frequency", "period") if has_f else ("period", "frequency")
+    value = 1.0 / params[given]
+    if limits.magnitude_problem(value) is not None:
+        raise StudyError(_join(path, given), f"gives {derived} = {value:g}, which "
+                                             f"{limits.magnitude_problem(value)}")
+    return {**params, derived: value}
 
 
 def _staircase_check(params: dict, given: frozenset, path: str) -> dict:

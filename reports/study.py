@@ -148,9 +148,21 @@ def _parse_controllers(tables: object, context: Context) -> tuple[ControllerSpec
         lambda kind: schema.CONTROLLER_TYPES[kind].default_name,
     )
     return tuple(
-        ControllerSpec(kind, name, params, values["lpf_tau"], values["u_max"], dob)
+        _at(path, "controller", name, lambda: ControllerSpec(kind, name, params, values["lpf_tau"],
+                                                            values["u_max"], dob))
         for (path, kind, values, params, dob), name in zip(parsed, names)
     )
+
+
+def _at(path: str, label: str, name: str, build: Callable[[], Any]) -> Any:
+    """Build a spec; re-path its own checks (``controller(PID).kp``, ``controller.u_max``) to ``path``."""
+    try:
+        return build()
+    except StudyError as e:
+        for prefix in (f"{label}({name})", label):
+            if e.field == prefix or e.field.startswith(prefix + "."):
+                raise StudyError(path + e.field[len(prefix):], e.detail) from e
+        raise
 
 
 def _names(items: list[tuple[str, str, str | None]], base_of: Callable[[str], str]) -> list[str]:
@@ -234,7 +246,7 @@ def _parse_disturbances(tables: object) -> tuple[DisturbanceSpec, ...]:
         parsed.append((path, kind, values, params))
     names = _names([(path, kind, values["name"]) for path, kind, values, _ in parsed], lambda kind: kind)
     return tuple(
-        DisturbanceSpec(kind, name, params, values["start"], values["offset"])
+        _at(path, "disturbance", name, lambda: DisturbanceSpec(kind, name, params, values["start"], values["offset"]))
         for (path, kind, values, params), name in zip(parsed, names)
     )
 
