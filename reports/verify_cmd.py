@@ -30,7 +30,9 @@
 
 The linear certificate is of the loop without actuator saturation (``u_max``
 and anti-windup are noted in ``assumptions``), with M-SMC's smooth switching
-linearized at ``S = 0``.
+linearized at ``S = 0``. The reaching condition is of the controller as
+declared: ``u_max`` is proved harmless (never reached, or itself enough) or
+the claim is refused, ``lpf_tau`` is refused (:mod:`verify.reaching`).
 
 Exit codes: 0 every controller certified, 1 some not, 2 bad input.
 ``dobsmc check CERTIFICATE.json``: 0 valid, 1 invalid, 2 unreadable.
@@ -323,6 +325,10 @@ def verify_json(results: tuple[ControllerVerification, ...]) -> dict:
             row["stability_margin_estimate"] = None if seg is None else -seg.sampled_max_real_root
             lyap = c.lyapunov
             row["lyapunov"] = None if lyap is None else (lyap if isinstance(lyap, str) else lyap.verdict.value)
+            if lyap is not None and not isinstance(lyap, str):
+                decay = getattr(lyap, "decay_rate", None)
+                row["lyapunov_reason"] = lyap.reason
+                row["lyapunov_decay_rate"] = None if decay is None else float(decay)
             row["reaching"] = None if c.reaching is None else _reaching_json(c.reaching)
         rows.append(row)
     return {"controllers": rows}
@@ -381,6 +387,10 @@ def _text(results: tuple[ControllerVerification, ...]) -> list[str]:
                          f"root={complex(cx['root']):.6g}")
             if c.vertices_alone_pass:
                 lines.append("  note: every vertex plant is stable — checking vertices alone would have passed")
+        if c.lyapunov is not None:
+            lyap = c.lyapunov
+            lines.append(f"  lyapunov: {lyap}" if isinstance(lyap, str)
+                         else f"  lyapunov: {lyap.verdict.value} — {lyap.reason}")
         if c.reaching is not None:
             rc = c.reaching
             bound = "" if rc.reaching_time_bound is None else f", reaching time <= {float(rc.reaching_time_bound):.4g} s"

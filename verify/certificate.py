@@ -21,6 +21,19 @@ the file, re-checks a counterexample (inside the box, exact Routh of
 ``δ(s − margin)`` fails) and a Lyapunov ``P`` (exact LDLᵀ), and checks that the
 verdict follows from the results. Canonical JSON: ``sort_keys``, separators
 ``(",", ":")``, UTF-8, ``ensure_ascii=False``.
+
+Every recorded field is re-proved or the file is invalid: the key sets are
+exact (a field check cannot re-prove may not be recorded), every derived
+field is compared with its recomputation (closed loop with
+``leading_bounds``, vertex and segment results, method, the reason of a
+certified entry, the whole reaching result, the Lyapunov ``P`` with its
+dimension, vertex count, decay rate and reason), entry names are unique and
+match their inputs. Only the ``informative`` block (labelled so) and the
+solver's provenance strings are not claims; they are type-checked.
+Reading is bounded (:func:`parse_certificate`): nesting depth, no
+``NaN``/``Infinity``, finite floats, and number lengths are checked before
+any conversion; malformed content is reported as one-line problems, never
+an exception.
 """
 
 from __future__ import annotations

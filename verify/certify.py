@@ -229,7 +229,9 @@ def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: D
     lmi_margin : number, optional
         If given (``> 0``), also search a common quadratic Lyapunov function
         with ``P ≽ lmi_margin·I`` (supplementary; needs a strictly proper
-        plant and a proper ``F2/F1``).
+        plant and a proper ``F2/F1``). The LMI is homogeneous, so this is the
+        search's tolerance, not a margin; the certificate reports the
+        scale-free decay rate (:mod:`verify.lyapunov`).
     reaching : ReachingSpec, optional
         Also check the sliding-mode reaching condition over the box and the
         declared region; certified then needs both the linear loop (if any)
