@@ -370,3 +370,91 @@ def test_pid_surface_smc_needs_relative_degree_two():
     from reports import parse_study
     with pytest.raises(StudyError, match=r"controller\[0\]\.type: the PID surface .* relative degree 1"):
         parse_study(tomllib.loads(text))
+
+
+# --------------------------------------------------------------------------- limits (issue 8, item 2)
+
+
+def loads_error(text: str) -> StudyError:
+    from reports.study import loads_study
+
+    with pytest.raises(StudyError) as info:
+        loads_study(text)
+    assert "\n" not in str(info.value)
+    return info.value
+
+
+@pytest.mark.parametrize("value", ["1" + "0" * 400, "-1" + "0" * 400, "1e400", "1e13", "5e-324", "1e-13"])
+def test_numbers_beyond_the_magnitude_limits_name_their_key(value):
+    e = error(PID.replace('"pid"\n', f'"pid"\nkp = {value}\n'))
+    assert e.field == "controller[0].kp"
+    assert "[1e-12, 1e+12]" in e.detail or "finite" in e.detail
+
+
+def test_exact_integers_and_decimals_stay_exact():
+    s = study(PID + "kp = 1000000000000\nki = 0.1622\n")
+    assert s.controllers[0].exact_params()["kp"] == 10**12
+    assert s.controllers[0].exact_params()["ki"] == Fraction(811, 5000)
+
+
+def test_integers_are_bounded():
+    assert error(PID + "[verification]\nseed = " + "9" * 30 + "\n").field == "verification.seed"
+
+
+def test_5000_digit_literal_is_refused_before_parsing_naming_the_key():
+    e = loads_error(BASE.replace("tolerance = 0.2", "tolerance = 1" + "0" * 5000) + PID)
+    assert e.field == "plant.tolerance"
+
+
+def test_deep_nesting_is_refused_before_parsing():
+    e = loads_error("foo = " + "[" * 5000 + "]" * 5000 + "\n" + BASE + PID)
+    assert e.field == "foo" and "nest" in e.detail
+
+
+def test_brackets_in_strings_and_comments_do_not_count():
+    from design.limits import check_nesting
+
+    text = 'a = "[[[[" # [[[[\nb = \'\'\'[[[[\n]]\'\'\'\nc = """[[[ \\""" ]]]"""\n[x]\nd = [[1]]\n'
+    assert tomllib.loads(text)["x"]["d"] == [[1]]
+    check_nesting(text, "t", limit=2)
+    with pytest.raises(ValueError, match="nest 3 deep"):
+        check_nesting(text + "e = [[[1]]]\n", "t", limit=2)
+    check_nesting('{"a": "[[[[[", "b": [[1]]}', "t", limit=3, syntax="json")  # the object counts as a level
+
+
+def test_memory_budget_refuses_before_allocating_and_names_the_key():
+    e = error(PID + "kp = 1\nki = 1\nkd = 0\n[simulation]\nhorizon = 1e9\nsample_time = 0.5\n")
+    assert e.field == "simulation.horizon"
+    assert "samples" in e.detail and "budget" in e.detail and "memory_budget_gb" in e.detail
+    e = error(PID + "[simulation]\nsample_time = 1e-12\n")
+    assert e.field == "simulation.sample_time"
+
+
+def test_memory_budget_is_overridable():
+    text = PID + "[simulation]\nhorizon = 100\nsample_time = 0.0001\n"  # 1e6 samples × 8 runs × 11 × 8 B = 0.7 GB
+    assert study(text + "memory_budget_gb = 1.0\n").simulation.memory_budget == 10**9
+    assert error(text + "memory_budget_gb = 0.5\n").field == "simulation.sample_time"  # below the default h
+
+
+def test_horizon_must_be_a_whole_number_of_samples():
+    e = error(PID + "[simulation]\nhorizon = 3.0\nsample_time = 0.0007\n")
+    assert e.field == "simulation.horizon"
+
+
+@pytest.mark.parametrize("table, key", [
+    ("q_order = 3\nq_tau = 1e300", "dob.q_tau"), ("q_order = 3\nq_tau = 1e-300", "dob.q_tau"),
+    ("q_order = 500\nq_tau = 0.02", "dob.q_order"), ("q_order = 13\nq_tau = 0.02", "dob.q_order"),
+    ("q_order = 12\nq_tau = 1e9", "dob.q_tau"), ("q_order = 12\nq_tau = 1e-9", "dob.q_tau"),
+])
+def test_extreme_q_filters_name_their_key(table, key):
+    assert error(f"[dob]\n{table}\n" + PID).field == key
+
+
+def test_largest_q_order_is_accepted():
+    s = study("[dob]\nq_order = 12\nq_tau = 0.01\nq_coefficients = \"butterworth\"\n" + PID)
+    assert s.dob.filter.den.degree == 12
+
+
+def test_tiny_sine_frequency_names_the_disturbance_index():
+    text = PID + '[[disturbance]]\ntype = "step"\namplitude = 1\n[[disturbance]]\ntype = "sine"\namplitude = 1\n'
+    assert error(text + "frequency = 1e-320\n").field == "disturbance[1].frequency"
