@@ -217,6 +217,24 @@ class Interrupted(BaseException):
 
 
 #: The signals turned into :class:`Interrupted` while the command line runs.
+#: click's ClickException, the base of every command-line usage error (unknown
+#: option, missing argument). typer re-exports only its subclass BadParameter;
+#: older typer versions raise click's own classes, newer ones a vendored copy.
+_CommandLineError: type[Exception] = next(
+    c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException"
+)
+
+
+def _usage_error(error: Exception) -> NoReturn:
+    """One line for a command-line usage error, with the command's ``--help`` hint; exit 2."""
+    message = " ".join(str(error.format_message()).split())
+    if message:  # empty for a bare ``dobsmc``: the help has been printed already
+        ctx = getattr(error, "ctx", None)
+        command = ctx.command_path if ctx is not None else "dobsmc"
+        typer.echo(f"error: {message} (see '{command} --help')", err=True)
+    sys.exit(getattr(error, "exit_code", EXIT_BAD_INPUT))
+
+
 INTERRUPT_SIGNALS = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGINT", "SIGHUP") if hasattr(signal, name))
 
 
@@ -253,7 +271,9 @@ def main(argv: Optional[list[str]] = None) -> None:
     """
     previous = _install_signal_handlers()
     try:
-        app(args=sys.argv[1:] if argv is None else argv, prog_name="dobsmc")
+        code = app(args=sys.argv[1:] if argv is None else argv, prog_name="dobsmc", standalone_mode=False)
+    except _CommandLineError as e:
+        _usage_error(e)
     except Interrupted as e:
         try:
             typer.echo(f"error: interrupted by {e.name}", err=True)
@@ -267,3 +287,4 @@ def main(argv: Optional[list[str]] = None) -> None:
                     signal.signal(signum, old)
                 except (ValueError, OSError):
                     pass
+    sys.exit(code if isinstance(code, int) else 0)

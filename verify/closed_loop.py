@@ -582,6 +582,8 @@ class ClosedLoop:
             how = (f"{top} (F1's leading coefficient {_show(self.F1.leading)} × D's leading coefficient "
                    f"∈ [{_show(D.lower[0])}, {_show(D.upper[0])}] + F2's leading coefficient "
                    f"{_show(self.F2.leading)} × N's leading coefficient ∈ [{_show(N.lower[0])}, {_show(N.upper[0])}])")
+        elif den_top and N.degree_invariant:
+            how = top
         elif den_top:
             how = (f"deg F2 + deg N = {self.F2.degree + N.degree if not self.F2.is_zero else '-∞'} < "
                    f"deg F1 + deg D = {self.degree}, so N's leading coefficient does not reach δ's, and {top} "
@@ -589,7 +591,7 @@ class ClosedLoop:
                    f"[{_show(D.lower[0])}, {_show(D.upper[0])}])")
         else:
             how = top
-        text = f"the closed-loop polynomial δ = F1·D + F2·N has degree {self.degree} for every member: {how}"
+        text = f"δ = F1·D + F2·N has degree {self.degree} for every member: {how}"
         if not N.degree_invariant:
             rmin, rmax = self.plant.relative_degree_range
             text = (f"the numerator's leading coefficient interval [{_show(N.lower[0])}, {_show(N.upper[0])}] "

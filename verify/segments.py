@@ -445,8 +445,7 @@ def decide_segments(loop: ClosedLoop, *, margin: object = 0, samples_per_segment
         theorem = ("generalized Kharitonov theorem" if alpha == 0 else "edge theorem (δ(s − α) keeps δ's "
                    "leading coefficient)")
         verdict, reason = Verdict.CERTIFIED, (
-            f"all {len(results)} distinct segments Hurwitz; the {theorem} applies: F1 = {loop.F1} and "
-            f"F2 = {loop.F2} are fixed, D and N independent interval polynomials, and "
-            f"{loop.degree_invariance()}")
+            f"all {len(results)} distinct segments Hurwitz; the {theorem} applies (F1, F2 fixed; D, N "
+            f"independent interval polynomials): {loop.degree_invariance()}")
     return SegmentAnalysis(verdict, method, reason, tuple(vertices), vertices_pass, tuple(results),
                            counterexample, worst)

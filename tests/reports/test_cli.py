@@ -162,3 +162,18 @@ def test_study_bad_input_writes_nothing(tmp_path):
     assert result.exit_code == 2
     assert result.stderr.startswith("error: dob.q_tau") and len(result.stderr.splitlines()) == 1
     assert not out.exists()
+
+
+@pytest.mark.parametrize("args, says", [
+    (("derive", "x.toml", "--out", "d"), "No such option: --out (see 'dobsmc derive --help')"),
+    (("derive",), "Missing argument 'STUDY.toml'"),
+    (("nosuch",), "No such command 'nosuch'"),
+    (("verify", "x.toml", "--lyapunov=maybe"), "--lyapunov"),
+])
+def test_usage_errors_are_one_line_exit_2(args, says):
+    # click's own usage message is a multi-line panel; dobsmc prints one line.
+    result = run_module(*args)
+    assert result.returncode == 2
+    assert result.stdout == ""
+    assert result.stderr.count("\n") == 1 and result.stderr.startswith("error: ")
+    assert says in result.stderr
