@@ -88,7 +88,8 @@ class Run:
         The model the sliding laws use for ``u_eq`` when the controller has
         none (default: the plant itself).
     labels : tuple of (key, value) pairs
-        Description of the run (plant, controller, disturbance ...).
+        Description of the run (plant, controller, disturbance ...); a bool
+        value stays a bool, every other value is stored as str.
     """
 
     plant: TransferFunction
@@ -110,7 +111,9 @@ class Run:
         if not math.isfinite(ref):
             raise DesignError("reference", f"must be a finite number, got {self.reference!r}")
         object.__setattr__(self, "reference", ref)
-        object.__setattr__(self, "labels", tuple((str(k), str(v)) for k, v in dict(self.labels).items()))
+        # booleans stay booleans (JSON outputs write true/false); every other value becomes a str
+        object.__setattr__(self, "labels", tuple(
+            (str(k), v if isinstance(v, bool) else str(v)) for k, v in dict(self.labels).items()))
 
     @property
     def model(self) -> TransferFunction:
