@@ -1,7 +1,7 @@
 """``dobsmc derive STUDY.toml [--latex] [--json]``: the study's symbolic derivations.
 
 :func:`derive_sections` computes the data (pure; a tuple of
-:class:`design.symbolic.render.Section`), :func:`derive_output` renders it as
+:class:`reports.render.Section`), :func:`derive_output` renders it as
 text, LaTeX or JSON. The command line calls :func:`derive_output` and maps
 ``ValueError``/``TypeError`` (``StudyError``, ``DesignError``) to one line on
 stderr and exit code 2.
@@ -37,11 +37,10 @@ from design.polynomial import exact
 from design.symbolic import (
     characteristic_polynomial, check_relative_degree, conventional_surface, derive_sliding,
     dob_inner_loop, dob_loop, explicit_q, feedback_loop, generic_characteristic, pid_surface,
-    pid_transfer, umeno_hori_q,
+    pid_transfer, poly_expr, s, umeno_hori_q,
 )
-from design.symbolic._common import poly_expr, s
 from design.symbolic.characteristic import POLY_SYMBOLS
-from design.symbolic.render import Entry, Section, render_json, render_latex, render_text
+from reports.render import Entry, Section, render_json, render_latex, render_text
 from design.transfer import TransferFunction
 
 __all__ = ["Derivation", "derive_sections", "derive_output", "controller_transfer"]

@@ -7,11 +7,14 @@
   sensitivity crossover;
 * :mod:`.sliding` — sliding surfaces, equivalent controls, the mismatch term
   Δ and the Lyapunov derivative S·Ṡ;
-* :mod:`.render` — text, LaTeX and JSON renderings.
+* the Laplace variable :data:`s` and :func:`poly_expr` (exact descending
+  coefficients → sympy expression), for callers that build expressions
+  alongside the derivations.
 
-Every derivation is cached (:func:`functools.lru_cache`) on hashable exact inputs.
+Rendering lives in :mod:`reports.render`. Every derivation is cached (:func:`functools.lru_cache`) on hashable exact inputs.
 """
 
+from ._common import poly_expr, s
 from .characteristic import (
     LOOP_KINDS,
     CharacteristicPolynomial,
@@ -33,6 +36,7 @@ from .qfilter import (
 from .sliding import SlidingDerivation, Surface, conventional_surface, derive_sliding, pid_surface
 
 __all__ = [
+    "s", "poly_expr",
     "LOOP_KINDS", "CharacteristicPolynomial", "characteristic_polynomial", "design_formula",
     "generic_characteristic", "pid_transfer",
     "ClosedLoop", "dob_inner_loop", "dob_loop", "feedback_loop", "solve_block_diagram",

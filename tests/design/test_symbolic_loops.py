@@ -10,7 +10,7 @@ import pytest
 import sympy as sp
 
 from design.symbolic import dob_inner_loop, dob_loop, feedback_loop, pid_transfer, umeno_hori_q
-from design.symbolic._common import s
+from design.symbolic import s
 from design.symbolic.loops import SYMBOLS
 from design.transfer import TransferFunction
 

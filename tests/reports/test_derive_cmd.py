@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 from design.polynomial import Poly
 from design.symbolic import pid_transfer, umeno_hori_q
-from design.symbolic.render import Entry, Section, render_json, render_latex, render_text
+from reports.render import Entry, Section, render_json, render_latex, render_text
 from reports.cli import app
 from reports.derive_cmd import derive_sections
 from reports.study import load_study

@@ -12,8 +12,8 @@ from typing import Sequence
 
 import sympy as sp
 
-from ..polynomial import Poly, format_poly
-from ._common import s
+from design.polynomial import Poly, format_poly
+from design.symbolic import s
 
 __all__ = ["Entry", "Section", "to_text", "to_latex", "render_text", "render_latex", "render_json"]
 
