@@ -28,13 +28,12 @@ from typing import Any, Callable, NoReturn, Optional
 
 import typer
 
+from .exit_codes import EXIT_BAD_INPUT
 from .outputs import output_dir
 from .study import Study, load_study
 
 __all__ = ["app", "main", "Interrupted"]
 
-#: Exit code for bad input (and for a command not built yet).
-EXIT_BAD_INPUT = 2
 
 app = typer.Typer(
     name="dobsmc",

@@ -34,6 +34,7 @@ from design.metrics import compute_metrics, worst_case
 from design.simulate import Run, simulate
 
 from .errors import StudyError
+from .exit_codes import EXIT_OK
 from .outputs import OutputFolder, output_dir
 
 __all__ = ["build_controller", "study_runs", "StudySimulation", "simulate_study", "run_simulate", "TABLE_COLUMNS"]
@@ -325,7 +326,7 @@ def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: 
         written = _write_outputs(folder, traj, table, agg, csv)
         names = folder.names
     if as_json:
-        return 0, json.dumps({**_payload(traj, table, agg), "out": str(folder_path), "files": written},
+        return EXIT_OK, json.dumps({**_payload(traj, table, agg), "out": str(folder_path), "files": written},
                              indent=1, allow_nan=False)
     lines = [f"{study.name}: {len(runs)} runs ({len(study.controllers)} controllers × "
              f"{len(study.plant.family.vertices())} vertex plants × {max(1, len(study.disturbances))} disturbances), "
@@ -333,4 +334,4 @@ def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: 
              "worst case over the vertex plants:", ""]
     lines += _table(agg)
     lines += ["", f"wrote {folder_path}: " + ", ".join(names)]
-    return 0, "\n".join(lines)
+    return EXIT_OK, "\n".join(lines)

@@ -33,6 +33,7 @@ import dataclasses
 import json
 from pathlib import Path
 
+from .exit_codes import EXIT_NOT_CERTIFIED, EXIT_OK
 from .outputs import OutputFolder, output_dir
 from .simulate_cmd import StudySimulation, simulate_study
 from .study import Study
@@ -42,8 +43,6 @@ from .verify_cmd import (
 )
 
 __all__ = ["SIMULATED_TYPES", "simulated_controllers", "run_study"]
-
-EXIT_OK, EXIT_NOT_CERTIFIED = 0, 1
 
 #: Controller types the batch simulator runs.
 SIMULATED_TYPES = frozenset({"pid", "smc", "msmc", "pidsmc"})

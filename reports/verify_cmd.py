@@ -57,14 +57,13 @@ from verify.closed_loop import (
 from verify.errors import VerifyError
 
 from .errors import StudyError
+from .exit_codes import EXIT_NOT_CERTIFIED, EXIT_OK
 from .outputs import OutputFolder, output_dir
 from .study import ControllerSpec, Study
 
 __all__ = ["ControllerVerification", "dob_from_spec", "reaching_from_spec", "verify_study", "verify_json",
            "study_certificate_document",
            "verification_report", "verification_lines", "write_study_certificate", "run_verify", "run_check"]
-
-EXIT_OK, EXIT_NOT_CERTIFIED, EXIT_BAD_INPUT = 0, 1, 2
 
 
 @dataclass(frozen=True, slots=True)
