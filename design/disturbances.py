@@ -41,7 +41,7 @@ from .errors import DesignError
 
 __all__ = [
     "Step", "Sine", "Square", "Sawtooth", "Staircase", "Sum", "Disturbance",
-    "BandLimitedNoise", "Sinusoid", "check_on_grid", "from_spec",
+    "BandLimitedNoise", "Sinusoid", "check_on_grid",
 ]
 
 
@@ -341,28 +341,3 @@ class BandLimitedNoise:
         sd = x.std()
         return x * (self.std / sd) if sd > 0 else x
 
-
-def from_spec(spec, where: str = "disturbance") -> Disturbance:
-    """Build a profile from a study ``DisturbanceSpec`` (``.type``, ``.params``, ``.start``, ``.offset``).
-
-    Parameters
-    ----------
-    spec : reports.study.DisturbanceSpec
-    where : str
-        Key path of the disturbance in the study, for error messages
-        (``"disturbance[2]"``).
-    """
-    p = dict(spec.params)
-    kind = spec.type
-    try:
-        if kind == "step":
-            return Step(p["amplitude"], spec.start, spec.offset)
-        if kind in ("sine", "square", "sawtooth"):
-            cls = {"sine": Sine, "square": Square, "sawtooth": Sawtooth}[kind]
-            freq = p.get("frequency") or 1.0 / p["period"]
-            return cls(p["amplitude"], freq, spec.start, spec.offset)
-        if kind == "staircase":
-            return Staircase(p["step_time"], p.get("step_height"), p.get("levels"), spec.start, spec.offset)
-    except DesignError as e:
-        raise e.at(where) from e
-    raise DesignError(f"{where}.type", f"must be step, sine, square, sawtooth or staircase, got {kind!r}")

@@ -28,11 +28,12 @@ from pathlib import Path
 import numpy as np
 
 from design.controllers import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
-from design.disturbances import BandLimitedNoise, check_on_grid, from_spec
+from design.disturbances import BandLimitedNoise, check_on_grid
 from design.errors import DesignError
 from design.metrics import compute_metrics, worst_case
 from design.simulate import Run, simulate
 
+from .disturbance_values import disturbance_from_spec
 from .errors import StudyError
 from .exit_codes import EXIT_OK
 from .outputs import OutputFolder, output_dir
@@ -130,7 +131,7 @@ def study_runs(study) -> list[Run]:
                 "edges must land on simulation steps",
             )
         try:
-            profile = from_spec(d, f"disturbance[{i}]")
+            profile = disturbance_from_spec(d, f"disturbance[{i}]")
             check_on_grid(profile, sim.sample_time, sim.horizon, field=f"disturbance[{i}]")
         except DesignError as e:
             raise StudyError(e.field, e.detail) from e
