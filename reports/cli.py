@@ -28,7 +28,7 @@ from typing import Any, Callable, NoReturn, Optional
 
 import typer
 
-from .exit_codes import EXIT_BAD_INPUT
+from .exit_codes import EXIT_BAD_INPUT, exit_code
 from .outputs import output_dir
 from .study import Study, load_study
 
@@ -93,10 +93,15 @@ def study(
     metrics.json into --out DIR, or ./dobsmc-out without it, and names the
     folder on the last line (in "out" and "files" with --json).
     """
-    from .study_cmd import run_study
+    from .study_cmd import run_study, study_text, write_study
 
-    _run(run_study, output_dir(out), study=_load(path), out=out, as_json=as_json,
-         progress=not as_json and sys.stderr.isatty())
+    study_ = _load(path)
+
+    def command() -> tuple[int, str]:
+        result = write_study(run_study(study_, progress=not as_json and sys.stderr.isatty()), out)
+        return exit_code(result.certified), study_text(result, as_json=as_json)
+
+    _run(command, output_dir(out))
 
 
 @app.command()

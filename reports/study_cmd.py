@@ -1,48 +1,54 @@
 """``dobsmc study``: the whole flow of a study — summary, certificates, simulation.
 
-``dobsmc study STUDY.toml [--out DIR] [--json]``
+``dobsmc study STUDY.toml [--out DIR] [--json]``. Three functions, one job each:
 
-1. *Everything is validated before anything is written*: the study file, every
-   controller's closed loop (buildable DOB, degree invariance) and every run
-   of the simulation batch. Bad input is exit 2 with one line; ``DIR`` is not
-   created.
-2. Every fully specified controller is certified over the whole plant family
-   (:func:`reports.verify_cmd.verify_study`, the study's ``[verification]``
-   tolerances).
-3. Every controller whose gains are all given and whose type the simulator
-   runs (pid, smc, msmc, pidsmc) is simulated on every Kharitonov vertex plant
-   under every disturbance (:func:`reports.simulate_cmd.simulate_study`);
-   the others are listed as skipped, with the reason.
-4. Into ``--out DIR`` or, without it, ``./dobsmc-out`` (:mod:`reports.outputs`:
-   atomic files; the files of an earlier dobsmc run there are removed; the
-   folder is named on stdout): ``results.json`` (the summary, the verification
-   object of ``dobsmc verify --json`` and the simulation's metrics per run and
-   worst case — the source of truth for any report), ``certificate.json``
-   (re-checkable with ``dobsmc check``), ``trajectories.npz``,
-   ``metrics.csv`` and ``metrics.json``.
+- :func:`run_study` computes the :class:`~reports.result.StudyResult`
+  (nothing printed, nothing written). *Everything is validated first*: the
+  study file, every controller's closed loop (buildable DOB, degree
+  invariance) and every run of the simulation batch; bad input raises
+  :class:`~reports.errors.StudyError` (exit 2, one line). Every fully
+  specified controller is certified over the whole plant family
+  (:func:`reports.verify_cmd.verify_study`, the study's ``[verification]``
+  tolerances); every controller whose gains are all given and whose type the
+  simulator runs (pid, smc, msmc, pidsmc) is simulated on every Kharitonov
+  vertex plant under every disturbance
+  (:func:`reports.simulate_cmd.simulate_study`); the others are listed as
+  skipped, with the reason.
+- :func:`write_study` writes it into ``--out DIR`` or, without it,
+  ``./dobsmc-out`` (:mod:`reports.outputs`: atomic files; the files of an
+  earlier dobsmc run there are removed): ``certificate.json`` (re-checkable
+  with ``dobsmc check``), ``trajectories.npz``, ``metrics.csv``,
+  ``metrics.json`` and ``results.json`` (:meth:`StudyResult.to_json
+  <reports.result.StudyResult.to_json>`, format ``dobsmc-results/1`` — the
+  source of truth for any report).
+- :func:`study_text` is what the command line prints (text, or with
+  ``--json`` the ``results.json`` object).
 
 The HTML and PDF reports of DESIGN.md are not rendered yet; the output says so.
 
-Exit codes: 0 every controller certified, 1 some controller not certified,
-2 bad input.
+Exit codes (:mod:`reports.exit_codes`): 0 every controller certified, 1 some
+controller not certified, 2 bad input.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import time
 from pathlib import Path
 
-from .exit_codes import EXIT_NOT_CERTIFIED, EXIT_OK
+from .errors import StudyError
 from .outputs import OutputFolder, output_dir
-from .simulate_cmd import StudySimulation, simulate_study
+from .result import (
+    Computed, ControllerResult, PlantFamily, SimulationResult, SkippedController, StudyInfo, StudyResult, Timings,
+    freeze,
+)
+from .simulate_cmd import simulate_study
 from .study import Study
 from .summary import study_summary, summary_lines
-from .verify_cmd import (
-    ControllerVerification, verification_lines, verification_report, verify_study, write_study_certificate,
-)
+from .verify_cmd import verification_lines, verification_report, verify_study, write_study_certificate
 
-__all__ = ["SIMULATED_TYPES", "simulated_controllers", "run_study"]
+__all__ = ["SIMULATED_TYPES", "simulated_controllers", "run_study", "write_study", "study_text"]
 
 #: Controller types the batch simulator runs.
 SIMULATED_TYPES = frozenset({"pid", "smc", "msmc", "pidsmc"})
@@ -77,70 +83,123 @@ def simulated_controllers(study: Study) -> tuple[Study | None, list[dict]]:
     return dataclasses.replace(study, controllers=tuple(keep)), skipped
 
 
-def _results(study: Study, verification: tuple[ControllerVerification, ...],
-             simulation: StudySimulation | None, skipped: list[dict]) -> dict:
-    return {
-        "study": study_summary(study),
-        "verification": verification_report(study, verification),
-        "simulation": None if simulation is None else {**simulation.payload(), "skipped": skipped},
-        "reports": {"html": None, "pdf": None, "note": "HTML and PDF rendering are not built yet"},
-    }
-
-
-def run_study(study: Study, *, out: Path | None, as_json: bool, progress: bool = False) -> tuple[int, str]:
-    """Run the whole flow of a loaded study.
+def run_study(study: Study, *, progress: bool = False) -> StudyResult:
+    """Run the whole flow of a loaded study: certify, simulate; nothing printed, nothing written.
 
     Parameters
     ----------
     study : Study
-    out : Path or None
-        Output directory (created only after everything validated); None is
-        :data:`reports.outputs.DEFAULT_OUT` (``./dobsmc-out``). Files an
-        earlier dobsmc run left there are removed, every file is written
-        atomically (:class:`reports.outputs.OutputFolder`).
-    as_json : bool
-        Print the ``results.json`` object instead of text.
     progress : bool
-        Show a progress bar while simulating.
+        Show a progress bar on stderr while simulating.
 
     Returns
     -------
-    (int, str)
-        Exit code (0 all certified, 1 some not) and the text to print.
+    StudyResult
+        With :attr:`~reports.result.StudyResult.computed` (the certificates
+        and trajectories :func:`write_study` writes); ``out`` None, no files.
 
     Raises
     ------
     StudyError
-        Bad input (exit 2); nothing is written.
-    OSError
-        If ``out`` cannot be written.
+        Bad input (exit 2).
+
+    Examples
+    --------
+    >>> from reports import load_study, run_study  # doctest: +SKIP
+    >>> result = run_study(load_study("examples/paper-third-order.toml"))  # doctest: +SKIP
+    >>> [(c.name, c.certified) for c in result.controllers]  # doctest: +SKIP
+    [('PID', True), ('SMC', False), ('M-SMC', True), ('PID-SMC', True)]
     """
+    start = time.perf_counter()
     verification = verify_study(study)
+    verified = time.perf_counter()
     to_simulate, skipped = simulated_controllers(study)
     simulation = None if to_simulate is None else simulate_study(to_simulate, progress=progress)
-    results = _results(study, verification, simulation, skipped)
-    results_text = json.dumps(results, indent=1, allow_nan=False) + "\n"  # fails before anything is written
+    done = time.perf_counter()
+    report = verification_report(study, verification)
+    return StudyResult(
+        study=StudyInfo(study.name, study.source, freeze(study_summary(study))),
+        family=PlantFamily.of(study.plant.family),
+        controllers=tuple(ControllerResult(freeze(row)) for row in report["controllers"]),
+        notes=tuple(report["notes"]),
+        simulation=None if simulation is None else SimulationResult.from_json(simulation.payload()),
+        skipped=tuple(SkippedController(s["name"], s["type"], s["reason"]) for s in skipped),
+        timings=Timings(verified - start, None if simulation is None else done - verified, done - start),
+        computed=Computed(study, verification, simulation),
+    )
+
+
+def write_study(result: StudyResult, out: Path | None = None) -> StudyResult:
+    """Write a study's files into an output folder; return the result with ``out`` and ``files``.
+
+    Parameters
+    ----------
+    result : StudyResult
+        From :func:`run_study` (its ``computed`` values are written).
+    out : Path or None
+        Output directory (created); None is
+        :data:`reports.outputs.DEFAULT_OUT` (``./dobsmc-out``). Files an
+        earlier dobsmc run left there are removed, every file is written
+        atomically (:class:`reports.outputs.OutputFolder`).
+
+    Returns
+    -------
+    StudyResult
+        ``result`` with ``out`` (the folder) and ``files`` (the paths,
+        ``results.json`` last), as written into ``results.json``.
+
+    Raises
+    ------
+    StudyError
+        Naming ``computed`` when ``result`` was read from JSON (it has no
+        certificates or trajectories to write); nothing is written.
+    OSError
+        If the folder cannot be written.
+    """
+    computed = result.computed
+    if computed is None:
+        raise StudyError("computed", "is None: a result read from results.json has no certificates or "
+                                     "trajectories to write; run the study")
+    result.to_text()  # a value JSON cannot hold fails here, before anything is written
     folder_path = output_dir(out)
-    with OutputFolder(folder_path, command="study", study=study.name) as folder:
-        if simulation is not None:
-            simulation.write(folder)
-        write_study_certificate(folder, study, verification)
-        folder.write_text("results.json", results_text)
-        written = [str(p) for p in folder.files]
-        names = folder.names
-    code = EXIT_OK if all(r.certified for r in verification) else EXIT_NOT_CERTIFIED
+    with OutputFolder(folder_path, command="study", study=computed.study.name) as folder:
+        if computed.simulation is not None:
+            computed.simulation.write(folder)
+        write_study_certificate(folder, computed.study, computed.verification)
+        final = dataclasses.replace(result, out=str(folder_path),
+                                    files=tuple(str(p) for p in folder.files) + (str(folder_path / "results.json"),))
+        folder.write_text("results.json", final.to_text())
+    return final
+
+
+def study_text(result: StudyResult, *, as_json: bool = False) -> str:
+    """What ``dobsmc study`` prints for a written result.
+
+    Parameters
+    ----------
+    result : StudyResult
+        From :func:`write_study` (with ``computed``).
+    as_json : bool
+        The ``results.json`` object instead of text.
+
+    Returns
+    -------
+    str
+    """
     if as_json:
-        return code, json.dumps({**results, "out": str(folder_path), "files": written}, indent=1, allow_nan=False)
-    lines = summary_lines(results["study"]) + ["", "robust stability over the whole family:"]
-    lines += ["  " + line for line in verification_lines(study, verification)]
-    if simulation is not None:
-        traj = simulation.trajectories
-        lines += ["", f"simulation: {len(simulation.runs)} runs, {study.simulation.horizon:g} s at "
-                      f"h = {study.simulation.sample_time:g} s in {traj.wall_time:.2f} s; "
+        return json.dumps(result.to_json(), indent=1, allow_nan=False)
+    computed = result.computed
+    lines = summary_lines(result.study.to_json()) + ["", "robust stability over the whole family:"]
+    lines += ["  " + line for line in verification_lines(computed.study, computed.verification)]
+    sim = result.simulation
+    if sim is not None:
+        settings = sim.settings
+        lines += ["", f"simulation: {len(sim.runs)} runs, {settings['horizon']:g} s at "
+                      f"h = {settings['sample_time']:g} s in {sim.wall_time:.2f} s; "
                       "worst case over the vertex plants:", ""]
-        lines += simulation.table_lines()
-    for s in skipped:
-        lines.append(f"not simulated: {s['name']} ({s['type']}): {s['reason']}")
+        lines += computed.simulation.table_lines()
+    for s in result.skipped:
+        lines.append(f"not simulated: {s.name} ({s.type}): {s.reason}")
     lines += ["", "report.html, report.pdf: not rendered (HTML and PDF reports are not built yet)"]
-    lines.append(f"wrote {folder_path}: " + ", ".join(names))
-    return code, "\n".join(lines)
+    lines.append(f"wrote {result.out}: " + ", ".join(Path(f).name for f in result.files))
+    return "\n".join(lines)
