@@ -2,11 +2,27 @@
 
 Each law is one sample of the digital controller: it takes the measurements
 at ``t_k`` and the controller's own discrete state, and returns the command
-held over ``[t_k, t_k + h)`` and the next state. The functions use only the
-operations of a :class:`Namespace`, so the batch simulator evaluates them on
-numpy arrays (one element per run) and gain synthesis evaluates *the same
-function* on CasADi ``SX``/``MX``/``DM`` — the loop that is optimized is the
-loop that is simulated.
+held over ``[t_k, t_k + h)`` and the next state. The functions are pure and
+use only the operations of a :class:`Namespace`, so the batch simulator
+evaluates them on numpy arrays (one element per run) and gain synthesis
+evaluates *the same functions* on CasADi ``SX``/``MX``/``DM`` — the loop that
+is optimized is the loop that is simulated. How a batch is laid out, padded
+or grouped is the engine's business (:mod:`design.simulate`), not the laws'.
+
+The laws:
+
+- :func:`pid_step` — parallel PID with filtered derivative, actuator limit
+  and anti-windup;
+- :func:`sliding_step` — SMC, M-SMC and PID-surface SMC: surface
+  (:func:`sliding_surface`), equivalent control (:func:`equivalent_control`),
+  switching function (:func:`switching`), limit (:func:`saturate`); its
+  per-run constants are :func:`sliding_coefficients`;
+- :func:`lowpass_step` — the low-pass filter ``1/(τ s + 1)`` on the held
+  command, sampled exactly;
+- :func:`linear_step` — the exact sampled map ``x_{k+1} = Φ x_k + Γ w_k`` of
+  the analog linear part (plant, low-pass filter and the analog DOB
+  ``d̂ = Q/Pn·y − Q·u``, discretized together by
+  :func:`design.discretize.discretize`).
 
 Measurements (see :mod:`design.simulate`):
 
@@ -26,11 +42,13 @@ The PID's derivative comes from its own filtered differentiator
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["Namespace", "NUMPY", "casadi_namespace", "switching", "pid_step", "sliding_step", "SWITCHING_KINDS"]
+__all__ = ["Namespace", "NUMPY", "casadi_namespace", "SWITCHING_KINDS", "switching", "saturate",
+           "pid_step", "SlidingCoefficients", "sliding_coefficients", "sliding_surface",
+           "equivalent_control", "sliding_step", "lowpass_step", "linear_step"]
 
 #: The switching functions a sliding law may use.
 SWITCHING_KINDS = ("sign", "sigmoid", "tanh", "sat")
@@ -38,7 +56,7 @@ SWITCHING_KINDS = ("sign", "sigmoid", "tanh", "sat")
 
 @dataclass(frozen=True, slots=True)
 class Namespace:
-    """The elementwise operations a control law may use."""
+    """The elementwise operations a control law may use (and a matrix product)."""
 
     name: str
     sign: Callable[[Any], Any]
@@ -49,27 +67,50 @@ class Namespace:
     where: Callable[[Any, Any, Any], Any]
     logical_and: Callable[[Any, Any], Any]
     logical_or: Callable[[Any, Any], Any]
+    exp: Callable[[Any], Any]
+    matmul: Callable[[Any, Any], Any]
 
 
 #: numpy operations (arrays over the batch).
 NUMPY = Namespace("numpy", np.sign, np.tanh, np.abs, np.minimum, np.maximum, np.where,
-                  np.logical_and, np.logical_or)
+                  np.logical_and, np.logical_or, np.exp, np.matmul)
 
 
 def casadi_namespace() -> Namespace:
-    """CasADi operations (``SX``, ``MX`` or ``DM``); imports casadi lazily."""
+    """CasADi operations (``SX``, ``MX`` or ``DM``); imports casadi lazily.
+
+    Returns
+    -------
+    Namespace
+        ``sign``, ``tanh``, ``fabs``, ``fmin``, ``fmax``, ``if_else``,
+        ``logic_and``, ``logic_or``, ``exp`` and ``mtimes``.
+    """
     import casadi as ca
 
     return Namespace("casadi", ca.sign, ca.tanh, ca.fabs, ca.fmin, ca.fmax,
-                     lambda c, a, b: ca.if_else(c, a, b), ca.logic_and, ca.logic_or)
+                     lambda c, a, b: ca.if_else(c, a, b), ca.logic_and, ca.logic_or, ca.exp, ca.mtimes)
 
 
 def switching(xp: Namespace, kind: str, s, width):
     """The switching function ``σ(S)``.
 
-    ``sign``: ``sign(S)``; ``sigmoid``: ``S/(|S| + ε)`` with ``ε = width``;
-    ``tanh``: ``tanh(S/φ)``; ``sat``: ``clip(S/φ, −1, 1)`` with ``φ = width``.
-    ``kind`` is a Python string (static), ``width`` an array or symbol.
+    Parameters
+    ----------
+    xp : Namespace
+        :data:`NUMPY` or :func:`casadi_namespace`.
+    kind : {"sign", "sigmoid", "tanh", "sat"}
+        ``sign``: ``sign(S)``; ``sigmoid``: ``S/(|S| + ε)`` with ``ε = width``;
+        ``tanh``: ``tanh(S/φ)``; ``sat``: ``clip(S/φ, −1, 1)`` with ``φ = width``.
+        A Python string (static).
+    s : array or symbol
+        The sliding variable ``S``.
+    width : array or symbol
+        ``ε`` or ``φ`` (> 0; unused by ``sign``).
+
+    Returns
+    -------
+    array or symbol
+        ``σ(S)``, in ``[−1, 1]``.
     """
     if kind == "sign":
         return xp.sign(s)
@@ -82,7 +123,24 @@ def switching(xp: Namespace, kind: str, s, width):
     raise ValueError(f"switching: must be one of {SWITCHING_KINDS}, got {kind!r}")
 
 
-def _saturate(xp: Namespace, u, u_max):
+def saturate(xp: Namespace, u, u_max):
+    """The actuator limit ``clip(u, −u_max, u_max)``.
+
+    Parameters
+    ----------
+    xp : Namespace
+        :data:`NUMPY` or :func:`casadi_namespace`.
+    u : array or symbol
+        The unlimited command.
+    u_max : array, symbol or None
+        The limit (> 0, ``inf`` allowed); ``None``: no limit, ``u`` is returned.
+
+    Returns
+    -------
+    array or symbol
+    """
+    if u_max is None:
+        return u
     return xp.minimum(xp.maximum(u, -u_max), u_max)
 
 
@@ -128,7 +186,7 @@ def pid_step(xp: Namespace, e, state: Sequence[Any], params: Sequence[Any], h: f
     u_unsat = kp * e + integral + d_now
     if u_max is None:  # no actuator limit: nothing to wind up
         return u_unsat, (integral + h * ki * e, d_now, e)
-    u = _saturate(xp, u_unsat, u_max)
+    u = saturate(xp, u_unsat, u_max)
     if anti_windup == "clamping":
         pushing = xp.logical_or(xp.logical_and(u_unsat > u_max, e > 0), xp.logical_and(u_unsat < -u_max, e < 0))
         integral_next = integral + xp.where(pushing, 0.0 * e, h * ki * e)
@@ -141,33 +199,136 @@ def pid_step(xp: Namespace, e, state: Sequence[Any], params: Sequence[Any], h: f
     return u, (integral_next, d_now, e)
 
 
-def sliding_step(xp: Namespace, e_derivs: Sequence[Any], drift, integral, params: dict, h: float, kind: str):
+@dataclass(frozen=True, slots=True)
+class SlidingCoefficients:
+    """The per-run constants of :func:`sliding_step` (see :func:`sliding_coefficients`).
+
+    Parameters
+    ----------
+    c : tuple of arrays or symbols
+        Surface coefficients of ``e, ė, …, e^(r−1)``.
+    ki : array or symbol
+        Weight ``λ_I`` of ``∫e``.
+    gain_e : array or symbol
+        ``1/(c_{r−1} b)``.
+    gain_drift : array or symbol
+        ``1/b``.
+    k_signed : array or symbol
+        ``K·sgn(b)``.
+    width : array or symbol
+        ε or φ of the switching function.
+    u_max : array, symbol or None
+        Actuator limit; ``None`` for none.
+    """
+
+    c: tuple
+    ki: Any
+    gain_e: Any
+    gain_drift: Any
+    k_signed: Any
+    width: Any
+    u_max: Any
+
+
+def sliding_coefficients(xp: Namespace, params: Mapping[str, Any], r: int) -> SlidingCoefficients:
+    """The constants of a sliding law on a surface in ``e, …, e^(r−1)``.
+
+    Parameters
+    ----------
+    xp : Namespace
+        :data:`NUMPY` or :func:`casadi_namespace`.
+    params : mapping
+        ``c``: surface coefficients of ``e, ė, …, e^(r−1)`` (entries beyond
+        ``r`` are ignored); ``lead``: the leading one, ``c_{r−1} != 0``
+        (default ``c[r−1]``; give it when the trailing entries are zero
+        padding); ``ki``: weight ``λ_I`` of ``∫e``; ``k``: switching gain
+        >= 0; ``b``: the model's high-frequency gain ``C_m A_m^(r−1) B_m``;
+        ``width``: ε or φ; ``u_max``: actuator limit (``None`` for none).
+        Other keys are ignored.
+    r : int
+        Number of surface terms, the model's relative degree.
+
+    Returns
+    -------
+    SlidingCoefficients
+    """
+    c = tuple(params["c"])[:r]
+    lead = params["lead"] if "lead" in params else c[r - 1]
+    b = params["b"]
+    return SlidingCoefficients(c, params["ki"], 1.0 / (lead * b), 1.0 / b, params["k"] * xp.sign(b),
+                               params["width"], params["u_max"])
+
+
+def sliding_surface(e_derivs: Sequence[Any], integral, c: Sequence[Any], ki):
+    """The surface ``S = λ_I ∫e + Σ_i c_i e^(i)``.
+
+    Parameters
+    ----------
+    e_derivs : sequence of arrays or symbols
+        ``e, ė, …, e^(r−1)``.
+    integral : array or symbol
+        ``∫e`` up to this sample.
+    c : sequence
+        ``c_0, …, c_{r−1}``.
+    ki : array or symbol
+        ``λ_I``.
+
+    Returns
+    -------
+    array or symbol
+    """
+    s = ki * integral
+    for i in range(len(e_derivs)):
+        s = s + c[i] * e_derivs[i]
+    return s
+
+
+def equivalent_control(e_derivs: Sequence[Any], drift, coef: SlidingCoefficients):
+    """``u_eq = (λ_I e + Σ_{i<r−1} c_i e^(i+1)) / (c_{r−1} b) − drift / b`` (``Ṡ = 0``).
+
+    Parameters
+    ----------
+    e_derivs : sequence of arrays or symbols
+        ``e, ė, …, e^(r−1)``.
+    drift : array or symbol
+        ``C_m A_m^r x_m``, the part of ``y^(r)`` that does not depend on u.
+    coef : SlidingCoefficients
+        The law's constants.
+
+    Returns
+    -------
+    array or symbol
+    """
+    c = coef.c
+    num = coef.ki * e_derivs[0]
+    for i in range(len(e_derivs) - 1):
+        num = num + c[i] * e_derivs[i + 1]
+    return num * coef.gain_e - drift * coef.gain_drift
+
+
+def sliding_step(xp: Namespace, e_derivs: Sequence[Any], drift, integral, params, h: float, kind):
     """One sample of ``u = u_eq + K·sgn(b)·σ(S)`` on the surface ``S = λ_I ∫e + Σ c_i e^(i)``.
 
     Parameters
     ----------
     xp : Namespace
         :data:`NUMPY` or :func:`casadi_namespace`.
-    e_derivs : sequence of arrays
+    e_derivs : sequence of arrays or symbols
         ``e, ė, …, e^(r−1)`` at this sample (``r`` the model's relative
-        degree). A batch mixing relative degrees may pass more entries, zero
-        beyond each run's ``r − 1``, with ``c`` zero there too.
-    drift : array
+        degree).
+    drift : array or symbol
         ``C_m A_m^r x_m``, the part of ``y^(r)`` that does not depend on u.
-    integral : array
+    integral : array or symbol
         ``∫e`` up to this sample (forward Euler).
-    params : dict
-        ``c``: surface coefficients of ``e, ė, …, e^(r−1)``; ``lead``: the
-        leading one, ``c_{r−1} != 0`` (default ``c[-1]``); ``ki``: weight ``λ_I`` of ``∫e``;
-        ``k``: switching gain >= 0; ``b``: the model's high-frequency gain
-        ``C_m A_m^(r−1) B_m``; ``width``: ε or φ; ``u_max``.
+    params : mapping or SlidingCoefficients
+        The law's parameters as for :func:`sliding_coefficients`, or its
+        constants already computed by it (an engine computes them once per
+        run, not per sample).
     h : float
         Sample time [s].
-    kind : {"sign", "sigmoid", "tanh", "sat", "mixed"}
-        The switching function (see :func:`switching`). ``"mixed"`` (numpy
-        only) takes ``params["kinds"]``, a tuple of ``(kind, flat_index,
-        width)``: each switching function applies to the elements at its
-        flat indices, with their widths.
+    kind : {"sign", "sigmoid", "tanh", "sat"} or callable
+        The switching function (see :func:`switching`), or a callable
+        ``kind(xp, s, width) -> σ`` with the same meaning.
 
     Returns
     -------
@@ -175,11 +336,6 @@ def sliding_step(xp: Namespace, e_derivs: Sequence[Any], drift, integral, params
 
     Notes
     -----
-    Optional precomputed ``params`` (the numpy engine passes them to save
-    operations; they must equal what they replace): ``inv_lead_b`` =
-    ``1/(c_{r−1} b)``, ``inv_b`` = ``1/b``, ``k_sign_b`` = ``K·sgn(b)``;
-    ``u_max = None`` means no limit.
-
     With constant reference ``e^(r) = −(drift + b u)``, so
     ``Ṡ = λ_I e + Σ_{i<r−1} c_i e^(i+1) − c_{r−1} (drift + b u)`` and ``Ṡ = 0`` gives
 
@@ -189,30 +345,64 @@ def sliding_step(xp: Namespace, e_derivs: Sequence[Any], drift, integral, params
     ``u_eq = (53.25 w + ẇ (24 − C))/88.76`` (§IX). With ``u = u_eq + K sgn(b) σ``,
     ``Ṡ = −c_{r−1} |b| K σ(S)``, so S is driven to 0 when ``c_{r−1} > 0``.
     """
-    c = params["c"]
-    r = len(e_derivs)
-    ki, b, width, u_max = params["ki"], params["b"], params["width"], params["u_max"]
-    inv_lead_b = params["inv_lead_b"] if "inv_lead_b" in params else 1.0 / (params.get("lead", c[r - 1]) * b)
-    inv_b = params["inv_b"] if "inv_b" in params else 1.0 / b
-    k_sign_b = params["k_sign_b"] if "k_sign_b" in params else params["k"] * xp.sign(b)
-    s = ki * integral
-    for i in range(r):
-        s = s + c[i] * e_derivs[i]
-    num = ki * e_derivs[0]
-    for i in range(r - 1):
-        num = num + c[i] * e_derivs[i + 1]
-    u_eq = num * inv_lead_b - drift * inv_b
-    if kind == "mixed":  # numpy only: each switching function on its own elements
-        sigma = np.empty(np.shape(s))
-        flat_s = np.ascontiguousarray(s).reshape(-1)
-        flat_sigma = sigma.reshape(-1)
-        for name, idx, w in params["kinds"]:
-            flat_sigma[idx] = switching(xp, name, flat_s[idx], w)
-    else:
-        sigma = switching(xp, kind, s, width)
-    u = u_eq + k_sign_b * sigma
-    if u_max is not None:
-        u = _saturate(xp, u, u_max)
+    coef = params if isinstance(params, SlidingCoefficients) else sliding_coefficients(xp, params, len(e_derivs))
+    s = sliding_surface(e_derivs, integral, coef.c, coef.ki)
+    u_eq = equivalent_control(e_derivs, drift, coef)
+    sigma = switching(xp, kind, s, coef.width) if isinstance(kind, str) else kind(xp, s, coef.width)
+    u = saturate(xp, u_eq + coef.k_signed * sigma, coef.u_max)
     # conditional integration of the surface integral under saturation is not
     # needed for stability of S (u_eq is recomputed every sample); plain Euler.
     return u, s, integral + h * e_derivs[0]
+
+
+def lowpass_step(xp: Namespace, x, u, tau, h: float):
+    """One sample of the low-pass filter ``1/(τ s + 1)`` driven by the held command.
+
+    Parameters
+    ----------
+    xp : Namespace
+        :data:`NUMPY` or :func:`casadi_namespace`.
+    x : array or symbol
+        The filter's output (its state) at ``t_k``.
+    u : array or symbol
+        The command held over ``[t_k, t_k + h)``.
+    tau : array or symbol
+        Time constant ``τ`` [s], > 0.
+    h : float
+        Sample time [s].
+
+    Returns
+    -------
+    y, x_next
+        The output at ``t_k`` (``x``) and at ``t_{k+1}``:
+        ``e^(−h/τ) x + (1 − e^(−h/τ)) u``, exact for a held input — the
+        filter's rows of the simulator's discretization.
+    """
+    a = xp.exp(-h / tau)
+    return x, a * x + (1.0 - a) * u
+
+
+def linear_step(xp: Namespace, phi, gamma, x, w):
+    """One sample of a discretized linear system, ``x_{k+1} = Φ x_k + Γ w_k``.
+
+    Parameters
+    ----------
+    xp : Namespace
+        :data:`NUMPY` or :func:`casadi_namespace`.
+    phi : matrix
+        ``Φ = e^(A h)`` (n × n).
+    gamma : matrix
+        ``Γ`` (n × m): the held inputs' (and first-order-hold slopes')
+        responses over one sample.
+    x : vector
+        State at ``t_k`` (n).
+    w : vector
+        Inputs over ``[t_k, t_{k+1})`` (m).
+
+    Returns
+    -------
+    vector
+        The state at ``t_{k+1}``. The batch simulator applies the same map to
+        every run at once, as one product per structure.
+    """
+    return xp.matmul(phi, x) + xp.matmul(gamma, w)

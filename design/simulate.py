@@ -57,7 +57,7 @@ from .controllers import PID, Strategy
 from .disturbances import BandLimitedNoise, Disturbance, Step, check_on_grid, evaluate
 from . import limits
 from .errors import DesignError
-from .laws import NUMPY, pid_step, sliding_step
+from .laws import NUMPY, pid_step, sliding_coefficients, sliding_step, switching
 from .discretize import big_empty, closed_loop_matrices, discretize, sliding_rows, tf_key
 from .transfer import TransferFunction
 
@@ -207,8 +207,36 @@ def _group_key(run: Run) -> tuple:
 
 
 def _law_key(key: tuple) -> tuple:
-    """Sliding laws of every switching function share one group (``kind="mixed"``)."""
+    """Sliding laws of every switching function share one block (see :class:`_MixedSwitching`)."""
     return ("sliding", "mixed") if key[0] == "sliding" else key
+
+
+@dataclass(frozen=True, slots=True)
+class _MixedSwitching:
+    """The switching function of a sliding block whose runs use different ones.
+
+    The engine evaluates all sliding runs of a structure as one block (one
+    call of :func:`design.laws.sliding_step` per sample instead of one per
+    switching function); this callable, passed as the law's ``kind``, applies
+    each :func:`design.laws.switching` to its own elements (numpy only: an
+    engine detail, not part of the law).
+
+    Parameters
+    ----------
+    parts : tuple of (kind, flat_index, width)
+        Each switching function, the flat indices of its elements in the
+        block and their widths.
+    """
+
+    parts: tuple
+
+    def __call__(self, xp, s, width):
+        sigma = np.empty(np.shape(s))
+        flat_s = np.ascontiguousarray(s).reshape(-1)
+        flat_sigma = sigma.reshape(-1)
+        for name, idx, w in self.parts:
+            flat_sigma[idx] = switching(xp, name, flat_s[idx], w)
+        return sigma
 
 
 def _progress(enabled: bool, total: int):
@@ -506,13 +534,14 @@ def _core(runs, h, K, T, record, chunk, progress, t_start) -> Trajectories:
         a, b = int(offsets[bi]), int(offsets[bi + 1])
         cells = grid_run[:, a:b]
         par, kinds = _block_params(L, cells, runs, keys, row_keys, r_max)
-        key = L
+        key, law_kind = L, L[1]  # the PID's anti-windup kind, or the sliding block's switching
         if L[0] == "sliding":
             if len(kinds) == 1:
-                key = ("sliding", kinds[0][0])
+                law_kind = kinds[0][0]
+                key = ("sliding", law_kind)
             else:
-                par["kinds"] = tuple(kinds)
-        groups.append((key, a, b, par))
+                law_kind = _MixedSwitching(tuple(kinds))
+        groups.append((key, a, b, par, law_kind))
     ref = np.where(real, np.array([r.reference for r in runs])[np.maximum(grid_run, 0)], 0.0)
 
     # ---- outputs, stored time-major over the grid
@@ -523,7 +552,7 @@ def _core(runs, h, K, T, record, chunk, progress, t_start) -> Trajectories:
         S[:] = np.nan
 
     states = {}
-    for key, a, b, _ in groups:
+    for key, a, b, _, _ in groups:
         zeros = np.zeros((n_g, b - a))
         states[a] = (zeros.copy(), zeros.copy(), zeros.copy()) if key[0] == "pid" else zeros.copy()
     z = np.zeros((n_g, m, n_z))
@@ -563,12 +592,12 @@ def _core(runs, h, K, T, record, chunk, progress, t_start) -> Trajectories:
                 e = ref - (mm[:, :, 0] + nu_now)
             else:
                 e = ref - mm[:, :, 0]
-            for key, a, b, par in groups:
+            for key, a, b, par, law_kind in groups:
                 if key[0] == "pid":
-                    u_k, states[a] = pid_step(NUMPY, e[:, a:b], states[a], par, h, key[1])
+                    u_k, states[a] = pid_step(NUMPY, e[:, a:b], states[a], par, h, law_kind)
                 else:
                     ed = [e[:, a:b]] + [mm[:, a:b, j] for j in e_cols]
-                    u_k, s_k, states[a] = sliding_step(NUMPY, ed, mm[:, a:b, 3], states[a], par, h, key[1])
+                    u_k, s_k, states[a] = sliding_step(NUMPY, ed, mm[:, a:b, 3], states[a], par, h, law_kind)
                     if S is not None:
                         S[k, :, a:b] = s_k
                 v[:, a:b] = u_k
@@ -617,7 +646,7 @@ def _core(runs, h, K, T, record, chunk, progress, t_start) -> Trajectories:
     tgrid.setflags(write=False)
     t_end = _time.perf_counter()
     group_info = []
-    for key, a, b, _ in groups:
+    for key, a, b, _, _ in groups:
         group_info.append((f"{key[0]}({key[1]})", int(real[:, a:b].sum())))
     return Trajectories(tuple(runs[i] for i in order), tgrid, view("y"), view("u"), view("u_c"), D,
                         view("d_hat"), view("s"), NU, h, T, t_end - t_start, t_end - t_loop, tuple(group_info),
@@ -661,10 +690,11 @@ def _block_params(L: tuple, cells: np.ndarray, runs, keys, row_cache: dict, r_ma
     if not kinds:
         kinds = [("sign", np.arange(flat.size), width)]
     R2 = lambda a: a.reshape(shape)
-    par = {
+    # the law's constants, computed once for the whole run (not per sample); surfaces of lower
+    # relative degree are zero-padded to r_max terms, so the leading coefficient is passed explicitly
+    par = sliding_coefficients(NUMPY, {
         "c": tuple(R2(c[i]) for i in range(r_max)),
         "lead": R2(lead), "b": R2(b), "ki": R2(ki), "k": R2(k), "width": R2(width),
-        "inv_lead_b": R2(1.0 / (lead * b)), "inv_b": R2(1.0 / b), "k_sign_b": R2(k * np.sign(b)),
         "u_max": None if np.all(np.isinf(u_max)) else R2(u_max),
-    }
+    }, r_max)
     return par, kinds
