@@ -33,6 +33,8 @@ from typing import Any, Mapping
 
 from design.plant import IntervalPlant
 
+from .errors import StudyError
+
 __all__ = ["RESULTS_FORMAT", "RESULTS_SCHEMA", "REPORTS_NOTE", "StudyResult", "StudyInfo", "PlantFamily",
            "VertexPlantResult", "ControllerResult", "SimulationResult", "RunMetrics", "WorstCase",
            "SkippedController", "Timings", "Computed", "results_schema", "freeze", "thaw"]
@@ -514,11 +516,11 @@ class StudyResult:
 
         Raises
         ------
-        ValueError
+        StudyError
             Naming ``format`` when the format tag is not :data:`RESULTS_FORMAT`.
         """
         if data.get("format") != RESULTS_FORMAT:
-            raise ValueError(f"format: {data.get('format')!r} is not a results file; expected {RESULTS_FORMAT!r}")
+            raise StudyError("format", f"{data.get('format')!r} is not a results file's tag; expected {RESULTS_FORMAT!r}")
         sim, t, ver = data["simulation"], data["timings"], data["verification"]
         return cls(StudyInfo.from_json(data["study"]), PlantFamily.from_json(data["family"]),
                    tuple(ControllerResult(freeze(r)) for r in ver["controllers"]), tuple(ver["notes"]),
