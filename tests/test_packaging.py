@@ -42,6 +42,8 @@ def test_wheel_ships_every_module_and_nothing_else(wheel):
     assert not missing, f"modules missing from {wheel.name}: {missing}"
     top = {name.split("/")[0] for name in names if not name.startswith("dobsmc-")}
     assert top == set(PACKAGES), f"unexpected top-level entries in the wheel: {sorted(top)}"
+    # package data: the JSON Schema of results.json (reports.result.results_schema reads it)
+    assert "reports/schemas/results-1.schema.json" in names
 
 
 def test_wheel_declares_the_console_script(wheel):
