@@ -28,16 +28,17 @@ import json
 from dataclasses import dataclass, field
 from fractions import Fraction
 from importlib import resources
-from types import MappingProxyType
 from typing import Any, Mapping
 
 from design.plant import IntervalPlant
 
 from .errors import StudyError
+from .json_values import exact_strings, fractions, freeze, thaw
+from .simulation_result import RunMetrics, SimulationResult, WorstCase
 
 __all__ = ["RESULTS_FORMAT", "RESULTS_SCHEMA", "REPORTS_NOTE", "StudyResult", "StudyInfo", "PlantFamily",
            "VertexPlantResult", "ControllerResult", "SimulationResult", "RunMetrics", "WorstCase",
-           "SkippedController", "Timings", "Computed", "results_schema", "freeze", "thaw"]
+           "SkippedController", "Timings", "Computed", "results_schema"]
 
 #: The format tag of ``results.json``.
 RESULTS_FORMAT = "dobsmc-results/1"
@@ -47,59 +48,6 @@ RESULTS_SCHEMA = "schemas/results-1.schema.json"
 
 #: What ``results.json`` says of the HTML and PDF reports until they are rendered.
 REPORTS_NOTE = "HTML and PDF rendering are not built yet"
-
-
-def freeze(value: Any) -> Any:
-    """A JSON value made immutable: objects become read-only mappings, arrays tuples.
-
-    Parameters
-    ----------
-    value : object
-        JSON data (dict, list, str, int, float, bool, None).
-
-    Returns
-    -------
-    object
-    """
-    if isinstance(value, Mapping):
-        return MappingProxyType({str(k): freeze(v) for k, v in value.items()})
-    if isinstance(value, (list, tuple)):
-        return tuple(freeze(v) for v in value)
-    return value
-
-
-def thaw(value: Any) -> Any:
-    """The JSON data of a :func:`freeze`-d value (mappings become dicts, tuples lists).
-
-    Parameters
-    ----------
-    value : object
-
-    Returns
-    -------
-    object
-    """
-    if isinstance(value, Mapping):
-        return {k: thaw(v) for k, v in value.items()}
-    if isinstance(value, tuple):
-        return [thaw(v) for v in value]
-    return value
-
-
-def _exact(coeffs) -> list[str]:
-    return [str(Fraction(c)) for c in coeffs]
-
-
-def _fractions(items) -> tuple[Fraction, ...]:
-    return tuple(Fraction(x) for x in items)
-
-
-def _metric(value: Any) -> float | None:
-    """A measured metric: a finite float, or None (NaN, infinity and None)."""
-    if value is None:
-        return None
-    value = float(value)
-    return value if value - value == 0 else None
 
 
 @dataclass(frozen=True, slots=True)
@@ -183,19 +131,19 @@ class PlantFamily:
         plant : design.plant.IntervalPlant
         """
         bounds = lambda poly: tuple((Fraction(a), Fraction(b)) for a, b in zip(poly.lower, poly.upper))
-        kh = lambda poly: tuple((name, _fractions(p.coeffs)) for name, p in poly.kharitonov().items())
+        kh = lambda poly: tuple((name, fractions(p.coeffs)) for name, p in poly.kharitonov().items())
         return cls(bounds(plant.num), bounds(plant.den), kh(plant.num), kh(plant.den),
-                   tuple(VertexPlantResult(v.label, _fractions(v.tf.num.coeffs), _fractions(v.tf.den.coeffs))
+                   tuple(VertexPlantResult(v.label, fractions(v.tf.num.coeffs), fractions(v.tf.den.coeffs))
                          for v in plant.vertices()))
 
     def to_json(self) -> dict:
         """The JSON data (exact strings)."""
         return {
-            "num_bounds": [_exact(b) for b in self.num_bounds],
-            "den_bounds": [_exact(b) for b in self.den_bounds],
-            "kharitonov": {"num": {k: _exact(c) for k, c in self.kharitonov_num},
-                           "den": {k: _exact(c) for k, c in self.kharitonov_den}},
-            "vertices": [{"label": v.label, "num": _exact(v.num), "den": _exact(v.den)} for v in self.vertices],
+            "num_bounds": [exact_strings(b) for b in self.num_bounds],
+            "den_bounds": [exact_strings(b) for b in self.den_bounds],
+            "kharitonov": {"num": {k: exact_strings(c) for k, c in self.kharitonov_num},
+                           "den": {k: exact_strings(c) for k, c in self.kharitonov_den}},
+            "vertices": [{"label": v.label, "num": exact_strings(v.num), "den": exact_strings(v.den)} for v in self.vertices],
         }
 
     @classmethod
@@ -207,10 +155,10 @@ class PlantFamily:
         data : mapping
         """
         pairs = lambda rows: tuple((Fraction(a), Fraction(b)) for a, b in rows)
-        kh = lambda table: tuple((k, _fractions(c)) for k, c in table.items())
+        kh = lambda table: tuple((k, fractions(c)) for k, c in table.items())
         return cls(pairs(data["num_bounds"]), pairs(data["den_bounds"]), kh(data["kharitonov"]["num"]),
                    kh(data["kharitonov"]["den"]),
-                   tuple(VertexPlantResult(v["label"], _fractions(v["num"]), _fractions(v["den"]))
+                   tuple(VertexPlantResult(v["label"], fractions(v["num"]), fractions(v["den"]))
                          for v in data["vertices"]))
 
 
@@ -239,143 +187,6 @@ class ControllerResult:
                               doc="A plant of the box with an unstable closed loop, or None.")
     lyapunov = property(lambda self: self.row.get("lyapunov"), doc="The Lyapunov search's verdict, or None.")
     reaching = property(lambda self: self.row.get("reaching"), doc="The reaching condition's numbers, or None.")
-
-
-@dataclass(frozen=True, slots=True)
-class RunMetrics:
-    """The metrics of one simulation run.
-
-    Attributes
-    ----------
-    controller, type, disturbance, plant : str
-        The run's controller name and type, disturbance name and vertex plant label.
-    lpf, dob : bool
-        Whether the controller runs with its low-pass filter / inside the DOB loop.
-    metrics : tuple of (str, float or None)
-        :data:`design.metrics.METRICS` in order; None where a metric does
-        not exist (never settled, no DOB).
-    """
-
-    controller: str
-    type: str
-    lpf: bool
-    dob: bool
-    disturbance: str
-    plant: str
-    metrics: tuple[tuple[str, float | None], ...]
-
-    _LABELS = ("controller", "type", "lpf", "dob", "disturbance", "plant")
-
-    def metric(self, name: str) -> float | None:
-        """One metric by name (``"iae"``).
-
-        Parameters
-        ----------
-        name : str
-        """
-        return dict(self.metrics)[name]
-
-    def to_json(self) -> dict:
-        """The flat JSON record (labels, then metrics)."""
-        return {**{k: getattr(self, k) for k in self._LABELS}, **dict(self.metrics)}
-
-    @classmethod
-    def from_json(cls, data: Mapping[str, Any]) -> "RunMetrics":
-        """Read a record of :meth:`reports.simulate_cmd.StudySimulation.payload`'s ``runs``.
-
-        Parameters
-        ----------
-        data : mapping
-        """
-        return cls(*(data[k] for k in cls._LABELS),
-                   tuple((k, _metric(v)) for k, v in data.items() if k not in cls._LABELS))
-
-
-@dataclass(frozen=True, slots=True)
-class WorstCase:
-    """The worst case (and spread) of each metric over the vertex plants, per controller × disturbance.
-
-    Attributes
-    ----------
-    controller, disturbance : str
-    members : int
-        The runs (vertex plants) of the group.
-    worst, spread : tuple of (str, float or None)
-        Per metric, the worst value (max, of ``|e_ss|`` for the steady-state
-        error) and max − min; None where it does not exist.
-    """
-
-    controller: str
-    disturbance: str
-    members: int
-    worst: tuple[tuple[str, float | None], ...]
-    spread: tuple[tuple[str, float | None], ...]
-
-    def to_json(self) -> dict:
-        """The flat JSON record (``iae``, …, then ``iae_spread``, …)."""
-        return {"controller": self.controller, "disturbance": self.disturbance, "members": self.members,
-                **dict(self.worst), **{f"{k}_spread": v for k, v in self.spread}}
-
-    @classmethod
-    def from_json(cls, data: Mapping[str, Any]) -> "WorstCase":
-        """Read a record of :meth:`reports.simulate_cmd.StudySimulation.payload`'s ``worst_case``.
-
-        Parameters
-        ----------
-        data : mapping
-        """
-        keys = [k for k in data if k not in ("controller", "disturbance", "members")]
-        spread = [k for k in keys if k.endswith("_spread")]
-        return cls(data["controller"], data["disturbance"], int(data["members"]),
-                   tuple((k, _metric(data[k])) for k in keys if k not in spread),
-                   tuple((k[: -len("_spread")], _metric(data[k])) for k in spread))
-
-
-@dataclass(frozen=True, slots=True)
-class SimulationResult:
-    """The simulation's metrics: per run, worst cases, settings and timing.
-
-    Attributes
-    ----------
-    runs : tuple of RunMetrics
-    worst_case : tuple of WorstCase
-    settings : mapping
-        The metrics' settings (``band``, ``cutoff``, ``tail``) and the grid
-        (``sample_time``, ``horizon``) [s]; frozen JSON data.
-    wall_time, step_time : float
-        Seconds: the whole batch, its stepping loop.
-    """
-
-    runs: tuple[RunMetrics, ...]
-    worst_case: tuple[WorstCase, ...]
-    settings: Mapping[str, Any]
-    wall_time: float
-    step_time: float
-
-    def to_json(self, skipped: tuple["SkippedController", ...] = ()) -> dict:
-        """The JSON data, as :meth:`reports.simulate_cmd.StudySimulation.payload` and ``skipped``.
-
-        Parameters
-        ----------
-        skipped : tuple of SkippedController
-            The controllers not simulated (listed here too, as before the format tag).
-        """
-        return {"runs": [r.to_json() for r in self.runs], "worst_case": [w.to_json() for w in self.worst_case],
-                "settings": thaw(self.settings),
-                "timing": {"wall_time": self.wall_time, "step_time": self.step_time, "runs": len(self.runs)},
-                "skipped": [s.to_json() for s in skipped]}
-
-    @classmethod
-    def from_json(cls, data: Mapping[str, Any]) -> "SimulationResult":
-        """Read :meth:`to_json`'s (or ``StudySimulation.payload``'s) data.
-
-        Parameters
-        ----------
-        data : mapping
-        """
-        return cls(tuple(RunMetrics.from_json(r) for r in data["runs"]),
-                   tuple(WorstCase.from_json(w) for w in data["worst_case"]), freeze(data["settings"]),
-                   float(data["timing"]["wall_time"]), float(data["timing"]["step_time"]))
 
 
 @dataclass(frozen=True, slots=True)
