@@ -53,6 +53,8 @@ import math
 import os
 import re
 
+from .errors import DobsmcError
+
 __all__ = [
     "MAX_MAGNITUDE", "MIN_MAGNITUDE", "MAX_INTEGER", "MAX_Q_ORDER", "Q_COEFFICIENT_RANGE",
     "MAX_TEXT_BYTES", "MAX_NESTING", "MAX_DIGITS", "MEMORY_FRACTION", "MAGNITUDE_ALLOWED", "LimitError",
@@ -77,8 +79,8 @@ _HEADER = re.compile(r"[ \t]*(\[\[?)[ \t]*([A-Za-z0-9_\-. \t]+?)[ \t]*\]\]?[ \t]
 _KEY = re.compile(r"[ \t]*([A-Za-z0-9_\-. \t]+?)[ \t]*=")
 
 
-class LimitError(ValueError):
-    """Input beyond a declared limit.
+class LimitError(DobsmcError):
+    """Input beyond a declared limit (a :class:`design.errors.DobsmcError`).
 
     Parameters
     ----------
@@ -87,11 +89,6 @@ class LimitError(ValueError):
     message : str
         What was found and what is allowed.
     """
-
-    def __init__(self, field: str, message: str):
-        self.field = field
-        self.detail = message
-        super().__init__(f"{field}: {message}" if field else message)
 
 
 def magnitude_problem(value: int | float) -> str | None:

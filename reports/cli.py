@@ -22,11 +22,12 @@ from __future__ import annotations
 import json
 import signal
 import sys
-import tomllib
 from pathlib import Path
 from typing import Any, Callable, NoReturn, Optional
 
 import typer
+
+from design.errors import DobsmcError
 
 from .exit_codes import EXIT_BAD_INPUT, exit_code
 from .outputs import output_dir
@@ -60,7 +61,7 @@ def _load(path: Path) -> Study:
         return load_study(path)
     except OSError as e:
         _fail(f"cannot read {path}: {e.strerror or e}")
-    except (ValueError, TypeError, tomllib.TOMLDecodeError) as e:
+    except DobsmcError as e:  # the loader turns bad TOML, non-UTF-8 text and limits into StudyError
         _fail(e)
 
 
@@ -70,7 +71,7 @@ def _run(command: Callable[..., tuple[int, str]], target: Optional[Path], **kwar
         code, text = command(**kwargs)
     except OSError as e:
         _fail(f"cannot write {e.filename or target}: {e.strerror or e}")
-    except (ValueError, TypeError) as e:
+    except DobsmcError as e:  # bad input only; any other exception is a bug: traceback, exit 1
         _fail(e)
     typer.echo(text)
     raise typer.Exit(code)
@@ -116,7 +117,7 @@ def derive(
     study_ = _load(path)
     try:
         text = derive_output(study_, latex=latex, as_json=as_json)
-    except (ValueError, TypeError) as e:
+    except DobsmcError as e:  # bad input only; any other exception is a bug
         _fail(e)
     typer.echo(text, nl=False)
 
@@ -216,7 +217,7 @@ class Interrupted(BaseException):
         """The signal's name (``"SIGTERM"``)."""
         try:
             return signal.Signals(self.signum).name
-        except ValueError:
+        except ValueError:  # not a member of signal.Signals
             return f"signal {self.signum}"
 
 

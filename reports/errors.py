@@ -10,11 +10,13 @@ The command line prints it as ``error: <message>`` and exits with code 2.
 
 from __future__ import annotations
 
+from design.errors import DobsmcError
+
 __all__ = ["StudyError", "show"]
 
 
-class StudyError(ValueError):
-    """An invalid study file or study mapping.
+class StudyError(DobsmcError):
+    """An invalid study file or study mapping (a :class:`design.errors.DobsmcError`).
 
     Parameters
     ----------
@@ -38,26 +40,7 @@ class StudyError(ValueError):
     """
 
     def __init__(self, field: str, message: str):
-        self.field = field
-        self.detail = " ".join(str(message).split())
-        super().__init__(f"{field}: {self.detail}" if field else self.detail)
-
-    def at(self, prefix: str) -> "StudyError":
-        """Return the same error with ``prefix`` prepended to its key path.
-
-        Parameters
-        ----------
-        prefix : str
-            Key path of the enclosing table, e.g. ``"plant"``.
-
-        Returns
-        -------
-        StudyError
-        """
-        if not self.field:
-            return StudyError(prefix, self.detail)
-        joiner = "" if self.field.startswith("[") else "."
-        return StudyError(f"{prefix}{joiner}{self.field}", self.detail)
+        super().__init__(field, " ".join(str(message).split()))
 
 
 def show(value: object) -> str:

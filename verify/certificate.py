@@ -51,15 +51,20 @@ from design.interval import IntervalPoly
 from design.plant import IntervalPlant
 from design.polynomial import Poly
 
-from .certify import Certificate
+from .certify import EDGE_THEOREM_NOT_RUN, Certificate, ReachingSpec
 from .closed_loop import DisturbanceObserver, LinearController, closed_loop, shift
+from .errors import DobsmcError, EdgeTheoremLimit, VerifyError
+from .kharitonov import Counterexample
+from .lyapunov import LyapunovOutcome
+from .reaching import ReachingCertificate
 from .routh import is_hurwitz
 from .segments import decide_segments
 from .verdict import Verdict
 
 __all__ = [
     "FORMAT", "CheckResult", "dobsmc_version", "canonical_json", "sha256_of",
-    "certificate_entry", "not_verified_entry", "certificate_document", "write_certificate_file",
+    "certificate_entry", "not_verified_entry", "counterexample_json", "lyapunov_json", "reaching_inputs_json",
+    "reaching_result_json", "certificate_document", "write_certificate_file",
     "check_certificate", "load_certificate", "parse_certificate", "json_nesting_depth", "CertificateUnreadable",
     "MAX_JSON_DEPTH", "MAX_NUMBER_CHARS",
 ]
@@ -116,7 +121,17 @@ def _f(x: float | None) -> float | None:
     return x if x == x and abs(x) != float("inf") else None
 
 
-def _reaching_inputs(spec) -> dict | None:
+def reaching_inputs_json(spec: ReachingSpec | None) -> dict | None:
+    """The certificate file's JSON of a reaching-condition spec (its inputs), rational strings.
+
+    Parameters
+    ----------
+    spec : ReachingSpec or None
+
+    Returns
+    -------
+    dict or None
+    """
     if spec is None:
         return None
     opt = lambda v: None if v is None else _q(v)
@@ -127,7 +142,17 @@ def _reaching_inputs(spec) -> dict | None:
             "u_max": opt(spec.u_max), "lpf_tau": opt(spec.lpf_tau), "nominal": "box centre"}
 
 
-def _reaching_result(result) -> dict | None:
+def reaching_result_json(result: ReachingCertificate | None) -> dict | None:
+    """The certificate file's JSON of a reaching-condition result, rational strings.
+
+    Parameters
+    ----------
+    result : verify.reaching.ReachingCertificate or None
+
+    Returns
+    -------
+    dict or None
+    """
     if result is None:
         return None
     opt = lambda v: None if v is None else _q(v)
@@ -137,6 +162,9 @@ def _reaching_result(result) -> dict | None:
             "reaching_time_bound": opt(result.reaching_time_bound), "vertex_count": result.vertex_count,
             "command_bound": _q(result.command_bound),
             "saturation_level_needed": _q(result.saturation_level_needed)}
+
+
+_reaching_inputs, _reaching_result = reaching_inputs_json, reaching_result_json
 
 
 def _inputs(cert: Certificate, kind: str) -> dict:
@@ -159,30 +187,60 @@ def _inputs(cert: Certificate, kind: str) -> dict:
     }
 
 
-def _counterexample(cx: dict | None) -> dict | None:
+def counterexample_json(cx: Counterexample | None) -> dict | None:
+    """The certificate file's JSON of a counterexample (the one serializer of :class:`Counterexample`).
+
+    Parameters
+    ----------
+    cx : Counterexample or None
+        A plant member of the box (``num`` and ``den`` given).
+
+    Returns
+    -------
+    dict or None
+        ``{"num", "den"}`` as rational strings, ``"root": [re, im]``,
+        ``"source"``, ``"lambda"`` (rational string or null).
+    """
     if cx is None:
         return None
-    root = complex(cx["root"])
-    return {"num": _qs(cx["num"]), "den": _qs(cx["den"]), "root": [root.real, root.imag],
-            "source": cx.get("source", ""), "lambda": None if cx.get("lambda") is None else _q(cx["lambda"])}
+    if cx.num is None or cx.den is None:
+        raise VerifyError("counterexample", "is a polynomial member without a plant; a certificate records plants")
+    return {"num": _qs(cx.num), "den": _qs(cx.den), "root": [cx.root.real, cx.root.imag],
+            "source": cx.source, "lambda": None if cx.lam is None else _q(cx.lam)}
 
 
-def _lyapunov(lyap: object) -> dict | None:
-    if lyap is None:
+def lyapunov_json(outcome: LyapunovOutcome | None) -> dict | None:
+    """The certificate file's JSON of a Lyapunov outcome (the one serializer of :class:`LyapunovOutcome`).
+
+    Parameters
+    ----------
+    outcome : LyapunovOutcome or None
+
+    Returns
+    -------
+    dict or None
+        ``{"verdict", "reason", "P"}`` when the search did not apply; with a
+        result also ``decay_rate``, ``margin``, the solver's provenance
+        (``solver``, ``solver_version``, ``solver_status``), ``vertex_count``
+        and ``margin_found``. ``P`` and ``decay_rate`` only when certified.
+    """
+    if outcome is None:
         return None
-    if isinstance(lyap, str):
-        return {"verdict": Verdict.NOT_CERTIFIED.value, "reason": lyap, "P": None}
-    P = getattr(lyap, "P", None)
+    lyap = outcome.result
+    if lyap is None:
+        return {"verdict": outcome.verdict.value, "reason": outcome.reason, "P": None}
     certified = lyap.verdict.is_certified
-    decay = getattr(lyap, "decay_rate", None)
     return {
         "verdict": lyap.verdict.value, "reason": lyap.reason,
-        "P": None if P is None or not certified else [_qs(row) for row in P],
-        "decay_rate": None if decay is None or not certified else _q(decay),
-        "margin": _q(lyap.margin), "solver": lyap.solver, "solver_version": lyap.solver_version,
-        "solver_status": lyap.solver_status, "vertex_count": lyap.vertex_count,
+        "P": None if lyap.P is None or not certified else [_qs(row) for row in lyap.P],
+        "decay_rate": None if lyap.decay_rate is None or not certified else _q(lyap.decay_rate),
+        "margin": _q(lyap.margin), "solver": lyap.solver.name, "solver_version": lyap.solver.version,
+        "solver_status": lyap.solver.status, "vertex_count": lyap.vertex_count,
         "margin_found": _f(lyap.margin_found),
     }
+
+
+_counterexample, _lyapunov = counterexample_json, lyapunov_json
 
 
 def _closed_loop_json(loop) -> dict | None:
@@ -501,7 +559,7 @@ def _rational(value: Any, field: str) -> Fraction:
         raise _Malformed(f"{field}: {value[:40]!r} is not a rational string \"p\" or \"p/q\"")
     try:
         x = Fraction(value)
-    except (ValueError, ZeroDivisionError) as e:
+    except (ValueError, ZeroDivisionError) as e:  # Fraction("p/0") and malformed text: documented failures
         raise _Malformed(f"{field}: {value[:40]!r} is not a rational string: {e}") from e
     if str(x) != value:
         raise _Malformed(f"{field}: {value[:40]!r} is not in lowest terms (expected {str(x)[:40]!r})")
@@ -686,7 +744,7 @@ def _check_entry(entry: Any, where: str) -> list[str]:
         return [f"{where}: inputs_sha256 does not match the inputs"]
     try:
         verdict = Verdict(entry.get("verdict"))
-    except ValueError as e:
+    except ValueError as e:  # Verdict(value): not a member of the enum
         raise _Malformed(f"verdict: {e}") from e
     if entry.get("method") is None:
         return _check_not_verified(entry, where)
@@ -759,8 +817,8 @@ def _check_entry(entry: Any, where: str) -> list[str]:
     try:
         analysis, seg_error = decide_segments(loop, margin=margin), None
         expected_method = analysis.method
-    except ValueError as e:
-        analysis, seg_error, expected_method = None, str(e), "edge theorem (not run)"
+    except EdgeTheoremLimit as e:  # what certify reports as "not run"; anything else is a problem or a bug
+        analysis, seg_error, expected_method = None, str(e), EDGE_THEOREM_NOT_RUN
     if redone is not None:
         expected_method += _REACHING_SUFFIX
     if method != expected_method:
@@ -884,7 +942,7 @@ def check_certificate(source: str | Path | Mapping[str, Any]) -> CheckResult:
         for key in ("dobsmc_version", "study"):
             if not isinstance(document.get(key), str):
                 problems.append(f"{key}: must be a string")
-    except (ValueError, TypeError, RecursionError) as e:
+    except (ValueError, TypeError, RecursionError) as e:  # canonical JSON of a caller's mapping: json.dumps's failures
         return CheckResult(False, (f"malformed: {str(e)[:200]}",), ())
     entries = document.get("certificates")
     if not isinstance(entries, list) or not entries:
@@ -904,7 +962,7 @@ def check_certificate(source: str | Path | Mapping[str, Any]) -> CheckResult:
                     names.setdefault(name, i)
             problems += _check_entry(entry, where)
             checked.append(f"{str(entry.get('name'))[:60]}: {str(entry.get('verdict'))[:40]}")
-        except (ValueError, TypeError, KeyError, IndexError, AttributeError, ArithmeticError, RecursionError) as e:
+        except (_Malformed, DobsmcError, RecursionError) as e:  # a malformed field, or inputs dobsmc refuses
             detail = " ".join(str(e).split())[:300]
             problems.append(f"{where}: malformed or inconsistent: {detail}")
     return CheckResult(not problems, tuple(problems), tuple(checked))

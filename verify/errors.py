@@ -1,17 +1,27 @@
-"""Errors raised by :mod:`verify` for invalid input.
+"""Errors raised by :mod:`verify`.
 
-Every message names the offending field, the value received and what is
-allowed, so that a command-line front end can print it as one line. Errors
-in interval bounds are raised by :mod:`design.interval` and propagate
-unchanged (they are :class:`ValueError` too).
+:class:`VerifyError` is :mod:`verify`'s invalid-input error, a
+:class:`design.errors.DobsmcError` (the one error base of dobsmc: a
+``ValueError`` with ``field``, ``detail`` and ``.at(prefix)``). Every message
+names the offending field, the value received and what is allowed, so that a
+command-line front end can print it as one line. Errors in interval bounds
+are raised by :mod:`design.interval` and propagate unchanged (they are
+``DobsmcError`` too).
+
+:class:`EdgeTheoremLimit` is not bad input: the edge theorem
+(:func:`verify.segments.box_edges`) was not run because the box has more
+uncertain coefficients than it is limited to. :func:`verify.certify.certify`
+catches exactly this error and reports ``NOT_CERTIFIED`` with the reason.
 """
 
 from __future__ import annotations
 
-__all__ = ["VerifyError"]
+from design.errors import DobsmcError
+
+__all__ = ["DobsmcError", "VerifyError", "EdgeTheoremLimit"]
 
 
-class VerifyError(ValueError):
+class VerifyError(DobsmcError):
     """Base class of every input error raised by :mod:`verify`.
 
     Parameters
@@ -27,7 +37,14 @@ class VerifyError(ValueError):
     'coeffs[0]: leading coefficient is 0'
     """
 
-    def __init__(self, field: str, message: str):
-        self.field = field
-        self.detail = message
-        super().__init__(f"{field}: {message}" if field else message)
+
+class EdgeTheoremLimit(VerifyError):
+    """The edge theorem was not run: more uncertain coefficients than its limit.
+
+    Parameters
+    ----------
+    field : str
+        The family, ``"plant"``.
+    message : str
+        How many coefficients are uncertain and the limit.
+    """

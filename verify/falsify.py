@@ -21,6 +21,7 @@ from design.polynomial import Poly, exact
 
 from .closed_loop import ClosedLoop, shift
 from .errors import VerifyError
+from .kharitonov import Counterexample
 from .roots import max_real_root
 from .routh import is_hurwitz
 
@@ -37,8 +38,8 @@ class Falsification:
         Members tested (vertices + edge points + interior points).
     seed : int
         Seed of the draws.
-    counterexample : dict or None
-        ``{"num", "den" (tuples of Fraction), "root" (complex), "source"}``,
+    counterexample : Counterexample or None
+        A plant member (``num``, ``den``, ``source`` the kind of sample)
         confirmed by exact Routh; None if none was found (which proves nothing).
     max_real_part : float
         Largest real part of a closed-loop root over all samples (numerical,
@@ -47,7 +48,7 @@ class Falsification:
 
     samples: int
     seed: int
-    counterexample: dict | None
+    counterexample: Counterexample | None
     max_real_part: float
 
 
@@ -167,7 +168,7 @@ def falsify(loop: ClosedLoop, *, samples: int, seed: int, margin: object = 0,
         den = _exact_member(D[i], plant.den.lower, plant.den.upper)
         member = loop.delta(num, den)
         if not is_hurwitz(shift(member, alpha)):
-            counterexample = {"num": num.coeffs, "den": den.coeffs, "root": max_real_root(member),
-                              "source": sources[i]}
+            counterexample = Counterexample(member.coeffs, max_real_root(member), sources[i], num.coeffs,
+                                            den.coeffs)
             break
     return Falsification(len(N), seed, counterexample, float(worst.max()))

@@ -22,7 +22,7 @@ from fractions import Fraction
 from typing import Sequence
 
 from design.interval import IntervalPoly
-from design.polynomial import Poly
+from design.polynomial import Poly, exact, exact_tuple
 
 from .errors import VerifyError
 from .roots import max_real_root
@@ -34,22 +34,63 @@ __all__ = ["Counterexample", "KharitonovResult", "interval_hurwitz"]
 
 @dataclass(frozen=True, slots=True)
 class Counterexample:
-    """A member of a family with a root in the closed right half-plane.
+    """A member of a family with a root in the closed right half-plane (exact).
+
+    One type for every counterexample of :mod:`verify`: a Kharitonov
+    polynomial (:func:`interval_hurwitz`: ``coeffs`` only), or a plant of an
+    interval box whose closed loop fails (:mod:`verify.segments`,
+    :mod:`verify.falsify`, :mod:`verify.certify`: ``num``, ``den`` and, from a
+    segment, its label and ``λ``).
 
     Attributes
     ----------
     coeffs : tuple of Fraction
-        The member, exact, descending powers of s.
+        The failing polynomial, exact, descending powers of s: the member
+        itself, or the closed-loop polynomial ``δ = F1·den + F2·num`` of the
+        plant member (not shifted by a margin).
     root : complex
-        A root with ``Re >= 0`` (from :func:`verify.roots.max_real_root`;
-        exactly ``complex(0, ω)`` for a root on the imaginary axis).
+        A root of ``coeffs`` with ``Re >= 0`` (``Re >= −margin`` with a margin;
+        from :func:`verify.roots.max_real_root`, exactly ``complex(0, ω)`` for
+        a root on the imaginary axis).
     source : str
-        Where the member comes from, e.g. ``"K4"``.
+        Where the member comes from, e.g. ``"K4"``, ``"vertex N:K1/D:K2"``,
+        ``"segment D:K1-K3 / N:K2"``.
+    num, den : tuple of Fraction or None
+        The plant member inside the box (descending powers of s); None for a
+        polynomial family.
+    segment : str or None
+        Label of the generalized Kharitonov segment or box edge it lies on.
+    lam : Fraction or None
+        Its position ``λ ∈ [0, 1]`` on that segment.
+
+    Examples
+    --------
+    >>> cx = Counterexample((1, 0, 1), complex(0, 1), "K1")
+    >>> cx.coeffs, cx.num is None
+    ((Fraction(1, 1), Fraction(0, 1), Fraction(1, 1)), True)
     """
 
     coeffs: tuple[Fraction, ...]
     root: complex
     source: str = ""
+    num: tuple[Fraction, ...] | None = None
+    den: tuple[Fraction, ...] | None = None
+    segment: str | None = None
+    lam: Fraction | None = None
+
+    def __post_init__(self) -> None:
+        exact_or_none = lambda v, f: None if v is None else exact_tuple(v, f)
+        object.__setattr__(self, "coeffs", exact_tuple(self.coeffs, "counterexample.coeffs"))
+        object.__setattr__(self, "root", complex(self.root))
+        object.__setattr__(self, "num", exact_or_none(self.num, "counterexample.num"))
+        object.__setattr__(self, "den", exact_or_none(self.den, "counterexample.den"))
+        if (self.num is None) != (self.den is None):
+            raise VerifyError("counterexample", "give both num and den of the plant member, or neither")
+        if self.lam is not None:
+            lam = exact(self.lam, "counterexample.lam")
+            if not 0 <= lam <= 1:
+                raise VerifyError("counterexample.lam", f"is {lam}; a segment position must be in [0, 1]")
+            object.__setattr__(self, "lam", lam)
 
 
 @dataclass(frozen=True, slots=True)

@@ -36,6 +36,10 @@ from typing import Sequence
 
 import numpy as np
 
+from design.solver_info import UNAVAILABLE, SolverInfo
+
+from .errors import VerifyError
+
 __all__ = ["LMIStatus", "LMISolution", "STATUS_TABLE", "SOLVER", "solve_common_lyapunov"]
 
 #: The solver, always named explicitly (never cvxpy's automatic choice).
@@ -81,35 +85,25 @@ class LMISolution:
     ----------
     status : LMIStatus
         The mapped status (:data:`STATUS_TABLE`, default ``FAILED``).
-    solver_status : str
-        The raw status string reported through cvxpy.
     P : tuple of tuple of float or None
         The candidate matrix (symmetric up to solver precision) when the
         solver returned one, else None.
     margin_found : float or None
         The optimal ``t*``: the largest margin with ``t I ⪯ P ⪯ I`` and
         ``A_iᵀP + P A_i ⪯ −t I`` found by the solver.
-    solver : str
-        ``"CLARABEL"``.
-    solver_version, cvxpy_version : str
-        Package versions, ``"unavailable"`` when not importable.
-    iterations : int or None
-        Interior-point iterations, when reported.
-    solve_time : float or None
-        Wall-clock seconds of the whole call (problem build and solve).
+    solver : SolverInfo
+        ``"CLARABEL"`` through ``"cvxpy"``: package versions
+        (:data:`design.solver_info.UNAVAILABLE` when not importable), the raw
+        status string, interior-point iterations when reported, and the
+        wall-clock seconds of the whole call (problem build and solve).
     message : str
         One line for reports.
     """
 
     status: LMIStatus
-    solver_status: str
     P: tuple[tuple[float, ...], ...] | None
     margin_found: float | None
-    solver: str
-    solver_version: str
-    cvxpy_version: str
-    iterations: int | None
-    solve_time: float | None
+    solver: SolverInfo
     message: str
 
 
@@ -128,13 +122,13 @@ def _run(matrices: Sequence[np.ndarray]) -> _RawAnswer:
     try:
         import cvxpy as cp
     except ImportError:  # pragma: no cover - cvxpy is a declared dependency
-        return _RawAnswer("cvxpy_unavailable", None, None, None, "unavailable", "unavailable")
+        return _RawAnswer("cvxpy_unavailable", None, None, None, UNAVAILABLE, UNAVAILABLE)
     try:
         import clarabel
 
         solver_version = str(getattr(clarabel, "__version__", "unknown"))
     except ImportError:  # pragma: no cover - clarabel is a declared dependency
-        solver_version = "unavailable"
+        solver_version = UNAVAILABLE
     n = matrices[0].shape[0]
     P = cp.Variable((n, n), symmetric=True)
     t = cp.Variable()
@@ -155,6 +149,7 @@ def _run(matrices: Sequence[np.ndarray]) -> _RawAnswer:
         return _RawAnswer(f"solver_error: {e}", None, None, None, solver_version, cp.__version__)
     stats = problem.solver_stats
     iterations = getattr(stats, "num_iters", None) if stats is not None else None
+    iterations = None if iterations is None else int(iterations)
     P_value = None if P.value is None else np.array(P.value, dtype=float)
     t_value = None if t.value is None else float(t.value)
     return _RawAnswer(str(problem.status), P_value, t_value, iterations, solver_version, cp.__version__)
@@ -177,7 +172,7 @@ def solve_common_lyapunov(matrices: Sequence[np.ndarray]) -> LMISolution:
 
     Raises
     ------
-    ValueError
+    VerifyError
         If ``matrices`` is empty, not square, of unequal sizes or not finite.
 
     Examples
@@ -188,13 +183,13 @@ def solve_common_lyapunov(matrices: Sequence[np.ndarray]) -> LMISolution:
     """
     arrays = [np.asarray(A, dtype=float) for A in matrices]
     if not arrays:
-        raise ValueError("matrices: is empty; give at least one square matrix")
+        raise VerifyError("matrices", "is empty; give at least one square matrix")
     n = arrays[0].shape[0] if arrays[0].ndim == 2 else -1
     for i, A in enumerate(arrays):
         if A.ndim != 2 or A.shape != (n, n) or n < 1:
-            raise ValueError(f"matrices[{i}]: has shape {A.shape}; all must be square and of equal size")
+            raise VerifyError(f"matrices[{i}]", f"has shape {A.shape}; all must be square and of equal size")
         if not np.all(np.isfinite(A)):
-            raise ValueError(f"matrices[{i}]: contains NaN or infinity; entries must be finite")
+            raise VerifyError(f"matrices[{i}]", "contains NaN or infinity; entries must be finite")
     start = time.perf_counter()
     raw = _run(arrays)
     elapsed = time.perf_counter() - start
@@ -213,15 +208,5 @@ def solve_common_lyapunov(matrices: Sequence[np.ndarray]) -> LMISolution:
         "(quadratic stability is sufficient, not necessary)",
         LMIStatus.FAILED: f"solver status {raw.status!r}: failed, never certified",
     }[status]
-    return LMISolution(
-        status=status,
-        solver_status=raw.status,
-        P=P,
-        margin_found=raw.t,
-        solver=SOLVER,
-        solver_version=raw.solver_version,
-        cvxpy_version=raw.cvxpy_version,
-        iterations=raw.iterations,
-        solve_time=elapsed,
-        message=message,
-    )
+    info = SolverInfo(SOLVER, raw.solver_version, "cvxpy", raw.cvxpy_version, raw.status, raw.iterations, elapsed)
+    return LMISolution(status=status, P=P, margin_found=raw.t, solver=info, message=message)

@@ -54,6 +54,7 @@ import numpy as np
 
 from design.plant import IntervalPlant
 from design.polynomial import Poly, exact, exact_tuple
+from design.solver_info import SolverInfo
 
 from . import lmi_solver
 from .errors import VerifyError
@@ -63,6 +64,7 @@ __all__ = [
     "NormalizedBox",
     "ClosedLoopVertices",
     "LyapunovCertificate",
+    "LyapunovOutcome",
     "normalized_box",
     "closed_loop_vertex_matrices",
     "quadratic_stability",
@@ -312,14 +314,11 @@ class LyapunovCertificate:
         ``−(A_iᵀP + PA_i) − margin·I ≻ 0`` for every vertex.
     reason : str
         Why, in one sentence.
-    solver_status : str
-        The raw solver status.
     margin_found : float or None
         The solver's optimal margin ``t*`` (with ``P ⪯ I``).
-    solver, solver_version, cvxpy_version : str
-    iterations : int or None
-    solve_time : float or None
-        Seconds in the solver adapter.
+    solver : design.solver_info.SolverInfo
+        The adapter's diagnostics: solver, versions, raw status, iterations,
+        seconds.
     vertex_count : int
         Number of vertex matrices given (identical ones are solved and
         checked once).
@@ -336,16 +335,82 @@ class LyapunovCertificate:
     P: Matrix | None
     margin: Fraction
     reason: str
-    solver_status: str
     margin_found: float | None
-    solver: str
-    solver_version: str
-    cvxpy_version: str
-    iterations: int | None
-    solve_time: float | None
+    solver: SolverInfo
     vertex_count: int
     decay_rate: Fraction | None = None
     normalized_box: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class LyapunovOutcome:
+    """What a certificate records about the Lyapunov search: its result, or why there is none.
+
+    Parameters
+    ----------
+    verdict : Verdict
+        The result's verdict; ``NOT_CERTIFIED`` when no search was run.
+    reason : str
+        The result's reason, or ``"not applicable: …"``.
+    result : LyapunovCertificate or None
+        The search's result; None when the search does not apply to the loop
+        (e.g. an improper plant or controller).
+
+    Examples
+    --------
+    >>> LyapunovOutcome.not_applicable("the plant is not strictly proper").reason
+    'not applicable: the plant is not strictly proper'
+    """
+
+    verdict: Verdict
+    reason: str
+    result: LyapunovCertificate | None = None
+
+    def __post_init__(self) -> None:
+        if self.result is not None and (self.verdict is not self.result.verdict or self.reason != self.result.reason):
+            raise VerifyError("lyapunov", "an outcome's verdict and reason are those of its result")
+        if self.result is None and self.verdict is not Verdict.NOT_CERTIFIED:
+            raise VerifyError("lyapunov", f"is {self.verdict.value} without a result; only not_certified is")
+
+    @classmethod
+    def of(cls, result: LyapunovCertificate) -> "LyapunovOutcome":
+        """The outcome of a search that ran.
+
+        Parameters
+        ----------
+        result : LyapunovCertificate
+
+        Returns
+        -------
+        LyapunovOutcome
+        """
+        return cls(result.verdict, result.reason, result)
+
+    @classmethod
+    def not_applicable(cls, why: str) -> "LyapunovOutcome":
+        """The outcome when the search does not apply to the loop.
+
+        Parameters
+        ----------
+        why : str
+            The reason, e.g. the :class:`VerifyError` of
+            :func:`closed_loop_vertex_matrices`.
+
+        Returns
+        -------
+        LyapunovOutcome
+        """
+        return cls(Verdict.NOT_CERTIFIED, f"not applicable: {why}")
+
+    @property
+    def applicable(self) -> bool:
+        """True iff a search ran (``result`` is given)."""
+        return self.result is not None
+
+    @property
+    def is_certified(self) -> bool:
+        """True iff the search ran and its exact re-check passed."""
+        return self.verdict.is_certified
 
 
 def positive_definite_pivots(M: Sequence[Sequence[Fraction]]) -> tuple[tuple[Fraction, ...], int | None]:
@@ -691,12 +756,8 @@ def _attempt(mats: Sequence[Matrix], floats: Sequence[np.ndarray], scale: Sequen
 
     def result(verdict: Verdict, P: Matrix | None, reason: str, decay: Fraction | None = None) -> LyapunovCertificate:
         return LyapunovCertificate(
-            verdict=verdict, P=P, margin=m, reason=reason,
-            solver_status=sol.solver_status, margin_found=sol.margin_found,
-            solver=sol.solver, solver_version=sol.solver_version,
-            cvxpy_version=sol.cvxpy_version, iterations=sol.iterations,
-            solve_time=sol.solve_time, vertex_count=vertex_count,
-            decay_rate=decay, normalized_box=normalized,
+            verdict=verdict, P=P, margin=m, reason=reason, margin_found=sol.margin_found,
+            solver=sol.solver, vertex_count=vertex_count, decay_rate=decay, normalized_box=normalized,
         )
 
     no_cqlf = (

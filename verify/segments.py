@@ -51,7 +51,8 @@ from design.plant import IntervalPlant
 from design.polynomial import Poly, exact
 
 from .closed_loop import ClosedLoop, shift
-from .errors import VerifyError
+from .errors import EdgeTheoremLimit, VerifyError
+from .kharitonov import Counterexample
 from .routh import is_hurwitz
 from .roots import max_real_root
 from .verdict import Verdict
@@ -277,10 +278,10 @@ class SegmentAnalysis:
         True if every vertex closed loop is stable — what vertex checking alone
         would have concluded.
     segments : tuple of SegmentResult
-    counterexample : dict or None
-        ``{"num", "den" (tuples of Fraction), "root" (complex), "segment",
-        "lambda" (Fraction)}`` — a plant inside the box whose closed loop has
-        a root with ``Re >= −margin``.
+    counterexample : Counterexample or None
+        A plant inside the box (``num``, ``den``, on segment ``segment`` at
+        ``lam``) whose closed loop has a root with ``Re >= −margin``;
+        ``source`` is ``"segment <label>"``.
     sampled_max_real_root : float
         Largest real part of the closed-loop roots over sampled segment
         points (numerical, informative only).
@@ -292,7 +293,7 @@ class SegmentAnalysis:
     vertices: tuple[VertexResult, ...]
     vertices_alone_pass: bool
     segments: tuple[SegmentResult, ...]
-    counterexample: dict | None
+    counterexample: Counterexample | None
     sampled_max_real_root: float
 
 
@@ -349,16 +350,26 @@ def generalized_kharitonov_segments(plant: IntervalPlant) -> tuple[Segment, ...]
 def box_edges(plant: IntervalPlant) -> tuple[Segment, ...]:
     """Every edge of the coefficient box (for the edge theorem).
 
+    Parameters
+    ----------
+    plant : IntervalPlant
+        The plant family.
+
+    Returns
+    -------
+    tuple of Segment
+
     Raises
     ------
-    ValueError
+    verify.errors.EdgeTheoremLimit
         If more than :data:`MAX_EDGE_PARAMETERS` coefficients are uncertain.
     """
     lows = list(plant.num.lower) + list(plant.den.lower)
     highs = list(plant.num.upper) + list(plant.den.upper)
     free = [i for i, (a, b) in enumerate(zip(lows, highs)) if a != b]
     if len(free) > MAX_EDGE_PARAMETERS:
-        raise ValueError(f"{len(free)} uncertain coefficients; the edge theorem is limited to {MAX_EDGE_PARAMETERS}")
+        raise EdgeTheoremLimit("plant", f"has {len(free)} uncertain coefficients; the edge theorem is limited to "
+                               f"{MAX_EDGE_PARAMETERS}")
     n_num = len(plant.num.lower)
     edges = []
     for i in free:
@@ -392,6 +403,12 @@ def decide_segments(loop: ClosedLoop, *, margin: object = 0, samples_per_segment
     Returns
     -------
     SegmentAnalysis
+
+    Raises
+    ------
+    verify.errors.EdgeTheoremLimit
+        With ``margin > 0``, if the box has more than
+        :data:`MAX_EDGE_PARAMETERS` uncertain coefficients.
     """
     if not isinstance(loop, ClosedLoop):
         raise VerifyError("loop", f"must be a verify.ClosedLoop (see verify.closed_loop), got {type(loop).__name__}")
@@ -434,11 +451,11 @@ def decide_segments(loop: ClosedLoop, *, margin: object = 0, samples_per_segment
         elif decision.hurwitz is False and counterexample is None:
             lam = decision.unstable_lambda
             num, den = seg.member(lam)
-            root = max_real_root(loop.delta(num, den))
-            counterexample = {"num": num.coeffs, "den": den.coeffs, "root": root,
-                              "segment": seg.label, "lambda": lam}
+            member = loop.delta(num, den)
+            counterexample = Counterexample(member.coeffs, max_real_root(member), f"segment {seg.label}",
+                                            num.coeffs, den.coeffs, seg.label, lam)
     if counterexample is not None:
-        verdict, reason = Verdict.COUNTEREXAMPLE, f"segment {counterexample['segment']} is not Hurwitz"
+        verdict, reason = Verdict.COUNTEREXAMPLE, f"segment {counterexample.segment} is not Hurwitz"
     elif undecided:
         verdict, reason = Verdict.NOT_CERTIFIED, f"undecided segments: {'; '.join(undecided)}"
     else:

@@ -1,10 +1,16 @@
-"""The outcome of a certificate: certified, refuted by a counterexample, or neither."""
+"""The outcome of a certificate: certified, refuted by a counterexample, or neither.
+
+:class:`NotApplicable` is the typed "this check does not apply, because …"
+that takes the place of a result (a linear loop, a reaching condition) which
+cannot be formed for a controller.
+"""
 
 from __future__ import annotations
 
 import enum
+from dataclasses import dataclass
 
-__all__ = ["Verdict"]
+__all__ = ["Verdict", "NotApplicable"]
 
 
 class Verdict(enum.Enum):
@@ -34,3 +40,26 @@ class Verdict(enum.Enum):
     def is_certified(self) -> bool:
         """True only for :attr:`CERTIFIED`; the JSON ``certified`` flag."""
         return self is Verdict.CERTIFIED
+
+
+@dataclass(frozen=True, slots=True)
+class NotApplicable:
+    """A check that does not apply to a controller, and why (never a verdict by itself).
+
+    Parameters
+    ----------
+    reason : str
+        One sentence: why the check cannot be made, e.g. ``"sign switching
+        (plain SMC) is not a linear loop"``.
+
+    Examples
+    --------
+    >>> NotApplicable("gains not given").reason
+    'gains not given'
+    """
+
+    reason: str
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.reason, str) or not self.reason.strip():
+            raise TypeError(f"NotApplicable.reason: must be a non-empty str, got {self.reason!r}")
