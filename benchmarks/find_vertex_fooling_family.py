@@ -15,7 +15,7 @@ import numpy as np
 
 from design.plant import IntervalPlant
 from design.polynomial import Poly
-from verify.closed_loop import closed_loop, transfer_function
+from verify import closed_loop, transfer_function
 from verify.segments import decide_segments, generalized_kharitonov_segments
 
 
@@ -52,10 +52,10 @@ def main() -> None:
         a = decide_segments(loop)
         if a.vertices_alone_pass and a.counterexample is not None and len(a.vertices) == 16:
             cx = a.counterexample
-            f = loop.delta(Poly(cx["num"]), Poly(cx["den"]))
+            f = loop.delta(Poly(cx.num), Poly(cx.den))
             print(trial, "num_bounds", plant.num, "den_bounds", plant.den, "C", num_c, "/", den_c)
-            print("   counterexample", [float(x) for x in cx["num"]], [float(x) for x in cx["den"]], cx["root"],
-                  max_re(f.to_float()), cx["segment"])
+            print("   counterexample", [float(x) for x in cx.num], [float(x) for x in cx.den], cx.root,
+                  max_re(f.to_float()), cx.segment)
             break
 
 

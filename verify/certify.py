@@ -26,12 +26,17 @@ from design.plant import IntervalPlant
 from design.polynomial import exact, exact_tuple
 
 from .closed_loop import ClosedLoop, DisturbanceObserver, LinearController, closed_loop
-from .errors import VerifyError
+from .errors import EdgeTheoremLimit, VerifyError
 from .falsify import Falsification, falsify
+from .kharitonov import Counterexample
+from .lyapunov import LyapunovOutcome, closed_loop_vertex_matrices, quadratic_stability
 from .segments import SegmentAnalysis, decide_segments
-from .verdict import Verdict
+from .verdict import NotApplicable, Verdict
 
-__all__ = ["ReachingSpec", "Certificate", "certify"]
+__all__ = ["ReachingSpec", "Certificate", "certify", "NotApplicable", "EDGE_THEOREM_NOT_RUN"]
+
+#: The method of a certificate whose edge theorem was not run (:class:`verify.errors.EdgeTheoremLimit`).
+EDGE_THEOREM_NOT_RUN = "edge theorem (not run)"
 
 
 @dataclass(frozen=True, slots=True)
@@ -145,20 +150,20 @@ class Certificate:
     segments : SegmentAnalysis or None
         Per-vertex and per-segment exact results (None if not run).
     falsification : Falsification or None
-    lyapunov : object or None
-        :class:`verify.lyapunov.LyapunovCertificate`, or a string saying why
-        it was not applicable.
-    counterexample : dict or None
-        ``{"num", "den", "root", "source", "lambda"}``: a plant inside the box
-        whose closed loop has a root with ``Re >= −margin``.
+    lyapunov : LyapunovOutcome or None
+        The Lyapunov search's result, or why it did not apply; None if no
+        search was asked for.
+    counterexample : Counterexample or None
+        A plant inside the box (``num``, ``den``, ``source``; ``segment`` and
+        ``lam`` when from a segment) whose closed loop has a root with
+        ``Re >= −margin``.
     timings : mapping of str to float
         Seconds per stage.
     name : str
         The controller's label.
     reaching_spec : ReachingSpec or None
-    reaching : object or None
-        :class:`verify.reaching.ReachingCertificate` when a reaching
-        condition was checked.
+    reaching : verify.reaching.ReachingCertificate or None
+        When a reaching condition was checked.
     """
 
     plant: IntervalPlant
@@ -172,8 +177,8 @@ class Certificate:
     lmi_margin: Fraction | None
     segments: SegmentAnalysis | None
     falsification: Falsification | None
-    lyapunov: object | None
-    counterexample: dict | None
+    lyapunov: LyapunovOutcome | None
+    counterexample: Counterexample | None
     timings: Mapping[str, float] = field(default_factory=dict)
     name: str = ""
     reaching_spec: ReachingSpec | None = None
@@ -190,16 +195,12 @@ class Certificate:
         return None if self.segments is None else self.segments.vertices_alone_pass
 
 
-def _lyapunov(loop: ClosedLoop, lmi_margin: Fraction):
-    try:
-        from .lyapunov import closed_loop_vertex_matrices, quadratic_stability
-    except ImportError as e:  # pragma: no cover - the module ships with verify
-        return f"not available: {e}"
+def _lyapunov(loop: ClosedLoop, lmi_margin: Fraction) -> LyapunovOutcome:
     try:
         vertices = closed_loop_vertex_matrices(loop.plant, loop.F2.coeffs, loop.F1.coeffs)
-    except VerifyError as e:
-        return f"not applicable: {e}"
-    return quadratic_stability(vertices, margin=lmi_margin)
+    except VerifyError as e:  # the realization's documented refusal: improper plant or controller
+        return LyapunovOutcome.not_applicable(str(e))
+    return LyapunovOutcome.of(quadratic_stability(vertices, margin=lmi_margin))
 
 
 def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: DisturbanceObserver | None = None,
@@ -250,9 +251,9 @@ def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: D
 
     Examples
     --------
-    >>> from verify.closed_loop import pid
+    >>> from verify import pid
     >>> P = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
-    >>> cert = certify(P, pid(2, 1.5, 0.3), margin=0, samples=200, seed=0)
+    >>> cert = certify(P, pid(2, 1.5, 0.3, n=100), margin=0, samples=200, seed=0)
     >>> cert.verdict, cert.certified, cert.vertices_alone_pass
     (<Verdict.CERTIFIED: 'certified'>, True, True)
     """
@@ -290,8 +291,8 @@ def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: D
     try:
         segments = decide_segments(loop, margin=alpha)
         method, seg_error = segments.method, None
-    except ValueError as e:
-        segments, method, seg_error = None, "edge theorem (not run)", str(e)
+    except EdgeTheoremLimit as e:  # only this: any other error is a bug or bad input, not a verdict
+        segments, method, seg_error = None, EDGE_THEOREM_NOT_RUN, str(e)
     timings["segments"] = time.perf_counter() - t0
 
     lyapunov = None
@@ -299,13 +300,13 @@ def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: D
         t0 = time.perf_counter()
         lyapunov = _lyapunov(loop, lmi)
         timings["lyapunov"] = time.perf_counter() - t0
-    lyapunov_certified = getattr(getattr(lyapunov, "verdict", None), "is_certified", False)
+    lyapunov_certified = lyapunov is not None and lyapunov.is_certified
 
     counterexample = None
     if segments is not None and segments.counterexample is not None:
-        counterexample = {**segments.counterexample, "source": f"segment {segments.counterexample['segment']}"}
+        counterexample = segments.counterexample
     elif falsification.counterexample is not None:
-        counterexample = {**falsification.counterexample, "lambda": None}
+        counterexample = falsification.counterexample
 
     if segments is not None and segments.verdict is Verdict.CERTIFIED and falsification.counterexample is not None:
         verdict, reason = Verdict.NOT_CERTIFIED, (
@@ -318,8 +319,8 @@ def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: D
         counterexample = None
     elif counterexample is not None:
         verdict = Verdict.COUNTEREXAMPLE
-        reason = (f"a plant inside the box ({counterexample['source']}) has a closed-loop root at "
-                  f"{complex(counterexample['root']):.6g} (Re >= {-float(alpha) if alpha else 0:g})")
+        reason = (f"a plant inside the box ({counterexample.source}) has a closed-loop root at "
+                  f"{counterexample.root:.6g} (Re >= {-float(alpha) if alpha else 0:g})")
     elif segments is None:
         verdict, reason = Verdict.NOT_CERTIFIED, f"not decided: {seg_error}"
     elif segments.verdict is Verdict.CERTIFIED:

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from design.plant import IntervalPlant
 from design.polynomial import Poly
 from verify.certify import certify
-from verify.closed_loop import pid, transfer_function
+from verify import pid, transfer_function
 from verify.falsify import batch_max_real_part
 from verify.routh import is_hurwitz
 from verify.verdict import Verdict
@@ -60,12 +60,12 @@ def test_certified_means_stable_samples_and_counterexamples_are_real(family):
         assert np.all(worst < 1e-9), f"certified but a sampled member has Re = {worst.max()}"
     elif cert.verdict is Verdict.COUNTEREXAMPLE:
         cx = cert.counterexample
-        num, den = Poly(cx["num"]), Poly(cx["den"])
+        num, den = Poly(cx.num), Poly(cx.den)
         assert plant.num.contains(num) and plant.den.contains(den)
         delta = cert.loop.delta(num, den)
         assert not is_hurwitz(delta)
         assert np.max(np.roots(delta.to_float()).real) >= -1e-9
-        assert complex(cx["root"]).real >= 0
+        assert complex(cx.root).real >= 0
     else:
         assert not cert.certified  # NOT_CERTIFIED claims nothing; it must not be reported as certified
 
@@ -73,7 +73,7 @@ def test_certified_means_stable_samples_and_counterexamples_are_real(family):
 @st.composite
 def dob_families(draw):
     plant, C = draw(families())
-    from verify.closed_loop import disturbance_observer
+    from verify import disturbance_observer
 
     centre = plant.nominal()
     gain = draw(st.sampled_from([Fraction(1, 4), Fraction(1), Fraction(3)]))
@@ -94,6 +94,6 @@ def test_dob_loops_certified_means_stable_samples(family):
         assert np.all(worst < 1e-9)
     elif cert.verdict is Verdict.COUNTEREXAMPLE:
         cx = cert.counterexample
-        num, den = Poly(cx["num"]), Poly(cx["den"])
+        num, den = Poly(cx.num), Poly(cx.den)
         assert plant.num.contains(num) and plant.den.contains(den)
         assert not is_hurwitz(cert.loop.delta(num, den))

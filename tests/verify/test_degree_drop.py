@@ -91,14 +91,14 @@ def test_degree_drop_family_with_an_unstable_member_gets_a_confirmed_counterexam
     P = IntervalPlant.from_bounds([[-0.5, 0.5], [1, 1]], THIRD)
     cert = certify(P, pid(*C[:3], n=C[3]), samples=200, seed=0, margin=0)
     assert cert.verdict.value == "counterexample"
-    num = [float(c) for c in cert.counterexample["num"]]
-    den = [float(c) for c in cert.counterexample["den"]]
-    assert P.contains(P.member(cert.counterexample["num"], cert.counterexample["den"]))
+    num = [float(c) for c in cert.counterexample.num]
+    den = [float(c) for c in cert.counterexample.den]
+    assert P.contains(P.member(cert.counterexample.num, cert.counterexample.den))
     assert num[0] < 0
     # numpy roots of an independently computed δ
     roots = np.roots(pid_delta(*C, np.array(num), np.array(den)))
     assert roots.real.max() > 0
-    assert roots.real.max() == pytest.approx(complex(cert.counterexample["root"]).real, rel=1e-6)
+    assert roots.real.max() == pytest.approx(complex(cert.counterexample.root).real, rel=1e-6)
     # a simulation of the unity-feedback loop diverges
     kp, ki, kd, n = C
     nc = np.polyadd(np.polyadd(kp * np.array([1.0, n, 0.0]), ki * np.array([1.0, n])), [kd * n, 0.0, 0.0])
@@ -113,8 +113,8 @@ def test_dob_on_a_degree_drop_family_counterexample_confirmed_by_roots():
     C = pid(2, 1, 0.5, n=20)
     cert = certify(P, C, dob=dob, samples=200, seed=0, margin=0)
     assert cert.verdict.value == "counterexample"
-    num = np.array([float(c) for c in cert.counterexample["num"]])
-    den = np.array([float(c) for c in cert.counterexample["den"]])
+    num = np.array([float(c) for c in cert.counterexample.num])
+    den = np.array([float(c) for c in cert.counterexample.den])
     f = lambda p: p.to_float()
     Nn, Dn, NQ, DQ = f(dob.pn_num), f(dob.pn_den), f(dob.q_num), f(dob.q_den)
     Nc, Dc = f(C.num), f(C.den)
@@ -132,12 +132,12 @@ def test_ill_posed_loop_is_refused_naming_the_numerator_coefficient():
                        r"interval \[-0.5, 0.5\] contains 0 .*ill-posed"):
         closed_loop(P, pid(2, 1, 0.5, n=20))
     # a low gain keeps δ's leading coefficient 1 + 0.5·n3 in [0.75, 1.25]: decided
-    loop = closed_loop(P, pid("0.5"))
+    loop = closed_loop(P, pid("0.5", n=100))
     assert loop.leading_bounds == (Fraction(3, 4), Fraction(5, 4))
     assert "ranges over [0.75, 1.25], which excludes 0" in loop.degree_invariance()
     nums, dens = dense_members([[-0.5, 0.5], [1, 1], [1, 1], [1, 1]], THIRD, 2000, seed=3)
     truth = max(np.roots(np.polyadd(d, 0.5 * a)).real.max() for a, d in zip(nums, dens)) < 0
-    assert certify(P, pid("0.5"), samples=100, seed=0, margin=0).verdict.is_certified == truth
+    assert certify(P, pid("0.5", n=100), samples=100, seed=0, margin=0).verdict.is_certified == truth
 
 
 def test_vertex_plants_and_falsification_with_a_zero_leading_vertex():
@@ -149,7 +149,7 @@ def test_vertex_plants_and_falsification_with_a_zero_leading_vertex():
     assert result.counterexample is None and result.samples == 300 + 16  # all 4 × 4 Kharitonov pairs
     unstable = closed_loop(IntervalPlant.from_bounds([[-0.5, 0], [1, 1]], THIRD), pid(50, 50, 10, n=20))
     found = falsify(unstable, samples=300, seed=0).counterexample
-    assert found is not None and complex(found["root"]).real >= 0
+    assert found is not None and complex(found.root).real >= 0
 
 
 def test_margin_uses_the_edge_theorem_with_the_same_degree_statement():

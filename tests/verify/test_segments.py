@@ -13,7 +13,7 @@ import pytest
 
 from design.plant import IntervalPlant
 from design.polynomial import Poly
-from verify.closed_loop import closed_loop, pid, transfer_function
+from verify import closed_loop, pid, transfer_function
 from verify.kharitonov import interval_hurwitz
 from verify.routh import is_hurwitz
 from verify.segments import box_edges, decide_segments, generalized_kharitonov_segments, segment_hurwitz
@@ -110,9 +110,9 @@ def test_vertices_pass_but_an_edge_plant_is_unstable():
     assert len(analysis.vertices) == 16 and analysis.vertices_alone_pass
     assert analysis.verdict is Verdict.COUNTEREXAMPLE
     cx = analysis.counterexample
-    assert plant.num.contains(Poly(cx["num"])) and plant.den.contains(Poly(cx["den"]))
-    assert cx["root"].real >= 0
-    member = delta([float(c) for c in cx["num"]], [float(c) for c in cx["den"]])
+    assert plant.num.contains(Poly(cx.num)) and plant.den.contains(Poly(cx.den))
+    assert cx.root.real >= 0
+    member = delta([float(c) for c in cx.num], [float(c) for c in cx.den])
     assert np.max(np.roots(member).real) > 0
 
 
@@ -149,7 +149,7 @@ def test_margin_uses_the_edge_theorem_and_can_fail():
     assert -1 < np.max(nominal.roots().real) < -0.1
     bad = decide_segments(loop, margin=1)
     assert bad.verdict is Verdict.COUNTEREXAMPLE
-    assert bad.counterexample["root"].real >= -1
+    assert bad.counterexample.root.real >= -1
 
 
 # --- cross-method: generalized Kharitonov (32 segments) vs edge theorem (every box edge) ----
@@ -184,7 +184,7 @@ def test_dob_loop_robust_or_not(pn_gain, stable):
     # behaves like τ³s³ + 3τ²s² + 3τs + ρ, ρ = (n/a3)/(nn/an3) the high-frequency gain ratio
     # plant/model; Hurwitz iff 3τ²·3τ > τ³·ρ, i.e. ρ < 9. For the ±20 % box and nn = 24,
     # ρ ∈ [0.67, 1.5]; for nn = 2, ρ ∈ [8, 18] — a model that underestimates the gain tenfold.
-    from verify.closed_loop import disturbance_observer
+    from verify import disturbance_observer
 
     plant = IntervalPlant.from_nominal([24], [1, 9, 26, 24], "0.2")
     dob = disturbance_observer(plant, q_order=3, q_tau="0.001", pn_num=[pn_gain], pn_den=[1, 9, 26, 24])
@@ -195,7 +195,7 @@ def test_dob_loop_robust_or_not(pn_gain, stable):
         tau, rho = 0.001, 28.8 / 0.8 / pn_gain
         assert np.max(np.roots([tau**3, 3 * tau**2, 3 * tau, rho]).real) > 0  # the fast-loop model
         cx = analysis.counterexample
-        member = loop.delta(Poly(cx["num"]), Poly(cx["den"]))
+        member = loop.delta(Poly(cx.num), Poly(cx.den))
         assert np.max(np.roots(member.to_float()).real) > 0
     else:
         rng = np.random.default_rng(5)
@@ -216,7 +216,7 @@ def test_closed_loop_family_on_the_boundary_is_decided_exactly(upper, stable):
     corner = np.roots(loop.delta(Poly([1]), Poly([1, 2, 3, upper])).to_float())
     assert abs(np.max(corner.real)) < 1e-9  # floating point cannot tell either case
     if not stable:
-        root = analysis.counterexample["root"]
+        root = analysis.counterexample.root
         assert root.real == 0.0 and abs(abs(root.imag) - 3**0.5) < 1e-12
 
 
