@@ -23,7 +23,7 @@ import numpy as np
 from design.plant import IntervalPlant
 from verify.certificate import certificate_document, certificate_entry, check_certificate
 from verify.certify import certify
-from verify.closed_loop import closed_loop, disturbance_observer, pid
+from verify import closed_loop, disturbance_observer, pid
 from verify.falsify import batch_max_real_part, falsify
 from verify.segments import decide_segments
 
@@ -75,7 +75,8 @@ def quality() -> None:
     import itertools
 
     from verify import lmi_solver
-    from verify.closed_loop import DisturbanceObserver, binomial_q_filter
+    from design.qfilter import umeno_hori_q
+    from verify import DisturbanceObserver
     from verify.lyapunov import balancing_scale, closed_loop_vertex_matrices, quadratic_stability
     from verify.reaching import OperatingRegion, SlidingSurface, reaching_condition
 
@@ -98,7 +99,8 @@ def quality() -> None:
     print(f"  needed gain over the normalized box (over-bound):   {worst:.5f}")
 
     plant = IntervalPlant.from_nominal([8], [1, 4, 8], "0.2")
-    nq, dq = binomial_q_filter(2, "0.02", 2)
+    q = umeno_hori_q(2, "0.02", 2)
+    nq, dq = q.num, q.den
     dob = DisturbanceObserver(plant.nominal().num, plant.nominal().den, nq, dq)
     loop = closed_loop(plant, pid(2, "1.5", "0.3", n=100), dob=dob)
     vertices = closed_loop_vertex_matrices(plant, loop.F2.coeffs, loop.F1.coeffs)

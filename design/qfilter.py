@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from math import comb
+from typing import Sequence
 
 import numpy as np
 
@@ -33,17 +34,20 @@ def _butterworth(order: int) -> list[float]:
     """Ascending coefficients ``(1, a_1, …, a_N)`` of the normalized Butterworth polynomial.
 
     Closed form ``a_k = a_{k−1}·cos((k−1)γ)/sin(kγ)``, ``γ = π/(2N)`` (the
-    recursion :mod:`design.symbolic.qfilter` evaluates exactly).
+    recursion :mod:`design.symbolic.qfilter` evaluates exactly); a coefficient
+    within round-off of an integer is that integer.
     """
     gamma = np.pi / (2 * order)
     out = [1.0]
     for k in range(1, order + 1):
         out.append(out[-1] * np.cos((k - 1) * gamma) / np.sin(k * gamma))
     out[-1] = 1.0  # a_N = 1 exactly
-    return out
+    # integer coefficients (order 3: 1, 2, 2, 1) exactly, not 2.0000000000000004
+    return [float(round(a)) if abs(a - round(a)) <= 1e-12 * abs(a) else float(a) for a in out]
 
 
-def umeno_hori_q(order: int, tau: float, relative_degree: int, coefficients: str = "binomial") -> TransferFunction:
+def umeno_hori_q(order: int, tau: object, relative_degree: int,
+                 coefficients: str | Sequence[object] = "binomial") -> TransferFunction:
     """Q-filter of order ``order``, time constant ``tau`` [s] and the given relative degree.
 
     Parameters
@@ -56,8 +60,13 @@ def umeno_hori_q(order: int, tau: float, relative_degree: int, coefficients: str
     relative_degree : int
         ``0 <= r <= N``; a DOB needs ``r >= 1`` and at least the nominal
         model's relative degree (:func:`check_dob_buildable`).
-    coefficients : {"binomial", "butterworth"}
-        ``a_k = C(N, k)`` (denominator ``(τs+1)^N``) or Butterworth.
+    coefficients : "binomial", "butterworth" or sequence of numbers
+        ``a_k = C(N, k)`` (denominator ``(τs+1)^N``), Butterworth (the closed
+        form in double precision, read exactly through the shortest decimal of
+        each ``a_k``), or the given ``a_1 … a_N`` (``a_0 = 1``), read exactly.
+        This is the one Q-filter of dobsmc: :class:`design.controller_values.DOB`
+        holds it, the simulator runs it and :mod:`verify` certifies its
+        coefficients.
 
     Returns
     -------
@@ -80,12 +89,18 @@ def umeno_hori_q(order: int, tau: float, relative_degree: int, coefficients: str
         raise DesignError("q_tau", f"must be a finite number > 0 [s], got {tau!r}")
     if isinstance(relative_degree, bool) or not isinstance(relative_degree, int) or not 0 <= relative_degree <= order:
         raise DesignError("q_relative_degree", f"must be an integer in [0, q_order = {order}], got {relative_degree!r}")
-    if coefficients == "binomial":
+    if isinstance(coefficients, str) and coefficients == "binomial":
         a = [comb(order, k) for k in range(order + 1)]
-    elif coefficients == "butterworth":
+    elif isinstance(coefficients, str) and coefficients == "butterworth":
         a = _butterworth(order)
+    elif isinstance(coefficients, (list, tuple)):
+        if len(coefficients) != order:
+            raise DesignError("q_coefficients", f"has {len(coefficients)} entries; give a_1 … a_N, "
+                                                f"N = q_order = {order}")
+        a = [1, *(exact(c, f"q_coefficients[{i}]") for i, c in enumerate(coefficients))]
     else:
-        raise DesignError("q_coefficients", f'must be "binomial" or "butterworth", got {coefficients!r}')
+        raise DesignError("q_coefficients", f'must be "binomial", "butterworth" or a list of a_1 … a_N, '
+                                            f"got {coefficients!r}")
     den_asc = [exact(a[k], "q_coefficients") * t**k for k in range(order + 1)]
     _check_coefficient_range(den_asc, tau, order)
     num_asc = den_asc[: order - relative_degree + 1]

@@ -32,8 +32,8 @@ from typing import Mapping
 
 import sympy as sp
 
+from design.controller_values import MSMC, PID, PIDSMC, SMC, FreeGain, TransferFunctionController
 from design.errors import DesignError
-from design.polynomial import exact
 from design.symbolic import (
     characteristic_polynomial, check_relative_degree, conventional_surface, derive_sliding,
     dob_inner_loop, dob_loop, explicit_q, feedback_loop, generic_characteristic, pid_surface,
@@ -42,6 +42,8 @@ from design.symbolic import (
 from design.symbolic.characteristic import POLY_SYMBOLS
 from reports.render import Entry, Section, render_json, render_latex, render_text
 from design.transfer import TransferFunction
+
+from .builder import BuiltController, build_controllers
 
 __all__ = ["Derivation", "derive_sections", "derive_output", "controller_transfer"]
 
@@ -68,36 +70,34 @@ def _q_of(dob):
     return umeno_hori_q(dob.q_order, dob.q_tau, dob.q_relative_degree, dob.q_coefficients or "binomial")
 
 
-def _value(params: Mapping, key: str, symbol: str):
-    v = params.get(key)
-    if v is None:
+def _sym(value: object, symbol: str) -> sp.Expr:
+    """A gain as sympy: the exact number, or ``symbol`` for a free gain (to be synthesized)."""
+    if isinstance(value, FreeGain):
         return sp.Symbol(symbol)
-    return sp.Rational(v.numerator, v.denominator) if isinstance(v, Fraction) else sp.nsimplify(v)
+    return sp.Rational(value.numerator, value.denominator)
 
 
-def controller_transfer(spec) -> TransferFunction | sp.Expr:
-    """``C(s)`` of a ``pid`` or ``tf`` controller spec: exact when every gain is given, else a sympy expression.
+def controller_transfer(value: PID | TransferFunctionController) -> TransferFunction | sp.Expr:
+    """``C(s)`` of a PID or transfer-function controller value: exact when every gain is fixed, else sympy.
 
     Parameters
     ----------
-    spec : reports.study.ControllerSpec
-        ``type`` ``"pid"`` (parallel ``kp, ki, kd`` or ideal ``kp, ti, td``;
-        derivative filter ``n``) or ``"tf"``.
+    value : design.controller_values.PID or TransferFunctionController
+        Parallel ``kp, ki, kd`` or ideal ``kp, ti, td`` with derivative filter
+        ``n``; free gains stay symbols.
     """
-    p = spec.exact_params()
-    if spec.type == "tf":
-        return TransferFunction(p["num"], p["den"])
-    n = p.get("n")
-    if spec.params.get("form", "parallel") == "ideal":
-        kp, ti, td = (_value(p, k, k) for k in ("kp", "ti", "td"))
+    if isinstance(value, TransferFunctionController):
+        return value.tf
+    n = sp.Rational(value.n.numerator, value.n.denominator)
+    if value.form == "ideal":
+        kp, ti, td = (_sym(getattr(value, k), k) for k in ("kp", "ti", "td"))
         ki, kd = kp / ti, kp * td
     else:
-        kp, ki, kd = (_value(p, k, k) for k in ("kp", "ki", "kd"))
+        kp, ki, kd = (_sym(getattr(value, k), k) for k in ("kp", "ki", "kd"))
     if all(x.is_Rational for x in (kp, ki, kd)):
         fr = lambda x: Fraction(int(x.p), int(x.q))  # noqa: E731
-        return pid_transfer(fr(kp), fr(ki), fr(kd), n)
-    deriv = kd * s if n is None else kd * sp.Rational(n.numerator, n.denominator) * s / (s + sp.Rational(n.numerator, n.denominator))
-    return kp + ki / s + deriv
+        return pid_transfer(fr(kp), fr(ki), fr(kd), value.n)
+    return kp + ki / s + kd * n * s / (s + n)
 
 
 def _tf_sym(tf: TransferFunction) -> sp.Expr:
@@ -141,14 +141,14 @@ def _dob_sections(study, timings: dict) -> tuple[Section, ...]:
     )
 
 
-def _linear_controller_section(study, spec, timings: dict) -> Section:
+def _linear_controller_section(study, spec: BuiltController, timings: dict) -> Section:
     t0 = time.perf_counter()
     fam = study.plant.family
     P = fam.nominal()
-    C = controller_transfer(spec)
+    C = controller_transfer(spec.value)
     use_dob = spec.dob and study.dob is not None
     q = _q_of(study.dob) if use_dob else None
-    lpf = None if spec.lpf_tau is None else exact(spec.lpf_tau, "lpf_tau")
+    lpf = None if spec.lpf is None else spec.lpf.tau
     C_loop = C
     if lpf is not None:
         tau = sp.Rational(lpf.numerator, lpf.denominator)
@@ -187,14 +187,18 @@ def _linear_controller_section(study, spec, timings: dict) -> Section:
     return Section(f"{spec.name} ({spec.type})", tuple(entries))
 
 
-def _sliding_section(study, spec, timings: dict) -> Section:
+def _gain_or_none(value: object) -> Fraction | None:
+    return None if isinstance(value, FreeGain) else value
+
+
+def _sliding_section(study, spec: BuiltController, timings: dict) -> Section:
     t0 = time.perf_counter()
     fam = study.plant.family
     n, r = fam.order, fam.relative_degree
-    p = spec.exact_params()
+    c = spec.value
     notes = []
-    if spec.type == "pidsmc":
-        lambdas = [p.get(k) for k in ("lambda1", "lambda2", "lambda3")]
+    if isinstance(c, PIDSMC):
+        lambdas = [_gain_or_none(getattr(c, k)) for k in ("lambda1", "lambda2", "lambda3")]
         omega = None
         if r > 2:
             # the simulator's generalization (design.controllers.PIDSMC): S_r = (d/dt + ω)^(r−2) S_2, ω = λ1/λ3
@@ -209,18 +213,17 @@ def _sliding_section(study, spec, timings: dict) -> Section:
             ))
         surface = pid_surface(r, *lambdas, omega=omega)
     else:
-        c = spec.params.get("c")
-        surface = conventional_surface(r, None if c is None else list(p["c"]))
+        surface = conventional_surface(r, None if "c" in c.free_gains() else list(c.c))
     d = derive_sliding(n, r, surface, fam.nominal())
     S = sp.Symbol("S")
-    if spec.type == "smc":
-        law = sp.Symbol("u_eq") + _value(p, "k", "K") * sp.sign(S)
-    elif spec.type == "msmc" and spec.params.get("switching") == "tanh":
-        law = sp.Symbol("u_eq") + _value(p, "k", "K") * sp.tanh(S / _value(p, "phi", "phi"))
-    elif spec.type == "msmc":
-        law = sp.Symbol("u_eq") + _value(p, "k", "K") * S / (sp.Abs(S) + _value(p, "epsilon", "epsilon"))
+    if isinstance(c, SMC):
+        law = sp.Symbol("u_eq") + _sym(c.k, "K") * sp.sign(S)
+    elif isinstance(c, MSMC) and c.switching == "tanh":
+        law = sp.Symbol("u_eq") + _sym(c.k, "K") * sp.tanh(S / _sym(c.width, "phi"))
+    elif isinstance(c, MSMC):
+        law = sp.Symbol("u_eq") + _sym(c.k, "K") * S / (sp.Abs(S) + _sym(c.width, "epsilon"))
     else:
-        law = sp.Symbol("u_eq") + _value(p, "k_sw", "K_sw") * sp.Function("sat")(S / _value(p, "phi", "phi"))
+        law = sp.Symbol("u_eq") + _sym(c.k_sw, "K_sw") * sp.Function("sat")(S / _sym(c.phi, "phi"))
     v = ", ".join(str(x) for x in d.variables["v"])
     if spec.dob and study.dob is not None:
         notes.append(Entry(
@@ -262,8 +265,8 @@ def derive_sections(study) -> Derivation:
     sections = [_plant_section(study)]
     if study.dob is not None:
         sections += _dob_sections(study, timings)
-    for spec in study.controllers:
-        if spec.type in ("pid", "tf"):
+    for spec in build_controllers(study):
+        if isinstance(spec.value, (PID, TransferFunctionController)):
             sections.append(_linear_controller_section(study, spec, timings))
         else:
             sections.append(_sliding_section(study, spec, timings))

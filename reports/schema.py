@@ -35,6 +35,7 @@ __all__ = [
     "number", "integer", "boolean", "text", "choice", "number_list", "number_or_list",
     "parse_table", "CONTROLLER_COMMON", "CONTROLLER_TYPES", "DISTURBANCE_COMMON",
     "DISTURBANCE_TYPES", "SIMULATION", "VERIFICATION",
+    "DERIVATIVE_FILTER", "BOUNDARY_LAYER", "FREE_GAIN_UPPER", "FREE_GAIN_POSITIVE_LOWER",
 ]
 
 Check = Callable[[Any, str], Any]
@@ -389,7 +390,7 @@ def _msmc_check(params: dict, given: frozenset, path: str, ctx: Context) -> dict
         drop, key = "epsilon", "phi"
     out = {k: v for k, v in params.items() if k != drop}
     if out[key] is None:
-        out[key] = 0.01
+        out[key] = BOUNDARY_LAYER
     return out
 
 
@@ -420,6 +421,18 @@ def _tf_check(params: dict, given: frozenset, path: str, ctx: Context) -> dict:
 
 _GE0 = number(0)
 _GT0 = number(0, strict=True)
+
+#: The derivative-filter bandwidth ``n`` [rad/s] of a PID that leaves it out
+#: (the one place this default is declared; design's values require ``n``).
+DERIVATIVE_FILTER = 100.0
+#: The boundary layer of a sliding law that leaves it out: M-SMC's ``epsilon``
+#: (sigmoid) or ``phi`` (tanh), PID-SMC's ``phi``.
+BOUNDARY_LAYER = 0.01
+#: The bounds of a gain left out of the study, the free gain synthesis fills
+#: in: ``[0, FREE_GAIN_UPPER]``, or ``[FREE_GAIN_POSITIVE_LOWER,
+#: FREE_GAIN_UPPER]`` for a gain that must be > 0 (``ti``, ``lambda3``, ``c``).
+FREE_GAIN_UPPER = 10_000
+FREE_GAIN_POSITIVE_LOWER = 1e-6
 
 #: Keys every ``[[controller]]`` table may have.
 CONTROLLER_COMMON: Mapping[str, Field] = MappingProxyType({
@@ -458,7 +471,7 @@ CONTROLLER_TYPES: Mapping[str, ControllerType] = MappingProxyType({
         "kd": Field(_GE0, gain=True, doc="derivative gain (parallel form)"),
         "ti": Field(_GT0, gain=True, doc="integral time [s] (ideal form)"),
         "td": Field(_GE0, gain=True, doc="derivative time [s] (ideal form)"),
-        "n": Field(_GT0, 100.0, doc="derivative filter bandwidth [rad/s]"),
+        "n": Field(_GT0, DERIVATIVE_FILTER, doc="derivative filter bandwidth [rad/s]"),
         "form": Field(choice("parallel", "ideal"), "parallel", doc="gain parametrization"),
         "anti_windup": Field(choice("clamping", "back_calculation", "none"), "clamping",
                              doc="integrator anti-windup under u_max"),
@@ -469,15 +482,15 @@ CONTROLLER_TYPES: Mapping[str, ControllerType] = MappingProxyType({
         **_SURFACE,
         "switching": Field(choice("sigmoid", "tanh"), "sigmoid",
                            doc="S/(|S|+epsilon) or tanh(S/phi)"),
-        "epsilon": Field(_GT0, doc="sigmoid boundary, default 0.01"),
-        "phi": Field(_GT0, doc="tanh boundary layer, default 0.01"),
+        "epsilon": Field(_GT0, doc=f"sigmoid boundary, default {BOUNDARY_LAYER:g}"),
+        "phi": Field(_GT0, doc=f"tanh boundary layer, default {BOUNDARY_LAYER:g}"),
     }), _msmc_check),
     "pidsmc": ControllerType("PID-SMC", MappingProxyType({
         "lambda1": Field(_GE0, gain=True, doc="surface weight on e"),
         "lambda2": Field(_GE0, gain=True, doc="surface weight on the integral of e"),
         "lambda3": Field(_GT0, gain=True, doc="surface weight on de/dt"),
         "k_sw": Field(_GE0, gain=True, doc="switching gain"),
-        "phi": Field(_GT0, 0.01, doc="boundary layer of the switching term"),
+        "phi": Field(_GT0, BOUNDARY_LAYER, doc="boundary layer of the switching term"),
         "d_max": Field(_GE0, doc="disturbance bound used by the reaching-condition certificate"),
         **_REACHING,
         "error_bound": Field(_GT0, doc="|e| <= E in the operating region (reaching certificate)"),

@@ -1,6 +1,6 @@
 """``dobsmc simulate``: every controller of a study on every vertex plant under every disturbance.
 
-:func:`study_runs` turns a :class:`~reports.study.Study` into the batch of
+:func:`study_runs` turns a study's design values (:func:`reports.builder.build_study`) into the batch of
 :class:`design.simulate.Run` (Kharitonov vertex plants × controllers as
 configured — each with its own LPF and DOB setting — × disturbances; one run
 without disturbance if the study lists none); :func:`run_simulate` simulates
@@ -27,18 +27,21 @@ from pathlib import Path
 
 import numpy as np
 
-from design.controllers import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
-from design.disturbances import BandLimitedNoise, check_on_grid
+from design.controller_values import MSMC, PID, PIDSMC, SMC
+from design.disturbances import BandLimitedNoise
 from design.errors import DesignError
 from design.metrics import Aggregate, MetricsTable, compute_metrics, worst_case
 from design.simulate import Run, Trajectories, simulate
 
-from .disturbance_values import disturbance_from_spec
+from .builder import BuiltController, StudyValues, build_study
 from .errors import StudyError
 from .exit_codes import EXIT_OK
 from .outputs import OutputFolder, output_dir
 
-__all__ = ["build_controller", "study_runs", "StudySimulation", "simulate_study", "run_simulate", "TABLE_COLUMNS"]
+__all__ = ["study_runs", "StudySimulation", "simulate_study", "run_simulate", "TABLE_COLUMNS"]
+
+#: The controller values the batch simulator runs.
+SIMULATED = (PID, SMC, MSMC, PIDSMC)
 
 #: Columns of the printed worst-case table: (metric, header, format).
 TABLE_COLUMNS = (
@@ -50,105 +53,49 @@ TABLE_COLUMNS = (
 )
 
 
-def _gains(spec, where: str) -> dict:
-    missing = spec.missing_gains()
-    if missing:
+def _simulated(c: BuiltController) -> None:
+    """Refuse a controller the simulator cannot run: a free gain, or a type it does not simulate."""
+    free = c.value.free_gains()
+    if free:
         raise StudyError(
-            f"{where}.{missing[0]}",
+            f"{c.path}.{free[0]}",
             "is not given; simulation needs every gain (run `dobsmc synth` first or give it in the study)",
         )
-    return dict(spec.params)
+    if not isinstance(c.value, SIMULATED):
+        raise StudyError(
+            f"{c.path}.type",
+            f"{c.type!r} cannot be simulated yet; the simulator runs pid, smc, msmc and pidsmc",
+        )
 
 
-def build_controller(spec, where: str = "controller"):
-    """The :mod:`design.controllers` value of a study ``ControllerSpec`` (without LPF/DOB).
+def study_runs(values: StudyValues) -> list[Run]:
+    """The batch of runs of a study's design values (see the module docstring).
 
     Parameters
     ----------
-    spec : reports.study.ControllerSpec
-    where : str
-        Key path of the controller in the study, for error messages
-        (``"controller[2]"``).
+    values : reports.builder.StudyValues
+        From :func:`reports.builder.build_study`.
+
+    Returns
+    -------
+    list of design.simulate.Run
     """
-    p = _gains(spec, where)
-    u_max = spec.u_max if spec.u_max is not None else math.inf
-    try:
-        if spec.type == "pid":
-            extra = {"n": p.get("n", 100.0), "u_max": u_max, "anti_windup": p.get("anti_windup", "clamping"),
-                     "kt": p.get("kt")}
-            if p.get("form", "parallel") == "ideal":
-                return PID.ideal(p["kp"], p["ti"], p.get("td") or 0.0, **extra)
-            return PID(p["kp"], p.get("ki") or 0.0, p.get("kd") or 0.0, **extra)
-        if spec.type == "smc":
-            return SMC(tuple(p["c"]) if p.get("c") is not None else (), p["k"], u_max=u_max)
-        if spec.type == "msmc":
-            switching = p.get("switching", "sigmoid")
-            width = p["epsilon"] if switching == "sigmoid" else p["phi"]
-            return MSMC(tuple(p["c"]) if p.get("c") is not None else (), p["k"], switching, width, u_max=u_max)
-        if spec.type == "pidsmc":
-            return PIDSMC(p["lambda1"], p["lambda2"], p["lambda3"], p["k_sw"], p.get("phi", 0.01), u_max=u_max)
-    except DesignError as e:
-        raise StudyError(f"{where}.{e.field}", e.detail) from e
-    raise StudyError(
-        f"{where}.type",
-        f"{spec.type!r} cannot be simulated yet; the simulator runs pid, smc, msmc and pidsmc",
-    )
-
-
-def _edge_spacing(spec) -> tuple[str, float] | None:
-    """The key and time [s] between successive edges of a study disturbance (None: edges only at start)."""
-    p = spec.params
-    if spec.type == "square":
-        return "period", p["period"] / 2
-    if spec.type == "sawtooth":
-        return "period", p["period"]
-    if spec.type == "staircase":
-        return "step_time", p["step_time"]
-    return None
-
-
-def study_runs(study) -> list[Run]:
-    """The batch of runs of a study (see the module docstring)."""
-    family = study.plant.family
+    family = values.plant
     nominal = family.nominal()
-    dob = None
-    if study.dob is not None:
-        try:
-            dob = DOB(study.dob.pn, study.dob.filter)
-        except DesignError as e:
-            raise StudyError("dob", e.detail) from e
-    sim = study.simulation
+    sim = values.simulation
     noise = None
     if sim.noise_std > 0:
         noise = BandLimitedNoise(sim.noise_std, min(100.0, 0.25 / sim.sample_time), sim.seed)
-    disturbances = []
-    for i, d in enumerate(study.disturbances):
-        spacing = _edge_spacing(d)
-        if spacing is not None and spacing[1] < sim.sample_time * (1 - 1e-9):
-            raise StudyError(
-                f"disturbance[{i}].{spacing[0]}",
-                f"puts an edge every {spacing[1]:g} s, closer than the sample time {sim.sample_time:g} s; "
-                "edges must land on simulation steps",
-            )
-        try:
-            profile = disturbance_from_spec(d, f"disturbance[{i}]")
-            check_on_grid(profile, sim.sample_time, sim.horizon, field=f"disturbance[{i}]")
-        except DesignError as e:
-            raise StudyError(e.field, e.detail) from e
-        disturbances.append((d.name, profile))
-    disturbances = disturbances or [("none", None)]
+    disturbances = list(values.disturbances) or [("none", None)]
     runs = []
-    for i, spec in enumerate(study.controllers):
-        controller = build_controller(spec, f"controller[{i}]")
-        if spec.dob and dob is None:
-            raise StudyError(f"controller[{i}].dob", "is true but the study has no [dob] table")
-        strategy = Strategy(controller, LowPass(spec.lpf_tau) if spec.lpf_tau else None,
-                            dob if spec.dob else None, name=spec.name)
+    for c in values.controllers:
+        _simulated(c)
+        strategy = c.strategy(values.dob)
         for vertex in family.vertices():
             for dname, dist in disturbances:
                 runs.append(Run(vertex.tf, strategy, dist, sim.reference, noise, nominal, labels=(
-                    ("controller", spec.name), ("type", spec.type), ("lpf", spec.lpf_tau is not None),
-                    ("dob", bool(spec.dob)), ("disturbance", dname), ("plant", vertex.label))))
+                    ("controller", c.name), ("type", c.type), ("lpf", c.lpf is not None),
+                    ("dob", c.dob), ("disturbance", dname), ("plant", vertex.label))))
     return runs
 
 
@@ -273,12 +220,15 @@ class StudySimulation:
         return _table(self.worst_case)
 
 
-def simulate_study(study, *, progress: bool = False) -> StudySimulation:
+def simulate_study(study, *, values: StudyValues | None = None, progress: bool = False) -> StudySimulation:
     """Simulate every run of a study and compute its metrics; writes nothing.
 
     Parameters
     ----------
     study : reports.study.Study
+    values : reports.builder.StudyValues, optional
+        The study's design values, when the caller has built them
+        (:func:`reports.builder.build_study`); built here otherwise.
     progress : bool
         Show a progress bar while simulating.
 
@@ -292,7 +242,7 @@ def simulate_study(study, *, progress: bool = False) -> StudySimulation:
         A controller that cannot be simulated, a disturbance edge off the
         sample grid, an unbuildable DOB.
     """
-    runs = study_runs(study)
+    runs = study_runs(build_study(study) if values is None else values)
     sim = study.simulation
     try:
         traj = simulate(runs, horizon=sim.horizon, sample_time=sim.sample_time, progress=progress,

@@ -262,11 +262,11 @@ class SimulationSpec:
     the memory budget [GB] of the simulation (default ``None``: a quarter of
     the machine's memory, :func:`design.limits.default_memory_budget`)."""
 
-    horizon: float = 10.0
-    reference: float = 1.0
-    sample_time: float = 0.001
-    noise_std: float = 0.0
-    seed: int = 0
+    horizon: float = schema.SIMULATION["horizon"].default
+    reference: float = schema.SIMULATION["reference"].default
+    sample_time: float = schema.SIMULATION["sample_time"].default
+    noise_std: float = schema.SIMULATION["noise_std"].default
+    seed: int = schema.SIMULATION["seed"].default
     memory_budget_gb: float | None = None
 
     def __post_init__(self):
@@ -316,10 +316,10 @@ class VerificationSpec:
         ``P >= lmi_margin·I`` in Lyapunov certificates (> 0).
     """
 
-    margin: float = 0.0
-    samples: int = 2000
-    seed: int = 0
-    lmi_margin: float = 1e-6
+    margin: float = schema.VERIFICATION["margin"].default
+    samples: int = schema.VERIFICATION["samples"].default
+    seed: int = schema.VERIFICATION["seed"].default
+    lmi_margin: float = schema.VERIFICATION["lmi_margin"].default
 
     def __post_init__(self):
         for key, f in schema.VERIFICATION.items():

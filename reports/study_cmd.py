@@ -43,44 +43,44 @@ from .result import (
     Computed, ControllerResult, PlantFamily, SimulationResult, SkippedController, StudyInfo, StudyResult, Timings,
     freeze,
 )
-from .simulate_cmd import simulate_study
+from .builder import StudyValues, build_study
+from .simulate_cmd import SIMULATED, simulate_study
 from .study import Study
 from .summary import study_summary, summary_lines
 from .verify_cmd import verification_lines, verification_report, verify_study, write_study_certificate
 
-__all__ = ["SIMULATED_TYPES", "simulated_controllers", "run_study", "write_study", "study_text"]
+__all__ = ["simulated_controllers", "run_study", "write_study", "study_text"]
 
-#: Controller types the batch simulator runs.
-SIMULATED_TYPES = frozenset({"pid", "smc", "msmc", "pidsmc"})
-
-
-def simulated_controllers(study: Study) -> tuple[Study | None, list[dict]]:
-    """The study restricted to the controllers that can be simulated, and the skipped ones.
+def simulated_controllers(study: Study, values: StudyValues) -> tuple[tuple[Study, StudyValues] | None, list[dict]]:
+    """The study and its values restricted to the controllers that can be simulated, and the skipped ones.
 
     Parameters
     ----------
     study : Study
+    values : reports.builder.StudyValues
+        The study's design values (:func:`reports.builder.build_study`).
 
     Returns
     -------
-    (Study or None, list of dict)
+    ((Study, StudyValues) or None, list of dict)
         ``None`` when no controller can be simulated; each skipped controller
         as ``{"name", "type", "reason"}``.
     """
     keep, skipped = [], []
-    for spec in study.controllers:
-        missing = spec.missing_gains()
-        if missing:
-            skipped.append({"name": spec.name, "type": spec.type,
-                            "reason": f"gains not given ({', '.join(missing)}); run `dobsmc synth` first"})
-        elif spec.type not in SIMULATED_TYPES:
-            skipped.append({"name": spec.name, "type": spec.type,
-                            "reason": f"type {spec.type!r} is not simulated (pid, smc, msmc, pidsmc are)"})
+    for spec, c in zip(study.controllers, values.controllers):
+        free = c.value.free_gains()
+        if free:
+            skipped.append({"name": c.name, "type": c.type,
+                            "reason": f"gains not given ({', '.join(free)}); run `dobsmc synth` first"})
+        elif not isinstance(c.value, SIMULATED):
+            skipped.append({"name": c.name, "type": c.type,
+                            "reason": f"type {c.type!r} is not simulated (pid, smc, msmc, pidsmc are)"})
         else:
-            keep.append(spec)
+            keep.append((spec, c))
     if not keep:
         return None, skipped
-    return dataclasses.replace(study, controllers=tuple(keep)), skipped
+    return (dataclasses.replace(study, controllers=tuple(s for s, _ in keep)),
+            dataclasses.replace(values, controllers=tuple(c for _, c in keep))), skipped
 
 
 def run_study(study: Study, *, progress: bool = False) -> StudyResult:
@@ -111,10 +111,14 @@ def run_study(study: Study, *, progress: bool = False) -> StudyResult:
     [('PID', True), ('SMC', False), ('M-SMC', True), ('PID-SMC', True)]
     """
     start = time.perf_counter()
-    verification = verify_study(study)
+    values = build_study(study)
+    verification = verify_study(study, values=values)
     verified = time.perf_counter()
-    to_simulate, skipped = simulated_controllers(study)
-    simulation = None if to_simulate is None else simulate_study(to_simulate, progress=progress)
+    to_simulate, skipped = simulated_controllers(study, values)
+    simulation = None
+    if to_simulate is not None:
+        sim_study, sim_values = to_simulate
+        simulation = simulate_study(sim_study, values=sim_values, progress=progress)
     done = time.perf_counter()
     report = verification_report(study, verification)
     return StudyResult(

@@ -14,7 +14,7 @@
    left out is reported as not certified, reason ``"gains not given"``. The
    plain SMC (``sign`` switching) has no linear loop: it is certified by its
    reaching condition when the controller declares its operating region
-   (``eta``, ``output_bounds``, ``d_max``; :func:`reaching_from_spec`), and
+   (``eta``, ``output_bounds``, ``d_max``; :func:`reaching_spec`), and
    is not certified, with the reason, otherwise. Sliding-mode laws with a
    boundary layer get the linear loop inside the layer and, with a declared
    region, the reaching condition outside it.
@@ -46,22 +46,24 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
+from design.controller_values import MSMC, PIDSMC, SMC
 from design.plant import IntervalPlant
 from verify.certificate import (
     certificate_document, certificate_entry, check_certificate, not_verified_entry, write_certificate_file,
 )
 from verify.certify import Certificate, ReachingSpec, certify
-from verify.closed_loop import (
-    DisturbanceObserver, LinearController, binomial_q_filter, closed_loop, controller_from_params, missing_gains,
-)
+from verify.closed_loop import closed_loop
+from verify.linear_controller import LinearController, linear_controller
+from verify.observer import disturbance_observer_of
 from verify.errors import VerifyError
 
+from .builder import BuiltController, StudyValues, build_controllers, build_dob
 from .errors import StudyError
 from .exit_codes import EXIT_NOT_CERTIFIED, EXIT_OK
 from .outputs import OutputFolder, output_dir
 from .study import ControllerSpec, Study
 
-__all__ = ["ControllerVerification", "dob_from_spec", "reaching_from_spec", "verify_study", "verify_json",
+__all__ = ["ControllerVerification", "reaching_spec", "verify_study", "verify_json",
            "study_certificate_document",
            "verification_report", "verification_lines", "write_study_certificate", "run_verify", "run_check"]
 
@@ -89,27 +91,6 @@ class ControllerVerification:
         return self.certificate is not None and self.certificate.certified
 
 
-def dob_from_spec(study: Study) -> DisturbanceObserver | None:
-    """The verifier's own exact DOB from the study's ``[dob]`` (None without one).
-
-    Parameters
-    ----------
-    study : Study
-
-    Returns
-    -------
-    DisturbanceObserver or None
-    """
-    spec = study.dob
-    if spec is None:
-        return None
-    if spec.q is not None:
-        nq, dq = spec.q.num, spec.q.den
-    else:
-        nq, dq = binomial_q_filter(spec.q_order, spec.q_tau, spec.q_relative_degree, spec.q_coefficients)
-    return DisturbanceObserver(spec.pn.num, spec.pn.den, nq, dq)
-
-
 def _at(error: VerifyError, index: int) -> StudyError:
     field = error.field or "controller"
     if field.startswith("controller."):
@@ -122,21 +103,23 @@ def _at(error: VerifyError, index: int) -> StudyError:
 _REGION_KEYS = ("eta", "output_bounds")
 
 
-def reaching_from_spec(spec: ControllerSpec, plant: IntervalPlant, dob: bool) -> ReachingSpec | str | None:
-    """The reaching-condition inputs of a sliding-mode controller, or why there are none.
+def reaching_spec(controller: BuiltController, plant: IntervalPlant, dob: bool
+                  ) -> ReachingSpec | str | None:
+    """The reaching-condition inputs of a sliding-mode controller value, or why there are none.
 
     A reaching condition is checked when the controller declares its
-    operating region: ``eta`` and ``output_bounds`` (and ``error_bound`` for
-    the PID surface), with ``d_max`` (default 0) the bound of ``|d|``. The
-    controller's ``u_max`` and ``lpf_tau`` go into the spec (the certificate
-    is of the controller as declared: saturation proved harmless or the
-    claim refused; a low-pass filter refused). A numerator that is not a
-    constant, or whose high-frequency gain changes sign over the box, gives
-    the reason instead.
+    operating region (:class:`design.controller_values.ReachingRegion`:
+    ``eta`` and ``output_bounds``, and ``error_bound`` for the PID surface),
+    with ``d_max`` (default 0) the bound of ``|d|``. The controller's
+    ``u_max`` and low-pass filter go into the spec (the certificate is of the
+    controller as declared: saturation proved harmless or the claim refused;
+    a low-pass filter refused). A numerator that is not a constant, or whose
+    high-frequency gain changes sign over the box, gives the reason instead.
 
     Parameters
     ----------
-    spec : ControllerSpec
+    controller : reports.builder.BuiltController
+        With every gain fixed.
     plant : IntervalPlant
     dob : bool
         True if the controller runs inside the DOB loop.
@@ -147,14 +130,14 @@ def reaching_from_spec(spec: ControllerSpec, plant: IntervalPlant, dob: bool) ->
         None when no region is declared (or the type has no reaching
         condition); a string saying why the declared region cannot be used.
     """
-    p = spec.params
-    if spec.type not in ("smc", "msmc", "pidsmc") or any(p.get(k) is None for k in _REGION_KEYS):
+    value = controller.value
+    if not isinstance(value, (SMC, MSMC, PIDSMC)) or value.region is None:
         return None
     if dob:
         return ("the reaching condition covers the sliding-mode law acting on the plant alone; inside the "
                 "DOB loop the plant input also carries the estimate d̂, whose bound is not declared "
                 "(set dob = false on this controller to certify the reaching condition)")
-    if spec.type == "msmc":
+    if isinstance(value, MSMC):
         return ("the reaching condition is decided for sign and sat switching; M-SMC's smooth switching "
                 "never reaches ±1, so its reaching rate needs a declared reach level the schema does not have")
     if plant.num.degree != 0:
@@ -164,31 +147,34 @@ def reaching_from_spec(spec: ControllerSpec, plant: IntervalPlant, dob: bool) ->
     a_lo = plant.den.lower[0]
     if b_lo <= 0 <= b_hi or (b_lo > 0) != (a_lo > 0):
         return (f"the high-frequency gain b/a_n (b in [{float(b_lo):g}, {float(b_hi):g}]) "
-                + ("changes sign over the box" if b_lo <= 0 <= b_hi else "is negative over the box")
-                + "; the reaching condition needs one known control direction b/a_n > 0")
-    if spec.type == "smc":
-        surface, integral = (1, *p["c"]), 0
-        switching, layer, gain = "sign", None, p["k"]
+                             + ("changes sign over the box" if b_lo <= 0 <= b_hi else "is negative over the box")
+                             + "; the reaching condition needs one known control direction b/a_n > 0")
+    if isinstance(value, SMC):
+        surface, integral = (1, *value.c), 0
+        switching, layer, gain = "sign", None, value.k
     else:
         if plant.relative_degree != 2:
             return (f"the PID-surface reaching condition is derived for relative degree 2; the plant has "
                     f"{plant.relative_degree}")
-        surface, integral = (p["lambda3"], p["lambda1"]), p["lambda2"]
-        switching, layer, gain = "sat", p["phi"], p["k_sw"]
-    return ReachingSpec(surface, integral, gain, p.get("d_max") or 0, p["eta"], p["output_bounds"],
-                        error_bound=p.get("error_bound"), switching=switching, boundary_layer=layer,
-                        initial_surface=p.get("initial_surface"), u_max=spec.u_max, lpf_tau=spec.lpf_tau)
+        surface, integral = (value.lambda3, value.lambda1), value.lambda2
+        switching, layer, gain = "sat", value.phi, value.k_sw
+    region = value.region
+    return ReachingSpec(surface, integral, gain, value.d_max or 0, region.eta, region.output_bounds,
+                        error_bound=region.error_bound, switching=switching, boundary_layer=layer,
+                        initial_surface=region.initial_surface, u_max=value.u_max,
+                        lpf_tau=None if controller.lpf is None else controller.lpf.tau)
 
 
-def _linear(spec: ControllerSpec, plant: IntervalPlant) -> LinearController | str | None:
+def _linear(controller: BuiltController, plant: IntervalPlant) -> LinearController | str | None:
     """The controller's linear loop, None for plain SMC (no linear loop), or why there is none."""
-    if spec.type == "smc":
+    value = controller.value
+    if isinstance(value, SMC):
         return None
     try:
-        return controller_from_params(spec.type, spec.params, plant=plant, lpf_tau=spec.lpf_tau)
+        return linear_controller(value, plant, lpf=controller.lpf)
     except VerifyError as e:
-        if spec.type in ("msmc", "pidsmc") and e.field.startswith("plant."):
-            return f"not supported for this plant: {e}"
+        if isinstance(value, (MSMC, PIDSMC)) and e.field.startswith("plant."):
+            return (f"not supported for this plant: {e}")
         raise
 
 
@@ -206,12 +192,18 @@ def _scope(spec: ControllerSpec, cert: Certificate) -> str:
             "layer is not proven (declare eta and output_bounds for the reaching condition)")
 
 
-def verify_study(study: Study, *, lyapunov: bool = False) -> tuple[ControllerVerification, ...]:
+def verify_study(study: Study, *, values: StudyValues | None = None,
+                 lyapunov: bool = False) -> tuple[ControllerVerification, ...]:
     """Certify every fully specified controller of a study.
 
     Parameters
     ----------
     study : Study
+    values : reports.builder.StudyValues, optional
+        The study's design values, when the caller has built them
+        (:func:`reports.builder.build_study`); its DOB and controllers are
+        built here otherwise. The verifier reads them as data and recomputes
+        every polynomial itself.
     lyapunov : bool
         Also search a common quadratic Lyapunov function (``lmi_margin`` of
         the study; supplementary to the exact segment decision).
@@ -227,21 +219,23 @@ def verify_study(study: Study, *, lyapunov: bool = False) -> tuple[ControllerVer
         ``controller[i]`` or ``dob`` — raised before anything is certified.
     """
     plant = study.plant.family
+    controllers = build_controllers(study) if values is None else values.controllers
+    dob_value = build_dob(study) if values is None else values.dob
     try:
-        dob = dob_from_spec(study)
+        dob = None if dob_value is None else disturbance_observer_of(dob_value)
     except VerifyError as e:
         raise StudyError(e.field or "dob", e.detail) from e
     v = study.verification
     planned: list[tuple[ControllerSpec, Any, Any]] = []
-    for i, spec in enumerate(study.controllers):
-        if missing_gains(spec.type, spec.params):
+    for i, (spec, built) in enumerate(zip(study.controllers, controllers)):
+        if built.value.free_gains():
             planned.append((spec, "gains not given", None))
             continue
         try:
-            linear = _linear(spec, plant)
+            linear = _linear(built, plant)
             if isinstance(linear, LinearController):
-                closed_loop(plant, linear, dob=dob if spec.dob else None)
-            reaching = reaching_from_spec(spec, plant, dob is not None and spec.dob)
+                closed_loop(plant, linear, dob=dob if built.dob else None)
+            reaching = reaching_spec(built, plant, dob is not None and built.dob)
         except VerifyError as e:
             raise _at(e, i) from e
         if linear is None and not isinstance(reaching, ReachingSpec):

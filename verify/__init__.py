@@ -1,7 +1,8 @@
 """dobsmc verify: certificates of robust stability, in exact arithmetic.
 
 Coefficients are in descending powers of s throughout. This package imports
-only :mod:`design`'s data modules (polynomials, interval polynomials, errors).
+only :mod:`design`'s data modules (polynomials, interval polynomials, plants, errors,
+the controller values and the exact Q-filter).
 """
 
 from .errors import VerifyError
@@ -9,10 +10,11 @@ from .kharitonov import Counterexample, KharitonovResult, interval_hurwitz
 from .roots import max_real_root
 from .routh import RouthResult, is_hurwitz, routh_hurwitz, routh_table
 from .verdict import Verdict
-from .closed_loop import (
-    ClosedLoop, DisturbanceObserver, LinearController, closed_loop, controller_from_params,
-    disturbance_observer, pid, transfer_function, with_low_pass,
+from .linear_controller import (
+    LinearController, linear_controller, pid, sliding_mode_boundary_layer, transfer_function, with_low_pass,
 )
+from .observer import DisturbanceObserver, disturbance_observer, disturbance_observer_of
+from .closed_loop import ClosedLoop, closed_loop
 from .segments import SegmentAnalysis, decide_segments, generalized_kharitonov_segments, segment_hurwitz
 from .falsify import Falsification, falsify
 from .certify import Certificate, ReachingSpec, certify
@@ -24,8 +26,9 @@ __all__ = [
     "max_real_root",
     "RouthResult", "is_hurwitz", "routh_hurwitz", "routh_table",
     "Verdict",
-    "ClosedLoop", "DisturbanceObserver", "LinearController", "closed_loop", "controller_from_params",
-    "disturbance_observer", "pid", "transfer_function", "with_low_pass",
+    "LinearController", "linear_controller", "pid", "sliding_mode_boundary_layer", "transfer_function",
+    "with_low_pass", "DisturbanceObserver", "disturbance_observer", "disturbance_observer_of",
+    "ClosedLoop", "closed_loop",
     "SegmentAnalysis", "decide_segments", "generalized_kharitonov_segments", "segment_hurwitz",
     "Falsification", "falsify",
     "Certificate", "ReachingSpec", "certify",

@@ -98,7 +98,8 @@ def reference(plant, strategy, disturbance, *, horizon, h, reference_value=1.0, 
         s = lam_i * integral + sum(coeffs[i] * ed[i] for i in range(r))
         num = lam_i * ed[0] - coeffs[r - 1] * (drift_row @ xp) + sum(coeffs[i] * ed[i + 1] for i in range(r - 1))
         u = num / (coeffs[r - 1] * b) + K * math.copysign(1.0, b) * _sw(kind, s, width)
-        return min(max(u, -ctrl.u_max), ctrl.u_max), s
+        u_max = math.inf if ctrl.u_max is None else float(ctrl.u_max)
+        return min(max(u, -u_max), u_max), s
 
     steps = int(round(horizon / h))
     if continuous:

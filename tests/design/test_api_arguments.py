@@ -102,7 +102,7 @@ def test_one_d_sequences_are_accepted(value):
 
 def test_scalars_accept_zero_d_numeric_arrays_but_not_booleans():
     assert exact(np.array(2.5)) == exact("2.5")
-    assert pid(np.array(2.0)).num == Poly([2])
+    assert pid(np.array(2.0), n=100).num == Poly([2])
     for bad in (np.array(True), True, None, "x", 1j, [1.0]):
         with pytest.raises(ValueError, match="^kp: must be a finite real number"):
             exact(bad, "kp")
@@ -117,7 +117,7 @@ def test_bounds_arrays_must_have_shape_n_by_2(value, shape):
 
 
 @pytest.mark.parametrize("plant, controller, field", [
-    (None, pid(1), "plant"), ([1, 2], pid(1), "plant"),
+    (None, pid(1, n=100), "plant"), ([1, 2], pid(1, n=100), "plant"),
     (IntervalPlant.fixed([1], [1, 1]), None, "controller"), (IntervalPlant.fixed([1], [1, 1]), (1, 2), "controller"),
 ])
 def test_closed_loop_checks_its_arguments(plant, controller, field):
@@ -126,10 +126,10 @@ def test_closed_loop_checks_its_arguments(plant, controller, field):
 
 def test_closed_loop_dob_and_loop_consumers_check_their_arguments():
     P = IntervalPlant.fixed([1], [1, 1])
-    check_refused(lambda: closed_loop(P, pid(1), dob="yes"), "dob")
+    check_refused(lambda: closed_loop(P, pid(1, n=100), dob="yes"), "dob")
     check_refused(lambda: decide_segments(None), "loop")
     check_refused(lambda: falsify(None, samples=1, seed=0), "loop")
-    loop = closed_loop(P, pid(1))
+    loop = closed_loop(P, pid(1, n=100))
     for name, kwargs in (("samples", dict(samples=-1, seed=0)), ("samples", dict(samples=1.5, seed=0)),
                          ("samples", dict(samples=True, seed=0)), ("seed", dict(samples=1, seed=None)),
                          ("edge_fraction", dict(samples=1, seed=0, edge_fraction=2))):

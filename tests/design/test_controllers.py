@@ -21,14 +21,14 @@ def test_pid_ideal_form_converts_to_parallel():
 
 
 @pytest.mark.parametrize("make, field", [
-    (lambda: PID(-1.0), "kp"),
+    (lambda: PID(-1.0, n=100.0), "kp"),
     (lambda: PID(1.0, n=0.0), "n"),
-    (lambda: PID(1.0, anti_windup="magic"), "anti_windup"),
+    (lambda: PID(1.0, anti_windup="magic", n=100.0), "anti_windup"),
     (lambda: SMC((10.0,), -1.0), "k"),
     (lambda: SMC((-1.0,), 1.0), "c[0]"),
     (lambda: MSMC((10.0,), 1.0, "sign", 0.1), "switching"),
     (lambda: MSMC((10.0,), 1.0, "tanh", 0.0), "phi"),
-    (lambda: PIDSMC(1.0, 1.0, 0.0, 1.0), "lambda3"),
+    (lambda: PIDSMC(1.0, 1.0, 0.0, 1.0, 0.01), "lambda3"),
     (lambda: LowPass(0.0), "lpf_tau"),
 ])
 def test_invalid_values_name_the_field(make, field):
@@ -63,7 +63,7 @@ def test_dob_needs_minimum_phase_pn():
 
 
 def test_strategy_names():
-    s = Strategy(PID(1.0), LowPass(0.01), DOB(PAPER, umeno_hori_q(2, 0.02, 2)))
+    s = Strategy(PID(1.0, n=100.0), LowPass(0.01), DOB(PAPER, umeno_hori_q(2, 0.02, 2)))
     assert s.name == "PID +LPF +DOB" and s.kind == "pid"
 
 
@@ -107,7 +107,7 @@ def test_equivalent_control_zeroes_surface_derivative_for_relative_degree_three(
 
 def test_pid_surface_generalization_is_hurwitz():
     # S_3 = (d/dt + ω) S_2: sliding polynomial = (s + ω)(λ3 s² + λ1 s + λ2)
-    p = PIDSMC(4.0, 3.0, 1.0, 1.0, omega=2.0).sliding_params(3)
+    p = PIDSMC(4.0, 3.0, 1.0, 1.0, 0.01, omega=2.0).sliding_params(3)
     poly = np.array(list(reversed(p["c"])) + [p["ki"]])  # c2 s³ + c1 s² + c0 s + ki
     np.testing.assert_allclose(poly, np.polymul([1, 2.0], [1.0, 4.0, 3.0]))
 

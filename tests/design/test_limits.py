@@ -45,6 +45,6 @@ def test_simulate_refuses_a_batch_beyond_its_budget_before_allocating():
     from design.simulate import Run
 
     plant = TransferFunction([1.0], [1.0, 1.0])
-    run = Run(plant, Strategy(PID(1.0, 0.0, 0.0)), None, 1.0, None, plant)
+    run = Run(plant, Strategy(PID(1.0, 0.0, 0.0, n=100.0)), None, 1.0, None, plant)
     with pytest.raises(DesignError, match="memory budget"):
         simulate([run], horizon=1e6, sample_time=1e-3, memory_budget=10**6)

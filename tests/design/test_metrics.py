@@ -19,7 +19,7 @@ def _traj(t, y, u=None, d=None, d_hat=None, runs=None):
     y = np.atleast_2d(y)
     R = y.shape[0]
     z = np.zeros_like(y)
-    runs = runs or tuple(Run(P, Strategy(PID(1.0)), labels={"controller": "PID", "plant": str(i)}) for i in range(R))
+    runs = runs or tuple(Run(P, Strategy(PID(1.0, n=100.0)), labels={"controller": "PID", "plant": str(i)}) for i in range(R))
     return Trajectories(tuple(runs), t, y, z if u is None else np.atleast_2d(u), z, z if d is None else np.atleast_2d(d),
                         z if d_hat is None else np.atleast_2d(d_hat), z, z, float(t[1] - t[0]), float(t[-1]), 0.0, 0.0,
                         (), tuple(range(R)))
@@ -72,7 +72,7 @@ def test_peak_deviation_and_recovery_after_an_onset():
     h = 1e-4
     t = np.arange(int(8 / h) + 1) * h
     e = np.where(t >= 2.0, 0.3 * np.exp(-(t - 2.0)), 0.0)
-    run = Run(P, Strategy(PID(1.0)), Step(1.0, start=2.0), labels={"controller": "PID"})
+    run = Run(P, Strategy(PID(1.0, n=100.0)), Step(1.0, start=2.0), labels={"controller": "PID"})
     m = compute_metrics(_traj(t, 1 - e, runs=(run,)))
     assert m.onsets[0] == (2.0,)
     assert m.column("peak_dev")[0] == pytest.approx(0.3, abs=1e-9)
@@ -83,7 +83,7 @@ def test_dob_estimation_error_rms():
     h = 1e-3
     t = np.arange(1001) * h
     dob = DOB(P, umeno_hori_q(2, 0.05, 1))
-    run = Run(P, Strategy(PID(1.0), dob=dob), labels={"controller": "PID"})
+    run = Run(P, Strategy(PID(1.0, n=100.0), dob=dob), labels={"controller": "PID"})
     d = np.ones_like(t)
     m = compute_metrics(_traj(t, np.ones_like(t), d=d, d_hat=d + 0.1, runs=(run,)))
     assert m.column("dob_rms")[0] == pytest.approx(0.1)

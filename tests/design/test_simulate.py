@@ -30,9 +30,9 @@ def _strategies(family):
     r = family.relative_degree
     dob = DOB(nominal, umeno_hori_q(3, 0.02, r))
     if r == 2:
-        base = [PID(1.0, 3.0, 0.05), MSMC((10.0,), 1.0, "sigmoid", 0.5), PIDSMC(10.0, 20.0, 1.0, 1.0, 0.5)]
+        base = [PID(1.0, 3.0, 0.05, n=100.0), MSMC((10.0,), 1.0, "sigmoid", 0.5), PIDSMC(10.0, 20.0, 1.0, 1.0, 0.5)]
     else:
-        base = [PID(2.0, 2.0, 0.5), MSMC((20.0, 100.0), 2.0, "tanh", 0.5), PIDSMC(10.0, 20.0, 1.0, 2.0, 0.5, omega=10.0)]
+        base = [PID(2.0, 2.0, 0.5, n=100.0), MSMC((20.0, 100.0), 2.0, "tanh", 0.5), PIDSMC(10.0, 20.0, 1.0, 2.0, 0.5, omega=10.0)]
     out = []
     for j, c in enumerate(base):
         out.append(Strategy(c))
@@ -79,7 +79,7 @@ def test_batch_agrees_with_solve_ivp_sampled_loop(batch, k):
 
 
 @pytest.mark.parametrize("strategy", [
-    Strategy(PID(1.0, 3.0, 0.05)),
+    Strategy(PID(1.0, 3.0, 0.05, n=100.0)),
     Strategy(MSMC((10.0,), 1.0, "tanh", 0.5), LowPass(0.01), DOB(SECOND.nominal(), umeno_hori_q(3, 0.02, 2))),
 ], ids=["PID", "M-SMC+LPF+DOB"])
 def test_converges_to_the_continuous_loop_at_least_linearly(strategy):
@@ -119,7 +119,7 @@ def test_sign_smc_quasi_sliding_invariants():
 
 def test_batch_composition_does_not_change_results():
     p = SECOND.vertices()[0].tf
-    runs = [Run(p, Strategy(PID(1.0, 3.0, 0.05)), Step(0.5, start=0.1)),
+    runs = [Run(p, Strategy(PID(1.0, 3.0, 0.05, n=100.0)), Step(0.5, start=0.1)),
             Run(p, Strategy(SMC((10.0,), 0.5)), Sine(0.5, 5.0, start=0.1)),
             Run(p, Strategy(MSMC((10.0,), 1.0, "tanh", 0.5)), None)]
     together = simulate(runs, horizon=0.2)
@@ -132,7 +132,7 @@ def test_batch_composition_does_not_change_results():
 def test_noise_enters_the_measurement_reproducibly():
     p = SECOND.nominal()
     noise = BandLimitedNoise(0.01, cutoff=50.0, seed=3)
-    runs = [Run(p, Strategy(PID(1.0, 3.0, 0.05)), noise=noise), Run(p, Strategy(PID(1.0, 3.0, 0.05)))]
+    runs = [Run(p, Strategy(PID(1.0, 3.0, 0.05, n=100.0)), noise=noise), Run(p, Strategy(PID(1.0, 3.0, 0.05, n=100.0)))]
     a = simulate(runs, horizon=0.2)
     b = simulate(runs, horizon=0.2)
     np.testing.assert_array_equal(a.y, b.y)
@@ -146,21 +146,21 @@ def test_noise_enters_the_measurement_reproducibly():
     ({"horizon": 1.0005}, "horizon"),
 ])
 def test_bad_settings_name_the_field(kwargs, field):
-    run = Run(SECOND.nominal(), Strategy(PID(1.0)))
+    run = Run(SECOND.nominal(), Strategy(PID(1.0, n=100.0)))
     with pytest.raises(DesignError) as info:
         simulate([run], **kwargs)
     assert info.value.field == field
 
 
 def test_disturbance_edge_off_grid_is_rejected():
-    run = Run(SECOND.nominal(), Strategy(PID(1.0)), Square(1.0, 3.0))
+    run = Run(SECOND.nominal(), Strategy(PID(1.0, n=100.0)), Square(1.0, 3.0))
     with pytest.raises(DesignError, match="sample time"):
         simulate([run], horizon=1.0)
 
 
 def test_improper_or_biproper_plant_is_rejected():
     with pytest.raises(DesignError, match="strictly proper"):
-        Run(TransferFunction([1, 1], [1, 2]), Strategy(PID(1.0)))
+        Run(TransferFunction([1, 1], [1, 2]), Strategy(PID(1.0, n=100.0)))
 
 
 def test_sum_of_sinusoids_at_two_frequencies_and_a_ramp():
@@ -169,8 +169,8 @@ def test_sum_of_sinusoids_at_two_frequencies_and_a_ramp():
 
     plant = SECOND.vertices()[5].tf
     dist = Sum((Sine(0.3, 5.0, start=0.05), Sine(0.2, 7.0, start=0.1), Sawtooth(0.2, 10.0, start=0.1)))
-    strat = Strategy(PID(3.0, 20.0, 0.05, u_max=1.2), LowPass(0.01))
-    tr = simulate([Run(plant, strat, dist), Run(plant, Strategy(PID(1.0, 3.0, 0.05)), Step(0.2))], horizon=0.3)
+    strat = Strategy(PID(3.0, 20.0, 0.05, u_max=1.2, n=100.0), LowPass(0.01))
+    tr = simulate([Run(plant, strat, dist), Run(plant, Strategy(PID(1.0, 3.0, 0.05, n=100.0)), Step(0.2))], horizon=0.3)
     y_ref, u_ref = reference(plant, strat, dist, horizon=0.3, h=1e-3)
     assert np.max(np.abs(u_ref)) == pytest.approx(1.2)  # the limit is reached
     np.testing.assert_allclose(tr.y[tr.row(0)], y_ref, rtol=0, atol=1e-6)

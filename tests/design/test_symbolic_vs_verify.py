@@ -9,10 +9,11 @@ from pathlib import Path
 import pytest
 
 from design.symbolic import characteristic_polynomial, umeno_hori_q
+from reports.builder import build_study
 from reports.derive_cmd import controller_transfer
 from reports.study import load_study
 
-verify_closed_loop = pytest.importorskip("verify.closed_loop")
+verify_closed_loop = pytest.importorskip("verify")
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "examples").glob("*.toml"))
@@ -31,7 +32,8 @@ def _cases():
 def test_F1_F2_agree_with_verify(path, name, lpf):
     study = load_study(path)
     spec = next(c for c in study.controllers if c.name == name)
-    C = controller_transfer(spec)
+    built = next(c for c in build_study(study).controllers if c.name == name)
+    C = controller_transfer(built.value)
     p = spec.exact_params()
     if spec.type == "pid":
         theirs = verify_closed_loop.pid(p.get("kp", 0), p.get("ki", 0), p.get("kd", 0), n=p["n"],
@@ -44,8 +46,8 @@ def test_F1_F2_agree_with_verify(path, name, lpf):
     kwargs = {}
     if spec.dob and study.dob is not None and study.dob.q is None and study.dob.q_coefficients == "binomial":
         d = study.dob
-        dob = verify_closed_loop.DisturbanceObserver(
-            d.pn.num, d.pn.den, *verify_closed_loop.binomial_q_filter(d.q_order, d.q_tau, d.q_relative_degree))
+        q = build_study(study).dob.q
+        dob = verify_closed_loop.DisturbanceObserver(d.pn.num, d.pn.den, q.num, q.den)
         kwargs = {"nominal": d.pn, "q": umeno_hori_q(d.q_order, d.q_tau, d.q_relative_degree)}
     elif spec.dob:
         pytest.skip("only binomial generated Q-filters are compared")

@@ -15,7 +15,7 @@ from verify.certificate import (
     write_certificate_file,
 )
 from verify.certify import certify
-from verify.closed_loop import disturbance_observer, pid, transfer_function
+from verify import disturbance_observer, pid, transfer_function
 from verify.verdict import Verdict
 
 
@@ -38,7 +38,7 @@ def documents():
     small = IntervalPlant.from_bounds([[1, 2]], [[1, 1], [2, 3], [1, 2]])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        lyap = certify(small, pid(2, 1), margin=0, samples=100, seed=0, lmi_margin="1/1000000", name="PI")
+        lyap = certify(small, pid(2, 1, n=100), margin=0, samples=100, seed=0, lmi_margin="1/1000000", name="PI")
     assert certified.verdict is Verdict.CERTIFIED
     assert refuted.verdict is Verdict.COUNTEREXAMPLE
     assert lyap.lyapunov.verdict is Verdict.CERTIFIED
@@ -141,7 +141,8 @@ def test_malformed_documents_are_invalid_not_crashes():
 
 def test_sliding_mode_reaching_condition_is_recorded_and_rechecked(tmp_path):
     from verify.certify import ReachingSpec
-    from verify.closed_loop import controller_from_params
+    from design.controller_values import PIDSMC
+    from verify import linear_controller
 
     # the paper's §IX plant ±20 %; gain needed computed by verify.reaching (exact, vertex maximum)
     plant = IntervalPlant.from_nominal([88.76], [1, 24, 53.25], "0.2")
@@ -151,8 +152,7 @@ def test_sliding_mode_reaching_condition_is_recorded_and_rechecked(tmp_path):
     weak = certify(plant, None, margin=0, samples=0, seed=0, name="weak SMC",
                    reaching=ReachingSpec([1, 10], 0, 5, 1, 1, [5, 50]))
     assert weak.verdict is Verdict.NOT_CERTIFIED and "switching gain" in weak.reason
-    law = controller_from_params("pidsmc", {"lambda1": 5.0, "lambda2": 2.0, "lambda3": 1.0, "k_sw": 40.0,
-                                            "phi": 0.05}, plant=plant)
+    law = linear_controller(PIDSMC(5.0, 2.0, 1.0, 40.0, 0.05), plant)
     both = certify(plant, law, margin=0, samples=100, seed=0, name="PID-SMC",
                    reaching=ReachingSpec([1, 5], 2, 40, 1, 1, [5, 50], error_bound=2, switching="sat",
                                          boundary_layer="0.05", initial_surface=3))

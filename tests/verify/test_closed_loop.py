@@ -13,10 +13,18 @@ import sympy as sp
 
 from design.plant import IntervalPlant
 from design.polynomial import Poly
-from verify.closed_loop import (
-    binomial_q_filter, closed_loop, controller_from_params, disturbance_observer, pid, shift,
-    sliding_mode_boundary_layer, transfer_function, with_low_pass, DisturbanceObserver,
+from design.controller_values import MSMC, PID, PIDSMC, SMC, FreeGain
+from design.qfilter import umeno_hori_q
+from verify import (
+    closed_loop, disturbance_observer, linear_controller, pid, sliding_mode_boundary_layer, transfer_function,
+    with_low_pass, DisturbanceObserver,
 )
+from verify.closed_loop import shift
+
+
+def binomial_q_filter(order, tau, relative_degree):
+    q = umeno_hori_q(order, tau, relative_degree)
+    return q.num, q.den
 from verify.errors import VerifyError
 
 s = sp.Symbol("s")
@@ -45,8 +53,8 @@ def test_filtered_pid_is_its_own_exact_rational():
 
 
 def test_pid_drops_unused_poles():
-    assert pid(2, 1, 0).den == Poly([1, 0])          # PI: (2 s + 1)/s
-    assert pid(2, 0, 0).den == Poly([1])             # P
+    assert pid(2, 1, 0, n=100).den == Poly([1, 0])          # PI: (2 s + 1)/s
+    assert pid(2, 0, 0, n=100).den == Poly([1])             # P
     assert pid(2, 0, 1, n=10).den == Poly([1, 10])   # PD with filter, no integrator
 
 
@@ -57,7 +65,7 @@ def test_ideal_form_is_parallel_with_ki_kp_over_ti():
 
 
 def test_low_pass_multiplies_the_denominator():
-    C = with_low_pass(pid(2, 1), "0.01")
+    C = with_low_pass(pid(2, 1, n=100), "0.01")
     assert C.den == Poly([Fraction(1, 100), 1, 0])   # s (0.01 s + 1)
     assert C.num == Poly([2, 1])
 
@@ -65,7 +73,7 @@ def test_low_pass_multiplies_the_denominator():
 def test_unity_feedback_polynomial_by_hand():
     # P = 24/(s^3 + 9 s^2 + 26 s + 24), C = (2 s + 1)/s: δ = s^4 + 9 s^3 + 26 s^2 + 24 s + 48 s + 24
     P = IntervalPlant.fixed([24], [1, 9, 26, 24])
-    L = closed_loop(P, pid(2, 1))
+    L = closed_loop(P, pid(2, 1, n=100))
     assert L.delta(Poly([24]), Poly([1, 9, 26, 24])) == Poly([1, 9, 26, 72, 24])
     assert L.degree == 4
 
@@ -211,12 +219,11 @@ def test_equivalent_control_agrees_with_reaching_module():
 
 def test_msmc_and_pidsmc_nominal_factorizations():
     P = IntervalPlant.fixed([24], [1, 9, 26, 24])
-    msmc = controller_from_params("msmc", {"c": (10.0, 25.0), "k": 2.0, "epsilon": 0.05}, plant=P)
+    msmc = linear_controller(MSMC((10.0, 25.0), 2.0, "sigmoid", 0.05), P)
     L = closed_loop(P, msmc)
     # σ(s) = s^2 + 10 s + 25 times the reaching pole s + b K/ε = s + 960
     assert L.delta(Poly([24]), Poly([1, 9, 26, 24])) == Poly([1, 10, 25]) * Poly([1, 960])
-    pidsmc = controller_from_params("pidsmc", {"lambda1": 5.0, "lambda2": 2.0, "lambda3": 1.0, "k_sw": 2.0,
-                                               "phi": 0.05}, plant=P)
+    pidsmc = linear_controller(PIDSMC(5.0, 2.0, 1.0, 2.0, 0.05), P)
     L = closed_loop(P, pidsmc)
     # r = 3: σ = (s + λ1/λ3)(λ3 s^2 + λ1 s + λ2) = (s + 5)(s^2 + 5 s + 2); reaching pole s + 960
     assert L.delta(Poly([24]), Poly([1, 9, 26, 24])) == Poly([1, 5]) * Poly([1, 5, 2]) * Poly([1, 960])
@@ -225,11 +232,11 @@ def test_msmc_and_pidsmc_nominal_factorizations():
 def test_plain_smc_has_no_linear_loop():
     P = IntervalPlant.fixed([24], [1, 9, 26, 24])
     with pytest.raises(VerifyError) as e:
-        controller_from_params("smc", {"c": (10.0, 25.0), "k": 2.0}, plant=P)
+        linear_controller(SMC((10.0, 25.0), 2.0), P)
     assert e.value.field == "controller.phi"
 
 
 def test_gains_left_out_are_refused():
     P = IntervalPlant.fixed([24], [1, 9, 26, 24])
     with pytest.raises(VerifyError, match="gains not given"):
-        controller_from_params("pid", {"kp": 1.0, "ki": None, "kd": None}, plant=P)
+        linear_controller(PID(1.0, FreeGain(0, 10), FreeGain(0, 10), n=100), P)

@@ -11,7 +11,8 @@ import pytest
 
 VERIFY = Path(__file__).resolve().parents[2] / "verify"
 THIRD_PARTY = {"numpy", "sympy", "cvxpy", "clarabel"}
-DESIGN_DATA = {"design.polynomial", "design.interval", "design.plant", "design.errors"}
+DESIGN_DATA = {"design.polynomial", "design.interval", "design.plant", "design.errors",
+               "design.controller_values", "design.qfilter", "design.solver_info"}
 
 
 def imported_modules(path: Path):

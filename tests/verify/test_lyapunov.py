@@ -353,11 +353,13 @@ def test_dob_loop_gets_an_exact_lyapunov_certificate_after_balancing():
     # P is found, and it must (a) pass the exact re-check, (b) agree with the exact
     # generalized Kharitonov verdict (quadratic stability implies robust stability),
     # (c) satisfy the Lyapunov inequality at random interior members (convexity).
-    from verify.closed_loop import DisturbanceObserver, binomial_q_filter, closed_loop, pid
+    from design.qfilter import umeno_hori_q
+    from verify import DisturbanceObserver, closed_loop, pid
     from verify.segments import decide_segments
 
     plant = IntervalPlant.from_nominal([8], [1, 4, 8], F(1, 5))
-    nq, dq = binomial_q_filter(2, F(1, 50), 2)
+    q = umeno_hori_q(2, F(1, 50), 2)
+    nq, dq = q.num, q.den
     dob = DisturbanceObserver(plant.nominal().num, plant.nominal().den, nq, dq)
     loop = closed_loop(plant, pid(2, F(3, 2), F(3, 10), n=100), dob=dob)
     vertices = closed_loop_vertex_matrices(plant, loop.F2.coeffs, loop.F1.coeffs)

@@ -19,7 +19,8 @@ from hypothesis import given, settings, strategies as st
 
 from design.plant import IntervalPlant
 from reports.study import load_study
-from reports.verify_cmd import reaching_from_spec, verify_study
+from reports.builder import build_controller
+from reports.verify_cmd import reaching_spec, verify_study
 from verify.certificate import certificate_document, certificate_entry, check_certificate
 from verify.reaching import OperatingRegion, SlidingSurface, reaching_condition
 from verify.verdict import Verdict
@@ -110,7 +111,7 @@ def test_numerator_whose_leading_interval_contains_zero_is_refused_with_the_reas
     plant = IntervalPlant.from_bounds([[-0.2, 0.5]], [[1, 1], [24, 24], [53, 54]])
     spec = ControllerSpec("smc", "SMC", {"c": (10.0,), "k": 4.0, "d_max": 0.5, "eta": 1.0,
                                           "output_bounds": (2.0, 50.0)}, None, None, False)
-    reason = reaching_from_spec(spec, plant, False)
+    reason = reaching_spec(build_controller(spec, "controller[0]", relative_degree=2), plant, False)
     assert isinstance(reason, str) and "changes sign" in reason
     with pytest.raises(ValueError, match="high-frequency gain"):
         reaching_condition(plant, SlidingSurface([1, 10]), switching_gain=4, d_max=F(1, 2), eta=1,
