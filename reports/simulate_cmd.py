@@ -247,9 +247,8 @@ def simulate_study(study, *, values: StudyValues | None = None, progress: bool =
     try:
         traj = simulate(runs, horizon=sim.horizon, sample_time=sim.sample_time, progress=progress,
                         memory_budget=sim.memory_budget)
-    except DesignError as e:
-        field = e.field.replace("runs[", "run[") if e.field else "simulation"
-        raise StudyError(field, e.detail) from e
+    except DesignError as e:  # the engine names its argument ``runs``; the study's key is ``run``
+        raise (e.rebase("runs", "run") if e.field else e.at("simulation")) from e
     table = compute_metrics(traj)
     return StudySimulation(tuple(runs), traj, table, worst_case(table, by=("controller", "disturbance")))
 

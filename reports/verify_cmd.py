@@ -44,18 +44,20 @@ import json
 from dataclasses import dataclass, replace
 from fractions import Fraction
 from pathlib import Path
-from typing import Any
 
 from design.controller_values import MSMC, PIDSMC, SMC
 from design.plant import IntervalPlant
 from verify.certificate import (
-    certificate_document, certificate_entry, check_certificate, not_verified_entry, write_certificate_file,
+    certificate_document, certificate_entry, check_certificate, counterexample_json, lyapunov_json,
+    not_verified_entry, reaching_inputs_json, reaching_result_json, write_certificate_file,
 )
 from verify.certify import Certificate, ReachingSpec, certify
+from verify.kharitonov import Counterexample
+from verify.verdict import NotApplicable, Verdict
 from verify.closed_loop import closed_loop
 from verify.linear_controller import LinearController, linear_controller
 from verify.observer import disturbance_observer_of
-from verify.errors import VerifyError
+from verify.errors import DobsmcError, VerifyError
 
 from .builder import BuiltController, StudyValues, build_controllers, build_dob
 from .errors import StudyError
@@ -72,39 +74,69 @@ __all__ = ["ControllerVerification", "reaching_spec", "verify_study", "verify_js
 class ControllerVerification:
     """The verification of one controller of a study.
 
-    Attributes
+    Parameters
     ----------
     spec : ControllerSpec
+        The controller.
     certificate : Certificate or None
         None when the controller was not verified (see ``reason``).
     reason : str
-        Why it was not verified; empty when ``certificate`` is given.
+        Why it was not verified; required (non-empty) without a certificate,
+        empty with one (the certificate carries its own reason).
     """
 
     spec: ControllerSpec
     certificate: Certificate | None
     reason: str = ""
 
+    def __post_init__(self) -> None:
+        if self.certificate is not None and not isinstance(self.certificate, Certificate):
+            raise TypeError("ControllerVerification.certificate: must be a verify.certify.Certificate or None, "
+                            f"got {type(self.certificate).__name__}")
+        if (self.certificate is None) == (not self.reason):
+            raise ValueError("ControllerVerification: give a certificate, or the reason there is none — not both")
+
+    @classmethod
+    def not_verified(cls, spec: ControllerSpec, why: NotApplicable) -> "ControllerVerification":
+        """A controller that was not verified, and why.
+
+        Parameters
+        ----------
+        spec : ControllerSpec
+        why : NotApplicable
+
+        Returns
+        -------
+        ControllerVerification
+        """
+        return cls(spec, None, why.reason)
+
+    @property
+    def verdict(self) -> Verdict:
+        """The certificate's verdict; ``NOT_CERTIFIED`` without a certificate."""
+        return Verdict.NOT_CERTIFIED if self.certificate is None else self.certificate.verdict
+
     @property
     def certified(self) -> bool:
         """True iff a certificate with verdict ``CERTIFIED`` exists."""
-        return self.certificate is not None and self.certificate.certified
+        return self.verdict.is_certified
+
+    @property
+    def why(self) -> str:
+        """The reason of the verdict: the certificate's, or why there is none."""
+        return self.reason if self.certificate is None else self.certificate.reason
 
 
-def _at(error: VerifyError, index: int) -> StudyError:
-    field = error.field or "controller"
-    if field.startswith("controller."):
-        field = f"controller[{index}]." + field[len("controller."):]
-    elif field == "controller":
-        field = f"controller[{index}]"
-    return StudyError(field, error.detail)
+def _at(error: DobsmcError, index: int) -> DobsmcError:
+    """Locate an error of controller ``index``'s loop: verify's kernels name their ``controller`` argument."""
+    return (error if error.field else error.at("controller")).rebase("controller", f"controller[{index}]")
 
 
 _REGION_KEYS = ("eta", "output_bounds")
 
 
 def reaching_spec(controller: BuiltController, plant: IntervalPlant, dob: bool
-                  ) -> ReachingSpec | str | None:
+                  ) -> ReachingSpec | NotApplicable | None:
     """The reaching-condition inputs of a sliding-mode controller value, or why there are none.
 
     A reaching condition is checked when the controller declares its
@@ -126,27 +158,29 @@ def reaching_spec(controller: BuiltController, plant: IntervalPlant, dob: bool
 
     Returns
     -------
-    ReachingSpec, str or None
-        None when no region is declared (or the type has no reaching
-        condition); a string saying why the declared region cannot be used.
+    ReachingSpec, NotApplicable or None
+        The spec to certify; :class:`verify.verdict.NotApplicable` with the
+        reason when a region is declared but cannot be used; None when no
+        region is declared (or the type has no reaching condition). Never a
+        bare string.
     """
     value = controller.value
     if not isinstance(value, (SMC, MSMC, PIDSMC)) or value.region is None:
         return None
     if dob:
-        return ("the reaching condition covers the sliding-mode law acting on the plant alone; inside the "
+        return NotApplicable("the reaching condition covers the sliding-mode law acting on the plant alone; inside the "
                 "DOB loop the plant input also carries the estimate d̂, whose bound is not declared "
                 "(set dob = false on this controller to certify the reaching condition)")
     if isinstance(value, MSMC):
-        return ("the reaching condition is decided for sign and sat switching; M-SMC's smooth switching "
+        return NotApplicable("the reaching condition is decided for sign and sat switching; M-SMC's smooth switching "
                 "never reaches ±1, so its reaching rate needs a declared reach level the schema does not have")
     if plant.num.degree != 0:
-        return (f"the reaching condition is derived for a constant numerator (relative degree = order); this "
+        return NotApplicable(f"the reaching condition is derived for a constant numerator (relative degree = order); this "
                 f"plant's numerator has degree {plant.num.degree}")
     b_lo, b_hi = plant.num.lower[0], plant.num.upper[0]
     a_lo = plant.den.lower[0]
     if b_lo <= 0 <= b_hi or (b_lo > 0) != (a_lo > 0):
-        return (f"the high-frequency gain b/a_n (b in [{float(b_lo):g}, {float(b_hi):g}]) "
+        return NotApplicable(f"the high-frequency gain b/a_n (b in [{float(b_lo):g}, {float(b_hi):g}]) "
                              + ("changes sign over the box" if b_lo <= 0 <= b_hi else "is negative over the box")
                              + "; the reaching condition needs one known control direction b/a_n > 0")
     if isinstance(value, SMC):
@@ -154,7 +188,7 @@ def reaching_spec(controller: BuiltController, plant: IntervalPlant, dob: bool
         switching, layer, gain = "sign", None, value.k
     else:
         if plant.relative_degree != 2:
-            return (f"the PID-surface reaching condition is derived for relative degree 2; the plant has "
+            return NotApplicable(f"the PID-surface reaching condition is derived for relative degree 2; the plant has "
                     f"{plant.relative_degree}")
         surface, integral = (value.lambda3, value.lambda1), value.lambda2
         switching, layer, gain = "sat", value.phi, value.k_sw
@@ -165,7 +199,7 @@ def reaching_spec(controller: BuiltController, plant: IntervalPlant, dob: bool
                         lpf_tau=None if controller.lpf is None else controller.lpf.tau)
 
 
-def _linear(controller: BuiltController, plant: IntervalPlant) -> LinearController | str | None:
+def _linear(controller: BuiltController, plant: IntervalPlant) -> LinearController | NotApplicable | None:
     """The controller's linear loop, None for plain SMC (no linear loop), or why there is none."""
     value = controller.value
     if isinstance(value, SMC):
@@ -174,7 +208,7 @@ def _linear(controller: BuiltController, plant: IntervalPlant) -> LinearControll
         return linear_controller(value, plant, lpf=controller.lpf)
     except VerifyError as e:
         if isinstance(value, (MSMC, PIDSMC)) and e.field.startswith("plant."):
-            return (f"not supported for this plant: {e}")
+            return NotApplicable(f"not supported for this plant: {e}")
         raise
 
 
@@ -223,31 +257,34 @@ def verify_study(study: Study, *, values: StudyValues | None = None,
     dob_value = build_dob(study) if values is None else values.dob
     try:
         dob = None if dob_value is None else disturbance_observer_of(dob_value)
-    except VerifyError as e:
-        raise StudyError(e.field or "dob", e.detail) from e
+    except DobsmcError as e:
+        if e.field:
+            raise
+        raise e.at("dob") from e
     v = study.verification
-    planned: list[tuple[ControllerSpec, Any, Any]] = []
+    planned: list[tuple[ControllerSpec, LinearController | NotApplicable | None,
+                        ReachingSpec | NotApplicable | None]] = []
     for i, (spec, built) in enumerate(zip(study.controllers, controllers)):
         if built.value.free_gains():
-            planned.append((spec, "gains not given", None))
+            planned.append((spec, NotApplicable("gains not given"), None))
             continue
         try:
             linear = _linear(built, plant)
             if isinstance(linear, LinearController):
                 closed_loop(plant, linear, dob=dob if built.dob else None)
             reaching = reaching_spec(built, plant, dob is not None and built.dob)
-        except VerifyError as e:
+        except DobsmcError as e:
             raise _at(e, i) from e
         if linear is None and not isinstance(reaching, ReachingSpec):
             in_dob = dob is not None and spec.dob
-            linear = reaching or ("sign switching (plain SMC) is not a linear loop; its reaching condition "
-                                  "needs a declared operating region (eta and output_bounds)"
-                                  + (" and does not cover the DOB loop" if in_dob else ""))
+            linear = reaching or NotApplicable(
+                "sign switching (plain SMC) is not a linear loop; its reaching condition needs a declared "
+                "operating region (eta and output_bounds)" + (" and does not cover the DOB loop" if in_dob else ""))
         planned.append((spec, linear, reaching))
     out = []
     for spec, linear, reaching in planned:
-        if isinstance(linear, str):
-            out.append(ControllerVerification(spec, None, linear))
+        if isinstance(linear, NotApplicable):
+            out.append(ControllerVerification.not_verified(spec, linear))
             continue
         cert = certify(plant, linear, dob=dob if spec.dob else None, margin=v.margin, samples=v.samples,
                        seed=v.seed, lmi_margin=v.lmi_margin if lyapunov else None,
@@ -255,20 +292,38 @@ def verify_study(study: Study, *, values: StudyValues | None = None,
         scope = _scope(spec, cert)
         if scope != "global" and cert.certified:
             cert = replace(cert, reason=f"{cert.reason} — {scope}")
-        if isinstance(reaching, str) and cert.certified:
-            cert = replace(cert, reason=f"{cert.reason}; reaching condition not checked: {reaching}")
+        if isinstance(reaching, NotApplicable) and cert.certified:
+            cert = replace(cert, reason=f"{cert.reason}; reaching condition not checked: {reaching.reason}")
         out.append(ControllerVerification(spec, cert))
     return tuple(out)
 
 
-def _cx_json(cx: dict | None) -> dict | None:
-    if cx is None:
+def _floats(rationals: list[str]) -> list[float]:
+    return [float(Fraction(x)) for x in rationals]
+
+
+def _opt_float(rational: str | None) -> float | None:
+    return None if rational is None else float(Fraction(rational))
+
+
+def _cx_json(cx: Counterexample | None) -> dict | None:
+    """``--json``'s counterexample: the certificate file's (:func:`verify.certificate.counterexample_json`) plus floats."""
+    exact = counterexample_json(cx)
+    if exact is None:
         return None
-    root = complex(cx["root"])
-    return {"num": [float(c) for c in cx["num"]], "den": [float(c) for c in cx["den"]],
-            "root": [root.real, root.imag],
-            "num_exact": [str(Fraction(c)) for c in cx["num"]], "den_exact": [str(Fraction(c)) for c in cx["den"]],
-            "source": cx.get("source", "")}
+    return {"num": _floats(exact["num"]), "den": _floats(exact["den"]), "root": exact["root"],
+            "num_exact": exact["num"], "den_exact": exact["den"], "source": exact["source"]}
+
+
+def _lyapunov_json(c: Certificate) -> dict:
+    """``--json``'s Lyapunov keys, from the certificate file's block (:func:`verify.certificate.lyapunov_json`)."""
+    block = lyapunov_json(c.lyapunov)
+    if block is None:
+        return {"lyapunov": None}
+    if c.lyapunov.result is None:  # not applicable: the reason alone, as a string
+        return {"lyapunov": block["reason"]}
+    return {"lyapunov": block["verdict"], "lyapunov_reason": block["reason"],
+            "lyapunov_decay_rate": _opt_float(block["decay_rate"])}
 
 
 def _assumptions(r: ControllerVerification) -> list[str]:
@@ -301,9 +356,9 @@ def verify_json(results: tuple[ControllerVerification, ...]) -> dict:
     for r in results:
         c = r.certificate
         row = {"name": r.spec.name, "type": r.spec.type, "certified": r.certified,
-               "verdict": "not_certified" if c is None else c.verdict.value,
+               "verdict": r.verdict.value,
                "method": None if c is None else c.method,
-               "reason": r.reason if c is None else c.reason,
+               "reason": r.why,
                "counterexample": None if c is None else _cx_json(c.counterexample),
                "dob": r.spec.dob, "lpf_tau": r.spec.lpf_tau, "assumptions": _assumptions(r),
                "scope": None if c is None or not c.certified else _scope(r.spec, c)}
@@ -316,26 +371,25 @@ def verify_json(results: tuple[ControllerVerification, ...]) -> dict:
                                    "vertex_plants": len(seg.vertices)}
             row["margin"] = float(c.margin)
             row["stability_margin_estimate"] = None if seg is None else -seg.sampled_max_real_root
-            lyap = c.lyapunov
-            row["lyapunov"] = None if lyap is None else (lyap if isinstance(lyap, str) else lyap.verdict.value)
-            if lyap is not None and not isinstance(lyap, str):
-                decay = getattr(lyap, "decay_rate", None)
-                row["lyapunov_reason"] = lyap.reason
-                row["lyapunov_decay_rate"] = None if decay is None else float(decay)
-            row["reaching"] = None if c.reaching is None else _reaching_json(c.reaching)
+            row.update(_lyapunov_json(c))
+            row["reaching"] = _reaching_json(c)
         rows.append(row)
     return {"controllers": rows}
 
 
-def _reaching_json(rc) -> dict:
-    """The reaching-condition numbers of a certificate, for ``--json``."""
-    opt = lambda x: None if x is None else float(x)
-    return {"verdict": rc.verdict.value, "surface_hurwitz": rc.surface_hurwitz,
-            "switching": rc.switching, "k_given": float(rc.k_given), "k_needed": float(rc.k_needed),
-            "k_needed_exact": str(rc.k_needed), "eta": float(rc.eta), "d_max": float(rc.d_max),
-            "output_bounds": [float(y) for y in rc.region.output_bounds],
-            "error_bound": opt(rc.region.error_bound), "boundary_layer": opt(rc.boundary_layer),
-            "reaching_time_bound": opt(rc.reaching_time_bound),
+def _reaching_json(c: Certificate) -> dict | None:
+    """``--json``'s reaching-condition numbers: the certificate file's result and inputs
+    (:func:`verify.certificate.reaching_result_json`, :func:`~verify.certificate.reaching_inputs_json`) as floats."""
+    result, spec = reaching_result_json(c.reaching), reaching_inputs_json(c.reaching_spec)
+    if result is None:
+        return None
+    return {"verdict": result["verdict"], "surface_hurwitz": result["surface_hurwitz"],
+            "switching": spec["switching"], "k_given": float(Fraction(result["k_given"])),
+            "k_needed": float(Fraction(result["k_needed"])), "k_needed_exact": result["k_needed"],
+            "eta": float(Fraction(spec["eta"])), "d_max": float(Fraction(spec["d_max"])),
+            "output_bounds": _floats(spec["output_bounds"]), "error_bound": _opt_float(spec["error_bound"]),
+            "boundary_layer": _opt_float(spec["boundary_layer"]),
+            "reaching_time_bound": _opt_float(result["reaching_time_bound"]),
             "assumption": "trajectories stay in the declared operating region (not proven)"}
 
 
@@ -376,13 +430,13 @@ def _text(results: tuple[ControllerVerification, ...]) -> list[str]:
         lines.append(f"  method: {c.method}")
         if c.counterexample is not None:
             cx = c.counterexample
-            lines.append(f"  counterexample: num={[float(x) for x in cx['num']]}, den={[float(x) for x in cx['den']]}, "
-                         f"root={complex(cx['root']):.6g}")
+            lines.append(f"  counterexample: num={[float(x) for x in cx.num]}, den={[float(x) for x in cx.den]}, "
+                         f"root={cx.root:.6g}")
             if c.vertices_alone_pass:
                 lines.append("  note: every vertex plant is stable — checking vertices alone would have passed")
         if c.lyapunov is not None:
             lyap = c.lyapunov
-            lines.append(f"  lyapunov: {lyap}" if isinstance(lyap, str)
+            lines.append(f"  lyapunov: {lyap.reason}" if not lyap.applicable
                          else f"  lyapunov: {lyap.verdict.value} — {lyap.reason}")
         if c.reaching is not None:
             rc = c.reaching

@@ -55,7 +55,7 @@ def test_single_stable_matrix_certified_and_scipy_P_passes_exact_check():
     A = [[0, 1], [-2, -3]]
     cert = quadratic_stability([A], margin=MARGIN)
     assert cert.verdict is Verdict.CERTIFIED
-    assert cert.solver == "CLARABEL" and cert.solver_version not in ("", "unavailable")
+    assert cert.solver.name == "CLARABEL" and cert.solver.version not in ("", "unavailable")
     assert all(isinstance(x, Fraction) for row in cert.P for x in row)
     assert _numeric_lyapunov_ok([A], cert.P, MARGIN)
     # independent P: scipy solves AᵀP + PA = −I exactly up to rounding
@@ -206,7 +206,7 @@ def test_solver_inaccurate_is_never_certified(monkeypatch):
     monkeypatch.setattr(lmi_solver, "_run", fake_run)
     cert = quadratic_stability([[[-1, 0], [0, -1]]], margin=MARGIN)
     assert cert.verdict is Verdict.NOT_CERTIFIED
-    assert cert.solver_status == "optimal_inaccurate"
+    assert cert.solver.status == "optimal_inaccurate"
     assert check_lyapunov([[[-1, 0], [0, -1]]], [[1, 0], [0, 1]], MARGIN)  # the P was fine
 
 

@@ -23,7 +23,7 @@ from reports.builder import build_controller
 from reports.verify_cmd import reaching_spec, verify_study
 from verify.certificate import certificate_document, certificate_entry, check_certificate
 from verify.reaching import OperatingRegion, SlidingSurface, reaching_condition
-from verify.verdict import Verdict
+from verify.verdict import NotApplicable, Verdict
 
 STUDY = textwrap.dedent("""
     name = "SMC motor"
@@ -112,7 +112,7 @@ def test_numerator_whose_leading_interval_contains_zero_is_refused_with_the_reas
     spec = ControllerSpec("smc", "SMC", {"c": (10.0,), "k": 4.0, "d_max": 0.5, "eta": 1.0,
                                           "output_bounds": (2.0, 50.0)}, None, None, False)
     reason = reaching_spec(build_controller(spec, "controller[0]", relative_degree=2), plant, False)
-    assert isinstance(reason, str) and "changes sign" in reason
+    assert isinstance(reason, NotApplicable) and "changes sign" in reason.reason
     with pytest.raises(ValueError, match="high-frequency gain"):
         reaching_condition(plant, SlidingSurface([1, 10]), switching_gain=4, d_max=F(1, 2), eta=1,
                            region=OperatingRegion([2, 50]))
