@@ -64,7 +64,7 @@ def test_dob_needs_minimum_phase_pn():
 
 def test_strategy_names():
     s = Strategy(PID(1.0, n=100.0), LowPass(0.01), DOB(PAPER, umeno_hori_q(2, 0.02, 2)))
-    assert s.name == "PID +LPF +DOB" and s.kind == "pid"
+    assert s.name == "PID +LPF +DOB" and isinstance(s.controller, PID)
 
 
 def test_equivalent_control_reproduces_the_paper():

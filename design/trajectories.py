@@ -1,0 +1,157 @@
+"""The recorded trajectories of a batch simulation, and the memory they take.
+
+:class:`Trajectories` is what :func:`design.simulate.simulate` returns:
+arrays indexed ``(run, sample)``, read-only, in the simulator's order of the
+runs (``input_index`` maps back to the order passed in). :data:`SIGNALS`
+names the signals that can be recorded; :func:`memory_estimate` says how
+many bytes a batch needs before anything is allocated (the simulator checks
+it against a budget, :func:`design.limits.default_memory_budget`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import limits
+
+__all__ = ["Trajectories", "SIGNALS", "ARRAYS_PER_RUN", "MemoryEstimate", "memory_estimate"]
+
+
+@dataclass(frozen=True, slots=True)
+class Trajectories:
+    """Result of :func:`design.simulate.simulate`: arrays indexed ``(run, sample)``.
+
+    Attributes
+    ----------
+    runs : tuple of design.batch.Run
+        The runs, in the simulator's order (see ``input_index``).
+    time : ndarray (K+1,)
+        Sample instants ``k·h`` [s].
+    y : ndarray (R, K+1)
+        Plant output (noise-free) at the samples. This and ``u``, ``u_c``,
+        ``d_hat``, ``s`` are ``None`` when not recorded (``record=``); they
+        are read-only transposed views of time-major storage.
+    u : ndarray (R, K+1)
+        Plant input (after LPF and DOB, without ``d``) just after each sample.
+    u_c : ndarray (R, K+1)
+        Controller command held over ``[t_k, t_{k+1})``.
+    d : ndarray (R, K+1)
+        Disturbance (right limit) at the samples.
+    d_hat : ndarray (R, K+1)
+        DOB estimate (0 without DOB).
+    s : ndarray (R, K+1)
+        Sliding variable S (NaN for PID).
+    noise : ndarray (R, K+1)
+        Measurement noise at the samples.
+    sample_time, horizon : float
+    wall_time : float
+        Seconds spent in :func:`design.simulate.simulate` (setup + stepping).
+    step_time : float
+        Seconds spent in the stepping loop.
+    groups : tuple of (law, count)
+        The law groups evaluated per sample.
+    input_index : tuple of int
+        Runs are reordered onto the simulator's grid (by structure and law):
+        row ``i`` is run ``input_index[i]`` of the batch passed in (and
+        ``runs[i]`` is that run). Use :meth:`row` to look a run up.
+    """
+
+    runs: tuple
+    time: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    u_c: np.ndarray
+    d: np.ndarray
+    d_hat: np.ndarray
+    s: np.ndarray
+    noise: np.ndarray
+    sample_time: float
+    horizon: float
+    wall_time: float
+    step_time: float
+    groups: tuple
+    input_index: tuple = ()
+
+    def row(self, i: int) -> int:
+        """The row of the ``i``-th run passed to :func:`design.simulate.simulate`."""
+        return self.input_index.index(i)
+
+    @property
+    def reference(self) -> np.ndarray:
+        """References per run, shape (R,)."""
+        return np.array([r.reference for r in self.runs])
+
+    def describe(self) -> list[dict]:
+        """Each run's labels."""
+        return [r.describe() for r in self.runs]
+
+
+#: The signals :func:`design.simulate.simulate` can record.
+SIGNALS = ("y", "u", "u_c", "d_hat", "s")
+
+
+#: Arrays of one float per sample and run that a study's simulation holds at
+#: its peak: the recorded :data:`SIGNALS`, the disturbance and the noise of
+#: :class:`Trajectories`, and four temporaries of
+#: :func:`design.metrics.compute_metrics` (the error, its absolute value, the
+#: time-weighted error and the spectrum of ``u_c``).
+ARRAYS_PER_RUN = len(SIGNALS) + 2 + 4
+
+
+@dataclass(frozen=True, slots=True)
+class MemoryEstimate:
+    """The memory a batch simulation needs, estimated before anything is allocated.
+
+    Parameters
+    ----------
+    samples : int
+        Sample instants per run, ``K + 1``.
+    runs : int
+        Runs in the batch.
+    arrays_per_run : int
+        Arrays of ``samples`` floats held per run.
+    bytes : int
+        ``8 · samples · (runs · arrays_per_run + 3 · profiles + 2)``: the
+        per-run arrays, three per distinct disturbance profile, the time grid
+        and one noise signal.
+    """
+
+    samples: int
+    runs: int
+    arrays_per_run: int
+    bytes: int
+
+    def describe(self) -> str:
+        """One phrase, e.g. ``"2e+09 samples × 160 runs × 11 arrays of 8 bytes = 28 TB"``."""
+        return (f"{self.samples:.3g} samples × {self.runs} runs × {self.arrays_per_run} arrays of 8 bytes "
+                f"= {limits.format_bytes(self.bytes)}")
+
+
+def memory_estimate(runs: int, samples: int, *, profiles: int = 1,
+                    arrays_per_run: int = ARRAYS_PER_RUN) -> MemoryEstimate:
+    """Estimate the memory of a batch simulation (see :class:`MemoryEstimate`).
+
+    Parameters
+    ----------
+    runs : int
+        Runs in the batch.
+    samples : int
+        Sample instants per run, ``horizon / sample_time + 1``.
+    profiles : int
+        Distinct disturbance profiles.
+    arrays_per_run : int
+        Arrays of ``samples`` floats per run, default :data:`ARRAYS_PER_RUN`.
+
+    Returns
+    -------
+    MemoryEstimate
+
+    Examples
+    --------
+    >>> memory_estimate(160, 10_001).describe()
+    '1e+04 samples × 160 runs × 11 arrays of 8 bytes = 141 MB'
+    """
+    size = 8 * int(samples) * (int(runs) * int(arrays_per_run) + 3 * int(profiles) + 2)
+    return MemoryEstimate(int(samples), int(runs), int(arrays_per_run), size)
