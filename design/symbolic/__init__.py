@@ -5,8 +5,9 @@
 * :mod:`.characteristic` — ``δ = F1·D + F2·N`` with exact F1, F2;
 * :mod:`.qfilter` — Umeno–Hori Q-filters (eq. 5/6), DC gain, bandwidth,
   sensitivity crossover;
-* :mod:`.sliding` — sliding surfaces, equivalent controls, the mismatch term
-  Δ and the Lyapunov derivative S·Ṡ;
+* :mod:`.surfaces` — the conventional and PID sliding surfaces;
+* :mod:`.sliding` — equivalent controls, the mismatch term Δ and the
+  Lyapunov derivative S·Ṡ of a surface;
 * the Laplace variable :data:`s` and :func:`poly_expr` (exact descending
   coefficients → sympy expression), for callers that build expressions
   alongside the derivations.

@@ -117,35 +117,35 @@ def solve_block_diagram(with_dob: bool, with_controller: bool) -> dict[str, sp.E
     return out
 
 
-def _block(value: object, name: str) -> tuple[tuple | None, sp.Expr | None]:
-    """(hashable key, sympy expr) of a block; key None and expr None for the symbol."""
+def _block(value: object, name: str) -> tuple | sp.Expr | None:
+    """The hashable cache key of a block: exact ``(num, den)`` coefficients, a sympy expression, or None.
+
+    ``None`` keeps the block as its symbol; a rational Q-filter or a transfer
+    function is keyed by its exact coefficients (:func:`tf_key`), anything
+    else symbolic by its expression.
+    """
     if value is None:
-        return None, None
+        return None
     if isinstance(value, QFilter):
-        if value.is_rational:
-            return ("tf", tf_key(value.tf)), None
-        return ("expr", value.expr), value.expr
+        return tf_key(value.tf) if value.is_rational else value.expr
     if isinstance(value, TransferFunction):
-        return ("tf", tf_key(value)), None
+        return tf_key(value)
     if isinstance(value, sp.Expr):
-        return ("expr", value), value
+        return value
     raise DesignError(name, f"must be None (a symbol), a TransferFunction, a QFilter or a sympy expression, got {value!r}")
 
 
-def _expr_of(key: tuple | None, name: str) -> sp.Expr:
+def _expr_of(key: tuple | sp.Expr | None, name: str) -> sp.Expr:
     if key is None:
         return SYMBOLS[name]
-    kind, payload = key
-    if kind == "tf":
-        num, den = tf_expr(payload)
-        return num / den
-    return payload
+    if isinstance(key, sp.Expr):
+        return key
+    num, den = tf_expr(key)
+    return num / den
 
 
 @lru_cache(maxsize=512)
-def _loop_cached(kind: str, keys: tuple) -> ClosedLoop:
-    with_dob = kind != "controller"
-    with_controller = kind != "dob"
+def _loop_cached(with_dob: bool, with_controller: bool, keys: tuple) -> ClosedLoop:
     generic = solve_block_diagram(with_dob, with_controller)
     names = ("P", "P_n", "Q", "C")
     subs = {SYMBOLS[n]: _expr_of(k, n) for n, k in zip(names, keys) if k is not None}
@@ -163,15 +163,12 @@ def _loop_cached(kind: str, keys: tuple) -> ClosedLoop:
         inner = solve_block_diagram(True, False)
         S = reduce(inner["y/d"])
         T = reduce(-inner["y/sigma"])
+    kind = ("dob+controller" if with_controller else "dob") if with_dob else "controller"
     return ClosedLoop(kind, inputs, to_y, to_u, S, T)
 
 
 def _keys(**blocks: object) -> tuple:
-    out = []
-    for name in ("P", "P_n", "Q", "C"):
-        key, _ = _block(blocks.get(name), name)
-        out.append(key)
-    return tuple(out)
+    return tuple(_block(blocks.get(name), name) for name in ("P", "P_n", "Q", "C"))
 
 
 def dob_inner_loop(P: object = None, Pn: object = None, Q: object = None) -> ClosedLoop:
@@ -193,7 +190,7 @@ def dob_inner_loop(P: object = None, Pn: object = None, Q: object = None) -> Clo
     >>> loop.S_DOB
     -P*P_n*(Q - 1)/(P*Q - P_n*Q + P_n)
     """
-    return _loop_cached("dob", _keys(P=P, P_n=Pn, Q=Q))
+    return _loop_cached(True, False, _keys(P=P, P_n=Pn, Q=Q))
 
 
 def dob_loop(P: object = None, Pn: object = None, Q: object = None, C: object = None) -> ClosedLoop:
@@ -206,7 +203,7 @@ def dob_loop(P: object = None, Pn: object = None, Q: object = None, C: object = 
     >>> dob_loop().to_output[0]
     C*P*P_n/(C*P*P_n + P*Q - P_n*Q + P_n)
     """
-    return _loop_cached("dob+controller", _keys(P=P, P_n=Pn, Q=Q, C=C))
+    return _loop_cached(True, True, _keys(P=P, P_n=Pn, Q=Q, C=C))
 
 
 def feedback_loop(P: object = None, C: object = None) -> ClosedLoop:
@@ -217,4 +214,4 @@ def feedback_loop(P: object = None, C: object = None) -> ClosedLoop:
     >>> feedback_loop().to_output[0]
     C*P/(C*P + 1)
     """
-    return _loop_cached("controller", _keys(P=P, C=C))
+    return _loop_cached(False, True, _keys(P=P, C=C))
