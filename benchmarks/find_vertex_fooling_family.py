@@ -49,7 +49,7 @@ def main() -> None:
         if not bad:
             continue
         loop = closed_loop(plant, transfer_function(num_c, den_c))
-        a = decide_segments(loop)
+        a = decide_segments(loop, margin=0)
         if a.vertices_alone_pass and a.counterexample is not None and len(a.vertices) == 16:
             cx = a.counterexample
             f = loop.delta(Poly(cx.num), Poly(cx.den))

@@ -93,7 +93,7 @@ def _exact_member(values: np.ndarray, lower, upper) -> Poly:
     return Poly(out)
 
 
-def falsify(loop: ClosedLoop, *, samples: int, seed: int, margin: object = 0,
+def falsify(loop: ClosedLoop, *, samples: int, seed: int, margin: object,
             edge_fraction: float = 0.25) -> Falsification:
     """Sample the box and return an exactly confirmed unstable member, if one is found.
 
@@ -106,7 +106,9 @@ def falsify(loop: ClosedLoop, *, samples: int, seed: int, margin: object = 0,
         Seed of :func:`numpy.random.default_rng`.
     margin : number
         ``α >= 0``: a member counts as a counterexample when ``δ(s − α)`` is
-        not Hurwitz (some root has ``Re >= −α``).
+        not Hurwitz (some root has ``Re >= −α``). Required, like ``samples``
+        and ``seed``: it can change the verdict (the study schema's
+        ``[verification]`` table holds the defaults).
     edge_fraction : float
         Share of the random samples drawn on Kharitonov edges (``0..1``).
 

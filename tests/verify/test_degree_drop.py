@@ -145,10 +145,10 @@ def test_vertex_plants_and_falsification_with_a_zero_leading_vertex():
     rel = sorted({v.tf.relative_degree for v in P.vertices()})
     assert rel == [2, 3]  # Kharitonov numerators with leading 0 are lower-degree vertices
     loop = closed_loop(P, pid(50, 50, 10, n=20))
-    result = falsify(loop, samples=300, seed=0)
+    result = falsify(loop, samples=300, seed=0, margin=0)
     assert result.counterexample is None and result.samples == 300 + 16  # all 4 × 4 Kharitonov pairs
     unstable = closed_loop(IntervalPlant.from_bounds([[-0.5, 0], [1, 1]], THIRD), pid(50, 50, 10, n=20))
-    found = falsify(unstable, samples=300, seed=0).counterexample
+    found = falsify(unstable, samples=300, seed=0, margin=0).counterexample
     assert found is not None and complex(found.root).real >= 0
 
 

@@ -81,7 +81,7 @@ def test_segment_stopping_just_short_of_the_boundary_is_hurwitz():
 ])
 def test_with_f2_zero_the_theorem_is_kharitonovs(lower, upper, stable):
     plant = IntervalPlant.from_bounds([[1, 1]], list(zip(lower, upper)))
-    analysis = decide_segments(closed_loop(plant, transfer_function([0], [1])))
+    analysis = decide_segments(closed_loop(plant, transfer_function([0], [1])), margin=0)
     assert (analysis.verdict is Verdict.CERTIFIED) == stable
     assert interval_hurwitz(lower, upper).certified == stable
 
@@ -106,7 +106,7 @@ def test_vertices_pass_but_an_edge_plant_is_unstable():
     # independent: the edge D: K2–K4 with N = K2 crosses into the right half-plane (numpy λ grid)
     assert grid_max_real(delta(nums["K2"], dens["K2"]), delta(nums["K2"], dens["K4"])) > 1e-3
 
-    analysis = decide_segments(loop)
+    analysis = decide_segments(loop, margin=0)
     assert len(analysis.vertices) == 16 and analysis.vertices_alone_pass
     assert analysis.verdict is Verdict.COUNTEREXAMPLE
     cx = analysis.counterexample
@@ -125,7 +125,7 @@ def test_robustly_stable_third_order_family_agrees_with_the_edge_theorem():
     # the paper's 24/((s+2)(s+3)(s+4)) ±20 % with PID (2, 1.5, 0.3, n = 100)
     plant = IntervalPlant.from_nominal([24], [1, 9, 26, 24], "0.2")
     loop = closed_loop(plant, pid(2, "1.5", "0.3", n=100))
-    analysis = decide_segments(loop)
+    analysis = decide_segments(loop, margin=0)
     assert analysis.verdict is Verdict.CERTIFIED
     # second exact method: every edge of the 5-dimensional coefficient box (edge theorem)
     edges = box_edges(plant)
@@ -168,7 +168,7 @@ def test_generalized_kharitonov_agrees_with_the_edge_theorem(centres, widths, c)
     plant = IntervalPlant.from_bounds([[b1 * (1 - w[0]), b1 * (1 + w[0])], [b0 * (1 - w[1]), b0 * (1 + w[1])]],
                                       [[1, 1], [a1 * (1 - w[2]), a1 * (1 + w[2])], [a0 * (1 - w[3]), a0 * (1 + w[3])]])
     loop = closed_loop(plant, transfer_function([c[0], c[1], c[2]], [1, c[3], 1]))  # proper: degree invariant
-    gkt = decide_segments(loop)
+    gkt = decide_segments(loop, margin=0)
     edges = [segment_hurwitz(loop.delta(e.num0, e.den0), loop.delta(e.num1, e.den1)).hurwitz for e in box_edges(plant)]
     corner = is_hurwitz(loop.delta(Poly(plant.num.lower), Poly(plant.den.lower)))  # a box without edges
     assert None not in edges
@@ -189,7 +189,7 @@ def test_dob_loop_robust_or_not(pn_gain, stable):
     plant = IntervalPlant.from_nominal([24], [1, 9, 26, 24], "0.2")
     dob = disturbance_observer(plant, q_order=3, q_tau="0.001", pn_num=[pn_gain], pn_den=[1, 9, 26, 24])
     loop = closed_loop(plant, pid(2, "1.5", "0.3", n=100), dob=dob)
-    analysis = decide_segments(loop)
+    analysis = decide_segments(loop, margin=0)
     assert (analysis.verdict is Verdict.CERTIFIED) == stable
     if not stable:
         tau, rho = 0.001, 28.8 / 0.8 / pn_gain
@@ -211,7 +211,7 @@ def test_closed_loop_family_on_the_boundary_is_decided_exactly(upper, stable):
     # Hand Routh: Hurwitz iff 2·3 > a0 + 1, i.e. a0 < 5; at a0 = 5, δ = (s + 2)(s^2 + 3), roots ±j√3.
     plant = IntervalPlant.from_bounds([[1, 1]], [[1, 1], [2, 2], [3, 3], [0, upper]])
     loop = closed_loop(plant, transfer_function([1], [1]))
-    analysis = decide_segments(loop)
+    analysis = decide_segments(loop, margin=0)
     assert (analysis.verdict is Verdict.CERTIFIED) == stable
     corner = np.roots(loop.delta(Poly([1]), Poly([1, 2, 3, upper])).to_float())
     assert abs(np.max(corner.real)) < 1e-9  # floating point cannot tell either case
