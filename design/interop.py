@@ -32,11 +32,14 @@ def to_control(tf: TransferFunction):
     ----------
     tf : TransferFunction
         Exact coefficients, rounded to float.
+
+    Returns
+    -------
+    control.TransferFunction
     """
     import control
 
-    _check_tf(tf)
-    return control.tf(tf.num.to_float(), tf.den.to_float())
+    return control.tf(*_float_coefficients(tf))
 
 
 #: Default relative tolerance below which a leading numerator coefficient
@@ -150,9 +153,11 @@ def drop_negligible_leading(num: Sequence[float], den: Sequence[float], *, rtol:
     return b[k:], k
 
 
-def _check_tf(tf: object) -> None:
+def _float_coefficients(tf: object) -> tuple:
+    """``(num, den)`` of a :class:`TransferFunction` rounded to float, or an error naming ``tf``."""
     if not isinstance(tf, TransferFunction):
         raise DesignError("tf", f"must be a design.TransferFunction, got {type(tf).__name__}")
+    return tf.num.to_float(), tf.den.to_float()
 
 
 def _from_rows(num: object, den: object, tol: float) -> TransferFunction:
@@ -209,17 +214,20 @@ def from_control(sys, *, rtol: float = CONVERSION_RTOL) -> TransferFunction:
 
 
 def to_scipy(tf: TransferFunction):
-    """Convert to ``scipy.signal.TransferFunction`` (continuous time).
+    """Convert to a continuous-time ``scipy.signal.TransferFunction``.
 
     Parameters
     ----------
     tf : TransferFunction
-        Exact coefficients, rounded to float.
+        The exact transfer function; each coefficient becomes the nearest float.
+
+    Returns
+    -------
+    scipy.signal.TransferFunction
     """
     from scipy import signal
 
-    _check_tf(tf)
-    return signal.TransferFunction(tf.num.to_float(), tf.den.to_float())
+    return signal.TransferFunction(*_float_coefficients(tf))
 
 
 def from_scipy(sys, *, rtol: float = CONVERSION_RTOL) -> TransferFunction:

@@ -31,7 +31,7 @@ from .discretize import tf_key
 from .laws import NUMPY, SWITCHING_KINDS, pid_step, sliding_coefficients, sliding_step, switching
 from .linear_controllers import PID
 
-__all__ = ["block_key", "block_order", "PIDBlock", "SlidingBlock", "MixedSwitching"]
+__all__ = ["block_key", "block_order", "LawBlock", "PIDBlock", "SlidingBlock", "MixedSwitching"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,7 +62,76 @@ class MixedSwitching:
 
 
 @dataclass(frozen=True, slots=True)
-class PIDBlock:
+class LawBlock:
+    """Columns ``[start, stop)`` of the grid evaluated by one law call per sample.
+
+    Subclasses add the law's parameters as fields and define
+    :meth:`initial_state`, :meth:`step` and :attr:`label`.
+
+    Parameters
+    ----------
+    start, stop : int
+        The block's columns.
+    """
+
+    start: int
+    stop: int
+
+    #: Order of the blocks on the grid (PID blocks first).
+    rank = 0
+    #: Whether the law reads the model's rows (drift, output derivatives).
+    uses_model = False
+
+    @classmethod
+    def build(cls, option: str, start: int, stop: int, cells: np.ndarray, runs, row_cache: dict,
+              r_max: int) -> "LawBlock":
+        """The block of the runs ``cells`` (run indices, −1 for inert dummies).
+
+        Parameters
+        ----------
+        option : str
+            The block's option from :func:`block_key` (the PID's anti-windup kind).
+        start, stop : int
+            The block's columns.
+        cells : ndarray of int
+            ``(n_g, stop − start)`` run indices.
+        runs : sequence of design.batch.Run
+            The batch.
+        row_cache : dict
+            :func:`design.discretize.sliding_rows` by ``(plant, model)`` key.
+        r_max : int
+            The largest relative degree of the sliding runs.
+
+        Returns
+        -------
+        LawBlock
+        """
+        return cls(start, stop, *cls._fields(option, cells, runs, row_cache, r_max))
+
+    @classmethod
+    def _fields(cls, option, cells, runs, row_cache, r_max) -> tuple:
+        raise NotImplementedError
+
+    def step(self, e: np.ndarray, mm: np.ndarray, state, h: float):
+        """One sample: ``(u_c, S or None, next state)`` of the block's columns.
+
+        Parameters
+        ----------
+        e : ndarray
+            The measured error over the grid.
+        mm : ndarray
+            The measurements over the grid (model drift in column 3, then the
+            output-derivative errors).
+        state
+            The block's state.
+        h : float
+            Sample time [s].
+        """
+        raise NotImplementedError
+
+
+@dataclass(frozen=True, slots=True)
+class PIDBlock(LawBlock):
     """PID columns ``[start, stop)`` of the grid, one anti-windup kind.
 
     Parameters
@@ -76,40 +145,11 @@ class PIDBlock:
         As for :func:`design.laws.pid_step`.
     """
 
-    start: int
-    stop: int
     params: tuple
     anti_windup: str
 
-    #: PID blocks come first on the grid.
-    rank = 0
-    #: The PID reads no model rows (its derivative is its own filter's).
-    uses_model = False
-
     @classmethod
-    def build(cls, option: str, start: int, stop: int, cells: np.ndarray, runs, row_cache: dict,
-              r_max: int) -> "PIDBlock":
-        """The block of the runs ``cells`` (run indices, −1 for inert dummies).
-
-        Parameters
-        ----------
-        option : str
-            The anti-windup kind, from :func:`block_key`.
-        start, stop : int
-            The block's columns.
-        cells : ndarray of int
-            ``(n_g, stop − start)`` run indices.
-        runs : sequence of design.batch.Run
-            The batch.
-        row_cache : dict
-            Unused (the PID reads no model rows); the signature is every block's.
-        r_max : int
-            Unused, likewise.
-
-        Returns
-        -------
-        PIDBlock
-        """
+    def _fields(cls, option, cells, runs, row_cache, r_max) -> tuple:
         shape = cells.shape
         flat = cells.ravel()
         cols = np.zeros((6, flat.size))
@@ -121,7 +161,7 @@ class PIDBlock:
         par = [c.reshape(shape) for c in cols]
         if np.all(np.isinf(cols[4])):
             par[4] = None
-        return cls(start, stop, tuple(par), option)
+        return tuple(par), option
 
     @property
     def label(self) -> str:
@@ -134,25 +174,13 @@ class PIDBlock:
         return zeros.copy(), zeros.copy(), zeros.copy()
 
     def step(self, e: np.ndarray, mm: np.ndarray, state, h: float):
-        """One sample: ``(u_c, None, next state)`` of the block's columns.
-
-        Parameters
-        ----------
-        e : ndarray
-            The measured error over the grid.
-        mm : ndarray
-            The measurements over the grid (unused by the PID).
-        state
-            The block's state.
-        h : float
-            Sample time [s].
-        """
+        """One sample: ``(u_c, None, next state)`` (:func:`design.laws.pid_step`)."""
         u, state = pid_step(NUMPY, e[:, self.start:self.stop], state, self.params, h, self.anti_windup)
         return u, None, state
 
 
 @dataclass(frozen=True, slots=True)
-class SlidingBlock:
+class SlidingBlock(LawBlock):
     """Sliding-mode columns ``[start, stop)`` of the grid, every switching function.
 
     Parameters
@@ -167,41 +195,16 @@ class SlidingBlock:
         The measurement columns of ``ė … e^(r_max − 1)``.
     """
 
-    start: int
-    stop: int
     params: object
     switching: object
     e_cols: tuple
 
-    #: Sliding blocks come after the PID blocks on the grid.
     rank = 1
-    #: The equivalent control reads the model's rows (drift, output derivatives).
     uses_model = True
 
     @classmethod
-    def build(cls, option: str, start: int, stop: int, cells: np.ndarray, runs, row_cache: dict,
-              r_max: int) -> "SlidingBlock":
-        """The block of the runs ``cells`` (run indices, −1 for inert dummies).
-
-        Parameters
-        ----------
-        option : str
-            Unused (every switching function shares the block).
-        start, stop : int
-            The block's columns.
-        cells : ndarray of int
-            ``(n_g, stop − start)`` run indices.
-        runs : sequence of design.batch.Run
-            The batch.
-        row_cache : dict
-            :func:`design.discretize.sliding_rows` by ``(plant, model)`` key.
-        r_max : int
-            The largest relative degree of the sliding runs.
-
-        Returns
-        -------
-        SlidingBlock
-        """
+    def _fields(cls, option, cells, runs, row_cache, r_max) -> tuple:
+        # option unused: every switching function shares the block
         shape = cells.shape
         flat = cells.ravel()
         c = np.zeros((r_max, flat.size))
@@ -234,7 +237,7 @@ class SlidingBlock:
             "u_max": None if np.all(np.isinf(u_max)) else R2(u_max),
         }, r_max)
         law = kinds[0][0] if len(kinds) == 1 else MixedSwitching(tuple(kinds))
-        return cls(start, stop, par, law, tuple(range(4, 4 + r_max - 1)))
+        return par, law, tuple(range(4, 4 + r_max - 1))
 
     @property
     def label(self) -> str:
@@ -246,20 +249,7 @@ class SlidingBlock:
         return np.zeros((n_g, self.stop - self.start))
 
     def step(self, e: np.ndarray, mm: np.ndarray, state, h: float):
-        """One sample: ``(u_c, S, next state)`` of the block's columns.
-
-        Parameters
-        ----------
-        e : ndarray
-            The measured error over the grid.
-        mm : ndarray
-            The measurements over the grid (model drift in column 3, then the
-            output-derivative errors).
-        state
-            The block's state.
-        h : float
-            Sample time [s].
-        """
+        """One sample: ``(u_c, S, next state)`` (:func:`design.laws.sliding_step`)."""
         a, b = self.start, self.stop
         ed = [e[:, a:b]] + [mm[:, a:b, j] for j in self.e_cols]
         return sliding_step(NUMPY, ed, mm[:, a:b, 3], state, self.params, h, self.switching)

@@ -60,6 +60,17 @@ class Surface:
         return len(self.c)
 
 
+def _entries(values: Sequence[object] | None, count: int, name: str, relative_degree: int) -> list:
+    """``count`` weights (``None`` for symbols), or an error naming ``name``."""
+    if values is None:
+        return [None] * count
+    values = list(values)
+    if len(values) != count:
+        raise DesignError(name, f"has {len(values)} entries; relative degree {relative_degree} needs "
+                                f"r − {relative_degree - count} = {count}")
+    return values
+
+
 def conventional_surface(relative_degree: int, c: Sequence[object] | None = None) -> Surface:
     """``S = e^(r−1) + c[0] e^(r−2) + … + c[r−2] e`` (§IX; r = 2: ``S = C·e + ė``).
 
@@ -81,13 +92,7 @@ def conventional_surface(relative_degree: int, c: Sequence[object] | None = None
     (25, 10, 1)
     """
     check_sliding_degree(relative_degree)
-    if c is None:
-        c = [None] * (relative_degree - 1)
-    c = list(c)
-    if len(c) != relative_degree - 1:
-        raise DesignError(
-            "c", f"has {len(c)} entries; relative degree {relative_degree} needs r − 1 = {relative_degree - 1}"
-        )
+    c = _entries(c, relative_degree - 1, "c", relative_degree)
     descending = [_sym(v, f"c_{i}") for i, v in enumerate(c)]
     return Surface("conventional", tuple(descending[::-1]) + (sp.Integer(1),), sp.Integer(0))
 
@@ -150,13 +155,7 @@ def pid_surface(
             relative_degree, _sym(lambda1, "lambda_1"), _sym(lambda2, "lambda_2"), _sym(lambda3, "lambda_3"),
             _sym(omega, "omega"),
         )
-    if higher is None:
-        higher = [None] * (relative_degree - 2)
-    higher = list(higher)
-    if len(higher) != relative_degree - 2:
-        raise DesignError(
-            "higher", f"has {len(higher)} entries; relative degree {relative_degree} needs r − 2 = {relative_degree - 2}"
-        )
+    higher = _entries(higher, relative_degree - 2, "higher", relative_degree)
     c = (_sym(lambda1, "lambda_1"), _sym(lambda3, "lambda_3")) + tuple(
         _sym(v, f"lambda_{i + 4}") for i, v in enumerate(higher)
     )
