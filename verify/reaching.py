@@ -71,49 +71,30 @@ What is and is not proven
   linear; it is certified by the generalized Kharitonov segment method
   (:mod:`verify.segments`), not here.
 
-Actuator saturation ``u = sat(u_c, u_max)`` (``u_max`` given)
---------------------------------------------------------------
-Write ``Ṡ = c_{n−1}[Δ_0 − β(u + d)]`` with ``Δ_0`` the drift of ``S`` without
-any input (``Δ`` above with ``u_eq`` removed: coefficients
-``α_j − c_{j−1}/c_{n−1}`` on ``y^(j)`` and ``c_I/c_{n−1}`` on ``e``). For
-``S > 0`` the reaching condition is the *lower* bound
-``u >= L = d_max + (Δ_0 + η/c_{n−1})/β`` on the applied input (mirror image
-for ``S < 0``). Two sound arguments are tried, both exact:
-
-1. *Saturation never acts*: ``|u_c| <= Σ|g_i|Y_i + |g_E|E + K`` over the
-   region (``u_eq`` is the nominal law, linear in the state), and if that is
-   ``<= u_max`` the applied input is the command and the unsaturated proof
-   stands.
-2. *The limit itself suffices*: if ``u_max >= max L`` over the box and the
-   region (``U_sat`` below: per sign pattern ``a_n·L`` is a ratio of affine
-   functions of ``(a, b)`` with ``b > 0``, so the maximum is at a vertex of
-   the plant's box), then whenever the command saturates at ``+u_max`` the
-   condition holds, and when it saturates at ``−u_max`` (``u_c < −u_max``)
-   the applied input is larger than a command that already satisfies the
-   lower bound. With the unsaturated proof, the condition holds for
-   ``sat(u_c)`` everywhere.
-
-Neither holding, the certificate is refused with both figures.
-
-Low-pass filter on the control signal (``lpf_tau`` given)
-----------------------------------------------------------
-The plant then receives the filtered command, which lags (at ``t = 0`` it
-is 0 whatever ``S``); no argument here covers it, so the reaching condition
-is refused, with that reason.
+Modules
+-------
+The surface, region and equivalent-control values are
+:mod:`verify.sliding_mode_values` (with the result type :class:`ReachingCertificate`); the actuator-saturation and low-pass-filter
+arguments are :mod:`verify.reaching_saturation`. Their public names are
+importable from here.
 """
 
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
 from fractions import Fraction
 from typing import Sequence
 
 from design.plant import IntervalPlant
-from design.polynomial import Poly, exact, exact_tuple
+from design.polynomial import exact
 
 from .errors import VerifyError
+from .reaching_saturation import command_bound as command_bound_of, input_limits, saturated_input_level
 from .routh import is_hurwitz
+from .sliding_mode_values import (
+    EquivalentControl, OperatingRegion, ReachingCertificate, SlidingSurface, equivalent_control,
+    equivalent_control_normalized, normalized_nominal,
+)
 from .verdict import Verdict
 
 __all__ = [
@@ -130,239 +111,12 @@ __all__ = [
 SWITCHING_FUNCTIONS: tuple[str, ...] = ("sign", "sat")
 
 
-@dataclass(frozen=True, slots=True)
-class SlidingSurface:
-    """A sliding surface ``S = c_I ∫e + Σ c_i e^(i)``.
-
-    Parameters
-    ----------
-    derivative_coeffs : sequence of numbers
-        ``(c_{r−1}, …, c_1, c_0)``, the coefficients of ``e^(r−1), …, ė, e``
-        (descending order, like polynomial coefficients); the leading one must
-        be ``> 0``. Its length ``r`` must equal the plant's relative degree.
-    integral : number
-        ``c_I``, the coefficient of ``∫e`` (0 for SMC and M-SMC).
-
-    Examples
-    --------
-    >>> SlidingSurface([1, 5]).polynomial()          # S = ė + 5 e: sliding dynamics s + 5
-    (Fraction(1, 1), Fraction(5, 1))
-    >>> SlidingSurface.pid(lambda1=4, lambda2=3, lambda3=1).polynomial()
-    (Fraction(1, 1), Fraction(4, 1), Fraction(3, 1))
-    """
-
-    derivative_coeffs: tuple[Fraction, ...]
-    integral: Fraction
-
-    def __init__(self, derivative_coeffs: Sequence[object], integral: object = 0):
-        coeffs = exact_tuple(derivative_coeffs, "surface.derivative_coeffs")
-        if not coeffs:
-            raise VerifyError("surface.derivative_coeffs", "is empty; give (c_{r-1}, …, c_0)")
-        if coeffs[0] <= 0:
-            raise VerifyError(
-                "surface.derivative_coeffs[0]",
-                f"is {coeffs[0]}; the coefficient of the highest error derivative must be > 0",
-            )
-        object.__setattr__(self, "derivative_coeffs", coeffs)
-        object.__setattr__(self, "integral", exact(integral, "surface.integral"))
-
-    @classmethod
-    def pid(cls, lambda1: object, lambda2: object, lambda3: object) -> "SlidingSurface":
-        """The paper's PID surface ``S = λ1 e + λ2 ∫e + λ3 ė`` (relative degree 2)."""
-        return cls((lambda3, lambda1), lambda2)
-
-    @property
-    def order(self) -> int:
-        """``r``: the number of error derivatives ``e, …, e^(r−1)`` in ``S``."""
-        return len(self.derivative_coeffs)
-
-    def polynomial(self) -> tuple[Fraction, ...]:
-        """The sliding-dynamics polynomial, descending powers of s.
-
-        On ``S = 0``: ``c_{r−1} s^{r−1} + … + c_0`` acting on ``e``, or, with an
-        integral term, ``c_{r−1} s^r + … + c_0 s + c_I`` acting on ``∫e``.
-        """
-        if self.integral != 0:
-            return self.derivative_coeffs + (self.integral,)
-        return self.derivative_coeffs
-
-
-@dataclass(frozen=True, slots=True)
-class OperatingRegion:
-    """The declared box of states on which the reaching condition is checked.
-
-    Parameters
-    ----------
-    output_bounds : sequence of numbers
-        ``(Y_0, Y_1, …, Y_{n−1})``: ``|y^(i)| <= Y_i``, indexed by derivative
-        order (ascending, unlike polynomial coefficients); each ``>= 0``.
-    error_bound : number or None
-        ``E`` with ``|e| <= E``; required for surfaces with an integral term,
-        refused otherwise.
-    """
-
-    output_bounds: tuple[Fraction, ...]
-    error_bound: Fraction | None
-
-    def __init__(self, output_bounds: Sequence[object], error_bound: object | None = None):
-        bounds = exact_tuple(output_bounds, "region.output_bounds")
-        for i, b in enumerate(bounds):
-            if b < 0:
-                raise VerifyError(f"region.output_bounds[{i}]", f"is {b}; a bound must be >= 0")
-        E = None if error_bound is None else exact(error_bound, "region.error_bound")
-        if E is not None and E < 0:
-            raise VerifyError("region.error_bound", f"is {E}; a bound must be >= 0")
-        object.__setattr__(self, "output_bounds", bounds)
-        object.__setattr__(self, "error_bound", E)
-
-
-@dataclass(frozen=True, slots=True)
-class EquivalentControl:
-    """``u_eq = Σ output_gains[i]·y^(i) + error_gain·e`` (nominal plant).
-
-    Attributes
-    ----------
-    output_gains : tuple of Fraction
-        Gains on ``y, ẏ, …, y^(n−1)`` (ascending derivative order).
-    error_gain : Fraction
-        Gain on ``e`` (nonzero only for integral surfaces).
-    """
-
-    output_gains: tuple[Fraction, ...]
-    error_gain: Fraction
-
-
-@dataclass(frozen=True, slots=True)
-class ReachingCertificate:
-    """Outcome of the sliding-mode certificate.
-
-    Attributes
-    ----------
-    verdict : Verdict
-        ``CERTIFIED`` iff the surface polynomial is Hurwitz and
-        ``k_given >= k_needed``; otherwise ``NOT_CERTIFIED``.
-    reason : str
-    surface_hurwitz : bool
-        Sliding dynamics stable (exact Routh test of ``surface_polynomial``).
-    surface_polynomial : tuple of Fraction
-    k_needed : Fraction
-        The smallest switching gain for which ``S Ṡ <= −η|S|`` holds over the
-        box, the region and ``|d| <= d_max``.
-    k_given : Fraction
-    eta : Fraction
-    d_max : Fraction
-    max_mismatch : Fraction
-        ``max |Δ|`` over the region at the worst vertex.
-    reaching_time_bound : Fraction or None
-        ``|S(0)|/η`` (``(|S(0)| − φ)⁺/η`` to the boundary layer for ``"sat"``);
-        given only when certified and ``initial_surface`` was given.
-    initial_surface : Fraction or None
-    worst_den, worst_num : tuple of Fraction
-        Normalized coefficients (descending; ``worst_den[0] = 1``) of the box
-        vertex that needs the largest gain.
-    worst_state : tuple of Fraction
-        ``(y, ẏ, …, y^(n−1))`` where ``|Δ|`` is largest for that vertex.
-    worst_error : Fraction or None
-        ``e`` at the worst case (integral surfaces only).
-    region : OperatingRegion
-    equivalent_control : EquivalentControl
-    switching : str
-    boundary_layer : Fraction or None
-    vertex_count : int
-    u_max : Fraction or None
-        The declared actuator limit ``|u| <= u_max`` (None: no limit).
-    lpf_tau : Fraction or None
-        The declared low-pass filter time constant on ``u`` (None: none).
-    command_bound : Fraction
-        ``max |u_c|`` over the region: ``Σ|g_i|Y_i + |g_E|E + K``.
-    saturation_level_needed : Fraction
-        ``U_sat``: the smallest ``u_max`` for which a saturated command still
-        satisfies the reaching condition (module docstring).
-    """
-
-    verdict: Verdict
-    reason: str
-    surface_hurwitz: bool
-    surface_polynomial: tuple[Fraction, ...]
-    k_needed: Fraction
-    k_given: Fraction
-    eta: Fraction
-    d_max: Fraction
-    max_mismatch: Fraction
-    reaching_time_bound: Fraction | None
-    initial_surface: Fraction | None
-    worst_den: tuple[Fraction, ...]
-    worst_num: tuple[Fraction, ...]
-    worst_state: tuple[Fraction, ...]
-    worst_error: Fraction | None
-    region: OperatingRegion
-    equivalent_control: EquivalentControl
-    switching: str
-    boundary_layer: Fraction | None
-    vertex_count: int
-    u_max: Fraction | None = None
-    lpf_tau: Fraction | None = None
-    command_bound: Fraction = Fraction(0)
-    saturation_level_needed: Fraction = Fraction(0)
-
-
-def _normalized_nominal(num: Sequence[object], den: Sequence[object], n: int) -> tuple[tuple[Fraction, ...], Fraction]:
-    N = Poly(num, "nominal_num")
-    D = Poly(den, "nominal_den")
-    if N.degree != 0 or N.is_zero:
-        raise VerifyError("nominal_num", f"is {N}; the nominal plant needs a nonzero constant numerator")
-    if D.degree != n:
-        raise VerifyError("nominal_den", f"has degree {D.degree}; the plant has degree {n}")
-    beta = N.leading / D.leading
-    if beta <= 0:
-        raise VerifyError("nominal_num", f"gives b/a_n = {beta}; the control direction must be > 0")
-    alpha = tuple(c / D.leading for c in D.ascending()[:-1])
-    return alpha, beta
-
-
-def equivalent_control(
-    nominal_num: Sequence[object], nominal_den: Sequence[object], surface: SlidingSurface
-) -> EquivalentControl:
-    """The equivalent control of a surface for a nominal constant-numerator plant.
-
-    Parameters
-    ----------
-    nominal_num : sequence of one number
-        ``b``, the constant numerator (``b / a_n > 0``).
-    nominal_den : sequence of numbers
-        ``a_n, …, a_0``, descending powers of s; degree ``n = surface.order``.
-    surface : SlidingSurface
-
-    Returns
-    -------
-    EquivalentControl
-        ``u_eq = Σ g_i y^(i) + g_E e`` (module docstring for the derivation).
-
-    Examples
-    --------
-    The paper's §IX plant ``88.76/(s² + 24 s + 53.25)`` with ``S = ė + C e``,
-    ``C = 10``: ``u_eq = (1/88.76)[53.25 w + ẇ (24 − C)]``.
-
-    >>> u = equivalent_control([88.76], [1, 24, 53.25], SlidingSurface([1, 10]))
-    >>> [float(g) * 88.76 for g in u.output_gains]
-    [53.25, 14.0]
-    """
-    n = surface.order
-    alpha, beta = _normalized_nominal(nominal_num, nominal_den, n)
-    return _equivalent_control(alpha, beta, surface)
-
-
-def _equivalent_control(alpha, beta, surface: SlidingSurface) -> EquivalentControl:
-    n = surface.order
-    c = surface.derivative_coeffs[::-1]  # c_0 … c_{n−1}
-    lead = c[-1]
-    gains = []
-    for j in range(n):
-        g = alpha[j]
-        if j >= 1:
-            g -= c[j - 1] / lead
-        gains.append(g / beta)
-    return EquivalentControl(tuple(gains), surface.integral / lead / beta)
+def _exact_positive(value: object, field: str, *, strict: bool) -> Fraction:
+    """``value`` exact, ``> 0`` (``strict``) or ``>= 0``, else a :class:`VerifyError` naming ``field``."""
+    x = exact(value, field)
+    if x < 0 or (strict and x == 0):
+        raise VerifyError(field, f"is {x}; it must be {'>' if strict else '>='} 0")
+    return x
 
 
 def _sign(x: Fraction) -> int:
@@ -459,15 +213,9 @@ def reaching_condition(
             f"has {surface.order} coefficients (e … e^({surface.order - 1})); a plant of relative "
             f"degree {n} needs {n} (e … e^({n - 1})) for u to appear in dS/dt",
         )
-    K = exact(switching_gain, "switching_gain")
-    if K < 0:
-        raise VerifyError("switching_gain", f"is {K}; it must be >= 0")
-    dmax = exact(d_max, "d_max")
-    if dmax < 0:
-        raise VerifyError("d_max", f"is {dmax}; it must be >= 0")
-    rate = exact(eta, "eta")
-    if rate <= 0:
-        raise VerifyError("eta", f"is {rate}; it must be > 0")
+    K = _exact_positive(switching_gain, "switching_gain", strict=False)
+    dmax = _exact_positive(d_max, "d_max", strict=False)
+    rate = _exact_positive(eta, "eta", strict=True)
     if not isinstance(region, OperatingRegion):
         raise VerifyError("region", f"must be an OperatingRegion, got {type(region).__name__}")
     if len(region.output_bounds) != n:
@@ -485,21 +233,11 @@ def reaching_condition(
     if switching == "sat":
         if boundary_layer is None:
             raise VerifyError("boundary_layer", "is missing; 'sat' needs the layer width φ > 0")
-        phi = exact(boundary_layer, "boundary_layer")
-        if phi <= 0:
-            raise VerifyError("boundary_layer", f"is {phi}; it must be > 0")
+        phi = _exact_positive(boundary_layer, "boundary_layer", strict=True)
     elif boundary_layer is not None:
         raise VerifyError("boundary_layer", "is given but switching is 'sign'; use 'sat' or leave it out")
-    u_limit = None
-    if u_max is not None:
-        u_limit = exact(u_max, "u_max")
-        if u_limit <= 0:
-            raise VerifyError("u_max", f"is {u_limit}; it must be > 0")
-    tau = None
-    if lpf_tau is not None:
-        tau = exact(lpf_tau, "lpf_tau")
-        if tau <= 0:
-            raise VerifyError("lpf_tau", f"is {tau}; it must be > 0")
+    u_limit = None if u_max is None else _exact_positive(u_max, "u_max", strict=True)
+    tau = None if lpf_tau is None else _exact_positive(lpf_tau, "lpf_tau", strict=True)
     s0 = None
     if initial_surface is not None:
         s0 = exact(initial_surface, "initial_surface")
@@ -519,7 +257,7 @@ def reaching_condition(
     if nominal_num is None:
         centre = plant.nominal()
         nominal_num, nominal_den = centre.num.coeffs, centre.den.coeffs
-    alpha_hat, beta_hat = _normalized_nominal(nominal_num, nominal_den, n)
+    alpha_hat, beta_hat = normalized_nominal(nominal_num, nominal_den, n)
 
     # Vertices of the plant's own box (a_n … a_0, b): for a fixed sign pattern
     # of Δ, a_n·(K_needed − d_max) is a ratio of affine functions of (a, b)
@@ -554,17 +292,15 @@ def reaching_condition(
         mismatch = sum(abs(gj) * yj for gj, yj in zip(g, Y)) + abs(g_e) * E
         need = dmax + (mismatch + rate / lead) / beta
         # the drift of S without input (Δ with u_eq removed): for the saturated-command argument
-        drift = sum(abs(alpha[j] - (c[j - 1] / lead if j >= 1 else 0)) * Y[j] for j in range(n))
-        drift += abs(surface.integral / lead) * E
-        level = dmax + (drift + rate / lead) / beta
+        level = saturated_input_level(alpha, beta, surface, Y, E, dmax, rate)
         saturated_need = level if saturated_need is None else max(saturated_need, level)
         count += 1
         if best is None or need > best[0]:
             best = (need, mismatch, alpha, beta, g, g_e, tuple(values[: n + 1]), values[n + 1])
     need, mismatch, alpha, beta, g, g_e = best[:6]
 
-    ueq = _equivalent_control(alpha_hat, beta_hat, surface)
-    command_bound = (sum(abs(gj) * yj for gj, yj in zip(ueq.output_gains, Y)) + abs(ueq.error_gain) * E + K)
+    ueq = equivalent_control_normalized(alpha_hat, beta_hat, surface)
+    command_bound = command_bound_of(ueq, Y, E, K)
     hurwitz = is_hurwitz(surface.polynomial(), "surface")
     if not hurwitz:
         verdict, reason = Verdict.NOT_CERTIFIED, (
@@ -582,24 +318,9 @@ def reaching_condition(
             + (" (outside the boundary layer; the linear loop inside it is certified separately)"
                if phi is not None else "")
         )
-    if verdict is Verdict.CERTIFIED and tau is not None:
-        verdict, reason = Verdict.NOT_CERTIFIED, (
-            f"not certified: the low-pass filter on the control signal (lpf_tau = {_num(tau)}) delays the "
-            "switching command; the reaching condition is proved only for u applied directly"
-        )
-    if verdict is Verdict.CERTIFIED and u_limit is not None:
-        if command_bound <= u_limit:
-            reason += (f"; the actuator limit u_max = {_num(u_limit)} never acts: |u| <= "
-                       f"{float(command_bound):.6g} over the region")
-        elif u_limit >= saturated_need:
-            reason += (f"; with the actuator limit u_max = {_num(u_limit)} the saturated command still "
-                       f"reaches: u_max >= {float(saturated_need):.6g}, the input level the condition needs")
-        else:
-            verdict, reason = Verdict.NOT_CERTIFIED, (
-                f"not certified: the actuator limit u_max = {_num(u_limit)} can saturate the command "
-                f"(|u| up to {float(command_bound):.6g} over the region) and is below "
-                f"{float(saturated_need):.6g}, the input level the reaching condition needs when saturated"
-            )
+    limited = input_limits(verdict, reason, command_bound=command_bound, saturated_need=saturated_need,
+                           u_max=u_limit, lpf_tau=tau)
+    verdict, reason = limited.verdict, limited.reason
     time_bound = None
     if verdict is Verdict.CERTIFIED and s0 is not None:
         distance = s0 if phi is None else max(s0 - phi, Fraction(0))
@@ -632,6 +353,3 @@ def reaching_condition(
     )
 
 
-def _num(x: Fraction) -> str:
-    """A number for a reason string (``%g``)."""
-    return f"{float(x):g}"
