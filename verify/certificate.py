@@ -1,17 +1,9 @@
 """Certificate files: everything needed to re-check a verdict, and the re-check.
 
-A certificate file (``certificate.json``) holds one or more certificates::
-
-    {"format": "dobsmc-certificates/1", "dobsmc_version": "...",
-     "certificates": [ {...}, ... ], "sha256": "<of the canonical JSON of the rest>"}
-
-Each certificate holds its exact **inputs** — the plant's coefficient bounds,
-the controller's ``Nc/Dc`` (low-pass filter folded in), the DOB's ``Pn`` and
-``Q``, the margin and the falsification and LMI settings — as rational strings
-(``"811/5000"``), the SHA-256 of their canonical JSON, and the **results**:
-method, ``F1`` and ``F2``, per-vertex and per-segment exact results, the
-counterexample, the Lyapunov ``P`` as rationals when one was found, and
-numerical, informative margins.
+A certificate file (``certificate.json``, format ``dobsmc-certificates/1``)
+holds one or more certificates, each with its exact inputs as rational
+strings, their SHA-256, and the results (layout in
+:mod:`verify.certificate_writer`).
 
 :func:`check_certificate` re-verifies from the file alone, with verify's own
 exact code and no design synthesis: it checks both digests (so a file altered

@@ -1,21 +1,10 @@
 """Quadratic stability of an interval plant's closed loop: a common Lyapunov function.
 
-The closed loop of a strictly proper interval plant ``N/D`` and a fixed proper
-controller ``C = Nc/Dc`` (unity negative feedback, ``u = C (r − y)``) is
-written in state space with the plant in controllable canonical form with
-**normalized** coefficients ``α_k = a_k / a_n`` and ``β_k = b_k / a_n``
-(``a_n`` the denominator's leading coefficient). The closed-loop matrix
-
-.. math::
-
-    A(α, β) = \\begin{bmatrix} A_p(α) − B_p D_c C_p(β) & B_p C_c \\\\
-                              −B_c C_p(β) & A_c \\end{bmatrix}
-
-is affine in ``(α, β)``. The normalized coefficients are bounded by a box
-computed exactly: ``c / a_n`` with ``c ∈ [l, u]`` and ``a_n ∈ [l_n, u_n]`` (one
-sign) takes its extremes at the four corners. Every plant of the family maps
-into the box (the box over-bounds the family, because the ratios share
-``a_n``; sound but possibly conservative when ``a_n`` is uncertain).
+The closed loop of a strictly proper interval plant and a fixed proper
+controller is written in state space with the plant's coefficients
+normalized by the leading denominator coefficient; its matrix ``A(α, β)`` is
+affine in the normalized coefficients, whose exact box contains every plant
+of the family (:mod:`verify.lyapunov_realization`).
 
 Because ``A`` is affine and ``P ↦ AᵀP + PA`` is linear, one ``P ≻ 0`` with
 ``A_iᵀP + PA_i ≺ 0`` at the ``2^k`` vertices of the box (``k`` uncertain
