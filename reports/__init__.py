@@ -1,17 +1,25 @@
-"""dobsmc reports: studies (TOML → validated values), the study runner and its result, the command line.
+"""dobsmc reports: the study layer, laid out in the order a study flows.
+
+- :mod:`reports.study` — schema, specs, loader (TOML → validated specs) and the builder (specs → design values);
+- :mod:`reports.run` — the runners (derive, simulate, verify, study): study in, frozen result out, no printing;
+- :mod:`reports.result` — :class:`StudyResult` and its JSON forms (``results.json``, ``verify --json``);
+- :mod:`reports.output` — output folders and the files written into them;
+- :mod:`reports.render` — rendering (the derivations; HTML and PDF reports next);
+- :mod:`reports.cli` — the ``dobsmc`` command line (parse, call a runner, print).
 
 >>> from reports import load_study, run_study          # doctest: +SKIP
 >>> result = run_study(load_study("examples/paper-third-order.toml"))  # doctest: +SKIP
 >>> result.controllers[0].certified                     # doctest: +SKIP
 True
 
-:func:`run_study` and :func:`write_study` (:mod:`reports.study_cmd`) are
-imported on first use, so that ``import reports`` stays light.
+:func:`run_study` (:mod:`reports.run.study`) and :func:`write_study`
+(:mod:`reports.output.study_files`) are imported on first use, so that
+``import reports`` stays light.
 """
 
-from .errors import StudyError
 from .result import RESULTS_FORMAT, StudyResult, results_schema
 from .study import (
+    StudyError,
     ControllerSpec,
     DisturbanceSpec,
     DobSpec,
@@ -29,7 +37,7 @@ __all__ = [
     "run_study", "write_study", "StudyResult", "RESULTS_FORMAT", "results_schema",
 ]
 
-_LAZY = {"run_study": "study_cmd", "write_study": "study_cmd"}
+_LAZY = {"run_study": "run.study", "write_study": "output.study_files"}
 
 
 def __getattr__(name: str):

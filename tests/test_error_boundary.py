@@ -20,7 +20,7 @@ import pytest
 from design.errors import DesignError, DobsmcError, ImproperPlantError, join_path
 from design.limits import LimitError
 from design.plant import IntervalPlant
-from reports.errors import StudyError
+from reports.study.errors import StudyError
 from verify.certify import EDGE_THEOREM_NOT_RUN, certify
 from verify.errors import EdgeTheoremLimit, VerifyError
 from verify.segments import MAX_EDGE_PARAMETERS, box_edges
@@ -138,7 +138,7 @@ def test_a_bug_in_the_batched_roots_propagates_from_certify(monkeypatch, bug):
 
 def test_a_bug_propagates_from_verify_study(monkeypatch):
     from reports.study import load_study
-    from reports.verify_cmd import verify_study
+    from reports.run.verify import verify_study
 
     study = load_study(EXAMPLE)
 

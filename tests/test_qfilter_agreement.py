@@ -20,7 +20,7 @@ from design.controller_values import DOB
 from design.qfilter import umeno_hori_q
 from design.symbolic.qfilter import umeno_hori_q as symbolic_q
 from design.transfer import TransferFunction
-from reports.builder import build_study
+from reports.study.builder import build_study
 from reports.study import loads_study
 from verify import disturbance_observer_of
 

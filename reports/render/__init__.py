@@ -2,7 +2,7 @@
 
 Renderers only render: each takes values computed elsewhere and returns
 text. :mod:`.derivation` renders the symbolic derivations of
-:mod:`reports.derive_cmd` (:class:`~.derivation.Section` of
+:mod:`reports.run.derive` (:class:`~.derivation.Section` of
 :class:`~.derivation.Entry`) as text, LaTeX or JSON.
 """
 

@@ -1,7 +1,7 @@
 """Text, LaTeX and JSON renderings of derived expressions.
 
 Renderers only render: the data are :class:`Section` values built by the
-caller (e.g. :mod:`reports.derive_cmd`) from the derivations.
+caller (e.g. :mod:`reports.run.derive`) from the derivations.
 """
 
 from __future__ import annotations

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from design.symbolic import characteristic_polynomial, umeno_hori_q
-from reports.builder import build_study
-from reports.derive_cmd import controller_transfer
+from reports.study.builder import build_study
+from reports.run.derive import controller_transfer
 from reports.study import load_study
 
 verify_closed_loop = pytest.importorskip("verify")
@@ -22,8 +22,8 @@ EXAMPLES = sorted((ROOT / "examples").glob("*.toml"))
 def _cases():
     for path in EXAMPLES:
         study = load_study(path)
-        for spec in study.controllers:
-            if spec.type in ("pid", "tf") and not spec.missing_gains():
+        for spec, built in zip(study.controllers, build_study(study).controllers):
+            if spec.type in ("pid", "tf") and not built.value.free_gains():
                 for lpf in (None, Fraction(1, 100)):
                     yield pytest.param(path, spec.name, lpf, id=f"{path.stem}-{spec.name}-lpf{lpf}")
 

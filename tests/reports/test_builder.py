@@ -5,11 +5,11 @@ from pathlib import Path
 import pytest
 
 from design.controller_values import PID, FreeGain, TransferFunctionController
-from reports.builder import build_study
-from reports.derive_cmd import controller_transfer, derive_sections
-from reports.simulate_cmd import study_runs
+from reports.study.builder import build_study
+from reports.run.derive import controller_transfer, derive_sections
+from reports.run.simulate import study_runs
 from reports.study import load_study, loads_study
-from reports.verify_cmd import verify_study
+from reports.run.verify import verify_study
 from verify import closed_loop, disturbance_observer_of, linear_controller
 
 EXAMPLES = sorted((Path(__file__).resolve().parents[2] / "examples").glob("*.toml"))
@@ -53,7 +53,7 @@ def test_left_out_gains_are_free_gains_with_the_schema_bounds():
 
 
 def test_build_errors_carry_the_full_key_path():
-    from reports.builder import build_controller
+    from reports.study.builder import build_controller
     from reports.study import ControllerSpec
 
     improper = ControllerSpec("tf", "T", {"num": (1.0, 2.0, 3.0), "den": (1.0, 1.0)})

@@ -15,7 +15,7 @@ from design.polynomial import Poly
 from design.symbolic import pid_transfer, umeno_hori_q
 from reports.render import Entry, Section, render_json, render_latex, render_text
 from reports.cli import app
-from reports.derive_cmd import derive_sections
+from reports.run.derive import derive_sections
 from reports.study import load_study
 
 ROOT = Path(__file__).resolve().parents[2]

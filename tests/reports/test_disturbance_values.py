@@ -10,7 +10,7 @@ import pytest
 
 from design.disturbances import Sawtooth, Sine, Square, Staircase, Step
 from design.errors import DesignError
-from reports.disturbance_values import disturbance_from_spec
+from reports.study.disturbance_values import disturbance_from_spec
 from reports.study import DisturbanceSpec
 
 ROOT = Path(__file__).resolve().parents[2]

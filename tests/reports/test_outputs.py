@@ -1,4 +1,4 @@
-"""Output folders: one rule for every command that writes (``reports.outputs``).
+"""Output folders: one rule for every command that writes (``reports.output``).
 
 Atomic files (a temporary name, fsync, rename), a manifest of what a run
 wrote, removal of the previous run's files only, the default folder
@@ -23,7 +23,7 @@ import pytest
 from typer.testing import CliRunner
 
 from reports.cli import app
-from reports.outputs import DEFAULT_OUT, MANIFEST, MANIFEST_FORMAT, OutputFolder, atomic_write, read_manifest
+from reports.output import DEFAULT_OUT, MANIFEST, MANIFEST_FORMAT, OutputFolder, atomic_write, read_manifest
 
 runner = CliRunner()
 ROOT = Path(__file__).resolve().parents[2]

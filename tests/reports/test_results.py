@@ -25,8 +25,8 @@ import jsonschema
 import pytest
 
 from reports import RESULTS_FORMAT, StudyError, StudyResult, load_study, results_schema, run_study, write_study
-from reports.exit_codes import EXIT_BAD_INPUT, EXIT_NOT_CERTIFIED, EXIT_OK
-from reports.study_cmd import study_text
+from reports.cli.exit_codes import EXIT_BAD_INPUT, EXIT_NOT_CERTIFIED, EXIT_OK
+from reports.cli.commands import study_text
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "examples").glob("*.toml"))

@@ -12,7 +12,8 @@ import pytest
 
 from design import DesignError, IntervalPlant
 from reports import StudyError, load_study, parse_study
-from reports.schema import CONTROLLER_TYPES
+from reports.study.builder import build_controllers
+from reports.study.schema import CONTROLLER_TYPES
 
 EXAMPLES = sorted((Path(__file__).resolve().parents[2] / "examples").glob("*.toml"))
 
@@ -47,6 +48,11 @@ def error(text: str, base: str = BASE) -> StudyError:
 
 
 PID = '\n[[controller]]\ntype = "pid"\n'
+
+
+def free_gains(s) -> tuple[str, ...]:
+    """The gains left to synthesis: the free gains of the first controller's built value."""
+    return build_controllers(s)[0].value.free_gains()
 
 
 # --------------------------------------------------------------------------- examples
@@ -95,7 +101,7 @@ def test_defaults_and_missing_gains():
     (c,) = s.controllers
     assert c.params["n"] == 100.0 and c.params["form"] == "parallel"
     assert c.params["anti_windup"] == "clamping"
-    assert c.missing_gains() == ("ki", "kd")
+    assert free_gains(s) == ("ki", "kd")
     assert c.dob is False and s.dob is None
     assert s.disturbances == ()
     assert (s.simulation.horizon, s.simulation.reference, s.simulation.sample_time) == (10.0, 1.0, 0.001)
@@ -103,8 +109,8 @@ def test_defaults_and_missing_gains():
 
 
 def test_ideal_pid_uses_ti_td():
-    c = study(PID + 'form = "ideal"\nkp = 1.0\nti = 2.0\n').controllers[0]
-    assert "ki" not in c.params and c.missing_gains() == ("td",)
+    s = study(PID + 'form = "ideal"\nkp = 1.0\nti = 2.0\n')
+    assert "ki" not in s.controllers[0].params and free_gains(s) == ("td",)
 
 
 def test_exact_params_recover_the_typed_decimal():
@@ -124,14 +130,15 @@ def test_dob_default_pn_is_the_box_centre_and_controllers_use_it():
 
 
 def test_msmc_tanh_gets_phi_default():
-    c = study('[[controller]]\ntype = "msmc"\nswitching = "tanh"\n', SECOND_ORDER).controllers[0]
+    s = study('[[controller]]\ntype = "msmc"\nswitching = "tanh"\n', SECOND_ORDER)
+    c = s.controllers[0]
     assert c.params["phi"] == 0.01 and "epsilon" not in c.params
-    assert c.missing_gains() == ("c", "k")
+    assert free_gains(s) == ("c", "k")
 
 
 def test_smc_scalar_c_is_stored_as_tuple():
-    c = study('[[controller]]\ntype = "smc"\nc = 5\nk = 2\n', SECOND_ORDER).controllers[0]
-    assert c.params["c"] == (5.0,) and c.missing_gains() == ()
+    s = study('[[controller]]\ntype = "smc"\nc = 5\nk = 2\n', SECOND_ORDER)
+    assert s.controllers[0].params["c"] == (5.0,) and free_gains(s) == ()
 
 
 def test_per_coefficient_tolerance():

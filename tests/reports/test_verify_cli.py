@@ -1,4 +1,4 @@
-"""``dobsmc verify`` and ``dobsmc check`` (reports.verify_cmd through reports.cli).
+"""``dobsmc verify`` and ``dobsmc check`` (reports.run.verify through reports.cli).
 
 Expected verdicts are independent of the code under test: the constructed
 family's crossing was confirmed with numpy roots (tests/verify/test_segments.py);

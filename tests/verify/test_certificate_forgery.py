@@ -14,7 +14,8 @@ from pathlib import Path
 import pytest
 
 from reports.study import load_study
-from reports.verify_cmd import study_certificate_document, verify_study
+from reports.result.certificate_document import study_certificate_document
+from reports.run.verify import verify_study
 from verify.certificate import (
     MAX_JSON_DEPTH, CertificateUnreadable, check_certificate, json_nesting_depth, parse_certificate, sha256_of,
 )

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 from reports.study import load_study
-from reports.verify_cmd import study_certificate_document, verify_study
+from reports.result.certificate_document import study_certificate_document
+from reports.run.verify import verify_study
 from verify.certificate import sha256_of
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "paper-smc-motor.toml"

@@ -19,8 +19,8 @@ from hypothesis import given, settings, strategies as st
 
 from design.plant import IntervalPlant
 from reports.study import load_study
-from reports.builder import build_controller
-from reports.verify_cmd import reaching_spec, verify_study
+from reports.study.builder import build_controller
+from reports.run.verify import reaching_spec, verify_study
 from verify.certificate import certificate_document, certificate_entry, check_certificate
 from verify.reaching import OperatingRegion, SlidingSurface, reaching_condition
 from verify.verdict import NotApplicable, Verdict

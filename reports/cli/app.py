@@ -1,0 +1,195 @@
+"""The ``dobsmc`` typer app: one command per step of the flow, a thin shell over :mod:`reports`' functions.
+
+Every command takes ``--json``. Bad input — a file that cannot be read,
+invalid TOML, an invalid study — prints one line ``error: <message>`` on
+stderr and exits with code 2, never a traceback.
+
+Commands (see DESIGN.md): ``study``, ``derive``, ``synth``, ``simulate``,
+``verify``, ``check``. ``synth`` validates its input and then reports that it
+is not built yet (exit 2).
+
+Output folders (:mod:`reports.output`): ``study``, ``simulate`` and
+``verify`` write into ``--out DIR`` or, without it, ``./dobsmc-out``, and name
+the folder on stdout (``wrote DIR: ...``; ``"out"`` and ``"files"`` with
+``--json``). ``derive`` and ``check`` write nothing. SIGTERM, SIGINT (and
+SIGHUP) become an exception in the main thread (:func:`reports.cli.entry.main`).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any, Callable, NoReturn, Optional
+
+import typer
+
+from design.errors import DobsmcError
+
+from ..output.folder import output_dir
+from ..study.loader import load_study
+from ..study.specs import Study
+from .exit_codes import EXIT_BAD_INPUT, exit_code
+
+__all__ = ["app"]
+
+
+app = typer.Typer(
+    name="dobsmc",
+    help="Design and certify DOB, PID and sliding-mode controllers for interval plants.",
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+)
+
+STUDY_ARG = typer.Argument(..., metavar="STUDY.toml", help="Study file (TOML).", show_default=False)
+JSON_OPT = typer.Option(False, "--json", help="Print one JSON object instead of text.")
+OUT_HELP = ("Output folder (created if needed; default ./dobsmc-out). The files an earlier dobsmc run "
+            "wrote there are removed; other files are left alone.")
+
+
+def _fail(message: object) -> NoReturn:
+    text = " ".join(str(message).split()) or "invalid input"
+    typer.echo(f"error: {text}", err=True)
+    raise typer.Exit(EXIT_BAD_INPUT)
+
+
+def _load(path: Path) -> Study:
+    try:
+        return load_study(path)
+    except OSError as e:
+        _fail(f"cannot read {path}: {e.strerror or e}")
+    except DobsmcError as e:  # the loader turns bad TOML, non-UTF-8 text and limits into StudyError
+        _fail(e)
+
+
+def _run(command: Callable[..., tuple[int, str]], target: Optional[Path], **kwargs: Any) -> NoReturn:
+    """Call a ``run_*`` function; print its text and exit with its code (2 and one line on bad input)."""
+    try:
+        code, text = command(**kwargs)
+    except OSError as e:
+        _fail(f"cannot write {e.filename or target}: {e.strerror or e}")
+    except DobsmcError as e:  # bad input only; any other exception is a bug: traceback, exit 1
+        _fail(e)
+    typer.echo(text)
+    raise typer.Exit(code)
+
+
+def _not_built(command: str) -> NoReturn:
+    typer.echo(f"dobsmc {command}: not built yet", err=True)
+    raise typer.Exit(EXIT_BAD_INPUT)
+
+
+@app.command()
+def study(
+    path: Path = STUDY_ARG,
+    out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False),
+    as_json: bool = JSON_OPT,
+) -> None:
+    """Run the whole flow: summary, certificates and simulation of every controller.
+
+    Writes results.json, certificate.json, trajectories.npz, metrics.csv and
+    metrics.json into --out DIR, or ./dobsmc-out without it, and names the
+    folder on the last line (in "out" and "files" with --json).
+    """
+    from ..output.study_files import write_study
+    from ..run.study import run_study
+    from .commands import study_text
+
+    study_ = _load(path)
+
+    def command() -> tuple[int, str]:
+        result = write_study(run_study(study_, progress=not as_json and sys.stderr.isatty()), out)
+        return exit_code(result.certified), study_text(result, as_json=as_json)
+
+    _run(command, output_dir(out))
+
+
+@app.command()
+def derive(
+    path: Path = STUDY_ARG,
+    as_json: bool = JSON_OPT,
+    latex: bool = typer.Option(False, "--latex", help="Print LaTeX instead of text."),
+) -> None:
+    """Derive the symbolic closed-loop functions and equivalent controls."""
+    from .commands import derive_output
+
+    study_ = _load(path)
+    try:
+        text = derive_output(study_, latex=latex, as_json=as_json)
+    except DobsmcError as e:  # bad input only; any other exception is a bug
+        _fail(e)
+    typer.echo(text, nl=False)
+
+
+@app.command()
+def synth(path: Path = STUDY_ARG, as_json: bool = JSON_OPT) -> None:
+    """Synthesize the gains of every controller whose gains are not given."""
+    _load(path)
+    _not_built("synth")
+
+
+@app.command()
+def simulate(
+    path: Path = STUDY_ARG,
+    out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False),
+    as_json: bool = JSON_OPT,
+    csv: bool = typer.Option(False, "--csv", help="Write trajectories as CSV instead of NPZ."),
+) -> None:
+    """Simulate every controller under every disturbance; trajectories and metrics.
+
+    Writes trajectories.npz (or trajectories.csv and runs.json), metrics.csv
+    and metrics.json into --out DIR, or ./dobsmc-out without it, and names the
+    folder on the last line (in "out" and "files" with --json).
+    """
+    from .commands import run_simulate
+
+    _run(run_simulate, output_dir(out), study=_load(path), out=out, as_json=as_json, csv=csv,
+         progress=not as_json and sys.stderr.isatty())
+
+
+@app.command()
+def verify(
+    path: Path = STUDY_ARG,
+    as_json: bool = JSON_OPT,
+    out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False),
+    lyapunov: bool = typer.Option(False, "--lyapunov", help="Also search common quadratic Lyapunov functions."),
+) -> None:
+    """Certify every fully specified controller over the whole plant family.
+
+    Writes certificate.json into --out DIR, or ./dobsmc-out without it, and
+    names the folder on the last line (in "out" and "files" with --json).
+    """
+    from .commands import run_verify
+
+    _run(run_verify, output_dir(out), study=_load(path), as_json=as_json, out=out, lyapunov=lyapunov)
+
+
+def _read_certificate(path: Path) -> dict[str, Any]:
+    """The parsed certificate, or exit 2 with one line (unreadable, not bounded finite JSON, not an object)."""
+    from verify.certificate import CertificateUnreadable, load_certificate
+
+    try:
+        data = load_certificate(path)
+    except OSError as e:
+        _fail(f"cannot read {path}: {e.strerror or e}")
+    except CertificateUnreadable as e:
+        _fail(f"{path}: unreadable certificate: {str(e)[:300]}")
+    if not isinstance(data, dict):
+        _fail(f"{path}: a certificate must be a JSON object, got {type(data).__name__}")
+    return data
+
+
+@app.command()
+def check(
+    certificate: Path = typer.Argument(
+        ..., metavar="CERTIFICATE.json", help="Certificate file (JSON).", show_default=False
+    ),
+    as_json: bool = JSON_OPT,
+) -> None:
+    """Re-verify a certificate file from its own contents (0 valid, 1 invalid, 2 unreadable)."""
+    from .commands import run_check
+
+    document = _read_certificate(certificate)
+    code, text = run_check(certificate, as_json=as_json, document=document)
+    typer.echo(text)
+    raise typer.Exit(code)

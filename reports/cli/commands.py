@@ -1,0 +1,220 @@
+"""What each ``dobsmc`` command does after parsing: call the runner, write the output folder, return the text.
+
+Each ``run_*`` (and :func:`derive_output`, :func:`study_text`) returns the
+text to print — plain, or one JSON object with ``--json`` — and
+:mod:`reports.cli.app` prints it. Output folders (``--out DIR``, default
+``./dobsmc-out``) follow :mod:`reports.output`.
+
+Exit codes (:mod:`reports.cli.exit_codes`): ``verify`` 0 every controller
+certified, 1 some not; ``check`` 0 valid, 1 invalid; ``simulate`` 0; bad
+input raises :class:`~reports.study.errors.StudyError` (exit 2, nothing written).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from verify.certificate import check_certificate
+
+from ..output.folder import OutputFolder, output_dir
+from ..output.study_files import write_simulation, write_study_certificate
+from ..render import render_json, render_latex, render_text
+from ..result.study_result import StudyResult
+from ..result.verification_json import verification_report
+from ..run.derive import derive_sections
+from ..run.simulate import simulate_study
+from ..run.verify import verify_study
+from ..study.specs import Study
+from .exit_codes import EXIT_NOT_CERTIFIED, EXIT_OK
+from .text import summary_lines, verification_lines, worst_case_lines
+
+__all__ = ["derive_output", "run_simulate", "run_verify", "run_check", "study_text"]
+
+
+def derive_output(study: Study, *, latex: bool = False, as_json: bool = False) -> str:
+    """Render :func:`reports.run.derive.derive_sections` as text (default), LaTeX or JSON.
+
+    Parameters
+    ----------
+    study : reports.study.specs.Study
+    latex : bool
+        LaTeX (one ``align*`` per section) instead of text.
+    as_json : bool
+        One JSON object (each entry with ``text`` and ``latex``, exact
+        coefficients as strings, and ``timings_s``); wins over ``latex``.
+
+    Returns
+    -------
+    str
+    """
+    derivation = derive_sections(study)
+    title = f"dobsmc derive: {study.name}"
+    if as_json:
+        data = render_json(derivation.sections, title)
+        data["timings_s"] = dict(derivation.timings)
+        return json.dumps(data, indent=2) + "\n"
+    if latex:
+        return render_latex(derivation.sections, title)
+    return render_text(derivation.sections, title)
+
+
+def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: bool = False,
+                 progress: bool = False) -> tuple[int, str]:
+    """Simulate a study; write the outputs into ``out``; return ``(exit_code, text)``.
+
+    Parameters
+    ----------
+    study : reports.study.specs.Study
+        A validated study.
+    out : Path, optional
+        Output directory (created); default :data:`reports.output.folder.DEFAULT_OUT`
+        (``./dobsmc-out``). Files an earlier dobsmc run left there are
+        removed (:class:`reports.output.folder.OutputFolder`); nothing is written
+        when the study does not validate.
+    as_json : bool
+        Return one JSON object (metrics per run, worst case, settings, timing,
+        and ``out``/``files``: the folder and the paths written).
+    csv : bool
+        Write ``trajectories.csv`` (long format) and ``runs.json`` instead of
+        ``trajectories.npz``.
+    progress : bool
+        Show a progress bar while simulating.
+
+    Raises
+    ------
+    StudyError
+        A controller that cannot be simulated (gains missing, type ``tf``), a
+        disturbance edge off the sample grid, an unbuildable DOB.
+    OSError
+        If the folder cannot be written.
+    """
+    result = simulate_study(study, progress=progress)
+    runs, traj, table, agg = result.runs, result.trajectories, result.metrics, result.worst_case
+    sim = study.simulation
+    folder_path = output_dir(out)
+    with OutputFolder(folder_path, command="simulate", study=study.name) as folder:
+        written = write_simulation(folder, result, csv=csv)
+        names = folder.names
+    if as_json:
+        return EXIT_OK, json.dumps({**result.payload(), "out": str(folder_path), "files": written},
+                             indent=1, allow_nan=False)
+    lines = [f"{study.name}: {len(runs)} runs ({len(study.controllers)} controllers × "
+             f"{len(study.plant.family.vertices())} vertex plants × {max(1, len(study.disturbances))} disturbances), "
+             f"{sim.horizon:g} s at h = {sim.sample_time:g} s in {traj.wall_time:.2f} s",
+             "worst case over the vertex plants:", ""]
+    lines += worst_case_lines(agg)
+    lines += ["", f"wrote {folder_path}: " + ", ".join(names)]
+    return EXIT_OK, "\n".join(lines)
+
+
+def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool = False) -> tuple[int, str]:
+    """Run ``dobsmc verify`` on a loaded study.
+
+    Parameters
+    ----------
+    study : Study
+    as_json : bool
+        Print the JSON object instead of text.
+    out : Path or None
+        Directory for ``certificate.json`` (created if needed); None is
+        :data:`reports.output.folder.DEFAULT_OUT` (``./dobsmc-out``). Files an
+        earlier dobsmc run left there are removed
+        (:class:`reports.output.folder.OutputFolder`).
+    lyapunov : bool
+        Also search Lyapunov certificates.
+
+    Returns
+    -------
+    (int, str)
+        Exit code and the text to print on stdout.
+
+    Raises
+    ------
+    StudyError
+        Bad input (exit 2; nothing written).
+    OSError
+        If ``out`` cannot be written.
+    """
+    results = verify_study(study, lyapunov=lyapunov)
+    folder_path = output_dir(out)
+    with OutputFolder(folder_path, command="verify", study=study.name) as folder:
+        path = write_study_certificate(folder, study, results)
+    data = verification_report(study, results)
+    if as_json:
+        text = json.dumps({**data, "out": str(folder_path), "files": [str(path)]}, indent=2)
+    else:
+        text = "\n".join(verification_lines(study, results) + [f"wrote {folder_path}: {path.name}"])
+    code = EXIT_OK if all(r.certified for r in results) else EXIT_NOT_CERTIFIED
+    return code, text
+
+
+def run_check(path: Path, *, as_json: bool, document: dict | None = None) -> tuple[int, str]:
+    """Run ``dobsmc check`` on a certificate file.
+
+    Parameters
+    ----------
+    path : Path
+        The file (read with :func:`verify.certificate.load_certificate` unless
+        ``document`` is given).
+    as_json : bool
+        Print ``{"valid", "problems", "checked"}`` instead of text.
+    document : dict, optional
+        The file's parsed contents, when the caller has read it already.
+
+    Returns
+    -------
+    (int, str)
+        Exit code (0 valid, 1 invalid) and the text to print; every problem is
+        one line.
+
+    Raises
+    ------
+    OSError, ValueError
+        Unreadable file or not bounded, finite JSON
+        (:class:`verify.certificate.CertificateUnreadable`; the caller maps
+        them to exit 2).
+    """
+    result = check_certificate(path if document is None else document)
+    problems = [" ".join(p.split()) for p in result.problems]
+    if as_json:
+        text = json.dumps({"valid": result.valid, "problems": problems,
+                           "checked": list(result.checked)}, indent=2)
+    else:
+        head = "valid" if result.valid else "INVALID"
+        text = "\n".join([f"{path}: {head}", *(f"  {c}" for c in result.checked),
+                          *(f"  problem: {p}" for p in problems)])
+    return (EXIT_OK if result.valid else EXIT_NOT_CERTIFIED), text
+
+
+def study_text(result: StudyResult, *, as_json: bool = False) -> str:
+    """What ``dobsmc study`` prints for a written result.
+
+    Parameters
+    ----------
+    result : StudyResult
+        From :func:`reports.output.study_files.write_study` (with ``computed``).
+    as_json : bool
+        The ``results.json`` object instead of text.
+
+    Returns
+    -------
+    str
+    """
+    if as_json:
+        return json.dumps(result.to_json(), indent=1, allow_nan=False)
+    computed = result.computed
+    lines = summary_lines(result.study.to_json()) + ["", "robust stability over the whole family:"]
+    lines += ["  " + line for line in verification_lines(computed.study, computed.verification)]
+    sim = result.simulation
+    if sim is not None:
+        settings = sim.settings
+        lines += ["", f"simulation: {len(sim.runs)} runs, {settings['horizon']:g} s at "
+                      f"h = {settings['sample_time']:g} s in {sim.wall_time:.2f} s; "
+                      "worst case over the vertex plants:", ""]
+        lines += worst_case_lines(computed.simulation.worst_case)
+    for s in result.skipped:
+        lines.append(f"not simulated: {s.name} ({s.type}): {s.reason}")
+    lines += ["", "report.html, report.pdf: not rendered (HTML and PDF reports are not built yet)"]
+    lines.append(f"wrote {result.out}: " + ", ".join(Path(f).name for f in result.files))
+    return "\n".join(lines)

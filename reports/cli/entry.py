@@ -1,0 +1,120 @@
+"""``dobsmc``'s entry point: run the typer app, turn termination signals and usage errors into exit codes.
+
+SIGTERM, SIGINT (and SIGHUP) become an exception in the main thread
+(:class:`Interrupted`), so a run stopped by one removes its temporary files
+and leaves only complete files; it prints one line
+``error: interrupted by SIGTERM`` and exits with 128 + the signal number. A
+command-line usage error is one line with the command's ``--help`` hint, exit 2.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+from typing import NoReturn, Optional
+
+import typer
+
+from .app import app
+from .exit_codes import EXIT_BAD_INPUT
+
+__all__ = ["main", "Interrupted", "INTERRUPT_SIGNALS"]
+
+
+class Interrupted(BaseException):
+    """A termination signal, raised in the main thread so that ``finally`` blocks clean up.
+
+    A ``BaseException`` (like ``KeyboardInterrupt``), so that no
+    ``except Exception`` swallows it.
+
+    Parameters
+    ----------
+    signum : int
+        The signal number.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = int(signum)
+
+    @property
+    def name(self) -> str:
+        """The signal's name (``"SIGTERM"``)."""
+        try:
+            return signal.Signals(self.signum).name
+        except ValueError:  # not a member of signal.Signals
+            return f"signal {self.signum}"
+
+
+#: The signals turned into :class:`Interrupted` while the command line runs.
+#: click's ClickException, the base of every command-line usage error (unknown
+#: option, missing argument). typer re-exports only its subclass BadParameter;
+#: older typer versions raise click's own classes, newer ones a vendored copy.
+_CommandLineError: type[Exception] = next(
+    c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException"
+)
+
+
+def _usage_error(error: Exception) -> NoReturn:
+    """One line for a command-line usage error, with the command's ``--help`` hint; exit 2."""
+    message = " ".join(str(error.format_message()).split())
+    if message:  # empty for a bare ``dobsmc``: the help has been printed already
+        ctx = getattr(error, "ctx", None)
+        command = ctx.command_path if ctx is not None else "dobsmc"
+        typer.echo(f"error: {message} (see '{command} --help')", err=True)
+    sys.exit(getattr(error, "exit_code", EXIT_BAD_INPUT))
+
+
+INTERRUPT_SIGNALS = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGINT", "SIGHUP") if hasattr(signal, name))
+
+
+def _install_signal_handlers() -> dict:
+    """Raise :class:`Interrupted` on the first termination signal; ignore repeats during clean-up."""
+    state = {"raised": False}
+
+    def handler(signum, frame) -> None:
+        if state["raised"]:
+            return
+        state["raised"] = True
+        raise Interrupted(signum)
+
+    previous = {}
+    for signum in INTERRUPT_SIGNALS:
+        try:
+            previous[signum] = signal.signal(signum, handler)
+        except (ValueError, OSError):  # not the main thread, or not settable here
+            pass
+    return previous
+
+
+def main(argv: Optional[list[str]] = None) -> None:
+    """Entry point of the ``dobsmc`` console script.
+
+    A SIGTERM, SIGINT or SIGHUP stops the command: its temporary files are
+    removed (complete files stay), one line ``error: interrupted by SIGNAL``
+    goes to stderr, and the exit code is 128 + the signal number.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments without the program name; default ``sys.argv[1:]``.
+    """
+    previous = _install_signal_handlers()
+    try:
+        code = app(args=sys.argv[1:] if argv is None else argv, prog_name="dobsmc", standalone_mode=False)
+    except _CommandLineError as e:
+        _usage_error(e)
+    except Interrupted as e:
+        try:
+            typer.echo(f"error: interrupted by {e.name}", err=True)
+        except (OSError, ValueError):
+            pass
+        sys.exit(128 + e.signum)
+    finally:
+        for signum, old in previous.items():
+            if old is not None:
+                try:
+                    signal.signal(signum, old)
+                except (ValueError, OSError):
+                    pass
+    sys.exit(code if isinstance(code, int) else 0)

@@ -1,0 +1,172 @@
+"""The plain-text forms ``dobsmc`` prints: a study's summary, its verification, the simulation's worst cases.
+
+Each function renders data computed elsewhere (:func:`reports.study.summary.study_summary`,
+:func:`reports.run.verify.verify_study`, :func:`reports.run.simulate.simulate_study`) as lines of text.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+from design.metrics import Aggregate
+
+from ..result.verification_json import verification_notes
+from ..run.verify import ControllerVerification
+from ..study.specs import Study
+
+__all__ = ["summary_lines", "verification_lines", "TABLE_COLUMNS", "worst_case_lines"]
+
+
+def _interval_list(bounds: list[list[str]]) -> str:
+    return ", ".join(f"[{a}, {b}]" if a != b else a for a, b in bounds)
+
+
+def _params(params: Mapping[str, Any]) -> str:
+    shown = []
+    for k, v in params.items():
+        if v is None:
+            continue
+        if isinstance(v, list):
+            v = "[" + ", ".join(f"{x:g}" if isinstance(x, float) else str(x) for x in v) + "]"
+        elif isinstance(v, float):
+            v = f"{v:g}"
+        shown.append(f"{k}={v}")
+    return ", ".join(shown)
+
+
+def summary_lines(summary: Mapping[str, Any]) -> list[str]:
+    """Render :func:`reports.study.summary.study_summary`'s data as lines of text.
+
+    Parameters
+    ----------
+    summary : mapping
+        As returned by :func:`reports.study.summary.study_summary`.
+
+    Returns
+    -------
+    list of str
+    """
+    plant = summary["plant"]
+    lines = [
+        f"study: {summary['name']} ({summary['source']})",
+        f"plant ({plant['form']} form, order {plant['order']}, relative degree {plant['relative_degree']}), "
+        "descending powers of s:",
+        f"  num: {_interval_list(plant['num_bounds']['exact'])}",
+        f"  den: {_interval_list(plant['den_bounds']['exact'])}",
+        f"vertices: {summary['vertices']['reason']}",
+    ]
+    dob = summary["dob"]
+    if dob is None:
+        lines.append("dob: none")
+    elif dob["q_num"] is not None:
+        lines.append(f"dob: explicit Q, relative degree {dob['q_relative_degree']}")
+    else:
+        lines.append(
+            f"dob: Q of order {dob['q_order']}, tau {dob['q_tau']:g} s, relative degree "
+            f"{dob['q_relative_degree']}, {dob['q_coefficients']}"
+            + ("" if dob["pn_given"] else "; Pn = box centre")
+        )
+    lines.append(f"controllers ({len(summary['controllers'])}):")
+    for c in summary["controllers"]:
+        extras = [f"lpf_tau={c['lpf_tau']:g}"] if c["lpf_tau"] is not None else []
+        extras += [f"u_max={c['u_max']:g}"] if c["u_max"] is not None else []
+        missing = ", ".join(c["missing_gains"]) if c["missing_gains"] else "none"
+        given = ", ".join(x for x in [_params(c["params"]), *extras] if x)
+        lines.append(
+            f"  {c['name']} [{c['type']}{', with DOB' if c['dob'] else ''}]: {given or '-'}; "
+            f"to synthesize: {missing}"
+        )
+    lines.append(f"disturbances ({len(summary['disturbances'])}):")
+    for d in summary["disturbances"]:
+        lines.append(f"  {d['name']} [{d['type']}]: start={d['start']:g}, offset={d['offset']:g}, {_params(d['params'])}")
+    sim = summary["simulation"]
+    lines.append(
+        f"simulation: horizon {sim['horizon']:g} s, reference {sim['reference']:g}, "
+        f"sample time {sim['sample_time']:g} s, noise std {sim['noise_std']:g}, seed {sim['seed']}"
+    )
+    ver = summary["verification"]
+    lines.append(
+        f"verification: margin {ver['margin']:g}, {ver['samples']} samples (seed {ver['seed']}), "
+        f"lmi_margin {ver['lmi_margin']:g}"
+    )
+    return lines
+
+
+def _text(results: tuple[ControllerVerification, ...]) -> list[str]:
+    lines = []
+    for r in results:
+        c = r.certificate
+        if c is None:
+            lines.append(f"{r.spec.name} ({r.spec.type}): not certified — {r.reason}")
+            continue
+        lines.append(f"{r.spec.name} ({r.spec.type}): {c.verdict.value} — {c.reason}")
+        lines.append(f"  method: {c.method}")
+        if c.counterexample is not None:
+            cx = c.counterexample
+            lines.append(f"  counterexample: num={[float(x) for x in cx.num]}, den={[float(x) for x in cx.den]}, "
+                         f"root={cx.root:.6g}")
+            if c.vertices_alone_pass:
+                lines.append("  note: every vertex plant is stable — checking vertices alone would have passed")
+        if c.lyapunov is not None:
+            lyap = c.lyapunov
+            lines.append(f"  lyapunov: {lyap.reason}" if not lyap.applicable
+                         else f"  lyapunov: {lyap.verdict.value} — {lyap.reason}")
+        if c.reaching is not None:
+            rc = c.reaching
+            bound = "" if rc.reaching_time_bound is None else f", reaching time <= {float(rc.reaching_time_bound):.4g} s"
+            lines.append(f"  reaching: K = {float(rc.k_given):g}, needed {float(rc.k_needed):.6g} "
+                         f"(eta {float(rc.eta):g}, |d| <= {float(rc.d_max):g}){bound}; assumes the states stay in "
+                         f"|y^(i)| <= {[float(y) for y in rc.region.output_bounds]}")
+    return lines
+
+
+def verification_lines(study: Study, results: tuple[ControllerVerification, ...]) -> list[str]:
+    """The text ``dobsmc verify`` prints.
+
+    Parameters
+    ----------
+    study : Study
+    results : tuple of ControllerVerification
+
+    Returns
+    -------
+    list of str
+    """
+    return _text(results) + [f"note: {n}" for n in verification_notes(study)]
+
+
+#: Columns of the printed worst-case table: (metric, header, format).
+TABLE_COLUMNS = (
+    ("iae", "IAE", "{:.4g}"), ("ise", "ISE", "{:.4g}"), ("itae", "ITAE", "{:.4g}"),
+    ("overshoot", "OS%", "{:.3g}"), ("settling_time", "Ts[s]", "{:.3g}"),
+    ("steady_state_error", "|ess|", "{:.2g}"), ("peak_u", "max|u|", "{:.3g}"),
+    ("tv_u", "TV(u)", "{:.4g}"), ("peak_dev", "dev", "{:.3g}"), ("recovery_time", "Trec[s]", "{:.3g}"),
+    ("dob_rms", "DOB rms", "{:.2g}"),
+)
+
+
+def _fmt(fmt: str, v: float) -> str:
+    return "—" if v is None or (isinstance(v, float) and math.isnan(v)) else fmt.format(v)
+
+
+def worst_case_lines(agg: Aggregate) -> list[str]:
+    """The printed worst-case table: one row per controller and disturbance, :data:`TABLE_COLUMNS`.
+
+    Parameters
+    ----------
+    agg : design.metrics.Aggregate
+        The worst case over the vertex plants (:attr:`reports.run.simulate.StudySimulation.worst_case`).
+
+    Returns
+    -------
+    list of str
+    """
+    head = ["controller", "disturbance"] + [h for _, h, _ in TABLE_COLUMNS]
+    rows = []
+    for rec in agg.as_records():
+        rows.append([str(rec["controller"]), str(rec["disturbance"])] +
+                    [_fmt(f, rec[m]) for m, _, f in TABLE_COLUMNS])
+    widths = [max(len(h), *(len(r[j]) for r in rows)) if rows else len(h) for j, h in enumerate(head)]
+    line = lambda cells: "  ".join(c.rjust(w) if j > 1 else c.ljust(w) for j, (c, w) in enumerate(zip(cells, widths)))
+    return [line(head), line(["-" * w for w in widths])] + [line(r) for r in rows]

@@ -1,0 +1,142 @@
+"""The files of a study's results, written into an output folder.
+
+- :func:`write_simulation`: ``trajectories.npz`` (or ``trajectories.csv`` and
+  ``runs.json``: ``time`` and per run ``y, u, u_c, d, d_hat, s`` plus the run
+  labels), ``metrics.csv`` and ``metrics.json`` (per run and worst case);
+- :func:`write_study_certificate`: ``certificate.json``, one file with every
+  controller (re-checkable with ``dobsmc check``);
+- :func:`write_study`: all of a :class:`~reports.result.study_result.StudyResult`'s
+  files, ``results.json`` last (format ``dobsmc-results/1`` — the source of
+  truth for any report).
+
+Every file is written atomically into an open :class:`~reports.output.folder.OutputFolder`
+(:mod:`reports.output.folder`: the files of an earlier dobsmc run there are removed).
+"""
+
+from __future__ import annotations
+
+import csv as _csv
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+from verify.certificate import write_certificate_file
+
+from ..result.certificate_document import study_certificate_document
+from ..result.study_result import StudyResult
+from ..run.simulate import StudySimulation
+from ..run.verify import ControllerVerification
+from ..study.errors import StudyError
+from ..study.specs import Study
+from .folder import OutputFolder, output_dir
+
+__all__ = ["write_simulation", "write_study_certificate", "write_study"]
+
+
+def write_simulation(folder: OutputFolder, simulation: StudySimulation, *, csv: bool = False) -> list[str]:
+    """Write a study's trajectories and metrics atomically into an open output folder.
+
+    Parameters
+    ----------
+    folder : reports.output.folder.OutputFolder
+        Inside its ``with`` block.
+    simulation : reports.run.simulate.StudySimulation
+    csv : bool
+        Write ``trajectories.csv`` and ``runs.json`` instead of
+        ``trajectories.npz``.
+
+    Returns
+    -------
+    list of str
+        The paths written.
+    """
+    traj, table = simulation.trajectories, simulation.metrics
+    labels = traj.describe()
+    before = len(folder.names)
+    if csv:
+        def trajectories(fh) -> None:
+            w = _csv.writer(fh)
+            w.writerow(["run", "time", "y", "u", "u_c", "d", "d_hat", "s"])
+            for i in range(len(traj.runs)):
+                block = np.column_stack([np.full(traj.time.size, i), traj.time, traj.y[i], traj.u[i], traj.u_c[i],
+                                         traj.d[i], traj.d_hat[i], traj.s[i]])
+                for row in block:
+                    w.writerow([int(row[0])] + [repr(float(v)) for v in row[1:]])
+        folder.write_csv("trajectories.csv", trajectories)
+        folder.write_text("runs.json", json.dumps(labels, indent=1) + "\n")
+    else:
+        folder.save_npz("trajectories.npz", time=traj.time, y=traj.y, u=traj.u, u_c=traj.u_c, d=traj.d,
+                        d_hat=traj.d_hat, s=traj.s, labels=np.array(json.dumps(labels)))
+    records = table.as_records()
+
+    def metrics(fh) -> None:
+        w = _csv.DictWriter(fh, fieldnames=list(records[0]))
+        w.writeheader()
+        w.writerows(records)
+    folder.write_csv("metrics.csv", metrics)
+    folder.write_json("metrics.json", simulation.payload())
+    return [str(p) for p in folder.files[before:]]
+
+
+def write_study_certificate(folder: OutputFolder, study: Study, results: tuple[ControllerVerification, ...]) -> Path:
+    """Write ``certificate.json`` (one file, every controller) atomically into an open output folder.
+
+    Parameters
+    ----------
+    folder : reports.output.folder.OutputFolder
+        Inside its ``with`` block.
+    study : Study
+    results : tuple of ControllerVerification
+        From :func:`reports.run.verify.verify_study`.
+
+    Returns
+    -------
+    Path
+        The certificate's path.
+    """
+    document = study_certificate_document(study, results)
+    return folder.write_path("certificate.json", lambda tmp: write_certificate_file(tmp, document))
+
+
+def write_study(result: StudyResult, out: Path | None = None) -> StudyResult:
+    """Write a study's files into an output folder; return the result with ``out`` and ``files``.
+
+    Parameters
+    ----------
+    result : StudyResult
+        From :func:`reports.run.study.run_study` (its ``computed`` values are written).
+    out : Path or None
+        Output directory (created); None is
+        :data:`reports.output.folder.DEFAULT_OUT` (``./dobsmc-out``). Files an
+        earlier dobsmc run left there are removed, every file is written
+        atomically (:class:`reports.output.folder.OutputFolder`).
+
+    Returns
+    -------
+    StudyResult
+        ``result`` with ``out`` (the folder) and ``files`` (the paths,
+        ``results.json`` last), as written into ``results.json``.
+
+    Raises
+    ------
+    StudyError
+        Naming ``computed`` when ``result`` was read from JSON (it has no
+        certificates or trajectories to write); nothing is written.
+    OSError
+        If the folder cannot be written.
+    """
+    computed = result.computed
+    if computed is None:
+        raise StudyError("computed", "is None: a result read from results.json has no certificates or "
+                                     "trajectories to write; run the study")
+    result.to_text()  # a value JSON cannot hold fails here, before anything is written
+    folder_path = output_dir(out)
+    with OutputFolder(folder_path, command="study", study=computed.study.name) as folder:
+        if computed.simulation is not None:
+            write_simulation(folder, computed.simulation)
+        write_study_certificate(folder, computed.study, computed.verification)
+        final = dataclasses.replace(result, out=str(folder_path),
+                                    files=tuple(str(p) for p in folder.files) + (str(folder_path / "results.json"),))
+        folder.write_text("results.json", final.to_text())
+    return final

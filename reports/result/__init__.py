@@ -1,0 +1,14 @@
+"""The study result as a value and its JSON forms.
+
+- :mod:`~reports.result.study_result` — :class:`StudyResult`, ``results.json`` and its shipped JSON Schema;
+- :mod:`~reports.result.simulation_result` — the simulation's metrics and worst cases in it;
+- :mod:`~reports.result.json_values` — frozen JSON values and exact strings;
+- :mod:`~reports.result.verification_json` — ``verify --json`` and the controller rows of ``results.json``;
+- :mod:`~reports.result.certificate_document` — the ``certificate.json`` document of a study.
+
+The last two need verify and are imported on first use.
+"""
+
+from .study_result import RESULTS_FORMAT, RESULTS_SCHEMA, StudyResult, results_schema
+
+__all__ = ["RESULTS_FORMAT", "RESULTS_SCHEMA", "StudyResult", "results_schema"]

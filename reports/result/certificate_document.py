@@ -1,0 +1,33 @@
+"""The ``certificate.json`` document of a study's verification (what ``verify`` and ``study`` write)."""
+
+from __future__ import annotations
+
+from verify.certificate import certificate_document, certificate_entry, not_verified_entry
+
+from ..run.verify import ControllerVerification
+from ..study.specs import Study
+
+__all__ = ["study_certificate_document"]
+
+
+def study_certificate_document(study: Study, results: tuple[ControllerVerification, ...]) -> dict:
+    """The ``certificate.json`` document of a study's verification (what ``verify`` writes).
+
+    Parameters
+    ----------
+    study : Study
+    results : tuple of ControllerVerification
+        From :func:`verify_study`.
+
+    Returns
+    -------
+    dict
+        :func:`verify.certificate.certificate_document` of every controller.
+    """
+    entries = []
+    for r in results:
+        if r.certificate is None:
+            entries.append(not_verified_entry(r.spec.name, r.spec.type, r.reason))
+        else:
+            entries.append(certificate_entry(r.certificate, kind=r.spec.type))
+    return certificate_document(entries, study=study.name)

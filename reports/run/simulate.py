@@ -1,0 +1,166 @@
+"""The simulate runner: every controller of a study on every vertex plant under every disturbance.
+
+:func:`study_runs` turns a study's design values (:func:`reports.study.builder.build_study`) into the batch of
+:class:`design.simulate.Run` (Kharitonov vertex plants × controllers as
+configured — each with its own LPF and DOB setting — × disturbances; one run
+without disturbance if the study lists none); :func:`simulate_study`
+simulates it and computes the metrics and their worst case over the plant
+members, as a frozen :class:`StudySimulation`; nothing is printed or
+written (the files are written by :mod:`reports.output.study_files`, the
+table printed by :mod:`reports.cli`). Measurement noise
+(``simulation.noise_std``) is the same seeded band-limited signal in every run
+(common random numbers), band-limited to 100 Hz or a quarter of the sample
+rate, whichever is lower.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from design.controller_values import MSMC, PID, PIDSMC, SMC
+from design.disturbances import BandLimitedNoise
+from design.errors import DesignError
+from design.metrics import Aggregate, MetricsTable, compute_metrics, worst_case
+from design.simulate import Run, Trajectories, simulate
+
+from ..study.builder import BuiltController, StudyValues, build_study
+from ..study.errors import StudyError
+
+__all__ = ["SIMULATED", "study_runs", "StudySimulation", "simulate_study"]
+
+#: The controller values the batch simulator runs.
+SIMULATED = (PID, SMC, MSMC, PIDSMC)
+
+
+def _simulated(c: BuiltController) -> None:
+    """Refuse a controller the simulator cannot run: a free gain, or a type it does not simulate."""
+    free = c.value.free_gains()
+    if free:
+        raise StudyError(
+            f"{c.path}.{free[0]}",
+            "is not given; simulation needs every gain (run `dobsmc synth` first or give it in the study)",
+        )
+    if not isinstance(c.value, SIMULATED):
+        raise StudyError(
+            f"{c.path}.type",
+            f"{c.type!r} cannot be simulated yet; the simulator runs pid, smc, msmc and pidsmc",
+        )
+
+
+def study_runs(values: StudyValues) -> list[Run]:
+    """The batch of runs of a study's design values (see the module docstring).
+
+    Parameters
+    ----------
+    values : reports.study.builder.StudyValues
+        From :func:`reports.study.builder.build_study`.
+
+    Returns
+    -------
+    list of design.simulate.Run
+    """
+    family = values.plant
+    nominal = family.nominal()
+    sim = values.simulation
+    noise = None
+    if sim.noise_std > 0:
+        noise = BandLimitedNoise(sim.noise_std, min(100.0, 0.25 / sim.sample_time), sim.seed)
+    disturbances = list(values.disturbances) or [("none", None)]
+    runs = []
+    for c in values.controllers:
+        _simulated(c)
+        strategy = c.strategy(values.dob)
+        for vertex in family.vertices():
+            for dname, dist in disturbances:
+                runs.append(Run(vertex.tf, strategy, dist, sim.reference, noise, nominal, labels=(
+                    ("controller", c.name), ("type", c.type), ("lpf", c.lpf is not None),
+                    ("dob", c.dob), ("disturbance", dname), ("plant", vertex.label))))
+    return runs
+
+
+def _clean(v):
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def _payload(traj, table, agg) -> dict:
+    return {
+        "runs": [{k: _clean(v) for k, v in r.items()} for r in table.as_records()],
+        "worst_case": [{k: _clean(v) for k, v in r.items()} for r in agg.as_records()],
+        "settings": {**table.settings, "sample_time": traj.sample_time, "horizon": traj.horizon},
+        "timing": {"wall_time": traj.wall_time, "step_time": traj.step_time, "runs": len(traj.runs)},
+    }
+
+
+
+@dataclass(frozen=True, slots=True)
+class StudySimulation:
+    """The simulation of a study: its runs, trajectories, metrics and their worst case.
+
+    Attributes
+    ----------
+    runs : tuple of design.simulate.Run
+    trajectories : design.simulate.Trajectories
+    metrics : design.metrics.MetricsTable
+    worst_case : design.metrics.Aggregate
+        Worst case over the vertex plants, by controller and disturbance.
+    """
+
+    runs: tuple[Run, ...]
+    trajectories: Trajectories
+    metrics: MetricsTable
+    worst_case: Aggregate
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "runs", tuple(self.runs))
+        for name, kind in (("trajectories", Trajectories), ("metrics", MetricsTable), ("worst_case", Aggregate)):
+            if not isinstance(getattr(self, name), kind):
+                raise TypeError(f"StudySimulation.{name}: must be a {kind.__module__}.{kind.__name__}, "
+                                f"got {type(getattr(self, name)).__name__}")
+
+    def payload(self) -> dict:
+        """JSON-ready metrics per run, worst case, settings and timing (``metrics.json``).
+
+        Returns
+        -------
+        dict
+            ``{"runs", "worst_case", "settings", "timing"}``; a metric that
+            is not finite is None. :class:`reports.result.simulation_result.SimulationResult`
+            reads it.
+        """
+        return _payload(self.trajectories, self.metrics, self.worst_case)
+
+
+def simulate_study(study, *, values: StudyValues | None = None, progress: bool = False) -> StudySimulation:
+    """Simulate every run of a study and compute its metrics; writes nothing.
+
+    Parameters
+    ----------
+    study : reports.study.specs.Study
+    values : reports.study.builder.StudyValues, optional
+        The study's design values, when the caller has built them
+        (:func:`reports.study.builder.build_study`); built here otherwise.
+    progress : bool
+        Show a progress bar while simulating.
+
+    Returns
+    -------
+    StudySimulation
+
+    Raises
+    ------
+    StudyError
+        A controller that cannot be simulated, a disturbance edge off the
+        sample grid, an unbuildable DOB.
+    """
+    runs = study_runs(build_study(study) if values is None else values)
+    sim = study.simulation
+    try:
+        traj = simulate(runs, horizon=sim.horizon, sample_time=sim.sample_time, progress=progress,
+                        memory_budget=sim.memory_budget)
+    except DesignError as e:  # the engine names its argument ``runs``; the study's key is ``run``
+        raise (e.rebase("runs", "run") if e.field else e.at("simulation")) from e
+    table = compute_metrics(traj)
+    return StudySimulation(tuple(runs), traj, table, worst_case(table, by=("controller", "disturbance")))

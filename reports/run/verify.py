@@ -1,0 +1,312 @@
+"""The verify runner: robust-stability certificates of every controller of a study.
+
+:func:`verify_study` is the runner: a study in, frozen results out, nothing
+printed or written. Their JSON forms are in :mod:`reports.result.verification_json`
+and :mod:`reports.result.certificate_document`, ``certificate.json`` is written
+by :mod:`reports.output.study_files`, the command glue and text are in
+:mod:`reports.cli`.
+
+``dobsmc verify STUDY.toml [--json] [--out DIR] [--lyapunov]``
+
+1. *Validation first*: every controller's linear loop is built — exact
+   controller, DOB (buildability), closed-loop degree invariance — before
+   anything is certified; any error is bad input (exit 2, one line naming the
+   key, no certificate written).
+2. Each fully specified controller is certified (:func:`verify.certify.certify`)
+   with the study's ``[verification]`` tolerances. A controller with gains
+   left out is reported as not certified, reason ``"gains not given"``. The
+   plain SMC (``sign`` switching) has no linear loop: it is certified by its
+   reaching condition when the controller declares its operating region
+   (``eta``, ``output_bounds``, ``d_max``; :func:`reaching_spec`), and
+   is not certified, with the reason, otherwise. Sliding-mode laws with a
+   boundary layer get the linear loop inside the layer and, with a declared
+   region, the reaching condition outside it.
+3. One file ``DIR/certificate.json`` holds the certificates of all
+   controllers (:mod:`verify.certificate`), in ``--out DIR`` or, without it,
+   ``./dobsmc-out`` (:mod:`reports.output`: atomic, and the files of an
+   earlier dobsmc run in that folder are removed).
+4. ``--lyapunov`` also searches a common quadratic Lyapunov function per
+   controller (``lmi_margin`` of ``[verification]``; about a second each);
+   it is supplementary — the verdict comes from the exact segment decision,
+   which is necessary and sufficient — and its rational ``P`` is recorded and
+   re-checked by ``dobsmc check``.
+
+The linear certificate is of the loop without actuator saturation (``u_max``
+and anti-windup are noted in ``assumptions``), with M-SMC's smooth switching
+linearized at ``S = 0``. The reaching condition is of the controller as
+declared: ``u_max`` is proved harmless (never reached, or itself enough) or
+the claim is refused, ``lpf_tau`` is refused (:mod:`verify.reaching`).
+
+Exit codes: 0 every controller certified, 1 some not, 2 bad input.
+``dobsmc check CERTIFICATE.json``: 0 valid, 1 invalid, 2 unreadable.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from design.controller_values import MSMC, PIDSMC, SMC, Controller
+from design.plant import IntervalPlant
+from verify.certify import Certificate, ReachingSpec, certify
+from verify.closed_loop import closed_loop
+from verify.errors import DobsmcError, VerifyError
+from verify.linear_controller import LinearController, linear_controller
+from verify.observer import disturbance_observer_of
+from verify.verdict import NotApplicable, Verdict
+
+from ..study.builder import BuiltController, StudyValues, build_controllers, build_dob
+from ..study.specs import ControllerSpec, Study
+
+__all__ = ["ControllerVerification", "reaching_spec", "verdict_scope", "verify_study"]
+
+
+@dataclass(frozen=True, slots=True)
+class ControllerVerification:
+    """The verification of one controller of a study.
+
+    Parameters
+    ----------
+    spec : ControllerSpec
+        The controller's table.
+    controller : reports.study.builder.BuiltController
+        The controller's design value (what was certified).
+    certificate : Certificate or None
+        None when the controller was not verified (see ``reason``).
+    reason : str
+        Why it was not verified; required (non-empty) without a certificate,
+        empty with one (the certificate carries its own reason).
+    """
+
+    spec: ControllerSpec
+    controller: BuiltController
+    certificate: Certificate | None
+    reason: str = ""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.controller, BuiltController):
+            raise TypeError("ControllerVerification.controller: must be a reports.study.builder.BuiltController, "
+                            f"got {type(self.controller).__name__}")
+        if self.certificate is not None and not isinstance(self.certificate, Certificate):
+            raise TypeError("ControllerVerification.certificate: must be a verify.certify.Certificate or None, "
+                            f"got {type(self.certificate).__name__}")
+        if (self.certificate is None) == (not self.reason):
+            raise ValueError("ControllerVerification: give a certificate, or the reason there is none — not both")
+
+    @classmethod
+    def not_verified(cls, spec: ControllerSpec, controller: BuiltController,
+                     why: NotApplicable) -> "ControllerVerification":
+        """A controller that was not verified, and why.
+
+        Parameters
+        ----------
+        spec : ControllerSpec
+        controller : reports.study.builder.BuiltController
+        why : NotApplicable
+
+        Returns
+        -------
+        ControllerVerification
+        """
+        return cls(spec, controller, None, why.reason)
+
+    @property
+    def verdict(self) -> Verdict:
+        """The certificate's verdict; ``NOT_CERTIFIED`` without a certificate."""
+        return Verdict.NOT_CERTIFIED if self.certificate is None else self.certificate.verdict
+
+    @property
+    def certified(self) -> bool:
+        """True iff a certificate with verdict ``CERTIFIED`` exists."""
+        return self.verdict.is_certified
+
+    @property
+    def why(self) -> str:
+        """The reason of the verdict: the certificate's, or why there is none."""
+        return self.reason if self.certificate is None else self.certificate.reason
+
+
+
+def _at(error: DobsmcError, index: int) -> DobsmcError:
+    """Locate an error of controller ``index``'s loop: verify's kernels name their ``controller`` argument."""
+    return (error if error.field else error.at("controller")).rebase("controller", f"controller[{index}]")
+
+
+_REGION_KEYS = ("eta", "output_bounds")
+
+
+def reaching_spec(controller: BuiltController, plant: IntervalPlant, dob: bool
+                  ) -> ReachingSpec | NotApplicable | None:
+    """The reaching-condition inputs of a sliding-mode controller value, or why there are none.
+
+    A reaching condition is checked when the controller declares its
+    operating region (:class:`design.controller_values.ReachingRegion`:
+    ``eta`` and ``output_bounds``, and ``error_bound`` for the PID surface),
+    with ``d_max`` (default 0) the bound of ``|d|``. The controller's
+    ``u_max`` and low-pass filter go into the spec (the certificate is of the
+    controller as declared: saturation proved harmless or the claim refused;
+    a low-pass filter refused). A numerator that is not a constant, or whose
+    high-frequency gain changes sign over the box, gives the reason instead.
+
+    Parameters
+    ----------
+    controller : reports.study.builder.BuiltController
+        With every gain fixed.
+    plant : IntervalPlant
+    dob : bool
+        True if the controller runs inside the DOB loop.
+
+    Returns
+    -------
+    ReachingSpec, NotApplicable or None
+        The spec to certify; :class:`verify.verdict.NotApplicable` with the
+        reason when a region is declared but cannot be used; None when no
+        region is declared (or the type has no reaching condition). Never a
+        bare string.
+    """
+    value = controller.value
+    if not isinstance(value, (SMC, MSMC, PIDSMC)) or value.region is None:
+        return None
+    if dob:
+        return NotApplicable("the reaching condition covers the sliding-mode law acting on the plant alone; inside the "
+                "DOB loop the plant input also carries the estimate d̂, whose bound is not declared "
+                "(set dob = false on this controller to certify the reaching condition)")
+    if isinstance(value, MSMC):
+        return NotApplicable("the reaching condition is decided for sign and sat switching; M-SMC's smooth switching "
+                "never reaches ±1, so its reaching rate needs a declared reach level the schema does not have")
+    if plant.num.degree != 0:
+        return NotApplicable(f"the reaching condition is derived for a constant numerator (relative degree = order); this "
+                f"plant's numerator has degree {plant.num.degree}")
+    b_lo, b_hi = plant.num.lower[0], plant.num.upper[0]
+    a_lo = plant.den.lower[0]
+    if b_lo <= 0 <= b_hi or (b_lo > 0) != (a_lo > 0):
+        return NotApplicable(f"the high-frequency gain b/a_n (b in [{float(b_lo):g}, {float(b_hi):g}]) "
+                             + ("changes sign over the box" if b_lo <= 0 <= b_hi else "is negative over the box")
+                             + "; the reaching condition needs one known control direction b/a_n > 0")
+    if isinstance(value, SMC):
+        surface, integral = (1, *value.c), 0
+        switching, layer, gain = "sign", None, value.k
+    else:
+        if plant.relative_degree != 2:
+            return NotApplicable(f"the PID-surface reaching condition is derived for relative degree 2; the plant has "
+                    f"{plant.relative_degree}")
+        surface, integral = (value.lambda3, value.lambda1), value.lambda2
+        switching, layer, gain = "sat", value.phi, value.k_sw
+    region = value.region
+    return ReachingSpec(surface, integral, gain, value.d_max or 0, region.eta, region.output_bounds,
+                        error_bound=region.error_bound, switching=switching, boundary_layer=layer,
+                        initial_surface=region.initial_surface, u_max=value.u_max,
+                        lpf_tau=None if controller.lpf is None else controller.lpf.tau)
+
+
+def _linear(controller: BuiltController, plant: IntervalPlant) -> LinearController | NotApplicable | None:
+    """The controller's linear loop, None for plain SMC (no linear loop), or why there is none."""
+    value = controller.value
+    if isinstance(value, SMC):
+        return None
+    try:
+        return linear_controller(value, plant, lpf=controller.lpf)
+    except VerifyError as e:
+        if isinstance(value, (MSMC, PIDSMC)) and e.field.startswith("plant."):
+            return NotApplicable(f"not supported for this plant: {e}")
+        raise
+
+
+
+def verdict_scope(controller: Controller, cert: Certificate) -> str:
+    """What a linear-loop verdict covers for a nonlinear law ("global" for linear controllers).
+
+    Parameters
+    ----------
+    controller : design.controller_values.Controller
+        The controller value that was certified.
+    cert : Certificate
+        Its certificate.
+
+    Returns
+    -------
+    str
+        ``"global"``, or the local scope of M-SMC's linearization or of
+        PID-SMC's boundary layer.
+    """
+    if cert.loop is None or not isinstance(controller, (MSMC, PIDSMC)):
+        return "global"
+    if isinstance(controller, MSMC):
+        return ("local: the smooth switching is linearized at S = 0, so this proves local exponential "
+                "stability of the equilibrium for every plant of the box")
+    if cert.reaching is not None and cert.reaching.verdict.is_certified:
+        return ("inside the boundary layer |S| <= phi the loop is linear and certified; outside it the "
+                "reaching condition holds over the declared region")
+    return ("local: the loop is linear, and certified, inside the boundary layer |S| <= phi; reaching the "
+            "layer is not proven (declare eta and output_bounds for the reaching condition)")
+
+
+def verify_study(study: Study, *, values: StudyValues | None = None,
+                 lyapunov: bool = False) -> tuple[ControllerVerification, ...]:
+    """Certify every fully specified controller of a study.
+
+    Parameters
+    ----------
+    study : Study
+    values : reports.study.builder.StudyValues, optional
+        The study's design values, when the caller has built them
+        (:func:`reports.study.builder.build_study`); its DOB and controllers are
+        built here otherwise. The verifier reads them as data and recomputes
+        every polynomial itself.
+    lyapunov : bool
+        Also search a common quadratic Lyapunov function (``lmi_margin`` of
+        the study; supplementary to the exact segment decision).
+
+    Returns
+    -------
+    tuple of ControllerVerification
+
+    Raises
+    ------
+    StudyError
+        For a loop that cannot be built or is not degree invariant, naming
+        ``controller[i]`` or ``dob`` — raised before anything is certified.
+    """
+    plant = study.plant.family
+    controllers = build_controllers(study) if values is None else values.controllers
+    dob_value = build_dob(study) if values is None else values.dob
+    try:
+        dob = None if dob_value is None else disturbance_observer_of(dob_value)
+    except DobsmcError as e:
+        if e.field:
+            raise
+        raise e.at("dob") from e
+    v = study.verification
+    planned: list[tuple[ControllerSpec, BuiltController, LinearController | NotApplicable | None,
+                        ReachingSpec | NotApplicable | None]] = []
+    for i, (spec, built) in enumerate(zip(study.controllers, controllers)):
+        if built.value.free_gains():
+            planned.append((spec, built, NotApplicable("gains not given"), None))
+            continue
+        try:
+            linear = _linear(built, plant)
+            if isinstance(linear, LinearController):
+                closed_loop(plant, linear, dob=dob if built.dob else None)
+            reaching = reaching_spec(built, plant, dob is not None and built.dob)
+        except DobsmcError as e:
+            raise _at(e, i) from e
+        if linear is None and not isinstance(reaching, ReachingSpec):
+            in_dob = dob is not None and spec.dob
+            linear = reaching or NotApplicable(
+                "sign switching (plain SMC) is not a linear loop; its reaching condition needs a declared "
+                "operating region (eta and output_bounds)" + (" and does not cover the DOB loop" if in_dob else ""))
+        planned.append((spec, built, linear, reaching))
+    out = []
+    for spec, built, linear, reaching in planned:
+        if isinstance(linear, NotApplicable):
+            out.append(ControllerVerification.not_verified(spec, built, linear))
+            continue
+        cert = certify(plant, linear, dob=dob if spec.dob else None, margin=v.margin, samples=v.samples,
+                       seed=v.seed, lmi_margin=v.lmi_margin if lyapunov else None,
+                       reaching=reaching if isinstance(reaching, ReachingSpec) else None, name=spec.name)
+        scope = verdict_scope(built.value, cert)
+        if scope != "global" and cert.certified:
+            cert = replace(cert, reason=f"{cert.reason} — {scope}")
+        if isinstance(reaching, NotApplicable) and cert.certified:
+            cert = replace(cert, reason=f"{cert.reason}; reaching condition not checked: {reaching.reason}")
+        out.append(ControllerVerification(spec, built, cert))
+    return tuple(out)
