@@ -21,7 +21,7 @@ from design.simulate import memory_estimate
 
 from . import schema
 from .errors import StudyError, show
-from .fields import Context, parse_table, text
+from .fields import Context, Field, parse_table, text
 from .plant_spec import parse_dob, parse_plant
 from .specs import ControllerSpec, DisturbanceSpec, SimulationSpec, Study, VerificationSpec
 
@@ -29,19 +29,27 @@ __all__ = ["load_study", "loads_study", "parse_study", "check_memory"]
 
 TOP_LEVEL = ("name", "plant", "dob", "controller", "disturbance", "simulation", "verification")
 
+
+def _typed_tables(tables: list, label: str, common: Mapping[str, Field],
+                  types: Mapping[str, object]) -> list[tuple[str, str, dict]]:
+    """``(path, type, table)`` of each table of an array ``[[label]]``: a table with a valid ``type`` key."""
+    out = []
+    for i, table in enumerate(tables):
+        path = f"{label}[{i}]"
+        if not isinstance(table, dict):
+            raise StudyError(path, f"must be a table, got {show(table)}")
+        if "type" not in table:
+            raise StudyError(f"{path}.type", f"is required; one of {', '.join(types)}")
+        out.append((path, common["type"].check(table["type"], f"{path}.type"), table))
+    return out
+
 def _parse_controllers(tables: object, context: Context) -> tuple[ControllerSpec, ...]:
     if tables is None:
         raise StudyError("controller", "at least one [[controller]] table is required")
     if not isinstance(tables, list) or not tables:
         raise StudyError("controller", f"must be a non-empty array of tables [[controller]], got {show(tables)}")
     parsed = []
-    for i, table in enumerate(tables):
-        path = f"controller[{i}]"
-        if not isinstance(table, dict):
-            raise StudyError(path, f"must be a table, got {show(table)}")
-        if "type" not in table:
-            raise StudyError(f"{path}.type", f"is required; one of {', '.join(schema.CONTROLLER_TYPES)}")
-        kind = schema.CONTROLLER_COMMON["type"].check(table["type"], f"{path}.type")
+    for path, kind, table in _typed_tables(tables, "controller", schema.CONTROLLER_COMMON, schema.CONTROLLER_TYPES):
         spec = schema.CONTROLLER_TYPES[kind]
         fields = {**schema.CONTROLLER_COMMON, **spec.fields}
         values = parse_table(table, fields, path)
@@ -102,13 +110,7 @@ def _parse_disturbances(tables: object) -> tuple[DisturbanceSpec, ...]:
     if not isinstance(tables, list):
         raise StudyError("disturbance", f"must be an array of tables [[disturbance]], got {show(tables)}")
     parsed = []
-    for i, table in enumerate(tables):
-        path = f"disturbance[{i}]"
-        if not isinstance(table, dict):
-            raise StudyError(path, f"must be a table, got {show(table)}")
-        if "type" not in table:
-            raise StudyError(f"{path}.type", f"is required; one of {', '.join(schema.DISTURBANCE_TYPES)}")
-        kind = schema.DISTURBANCE_COMMON["type"].check(table["type"], f"{path}.type")
+    for path, kind, table in _typed_tables(tables, "disturbance", schema.DISTURBANCE_COMMON, schema.DISTURBANCE_TYPES):
         spec = schema.DISTURBANCE_TYPES[kind]
         values = parse_table(table, {**schema.DISTURBANCE_COMMON, **spec.fields}, path)
         params = {k: values[k] for k in spec.fields}
