@@ -5,7 +5,10 @@ invalid TOML, an invalid study — prints one line ``error: <message>`` on
 stderr and exits with code 2, never a traceback.
 
 Commands (see DESIGN.md): ``study``, ``derive``, ``synth``, ``simulate``,
-``verify``, ``check``. ``synth`` validates its input and then reports that it
+``verify``, ``check``; ``dobsmc --version`` prints the installed version.
+``study`` without an argument runs the shipped third-order study, ``study
+NAME`` a shipped study by name, ``study --list`` names them
+(:mod:`reports.study.shipped`). ``synth`` validates its input and then reports that it
 is not built yet (exit 2).
 
 Output folders (:mod:`reports.output`): ``study``, ``simulate`` and
@@ -40,6 +43,25 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
 )
+
+def _version(value: bool) -> None:
+    if value:
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            typer.echo(f"dobsmc {version('dobsmc')}")
+        except PackageNotFoundError:  # the source tree, not installed
+            typer.echo("dobsmc (not installed)")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _main(
+    show_version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                      help="Print the installed version and exit."),
+) -> None:
+    """Design and certify DOB, PID and sliding-mode controllers for interval plants."""
+
 
 STUDY_ARG = typer.Argument(..., metavar="STUDY.toml", help="Study file (TOML).", show_default=False)
 JSON_OPT = typer.Option(False, "--json", help="Print one JSON object instead of text.")
@@ -81,24 +103,45 @@ def _not_built(command: str) -> NoReturn:
 
 @app.command()
 def study(
-    path: Path = STUDY_ARG,
+    name_or_path: Optional[str] = typer.Argument(
+        None, metavar="[STUDY.toml | NAME]", show_default=False,
+        help="Study file (TOML), or the name of a shipped study (see --list); default the paper's "
+             "third-order study (paper-third-order)."),
     out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False),
     as_json: bool = JSON_OPT,
+    list_: bool = typer.Option(False, "--list", help="Name the shipped studies and exit."),
+    lyapunov: bool = typer.Option(False, "--lyapunov", help="Also search common quadratic Lyapunov functions."),
+    full_trajectories: bool = typer.Option(
+        False, "--full-trajectories",
+        help="Keep every sample of every signal in float64 (default: float32 at plot resolution)."),
 ) -> None:
     """Run the whole flow: summary, certificates and simulation of every controller.
 
-    Writes results.json, certificate.json, trajectories.npz, metrics.csv and
-    metrics.json into --out DIR, or ./dobsmc-out without it, and names the
-    folder on the last line (in "out" and "files" with --json).
+    Without an argument, runs the shipped third-order study of the paper;
+    NAME runs a shipped study (--list names them). Writes results.json,
+    certificate.json, trajectories.npz, metrics.csv and metrics.json into
+    --out DIR, or ./dobsmc-out without it, and names the folder on the last
+    line (in "out" and "files" with --json).
     """
     from ..output.study_files import write_study
     from ..run.study import run_study
-    from .commands import study_text
+    from ..study.shipped import resolve_study
+    from .commands import shipped_text, study_text
 
+    if list_:
+        if name_or_path is not None:
+            _fail("--list takes no study argument")
+        typer.echo(shipped_text(as_json=as_json))
+        raise typer.Exit(0)
+    try:
+        path = resolve_study(name_or_path)
+    except DobsmcError as e:
+        _fail(e)
     study_ = _load(path)
 
     def command() -> tuple[int, str]:
-        result = write_study(run_study(study_, progress=not as_json and sys.stderr.isatty()), out)
+        result = write_study(run_study(study_, progress=not as_json and sys.stderr.isatty(), lyapunov=lyapunov),
+                             out, full_trajectories=full_trajectories)
         return exit_code(result.certified), study_text(result, as_json=as_json)
 
     _run(command, output_dir(out))
@@ -134,6 +177,9 @@ def simulate(
     out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False),
     as_json: bool = JSON_OPT,
     csv: bool = typer.Option(False, "--csv", help="Write trajectories as CSV instead of NPZ."),
+    full_trajectories: bool = typer.Option(
+        False, "--full-trajectories",
+        help="Keep every sample of every signal in float64 (default: float32 at plot resolution)."),
 ) -> None:
     """Simulate every controller under every disturbance; trajectories and metrics.
 
@@ -144,7 +190,7 @@ def simulate(
     from .commands import run_simulate
 
     _run(run_simulate, output_dir(out), study=_load(path), out=out, as_json=as_json, csv=csv,
-         progress=not as_json and sys.stderr.isatty())
+         progress=not as_json and sys.stderr.isatty(), full_trajectories=full_trajectories)
 
 
 @app.command()

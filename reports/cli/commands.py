@@ -29,7 +29,7 @@ from ..study.specs import Study
 from .exit_codes import EXIT_NOT_CERTIFIED, EXIT_OK
 from .text import summary_lines, verification_lines, worst_case_lines
 
-__all__ = ["derive_output", "run_simulate", "run_verify", "run_check", "study_text"]
+__all__ = ["derive_output", "run_simulate", "run_verify", "run_check", "study_text", "shipped_text"]
 
 
 def derive_output(study: Study, *, latex: bool = False, as_json: bool = False) -> str:
@@ -60,7 +60,7 @@ def derive_output(study: Study, *, latex: bool = False, as_json: bool = False) -
 
 
 def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: bool = False,
-                 progress: bool = False) -> tuple[int, str]:
+                 progress: bool = False, full_trajectories: bool = False) -> tuple[int, str]:
     """Simulate a study; write the outputs into ``out``; return ``(exit_code, text)``.
 
     Parameters
@@ -80,6 +80,13 @@ def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: 
         ``trajectories.npz``.
     progress : bool
         Show a progress bar while simulating.
+    full_trajectories : bool
+        Keep every sample in float64 (default float32 at plot resolution).
+
+    Returns
+    -------
+    (int, str)
+        Exit code and the text to print.
 
     Raises
     ------
@@ -94,7 +101,7 @@ def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: 
     sim = study.simulation
     folder_path = output_dir(out)
     with OutputFolder(folder_path, command="simulate", study=study.name) as folder:
-        written = write_simulation(folder, result, csv=csv)
+        written = write_simulation(folder, result, csv=csv, full_trajectories=full_trajectories)
         names = folder.names
     if as_json:
         return EXIT_OK, json.dumps({**result.payload(), "out": str(folder_path), "files": written},
@@ -218,3 +225,27 @@ def study_text(result: StudyResult, *, as_json: bool = False) -> str:
     lines += ["", "report.html, report.pdf: not rendered (HTML and PDF reports are not built yet)"]
     lines.append(f"wrote {result.out}: " + ", ".join(Path(f).name for f in result.files))
     return "\n".join(lines)
+
+
+def shipped_text(*, as_json: bool = False) -> str:
+    """What ``dobsmc study --list`` prints: each shipped study's name and description.
+
+    Parameters
+    ----------
+    as_json : bool
+        ``{"studies": [{"name", "description"}], "default"}`` instead of text.
+
+    Returns
+    -------
+    str
+    """
+    from ..study.shipped import DEFAULT_STUDY, shipped_studies
+
+    studies = shipped_studies()
+    if as_json:
+        return json.dumps({"studies": [{"name": s.name, "description": s.description} for s in studies],
+                           "default": DEFAULT_STUDY}, indent=1)
+    width = max(len(s.name) for s in studies)
+    lines = [f"{s.name.ljust(width)}  {s.description}" + ("  (default)" if s.name == DEFAULT_STUDY else "")
+             for s in studies]
+    return "\n".join(lines + ["", "run one with: dobsmc study NAME [--out DIR]"])

@@ -1,8 +1,12 @@
 """The files of a study's results, written into an output folder.
 
-- :func:`write_simulation`: ``trajectories.npz`` (or ``trajectories.csv`` and
-  ``runs.json``: ``time`` and per run ``y, u, u_c, d, d_hat, s`` plus the run
-  labels), ``metrics.csv`` and ``metrics.json`` (per run and worst case);
+- :func:`write_simulation`: ``trajectories.npz`` (float32 at plot resolution
+  by default, every sample in float64 with ``full_trajectories``; its layout
+  and its reader, :func:`reports.output.trajectories_file.read_trajectories`,
+  are in :mod:`reports.output.trajectories_file`) or ``trajectories.csv`` and
+  ``runs.json`` (``time`` and per run ``y, u, u_c, d, d_hat, s`` plus the run
+  labels), ``metrics.csv`` and ``metrics.json`` (per run and worst case,
+  computed at the full rate);
 - :func:`write_study_certificate`: ``certificate.json``, one file with every
   controller (re-checkable with ``dobsmc check``);
 - :func:`write_study`: all of a :class:`~reports.result.study_result.StudyResult`'s
@@ -30,11 +34,13 @@ from ..run.verify import ControllerVerification
 from ..study.errors import StudyError
 from ..study.specs import Study
 from .folder import OutputFolder, output_dir
+from .trajectories_file import kept_samples, trajectory_arrays
 
 __all__ = ["write_simulation", "write_study_certificate", "write_study"]
 
 
-def write_simulation(folder: OutputFolder, simulation: StudySimulation, *, csv: bool = False) -> list[str]:
+def write_simulation(folder: OutputFolder, simulation: StudySimulation, *, csv: bool = False,
+                     full_trajectories: bool = False) -> list[str]:
     """Write a study's trajectories and metrics atomically into an open output folder.
 
     Parameters
@@ -45,6 +51,10 @@ def write_simulation(folder: OutputFolder, simulation: StudySimulation, *, csv: 
     csv : bool
         Write ``trajectories.csv`` and ``runs.json`` instead of
         ``trajectories.npz``.
+    full_trajectories : bool
+        Every sample in float64; default float32 at plot resolution
+        (:data:`reports.output.trajectories_file.PLOT_POINTS` samples per run
+        at most). The metrics are computed at the full rate either way.
 
     Returns
     -------
@@ -58,16 +68,16 @@ def write_simulation(folder: OutputFolder, simulation: StudySimulation, *, csv: 
         def trajectories(fh) -> None:
             w = _csv.writer(fh)
             w.writerow(["run", "time", "y", "u", "u_c", "d", "d_hat", "s"])
+            idx, _ = kept_samples(traj.time.size, full=full_trajectories)
             for i in range(len(traj.runs)):
-                block = np.column_stack([np.full(traj.time.size, i), traj.time, traj.y[i], traj.u[i], traj.u_c[i],
-                                         traj.d[i], traj.d_hat[i], traj.s[i]])
+                block = np.column_stack([np.full(idx.size, i), traj.time[idx], traj.y[i, idx], traj.u[i, idx],
+                                         traj.u_c[i, idx], traj.d[i, idx], traj.d_hat[i, idx], traj.s[i, idx]])
                 for row in block:
                     w.writerow([int(row[0])] + [repr(float(v)) for v in row[1:]])
         folder.write_csv("trajectories.csv", trajectories)
         folder.write_text("runs.json", json.dumps(labels, indent=1) + "\n")
     else:
-        folder.save_npz("trajectories.npz", time=traj.time, y=traj.y, u=traj.u, u_c=traj.u_c, d=traj.d,
-                        d_hat=traj.d_hat, s=traj.s, labels=np.array(json.dumps(labels)))
+        folder.save_npz("trajectories.npz", **trajectory_arrays(traj, full=full_trajectories))
     records = table.as_records()
 
     def metrics(fh) -> None:
@@ -99,7 +109,7 @@ def write_study_certificate(folder: OutputFolder, study: Study, results: tuple[C
     return folder.write_path("certificate.json", lambda tmp: write_certificate_file(tmp, document))
 
 
-def write_study(result: StudyResult, out: Path | None = None) -> StudyResult:
+def write_study(result: StudyResult, out: Path | None = None, *, full_trajectories: bool = False) -> StudyResult:
     """Write a study's files into an output folder; return the result with ``out`` and ``files``.
 
     Parameters
@@ -111,6 +121,9 @@ def write_study(result: StudyResult, out: Path | None = None) -> StudyResult:
         :data:`reports.output.folder.DEFAULT_OUT` (``./dobsmc-out``). Files an
         earlier dobsmc run left there are removed, every file is written
         atomically (:class:`reports.output.folder.OutputFolder`).
+    full_trajectories : bool
+        ``trajectories.npz`` with every sample in float64 (default float32 at
+        plot resolution; :func:`write_simulation`).
 
     Returns
     -------
@@ -134,7 +147,7 @@ def write_study(result: StudyResult, out: Path | None = None) -> StudyResult:
     folder_path = output_dir(out)
     with OutputFolder(folder_path, command="study", study=computed.study.name) as folder:
         if computed.simulation is not None:
-            write_simulation(folder, computed.simulation)
+            write_simulation(folder, computed.simulation, full_trajectories=full_trajectories)
         write_study_certificate(folder, computed.study, computed.verification)
         final = dataclasses.replace(result, out=str(folder_path),
                                     files=tuple(str(p) for p in folder.files) + (str(folder_path / "results.json"),))

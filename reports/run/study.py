@@ -68,7 +68,7 @@ def simulated_controllers(study: Study, values: StudyValues) -> tuple[tuple[Stud
             dataclasses.replace(values, controllers=tuple(c for _, c in keep))), skipped
 
 
-def run_study(study: Study, *, progress: bool = False) -> StudyResult:
+def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False) -> StudyResult:
     """Run the whole flow of a loaded study: certify, simulate; nothing printed, nothing written.
 
     Parameters
@@ -76,6 +76,8 @@ def run_study(study: Study, *, progress: bool = False) -> StudyResult:
     study : Study
     progress : bool
         Show a progress bar on stderr while simulating.
+    lyapunov : bool
+        Also search common quadratic Lyapunov functions (:func:`reports.run.verify.verify_study`).
 
     Returns
     -------
@@ -97,7 +99,7 @@ def run_study(study: Study, *, progress: bool = False) -> StudyResult:
     """
     start = time.perf_counter()
     values = build_study(study)
-    verification = verify_study(study, values=values)
+    verification = verify_study(study, values=values, lyapunov=lyapunov)
     verified = time.perf_counter()
     to_simulate, skipped = simulated_controllers(study, values)
     simulation = None
