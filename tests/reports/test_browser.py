@@ -17,8 +17,8 @@ page is loaded once in Debian's ``chromium`` (Playwright's driver with
 
 The harness is proved on small self-made pages first: one clean page passes
 every check, and for every check a page with the fault it is there to catch
-fails it. The real report comes from one run of the shipped third-order
-study per test session.
+fails it. The real report comes from one run of ``dobsmc study`` on the
+shipped third-order study per test session.
 
 Under CI (``CI=true``) a missing Chromium or Playwright is a failure, never a
 skip: ``.ci/run`` installs Chromium.
@@ -237,14 +237,16 @@ def test_each_check_catches_its_fault(browser, tmp_path, check, fault):
 
 @pytest.fixture(scope="session")
 def report(browser, tmp_path_factory) -> Loaded:
-    """The third-order study's ``report.html``, written once per session and loaded once."""
-    from reports import load_study, run_study
-    from reports.output.study_files import write_study
+    """The third-order study's ``report.html`` from ``dobsmc study`` (in-process), written and loaded once."""
+    from typer.testing import CliRunner
+
+    from reports.cli import app
 
     out = tmp_path_factory.mktemp("study")
-    write_study(run_study(load_study(STUDY)), out)
+    result = CliRunner().invoke(app, ["study", str(STUDY), "--out", str(out)])
+    assert result.exit_code in (0, 1), result.output    # 1: a controller not certified
     path = out / "report.html"
-    assert path.is_file(), f"the study wrote no report.html; it wrote {sorted(p.name for p in out.iterdir())}"
+    assert path.is_file(), f"dobsmc study wrote no report.html; it wrote {sorted(p.name for p in out.iterdir())}"
     return load(browser, path)
 
 
