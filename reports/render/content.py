@@ -562,6 +562,9 @@ class Equation:
     num, den : tuple of str or None
         Exact coefficients (descending powers of s) when the value is a
         numeric rational function of s.
+    typst : str or None
+        Typst math (:func:`reports.render.typst_math.typst_math`, safe to
+        evaluate); None for prose.
     """
 
     label: str
@@ -571,6 +574,7 @@ class Equation:
     note: str = ""
     num: tuple[str, ...] | None = None
     den: tuple[str, ...] | None = None
+    typst: str | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -617,6 +621,7 @@ def equations_of(sections: Sequence[Any]) -> tuple[EquationGroup, ...]:
     tuple of EquationGroup
     """
     from .derivation import _json_value, _readable, _numeric_rational  # the derivation renderer's own forms
+    from .typst_math import typst_math
 
     groups = []
     for sec in sections:
@@ -639,7 +644,8 @@ def equations_of(sections: Sequence[Any]) -> tuple[EquationGroup, ...]:
                 mathml = _mathml(sp.nsimplify(e.value), e.label)
             eqs.append(Equation(e.label, data["text"], data["latex"], mathml, e.note,
                                 tuple(data["num"]) if "num" in data else None,
-                                tuple(data["den"]) if "den" in data else None))
+                                tuple(data["den"]) if "den" in data else None,
+                                None if isinstance(e.value, str) else typst_math(e.value)))
         groups.append(EquationGroup(sec.title, "eq-" + _slug(sec.title), tuple(eqs)))
     return tuple(groups)
 
@@ -654,7 +660,8 @@ def equations_to_json(groups: Sequence[EquationGroup]) -> dict:
     return {"format": "dobsmc-equations/1", "groups": [
         {"title": g.title, "id": g.id, "equations": [
             {"label": e.label, "text": e.text, "latex": e.latex, "mathml": e.mathml, "note": e.note,
-             "num": None if e.num is None else list(e.num), "den": None if e.den is None else list(e.den)}
+             "num": None if e.num is None else list(e.num), "den": None if e.den is None else list(e.den),
+             "typst": e.typst}
             for e in g.equations]} for g in groups]}
 
 
@@ -667,7 +674,8 @@ def equations_from_json(data: Mapping[str, Any]) -> tuple[EquationGroup, ...]:
     """
     tup = lambda x: None if x is None else tuple(x)  # noqa: E731
     return tuple(EquationGroup(g["title"], g["id"], tuple(
-        Equation(e["label"], e["text"], e["latex"], e["mathml"], e["note"], tup(e["num"]), tup(e["den"]))
+        Equation(e["label"], e["text"], e["latex"], e["mathml"], e["note"], tup(e["num"]), tup(e["den"]),
+                 e.get("typst"))
         for e in g["equations"])) for g in data["groups"])
 
 
