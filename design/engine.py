@@ -13,7 +13,8 @@ Given the grid of :func:`design.batch.lay_out`, the engine
    each block's law on its 2-D slice, then one batched product per structure.
    The only Python loop is over samples;
 4. returns the recorded signals as :class:`~design.trajectories.Trajectories`,
-   read-only views of time-major storage.
+   read-only views of time-major storage; a signal not recorded is never
+   allocated (``None``).
 
 Inputs are validated by :func:`design.simulate.simulate`, the entry point;
 this module assumes a non-empty batch, a horizon of ``K`` whole samples and
@@ -160,7 +161,7 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
 
     # ---- outputs, stored time-major over the grid
     P = n_g * m
-    rec = {name: big_empty((K + 1, P)) for name in record}
+    rec = {name: big_empty((K + 1, P)) for name in record if name in ("y", "u", "u_c", "d_hat", "s")}
     Y, U, UC, DH, S = (rec[n].reshape(K + 1, n_g, m) if n in rec else None for n in ("y", "u", "u_c", "d_hat", "s"))
     if S is not None:
         S[:] = np.nan
@@ -244,12 +245,15 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
         outv.setflags(write=False)
         return outv
 
-    NU = big_empty((R, K + 1))
-    np.take(nu, np.array(noise_index)[order], axis=0, out=NU)
-    NU.setflags(write=False)
-    D = big_empty((R, K + 1))
-    np.take(np.array([evaluate(p, tgrid) for p in dist_list]), np.array(dist_index)[order], axis=0, out=D)
-    D.setflags(write=False)
+    NU = D = None  # allocated only when recorded (and the noise only when some run has noise)
+    if "noise" in record and any_noise:
+        NU = big_empty((R, K + 1))
+        np.take(nu, np.array(noise_index)[order], axis=0, out=NU)
+        NU.setflags(write=False)
+    if "d" in record:
+        D = big_empty((R, K + 1))
+        np.take(np.array([evaluate(p, tgrid) for p in dist_list]), np.array(dist_index)[order], axis=0, out=D)
+        D.setflags(write=False)
     tgrid.setflags(write=False)
     t_end = _time.perf_counter()
     group_info = []

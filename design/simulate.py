@@ -67,10 +67,10 @@ from .batch import Run
 from .discretize import closed_loop_matrices
 from .engine import run_batch
 from .errors import DesignError
-from .trajectories import ARRAYS_PER_RUN, SIGNALS, MemoryEstimate, Trajectories, memory_estimate
+from .trajectories import ARRAYS_PER_RUN, SIGNALS, MemoryEstimate, Trajectories, memory_estimate, recorded_signals
 
 __all__ = ["Run", "Trajectories", "simulate", "closed_loop_matrices", "SIGNALS", "ARRAYS_PER_RUN",
-           "MemoryEstimate", "memory_estimate"]
+           "MemoryEstimate", "memory_estimate", "recorded_signals"]
 
 
 def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, progress: bool = False,
@@ -89,15 +89,17 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
     progress : bool
         Show a rich progress bar (for long batches).
     record : sequence of str
-        Signals to keep, a subset of :data:`SIGNALS` (``y, u, u_c, d_hat,
-        s``); the others are ``None`` in the result. Each costs ``8·R·(K+1)``
-        bytes; :func:`design.metrics.compute_metrics` needs ``y``, ``u`` and
-        ``d_hat``.
+        Signals to keep, a subset of :data:`SIGNALS` (``y, u, u_c, d,
+        d_hat, s, noise``; default all); the others are ``None`` in the
+        result and are not allocated (nor is ``noise`` when no run has
+        noise). Each costs ``8·R·(K+1)`` bytes;
+        :func:`design.metrics.compute_metrics` needs ``y``, ``u``, ``d_hat``
+        and, for runs with a DOB, ``d``.
     chunk : int
         Samples per block of precomputed exogenous inputs (memory/speed trade).
     memory_budget : int, optional
         Bytes the trajectories may take (:func:`memory_estimate` of the
-        recorded signals, the disturbance and the noise); default
+        recorded signals, :func:`recorded_signals`); default
         :func:`design.limits.default_memory_budget`. Checked before anything
         is allocated.
 
@@ -133,8 +135,9 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
         raise DesignError("chunk", f"must be an integer >= 1, got {chunk!r}")
     R = len(runs)
     budget = limits.default_memory_budget() if memory_budget is None else memory_budget
+    recorded = recorded_signals(record, noise=any(r.noise is not None for r in runs))
     estimate = memory_estimate(R, K + 1, profiles=len({r.disturbance for r in runs}) or 1,
-                               arrays_per_run=len(record) + 2)
+                               arrays_per_run=len(recorded))
     if estimate.bytes > budget:
         raise DesignError("horizon", f"{T:g} s at sample_time {h:g} s is {estimate.describe()}; "
                                      f"the memory budget is {limits.format_bytes(budget)}")
@@ -142,4 +145,4 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
     if R == 0:
         z = np.zeros((0, K + 1))
         return Trajectories((), tgrid, z, z, z, z, z, z, z, h, T, 0.0, 0.0, (), ())
-    return run_batch(runs, h, K, T, record, chunk, progress, t_start)
+    return run_batch(runs, h, K, T, recorded, chunk, progress, t_start)

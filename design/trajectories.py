@@ -3,8 +3,11 @@
 :class:`Trajectories` is what :func:`design.simulate.simulate` returns:
 arrays indexed ``(run, sample)``, read-only, in the simulator's order of the
 runs (``input_index`` maps back to the order passed in). :data:`SIGNALS`
-names the signals that can be recorded; :func:`memory_estimate` says how
-many bytes a batch needs before anything is allocated (the simulator checks
+names the signals that can be recorded (only those are allocated: no
+``runs × samples`` array for a signal left out, and none for the noise of a
+batch without noise); :func:`recorded_signals` says which a batch holds;
+:func:`memory_estimate` says how many bytes a batch needs before anything is
+allocated (the simulator checks
 it against a budget, :func:`design.limits.default_memory_budget`).
 """
 
@@ -16,7 +19,8 @@ import numpy as np
 
 from . import limits
 
-__all__ = ["Trajectories", "SIGNALS", "ARRAYS_PER_RUN", "MemoryEstimate", "memory_estimate"]
+__all__ = ["Trajectories", "SIGNALS", "METRIC_TEMPORARIES", "ARRAYS_PER_RUN", "recorded_signals", "MemoryEstimate",
+           "memory_estimate"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -30,9 +34,10 @@ class Trajectories:
     time : ndarray (K+1,)
         Sample instants ``k·h`` [s].
     y : ndarray (R, K+1)
-        Plant output (noise-free) at the samples. This and ``u``, ``u_c``,
-        ``d_hat``, ``s`` are ``None`` when not recorded (``record=``); they
-        are read-only transposed views of time-major storage.
+        Plant output (noise-free) at the samples. This and every other
+        signal of :data:`SIGNALS` is ``None`` when not recorded (``record=``);
+        ``y``, ``u``, ``u_c``, ``d_hat``, ``s`` are read-only transposed views
+        of time-major storage.
     u : ndarray (R, K+1)
         Plant input (after LPF and DOB, without ``d``) just after each sample.
     u_c : ndarray (R, K+1)
@@ -43,8 +48,9 @@ class Trajectories:
         DOB estimate (0 without DOB).
     s : ndarray (R, K+1)
         Sliding variable S (NaN for PID).
-    noise : ndarray (R, K+1)
-        Measurement noise at the samples.
+    noise : ndarray (R, K+1) or None
+        Measurement noise at the samples; ``None`` when not recorded or when
+        no run of the batch has noise.
     sample_time, horizon : float
     wall_time : float
         Seconds spent in :func:`design.simulate.simulate` (setup + stepping).
@@ -88,16 +94,42 @@ class Trajectories:
         return [r.describe() for r in self.runs]
 
 
-#: The signals :func:`design.simulate.simulate` can record.
-SIGNALS = ("y", "u", "u_c", "d_hat", "s")
+#: The signals :func:`design.simulate.simulate` can record (all by default);
+#: :func:`design.metrics.compute_metrics` needs ``y``, ``u``, ``d_hat`` and,
+#: for runs with a DOB, ``d``.
+SIGNALS = ("y", "u", "u_c", "d", "d_hat", "s", "noise")
 
+#: Arrays of one float per sample and run that :func:`design.metrics.compute_metrics`
+#: holds at its peak besides the trajectories: the error, its absolute value,
+#: the time-weighted error and the spectrum of ``u``.
+METRIC_TEMPORARIES = 4
 
 #: Arrays of one float per sample and run that a study's simulation holds at
-#: its peak: the recorded :data:`SIGNALS`, the disturbance and the noise of
-#: :class:`Trajectories`, and four temporaries of
-#: :func:`design.metrics.compute_metrics` (the error, its absolute value, the
-#: time-weighted error and the spectrum of ``u_c``).
-ARRAYS_PER_RUN = len(SIGNALS) + 2 + 4
+#: its peak when it records every signal: :data:`SIGNALS` and
+#: :data:`METRIC_TEMPORARIES`.
+ARRAYS_PER_RUN = len(SIGNALS) + METRIC_TEMPORARIES
+
+
+def recorded_signals(record, *, noise: bool) -> tuple[str, ...]:
+    """The signals a batch allocates: ``record`` without ``noise`` when no run has noise.
+
+    Parameters
+    ----------
+    record : sequence of str
+        The signals asked for (a subset of :data:`SIGNALS`).
+    noise : bool
+        Whether some run of the batch has measurement noise.
+
+    Returns
+    -------
+    tuple of str
+
+    Examples
+    --------
+    >>> recorded_signals(SIGNALS, noise=False)
+    ('y', 'u', 'u_c', 'd', 'd_hat', 's')
+    """
+    return tuple(name for name in record if noise or name != "noise")
 
 
 @dataclass(frozen=True, slots=True)

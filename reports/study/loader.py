@@ -17,7 +17,8 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from design import limits
-from design.simulate import memory_estimate
+from design.simulate import SIGNALS, memory_estimate, recorded_signals
+from design.trajectories import METRIC_TEMPORARIES
 
 from . import schema
 from .errors import StudyError, show
@@ -191,7 +192,9 @@ def check_memory(study: Study, given: Mapping[str, Any] | None = None) -> None:
     The estimate (:func:`design.simulate.memory_estimate`) counts, per run
     (controllers × vertex plants × disturbances, as ``dobsmc simulate`` runs
     them), every array of one value per sample the simulation and its
-    metrics hold at their peak.
+    metrics hold at their peak: the signals the study records
+    (:func:`design.simulate.recorded_signals`: every signal, the noise only
+    when ``simulation.noise_std > 0``) and the metrics' temporaries.
 
     Parameters
     ----------
@@ -209,7 +212,8 @@ def check_memory(study: Study, given: Mapping[str, Any] | None = None) -> None:
     """
     sim = study.simulation
     runs = len(study.controllers) * len(study.plant.family.vertices()) * max(1, len(study.disturbances))
-    estimate = memory_estimate(runs, sim.samples, profiles=max(1, len(study.disturbances)))
+    arrays = len(recorded_signals(SIGNALS, noise=sim.noise_std > 0)) + METRIC_TEMPORARIES
+    estimate = memory_estimate(runs, sim.samples, profiles=max(1, len(study.disturbances)), arrays_per_run=arrays)
     budget = sim.memory_budget
     if estimate.bytes <= budget:
         return

@@ -44,8 +44,8 @@ def test_simulate_shipped_example_writes_npz_and_metrics(tmp_path):
     assert len(payload["runs"]) == 8 and payload["worst_case"][0]["members"] == 8
     data = np.load(out / "trajectories.npz")
     assert data["y"].shape == (8, data["time"].size)
-    labels = json.loads(str(data["labels"]))
-    assert {l["plant"] for l in labels} == {r["plant"] for r in payload["runs"]}
+    labels = data["labels"]  # a structured array, one record per run
+    assert set(labels["plant"].tolist()) == {r["plant"] for r in payload["runs"]}
     assert (out / "metrics.csv").read_text().startswith("controller,")
 
 
