@@ -26,8 +26,9 @@ from ..run.derive import derive_sections
 from ..run.simulate import simulate_study
 from ..run.verify import verify_study
 from ..study.specs import Study
+from ..study.summary import study_summary
 from .exit_codes import EXIT_NOT_CERTIFIED, EXIT_OK
-from .text import summary_lines, verification_lines, worst_case_lines
+from .text import legend_lines, summary_lines, verification_lines, worst_case_lines
 
 __all__ = ["derive_output", "run_simulate", "run_verify", "run_check", "study_text", "shipped_text"]
 
@@ -111,6 +112,7 @@ def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: 
              f"{sim.horizon:g} s at h = {sim.sample_time:g} s in {traj.wall_time:.2f} s",
              "worst case over the vertex plants:", ""]
     lines += worst_case_lines(agg)
+    lines += [""] + legend_lines(study_summary(study))
     lines += ["", f"wrote {folder_path}: " + ", ".join(names)]
     return EXIT_OK, "\n".join(lines)
 
@@ -220,9 +222,12 @@ def study_text(result: StudyResult, *, as_json: bool = False) -> str:
                       f"h = {settings['sample_time']:g} s in {sim.wall_time:.2f} s; "
                       "worst case over the vertex plants:", ""]
         lines += worst_case_lines(computed.simulation.worst_case)
+        lines += [""] + legend_lines(result.study.to_json())
     for s in result.skipped:
         lines.append(f"not simulated: {s.name} ({s.type}): {s.reason}")
-    lines += ["", "report.html, report.pdf: not rendered (HTML and PDF reports are not built yet)"]
+    missing = [n for n in ("report.html", "report.pdf") if n not in {Path(f).name for f in result.files}]
+    if missing:
+        lines += ["", f"{', '.join(missing)}: not rendered"]
     lines.append(f"wrote {result.out}: " + ", ".join(Path(f).name for f in result.files))
     return "\n".join(lines)
 

@@ -15,11 +15,17 @@ from ..result.verification_json import verification_notes
 from ..run.verify import ControllerVerification
 from ..study.specs import Study
 
-__all__ = ["summary_lines", "verification_lines", "TABLE_COLUMNS", "worst_case_lines"]
+__all__ = ["summary_lines", "verification_lines", "TABLE_COLUMNS", "worst_case_lines", "METRIC_LEGEND",
+           "legend_lines"]
 
 
-def _interval_list(bounds: list[list[str]]) -> str:
-    return ", ".join(f"[{a}, {b}]" if a != b else a for a, b in bounds)
+def _decimal(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def _interval_list(bounds: list[list[float]]) -> str:
+    """Intervals as decimals, ``[19.2, 28.8]`` (the exact rationals stay in the JSON); a point as one number."""
+    return ", ".join(f"[{_decimal(a)}, {_decimal(b)}]" if a != b else _decimal(a) for a, b in bounds)
 
 
 def _params(params: Mapping[str, Any]) -> str:
@@ -52,8 +58,8 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
         f"study: {summary['name']} ({summary['source']})",
         f"plant ({plant['form']} form, order {plant['order']}, relative degree {plant['relative_degree']}), "
         "descending powers of s:",
-        f"  num: {_interval_list(plant['num_bounds']['exact'])}",
-        f"  den: {_interval_list(plant['den_bounds']['exact'])}",
+        f"  num: {_interval_list(plant['num_bounds']['float'])}",
+        f"  den: {_interval_list(plant['den_bounds']['float'])}",
         f"vertices: {summary['vertices']['reason']}",
     ]
     dob = summary["dob"]
@@ -170,3 +176,47 @@ def worst_case_lines(agg: Aggregate) -> list[str]:
     widths = [max(len(h), *(len(r[j]) for r in rows)) if rows else len(h) for j, h in enumerate(head)]
     line = lambda cells: "  ".join(c.rjust(w) if j > 1 else c.ljust(w) for j, (c, w) in enumerate(zip(cells, widths)))
     return [line(head), line(["-" * w for w in widths])] + [line(r) for r in rows]
+
+
+#: What each column of the worst-case table means: (header, meaning with units and window).
+METRIC_LEGEND = (
+    ("IAE", "∫|e| dt, e = r − y, over the whole horizon [y·s]"),
+    ("ISE", "∫e² dt over the whole horizon [y²·s]"),
+    ("ITAE", "∫t·|e| dt over the whole horizon [y·s²]"),
+    ("OS%", "overshoot of y above |r| [% of r], set-point window"),
+    ("Ts[s]", "settling time into the 2 % band |e| <= 0.02·|r| for the rest of the set-point window [s]; "
+              "— = not settled inside that window"),
+    ("|ess|", "steady-state error: mean of e over the last 5 % of the set-point window (same units as y)"),
+    ("max|u|", "peak |u| of the plant input (after LPF and DOB) over the horizon"),
+    ("TV(u)", "total variation Σ|u[k+1] − u[k]| of the plant input over the horizon: the chattering index"),
+    ("dev", "peak |e| after a disturbance onset, until the next onset (worst over onsets)"),
+    ("Trec[s]", "recovery time: from a disturbance onset until |e| stays inside the 2 % band until the next "
+                "onset [s]; — = not recovered before the next onset"),
+    ("DOB rms", "rms of d̂ − d (DOB estimate minus the true disturbance) over the horizon; — = no DOB"),
+)
+
+
+def legend_lines(summary: Mapping[str, Any]) -> list[str]:
+    """The metric legend printed under the worst-case table: meaning, units and the window each metric covers.
+
+    Parameters
+    ----------
+    summary : mapping
+        As returned by :func:`reports.study.summary.study_summary` (its
+        disturbances' ``start`` and the simulation's ``horizon``).
+
+    Returns
+    -------
+    list of str
+    """
+    horizon = summary["simulation"]["horizon"]
+    starts = sorted({float(d["start"]) for d in summary["disturbances"]})
+    if starts and starts[0] > 0:
+        onset = ", ".join(f"{t:g}" for t in starts)
+        window = (f"the set-point window is [0, t_d), before the disturbance starts (t_d = {onset} s); "
+                  f"the horizon is [0, {horizon:g}] s")
+    else:
+        window = f"the set-point window is the whole horizon [0, {horizon:g}] s (no disturbance before it)"
+    width = max(len(h) for h, _ in METRIC_LEGEND)
+    return ["legend (worst = the largest value over the vertex plants; " + window + "):"] + [
+        f"  {h.ljust(width)}  {text}" for h, text in METRIC_LEGEND]
