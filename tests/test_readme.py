@@ -17,7 +17,8 @@ def test_readme_has_two_one_line_setup_commands():
     blocks = [b.strip() for b in shell_blocks()]
     assert len(blocks) == 2
     assert all("\n" not in b for b in blocks)
-    assert "dobsmc study examples/" in blocks[0]
+    # install, then the shipped default study with no argument
+    assert blocks[0].endswith("dobsmc study")
     assert "pytest" in blocks[1]
 
 
@@ -27,9 +28,13 @@ def test_ci_runs_exactly_the_readme_test_command():
     assert test_command in ci.splitlines()
 
 
-def test_readme_main_job_names_a_shipped_example():
-    path = re.search(r"dobsmc study (\S+)", shell_blocks()[0]).group(1)
-    assert (ROOT / path).is_file()
+def test_readme_main_job_runs_the_default_shipped_study():
+    from reports.study.shipped import DEFAULT_STUDY, resolve_study
+
+    assert re.search(r"dobsmc study\s*$", shell_blocks()[0].strip())
+    path = resolve_study(None)
+    assert path.is_file() and path.stem == DEFAULT_STUDY
+    assert path.parent == ROOT / "reports" / "examples"  # package data, installed with the wheel
 
 
 def test_readme_python_example_runs():
