@@ -44,6 +44,11 @@ def test_wheel_ships_every_module_and_nothing_else(wheel):
     assert top == set(PACKAGES), f"unexpected top-level entries in the wheel: {sorted(top)}"
     # package data: the JSON Schema of results.json (reports.result.results_schema reads it)
     assert "reports/schemas/results-1.schema.json" in names
+    # package data: every shipped study (dobsmc study NAME works after a plain pip install)
+    shipped = sorted((ROOT / "reports" / "examples").glob("*.toml"))
+    assert shipped, "no shipped study found"
+    missing = [p.name for p in shipped if f"reports/examples/{p.name}" not in names]
+    assert not missing, f"shipped studies missing from {wheel.name}: {missing}"
 
 
 def test_wheel_declares_the_console_script(wheel):
@@ -121,3 +126,40 @@ def test_installed_commands_refuse_a_missing_file(installed_dobsmc, command):
     assert result.returncode == 2
     assert "Traceback" not in result.stderr
     assert "no-such-study.toml" in result.stderr
+
+
+def test_installed_version(installed_dobsmc):
+    from importlib.metadata import version
+
+    result = installed_dobsmc.run("--version")
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == f"dobsmc {version('dobsmc')}"
+
+
+def test_installed_study_list_names_every_shipped_study(installed_dobsmc):
+    result = installed_dobsmc.run("study", "--list")
+    assert result.returncode == 0, result.stderr
+    for path in (ROOT / "reports" / "examples").glob("*.toml"):
+        assert path.stem in result.stdout
+
+
+def test_installed_study_without_argument_runs_the_default_study(installed_dobsmc, tmp_path):
+    # From a folder outside the checkout: the study comes from the installed package data.
+    result = installed_dobsmc.run("study", cwd=tmp_path)
+    assert result.returncode == 1, result.stderr  # the plain sign-SMC has no certificate
+    assert "Traceback" not in result.stderr
+    out = tmp_path / "dobsmc-out"
+    assert "wrote dobsmc-out" in result.stdout.splitlines()[-1]
+    results = json.loads((out / "results.json").read_text())
+    assert results["study"]["name"] == "third-order interval plant"
+    size = sum(p.stat().st_size for p in out.iterdir() if p.is_file())
+    assert size < 5 * 2**20, f"the default study's folder holds {size / 2**20:.1f} MiB; at most 5 MiB"
+
+
+def test_installed_study_by_name_and_unknown_name(installed_dobsmc, tmp_path):
+    result = installed_dobsmc.run("study", "paper-smc-motor", "--out", tmp_path / "o", cwd=tmp_path)
+    assert result.returncode in (0, 1), result.stderr
+    assert (tmp_path / "o" / "results.json").is_file()
+    bad = installed_dobsmc.run("study", "paper-fourth-order", cwd=tmp_path)
+    assert bad.returncode == 2
+    assert bad.stderr.count("\n") == 1 and "paper-third-order" in bad.stderr
