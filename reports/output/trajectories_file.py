@@ -62,7 +62,7 @@ def kept_samples(samples: int, *, full: bool = False, points: int = PLOT_POINTS)
     --------
     >>> idx, stride = kept_samples(10_001)
     >>> stride, idx.size, int(idx[-1])
-    (11, 910, 10000)
+    (11, 911, 10000)
     """
     samples = int(samples)
     if full or samples <= points:
