@@ -1,0 +1,286 @@
+"""The PDF report, typeset with Typst: :func:`render_pdf` (content model → PDF bytes).
+
+Renders only. The data are the renderer-neutral content model of
+:mod:`reports.render.content` (computed from the :class:`StudyResult` alone);
+:func:`pdf_document` turns it into a plain JSON *document* — a title, and
+sections of blocks (``paragraph``, ``list``, ``table``, ``equations``,
+``figure``, ``code``, ``heading``, ``note``) — and :func:`compile_document`
+typesets that with the template ``templates/report.typ``.
+
+How data reach Typst, safely: the document is written as
+``document.json`` into a temporary compile root, beside the template and the
+figures (SVG files, the same :mod:`reports.render.figures` draws for the
+HTML report); the template reads it with ``json(...)`` and inserts every text
+as a Typst *string*, which Typst shows verbatim — a study name holding
+``#set page(width: 1pt)``, ``]`` or ``$`` cannot change the markup. The only
+values the template evaluates are the ``math`` fields, written by
+:func:`reports.render.typst_math.typst_math` (numbers, operators, letters and
+escaped strings only).
+
+The compile is offline and deterministic: Typst's embedded fonts only
+(system fonts ignored; Libertinus Serif, New Computer Modern Math, DejaVu
+Sans Mono), no package imports, no date in the PDF — the same content gives
+the same bytes.
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+__all__ = ["TEMPLATE", "compile_document", "render_pdf", "pdf_document", "figure_svgs"]
+
+#: The Typst template, a resource of the ``reports`` package.
+TEMPLATE = "render/templates/report.typ"
+
+_BLOCK_KINDS = frozenset({"heading", "paragraph", "note", "list", "terms", "code", "table", "equations", "figure",
+                          "figures"})
+
+
+def _check_document(document: Mapping[str, Any], figures: Mapping[str, str]) -> None:
+    """Fail early, naming the block, on a document the template cannot render."""
+    for key in ("title", "study", "sections"):
+        if key not in document:
+            raise ValueError(f"document.{key}: missing; a PDF document has title, study and sections")
+    for i, section in enumerate(document["sections"]):
+        for j, block in enumerate(section["blocks"]):
+            where = f"document.sections[{i}].blocks[{j}]"
+            kind = block.get("kind")
+            if kind not in _BLOCK_KINDS:
+                raise ValueError(f"{where}.kind: {kind!r} is not a block kind; allowed: {sorted(_BLOCK_KINDS)}")
+            files = [block["file"]] if kind == "figure" else [f["file"] for f in block.get("items", ())] \
+                if kind == "figures" else []
+            for name in files:
+                if name not in figures:
+                    raise ValueError(f"{where}.file: {name!r} is not among the figures given")
+
+
+def compile_document(document: Mapping[str, Any], figures: Mapping[str, str] | None = None) -> bytes:
+    """Typeset a PDF document (JSON data, see the module docstring) with the Typst template.
+
+    Parameters
+    ----------
+    document : mapping
+        JSON-ready: ``{"title", "study", "subtitle", "meta": [[key, value]],
+        "sections": [{"title", "blocks": [...]}]}``. Texts are shown
+        verbatim; ``math`` fields are Typst math from
+        :func:`reports.render.typst_math.typst_math`.
+    figures : mapping of str to str, optional
+        File name (``"fig-01.svg"``, as the ``figure`` blocks name them) to
+        SVG text.
+
+    Returns
+    -------
+    bytes
+        The PDF.
+
+    Raises
+    ------
+    ValueError
+        If a block's kind is unknown or it names a figure not given.
+    RuntimeError
+        If Typst fails to compile (a bug in the template or the document).
+    """
+    import typst
+
+    figures = dict(figures or {})
+    _check_document(document, figures)
+    template = resources.files("reports").joinpath(TEMPLATE).read_text(encoding="utf-8")
+    with tempfile.TemporaryDirectory(prefix="dobsmc-typst-") as tmp:
+        root = Path(tmp)
+        (root / "report.typ").write_text(template, encoding="utf-8")
+        (root / "document.json").write_text(json.dumps(document, allow_nan=False), encoding="utf-8")
+        for name, svg in figures.items():
+            if "/" in name or "\\" in name or name.startswith("."):
+                raise ValueError(f"figures: {name!r} is not a plain file name")
+            (root / name).write_text(svg, encoding="utf-8")
+        try:
+            return typst.compile(str(root / "report.typ"), root=str(root), font_paths=[], ignore_system_fonts=True)
+        except typst.TypstError as e:  # pragma: no cover - a template bug
+            raise RuntimeError(f"typst could not compile the report: {e}") from e
+
+
+def _text(x: Any) -> str:
+    return "—" if x is None else str(x)
+
+
+def _unit(col) -> str:
+    return f"{col.title} [{col.unit}]" if col.unit else col.title
+
+
+def _table(header, rows, *, best=None, caption: str = "", align=None, widths=None, size: str = "normal") -> dict:
+    block = {"kind": "table", "caption": caption, "header": list(header), "rows": [list(r) for r in rows],
+             "size": size}
+    if best is not None:
+        block["best"] = [list(b) for b in best]
+    if align is not None:
+        block["align"] = list(align)
+    if widths is not None:
+        block["widths"] = list(widths)
+    return block
+
+
+def _verdict_blocks(content) -> list[dict]:
+    v = content.verdicts
+    lead = ["controller", "DOB", "LPF τ [s]", "verdict", "how", "scope"]
+    rows, best = [], []
+    for r in v.rows:
+        verdict = "certified" if r.certified else r.verdict.replace("_", " ")
+        rows.append([r.controller, "yes" if r.dob else "no", _text(r.lpf_tau), verdict, r.how, r.scope]
+                    + [c.text for c in r.cells])
+        best.append([False] * len(lead) + [c.best for c in r.cells])
+    blocks = [_table(lead + [_unit(c) for c in v.columns], rows, best=best, caption=v.note,
+                     align=["left"] * len(lead) + ["right"] * len(v.columns))]
+    blocks.append({"kind": "terms", "items": [
+        {"term": r.controller, "text": f"{r.method or 'not verified'}: {r.reason}"
+         + (f" Scope: {r.scope_detail}." if r.scope_detail and r.scope_detail not in r.reason else "")}
+        for r in v.rows]})
+    if content.skipped:
+        blocks.append({"kind": "note", "text": "Not simulated: " + "; ".join(f"{n} ({why})" for n, why in content.skipped)})
+    return blocks
+
+
+def _family_blocks(content) -> list[dict]:
+    f = content.family
+    blocks = [{"kind": "paragraph", "text": f"Order {f.order}, relative degree {f.relative_degree}; "
+                                            "coefficients in descending powers of s (exact values in results.json)."}]
+    bounds = [["numerator", p, lo, hi] for p, lo, hi in f.num_bounds] + \
+             [["denominator", p, lo, hi] for p, lo, hi in f.den_bounds]
+    blocks.append(_table(["polynomial", "coefficient of", "lower", "upper"], bounds, caption="coefficient bounds",
+                         align=["left", "left", "right", "right"]))
+    kh = dict(f.kharitonov_num)
+    blocks.append(_table(["", "numerator", "denominator"],
+                         [[k, kh.get(k, "—"), d] for k, d in f.kharitonov_den], caption="Kharitonov polynomials"))
+    blocks.append(_table(["vertex plant", "numerator", "denominator"], f.vertices,
+                         caption=f"distinct vertex plants: {f.vertex_reason}" if f.vertex_reason
+                         else "distinct vertex plants"))
+    blocks.append(_table(["paper", "plant as printed", "in this family"],
+                         [[p.figure, p.text, p.verdict] for p in f.paper_plants],
+                         caption="the plants the paper prints, checked exactly against the box",
+                         widths=["auto", "auto", "1fr"]))
+    blocks += [{"kind": "note", "text": n} for n in f.notes]
+    return blocks
+
+
+def _equation_blocks(content) -> list[dict]:
+    blocks = []
+    for g in content.equations:
+        rows = [{"label": e.label, "note": e.note, "math": e.typst, "text": e.text} for e in g.equations]
+        blocks += [{"kind": "heading", "level": 2, "text": g.title}, {"kind": "equations", "rows": rows}]
+    return blocks
+
+
+def _figure_block(fig, figures: Mapping[str, str], files: dict[str, str], width: int = 100) -> dict:
+    name = f"{fig.id}.svg"
+    files[name] = figures[fig.id]
+    return {"kind": "figure", "file": name, "caption": fig.caption, "width": width}
+
+
+def _certificate_blocks(content) -> list[dict]:
+    c = content.certificate
+    rows = [[e.controller, e.verdict.replace("_", " "), e.method or "—", e.segments or "—",
+             _text(e.degree), e.sha256[:12] or "—"] for e in c.entries]
+    blocks = [_table(["controller", "verdict", "method", "segments", "deg δ", "inputs sha256"], rows,
+                     caption=f"{c.file}" + (f", sha256 {c.sha256[:16]}…" if c.sha256 else ""),
+                     widths=["auto", "auto", "1fr", "auto", "auto", "auto"])]
+    blocks += [{"kind": "paragraph", "text": f"Re-check the certificate from its own contents (exact arithmetic, "
+                                            f"no trust in this report): run, in the output folder,"},
+               {"kind": "code", "text": c.command}]
+    return blocks
+
+
+def _difference_blocks(content) -> list[dict]:
+    return [_table(["topic", "the paper", "dobsmc"], [[d.topic, d.paper, d.dobsmc] for d in content.differences],
+                   widths=["auto", "1fr", "1.3fr"])]
+
+
+def _metrics_blocks(content) -> list[dict]:
+    m = content.metrics
+    rows = [[r.controller, r.disturbance] + [c.text for c in r.cells] for r in m.rows]
+    best = [[False, False] + [c.best for c in r.cells] for r in m.rows]
+    return [_table(["controller", "disturbance"] + [_unit(c) for c in m.columns], rows, best=best, size="small",
+                   caption="worst case over the vertex plants, per disturbance; best per column and disturbance marked",
+                   align=["left", "left"] + ["right"] * len(m.columns))]
+
+
+def _legend_blocks(content) -> list[dict]:
+    return [_table(["metric", "unit", "definition", "window"],
+                   [[x.symbol, x.unit, x.definition, x.window] for x in content.legend],
+                   widths=["auto", "auto", "1.4fr", "1fr"])]
+
+
+def figure_svgs(content: Any) -> dict[str, str]:
+    """Every figure of a content model drawn as SVG (:mod:`reports.render.figures`), keyed by figure id.
+
+    Parameters
+    ----------
+    content : reports.render.content.ReportContent
+    """
+    from .figures import frequency_svg, response_svg, value_set_svg
+
+    out = {f.id: response_svg(f) for f in content.responses}
+    if content.frequency is not None:
+        out[content.frequency.id] = frequency_svg(content.frequency)
+    out.update({f.id: value_set_svg(f) for f in content.value_sets})
+    return out
+
+
+def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tuple[dict, dict[str, str]]:
+    """The PDF document (JSON data) and its figure files (file name → SVG) of a content model.
+
+    Parameters
+    ----------
+    content : reports.render.content.ReportContent
+        The renderer-neutral content model.
+    figures : mapping of str to str, optional
+        SVG text per figure id (``ResponseFigure.id``, ``FrequencyFigure.id``,
+        ``ValueSetFigure.id``); None draws them with :mod:`reports.render.figures`.
+
+    Returns
+    -------
+    (dict, dict of str to str)
+        The document for :func:`compile_document` and its figures.
+    """
+    if figures is None:
+        figures = figure_svgs(content)
+    files: dict[str, str] = {}
+    builders = {
+        "verdicts": _verdict_blocks,
+        "family": _family_blocks,
+        "equations": _equation_blocks,
+        "responses": lambda c: [_figure_block(f, figures, files) for f in c.responses],
+        "frequency": lambda c: [_figure_block(c.frequency, figures, files)],
+        "value-sets": lambda c: [_figure_block(f, figures, files, width=80) for f in c.value_sets],
+        "certificate": _certificate_blocks,
+        "paper-differences": _difference_blocks,
+        "metrics": _metrics_blocks,
+        "legend": _legend_blocks,
+    }
+    sections = [{"id": sid, "title": title, "blocks": builders[sid](content)} for sid, title in content.sections]
+    document = {"title": "dobsmc study report", "study": content.study_name, "subtitle": content.source,
+                "meta": [list(kv) for kv in content.settings] + [[f"time: {k}", v] for k, v in content.timings],
+                "sections": sections}
+    return document, files
+
+
+def render_pdf(content: Any, figures: Mapping[str, str] | None = None) -> bytes:
+    """The PDF report of a content model.
+
+    Parameters
+    ----------
+    content : reports.render.content.ReportContent
+        From :func:`reports.render.content.report_content`.
+    figures : mapping of str to str, optional
+        SVG text per figure id, e.g. the same SVGs the HTML report inlines;
+        None draws them with :mod:`reports.render.figures`.
+
+    Returns
+    -------
+    bytes
+        The PDF.
+    """
+    document, files = pdf_document(content, figures)
+    return compile_document(document, files)
