@@ -251,7 +251,7 @@ def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tupl
         "verdicts": _verdict_blocks,
         "family": _family_blocks,
         "equations": _equation_blocks,
-        "responses": lambda c: [_figure_block(f, figures, files) for f in c.responses],
+        "responses": lambda c: [_figure_block(f, figures, files, width=76) for f in c.responses],  # two per page
         "frequency": lambda c: [_figure_block(c.frequency, figures, files)],
         "value-sets": lambda c: [_figure_block(f, figures, files, width=80) for f in c.value_sets],
         "certificate": _certificate_blocks,
