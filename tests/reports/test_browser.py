@@ -13,7 +13,9 @@ page is loaded once in Debian's ``chromium`` (Playwright's driver with
   screenshot is not a single colour; figure ids are unique;
 - **equations**: every ``<math>`` is a MathML element laid out as math with a
   non-zero box;
-- **links**: every in-page link ``href="#id"`` names an element of the page.
+- **links**: every in-page link ``href="#id"`` names an element of the page;
+- **overflow**: nothing makes the page wider than the 1280 px window (a
+  table or equation running off the side).
 
 The harness is proved on small self-made pages first: one clean page passes
 every check, and for every check a page with the fault it is there to catch
@@ -37,7 +39,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 STUDY = ROOT / "examples" / "paper-third-order.toml"
 UNDER_CI = os.environ.get("CI") == "true"
-CHECKS = ("console", "network", "figures", "equations", "links")
+WIDTH = 1280
+CHECKS = ("console", "network", "figures", "equations", "links", "overflow")
 
 
 def _unavailable(reason: str):
@@ -89,6 +92,8 @@ class Loaded:
     figures: tuple[Figure, ...]
     equations: tuple[dict, ...]
     broken_links: tuple[str, ...]
+    sections: tuple[str, ...]     # ids of the <section> elements, in page order
+    page_width: float             # the document's scroll width; the window is 1280 px wide
 
     def problems(self) -> dict[str, list[str]]:
         """Per check (:data:`CHECKS`), what is wrong; empty lists when the page passes."""
@@ -109,8 +114,16 @@ class Loaded:
             "figures": figures,
             "equations": equations,
             "links": [f"link to missing id: {h}" for h in self.broken_links],
+            "overflow": [f"page {self.page_width:.0f} px wide in a {WIDTH} px window"]
+                        if self.page_width > WIDTH else [],
         }
 
+
+_FIGURES = """() => [...document.querySelectorAll('svg:not(svg svg)')].map(svg => {
+    const r = svg.getBoundingClientRect();
+    return {id: svg.getAttribute('id'), x: r.left + window.scrollX, y: r.top + window.scrollY,
+            width: r.width, height: r.height};
+})"""
 
 _EQUATIONS = """() => [...document.querySelectorAll('math')].map((m, index) => {
     const r = m.getBoundingClientRect();
@@ -123,12 +136,20 @@ _BROKEN_LINKS = """() => [...document.querySelectorAll('a[href^="#"]')]
     .filter(h => h.length > 1 && !document.getElementById(decodeURIComponent(h.slice(1))))"""
 
 
-def _colours(png: bytes) -> tuple[int, float]:
+def _image(png: bytes):
     from PIL import Image
 
     with Image.open(io.BytesIO(png)) as image:
-        rgb = image.convert("RGB")
-        counts = rgb.getcolors(rgb.width * rgb.height) or []
+        return image.convert("RGB")
+
+
+def _colours(image, box: dict) -> tuple[int, float]:
+    """Distinct colours in ``box`` (page CSS px) of a full-page screenshot, and the share not of the commonest."""
+    if box["width"] < 1 or box["height"] < 1:
+        return 0, 0.0
+    region = image.crop((round(box["x"]), round(box["y"]),
+                         round(box["x"] + box["width"]), round(box["y"] + box["height"])))
+    counts = region.getcolors(region.width * region.height) or []
     total = sum(n for n, _ in counts)
     top = max((n for n, _ in counts), default=0)
     return len(counts), (1 - top / total) if total else 0.0
@@ -138,7 +159,7 @@ def load(browser, path: Path) -> Loaded:
     """Open ``path`` in a fresh browser context and record everything :meth:`Loaded.problems` checks."""
     url = path.resolve().as_uri()
     console, page_errors, requests = [], [], []
-    context = browser.new_context(viewport={"width": 1280, "height": 900}, device_scale_factor=1,
+    context = browser.new_context(viewport={"width": WIDTH, "height": 900}, device_scale_factor=1,
                                   service_workers="block")
     try:
         # Abort whatever is not the file itself (file: URLs are not routed; they are recorded below).
@@ -154,20 +175,18 @@ def load(browser, path: Path) -> Loaded:
         page.goto(url, wait_until="load", timeout=30_000)
         page.wait_for_load_state("networkidle", timeout=10_000)
         page.evaluate("() => document.fonts.ready.then(() => null)")
-        figures = []
-        for svg in page.query_selector_all("svg:not(svg svg)"):
-            box = svg.bounding_box()
-            width, height = (box["width"], box["height"]) if box else (0.0, 0.0)
-            colours, ink = 0, 0.0
-            if width >= 1 and height >= 1:
-                colours, ink = _colours(svg.screenshot(timeout=10_000, animations="disabled"))
-            figures.append(Figure(svg.get_attribute("id"), width, height, colours, ink))
+        boxes = page.evaluate(_FIGURES)
+        # One full-page screenshot, cropped per figure (one screenshot per figure is ten times slower).
+        shot = _image(page.screenshot(full_page=True, animations="disabled", timeout=30_000)) if boxes else None
+        figures = [Figure(b["id"], b["width"], b["height"], *_colours(shot, b)) for b in boxes]
         equations = page.evaluate(_EQUATIONS)
         broken = page.evaluate(_BROKEN_LINKS)
+        sections = page.evaluate("() => [...document.querySelectorAll('section')].map(s => s.id)")
+        page_width = page.evaluate("() => document.documentElement.scrollWidth")
     finally:
         context.close()
     return Loaded(url, tuple(console), tuple(page_errors), tuple(requests), tuple(figures),
-                  tuple(equations), tuple(broken))
+                  tuple(equations), tuple(broken), tuple(sections), page_width)
 
 
 # -- the harness, on self-made pages -------------------------------------------------------------
@@ -208,6 +227,9 @@ FAULTS = {
     },
     "links": {
         "link to a missing section": ('<a href="#synthesis">synthesis</a>', "link to missing id: #synthesis"),
+    },
+    "overflow": {
+        "wide table": ('<table><tr><td style="min-width:3000px">wide</td></tr></table>', "px wide in a 1280 px window"),
     },
 }
 
@@ -259,3 +281,12 @@ def test_report_has_figures_and_equations(report):
     assert len(report.figures) >= 3, [f.id for f in report.figures]
     assert all(f.id for f in report.figures), "every figure has a stable id"
     assert report.equations, "the derived equations are MathML"
+
+
+def test_report_sections_have_the_stable_ids_verdicts_first(report):
+    from reports.render.content import SECTIONS
+
+    ids = [i for i, _ in SECTIONS]
+    assert report.sections and report.sections[0] == "verdicts"
+    assert set(report.sections) <= set(ids), "every section has an id of reports.render.content.SECTIONS"
+    assert list(report.sections) == sorted(report.sections, key=ids.index), "in the order of SECTIONS"
