@@ -36,7 +36,8 @@ from ..study.specs import Study
 from .folder import OutputFolder, output_dir
 from .trajectories_file import kept_samples, trajectory_arrays
 
-__all__ = ["write_simulation", "write_study_certificate", "write_study"]
+__all__ = ["write_simulation", "write_study_certificate", "study_report_content", "write_report_html", "write_report_pdf",
+           "write_study"]
 
 
 def write_simulation(folder: OutputFolder, simulation: StudySimulation, *, csv: bool = False,
@@ -109,6 +110,85 @@ def write_study_certificate(folder: OutputFolder, study: Study, results: tuple[C
     return folder.write_path("certificate.json", lambda tmp: write_certificate_file(tmp, document))
 
 
+def study_report_content(result: StudyResult, certificate_path: Path):
+    """The report's content model of a fresh study result and its written ``certificate.json``.
+
+    Parameters
+    ----------
+    result : StudyResult
+        With ``computed`` (the trajectories are read from memory, the
+        derivation recomputed from the study).
+    certificate_path : Path
+        The ``certificate.json`` written (the source of truth for the
+        certificate section and the value sets).
+
+    Returns
+    -------
+    reports.render.content.ReportContent
+    """
+    from ..render.content import Trajectories, equations_of, report_content
+    from ..run.derive import derive_sections
+
+    computed = result.computed
+    trajectories = None
+    if computed.simulation is not None:
+        traj = computed.simulation.trajectories
+        signals = {k: getattr(traj, k) for k in ("y", "u", "u_c", "d", "d_hat", "s")
+                   if getattr(traj, k, None) is not None}
+        trajectories = Trajectories(traj.time, signals, tuple(traj.describe()))
+    certificate = json.loads(Path(certificate_path).read_text(encoding="utf-8"))
+    equations = equations_of(derive_sections(computed.study).sections)
+    return report_content(result, trajectories=trajectories, certificate=certificate, equations=equations)
+
+
+def write_report_html(folder: OutputFolder, content) -> dict[str, str]:
+    """Write ``derivation.json`` (the equations) and ``report.html`` atomically into an open output folder.
+
+    ``derivation.json`` keeps the equations so that
+    :func:`reports.render.html.html_from_folder` re-renders the report from
+    the saved files alone.
+
+    Parameters
+    ----------
+    folder : reports.output.folder.OutputFolder
+        Inside its ``with`` block.
+    content : reports.render.content.ReportContent
+
+    Returns
+    -------
+    dict of str to str
+        The figures drawn (SVG per figure id), for the PDF to reuse.
+    """
+    from ..render.content import equations_to_json
+    from ..render.html import figure_svgs, render_html
+
+    folder.write_json("derivation.json", equations_to_json(content.equations))
+    figures = figure_svgs(content)
+    folder.write_text("report.html", render_html(content, figures))
+    return figures
+
+
+def write_report_pdf(folder: OutputFolder, content, figures=None) -> Path:
+    """Write ``report.pdf`` (typeset with Typst, :func:`reports.render.pdf.render_pdf`) atomically into an open output folder.
+
+    Parameters
+    ----------
+    folder : reports.output.folder.OutputFolder
+        Inside its ``with`` block.
+    content : reports.render.content.ReportContent
+    figures : mapping of str to str, optional
+        SVG per figure id (the HTML report's, to draw them once); None draws them.
+
+    Returns
+    -------
+    Path
+        The PDF's path.
+    """
+    from ..render.pdf import render_pdf
+
+    return folder.write_bytes("report.pdf", render_pdf(content, figures))
+
+
 def write_study(result: StudyResult, out: Path | None = None, *, full_trajectories: bool = False) -> StudyResult:
     """Write a study's files into an output folder; return the result with ``out`` and ``files``.
 
@@ -148,7 +228,10 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
     with OutputFolder(folder_path, command="study", study=computed.study.name) as folder:
         if computed.simulation is not None:
             write_simulation(folder, computed.simulation, full_trajectories=full_trajectories)
-        write_study_certificate(folder, computed.study, computed.verification)
+        certificate_path = write_study_certificate(folder, computed.study, computed.verification)
+        content = study_report_content(result, certificate_path)
+        figures = write_report_html(folder, content)
+        write_report_pdf(folder, content, figures)
         final = dataclasses.replace(result, out=str(folder_path),
                                     files=tuple(str(p) for p in folder.files) + (str(folder_path / "results.json"),))
         folder.write_text("results.json", final.to_text())

@@ -63,7 +63,7 @@ from ..result.study_result import StudyResult
 __all__ = [
     "SECTIONS", "Cell", "Column", "VerdictRow", "VerdictTable", "MetricsRow", "MetricsTable", "PaperPlant",
     "FamilyContent", "Equation", "EquationGroup", "Band", "ResponsePanel", "ResponseFigure", "FrequencyFigure",
-    "ValueSetFigure", "CertificateEntry", "CertificateSummary", "Difference", "MetricLegend", "VariantGroup",
+    "ValueSetFigure", "ResponseGroup", "CertificateEntry", "CertificateSummary", "Difference", "MetricLegend", "VariantGroup",
     "Trajectories", "ReportContent", "report_content", "read_trajectories", "equations_of", "equations_to_json",
     "equations_from_json", "PAPER_PLANTS", "format_number", "format_poly",
 ]
@@ -83,7 +83,7 @@ SECTIONS = (
 )
 
 #: Points per plotted time series (min/max per bin: chattering stays visible as a band).
-PLOT_POINTS = 400
+PLOT_POINTS = 120
 
 
 # ---------------------------------------------------------------- formatting
@@ -603,9 +603,7 @@ _MATHML_NS = 'xmlns="http://www.w3.org/1998/Math/MathML"'
 
 def _mathml(expr: sp.Basic, label: str) -> str:
     body = sp.mathml(expr, printer="presentation")
-    lhs = sp.mathml(sp.Symbol(label), printer="presentation") if re.fullmatch(r"[A-Za-z_]\w*", label) else None
-    inner = f"<mrow>{lhs}<mo>=</mo>{body}</mrow>" if lhs else body
-    return f'<math {_MATHML_NS} display="block">{inner}</math>'
+    return f'<math {_MATHML_NS} display="block">{body}</math>'
 
 
 def equations_of(sections: Sequence[Any]) -> tuple[EquationGroup, ...]:
@@ -867,6 +865,41 @@ def _responses(result: StudyResult, traj: Trajectories, points: int = PLOT_POINT
         figures.append(ResponseFigure(f"fig-response-{_slug(ctrl)}-{_slug(dist)}", ctrl, dist, cap, t, tuple(panels),
                                       len(idx), line_label, starts.get(dist)))
     return tuple(figures)
+
+
+@dataclass(frozen=True, slots=True)
+class ResponseGroup:
+    """The response figures of every controller under one disturbance (drawn as one figure).
+
+    Attributes
+    ----------
+    id : str
+        Stable id: ``"fig-responses-<disturbance>"``.
+    disturbance : str
+    figures : tuple of ResponseFigure
+        One per controller, in the study's order (variants side by side).
+    caption : str
+    """
+
+    id: str
+    disturbance: str
+    figures: tuple[ResponseFigure, ...]
+    caption: str
+
+
+def _response_groups(responses: Sequence[ResponseFigure]) -> tuple[ResponseGroup, ...]:
+    by: dict[str, list[ResponseFigure]] = {}
+    for f in responses:
+        by.setdefault(f.disturbance, []).append(f)
+    out = []
+    for dist, figs in by.items():
+        line = figs[0].line_label
+        line = "the nominal plant" if line.startswith("nominal") else "the worst-IAE vertex plant of each controller"
+        out.append(ResponseGroup(f"fig-responses-{_slug(dist)}", dist, tuple(figs), (
+            f"{dist} disturbance: per controller (rows) output y, control u, DOB estimate d̂ against the true d; "
+            f"light band = min/max over the {figs[0].plants} simulated plants, dark = {line}"
+            + ("" if line.startswith("the nominal") else " (the nominal plant is not simulated)") + ".")))
+    return tuple(out)
 
 
 # ---------------------------------------------------------------- figures: frequency and value sets
@@ -1263,6 +1296,8 @@ class ReportContent:
         Reserved: gains synthesized and refinement rounds, when synthesis runs
         (it does not yet; renderers omit the section when None).
     responses : tuple of ResponseFigure
+    response_groups : tuple of ResponseGroup
+        The same figures grouped per disturbance (one drawn figure each).
     frequency : FrequencyFigure or None
     value_sets : tuple of ValueSetFigure
     certificate : CertificateSummary
@@ -1286,6 +1321,7 @@ class ReportContent:
     equations: tuple[EquationGroup, ...]
     synthesis: None
     responses: tuple[ResponseFigure, ...]
+    response_groups: tuple[ResponseGroup, ...]
     frequency: FrequencyFigure | None
     value_sets: tuple[ValueSetFigure, ...]
     certificate: CertificateSummary
@@ -1350,7 +1386,8 @@ def report_content(result: StudyResult, *, trajectories: Trajectories | None = N
     return ReportContent(
         title=f"dobsmc study: {result.study.name}", study_name=result.study.name, source=result.study.source,
         sections=tuple(s for s in SECTIONS if s[0] in present), verdicts=_verdicts(result), metrics=_metrics(result),
-        family=_family(result), equations=tuple(equations), synthesis=None, responses=responses, frequency=frequency,
+        family=_family(result), equations=tuple(equations), synthesis=None, responses=responses,
+        response_groups=_response_groups(responses), frequency=frequency,
         value_sets=value_sets, certificate=_certificate(result, certificate), differences=_differences(result),
         legend=_legend(result), variants=_variants(result),
         skipped=tuple((s.name, s.reason) for s in result.skipped), settings=settings, timings=timings)

@@ -219,9 +219,9 @@ def figure_svgs(content: Any) -> dict[str, str]:
     ----------
     content : reports.render.content.ReportContent
     """
-    from .figures import frequency_svg, response_svg, value_set_svg
+    from .figures import frequency_svg, responses_svg, value_set_svg
 
-    out = {f.id: response_svg(f) for f in content.responses}
+    out = {g.id: responses_svg(g) for g in content.response_groups}
     if content.frequency is not None:
         out[content.frequency.id] = frequency_svg(content.frequency)
     out.update({f.id: value_set_svg(f) for f in content.value_sets})
@@ -251,7 +251,7 @@ def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tupl
         "verdicts": _verdict_blocks,
         "family": _family_blocks,
         "equations": _equation_blocks,
-        "responses": lambda c: [_figure_block(f, figures, files, width=76) for f in c.responses],  # two per page
+        "responses": lambda c: [_figure_block(f, figures, files, width=76) for f in c.response_groups],  # one per disturbance
         "frequency": lambda c: [_figure_block(c.frequency, figures, files)],
         "value-sets": lambda c: [_figure_block(f, figures, files, width=80) for f in c.value_sets],
         "certificate": _certificate_blocks,

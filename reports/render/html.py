@@ -1,0 +1,99 @@
+"""The HTML report: one self-contained file (inline CSS, inline SVG figures, MathML equations; no network).
+
+:func:`render_html` renders a :class:`~reports.render.content.ReportContent`
+through the package template ``templates/report.html.j2`` (jinja2,
+autoescaped); :func:`html_from_folder` renders it from a study's saved files
+(``results.json``, ``certificate.json``, ``trajectories.npz``,
+``derivation.json``) without re-running anything. Rendering only: every
+number comes from the content model.
+
+Element ids a reader or test can rely on: each section has the id of
+:data:`reports.render.content.SECTIONS`; each figure's ``<svg>`` has the
+figure's id (``fig-responses-<disturbance>``,
+``fig-dob-frequency``, ``fig-value-set-<controller>``) inside a
+``<figure id="<figure id>-figure">``; tables ``verdict-table``,
+``bounds-table``, ``kharitonov-table``, ``vertex-table``,
+``paper-plants-table``, ``certificate-table``, ``differences-table``,
+``metrics-table``, ``legend-table``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import jinja2
+
+from ..result.study_result import StudyResult
+from .content import ReportContent, _slug, equations_from_json, read_trajectories, report_content
+from .figures import frequency_svg, responses_svg, value_set_svg
+
+__all__ = ["render_html", "html_from_folder", "TEMPLATE"]
+
+#: The template, a resource of the ``reports.render`` package.
+TEMPLATE = "report.html.j2"
+
+
+def _environment() -> jinja2.Environment:
+    env = jinja2.Environment(loader=jinja2.PackageLoader("reports.render", "templates"),
+                             autoescape=jinja2.select_autoescape(["html", "j2"]), undefined=jinja2.StrictUndefined,
+                             trim_blocks=True, lstrip_blocks=True)
+    env.globals.update(zip=zip, slug=_slug)
+    return env
+
+
+def figure_svgs(content: ReportContent) -> dict[str, str]:
+    """Every figure of the content as an ``<svg>`` string, keyed by figure id.
+
+    Parameters
+    ----------
+    content : ReportContent
+    """
+    svgs = {g.id: responses_svg(g) for g in content.response_groups}
+    if content.frequency is not None:
+        svgs[content.frequency.id] = frequency_svg(content.frequency)
+    svgs.update({f.id: value_set_svg(f) for f in content.value_sets})
+    return svgs
+
+
+def render_html(content: ReportContent, svgs: dict[str, str] | None = None) -> str:
+    """The report as one self-contained HTML document.
+
+    Parameters
+    ----------
+    content : ReportContent
+        From :func:`reports.render.content.report_content`.
+    svgs : dict of str to str or None
+        The figures (:func:`figure_svgs`); None draws them.
+
+    Returns
+    -------
+    str
+    """
+    svgs = figure_svgs(content) if svgs is None else svgs
+    reference = dict(content.settings).get("reference r", "")
+    return _environment().get_template(TEMPLATE).render(
+        c=content, svgs=svgs, reference=reference)
+
+
+def html_from_folder(folder: str | Path) -> str:
+    """The HTML report from a study's saved files only (nothing is re-run).
+
+    Parameters
+    ----------
+    folder : str or Path
+        Holds ``results.json`` and, when present, ``certificate.json``,
+        ``trajectories.npz`` and ``derivation.json`` (each missing one leaves
+        its sections out).
+
+    Returns
+    -------
+    str
+    """
+    folder = Path(folder)
+    result = StudyResult.from_json(json.loads((folder / "results.json").read_text(encoding="utf-8")))
+    cert_path, traj_path, eq_path = folder / "certificate.json", folder / "trajectories.npz", folder / "derivation.json"
+    certificate = json.loads(cert_path.read_text(encoding="utf-8")) if cert_path.exists() else None
+    trajectories = read_trajectories(traj_path) if traj_path.exists() else None
+    equations = equations_from_json(json.loads(eq_path.read_text(encoding="utf-8"))) if eq_path.exists() else ()
+    return render_html(report_content(result, trajectories=trajectories, certificate=certificate, equations=equations))
