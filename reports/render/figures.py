@@ -141,7 +141,7 @@ def responses_svg(group: ResponseGroup) -> str:
     quantities = ("output", "control", "dob")
     with matplotlib.rc_context(_STYLE):
         rows = len(group.figures)
-        fig = _figure(1.05 * rows + 1.15, top=0.75, left=0.78, right=0.1, hspace=0.16, wspace=0.3)
+        fig = _figure(1.05 * rows + 0.95, top=0.55, left=0.78, right=0.1, hspace=0.16, wspace=0.3)
         axes = fig.subplots(rows, 3, sharex=True, squeeze=False)
         handles: dict[str, object] = {}
         for r, f in enumerate(group.figures):
@@ -188,10 +188,8 @@ def responses_svg(group: ResponseGroup) -> str:
                  "ref": "reference r", "onset": "disturbance onset"}
         keys = [k for k in names if k in handles]
         fig.legend([handles[k] for k in keys], [names[k] for k in keys], loc="upper left", ncols=4, frameon=False,
-                   bbox_to_anchor=(0.5 / WIDTH, 1 - 0.22 / fig.get_figheight()), handlelength=1.5, columnspacing=0.9,
+                   bbox_to_anchor=(0.5 / WIDTH, 1 - 0.02 / fig.get_figheight()), handlelength=1.5, columnspacing=0.9,
                    fontsize=7.2)
-        fig.suptitle(f"{group.disturbance} disturbance", x=0.5 / WIDTH, y=1 - 0.03 / fig.get_figheight(),
-                     ha="left", va="top", fontsize=9.5, fontweight="bold")
         return _svg(fig, group.id)
 
 
