@@ -36,7 +36,7 @@ __all__ = ["PLOT_POINTS", "FILE_SIGNALS", "kept_samples", "labels_array", "traje
            "read_trajectories"]
 
 #: The most samples per run kept in ``trajectories.npz`` by default (plot resolution).
-PLOT_POINTS = 1000
+PLOT_POINTS = 500
 
 #: The signals written, in this order, when the simulation recorded them.
 FILE_SIGNALS = ("y", "u", "u_c", "d", "d_hat", "s", "noise")
@@ -62,7 +62,7 @@ def kept_samples(samples: int, *, full: bool = False, points: int = PLOT_POINTS)
     --------
     >>> idx, stride = kept_samples(10_001)
     >>> stride, idx.size, int(idx[-1])
-    (11, 911, 10000)
+    (21, 478, 10000)
     """
     samples = int(samples)
     if full or samples <= points:

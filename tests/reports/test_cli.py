@@ -119,13 +119,13 @@ def test_study_json_summary_of_third_order_example(tmp_path):
     assert len(summary["vertices"]["labels"]) == 8
     assert summary["name"] == "third-order interval plant"
     assert summary["plant"]["den_bounds"]["float"][1] == [7.2, 10.8]
-    assert [c["name"] for c in summary["controllers"]] == ["PID", "SMC", "M-SMC", "PID-SMC"]
+    assert [c["name"] for c in summary["controllers"]] == ["PID", "SMC", "M-SMC", "PID-SMC", "PID, no DOB", "PID + LPF", "M-SMC, no DOB", "M-SMC + LPF"]  # the paper's variants: no DOB, LPF
     assert all(c["missing_gains"] == [] for c in summary["controllers"])
     assert len(summary["disturbances"]) == 5
     verdicts = {c["name"]: c["certified"] for c in results["verification"]["controllers"]}
     assert verdicts["SMC"] is False
     # 4 controllers × 8 vertex plants × 5 disturbances
-    assert len(results["simulation"]["runs"]) == 160
+    assert len(results["simulation"]["runs"]) == 320  # 8 controllers (with the no-DOB and LPF variants) × 8 vertex plants × 5 disturbances
 
 
 def test_study_text_summary_lists_missing_gains(tmp_path):

@@ -157,8 +157,8 @@ def test_controllers_as_verify_reports_them(results):
 def test_simulation_metrics_and_worst_cases(results):
     result = results["paper-third-order"]
     sim = result.simulation
-    assert len(sim.runs) == 4 * 8 * 5  # controllers × vertex plants × disturbances
-    assert len(sim.worst_case) == 4 * 5 and all(w.members == 8 for w in sim.worst_case)
+    assert len(sim.runs) == 8 * 8 * 5  # controllers (with the no-DOB and LPF variants) × vertex plants × disturbances
+    assert len(sim.worst_case) == 8 * 5 and all(w.members == 8 for w in sim.worst_case)
     # the worst case is the maximum over the group's runs (the IAE is never NaN here)
     for w in sim.worst_case:
         members = [r.metric("iae") for r in sim.runs if (r.controller, r.disturbance) == (w.controller, w.disturbance)]

@@ -81,7 +81,7 @@ def test_third_order_example_json(tmp_path):
     assert result.exit_code == 1, result.stderr  # the plain SMC has no linear loop: not certified
     data = json.loads(result.stdout)
     rows = {r["name"]: r for r in data["controllers"]}
-    assert set(rows) == {"PID", "SMC", "M-SMC", "PID-SMC"}
+    assert set(rows) == set(["PID", "SMC", "M-SMC", "PID-SMC", "PID, no DOB", "PID + LPF", "M-SMC, no DOB", "M-SMC + LPF"])
     for name in ("PID", "M-SMC", "PID-SMC"):
         assert rows[name]["certified"] is True and rows[name]["counterexample"] is None
         assert "generalized Kharitonov" in rows[name]["method"]
