@@ -244,7 +244,8 @@ def test_default_folder_in_process(tmp_path):
     last = text.stdout.strip().splitlines()[-1]
     assert last.startswith("wrote dobsmc-out: ") and "results.json" in last and "certificate.json" in last
     assert names(tmp_path / "dobsmc-out") == {MANIFEST, "results.json", "certificate.json", "trajectories.npz",
-                                              "metrics.csv", "metrics.json"}
+                                              "metrics.csv", "metrics.json", "derivation.json", "report.html",
+                                              "report.pdf"}
     assert_complete(tmp_path / "dobsmc-out")
 
 

@@ -87,7 +87,8 @@ def test_the_written_file_validates_and_is_what_json_prints(written, validator):
     assert data == json.loads(study_text(result, as_json=True))
     assert data["out"] == result.out and Path(data["files"][-1]).name == "results.json"
     assert {Path(f).name for f in data["files"]} == {"trajectories.npz", "metrics.csv", "metrics.json",
-                                                      "certificate.json", "results.json"}
+                                                      "certificate.json", "derivation.json", "report.html",
+                                                      "report.pdf", "results.json"}
     assert all(Path(f).is_file() for f in data["files"])
 
 
