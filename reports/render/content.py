@@ -104,6 +104,8 @@ def format_number(x: float | Fraction | None, digits: int = 4) -> str:
         return "0"
     if abs(x) >= 1e5 or abs(x) < 1e-3:
         return f"{x:.{digits - 1}e}"
+    if abs(x) >= 10 ** digits:  # "g" would switch to an exponent here (3.789e+04); whole numbers read better
+        return f"{x:.0f}"
     return f"{x:.{digits}g}"
 
 
