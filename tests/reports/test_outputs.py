@@ -344,16 +344,39 @@ def test_sigterm_at_any_moment_leaves_complete_files(installed_dobsmc, complete_
 
 
 def test_sigterm_while_the_trajectories_are_written(installed_dobsmc, complete_run, tmp_path):
-    """Signalled as soon as the temporary ``.trajectories.npz.tmp-PID`` appears: a write is under way."""
-    out = tmp_path / "out"
-    shutil.copytree(complete_run[0], out)                 # a previous complete run is there
-    writing = lambda: out.is_dir() and any(n.startswith(".trajectories.npz.tmp-") for n in names(out))
-    code, _, stderr = _stop(installed_dobsmc, out, signal.SIGTERM, when=writing)
-    _assert_clean_stop(code, stderr, signal.SIGTERM)
-    assert code == 128 + signal.SIGTERM
+    """Signalled as soon as the temporary ``.trajectories.npz.tmp-PID`` appears: a write is under way.
+
+    The write lasts a few tens of milliseconds; on a loaded machine the poll can miss it, or the
+    process can end first. Such a run proves nothing either way, so it is tried again (5 times at
+    most) until the signal lands while the file is being written.
+    """
+    for attempt in range(5):
+        out = tmp_path / f"out{attempt}"
+        shutil.copytree(complete_run[0], out)             # a previous complete run is there
+        writing = lambda: out.is_dir() and any(n.startswith(".trajectories.npz.tmp-") for n in names(out))
+        process = installed_dobsmc.popen("study", str(THIRD_ORDER), "--out", str(out))
+        try:
+            hit = _wait_for(writing, process)
+            if hit and process.poll() is None:
+                process.send_signal(signal.SIGTERM)
+            _, stderr = process.communicate(timeout=120)
+        finally:
+            if process.poll() is None:
+                process.kill()
+                process.communicate()
+        if hit and process.returncode == 128 + signal.SIGTERM:
+            break
+    else:
+        pytest.fail("in 5 runs the signal never landed while trajectories.npz was being written")
+    _assert_clean_stop(process.returncode, stderr, signal.SIGTERM)
     assert_complete(out)
-    assert "trajectories.npz" not in names(out)     # the previous one was removed first, the new one not finished
-    assert read_manifest(out)["complete"] is False
+    manifest = read_manifest(out)
+    if "trajectories.npz" in names(out):
+        # The handler runs between bytecodes: a signal that arrives during the last C call of the
+        # write takes effect after the rename. Then the file there is the new, complete one, listed.
+        assert "trajectories.npz" in manifest["files"]
+    # Otherwise the previous one was removed first and the new one not finished: none is there.
+    assert manifest["complete"] is False
 
 
 def test_sigterm_after_the_first_file_landed(installed_dobsmc, tmp_path):
@@ -368,9 +391,20 @@ def test_sigterm_after_the_first_file_landed(installed_dobsmc, tmp_path):
 
 
 def test_sigint_while_writing(installed_dobsmc, tmp_path):
-    out = tmp_path / "out"
-    writing = lambda: out.is_dir() and any(TEMP.match(n) and not n.startswith(f".{MANIFEST}") for n in names(out))
-    code, _, stderr = _stop(installed_dobsmc, out, signal.SIGINT, when=writing)
-    assert code == 128 + signal.SIGINT, stderr
+    # As for SIGTERM above: a run in which the poll missed every write is tried again.
+    for attempt in range(5):
+        out = tmp_path / f"out{attempt}"
+        writing = lambda: out.is_dir() and any(TEMP.match(n) and not n.startswith(f".{MANIFEST}")
+                                               for n in names(out))
+        process = installed_dobsmc.popen("study", str(THIRD_ORDER), "--out", str(out))
+        hit = _wait_for(writing, process)
+        if hit and process.poll() is None:
+            process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=120)
+        if hit and process.returncode == 128 + signal.SIGINT:
+            break
+    else:
+        pytest.fail("in 5 runs SIGINT never landed while a file was being written")
+    code = process.returncode
     assert stderr.strip().splitlines() == ["error: interrupted by SIGINT"]
     assert_complete(out)
