@@ -47,7 +47,6 @@ the HTML uses them as element ids, tests and the browser test locate by them.
 
 from __future__ import annotations
 
-import json
 import math
 import re
 from dataclasses import dataclass, field
@@ -701,32 +700,20 @@ class Trajectories:
 
 
 def read_trajectories(path: str | Path) -> Trajectories:
-    """Read ``trajectories.npz`` (the one place that knows its format).
-
-    Uses :func:`reports.output.read_trajectories` when that reader exists,
-    else the format with ``labels`` as one JSON string.
+    """Read ``trajectories.npz`` through :func:`reports.output.trajectories_file.read_trajectories`.
 
     Parameters
     ----------
     path : str or Path
+        The file, or the output folder holding it.
     """
-    try:  # the output layer's reader, when present
-        from ..output import trajectories as _reader  # type: ignore[attr-defined]
-        data = _reader.read_trajectories(path)
-        labels = tuple(dict(x) for x in data.labels)
-        return Trajectories(np.asarray(data.time), {k: np.asarray(v) for k, v in data.signals.items()}, labels)
-    except (ImportError, AttributeError):
-        pass
-    with np.load(path, allow_pickle=False) as z:
-        raw = z["labels"]
-        if raw.dtype.names:  # structured array
-            labels = tuple({k: (v.item() if hasattr(v, "item") else v) for k, v in zip(raw.dtype.names, row)}
-                           for row in raw)
-            labels = tuple({k: (v.decode() if isinstance(v, bytes) else v) for k, v in r.items()} for r in labels)
-        else:
-            labels = tuple(json.loads(str(raw)))
-        signals = {k: z[k] for k in z.files if k not in ("time", "labels")}
-        return Trajectories(z["time"], signals, labels)
+    from ..output.trajectories_file import read_trajectories as read_file
+
+    time, signals, records = read_file(path)
+    names = records.dtype.names
+    labels = tuple({k: (v.item() if isinstance(v, np.generic) else v) for k, v in zip(names, row)}
+                   for row in records.tolist())
+    return Trajectories(time, signals, labels)
 
 
 # ---------------------------------------------------------------- figures: time responses
