@@ -163,3 +163,13 @@ def test_installed_study_by_name_and_unknown_name(installed_dobsmc, tmp_path):
     bad = installed_dobsmc.run("study", "paper-fourth-order", cwd=tmp_path)
     assert bad.returncode == 2
     assert bad.stderr.count("\n") == 1 and "paper-third-order" in bad.stderr
+
+
+@pytest.mark.parametrize("command", ["derive", "verify"])
+def test_installed_commands_take_a_shipped_study_by_name(installed_dobsmc, command, tmp_path):
+    # `dobsmc study --list` names the shipped studies; every command that reads a study takes those names.
+    args = [command, "paper-smc-motor"] + (["--out", str(tmp_path / "out")] if command == "verify" else [])
+    result = installed_dobsmc.run(*args)
+    assert result.returncode == 0, result.stderr
+    expected = {"derive": "dobsmc derive: SMC motor", "verify": "SMC (smc): certified"}[command]
+    assert expected in result.stdout

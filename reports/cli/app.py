@@ -63,7 +63,8 @@ def _main(
     """Design and certify DOB, PID and sliding-mode controllers for interval plants."""
 
 
-STUDY_ARG = typer.Argument(..., metavar="STUDY.toml", help="Study file (TOML).", show_default=False)
+STUDY_ARG = typer.Argument(..., metavar="STUDY.toml", show_default=False,
+                           help="Study file (TOML), or the name of a shipped study (dobsmc study --list).")
 JSON_OPT = typer.Option(False, "--json", help="Print one JSON object instead of text.")
 OUT_HELP = ("Output folder (created if needed; default ./dobsmc-out). The files an earlier dobsmc run "
             "wrote there are removed; other files are left alone.")
@@ -75,8 +76,12 @@ def _fail(message: object) -> NoReturn:
     raise typer.Exit(EXIT_BAD_INPUT)
 
 
-def _load(path: Path) -> Study:
+def _load(argument: Path | str) -> Study:
+    """Read the study a command names: a file, or a shipped study's name (as ``dobsmc study`` takes)."""
+    from ..study.shipped import resolve_study
+
     try:
+        path = resolve_study(str(argument))
         return load_study(path)
     except OSError as e:
         _fail(f"cannot read {path}: {e.strerror or e}")
@@ -133,11 +138,7 @@ def study(
             _fail("--list takes no study argument")
         typer.echo(shipped_text(as_json=as_json))
         raise typer.Exit(0)
-    try:
-        path = resolve_study(name_or_path)
-    except DobsmcError as e:
-        _fail(e)
-    study_ = _load(path)
+    study_ = _load(resolve_study(None) if name_or_path is None else name_or_path)
 
     def command() -> tuple[int, str]:
         result = write_study(run_study(study_, progress=not as_json and sys.stderr.isatty(), lyapunov=lyapunov),
