@@ -14,7 +14,8 @@ from fractions import Fraction
 import pytest
 
 from reports.render import content as content_mod
-from reports.render.content import SECTIONS, PaperPlant, _paper_plant, report_content
+from reports.render.content import SECTIONS, PaperPlant, report_content
+from reports.render.content.family import _paper_plant
 from reports.render.html import html_from_folder
 from reports.result.study_result import StudyResult
 

@@ -1,0 +1,177 @@
+"""The certificate summary, where the paper differs, and the metric legend.
+
+Part of :mod:`reports.render.content` (see its docstring for the whole model).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+from ...result.study_result import StudyResult
+
+from .formatting import format_poly
+
+
+@dataclass(frozen=True, slots=True)
+class CertificateEntry:
+    """One controller's entry of ``certificate.json``.
+
+    Attributes
+    ----------
+    controller, verdict, method, reason : str
+    certified : bool
+    degree : int or None
+        Degree of δ.
+    segments : str
+        ``"20 of 20 distinct segments Hurwitz"`` or ``""``.
+    sha256 : str
+        The entry's ``inputs_sha256`` (``""`` if absent).
+    """
+
+    controller: str
+    verdict: str
+    method: str
+    reason: str
+    certified: bool
+    degree: int | None
+    segments: str
+    sha256: str
+
+
+@dataclass(frozen=True, slots=True)
+class CertificateSummary:
+    """The certificate section.
+
+    Attributes
+    ----------
+    file : str
+        ``"certificate.json"``.
+    command : str
+        How to re-check it (``dobsmc check certificate.json``).
+    sha256 : str
+        The document's digest (``""`` without a certificate).
+    entries : tuple of CertificateEntry
+    """
+
+    file: str
+    command: str
+    sha256: str
+    entries: tuple[CertificateEntry, ...]
+
+
+def _certificate(result: StudyResult, certificate: Mapping[str, Any] | None) -> CertificateSummary:
+    entries = []
+    if certificate:
+        for c in certificate.get("certificates", []):
+            segs = c.get("segments") or []
+            seg_text = f"{sum(1 for s in segs if s.get('hurwitz'))} of {len(segs)} distinct segments Hurwitz" if segs else ""
+            entries.append(CertificateEntry(c.get("name", ""), c.get("verdict", ""), c.get("method") or "",
+                                            c.get("reason") or "", bool(c.get("certified")),
+                                            (c.get("closed_loop") or {}).get("degree"), seg_text,
+                                            c.get("inputs_sha256", "")))
+    else:
+        for c in result.controllers:
+            entries.append(CertificateEntry(c.name, c.verdict, c.method or "", c.reason or "", bool(c.certified),
+                                            None, "", ""))
+    sha = (certificate or {}).get("sha256", "")
+    return CertificateSummary("certificate.json", "dobsmc check certificate.json", sha, tuple(entries))
+
+
+@dataclass(frozen=True, slots=True)
+class Difference:
+    """One point where the paper and dobsmc differ.
+
+    Attributes
+    ----------
+    topic : str
+    paper : str
+        What the paper does.
+    dobsmc : str
+        What dobsmc does instead, and why.
+    """
+
+    topic: str
+    paper: str
+    dobsmc: str
+
+
+def _differences(result: StudyResult) -> tuple[Difference, ...]:
+    fam = result.family
+    up = format_poly([hi for _, hi in fam.den_bounds])
+    low = format_poly([lo for lo, _ in fam.den_bounds])
+    kh = "; ".join(f"{k} = {format_poly(c)}" for k, c in fam.kharitonov_den)
+    summary = result.study.summary
+    r = int(summary.get("plant", {}).get("relative_degree", 0))
+    dob = summary.get("dob") or {}
+    out = [
+        Difference("Kharitonov polynomials",
+                   f"N1/D1 take every upper bound and N2/D2 every lower bound (eq. 8): here D1 = {up}, D2 = {low}.",
+                   f"Those are not Kharitonov polynomials. dobsmc uses the period-4 pattern: {kh}."),
+        Difference("vertices versus segments",
+                   "Stability is checked on the vertex plants.",
+                   "With a fixed controller, δ = F1·D + F2·N; vertex stability does not prove the family stable. "
+                   "dobsmc checks the 32 generalized-Kharitonov segments (Chapellat–Bhattacharyya) exactly."),
+        Difference("PID-surface u_eq",
+                   "The PID-surface equivalent control is printed for relative degree 2 only.",
+                   "dobsmc derives u_eq symbolically for the plant's relative degree (see the equations) and "
+                   "checks it reproduces the paper's formula for 88.76/(s² + 24 s + 53.25)."),
+        Difference("relative degree ≥ 3",
+                   "The SMC formulas assume relative degree 2 (u appears in dS/dt with a surface in e, ė).",
+                   f"This family has relative degree {r}: the surfaces use e, …, e^({max(r - 1, 0)}) "
+                   "(plus ∫e for the PID surface) so that u appears in dS/dt."),
+        Difference("gains, Q, disturbances",
+                   "The paper prints no controller gains, no Q time constant and no disturbance amplitudes.",
+                   "Every gain, the Q-filter" + (f" (order {dob.get('q_order')}, τ = {dob.get('q_tau')} s)" if dob else "")
+                   + " and every disturbance amplitude in this report are dobsmc's choices, given in the study file."),
+    ]
+    return tuple(out)
+
+
+@dataclass(frozen=True, slots=True)
+class MetricLegend:
+    """One metric: symbol, unit, definition and the time window it covers.
+
+    Attributes
+    ----------
+    key, symbol, unit, definition, window : str
+    """
+
+    key: str
+    symbol: str
+    unit: str
+    definition: str
+    window: str
+
+
+def _legend(result: StudyResult) -> tuple[MetricLegend, ...]:
+    summary = result.study.summary
+    sim = summary.get("simulation", {})
+    horizon = sim.get("horizon")
+    starts = [d.get("start") for d in summary.get("disturbances", []) if d.get("start") is not None]
+    td = min(starts) if starts else None
+    settings = result.simulation.settings if result.simulation is not None else {}
+    band = settings.get("band", 0.02)
+    cutoff = settings.get("cutoff")
+    tail = settings.get("tail", 0.05)
+    whole = f"[0, {horizon:g}] s (whole horizon)" if horizon is not None else "whole horizon"
+    before = f"[0, {td:g}) s, before the first disturbance" if td is not None else whole
+    after = "from each disturbance onset to the next (worst over onsets)"
+    return (
+        MetricLegend("iae", "IAE", "s", "∫|e| dt, e = r − y (per unit of r)", whole),
+        MetricLegend("ise", "ISE", "s", "∫e² dt", whole),
+        MetricLegend("itae", "ITAE", "s²", "∫t·|e| dt", whole),
+        MetricLegend("overshoot", "OS", "%", "100·max(0, max y − r)/|r|", before),
+        MetricLegend("settling_time", "Ts", "s",
+                     f"first time after which |e| ≤ {band:g}·|r| for the rest of the window; — : never settles in it",
+                     before),
+        MetricLegend("steady_state_error", "|e_ss|", "units of y",
+                     f"|mean e| over the last {tail:g} of the window", before),
+        MetricLegend("peak_u", "peak |u|", "units of u", "max |u| at the plant input", whole),
+        MetricLegend("tv_u", "TV(u)", "units of u", "Σ|u_{k+1} − u_k|, the chattering index", whole),
+        MetricLegend("hf_share_u", "HF share", "—", f"share of the power of u above {cutoff} Hz", whole),
+        MetricLegend("peak_dev", "dev", "units of y", "max |e| after a disturbance onset", after),
+        MetricLegend("recovery_time", "Trec", "s",
+                     f"time from the onset until |e| stays within {band:g}·|r|; — : not within the window", after),
+        MetricLegend("dob_rms", "DOB rms", "units of d", "√mean((d̂ − d)²); — : no DOB", whole),
+    )

@@ -1,0 +1,265 @@
+"""The verdict table (one row per controller, best value per column marked) and the worst case per disturbance.
+
+Part of :mod:`reports.render.content` (see its docstring for the whole model).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+from ...result.study_result import StudyResult
+
+from .formatting import format_number
+
+
+@dataclass(frozen=True, slots=True)
+class Column:
+    """A metric column: its key in the worst-case records, title, unit and which way is better.
+
+    Attributes
+    ----------
+    key : str
+        :data:`design.metrics.METRICS` name (``"itae"``).
+    title : str
+    unit : str
+        ``""`` when dimensionless.
+    lower_is_better : bool
+    """
+
+    key: str
+    title: str
+    unit: str
+    lower_is_better: bool = True
+
+
+@dataclass(frozen=True, slots=True)
+class Cell:
+    """One table value.
+
+    Attributes
+    ----------
+    text : str
+        As printed (``"—"``: does not exist, see the legend).
+    value : float or None
+    best : bool
+        The best value of its column.
+    """
+
+    text: str
+    value: float | None
+    best: bool = False
+
+
+#: The verdict table's metric columns.
+VERDICT_COLUMNS = (
+    Column("itae", "ITAE", "s²"),
+    Column("iae", "IAE", "s"),
+    Column("overshoot", "overshoot", "%"),
+    Column("settling_time", "settling", "s"),
+    Column("recovery_time", "recovery", "s"),
+    Column("tv_u", "TV(u)", ""),
+    Column("peak_u", "peak |u|", ""),
+)
+
+#: The per-disturbance table's columns.
+METRICS_COLUMNS = (
+    Column("iae", "IAE", "s"), Column("ise", "ISE", "s"), Column("itae", "ITAE", "s²"),
+    Column("overshoot", "OS", "%"), Column("settling_time", "Ts", "s"), Column("steady_state_error", "|e_ss|", ""),
+    Column("peak_u", "peak |u|", ""), Column("tv_u", "TV(u)", ""), Column("peak_dev", "dev", ""),
+    Column("recovery_time", "Trec", "s"), Column("dob_rms", "DOB rms", ""),
+)
+
+#: Metrics for which None means "never within the window" (worse than any value), not "does not apply".
+_NONE_IS_WORST = {"settling_time", "recovery_time", "rise_time"}
+
+
+@dataclass(frozen=True, slots=True)
+class VerdictRow:
+    """One controller's verdict and worst-case metrics.
+
+    Attributes
+    ----------
+    controller, type : str
+    dob : bool
+        Inside the DOB loop.
+    lpf_tau : str or None
+        The low-pass filter's time constant [s] as printed, None without.
+    certified : bool
+    verdict : str
+        ``certified``, ``counterexample`` or ``not_certified``.
+    how : str
+        ``"segments"``, ``"Lyapunov"``, ``"reaching"``, ``"vertices"`` or
+        ``"—"`` (not certified).
+    method : str
+        The method as the verifier names it (``""`` if none).
+    scope : str
+        ``"global"``, ``"local"`` or ``"—"``.
+    scope_detail : str
+        The verifier's scope sentence.
+    reason : str
+    cells : tuple of Cell
+        One per :attr:`VerdictTable.columns`.
+    simulated : bool
+        False: the controller was not simulated (cells all ``"—"``).
+    """
+
+    controller: str
+    type: str
+    dob: bool
+    lpf_tau: str | None
+    certified: bool
+    verdict: str
+    how: str
+    method: str
+    scope: str
+    scope_detail: str
+    reason: str
+    cells: tuple[Cell, ...]
+    simulated: bool
+
+
+@dataclass(frozen=True, slots=True)
+class VerdictTable:
+    """The verdict table (first in the report).
+
+    Attributes
+    ----------
+    columns : tuple of Column
+    rows : tuple of VerdictRow
+    note : str
+        What the metric cells are (worst case over what).
+    """
+
+    columns: tuple[Column, ...]
+    rows: tuple[VerdictRow, ...]
+    note: str
+
+
+@dataclass(frozen=True, slots=True)
+class MetricsRow:
+    """The worst case of one controller under one disturbance.
+
+    Attributes
+    ----------
+    controller, disturbance : str
+    members : int
+        Plants in the group.
+    cells : tuple of Cell
+    """
+
+    controller: str
+    disturbance: str
+    members: int
+    cells: tuple[Cell, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class MetricsTable:
+    """Worst case per controller × disturbance; best marked per column within each disturbance.
+
+    Attributes
+    ----------
+    columns : tuple of Column
+    rows : tuple of MetricsRow
+    """
+
+    columns: tuple[Column, ...]
+    rows: tuple[MetricsRow, ...]
+
+
+def _how(method: str | None) -> str:
+    if not method:
+        return "—"
+    m = method.lower()
+    if "lyapunov" in m:
+        return "Lyapunov"
+    if "reaching" in m:
+        return "reaching"
+    if "segment" in m:
+        return "segments"
+    if "vert" in m or "kharitonov" in m:
+        return "vertices"
+    return method
+
+
+def _scope(scope: str | None) -> str:
+    if not scope:
+        return "—"
+    return "global" if scope.startswith("global") else ("local" if scope.startswith("local") else scope)
+
+
+def _worse(key: str, a: float | None, b: float | None) -> float | None:
+    """The worse of two worst-case values (None: never within the window, for settling/recovery)."""
+    if key in _NONE_IS_WORST and (a is None or b is None):
+        return None
+    if a is None:
+        return b
+    if b is None:
+        return a
+    return max(a, b)
+
+
+def _mark_best(columns: Sequence[Column], values: Sequence[Sequence[float | None]]) -> list[list[Cell]]:
+    rows = [[Cell(format_number(v), v) for v in r] for r in values]
+    for j, col in enumerate(columns):
+        present = [r[j] for r in values if r[j] is not None]
+        if len(present) < 2 and len(values) > 1 and len(present) == 0:
+            continue
+        if not present:
+            continue
+        best = min(present) if col.lower_is_better else max(present)
+        for i, r in enumerate(values):
+            if r[j] is not None and r[j] == best:
+                rows[i][j] = Cell(rows[i][j].text, r[j], True)
+    return rows
+
+
+def _verdicts(result: StudyResult) -> VerdictTable:
+    worst: dict[str, dict[str, float | None]] = {}
+    sim = result.simulation
+    if sim is not None:
+        for w in sim.worst_case:
+            acc = worst.setdefault(w.controller, {})
+            values = dict(w.worst)
+            for col in VERDICT_COLUMNS:
+                v = values.get(col.key)
+                acc[col.key] = v if col.key not in acc else _worse(col.key, acc[col.key], v)
+    names = [c.name for c in result.controllers]
+    values = [[worst[n].get(col.key) if n in worst else None for col in VERDICT_COLUMNS] for n in names]
+    simulated_values = [v for n, v in zip(names, values) if n in worst]
+    marked = iter(_mark_best(VERDICT_COLUMNS, simulated_values))
+    rows = []
+    for c, vals in zip(result.controllers, values):
+        simulated = c.name in worst
+        cells = tuple(next(marked)) if simulated else tuple(Cell("—", None) for _ in VERDICT_COLUMNS)
+        lpf = c.row.get("lpf_tau")
+        rows.append(VerdictRow(
+            controller=c.name, type=c.type, dob=bool(c.row.get("dob")), lpf_tau=None if lpf is None else format_number(lpf),
+            certified=bool(c.certified), verdict=c.verdict, how=_how(c.method) if c.certified else "—",
+            method=c.method or "", scope=_scope(c.scope) if c.certified else "—", scope_detail=c.scope or "",
+            reason=c.reason or "", cells=cells, simulated=simulated))
+    members = sim.worst_case[0].members if sim is not None and sim.worst_case else 0
+    dists = sorted({w.disturbance for w in sim.worst_case}) if sim is not None else []
+    note = (f"worst case over {members} vertex plants × {len(dists)} disturbances "
+            f"({', '.join(dists)}); best value per column in bold" if sim is not None else "nothing was simulated")
+    return VerdictTable(VERDICT_COLUMNS, tuple(rows), note)
+
+
+def _metrics(result: StudyResult) -> MetricsTable:
+    sim = result.simulation
+    if sim is None:
+        return MetricsTable(METRICS_COLUMNS, ())
+    rows: list[MetricsRow] = []
+    by_dist: dict[str, list] = {}
+    for w in sim.worst_case:
+        by_dist.setdefault(w.disturbance, []).append(w)
+    order = {w.disturbance: i for i, w in reversed(list(enumerate(sim.worst_case)))}
+    for dist in sorted(by_dist, key=order.get):
+        group = by_dist[dist]
+        vals = [[dict(w.worst).get(col.key) for col in METRICS_COLUMNS] for w in group]
+        vals = [[abs(v) if v is not None and col.key == "steady_state_error" else v
+                 for v, col in zip(r, METRICS_COLUMNS)] for r in vals]
+        for w, cells in zip(group, _mark_best(METRICS_COLUMNS, vals)):
+            rows.append(MetricsRow(w.controller, w.disturbance, w.members, tuple(cells)))
+    return MetricsTable(METRICS_COLUMNS, tuple(rows))
