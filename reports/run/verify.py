@@ -45,7 +45,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from design.controller_values import MSMC, PIDSMC, SMC, Controller
+from design.controller_values import DOB, MSMC, PIDSMC, SMC, Controller
 from design.plant import IntervalPlant
 from verify.certify import Certificate, ReachingSpec, certify
 from verify.closed_loop import closed_loop
@@ -55,9 +55,9 @@ from verify.observer import disturbance_observer_of
 from verify.verdict import NotApplicable, Verdict
 
 from ..study.builder import BuiltController, StudyValues, build_controllers, build_dob
-from ..study.specs import ControllerSpec, Study
+from ..study.specs import ControllerSpec, Study, VerificationSpec
 
-__all__ = ["ControllerVerification", "reaching_spec", "verdict_scope", "verify_study"]
+__all__ = ["ControllerVerification", "reaching_spec", "verdict_scope", "verify_study", "verify_controller"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -269,44 +269,97 @@ def verify_study(study: Study, *, values: StudyValues | None = None,
     plant = study.plant.family
     controllers = build_controllers(study) if values is None else values.controllers
     dob_value = build_dob(study) if values is None else values.dob
+    dob = _observer(dob_value)
+    v = study.verification
+    planned = [_plan(spec, built, i, plant, dob) for i, (spec, built) in enumerate(zip(study.controllers, controllers))]
+    return tuple(_certified(planned_one, plant, dob, v, lyapunov) for planned_one in planned)
+
+
+_Planned = tuple  # (spec, built, linear or NotApplicable or None, reaching spec or NotApplicable or None)
+
+
+def _plan(spec: ControllerSpec, built: BuiltController, index: int, plant: IntervalPlant, dob) -> _Planned:
+    """Build (validate) one controller's loop before anything is certified; bad input raises, located."""
+    if built.value.free_gains():
+        return spec, built, NotApplicable("gains not given"), None
     try:
-        dob = None if dob_value is None else disturbance_observer_of(dob_value)
+        linear = _linear(built, plant)
+        if isinstance(linear, LinearController):
+            closed_loop(plant, linear, dob=dob if built.dob else None)
+        reaching = reaching_spec(built, plant, dob is not None and built.dob)
+    except DobsmcError as e:
+        raise _at(e, index) from e
+    if linear is None and not isinstance(reaching, ReachingSpec):
+        in_dob = dob is not None and spec.dob
+        linear = reaching or NotApplicable(
+            "sign switching (plain SMC) is not a linear loop; its reaching condition needs a declared "
+            "operating region (eta and output_bounds)" + (" and does not cover the DOB loop" if in_dob else ""))
+    return spec, built, linear, reaching
+
+
+def _certified(planned: _Planned, plant: IntervalPlant, dob, v, lyapunov: bool) -> ControllerVerification:
+    """Certify one planned controller (:func:`_plan`)."""
+    spec, built, linear, reaching = planned
+    if isinstance(linear, NotApplicable):
+        return ControllerVerification.not_verified(spec, built, linear)
+    cert = certify(plant, linear, dob=dob if spec.dob else None, margin=v.margin, samples=v.samples,
+                   seed=v.seed, lmi_margin=v.lmi_margin if lyapunov else None,
+                   reaching=reaching if isinstance(reaching, ReachingSpec) else None, name=spec.name)
+    scope = verdict_scope(built.value, cert)
+    if scope != "global" and cert.certified:
+        cert = replace(cert, reason=f"{cert.reason} — {scope}")
+    if isinstance(reaching, NotApplicable) and cert.certified:
+        cert = replace(cert, reason=f"{cert.reason}; reaching condition not checked: {reaching.reason}")
+    return ControllerVerification(spec, built, cert)
+
+
+def _observer(dob_value: DOB | None):
+    """verify's disturbance observer of the study's DOB value (None without one); errors located at ``dob``."""
+    try:
+        return None if dob_value is None else disturbance_observer_of(dob_value)
     except DobsmcError as e:
         if e.field:
             raise
         raise e.at("dob") from e
-    v = study.verification
-    planned: list[tuple[ControllerSpec, BuiltController, LinearController | NotApplicable | None,
-                        ReachingSpec | NotApplicable | None]] = []
-    for i, (spec, built) in enumerate(zip(study.controllers, controllers)):
-        if built.value.free_gains():
-            planned.append((spec, built, NotApplicable("gains not given"), None))
-            continue
-        try:
-            linear = _linear(built, plant)
-            if isinstance(linear, LinearController):
-                closed_loop(plant, linear, dob=dob if built.dob else None)
-            reaching = reaching_spec(built, plant, dob is not None and built.dob)
-        except DobsmcError as e:
-            raise _at(e, i) from e
-        if linear is None and not isinstance(reaching, ReachingSpec):
-            in_dob = dob is not None and spec.dob
-            linear = reaching or NotApplicable(
-                "sign switching (plain SMC) is not a linear loop; its reaching condition needs a declared "
-                "operating region (eta and output_bounds)" + (" and does not cover the DOB loop" if in_dob else ""))
-        planned.append((spec, built, linear, reaching))
-    out = []
-    for spec, built, linear, reaching in planned:
-        if isinstance(linear, NotApplicable):
-            out.append(ControllerVerification.not_verified(spec, built, linear))
-            continue
-        cert = certify(plant, linear, dob=dob if spec.dob else None, margin=v.margin, samples=v.samples,
-                       seed=v.seed, lmi_margin=v.lmi_margin if lyapunov else None,
-                       reaching=reaching if isinstance(reaching, ReachingSpec) else None, name=spec.name)
-        scope = verdict_scope(built.value, cert)
-        if scope != "global" and cert.certified:
-            cert = replace(cert, reason=f"{cert.reason} — {scope}")
-        if isinstance(reaching, NotApplicable) and cert.certified:
-            cert = replace(cert, reason=f"{cert.reason}; reaching condition not checked: {reaching.reason}")
-        out.append(ControllerVerification(spec, built, cert))
-    return tuple(out)
+
+
+def verify_controller(spec: ControllerSpec, controller: BuiltController, *, plant: IntervalPlant,
+                      dob: DOB | None, verification: VerificationSpec, index: int = 0,
+                      lyapunov: bool = False) -> ControllerVerification:
+    """Certify one controller of a study, exactly as :func:`verify_study` certifies each.
+
+    For a caller that certifies controller values one at a time (gain
+    synthesis certifies each candidate): the same loop construction, the
+    same reaching condition when the controller declares its region, the
+    same verdict scope.
+
+    Parameters
+    ----------
+    spec : ControllerSpec
+        The controller's table (its name and DOB flag).
+    controller : reports.study.builder.BuiltController
+        The controller's design value; a value with free gains is "not
+        verified, gains not given".
+    plant : IntervalPlant
+        The family.
+    dob : design.controller_values.DOB or None
+        The study's DOB (used when the controller runs with it).
+    verification : VerificationSpec
+        The study's ``[verification]`` tolerances.
+    index : int
+        The controller's position in the study, to locate errors (``controller[index]``).
+    lyapunov : bool
+        Also search a common quadratic Lyapunov function.
+
+    Returns
+    -------
+    ControllerVerification
+
+    Raises
+    ------
+    StudyError
+        For a loop that cannot be built or is not degree invariant, naming
+        ``controller[index]`` or ``dob``.
+    """
+    observer = _observer(dob)
+    return _certified(_plan(spec, controller, index, plant, observer), plant, observer, verification, lyapunov)
