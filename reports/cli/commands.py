@@ -108,7 +108,7 @@ def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: 
         return EXIT_OK, json.dumps({**result.payload(), "out": str(folder_path), "files": written},
                              indent=1, allow_nan=False)
     lines = [f"{study.name}: {len(runs)} runs ({len(study.controllers)} controllers × "
-             f"{len(study.plant.family.vertices())} vertex plants × {max(1, len(study.disturbances))} disturbances), "
+             f"({len(study.plant.family.vertices())} vertex plants + the nominal) × {max(1, len(study.disturbances))} disturbances), "
              f"{sim.horizon:g} s at h = {sim.sample_time:g} s in {traj.wall_time:.2f} s",
              "worst case over the vertex plants:", ""]
     lines += worst_case_lines(agg)

@@ -1,11 +1,15 @@
-"""The simulate runner: every controller of a study on every vertex plant under every disturbance.
+"""The simulate runner: every controller of a study on every vertex plant and the nominal plant under every disturbance.
 
 :func:`study_runs` turns a study's design values (:func:`reports.study.builder.build_study`) into the batch of
-:class:`design.simulate.Run` (Kharitonov vertex plants × controllers as
-configured — each with its own LPF and DOB setting — × disturbances; one run
-without disturbance if the study lists none); :func:`simulate_study`
-simulates it and computes the metrics and their worst case over the plant
-members, as a frozen :class:`StudySimulation`; nothing is printed or
+:class:`design.simulate.Run` (controllers as configured — each with its own
+LPF and DOB setting — × the Kharitonov vertex plants and the nominal plant ×
+disturbances; one run without disturbance if the study lists none). The
+nominal plant is the centre of the coefficient box, labelled
+``plant = "nominal"`` (:data:`NOMINAL`): the reports draw it inside the
+envelope over the vertex plants. :func:`simulate_study` simulates the batch
+and computes the metrics of every run and their worst case over the *vertex*
+plants only (the nominal run is listed with its metrics but takes no part in
+the worst case), as a frozen :class:`StudySimulation`; nothing is printed or
 written (the files are written by :mod:`reports.output.study_files`, the
 table printed by :mod:`reports.cli`). Measurement noise
 (``simulation.noise_std``) is the same seeded band-limited signal in every run
@@ -18,6 +22,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from design.controller_values import MSMC, PID, PIDSMC, SMC
 from design.disturbances import BandLimitedNoise
 from design.errors import DesignError
@@ -27,10 +33,13 @@ from design.simulate import Run, Trajectories, simulate
 from ..study.builder import BuiltController, StudyValues, build_study
 from ..study.errors import StudyError
 
-__all__ = ["SIMULATED", "study_runs", "StudySimulation", "simulate_study"]
+__all__ = ["SIMULATED", "NOMINAL", "study_runs", "vertex_metrics", "StudySimulation", "simulate_study"]
 
 #: The controller values the batch simulator runs.
 SIMULATED = (PID, SMC, MSMC, PIDSMC)
+
+#: The ``plant`` label of the run on the nominal plant (the box centre); vertex labels read ``N:K1/D:K2``.
+NOMINAL = "nominal"
 
 
 def _simulated(c: BuiltController) -> None:
@@ -67,16 +76,38 @@ def study_runs(values: StudyValues) -> list[Run]:
     if sim.noise_std > 0:
         noise = BandLimitedNoise(sim.noise_std, min(100.0, 0.25 / sim.sample_time), sim.seed)
     disturbances = list(values.disturbances) or [("none", None)]
+    plants = [(v.tf, v.label) for v in family.vertices()] + [(nominal, NOMINAL)]
     runs = []
     for c in values.controllers:
         _simulated(c)
         strategy = c.strategy(values.dob)
-        for vertex in family.vertices():
+        for plant, label in plants:
             for dname, dist in disturbances:
-                runs.append(Run(vertex.tf, strategy, dist, sim.reference, noise, nominal, labels=(
+                runs.append(Run(plant, strategy, dist, sim.reference, noise, nominal, labels=(
                     ("controller", c.name), ("type", c.type), ("lpf", c.lpf is not None),
-                    ("dob", c.dob), ("disturbance", dname), ("plant", vertex.label))))
+                    ("dob", c.dob), ("disturbance", dname), ("plant", label))))
     return runs
+
+
+def vertex_metrics(table: MetricsTable) -> MetricsTable:
+    """The rows of a metrics table that belong to vertex plants (every run but the nominal one).
+
+    Parameters
+    ----------
+    table : design.metrics.MetricsTable
+        The metrics of :func:`study_runs`' batch.
+
+    Returns
+    -------
+    design.metrics.MetricsTable
+        The same columns and settings, without the runs labelled
+        ``plant = "nominal"``.
+    """
+    keep = [i for i, lab in enumerate(table.labels) if lab.get("plant") != NOMINAL]
+    values = np.asarray(table.values)[keep].reshape(len(keep), len(table.names))
+    values.setflags(write=False)
+    return MetricsTable(table.names, values, tuple(table.labels[i] for i in keep),
+                        tuple(table.onsets[i] for i in keep), table.settings)
 
 
 def _clean(v):
@@ -102,10 +133,13 @@ class StudySimulation:
     Attributes
     ----------
     runs : tuple of design.simulate.Run
+        Every vertex plant and the nominal plant (:func:`study_runs`).
     trajectories : design.simulate.Trajectories
     metrics : design.metrics.MetricsTable
+        One row per run, the nominal runs included.
     worst_case : design.metrics.Aggregate
-        Worst case over the vertex plants, by controller and disturbance.
+        Worst case over the vertex plants (the nominal runs excluded), by
+        controller and disturbance.
     """
 
     runs: tuple[Run, ...]
@@ -163,4 +197,5 @@ def simulate_study(study, *, values: StudyValues | None = None, progress: bool =
     except DesignError as e:  # the engine names its argument ``runs``; the study's key is ``run``
         raise (e.rebase("runs", "run") if e.field else e.at("simulation")) from e
     table = compute_metrics(traj)
-    return StudySimulation(tuple(runs), traj, table, worst_case(table, by=("controller", "disturbance")))
+    return StudySimulation(tuple(runs), traj, table,
+                           worst_case(vertex_metrics(table), by=("controller", "disturbance")))

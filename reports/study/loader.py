@@ -211,7 +211,8 @@ def check_memory(study: Study, given: Mapping[str, Any] | None = None) -> None:
         Naming the key, the estimate and the budget.
     """
     sim = study.simulation
-    runs = len(study.controllers) * len(study.plant.family.vertices()) * max(1, len(study.disturbances))
+    # every vertex plant and the nominal plant (reports.run.simulate.study_runs)
+    runs = len(study.controllers) * (len(study.plant.family.vertices()) + 1) * max(1, len(study.disturbances))
     arrays = len(recorded_signals(SIGNALS, noise=sim.noise_std > 0)) + METRIC_TEMPORARIES
     estimate = memory_estimate(runs, sim.samples, profiles=max(1, len(study.disturbances)), arrays_per_run=arrays)
     budget = sim.memory_budget

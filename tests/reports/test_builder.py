@@ -30,7 +30,8 @@ def test_every_example_builds_values_the_runners_consume(path):
             assert controller_transfer(c.value) is not None
     fixed = [c for c in values.controllers if c.value.is_fixed and not isinstance(c.value, TransferFunctionController)]
     runs = study_runs(type(values)(values.plant, values.dob, tuple(fixed), values.disturbances, values.simulation))
-    assert len(runs) == len(fixed) * len(values.plant.vertices()) * max(1, len(values.disturbances))
+    # every vertex plant and the nominal plant (the box centre)
+    assert len(runs) == len(fixed) * (len(values.plant.vertices()) + 1) * max(1, len(values.disturbances))
     assert derive_sections(study).sections
     assert len(verify_study(study, values=values)) == len(study.controllers)
 

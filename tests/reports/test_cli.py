@@ -124,8 +124,8 @@ def test_study_json_summary_of_third_order_example(tmp_path):
     assert len(summary["disturbances"]) == 5
     verdicts = {c["name"]: c["certified"] for c in results["verification"]["controllers"]}
     assert verdicts["SMC"] is False
-    # 4 controllers × 8 vertex plants × 5 disturbances
-    assert len(results["simulation"]["runs"]) == 320  # 8 controllers (with the no-DOB and LPF variants) × 8 vertex plants × 5 disturbances
+    # 8 controllers (with the no-DOB and LPF variants) × (8 vertex plants + the nominal plant) × 5 disturbances
+    assert len(results["simulation"]["runs"]) == 8 * (8 + 1) * 5 == 360
 
 
 def test_study_text_summary_lists_missing_gains(tmp_path):

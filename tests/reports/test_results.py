@@ -158,11 +158,13 @@ def test_controllers_as_verify_reports_them(results):
 def test_simulation_metrics_and_worst_cases(results):
     result = results["paper-third-order"]
     sim = result.simulation
-    assert len(sim.runs) == 8 * 8 * 5  # controllers (with the no-DOB and LPF variants) × vertex plants × disturbances
+    # controllers (with the no-DOB and LPF variants) × (vertex plants + the nominal plant) × disturbances
+    assert len(sim.runs) == 8 * (8 + 1) * 5
     assert len(sim.worst_case) == 8 * 5 and all(w.members == 8 for w in sim.worst_case)
-    # the worst case is the maximum over the group's runs (the IAE is never NaN here)
+    # the worst case is the maximum over the group's vertex-plant runs (the IAE is never NaN here)
     for w in sim.worst_case:
-        members = [r.metric("iae") for r in sim.runs if (r.controller, r.disturbance) == (w.controller, w.disturbance)]
+        members = [r.metric("iae") for r in sim.runs
+                   if (r.controller, r.disturbance) == (w.controller, w.disturbance) and r.plant != "nominal"]
         assert dict(w.worst)["iae"] == max(members)
     assert result.skipped == () and result.timings.simulate > 0 and result.timings.total >= result.timings.verify
 

@@ -41,9 +41,12 @@ def test_simulate_shipped_example_writes_npz_and_metrics(tmp_path):
     result = runner.invoke(app, ["simulate", str(EXAMPLES / "paper-smc-motor.toml"), "--out", str(out), "--json"])
     assert result.exit_code == 0, result.stderr
     payload = json.loads(result.stdout)
-    assert len(payload["runs"]) == 8 and payload["worst_case"][0]["members"] == 8
+    # 1 controller × (8 vertex plants (constant numerator: 2 × 4) + the nominal plant) × 1 disturbance;
+    # the worst case is over the 8 vertex plants only
+    assert len(payload["runs"]) == 9 and payload["worst_case"][0]["members"] == 8
+    assert [r["plant"] for r in payload["runs"]].count("nominal") == 1
     data = np.load(out / "trajectories.npz")
-    assert data["y"].shape == (8, data["time"].size)
+    assert data["y"].shape == (9, data["time"].size)
     labels = data["labels"]  # a structured array, one record per run
     assert set(labels["plant"].tolist()) == {r["plant"] for r in payload["runs"]}
     assert (out / "metrics.csv").read_text().startswith("controller,")

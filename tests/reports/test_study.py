@@ -439,7 +439,7 @@ def test_memory_budget_refuses_before_allocating_and_names_the_key():
 
 
 def test_memory_budget_is_overridable():
-    text = PID + "[simulation]\nhorizon = 100\nsample_time = 0.0001\n"  # 1e6 samples × 8 runs × 11 × 8 B = 0.7 GB
+    text = PID + "[simulation]\nhorizon = 100\nsample_time = 0.0001\n"  # 1e6 samples × 9 runs (8 vertex plants, the nominal) × 11 × 8 B = 0.8 GB
     assert study(text + "memory_budget_gb = 1.0\n").simulation.memory_budget == 10**9
     assert error(text + "memory_budget_gb = 0.5\n").field == "simulation.sample_time"  # below the default h
 
