@@ -113,8 +113,9 @@ def response_svg(fig_data: ResponseFigure) -> str:
             ax.set_ylabel({"output": "output y", "control": "control u", "dob": "d and d̂"}.get(p.quantity, p.ylabel))
             ax.margins(x=0)
         axes[-1].set_xlabel("time t [s]")
-        names = {"envelope": f"min/max over {fig_data.plants} plants", "line": "output, drawn plant",
-                 "own": "u of the drawn plant (band: chattering)", "dhat": "estimate d̂, drawn plant",
+        drawn = fig_data.line_name
+        names = {"envelope": f"min/max over {fig_data.plants} plants", "line": f"output, {drawn}",
+                 "own": f"u of the {drawn} (band: chattering)", "dhat": f"estimate d̂, {drawn}",
                  "truth": "true disturbance d", "ref": "reference r", "onset": "disturbance onset"}
         keys = [k for k in names if k in handles]
         fig.legend([handles[k] for k in keys], [names[k] for k in keys], loc="upper left",
@@ -183,8 +184,9 @@ def responses_svg(group: ResponseGroup) -> str:
         for ax in axes[-1]:
             ax.set_xlabel("time t [s]")
         plants = group.figures[0].plants
-        names = {"envelope": f"min/max over {plants} plants", "line": "y, drawn plant",
-                 "own": "u, drawn plant (band = chattering)", "dhat": "d̂, drawn plant", "truth": "true d",
+        drawn = group.figures[0].line_name if len({f.line_name for f in group.figures}) == 1 else "drawn plant"
+        names = {"envelope": f"min/max over {plants} plants", "line": f"y, {drawn}",
+                 "own": f"u, {drawn} (band = chattering)", "dhat": f"d̂, {drawn}", "truth": "true d",
                  "ref": "reference r", "onset": "disturbance onset"}
         keys = [k for k in names if k in handles]
         fig.legend([handles[k] for k in keys], [names[k] for k in keys], loc="upper left", ncols=4, frameon=False,

@@ -1,5 +1,11 @@
 """The saved trajectories and the time-response figure data (min/max envelopes per time bin, the drawn plant).
 
+The envelope of a controller under a disturbance is the min/max over every
+simulated plant of the group (the Kharitonov vertex plants and the nominal
+plant); the drawn line is the run labelled ``plant = "nominal"`` (the box
+centre, :data:`reports.run.simulate.NOMINAL`). Results written before the
+nominal run existed fall back to the worst-IAE vertex plant.
+
 Part of :mod:`reports.render.content` (see its docstring for the whole model).
 """
 
@@ -112,11 +118,15 @@ class ResponseFigure:
         Bin centres [s].
     panels : tuple of ResponsePanel
     plants : int
-        Plants in the envelope.
+        Plants in the envelope (the nominal plant included when it was simulated).
     line_label : str
-        What the drawn line is (the nominal plant, or the named vertex).
+        What the drawn line is (``"nominal plant"``, or the named vertex).
     disturbance_start : float or None
         [s].
+    line_name : str
+        The drawn plant in a legend: ``"nominal plant"`` or ``"drawn plant"``.
+    vertex_plants : int
+        Vertex plants in the envelope.
     """
 
     id: str
@@ -128,6 +138,17 @@ class ResponseFigure:
     plants: int
     line_label: str
     disturbance_start: float | None
+    line_name: str = "drawn plant"
+    vertex_plants: int = 0
+
+
+#: The ``plant`` label of the nominal run (:data:`reports.run.simulate.NOMINAL`; the content reads saved files only).
+NOMINAL = "nominal"
+
+
+def _envelope_of(plants: int, vertices: int) -> str:
+    """``"9 simulated plants (8 vertex plants and the nominal)"``; ``"8 simulated plants"`` without a nominal run."""
+    return f"{plants} simulated plants" + (f" ({vertices} vertex plants and the nominal)" if vertices < plants else "")
 
 
 def _bins(n: int, points: int) -> np.ndarray:
@@ -162,8 +183,9 @@ def _responses(result: StudyResult, traj: Trajectories, points: int = PLOT_POINT
     figures = []
     for (ctrl, dist), idx in groups.items():
         plants = [traj.labels[i]["plant"] for i in idx]
-        if "nominal" in plants:
-            line_i, line_label = idx[plants.index("nominal")], "nominal plant"
+        vertices = sum(p != NOMINAL for p in plants)
+        if NOMINAL in plants:
+            line_i, line_label = idx[plants.index(NOMINAL)], "nominal plant"
         else:
             worst_plant = worst_iae.get((ctrl, dist), (None, plants[0]))[1]
             line_i = idx[plants.index(worst_plant)] if worst_plant in plants else idx[0]
@@ -184,10 +206,11 @@ def _responses(result: StudyResult, traj: Trajectories, points: int = PLOT_POINT
             truth = _reduce(np.asarray(traj.signals["d"])[line_i], edges, "mean") if q == "dob" and "d" in traj.signals \
                 else None
             panels.append(ResponsePanel(q, ylabel, band, ref if q == "output" else None, truth))
-        cap = (f"{ctrl} under the {dist} disturbance: band = min/max over {len(idx)} plants; "
-               f"line = {line_label}.")
+        cap = (f"{ctrl} under the {dist} disturbance: band = min/max over {_envelope_of(len(idx), vertices)}; "
+               f"line = {line_label}" + (" (the centre of the coefficient box)" if NOMINAL in plants else "") + ".")
         figures.append(ResponseFigure(f"fig-response-{_slug(ctrl)}-{_slug(dist)}", ctrl, dist, cap, t, tuple(panels),
-                                      len(idx), line_label, starts.get(dist)))
+                                      len(idx), line_label, starts.get(dist),
+                                      "nominal plant" if NOMINAL in plants else "drawn plant", vertices))
     return tuple(figures)
 
 
@@ -217,10 +240,11 @@ def _response_groups(responses: Sequence[ResponseFigure]) -> tuple[ResponseGroup
         by.setdefault(f.disturbance, []).append(f)
     out = []
     for dist, figs in by.items():
-        line = figs[0].line_label
-        line = "the nominal plant" if line.startswith("nominal") else "the worst-IAE vertex plant of each controller"
+        nominal = all(f.line_name == "nominal plant" for f in figs)
+        line = ("the nominal plant (the centre of the coefficient box)" if nominal else
+                "the worst-IAE vertex plant of each controller (the nominal plant is not simulated)")
         out.append(ResponseGroup(f"fig-responses-{_slug(dist)}", dist, tuple(figs), (
             f"{dist} disturbance: per controller (rows) output y, control u, DOB estimate d̂ against the true d; "
-            f"light band = min/max over the {figs[0].plants} simulated plants, dark = {line}"
-            + ("" if line.startswith("the nominal") else " (the nominal plant is not simulated)") + ".")))
+            f"light band = min/max over the {_envelope_of(figs[0].plants, figs[0].vertex_plants)}, "
+            f"dark = {line}.")))
     return tuple(out)
