@@ -24,7 +24,8 @@ class RunMetrics:
     Attributes
     ----------
     controller, type, disturbance, plant : str
-        The run's controller name and type, disturbance name and vertex plant label.
+        The run's controller name and type, disturbance name and plant label (a vertex plant's,
+        or ``"nominal"`` for the centre of the coefficient box).
     lpf, dob : bool
         Whether the controller runs with its low-pass filter / inside the DOB loop.
     metrics : tuple of (str, float or None)
