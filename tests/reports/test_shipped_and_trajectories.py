@@ -56,6 +56,26 @@ def test_the_default_study_has_the_papers_variants():
     assert any(c.lpf_tau is None for c in study.controllers), "no controller without a low-pass filter"
 
 
+PAPER_STUDIES = ("paper-third-order", "paper-second-order", "paper-dc-motor")
+VARIANTS = {"PID, no DOB": ("PID", False, None), "PID + LPF": ("PID", True, 0.01),
+            "M-SMC, no DOB": ("M-SMC", False, None), "M-SMC + LPF": ("M-SMC", True, 0.01)}
+
+
+@pytest.mark.parametrize("name", PAPER_STUDIES)
+def test_every_paper_study_ships_the_variants_side_by_side(name):
+    """The four strategies with the DOB come first; each variant is one of them with only dob / lpf_tau changed."""
+    from reports.study.loader import load_study
+
+    study = load_study(resolve_study(name))
+    by_name = {c.name: c for c in study.controllers}
+    assert [c.name for c in study.controllers] == ["PID", "SMC", "M-SMC", "PID-SMC", *VARIANTS]
+    assert all(c.dob and c.lpf_tau is None for c in study.controllers[:4])
+    for variant, (base, dob, lpf_tau) in VARIANTS.items():
+        v, b = by_name[variant], by_name[base]
+        assert (v.type, dict(v.params), v.u_max) == (b.type, dict(b.params), b.u_max), variant
+        assert (v.dob, v.lpf_tau) == (dob, lpf_tau), variant
+
+
 def test_version_option():
     result = runner.invoke(app, ["--version"])
     assert result.exit_code == 0 and result.stdout.startswith("dobsmc ")
