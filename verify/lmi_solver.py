@@ -40,7 +40,8 @@ from design.solver_info import UNAVAILABLE, SolverInfo
 
 from .errors import VerifyError
 
-__all__ = ["LMIStatus", "LMISolution", "STATUS_TABLE", "SOLVER", "solve_common_lyapunov"]
+__all__ = ["LMIStatus", "LMISolution", "STATUS_TABLE", "SOLVER", "solve_common_lyapunov", "ClockLyapunovSolution",
+           "solve_clock_lyapunov"]
 
 #: The solver, always named explicitly (never cvxpy's automatic choice).
 SOLVER = "CLARABEL"
@@ -210,3 +211,118 @@ def solve_common_lyapunov(matrices: Sequence[np.ndarray]) -> LMISolution:
     }[status]
     info = SolverInfo(SOLVER, raw.solver_version, "cvxpy", raw.cvxpy_version, raw.status, raw.iterations, elapsed)
     return LMISolution(status=status, P=P, margin_found=raw.t, solver=info, message=message)
+
+
+@dataclass(frozen=True, slots=True)
+class ClockLyapunovSolution:
+    """A solver's answer to the sampled-data LMI of :func:`solve_clock_lyapunov` (a candidate, not a proof).
+
+    Attributes
+    ----------
+    status : LMIStatus
+    nodes : tuple of ndarray or None
+        ``P_0 … P_K``, the clock-dependent Lyapunov matrix at ``τ = i·h/K``.
+    margin_found : float or None
+        The optimal ``t*``.
+    solver : SolverInfo
+    message : str
+    """
+
+    status: LMIStatus
+    nodes: tuple | None
+    margin_found: float | None
+    solver: SolverInfo
+    message: str
+
+
+def solve_clock_lyapunov(flows: Sequence[np.ndarray], jump: np.ndarray, h: float, pieces: int,
+                         normalization: str = "bounded") -> ClockLyapunovSolution:
+    """Search a clock-dependent quadratic Lyapunov function of a sampled-data loop (cvxpy + Clarabel).
+
+    With ``δ = h/K`` and ``P(τ)`` linear on each ``[iδ, (i+1)δ]`` through the
+    nodes ``P_i``, the problem is
+
+    ``max t`` s.t. ``P_0 ⪰ t I``, ``P_i ⪯ I`` (``normalization = "bounded"``; or
+    ``P_0 ⪰ I``, ``P_i ⪯ s I``, ``t <= 1``, maximizing ``t − 10⁻⁶ s``: ``"unit"``),
+    ``P_K − JᵀP_0J ⪰ t I`` and, for
+    every piece ``i``, node ``j ∈ {i, i+1}`` and flow ``F_v``:
+    ``−(P_{i+1} − P_i)/δ − (F_vᵀP_j + P_jF_v) ⪰ t I``.
+
+    Parameters
+    ----------
+    flows : sequence of (n, n) arrays
+        The flow matrices at the vertices of the parameter box.
+    jump : (n, n) array
+    h : float
+        The sample time [s].
+    pieces : int
+        ``K >= 1``.
+    normalization : {"bounded", "unit"}
+        How the homogeneous LMI is normalized (see above).
+
+    Returns
+    -------
+    ClockLyapunovSolution
+        A candidate only: :mod:`verify.sampled_data` rounds it and re-checks it exactly.
+    """
+    flows = [np.asarray(F, dtype=float) for F in flows]
+    J = np.asarray(jump, dtype=float)
+    n = J.shape[0]
+    if not flows or any(F.shape != (n, n) for F in flows) or not all(np.all(np.isfinite(F)) for F in flows + [J]):
+        raise VerifyError("flows", "must be finite square matrices of the jump's size")
+    if not isinstance(pieces, int) or pieces < 1:
+        raise VerifyError("pieces", f"must be an integer >= 1, got {pieces!r}")
+    if normalization not in ("bounded", "unit"):
+        raise VerifyError("normalization", f'must be "bounded" or "unit", got {normalization!r}')
+    start = time.perf_counter()
+    try:
+        import cvxpy as cp
+    except ImportError:  # pragma: no cover - cvxpy is a declared dependency
+        info = SolverInfo(SOLVER, UNAVAILABLE, "cvxpy", UNAVAILABLE, "cvxpy_unavailable", None, 0.0)
+        return ClockLyapunovSolution(LMIStatus.FAILED, None, None, info, "cvxpy unavailable")
+    try:
+        import clarabel
+        solver_version = str(getattr(clarabel, "__version__", "unknown"))
+    except ImportError:  # pragma: no cover
+        solver_version = UNAVAILABLE
+    delta = h / pieces
+    eye = np.eye(n)
+    P = [cp.Variable((n, n), symmetric=True) for _ in range(pieces + 1)]
+    t = cp.Variable()
+    sym = lambda X: (X + X.T) / 2
+    if normalization == "bounded":  # t I ⪯ P_0, P_i ⪯ I: t is a scale-free margin
+        cons = [P[0] - t * eye >> 0, P[pieces] - sym(J.T @ P[0] @ J) - t * eye >> 0]
+        cons += [eye - Pi >> 0 for Pi in P]
+        objective = t
+    else:  # "unit": P_0 ⪰ I, P_i ⪯ s I, t <= 1; a small weight on s keeps P well scaled
+        s = cp.Variable()
+        cons = [P[0] - eye >> 0, P[pieces] - sym(J.T @ P[0] @ J) - t * eye >> 0, t <= 1]
+        cons += [s * eye - Pi >> 0 for Pi in P]
+        objective = t - 1e-6 * s
+    for i in range(pieces):
+        dP = P[i + 1] - P[i]
+        for j in (i, i + 1):
+            for F in flows:
+                cons.append(-sym(dP / delta + F.T @ P[j] + P[j] @ F) - t * eye >> 0)
+    problem = cp.Problem(cp.Maximize(objective), cons)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            problem.solve(solver=SOLVER)
+        raw = str(problem.status)
+    except cp.error.SolverError as e:
+        raw = f"solver_error: {e}"
+    elapsed = time.perf_counter() - start
+    status = STATUS_TABLE.get(raw, LMIStatus.FAILED)
+    nodes = None
+    if all(Pi.value is not None for Pi in P):
+        nodes = tuple(np.array(Pi.value, dtype=float) for Pi in P)
+    t_value = None if t.value is None else float(t.value)
+    if status is LMIStatus.CANDIDATE and (nodes is None or t_value is None):
+        status = LMIStatus.FAILED
+    stats = problem.solver_stats
+    iterations = getattr(stats, "num_iters", None) if stats is not None else None
+    info = SolverInfo(SOLVER, solver_version, "cvxpy", cp.__version__, raw,
+                      None if iterations is None else int(iterations), elapsed)
+    message = (f"solver {raw}, margin t* = {t_value:.3g}" if t_value is not None else f"solver {raw}")
+    return ClockLyapunovSolution(status, nodes, t_value, info, message)
