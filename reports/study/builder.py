@@ -10,8 +10,9 @@ reads a controller's table again. This is the one place that dispatches on
 the study's controller ``type`` strings.
 
 A gain left out of the study becomes a :class:`design.controller_values.FreeGain`
-within the schema's bounds (:data:`reports.study.schema.FREE_GAIN_UPPER`): what
-synthesis fills in. Every error carries the full key path
+within the controller's ``bounds`` (default ``[0, FREE_GAIN_UPPER]``,
+:data:`reports.study.schema.FREE_GAIN_UPPER`) and with its ``start``, if
+given: what synthesis fills in. Every error carries the full key path
 (``controller[2].kp``).
 """
 
@@ -106,13 +107,16 @@ class StudyValues:
     simulation: SimulationSpec
 
 
-def _free(positive: bool) -> FreeGain:
-    lower = schema.FREE_GAIN_POSITIVE_LOWER if positive else 0
-    return FreeGain(lower, schema.FREE_GAIN_UPPER)
+def _free(positive: bool, bounds: tuple | None = None, start: float | None = None) -> FreeGain:
+    """A free gain: the study's bounds, or ``[0, FREE_GAIN_UPPER]`` (``[FREE_GAIN_POSITIVE_LOWER, …]`` if > 0)."""
+    if bounds is None:
+        bounds = (schema.FREE_GAIN_POSITIVE_LOWER if positive else 0, schema.FREE_GAIN_UPPER)
+    return FreeGain(bounds[0], bounds[1], start)
 
 
-def _gain(p: Mapping[str, Any], key: str, positive: bool = False) -> object:
-    return _free(positive) if p.get(key) is None else p[key]
+def _gain(spec: ControllerSpec, key: str, positive: bool = False) -> object:
+    p = spec.params
+    return _free(positive, spec.bounds.get(key), spec.start.get(key)) if p.get(key) is None else p[key]
 
 
 def _region(p: Mapping[str, Any]) -> ReachingRegion | None:
@@ -121,10 +125,15 @@ def _region(p: Mapping[str, Any]) -> ReachingRegion | None:
     return ReachingRegion(p["eta"], p["output_bounds"], p.get("initial_surface"), p.get("error_bound"))
 
 
-def _surface(p: Mapping[str, Any], relative_degree: int) -> object:
+def _surface(spec: ControllerSpec, relative_degree: int) -> object:
+    p = spec.params
     if p.get("c") is not None:
         return p["c"]
-    return tuple(_free(True) for _ in range(max(relative_degree - 1, 0)))
+    bounds, start = spec.bounds.get("c"), spec.start.get("c")
+    per_entry_bounds = bounds is not None and isinstance(bounds[0], tuple)
+    per_entry_start = isinstance(start, tuple)
+    return tuple(_free(True, bounds[i] if per_entry_bounds else bounds, start[i] if per_entry_start else start)
+                 for i in range(max(relative_degree - 1, 0)))
 
 
 def _value(spec: ControllerSpec, relative_degree: int) -> Controller:
@@ -132,17 +141,17 @@ def _value(spec: ControllerSpec, relative_degree: int) -> Controller:
     if spec.type == "pid":
         extra = {"n": p["n"], "u_max": u_max, "anti_windup": p["anti_windup"], "kt": p.get("kt")}
         if p["form"] == "ideal":
-            return PID.ideal(_gain(p, "kp"), _gain(p, "ti", True), _gain(p, "td"), **extra)
-        return PID(_gain(p, "kp"), _gain(p, "ki"), _gain(p, "kd"), **extra)
+            return PID.ideal(_gain(spec, "kp"), _gain(spec, "ti", True), _gain(spec, "td"), **extra)
+        return PID(_gain(spec, "kp"), _gain(spec, "ki"), _gain(spec, "kd"), **extra)
     if spec.type in ("smc", "msmc", "pidsmc"):
         sliding = {"u_max": u_max, "d_max": p.get("d_max"), "region": _region(p)}
         if spec.type == "smc":
-            return SMC(_surface(p, relative_degree), _gain(p, "k"), **sliding)
+            return SMC(_surface(spec, relative_degree), _gain(spec, "k"), **sliding)
         if spec.type == "msmc":
             width = p["epsilon"] if p["switching"] == "sigmoid" else p["phi"]
-            return MSMC(_surface(p, relative_degree), _gain(p, "k"), p["switching"], width, **sliding)
-        return PIDSMC(_gain(p, "lambda1"), _gain(p, "lambda2"), _gain(p, "lambda3", True), _gain(p, "k_sw"),
-                      p["phi"], **sliding)
+            return MSMC(_surface(spec, relative_degree), _gain(spec, "k"), p["switching"], width, **sliding)
+        return PIDSMC(_gain(spec, "lambda1"), _gain(spec, "lambda2"), _gain(spec, "lambda3", True),
+                      _gain(spec, "k_sw"), p["phi"], **sliding)
     if spec.type == "tf":
         return TransferFunctionController(TransferFunction(p["num"], p["den"]), u_max=u_max)
     raise StudyError("type", f"unknown controller type {spec.type!r}; allowed: {', '.join(schema.CONTROLLER_TYPES)}")

@@ -27,7 +27,7 @@ from .errors import StudyError, show
 
 __all__ = [
     "REQUIRED", "OPTIONAL", "Check", "Field", "Context",
-    "number", "integer", "boolean", "text", "choice", "number_list", "number_or_list",
+    "number", "integer", "boolean", "text", "choice", "number_list", "number_or_list", "table",
     "parse_table", "join",
 ]
 
@@ -247,6 +247,26 @@ def number_or_list(lower: float | None = None, strict: bool = False, min_length:
 
     def check(value: object, path: str) -> float | tuple[float, ...]:
         return many(value, path) if isinstance(value, (list, tuple)) else one(value, path)
+
+    return check
+
+
+def table(fields: Mapping[str, "Field"]) -> Check:
+    """Validator of a sub-table (``[synthesis.weights]``) against ``fields``, as :func:`parse_table`.
+
+    Parameters
+    ----------
+    fields : mapping of str to Field
+        Allowed keys.
+
+    Returns
+    -------
+    callable
+        ``check(value, path) -> dict`` (every key of ``fields``, defaults filled in).
+    """
+
+    def check(value: object, path: str) -> dict[str, Any]:
+        return parse_table(value, fields, path)
 
     return check
 

@@ -24,11 +24,11 @@ from . import schema
 from .errors import StudyError, show
 from .fields import Context, Field, parse_table, text
 from .plant_spec import parse_dob, parse_plant
-from .specs import ControllerSpec, DisturbanceSpec, SimulationSpec, Study, VerificationSpec
+from .specs import ControllerSpec, DisturbanceSpec, SimulationSpec, Study, SynthesisSpec, VerificationSpec
 
 __all__ = ["load_study", "loads_study", "parse_study", "check_memory"]
 
-TOP_LEVEL = ("name", "plant", "dob", "controller", "disturbance", "simulation", "verification")
+TOP_LEVEL = ("name", "plant", "dob", "controller", "disturbance", "simulation", "verification", "synthesis")
 
 
 def _typed_tables(tables: list, label: str, common: Mapping[str, Field],
@@ -60,6 +60,9 @@ def _parse_controllers(tables: object, context: Context) -> tuple[ControllerSpec
         dob = values["dob"] if values["dob"] is not None else context.has_dob
         if dob and not context.has_dob:
             raise StudyError(f"{path}.dob", "is true but the study has no [dob] table")
+        gains = tuple(k for k in spec.gains if k in params and params[k] != ())
+        schema.check_gain_tables(params, values["bounds"] or {}, values["start"] or {}, gains, path, kind,
+                                 entries=max(context.relative_degree - 1, 0))
         parsed.append((path, kind, values, params, dob))
     names = _names(
         [(p, k, v["name"]) for p, k, v, _, _ in parsed],
@@ -67,7 +70,8 @@ def _parse_controllers(tables: object, context: Context) -> tuple[ControllerSpec
     )
     return tuple(
         _at(path, "controller", name, lambda: ControllerSpec(kind, name, params, values["lpf_tau"],
-                                                            values["u_max"], dob))
+                                                            values["u_max"], dob, values["bounds"] or {},
+                                                            values["start"] or {}))
         for (path, kind, values, params, dob), name in zip(parsed, names)
     )
 
@@ -181,7 +185,8 @@ def parse_study(mapping: Mapping[str, Any], source: str = "<string>") -> Study:
     verification = VerificationSpec(
         **parse_table(mapping.get("verification", {}), schema.VERIFICATION, "verification")
     )
-    study = Study(name, plant, dob, controllers, disturbances, simulation, verification, source)
+    synthesis = SynthesisSpec(**parse_table(mapping.get("synthesis", {}), schema.SYNTHESIS, "synthesis"))
+    study = Study(name, plant, dob, controllers, disturbances, simulation, verification, source, synthesis)
     check_memory(study, given=mapping.get("simulation", {}))
     return study
 

@@ -17,16 +17,18 @@ from typing import Callable, Mapping
 from design import DesignError, TransferFunction
 from design import limits
 
-from .errors import StudyError
+from .errors import StudyError, show
 from .fields import (
-    OPTIONAL, REQUIRED, Context, Field, boolean, choice, integer, join, number, number_list, number_or_list, text,
+    OPTIONAL, REQUIRED, Context, Field, boolean, choice, integer, join, number, number_list, number_or_list, table,
+    text,
 )
 
 __all__ = [
     "REQUIRED", "OPTIONAL", "Field", "Context", "ControllerType", "DisturbanceType",
     "CONTROLLER_COMMON", "CONTROLLER_TYPES", "DISTURBANCE_COMMON",
-    "DISTURBANCE_TYPES", "SIMULATION", "VERIFICATION",
-    "DERIVATIVE_FILTER", "BOUNDARY_LAYER", "FREE_GAIN_UPPER", "FREE_GAIN_POSITIVE_LOWER",
+    "DISTURBANCE_TYPES", "SIMULATION", "VERIFICATION", "SYNTHESIS", "SYNTHESIS_WEIGHTS", "SYNTHESIS_LIMITS",
+    "DERIVATIVE_FILTER", "BOUNDARY_LAYER", "FREE_GAIN_UPPER", "FREE_GAIN_POSITIVE_LOWER", "POSITIVE_GAINS",
+    "gain_bounds_table", "gain_start_table", "check_gain_tables",
 ]
 
 # --------------------------------------------------------------------------- controllers
@@ -160,6 +162,143 @@ BOUNDARY_LAYER = 0.01
 #: FREE_GAIN_UPPER]`` for a gain that must be > 0 (``ti``, ``lambda3``, ``c``).
 FREE_GAIN_UPPER = 10_000
 FREE_GAIN_POSITIVE_LOWER = 1e-6
+#: The gains that must be > 0 (a free one's default lower bound is
+#: :data:`FREE_GAIN_POSITIVE_LOWER`, a given lower bound must be > 0).
+POSITIVE_GAINS = frozenset({"ti", "lambda3", "c"})
+
+
+# --------------------------------------------------------------------------- gain bounds and starts
+
+
+def _pair(value: object, path: str) -> tuple[float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise StudyError(path, f"must be an interval [lower, upper] of two finite numbers, got {show(value)}")
+    lower, upper = (number()(v, f"{path}[{i}]") for i, v in enumerate(value))
+    if lower > upper:
+        raise StudyError(path, f"has lower {lower:g} > upper {upper:g}; an interval is [lower, upper]")
+    return lower, upper
+
+
+def gain_bounds_table(value: object, path: str) -> dict[str, tuple]:
+    """Validator of a controller's ``bounds`` table: gain name → ``[lower, upper]``.
+
+    A surface ``c`` takes one interval for every entry or a list of
+    intervals, one per entry (``c = [[0.5, 20], [1, 50]]``). Which names are
+    allowed, and the signs, are checked by :func:`check_gain_tables`.
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``bounds`` value.
+    path : str
+        Its key path.
+
+    Returns
+    -------
+    dict
+        ``(lower, upper)`` floats per gain; for a list of intervals a tuple of them.
+    """
+    if not isinstance(value, dict):
+        raise StudyError(path, f"must be a table of gain = [lower, upper], e.g. {{ kp = [0, 50] }}, got {show(value)}")
+    out: dict[str, tuple] = {}
+    for key, interval in value.items():
+        where = join(path, key)
+        if isinstance(interval, (list, tuple)) and interval and all(isinstance(v, (list, tuple)) for v in interval):
+            out[key] = tuple(_pair(v, f"{where}[{i}]") for i, v in enumerate(interval))
+        else:
+            out[key] = _pair(interval, where)
+    return out
+
+
+def gain_start_table(value: object, path: str) -> dict[str, float | tuple[float, ...]]:
+    """Validator of a controller's ``start`` table: gain name → initial guess (a list for a surface ``c``).
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``start`` value.
+    path : str
+        Its key path.
+
+    Returns
+    -------
+    dict
+    """
+    if not isinstance(value, dict):
+        raise StudyError(path, f"must be a table of gain = number, e.g. {{ kp = 2.0 }}, got {show(value)}")
+    return {key: number_or_list()(v, join(path, key)) for key, v in value.items()}
+
+
+def _default_bounds(gain: str) -> tuple[float, float]:
+    return (FREE_GAIN_POSITIVE_LOWER if gain in POSITIVE_GAINS else 0.0), float(FREE_GAIN_UPPER)
+
+
+def check_gain_tables(params: Mapping[str, object], bounds: Mapping[str, tuple], start: Mapping[str, object],
+                      gains: tuple[str, ...], path: str, kind: str, entries: int | None = None) -> None:
+    """Check a controller's ``bounds`` and ``start`` against its gains.
+
+    Every key must name a gain of the controller that is left out (free);
+    bounds of a gain that must be > 0 (:data:`POSITIVE_GAINS`) have a lower
+    bound > 0, others >= 0; a start lies within its bounds (given or
+    default). For a surface ``c`` with ``entries`` free coefficients, a list
+    of intervals or starts has that many entries.
+
+    Parameters
+    ----------
+    params : mapping
+        The controller's per-type values, free gains as None.
+    bounds, start : mapping
+        From :func:`gain_bounds_table` and :func:`gain_start_table`.
+    gains : tuple of str
+        The gains this controller has (its form's), in schema order.
+    path : str
+        The controller's key path (``controller[0]``).
+    kind : str
+        Its type, for messages.
+    entries : int, optional
+        The number of surface coefficients ``c`` (``r − 1``); None: not checked.
+
+    Raises
+    ------
+    StudyError
+        Naming ``path.bounds.KEY`` or ``path.start.KEY``.
+    """
+    for table_name, table_ in (("bounds", bounds), ("start", start)):
+        for key in table_:
+            where = join(join(path, table_name), key)
+            if key not in gains:
+                raise StudyError(where, f"is not a gain of this {kind} controller; its gains are {', '.join(gains)}")
+            if params.get(key) is not None:
+                what = "bounds apply" if table_name == "bounds" else "a start applies"
+                raise StudyError(where, f"{key} is given ({show(params[key])}); {what} only to a gain left out "
+                                        f"for synthesis (remove the {table_name} entry or the gain's value)")
+    for key, interval in bounds.items():
+        where = join(join(path, "bounds"), key)
+        pairs = interval if isinstance(interval[0], tuple) else (interval,)
+        if key == "c" and isinstance(interval[0], tuple) and entries is not None and len(pairs) != entries:
+            raise StudyError(where, f"has {len(pairs)} intervals, but the surface has {entries} free coefficients; "
+                                    "give one interval for all, or one per coefficient")
+        if key != "c" and isinstance(interval[0], tuple):
+            raise StudyError(where, f"must be one interval [lower, upper], got a list of {len(pairs)}")
+        for i, (lower, _) in enumerate(pairs):
+            at = where if len(pairs) == 1 and not isinstance(interval[0], tuple) else f"{where}[{i}]"
+            if key in POSITIVE_GAINS and lower <= 0:
+                raise StudyError(at, f"lower bound must be > 0 ({key} must be positive), got {lower:g}")
+            if lower < 0:
+                raise StudyError(at, f"lower bound must be >= 0 (gains are >= 0), got {lower:g}")
+    for key, value in start.items():
+        where = join(join(path, "start"), key)
+        values = value if isinstance(value, tuple) else None
+        if values is not None and key != "c":
+            raise StudyError(where, f"must be one number, got a list of {len(values)}")
+        if values is not None and entries is not None and len(values) != entries:
+            raise StudyError(where, f"has {len(values)} entries, but the surface has {entries} free coefficients")
+        interval = bounds.get(key, _default_bounds(key))
+        for i, v in enumerate(values if values is not None else (value,)):
+            lo, hi = interval[i] if isinstance(interval[0], tuple) else interval
+            if not lo <= v <= hi:
+                at = where if values is None else f"{where}[{i}]"
+                raise StudyError(at, f"must lie within the bounds [{lo:g}, {hi:g}], got {v:g}")
 
 #: Keys every ``[[controller]]`` table may have.
 CONTROLLER_COMMON: Mapping[str, Field] = MappingProxyType({
@@ -168,6 +307,10 @@ CONTROLLER_COMMON: Mapping[str, Field] = MappingProxyType({
     "lpf_tau": Field(_GT0, doc="time constant [s] of a low-pass filter on u"),
     "u_max": Field(_GT0, doc="actuator saturation |u| <= u_max"),
     "dob": Field(boolean(), doc="run with the DOB; default true when [dob] exists"),
+    "bounds": Field(gain_bounds_table, doc="bounds of gains left out for synthesis, e.g. "
+                                           "{ kp = [0, 50] }; default [0, FREE_GAIN_UPPER]"),
+    "start": Field(gain_start_table, doc="initial guesses of gains left out, e.g. { kp = 2.0 }; "
+                                         "default a classical rule on the nominal plant"),
 })
 
 #: The declared operating region of the sliding-mode reaching-condition
@@ -317,4 +460,35 @@ VERIFICATION: Mapping[str, Field] = MappingProxyType({
     "samples": Field(integer(0), 2000, doc="random plants drawn for falsification"),
     "seed": Field(integer(0), 0, doc="seed of the falsification draws"),
     "lmi_margin": Field(_GT0, 1e-6, doc="P >= lmi_margin·I in Lyapunov certificates"),
+})
+
+
+#: ``[synthesis.weights]``: the cost of one run (reference step plus one disturbance),
+#: ``itae·∫t|e|dt + effort·∫u²dt + chattering·Σ|u[k+1] − u[k]|``.
+SYNTHESIS_WEIGHTS: Mapping[str, Field] = MappingProxyType({
+    "itae": Field(_GE0, 1.0, doc="weight of the ITAE ∫t·|e| dt of each run"),
+    "effort": Field(_GE0, 0.0, doc="weight of the control effort ∫u² dt"),
+    "chattering": Field(_GE0, 0.0, doc="weight of the total variation Σ|u[k+1] − u[k]| of u"),
+})
+
+#: ``[synthesis.limits]``: constraints on every scenario run (left out: no constraint).
+SYNTHESIS_LIMITS: Mapping[str, Field] = MappingProxyType({
+    "overshoot": Field(_GE0, doc="overshoot of y above |r| [% of |r|]"),
+    "settling_time": Field(_GT0, doc="settling time into the 2 % band [s]"),
+    "u_max": Field(_GT0, doc="peak |u| of the plant input"),
+})
+
+#: ``[synthesis]`` keys and defaults (the options of :mod:`design.synthesis`).
+SYNTHESIS: Mapping[str, Field] = MappingProxyType({
+    "weights": Field(table(SYNTHESIS_WEIGHTS), {k: f.default for k, f in SYNTHESIS_WEIGHTS.items()},
+                     doc="cost weights: itae, effort, chattering"),
+    "limits": Field(table(SYNTHESIS_LIMITS), {k: None for k in SYNTHESIS_LIMITS},
+                    doc="constraints: overshoot [%], settling_time [s], u_max"),
+    "starts": Field(integer(1, 64), 3, doc="seeded starts besides the classical warm start"),
+    "seed": Field(integer(0), 0, doc="seed of the starts"),
+    "max_rounds": Field(integer(1, 50), 5, doc="counterexample-guided refinement rounds at most"),
+    "max_iter": Field(integer(1, 100_000), 300, doc="IPOPT iterations per solve at most"),
+    "sample_time": Field(_GT0, doc="sample time [s] of the optimization; default the study's; "
+                                   "the horizon must be a whole number of them"),
+    "decay_margin": Field(_GE0, 0.0, doc="every scenario closed loop's roots kept at Re <= -decay_margin"),
 })

@@ -14,7 +14,7 @@ recovers the decimal the user typed exactly (``0.1622`` → ``811/5000``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
 from types import MappingProxyType
 from typing import Any, Mapping
@@ -26,7 +26,7 @@ from .errors import StudyError, show
 from .fields import OPTIONAL, Field, boolean, text
 from .plant_spec import DobSpec, PlantSpec
 
-__all__ = ["Study", "ControllerSpec", "DisturbanceSpec", "SimulationSpec", "VerificationSpec"]
+__all__ = ["Study", "ControllerSpec", "DisturbanceSpec", "SimulationSpec", "VerificationSpec", "SynthesisSpec"]
 
 def _frozen(mapping: Mapping[str, Any]) -> Mapping[str, Any]:
     return MappingProxyType(dict(mapping))
@@ -38,6 +38,11 @@ def _exact_value(value: object) -> Fraction | tuple[Fraction, ...] | None:
     if isinstance(value, tuple) and all(isinstance(v, float) for v in value):
         return tuple(exact(v) for v in value)
     return None
+
+
+def _thawed(mapping: object) -> object:
+    """A plain dict of a mapping (a spec's frozen tables re-validate like parsed TOML)."""
+    return dict(mapping) if isinstance(mapping, Mapping) else mapping
 
 
 def _revalidate(values: Mapping[str, Any], fields: Mapping[str, Field], path: str) -> None:
@@ -71,6 +76,13 @@ class ControllerSpec:
         Actuator saturation.
     dob : bool
         Whether this controller runs with the study's DOB.
+    bounds : mapping, optional
+        Synthesis bounds of gains left out: ``(lower, upper)`` per gain (for a
+        surface ``c`` one pair for every entry, or a tuple of pairs, one per
+        entry); a gain without bounds gets the schema's default
+        (:data:`reports.study.schema.FREE_GAIN_UPPER`).
+    start : mapping, optional
+        Initial guesses of gains left out (a number, or a tuple for ``c``).
     """
 
     type: str
@@ -79,6 +91,8 @@ class ControllerSpec:
     lpf_tau: float | None = None
     u_max: float | None = None
     dob: bool = False
+    bounds: Mapping[str, tuple] = field(default_factory=dict)
+    start: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self):
         schema.CONTROLLER_COMMON["type"].check(self.type, "controller.type")
@@ -87,8 +101,20 @@ class ControllerSpec:
             if getattr(self, key) is not None:
                 schema.CONTROLLER_COMMON[key].check(getattr(self, key), f"controller.{key}")
         boolean()(self.dob, "controller.dob")
-        _revalidate(self.params, schema.CONTROLLER_TYPES[self.type].fields, f"controller({self.name})")
+        where = f"controller({self.name})"
+        _revalidate(self.params, schema.CONTROLLER_TYPES[self.type].fields, where)
         object.__setattr__(self, "params", _frozen(self.params))
+        bounds = schema.gain_bounds_table(_thawed(self.bounds), f"{where}.bounds")
+        start = schema.gain_start_table(_thawed(self.start), f"{where}.start")
+        schema.check_gain_tables(self.params, bounds, start, self.gains, where, self.type)
+        object.__setattr__(self, "bounds", _frozen(bounds))
+        object.__setattr__(self, "start", _frozen(start))
+
+    @property
+    def gains(self) -> tuple[str, ...]:
+        """The gains this controller has (its type's, in its form), in schema order."""
+        return tuple(k for k in schema.CONTROLLER_TYPES[self.type].gains
+                     if k in self.params and self.params[k] != ())
 
     def exact_params(self) -> Mapping[str, Fraction | tuple[Fraction, ...]]:
         """The numeric parameters as exact Fractions, as typed (``0.05`` → ``1/20``)."""
@@ -212,6 +238,55 @@ class VerificationSpec:
             object.__setattr__(self, key, f.check(getattr(self, key), f"verification.{key}"))
 
 
+@dataclass(frozen=True, slots=True)
+class SynthesisSpec:
+    """``[synthesis]``: the options of gain synthesis (:mod:`design.synthesis`).
+
+    Parameters
+    ----------
+    weights : mapping
+        ``itae``, ``effort``, ``chattering`` (each >= 0, not all 0): the cost
+        of one run is ``itae·∫t|e|dt + effort·∫u²dt + chattering·Σ|Δu|``;
+        the objective is its worst case over the scenario runs.
+    limits : mapping
+        ``overshoot`` [% of |r|], ``settling_time`` [s], ``u_max``: constraints
+        on every scenario run; None for none.
+    starts : int
+        Starts of the optimization (>= 1).
+    seed : int
+        Seed of the starts.
+    max_rounds : int
+        Counterexample-guided refinement rounds at most (>= 1).
+    max_iter : int
+        IPOPT iterations per solve at most.
+    sample_time : float or None
+        The optimization's sample time [s]; None: the study's.
+    decay_margin : float
+        Closed-loop roots of every scenario kept at ``Re <= -decay_margin``.
+    """
+
+    weights: Mapping[str, float] = field(default_factory=lambda: dict(schema.SYNTHESIS["weights"].default))
+    limits: Mapping[str, float | None] = field(default_factory=lambda: dict(schema.SYNTHESIS["limits"].default))
+    starts: int = schema.SYNTHESIS["starts"].default
+    seed: int = schema.SYNTHESIS["seed"].default
+    max_rounds: int = schema.SYNTHESIS["max_rounds"].default
+    max_iter: int = schema.SYNTHESIS["max_iter"].default
+    sample_time: float | None = None
+    decay_margin: float = schema.SYNTHESIS["decay_margin"].default
+
+    def __post_init__(self):
+        for key, f in schema.SYNTHESIS.items():
+            value = getattr(self, key)
+            if value is None and f.default is OPTIONAL:
+                continue
+            if isinstance(value, Mapping):  # a sub-table: re-validated as written, left-out keys as None
+                value = {k: v for k, v in value.items() if v is not None}
+            value = f.check(value, f"synthesis.{key}")
+            object.__setattr__(self, key, _frozen(value) if isinstance(value, dict) else value)
+        if not any(w > 0 for w in self.weights.values()):
+            raise StudyError("synthesis.weights", "at least one of itae, effort, chattering must be > 0")
+
+
 # --------------------------------------------------------------------------- study
 
 
@@ -233,6 +308,8 @@ class Study:
     verification : VerificationSpec
     source : str
         Where the study came from (a path or ``"<string>"``).
+    synthesis : SynthesisSpec
+        The ``[synthesis]`` options (used for controllers with gains left out).
     """
 
     name: str
@@ -243,12 +320,13 @@ class Study:
     simulation: SimulationSpec
     verification: VerificationSpec
     source: str = "<string>"
+    synthesis: SynthesisSpec = field(default_factory=lambda: SynthesisSpec())
 
     def __post_init__(self):
         text()(self.name, "name")
         checks = (
             ("plant", self.plant, PlantSpec), ("simulation", self.simulation, SimulationSpec),
-            ("verification", self.verification, VerificationSpec),
+            ("verification", self.verification, VerificationSpec), ("synthesis", self.synthesis, SynthesisSpec),
         )
         for key, value, kind in checks:
             if not isinstance(value, kind):
@@ -269,3 +347,9 @@ class Study:
         for i, c in enumerate(self.controllers):
             if c.dob and self.dob is None:
                 raise StudyError(f"controller[{i}].dob", "is true but the study has no [dob] table")
+        h, horizon = self.synthesis.sample_time, self.simulation.horizon
+        if h is not None:
+            k = round(horizon / h)
+            if h >= horizon or abs(k * h - horizon) > 1e-9 * horizon:
+                raise StudyError("synthesis.sample_time", f"must divide the horizon {horizon!r} s into a whole "
+                                                          f"number (>= 2) of samples, got {h!r} s")
