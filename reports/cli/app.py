@@ -8,10 +8,10 @@ Commands (see DESIGN.md): ``study``, ``derive``, ``synth``, ``simulate``,
 ``verify``, ``check``; ``dobsmc --version`` prints the installed version.
 ``study`` without an argument runs the shipped third-order study, ``study
 NAME`` a shipped study by name, ``study --list`` names them
-(:mod:`reports.study.shipped`). ``synth`` validates its input and then reports that it
-is not built yet (exit 2).
+(:mod:`reports.study.shipped`). ``synth`` synthesizes the gains a study
+leaves out and writes ``synthesized.toml``.
 
-Output folders (:mod:`reports.output`): ``study``, ``simulate`` and
+Output folders (:mod:`reports.output`): ``study``, ``synth``, ``simulate`` and
 ``verify`` write into ``--out DIR`` or, without it, ``./dobsmc-out``, and name
 the folder on stdout (``wrote DIR: ...``; ``"out"`` and ``"files"`` with
 ``--json``). ``derive`` and ``check`` write nothing. SIGTERM, SIGINT (and
@@ -165,11 +165,41 @@ def derive(
     typer.echo(text, nl=False)
 
 
+def _load_text(argument: Path | str) -> tuple[Study, str]:
+    """The study a command names and its text, exactly as read (for ``synthesized.toml``)."""
+    from ..study.loader import loads_study
+    from ..study.shipped import resolve_study
+
+    try:
+        path = resolve_study(str(argument))
+        data = Path(path).read_bytes()
+        return loads_study(data, source=str(path)), data.decode("utf-8")
+    except OSError as e:
+        _fail(f"cannot read {path}: {e.strerror or e}")
+    except UnicodeDecodeError as e:
+        _fail(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})")
+    except DobsmcError as e:
+        _fail(e)
+
+
 @app.command()
-def synth(path: Path = STUDY_ARG, as_json: bool = JSON_OPT) -> None:
-    """Synthesize the gains of every controller whose gains are not given."""
-    _load(path)
-    _not_built("synth")
+def synth(
+    path: Path = STUDY_ARG,
+    out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False),
+    as_json: bool = JSON_OPT,
+) -> None:
+    """Synthesize every gain the study leaves out: minimax over the vertex plants, certified.
+
+    Writes synthesized.toml (the study with the gains filled in, its
+    comments kept) and synthesis.json into --out DIR, or ./dobsmc-out
+    without it. Exit 0 every synthesized controller certified, 1 not
+    certified or the solver failed, 2 bad input.
+    """
+    from .commands import run_synth
+
+    study_, text = _load_text(path)
+    _run(run_synth, output_dir(out), study=study_, text=text, out=out, as_json=as_json,
+         progress=not as_json and sys.stderr.isatty())
 
 
 @app.command()

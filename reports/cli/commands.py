@@ -30,7 +30,7 @@ from ..study.summary import study_summary
 from .exit_codes import EXIT_NOT_CERTIFIED, EXIT_OK
 from .text import legend_lines, summary_lines, verification_lines, worst_case_lines
 
-__all__ = ["derive_output", "run_simulate", "run_verify", "run_check", "study_text", "shipped_text"]
+__all__ = ["derive_output", "run_simulate", "run_verify", "run_check", "run_synth", "study_text", "shipped_text"]
 
 
 def derive_output(study: Study, *, latex: bool = False, as_json: bool = False) -> str:
@@ -156,6 +156,77 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
         text = "\n".join(verification_lines(study, results) + [f"wrote {folder_path}: {path.name}"])
     code = EXIT_OK if all(r.certified for r in results) else EXIT_NOT_CERTIFIED
     return code, text
+
+
+def run_synth(study: Study, *, text: str, out: Path | None = None, as_json: bool = False,
+              progress: bool = False) -> tuple[int, str]:
+    """Run ``dobsmc synth``: synthesize every free gain, write ``synthesized.toml``; return ``(exit_code, text)``.
+
+    Parameters
+    ----------
+    study : Study
+        A validated study.
+    text : str
+        The study file's text (``synthesized.toml`` is this text with the gains filled in).
+    out : Path or None
+        Output folder (created); None is :data:`reports.output.folder.DEFAULT_OUT`.
+        Files an earlier dobsmc run left there are removed; nothing is written
+        on bad input.
+    as_json : bool
+        Print one JSON object (:func:`reports.result.synthesis_json.synthesis_json`
+        with ``study``, ``source``, ``out`` and ``files``).
+    progress : bool
+        Show the synthesis's progress on stderr.
+
+    Returns
+    -------
+    (int, str)
+        0 every synthesized controller certified (or nothing to synthesize),
+        1 a controller not certified or its solver failed; the text to print.
+        ``synthesized.toml`` is written unless a solver failed (then
+        ``synthesis.json`` alone records the status and the best point found).
+
+    Raises
+    ------
+    StudyError
+        Bad input (exit 2; nothing written).
+    OSError
+        If the folder cannot be written.
+    """
+    from ..output.synthesized_toml import write_synthesized
+    from ..result.synthesis_json import synthesis_json
+    from ..run.synth import synthesize_study
+    from .synth_text import synthesis_lines
+
+    if progress:
+        from rich.console import Console
+
+        with Console(stderr=True).status(f"synthesizing {study.name}") as status:
+            result = synthesize_study(study, progress=lambda message: status.update(message))
+    else:
+        result = synthesize_study(study)
+    data = synthesis_json(result)
+    folder_path = output_dir(out)
+    failed = [c.name for c in result.controllers if not c.success]
+    with OutputFolder(folder_path, command="synth", study=study.name) as folder:
+        if not failed:  # a solver that failed gives its status and best point (synthesis.json), not a design
+            write_synthesized(folder, text, result)
+        folder.write_json("synthesis.json", {"study": study.name, "source": study.source, **data})
+        files = [str(p) for p in folder.files]
+        names = folder.names
+    code = EXIT_OK if result.certified else EXIT_NOT_CERTIFIED
+    if as_json:
+        return code, json.dumps({"study": study.name, "source": study.source, **data, "out": str(folder_path),
+                                 "files": files}, indent=1, allow_nan=False)
+    synthesized = {c.name for c in result.controllers}
+    given = [c.name for c in study.controllers if c.name not in synthesized]
+    vertices = len(study.plant.family.vertices())
+    head = [f"{study.name}: {len(result.controllers)} controller{'s' if len(result.controllers) != 1 else ''} "
+            f"synthesized (minimax over {vertices} vertex plants × {max(1, len(study.disturbances))} "
+            "disturbances, refined by verify's counterexamples)", ""]
+    tail = [f"synthesized.toml not written: the solver failed for {', '.join(failed)}"] if failed else []
+    lines = head + synthesis_lines(data, given) + [""] + tail + [f"wrote {folder_path}: " + ", ".join(names)]
+    return code, "\n".join(lines)
 
 
 def run_check(path: Path, *, as_json: bool, document: dict | None = None) -> tuple[int, str]:

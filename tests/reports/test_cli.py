@@ -84,13 +84,16 @@ def test_unreadable_study_is_exit_2(tmp_path, command):
     assert len(result.stderr.splitlines()) == 1 and "cannot read" in result.stderr
 
 
-@pytest.mark.parametrize("command", ["synth"])  # derive/simulate/verify: their own test_*_cmd / test_verify_cli.py
-def test_commands_not_built_yet_validate_first(tmp_path, command):
-    bad = runner.invoke(app, [command, str(write(tmp_path, BAD_STUDIES["nan_gain"][0]))])
+def test_synth_validates_first_and_has_nothing_to_do_when_every_gain_is_given(tmp_path):
+    bad = runner.invoke(app, ["synth", str(write(tmp_path, BAD_STUDIES["nan_gain"][0])), "--out", str(tmp_path / "o")])
     assert bad.exit_code == 2 and bad.stderr.startswith("error: controller[0].kp")
-    good = runner.invoke(app, [command, str(THIRD_ORDER), "--json"])
-    assert good.exit_code == 2
-    assert good.stderr.splitlines() == [f"dobsmc {command}: not built yet"]
+    assert not (tmp_path / "o").exists()
+    good = runner.invoke(app, ["synth", str(THIRD_ORDER), "--json", "--out", str(tmp_path / "o")])
+    assert good.exit_code == 0, good.stderr
+    data = json.loads(good.stdout)
+    assert data["controllers"] == [] and data["certified"] is True
+    # nothing synthesized: synthesized.toml is the study itself (after its header comment)
+    assert (tmp_path / "o" / "synthesized.toml").read_text(encoding="utf-8").endswith(THIRD_ORDER.read_text(encoding="utf-8"))
 
 
 def test_check_reads_json(tmp_path):

@@ -1,0 +1,416 @@
+"""The synthesis runner: every free gain of a study, synthesized, certified and re-simulated.
+
+:func:`synthesize_study` is the runner (a study in, a frozen
+:class:`StudySynthesis` out, nothing printed or written). For each
+controller with gains left out it builds a
+:class:`design.synthesis.SynthesisProblem` from the study — the plant family,
+the controller value (its free gains within their ``bounds``, from their
+``start``), its low-pass filter, the study's DOB when the controller runs
+with it, the study's disturbances, reference, horizon and sample time, and
+the ``[synthesis]`` options — and calls :func:`design.synthesis.synthesize`
+with a certifier that is verify's certification of that controller
+(:func:`reports.run.verify.verify_controller`: exact segments over the whole
+box, with the reaching condition when the controller declares its region).
+``design`` never imports ``verify``: the certifier is passed in.
+
+Every figure reported comes from the real batch simulator at the study's
+sample time (:func:`reports.run.simulate.simulate_study`), not from the
+optimization's objective: each synthesized controller is re-simulated on
+every vertex plant under every disturbance, and its per-scenario ITAE and
+worst case are what ``dobsmc simulate`` reports for the synthesized study.
+
+:attr:`StudySynthesis.filled` is the study with every synthesized gain filled
+in (what ``DIR/synthesized.toml`` loads as, :mod:`reports.output.synthesized_toml`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any, Callable, Mapping
+
+from design.errors import DesignError, DobsmcError
+from design.transfer import TransferFunction
+
+from ..study.builder import BuiltController, StudyValues, build_controller, build_study
+from ..study.errors import StudyError
+from ..study.specs import ControllerSpec, Study
+from .simulate import NOMINAL, StudySimulation, simulate_study
+from .verify import ControllerVerification, verify_controller
+
+__all__ = ["ScenarioITAE", "ControllerSynthesis", "StudySynthesis", "synthesis_problem", "study_certifier",
+           "synthesize_study", "free_controllers"]
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True, slots=True)
+class ScenarioITAE:
+    """The ITAE of one re-simulated run of a synthesized controller (the study's sample time).
+
+    Attributes
+    ----------
+    plant : str
+        The vertex plant's label (``N:K1/D:K2``).
+    disturbance : str
+        The disturbance's name (``"none"`` without one).
+    itae : float
+        ``∫ t·|r − y| dt`` over the horizon, as ``dobsmc simulate`` reports it (NaN if the run diverged).
+    """
+
+    plant: str
+    disturbance: str
+    itae: float
+
+
+@dataclass(frozen=True, slots=True)
+class ControllerSynthesis:
+    """The synthesis of one controller of a study.
+
+    Attributes
+    ----------
+    index : int
+        Its position in the study (``controller[index]``).
+    spec : ControllerSpec
+        Its table as written (gains left out).
+    filled : ControllerSpec
+        The same table with every synthesized gain given, ``bounds`` and ``start`` removed.
+    controller : reports.study.builder.BuiltController
+        The synthesized design value (what was certified and simulated).
+    synthesis : design.synthesis.Synthesis
+        The optimizer's result: gains, objective, rounds, solver statistics.
+    verification : ControllerVerification
+        verify's certification of :attr:`controller` (exactly as ``dobsmc verify``).
+    scenarios : tuple of ScenarioITAE
+        The re-simulation on every vertex plant under every disturbance.
+    """
+
+    index: int
+    spec: ControllerSpec
+    filled: ControllerSpec
+    controller: BuiltController
+    synthesis: Any
+    verification: ControllerVerification
+    scenarios: tuple[ScenarioITAE, ...]
+
+    @property
+    def name(self) -> str:
+        """The controller's name."""
+        return self.spec.name
+
+    @property
+    def path(self) -> str:
+        """Its key path, ``controller[index]``."""
+        return f"controller[{self.index}]"
+
+    @property
+    def success(self) -> bool:
+        """True iff the optimizer reported success."""
+        return bool(self.synthesis.success)
+
+    @property
+    def certified(self) -> bool:
+        """True iff the synthesized controller is certified over the whole family."""
+        return self.verification.certified
+
+    @property
+    def worst_itae(self) -> float:
+        """The largest re-simulated ITAE over the scenarios (NaN if a run diverged; NaN when none)."""
+        values = [s.itae for s in self.scenarios]
+        if not values or any(math.isnan(v) for v in values):
+            return math.nan
+        return max(values)
+
+    @property
+    def worst_scenario(self) -> ScenarioITAE | None:
+        """The scenario of :attr:`worst_itae` (None when a run diverged or there are none)."""
+        if math.isnan(self.worst_itae):
+            return None
+        return max(self.scenarios, key=lambda s: s.itae)
+
+
+@dataclass(frozen=True, slots=True)
+class StudySynthesis:
+    """The synthesis of every controller of a study with gains left out.
+
+    Attributes
+    ----------
+    study : Study
+        The study as written.
+    filled : Study
+        The study with every synthesized gain filled in (``synthesized.toml``).
+    values : reports.study.builder.StudyValues
+        The design values of :attr:`filled`.
+    controllers : tuple of ControllerSynthesis
+        One per synthesized controller, in the study's order.
+    simulation : reports.run.simulate.StudySimulation or None
+        The re-simulation of the synthesized controllers (None when none was synthesized).
+    timings : mapping of str to float
+        Seconds: ``"synthesize"`` (every controller's synthesis, certification
+        included), ``"simulate"`` (the re-simulation), ``"total"``.
+    """
+
+    study: Study
+    filled: Study
+    values: StudyValues
+    controllers: tuple[ControllerSynthesis, ...]
+    simulation: StudySimulation | None
+    timings: Mapping[str, float]
+
+    @property
+    def certified(self) -> bool:
+        """True iff every synthesized controller was synthesized successfully and is certified."""
+        return all(c.success and c.certified for c in self.controllers)
+
+    def controller(self, name: str) -> ControllerSynthesis:
+        """The synthesis of the controller named ``name``.
+
+        Parameters
+        ----------
+        name : str
+
+        Returns
+        -------
+        ControllerSynthesis
+
+        Raises
+        ------
+        KeyError
+            If no controller of that name was synthesized.
+        """
+        for c in self.controllers:
+            if c.name == name:
+                return c
+        raise KeyError(name)
+
+
+def free_controllers(values: StudyValues) -> tuple[int, ...]:
+    """The indices of a study's controllers with gains left out.
+
+    Parameters
+    ----------
+    values : reports.study.builder.StudyValues
+
+    Returns
+    -------
+    tuple of int
+    """
+    return tuple(i for i, c in enumerate(values.controllers) if c.value.free_gains())
+
+
+def _options(study: Study):
+    from design.synthesis import Limits, SynthesisOptions, Weights
+
+    s = study.synthesis
+    return (Weights(**dict(s.weights)), Limits(**dict(s.limits)),
+            SynthesisOptions(starts=s.starts, seed=s.seed, max_rounds=s.max_rounds, max_iter=s.max_iter,
+                             decay_margin=s.decay_margin))
+
+
+def _located(error: DobsmcError, path: str, study: Study) -> StudyError:
+    """A design error of a synthesis problem, located in the study."""
+    field, detail = error.field, error.detail
+    h = study.synthesis.sample_time
+    if h is not None and h != study.simulation.sample_time and field.startswith("disturbances"):
+        detail = f"{detail} (at the optimization's synthesis.sample_time = {h:g} s)"
+    top = field.split(".", 1)[0].split("[", 1)[0]
+    if top in ("weights", "limits"):
+        return StudyError(f"synthesis.{field}", detail)
+    if top == "opt_sample_time":
+        return StudyError("synthesis.sample_time" + field[len(top):], detail)
+    if top in ("horizon", "sample_time", "reference"):
+        return StudyError(f"simulation.{field}", detail)
+    if top == "disturbances":
+        return StudyError("disturbance" + field[len(top):], detail)
+    if top == "dob":
+        return StudyError(field, detail)
+    return StudyError(f"{path}.{field}" if field else path, detail)
+
+
+def synthesis_problem(study: Study, values: StudyValues, index: int):
+    """The :class:`design.synthesis.SynthesisProblem` of controller ``index`` of a study.
+
+    Parameters
+    ----------
+    study : Study
+    values : reports.study.builder.StudyValues
+        Its design values (:func:`reports.study.builder.build_study`).
+    index : int
+        The controller's position; it must have gains left out.
+
+    Returns
+    -------
+    design.synthesis.SynthesisProblem
+
+    Raises
+    ------
+    StudyError
+        A problem the synthesis refuses (e.g. a controller type it does not
+        synthesize), naming the study's key.
+    """
+    from design.synthesis import SynthesisProblem
+
+    built = values.controllers[index]
+    path = f"controller[{index}]"
+    sim = study.simulation
+    weights, limits, _ = _options(study)
+    try:
+        return SynthesisProblem(values.plant, built.value, lpf=built.lpf, dob=values.dob if built.dob else None,
+                                disturbances=tuple(values.disturbances), reference=sim.reference,
+                                horizon=sim.horizon, sample_time=sim.sample_time,
+                                opt_sample_time=study.synthesis.sample_time, weights=weights, limits=limits,
+                                name=built.name)
+    except DesignError as e:
+        if e.field == "controller":
+            raise StudyError(f"{path}.type", f"{built.type!r}: {e.detail}; synthesis takes pid, smc, msmc "
+                                             "and pidsmc") from e
+        raise _located(e, path, study) from e
+
+
+class _Certifier:
+    """verify's certification of one controller of a study, as a synthesis certifier (remembers its verdicts)."""
+
+    __slots__ = ("spec", "built", "index", "study", "values", "_seen")
+
+    def __init__(self, spec: ControllerSpec, built: BuiltController, index: int, study: Study,
+                 values: StudyValues) -> None:
+        self.spec, self.built, self.index, self.study, self.values = spec, built, index, study, values
+        self._seen: list[tuple[Any, ControllerVerification]] = []
+
+    def verification(self, value) -> ControllerVerification:
+        """verify's certification of the controller with ``value`` (every gain fixed)."""
+        for seen, result in self._seen:
+            if seen == value:
+                return result
+        candidate = dataclasses.replace(self.built, value=value)
+        result = verify_controller(self.spec, candidate, plant=self.values.plant, dob=self.values.dob,
+                                   verification=self.study.verification, index=self.index)
+        self._seen.append((value, result))
+        return result
+
+    def __call__(self, value):
+        from design.synthesis import CertifierVerdict
+
+        try:
+            result = self.verification(value)
+        except DobsmcError as e:  # these gains give a loop verify cannot build: not certified, say why
+            return CertifierVerdict(False, f"the loop of these gains cannot be certified: {e}")
+        cert = result.certificate
+        counterexample = None
+        if cert is not None and cert.counterexample is not None and cert.counterexample.num is not None:
+            cx = cert.counterexample
+            counterexample = TransferFunction(cx.num, cx.den)
+        return CertifierVerdict(result.certified, result.why, counterexample)
+
+
+def study_certifier(study: Study, values: StudyValues, index: int) -> Callable[[Any], Any]:
+    """The certifier of controller ``index``: ``certifier(value) -> design.synthesis.CertifierVerdict``.
+
+    verify's certification of the controller with the candidate gains
+    (:func:`reports.run.verify.verify_controller`, the study's
+    ``[verification]`` tolerances), with the plant of a counterexample (a
+    point of a generalized Kharitonov segment or a falsification draw) as a
+    :class:`design.transfer.TransferFunction`.
+
+    Parameters
+    ----------
+    study : Study
+    values : reports.study.builder.StudyValues
+    index : int
+
+    Returns
+    -------
+    callable
+    """
+    return _Certifier(study.controllers[index], values.controllers[index], index, study, values)
+
+
+def _number(x: Fraction) -> float:
+    return float(x)
+
+
+def _filled_spec(spec: ControllerSpec, gains: Mapping[str, Any]) -> ControllerSpec:
+    params = dict(spec.params)
+    for name, value in gains.items():
+        params[name] = tuple(_number(v) for v in value) if isinstance(value, tuple) else _number(value)
+    return dataclasses.replace(spec, params=params, bounds={}, start={})
+
+
+def _scenarios(simulation: StudySimulation, name: str) -> tuple[ScenarioITAE, ...]:
+    return tuple(ScenarioITAE(str(r["plant"]), str(r["disturbance"]), float(r["itae"]))
+                 for r in simulation.metrics.as_records() if r["controller"] == name and r["plant"] != NOMINAL)
+
+
+def synthesize_study(study: Study, values: StudyValues | None = None, progress: Progress | None = None, *,
+                     synthesize: Callable[..., Any] | None = None) -> StudySynthesis:
+    """Synthesize every free gain of a study, certify and re-simulate the result; nothing printed or written.
+
+    Parameters
+    ----------
+    study : Study
+    values : reports.study.builder.StudyValues, optional
+        Its design values, when the caller has built them; built here otherwise.
+    progress : callable, optional
+        ``progress(message)``, called as each controller's synthesis starts
+        and for every start and round (messages prefixed with the controller's name).
+    synthesize : callable, optional
+        The synthesis function, default :func:`design.synthesis.synthesize`
+        (same signature; for tests).
+
+    Returns
+    -------
+    StudySynthesis
+        With no controllers when every gain is given.
+
+    Raises
+    ------
+    StudyError
+        Bad input (a problem the synthesis refuses), naming the study's key;
+        raised before any controller is synthesized.
+    """
+    start = time.perf_counter()
+    values = build_study(study) if values is None else values
+    indices = free_controllers(values)
+    problems = {i: synthesis_problem(study, values, i) for i in indices}
+    if indices:
+        _, _, options = _options(study)
+        if synthesize is None:
+            from design.synthesis import synthesize
+    done: list[tuple[int, Any, _Certifier]] = []
+    for i in indices:
+        name = values.controllers[i].name
+        say = None if progress is None else (lambda message, name=name: progress(f"{name}: {message}"))
+        if say is not None:
+            say(f"synthesizing {', '.join(problems[i].free_gains)}")
+        certifier = _Certifier(study.controllers[i], values.controllers[i], i, study, values)
+        done.append((i, synthesize(problems[i], certifier=certifier, options=options, progress=say), certifier))
+    synthesized = time.perf_counter()
+    specs = list(study.controllers)
+    for i, result, _ in done:
+        specs[i] = _filled_spec(study.controllers[i], result.gains)
+    filled = dataclasses.replace(study, controllers=tuple(specs))
+    r = study.plant.relative_degree
+    controllers = list(values.controllers)
+    for i, _, _ in done:
+        controllers[i] = build_controller(specs[i], f"controller[{i}]", relative_degree=r)
+    filled_values = dataclasses.replace(values, controllers=tuple(controllers))
+    simulation = None
+    if done:
+        if progress is not None:
+            progress(f"simulating the synthesized controllers at h = {study.simulation.sample_time:g} s")
+        subset = dataclasses.replace(filled_values, controllers=tuple(controllers[i] for i, _, _ in done))
+        simulation = simulate_study(filled, values=subset)
+    simulated = time.perf_counter()
+    out = []
+    for i, result, certifier in done:
+        verification = certifier.verification(controllers[i].value)
+        verification = dataclasses.replace(verification, spec=specs[i], controller=controllers[i])
+        out.append(ControllerSynthesis(i, study.controllers[i], specs[i], controllers[i], result, verification,
+                                       _scenarios(simulation, controllers[i].name)))
+    total = time.perf_counter()
+    return StudySynthesis(study, filled, filled_values, tuple(out), simulation,
+                          {"synthesize": synthesized - start, "simulate": simulated - synthesized,
+                           "total": total - start})
