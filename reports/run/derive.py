@@ -236,7 +236,10 @@ def _sliding_section(study, spec: BuiltController, timings: dict) -> Section:
         Entry("u_eq (time-varying r)", d.u_eq),
         Entry("dS/dt gain b", d.control_gain, "dS/dt = b*u_sw + Delta with u = u_eq + u_sw"),
         Entry("Delta", d.mismatch, "mismatch, interval coefficients q_k, p_k (ascending)"),
-        Entry("S*dS/dt", d.reaching, "V = S^2/2, u = u_eq + u_sw"),
+        # S*(b*u_sw + Delta at u = u_eq + u_sw) (design.symbolic.sliding): written with the two rows above, since
+        # Delta expanded in place is a formula several screens wide
+        Entry("S*dS/dt", S * (d.control_gain * d.variables["u_sw"] + sp.Symbol("Delta")),
+              "V = S^2/2, u = u_eq + u_sw; Delta of the row above at u = u_eq + u_sw"),
         Entry("u", law),
     )
     timings[spec.name] = time.perf_counter() - t0

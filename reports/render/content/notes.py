@@ -11,6 +11,7 @@ from typing import Any, Mapping
 from ...result.study_result import StudyResult
 
 from .formatting import format_poly
+from .verdicts import METRICS_COLUMNS, VERDICT_COLUMNS
 
 
 @dataclass(frozen=True, slots=True)
@@ -24,7 +25,8 @@ class CertificateEntry:
     degree : int or None
         Degree of δ.
     segments : str
-        ``"20 of 20 distinct segments Hurwitz"`` or ``""``.
+        ``"20 of 20 distinct segments Hurwitz"``, with how many of the
+        theorem's segments they stand for when some coincide; ``""``.
     sha256 : str
         The entry's ``inputs_sha256`` (``""`` if absent).
     """
@@ -60,12 +62,28 @@ class CertificateSummary:
     entries: tuple[CertificateEntry, ...]
 
 
+def _segments_text(segs: list) -> str:
+    """``"20 of 20 distinct segments Hurwitz (they stand for the theorem's 32: …)"``; ``""`` without segments.
+
+    A segment entry of ``certificate.json`` lists, comma-separated in its
+    ``label``, every segment of the theorem it stands for (``"D:K1 / N:K1-K4,
+    D:K1 / N:K2-K3"``: the two coincide and are checked once).
+    """
+    if not segs:
+        return ""
+    text = f"{sum(1 for s in segs if s.get('hurwitz'))} of {len(segs)} distinct segments Hurwitz"
+    covered = sum(len(str(s.get("label", "")).split(", ")) for s in segs)
+    if covered > len(segs):
+        text += (f" (they stand for the theorem's {covered}: segments built from Kharitonov polynomials"
+                 " that coincide are the same polynomial segment and are checked once)")
+    return text
+
+
 def _certificate(result: StudyResult, certificate: Mapping[str, Any] | None) -> CertificateSummary:
     entries = []
     if certificate:
         for c in certificate.get("certificates", []):
-            segs = c.get("segments") or []
-            seg_text = f"{sum(1 for s in segs if s.get('hurwitz'))} of {len(segs)} distinct segments Hurwitz" if segs else ""
+            seg_text = _segments_text(c.get("segments") or [])
             entries.append(CertificateEntry(c.get("name", ""), c.get("verdict", ""), c.get("method") or "",
                                             c.get("reason") or "", bool(c.get("certified")),
                                             (c.get("closed_loop") or {}).get("degree"), seg_text,
@@ -157,7 +175,7 @@ def _legend(result: StudyResult) -> tuple[MetricLegend, ...]:
     whole = f"[0, {horizon:g}] s (whole horizon)" if horizon is not None else "whole horizon"
     before = f"[0, {td:g}) s, before the first disturbance" if td is not None else whole
     after = "from each disturbance onset to the next (worst over onsets)"
-    return (
+    entries = (
         MetricLegend("iae", "IAE", "s", "∫|e| dt, e = r − y (per unit of r)", whole),
         MetricLegend("ise", "ISE", "s", "∫e² dt", whole),
         MetricLegend("itae", "ITAE", "s²", "∫t·|e| dt", whole),
@@ -175,3 +193,5 @@ def _legend(result: StudyResult) -> tuple[MetricLegend, ...]:
                      f"time from the onset until |e| stays within {band:g}·|r|; — : not within the window", after),
         MetricLegend("dob_rms", "DOB rms", "units of d", "√mean((d̂ − d)²); — : no DOB", whole),
     )
+    shown = {c.key for c in VERDICT_COLUMNS + METRICS_COLUMNS}  # the legend defines what a table shows, no more
+    return tuple(e for e in entries if e.key in shown)
