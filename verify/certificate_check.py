@@ -30,6 +30,8 @@ from typing import Any, Mapping
 
 from design.plant import IntervalPlant
 
+from .certificate_digital import check_digital_block
+from .digital import CONTINUOUS_SCOPE
 from .certificate_fields import (
     Malformed, count, differs, exact_keys, finite_or_none, interval_plant, optional_rational, polynomial,
     rational, reaching_spec, text,
@@ -124,6 +126,18 @@ def _check_counterexample(cx: Any, plant: IntervalPlant, loop, margin: Fraction,
 def _check_entry(entry: Any, where: str) -> list[str]:
     if not isinstance(entry, Mapping):
         raise Malformed("must be an object")
+    # the loop each verdict is about: the entry's own is the continuous-time loop; "digital" is the loop
+    # at the sample time, re-checked by its own rules (verify.certificate_digital)
+    entry = dict(entry)
+    scoped: list[str] = []
+    if "scope" in entry and entry.pop("scope") != CONTINUOUS_SCOPE:
+        scoped.append(f"{where}: an entry's scope must be {CONTINUOUS_SCOPE!r}")
+    if "digital" in entry:
+        scoped += check_digital_block(entry.pop("digital"), where)
+    return scoped + _check_continuous_entry(entry, where)
+
+
+def _check_continuous_entry(entry: Mapping[str, Any], where: str) -> list[str]:
     if entry.get("inputs_sha256") != sha256_of(entry.get("inputs")):
         return [f"{where}: inputs_sha256 does not match the inputs"]
     try:

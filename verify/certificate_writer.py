@@ -30,6 +30,8 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 from fractions import Fraction
 
+from .certificate_digital import digital_json
+from .digital import CONTINUOUS_SCOPE
 from .certify import Certificate, ReachingSpec
 from .errors import VerifyError
 from .kharitonov import Counterexample
@@ -234,14 +236,18 @@ def segments_json(seg) -> list | None:
             for r in seg.segments]
 
 
-def certificate_entry(cert: Certificate, *, kind: str) -> dict:
+def certificate_entry(cert: Certificate, *, kind: str, digital=None) -> dict:
     """The JSON object of one certificate.
 
     Parameters
     ----------
     cert : Certificate
+        The continuous-time loop's certificate (``"scope": "continuous-time loop"``).
     kind : str
         The controller's study type (``pid``, ``tf``, ``msmc``, …).
+    digital : verify.digital.DigitalCertificate, optional
+        The verdict on the digital loop at the sample time, recorded as the
+        entry's ``"digital"`` block (:func:`verify.certificate_digital.digital_json`).
 
     Returns
     -------
@@ -251,9 +257,10 @@ def certificate_entry(cert: Certificate, *, kind: str) -> dict:
     inputs = _inputs(cert, kind)
     seg = cert.segments
     loop = cert.loop
-    return {
+    entry = {
         "name": cert.name,
         "type": kind,
+        "scope": CONTINUOUS_SCOPE,
         "inputs": inputs,
         "inputs_sha256": sha256_of(inputs),
         "verdict": cert.verdict.value,
@@ -276,9 +283,12 @@ def certificate_entry(cert: Certificate, *, kind: str) -> dict:
             "timings_s": {k: _f(v) for k, v in cert.timings.items()},
         },
     }
+    if digital is not None:
+        entry["digital"] = digital_json(digital)
+    return entry
 
 
-def not_verified_entry(name: str, kind: str, reason: str) -> dict:
+def not_verified_entry(name: str, kind: str, reason: str, digital=None) -> dict:
     """The JSON object of a controller that was not verified (e.g. gains not given).
 
     Parameters
@@ -287,15 +297,20 @@ def not_verified_entry(name: str, kind: str, reason: str) -> dict:
         The controller's label and type.
     reason : str
         Why it was not verified.
+    digital : verify.digital.DigitalCertificate, optional
+        The verdict on its digital loop (``"digital"`` block).
 
     Returns
     -------
     dict
     """
     inputs = {"controller": {"name": name, "type": kind}}
-    return {"name": name, "type": kind, "inputs": inputs, "inputs_sha256": sha256_of(inputs),
-            "verdict": Verdict.NOT_CERTIFIED.value, "certified": False, "method": None, "reason": reason,
-            "counterexample": None}
+    entry = {"name": name, "type": kind, "scope": CONTINUOUS_SCOPE, "inputs": inputs,
+             "inputs_sha256": sha256_of(inputs), "verdict": Verdict.NOT_CERTIFIED.value, "certified": False,
+             "method": None, "reason": reason, "counterexample": None}
+    if digital is not None:
+        entry["digital"] = digital_json(digital)
+    return entry
 
 
 def certificate_document(entries: Sequence[dict], *, study: str = "") -> dict:
