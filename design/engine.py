@@ -32,7 +32,7 @@ from .discretize import big_empty, discretize
 from .disturbances import Step, check_on_grid, evaluate
 from .trajectories import Trajectories
 
-__all__ = ["run_batch"]
+__all__ = ["run_batch", "structure_matrix", "exogenous_inputs"]
 
 
 def _progress(enabled: bool, total: int):
@@ -46,6 +46,98 @@ def _progress(enabled: bool, total: int):
     bar.start()
     task = bar.add_task("simulating", total=total)
     return bar, task
+
+
+def structure_matrix(lin, disc, rows, n_a: int, r_max: int, omegas, noise: bool) -> np.ndarray:
+    """The gain matrix ``G`` of one structure: ``[x; m]_{k+1} = z_k G`` (see the module docstring).
+
+    Parameters
+    ----------
+    lin
+        The structure's continuous linear part (:func:`design.discretize.closed_loop_matrices`).
+    disc : tuple
+        Its discretization (:func:`design.discretize.discretize` at the sample time and ``omegas``).
+    rows : tuple or None
+        The sliding laws' measurement rows (:func:`design.discretize.sliding_rows`), or None.
+    n_a : int
+        The padded state dimension (>= the structure's).
+    r_max : int
+        The number of surface terms measured (``e``, then ``r_max − 1`` derivatives).
+    omegas : sequence of float
+        The sinusoid frequencies of the batch, in slot order.
+    noise : bool
+        Whether ``z`` has the noise columns ``ν, Δν``.
+
+    Returns
+    -------
+    ndarray (n_z, n_e)
+        ``z = (x [n_a], u_c, d⁺, Δd, [ν, Δν], (Σa·sin θ, Σa·cos θ) per ω)`` to ``[x [n_a]; y, d̂, u,
+        drift, e1 … e_{r_max−1}]``. Gain synthesis (:mod:`design.synthesis`) steps the same matrix.
+    """
+    N = lin.A.shape[0]
+    n_e = n_a + 4 + (r_max - 1)
+    c_v, c_d, c_nu = n_a, n_a + 1, n_a + 3
+    c_sin = c_nu + (2 if noise else 0)
+    G = np.zeros((c_sin + 2 * len(omegas), n_e))
+    E = np.zeros((n_e, N))
+    E[:N, :N] = np.eye(N)
+    E[n_a:n_a + 3] = lin.rows
+    if rows is not None:
+        drift_row, e_rows, _ = rows
+        n = len(drift_row)
+        E[n_a + 3, :n] = drift_row
+        for j, er in enumerate(e_rows[: r_max - 1]):
+            E[n_a + 4 + j, :n] = er
+    Phi, Gv, G0, G1, sines = disc
+    G[:N, :] = (E @ Phi).T
+    G[c_v] = E @ Gv
+    G[c_d] = E @ G0[:, 0]
+    G[c_d + 1] = E @ G1[:, 0]
+    if noise:
+        G[c_nu] = E @ G0[:, 1]
+        G[c_nu + 1] = E @ G1[:, 1]
+    for j, w in enumerate(omegas):
+        gc, gs = sines[w]
+        G[c_sin + 2 * j] = E @ gc  # multiplies Σ a·sin(θ_k) of the run's sinusoids at ω_j
+        G[c_sin + 2 * j + 1] = E @ gs  # multiplies Σ a·cos(θ_k)
+    return G
+
+
+def exogenous_inputs(profile, K: int, h: float, omegas) -> np.ndarray:
+    """The exogenous columns of ``z_k`` for one disturbance profile and no noise, ``k = 0 … K``.
+
+    Parameters
+    ----------
+    profile : disturbance profile or None
+        None for no disturbance.
+    K : int
+        Samples.
+    h : float
+        Sample time [s].
+    omegas : sequence of float
+        Sinusoid frequencies, in slot order (a superset of the profile's).
+
+    Returns
+    -------
+    ndarray (K+1, 2 + 2·len(omegas))
+        ``(d⁺_k, Δd_k, (Σa·sin θ_k, Σa·cos θ_k) per ω)``, the columns :func:`structure_matrix`
+        multiplies (``Δd_k = d⁻_{k+1} − d⁺_k``; 0 at ``k = K``), as :func:`run_batch` tabulates them.
+    """
+    prof = profile if profile is not None else Step(0.0)
+    tgrid = np.arange(K + 1) * h
+    kn = np.minimum(np.arange(K + 1) + 1, K)
+    d_plus = prof.piecewise_linear(tgrid, "right")
+    d_minus = prof.piecewise_linear(tgrid, "left")
+    out = np.zeros((K + 1, 2 + 2 * len(omegas)))
+    out[:, 0] = d_plus
+    out[:, 1] = d_minus[kn] - d_plus
+    for sn in prof.sinusoids():
+        j = list(omegas).index(sn.omega)
+        on = tgrid >= sn.start - 1e-12 * max(1.0, sn.start)
+        theta = sn.omega * (tgrid - sn.start) + sn.phase
+        out[:, 2 + 2 * j] += np.where(on, sn.amplitude * np.sin(theta), 0.0)
+        out[:, 3 + 2 * j] += np.where(on, sn.amplitude * np.cos(theta), 0.0)
+    return out
 
 
 def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int, progress: bool,
@@ -113,28 +205,8 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
     dh_nu = np.zeros((n_g, 1))
     for (li, rk), g in g_ids.items():
         lin = lins[li]
-        N = lin.A.shape[0]
-        E = np.zeros((n_e, N))
-        E[:N, :N] = np.eye(N)
-        E[n_a:n_a + 3] = lin.rows
-        if rk is not None:
-            drift_row, e_rows, _ = row_keys[rk]
-            n = len(drift_row)
-            E[n_a + 3, :n] = drift_row
-            for j, er in enumerate(e_rows[: r_max - 1]):
-                E[n_a + 4 + j, :n] = er
-        Phi, Gv, G0, G1, sines = discs[li]
-        G[g, :N, :] = (E @ Phi).T
-        G[g, c_v] = E @ Gv
-        G[g, c_d] = E @ G0[:, 0]
-        G[g, c_d + 1] = E @ G1[:, 0]
-        if any_noise:
-            G[g, c_nu] = E @ G0[:, 1]
-            G[g, c_nu + 1] = E @ G1[:, 1]
-        for j, w in enumerate(omegas):
-            gc, gs = sines[w]
-            G[g, c_sin + 2 * j] = E @ gc  # multiplies Σ a·sin(θ_k) of the run's sinusoids at ω_j
-            G[g, c_sin + 2 * j + 1] = E @ gs  # multiplies Σ a·cos(θ_k)
+        G[g] = structure_matrix(lin, discs[li], row_keys[rk] if rk is not None else None, n_a, r_max, omegas,
+                                any_noise)
         u_v[g], u_nu[g], dh_nu[g] = lin.u_v, lin.u_nu, lin.d_hat_nu
 
     # ---- exogenous table columns [d+ | Δd | ν | Δν | (sin, cos) per ω | 0] and each cell's column

@@ -30,7 +30,7 @@ from .errors import DesignError
 from .gains import FreeGain, Gains, actuator_limit, as_float, gain, number, optional_number, surface_entries
 from .transfer import TransferFunction
 
-__all__ = ["SMC", "MSMC", "PIDSMC", "ReachingRegion"]
+__all__ = ["SMC", "MSMC", "PIDSMC", "ReachingRegion", "surface_terms", "pid_surface_terms"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,13 +64,63 @@ class ReachingRegion:
         object.__setattr__(self, "error_bound", optional_number(self.error_bound, "error_bound", strict=True))
 
 
-def _surface(c: tuple[Fraction, ...], r: int) -> tuple[float, ...]:
-    """Ascending float coefficients of ``e, ė, …, e^(r−1)`` from the schema's descending ``c``."""
+def surface_terms(c: Sequence, r: int) -> tuple:
+    """Ascending coefficients of ``e, ė, …, e^(r−1)`` from the schema's descending ``c``.
+
+    Pure arithmetic on the entries (floats, or CasADi symbols in gain synthesis).
+
+    Parameters
+    ----------
+    c : sequence
+        ``r − 1`` surface coefficients, descending (``S = e^(r−1) + c[0] e^(r−2) + …``).
+    r : int
+        The model's relative degree.
+
+    Returns
+    -------
+    tuple
+        ``(c[r−2], …, c[0], 1)``.
+    """
     if len(c) != r - 1:
         raise DesignError(
             "c", f"has {len(c)} entries, but the model has relative degree {r}; the surface needs "
                  f"r − 1 = {r - 1} coefficients")
-    return tuple(float(v) for v in reversed(c)) + (1.0,)
+    return tuple(reversed(tuple(c))) + (1.0,)
+
+
+def _surface(c: tuple[Fraction, ...], r: int) -> tuple[float, ...]:
+    """Ascending float coefficients of ``e, ė, …, e^(r−1)`` from the schema's descending ``c``."""
+    return surface_terms(tuple(float(v) for v in c), r)
+
+
+def pid_surface_terms(l1, l2, l3, w, r: int) -> tuple[tuple, object]:
+    """The PID surface ``S_r = (d/dt + ω)^(r−2)(λ1 e + λ2 ∫e + λ3 ė)`` as ascending coefficients and ``λ_I``.
+
+    Pure arithmetic (floats, or CasADi symbols in gain synthesis).
+
+    Parameters
+    ----------
+    l1, l2, l3 : number or symbol
+        ``λ1, λ2, λ3``.
+    w : number or symbol
+        ``ω``.
+    r : int
+        The model's relative degree, ``>= 2``.
+
+    Returns
+    -------
+    (tuple, number or symbol)
+        The coefficients of ``e, ė, …, e^(r−1)`` and the weight of ``∫e``, ``ω^(r−2) λ2``.
+    """
+    m = r - 2
+    coeffs = [0.0] * r
+    for j in range(m + 1):
+        weight = comb(m, j) * w ** (m - j)
+        if j >= 1:
+            coeffs[j - 1] = coeffs[j - 1] + weight * l2
+        coeffs[j] = coeffs[j] + weight * l1
+        coeffs[j + 1] = coeffs[j + 1] + weight * l3
+    return tuple(coeffs), w**m * l2
 
 
 def _law_params(c: tuple[float, ...], ki: float, k: Fraction, width: Fraction | float, u_max: Fraction | None,
@@ -250,14 +300,6 @@ class PIDSMC(Gains):
                 f"weights ė in S = λ1 e + λ2 ∫e + λ3 ė, which needs relative degree >= 2 (u must not "
                 f"appear in S itself); the plant has relative degree {r}",
             )
-        l1, l2, l3 = float(self.lambda1), float(self.lambda2), float(self.lambda3)
-        m = r - 2
-        w = float(self.surface_omega())
-        coeffs = [0.0] * r
-        for j in range(m + 1):
-            weight = comb(m, j) * w ** (m - j)
-            if j >= 1:
-                coeffs[j - 1] += weight * l2
-            coeffs[j] += weight * l1
-            coeffs[j + 1] += weight * l3
-        return _law_params(tuple(coeffs), w**m * l2, self.k_sw, self.phi, self.u_max, self.switching)
+        coeffs, ki = pid_surface_terms(float(self.lambda1), float(self.lambda2), float(self.lambda3),
+                                       float(self.surface_omega()), r)
+        return _law_params(coeffs, ki, self.k_sw, self.phi, self.u_max, self.switching)

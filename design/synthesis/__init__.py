@@ -1,0 +1,36 @@
+"""Gain synthesis with CasADi and IPOPT: minimax over the Kharitonov vertex plants, refined by counterexamples.
+
+Build a :class:`SynthesisProblem` (the family, a controller value with free
+gains, its low-pass filter and DOB, disturbances, weights and limits), call
+:func:`synthesize` with an optional certifier, read the frozen
+:class:`Synthesis`. The parts:
+
+- :mod:`~design.synthesis.problem` — the validated problem, weights, limits, options, the certifier's verdict;
+- :mod:`~design.synthesis.laws_of` — the free gains as a decision vector and the laws' parameters of it;
+- :mod:`~design.synthesis.transcription` — the simulator's loop traced into CasADi (``mapaccum`` over
+  samples, ``map`` over plants) with forward sensitivities;
+- :mod:`~design.synthesis.stability` — Routh conditions on each scenario's closed-loop polynomial;
+- :mod:`~design.synthesis.warm_start` — classical starting gains and seeded random starts;
+- :mod:`~design.synthesis.ipopt` — the IPOPT adapter and its status table;
+- :mod:`~design.synthesis.minimax` — the epigraph NLP, the rounds, the result.
+
+Examples
+--------
+>>> from design import IntervalPlant
+>>> from design.gains import FreeGain
+>>> from design.linear_controllers import PID
+>>> from design.disturbances import Step
+>>> plant = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
+>>> pid = PID(FreeGain(0, 50), FreeGain(0, 50), FreeGain(0, 50), n=100)
+>>> problem = SynthesisProblem(plant, pid, disturbances=(("step", Step(0.5, 2.0)),))
+>>> result = synthesize(problem)  # doctest: +SKIP
+>>> result.success, round(result.simulated_worst, 3)  # doctest: +SKIP
+(True, 0.288)
+"""
+
+from .ipopt import NLPStatus
+from .problem import SYNTHESIZED, CertifierVerdict, Limits, SynthesisOptions, SynthesisProblem, Weights
+from .minimax import Round, ScenarioCost, Synthesis, scenario_costs, synthesize
+
+__all__ = ["SynthesisProblem", "Weights", "Limits", "SynthesisOptions", "CertifierVerdict", "Synthesis", "Round",
+           "ScenarioCost", "synthesize", "scenario_costs", "NLPStatus", "SYNTHESIZED"]

@@ -1,0 +1,569 @@
+"""Minimax gain synthesis over the scenario plants, refined by counterexamples and certified.
+
+:func:`synthesize` solves
+
+.. math::
+
+    \\min_{θ, γ} γ \\quad \\text{s.t.} \\quad J_{p,d}(θ)/J_0 <= γ, \\quad
+    \\text{limits}_{p,d}(θ) <= 0, \\quad \\text{Routh}_p(θ) > 0, \\quad θ_{lo} <= θ <= θ_{hi}
+
+over every scenario plant ``p`` and disturbance ``d`` (the epigraph form of
+``min max J``; ``J_0`` the worst cost at the classical start, so ``γ`` is
+near 1), with the runs traced by :mod:`design.synthesis.transcription`, the
+limits as smooth conservative maxima, and the Routh conditions of
+:mod:`design.synthesis.stability` (linear loops). The scenarios start as the
+distinct Kharitonov vertex plants. Each round solves from several starts
+(the classical start of :mod:`design.synthesis.warm_start` and seeded random
+ones; later rounds warm-start from the previous optimum), rounds the best
+point to exact decimals inside the bounds and asks the certifier — a
+callable passed in, so :mod:`design` never imports :mod:`verify`. A
+counterexample plant joins the scenarios and the next round starts; the
+loop ends when the design is certified, when the certifier refuses without
+a plant, or at the round limit.
+
+Every figure shown to a user comes from the batch simulator at the problem's
+sample time with the true law (``sign`` included): :attr:`Synthesis.simulated`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from ..controller_values import Strategy
+from ..errors import DesignError
+from ..linear_controllers import PID
+from ..metrics import compute_metrics
+from ..simulate import Run, simulate
+from ..solver_info import SolverInfo
+from ..transfer import TransferFunction
+from .compiled import compile_functions
+from .ipopt import NLPStatus, ipopt_options, solve
+from .laws_of import decision_entries, exact_gains, gain_values
+from .problem import CertifierVerdict, SynthesisOptions, SynthesisProblem
+from .stability import characteristic, pid_polynomials, routh_column, shifted
+from .transcription import build_loop, scenario_structure, stack
+from .warm_start import classical_start, random_starts
+
+__all__ = ["ScenarioCost", "Round", "Synthesis", "synthesize", "scenario_costs"]
+
+Certifier = Callable[[Any], CertifierVerdict]
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True, slots=True)
+class ScenarioCost:
+    """The cost of one scenario run.
+
+    Attributes
+    ----------
+    plant : TransferFunction
+    label : str
+        ``N:…/D:…`` for a vertex plant, ``counterexample k`` for a plant the certifier returned.
+    disturbance : str
+        The disturbance's name (``"reference"`` without one).
+    source : {"vertex", "counterexample"}
+    cost : float
+    """
+
+    plant: TransferFunction
+    label: str
+    disturbance: str
+    source: str
+    cost: float
+
+
+@dataclass(frozen=True, slots=True)
+class Round:
+    """One solve and its certification.
+
+    Attributes
+    ----------
+    index : int
+        1, 2, …
+    scenarios : int
+        Scenario runs (plants × disturbances) optimized over.
+    gains : mapping
+        The exact gains of the round's best point.
+    worst_cost : float
+        The optimization's worst cost at those gains.
+    status : str
+        IPOPT's return status of the best start.
+    iterations : int
+        IPOPT iterations summed over the round's starts.
+    certified : bool or None
+        The certifier's verdict (None without a certifier).
+    reason : str
+    counterexample : TransferFunction or None
+    solver : SolverInfo
+        The best start's solve.
+    """
+
+    index: int
+    scenarios: int
+    gains: Mapping[str, object]
+    worst_cost: float
+    status: str
+    iterations: int
+    certified: bool | None
+    reason: str
+    counterexample: TransferFunction | None
+    solver: SolverInfo
+
+
+@dataclass(frozen=True)
+class Synthesis:
+    """The result of :func:`synthesize` (frozen).
+
+    Attributes
+    ----------
+    problem : SynthesisProblem
+    gains : mapping
+        The free gains' exact values (a surface ``c`` as a tuple).
+    controller
+        ``problem.controller.with_gains(gains)``.
+    success : bool
+        The final round's solve converged (IPOPT ``Solve_Succeeded`` or acceptable).
+    status : str
+        IPOPT's return status of the final round.
+    certified : bool or None
+        None when no certifier was given.
+    reason : str
+        The certifier's reason, or why synthesis stopped.
+    worst_cost : float
+        The optimization's objective at ``gains``: the worst scenario cost at ``opt_sample_time``.
+    scenario_costs : tuple of ScenarioCost
+        Every scenario run at ``gains`` (the optimization's transcription).
+    simulated : tuple of ScenarioCost
+        The same runs by the batch simulator at ``sample_time`` with the true law.
+    warm_start : mapping of str to float
+        The classical start.
+    warm_start_cost : float
+        Its worst cost (optimization transcription, vertex scenarios).
+    rounds : tuple of Round
+    solver : SolverInfo
+        The final round's solve.
+    timings : mapping of str to float
+        Seconds: ``build`` (tracing and solver construction), ``solve``, ``certify``, ``simulate``.
+    surrogate : str or None
+        How ``sign`` was smoothed for the optimization (plain SMC).
+    """
+
+    problem: SynthesisProblem
+    gains: Mapping[str, object]
+    controller: Any
+    success: bool
+    status: str
+    certified: bool | None
+    reason: str
+    worst_cost: float
+    scenario_costs: tuple
+    simulated: tuple
+    warm_start: Mapping[str, float]
+    warm_start_cost: float
+    rounds: tuple
+    solver: SolverInfo
+    timings: Mapping[str, float] = field(default_factory=dict)
+    surrogate: str | None = None
+
+    @property
+    def simulated_worst(self) -> float:
+        """The worst scenario cost by the batch simulator."""
+        return max(c.cost for c in self.simulated) if self.simulated else float("nan")
+
+
+# --------------------------------------------------------------------------- the costs as one CasADi callback
+
+
+class _Scenarios:
+    """The traced runs (one per disturbance) and the scenario plants' matrices."""
+
+    def __init__(self, problem: SynthesisProblem, entries, options: SynthesisOptions):
+        self.problem = problem
+        self.entries = entries
+        self.disturbances = list(problem.disturbances) or [("reference", None)]
+        h = problem.opt_sample_time
+        loops = [build_loop(problem, entries, prof, h, smoothing=options.smoothing, sharpness=options.sharpness,
+                            tag=f"_{d}") for d, (_, prof) in enumerate(self.disturbances)]
+        functions = [f for lp in loops for f in (lp.value, lp.jacobian)]
+        self.compiled = compile_functions(functions, "dobsmc_synthesis", enabled=options.compile)
+        fs = self.compiled.functions
+        self.loops = [dataclasses.replace(lp, value=fs[2 * d], jacobian=fs[2 * d + 1]) for d, lp in enumerate(loops)]
+        self.plants: list[tuple[str, TransferFunction, str]] = [
+            (label, tf, "vertex") for label, tf in problem.vertex_plants()]
+        self._structures: dict = {}
+
+    def add(self, plant: TransferFunction) -> None:
+        k = sum(1 for p in self.plants if p[2] == "counterexample") + 1
+        self.plants.append((f"counterexample {k}", plant, "counterexample"))
+
+    def structures(self, d: int):
+        out = []
+        h = self.problem.opt_sample_time
+        for label, tf, _ in self.plants:
+            key = (label, d)
+            if key not in self._structures:
+                self._structures[key] = scenario_structure(self.problem, tf, self.disturbances[d][1], h)
+            out.append(self._structures[key])
+        return out
+
+    @property
+    def runs(self) -> list[tuple[int, int]]:
+        """(plant index, disturbance index) of every run, in the order of the cost vector."""
+        return [(p, d) for d in range(len(self.disturbances)) for p in range(len(self.plants))]
+
+    def functions(self):
+        """CasADi functions ``θ -> out`` and ``θ -> (out, ∂out/∂θ)``; ``out = (costs, limits)`` per run."""
+        import casadi as ca
+
+        th = ca.MX.sym("theta", len(self.entries))
+        costs, limits, dcosts, dlimits = [], [], [], []
+        n_p = len(self.plants)
+        n_th = len(self.entries)
+        for d, loop in enumerate(self.loops):
+            G, b, uv = stack(self.structures(d))
+            A, dA = loop.jacobian.map(n_p)(th, G, b, uv, loop.table)
+            for j in range(n_p):
+                blk = dA[:, j * n_th:(j + 1) * n_th]
+                costs.append(A[0, j])
+                dcosts.append(blk[0, :])
+                for li, (_, beta) in enumerate(loop.limits):
+                    s = A[1 + li, j] + 1e-300
+                    limits.append(ca.log(s) / beta)
+                    dlimits.append(blk[1 + li, :] / (beta * s))
+        out = ca.vertcat(*costs, *limits)
+        jac = ca.vertcat(*dcosts, *dlimits)
+        values = []
+        for d, loop in enumerate(self.loops):
+            G, b, uv = stack(self.structures(d))
+            values.append(loop.value.map(n_p)(th, G, b, uv, loop.table))
+        vcosts, vlimits = [], []
+        for d, loop in enumerate(self.loops):
+            A = values[d]
+            for j in range(n_p):
+                vcosts.append(A[0, j])
+                for li, (_, beta) in enumerate(loop.limits):
+                    vlimits.append(ca.log(A[1 + li, j] + 1e-300) / beta)
+        value_fn = ca.Function("scenario_costs", [th], [ca.vertcat(*vcosts, *vlimits)])
+        jac_fn = ca.Function("scenario_costs_jac", [th], [out, jac])
+        return value_fn, jac_fn, len(costs), len(limits)
+
+
+def _callback(value_fn, jac_fn, n_in: int, n_out: int):
+    """``value_fn`` as a CasADi callback whose Jacobian is ``jac_fn`` (the forward sensitivities)."""
+    import casadi as ca
+
+    class Costs(ca.Callback):
+        def __init__(self):
+            ca.Callback.__init__(self)
+            self.construct("costs", {"enable_fd": False})
+
+        def get_n_in(self):
+            return 1
+
+        def get_n_out(self):
+            return 1
+
+        def get_sparsity_in(self, i):
+            return ca.Sparsity.dense(n_in, 1)
+
+        def get_sparsity_out(self, i):
+            return ca.Sparsity.dense(n_out, 1)
+
+        def eval(self, arg):
+            return [value_fn(arg[0])]
+
+        def has_jacobian(self):
+            return True
+
+        def get_jacobian(self, name, inames, onames, opts):
+            x = ca.MX.sym("x", n_in)
+            nominal = ca.MX.sym("out", n_out)
+            return ca.Function(name, [x, nominal], [jac_fn(x)[1]], inames, onames, opts)
+
+    return Costs()
+
+
+def _routh(problem: SynthesisProblem, entries, plants, alpha: float):
+    """The Routh entries of every scenario plant's ``δ(s − α)`` as one SX function of ``θ`` (PID), else None."""
+    import casadi as ca
+
+    if not isinstance(problem.controller, PID):
+        return None
+    th = ca.SX.sym("theta", len(entries))
+    values = gain_values(problem.controller, entries, [th[i] for i in range(len(entries))])
+    nc, dc = pid_polynomials(values, problem.controller)
+    terms = []
+    for _, tf, _ in plants:
+        p = shifted(characteristic(problem, tf, nc, dc), alpha)
+        lead = p.c[0]
+        terms.extend(t / lead for t in routh_column(p)[1:])
+    return ca.Function("routh", [th], [ca.vertcat(*terms)])
+
+
+class _NLP:
+    """The epigraph NLP of one round, built once per scenario set."""
+
+    def __init__(self, scen: _Scenarios, scale: np.ndarray, options: SynthesisOptions):
+        import casadi as ca
+
+        self.scen = scen
+        self.scale = scale
+        entries = scen.entries
+        n_th = len(entries)
+        self.value_fn, jac_fn, self.n_costs, self.n_limits = scen.functions()
+        self.cb = _callback(self.value_fn, jac_fn, n_th, self.n_costs + self.n_limits)
+        self.routh = _routh(scen.problem, entries, scen.plants, options.decay_margin)
+        self.norm = 1.0
+        xi = ca.MX.sym("xi", n_th)
+        gamma = ca.MX.sym("gamma")
+        theta = xi * ca.DM(scale)
+        out = self.cb(theta)
+        self.norm_sym = ca.MX.sym("norm")
+        g = [out[:self.n_costs] / self.norm_sym - gamma]
+        lbg = [-np.inf] * self.n_costs
+        ubg = [0.0] * self.n_costs
+        if self.n_limits:
+            g.append(out[self.n_costs:])
+            lbg += [-np.inf] * self.n_limits
+            ubg += [0.0] * self.n_limits
+        self.routh_scale = None
+        if self.routh is not None:
+            n_r = self.routh.size1_out(0)
+            self.routh_scale = ca.MX.sym("routh_scale", n_r)
+            g.append(self.routh(theta) / self.routh_scale)
+            lbg += [1e-9] * n_r
+            ubg += [np.inf] * n_r
+        self.lbg, self.ubg = np.array(lbg), np.array(ubg)
+        p = [self.norm_sym] + ([self.routh_scale] if self.routh_scale is not None else [])
+        nlp = {"x": ca.vertcat(xi, gamma), "f": gamma, "g": ca.vertcat(*g), "p": ca.vertcat(*p)}
+        self.solver = ca.nlpsol("synthesis", "ipopt", nlp, ipopt_options(options.max_iter, options.tol))
+        self.lbx = np.concatenate([[float(e.free.lower) for e in entries] / scale, [-np.inf]])
+        self.ubx = np.concatenate([[float(e.free.upper) for e in entries] / scale, [np.inf]])
+
+    def costs(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        out = np.asarray(self.value_fn(theta), dtype=float).ravel()
+        return out[:self.n_costs], out[self.n_costs:]
+
+    def solve(self, theta0: np.ndarray, norm: float, routh_scale: np.ndarray | None):
+        c0, _ = self.costs(theta0)
+        gamma0 = float(np.max(c0)) / norm if np.all(np.isfinite(c0)) else 1e3
+        x0 = np.concatenate([theta0 / self.scale, [gamma0]])
+        p = [norm] + (list(routh_scale) if routh_scale is not None else [])
+        return _solve_with_parameters(self.solver, x0, self.lbx, self.ubx, self.lbg, self.ubg, p)
+
+
+def _solve_with_parameters(solver, x0, lbx, ubx, lbg, ubg, p):
+    import casadi as ca
+
+    class _Bound:
+        def __init__(self, s, p):
+            self.s, self.p = s, p
+
+        def __call__(self, **kw):
+            return self.s(p=ca.DM(self.p), **kw)
+
+        def stats(self):
+            return self.s.stats()
+
+    return solve(_Bound(solver, p), x0, lbx, ubx, lbg, ubg)
+
+
+def _feasible(nlp: _NLP, theta: np.ndarray, tol: float = 1e-6) -> bool:
+    costs, limits = nlp.costs(theta)
+    if not np.all(np.isfinite(costs)):
+        return False
+    if limits.size and np.max(limits) > tol:
+        return False
+    if nlp.routh is not None and np.min(np.asarray(nlp.routh(theta), dtype=float)) <= 0:
+        return False
+    return True
+
+
+def _screened(nlp: "_NLP", center: np.ndarray, entries, options: SynthesisOptions) -> list[np.ndarray]:
+    """The ``starts − 1`` best of ``screen`` seeded random points by worst cost (stable ones first)."""
+    if options.starts <= 1:
+        return []
+    points = random_starts(center, entries, max(options.screen, options.starts - 1), options.seed)
+    ranked = []
+    for i, x in enumerate(points):
+        costs, limits = nlp.costs(x)
+        worst = float(np.max(costs)) if np.all(np.isfinite(costs)) else math.inf
+        ranked.append((not _feasible(nlp, x), worst, i))
+    ranked.sort()
+    return [points[i] for _, _, i in ranked[:options.starts - 1]]
+
+
+def _entry_dict(entries, x) -> dict[str, float]:
+    return {e.label: float(v) for e, v in zip(entries, x)}
+
+
+def _theta_of(entries, gains: Mapping[str, object]) -> np.ndarray:
+    out = []
+    for e in entries:
+        v = gains[e.name]
+        out.append(float(v[e.index]) if e.index is not None else float(v))
+    return np.array(out)
+
+
+def scenario_costs(problem: SynthesisProblem, controller, plants, *, sample_time: float | None = None
+                   ) -> tuple[ScenarioCost, ...]:
+    """The weighted cost of every (plant, disturbance) run by the batch simulator, true law.
+
+    Parameters
+    ----------
+    problem : SynthesisProblem
+    controller
+        Every gain fixed.
+    plants : sequence of (label, TransferFunction, source)
+    sample_time : float, optional
+        Default ``problem.sample_time``.
+
+    Returns
+    -------
+    tuple of ScenarioCost
+        In the order plants × disturbances (disturbance-major, as the optimization's cost vector).
+    """
+    strategy = Strategy(controller, problem.lpf, problem.dob)
+    dists = list(problem.disturbances) or [("reference", None)]
+    runs, keys = [], []
+    for dname, prof in dists:
+        for label, tf, source in plants:
+            runs.append(Run(tf, strategy, prof, problem.reference, None, problem.model))
+            keys.append((tf, label, dname, source))
+    traj = simulate(runs, horizon=problem.horizon, sample_time=sample_time or problem.sample_time,
+                    record=("y", "u", "d", "d_hat"))
+    table = compute_metrics(traj)
+    w = problem.weights
+    cost = (w.itae * table.column("itae") + w.effort * table.column("energy_u")
+            + w.chattering * table.column("tv_u"))
+    out = []
+    for i, (tf, label, dname, source) in enumerate(keys):
+        c = float(cost[traj.row(i)])
+        out.append(ScenarioCost(tf, label, dname, source, c if math.isfinite(c) else float("inf")))
+    return tuple(out)
+
+
+def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
+               options: SynthesisOptions | None = None, progress: Progress | None = None) -> Synthesis:
+    """Synthesize the free gains of ``problem`` (see the module docstring).
+
+    Parameters
+    ----------
+    problem : SynthesisProblem
+    certifier : callable, optional
+        ``certifier(controller) -> CertifierVerdict`` for the controller with
+        every gain filled in; without one, one round is solved and ``certified`` is None.
+    options : SynthesisOptions, optional
+    progress : callable, optional
+        Called with one line per start and per round.
+
+    Returns
+    -------
+    Synthesis
+        Also when IPOPT fails: ``success`` False, its status, the best point found.
+
+    Raises
+    ------
+    DesignError
+        A bad problem or options; a certifier answer that is not a CertifierVerdict.
+    """
+    if not isinstance(problem, SynthesisProblem):
+        raise DesignError("problem", f"must be a SynthesisProblem, got {type(problem).__name__}")
+    options = SynthesisOptions() if options is None else options
+    if not isinstance(options, SynthesisOptions):
+        raise DesignError("options", f"must be a SynthesisOptions, got {type(options).__name__}")
+    say = progress or (lambda message: None)
+    timings = {"build": 0.0, "solve": 0.0, "certify": 0.0, "simulate": 0.0}
+    t = time.perf_counter()
+    entries = decision_entries(problem.controller)
+    scen = _Scenarios(problem, entries, options)
+    x_ws = classical_start(problem.controller, problem.plant.nominal(), entries)
+    lo = np.array([float(e.free.lower) for e in entries])
+    hi = np.array([float(e.free.upper) for e in entries])
+    scale = np.maximum(np.abs(x_ws), np.maximum(1e-3, 1e-6 * (hi - lo)))
+    nlp = _NLP(scen, scale, options)
+    ws_costs, _ = nlp.costs(x_ws)
+    ws_worst = float(np.max(ws_costs)) if np.all(np.isfinite(ws_costs)) else float("inf")
+    norm = ws_worst if math.isfinite(ws_worst) and ws_worst > 0 else 1.0
+    timings["build"] += time.perf_counter() - t
+    surrogate = (f"sign(S) optimized as tanh(S/{options.sharpness:g}); the reported figures use sign(S)"
+                 if getattr(problem.controller, "switching", None) == "sign" else None)
+
+    rounds: list[Round] = []
+    best_x = x_ws
+    best_gains = None
+    verdict: CertifierVerdict | None = None
+    final_status, final_info, success = "not solved", None, False
+    for index in range(1, options.max_rounds + 1):
+        t = time.perf_counter()
+        if index > 1:
+            nlp = _NLP(scen, scale, options)
+        routh_scale = None
+        if nlp.routh is not None:
+            r0 = np.abs(np.asarray(nlp.routh(best_x), dtype=float).ravel())
+            routh_scale = np.where(r0 > 1e-12, r0, 1.0)
+        timings["build"] += time.perf_counter() - t
+        starts = [best_x] + (_screened(nlp, x_ws, entries, options) if index == 1 else [])
+        t = time.perf_counter()
+        candidates = []
+        iterations = 0
+        for si, x0 in enumerate(starts):
+            sol = nlp.solve(x0, norm, routh_scale)
+            iterations += sol.info.iterations or 0
+            theta = sol.x[:-1] * scale
+            feasible = sol.status.converged and _feasible(nlp, theta)
+            worst = float(np.max(nlp.costs(theta)[0]))
+            candidates.append((not feasible, worst if math.isfinite(worst) else math.inf, si, theta, sol))
+            say(f"round {index}, start {si + 1}/{len(starts)}: {sol.info.status}, worst cost {worst:.6g}, "
+                f"{sol.info.iterations} iterations")
+        candidates.sort(key=lambda c: (c[0], c[1], c[2]))
+        infeasible, worst, _, theta, sol = candidates[0]
+        timings["solve"] += time.perf_counter() - t
+        best_x = np.clip(theta, lo, hi)
+        best_gains = exact_gains(problem.controller, entries, best_x)
+        exact_x = _theta_of(entries, best_gains)
+        worst = float(np.max(nlp.costs(exact_x)[0]))
+        final_status, final_info = sol.info.status, sol.info
+        success = sol.status.converged and not infeasible
+        counterexample = None
+        if certifier is not None and success:
+            t = time.perf_counter()
+            verdict = certifier(problem.controller.with_gains(best_gains))
+            timings["certify"] += time.perf_counter() - t
+            if not isinstance(verdict, CertifierVerdict):
+                raise DesignError("certifier", f"must return a CertifierVerdict, got {type(verdict).__name__}")
+            counterexample = verdict.counterexample
+        elif certifier is not None:
+            verdict = CertifierVerdict(False, f"not certified: the solver did not find a feasible optimum "
+                                              f"(IPOPT: {sol.info.status}, {iterations} iterations)")
+        rounds.append(Round(index, len(scen.runs), dict(best_gains), worst, sol.info.status, iterations,
+                            None if verdict is None else verdict.certified,
+                            "" if verdict is None else verdict.reason, counterexample, sol.info))
+        say(f"round {index}: worst cost {worst:.6g} over {len(scen.runs)} runs; "
+            + ("no certifier" if verdict is None else ("certified" if verdict.certified else verdict.reason)))
+        if verdict is None or verdict.certified or counterexample is None or not success:
+            break
+        scen.add(counterexample)
+    t = time.perf_counter()
+    controller = problem.controller.with_gains(best_gains)
+    final_costs, _ = nlp.costs(_theta_of(entries, best_gains))
+    opt_costs = tuple(ScenarioCost(scen.plants[p][1], scen.plants[p][0], scen.disturbances[d][0],
+                                   scen.plants[p][2], float(final_costs[i])) for i, (p, d) in enumerate(scen.runs))
+    simulated = scenario_costs(problem, controller, scen.plants)
+    timings["simulate"] = time.perf_counter() - t
+    if verdict is None:
+        reason = "no certifier given" if success else f"the solver did not converge (IPOPT: {final_status})"
+    else:
+        reason = verdict.reason
+    return Synthesis(
+        problem=problem, gains=dict(best_gains), controller=controller, success=success, status=final_status,
+        certified=None if verdict is None else verdict.certified, reason=reason,
+        worst_cost=float(np.max(final_costs)), scenario_costs=opt_costs, simulated=simulated,
+        warm_start=_entry_dict(entries, x_ws), warm_start_cost=ws_worst, rounds=tuple(rounds),
+        solver=final_info, timings=timings, surrogate=surrogate)

@@ -1,0 +1,300 @@
+"""The synthesis problem: what is optimized, against which plants, under which limits.
+
+A :class:`SynthesisProblem` is a validated value: the interval plant family,
+a controller value whose :class:`~design.gains.FreeGain` fields are the
+decision variables (their bounds are the gain bounds, their ``start`` an
+initial guess), the fixed low-pass filter and DOB, the disturbance profiles,
+reference, horizon and sample times, the cost weights (:class:`Weights`)
+and the limits (:class:`Limits`). :class:`SynthesisOptions` holds the
+solver settings and :class:`CertifierVerdict` what a certifier passed to
+:func:`design.synthesis.synthesize` answers. Every error names its field.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..disturbances import check_on_grid
+from ..errors import DesignError
+from ..linear_controllers import PID, LowPass
+from ..controller_values import DOB
+from ..plant import IntervalPlant
+from ..sliding_controllers import MSMC, PIDSMC, SMC
+from ..transfer import TransferFunction
+
+__all__ = ["Weights", "Limits", "SynthesisOptions", "CertifierVerdict", "SynthesisProblem", "SYNTHESIZED"]
+
+#: The controller values whose gains can be synthesized.
+SYNTHESIZED = (PID, SMC, MSMC, PIDSMC)
+
+
+def _finite(value: object, name: str, *, lower: float = 0.0, strict: bool = False, allow_none: bool = False):
+    if value is None and allow_none:
+        return None
+    bound = f"{'>' if strict else '>='} {lower:g}"
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise DesignError(name, f"must be a finite number {bound}, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v) or (v <= lower if strict else v < lower):
+        raise DesignError(name, f"must be a finite number {bound}, got {value!r}")
+    return v
+
+
+def _count(value: object, name: str, lower: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < lower:
+        raise DesignError(name, f"must be an integer >= {lower}, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True, slots=True)
+class Weights:
+    """Weights of the per-run cost ``itae·∫t|e| dt + effort·∫u² dt + chattering·Σ|u_{k+1} − u_k|``.
+
+    ``e = r − y``; ``u`` is the plant input (after the low-pass filter and the
+    DOB), as :func:`design.metrics.compute_metrics` defines ``energy_u`` and
+    ``tv_u``. At least one weight is > 0.
+
+    Parameters
+    ----------
+    itae, effort, chattering : float
+        ``>= 0``; default ``1, 0, 0``.
+    """
+
+    itae: float = 1.0
+    effort: float = 0.0
+    chattering: float = 0.0
+
+    def __post_init__(self):
+        for name in ("itae", "effort", "chattering"):
+            object.__setattr__(self, name, _finite(getattr(self, name), f"weights.{name}"))
+        if self.itae == self.effort == self.chattering == 0:
+            raise DesignError("weights", "at least one of itae, effort, chattering must be > 0")
+
+
+@dataclass(frozen=True, slots=True)
+class Limits:
+    """Limits every scenario run must meet (``None``: no limit).
+
+    Parameters
+    ----------
+    overshoot : float, optional
+        Largest overshoot [% of ``|r|``] over the set-point window (before the
+        first disturbance onset), as :func:`design.metrics.compute_metrics`.
+    settling_time : float, optional
+        ``|e| <= 2 %·|r|`` from this time [s] to the end of the set-point window.
+    u_max : float, optional
+        ``|u_c| <= u_max`` at every sample (the controller's command).
+    """
+
+    overshoot: float | None = None
+    settling_time: float | None = None
+    u_max: float | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "overshoot", _finite(self.overshoot, "limits.overshoot", allow_none=True))
+        object.__setattr__(self, "settling_time", _finite(self.settling_time, "limits.settling_time", strict=True,
+                                                          allow_none=True))
+        object.__setattr__(self, "u_max", _finite(self.u_max, "limits.u_max", strict=True, allow_none=True))
+
+
+@dataclass(frozen=True, slots=True)
+class SynthesisOptions:
+    """Solver settings of :func:`design.synthesis.synthesize`.
+
+    Parameters
+    ----------
+    starts : int
+        Initial points per round: the classical warm start, then ``starts − 1``
+        seeded random points inside the bounds (round 1 only; later rounds
+        start from the previous optimum).
+    seed : int
+        Seed of the random starts.
+    max_rounds : int
+        Counterexample rounds (a round is a solve and a certification).
+    max_iter : int
+        IPOPT iterations per solve.
+    tol : float
+        IPOPT's convergence tolerance.
+    decay_margin : float
+        ``α >= 0``: every scenario's continuous closed loop is constrained to
+        have its roots in ``Re s < −α`` (Routh conditions on ``δ(s − α)``).
+    smoothing : float
+        Width [units of e] of the smooth ``|e| ≈ sqrt(e² + w²) − w`` in the ITAE.
+    sharpness : float
+        Boundary layer of the smooth surrogate ``tanh(S/φ_s)`` that replaces
+        ``sign(S)`` of the plain SMC during optimization.
+    screen : int
+        Random points drawn in round 1 and ranked by their worst cost; the
+        best ``starts − 1`` are solved from (with the classical start).
+    compile : bool
+        Compile the traced horizon to C (:mod:`design.synthesis.compiled`);
+        the same numbers either way, faster compiled.
+    """
+
+    starts: int = 3
+    seed: int = 0
+    max_rounds: int = 5
+    max_iter: int = 300
+    tol: float = 1e-8
+    decay_margin: float = 0.0
+    smoothing: float = 1e-6
+    sharpness: float = 0.01
+    screen: int = 24
+    compile: bool = True
+
+    def __post_init__(self):
+        _count(self.starts, "starts")
+        _count(self.screen, "screen", lower=0)
+        if not isinstance(self.compile, bool):
+            raise DesignError("compile", f"must be true or false, got {self.compile!r}")
+        _count(self.seed, "seed", lower=0)
+        _count(self.max_rounds, "max_rounds")
+        _count(self.max_iter, "max_iter")
+        for name, strict in (("tol", True), ("decay_margin", False), ("smoothing", True), ("sharpness", True)):
+            object.__setattr__(self, name, _finite(getattr(self, name), name, strict=strict))
+
+
+@dataclass(frozen=True, slots=True)
+class CertifierVerdict:
+    """What a certifier answers for one synthesized controller.
+
+    Parameters
+    ----------
+    certified : bool
+        True iff the whole family is certified.
+    reason : str
+        One sentence: why.
+    counterexample : TransferFunction, optional
+        A plant of the family the design fails on (added to the scenarios).
+    """
+
+    certified: bool
+    reason: str
+    counterexample: TransferFunction | None = None
+
+    def __post_init__(self):
+        if not isinstance(self.certified, bool):
+            raise DesignError("certified", f"must be a bool, got {self.certified!r}")
+        if not isinstance(self.reason, str):
+            raise DesignError("reason", f"must be a str, got {type(self.reason).__name__}")
+        if self.counterexample is not None and not isinstance(self.counterexample, TransferFunction):
+            raise DesignError("counterexample", "must be a design.TransferFunction or None, got "
+                                                f"{type(self.counterexample).__name__}")
+
+
+@dataclass(frozen=True, slots=True)
+class SynthesisProblem:
+    """Gains to synthesize for one controller over an interval plant family.
+
+    Parameters
+    ----------
+    plant : IntervalPlant
+        The family; the scenarios start as its distinct Kharitonov vertex plants.
+    controller : PID, SMC, MSMC or PIDSMC
+        With at least one :class:`~design.gains.FreeGain`: the decision variables.
+    lpf : LowPass, optional
+    dob : DOB, optional
+    disturbances : tuple of (name, profile)
+        Each a scenario run with the reference step; ``()``: the reference step alone.
+    reference : float
+        Constant step reference, != 0.
+    horizon : float
+        [s], > 0, a multiple of both sample times.
+    sample_time : float
+        The study's sample time [s] (every reported figure is simulated at it).
+    opt_sample_time : float, optional
+        The optimization's sample time [s]; default ``sample_time``.
+    weights : Weights
+    limits : Limits
+    nominal : TransferFunction, optional
+        Model of the sliding laws' equivalent control; default ``plant.nominal()``.
+    name : str
+        Label.
+    """
+
+    plant: IntervalPlant
+    controller: Any
+    lpf: LowPass | None = None
+    dob: DOB | None = None
+    disturbances: tuple = ()
+    reference: float = 1.0
+    horizon: float = 10.0
+    sample_time: float = 1e-3
+    opt_sample_time: float | None = None
+    weights: Weights = field(default_factory=Weights)
+    limits: Limits = field(default_factory=Limits)
+    nominal: TransferFunction | None = None
+    name: str = ""
+
+    def __post_init__(self):
+        s = object.__setattr__
+        if not isinstance(self.plant, IntervalPlant):
+            raise DesignError("plant", f"must be a design.IntervalPlant, got {type(self.plant).__name__}")
+        if not isinstance(self.controller, SYNTHESIZED):
+            raise DesignError("controller", "must be a PID, SMC, MSMC or PIDSMC value, got "
+                                            f"{type(self.controller).__name__}")
+        if not self.controller.free_gains():
+            raise DesignError("controller", "has no free gain: nothing to synthesize")
+        if self.lpf is not None and not isinstance(self.lpf, LowPass):
+            raise DesignError("lpf", f"must be a LowPass or None, got {type(self.lpf).__name__}")
+        if self.dob is not None and not isinstance(self.dob, DOB):
+            raise DesignError("dob", f"must be a DOB or None, got {type(self.dob).__name__}")
+        ref = _finite(self.reference, "reference", lower=-math.inf)
+        if ref == 0:
+            raise DesignError("reference", "must be != 0 (the cost is relative to a step reference)")
+        s(self, "reference", ref)
+        h = _finite(self.sample_time, "sample_time", strict=True)
+        s(self, "sample_time", h)
+        ho = h if self.opt_sample_time is None else _finite(self.opt_sample_time, "opt_sample_time", strict=True)
+        s(self, "opt_sample_time", ho)
+        T = _finite(self.horizon, "horizon", strict=True)
+        s(self, "horizon", T)
+        for name, step in (("sample_time", h), ("opt_sample_time", ho)):
+            k = round(T / step)
+            if k < 1 or abs(k * step - T) > 1e-9 * T:
+                raise DesignError("horizon", f"must be a positive multiple of {name} = {step!r} s, got {T!r}")
+        if not isinstance(self.disturbances, tuple):
+            s(self, "disturbances", tuple(self.disturbances))
+        for i, item in enumerate(self.disturbances):
+            if not (isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], str)):
+                raise DesignError(f"disturbances[{i}]", "must be a (name, profile) pair")
+            if item[1] is not None:
+                for step, what in ((h, "sample_time"), (ho, "opt_sample_time")):
+                    check_on_grid(item[1], step, T, field=f"disturbances[{i}]")
+        if not isinstance(self.weights, Weights):
+            raise DesignError("weights", f"must be a Weights, got {type(self.weights).__name__}")
+        if not isinstance(self.limits, Limits):
+            raise DesignError("limits", f"must be a Limits, got {type(self.limits).__name__}")
+        if self.nominal is not None and not isinstance(self.nominal, TransferFunction):
+            raise DesignError("nominal", f"must be a design.TransferFunction, got {type(self.nominal).__name__}")
+        if self.plant.nominal().relative_degree < 1:
+            raise DesignError("plant", "must be strictly proper to be simulated")
+
+    @property
+    def free_gains(self) -> tuple[str, ...]:
+        """The controller's free gains, in its stable order."""
+        return self.controller.free_gains()
+
+    @property
+    def model(self) -> TransferFunction:
+        """The sliding laws' model: the controller's own, else ``nominal``, else the box centre."""
+        own = getattr(self.controller, "model", None)
+        if own is not None:
+            return own
+        return self.nominal if self.nominal is not None else self.plant.nominal()
+
+    def vertex_plants(self) -> tuple[tuple[str, TransferFunction], ...]:
+        """The distinct Kharitonov vertex plants, labelled ``N:…/D:…``."""
+        return tuple((v.label, v.tf) for v in self.plant.vertices())
+
+    def window_end(self, profile) -> float:
+        """The end of a run's set-point window: its disturbance's first onset in ``(0, T)``, else ``T``.
+
+        As :func:`design.metrics.compute_metrics` windows the set-point metrics.
+        """
+        if profile is None:
+            return self.horizon
+        ts = [t for _, t in profile.breakpoints(self.horizon) if 0 < t < self.horizon]
+        return min(ts) if ts else self.horizon

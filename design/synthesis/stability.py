@@ -1,0 +1,146 @@
+"""Smooth stability constraints: Routh conditions on each scenario's closed-loop polynomial.
+
+For the linear loops (PID, with or without DOB and low-pass filter) the
+continuous closed-loop characteristic polynomial of a scenario plant
+``N/D`` is the one the verifier certifies, ``δ = F1·D + F2·N``, taken from
+its block-diagram derivation (:func:`design.symbolic.characteristic.generic_characteristic`)
+and evaluated on polynomials whose coefficients are CasADi expressions of
+the gains. Every root has ``Re s < −α`` iff ``δ(s − α)`` is Hurwitz, iff the
+first column of its Routh array is positive (leading coefficient > 0); those
+entries are the constraints. Sliding-mode laws have no such polynomial
+here: their loops are kept stable by the cost (an unstable run's ITAE grows
+without bound over the horizon) and decided by the certifier.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from math import comb
+from typing import Any, Sequence
+
+import sympy as sp
+
+from ..linear_controllers import PID
+from ..symbolic.characteristic import POLY_SYMBOLS, generic_characteristic
+from ..transfer import TransferFunction
+
+__all__ = ["Poly", "pid_polynomials", "characteristic", "routh_column", "shifted"]
+
+
+class Poly:
+    """A polynomial with coefficients of any arithmetic type (floats or CasADi symbols), descending powers."""
+
+    __slots__ = ("c",)
+
+    def __init__(self, coeffs: Sequence[Any]):
+        self.c = list(coeffs) or [0.0]
+
+    @staticmethod
+    def _of(other) -> "Poly":
+        return other if isinstance(other, Poly) else Poly([other])
+
+    def __add__(self, other):
+        o = Poly._of(other)
+        n = max(len(self.c), len(o.c))
+        a = [0.0] * (n - len(self.c)) + self.c
+        b = [0.0] * (n - len(o.c)) + o.c
+        return Poly([x + y for x, y in zip(a, b)])
+
+    __radd__ = __add__
+
+    def __neg__(self):
+        return Poly([-x for x in self.c])
+
+    def __sub__(self, other):
+        return self + (-Poly._of(other))
+
+    def __rsub__(self, other):
+        return Poly._of(other) - self
+
+    def __mul__(self, other):
+        o = Poly._of(other)
+        out = [0.0] * (len(self.c) + len(o.c) - 1)
+        for i, x in enumerate(self.c):
+            for j, y in enumerate(o.c):
+                out[i + j] = out[i + j] + x * y
+        return Poly(out)
+
+    __rmul__ = __mul__
+
+    def __pow__(self, k: int):
+        out = Poly([1.0])
+        for _ in range(k):
+            out = out * self
+        return out
+
+
+@lru_cache(maxsize=None)
+def _delta(kind: str):
+    delta, _, _ = generic_characteristic(kind)
+    names = list(POLY_SYMBOLS)
+    return names, sp.lambdify([POLY_SYMBOLS[n] for n in names], delta, modules=[{}])
+
+
+def pid_polynomials(values: dict, controller: PID) -> tuple[Poly, Poly]:
+    """``Nc, Dc`` of the PID ``Kp + Ki/s + Kd·N·s/(s + N)`` from gain values (numbers or symbols).
+
+    ``Nc = (Kp + Kd N) s² + (Kp N + Ki) s + Ki N``, ``Dc = s² + N s``, as
+    :func:`design.symbolic.characteristic.pid_transfer`.
+    """
+    n = float(controller.n)
+    kp = values["kp"]
+    if controller.form == "parallel":
+        ki, kd = values["ki"], values["kd"]
+    else:
+        ki, kd = kp / values["ti"], kp * values["td"]
+    return Poly([kp + kd * n, kp * n + ki, ki * n]), Poly([1.0, n, 0.0])
+
+
+def _poly(tf_part) -> Poly:
+    return Poly([float(v) for v in tf_part.to_float()])
+
+
+def characteristic(problem, plant: TransferFunction, nc: Poly, dc: Poly) -> Poly:
+    """``δ`` of ``plant`` in the loop of ``problem`` (its DOB and low-pass filter) with controller ``Nc/Dc``."""
+    dob, lpf = problem.dob, problem.lpf
+    kind = ("dob+" if dob else "") + "controller" + ("+lpf" if lpf else "")
+    names, fn = _delta(kind)
+    blocks = {"N": _poly(plant.num), "D": _poly(plant.den), "N_c": nc, "D_c": dc,
+              "L": Poly([float(lpf.tau), 1.0]) if lpf else Poly([1.0])}
+    if dob:
+        blocks.update({"N_n": _poly(dob.pn.num), "D_n": _poly(dob.pn.den), "N_Q": _poly(dob.q.num),
+                       "D_Q": _poly(dob.q.den)})
+    args = [blocks.get(n, Poly([1.0])) for n in names]
+    out = fn(*args)
+    return out if isinstance(out, Poly) else Poly([out])
+
+
+def shifted(p: Poly, alpha: float) -> Poly:
+    """``p(s − α)``: its roots moved right by ``α`` (``Re < −α`` for ``p`` iff Hurwitz for the result)."""
+    if alpha == 0:
+        return p
+    n = len(p.c) - 1
+    out = [0.0] * (n + 1)
+    for i, a in enumerate(p.c):  # a·s^(n−i) → a·(s − α)^(n−i)
+        d = n - i
+        for j in range(d + 1):  # coefficient of s^j
+            out[n - j] = out[n - j] + a * comb(d, j) * (-alpha) ** (d - j)
+    return Poly(out)
+
+
+def routh_column(p: Poly) -> list:
+    """The first column of the Routh array of ``p`` (descending coefficients), without division guards.
+
+    ``p`` (leading coefficient > 0) is Hurwitz iff every entry is > 0.
+    """
+    c = list(p.c)
+    rows = [c[0::2], c[1::2]]
+    width = len(rows[0])
+    rows[1] = rows[1] + [0.0] * (width - len(rows[1]))
+    column = [rows[0][0], rows[1][0]]
+    for _ in range(len(c) - 2):
+        a, b = rows[-2], rows[-1]
+        new = [(b[0] * a[j + 1] - a[0] * b[j + 1]) / b[0] for j in range(width - 1)] + [0.0]
+        rows.append(new)
+        column.append(new[0])
+    return column
