@@ -63,7 +63,7 @@ class CertificateSummary:
 
 
 def _segments_text(segs: list) -> str:
-    """``"20 of 20 distinct segments Hurwitz (they stand for the theorem's 32: …)"``; ``""`` without segments.
+    """``"20 of 20 distinct segments Hurwitz (the theorem's 32: …)"``; ``""`` without segments.
 
     A segment entry of ``certificate.json`` lists, comma-separated in its
     ``label``, every segment of the theorem it stands for (``"D:K1 / N:K1-K4,
@@ -74,8 +74,7 @@ def _segments_text(segs: list) -> str:
     text = f"{sum(1 for s in segs if s.get('hurwitz'))} of {len(segs)} distinct segments Hurwitz"
     covered = sum(len(str(s.get("label", "")).split(", ")) for s in segs)
     if covered > len(segs):
-        text += (f" (they stand for the theorem's {covered}: segments built from Kharitonov polynomials"
-                 " that coincide are the same polynomial segment and are checked once)")
+        text += f" (the theorem's {covered}: segments of coinciding Kharitonov polynomials checked once)"
     return text
 
 
