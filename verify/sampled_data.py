@@ -46,7 +46,12 @@ is stable; then the verdict is "not certified" with that reason.
 The SDP (:func:`verify.lmi_solver.solve_clock_lyapunov`, Clarabel) returns a
 candidate; its nodes are rounded to rationals and every condition is
 re-checked by exact LDLᵀ pivots (:func:`check_clock_lyapunov`), which is
-what ``dobsmc check`` runs on a certificate file.
+what ``dobsmc check`` runs on a certificate file. The solver's status only
+decides whether there is a candidate to re-check: an answer of reduced
+accuracy (``optimal_inaccurate``, common here because the loops mix time
+scales from ``h`` to seconds) is re-checked exactly like an optimal one, and
+certifies only if the exact test passes — the proof never rests on the
+solver.
 """
 
 from __future__ import annotations
@@ -259,7 +264,8 @@ def clock_lyapunov(law: DigitalLaw, plant: IntervalPlant, h: object, *, dob: Dis
         sol = solve_clock_lyapunov(fl, J, float(hq), K, normalization)
         if sol.margin_found is not None and (best is None or sol.margin_found > best[0]):
             best = (sol.margin_found, sol.solver.status, K)
-        if sol.status is not LMIStatus.CANDIDATE or sol.margin_found is None or sol.margin_found <= 0:
+        if sol.status not in (LMIStatus.CANDIDATE, LMIStatus.INACCURATE) or sol.margin_found is None \
+                or sol.margin_found <= 0 or sol.nodes is None:
             continue
         nodes = tuple(_unbalanced(_rational(Pi), T) for Pi in sol.nodes)
         failure = check_clock_lyapunov(flows, jump, hq, nodes)

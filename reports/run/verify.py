@@ -49,6 +49,8 @@ from design.controller_values import DOB, MSMC, PIDSMC, SMC, Controller
 from design.plant import IntervalPlant
 from verify.certify import Certificate, ReachingSpec, certify
 from verify.closed_loop import closed_loop
+from verify.digital import CONTINUOUS_SCOPE, DigitalCertificate, certify_digital
+from verify.digital_loop import digital_law
 from verify.errors import DobsmcError, VerifyError
 from verify.linear_controller import LinearController, linear_controller
 from verify.observer import disturbance_observer_of
@@ -57,7 +59,15 @@ from verify.verdict import NotApplicable, Verdict
 from ..study.builder import BuiltController, StudyValues, build_controllers, build_dob
 from ..study.specs import ControllerSpec, Study, VerificationSpec
 
-__all__ = ["ControllerVerification", "reaching_spec", "verdict_scope", "verify_study", "verify_controller"]
+__all__ = ["ControllerVerification", "reaching_spec", "verdict_scope", "verify_study", "verify_controller",
+           "verify_digital", "DIGITAL_SAMPLES", "DIGITAL_PIECES"]
+
+#: Random plants of the box whose digital loop is tested (besides every vertex and segment point); recorded
+#: in each certificate's digital block.
+DIGITAL_SAMPLES = 200
+
+#: Linear pieces of the clock-dependent Lyapunov function tried for the digital loop's certificate.
+DIGITAL_PIECES = (1, 2)
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,12 +85,17 @@ class ControllerVerification:
     reason : str
         Why it was not verified; required (non-empty) without a certificate,
         empty with one (the certificate carries its own reason).
+    digital : verify.digital.DigitalCertificate or None
+        The verdict on the digital loop at the study's sample time; None when
+        it was not decided (then every verdict here is about the
+        continuous-time loop alone).
     """
 
     spec: ControllerSpec
     controller: BuiltController
     certificate: Certificate | None
     reason: str = ""
+    digital: DigitalCertificate | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.controller, BuiltController):
@@ -89,6 +104,9 @@ class ControllerVerification:
         if self.certificate is not None and not isinstance(self.certificate, Certificate):
             raise TypeError("ControllerVerification.certificate: must be a verify.certify.Certificate or None, "
                             f"got {type(self.certificate).__name__}")
+        if self.digital is not None and not isinstance(self.digital, DigitalCertificate):
+            raise TypeError("ControllerVerification.digital: must be a verify.digital.DigitalCertificate or None, "
+                            f"got {type(self.digital).__name__}")
         if (self.certificate is None) == (not self.reason):
             raise ValueError("ControllerVerification: give a certificate, or the reason there is none — not both")
 
@@ -110,19 +128,46 @@ class ControllerVerification:
         return cls(spec, controller, None, why.reason)
 
     @property
-    def verdict(self) -> Verdict:
-        """The certificate's verdict; ``NOT_CERTIFIED`` without a certificate."""
+    def continuous_verdict(self) -> Verdict:
+        """The continuous-time loop's verdict; ``NOT_CERTIFIED`` without a certificate."""
         return Verdict.NOT_CERTIFIED if self.certificate is None else self.certificate.verdict
 
     @property
+    def continuous_why(self) -> str:
+        """The continuous-time loop's reason: the certificate's, or why there is none."""
+        return self.reason if self.certificate is None else self.certificate.reason
+
+    @property
+    def verdict(self) -> Verdict:
+        """The controller's verdict over both loops.
+
+        ``CERTIFIED`` only when the continuous-time loop and (when decided)
+        the digital loop are certified; ``COUNTEREXAMPLE`` when either loop has
+        one; ``NOT_CERTIFIED`` otherwise.
+        """
+        c = self.continuous_verdict
+        if self.digital is None:
+            return c
+        d = self.digital.verdict
+        if Verdict.COUNTEREXAMPLE in (c, d):
+            return Verdict.COUNTEREXAMPLE
+        return Verdict.CERTIFIED if c.is_certified and d.is_certified else Verdict.NOT_CERTIFIED
+
+    @property
     def certified(self) -> bool:
-        """True iff a certificate with verdict ``CERTIFIED`` exists."""
+        """True iff the verdict (over both loops) is ``CERTIFIED``."""
         return self.verdict.is_certified
 
     @property
     def why(self) -> str:
-        """The reason of the verdict: the certificate's, or why there is none."""
-        return self.reason if self.certificate is None else self.certificate.reason
+        """The reason of the verdict, naming the loop each part is about."""
+        if self.digital is None:
+            return self.continuous_why
+        c = self.continuous_verdict
+        head = {Verdict.CERTIFIED: "the continuous loop is certified",
+                Verdict.COUNTEREXAMPLE: "the continuous loop has a counterexample",
+                Verdict.NOT_CERTIFIED: "the continuous loop is not certified"}[c]
+        return f"{head} ({self.continuous_why}); {self.digital.reason}"
 
 
 
@@ -240,8 +285,8 @@ def verdict_scope(controller: Controller, cert: Certificate) -> str:
             "layer is not proven (declare eta and output_bounds for the reaching condition)")
 
 
-def verify_study(study: Study, *, values: StudyValues | None = None,
-                 lyapunov: bool = False) -> tuple[ControllerVerification, ...]:
+def verify_study(study: Study, *, values: StudyValues | None = None, lyapunov: bool = False,
+                 digital: bool = True) -> tuple[ControllerVerification, ...]:
     """Certify every fully specified controller of a study.
 
     Parameters
@@ -255,6 +300,9 @@ def verify_study(study: Study, *, values: StudyValues | None = None,
     lyapunov : bool
         Also search a common quadratic Lyapunov function (``lmi_margin`` of
         the study; supplementary to the exact segment decision).
+    digital : bool
+        Also decide the digital loop at the study's sample time
+        (``[simulation] sample_time``; :func:`verify_digital`).
 
     Returns
     -------
@@ -272,7 +320,44 @@ def verify_study(study: Study, *, values: StudyValues | None = None,
     dob = _observer(dob_value)
     v = study.verification
     planned = [_plan(spec, built, i, plant, dob) for i, (spec, built) in enumerate(zip(study.controllers, controllers))]
-    return tuple(_certified(planned_one, plant, dob, v, lyapunov) for planned_one in planned)
+    results = tuple(_certified(planned_one, plant, dob, v, lyapunov) for planned_one in planned)
+    if not digital:
+        return results
+    h = study.simulation.sample_time
+    return tuple(replace(r, digital=verify_digital(r.controller, plant, dob if r.spec.dob else None, h,
+                                                   seed=v.seed, name=r.spec.name)) for r in results)
+
+
+def verify_digital(controller: BuiltController, plant: IntervalPlant, dob, sample_time: float, *,
+                   seed: int, samples: int = DIGITAL_SAMPLES, pieces: tuple[int, ...] = DIGITAL_PIECES,
+                   search: bool = True, name: str = "") -> DigitalCertificate:
+    """The verdict on one controller's digital loop at ``sample_time`` (:func:`verify.digital.certify_digital`).
+
+    Parameters
+    ----------
+    controller : reports.study.builder.BuiltController
+    plant : IntervalPlant
+    dob : verify.observer.DisturbanceObserver or None
+        The DOB the controller runs with.
+    sample_time : float
+        ``h`` [s] (read through its shortest decimal: 0.001 is 1/1000).
+    seed : int
+        Seed of the random plants.
+    samples : int
+        Random plants besides the vertices and segment points.
+    pieces : tuple of int
+        Lyapunov pieces tried.
+    search : bool
+        Search the whole-box certificate (False: falsification only).
+    name : str
+
+    Returns
+    -------
+    verify.digital.DigitalCertificate
+    """
+    law = digital_law(controller.value, plant, lpf=controller.lpf)
+    return certify_digital(plant, law, sample_time, dob=dob, samples=samples, seed=seed, pieces=pieces,
+                           search=search, name=name)
 
 
 _Planned = tuple  # (spec, built, linear or NotApplicable or None, reaching spec or NotApplicable or None)
