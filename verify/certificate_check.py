@@ -325,7 +325,12 @@ def check_certificate(source: str | Path | Mapping[str, Any]) -> CheckResult:
                                         "must be unique")
                     names.setdefault(name, i)
             problems += _check_entry(entry, where)
-            checked.append(f"{str(entry.get('name'))[:60]}: {str(entry.get('verdict'))[:40]}")
+            line = f"{str(entry.get('name'))[:60]}: {str(entry.get('verdict'))[:40]}"
+            digital = entry.get("digital") if isinstance(entry, Mapping) else None
+            if isinstance(digital, Mapping):
+                line += (f" ({CONTINUOUS_SCOPE}); {str(digital.get('scope'))[:60]}: "
+                         f"{str(digital.get('verdict'))[:40]}")
+            checked.append(line)
         except (Malformed, DobsmcError, RecursionError) as e:  # a malformed field, or inputs dobsmc refuses
             detail = " ".join(str(e).split())[:300]
             problems.append(f"{where}: malformed or inconsistent: {detail}")

@@ -104,9 +104,11 @@ def _text(results: tuple[ControllerVerification, ...]) -> list[str]:
     for r in results:
         c = r.certificate
         if c is None:
-            lines.append(f"{r.spec.name} ({r.spec.type}): not certified — {r.reason}")
+            lines.append(f"{r.spec.name} ({r.spec.type}): not certified — {r.why}")
+            lines += _digital_lines(r)
             continue
-        lines.append(f"{r.spec.name} ({r.spec.type}): {c.verdict.value} — {c.reason}")
+        lines.append(f"{r.spec.name} ({r.spec.type}): {r.verdict.value} — {r.why}")
+        lines.append(f"  continuous-time loop: {c.verdict.value}")
         lines.append(f"  method: {c.method}")
         if c.counterexample is not None:
             cx = c.counterexample
@@ -124,6 +126,20 @@ def _text(results: tuple[ControllerVerification, ...]) -> list[str]:
             lines.append(f"  reaching: K = {float(rc.k_given):g}, needed {float(rc.k_needed):.6g} "
                          f"(eta {float(rc.eta):g}, |d| <= {float(rc.d_max):g}){bound}; assumes the states stay in "
                          f"|y^(i)| <= {[float(y) for y in rc.region.output_bounds]}")
+        lines += _digital_lines(r)
+    return lines
+
+
+def _digital_lines(r: ControllerVerification) -> list[str]:
+    """The digital loop's lines of one controller (none when it was not decided)."""
+    d = r.digital
+    if d is None:
+        return []
+    lines = [f"  {d.scope}: {d.verdict.value}" + ("" if d.method is None else f" (method: {d.method})")]
+    cx = d.counterexample
+    if cx is not None and d.verdict.value == "counterexample":
+        lines.append(f"  digital counterexample ({cx.source}): num={[float(x) for x in cx.num]}, "
+                     f"den={[float(x) for x in cx.den]}, |z| = {cx.modulus:.6g} (pole {cx.pole:.6g})")
     return lines
 
 

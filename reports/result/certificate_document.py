@@ -22,12 +22,13 @@ def study_certificate_document(study: Study, results: tuple[ControllerVerificati
     Returns
     -------
     dict
-        :func:`verify.certificate.certificate_document` of every controller.
+        :func:`verify.certificate.certificate_document` of every controller: the
+        continuous-time loop's entry, with the digital loop's block when it was decided.
     """
     entries = []
     for r in results:
         if r.certificate is None:
-            entries.append(not_verified_entry(r.spec.name, r.spec.type, r.reason))
+            entries.append(not_verified_entry(r.spec.name, r.spec.type, r.reason, digital=r.digital))
         else:
-            entries.append(certificate_entry(r.certificate, kind=r.spec.type))
+            entries.append(certificate_entry(r.certificate, kind=r.spec.type, digital=r.digital))
     return certificate_document(entries, study=study.name)

@@ -13,6 +13,7 @@ from fractions import Fraction
 from design.controller_values import MSMC, PID, PIDSMC, SMC
 from verify.certificate import counterexample_json, lyapunov_json, reaching_inputs_json, reaching_result_json
 from verify.certify import Certificate
+from verify.digital import CONTINUOUS_SCOPE, DigitalCertificate
 from verify.kharitonov import Counterexample
 
 from ..run.verify import ControllerVerification, verdict_scope
@@ -66,16 +67,58 @@ def _assumptions(r: ControllerVerification) -> list[str]:
     return out
 
 
-def verify_json(results: tuple[ControllerVerification, ...]) -> dict:
+def _digital_cx_json(d: DigitalCertificate) -> dict | None:
+    cx = d.counterexample
+    if cx is None or d.verdict.value != "counterexample":
+        return None
+    return {"num": [float(x) for x in cx.num], "den": [float(x) for x in cx.den],
+            "num_exact": [str(x) for x in cx.num], "den_exact": [str(x) for x in cx.den],
+            "source": cx.source, "modulus": cx.modulus, "pole": [cx.pole.real, cx.pole.imag]}
+
+
+def digital_json(d: DigitalCertificate | None, max_sample_time: dict | None = None) -> dict | None:
+    """``--json``'s object of the digital loop at the sample time (None when it was not decided).
+
+    Parameters
+    ----------
+    d : verify.digital.DigitalCertificate or None
+    max_sample_time : dict, optional
+        The ``--max-sample-time`` result (:func:`reports.run.verify.max_sample_time`), as JSON.
+
+    Returns
+    -------
+    dict or None
+    """
+    if d is None:
+        return None
+    fals = d.falsification
+    out = {"scope": d.scope, "sample_time": float(d.sample_time), "verdict": d.verdict.value,
+           "certified": d.certified, "method": d.method, "reason": d.reason,
+           "counterexample": _digital_cx_json(d),
+           "members_tested": None if fals is None else fals.members,
+           "max_modulus": None if fals is None else fals.max_modulus}
+    if max_sample_time is not None:
+        out["max_sample_time"] = max_sample_time
+    return out
+
+
+def verify_json(results: tuple[ControllerVerification, ...], max_sample_times: dict | None = None) -> dict:
     """The ``--json`` object ``{"controllers": [...]}`` of :func:`verify_study`'s results.
 
     Parameters
     ----------
     results : tuple of ControllerVerification
+    max_sample_times : dict, optional
+        Controller name to its ``--max-sample-time`` JSON.
 
     Returns
     -------
     dict
+        Per controller, the verdict over both loops (``certified``,
+        ``verdict``, ``reason``), then ``continuous`` (the continuous-time
+        loop's verdict; ``method`` and ``counterexample`` at the top level
+        are its, as before) and ``digital`` (the loop at the sample time, or
+        null).
     """
     rows = []
     for r in results:
@@ -86,7 +129,11 @@ def verify_json(results: tuple[ControllerVerification, ...]) -> dict:
                "reason": r.why,
                "counterexample": None if c is None else _cx_json(c.counterexample),
                "dob": r.spec.dob, "lpf_tau": r.spec.lpf_tau, "assumptions": _assumptions(r),
-               "scope": None if c is None or not c.certified else verdict_scope(r.controller.value, c)}
+               "scope": None if c is None or not c.certified else verdict_scope(r.controller.value, c),
+               "continuous": {"scope": CONTINUOUS_SCOPE, "verdict": r.continuous_verdict.value,
+                              "certified": r.continuous_verdict.is_certified,
+                              "method": None if c is None else c.method, "reason": r.continuous_why},
+               "digital": digital_json(r.digital, (max_sample_times or {}).get(r.spec.name))}
         if c is not None:
             seg = c.segments
             row["vertices_alone_pass"] = c.vertices_alone_pass
@@ -136,12 +183,15 @@ def verification_notes(study: Study) -> list[str]:
     return []
 
 
-def verification_report(study: Study, results: tuple[ControllerVerification, ...]) -> dict:
+def verification_report(study: Study, results: tuple[ControllerVerification, ...],
+                        max_sample_times: dict | None = None) -> dict:
     """The ``verify --json`` object: :func:`verify_json` plus the study's notes.
 
     Parameters
     ----------
     study : Study
     results : tuple of ControllerVerification
+    max_sample_times : dict, optional
+        Controller name to its ``--max-sample-time`` JSON.
     """
-    return {**verify_json(results), "notes": verification_notes(study)}
+    return {**verify_json(results, max_sample_times), "notes": verification_notes(study)}
