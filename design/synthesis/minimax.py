@@ -28,6 +28,7 @@ sample time with the true law (``sign`` included): :attr:`Synthesis.simulated`.
 from __future__ import annotations
 
 import dataclasses
+import os
 import math
 import time
 from dataclasses import dataclass, field
@@ -53,6 +54,8 @@ from .warm_start import classical_start, random_starts
 __all__ = ["ScenarioCost", "Round", "Synthesis", "synthesize", "scenario_costs"]
 
 Certifier = Callable[[Any], CertifierVerdict]
+#: Threads of the mapped horizon over the scenario plants.
+_THREADS = max(1, min(4, os.cpu_count() or 1))
 Progress = Callable[[str], None]
 
 
@@ -227,7 +230,7 @@ class _Scenarios:
         n_th = len(self.entries)
         for d, loop in enumerate(self.loops):
             G, b, uv = stack(self.structures(d))
-            A, dA = loop.jacobian.map(n_p)(th, G, b, uv, loop.table)
+            A, dA = loop.jacobian.map(n_p, "thread", _THREADS)(th, G, b, uv, loop.table)
             for j in range(n_p):
                 blk = dA[:, j * n_th:(j + 1) * n_th]
                 costs.append(A[0, j])
@@ -241,7 +244,7 @@ class _Scenarios:
         values = []
         for d, loop in enumerate(self.loops):
             G, b, uv = stack(self.structures(d))
-            values.append(loop.value.map(n_p)(th, G, b, uv, loop.table))
+            values.append(loop.value.map(n_p, "thread", _THREADS)(th, G, b, uv, loop.table))
         vcosts, vlimits = [], []
         for d, loop in enumerate(self.loops):
             A = values[d]
