@@ -45,7 +45,7 @@ from ..solver_info import SolverInfo
 from ..transfer import TransferFunction
 from .compiled import compile_functions
 from .ipopt import NLPStatus, ipopt_options, solve
-from .laws_of import decision_entries, exact_gains, gain_values
+from .laws_of import decision_entries, exact_gains, gain_values, law_parameters
 from .problem import CertifierVerdict, SynthesisOptions, SynthesisProblem
 from .stability import characteristic, pid_polynomials, routh_column, shifted
 from .transcription import build_loop, scenario_structure, stack
@@ -257,8 +257,17 @@ class _Scenarios:
         return value_fn, jac_fn, len(costs), len(limits)
 
 
-def _callback(value_fn, jac_fn, n_in: int, n_out: int):
-    """``value_fn`` as a CasADi callback whose Jacobian is ``jac_fn`` (the forward sensitivities)."""
+#: A run whose cost exceeds this multiple of the classical start's worst cost is treated as
+#: diverged: the callback returns NaN there, so IPOPT cuts its step back instead of accepting a
+#: point whose sensitivities overflow.
+DIVERGED = 1e6
+
+
+def _callback(value_fn, jac_fn, n_in: int, n_out: int, n_costs: int, cap: list):
+    """``value_fn`` as a CasADi callback whose Jacobian is ``jac_fn`` (the forward sensitivities).
+
+    ``cap[0]`` is the largest cost accepted (see :data:`DIVERGED`).
+    """
     import casadi as ca
 
     class Costs(ca.Callback):
@@ -279,7 +288,10 @@ def _callback(value_fn, jac_fn, n_in: int, n_out: int):
             return ca.Sparsity.dense(n_out, 1)
 
         def eval(self, arg):
-            return [value_fn(arg[0])]
+            out = np.asarray(value_fn(arg[0]), dtype=float).ravel()
+            if not np.all(np.isfinite(out)) or np.max(out[:n_costs]) > cap[0]:
+                out = np.full(out.shape, np.nan)
+            return [ca.DM(out)]
 
         def has_jacobian(self):
             return True
@@ -309,6 +321,28 @@ def _routh(problem: SynthesisProblem, entries, plants, alpha: float):
     return ca.Function("routh", [th], [ca.vertcat(*terms)])
 
 
+def _layer(problem: SynthesisProblem, entries, plants, h: float):
+    """The sampled gain ``c_{r−1}·|b|max·K·h/width`` of a boundary-layer law inside its layer, as an SX function.
+
+    Inside the layer the switching term is the gain ``K/width`` on S, and
+    ``Ṡ ≈ −c_{r−1} b K/width·S``; sampled at ``h`` this is stable without
+    oscillation only when ``c_{r−1}|b| K h/width <= 1`` (the loop chatters
+    above 2). ``|b|max`` is the largest high-frequency gain of the scenario
+    plants. None for a PID or the plain SMC (no layer).
+    """
+    import casadi as ca
+
+    if isinstance(problem.controller, PID) or getattr(problem.controller, "switching", None) == "sign":
+        return None
+    th = ca.SX.sym("theta", len(entries))
+    r = problem.model.relative_degree
+    params = law_parameters(problem.controller, gain_values(problem.controller, entries,
+                                                            [th[i] for i in range(len(entries))]), r)
+    b_max = max(abs(float(tf.num.to_float()[0]) / float(tf.den.to_float()[0])) for _, tf, _ in plants)
+    gain = params["c"][r - 1] * b_max * params["k"] * h / params["width"]
+    return ca.Function("layer", [th], [gain])
+
+
 class _NLP:
     """The epigraph NLP of one round, built once per scenario set."""
 
@@ -320,7 +354,8 @@ class _NLP:
         entries = scen.entries
         n_th = len(entries)
         self.value_fn, jac_fn, self.n_costs, self.n_limits = scen.functions()
-        self.cb = _callback(self.value_fn, jac_fn, n_th, self.n_costs + self.n_limits)
+        self.cap = [np.inf]
+        self.cb = _callback(self.value_fn, jac_fn, n_th, self.n_costs + self.n_limits, self.n_costs, self.cap)
         self.routh = _routh(scen.problem, entries, scen.plants, options.decay_margin)
         self.norm = 1.0
         xi = ca.MX.sym("xi", n_th)
@@ -342,6 +377,11 @@ class _NLP:
             g.append(self.routh(theta) / self.routh_scale)
             lbg += [1e-9] * n_r
             ubg += [np.inf] * n_r
+        self.layer = _layer(scen.problem, entries, scen.plants, scen.problem.opt_sample_time)
+        if self.layer is not None:
+            g.append(self.layer(theta))
+            lbg.append(-np.inf)
+            ubg.append(1.0)
         self.lbg, self.ubg = np.array(lbg), np.array(ubg)
         p = [self.norm_sym] + ([self.routh_scale] if self.routh_scale is not None else [])
         nlp = {"x": ca.vertcat(xi, gamma), "f": gamma, "g": ca.vertcat(*g), "p": ca.vertcat(*p)}
@@ -354,6 +394,7 @@ class _NLP:
         return out[:self.n_costs], out[self.n_costs:]
 
     def solve(self, theta0: np.ndarray, norm: float, routh_scale: np.ndarray | None):
+        self.cap[0] = DIVERGED * norm
         c0, _ = self.costs(theta0)
         gamma0 = float(np.max(c0)) / norm if np.all(np.isfinite(c0)) else 1e3
         x0 = np.concatenate([theta0 / self.scale, [gamma0]])
@@ -384,6 +425,8 @@ def _feasible(nlp: _NLP, theta: np.ndarray, tol: float = 1e-6) -> bool:
     if limits.size and np.max(limits) > tol:
         return False
     if nlp.routh is not None and np.min(np.asarray(nlp.routh(theta), dtype=float)) <= 0:
+        return False
+    if nlp.layer is not None and float(nlp.layer(theta)) > 1 + tol:
         return False
     return True
 

@@ -142,7 +142,8 @@ def build_loop(problem, entries, profile, h: float, *, smoothing: float, sharpne
         Width ``w`` of the smooth absolute values, relative to ``|r|`` (ITAE) or
         to the largest command limit (TV).
     sharpness : float
-        Boundary layer of the surrogate ``tanh(S/φ_s)`` of ``sign(S)`` (plain SMC).
+        Floor of the layer of the surrogate ``tanh(S/φ_s)`` of ``sign(S)`` (plain SMC),
+        ``φ_s = 2·|c_{r−1} b|·K·h + 10⁻⁶·sharpness``.
     unroll : int
         Samples per block (speed only).
     tag : str
@@ -196,8 +197,12 @@ def build_loop(problem, entries, profile, h: float, *, smoothing: float, sharpne
     else:
         kind = params.pop("kind")
         coef = sliding_coefficients(xp, {**params, "b": b}, r)
-        if kind == "sign":  # the smooth surrogate tanh(S/φ_s) of sign(S) during optimization
-            kind = lambda xp_, s, width: switching(xp_, "tanh", s, sharpness)
+        if kind == "sign":
+            # the surrogate tanh(S/φ_s) of sign(S), φ_s = 2·|c_{r−1} b|·K·h: the digital sign law cannot
+            # hold S closer to 0 than about |c_{r−1} b|·K·h, and inside this layer the sampled loop's
+            # gain is 1/2, so its trajectories (and their sensitivities) stay smooth
+            phi_s = 2 * ca.fabs(coef.c[r - 1] * b) * coef.k_signed * xp.sign(b) * h + sharpness * 1e-6
+            kind = lambda xp_, s, width: switching(xp_, "tanh", s, phi_s)
         e_derivs = [e] + [m[4 + j] for j in range(r - 1)]
         u_c, _, law_next = sliding_step(xp, e_derivs, m[3], law_state[0], coef, h, kind)
     u = u_v * u_c + m[2]  # the plant input, as the simulator records it

@@ -1,0 +1,281 @@
+"""Gain synthesis (design.synthesis): the optimized loop is the simulated loop, and the optimum is honest.
+
+Independent truths used here:
+
+- the batch simulator (:func:`design.simulate.simulate`) for trajectories and costs — the
+  transcription must reproduce it to round-off, and the local-optimality check perturbs the
+  synthesized gains and re-simulates;
+- the verifier's exact closed-loop polynomial (``verify.closed_loop``) for the Routh constraints'
+  polynomial, and numpy's roots for stability;
+- the issue's reference figures for the paper's third-order family (24/(s³+9s²+26s+24) ±20 %,
+  ITAE of a unit step plus a 0.5 step disturbance at t = 2 s, PID N = 100, gains in [0, 50]):
+  a CasADi minimax design evaluated by ``dobsmc simulate`` gave 0.3133 without DOB.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from design.controller_values import DOB, Strategy
+from design.disturbances import Sine, Step
+from design.errors import DesignError
+from design.gains import FreeGain
+from design.linear_controllers import PID, LowPass
+from design.plant import IntervalPlant
+from design.simulate import Run, simulate
+from design.sliding_controllers import MSMC, SMC
+from design.synthesis import CertifierVerdict, SynthesisOptions, SynthesisProblem, synthesize
+from design.synthesis import minimax
+from design.synthesis.laws_of import decision_entries
+from design.synthesis.stability import Poly, characteristic, pid_polynomials, routh_column, shifted
+from design.synthesis.transcription import build_loop, scenario_structure
+from design.transfer import TransferFunction
+from verify.closed_loop import closed_loop
+from verify.linear_controller import linear_controller
+from verify.observer import disturbance_observer_of
+
+THIRD = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
+STEP = Step(0.5, 2.0)
+
+
+def free_pid(upper=50):
+    return PID(FreeGain(0, upper), FreeGain(0, upper), FreeGain(0, upper), n=100)
+
+
+def dob():
+    return DOB.umeno_hori(THIRD.nominal(), 3, 0.02)
+
+
+# --------------------------------------------------------------------------- the traced loop is the simulated loop
+
+
+@pytest.mark.parametrize("case", ["pid+dob+lpf", "pid", "msmc+dob", "smc-tanh-free"])
+def test_traced_trajectory_equals_the_batch_simulator(case):
+    h, T = 1e-3, 3.0
+    profile = Sine(0.2, 1.0, start=1.0)  # a sinusoid exercises the exact sinusoid columns
+    if case.startswith("pid"):
+        ctrl = free_pid()
+        gains = {"kp": 3.1, "ki": 2.7, "kd": 0.9}
+    else:
+        ctrl = MSMC((FreeGain(1, 100), FreeGain(1, 100)), FreeGain(0, 10), "tanh", 0.1)
+        gains = {"c": (9.0, 21.0), "k": 0.7}
+    lpf = LowPass(0.01) if "lpf" in case else None
+    d = dob() if "dob" in case else None
+    problem = SynthesisProblem(THIRD, ctrl, lpf=lpf, dob=d, disturbances=(("sine", profile),), horizon=T,
+                               sample_time=h)
+    entries = decision_entries(ctrl)
+    loop = build_loop(problem, entries, profile, h, smoothing=1e-6, sharpness=0.01)
+    fixed = ctrl.with_gains(gains)
+    theta = np.array([3.1, 2.7, 0.9]) if case.startswith("pid") else np.array([9.0, 21.0, 0.7])
+    plant = THIRD.vertices()[5].tf
+    st = scenario_structure(problem, plant, profile, h)
+    traced = np.asarray(loop.trajectory(theta, st.G, st.b, st.u_v, loop.table))
+    traj = simulate([Run(plant, Strategy(fixed, lpf, d), profile, 1.0, None, THIRD.nominal())], horizon=T,
+                    sample_time=h)
+    y, u_c = np.asarray(traj.y[0]), np.asarray(traj.u_c[0])
+    assert np.max(np.abs(traced[0] - y)) <= 1e-10 * max(1.0, np.max(np.abs(y)))
+    assert np.max(np.abs(traced[1] - u_c)) <= 1e-9 * max(1.0, np.max(np.abs(u_c)))
+
+
+def test_compiled_and_virtual_machine_agree():
+    problem = SynthesisProblem(THIRD, free_pid(), dob=dob(), disturbances=(("step", STEP),))
+    entries = decision_entries(problem.controller)
+    theta = np.array([3.4, 3.3, 1.2])
+    out = []
+    for compile_ in (True, False):
+        scen = minimax._Scenarios(problem, entries, SynthesisOptions(compile=compile_))
+        value, jac, _, _ = scen.functions()
+        out.append((np.asarray(value(theta)).ravel(), np.asarray(jac(theta)[1])))
+    assert np.allclose(out[0][0], out[1][0], rtol=1e-12, atol=0)
+    assert np.allclose(out[0][1], out[1][1], rtol=1e-10, atol=1e-14)
+
+
+def test_forward_sensitivities_match_finite_differences():
+    problem = SynthesisProblem(THIRD, free_pid(), disturbances=(("step", STEP),))
+    entries = decision_entries(problem.controller)
+    scen = minimax._Scenarios(problem, entries, SynthesisOptions(compile=False))
+    value, jac, _, _ = scen.functions()
+    theta = np.array([5.0, 8.0, 1.0])
+    J = np.asarray(jac(theta)[1])
+    for i in range(3):
+        step = 1e-6 * theta[i]
+        up, down = theta.copy(), theta.copy()
+        up[i] += step
+        down[i] -= step
+        fd = (np.asarray(value(up)).ravel() - np.asarray(value(down)).ravel()) / (2 * step)
+        assert np.allclose(J[:, i], fd, rtol=1e-5, atol=1e-9)
+
+
+# --------------------------------------------------------------------------- the stability constraints
+
+
+@pytest.mark.parametrize("with_dob,with_lpf", [(False, False), (False, True), (True, False), (True, True)])
+def test_characteristic_polynomial_is_the_verifiers(with_dob, with_lpf):
+    rng = np.random.default_rng(3)
+    kp, ki, kd = rng.uniform(0.5, 6, size=3)
+    lpf = LowPass(0.01) if with_lpf else None
+    d = dob() if with_dob else None
+    problem = SynthesisProblem(THIRD, free_pid(), lpf=lpf, dob=d)
+    plant = TransferFunction([23.0], [1.1, 8.5, 27.0, 21.0])
+    nc, dc = pid_polynomials({"kp": kp, "ki": ki, "kd": kd}, problem.controller)
+    ours = np.array(characteristic(problem, plant, nc, dc).c, dtype=float)
+    fixed = problem.controller.with_gains({"kp": kp, "ki": ki, "kd": kd})
+    loop = closed_loop(THIRD, linear_controller(fixed, THIRD, lpf=lpf), dob=disturbance_observer_of(d) if d else None)
+    theirs = np.array(loop.delta(plant.num, plant.den).to_float(), dtype=float)
+    assert ours.shape == theirs.shape
+    assert np.allclose(ours, theirs, rtol=1e-9)
+
+
+def test_routh_column_decides_hurwitz_like_the_roots():
+    # s³ + 2s² + 3s + 1: 2·3 > 1 (Hurwitz); s³ + s² + s + 2: 1·1 < 2 (two roots in Re > 0)
+    assert all(v > 0 for v in routh_column(Poly([1.0, 2.0, 3.0, 1.0])))
+    assert min(routh_column(Poly([1.0, 1.0, 1.0, 2.0]))) < 0
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        c = np.concatenate([[1.0], rng.uniform(0.05, 5, size=5)])
+        hurwitz = bool(np.all(np.roots(c).real < 0))
+        assert all(v > 0 for v in routh_column(Poly(list(c)))) == hurwitz
+
+
+def test_shift_moves_roots_right_by_alpha():
+    p = Poly([1.0, 6.0, 11.0, 6.0])  # roots −1, −2, −3
+    assert np.allclose(sorted(np.roots(shifted(p, 0.5).c).real), [-2.5, -1.5, -0.5])
+
+
+# --------------------------------------------------------------------------- the synthesis of the issue's PID case
+
+
+@pytest.fixture(scope="module")
+def pid_synthesis():
+    problem = SynthesisProblem(THIRD, free_pid(), disturbances=(("step", STEP),))
+    return synthesize(problem)
+
+
+def _worst(problem, controller):
+    return max(c.cost for c in minimax.scenario_costs(
+        problem, controller, [(lab, tf, "vertex") for lab, tf in problem.vertex_plants()]))
+
+
+def test_pid_minimax_beats_the_reference_design(pid_synthesis):
+    res = pid_synthesis
+    assert res.success, res.status
+    # the issue's CasADi reference design evaluated by the simulator: 0.3133
+    assert res.simulated_worst <= 0.3133
+    # the classical (Ziegler–Nichols) start, simulated independently, is worse
+    problem = res.problem
+    start = problem.controller.with_gains({k: v for k, v in res.warm_start.items()})
+    assert res.simulated_worst < _worst(problem, start)
+
+
+def test_every_scenario_loop_is_stable(pid_synthesis):
+    res = pid_synthesis
+    fixed = res.controller
+    loop = closed_loop(THIRD, linear_controller(fixed, THIRD))
+    for _, tf in res.problem.vertex_plants():
+        roots = np.roots(np.array(loop.delta(tf.num, tf.den).to_float(), dtype=float))
+        assert np.max(roots.real) < 0
+
+
+def test_no_one_percent_perturbation_improves_the_worst_case(pid_synthesis):
+    res = pid_synthesis
+    problem = res.problem
+    base = _worst(problem, res.controller)
+    for name, value in res.gains.items():
+        for factor in (0.99, 1.01):
+            changed = problem.controller.with_gains({**res.gains, name: float(value) * factor})
+            assert _worst(problem, changed) >= base - 1e-4 * base, (name, factor)
+
+
+def test_reported_costs_are_the_simulators(pid_synthesis):
+    res = pid_synthesis
+    sims = minimax.scenario_costs(res.problem, res.controller,
+                                  [(lab, tf, "vertex") for lab, tf in res.problem.vertex_plants()])
+    assert [c.cost for c in res.simulated] == [c.cost for c in sims]
+    # the optimization's transcription at the same sample time agrees up to the |e| smoothing
+    for opt, sim in zip(res.scenario_costs, res.simulated):
+        assert abs(opt.cost - sim.cost) <= 1e-3 * sim.cost
+
+
+# --------------------------------------------------------------------------- failures and counterexamples
+
+
+def test_no_stabilizing_gain_within_the_bounds_is_a_reported_failure():
+    # Ziegler–Nichols' ultimate gain of the nominal plant is 8.75: Kp >= 30 with almost no
+    # derivative action destabilizes it; the solver must say so, not return a design
+    ctrl = PID(FreeGain(30, 50), FreeGain(20, 50), FreeGain(0, "0.01"), n=100)
+    problem = SynthesisProblem(THIRD, ctrl, disturbances=(("step", STEP),), horizon=4.0)
+    calls = []
+    res = synthesize(problem, certifier=lambda c: calls.append(c) or CertifierVerdict(True, "stub"),
+                     options=SynthesisOptions(starts=1, max_iter=100))
+    assert not res.success
+    assert res.certified is False and "solver" in res.reason
+    assert res.status != "Solve_Succeeded"
+    assert calls == []  # a failed solve is never certified
+
+
+def test_a_counterexample_joins_the_scenarios_and_changes_the_design():
+    hard = TransferFunction([34.0], [1.0, 9.0, 26.0, 24.0])  # a stiffer gain than any vertex
+    answers = [CertifierVerdict(False, "stub: fails at a plant", hard), CertifierVerdict(True, "stub: certified")]
+    seen = []
+
+    def certifier(controller):
+        seen.append(controller)
+        return answers[len(seen) - 1]
+
+    problem = SynthesisProblem(THIRD, free_pid(), disturbances=(("step", STEP),), horizon=6.0)
+    res = synthesize(problem, certifier=certifier, options=SynthesisOptions(starts=1))
+    assert [r.scenarios for r in res.rounds] == [8, 9]
+    assert res.rounds[0].counterexample is hard
+    assert res.certified is True
+    labels = {c.label for c in res.scenario_costs}
+    assert "counterexample 1" in labels
+    assert res.rounds[1].gains != res.rounds[0].gains
+    # the second design is better on the counterexample plant than the first
+    first = problem.controller.with_gains(res.rounds[0].gains)
+    on_hard = lambda c: minimax.scenario_costs(problem, c, [("x", hard, "counterexample")])[0].cost
+    assert on_hard(res.controller) < on_hard(first)
+
+
+def test_a_certifier_must_answer_with_a_verdict():
+    problem = SynthesisProblem(THIRD, free_pid(), disturbances=(("step", STEP),), horizon=4.0)
+    with pytest.raises(DesignError, match="certifier"):
+        synthesize(problem, certifier=lambda c: True, options=SynthesisOptions(starts=1))
+
+
+@pytest.mark.parametrize("kwargs,field", [
+    ({"controller": PID(1, 1, 1, n=100)}, "controller"),
+    ({"horizon": 1.0005}, "horizon"),
+    ({"reference": 0.0}, "reference"),
+    ({"opt_sample_time": -1.0}, "opt_sample_time"),
+])
+def test_bad_problems_name_their_field(kwargs, field):
+    args = {"plant": THIRD, "controller": free_pid(), **kwargs}
+    with pytest.raises(DesignError) as e:
+        SynthesisProblem(**args)
+    assert e.value.field == field
+
+
+# --------------------------------------------------------------------------- sliding modes
+
+
+def test_boundary_layer_law_keeps_its_sampled_loop_inside_the_layer_stable():
+    eps = 0.1
+    ctrl = MSMC((FreeGain(1, 100), FreeGain(1, 500)), FreeGain(0, 50), "sigmoid", eps)
+    problem = SynthesisProblem(THIRD, ctrl, disturbances=(("step", STEP),), horizon=6.0)
+    res = synthesize(problem, options=SynthesisOptions(starts=2))
+    assert res.success, res.status
+    # inside the layer u_sw ≈ k/ε·S and dS/dt ≈ −b·u_sw: the sampled gain b_max·k·h/ε stays <= 1
+    b_max = 24 * 1.2 / 0.8
+    assert b_max * float(res.gains["k"]) * 1e-3 / eps <= 1 + 1e-6
+    assert res.simulated_worst < res.warm_start_cost
+
+
+def test_sign_law_is_optimized_through_a_surrogate_and_reported_with_the_true_law():
+    ctrl = SMC((FreeGain(1, 100), FreeGain(1, 500)), FreeGain(0, 20))
+    problem = SynthesisProblem(THIRD, ctrl, disturbances=(("step", STEP),), horizon=6.0)
+    res = synthesize(problem, options=SynthesisOptions(starts=1))
+    assert res.surrogate and "sign" in res.surrogate
+    true_law = minimax.scenario_costs(problem, res.controller,
+                                      [(lab, tf, "vertex") for lab, tf in problem.vertex_plants()])
+    assert [c.cost for c in res.simulated] == [c.cost for c in true_law]
