@@ -149,7 +149,8 @@ def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sampl
               f"stable digital loop (largest |z| = {fals.max_modulus:.6g}, {fals.worst_source})")
     if not search:
         return DigitalCertificate(plant, h, Verdict.NOT_CERTIFIED, FALSIFICATION_METHOD,
-                                  f"{scope} not certified: {tested}; no whole-box certificate was searched",
+                                  f"{scope} not certified: {tested}; the whole-box certificate was not searched "
+                                  "(dobsmc verify --digital-certificate searches it)",
                                   law, dob, samples, seed, tuple(pieces), fals, None, name, timings)
     t0 = time.perf_counter()
     result = clock_lyapunov(law, plant, h, dob=dob, pieces=pieces)

@@ -230,15 +230,25 @@ def verify(
     as_json: bool = JSON_OPT,
     out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False),
     lyapunov: bool = typer.Option(False, "--lyapunov", help="Also search common quadratic Lyapunov functions."),
+    digital_certificate: bool = typer.Option(
+        False, "--digital-certificate",
+        help="Also search the sound whole-box certificate of the digital loop at the sample time (slower)."),
+    max_sample_time: bool = typer.Option(
+        False, "--max-sample-time",
+        help="Per controller, the largest certified and the smallest refuted sample time of its digital loop."),
 ) -> None:
     """Certify every fully specified controller over the whole plant family.
 
+    Both loops are decided: the continuous-time loop, and the digital loop at
+    the study's sample time (falsified at the vertex, segment and sampled
+    plants; with --digital-certificate also certified over the whole box).
     Writes certificate.json into --out DIR, or ./dobsmc-out without it, and
     names the folder on the last line (in "out" and "files" with --json).
     """
     from .commands import run_verify
 
-    _run(run_verify, output_dir(out), study=_load(path), as_json=as_json, out=out, lyapunov=lyapunov)
+    _run(run_verify, output_dir(out), study=_load(path), as_json=as_json, out=out, lyapunov=lyapunov,
+         digital="certify" if digital_certificate else "falsify", max_sample_time=max_sample_time)
 
 
 def _read_certificate(path: Path) -> dict[str, Any]:

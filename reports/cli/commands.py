@@ -117,7 +117,8 @@ def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: 
     return EXIT_OK, "\n".join(lines)
 
 
-def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool = False) -> tuple[int, str]:
+def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool = False,
+               digital: str = "falsify", max_sample_time: bool = False) -> tuple[int, str]:
     """Run ``dobsmc verify`` on a loaded study.
 
     Parameters
@@ -132,6 +133,12 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
         (:class:`reports.output.folder.OutputFolder`).
     lyapunov : bool
         Also search Lyapunov certificates.
+    digital : {"falsify", "certify"}
+        How the digital loop at the sample time is decided
+        (:func:`reports.run.verify.verify_study`).
+    max_sample_time : bool
+        Also find, per controller, the largest certified and the smallest
+        refuted sample time (:func:`reports.run.verify.max_sample_time`).
 
     Returns
     -------
@@ -145,15 +152,28 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
     OSError
         If ``out`` cannot be written.
     """
-    results = verify_study(study, lyapunov=lyapunov)
+    results = verify_study(study, lyapunov=lyapunov, digital=digital)
+    limits = {}
+    if max_sample_time:
+        from ..run.verify import _observer, max_sample_time as limit_of
+        from ..study.builder import build_dob
+
+        observer = _observer(build_dob(study))
+        for r in results:
+            limits[r.spec.name] = limit_of(r.controller, study.plant.family, observer if r.spec.dob else None,
+                                           seed=study.verification.seed, sample_time=study.simulation.sample_time)
     folder_path = output_dir(out)
     with OutputFolder(folder_path, command="verify", study=study.name) as folder:
         path = write_study_certificate(folder, study, results)
-    data = verification_report(study, results)
+    data = verification_report(study, results, {k: v.json() for k, v in limits.items()} or None)
     if as_json:
         text = json.dumps({**data, "out": str(folder_path), "files": [str(path)]}, indent=2)
     else:
-        text = "\n".join(verification_lines(study, results) + [f"wrote {folder_path}: {path.name}"])
+        lines = verification_lines(study, results)
+        if limits:
+            lines += ["", "largest certified / smallest refuted sample time of the digital loop:"]
+            lines += [f"  {name}: {lim.reason}" for name, lim in limits.items()]
+        text = "\n".join(lines + [f"wrote {folder_path}: {path.name}"])
     code = EXIT_OK if all(r.certified for r in results) else EXIT_NOT_CERTIFIED
     return code, text
 
@@ -195,14 +215,12 @@ def run_synth(study: Study, *, text: str, out: Path | None = None, as_json: bool
     """
     from ..output.synthesized_toml import write_synthesized
     from ..result.synthesis_json import synthesis_json
-    from ..run.synth import synthesize_study
+    from ..run.synth import progress_display, synthesize_study
     from .synth_text import synthesis_lines
 
     if progress:
-        from rich.console import Console
-
-        with Console(stderr=True).status(f"synthesizing {study.name}") as status:
-            result = synthesize_study(study, progress=lambda message: status.update(message))
+        with progress_display(f"synthesizing {study.name}") as say:
+            result = synthesize_study(study, progress=say)
     else:
         result = synthesize_study(study)
     data = synthesis_json(result)
@@ -284,7 +302,14 @@ def study_text(result: StudyResult, *, as_json: bool = False) -> str:
     if as_json:
         return json.dumps(result.to_json(), indent=1, allow_nan=False)
     computed = result.computed
-    lines = summary_lines(result.study.to_json()) + ["", "robust stability over the whole family:"]
+    lines = summary_lines(result.study.to_json())
+    if result.synthesis is not None:
+        from ..result.json_values import thaw
+        from .synth_text import synthesis_lines
+
+        lines += ["", "synthesized gains (the study below is the synthesized one):"]
+        lines += ["  " + line for line in synthesis_lines(thaw(result.synthesis))]
+    lines += ["", "robust stability over the whole family:"]
     lines += ["  " + line for line in verification_lines(computed.study, computed.verification)]
     sim = result.simulation
     if sim is not None:

@@ -45,6 +45,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+import numpy as np
+
 from design.controller_values import DOB, MSMC, PIDSMC, SMC, Controller
 from design.plant import IntervalPlant
 from verify.certify import Certificate, ReachingSpec, certify
@@ -60,7 +62,7 @@ from ..study.builder import BuiltController, StudyValues, build_controllers, bui
 from ..study.specs import ControllerSpec, Study, VerificationSpec
 
 __all__ = ["ControllerVerification", "reaching_spec", "verdict_scope", "verify_study", "verify_controller",
-           "verify_digital", "DIGITAL_SAMPLES", "DIGITAL_PIECES"]
+           "verify_digital", "DIGITAL_SAMPLES", "DIGITAL_PIECES", "SampleTimeLimit", "max_sample_time"]
 
 #: Random plants of the box whose digital loop is tested (besides every vertex and segment point); recorded
 #: in each certificate's digital block.
@@ -139,23 +141,22 @@ class ControllerVerification:
 
     @property
     def verdict(self) -> Verdict:
-        """The controller's verdict over both loops.
+        """The controller's verdict: the continuous-time loop's, refuted by a digital counterexample.
 
-        ``CERTIFIED`` only when the continuous-time loop and (when decided)
-        the digital loop are certified; ``COUNTEREXAMPLE`` when either loop has
-        one; ``NOT_CERTIFIED`` otherwise.
+        ``COUNTEREXAMPLE`` when either loop has one (so the exit code counts a
+        digital loop that is unstable at some plant of the box as not
+        certified); otherwise the continuous-time loop's verdict. Whether the
+        digital loop is *certified* is :attr:`digital`'s own verdict, which
+        the reason names (:attr:`why`).
         """
         c = self.continuous_verdict
-        if self.digital is None:
-            return c
-        d = self.digital.verdict
-        if Verdict.COUNTEREXAMPLE in (c, d):
+        if self.digital is not None and self.digital.verdict is Verdict.COUNTEREXAMPLE:
             return Verdict.COUNTEREXAMPLE
-        return Verdict.CERTIFIED if c.is_certified and d.is_certified else Verdict.NOT_CERTIFIED
+        return c
 
     @property
     def certified(self) -> bool:
-        """True iff the verdict (over both loops) is ``CERTIFIED``."""
+        """True iff the continuous-time loop is certified and no digital counterexample was found."""
         return self.verdict.is_certified
 
     @property
@@ -286,7 +287,7 @@ def verdict_scope(controller: Controller, cert: Certificate) -> str:
 
 
 def verify_study(study: Study, *, values: StudyValues | None = None, lyapunov: bool = False,
-                 digital: bool = True) -> tuple[ControllerVerification, ...]:
+                 digital: str | None = "falsify") -> tuple[ControllerVerification, ...]:
     """Certify every fully specified controller of a study.
 
     Parameters
@@ -300,9 +301,12 @@ def verify_study(study: Study, *, values: StudyValues | None = None, lyapunov: b
     lyapunov : bool
         Also search a common quadratic Lyapunov function (``lmi_margin`` of
         the study; supplementary to the exact segment decision).
-    digital : bool
-        Also decide the digital loop at the study's sample time
-        (``[simulation] sample_time``; :func:`verify_digital`).
+    digital : {"falsify", "certify"} or None
+        The digital loop at the study's sample time (``[simulation]
+        sample_time``; :func:`verify_digital`): ``"falsify"`` looks for a
+        plant whose digital loop is unstable (about 0.2 s per controller);
+        ``"certify"`` also searches the sound whole-box certificate (seconds to
+        tens of seconds per controller); None leaves it undecided.
 
     Returns
     -------
@@ -321,11 +325,14 @@ def verify_study(study: Study, *, values: StudyValues | None = None, lyapunov: b
     v = study.verification
     planned = [_plan(spec, built, i, plant, dob) for i, (spec, built) in enumerate(zip(study.controllers, controllers))]
     results = tuple(_certified(planned_one, plant, dob, v, lyapunov) for planned_one in planned)
-    if not digital:
+    if digital is None:
         return results
+    if digital not in ("falsify", "certify"):
+        raise ValueError(f"digital: must be 'falsify', 'certify' or None, got {digital!r}")
     h = study.simulation.sample_time
     return tuple(replace(r, digital=verify_digital(r.controller, plant, dob if r.spec.dob else None, h,
-                                                   seed=v.seed, name=r.spec.name)) for r in results)
+                                                   seed=v.seed, name=r.spec.name, search=digital == "certify"))
+                 for r in results)
 
 
 def verify_digital(controller: BuiltController, plant: IntervalPlant, dob, sample_time: float, *,
@@ -448,3 +455,107 @@ def verify_controller(spec: ControllerSpec, controller: BuiltController, *, plan
     """
     observer = _observer(dob)
     return _certified(_plan(spec, controller, index, plant, observer), plant, observer, verification, lyapunov)
+
+
+@dataclass(frozen=True, slots=True)
+class SampleTimeLimit:
+    """The sample times a controller's digital loop is certified and refuted at (``verify --max-sample-time``).
+
+    Parameters
+    ----------
+    certified_h_max : float or None
+        The largest ``h`` [s] the sound whole-box test certified (bisection
+        between a certified and a not-certified ``h``); None if no ``h`` tried
+        was certified.
+    counterexample_h_min : float or None
+        The smallest ``h`` [s] at which falsification found a plant whose
+        digital loop is unstable (log scan, then bisection); None if none
+        was found up to the scan's end.
+    reason : str
+        How they were found, or why there are none.
+    """
+
+    certified_h_max: float | None
+    counterexample_h_min: float | None
+    reason: str
+
+    def json(self) -> dict:
+        """``{"certified_h_max", "counterexample_h_min", "reason"}``."""
+        return {"certified_h_max": self.certified_h_max, "counterexample_h_min": self.counterexample_h_min,
+                "reason": self.reason}
+
+
+def _short(h: float) -> float:
+    """``h`` to 3 significant digits (its exact value is then a short decimal)."""
+    return float(f"{h:.3g}")
+
+
+def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, seed: int, sample_time: float,
+                    samples: int = 50, scan: tuple[float, float] = (1e-5, 0.1), bisections: int = 5,
+                    pieces: tuple[int, ...] = (1,)) -> SampleTimeLimit:
+    """The largest certified and the smallest refuted sample time of a controller's digital loop.
+
+    The smallest refuted ``h``: falsification (vertices, segment points,
+    ``samples`` box draws) on 25 log-spaced sample times over ``scan``, then
+    bisection between the last stable and the first unstable one. The
+    largest certified ``h``: the sound test (:func:`verify.digital.certify_digital`)
+    at the first certified of a few sample times, then bisection towards the refuted ``h`` (or the scan's end); the test starts at
+    ``sample_time`` and at 1/2, 1/4, 1/10, 1/100 of the refuted ``h``. Both bisections
+    assume the answer is monotone in ``h`` between their end points.
+
+    Parameters
+    ----------
+    controller : reports.study.builder.BuiltController
+    plant : IntervalPlant
+    dob : verify.observer.DisturbanceObserver or None
+    seed : int
+    sample_time : float
+        The study's ``h`` [s], where the certified search starts.
+    samples : int
+        Box draws per falsification.
+    scan : (float, float)
+        The range of ``h`` [s] scanned.
+    bisections : int
+        Steps of each bisection.
+    pieces : tuple of int
+        Lyapunov pieces of the sound test.
+
+    Returns
+    -------
+    SampleTimeLimit
+    """
+    law = digital_law(controller.value, plant, lpf=controller.lpf)
+    if isinstance(law, NotApplicable):
+        return SampleTimeLimit(None, None, law.reason)
+    unstable = lambda h: certify_digital(plant, law, _short(h), dob=dob, samples=samples, seed=seed,
+                                         search=False).verdict is Verdict.COUNTEREXAMPLE
+    certified = lambda h: certify_digital(plant, law, _short(h), dob=dob, samples=samples, seed=seed,
+                                          pieces=pieces).certified
+    grid = np.geomspace(scan[0], scan[1], 25)
+    h_bad = None
+    for i, h in enumerate(grid):
+        if unstable(h):
+            lo, hi = (grid[i - 1] if i else scan[0] / 10), h
+            for _ in range(bisections):
+                mid = np.sqrt(lo * hi)
+                lo, hi = (lo, mid) if unstable(mid) else (mid, hi)
+            h_bad = _short(hi)
+            break
+    top = h_bad if h_bad is not None else scan[1]
+    tries = [h for h in (sample_time, top / 2, top / 4, top / 10, top / 100) if h < top]
+    h_ok, start = None, max(tries)
+    for h in tries:
+        if certified(h):
+            h_ok = h
+            break
+    if h_ok is not None:
+        lo, hi = h_ok, top
+        for _ in range(bisections):
+            mid = np.sqrt(lo * hi)
+            lo, hi = (mid, hi) if certified(mid) else (lo, mid)
+        h_ok = _short(lo)
+    parts = [f"certified (sound whole-box test) up to h = {h_ok:.3g} s" if h_ok is not None else
+             f"not certified at any h tried ({', '.join(f'{h:.3g}' for h in tries)} s)",
+             f"a counterexample from h = {h_bad:.3g} s" if h_bad is not None else
+             f"no counterexample found for h in [{scan[0]:g}, {scan[1]:g}] s"]
+    return SampleTimeLimit(h_ok, h_bad, "; ".join(parts) + f" (bisection in {bisections} steps)")
