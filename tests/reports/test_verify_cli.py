@@ -209,3 +209,81 @@ def test_nonlinear_laws_certified_through_a_linear_loop_say_the_result_is_local(
     for kind in ("msmc", "pidsmc"):
         if rows[kind]["certified"]:
             assert rows[kind]["scope"].startswith("local") and "local" in rows[kind]["reason"]
+
+
+MOTOR = '''
+name = "DC motor, digital"
+[plant]
+num = [0.6]
+den = [0.00676, 0.1622, 0.36]
+tolerance = 0.20
+[dob]
+q_order = 2
+q_tau = 0.01
+[[controller]]
+type = "pid"
+kp = 2.0
+ki = 1.5
+kd = 0.05
+[[controller]]
+type = "msmc"
+c = 5.0
+k = 2.0
+epsilon = 0.05
+[simulation]
+horizon = 1.0
+sample_time = SAMPLE
+'''
+
+
+def test_dc_motor_sliding_loop_is_refuted_at_1_ms_and_the_exit_code_counts_it(tmp_path):
+    # the continuous loop is certified (GKT), the digital loop at h = 1 ms has a vertex plant with |z| > 1
+    # (tests/verify/test_digital_loop.py confirms it by simulation and by 1 − (K/φ)·b·h)
+    result = runner.invoke(app, ["verify", str(write(tmp_path, MOTOR.replace("SAMPLE", "0.001"))), "--json",
+                                 "--out", str(tmp_path / "o")])
+    assert result.exit_code == 1, result.stderr
+    rows = {r["name"]: r for r in json.loads(result.stdout)["controllers"]}
+    msmc = rows["M-SMC"]
+    assert msmc["continuous"] == {**msmc["continuous"], "scope": "continuous-time loop", "certified": True}
+    d = msmc["digital"]
+    assert d["scope"] == "digital loop at h = 1 ms" and d["verdict"] == "counterexample"
+    assert d["counterexample"]["source"].startswith("vertex") and d["counterexample"]["modulus"] > 1
+    assert msmc["certified"] is False and msmc["verdict"] == "counterexample"
+    assert "the digital loop at h = 1 ms is unstable at this plant" in msmc["reason"]
+    assert rows["PID"]["certified"] is True and rows["PID"]["digital"]["verdict"] == "not_certified"
+
+
+def test_digital_certificate_is_rechecked_from_the_file_and_a_tampered_one_fails(tmp_path):
+    from verify.certificate import check_certificate
+
+    study = write(tmp_path, MOTOR.replace("SAMPLE", "0.0001"))
+    out = tmp_path / "o"
+    result = runner.invoke(app, ["verify", str(study), "--json", "--digital-certificate", "--out", str(out)])
+    rows = {r["name"]: r for r in json.loads(result.stdout)["controllers"]}
+    assert rows["M-SMC"]["digital"]["verdict"] == "certified", rows["M-SMC"]["digital"]["reason"]
+    assert rows["M-SMC"]["digital"]["scope"] == "digital loop at h = 0.1 ms"
+    checked = runner.invoke(app, ["check", str(out / "certificate.json")])
+    assert checked.exit_code == 0, checked.stdout
+    assert "digital loop at h = 0.1 ms: certified" in checked.stdout
+    doc = json.loads((out / "certificate.json").read_text())
+    entry = next(e for e in doc["certificates"] if e["name"] == "M-SMC")
+    node = entry["digital"]["lyapunov"]["nodes"][0]
+    node[0][0] = "-" + node[0][0] if not node[0][0].startswith("-") else node[0][0][1:]
+    from verify.certificate_writer import sha256_of
+    body = {k: v for k, v in doc.items() if k != "sha256"}
+    doc["sha256"] = sha256_of(body)
+    bad = check_certificate(doc)
+    assert not bad.valid and any("exact re-check" in p for p in bad.problems), bad.problems
+
+
+def test_max_sample_time_brackets_the_refuted_sample_time(tmp_path):
+    study = write(tmp_path, MOTOR.replace("SAMPLE", "0.001").replace('[[controller]]\ntype = "pid"\nkp = 2.0\n'
+                                                                      'ki = 1.5\nkd = 0.05\n', ""))
+    result = runner.invoke(app, ["verify", str(study), "--json", "--max-sample-time", "--out", str(tmp_path / "o")])
+    row = json.loads(result.stdout)["controllers"][0]
+    limit = row["digital"]["max_sample_time"]
+    # independent: inside the layer the fast mode is z ≈ 1 − (K/φ)·b·h with b up to 0.72/0.005408, unstable
+    # from h ≈ 2/((K/φ)·b_max) ≈ 0.38 ms; the certified h lies below the refuted one
+    h_pred = 2 / (40 * 0.72 / 0.005408)
+    assert limit["counterexample_h_min"] == pytest.approx(h_pred, rel=0.1)
+    assert limit["certified_h_max"] is None or limit["certified_h_max"] < limit["counterexample_h_min"]
