@@ -83,7 +83,7 @@ from __future__ import annotations
 
 import itertools
 from fractions import Fraction
-from typing import Sequence
+from typing import Iterator, Sequence
 
 from design.plant import IntervalPlant
 from design.polynomial import exact
@@ -104,6 +104,7 @@ __all__ = [
     "ReachingCertificate",
     "equivalent_control",
     "reaching_condition",
+    "box_vertex_needs",
     "SWITCHING_FUNCTIONS",
 ]
 
@@ -121,6 +122,80 @@ def _exact_positive(value: object, field: str, *, strict: bool) -> Fraction:
 
 def _sign(x: Fraction) -> int:
     return -1 if x < 0 else 1
+
+
+def box_vertex_needs(plant: IntervalPlant, c: Sequence, integral, Y: Sequence, E, d_max, eta,
+                     nominal_num: Sequence[object], nominal_den: Sequence[object], *, n: int | None = None,
+                     abs_=abs, number=None) -> Iterator[tuple]:
+    """The switching gain the reaching condition needs at each vertex of the plant's own box.
+
+    ``K_needed(vertex) = d_max + (Σ_j |g_j| Y_j + |g_E| E + η/c_{n−1})/β`` with
+    ``g`` the coefficients of Δ (module docstring). The arithmetic is generic:
+    the surface entries may be exact rationals (:func:`reaching_condition`)
+    or symbols (gain synthesis constrains ``K >= K_needed`` at every vertex
+    with CasADi expressions, ``abs_ = casadi.fabs``) — one formula for both.
+
+    Parameters
+    ----------
+    plant : IntervalPlant
+        Constant numerator (``b``) over a monic-normalizable denominator of degree ``n``.
+    c : sequence
+        Surface coefficients of ``e, ė, …, e^(n−1)`` (ascending; ``c[-1] = c_{n−1} != 0``).
+    integral : number or symbol
+        Weight of ``∫e`` in S.
+    Y : sequence
+        Bounds of ``|y^(i)|``, ``i = 0 … n−1``.
+    E : number
+        Bound of ``|e|`` (integral surfaces).
+    d_max, eta : number
+        Disturbance bound and reaching rate.
+    nominal_num, nominal_den : sequence
+        The equivalent control's model.
+    n : int, optional
+        The plant's order (default its denominator's degree).
+    abs_ : callable
+        The absolute value of the arithmetic type.
+    number : callable, optional
+        Applied to the exact plant quantities before they meet the surface
+        entries (``float`` for symbols that do not combine with Fractions).
+
+    Yields
+    ------
+    (need, mismatch, alpha, beta, g, g_e, den_values, b)
+        Per vertex: the needed gain, ``max_x |Δ|``, the normalized plant ``(α, β)``,
+        Δ's coefficients, and the vertex's coefficients.
+    """
+    n = plant.den.degree if n is None else n
+    alpha_hat, beta_hat = normalized_nominal(nominal_num, nominal_den, n)
+    num_lo, num_hi = plant.num.lower[0], plant.num.upper[0]
+    # Vertices of the plant's own box (a_n … a_0, b): for a fixed sign pattern of Δ,
+    # a_n·(K_needed − d_max) is a ratio of affine functions of (a, b) with b/a_n > 0, so its
+    # maximum over the box is at a vertex; the maximum over all patterns too. This is exact
+    # for the family (no normalized box).
+    lows = list(plant.den.lower) + [num_lo]
+    highs = list(plant.den.upper) + [num_hi]
+    uncertain = [k for k in range(n + 2) if lows[k] != highs[k]]
+    lead = c[-1]
+    num = (lambda x: x) if number is None else number
+    Y, E, d_max, eta = [num(y) for y in Y], num(E), num(d_max), num(eta)
+    for choice in itertools.product((0, 1), repeat=len(uncertain)):
+        values = list(lows)
+        for k, pick in zip(uncertain, choice):
+            values[k] = highs[k] if pick else lows[k]
+        a_n = values[0]
+        alpha = [values[n - j] / a_n for j in range(n)]
+        beta = values[n + 1] / a_n
+        rho = beta / beta_hat
+        g = []
+        for j in range(n):
+            coef = num(alpha[j] - rho * alpha_hat[j])
+            if j >= 1:
+                coef = coef - num(1 - rho) * c[j - 1] / lead
+            g.append(coef)
+        g_e = num(1 - rho) * integral / lead
+        mismatch = sum(abs_(gj) * yj for gj, yj in zip(g, Y)) + abs_(g_e) * E
+        need = d_max + (mismatch + eta / lead) / num(beta)
+        yield need, mismatch, alpha, beta, g, g_e, tuple(values[: n + 1]), values[n + 1]
 
 
 def reaching_condition(
@@ -259,44 +334,20 @@ def reaching_condition(
         nominal_num, nominal_den = centre.num.coeffs, centre.den.coeffs
     alpha_hat, beta_hat = normalized_nominal(nominal_num, nominal_den, n)
 
-    # Vertices of the plant's own box (a_n … a_0, b): for a fixed sign pattern
-    # of Δ, a_n·(K_needed − d_max) is a ratio of affine functions of (a, b)
-    # with b/a_n > 0, so its maximum over the box is at a vertex; the maximum
-    # over all patterns too. This is exact for the family (no normalized box).
-    lows = list(plant.den.lower) + [num_lo]
-    highs = list(plant.den.upper) + [num_hi]
-    uncertain = [k for k in range(n + 2) if lows[k] != highs[k]]
     c = surface.derivative_coeffs[::-1]
-    lead = c[-1]
     Y = region.output_bounds
     E = region.error_bound if region.error_bound is not None else Fraction(0)
-
     best = None
     saturated_need = None
     count = 0
-    for choice in itertools.product((0, 1), repeat=len(uncertain)):
-        values = list(lows)
-        for k, pick in zip(uncertain, choice):
-            values[k] = highs[k] if pick else lows[k]
-        a_n = values[0]
-        alpha = [values[n - j] / a_n for j in range(n)]
-        beta = values[n + 1] / a_n
-        rho = beta / beta_hat
-        g = []
-        for j in range(n):
-            coef = alpha[j] - rho * alpha_hat[j]
-            if j >= 1:
-                coef -= (1 - rho) * c[j - 1] / lead
-            g.append(coef)
-        g_e = (1 - rho) * surface.integral / lead
-        mismatch = sum(abs(gj) * yj for gj, yj in zip(g, Y)) + abs(g_e) * E
-        need = dmax + (mismatch + rate / lead) / beta
+    for vertex in box_vertex_needs(plant, c, surface.integral, Y, E, dmax, rate, nominal_num, nominal_den, n=n):
+        need, mismatch, alpha, beta, g, g_e, den_values, b_value = vertex
         # the drift of S without input (Δ with u_eq removed): for the saturated-command argument
         level = saturated_input_level(alpha, beta, surface, Y, E, dmax, rate)
         saturated_need = level if saturated_need is None else max(saturated_need, level)
         count += 1
         if best is None or need > best[0]:
-            best = (need, mismatch, alpha, beta, g, g_e, tuple(values[: n + 1]), values[n + 1])
+            best = vertex
     need, mismatch, alpha, beta, g, g_e = best[:6]
 
     ueq = equivalent_control_normalized(alpha_hat, beta_hat, surface)

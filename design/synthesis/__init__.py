@@ -29,8 +29,10 @@ Examples
 """
 
 from .ipopt import NLPStatus
-from .problem import SYNTHESIZED, CertifierVerdict, Limits, SynthesisOptions, SynthesisProblem, Weights
+from .problem import (
+    SYNTHESIZED, CertifierVerdict, GainConstraint, Limits, SynthesisOptions, SynthesisProblem, Weights,
+)
 from .minimax import Round, ScenarioCost, Synthesis, scenario_costs, synthesize
 
-__all__ = ["SynthesisProblem", "Weights", "Limits", "SynthesisOptions", "CertifierVerdict", "Synthesis", "Round",
+__all__ = ["SynthesisProblem", "Weights", "Limits", "SynthesisOptions", "CertifierVerdict", "GainConstraint", "Synthesis", "Round",
            "ScenarioCost", "synthesize", "scenario_costs", "NLPStatus", "SYNTHESIZED"]

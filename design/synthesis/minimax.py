@@ -343,6 +343,22 @@ def _layer(problem: SynthesisProblem, entries, plants, h: float):
     return ca.Function("layer", [th], [gain])
 
 
+def _gain_constraints(problem: SynthesisProblem, entries):
+    """The problem's :class:`GainConstraint` expressions as one SX function of ``θ``, or None."""
+    import casadi as ca
+
+    if not problem.constraints:
+        return None
+    th = ca.SX.sym("theta", len(entries))
+    values = gain_values(problem.controller, entries, [th[i] for i in range(len(entries))])
+    r = problem.model.relative_degree if not isinstance(problem.controller, PID) else 1
+    params = law_parameters(problem.controller, values, r)
+    exprs = []
+    for c in problem.constraints:
+        exprs.extend(c.function(values, params, ca.fabs))
+    return ca.Function("gain_constraints", [th], [ca.vertcat(*exprs)])
+
+
 class _NLP:
     """The epigraph NLP of one round, built once per scenario set."""
 
@@ -382,6 +398,11 @@ class _NLP:
             g.append(self.layer(theta))
             lbg.append(-np.inf)
             ubg.append(1.0)
+        self.extra = _gain_constraints(scen.problem, entries)
+        if self.extra is not None:
+            g.append(self.extra(theta))
+            lbg += [-np.inf] * self.extra.size1_out(0)
+            ubg += [0.0] * self.extra.size1_out(0)
         self.lbg, self.ubg = np.array(lbg), np.array(ubg)
         p = [self.norm_sym] + ([self.routh_scale] if self.routh_scale is not None else [])
         nlp = {"x": ca.vertcat(xi, gamma), "f": gamma, "g": ca.vertcat(*g), "p": ca.vertcat(*p)}
@@ -427,6 +448,8 @@ def _feasible(nlp: _NLP, theta: np.ndarray, tol: float = 1e-6) -> bool:
     if nlp.routh is not None and np.min(np.asarray(nlp.routh(theta), dtype=float)) <= 0:
         return False
     if nlp.layer is not None and float(nlp.layer(theta)) > 1 + tol:
+        return False
+    if nlp.extra is not None and np.max(np.asarray(nlp.extra(theta), dtype=float)) > tol:
         return False
     return True
 

@@ -24,7 +24,8 @@ from ..plant import IntervalPlant
 from ..sliding_controllers import MSMC, PIDSMC, SMC
 from ..transfer import TransferFunction
 
-__all__ = ["Weights", "Limits", "SynthesisOptions", "CertifierVerdict", "SynthesisProblem", "SYNTHESIZED"]
+__all__ = ["Weights", "Limits", "SynthesisOptions", "CertifierVerdict", "GainConstraint", "SynthesisProblem",
+           "SYNTHESIZED"]
 
 #: The controller values whose gains can be synthesized.
 SYNTHESIZED = (PID, SMC, MSMC, PIDSMC)
@@ -137,7 +138,7 @@ class SynthesisOptions:
     seed: int = 0
     max_rounds: int = 5
     max_iter: int = 300
-    tol: float = 1e-8
+    tol: float = 1e-6
     decay_margin: float = 0.0
     smoothing: float = 1e-6
     sharpness: float = 0.01
@@ -185,6 +186,37 @@ class CertifierVerdict:
 
 
 @dataclass(frozen=True, slots=True)
+class GainConstraint:
+    """Constraints on the gains, ``expressions <= 0``, written as plain arithmetic.
+
+    ``function(values, params)`` receives the gains (:func:`design.synthesis.laws_of.gain_values`:
+    name to number or symbol) and the law's parameters
+    (:func:`design.synthesis.laws_of.law_parameters`: the surface ``c`` ascending,
+    ``ki``, ``k``, …) and returns a sequence of expressions, each ``<= 0`` at an
+    admissible design. Synthesis evaluates it on CasADi symbols; it must use
+    only arithmetic and the ``abs_`` it is given (``function(values, params, abs_)``).
+    The study runner uses it for the reaching condition the verifier computes
+    (``K >= K_needed`` at every vertex of the box).
+
+    Parameters
+    ----------
+    label : str
+        What the constraint is, for messages.
+    function : callable
+        ``function(values, params, abs_) -> sequence of expressions``.
+    """
+
+    label: str
+    function: Any
+
+    def __post_init__(self):
+        if not isinstance(self.label, str) or not self.label:
+            raise DesignError("constraints.label", f"must be a non-empty str, got {self.label!r}")
+        if not callable(self.function):
+            raise DesignError("constraints.function", f"must be callable, got {type(self.function).__name__}")
+
+
+@dataclass(frozen=True, slots=True)
 class SynthesisProblem:
     """Gains to synthesize for one controller over an interval plant family.
 
@@ -210,6 +242,8 @@ class SynthesisProblem:
     limits : Limits
     nominal : TransferFunction, optional
         Model of the sliding laws' equivalent control; default ``plant.nominal()``.
+    constraints : tuple of GainConstraint
+        Further constraints on the gains (e.g. the reaching condition).
     name : str
         Label.
     """
@@ -226,10 +260,15 @@ class SynthesisProblem:
     weights: Weights = field(default_factory=Weights)
     limits: Limits = field(default_factory=Limits)
     nominal: TransferFunction | None = None
+    constraints: tuple = ()
     name: str = ""
 
     def __post_init__(self):
         s = object.__setattr__
+        s(self, "constraints", tuple(self.constraints))
+        for i, c in enumerate(self.constraints):
+            if not isinstance(c, GainConstraint):
+                raise DesignError(f"constraints[{i}]", f"must be a GainConstraint, got {type(c).__name__}")
         if not isinstance(self.plant, IntervalPlant):
             raise DesignError("plant", f"must be a design.IntervalPlant, got {type(self.plant).__name__}")
         if not isinstance(self.controller, SYNTHESIZED):

@@ -279,3 +279,42 @@ def test_sign_law_is_optimized_through_a_surrogate_and_reported_with_the_true_la
     true_law = minimax.scenario_costs(problem, res.controller,
                                       [(lab, tf, "vertex") for lab, tf in problem.vertex_plants()])
     assert [c.cost for c in res.simulated] == [c.cost for c in true_law]
+
+
+def test_reaching_condition_constraint_is_met_by_the_design_and_matters():
+    """K >= the verifier's exact K_needed at every box vertex, as a synthesis constraint.
+
+    A chattering weight pulls K down; without the constraint the design violates the reaching
+    condition (the boundary case proving the test can fail), with it the verifier certifies it.
+    """
+    from fractions import Fraction
+
+    from design.synthesis import GainConstraint, Weights
+    from verify.reaching import box_vertex_needs, reaching_condition
+    from verify.sliding_mode_values import OperatingRegion, SlidingSurface
+    from verify.verdict import Verdict
+
+    Y, d_max, eta = (Fraction(3, 2), Fraction(5), Fraction(20)), Fraction(1, 2), Fraction(1)
+    centre = THIRD.nominal()
+
+    def reaching(values, params, abs_):
+        needs = box_vertex_needs(THIRD, params["c"], params["ki"], Y, 0, d_max, eta, centre.num.coeffs,
+                                 centre.den.coeffs, abs_=abs_, number=float)
+        return [need - params["k"] for need, *_ in needs]
+
+    ctrl = SMC((FreeGain(1, 50), FreeGain(1, 200)), FreeGain(0, 20))
+    base = dict(disturbances=(("step", STEP),), horizon=4.0, weights=Weights(itae=1.0, chattering=0.05))
+
+    def exact_need(controller):
+        c0, c1 = controller.c
+        return reaching_condition(THIRD, SlidingSurface((Fraction(1), c0, c1)), switching_gain=controller.k,
+                                  d_max=d_max, eta=eta, region=OperatingRegion(Y))
+
+    free = synthesize(SynthesisProblem(THIRD, ctrl, **base), options=SynthesisOptions(starts=1))
+    assert exact_need(free.controller).verdict is not Verdict.CERTIFIED
+    held = synthesize(SynthesisProblem(THIRD, ctrl, constraints=(GainConstraint("reaching", reaching),), **base),
+                      options=SynthesisOptions(starts=1))
+    assert held.success, held.status
+    cert = exact_need(held.controller)
+    assert cert.verdict is Verdict.CERTIFIED, cert.reason
+    assert held.controller.k >= cert.k_needed
