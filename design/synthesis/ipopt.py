@@ -118,13 +118,13 @@ class NLPSolution:
 def _versions() -> tuple[str, str]:
     try:
         import casadi
-
-        return casadi.__version__, casadi.__version__  # IPOPT ships inside CasADi's binary wheel
     except ImportError:  # pragma: no cover
         return UNAVAILABLE, UNAVAILABLE
+    # IPOPT ships compiled into CasADi's wheel, which does not report IPOPT's own version
+    return f"bundled with casadi {casadi.__version__}", casadi.__version__
 
 
-def solve(solver, x0, lbx, ubx, lbg, ubg) -> NLPSolution:
+def solve(solver, x0, lbx, ubx, lbg, ubg, p=None) -> NLPSolution:
     """Call a built ``nlpsol`` and read what IPOPT reported.
 
     Parameters
@@ -133,13 +133,16 @@ def solve(solver, x0, lbx, ubx, lbg, ubg) -> NLPSolution:
         From ``casadi.nlpsol(name, "ipopt", nlp, ipopt_options(...))``.
     x0, lbx, ubx, lbg, ubg : array-like
         Start and bounds.
+    p : array-like, optional
+        The NLP's parameters.
 
     Returns
     -------
     NLPSolution
     """
     start = time.perf_counter()
-    out = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+    args = {} if p is None else {"p": p}
+    out = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **args)
     elapsed = time.perf_counter() - start
     stats = solver.stats()
     raw = str(stats.get("return_status", "unknown"))

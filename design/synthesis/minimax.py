@@ -44,7 +44,7 @@ from ..simulate import Run, simulate
 from ..solver_info import SolverInfo
 from ..transfer import TransferFunction
 from .compiled import compile_functions
-from .ipopt import NLPStatus, ipopt_options, solve
+from .ipopt import ipopt_options, solve
 from .laws_of import decision_entries, exact_gains, gain_values, law_parameters
 from .problem import CertifierVerdict, SynthesisOptions, SynthesisProblem
 from .stability import characteristic, pid_polynomials, routh_column, shifted
@@ -420,23 +420,7 @@ class _NLP:
         gamma0 = float(np.max(c0)) / norm if np.all(np.isfinite(c0)) else 1e3
         x0 = np.concatenate([theta0 / self.scale, [gamma0]])
         p = [norm] + (list(routh_scale) if routh_scale is not None else [])
-        return _solve_with_parameters(self.solver, x0, self.lbx, self.ubx, self.lbg, self.ubg, p)
-
-
-def _solve_with_parameters(solver, x0, lbx, ubx, lbg, ubg, p):
-    import casadi as ca
-
-    class _Bound:
-        def __init__(self, s, p):
-            self.s, self.p = s, p
-
-        def __call__(self, **kw):
-            return self.s(p=ca.DM(self.p), **kw)
-
-        def stats(self):
-            return self.s.stats()
-
-    return solve(_Bound(solver, p), x0, lbx, ubx, lbg, ubg)
+        return solve(self.solver, x0, self.lbx, self.ubx, self.lbg, self.ubg, p)
 
 
 def _feasible(nlp: _NLP, theta: np.ndarray, tol: float = 1e-6) -> bool:
