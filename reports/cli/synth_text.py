@@ -53,8 +53,9 @@ def scenario_table_lines(scenarios: list[Mapping[str, Any]]) -> list[str]:
 
 def _controller_lines(c: Mapping[str, Any]) -> list[str]:
     verdict = "certified" if c["certified"] else c["verdict"].replace("_", " ")
-    solved = "" if c["success"] else f"; the solver FAILED (status {c['status']})"
-    lines = [f"{c['name']} ({c['type']}{', with DOB' if c['dob'] else ''}): {verdict}{solved} — {c['reason']}"]
+    lines = [f"{c['name']} ({c['type']}{', with DOB' if c['dob'] else ''}): {verdict} — {c['reason']}"]
+    if not c["success"]:
+        lines.append(f"  the synthesis FAILED (IPOPT status {c['status']}): {c['synthesis_reason']}")
     lines.append("  gains: " + ", ".join(f"{k} = {_gain(v)}" for k, v in c["gains"].items())
                  + "   (bounds " + ", ".join(f"{k} {_bounds(v)}" for k, v in c["bounds"].items()) + ")")
     obj = c["objective"]
@@ -74,7 +75,8 @@ def _controller_lines(c: Mapping[str, Any]) -> list[str]:
         lines.append(f"  surrogate: {c['surrogate']}")
     lines.append(f"  rounds ({len(c['rounds'])}):")
     for r in c["rounds"]:
-        cert = {True: "certified", False: "not certified", None: "not checked"}[r["certified"]]
+        cert = {True: "continuous loop certified, no digital counterexample", False: "not certified",
+                None: "not checked"}[r["certified"]]
         cx = "" if r["counterexample"] is None else "; counterexample added: num=[" + ", ".join(
             r["counterexample"]["num"]) + "], den=[" + ", ".join(r["counterexample"]["den"]) + "]"
         lines.append(f"    {r['index']}: {r['scenarios']} scenarios, worst {_num(r['worst_cost'])}, {r['status']}, "

@@ -206,6 +206,35 @@ def _metrics_blocks(content) -> list[dict]:
                    align=["left", "left"] + ["right"] * len(m.columns))]
 
 
+def _synthesis_blocks(content) -> list[dict]:
+    sy = content.synthesis
+    rows = [[s.controller, "yes" if s.dob else "no", "; ".join(f"{k} = {v}" for k, v in s.gains),
+             s.worst_cost, s.warm_start_cost, s.worst_itae, str(len(s.rounds)), s.status,
+             "certified" if s.certified else "not certified"] for s in sy.controllers]
+    blocks = [{"kind": "paragraph", "text": sy.note},
+              _table(["controller", "DOB", "gains", "objective", "warm start",
+                      f"worst ITAE (h = {sy.controllers[0].sample_time})", "rounds", "IPOPT", "verdict"], rows,
+                     align=["left", "left", "left", "right", "right", "right", "right", "left", "left"],
+                     widths=["auto", "auto", "1fr", "auto", "auto", "auto", "auto", "auto", "auto"])]
+    for s in sy.controllers:
+        blocks.append({"kind": "heading", "level": 2, "text": f"{s.controller} ({s.type}{', with DOB' if s.dob else ''})"})
+        blocks.append({"kind": "paragraph", "text": f"{'Certified' if s.certified else 'Not certified'}: {s.reason}"})
+        blocks.append({"kind": "note", "text": f"Objective: {s.objective}. Bounds: "
+                       + ", ".join(f"{k} {v}" for k, v in s.bounds) + f". Solver: {s.solver}; {s.timings}."
+                       + (f" {s.surrogate}." if s.surrogate else "")})
+        blocks.append(_table(["vertex plant", *s.disturbances], [[r.plant, *r.cells] for r in s.scenarios],
+                             best=[[False, *r.worst] for r in s.scenarios],
+                             caption=f"ITAE per scenario, simulated at h = {s.sample_time}; the worst marked",
+                             align=["left"] + ["right"] * len(s.disturbances)))
+        blocks.append(_table(["round", "scenario runs", "worst cost", "IPOPT", "iterations", "verdict",
+                              "counterexample added"],
+                             [[str(r.index), str(r.scenarios), r.worst_cost, r.status, r.iterations, r.verdict,
+                               r.counterexample] for r in s.rounds],
+                             caption="counterexample-guided refinement rounds",
+                             widths=["auto", "auto", "auto", "auto", "auto", "auto", "1fr"]))
+    return blocks
+
+
 def _legend_blocks(content) -> list[dict]:
     return [_table(["metric", "unit", "definition", "window"],
                    [[x.symbol, x.unit, x.definition, x.window] for x in content.legend],
@@ -249,6 +278,7 @@ def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tupl
     files: dict[str, str] = {}
     builders = {
         "verdicts": _verdict_blocks,
+        "synthesis": _synthesis_blocks,
         "family": _family_blocks,
         "equations": _equation_blocks,
         "responses": lambda c: [_figure_block(f, figures, files, width=76) for f in c.response_groups],  # one per disturbance

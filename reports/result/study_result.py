@@ -217,11 +217,14 @@ class Timings:
     simulate : float or None
         None when nothing was simulated.
     total : float
+    synthesize : float or None
+        None when nothing was synthesized.
     """
 
     verify: float
     simulate: float | None
     total: float
+    synthesize: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -235,11 +238,14 @@ class Computed:
         With the certificates (``certificate.json``).
     simulation : reports.run.simulate.StudySimulation or None
         With the trajectories (``trajectories.npz``).
+    synthesis : reports.run.synth.StudySynthesis or None
+        The synthesis of the gains the study left out (None: every gain given).
     """
 
     study: Any
     verification: tuple
     simulation: Any
+    synthesis: Any = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -263,6 +269,12 @@ class StudyResult:
         The folder the files were written into (None: not written yet).
     files : tuple of str
         The paths written (``results.json`` last).
+    synthesis : mapping or None
+        The synthesis of the gains the study left out, as JSON data
+        (:func:`reports.result.synthesis_json.synthesis_json`: per controller
+        the gains, costs per scenario, rounds, solver, verdict); None when
+        every gain was given. :attr:`study` and :attr:`controllers` are then
+        of the synthesized study.
     computed : Computed or None
         The values behind a fresh result; not serialized, not compared.
     """
@@ -276,12 +288,14 @@ class StudyResult:
     timings: Timings
     out: str | None = None
     files: tuple[str, ...] = ()
+    synthesis: Mapping[str, Any] | None = None
     computed: Computed | None = field(default=None, compare=False, repr=False)
 
     @property
     def certified(self) -> bool:
-        """True iff every controller is certified."""
-        return all(c.certified for c in self.controllers)
+        """True iff every controller is certified (and every synthesis succeeded)."""
+        synthesized = self.synthesis is None or self.synthesis["certified"]
+        return synthesized and all(c.certified for c in self.controllers)
 
     def to_json(self) -> dict:
         """The ``results.json`` data (JSON-ready: no NaN, exact values as strings).
@@ -298,7 +312,8 @@ class StudyResult:
             "verification": {"controllers": [thaw(c.row) for c in self.controllers], "notes": list(self.notes)},
             "simulation": None if self.simulation is None else self.simulation.to_json(self.skipped),
             "skipped": [s.to_json() for s in self.skipped],
-            "timings": {"verify": t.verify, "simulate": t.simulate, "total": t.total},
+            "synthesis": None if self.synthesis is None else thaw(self.synthesis),
+            "timings": {"synthesize": t.synthesize, "verify": t.verify, "simulate": t.simulate, "total": t.total},
             "reports": {"html": None, "pdf": None, "note": REPORTS_NOTE},
             "out": self.out,
             "files": list(self.files),
@@ -337,7 +352,8 @@ class StudyResult:
                    tuple(ControllerResult(freeze(r)) for r in ver["controllers"]), tuple(ver["notes"]),
                    None if sim is None else SimulationResult.from_json(sim),
                    tuple(SkippedController(s["name"], s["type"], s["reason"]) for s in data["skipped"]),
-                   Timings(t["verify"], t["simulate"], t["total"]), data["out"], tuple(data["files"]))
+                   Timings(t["verify"], t["simulate"], t["total"], t.get("synthesize")), data["out"],
+                   tuple(data["files"]), None if data.get("synthesis") is None else freeze(data["synthesis"]))
 
 
 def results_schema() -> dict:

@@ -21,6 +21,8 @@ from typing import Any, Mapping
 
 from design.gains import FreeGain
 
+from .verification_json import verify_json
+
 __all__ = ["gain_text", "gain_value_json", "synthesis_json", "controller_synthesis_json"]
 
 
@@ -129,6 +131,8 @@ def controller_synthesis_json(c, *, sample_time: float, opt_sample_time: float) 
         "success": bool(syn.success), "status": str(syn.status),
         "certified": c.certified, "verdict": c.verification.verdict.value,
         "method": None if cert is None else cert.method, "reason": c.verification.why,
+        "synthesis_reason": str(syn.reason),
+        "verification": verify_json((c.verification,))["controllers"][0],
         "objective": {
             "weights": {"itae": weights.itae, "effort": weights.effort, "chattering": weights.chattering},
             "limits": {"overshoot": limits.overshoot, "settling_time": limits.settling_time, "u_max": limits.u_max},

@@ -13,6 +13,13 @@ vertex plant under every disturbance
 (:func:`reports.run.simulate.simulate_study`); the others are listed as
 skipped, with the reason (:func:`simulated_controllers`).
 
+Gains the study leaves out are synthesized first
+(:func:`reports.run.synth.synthesize_study`); the flow then runs on the
+synthesized study — what ``dobsmc synth`` writes as ``synthesized.toml`` —
+and the result carries the synthesis (gains, costs per scenario, rounds). A
+controller whose solver failed keeps its free gains: not certified, not
+simulated, with the solver's status as the reason.
+
 :func:`reports.output.study_files.write_study` writes the result's files;
 :func:`reports.cli.commands.study_text` is what the command line prints.
 """
@@ -20,23 +27,31 @@ skipped, with the reason (:func:`simulated_controllers`).
 from __future__ import annotations
 
 import dataclasses
+import re
 import time
+from typing import Mapping
+
+from design.errors import DobsmcError
+from verify.verdict import NotApplicable
 
 from ..result.study_result import (
     Computed, ControllerResult, PlantFamily, SimulationResult, SkippedController, StudyInfo, StudyResult, Timings,
     freeze,
 )
+from ..result.synthesis_json import synthesis_json
 from ..result.verification_json import verification_report
-from ..study.builder import StudyValues, build_study
+from ..study.builder import StudyValues, build_controllers, build_study
 from ..study.specs import Study
 from ..study.summary import study_summary
 from .simulate import SIMULATED, simulate_study
-from .verify import verify_study
+from .synth import StudySynthesis, free_controllers, progress_display, synthesize_study
+from .verify import ControllerVerification, verify_study
 
 __all__ = ["simulated_controllers", "run_study"]
 
 
-def simulated_controllers(study: Study, values: StudyValues) -> tuple[tuple[Study, StudyValues] | None, list[dict]]:
+def simulated_controllers(study: Study, values: StudyValues, reasons: Mapping[str, str] | None = None
+                          ) -> tuple[tuple[Study, StudyValues] | None, list[dict]]:
     """The study and its values restricted to the controllers that can be simulated, and the skipped ones.
 
     Parameters
@@ -44,6 +59,9 @@ def simulated_controllers(study: Study, values: StudyValues) -> tuple[tuple[Stud
     study : Study
     values : reports.study.builder.StudyValues
         The study's design values (:func:`reports.study.builder.build_study`).
+    reasons : mapping of str to str, optional
+        Why a controller with free gains has none (by name; a synthesis that
+        failed); default "gains not given".
 
     Returns
     -------
@@ -52,11 +70,12 @@ def simulated_controllers(study: Study, values: StudyValues) -> tuple[tuple[Stud
         as ``{"name", "type", "reason"}``.
     """
     keep, skipped = [], []
+    reasons = reasons or {}
     for spec, c in zip(study.controllers, values.controllers):
         free = c.value.free_gains()
         if free:
             skipped.append({"name": c.name, "type": c.type,
-                            "reason": f"gains not given ({', '.join(free)}); run `dobsmc synth` first"})
+                            "reason": reasons.get(c.name, f"gains not given ({', '.join(free)})")})
         elif not isinstance(c.value, SIMULATED):
             skipped.append({"name": c.name, "type": c.type,
                             "reason": f"type {c.type!r} is not simulated (pid, smc, msmc, pidsmc are)"})
@@ -75,7 +94,7 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False) -
     ----------
     study : Study
     progress : bool
-        Show a progress bar on stderr while simulating.
+        Show the synthesis's progress and a progress bar on stderr while simulating.
     lyapunov : bool
         Also search common quadratic Lyapunov functions (:func:`reports.run.verify.verify_study`).
 
@@ -99,9 +118,18 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False) -
     """
     start = time.perf_counter()
     values = build_study(study)
-    verification = verify_study(study, values=values, lyapunov=lyapunov)
+    synthesis, failed = None, {}
+    if free_controllers(values):
+        if progress:
+            with progress_display(f"synthesizing {study.name}") as say:
+                synthesis = synthesize_study(study, values, progress=say)
+        else:
+            synthesis = synthesize_study(study, values)
+        study, values, failed = _designed(synthesis)
+    synthesized = time.perf_counter()
+    verification = _verification(study, values, synthesis, failed, lyapunov)
     verified = time.perf_counter()
-    to_simulate, skipped = simulated_controllers(study, values)
+    to_simulate, skipped = simulated_controllers(study, values, failed)
     simulation = None
     if to_simulate is not None:
         sim_study, sim_values = to_simulate
@@ -115,7 +143,55 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False) -
         notes=tuple(report["notes"]),
         simulation=None if simulation is None else SimulationResult.from_json(simulation.payload()),
         skipped=tuple(SkippedController(s["name"], s["type"], s["reason"]) for s in skipped),
-        timings=Timings(verified - start, None if simulation is None else done - verified, done - start),
-        computed=Computed(study, verification, simulation),
+        timings=Timings(verified - synthesized, None if simulation is None else done - verified, done - start,
+                        None if synthesis is None else synthesized - start),
+        synthesis=None if synthesis is None else freeze(synthesis_json(synthesis)),
+        computed=Computed(study, verification, simulation, synthesis),
     )
+
+
+def _verification(study: Study, values: StudyValues, synthesis: StudySynthesis | None, failed: Mapping[str, str],
+                  lyapunov: bool) -> tuple[ControllerVerification, ...]:
+    """Every controller's verification; a synthesized one's is the synthesis's final verdict (not decided twice)."""
+    done = {} if synthesis is None or lyapunov else {c.index: c.verification for c in synthesis.controllers
+                                                     if c.success}
+    others = [i for i in range(len(study.controllers)) if i not in done]
+    decided = {}
+    if others:
+        try:
+            subset = verify_study(dataclasses.replace(study, controllers=tuple(study.controllers[i] for i in others)),
+                                  values=dataclasses.replace(values, controllers=tuple(values.controllers[i]
+                                                                                       for i in others)),
+                                  lyapunov=lyapunov)
+        except DobsmcError as e:  # located in the subset: name the controller's place in the study
+            match = re.match(r"controller\[(\d+)\]", e.field)
+            if match is None:
+                raise
+            raise e.rebase(match.group(0), f"controller[{others[int(match.group(1))]}]") from e
+        decided = dict(zip(others, subset))
+    out = []
+    for i in range(len(study.controllers)):
+        v = done.get(i) or decided[i]
+        if v.spec.name in failed:
+            v = ControllerVerification.not_verified(v.spec, v.controller, NotApplicable(failed[v.spec.name]))
+        out.append(v)
+    return tuple(out)
+
+
+def _designed(synthesis: StudySynthesis) -> tuple[Study, StudyValues, dict[str, str]]:
+    """The synthesized study for verification and simulation: every gain filled in where the solver succeeded.
+
+    A controller whose synthesis failed keeps its free gains (no design to
+    certify or simulate); the mapping names it with the reason.
+    """
+    failed = {c.name: f"synthesis failed: the solver did not converge (IPOPT: {c.synthesis.status}); "
+                      "no design to certify or simulate" for c in synthesis.controllers if not c.success}
+    if not failed:
+        return synthesis.filled, synthesis.values, {}
+    keep = {c.index for c in synthesis.controllers if not c.success}
+    specs = tuple(synthesis.study.controllers[i] if i in keep else s for i, s in enumerate(synthesis.filled.controllers))
+    built = build_controllers(synthesis.study)
+    values = tuple(built[i] if i in keep else v for i, v in enumerate(synthesis.values.controllers))
+    return (dataclasses.replace(synthesis.filled, controllers=specs),
+            dataclasses.replace(synthesis.values, controllers=values), failed)
 

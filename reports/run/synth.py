@@ -10,7 +10,10 @@ with it, the study's disturbances, reference, horizon and sample time, and
 the ``[synthesis]`` options — and calls :func:`design.synthesis.synthesize`
 with a certifier that is verify's certification of that controller
 (:func:`reports.run.verify.verify_controller`: exact segments over the whole
-box, with the reaching condition when the controller declares its region).
+box, with the reaching condition when the controller declares its region;
+then a falsification of the digital loop at the study's sample time). The
+final verdict of each synthesized controller is ``dobsmc verify``'s: the
+continuous-time loop and the digital loop (:func:`reports.run.verify.verify_digital`).
 ``design`` never imports ``verify``: the certifier is passed in.
 
 Every figure reported comes from the real batch simulator at the study's
@@ -28,21 +31,24 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Iterator, Mapping
 
 from design.errors import DesignError, DobsmcError
 from design.transfer import TransferFunction
+from verify.observer import disturbance_observer_of
 
 from ..study.builder import BuiltController, StudyValues, build_controller, build_study
 from ..study.errors import StudyError
 from ..study.specs import ControllerSpec, Study
 from .simulate import NOMINAL, StudySimulation, simulate_study
-from .verify import ControllerVerification, verify_controller
+from . import verify as verify_runner
+from .verify import ControllerVerification
 
 __all__ = ["ScenarioITAE", "ControllerSynthesis", "StudySynthesis", "synthesis_problem", "study_certifier",
-           "synthesize_study", "free_controllers"]
+           "synthesize_study", "free_controllers", "progress_display"]
 
 Progress = Callable[[str], None]
 
@@ -187,6 +193,26 @@ class StudySynthesis:
         raise KeyError(name)
 
 
+@contextmanager
+def progress_display(title: str) -> Iterator[Progress]:
+    """A one-line progress display on stderr (rich), as a ``progress(message)`` callable.
+
+    Parameters
+    ----------
+    title : str
+        The first line shown.
+
+    Yields
+    ------
+    callable
+        ``progress(message)`` replaces the line.
+    """
+    from rich.console import Console
+
+    with Console(stderr=True).status(title) as status:
+        yield lambda message: status.update(message)
+
+
 def free_controllers(values: StudyValues) -> tuple[int, ...]:
     """The indices of a study's controllers with gains left out.
 
@@ -271,39 +297,77 @@ def synthesis_problem(study: Study, values: StudyValues, index: int):
 
 
 class _Certifier:
-    """verify's certification of one controller of a study, as a synthesis certifier (remembers its verdicts)."""
+    """verify's certification of one controller of a study, as a synthesis certifier (remembers its verdicts).
 
-    __slots__ = ("spec", "built", "index", "study", "values", "_seen")
+    Each round's verdict is the continuous-time loop's (exact, over the whole
+    box, with its counterexample plant) and, when that is certified, the
+    falsification of the digital loop at the study's sample time (a plant
+    whose digital loop is unstable is a counterexample too). The final
+    verdict (:meth:`verification`) is ``dobsmc verify``'s default: both
+    loops, the digital one falsified.
+    """
+
+    __slots__ = ("spec", "built", "index", "study", "values", "_continuous", "_digital", "_observer")
 
     def __init__(self, spec: ControllerSpec, built: BuiltController, index: int, study: Study,
                  values: StudyValues) -> None:
         self.spec, self.built, self.index, self.study, self.values = spec, built, index, study, values
-        self._seen: list[tuple[Any, ControllerVerification]] = []
+        self._continuous: list[tuple[Any, ControllerVerification]] = []
+        self._digital: list[tuple[Any, bool, Any]] = []
+        self._observer = None
 
-    def verification(self, value) -> ControllerVerification:
-        """verify's certification of the controller with ``value`` (every gain fixed)."""
-        for seen, result in self._seen:
+    def _candidate(self, value) -> BuiltController:
+        return dataclasses.replace(self.built, value=value)
+
+    def continuous(self, value) -> ControllerVerification:
+        """verify's certification of the continuous-time loop of the controller with ``value``."""
+        for seen, result in self._continuous:
             if seen == value:
                 return result
-        candidate = dataclasses.replace(self.built, value=value)
-        result = verify_controller(self.spec, candidate, plant=self.values.plant, dob=self.values.dob,
-                                   verification=self.study.verification, index=self.index)
-        self._seen.append((value, result))
+        result = verify_runner.verify_controller(self.spec, self._candidate(value), plant=self.values.plant,
+                                                 dob=self.values.dob, verification=self.study.verification,
+                                                 index=self.index)
+        self._continuous.append((value, result))
         return result
+
+    def digital(self, value, *, search: bool):
+        """verify's verdict on the digital loop at the study's sample time (``search``: the whole-box certificate)."""
+        for seen, searched, result in self._digital:
+            if seen == value and searched == search:
+                return result
+        if self._observer is None and self.values.dob is not None and self.spec.dob:
+            self._observer = disturbance_observer_of(self.values.dob)
+        result = verify_runner.verify_digital(self._candidate(value), self.values.plant, self._observer,
+                                              self.study.simulation.sample_time, seed=self.study.verification.seed,
+                                              search=search, name=self.spec.name)
+        self._digital.append((value, search, result))
+        return result
+
+    def verification(self, value) -> ControllerVerification:
+        """The final verdict on ``value``: both loops, as ``dobsmc verify`` decides them by default
+        (the digital loop falsified)."""
+        result = self.continuous(value)
+        return dataclasses.replace(result, digital=self.digital(value, search=False))
 
     def __call__(self, value):
         from design.synthesis import CertifierVerdict
 
         try:
-            result = self.verification(value)
+            result = self.continuous(value)
+            cert = result.certificate
+            if not result.certified:
+                counterexample = None
+                if cert is not None and cert.counterexample is not None and cert.counterexample.num is not None:
+                    counterexample = TransferFunction(cert.counterexample.num, cert.counterexample.den)
+                return CertifierVerdict(False, result.why, counterexample)
+            digital = self.digital(value, search=False)
         except DobsmcError as e:  # these gains give a loop verify cannot build: not certified, say why
             return CertifierVerdict(False, f"the loop of these gains cannot be certified: {e}")
-        cert = result.certificate
-        counterexample = None
-        if cert is not None and cert.counterexample is not None and cert.counterexample.num is not None:
-            cx = cert.counterexample
-            counterexample = TransferFunction(cx.num, cx.den)
-        return CertifierVerdict(result.certified, result.why, counterexample)
+        cx = digital.counterexample
+        if cx is not None:
+            return CertifierVerdict(False, digital.reason, TransferFunction(cx.num, cx.den))
+        return CertifierVerdict(True, f"{result.why}; {digital.scope}: no plant of the box tested has an unstable "
+                                      "digital loop")
 
 
 def study_certifier(study: Study, values: StudyValues, index: int) -> Callable[[Any], Any]:
@@ -326,6 +390,14 @@ def study_certifier(study: Study, values: StudyValues, index: int) -> Callable[[
     callable
     """
     return _Certifier(study.controllers[index], values.controllers[index], index, study, values)
+
+
+def _final(certifier: _Certifier, value) -> ControllerVerification:
+    """The final verdict; a loop verify cannot build is not certified, with the reason."""
+    try:
+        return certifier.verification(value)
+    except DobsmcError as e:
+        return ControllerVerification(certifier.spec, certifier.built, None, f"the loop cannot be certified: {e}")
 
 
 def _number(x: Fraction) -> float:
@@ -406,7 +478,7 @@ def synthesize_study(study: Study, values: StudyValues | None = None, progress: 
     simulated = time.perf_counter()
     out = []
     for i, result, certifier in done:
-        verification = certifier.verification(controllers[i].value)
+        verification = _final(certifier, controllers[i].value)
         verification = dataclasses.replace(verification, spec=specs[i], controller=controllers[i])
         out.append(ControllerSynthesis(i, study.controllers[i], specs[i], controllers[i], result, verification,
                                        _scenarios(simulation, controllers[i].name)))

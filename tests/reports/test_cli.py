@@ -131,16 +131,23 @@ def test_study_json_summary_of_third_order_example(tmp_path):
     assert len(results["simulation"]["runs"]) == 8 * (8 + 1) * 5 == 360
 
 
-def test_study_text_summary_lists_missing_gains(tmp_path):
+def test_study_synthesizes_the_gains_left_out_first(tmp_path):
     text = (
         'name = "t"\n[plant]\nnum = [8]\nden = [1, 4, 8]\ntolerance = 0.2\n'
-        '[[controller]]\ntype = "pid"\nkp = 2\n'
+        '[[controller]]\ntype = "pid"\nkp = 2\nbounds = { ki = [0, 20], kd = [0, 20] }\n'
+        '[simulation]\nhorizon = 5.0\n[synthesis]\nsample_time = 0.01\n'
     )
-    result = runner.invoke(app, ["study", str(write(tmp_path, text))])
-    assert result.exit_code == 1  # a controller with gains left out is not certified
-    assert "to synthesize: ki, kd" in result.stdout
-    assert "8 vertex plants" in result.stdout
-    assert "gains not given" in result.stdout and "not simulated: PID" in result.stdout
+    result = runner.invoke(app, ["study", str(write(tmp_path, text)), "--out", str(tmp_path / "out")])
+    assert "synthesized gains (the study below is the synthesized one):" in result.stdout
+    data = json.loads((tmp_path / "out" / "results.json").read_text())
+    (c,) = data["synthesis"]["controllers"]
+    assert c["free_gains"] == ["ki", "kd"] and set(c["gains"]) == {"ki", "kd"}
+    # the rest of the flow runs on the synthesized study: gains given, verified and simulated
+    assert data["study"]["controllers"][0]["missing_gains"] == []
+    assert data["study"]["controllers"][0]["params"]["ki"] == float(c["gains"]["ki"])
+    assert data["skipped"] == [] and "8 vertex plants" in result.stdout
+    assert result.exit_code == 0, result.stdout  # synthesized and certified over the whole box
+    assert c["certified"] is True and data["verification"]["controllers"][0]["certified"] is True
 
 
 def test_study_out_writes_results_and_a_certificate_that_checks(tmp_path):

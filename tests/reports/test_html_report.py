@@ -65,6 +65,8 @@ def test_study_writes_report_html(folder):
 
 def test_renders_from_saved_files_with_every_section(saved_html):
     for sid, title in SECTIONS:
+        if sid == "synthesis":  # only when the study leaves gains free (tests/reports/test_synth_cli.py)
+            continue
         assert f'<section id="{sid}">' in saved_html, sid
         assert f"<h2>{title}</h2>" in saved_html, title
 

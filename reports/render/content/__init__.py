@@ -22,6 +22,10 @@ The model, section by section (each :class:`ReportContent` attribute):
 ``family`` : :class:`FamilyContent`
     Bounds, Kharitonov polynomials, distinct vertex plants, and the paper's
     printed plants checked exactly against the box (:class:`PaperPlant`).
+``synthesis`` : :class:`SynthesisContent` or None
+    The gains synthesized for controllers the study left free: gains and
+    bounds, objective, re-simulated ITAE per vertex plant and disturbance,
+    refinement rounds (None when every gain was given).
 ``equations`` : tuple of :class:`EquationGroup`
     The derivation (eq. 1–3, Q, δ = F1·D + F2·N, the equivalent controls),
     each equation as text, LaTeX and presentation MathML.
@@ -60,6 +64,7 @@ from .equations import Equation, EquationGroup, _slug, equations_from_json, equa
 from .responses import Band, ResponseFigure, ResponseGroup, ResponsePanel, Trajectories, _response_groups, _responses, read_trajectories
 from .frequency import FrequencyFigure, ValueSetFigure, _frequency, _value_sets
 from .notes import CertificateEntry, CertificateSummary, Difference, MetricLegend, _certificate, _differences, _legend
+from .synthesis import ScenarioRow, SynthesisContent, SynthesisRound, SynthesizedController, synthesis_content
 
 __all__ = [
     "SECTIONS", "Cell", "Column", "VerdictRow", "VerdictTable", "MetricsRow", "MetricsTable", "PaperPlant",
@@ -67,6 +72,7 @@ __all__ = [
     "ValueSetFigure", "ResponseGroup", "CertificateEntry", "CertificateSummary", "Difference", "MetricLegend", "VariantGroup",
     "Trajectories", "ReportContent", "report_content", "read_trajectories", "equations_of", "equations_to_json",
     "equations_from_json", "PAPER_PLANTS", "format_number", "format_poly",
+    "SynthesisContent", "SynthesizedController", "SynthesisRound", "ScenarioRow", "synthesis_content",
 ]
 
 
@@ -117,9 +123,9 @@ class ReportContent:
     family : FamilyContent
     equations : tuple of EquationGroup
         Empty when no derivation was given.
-    synthesis : None
-        Reserved: gains synthesized and refinement rounds, when synthesis runs
-        (it does not yet; renderers omit the section when None).
+    synthesis : SynthesisContent or None
+        The gains synthesized and the refinement rounds; None when nothing
+        was synthesized (renderers omit the section).
     responses : tuple of ResponseFigure
     response_groups : tuple of ResponseGroup
         The same figures grouped per disturbance (one drawn figure each).
@@ -144,7 +150,7 @@ class ReportContent:
     metrics: MetricsTable
     family: FamilyContent
     equations: tuple[EquationGroup, ...]
-    synthesis: None
+    synthesis: SynthesisContent | None
     responses: tuple[ResponseFigure, ...]
     response_groups: tuple[ResponseGroup, ...]
     frequency: FrequencyFigure | None
@@ -185,7 +191,10 @@ def report_content(result: StudyResult, *, trajectories: Trajectories | None = N
     responses = _responses(result, trajectories) if trajectories is not None else ()
     frequency = _frequency(result, certificate)
     value_sets = _value_sets(result, certificate)
+    synthesis = synthesis_content(result)
     present = {"verdicts", "family", "certificate", "paper-differences", "legend"}
+    if synthesis is not None:
+        present.add("synthesis")
     if equations:
         present.add("equations")
     if responses:
@@ -206,12 +215,14 @@ def report_content(result: StudyResult, *, trajectories: Trajectories | None = N
         ("disturbances", ", ".join(d["name"] for d in summary.get("disturbances", [])) or "none"),
     )
     t = result.timings
-    timings = (("verify", f"{t.verify:.2f} s"), ("simulate", "—" if t.simulate is None else f"{t.simulate:.2f} s"),
-               ("total", f"{t.total:.2f} s"))
+    synthesized = () if t.synthesize is None else (("synthesize", f"{t.synthesize:.2f} s"),)
+    timings = synthesized + (("verify", f"{t.verify:.2f} s"),
+                             ("simulate", "—" if t.simulate is None else f"{t.simulate:.2f} s"),
+                             ("total", f"{t.total:.2f} s"))
     return ReportContent(
         title=f"dobsmc study: {result.study.name}", study_name=result.study.name, source=result.study.source,
         sections=tuple(s for s in SECTIONS if s[0] in present), verdicts=_verdicts(result), metrics=_metrics(result),
-        family=_family(result), equations=tuple(equations), synthesis=None, responses=responses,
+        family=_family(result), equations=tuple(equations), synthesis=synthesis, responses=responses,
         response_groups=_response_groups(responses), frequency=frequency,
         value_sets=value_sets, certificate=_certificate(result, certificate), differences=_differences(result),
         legend=_legend(result), variants=_variants(result),

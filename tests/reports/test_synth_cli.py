@@ -1,0 +1,365 @@
+"""``dobsmc synth``: exit codes, ``--json``, ``synthesized.toml`` and the commands that run it.
+
+The real synthesis runs on a PID without DOB at an optimization sample time
+of 10 ms (a couple of seconds); the writer's layout cases run with a stub
+``synthesize`` that returns given gains, so that they test the text edit
+alone. Expected values are derived independently: the closed-loop roots of
+every vertex plant from the PID's transfer function (numpy), the gains read
+back from the file as the decimals written, the counterexample plant checked
+against the box and its closed loop's roots.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import tomllib
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from design import exact
+from design.solver_info import SolverInfo
+from reports.cli import app
+from reports.output.synthesized_toml import synthesized_toml
+from reports.run.study import run_study
+from reports.run.synth import study_certifier, synthesize_study
+from reports.study import load_study, loads_study
+from reports.study.builder import build_study
+
+runner = CliRunner()
+
+#: The paper's third-order family with a PID left free (a comment on every kind of line).
+PID_STUDY = '''# a study whose PID gains dobsmc synthesizes
+name = "synth test"   # its name
+
+[plant]
+num = [24.0]
+den = [1.0, 9.0, 26.0, 24.0]
+tolerance = 0.2   # every coefficient +-20 %
+
+[[controller]]
+type = "pid"      # kp, ki, kd left out
+name = "PID free"
+bounds = { kp = [0, 50], ki = [0, 50], kd = [0, 50] }   # the issue's box
+# the comment closing the free PID
+
+[[controller]]
+type = "pid"
+name = "PID given"
+kp = 2.0
+ki = 1.0
+kd = 0.5
+
+[[disturbance]]
+type = "step"
+amplitude = 0.5
+start = 2.0
+
+[simulation]
+horizon = 10.0
+
+[synthesis]
+sample_time = 0.01   # the optimization's
+'''
+
+#: ±20 % of 24/(s³ + 9 s² + 26 s + 24), descending powers of s (every coefficient, the leading one too).
+FAMILY_BOUNDS = {"num": [(19.2, 28.8)], "den": [(0.8, 1.2), (7.2, 10.8), (20.8, 31.2), (19.2, 28.8)]}
+#: The four Kharitonov denominators, by the period-4 pattern K1 = (l,l,u,u), K2 = (u,u,l,l), K3 = (l,u,u,l),
+#: K4 = (u,l,l,u) on (a0, a1, a2, a3), written in descending powers.
+KHARITONOV_DEN = ((1.2, 10.8, 20.8, 19.2), (0.8, 7.2, 31.2, 28.8), (0.8, 10.8, 31.2, 19.2), (1.2, 7.2, 20.8, 28.8))
+
+
+def _comments(text: str) -> list[str]:
+    return [line[line.index("#"):] for line in text.splitlines() if "#" in line]
+
+
+def _pid_closed_loop(kp, ki, kd, n, num, den) -> np.ndarray:
+    """δ = s(s+N)·D + (kp·s(s+N) + ki·(s+N) + kd·N·s²)·N_plant of C = kp + ki/s + kd·N·s/(s+N)."""
+    s_sn = np.array([1.0, n, 0.0])
+    numerator_c = np.polyadd(np.polyadd(kp * s_sn, ki * np.array([1.0, n])), kd * n * np.array([1.0, 0.0, 0.0]))
+    return np.polyadd(np.polymul(s_sn, den), np.polymul(numerator_c, num))
+
+
+@pytest.fixture(scope="module")
+def synthesized(tmp_path_factory):
+    """``dobsmc synth --json`` of :data:`PID_STUDY`, run once."""
+    folder = tmp_path_factory.mktemp("synth")
+    path = folder / "study.toml"
+    path.write_text(PID_STUDY, encoding="utf-8")
+    result = runner.invoke(app, ["synth", str(path), "--json", "--out", str(folder / "out")])
+    return path, folder / "out", result
+
+
+def test_exit_0_and_the_json_object(synthesized):
+    path, out, result = synthesized
+    assert result.exit_code == 0, result.stderr + result.stdout
+    data = json.loads(result.stdout)
+    assert {"study", "source", "certified", "options", "controllers", "timings", "out", "files"} <= set(data)
+    assert data["certified"] is True and data["study"] == "synth test" and data["out"] == str(out)
+    assert [Path(f).name for f in data["files"]] == ["synthesized.toml", "synthesis.json"]
+    assert data["options"]["sample_time"] == 0.01 and data["options"]["weights"] == {
+        "itae": 1.0, "effort": 0.0, "chattering": 0.0}
+    (c,) = data["controllers"]  # the given PID is not synthesized
+    assert c["name"] == "PID free" and c["path"] == "controller[0]" and c["free_gains"] == ["kp", "ki", "kd"]
+    assert c["bounds"] == {g: ["0.0", "50.0"] for g in ("kp", "ki", "kd")}
+    assert c["success"] is True and c["certified"] is True and c["verdict"] == "certified"
+    assert isinstance(c["status"], str) and c["status"]
+    assert c["solver"]["name"] == "ipopt" and c["solver"]["interface"] == "casadi"
+    assert len(c["rounds"]) >= 1 and c["rounds"][-1]["certified"] is True
+    assert {"build", "solve", "certify"} <= set(c["timings"])
+    # 8 distinct vertex plants (constant numerator: 2 x 4) x 1 disturbance
+    assert len(c["scenario_costs"]) == 8 and {s["source"] for s in c["scenario_costs"]} == {"vertex"}
+    sim = c["simulation"]
+    assert sim["sample_time"] == 0.001 and len(sim["scenarios"]) == 8
+    assert sim["worst_itae"] == max(s["itae"] for s in sim["scenarios"])
+    assert (out / "synthesis.json").is_file()
+    assert json.loads((out / "synthesis.json").read_text())["controllers"] == data["controllers"]
+
+
+def test_the_gains_lie_in_their_bounds_and_stabilize_every_vertex(synthesized):
+    _, _, result = synthesized
+    (c,) = json.loads(result.stdout)["controllers"]
+    kp, ki, kd = (float(Fraction(c["gains"][g])) for g in ("kp", "ki", "kd"))
+    assert all(0 <= g <= 50 for g in (kp, ki, kd))
+    for num_k in (19.2, 28.8):  # the 2 x 4 Kharitonov vertex plants, independently of design's vertices
+        for d in KHARITONOV_DEN:
+            roots = np.roots(_pid_closed_loop(kp, ki, kd, 100.0, [num_k], list(d)))
+            assert roots.real.max() < 0, (num_k, d, roots)
+
+
+def test_synthesized_toml_is_the_study_with_the_gains_filled_in(synthesized):
+    path, out, result = synthesized
+    (c,) = json.loads(result.stdout)["controllers"]
+    text = (out / "synthesized.toml").read_text(encoding="utf-8")
+    # every comment of the study is kept, in order
+    at = 0
+    for comment in _comments(PID_STUDY):
+        at = text.index(comment, at) + len(comment)
+    # the bounds are kept as a comment; the given controller is unchanged
+    assert "# bounds = { kp = [0, 50], ki = [0, 50], kd = [0, 50] }   # the issue's box" in text
+    parsed = tomllib.loads(text)
+    free, given = parsed["controller"]
+    assert "bounds" not in free and given == tomllib.loads(PID_STUDY)["controller"][1]
+    # the gains as exact decimals: read back, they are the synthesized values exactly
+    study = load_study(out / "synthesized.toml")
+    for g in ("kp", "ki", "kd"):
+        assert exact(study.controllers[0].params[g]) == Fraction(c["gains"][g])
+        assert re.search(rf"^{g} = {re.escape(c['gains'][g])}$", text, re.M)
+    # the comment records the objective and the simulated worst case
+    assert f"= {c['objective']['worst_cost']:.6g} (optimization at h = 0.01 s)" in text
+    assert f"worst-case ITAE simulated at h = 0.001 s: {c['simulation']['worst_itae']:.6g}" in text
+
+
+def test_verify_simulate_and_study_run_the_synthesized_file(synthesized, tmp_path):
+    _, out, result = synthesized
+    (c,) = json.loads(result.stdout)["controllers"]
+    target = out / "synthesized.toml"
+    verified = runner.invoke(app, ["verify", str(target), "--json", "--out", str(tmp_path / "v")])
+    assert verified.exit_code == 0, verified.stderr
+    assert [x["certified"] for x in json.loads(verified.stdout)["controllers"]] == [True, True]
+    simulated = runner.invoke(app, ["simulate", str(target), "--json", "--out", str(tmp_path / "s")])
+    assert simulated.exit_code == 0, simulated.stderr
+    worst = [w["itae"] for w in json.loads(simulated.stdout)["worst_case"] if w["controller"] == "PID free"]
+    # what synth reports is what simulate reports (a different batch: equal to round-off)
+    assert worst == [pytest.approx(c["simulation"]["worst_itae"], rel=1e-9)]
+    study = run_study(load_study(target))
+    assert study.certified
+
+
+def test_no_stabilizing_gains_within_the_bounds_is_exit_1_with_the_solver_status(tmp_path):
+    # P gain >= 100 destabilizes every member (a Routh bound of P control is kp < 8.75 at the nominal plant)
+    text = PID_STUDY.replace("bounds = { kp = [0, 50], ki = [0, 50], kd = [0, 50] }",
+                             "bounds = { kp = [100, 101], ki = [100, 101], kd = [0, 0.01] }")
+    path = tmp_path / "study.toml"
+    path.write_text(text, encoding="utf-8")
+    result = runner.invoke(app, ["synth", str(path), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 1, result.stderr
+    data = json.loads((tmp_path / "out" / "synthesis.json").read_text())
+    (c,) = data["controllers"]
+    assert c["success"] is False and c["certified"] is False
+    assert f"the synthesis FAILED (IPOPT status {c['status']})" in result.stdout
+    assert c["status"] and c["status"] in c["synthesis_reason"]
+    assert not (tmp_path / "out" / "synthesized.toml").exists()
+    assert "synthesized.toml not written: the solver failed for PID free" in result.stdout
+
+
+# --------------------------------------------------------------------------- the writer, with a stub synthesize
+
+
+@dataclass(frozen=True)
+class _Round:
+    index: int
+    scenarios: int
+    gains: dict
+    worst_cost: float
+    status: str
+    iterations: int
+    certified: object
+    reason: str
+    counterexample: object = None
+
+
+@dataclass(frozen=True)
+class _Synthesis:
+    problem: object
+    gains: dict
+    controller: object
+    success: bool
+    status: str
+    certified: object
+    reason: str
+    worst_cost: float
+    scenario_costs: tuple
+    warm_start: dict
+    warm_start_cost: float
+    rounds: tuple
+    solver: object
+    timings: dict
+    surrogate: object = None
+
+
+def stub(gains: dict):
+    """A ``synthesize`` returning ``gains`` (decimal strings; a tuple for a surface), certified by the certifier."""
+    def synthesize(problem, *, certifier=None, options=None, progress=None):
+        values = {g: tuple(Fraction(x) for x in gains[g]) if isinstance(gains[g], tuple) else Fraction(gains[g])
+                  for g in problem.free_gains}
+        controller = problem.controller.with_gains(values)
+        if progress is not None:
+            progress("stub start")
+        verdict = certifier(controller)
+        info = SolverInfo("stub", "0", "none", "0", "ok", 0, 0.0)
+        return _Synthesis(problem, values, controller, True, "ok", verdict.certified, verdict.reason, 1.0, (),
+                          {}, 2.0, (_Round(1, 8, values, 1.0, "ok", 0, verdict.certified, verdict.reason),), info,
+                          {"build": 0.0, "solve": 0.0, "certify": 0.0})
+    return synthesize
+
+
+@pytest.fixture
+def falsify_digital(monkeypatch):
+    """The digital loop decided by falsification alone (its whole-box certificate search takes seconds; the
+    writer's tests are about text)."""
+    import reports.run.verify as verify_runner
+
+    original = verify_runner.verify_digital
+    monkeypatch.setattr(verify_runner, "verify_digital",
+                        lambda *args, search=True, **kwargs: original(*args, search=False, **kwargs))
+
+
+GAINS = {"kp": "7.4845", "ki": "26.7227", "kd": "4.9818", "c": ("2.5", "1.25"), "k": "3.0"}
+
+LAYOUTS = {
+    "bounds as a sub-table, a multi-line array, a string naming [[controller]]": '''
+name = """a study whose name mentions
+[[controller]] on a line of its own"""
+[plant]
+num = [24.0]
+den = [
+  1.0, 9.0,   # s^3, s^2
+  26.0, 24.0,
+]
+tolerance = 0.2
+[[controller]]
+type = "pid"
+[controller.bounds]   # the PID's bounds
+kp = [0, 50]
+ki = [0, 50]
+[controller.start]
+kp = 2.0
+[[controller]]
+type = "smc"  # surface and switching gain left out
+start.k = 1.0
+bounds.c = [[0.5, 20], [1, 30]]
+''',
+    "dotted keys and quoted keys": '''
+name = 'quoted'
+[plant]
+"num" = [24.0]
+den = [1.0, 9.0, 26.0, 24.0]
+tolerance = 0.2
+[[ controller ]]
+"type" = "pid"
+kd = 0.5
+bounds . kp = [0, 50]
+bounds."ki" = [0, 50]
+''',
+    "an inline array of controller tables": '''
+name = "inline"
+controller = [{ type = "pid", kd = 0.5 }, { type = "pid", kp = 1.0, ki = 1.0, kd = 1.0 }]
+[plant]
+num = [24.0]
+den = [1.0, 9.0, 26.0, 24.0]
+tolerance = 0.2
+''',
+}
+
+
+@pytest.mark.parametrize("layout", sorted(LAYOUTS))
+def test_the_writer_fills_every_layout(layout, falsify_digital):
+    text = LAYOUTS[layout]
+    study = loads_study(text)
+    result = synthesize_study(study, synthesize=stub(GAINS))
+    written = synthesized_toml(text, result)
+    again = loads_study(written)
+    assert again.controllers == result.filled.controllers
+    for c in result.controllers:
+        spec = again.controllers[c.index]
+        assert not spec.bounds and not spec.start
+        for g, value in c.synthesis.gains.items():
+            read = spec.params[g]
+            assert (tuple(exact(x) for x in read) if isinstance(value, tuple) else exact(read)) == value
+    if layout == "an inline array of controller tables":
+        assert "comments and layout could not be kept" in written
+    else:
+        original = [line for line in text.splitlines() if line.strip()]
+        kept = [line for line in written.splitlines()]
+        for line in original:  # every line stays, as written or commented out (bounds, start)
+            assert line in kept or "# " + line in kept, line
+
+
+def test_the_writer_keeps_crlf_text_valid(falsify_digital):
+    text = PID_STUDY.replace("\n", "\r\n")
+    study = loads_study(text)
+    result = synthesize_study(study, synthesize=stub(GAINS))
+    assert loads_study(synthesized_toml(text, result)).controllers == result.filled.controllers
+
+
+def test_progress_messages_name_the_controller(falsify_digital):
+    messages = []
+    synthesize_study(loads_study(LAYOUTS["dotted keys and quoted keys"]), progress=messages.append,
+                     synthesize=stub(GAINS))
+    assert messages[:2] == ["PID: synthesizing kp, ki", "PID: stub start"]
+    assert messages[2:] == ["simulating the synthesized controllers at h = 0.001 s"]
+
+
+def test_the_certifier_hands_back_verify_counterexample_plant():
+    study = loads_study(PID_STUDY.replace("kp = [0, 50], ki = [0, 50]", "kp = [0, 200], ki = [0, 200]"))
+    values = build_study(study)
+    certify = study_certifier(study, values, 0)
+    unstable = values.controllers[0].value.with_gains({"kp": 100, "ki": 100, "kd": 0})
+    verdict = certify(unstable)
+    assert verdict.certified is False and verdict.counterexample is not None
+    num = [float(x) for x in verdict.counterexample.num.coeffs]
+    den = [float(x) for x in verdict.counterexample.den.coeffs]
+    bounds = FAMILY_BOUNDS["num"] + FAMILY_BOUNDS["den"]
+    assert len(num + den) == len(bounds)
+    for x, (lo, hi) in zip(num + den, bounds):  # a plant of the box
+        assert lo <= x <= hi
+    roots = np.roots(_pid_closed_loop(100, 100, 0, 100.0, num, den))
+    assert roots.real.max() >= 0
+    stable = certify(values.controllers[0].value.with_gains({"kp": 2, "ki": 1, "kd": 0.5}))
+    assert stable.certified is True and stable.counterexample is None
+
+
+def test_installed_synth_runs_from_outside_the_checkout(installed_dobsmc, tmp_path):
+    path = tmp_path / "study.toml"
+    path.write_text(PID_STUDY, encoding="utf-8")
+    result = installed_dobsmc.run("synth", path, "--out", tmp_path / "out")
+    assert result.returncode == 0, result.stderr
+    assert "Traceback" not in result.stderr and "PID free (pid): certified" in result.stdout
+    verified = installed_dobsmc.run("verify", tmp_path / "out" / "synthesized.toml", "--out", tmp_path / "v")
+    assert verified.returncode == 0, verified.stderr
