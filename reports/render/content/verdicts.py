@@ -94,9 +94,11 @@ class VerdictRow:
     method : str
         The method as the verifier names it (``""`` if none).
     scope : str
-        ``"global"``, ``"local"`` or ``"—"``.
+        ``"global"``, ``"local"`` or ``"—"`` for the continuous-time loop,
+        followed (when decided) by the digital loop's scope and verdict,
+        ``"global (continuous-time loop); digital loop at h = 1 ms: counterexample (|z| = 4.27)"``.
     scope_detail : str
-        The verifier's scope sentence.
+        The verifier's scope sentence, then the digital loop's reason.
     reason : str
     cells : tuple of Cell
         One per :attr:`VerdictTable.columns`.
@@ -234,10 +236,19 @@ def _verdicts(result: StudyResult) -> VerdictTable:
         simulated = c.name in worst
         cells = tuple(next(marked)) if simulated else tuple(Cell("—", None) for _ in VERDICT_COLUMNS)
         lpf = c.row.get("lpf_tau")
+        scope, detail = _scope(c.scope) if c.certified else "—", c.scope or ""
+        digital = c.row.get("digital")
+        if digital:  # every verdict names its loop: the continuous-time one, and the digital one at h
+            tag = f"{digital['scope']}: {digital['verdict'].replace('_', ' ')}"
+            cx = digital.get("counterexample")
+            if cx:
+                tag += f" (|z| = {cx['modulus']:.3g})"
+            scope = f"{scope} (continuous-time loop); {tag}"
+            detail = f"{detail}; {digital['reason']}" if detail else digital["reason"]
         rows.append(VerdictRow(
             controller=c.name, type=c.type, dob=bool(c.row.get("dob")), lpf_tau=None if lpf is None else format_number(lpf),
             certified=bool(c.certified), verdict=c.verdict, how=_how(c.method) if c.certified else "—",
-            method=c.method or "", scope=_scope(c.scope) if c.certified else "—", scope_detail=c.scope or "",
+            method=c.method or "", scope=scope, scope_detail=detail,
             reason=c.reason or "", cells=cells, simulated=simulated))
     members = sim.worst_case[0].members if sim is not None and sim.worst_case else 0
     dists = sorted({w.disturbance for w in sim.worst_case}) if sim is not None else []
