@@ -363,3 +363,25 @@ def test_installed_synth_runs_from_outside_the_checkout(installed_dobsmc, tmp_pa
     assert "Traceback" not in result.stderr and "PID free (pid): certified" in result.stdout
     verified = installed_dobsmc.run("verify", tmp_path / "out" / "synthesized.toml", "--out", tmp_path / "v")
     assert verified.returncode == 0, verified.stderr
+
+
+def test_the_report_shows_the_synthesized_gains_from_the_saved_files(tmp_path):
+    from reports.output.study_files import write_study
+    from reports.render.html import html_from_folder
+    import pypdf
+
+    path = tmp_path / "study.toml"
+    path.write_text(PID_STUDY, encoding="utf-8")
+    result = write_study(run_study(load_study(path)), tmp_path / "out")
+    data = json.loads((tmp_path / "out" / "results.json").read_text())
+    (c,) = data["synthesis"]["controllers"]
+    assert result.synthesis is not None and data["timings"]["synthesize"] > 0
+    html = html_from_folder(tmp_path / "out")  # from results.json and the saved files alone
+    section = html[html.index('<section id="synthesis">'):]
+    section = section[: section.index("</section>")]
+    for g in ("kp", "ki", "kd"):
+        assert f"{g} = {c['gains'][g]}" in section
+    assert section.count("<tr><td class=\"mono\">N:") == len(c["simulation"]["scenarios"])  # one row per vertex
+    assert section.count('class="num best"') == 1  # the worst scenario, marked once
+    text = " ".join(page.extract_text() for page in pypdf.PdfReader(tmp_path / "out" / "report.pdf").pages)
+    assert "Synthesized gains" in text and c["gains"]["kp"] in text

@@ -73,6 +73,16 @@ def test_synthesis_defaults_and_values():
     assert syn.limits["overshoot"] == 20.0 and syn.limits["settling_time"] is None
 
 
+def test_schema_defaults_are_the_synthesis_defaults():
+    """One place for the defaults: the schema's agree with design.synthesis's own."""
+    from design.synthesis.problem import Limits, SynthesisOptions, Weights
+
+    spec, options = SynthesisSpec(), SynthesisOptions()
+    assert (spec.starts, spec.seed, spec.max_rounds, spec.max_iter, spec.decay_margin) == (
+        options.starts, options.seed, options.max_rounds, options.max_iter, options.decay_margin)
+    assert Weights(**spec.weights) == Weights() and Limits(**spec.limits) == Limits()
+
+
 REFUSED = {
     "bounds of a given gain": (PID_FREE + "kp = 2.0\nbounds = { kp = [0, 5] }\n", "controller[0].bounds.kp: kp is given"),
     "start of a given gain": (PID_FREE + "ki = 1.0\nstart = { ki = 3 }\n", "controller[0].start.ki: ki is given"),
