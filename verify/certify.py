@@ -190,6 +190,11 @@ class Certificate:
         return self.verdict.is_certified
 
     @property
+    def scope(self) -> str:
+        """The loop this verdict is about: ``"continuous-time loop"`` (the digital loop is :mod:`verify.digital`'s)."""
+        return "continuous-time loop"
+
+    @property
     def vertices_alone_pass(self) -> bool | None:
         """Whether checking the Kharitonov vertex plants alone would have passed."""
         return None if self.segments is None else self.segments.vertices_alone_pass
