@@ -127,7 +127,8 @@ def test_gains_left_out_are_reported_not_certified(tmp_path):
     result = runner.invoke(app, ["verify", str(write(tmp_path, text)), "--json"])
     assert result.exit_code == 1
     row = json.loads(result.stdout)["controllers"][0]
-    assert row["certified"] is False and row["reason"] == "gains not given" and row["method"] is None
+    assert row["certified"] is False and row["method"] is None
+    assert row["continuous"]["reason"] == "gains not given" and "gains not given" in row["digital"]["reason"]
 
 
 @pytest.mark.parametrize("case", sorted(BAD))
