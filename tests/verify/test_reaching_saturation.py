@@ -46,7 +46,9 @@ def verify_one(tmp_path, controller: str):
     path = tmp_path / "study.toml"
     path.write_text(STUDY.format(controller=controller.replace("\n", "\n    ")))
     study = load_study(path)
-    (result,) = verify_study(study)
+    # these are the continuous-time certificates; the PID-surface SMC's digital loop at h = 1 ms is
+    # refuted (K/φ·b·h ≈ 12 > 2), which tests/verify/test_digital_loop.py covers
+    (result,) = verify_study(study, digital=None)
     return study, result
 
 
