@@ -7,7 +7,8 @@ controller with gains left out it builds a
 the controller value (its free gains within their ``bounds``, from their
 ``start``), its low-pass filter, the study's DOB when the controller runs
 with it, the study's disturbances, reference, horizon and sample time, and
-the ``[synthesis]`` options — and calls :func:`design.synthesis.synthesize`
+the ``[synthesis]`` options, and for a plain SMC that declares its operating
+region the reaching condition as a constraint — and calls :func:`design.synthesis.synthesize`
 with a certifier that is verify's certification of that controller
 (:func:`reports.run.verify.verify_controller`: exact segments over the whole
 box, with the reaching condition when the controller declares its region;
@@ -36,8 +37,11 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any, Callable, Iterator, Mapping
 
+from design.controller_values import SMC
 from design.errors import DesignError, DobsmcError
+from design.gains import FreeGain
 from design.transfer import TransferFunction
+from verify.certify import ReachingSpec
 from verify.observer import disturbance_observer_of
 
 from ..study.builder import BuiltController, StudyValues, build_controller, build_study
@@ -256,6 +260,47 @@ def _located(error: DobsmcError, path: str, study: Study) -> StudyError:
     return StudyError(f"{path}.{field}" if field else path, detail)
 
 
+def _at_upper_bounds(value):
+    """``value`` with every free gain at its upper bound (a probe: which certificates apply to this design)."""
+    gains = {}
+    for name in value.free_gains():
+        gain = getattr(value, name)
+        gains[name] = tuple(g.upper if isinstance(g, FreeGain) else g for g in gain) if isinstance(gain, tuple) \
+            else gain.upper
+    return value.with_gains(gains)
+
+
+def _reaching_constraints(values: StudyValues, built: BuiltController) -> tuple:
+    """The reaching condition as a synthesis constraint, for a plain SMC that declares its operating region.
+
+    ``K >= K_needed`` at every vertex of the box, with ``K_needed`` the
+    verifier's own formula (:func:`verify.reaching.box_vertex_needs`, exact
+    for the certificate, on CasADi symbols here): what ``dobsmc verify``
+    then certifies. Empty when the reaching condition does not apply to the
+    controller (:func:`reports.run.verify.reaching_spec` says why).
+    """
+    from design.synthesis import GainConstraint
+    from verify.reaching import box_vertex_needs
+
+    value = built.value
+    if not isinstance(value, SMC) or value.region is None:
+        return ()
+    probe = dataclasses.replace(built, value=_at_upper_bounds(value))
+    if not isinstance(verify_runner.reaching_spec(probe, values.plant, built.dob and values.dob is not None),
+                      ReachingSpec):
+        return ()
+    region, plant = value.region, values.plant
+    centre = plant.nominal()
+    d_max = value.d_max or 0
+
+    def reaching(gains, params, abs_):
+        needs = box_vertex_needs(plant, params["c"], params["ki"], region.output_bounds, 0, d_max, region.eta,
+                                 centre.num.coeffs, centre.den.coeffs, abs_=abs_, number=float)
+        return [need - params["k"] for need, *_ in needs]
+
+    return (GainConstraint("reaching condition K >= K_needed at every box vertex (verify.reaching)", reaching),)
+
+
 def synthesis_problem(study: Study, values: StudyValues, index: int):
     """The :class:`design.synthesis.SynthesisProblem` of controller ``index`` of a study.
 
@@ -288,7 +333,7 @@ def synthesis_problem(study: Study, values: StudyValues, index: int):
                                 disturbances=tuple(values.disturbances), reference=sim.reference,
                                 horizon=sim.horizon, sample_time=sim.sample_time,
                                 opt_sample_time=study.synthesis.sample_time, weights=weights, limits=limits,
-                                name=built.name)
+                                constraints=_reaching_constraints(values, built), name=built.name)
     except DesignError as e:
         if e.field == "controller":
             raise StudyError(f"{path}.type", f"{built.type!r}: {e.detail}; synthesis takes pid, smc, msmc "

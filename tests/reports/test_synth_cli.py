@@ -32,6 +32,7 @@ from reports.study import load_study, loads_study
 from reports.study.builder import build_study
 
 runner = CliRunner()
+ROOT = Path(__file__).resolve().parents[2]
 
 #: The paper's third-order family with a PID left free (a comment on every kind of line).
 PID_STUDY = '''# a study whose PID gains dobsmc synthesizes
@@ -385,3 +386,21 @@ def test_the_report_shows_the_synthesized_gains_from_the_saved_files(tmp_path):
     assert section.count('class="num best"') == 1  # the worst scenario, marked once
     text = " ".join(page.extract_text() for page in pypdf.PdfReader(tmp_path / "out" / "report.pdf").pages)
     assert "Synthesized gains" in text and c["gains"]["kp"] in text
+
+
+def test_a_declared_reaching_region_constrains_the_switching_gain(tmp_path):
+    """Plain SMC on 88.76/(s²+24s+53.25) ±10 % with its region declared and k left free: a chattering
+    weight pulls k down to the needed gain 3.78226 (derived by hand in tests/verify/test_reaching.py), and
+    no further — the reaching condition is met and certified."""
+    text = (ROOT / "examples" / "paper-smc-motor.toml").read_text(encoding="utf-8")
+    text = re.sub(r"^k = 4\.0.*$", "bounds = { k = [0, 20] }", text, count=1, flags=re.M)
+    text += "\n[synthesis]\nsample_time = 0.01\nweights = { itae = 1.0, chattering = 0.05 }\n"
+    path = tmp_path / "smc.toml"
+    path.write_text(text, encoding="utf-8")
+    result = runner.invoke(app, ["synth", str(path), "--json", "--out", str(tmp_path / "out")])
+    assert result.exit_code == 0, result.stdout
+    (c,) = json.loads(result.stdout)["controllers"]
+    reaching = c["verification"]["reaching"]
+    assert reaching["verdict"] == "certified"
+    assert Fraction(c["gains"]["k"]) >= Fraction(reaching["k_needed_exact"])
+    assert float(Fraction(c["gains"]["k"])) == pytest.approx(3.78226, abs=1e-4)
