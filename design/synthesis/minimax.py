@@ -143,7 +143,8 @@ class Synthesis:
     scenario_costs : tuple of ScenarioCost
         Every scenario run at ``gains`` (the optimization's transcription).
     simulated : tuple of ScenarioCost
-        The same runs by the batch simulator at ``sample_time`` with the true law.
+        The same runs by the batch simulator at ``sample_time`` with the true law
+        (empty when ``options.simulate`` is False).
     warm_start : mapping of str to float
         The classical start.
     warm_start_cost : float
@@ -608,7 +609,7 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
     final_costs, _ = nlp.costs(_theta_of(entries, best_gains))
     opt_costs = tuple(ScenarioCost(scen.plants[p][1], scen.plants[p][0], scen.disturbances[d][0],
                                    scen.plants[p][2], float(final_costs[i])) for i, (p, d) in enumerate(scen.runs))
-    simulated = scenario_costs(problem, controller, scen.plants)
+    simulated = scenario_costs(problem, controller, scen.plants) if options.simulate else ()
     timings["simulate"] = time.perf_counter() - t
     if verdict is None:
         reason = "no certifier given" if success else f"the solver did not converge (IPOPT: {final_status})"

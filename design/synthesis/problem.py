@@ -132,6 +132,10 @@ class SynthesisOptions:
     compile : bool
         Compile the traced horizon to C (:mod:`design.synthesis.compiled`);
         the same numbers either way, faster compiled.
+    simulate : bool
+        Re-simulate the result with the batch simulator at the problem's
+        sample time (:attr:`~design.synthesis.Synthesis.simulated`); a caller
+        that re-simulates it itself may skip this.
     """
 
     starts: int = 3
@@ -144,12 +148,14 @@ class SynthesisOptions:
     sharpness: float = 0.01
     screen: int = 24
     compile: bool = True
+    simulate: bool = True
 
     def __post_init__(self):
         _count(self.starts, "starts")
         _count(self.screen, "screen", lower=0)
-        if not isinstance(self.compile, bool):
-            raise DesignError("compile", f"must be true or false, got {self.compile!r}")
+        for name in ("compile", "simulate"):
+            if not isinstance(getattr(self, name), bool):
+                raise DesignError(name, f"must be true or false, got {getattr(self, name)!r}")
         _count(self.seed, "seed", lower=0)
         _count(self.max_rounds, "max_rounds")
         _count(self.max_iter, "max_iter")
