@@ -85,7 +85,9 @@ def pid_polynomials(values: dict, controller: PID) -> tuple[Poly, Poly]:
     """``Nc, Dc`` of the PID ``Kp + Ki/s + Kd·N·s/(s + N)`` from gain values (numbers or symbols).
 
     ``Nc = (Kp + Kd N) s² + (Kp N + Ki) s + Ki N``, ``Dc = s² + N s``, as
-    :func:`design.symbolic.characteristic.pid_transfer`.
+    :func:`design.symbolic.characteristic.pid_transfer`; as the verifier
+    builds it, the factor ``s`` is dropped when ``Ki`` is fixed at 0 and
+    ``s + N`` when ``Kd`` is (a free gain keeps its factor).
     """
     n = float(controller.n)
     kp = values["kp"]
@@ -93,6 +95,14 @@ def pid_polynomials(values: dict, controller: PID) -> tuple[Poly, Poly]:
         ki, kd = values["ki"], values["kd"]
     else:
         ki, kd = kp / values["ti"], kp * values["td"]
+    no_i = isinstance(ki, float) and ki == 0
+    no_d = isinstance(kd, float) and kd == 0
+    if no_i and no_d:
+        return Poly([kp]), Poly([1.0])
+    if no_d:
+        return Poly([kp, ki]), Poly([1.0, 0.0])
+    if no_i:
+        return Poly([kp + kd * n, kp * n]), Poly([1.0, n])
     return Poly([kp + kd * n, kp * n + ki, ki * n]), Poly([1.0, n, 0.0])
 
 

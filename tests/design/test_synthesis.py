@@ -127,6 +127,27 @@ def test_characteristic_polynomial_is_the_verifiers(with_dob, with_lpf):
     assert np.allclose(ours, theirs, rtol=1e-9)
 
 
+@pytest.mark.parametrize("fixed", [{"ki": 0}, {"kd": 0}, {"ki": 0, "kd": 0}])
+def test_pid_with_a_gain_fixed_at_zero_has_the_verifiers_polynomial(fixed):
+    gains = {"kp": FreeGain(0, 50), "ki": FreeGain(0, 50), "kd": FreeGain(0, 50), **fixed}
+    ctrl = PID(gains["kp"], gains["ki"], gains["kd"], n=100)
+    problem = SynthesisProblem(THIRD, ctrl)
+    values = {"kp": 2.5, "ki": 1.5, "kd": 0.4}
+    values.update({k: 0.0 for k in fixed})
+    nc, dc = pid_polynomials(values, ctrl)
+    plant = THIRD.vertices()[3].tf
+    ours = np.array(characteristic(problem, plant, nc, dc).c, dtype=float)
+    fill = {k: values[k] for k in ctrl.free_gains()}
+    loop = closed_loop(THIRD, linear_controller(ctrl.with_gains(fill), THIRD))
+    assert np.allclose(ours, np.array(loop.delta(plant.num, plant.den).to_float(), dtype=float), rtol=1e-12)
+
+
+def test_a_pd_design_is_synthesized():
+    ctrl = PID(FreeGain(0, 50), 0, FreeGain(0, 50), n=100)
+    res = synthesize(SynthesisProblem(THIRD, ctrl, horizon=4.0), options=SynthesisOptions(starts=1))
+    assert res.success, (res.status, res.reason)
+
+
 def test_routh_column_decides_hurwitz_like_the_roots():
     # s³ + 2s² + 3s + 1: 2·3 > 1 (Hurwitz); s³ + s² + s + 2: 1·1 < 2 (two roots in Re > 0)
     assert all(v > 0 for v in routh_column(Poly([1.0, 2.0, 3.0, 1.0])))
