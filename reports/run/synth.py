@@ -237,7 +237,7 @@ def _options(study: Study):
     s = study.synthesis
     return (Weights(**dict(s.weights)), Limits(**dict(s.limits)),
             SynthesisOptions(starts=s.starts, seed=s.seed, max_rounds=s.max_rounds, max_iter=s.max_iter,
-                             decay_margin=s.decay_margin))
+                             decay_margin=s.decay_margin, simulate=False))  # re-simulated by the study's runner
 
 
 def _located(error: DobsmcError, path: str, study: Study) -> StudyError:
