@@ -199,10 +199,14 @@ def _controller(c: Mapping[str, Any]) -> SynthesizedController:
     disturbances, rows = _scenarios(sim)
     worst = sim["worst"]
     s = c["solver"]
-    solver = "—" if s is None else (f"{s['name']} {s['version']} via {s['interface']} {s['interface_version']}: "
-                                    f"{s['status']}, {s['iterations'] if s['iterations'] is not None else '—'} "
-                                    "iterations")
-    timings = ", ".join(f"{k} {v:.2f} s" for k, v in c["timings"].items() if v is not None)
+    if s is None:
+        solver = "—"
+    else:
+        via = "" if s["interface_version"] in s["version"] else f" via {s['interface']} {s['interface_version']}"
+        iterations = s["iterations"] if s["iterations"] is not None else "—"
+        solver = f"{s['name']} {s['version']}{via}: {s['status']}, {iterations} iterations"
+    # a stage that did not run here (e.g. the re-simulation, done by the study runner) is left out
+    timings = ", ".join(f"{k} {v:.2f} s" for k, v in c["timings"].items() if v)
     return SynthesizedController(
         controller=c["name"], type=c["type"], dob=c["dob"],
         gains=tuple((k, _gain(v)) for k, v in c["gains"].items()),
