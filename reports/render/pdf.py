@@ -132,11 +132,17 @@ def _verdict_blocks(content) -> list[dict]:
         rows.append([r.controller, "yes" if r.dob else "no", _text(r.lpf_tau), verdict, r.how, r.scope]
                     + [c.text for c in r.cells])
         best.append([False] * len(lead) + [c.best for c in r.cells])
+    # the scope column wraps (its text names both loops); an unwrapped one made the table scale to unreadable
     blocks = [_table(lead + [_unit(c) for c in v.columns], rows, best=best, caption=v.note,
-                     align=["left"] * len(lead) + ["right"] * len(v.columns))]
+                     align=["left"] * len(lead) + ["right"] * len(v.columns),
+                     widths=["auto"] * (len(lead) - 1) + ["15%"] + ["auto"] * len(v.columns))]
+
+    def scope_note(r) -> str:
+        head = (r.scope_detail or "").split(";")[0].strip()  # the rest (the digital loop) is in the reason
+        return f" Scope: {head}." if head and head not in r.reason else ""
+
     blocks.append({"kind": "terms", "items": [
-        {"term": r.controller, "text": f"{r.method or 'not verified'}: {r.reason}"
-         + (f" Scope: {r.scope_detail}." if r.scope_detail and r.scope_detail not in r.reason else "")}
+        {"term": r.controller, "text": f"{r.method or 'not verified'}: {r.reason}" + scope_note(r)}
         for r in v.rows]})
     if content.skipped:
         blocks.append({"kind": "note", "text": "Not simulated: " + "; ".join(f"{n} ({why})" for n, why in content.skipped)})
@@ -208,14 +214,14 @@ def _metrics_blocks(content) -> list[dict]:
 
 def _synthesis_blocks(content) -> list[dict]:
     sy = content.synthesis
-    rows = [[s.controller, "yes" if s.dob else "no", "; ".join(f"{k} = {v}" for k, v in s.gains),
+    rows = [[s.controller, "yes" if s.dob else "no", "\n".join(f"{k} = {v}" for k, v in s.gains),
              s.worst_cost, s.warm_start_cost, s.worst_itae, str(len(s.rounds)), s.status,
              "certified" if s.certified else "not certified"] for s in sy.controllers]
     blocks = [{"kind": "paragraph", "text": sy.note},
               _table(["controller", "DOB", "gains", "objective", "warm start",
                       f"worst ITAE (h = {sy.controllers[0].sample_time})", "rounds", "IPOPT", "verdict"], rows,
                      align=["left", "left", "left", "right", "right", "right", "right", "left", "left"],
-                     widths=["auto", "auto", "1fr", "auto", "auto", "auto", "auto", "auto", "auto"])]
+                     widths=["auto", "auto", "auto", "auto", "auto", "1fr", "auto", "auto", "auto"])]
     for s in sy.controllers:
         blocks.append({"kind": "heading", "level": 2, "text": f"{s.controller} ({s.type}{', with DOB' if s.dob else ''})"})
         blocks.append({"kind": "paragraph", "text": f"{'Certified' if s.certified else 'Not certified'}: {s.reason}"})
