@@ -119,6 +119,13 @@ def study(
     full_trajectories: bool = typer.Option(
         False, "--full-trajectories",
         help="Keep every sample of every signal in float64 (default: float32 at plot resolution)."),
+    digital_certificate: bool = typer.Option(
+        False, "--digital-certificate",
+        help="Also search the sound whole-box certificate of the digital loop at the sample time (slower)."),
+    max_sample_time: bool = typer.Option(
+        False, "--max-sample-time",
+        help="Per controller, the largest certified and the smallest refuted sample time of its digital loop "
+             "(in results.json and the reports)."),
 ) -> None:
     """Run the whole flow: summary, certificates and simulation of every controller.
 
@@ -141,7 +148,9 @@ def study(
     study_ = _load(resolve_study(None) if name_or_path is None else name_or_path)
 
     def command() -> tuple[int, str]:
-        result = write_study(run_study(study_, progress=not as_json and sys.stderr.isatty(), lyapunov=lyapunov),
+        result = write_study(run_study(study_, progress=not as_json and sys.stderr.isatty(), lyapunov=lyapunov,
+                                       digital="certify" if digital_certificate else "falsify",
+                                       max_sample_time=max_sample_time),
                              out, full_trajectories=full_trajectories)
         return exit_code(result.certified), study_text(result, as_json=as_json)
 

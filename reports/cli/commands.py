@@ -24,11 +24,12 @@ from ..result.study_result import StudyResult
 from ..result.verification_json import verification_report
 from ..run.derive import derive_sections
 from ..run.simulate import simulate_study
+from ..run.sample_time import sample_time_limits
 from ..run.verify import verify_study
 from ..study.specs import Study
 from ..study.summary import study_summary
 from .exit_codes import EXIT_NOT_CERTIFIED, EXIT_OK
-from .text import legend_lines, summary_lines, verification_lines, worst_case_lines
+from .text import legend_lines, sample_time_lines, summary_lines, verification_lines, worst_case_lines
 
 __all__ = ["derive_output", "run_simulate", "run_verify", "run_check", "run_synth", "study_text", "shipped_text"]
 
@@ -138,7 +139,7 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
         (:func:`reports.run.verify.verify_study`).
     max_sample_time : bool
         Also find, per controller, the largest certified and the smallest
-        refuted sample time (:func:`reports.run.verify.max_sample_time`).
+        refuted sample time (:func:`reports.run.sample_time.sample_time_limits`).
 
     Returns
     -------
@@ -153,15 +154,7 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
         If ``out`` cannot be written.
     """
     results = verify_study(study, lyapunov=lyapunov, digital=digital)
-    limits = {}
-    if max_sample_time:
-        from ..run.verify import _observer, max_sample_time as limit_of
-        from ..study.builder import build_dob
-
-        observer = _observer(build_dob(study))
-        for r in results:
-            limits[r.spec.name] = limit_of(r.controller, study.plant.family, observer if r.spec.dob else None,
-                                           seed=study.verification.seed, sample_time=study.simulation.sample_time)
+    limits = sample_time_limits(study, results) if max_sample_time else {}
     folder_path = output_dir(out)
     with OutputFolder(folder_path, command="verify", study=study.name) as folder:
         path = write_study_certificate(folder, study, results)
@@ -170,9 +163,8 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
         text = json.dumps({**data, "out": str(folder_path), "files": [str(path)]}, indent=2)
     else:
         lines = verification_lines(study, results)
-        if limits:
-            lines += ["", "largest certified / smallest refuted sample time of the digital loop:"]
-            lines += [f"  {name}: {lim.reason}" for name, lim in limits.items()]
+        extra = sample_time_lines(data["controllers"])
+        lines += [""] + extra if extra else []
         text = "\n".join(lines + [f"wrote {folder_path}: {path.name}"])
     code = EXIT_OK if all(r.certified for r in results) else EXIT_NOT_CERTIFIED
     return code, text
@@ -311,6 +303,8 @@ def study_text(result: StudyResult, *, as_json: bool = False) -> str:
         lines += ["  " + line for line in synthesis_lines(thaw(result.synthesis))]
     lines += ["", "robust stability over the whole family:"]
     lines += ["  " + line for line in verification_lines(computed.study, computed.verification)]
+    limits = sample_time_lines([c.row for c in result.controllers])
+    lines += ["", *limits] if limits else []
     sim = result.simulation
     if sim is not None:
         settings = sim.settings

@@ -15,7 +15,7 @@ from ..result.verification_json import verification_notes
 from ..run.verify import ControllerVerification
 from ..study.specs import Study
 
-__all__ = ["summary_lines", "verification_lines", "TABLE_COLUMNS", "worst_case_lines", "METRIC_LEGEND",
+__all__ = ["summary_lines", "verification_lines", "sample_time_lines", "TABLE_COLUMNS", "worst_case_lines", "METRIC_LEGEND",
            "legend_lines"]
 
 
@@ -156,6 +156,30 @@ def verification_lines(study: Study, results: tuple[ControllerVerification, ...]
     list of str
     """
     return _text(results) + [f"note: {n}" for n in verification_notes(study)]
+
+
+def sample_time_lines(rows: list[Mapping[str, Any]]) -> list[str]:
+    """The ``--max-sample-time`` lines: per controller, the largest certified and the smallest refuted ``h``.
+
+    Parameters
+    ----------
+    rows : list of mapping
+        The controller rows of ``verify --json`` (or ``results.json``'s
+        ``verification.controllers``); those without ``digital.max_sample_time``
+        are left out.
+
+    Returns
+    -------
+    list of str
+        Empty when no row carries it.
+    """
+    found = [(r["name"], r["digital"]["max_sample_time"]) for r in rows
+             if (r.get("digital") or {}).get("max_sample_time") is not None]
+    if not found:
+        return []
+    return (["sample time of the digital loop (largest h certified over the whole box; smallest h at which a "
+             "plant of the box has an unstable digital loop):"]
+            + [f"  {name}: {limit['reason']}" for name, limit in found])
 
 
 #: Columns of the printed worst-case table: (metric, header, format).

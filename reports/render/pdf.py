@@ -146,6 +146,19 @@ def _verdict_blocks(content) -> list[dict]:
         for r in v.rows]})
     if content.skipped:
         blocks.append({"kind": "note", "text": "Not simulated: " + "; ".join(f"{n} ({why})" for n, why in content.skipped)})
+    st = v.sample_times
+    if st is not None:
+        blocks += [{"kind": "heading", "level": 2, "text": "Sample time of the digital loop"},
+                   {"kind": "paragraph", "text": f"{st.note} The study runs at h = {st.sample_time} ms."},
+                   _table(["controller", "largest certified h [ms]", "smallest counterexample h [ms]",
+                           f"at the study's h = {st.sample_time} ms", "note"],
+                          [[r.controller, r.certified_h_max, r.counterexample_h_min, r.at_study_h, r.note or "—"]
+                           for r in st.rows],
+                          align=["left", "right", "right", "left", "left"],
+                          widths=["1fr", "0.8fr", "0.9fr", "1fr", "2.3fr"])]
+        if st.footnote:
+            blocks.append({"kind": "note", "text": st.footnote})
+        blocks += [{"kind": "terms", "items": [{"term": r.controller, "text": r.reason} for r in st.rows]}]
     return blocks
 
 

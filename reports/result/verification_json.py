@@ -83,7 +83,7 @@ def digital_json(d: DigitalCertificate | None, max_sample_time: dict | None = No
     ----------
     d : verify.digital.DigitalCertificate or None
     max_sample_time : dict, optional
-        The ``--max-sample-time`` result (:func:`reports.run.verify.max_sample_time`), as JSON.
+        The ``--max-sample-time`` result (:meth:`reports.run.sample_time.SampleTimeLimit.json`).
 
     Returns
     -------

@@ -43,6 +43,7 @@ from ..result.verification_json import verification_report
 from ..study.builder import StudyValues, build_controllers, build_study
 from ..study.specs import Study
 from ..study.summary import study_summary
+from .sample_time import sample_time_limits
 from .simulate import SIMULATED, simulate_study
 from .synth import StudySynthesis, free_controllers, progress_display, synthesize_study
 from .verify import ControllerVerification, verify_study
@@ -87,7 +88,8 @@ def simulated_controllers(study: Study, values: StudyValues, reasons: Mapping[st
             dataclasses.replace(values, controllers=tuple(c for _, c in keep))), skipped
 
 
-def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False) -> StudyResult:
+def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, digital: str = "falsify",
+              max_sample_time: bool = False) -> StudyResult:
     """Run the whole flow of a loaded study: certify, simulate; nothing printed, nothing written.
 
     Parameters
@@ -97,6 +99,15 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False) -
         Show the synthesis's progress and a progress bar on stderr while simulating.
     lyapunov : bool
         Also search common quadratic Lyapunov functions (:func:`reports.run.verify.verify_study`).
+    digital : {"falsify", "certify"}
+        How the digital loop at the study's sample time is decided
+        (:func:`reports.run.verify.verify_study`); ``"certify"`` also decides
+        the synthesized controllers again (the synthesis falsifies only).
+    max_sample_time : bool
+        Also bracket every controller's digital loop in ``h``
+        (:func:`reports.run.sample_time.sample_time_limits`: the largest
+        certified and the smallest refuted sample time), carried in its
+        verification row's ``digital.max_sample_time``.
 
     Returns
     -------
@@ -127,7 +138,8 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False) -
             synthesis = synthesize_study(study, values)
         study, values, failed = _designed(synthesis)
     synthesized = time.perf_counter()
-    verification = _verification(study, values, synthesis, failed, lyapunov)
+    verification = _verification(study, values, synthesis, failed, lyapunov, digital)
+    limits = sample_time_limits(study, verification, values=values) if max_sample_time else {}
     verified = time.perf_counter()
     to_simulate, skipped = simulated_controllers(study, values, failed)
     simulation = None
@@ -135,7 +147,7 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False) -
         sim_study, sim_values = to_simulate
         simulation = simulate_study(sim_study, values=sim_values, progress=progress)
     done = time.perf_counter()
-    report = verification_report(study, verification)
+    report = verification_report(study, verification, {k: v.json() for k, v in limits.items()} or None)
     return StudyResult(
         study=StudyInfo(study.name, study.source, freeze(study_summary(study))),
         family=PlantFamily.of(study.plant.family),
@@ -151,10 +163,11 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False) -
 
 
 def _verification(study: Study, values: StudyValues, synthesis: StudySynthesis | None, failed: Mapping[str, str],
-                  lyapunov: bool) -> tuple[ControllerVerification, ...]:
-    """Every controller's verification; a synthesized one's is the synthesis's final verdict (not decided twice)."""
-    done = {} if synthesis is None or lyapunov else {c.index: c.verification for c in synthesis.controllers
-                                                     if c.success}
+                  lyapunov: bool, digital: str) -> tuple[ControllerVerification, ...]:
+    """Every controller's verification; a synthesized one's is the synthesis's final verdict (not decided twice)
+    unless more is asked (a Lyapunov search, the digital loop's whole-box certificate)."""
+    again = synthesis is None or lyapunov or digital != "falsify"
+    done = {} if again else {c.index: c.verification for c in synthesis.controllers if c.success}
     others = [i for i in range(len(study.controllers)) if i not in done]
     decided = {}
     if others:
@@ -162,7 +175,7 @@ def _verification(study: Study, values: StudyValues, synthesis: StudySynthesis |
             subset = verify_study(dataclasses.replace(study, controllers=tuple(study.controllers[i] for i in others)),
                                   values=dataclasses.replace(values, controllers=tuple(values.controllers[i]
                                                                                        for i in others)),
-                                  lyapunov=lyapunov)
+                                  lyapunov=lyapunov, digital=digital)
         except DobsmcError as e:  # located in the subset: name the controller's place in the study
             match = re.match(r"controller\[(\d+)\]", e.field)
             if match is None:

@@ -30,6 +30,10 @@ by :mod:`reports.output.study_files`, the command glue and text are in
    it is supplementary — the verdict comes from the exact segment decision,
    which is necessary and sufficient — and its rational ``P`` is recorded and
    re-checked by ``dobsmc check``.
+5. The digital loop at the study's sample time is falsified
+   (``--digital-certificate``: also certified over the whole box;
+   :func:`verify_digital`); ``--max-sample-time`` brackets it in ``h``
+   (:mod:`reports.run.sample_time`).
 
 The linear certificate is of the loop without actuator saturation (``u_max``
 and anti-windup are noted in ``assumptions``), with M-SMC's smooth switching
@@ -44,8 +48,6 @@ Exit codes: 0 every controller certified, 1 some not, 2 bad input.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-
-import numpy as np
 
 from design.controller_values import DOB, MSMC, PIDSMC, SMC, Controller
 from design.plant import IntervalPlant
@@ -62,7 +64,7 @@ from ..study.builder import BuiltController, StudyValues, build_controllers, bui
 from ..study.specs import ControllerSpec, Study, VerificationSpec
 
 __all__ = ["ControllerVerification", "reaching_spec", "verdict_scope", "verify_study", "verify_controller",
-           "verify_digital", "DIGITAL_SAMPLES", "DIGITAL_PIECES", "SampleTimeLimit", "max_sample_time"]
+           "verify_digital", "DIGITAL_SAMPLES", "DIGITAL_PIECES"]
 
 #: Random plants of the box whose digital loop is tested (besides every vertex and segment point); recorded
 #: in each certificate's digital block.
@@ -455,107 +457,3 @@ def verify_controller(spec: ControllerSpec, controller: BuiltController, *, plan
     """
     observer = _observer(dob)
     return _certified(_plan(spec, controller, index, plant, observer), plant, observer, verification, lyapunov)
-
-
-@dataclass(frozen=True, slots=True)
-class SampleTimeLimit:
-    """The sample times a controller's digital loop is certified and refuted at (``verify --max-sample-time``).
-
-    Parameters
-    ----------
-    certified_h_max : float or None
-        The largest ``h`` [s] the sound whole-box test certified (bisection
-        between a certified and a not-certified ``h``); None if no ``h`` tried
-        was certified.
-    counterexample_h_min : float or None
-        The smallest ``h`` [s] at which falsification found a plant whose
-        digital loop is unstable (log scan, then bisection); None if none
-        was found up to the scan's end.
-    reason : str
-        How they were found, or why there are none.
-    """
-
-    certified_h_max: float | None
-    counterexample_h_min: float | None
-    reason: str
-
-    def json(self) -> dict:
-        """``{"certified_h_max", "counterexample_h_min", "reason"}``."""
-        return {"certified_h_max": self.certified_h_max, "counterexample_h_min": self.counterexample_h_min,
-                "reason": self.reason}
-
-
-def _short(h: float) -> float:
-    """``h`` to 3 significant digits (its exact value is then a short decimal)."""
-    return float(f"{h:.3g}")
-
-
-def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, seed: int, sample_time: float,
-                    samples: int = 50, scan: tuple[float, float] = (1e-5, 0.1), bisections: int = 5,
-                    pieces: tuple[int, ...] = (1,)) -> SampleTimeLimit:
-    """The largest certified and the smallest refuted sample time of a controller's digital loop.
-
-    The smallest refuted ``h``: falsification (vertices, segment points,
-    ``samples`` box draws) on 25 log-spaced sample times over ``scan``, then
-    bisection between the last stable and the first unstable one. The
-    largest certified ``h``: the sound test (:func:`verify.digital.certify_digital`)
-    at the first certified of a few sample times, then bisection towards the refuted ``h`` (or the scan's end); the test starts at
-    ``sample_time`` and at 1/2, 1/4, 1/10, 1/100 of the refuted ``h``. Both bisections
-    assume the answer is monotone in ``h`` between their end points.
-
-    Parameters
-    ----------
-    controller : reports.study.builder.BuiltController
-    plant : IntervalPlant
-    dob : verify.observer.DisturbanceObserver or None
-    seed : int
-    sample_time : float
-        The study's ``h`` [s], where the certified search starts.
-    samples : int
-        Box draws per falsification.
-    scan : (float, float)
-        The range of ``h`` [s] scanned.
-    bisections : int
-        Steps of each bisection.
-    pieces : tuple of int
-        Lyapunov pieces of the sound test.
-
-    Returns
-    -------
-    SampleTimeLimit
-    """
-    law = digital_law(controller.value, plant, lpf=controller.lpf)
-    if isinstance(law, NotApplicable):
-        return SampleTimeLimit(None, None, law.reason)
-    unstable = lambda h: certify_digital(plant, law, _short(h), dob=dob, samples=samples, seed=seed,
-                                         search=False).verdict is Verdict.COUNTEREXAMPLE
-    certified = lambda h: certify_digital(plant, law, _short(h), dob=dob, samples=samples, seed=seed,
-                                          pieces=pieces).certified
-    grid = np.geomspace(scan[0], scan[1], 25)
-    h_bad = None
-    for i, h in enumerate(grid):
-        if unstable(h):
-            lo, hi = (grid[i - 1] if i else scan[0] / 10), h
-            for _ in range(bisections):
-                mid = np.sqrt(lo * hi)
-                lo, hi = (lo, mid) if unstable(mid) else (mid, hi)
-            h_bad = _short(hi)
-            break
-    top = h_bad if h_bad is not None else scan[1]
-    tries = [h for h in (sample_time, top / 2, top / 4, top / 10, top / 100) if h < top]
-    h_ok, start = None, max(tries)
-    for h in tries:
-        if certified(h):
-            h_ok = h
-            break
-    if h_ok is not None:
-        lo, hi = h_ok, top
-        for _ in range(bisections):
-            mid = np.sqrt(lo * hi)
-            lo, hi = (mid, hi) if certified(mid) else (lo, mid)
-        h_ok = _short(lo)
-    parts = [f"certified (sound whole-box test) up to h = {h_ok:.3g} s" if h_ok is not None else
-             f"not certified at any h tried ({', '.join(f'{h:.3g}' for h in tries)} s)",
-             f"a counterexample from h = {h_bad:.3g} s" if h_bad is not None else
-             f"no counterexample found for h in [{scan[0]:g}, {scan[1]:g}] s"]
-    return SampleTimeLimit(h_ok, h_bad, "; ".join(parts) + f" (bisection in {bisections} steps)")

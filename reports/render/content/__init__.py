@@ -58,7 +58,8 @@ from ...result.study_result import StudyResult
 
 from .sections import PLOT_POINTS, SECTIONS  # noqa: F401  (PLOT_POINTS: the plot resolution, public)
 from .formatting import format_number, format_poly
-from .verdicts import Cell, Column, MetricsRow, MetricsTable, VerdictRow, VerdictTable, _metrics, _verdicts
+from .verdicts import (Cell, Column, MetricsRow, MetricsTable, SampleTimeRow, SampleTimeTable, VerdictRow, VerdictTable,
+                       _metrics, _verdicts)
 from .family import FamilyContent, PAPER_PLANTS, PaperPlant, _family
 from .equations import Equation, EquationGroup, _slug, equations_from_json, equations_of, equations_to_json  # noqa: F401  (_slug: the renderers' ids)
 from .responses import Band, ResponseFigure, ResponseGroup, ResponsePanel, Trajectories, _response_groups, _responses, read_trajectories
@@ -67,7 +68,7 @@ from .notes import CertificateEntry, CertificateSummary, Difference, MetricLegen
 from .synthesis import ScenarioRow, SynthesisContent, SynthesisRound, SynthesizedController, synthesis_content
 
 __all__ = [
-    "SECTIONS", "Cell", "Column", "VerdictRow", "VerdictTable", "MetricsRow", "MetricsTable", "PaperPlant",
+    "SECTIONS", "Cell", "Column", "VerdictRow", "VerdictTable", "SampleTimeRow", "SampleTimeTable", "MetricsRow", "MetricsTable", "PaperPlant",
     "FamilyContent", "Equation", "EquationGroup", "Band", "ResponsePanel", "ResponseFigure", "FrequencyFigure",
     "ValueSetFigure", "ResponseGroup", "CertificateEntry", "CertificateSummary", "Difference", "MetricLegend", "VariantGroup",
     "Trajectories", "ReportContent", "report_content", "read_trajectories", "equations_of", "equations_to_json",

@@ -122,6 +122,118 @@ class VerdictRow:
 
 
 @dataclass(frozen=True, slots=True)
+class SampleTimeRow:
+    """One controller's digital loop bracketed in ``h`` (``--max-sample-time``), as printed.
+
+    Attributes
+    ----------
+    controller : str
+    certified_h_max : str
+        The largest ``h`` [ms] the sound whole-box test certified; ``"none"``
+        if it certified none it tried, ``"—"`` if nothing was searched (no
+        linear digital loop).
+    counterexample_h_min : str
+        The smallest ``h`` [ms] with a counterexample plant; ``"none ≤ 100"``
+        if none was found up to the searched range's end (100 ms), ``"—"`` if
+        nothing was searched.
+    at_study_h : str
+        What is known at the study's own ``h``: ``"certified (whole-box
+        test)"`` or ``"not certified (whole-box test)"`` (the search ran the
+        test there), ``"counterexample"``, ``"certified"`` (the verdict's own
+        certificate) or ``"not probed"``.
+    note : str
+        The smaller ``h`` the test did not certify (not monotone in ``h``), or
+        why there is no certified ``h``; ``""`` when there is nothing to add.
+    reason : str
+        How the search went (:attr:`reports.run.sample_time.SampleTimeLimit.reason`).
+    """
+
+    controller: str
+    certified_h_max: str
+    counterexample_h_min: str
+    at_study_h: str
+    note: str
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class SampleTimeTable:
+    """The sample-time limits of every controller's digital loop (present only with ``--max-sample-time``).
+
+    Attributes
+    ----------
+    sample_time : str
+        The study's ``h`` [ms].
+    rows : tuple of SampleTimeRow
+    note : str
+        What the two sample times mean.
+    footnote : str
+        When a row is certified at the study's ``h`` by the search while the
+        verdict there is falsification alone: what that means; ``""`` otherwise.
+    """
+
+    sample_time: str
+    rows: tuple[SampleTimeRow, ...]
+    note: str
+    footnote: str = ""
+
+
+#: What the sample-time table's two columns mean.
+SAMPLE_TIME_NOTE = ("Largest certified h: the largest sample time at which the sound whole-box test certified the "
+                    "digital loop (the command held over each sample, the controller's discrete laws and filters) "
+                    "stable for every plant of the box, found by bisection. Smallest counterexample h: the smallest "
+                    "sample time at which a plant of the box has an unstable digital loop (a pole with |z| ≥ 1). "
+                    "Between the two neither was shown. The whole-box test is not monotone in h (its numerics get "
+                    "worse as h shrinks): the note names the smaller sample times it did not certify.")
+
+
+def _ms(h: float | None) -> str:
+    return "—" if h is None else f"{h * 1000:.3g}"
+
+
+def _sample_times(result: StudyResult) -> SampleTimeTable | None:
+    """The sample-time table from the verification rows' ``digital.max_sample_time``; None when none has one."""
+    rows = []
+    h_study, falsified_only = None, False
+    for c in result.controllers:
+        digital = c.row.get("digital") or {}
+        limit = digital.get("max_sample_time")
+        if limit is None:
+            continue
+        h_study = digital["sample_time"]
+        short = lambda h: float(f"{h:.3g}")  # noqa: E731  (the search's sample times are 3-digit decimals)
+        probed = {short(p["sample_time"]): p["certified"] for p in limit.get("probes", [])}
+        h_max, h_bad = limit["certified_h_max"], limit["counterexample_h_min"]
+        if digital["verdict"] == "counterexample":
+            at_h = "counterexample"
+        elif short(h_study) in probed:
+            at_h = "certified (whole-box test)" if probed[short(h_study)] else "not certified (whole-box test)"
+        else:
+            at_h = "certified" if digital["verdict"] == "certified" else "not probed"
+        failed = limit.get("not_certified_below", [])
+        if failed:
+            note = (f"not certified at {', '.join(_ms(h) for h in failed)} ms, below the largest certified h "
+                    "(the test is not monotone in h)")
+        elif h_max is None:
+            note = (f"not certified at any h tried ({', '.join(_ms(h) for h in sorted(probed))} ms)" if probed
+                    else limit["reason"])
+        else:
+            note = ""
+        falsified_only |= at_h.startswith("certified (") and digital["verdict"] != "certified"
+        scan = limit.get("range")
+        certified_text = "none" if h_max is None and probed else _ms(h_max)
+        refuted_text = f"none ≤ {scan[1] * 1000:.3g}" if h_bad is None and scan else _ms(h_bad)
+        rows.append(SampleTimeRow(c.name, certified_text, refuted_text, at_h, note, limit["reason"]))
+    if not rows:
+        return None
+    footnote = (f"“certified (whole-box test)” at the study's h = {_ms(h_study)} ms: the search ran the whole-box "
+                "test there; the verdict table's digital loop is decided by falsification alone unless the study "
+                "runs with --digital-certificate (then certificate.json records the certificate)."
+                if falsified_only else "")
+    return SampleTimeTable(_ms(h_study), tuple(rows), SAMPLE_TIME_NOTE, footnote)
+
+
+@dataclass(frozen=True, slots=True)
 class VerdictTable:
     """The verdict table (first in the report).
 
@@ -131,11 +243,15 @@ class VerdictTable:
     rows : tuple of VerdictRow
     note : str
         What the metric cells are (worst case over what).
+    sample_times : SampleTimeTable or None
+        The digital loops' sample-time limits (``--max-sample-time``); None
+        when they were not searched.
     """
 
     columns: tuple[Column, ...]
     rows: tuple[VerdictRow, ...]
     note: str
+    sample_times: SampleTimeTable | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -236,7 +352,8 @@ def _verdicts(result: StudyResult) -> VerdictTable:
         simulated = c.name in worst
         cells = tuple(next(marked)) if simulated else tuple(Cell("—", None) for _ in VERDICT_COLUMNS)
         lpf = c.row.get("lpf_tau")
-        scope, detail = _scope(c.scope) if c.certified else "—", c.scope or ""
+        continuous = (c.row.get("continuous") or {}).get("certified", c.certified)
+        scope, detail = _scope(c.scope) if continuous else "—", c.scope or ""
         digital = c.row.get("digital")
         if digital:  # every verdict names its loop: the continuous-time one, and the digital one at h
             tag = f"{digital['scope']}: {digital['verdict'].replace('_', ' ')}"
@@ -254,7 +371,7 @@ def _verdicts(result: StudyResult) -> VerdictTable:
     dists = sorted({w.disturbance for w in sim.worst_case}) if sim is not None else []
     note = (f"worst case over {members} vertex plants × {len(dists)} disturbances "
             f"({', '.join(dists)}); best value per column in bold" if sim is not None else "nothing was simulated")
-    return VerdictTable(VERDICT_COLUMNS, tuple(rows), note)
+    return VerdictTable(VERDICT_COLUMNS, tuple(rows), note, _sample_times(result))
 
 
 def _metrics(result: StudyResult) -> MetricsTable:

@@ -1,0 +1,225 @@
+"""The sample times a controller's digital loop is certified and refuted at (``--max-sample-time``).
+
+:func:`max_sample_time` brackets one controller's digital loop in ``h``:
+
+- the **smallest refuted** ``h`` — falsification (:func:`verify.digital.certify_digital`
+  without the search: vertex plants, segment points, seeded box draws; a
+  pole ``|z| >= 1`` is a counterexample) on a log scan, then bisection
+  between the last stable and the first unstable scan point. A
+  counterexample is a fact about one plant, whatever the bisection assumed;
+- the **largest certified** ``h`` — the sound whole-box test at the first
+  certified of a few sample times, then bisection towards the refuted ``h``.
+
+The bisections assume the answer is monotone in ``h``. For the whole-box
+test it is not: its numerics get worse as ``h`` shrinks (the LMIs' margins
+scale with ``h``, down to the solver's tolerance), so a loop certified at
+``h`` may fail the test at ``h/10``. The search therefore records every
+``h`` the sound test ran at (:attr:`SampleTimeLimit.probes`), probes a few
+``h`` below the largest certified one, and says which were not certified
+(:attr:`SampleTimeLimit.not_certified_below`): the reported ``h_max`` is
+"the largest ``h`` the search certified", not "every ``h <= h_max`` is
+certified".
+
+:func:`sample_time_limits` runs it for every controller of a study, as
+``dobsmc verify --max-sample-time`` and ``dobsmc study --max-sample-time`` do.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from design.plant import IntervalPlant
+from verify.digital import certify_digital
+from verify.digital_falsify import sample_time_text
+from verify.digital_loop import digital_law
+from verify.verdict import NotApplicable, Verdict
+
+from ..study.builder import BuiltController, StudyValues, build_dob
+from ..study.specs import Study
+from .verify import ControllerVerification, _observer
+
+__all__ = ["SampleTimeLimit", "max_sample_time", "sample_time_limits", "BELOW_PROBES"]
+
+#: Fractions of the largest certified ``h`` at which the sound test is run again (certification is not
+#: monotone in ``h``): ``h_max/3``, ``h_max/10``, ``h_max/100`` (those inside the scanned range).
+BELOW_PROBES = (1 / 3, 1 / 10, 1 / 100)
+
+
+@dataclass(frozen=True, slots=True)
+class SampleTimeLimit:
+    """The sample times a controller's digital loop is certified and refuted at.
+
+    Parameters
+    ----------
+    certified_h_max : float or None
+        The largest ``h`` [s] at which the sound whole-box test certified
+        the digital loop in this search; None if no ``h`` tried was
+        certified. Not a claim about every smaller ``h``: see
+        ``not_certified_below``.
+    counterexample_h_min : float or None
+        The smallest ``h`` [s] at which falsification found a plant of the
+        box whose digital loop is unstable; None if none was found up to
+        the scan's end.
+    reason : str
+        How they were found, or why there are none.
+    probes : tuple of (float, bool)
+        Every ``h`` [s] the sound test ran at and whether it certified, in
+        increasing ``h``.
+    scan : (float, float) or None
+        The range of ``h`` [s] searched; None when nothing was searched.
+    """
+
+    certified_h_max: float | None
+    counterexample_h_min: float | None
+    reason: str
+    probes: tuple[tuple[float, bool], ...] = ()
+    scan: tuple[float, float] | None = None
+
+    @property
+    def not_certified_below(self) -> tuple[float, ...]:
+        """The probed ``h`` [s] below :attr:`certified_h_max` that the sound test did not certify."""
+        if self.certified_h_max is None:
+            return ()
+        return tuple(h for h, ok in self.probes if h < self.certified_h_max and not ok)
+
+    def json(self) -> dict:
+        """``{"certified_h_max", "counterexample_h_min", "reason", "range", "probes", "not_certified_below"}``.
+
+        Sample times in seconds; ``probes`` as ``[{"sample_time", "certified"}]``.
+        """
+        out = {"certified_h_max": self.certified_h_max, "counterexample_h_min": self.counterexample_h_min,
+               "reason": self.reason}
+        if self.scan is not None:
+            out["range"] = list(self.scan)
+        out["probes"] = [{"sample_time": h, "certified": ok} for h, ok in self.probes]
+        out["not_certified_below"] = list(self.not_certified_below)
+        return out
+
+
+def _short(h: float) -> float:
+    """``h`` to 3 significant digits (its exact value is then a short decimal)."""
+    return float(f"{h:.3g}")
+
+
+def _ms(hs) -> str:
+    """``"0.1, 0.0527 ms"``."""
+    return ", ".join(f"{h * 1000:.3g}" for h in hs) + " ms"
+
+
+def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, seed: int, sample_time: float,
+                    samples: int = 50, scan: tuple[float, float] = (1e-5, 0.1), bisections: int = 5,
+                    pieces: tuple[int, ...] = (1,), below: tuple[float, ...] = BELOW_PROBES) -> SampleTimeLimit:
+    """The largest certified and the smallest refuted sample time of a controller's digital loop.
+
+    The smallest refuted ``h``: falsification (vertices, segment points,
+    ``samples`` box draws) on 25 log-spaced sample times over ``scan``, then
+    bisection between the last stable and the first unstable one. The
+    largest certified ``h``: the sound test (:func:`verify.digital.certify_digital`)
+    at the first certified of ``sample_time`` and 1/2, 1/4, 1/10, 1/100 of the
+    refuted ``h`` (or of the scan's end), then bisection towards the refuted
+    ``h``; then the sound test again at the fractions ``below`` of the
+    result, because certification is not monotone in ``h`` (see the module
+    docstring). Every sound-test run is recorded.
+
+    Parameters
+    ----------
+    controller : reports.study.builder.BuiltController
+    plant : IntervalPlant
+    dob : verify.observer.DisturbanceObserver or None
+    seed : int
+    sample_time : float
+        The study's ``h`` [s], where the certified search starts.
+    samples : int
+        Box draws per falsification.
+    scan : (float, float)
+        The range of ``h`` [s] searched, ``0 < scan[0] < scan[1]``.
+    bisections : int
+        Steps of each bisection.
+    pieces : tuple of int
+        Lyapunov pieces of the sound test.
+    below : tuple of float
+        Fractions in (0, 1) of the largest certified ``h`` probed again
+        (those not below ``scan[0]``).
+
+    Returns
+    -------
+    SampleTimeLimit
+    """
+    law = digital_law(controller.value, plant, lpf=controller.lpf)
+    if isinstance(law, NotApplicable):
+        return SampleTimeLimit(None, None, law.reason)
+    unstable = lambda h: certify_digital(plant, law, _short(h), dob=dob, samples=samples, seed=seed,  # noqa: E731
+                                         search=False).verdict is Verdict.COUNTEREXAMPLE
+    probes: dict[float, bool] = {}
+
+    def certified(h: float) -> bool:
+        h = _short(h)
+        if h not in probes:
+            probes[h] = certify_digital(plant, law, h, dob=dob, samples=samples, seed=seed, pieces=pieces).certified
+        return probes[h]
+
+    grid = np.geomspace(scan[0], scan[1], 25)
+    h_bad = None
+    for i, h in enumerate(grid):
+        if unstable(h):
+            lo, hi = (grid[i - 1] if i else scan[0] / 10), h
+            for _ in range(bisections):
+                mid = np.sqrt(lo * hi)
+                lo, hi = (lo, mid) if unstable(mid) else (mid, hi)
+            h_bad = _short(hi)
+            break
+    top = h_bad if h_bad is not None else scan[1]
+    tries = [h for h in (sample_time, top / 2, top / 4, top / 10, top / 100) if h < top]
+    h_ok = next((h for h in tries if certified(h)), None)
+    if h_ok is not None:
+        lo, hi = h_ok, top
+        for _ in range(bisections):
+            mid = np.sqrt(lo * hi)
+            lo, hi = (mid, hi) if certified(mid) else (lo, mid)
+        h_ok = _short(lo)
+        for f in below:
+            if h_ok * f >= scan[0]:
+                certified(h_ok * f)
+    limit = SampleTimeLimit(h_ok, h_bad, "", tuple(sorted(probes.items())), (float(scan[0]), float(scan[1])))
+    if h_ok is None:
+        head = f"not certified over the whole box at any h tried ({_ms(sorted(probes))})"
+    else:
+        head = (f"certified over the whole box (sound test) up to {sample_time_text(h_ok)}, the largest h the "
+                f"bisection ({bisections} steps) certified")
+        failed, smaller = limit.not_certified_below, [h for h, _ in limit.probes if h < h_ok]
+        if failed:
+            head += (f"; not certified at {_ms(failed)} below it: the whole-box test is not monotone in h (its "
+                     "numerics get worse as h shrinks), so not every h below h_max is certified")
+        else:
+            head += f"; certified too at every h probed below it ({_ms(smaller)})" if smaller else \
+                "; no smaller h probed"
+    tail = (f"unstable at a plant of the box from {sample_time_text(h_bad)} (the smallest h with a "
+            "counterexample: log scan, then bisection)" if h_bad is not None else
+            f"no counterexample found for h in [{scan[0] * 1000:.3g}, {scan[1] * 1000:.3g}] ms")
+    return SampleTimeLimit(h_ok, h_bad, f"{head}; {tail}", limit.probes, limit.scan)
+
+
+def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...], *,
+                       values: StudyValues | None = None) -> dict[str, SampleTimeLimit]:
+    """:func:`max_sample_time` of every verified controller of a study, by name.
+
+    Parameters
+    ----------
+    study : Study
+    results : tuple of reports.run.verify.ControllerVerification
+        From :func:`reports.run.verify.verify_study` (their design values are searched).
+    values : reports.study.builder.StudyValues, optional
+        The study's design values (its DOB is built here otherwise).
+
+    Returns
+    -------
+    dict of str to SampleTimeLimit
+        Controllers whose digital loop was not decided (``digital`` None)
+        are left out.
+    """
+    observer = _observer(build_dob(study) if values is None else values.dob)
+    return {r.spec.name: max_sample_time(r.controller, study.plant.family, observer if r.spec.dob else None,
+                                         seed=study.verification.seed, sample_time=study.simulation.sample_time)
+            for r in results if r.digital is not None}
