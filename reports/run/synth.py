@@ -55,6 +55,9 @@ __all__ = ["ScenarioITAE", "ControllerSynthesis", "StudySynthesis", "synthesis_p
            "synthesize_study", "free_controllers", "progress_display"]
 
 Progress = Callable[[str], None]
+#: The relative margin of the synthesis's reaching constraint ``K >= (1 + margin)·K_needed``
+#: (covers the 6-digit rounding of the synthesized gains and IPOPT's constraint tolerance).
+REACHING_MARGIN = 1e-5
 
 
 @dataclass(frozen=True, slots=True)
@@ -276,8 +279,13 @@ def _reaching_constraints(values: StudyValues, built: BuiltController) -> tuple:
     ``K >= K_needed`` at every vertex of the box, with ``K_needed`` the
     verifier's own formula (:func:`verify.reaching.box_vertex_needs`, exact
     for the certificate, on CasADi symbols here): what ``dobsmc verify``
-    then certifies. Empty when the reaching condition does not apply to the
-    controller (:func:`reports.run.verify.reaching_spec` says why).
+    then certifies. The optimizer meets ``K >= (1 + REACHING_MARGIN)·K_needed``:
+    the synthesized gains are rounded to 6 significant digits (a relative
+    change of at most 5e-6 each) and IPOPT meets constraints only to its
+    tolerance, so a design with the constraint active would otherwise land
+    a hair below the exact ``K_needed`` the verifier computes and be refused.
+    Empty when the reaching condition does not apply to the controller
+    (:func:`reports.run.verify.reaching_spec` says why).
     """
     from design.synthesis import GainConstraint
     from verify.reaching import box_vertex_needs
@@ -296,9 +304,10 @@ def _reaching_constraints(values: StudyValues, built: BuiltController) -> tuple:
     def reaching(gains, params, abs_):
         needs = box_vertex_needs(plant, params["c"], params["ki"], region.output_bounds, 0, d_max, region.eta,
                                  centre.num.coeffs, centre.den.coeffs, abs_=abs_, number=float)
-        return [need - params["k"] for need, *_ in needs]
+        return [need * (1 + REACHING_MARGIN) - params["k"] for need, *_ in needs]
 
-    return (GainConstraint("reaching condition K >= K_needed at every box vertex (verify.reaching)", reaching),)
+    return (GainConstraint(f"reaching condition K >= (1 + {REACHING_MARGIN:g})·K_needed at every box vertex "
+                           "(verify.reaching)", reaching),)
 
 
 def synthesis_problem(study: Study, values: StudyValues, index: int):
