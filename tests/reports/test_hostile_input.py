@@ -229,11 +229,30 @@ MUTATIONS = (("1e400", _Raw("1e400")), ("-0.0", _Raw("-0.0")), ("nan", _Raw("nan
              ("a string", "x"), ("an empty list", []))
 
 
+def _signature(doc: dict, tokens: tuple) -> tuple:
+    """A leaf's place up to repetition: a controller's keys by its type, a disturbance's by its type.
+
+    The shipped studies repeat a controller type as variants (with/without DOB, with LPF) and across
+    studies: its keys are validated by the same schema entry, so the sweep mutates each (type, key)
+    once; the plant and DOB tables, which differ per study (coefficients, DC motor), once per study.
+    """
+    if len(tokens) >= 2 and tokens[0] in ("controller", "disturbance") and isinstance(tokens[1], int):
+        kind = doc[tokens[0]][tokens[1]].get("type")
+        return (tokens[0], kind) + tokens[2:]
+    return tokens
+
+
 def _sweep_cases() -> list[dict]:
     cases = []
+    seen = set()
     for example in EXAMPLES:
         doc = tomllib.loads(example.read_text(encoding="utf-8"))
         for kind, tokens, _ in _leaves(doc):
+            per_study = tokens[0] in ("plant", "dob")
+            sig = (kind, _signature(doc, tokens)) + ((example.name,) if per_study else ())
+            if sig in seen:
+                continue
+            seen.add(sig)
             variants = [("removed", None, True)] if kind == "key" else [(n, v, False) for n, v in MUTATIONS]
             for label, new, remove in variants:
                 text = _dump(_mutated(doc, tokens, new, remove))
