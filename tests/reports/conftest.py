@@ -1,9 +1,38 @@
-"""Every command that writes uses ``./dobsmc-out`` without ``--out``: tests run in their own folder."""
+"""Every command that writes uses ``./dobsmc-out`` without ``--out``: tests run in their own folder.
+
+The shipped synthesis examples (``examples/synth-*.toml``) are synthesized
+once per session (:func:`synthesized_example`): each synthesis costs seconds
+to tens of seconds, and more than one test module needs their result.
+"""
+
+from pathlib import Path
 
 import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
 @pytest.fixture(autouse=True)
 def _run_in_tmp_path(tmp_path, monkeypatch):
     """Run each test of ``tests/reports`` with its ``tmp_path`` as the current directory."""
     monkeypatch.chdir(tmp_path)
+
+
+@pytest.fixture(scope="session")
+def synthesized_example():
+    """``synthesized_example(stem) -> StudyResult``: :func:`reports.run_study` of ``examples/STEM.toml``, once.
+
+    The study runs exactly as ``dobsmc study STEM`` runs it (synthesis,
+    verification, simulation; nothing written); later calls with the same
+    stem return the same result.
+    """
+    from reports import load_study, run_study
+
+    done = {}
+
+    def result(stem: str):
+        if stem not in done:
+            done[stem] = run_study(load_study(EXAMPLES / f"{stem}.toml"))
+        return done[stem]
+
+    return result

@@ -6,10 +6,12 @@ keys), round-trips through :meth:`StudyResult.from_json`, and holds real
 booleans and exact rationals.
 
 Speed: the third-order study (the README's) runs fully, once, and is written;
-the SMC motor study is small and runs fully; the other examples run with their
-first disturbance only (every controller, the whole verification, one
-disturbance), which exercises every key of the format at a fraction of the
-time.
+the SMC motor study is small and runs fully; the synthesis examples
+(``synth-*``, one disturbance each) run fully, once per session, shared with
+the other modules that need them (``synthesized_example`` in conftest); the
+other examples run with their first disturbance only (every controller, the
+whole verification, one disturbance), which exercises every key of the
+format at a fraction of the time.
 """
 
 from __future__ import annotations
@@ -44,11 +46,14 @@ def written(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def results(written):
+def results(written, synthesized_example):
     """Every shipped example's StudyResult (see the module docstring for which run fully)."""
     out = {THIRD_ORDER.stem: written[0]}
     for path in EXAMPLES:
         if path.stem in out:
+            continue
+        if path.stem.startswith("synth-"):
+            out[path.stem] = synthesized_example(path.stem)
             continue
         study = load_study(path)
         if path.stem not in FULL:
