@@ -111,7 +111,8 @@ def _unit(col) -> str:
     return f"{col.title} [{col.unit}]" if col.unit else col.title
 
 
-def _table(header, rows, *, best=None, caption: str = "", align=None, widths=None, size: str = "normal") -> dict:
+def _table(header, rows, *, best=None, caption: str = "", align=None, widths=None, size: str = "normal",
+           valign: str = "horizon") -> dict:
     block = {"kind": "table", "caption": caption, "header": list(header), "rows": [list(r) for r in rows],
              "size": size}
     if best is not None:
@@ -120,6 +121,8 @@ def _table(header, rows, *, best=None, caption: str = "", align=None, widths=Non
         block["align"] = list(align)
     if widths is not None:
         block["widths"] = list(widths)
+    if valign != "horizon":
+        block["valign"] = valign
     return block
 
 
@@ -135,7 +138,7 @@ def _verdict_blocks(content) -> list[dict]:
     # the scope column wraps (its text names both loops); an unwrapped one made the table scale to unreadable
     blocks = [_table(lead + [_unit(c) for c in v.columns], rows, best=best, caption=v.note,
                      align=["left"] * len(lead) + ["right"] * len(v.columns),
-                     widths=["auto"] * (len(lead) - 1) + ["15%"] + ["auto"] * len(v.columns))]
+                     widths=["auto"] * (len(lead) - 1) + ["15%"] + ["auto"] * len(v.columns), valign="top")]
 
     def scope_note(r) -> str:
         head = (r.scope_detail or "").split(";")[0].strip()  # the rest (the digital loop) is in the reason

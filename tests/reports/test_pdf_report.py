@@ -92,11 +92,25 @@ def test_verdict_table_values_equal_results_json(study_dir):
     lines = page.splitlines()
     expected = _expected_worst(results)
     assert expected
-    for c in results["verification"]["controllers"]:
+    # a row's wrapped cells (the scope names both loops) are extracted as several lines, the metric
+    # cells last: a row is the text from its controller's name to the next row's (or the table's end)
+    text = "\n".join(lines)
+    table = text.split("peak |u|", 1)[1].replace("-\n", "-")  # a name hyphenated across lines
+    names = [c["name"] for c in results["verification"]["controllers"]]
+    starts = []
+    pos = 0
+    for name in names:
+        pos = table.index(name.split()[0], pos)
+        starts.append(pos)
+        pos += 1
+    end = table.index(names[0] + " —")  # the reasons below the table start with the first name again
+    bounds = starts + [end]
+    for i, c in enumerate(results["verification"]["controllers"]):
+        row = " ".join(table[bounds[i]:bounds[i + 1]].split())
         verdict = "certified" if c["certified"] else "not certified"
-        line = next(ln for ln in lines if ln.startswith(c["name"] + " ") and verdict in ln)
-        cells = line.split(verdict, 1)[1].split()[-len(VERDICT_KEYS):]
-        assert cells == expected[c["name"]], c["name"]
+        assert verdict in row, (c["name"], row)
+        cells = row.split()[-len(VERDICT_KEYS):]
+        assert cells == expected[c["name"]], (c["name"], row)
 
 
 def test_pdftoppm_renders_every_page(study_dir, tmp_path):

@@ -48,12 +48,14 @@
   let best = b.at("best", default: ())
   let align-of = b.at("align", default: ())
   let columns = b.at("widths", default: none)
+  // rows whose text wraps read better with every cell on the row's first line
+  let valign = if b.at("valign", default: "horizon") == "top" { top } else { horizon }
   let body = {
     set text(size: size)
     set par(justify: false)
     table(
       columns: if columns == none { ncols } else { columns.map(w => if w == "auto" { auto } else { eval(w) }) },
-      align: (x, y) => if align-of.len() > x and align-of.at(x) == "right" { right + horizon } else { left + horizon },
+      align: (x, y) => (if align-of.len() > x and align-of.at(x) == "right" { right } else { left }) + valign,
       fill: (x, y) => if y == 0 { luma(235) } else if calc.even(y) { luma(249) } else { none },
       table.header(..b.header.map(h => table.cell(h))),
       ..b.rows.enumerate().map(((i, row)) => row.enumerate().map(((j, cell)) => {
