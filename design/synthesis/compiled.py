@@ -2,8 +2,9 @@
 
 CasADi evaluates a traced function in its virtual machine; the same
 function generated as C (``casadi.CodeGenerator``) and compiled with the
-system C compiler evaluates the synthesis horizon five to ten times faster
-(``benchmarks/synthesis.py``). :func:`compile_functions` generates one C
+system C compiler evaluates the synthesis horizon about four to nine times
+faster (``benchmarks/synthesis.py``, whole syntheses compiled against
+``compile=False``). :func:`compile_functions` generates one C
 file for a set of functions, names the shared library after the SHA-256 of
 the generated source (so a changed loop can never load a stale library),
 compiles it once into the cache folder (``$DOBSMC_CACHE``, else

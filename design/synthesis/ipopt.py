@@ -84,6 +84,7 @@ def ipopt_options(max_iter: int, tol: float) -> dict[str, Any]:
         "ipopt.tol": float(tol),
         "ipopt.acceptable_tol": float(tol) * 100,
         "ipopt.acceptable_iter": 5,
+        "ipopt.constr_viol_tol": min(1e-8, float(tol)),  # limits and gain constraints met, not within 1e-4
         "ipopt.mu_strategy": "adaptive",
         "ipopt.print_level": 0,
         "ipopt.sb": "yes",

@@ -28,6 +28,7 @@ sample time with the true law (``sign`` included): :attr:`Synthesis.simulated`.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import os
 import math
 import time
@@ -37,6 +38,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from ..controller_values import Strategy
+from ..discretize import tf_key
 from ..errors import DesignError
 from ..linear_controllers import PID
 from ..metrics import compute_metrics
@@ -202,6 +204,11 @@ class _Scenarios:
             (label, tf, "vertex") for label, tf in problem.vertex_plants()]
         self._structures: dict = {}
 
+    def has(self, plant: TransferFunction) -> bool:
+        """Whether ``plant`` (the same coefficients) is a scenario already."""
+        key = tf_key(plant)
+        return any(tf_key(tf) == key for _, tf, _ in self.plants)
+
     def add(self, plant: TransferFunction) -> None:
         k = sum(1 for p in self.plants if p[2] == "counterexample") + 1
         self.plants.append((f"counterexample {k}", plant, "counterexample"))
@@ -326,10 +333,12 @@ def _layer(problem: SynthesisProblem, entries, plants, h: float):
     """The sampled gain ``c_{r−1}·|b|max·K·h/width`` of a boundary-layer law inside its layer, as an SX function.
 
     Inside the layer the switching term is the gain ``K/width`` on S, and
-    ``Ṡ ≈ −c_{r−1} b K/width·S``; sampled at ``h`` this is stable without
-    oscillation only when ``c_{r−1}|b| K h/width <= 1`` (the loop chatters
-    above 2). ``|b|max`` is the largest high-frequency gain of the scenario
-    plants. None for a PID or the plain SMC (no layer).
+    ``Ṡ ≈ −c_{r−1} b K/width·S``; sampled at ``h``, ``S`` decays without
+    changing sign when this gain is at most 1, decays oscillating below 2,
+    and the loop chatters from 2 on; it is constrained to
+    ``SynthesisOptions.layer_gain`` (default 1). ``|b|max`` is the largest
+    high-frequency gain of the scenario plants. None for a PID or the plain
+    SMC (no layer).
     """
     import casadi as ca
 
@@ -395,10 +404,11 @@ class _NLP:
             lbg += [1e-9] * n_r
             ubg += [np.inf] * n_r
         self.layer = _layer(scen.problem, entries, scen.plants, scen.problem.opt_sample_time)
+        self.layer_gain = options.layer_gain
         if self.layer is not None:
             g.append(self.layer(theta))
             lbg.append(-np.inf)
-            ubg.append(1.0)
+            ubg.append(options.layer_gain)
         self.extra = _gain_constraints(scen.problem, entries)
         if self.extra is not None:
             g.append(self.extra(theta))
@@ -424,7 +434,9 @@ class _NLP:
         return solve(self.solver, x0, self.lbx, self.ubx, self.lbg, self.ubg, p)
 
 
-def _feasible(nlp: _NLP, theta: np.ndarray, tol: float = 1e-6) -> bool:
+def _feasible(nlp: _NLP, theta: np.ndarray, tol: float = 1e-6, *, strict: bool = False) -> bool:
+    """Whether ``theta`` meets the constraints: limits and the layer within ``tol``; the gain
+    constraints within ``tol``, or exactly (``<= 0``) when ``strict`` (a certifier decides them exactly)."""
     costs, limits = nlp.costs(theta)
     if not np.all(np.isfinite(costs)):
         return False
@@ -432,9 +444,9 @@ def _feasible(nlp: _NLP, theta: np.ndarray, tol: float = 1e-6) -> bool:
         return False
     if nlp.routh is not None and np.min(np.asarray(nlp.routh(theta), dtype=float)) <= 0:
         return False
-    if nlp.layer is not None and float(nlp.layer(theta)) > 1 + tol:
+    if nlp.layer is not None and float(nlp.layer(theta)) > nlp.layer_gain * (1 + tol):
         return False
-    if nlp.extra is not None and np.max(np.asarray(nlp.extra(theta), dtype=float)) > tol:
+    if nlp.extra is not None and np.max(np.asarray(nlp.extra(theta), dtype=float)) > (0.0 if strict else tol):
         return False
     return True
 
@@ -451,6 +463,45 @@ def _screened(nlp: "_NLP", center: np.ndarray, entries, options: SynthesisOption
         ranked.append((not _feasible(nlp, x), worst, i))
     ranked.sort()
     return [points[i] for _, _, i in ranked[:options.starts - 1]]
+
+
+def _rounded(nlp: "_NLP", problem: SynthesisProblem, entries, x: np.ndarray, *, feasible: bool) -> dict:
+    """The optimum as exact decimals that keep every constraint the optimum met.
+
+    Six significant digits, rounded to nearest; when that leaves a constraint
+    violated (an active gain constraint such as the reaching condition, or the
+    boundary layer's), the other roundings up or down of each entry at 6
+    digits, the feasible one of least worst cost; then 9, 12 and 17 digits.
+    """
+    def ok(gains) -> bool:
+        return _feasible(nlp, _theta_of(entries, gains), strict=True)
+
+    nearest = exact_gains(problem.controller, entries, x)
+    if not feasible or ok(nearest):
+        return nearest
+    if len(entries) <= 6:
+        best = None
+        for signs in itertools.product((-1, 1), repeat=len(entries)):
+            nudged = np.array([np.nextafter(v, np.inf if sg > 0 else -np.inf) if v != 0 else v for v, sg in
+                               zip(x, signs)])
+            step = np.array([_ulp6(v) * sg for v, sg in zip(x, signs)])
+            gains = exact_gains(problem.controller, entries, nudged + step / 2)
+            if ok(gains):
+                worst = float(np.max(nlp.costs(_theta_of(entries, gains))[0]))
+                if best is None or worst < best[0]:
+                    best = (worst, gains)
+        if best is not None:
+            return best[1]
+    for digits in (9, 12, 17):
+        gains = exact_gains(problem.controller, entries, x, digits=digits)
+        if ok(gains):
+            return gains
+    return gains
+
+
+def _ulp6(v: float) -> float:
+    """The unit in the 6th significant digit of ``v``."""
+    return 0.0 if v == 0 else 10.0 ** (math.floor(math.log10(abs(v))) - 5)
 
 
 def _entry_dict(entries, x) -> dict[str, float]:
@@ -580,7 +631,7 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
         infeasible, worst, _, theta, sol = candidates[0]
         timings["solve"] += time.perf_counter() - t
         best_x = np.clip(theta, lo, hi)
-        best_gains = exact_gains(problem.controller, entries, best_x)
+        best_gains = _rounded(nlp, problem, entries, best_x, feasible=not infeasible)
         exact_x = _theta_of(entries, best_gains)
         worst = float(np.max(nlp.costs(exact_x)[0]))
         final_status, final_info = sol.info.status, sol.info
@@ -602,6 +653,14 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
         say(f"round {index}: worst cost {worst:.6g} over {len(scen.runs)} runs; "
             + ("no certifier" if verdict is None else ("certified" if verdict.certified else verdict.reason)))
         if verdict is None or verdict.certified or counterexample is None or not success:
+            break
+        if index == options.max_rounds:
+            verdict = CertifierVerdict(False, f"{verdict.reason} (round limit {options.max_rounds} reached with "
+                                              "a counterexample left)")
+            break
+        if scen.has(counterexample):
+            verdict = CertifierVerdict(False, f"{verdict.reason} (the counterexample persists: it is already a "
+                                              "scenario, and the design optimal over the scenarios fails there)")
             break
         scen.add(counterexample)
     t = time.perf_counter()

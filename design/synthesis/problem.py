@@ -132,6 +132,11 @@ class SynthesisOptions:
     compile : bool
         Compile the traced horizon to C (:mod:`design.synthesis.compiled`);
         the same numbers either way, faster compiled.
+    layer_gain : float
+        The largest sampled gain ``c_{r−1}|b|max·K·h/width`` a boundary-layer
+        law may have inside its layer, in ``(0, 2)``: at most 1 the sampled
+        ``S`` decays without changing sign, below 2 it decays oscillating, at 2
+        and above the digital loop chatters.
     simulate : bool
         Re-simulate the result with the batch simulator at the problem's
         sample time (:attr:`~design.synthesis.Synthesis.simulated`); a caller
@@ -148,11 +153,16 @@ class SynthesisOptions:
     sharpness: float = 0.01
     screen: int = 24
     compile: bool = True
+    layer_gain: float = 1.0
     simulate: bool = True
 
     def __post_init__(self):
         _count(self.starts, "starts")
         _count(self.screen, "screen", lower=0)
+        lg = self.layer_gain
+        if isinstance(lg, bool) or not isinstance(lg, (int, float)) or not 0 < lg < 2:
+            raise DesignError("layer_gain", f"must be a number in (0, 2), got {lg!r}")
+        object.__setattr__(self, "layer_gain", float(lg))
         for name in ("compile", "simulate"):
             if not isinstance(getattr(self, name), bool):
                 raise DesignError(name, f"must be true or false, got {getattr(self, name)!r}")
