@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+from ..result.json_values import solver_label
+
 __all__ = ["synthesis_lines", "scenario_table_lines"]
 
 
@@ -68,9 +70,8 @@ def _controller_lines(c: Mapping[str, Any]) -> list[str]:
     s = c["solver"]
     if s is not None:
         t = c["timings"]
-        split = ", ".join(f"{k} {_num(v, '{:.2f}')} s" for k, v in t.items())
-        lines.append(f"  solver: {s['name']} {s['version']} via {s['interface']} {s['interface_version']}: "
-                     f"{s['status']}, {_num(s['iterations'], '{}')} iterations; {split}")
+        split = ", ".join(f"{k} {_num(v, '{:.2f}')} s" for k, v in t.items() if v)  # stages that ran here
+        lines.append(f"  solver: {solver_label(s)}; {split}")
     if c["surrogate"]:
         lines.append(f"  surrogate: {c['surrogate']}")
     lines.append(f"  rounds ({len(c['rounds'])}):")

@@ -10,7 +10,7 @@ from fractions import Fraction
 from types import MappingProxyType
 from typing import Any, Mapping
 
-__all__ = ["freeze", "thaw", "exact_strings", "fractions", "metric_value"]
+__all__ = ["freeze", "thaw", "exact_strings", "fractions", "metric_value", "solver_label"]
 
 
 def freeze(value: Any) -> Any:
@@ -81,3 +81,24 @@ def metric_value(value: Any) -> float | None:
         return None
     value = float(value)
     return value if value - value == 0 else None
+
+
+def solver_label(solver: Mapping[str, Any]) -> str:
+    """A solver record (the JSON of :class:`design.solver_info.SolverInfo`) as one phrase.
+
+    ``"ipopt bundled with casadi 3.8.2"`` — the interface named only when its version is not
+    already in the solver's — then ``": <status>, <n> iterations"``.
+
+    Parameters
+    ----------
+    solver : mapping
+        ``name``, ``version``, ``interface``, ``interface_version``, ``status``, ``iterations``.
+
+    Returns
+    -------
+    str
+    """
+    via = ("" if solver["interface_version"] in solver["version"]
+           else f" via {solver['interface']} {solver['interface_version']}")
+    iterations = "—" if solver.get("iterations") is None else solver["iterations"]
+    return f"{solver['name']} {solver['version']}{via}: {solver['status']}, {iterations} iterations"

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any, Mapping
 
+from ...result.json_values import solver_label
 from ...result.study_result import StudyResult
 from .formatting import format_number, format_poly
 
@@ -199,12 +200,7 @@ def _controller(c: Mapping[str, Any]) -> SynthesizedController:
     disturbances, rows = _scenarios(sim)
     worst = sim["worst"]
     s = c["solver"]
-    if s is None:
-        solver = "—"
-    else:
-        via = "" if s["interface_version"] in s["version"] else f" via {s['interface']} {s['interface_version']}"
-        iterations = s["iterations"] if s["iterations"] is not None else "—"
-        solver = f"{s['name']} {s['version']}{via}: {s['status']}, {iterations} iterations"
+    solver = "—" if s is None else solver_label(s)
     # a stage that did not run here (e.g. the re-simulation, done by the study runner) is left out
     timings = ", ".join(f"{k} {v:.2f} s" for k, v in c["timings"].items() if v)
     return SynthesizedController(
