@@ -45,3 +45,14 @@ def test_readme_python_example_runs():
     assert out.returncode == 0, out.stderr
     # The example's last line prints the exact verdict for s^3 + 2s^2 + 3s + 6 (roots ±j√3).
     assert out.stdout.strip().splitlines()[-1] == "False"
+
+
+def test_readme_synthesis_example_runs():
+    """The script-driven synthesis reaches the issue's reference figure with the DOB (0.1484)."""
+    blocks = re.findall(r"```python\n(.*?)```", README, flags=re.S)
+    code = next(b for b in blocks if "synthesize(problem)" in b)
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.strip().splitlines()
+    assert lines[-2].startswith("True ")
+    assert float(lines[-1]) <= 0.1484
