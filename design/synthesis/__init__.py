@@ -24,8 +24,8 @@ Examples
 >>> pid = PID(FreeGain(0, 50), FreeGain(0, 50), FreeGain(0, 50), n=100)
 >>> problem = SynthesisProblem(plant, pid, disturbances=(("step", Step(0.5, 2.0)),))
 >>> result = synthesize(problem)  # doctest: +SKIP
->>> result.success, round(result.simulated_worst, 3)  # doctest: +SKIP
-(True, 0.288)
+>>> result.success, round(result.simulated_worst, 4)  # doctest: +SKIP
+(True, 0.3114)
 """
 
 from .ipopt import NLPStatus
