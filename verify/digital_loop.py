@@ -207,15 +207,15 @@ class HybridLoop:
         return (np.array(self.F, dtype=float), np.array(self.J, dtype=float))
 
 
-def _realize_plant(num: Poly, den: Poly):
-    """``(A, B, C)`` of ``num/den`` (lists of Fractions): phase variables for a constant numerator, else
-    observable canonical form."""
+def _realize_plant(num: Poly, den: Poly, num_degree: int):
+    """``(A, B, C)`` of ``num/den`` (lists of Fractions): phase variables for a constant numerator (formal
+    degree ``num_degree`` 0), else observable canonical form."""
     n = den.degree
     a = [c / den.leading for c in den.ascending()]  # a_0 … a_n = 1
     A = [[Fraction(0)] * n for _ in range(n)]
     B = [Fraction(0)] * n
     C = [Fraction(0)] * n
-    if num.degree == 0:
+    if num_degree == 0:
         for i in range(n - 1):
             A[i][i + 1] = Fraction(1)
         for j in range(n):
@@ -223,7 +223,7 @@ def _realize_plant(num: Poly, den: Poly):
         B[n - 1] = num.leading / den.leading
         C[0] = Fraction(1)
         return A, B, C, True
-    if num.degree >= n:
+    if num_degree >= n:
         raise VerifyError("plant.num", "the plant must be strictly proper to be sampled")
     beta = [c / den.leading for c in num.ascending()] + [Fraction(0)] * (n - num.degree - 1)
     # observable canonical: x_i' = -a_(n-1-i) x_0 + x_(i+1) + β_(n-1-i) u, y = x_0
@@ -257,7 +257,7 @@ def _observable_miso(nums: Sequence[Poly], den: Poly):
 
 
 def hybrid_loop(law: DigitalLaw, num: Poly, den: Poly, h: object, *,
-                dob: DisturbanceObserver | None = None) -> HybridLoop:
+                dob: DisturbanceObserver | None = None, num_degree: int | None = None) -> HybridLoop:
     """The exact flow and jump of the digital loop of ``law`` on the plant ``num/den`` at sample time ``h``.
 
     Parameters
@@ -268,6 +268,12 @@ def hybrid_loop(law: DigitalLaw, num: Poly, den: Poly, h: object, *,
     h : number
         Sample time [s], > 0 (converted exactly: ``0.001`` is ``1/1000``).
     dob : DisturbanceObserver, optional
+    num_degree : int, optional
+        The numerator's formal degree, which chooses the realization (phase
+        variables for 0, else observable canonical form); default
+        ``num.degree``. :func:`verify.sampled_data.box_flows` passes the
+        box's, so that a corner whose leading numerator coefficient is 0 is
+        realized in the same coordinates as the others.
 
     Returns
     -------
@@ -283,7 +289,12 @@ def hybrid_loop(law: DigitalLaw, num: Poly, den: Poly, h: object, *,
     hq = exact(h, "sample_time")
     if hq <= 0:
         raise VerifyError("sample_time", f"must be > 0, got {h!r}")
-    Ap, Bp, Cp, phase = _realize_plant(num, den)
+    if num_degree is None:
+        num_degree = num.degree
+    elif not isinstance(num_degree, int) or isinstance(num_degree, bool) or num_degree < num.degree:
+        raise VerifyError("num_degree", f"must be an integer >= the numerator's degree {num.degree}, "
+                                        f"got {num_degree!r}")
+    Ap, Bp, Cp, phase = _realize_plant(num, den, num_degree)
     n = len(Ap)
     nf = 1 if law.lpf_tau is not None else 0
     if dob is not None:

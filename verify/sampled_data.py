@@ -140,7 +140,9 @@ def box_flows(law: DigitalLaw, plant: IntervalPlant, h: object, *, dob: Disturba
     for corner in itertools.product(*choices):
         den = Poly([1, *corner[:nd]])
         num = Poly(list(corner[nd:]))
-        loop = hybrid_loop(law, num, den, h, dob=dob)
+        # one realization for every corner: a corner whose leading numerator coefficient is 0 would
+        # otherwise switch to other coordinates and break the convexity argument
+        loop = hybrid_loop(law, num, den, h, dob=dob, num_degree=len(num_ranges) - 1)
         if jump is None:
             jump = loop.J
         elif loop.J != jump:

@@ -134,6 +134,22 @@ def test_the_whole_box_certificate_rechecks_exactly_and_a_tampered_node_fails():
     assert check_clock_lyapunov(*box_flows(law, MOTOR, "2"), "2", result.nodes) is not None
 
 
+def test_box_corners_share_one_realization_when_the_leading_numerator_interval_contains_zero():
+    # The whole-box argument needs F affine in the normalized coefficients over one set of coordinates.
+    # A corner with b_1 = 0 has a constant numerator; realized on its own it takes phase variables, the
+    # other corners observable canonical form. Second method: F is affine, so the mean of the corner
+    # flows is the flow of the box centre, built directly (its numerator 1/2 s + 3/2 has degree 1).
+    from fractions import Fraction
+    from design.polynomial import Poly
+    law = digital_law(PID(2, 1, 0.05, n=100), THIRD)
+    plant = IntervalPlant.from_bounds([[0, 1], [1, 2]], [[1, 1], [3, 4], [2, 3]])
+    flows, _ = box_flows(law, plant, "0.01")
+    mean = [[sum((F[i][j] for F in flows), Fraction(0)) / len(flows) for j in range(len(flows[0]))]
+            for i in range(len(flows[0]))]
+    centre = hybrid_loop(law, Poly(["1/2", "3/2"]), Poly([1, "7/2", "5/2"]), "0.01")
+    assert tuple(map(tuple, mean)) == centre.F
+
+
 @settings(max_examples=6, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(b=st.floats(1, 20), a1=st.floats(1, 10), a0=st.floats(0.5, 10), tol=st.floats(0.05, 0.3),
        kp=st.floats(0.5, 5), ki=st.floats(0, 3), logh=st.floats(-3, -1))
