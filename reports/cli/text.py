@@ -19,6 +19,11 @@ __all__ = ["summary_lines", "verification_lines", "sample_time_lines", "TABLE_CO
            "legend_lines"]
 
 
+def _said(verdict) -> str:
+    """A verdict as the text says it: ``certified``, ``counterexample``, ``not certified``."""
+    return verdict.value.replace("_", " ")
+
+
 def _decimal(x: float) -> str:
     return f"{x:.6g}"
 
@@ -107,8 +112,8 @@ def _text(results: tuple[ControllerVerification, ...]) -> list[str]:
             lines.append(f"{r.spec.name} ({r.spec.type}): not certified — {r.why}")
             lines += _digital_lines(r)
             continue
-        lines.append(f"{r.spec.name} ({r.spec.type}): {r.verdict.value} — {r.why}")
-        lines.append(f"  continuous-time loop: {c.verdict.value}")
+        lines.append(f"{r.spec.name} ({r.spec.type}): {_said(r.verdict)} — {r.why}")
+        lines.append(f"  continuous-time loop: {_said(c.verdict)}")
         lines.append(f"  method: {c.method}")
         if c.counterexample is not None:
             cx = c.counterexample
@@ -119,7 +124,7 @@ def _text(results: tuple[ControllerVerification, ...]) -> list[str]:
         if c.lyapunov is not None:
             lyap = c.lyapunov
             lines.append(f"  lyapunov: {lyap.reason}" if not lyap.applicable
-                         else f"  lyapunov: {lyap.verdict.value} — {lyap.reason}")
+                         else f"  lyapunov: {_said(lyap.verdict)} — {lyap.reason}")
         if c.reaching is not None:
             rc = c.reaching
             bound = "" if rc.reaching_time_bound is None else f", reaching time <= {float(rc.reaching_time_bound):.4g} s"
@@ -135,7 +140,7 @@ def _digital_lines(r: ControllerVerification) -> list[str]:
     d = r.digital
     if d is None:
         return []
-    lines = [f"  {d.scope}: {d.verdict.value}" + ("" if d.method is None else f" (method: {d.method})")]
+    lines = [f"  {d.scope}: {_said(d.verdict)}" + ("" if d.method is None else f" (method: {d.method})")]
     cx = d.counterexample
     if cx is not None and d.verdict.value == "counterexample":
         lines.append(f"  digital counterexample ({cx.source}): num={[float(x) for x in cx.num]}, "
