@@ -45,7 +45,7 @@ from ..study.specs import Study
 from ..study.summary import study_summary
 from .sample_time import sample_time_limits
 from .simulate import SIMULATED, simulate_study
-from .synth import StudySynthesis, free_controllers, progress_display, synthesize_study
+from .synth import StudySynthesis, free_controllers, progress_display, synthesize_study, with_simulation
 from .verify import ControllerVerification, verify_study
 
 __all__ = ["simulated_controllers", "run_study"]
@@ -133,9 +133,9 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
     if free_controllers(values):
         if progress:
             with progress_display(f"synthesizing {study.name}") as say:
-                synthesis = synthesize_study(study, values, progress=say)
+                synthesis = synthesize_study(study, values, progress=say, simulate=False)
         else:
-            synthesis = synthesize_study(study, values)
+            synthesis = synthesize_study(study, values, simulate=False)
         study, values, failed = _designed(synthesis)
     synthesized = time.perf_counter()
     verification = _verification(study, values, synthesis, failed, lyapunov, digital)
@@ -146,6 +146,8 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
     if to_simulate is not None:
         sim_study, sim_values = to_simulate
         simulation = simulate_study(sim_study, values=sim_values, progress=progress)
+    if synthesis is not None:  # the synthesized controllers' ITAE from this simulation, not a second one
+        synthesis = with_simulation(synthesis, simulation)
     done = time.perf_counter()
     report = verification_report(study, verification, {k: v.json() for k, v in limits.items()} or None)
     return StudyResult(

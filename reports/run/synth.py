@@ -52,7 +52,7 @@ from . import verify as verify_runner
 from .verify import ControllerVerification
 
 __all__ = ["ScenarioITAE", "ControllerSynthesis", "StudySynthesis", "synthesis_problem", "study_certifier",
-           "synthesize_study", "free_controllers", "progress_display"]
+           "synthesize_study", "with_simulation", "free_controllers", "progress_display"]
 
 Progress = Callable[[str], None]
 #: The relative margin of the synthesis's reaching constraint ``K >= (1 + margin)·K_needed``
@@ -160,10 +160,12 @@ class StudySynthesis:
     controllers : tuple of ControllerSynthesis
         One per synthesized controller, in the study's order.
     simulation : reports.run.simulate.StudySimulation or None
-        The re-simulation of the synthesized controllers (None when none was synthesized).
+        The simulation the scenarios were read from: the re-simulation of the
+        synthesized controllers, or the caller's simulation of the synthesized
+        study (:func:`with_simulation`); None when none was synthesized.
     timings : mapping of str to float
         Seconds: ``"synthesize"`` (every controller's synthesis, certification
-        included), ``"simulate"`` (the re-simulation), ``"total"``.
+        included), ``"simulate"`` (the re-simulation, when it ran here), ``"total"``.
     """
 
     study: Study
@@ -471,7 +473,7 @@ def _scenarios(simulation: StudySimulation, name: str) -> tuple[ScenarioITAE, ..
 
 
 def synthesize_study(study: Study, values: StudyValues | None = None, progress: Progress | None = None, *,
-                     synthesize: Callable[..., Any] | None = None) -> StudySynthesis:
+                     synthesize: Callable[..., Any] | None = None, simulate: bool = True) -> StudySynthesis:
     """Synthesize every free gain of a study, certify and re-simulate the result; nothing printed or written.
 
     Parameters
@@ -485,6 +487,11 @@ def synthesize_study(study: Study, values: StudyValues | None = None, progress: 
     synthesize : callable, optional
         The synthesis function, default :func:`design.synthesis.synthesize`
         (same signature; for tests).
+    simulate : bool
+        Re-simulate the synthesized controllers here (default). False for a
+        caller that simulates the synthesized study itself and hands its
+        simulation to :func:`with_simulation` (the controllers are then not
+        simulated twice); the scenarios are empty until then.
 
     Returns
     -------
@@ -513,7 +520,6 @@ def synthesize_study(study: Study, values: StudyValues | None = None, progress: 
             say(f"synthesizing {', '.join(problems[i].free_gains)}")
         certifier = _Certifier(study.controllers[i], values.controllers[i], i, study, values)
         done.append((i, synthesize(problems[i], certifier=certifier, options=options, progress=say), certifier))
-    synthesized = time.perf_counter()
     specs = list(study.controllers)
     for i, result, _ in done:
         specs[i] = _filled_spec(study.controllers[i], result.gains)
@@ -523,20 +529,55 @@ def synthesize_study(study: Study, values: StudyValues | None = None, progress: 
     for i, _, _ in done:
         controllers[i] = build_controller(specs[i], f"controller[{i}]", relative_degree=r)
     filled_values = dataclasses.replace(values, controllers=tuple(controllers))
-    simulation = None
-    if done:
-        if progress is not None:
-            progress(f"simulating the synthesized controllers at h = {study.simulation.sample_time:g} s")
-        subset = dataclasses.replace(filled_values, controllers=tuple(controllers[i] for i, _, _ in done))
-        simulation = simulate_study(filled, values=subset)
-    simulated = time.perf_counter()
     out = []
     for i, result, certifier in done:
         verification = _final(certifier, controllers[i].value)
         verification = dataclasses.replace(verification, spec=specs[i], controller=controllers[i])
-        out.append(ControllerSynthesis(i, study.controllers[i], specs[i], controllers[i], result, verification,
-                                       _scenarios(simulation, controllers[i].name)))
-    total = time.perf_counter()
-    return StudySynthesis(study, filled, filled_values, tuple(out), simulation,
-                          {"synthesize": synthesized - start, "simulate": simulated - synthesized,
-                           "total": total - start})
+        out.append(ControllerSynthesis(i, study.controllers[i], specs[i], controllers[i], result, verification, ()))
+    synthesis = StudySynthesis(study, filled, filled_values, tuple(out), None,
+                               {"synthesize": time.perf_counter() - start})
+    return with_simulation(synthesis, progress=progress) if simulate else synthesis
+
+
+def with_simulation(synthesis: StudySynthesis, simulation: StudySimulation | None = None,
+                    progress: Progress | None = None) -> StudySynthesis:
+    """The synthesis with every synthesized controller's re-simulation (its ITAE per scenario) filled in.
+
+    Parameters
+    ----------
+    synthesis : StudySynthesis
+        From :func:`synthesize_study` (``simulate=False``).
+    simulation : reports.run.simulate.StudySimulation, optional
+        A simulation of the synthesized study (:attr:`StudySynthesis.filled`)
+        that the caller ran anyway: a controller it holds is read from it.
+        The synthesized controllers it does not hold (all, without one) are
+        simulated here (:func:`reports.run.simulate.simulate_study`).
+    progress : callable, optional
+        ``progress(message)``, called before simulating.
+
+    Returns
+    -------
+    StudySynthesis
+        Its ``timings`` gain ``"simulate"`` (when anything was simulated
+        here) and ``"total"``.
+    """
+    start = time.perf_counter()
+    held = set() if simulation is None else {str(r["controller"]) for r in simulation.metrics.as_records()}
+    missing = [c for c in synthesis.controllers if c.name not in held]
+    here = {c.index for c in missing}
+    simulated = None
+    if missing:
+        if progress is not None:
+            progress(f"simulating the synthesized controllers at h = {synthesis.study.simulation.sample_time:g} s")
+        subset = dataclasses.replace(synthesis.values, controllers=tuple(c.controller for c in missing))
+        simulated = simulate_study(synthesis.filled, values=subset)
+    controllers = tuple(dataclasses.replace(c, scenarios=_scenarios(simulated if c.index in here else simulation,
+                                                                    c.name))
+                        for c in synthesis.controllers)
+    elapsed = time.perf_counter() - start
+    timings = dict(synthesis.timings)
+    if missing:
+        timings["simulate"] = elapsed
+    timings["total"] = timings.get("total", timings["synthesize"]) + elapsed
+    return dataclasses.replace(synthesis, controllers=controllers,
+                               simulation=simulated if simulation is None else simulation, timings=timings)
