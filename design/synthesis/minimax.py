@@ -233,36 +233,26 @@ class _Scenarios:
         import casadi as ca
 
         th = ca.MX.sym("theta", len(self.entries))
-        costs, limits, dcosts, dlimits = [], [], [], []
-        n_p = len(self.plants)
-        n_th = len(self.entries)
+        n_p, n_th = len(self.plants), len(self.entries)
+        values, derivatives = ([], []), ([], [])
         for d, loop in enumerate(self.loops):
             G, b, uv = stack(self.structures(d))
+            A_value = loop.value.map(n_p, "thread", _THREADS)(th, G, b, uv, loop.table)
             A, dA = loop.jacobian.map(n_p, "thread", _THREADS)(th, G, b, uv, loop.table)
             for j in range(n_p):
                 blk = dA[:, j * n_th:(j + 1) * n_th]
-                costs.append(A[0, j])
-                dcosts.append(blk[0, :])
+                values[0].append(A_value[0, j])
+                derivatives[0].append((A[0, j], blk[0, :]))
                 for li, (_, beta) in enumerate(loop.limits):
+                    # the limit is log(Σ)/β of the accumulated sum Σ (module transcription)
+                    values[1].append(ca.log(A_value[1 + li, j] + 1e-300) / beta)
                     s = A[1 + li, j] + 1e-300
-                    limits.append(ca.log(s) / beta)
-                    dlimits.append(blk[1 + li, :] / (beta * s))
-        out = ca.vertcat(*costs, *limits)
-        jac = ca.vertcat(*dcosts, *dlimits)
-        values = []
-        for d, loop in enumerate(self.loops):
-            G, b, uv = stack(self.structures(d))
-            values.append(loop.value.map(n_p, "thread", _THREADS)(th, G, b, uv, loop.table))
-        vcosts, vlimits = [], []
-        for d, loop in enumerate(self.loops):
-            A = values[d]
-            for j in range(n_p):
-                vcosts.append(A[0, j])
-                for li, (_, beta) in enumerate(loop.limits):
-                    vlimits.append(ca.log(A[1 + li, j] + 1e-300) / beta)
-        value_fn = ca.Function("scenario_costs", [th], [ca.vertcat(*vcosts, *vlimits)])
-        jac_fn = ca.Function("scenario_costs_jac", [th], [out, jac])
-        return value_fn, jac_fn, len(costs), len(limits)
+                    derivatives[1].append((ca.log(s) / beta, blk[1 + li, :] / (beta * s)))
+        pairs = derivatives[0] + derivatives[1]
+        value_fn = ca.Function("scenario_costs", [th], [ca.vertcat(*values[0], *values[1])])
+        jac_fn = ca.Function("scenario_costs_jac", [th], [ca.vertcat(*(v for v, _ in pairs)),
+                                                           ca.vertcat(*(g for _, g in pairs))])
+        return value_fn, jac_fn, len(values[0]), len(values[1])
 
 
 #: A run whose cost exceeds this multiple of the classical start's worst cost is treated as
