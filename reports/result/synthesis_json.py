@@ -15,22 +15,15 @@ text ``synthesized.toml`` holds).
 
 from __future__ import annotations
 
-import math
 from fractions import Fraction
 from typing import Any, Mapping
 
 from design.gains import FreeGain
 
+from .json_values import metric_value as _finite
 from .verification_json import verify_json
 
 __all__ = ["gain_text", "gain_value_json", "synthesis_json", "controller_synthesis_json"]
-
-
-def _finite(x: Any) -> float | None:
-    if x is None:
-        return None
-    x = float(x)
-    return x if math.isfinite(x) else None
 
 
 def gain_text(x: Fraction) -> str:
