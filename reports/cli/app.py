@@ -101,11 +101,6 @@ def _run(command: Callable[..., tuple[int, str]], target: Optional[Path], **kwar
     raise typer.Exit(code)
 
 
-def _not_built(command: str) -> NoReturn:
-    typer.echo(f"dobsmc {command}: not built yet", err=True)
-    raise typer.Exit(EXIT_BAD_INPUT)
-
-
 @app.command()
 def study(
     name_or_path: Optional[str] = typer.Argument(
