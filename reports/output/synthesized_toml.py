@@ -227,13 +227,15 @@ def _decimal(x: Fraction) -> str:
     return repr(float(x))
 
 
+def _study_form(value: Any, relative_degree: int) -> Any:
+    """A synthesized gain as the study writes it: S = c·e + ė (relative degree 2) takes c as one number."""
+    if isinstance(value, tuple) and relative_degree == 2 and len(value) == 1:
+        return value[0]
+    return value
+
+
 def _gain_lines(gains: dict[str, Any], relative_degree: int) -> list[str]:
-    lines = []
-    for name, value in gains.items():
-        if isinstance(value, tuple) and relative_degree == 2 and len(value) == 1:
-            value = value[0]  # S = c·e + ė: the study writes c as one number
-        lines.append(f"{_key(name)} = {toml_value(value)}")
-    return lines
+    return [f"{_key(name)} = {toml_value(_study_form(value, relative_degree))}" for name, value in gains.items()]
 
 
 # --------------------------------------------------------------------------- the edit
@@ -318,11 +320,9 @@ def _filled_mapping(mapping: dict[str, Any], fills: dict[int, dict[str, Any]], r
     controllers = [dict(c) for c in mapping["controller"]]
     for index, gains in fills.items():
         table = {k: v for k, v in controllers[index].items() if k not in ("bounds", "start")}
-        for name, value in gains.items():
-            if isinstance(value, tuple) and relative_degree == 2 and len(value) == 1:
-                value = value[0]
-            table[name] = float(tomllib.loads(f"x = {toml_value(value)}")["x"]) if not isinstance(value, tuple) \
-                else [float(v) for v in tomllib.loads(f"x = {toml_value(value)}")["x"]]
+        for name, value in gains.items():  # the float the written decimal reads as (both correctly rounded)
+            value = _study_form(value, relative_degree)
+            table[name] = [float(v) for v in value] if isinstance(value, tuple) else float(value)
         controllers[index] = table
     out["controller"] = controllers
     return out
