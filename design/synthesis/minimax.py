@@ -194,7 +194,7 @@ class _Scenarios:
         self.entries = entries
         self.disturbances = list(problem.disturbances) or [("reference", None)]
         h = problem.opt_sample_time
-        loops = [build_loop(problem, entries, prof, h, smoothing=options.smoothing, sharpness=options.sharpness,
+        loops = [build_loop(problem, entries, prof, h, smoothing=options.smoothing,
                             tag=f"_{d}") for d, (_, prof) in enumerate(self.disturbances)]
         functions = [f for lp in loops for f in (lp.value, lp.jacobian)]
         self.compiled = compile_functions(functions, "dobsmc_synthesis", enabled=options.compile)
@@ -587,7 +587,8 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
     ws_worst = float(np.max(ws_costs)) if np.all(np.isfinite(ws_costs)) else float("inf")
     norm = ws_worst if math.isfinite(ws_worst) and ws_worst > 0 else 1.0
     timings["build"] += time.perf_counter() - t
-    surrogate = (f"sign(S) optimized as tanh(S/{options.sharpness:g}); the reported figures use sign(S)"
+    surrogate = ("sign(S) optimized as tanh(S/φ_s), φ_s = 2·|c_{r−1} b|·K·h (the layer the digital sign law "
+                 "can hold); the reported figures use sign(S)"
                  if getattr(problem.controller, "switching", None) == "sign" else None)
 
     rounds: list[Round] = []

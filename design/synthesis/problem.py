@@ -122,10 +122,9 @@ class SynthesisOptions:
         ``α >= 0``: every scenario's continuous closed loop is constrained to
         have its roots in ``Re s < −α`` (Routh conditions on ``δ(s − α)``).
     smoothing : float
-        Width [units of e] of the smooth ``|e| ≈ sqrt(e² + w²) − w`` in the ITAE.
-    sharpness : float
-        Boundary layer of the smooth surrogate ``tanh(S/φ_s)`` that replaces
-        ``sign(S)`` of the plain SMC during optimization.
+        Relative width of the smooth absolute values: ``|e| ≈ sqrt(e² + w²)``
+        with ``w = smoothing·|r|`` in the ITAE (it over-states the ITAE by at
+        most ``w·T²/2``), and ``w = smoothing·u_max`` (or ``smoothing``) in TV(u).
     screen : int
         Random points drawn in round 1 and ranked by their worst cost; the
         best ``starts − 1`` are solved from (with the classical start).
@@ -150,7 +149,6 @@ class SynthesisOptions:
     tol: float = 1e-6
     decay_margin: float = 0.0
     smoothing: float = 1e-6
-    sharpness: float = 0.01
     screen: int = 24
     compile: bool = True
     layer_gain: float = 1.0
@@ -169,7 +167,7 @@ class SynthesisOptions:
         _count(self.seed, "seed", lower=0)
         _count(self.max_rounds, "max_rounds")
         _count(self.max_iter, "max_iter")
-        for name, strict in (("tol", True), ("decay_margin", False), ("smoothing", True), ("sharpness", True)):
+        for name, strict in (("tol", True), ("decay_margin", False), ("smoothing", True)):
             object.__setattr__(self, name, _finite(getattr(self, name), name, strict=strict))
 
 

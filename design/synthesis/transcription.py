@@ -126,8 +126,8 @@ class LoopFunction:
     limits: tuple
 
 
-def build_loop(problem, entries, profile, h: float, *, smoothing: float, sharpness: float,
-               unroll: int = 5, tag: str = "") -> LoopFunction:
+def build_loop(problem, entries, profile, h: float, *, smoothing: float, unroll: int = 5,
+               tag: str = "") -> LoopFunction:
     """Trace one run of ``problem`` under ``profile`` at sample time ``h`` into CasADi functions.
 
     Parameters
@@ -141,9 +141,6 @@ def build_loop(problem, entries, profile, h: float, *, smoothing: float, sharpne
     smoothing : float
         Width ``w`` of the smooth absolute values, relative to ``|r|`` (ITAE) or
         to the largest command limit (TV).
-    sharpness : float
-        Floor of the layer of the surrogate ``tanh(S/φ_s)`` of ``sign(S)`` (plain SMC),
-        ``φ_s = 2·|c_{r−1} b|·K·h + 10⁻⁶·sharpness``.
     unroll : int
         Samples per block (speed only).
     tag : str
@@ -201,7 +198,7 @@ def build_loop(problem, entries, profile, h: float, *, smoothing: float, sharpne
             # the surrogate tanh(S/φ_s) of sign(S), φ_s = 2·|c_{r−1} b|·K·h: the digital sign law cannot
             # hold S closer to 0 than about |c_{r−1} b|·K·h, and inside this layer the sampled loop's
             # gain is 1/2, so its trajectories (and their sensitivities) stay smooth
-            phi_s = 2 * ca.fabs(coef.c[r - 1] * b) * coef.k_signed * xp.sign(b) * h + sharpness * 1e-6
+            phi_s = 2 * ca.fabs(coef.c[r - 1] * b) * params["k"] * h + 1e-12  # > 0 at K = 0
             kind = lambda xp_, s, width: switching(xp_, "tanh", s, phi_s)
         e_derivs = [e] + [m[4 + j] for j in range(r - 1)]
         u_c, _, law_next = sliding_step(xp, e_derivs, m[3], law_state[0], coef, h, kind)

@@ -65,7 +65,7 @@ def test_traced_trajectory_equals_the_batch_simulator(case):
     problem = SynthesisProblem(THIRD, ctrl, lpf=lpf, dob=d, disturbances=(("sine", profile),), horizon=T,
                                sample_time=h)
     entries = decision_entries(ctrl)
-    loop = build_loop(problem, entries, profile, h, smoothing=1e-6, sharpness=0.01)
+    loop = build_loop(problem, entries, profile, h, smoothing=1e-6)
     fixed = ctrl.with_gains(gains)
     theta = np.array([3.1, 2.7, 0.9]) if case.startswith("pid") else np.array([9.0, 21.0, 0.7])
     plant = THIRD.vertices()[5].tf
