@@ -20,7 +20,7 @@ from typing import Any, Mapping
 
 from design.gains import FreeGain
 
-from .json_values import metric_value as _finite
+from .json_values import exact_strings, metric_value as _finite
 from .verification_json import verify_json
 
 __all__ = ["gain_text", "gain_value_json", "synthesis_json", "controller_synthesis_json"]
@@ -79,7 +79,7 @@ def _bounds(controller, names: tuple[str, ...]) -> dict[str, Any]:
 
 
 def _tf(tf) -> dict[str, list[str]]:
-    return {"num": [str(Fraction(c)) for c in tf.num.coeffs], "den": [str(Fraction(c)) for c in tf.den.coeffs]}
+    return {"num": exact_strings(tf.num.coeffs), "den": exact_strings(tf.den.coeffs)}
 
 
 def _solver(info) -> dict[str, Any] | None:
