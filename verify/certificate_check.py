@@ -133,7 +133,13 @@ def _check_entry(entry: Any, where: str) -> list[str]:
     if "scope" in entry and entry.pop("scope") != CONTINUOUS_SCOPE:
         scoped.append(f"{where}: an entry's scope must be {CONTINUOUS_SCOPE!r}")
     if "digital" in entry:
-        scoped += check_digital_block(entry.pop("digital"), where)
+        digital = entry.pop("digital")
+        scoped += check_digital_block(digital, where)
+        # both verdicts are about the same family: a digital block proved on another box is not this entry's
+        own, theirs = entry.get("inputs"), digital.get("inputs") if isinstance(digital, Mapping) else None
+        if isinstance(own, Mapping) and "plant" in own and isinstance(theirs, Mapping) \
+                and theirs.get("plant") != own["plant"]:
+            scoped.append(f"{where}: digital.inputs.plant is not the entry's plant box")
     return scoped + _check_continuous_entry(entry, where)
 
 

@@ -293,3 +293,14 @@ def test_wrong_types_anywhere_are_invalid_with_one_line_problems(written, edit):
     result = check_certificate(rehash(doc) if isinstance(doc["certificates"], list) else doc)
     assert not result.valid
     assert all("\n" not in p for p in result.problems)
+
+
+def test_digital_block_about_another_plant_box(written):
+    # the digital verdict is re-proved for the box its block names; that box must be the entry's own
+    doc = copy.deepcopy(written[("paper-third-order", False)])
+    i, entry = entry_of(doc, lambda e: isinstance(e.get("digital"), dict) and "plant" in e["inputs"])
+    plant = entry["digital"]["inputs"]["plant"]
+    plant["den_upper"] = list(plant["den_lower"])
+    entry["digital"]["inputs_sha256"] = sha256_of(entry["digital"]["inputs"])
+    result = check_certificate(rehash(doc))
+    assert not result.valid and any("not the entry's plant box" in p for p in result.problems), result.problems
