@@ -25,6 +25,7 @@ from design.polynomial import Poly, exact
 
 from .digital_loop import DigitalLaw, hybrid_loop, spectral_radius
 from .errors import VerifyError
+from .falsify import _exact_member
 from .observer import DisturbanceObserver
 from .segments import generalized_kharitonov_segments
 
@@ -110,10 +111,6 @@ class DigitalFalsification:
     worst_source: str
 
 
-def _clip(values, lower, upper) -> Poly:
-    return Poly([min(max(Fraction(float(v)), a), b) for v, a, b in zip(values, lower, upper)])
-
-
 def digital_members(plant: IntervalPlant, *, samples: int, seed: int) -> list[tuple[Poly, Poly, str]]:
     """The plants :func:`falsify_digital` tests: vertices, segment points, seeded draws (exact members).
 
@@ -138,8 +135,8 @@ def digital_members(plant: IntervalPlant, *, samples: int, seed: int) -> list[tu
     rng = np.random.default_rng(seed)
     nums, dens = plant.sample(rng, samples)
     for n_, d_ in zip(nums, dens):
-        out.append((_clip(n_, plant.num.lower, plant.num.upper), _clip(d_, plant.den.lower, plant.den.upper),
-                    "interior"))
+        out.append((_exact_member(n_, plant.num.lower, plant.num.upper),
+                    _exact_member(d_, plant.den.lower, plant.den.upper), "interior"))
     return out
 
 
