@@ -103,38 +103,40 @@ def structure_matrix(lin, disc, rows, n_a: int, r_max: int, omegas, noise: bool)
     return G
 
 
-def exogenous_inputs(profile, K: int, h: float, omegas) -> np.ndarray:
-    """The exogenous columns of ``z_k`` for one disturbance profile and no noise, ``k = 0 … K``.
+def exogenous_inputs(profile, K: int, h: float, omegas, ks: np.ndarray | None = None) -> np.ndarray:
+    """The exogenous columns of ``z_k`` for one disturbance profile and no noise.
 
     Parameters
     ----------
     profile : disturbance profile or None
         None for no disturbance.
     K : int
-        Samples.
+        Samples of the horizon.
     h : float
         Sample time [s].
     omegas : sequence of float
         Sinusoid frequencies, in slot order (a superset of the profile's).
+    ks : ndarray of int, optional
+        The samples wanted (a chunk of ``0 … K``); default all.
 
     Returns
     -------
-    ndarray (K+1, 2 + 2·len(omegas))
+    ndarray (len(ks), 2 + 2·len(omegas))
         ``(d⁺_k, Δd_k, (Σa·sin θ_k, Σa·cos θ_k) per ω)``, the columns :func:`structure_matrix`
-        multiplies (``Δd_k = d⁻_{k+1} − d⁺_k``; 0 at ``k = K``), as :func:`run_batch` tabulates them.
+        multiplies (``Δd_k = d⁻ at t_{min(k+1, K)} − d⁺_k``). :func:`run_batch` tabulates
+        them chunk by chunk and gain synthesis for the whole horizon.
     """
     prof = profile if profile is not None else Step(0.0)
-    tgrid = np.arange(K + 1) * h
-    kn = np.minimum(np.arange(K + 1) + 1, K)
-    d_plus = prof.piecewise_linear(tgrid, "right")
-    d_minus = prof.piecewise_linear(tgrid, "left")
-    out = np.zeros((K + 1, 2 + 2 * len(omegas)))
+    ks = np.arange(K + 1) if ks is None else ks
+    t = ks * h
+    d_plus = prof.piecewise_linear(t, "right")
+    out = np.zeros((ks.size, 2 + 2 * len(omegas)))
     out[:, 0] = d_plus
-    out[:, 1] = d_minus[kn] - d_plus
+    out[:, 1] = prof.piecewise_linear(np.minimum(ks + 1, K) * h, "left") - d_plus
     for sn in prof.sinusoids():
         j = list(omegas).index(sn.omega)
-        on = tgrid >= sn.start - 1e-12 * max(1.0, sn.start)
-        theta = sn.omega * (tgrid - sn.start) + sn.phase
+        on = t >= sn.start - 1e-12 * max(1.0, sn.start)
+        theta = sn.omega * (t - sn.start) + sn.phase
         out[:, 2 + 2 * j] += np.where(on, sn.amplitude * np.sin(theta), 0.0)
         out[:, 3 + 2 * j] += np.where(on, sn.amplitude * np.cos(theta), 0.0)
     return out
@@ -177,8 +179,6 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
         check_on_grid(prof, h, T, field=f"runs[{i}].disturbance")
         dist_index.append(dists.setdefault(prof, len(dists)))
     dist_list = list(dists)
-    d_plus = np.array([p.piecewise_linear(tgrid, "right") for p in dist_list])  # (n_d, K+1)
-    d_minus = np.array([p.piecewise_linear(tgrid, "left") for p in dist_list])
     noise_index, noises = [], {}
     for r in runs:
         noise_index.append(noises.setdefault(r.noise, len(noises)))
@@ -225,7 +225,6 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
         cs = c_sin - n_a - 1 + 2 * j
         col_index[..., cs] = np.where(real, base_sin + 2 * n_d * j + dist_grid, col_zero)
         col_index[..., cs + 1] = np.where(real, base_sin + 2 * n_d * j + n_d + dist_grid, col_zero)
-    sin_terms = [(di, omegas.index(sn.omega), sn) for di, p in enumerate(dist_list) for sn in p.sinusoids()]
 
     # ---- law blocks and their parameters (2-D, dummies inert)
     blocks = [key[0].build(key[1], a, b, grid_run[:, a:b], runs, row_keys, r_max) for key, a, b in layout.blocks]
@@ -245,8 +244,6 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
     v = np.zeros((n_g, m))
     chunk = min(chunk, K + 1)
     table = np.zeros((chunk, col_zero + 1))
-    d_plus_T = np.ascontiguousarray(d_plus.T)
-    d_minus_T = np.ascontiguousarray(d_minus.T)
     nu_T = np.ascontiguousarray(nu.T)
     nu_now = None
     bar = _progress(progress, K + 1)
@@ -256,18 +253,15 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
         L_ = k1 - k0
         ks = np.arange(k0, k1)
         kn = np.minimum(ks + 1, K)
-        table[:L_, :n_d] = d_plus_T[ks]
-        table[:L_, n_d:2 * n_d] = d_minus_T[kn] - d_plus_T[ks]
+        for di, prof in enumerate(dist_list):  # the profile's columns, as gain synthesis reads them
+            cols = exogenous_inputs(prof, K, h, omegas, ks)
+            table[:L_, di] = cols[:, 0]
+            table[:L_, n_d + di] = cols[:, 1]
+            for j in range(n_slot):
+                table[:L_, base_sin + 2 * n_d * j + di] = cols[:, 2 + 2 * j]
+                table[:L_, base_sin + 2 * n_d * j + n_d + di] = cols[:, 3 + 2 * j]
         table[:L_, 2 * n_d:2 * n_d + n_n] = nu_T[ks]
         table[:L_, 2 * n_d + n_n:base_sin] = nu_T[kn] - nu_T[ks]
-        if sin_terms:
-            table[:L_, base_sin:col_zero] = 0.0
-            t = ks * h
-            for di, j, sn in sin_terms:
-                on = t >= sn.start - 1e-12 * max(1.0, sn.start)
-                theta = sn.omega * (t - sn.start) + sn.phase
-                table[:L_, base_sin + 2 * n_d * j + di] += np.where(on, sn.amplitude * np.sin(theta), 0.0)
-                table[:L_, base_sin + 2 * n_d * j + n_d + di] += np.where(on, sn.amplitude * np.cos(theta), 0.0)
         for k in range(k0, k1):
             mm = ext[:, :, n_a:]
             sk = table[k - k0].take(col_index)
