@@ -22,7 +22,8 @@ from ..gains import FreeGain
 from ..linear_controllers import PID
 from ..sliding_controllers import MSMC, PIDSMC, SMC, pid_surface_terms, surface_terms
 
-__all__ = ["Entry", "decision_entries", "gain_values", "law_parameters", "exact_gains", "is_sliding"]
+__all__ = ["Entry", "decision_entries", "gain_values", "pid_parallel", "law_parameters", "exact_gains",
+           "is_sliding"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -85,6 +86,14 @@ def gain_values(controller, entries: Sequence[Entry], x: Sequence[Any]) -> dict[
     return out
 
 
+def pid_parallel(controller: PID, values: Mapping[str, Any]) -> tuple:
+    """``(Kp, Ki, Kd)`` of a PID from gain values: as given, or ``Ki = Kp/Ti``, ``Kd = Kp·Td`` in ideal form."""
+    kp = values["kp"]
+    if controller.form == "parallel":
+        return kp, values["ki"], values["kd"]
+    return kp, kp / values["ti"], kp * values["td"]
+
+
 def law_parameters(controller, values: Mapping[str, Any], r: int) -> tuple | dict:
     """The law's parameters from gain values (numbers or CasADi symbols).
 
@@ -105,11 +114,7 @@ def law_parameters(controller, values: Mapping[str, Any], r: int) -> tuple | dic
         :func:`design.laws.sliding_coefficients` without ``b`` (as ``sliding_params``).
     """
     if isinstance(controller, PID):
-        kp = values["kp"]
-        if controller.form == "parallel":
-            ki, kd = values["ki"], values["kd"]
-        else:
-            ki, kd = kp / values["ti"], kp * values["td"]
+        kp, ki, kd = pid_parallel(controller, values)
         if controller.kt is not None:
             kt = float(controller.kt)
         elif controller.free_gains():

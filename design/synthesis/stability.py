@@ -23,6 +23,7 @@ import sympy as sp
 from ..linear_controllers import PID
 from ..symbolic.characteristic import POLY_SYMBOLS, generic_characteristic
 from ..transfer import TransferFunction
+from .laws_of import pid_parallel
 
 __all__ = ["Poly", "pid_polynomials", "characteristic", "routh_column", "shifted"]
 
@@ -90,11 +91,7 @@ def pid_polynomials(values: dict, controller: PID) -> tuple[Poly, Poly]:
     ``s + N`` when ``Kd`` is (a free gain keeps its factor).
     """
     n = float(controller.n)
-    kp = values["kp"]
-    if controller.form == "parallel":
-        ki, kd = values["ki"], values["kd"]
-    else:
-        ki, kd = kp / values["ti"], kp * values["td"]
+    kp, ki, kd = pid_parallel(controller, values)
     no_i = isinstance(ki, float) and ki == 0
     no_d = isinstance(kd, float) and kd == 0
     if no_i and no_d:
