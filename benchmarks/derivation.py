@@ -10,7 +10,7 @@ from design.symbolic import (
     characteristic_polynomial, derive_sliding, dob_loop, pid_surface, pid_transfer, umeno_hori_q,
 )
 from design.symbolic import characteristic, loops, qfilter, sliding
-from design.transfer import TransferFunction
+from design.plant.transfer import TransferFunction
 
 
 def clear_caches():

@@ -13,10 +13,10 @@ family found is hard-coded in ``tests/verify/test_segments.py``.
 
 import numpy as np
 
-from design.plant import IntervalPlant
-from design.polynomial import Poly
+from design.plant.interval_plant import IntervalPlant
+from design.plant.polynomial import Poly
 from verify import closed_loop, transfer_function
-from verify.segments import decide_segments, generalized_kharitonov_segments
+from verify.robust.segments import decide_segments, generalized_kharitonov_segments
 
 
 def max_re(p):

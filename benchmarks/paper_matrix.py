@@ -1,4 +1,4 @@
-"""The paper's comparison matrix as a list of :class:`design.simulate.Run`.
+"""The paper's comparison matrix as a list of :class:`design.simulation.simulate.Run`.
 
 16 vertex plants (8 Kharitonov vertices of the second-order family
 ``88.76/(s² + 24 s + 53.25)`` ±20 % and 8 of the third-order family
@@ -10,11 +10,11 @@ on every vertex at h = 1 ms; they are not tuned.
 
 from __future__ import annotations
 
-from design.controllers import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
-from design.disturbances import Sawtooth, Sine, Square, Staircase, Step
-from design.plant import IntervalPlant
-from design.qfilter import umeno_hori_q
-from design.simulate import Run
+from design.control import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
+from design.simulation.disturbances import Sawtooth, Sine, Square, Staircase, Step
+from design.plant.interval_plant import IntervalPlant
+from design.control.qfilter import umeno_hori_q
+from design.simulation.simulate import Run
 
 FAMILIES = {
     "second-order": IntervalPlant.from_nominal([88.76], [1, 24, 53.25], 0.2),

@@ -7,7 +7,7 @@ For every shipped study and every controller with a linear digital loop:
   box have a stable digital loop (``|z| < 1``; a log scan over ``SCAN``,
   refined by bisection). Not a proof: an upper bound of the true limit;
 * ``h_cert`` — the largest sample time the sound whole-box test
-  (:func:`verify.digital.certify_digital`: clock-dependent Lyapunov
+  (:func:`verify.digital.certify.certify_digital`: clock-dependent Lyapunov
   function, exactly re-checked) certifies, by bisection below ``h_scan``;
 * the ratio ``h_cert / h_scan`` (1 = no conservatism; 0 = never certified).
 
@@ -35,7 +35,7 @@ def _short(h: float) -> str:
 
 def scanned_limit(law, plant, dob, members) -> float | None:
     """Largest h of the scan (then bisection) with every member stable; None if stable over the whole scan."""
-    from verify.digital_loop import hybrid_loop, spectral_radius
+    from verify.digital.loop import hybrid_loop, spectral_radius
 
     stable = lambda h: all(spectral_radius(hybrid_loop(law, n, d, _short(h), dob=dob))[0] < 1 for n, d, _ in members)
     grid = np.geomspace(*SCAN, 30)
@@ -55,7 +55,7 @@ def scanned_limit(law, plant, dob, members) -> float | None:
 
 def certified_limit(law, plant, dob, top: float) -> float | None:
     """Largest certified h below ``top`` (first certified of top/2, /4, /10, /100, /1000, then bisection)."""
-    from verify.digital import certify_digital
+    from verify.digital.certify import certify_digital
 
     certified = lambda h: certify_digital(plant, law, _short(h), dob=dob, samples=0, seed=0, pieces=(1,)).certified
     for f in (2, 4, 10, 100, 1000):
@@ -73,8 +73,8 @@ def main(paths: list[str]) -> None:
     from reports.run.verify import _observer
     from reports.study.builder import build_controllers, build_dob
     from reports.study.loader import load_study
-    from verify.digital_falsify import digital_members
-    from verify.digital_loop import digital_law
+    from verify.digital.falsify import digital_members
+    from verify.digital.loop import digital_law
     from verify.verdict import NotApplicable
 
     paths = paths or sorted(str(p) for p in (ROOT / "examples").glob("*.toml"))

@@ -6,7 +6,7 @@ Run by hand (never in the test suite)::
 
 1. The paper's full matrix (:mod:`paper_matrix`: 16 vertex plants × 4
    controllers × LPF off/on × DOB off/on × 5 disturbances = 1,280 runs, 10 s,
-   h = 1 ms) through :func:`design.simulate.simulate`, recording every signal
+   h = 1 ms) through :func:`design.simulation.simulate.simulate`, recording every signal
    and, separately, only the signals the metrics need.
 2. A measured subset of the same runs (both families; PID, M-SMC, PID-SMC
    with and without LPF/DOB, and sign() SMC) through
@@ -44,10 +44,10 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 sys.path.insert(0, str(HERE))
 
-from design.controllers import PID  # noqa: E402
-from design.disturbances import evaluate  # noqa: E402
-from design.discretize import sliding_rows  # noqa: E402
-from design.simulate import SIGNALS, closed_loop_matrices, simulate  # noqa: E402
+from design.control import PID  # noqa: E402
+from design.simulation.disturbances import evaluate  # noqa: E402
+from design.simulation.discretize import sliding_rows  # noqa: E402
+from design.simulation.simulate import SIGNALS, closed_loop_matrices, simulate  # noqa: E402
 from paper_matrix import paper_runs  # noqa: E402
 
 HORIZON, H = 10.0, 1e-3
@@ -55,7 +55,7 @@ HORIZON, H = 10.0, 1e-3
 
 def scalar_disturbance(dist):
     """A plain-float ``d(t)`` for the peers (so they are not slowed by array evaluation)."""
-    from design.disturbances import Sawtooth, Sine, Square, Staircase, Step
+    from design.simulation.disturbances import Sawtooth, Sine, Square, Staircase, Step
 
     if dist is None:
         return lambda t: 0.0

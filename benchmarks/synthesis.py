@@ -30,7 +30,7 @@ objective and the same scenario plants:
     the sampled-data loop (digital PID at h = 1 ms, ZOH plant, analog DOB) in
     closed form — the step responses from powers of the closed-loop
     transition matrix, vectorized over the vertex plants, about a
-    millisecond per evaluation of all 8 (equal to :func:`design.simulate.simulate`
+    millisecond per evaluation of all 8 (equal to :func:`design.simulation.simulate.simulate`
     to round-off; ``tests/design/test_synthesis_evaluator.py``); bounded by
     ``--maxfev``;
 (c′) with ``--lsim``: the same Nelder–Mead with ``scipy.signal.lsim`` on
@@ -55,8 +55,8 @@ boundary-layer laws (:func:`in_layer_gain_limit`; the same feasible set as
 
 The peers start from (d)'s gains, scipy's default tolerances. Every design's
 worst case is then evaluated the same way, the way ``dobsmc simulate``
-reports it: :func:`design.simulate.simulate` at h = 1 ms and
-:func:`design.metrics.compute_metrics` ``itae`` (trapezoid), worst over the
+reports it: :func:`design.simulation.simulate.simulate` at h = 1 ms and
+:func:`design.simulation.metrics.compute_metrics` ``itae`` (trapezoid), worst over the
 vertex plants (:func:`vertex_itae`). Wall and CPU times are of one run
 each, on the same machine, in the same process. CPU seconds are those of
 all the process's threads (synthesis maps the horizon over threads) and of
@@ -87,12 +87,12 @@ from scipy.linalg import expm
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
-from design.controller_values import DOB, MSMC, PID, FreeGain, Strategy  # noqa: E402
-from design.disturbances import Step  # noqa: E402
-from design.metrics import compute_metrics  # noqa: E402
-from design.plant import IntervalPlant  # noqa: E402
-from design.simulate import Run, simulate  # noqa: E402
-from design.transfer import TransferFunction  # noqa: E402
+from design.control.values import DOB, MSMC, PID, FreeGain, Strategy  # noqa: E402
+from design.simulation.disturbances import Step  # noqa: E402
+from design.simulation.metrics import compute_metrics  # noqa: E402
+from design.plant.interval_plant import IntervalPlant  # noqa: E402
+from design.simulation.simulate import Run, simulate  # noqa: E402
+from design.plant.transfer import TransferFunction  # noqa: E402
 
 #: The paper's third-order family, every coefficient ±20 %.
 FAMILY = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
@@ -159,8 +159,8 @@ def vertex_itae(designs: Sequence[tuple[Sequence[float], bool]], plants: Sequenc
                 *, sample_time: float = H) -> np.ndarray:
     """ITAE of every design on every plant, as ``dobsmc simulate`` reports it.
 
-    One :func:`design.simulate.simulate` batch (digital PID at ``sample_time``,
-    exact ZOH plant, analog DOB) and :func:`design.metrics.compute_metrics`'s
+    One :func:`design.simulation.simulate.simulate` batch (digital PID at ``sample_time``,
+    exact ZOH plant, analog DOB) and :func:`design.simulation.metrics.compute_metrics`'s
     ``itae`` (trapezoid on the samples).
 
     Parameters
@@ -246,9 +246,9 @@ def zero_order_hold(A: np.ndarray, B: np.ndarray, h: float):
 class SampledLoopITAE:
     """ITAE of the sampled-data PID loop on several plants, in closed form (the peers' objective).
 
-    The loop :func:`design.simulate.simulate` runs: at every ``t_k = k·h`` the
+    The loop :func:`design.simulation.simulate.simulate` runs: at every ``t_k = k·h`` the
     digital PID (forward-Euler integral, backward-Euler filtered derivative,
-    :func:`design.laws.pid_step`) reads ``e_k = r − y(t_k)`` and its command
+    :func:`design.control.laws.pid_step`) reads ``e_k = r − y(t_k)`` and its command
     is held over the sample; the plant (and DOB) are integrated exactly
     (:func:`zero_order_hold`). The loop is then linear and time invariant,
     ``z_{k+1} = Φ z_k + Γ w_k`` with ``w = (r, d)`` piecewise constant, so the
@@ -504,8 +504,8 @@ def certifier(with_dob: bool, *, margin=0, samples: int = 2000, seed: int = 0):
     """
     from design.synthesis import CertifierVerdict
     from verify.certify import certify
-    from verify.linear_controller import linear_controller
-    from verify.observer import disturbance_observer_of
+    from verify.robust.linear_controller import linear_controller
+    from verify.robust.observer import disturbance_observer_of
 
     observer = disturbance_observer_of(dob_value()) if with_dob else None
 
@@ -710,7 +710,7 @@ def in_layer_gain_limit(plants: Sequence[TransferFunction], h: float = H) -> flo
 
 def msmc_metrics(designs: Sequence[tuple[Sequence[float], bool]],
                  plants: Sequence[TransferFunction] | None = None) -> np.ndarray:
-    """:data:`MSMC_METRICS` of every M-SMC design on every plant by :func:`design.simulate.simulate` at 1 ms.
+    """:data:`MSMC_METRICS` of every M-SMC design on every plant by :func:`design.simulation.simulate.simulate` at 1 ms.
 
     The equivalent control's model is the nominal plant. Returns ``(designs, plants, metrics)``.
     """
@@ -886,7 +886,7 @@ def _write_readme(machine: str, maxfev: int, check, lines: list[str]) -> None:
     start, end = "<!-- synthesis:begin -->", "<!-- synthesis:end -->"
     block = [start, "", f"Measured {time.strftime('%Y-%m-%d')} with `benchmarks/synthesis.py --write-readme` "
              f"({machine}; Nelder-Mead maxfev {maxfev}).", "",
-             "Evaluator check (published gains → worst case by `design.simulate` at h = 1 ms): " + "; ".join(
+             "Evaluator check (published gains → worst case by `design.simulation.simulate` at h = 1 ms): " + "; ".join(
                  f"{name} {got:.4f} (published {ref:g})"
                  for (name, (_, _, ref)), got in zip(PUBLISHED.items(), check)) + "."]
     block += lines + ["", end]

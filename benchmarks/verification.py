@@ -20,12 +20,12 @@ import time
 
 import numpy as np
 
-from design.plant import IntervalPlant
+from design.plant.interval_plant import IntervalPlant
 from verify.certificate import certificate_document, certificate_entry, check_certificate
 from verify.certify import certify
 from verify import closed_loop, disturbance_observer, pid
-from verify.falsify import batch_max_real_part, falsify
-from verify.segments import decide_segments
+from verify.robust.falsify import batch_max_real_part, falsify
+from verify.robust.segments import decide_segments
 
 
 def timed(fn, repeat=5):
@@ -74,11 +74,11 @@ def quality() -> None:
     """Two quality figures: exact vs over-bounded reaching gain; balanced vs unbalanced LMI."""
     import itertools
 
-    from verify import lmi_solver
-    from design.qfilter import umeno_hori_q
+    from verify.lyapunov import lmi_solver
+    from design.control.qfilter import umeno_hori_q
     from verify import DisturbanceObserver
-    from verify.lyapunov import balancing_scale, closed_loop_vertex_matrices, quadratic_stability
-    from verify.reaching import OperatingRegion, SlidingSurface, reaching_condition
+    from verify.lyapunov.quadratic import balancing_scale, closed_loop_vertex_matrices, quadratic_stability
+    from verify.sliding.reaching import OperatingRegion, SlidingSurface, reaching_condition
 
     print()
     motor = IntervalPlant.from_nominal(["88.76"], [1, 24, "53.25"], "0.1")

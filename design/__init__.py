@@ -3,12 +3,12 @@
 Coefficients are in descending powers of s throughout.
 """
 
-from .dc_motor import DCMotor, dc_motor, dc_motor_family
+from design.plant.dc_motor import DCMotor, dc_motor, dc_motor_family
 from .errors import DesignError, ImproperPlantError, IntervalError, InvalidCoefficientError
-from .interval import IntervalPoly
-from .plant import IntervalPlant, VertexPlant
-from .polynomial import Poly, exact
-from .transfer import (
+from design.plant.interval import IntervalPoly
+from design.plant.interval_plant import IntervalPlant, VertexPlant
+from design.plant.polynomial import Poly, exact
+from design.plant.transfer import (
     StateSpace,
     TransferFunction,
     controllable_canonical,

@@ -2,7 +2,7 @@
 
 A frozen :class:`SolverInfo` records which solver ran, which versions, what
 it reported and how long it took. The SDP adapter of :mod:`verify`
-(:mod:`verify.lmi_solver`, cvxpy + Clarabel) fills it in, and so will the
+(:mod:`verify.lyapunov.lmi_solver`, cvxpy + Clarabel) fills it in, and so will the
 NLP adapter of gain synthesis (CasADi + IPOPT). It is data only: this module
 imports nothing, so :mod:`verify` may import it (``design`` never imports
 ``verify``). What a status *means* — candidate, failure — is each adapter's

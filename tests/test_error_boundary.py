@@ -19,16 +19,16 @@ import numpy as np
 import pytest
 from design.errors import DesignError, DobsmcError, ImproperPlantError, join_path
 from design.limits import LimitError
-from design.plant import IntervalPlant
+from design.plant.interval_plant import IntervalPlant
 from reports.study.errors import StudyError
 from verify.certify import EDGE_THEOREM_NOT_RUN, certify
 from verify.errors import EdgeTheoremLimit, VerifyError
-from verify.segments import MAX_EDGE_PARAMETERS, box_edges
+from verify.robust.segments import MAX_EDGE_PARAMETERS, box_edges
 from verify.verdict import Verdict
 
 # the modules themselves (``verify.certify`` the attribute is the function re-exported by ``verify``)
 CERTIFY = importlib.import_module("verify.certify")
-FALSIFY = importlib.import_module("verify.falsify")
+FALSIFY = importlib.import_module("verify.robust.falsify")
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "paper-third-order.toml"
 PLANT = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)

@@ -1,7 +1,7 @@
 """One Q-filter: the certified Q and the simulated Q are the same object's coefficients.
 
 The DOB a study builds (:func:`reports.builder.build_study`) holds one exact
-Q (:func:`design.qfilter.umeno_hori_q`); the simulator runs ``dob.q`` and the
+Q (:func:`design.control.qfilter.umeno_hori_q`); the simulator runs ``dob.q`` and the
 verifier certifies ``verify.disturbance_observer_of(dob)``'s ``q_num``/``q_den``.
 They must be *equal*, exactly, not close. Independently, the Q coefficients
 are checked against textbook values: the binomial denominator is (τs + 1)^N
@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from design.controller_values import DOB
-from design.qfilter import umeno_hori_q
+from design.control.values import DOB
+from design.control.qfilter import umeno_hori_q
 from design.symbolic.qfilter import umeno_hori_q as symbolic_q
-from design.transfer import TransferFunction
+from design.plant.transfer import TransferFunction
 from reports.study.builder import build_study
 from reports.study import loads_study
 from verify import disturbance_observer_of

@@ -6,17 +6,17 @@ the controller values and the exact Q-filter).
 """
 
 from .errors import VerifyError
-from .kharitonov import Counterexample, KharitonovResult, interval_hurwitz
-from .roots import max_real_root
-from .routh import RouthResult, is_hurwitz, routh_hurwitz, routh_table
+from verify.robust.kharitonov import Counterexample, KharitonovResult, interval_hurwitz
+from verify.robust.roots import max_real_root
+from verify.robust.routh import RouthResult, is_hurwitz, routh_hurwitz, routh_table
 from .verdict import Verdict
-from .linear_controller import (
+from verify.robust.linear_controller import (
     LinearController, linear_controller, pid, sliding_mode_boundary_layer, transfer_function, with_low_pass,
 )
-from .observer import DisturbanceObserver, disturbance_observer, disturbance_observer_of
-from .closed_loop import ClosedLoop, closed_loop
-from .segments import SegmentAnalysis, decide_segments, generalized_kharitonov_segments, segment_hurwitz
-from .falsify import Falsification, falsify
+from verify.robust.observer import DisturbanceObserver, disturbance_observer, disturbance_observer_of
+from verify.robust.closed_loop import ClosedLoop, closed_loop
+from verify.robust.segments import SegmentAnalysis, decide_segments, generalized_kharitonov_segments, segment_hurwitz
+from verify.robust.falsify import Falsification, falsify
 from .certify import Certificate, ReachingSpec, certify
 from .certificate import CheckResult, check_certificate
 

@@ -1,11 +1,11 @@
 """Certify robust stability of a fixed linear controller on an interval plant.
 
 :func:`certify` recomputes the closed-loop family exactly
-(:mod:`verify.closed_loop`), falsifies it by seeded sampling
-(:mod:`verify.falsify`), decides it exactly with the generalized Kharitonov
-theorem or, for a margin, the edge theorem (:mod:`verify.segments`), and
+(:mod:`verify.robust.closed_loop`), falsifies it by seeded sampling
+(:mod:`verify.robust.falsify`), decides it exactly with the generalized Kharitonov
+theorem or, for a margin, the edge theorem (:mod:`verify.robust.segments`), and
 optionally looks for a common quadratic Lyapunov function
-(:mod:`verify.lyapunov`, supplementary: sufficient, not necessary). It
+(:mod:`verify.lyapunov.quadratic`, supplementary: sufficient, not necessary). It
 returns a frozen :class:`Certificate` whose verdict is an enum; the
 ``certified`` flag is derived from it.
 
@@ -22,15 +22,15 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Mapping
 
-from design.plant import IntervalPlant
-from design.polynomial import exact, exact_tuple
+from design.plant.interval_plant import IntervalPlant
+from design.plant.polynomial import exact, exact_tuple
 
-from .closed_loop import ClosedLoop, DisturbanceObserver, LinearController, closed_loop
+from verify.robust.closed_loop import ClosedLoop, DisturbanceObserver, LinearController, closed_loop
 from .errors import EdgeTheoremLimit, VerifyError
-from .falsify import Falsification, falsify
-from .kharitonov import Counterexample
-from .lyapunov import LyapunovOutcome, closed_loop_vertex_matrices, quadratic_stability
-from .segments import SegmentAnalysis, decide_segments
+from verify.robust.falsify import Falsification, falsify
+from verify.robust.kharitonov import Counterexample
+from verify.lyapunov.quadratic import LyapunovOutcome, closed_loop_vertex_matrices, quadratic_stability
+from verify.robust.segments import SegmentAnalysis, decide_segments
 from .verdict import NotApplicable, Verdict
 
 __all__ = ["ReachingSpec", "Certificate", "certify", "NotApplicable", "EDGE_THEOREM_NOT_RUN"]
@@ -41,7 +41,7 @@ EDGE_THEOREM_NOT_RUN = "edge theorem (not run)"
 
 @dataclass(frozen=True, slots=True)
 class ReachingSpec:
-    """Inputs of the sliding-mode reaching-condition certificate (:mod:`verify.reaching`).
+    """Inputs of the sliding-mode reaching-condition certificate (:mod:`verify.sliding.reaching`).
 
     The nominal model of ``u_eq`` is the box centre.
 
@@ -104,7 +104,7 @@ class ReachingSpec:
         object.__setattr__(self, "lpf_tau", opt(lpf_tau, "reaching.lpf_tau"))
 
     def decide(self, plant: IntervalPlant):
-        """Run :func:`verify.reaching.reaching_condition` on ``plant``.
+        """Run :func:`verify.sliding.reaching.reaching_condition` on ``plant``.
 
         Parameters
         ----------
@@ -112,9 +112,9 @@ class ReachingSpec:
 
         Returns
         -------
-        verify.reaching.ReachingCertificate
+        verify.sliding.reaching.ReachingCertificate
         """
-        from .reaching import OperatingRegion, SlidingSurface, reaching_condition
+        from verify.sliding.reaching import OperatingRegion, SlidingSurface, reaching_condition
 
         return reaching_condition(
             plant, SlidingSurface(self.surface, self.integral), switching_gain=self.switching_gain,
@@ -162,7 +162,7 @@ class Certificate:
     name : str
         The controller's label.
     reaching_spec : ReachingSpec or None
-    reaching : verify.reaching.ReachingCertificate or None
+    reaching : verify.sliding.reaching.ReachingCertificate or None
         When a reaching condition was checked.
     """
 
@@ -191,7 +191,7 @@ class Certificate:
 
     @property
     def scope(self) -> str:
-        """The loop this verdict is about: ``"continuous-time loop"`` (the digital loop is :mod:`verify.digital`'s)."""
+        """The loop this verdict is about: ``"continuous-time loop"`` (the digital loop is :mod:`verify.digital.certify`'s)."""
         return "continuous-time loop"
 
     @property
@@ -218,9 +218,9 @@ def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: D
     plant : IntervalPlant
         The family; coefficients in descending powers of s.
     controller : LinearController or None
-        ``C = Nc/Dc`` on ``e = r − y`` (build with :func:`verify.closed_loop.pid`,
-        :func:`~verify.closed_loop.transfer_function`,
-        :func:`~verify.closed_loop.controller_from_params`, …). For a
+        ``C = Nc/Dc`` on ``e = r − y`` (build with :func:`verify.robust.closed_loop.pid`,
+        :func:`~verify.robust.closed_loop.transfer_function`,
+        :func:`~verify.robust.closed_loop.controller_from_params`, …). For a
         sliding-mode law this is its linear loop inside the boundary layer;
         None for a law without one (``sign``), then ``reaching`` is required.
     dob : DisturbanceObserver, optional
@@ -237,7 +237,7 @@ def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: D
         with ``P ≽ lmi_margin·I`` (supplementary; needs a strictly proper
         plant and a proper ``F2/F1``). The LMI is homogeneous, so this is the
         search's tolerance, not a margin; the certificate reports the
-        scale-free decay rate (:mod:`verify.lyapunov`).
+        scale-free decay rate (:mod:`verify.lyapunov.quadratic`).
     reaching : ReachingSpec, optional
         Also check the sliding-mode reaching condition over the box and the
         declared region; certified then needs both the linear loop (if any)

@@ -5,11 +5,11 @@
 ``ValueError`` with ``field``, ``detail`` and ``.at(prefix)``). Every message
 names the offending field, the value received and what is allowed, so that a
 command-line front end can print it as one line. Errors in interval bounds
-are raised by :mod:`design.interval` and propagate unchanged (they are
+are raised by :mod:`design.plant.interval` and propagate unchanged (they are
 ``DobsmcError`` too).
 
 :class:`EdgeTheoremLimit` is not bad input: the edge theorem
-(:func:`verify.segments.box_edges`) was not run because the box has more
+(:func:`verify.robust.segments.box_edges`) was not run because the box has more
 uncertain coefficients than it is limited to. :func:`verify.certify.certify`
 catches exactly this error and reports ``NOT_CERTIFIED`` with the reason.
 """

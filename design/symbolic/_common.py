@@ -7,9 +7,9 @@ from typing import Sequence
 
 import sympy as sp
 
-from ..errors import DesignError
-from ..polynomial import Poly, exact
-from ..transfer import TransferFunction
+from design.errors import DesignError
+from design.plant.polynomial import Poly, exact
+from design.plant.transfer import TransferFunction
 
 __all__ = ["s", "poly_expr", "tf_expr", "to_poly", "poly_key", "tf_key", "as_tf"]
 
@@ -56,11 +56,11 @@ def as_tf(value: object, field: str) -> TransferFunction:
 
 
 def to_poly(expr: sp.Expr, field: str = "polynomial", var: sp.Symbol = s) -> Poly:
-    """Exact :class:`~design.polynomial.Poly` of a polynomial sympy expression in ``var``.
+    """Exact :class:`~design.plant.polynomial.Poly` of a polynomial sympy expression in ``var``.
 
     Rational coefficients are kept exactly; an irrational number (a Butterworth
     coefficient such as ``sqrt(2)``) is rounded to the nearest double and then
-    read exactly with :func:`design.polynomial.exact`.
+    read exactly with :func:`design.plant.polynomial.exact`.
 
     Raises
     ------

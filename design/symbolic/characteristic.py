@@ -39,9 +39,9 @@ from functools import lru_cache
 
 import sympy as sp
 
-from ..errors import DesignError
-from ..polynomial import Poly, exact
-from ..transfer import TransferFunction
+from design.errors import DesignError
+from design.plant.polynomial import Poly, exact
+from design.plant.transfer import TransferFunction
 from ._common import poly_expr, s, to_poly
 from .loops import SYMBOLS, solve_block_diagram
 from .qfilter import QFilter

@@ -26,8 +26,8 @@ from functools import lru_cache
 
 import sympy as sp
 
-from ..errors import DesignError
-from ..transfer import TransferFunction
+from design.errors import DesignError
+from design.plant.transfer import TransferFunction
 from ._common import s, tf_expr, tf_key, to_poly
 from .qfilter import QFilter
 

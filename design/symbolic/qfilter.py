@@ -26,11 +26,11 @@ from math import comb
 import numpy as np
 import sympy as sp
 
-from .. import limits
-from ..errors import DesignError
-from ..polynomial import Poly, exact
-from ..qfilter import umeno_hori_q as rational_q
-from ..transfer import TransferFunction
+from design import limits
+from design.errors import DesignError
+from design.plant.polynomial import Poly, exact
+from design.control.qfilter import umeno_hori_q as rational_q
+from design.plant.transfer import TransferFunction
 from ._common import poly_expr, s
 
 __all__ = [
@@ -47,7 +47,7 @@ class QFilter:
     ----------
     tf : TransferFunction
         The rational Q the simulator and the reports use
-        (:func:`design.qfilter.umeno_hori_q`); irrational Butterworth
+        (:func:`design.control.qfilter.umeno_hori_q`); irrational Butterworth
         coefficients (order 2, 4, 5, …) are its double-precision values.
     expr : sympy.Expr
         ``Q(s)`` exactly (with ``sqrt(2)`` etc. for Butterworth).
@@ -174,7 +174,7 @@ def _umeno_hori_cached(order: int, tau: Fraction, r: int, kind: str) -> QFilter:
     ts = sp.Rational(tau.numerator, tau.denominator) * s
     num = sp.Add(*[a[k] * ts**k for k in range(order - r + 1)])
     den = sp.Add(*[a[k] * ts**k for k in range(order + 1)])
-    # the rational Q is the one the simulator runs (design.qfilter); expr keeps the exact coefficients
+    # the rational Q is the one the simulator runs (design.control.qfilter); expr keeps the exact coefficients
     return QFilter(rational_q(order, tau, r, kind), num / den, order, r, tau, kind)
 
 

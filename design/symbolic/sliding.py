@@ -11,7 +11,7 @@ The plant ``P = N/D`` has order ``n`` and relative degree ``r``
   paper): ``v_k = y^(k)``, ``h = (1)``, ``g = q_0``. The state is the output
   and its derivatives, as in §IX (``w``, ``ẇ``).
 * ``"state"`` coordinates (``r < n``): ``v`` is the state of the
-  controllable canonical form (:func:`design.transfer.controllable_canonical`
+  controllable canonical form (:func:`design.plant.transfer.controllable_canonical`
   up to the factor ``p_n``: ``x = p_n v``), ``g = 1``, ``h_k = q_k``.
 
 The tracking error is ``e = r − y`` (``r`` the reference, ``r^(i)`` its
@@ -67,8 +67,8 @@ from typing import Mapping, Sequence
 
 import sympy as sp
 
-from ..errors import DesignError
-from ..transfer import TransferFunction
+from design.errors import DesignError
+from design.plant.transfer import TransferFunction
 from .surfaces import Surface, check_sliding_degree, conventional_surface, pid_surface
 
 __all__ = [

@@ -22,8 +22,8 @@ from typing import Sequence
 
 import sympy as sp
 
-from ..errors import DesignError
-from ..polynomial import exact
+from design.errors import DesignError
+from design.plant.polynomial import exact
 
 __all__ = ["Surface", "conventional_surface", "pid_surface", "check_sliding_degree"]
 
@@ -124,7 +124,7 @@ def pid_surface(
         Instead of ``higher``: the generalization ``S_r = (d/dt + ω)^(r−2) S_2``
         of the second-order surface ``S_2 = λ1 e + λ2 ∫e + λ3 ė``, whose sliding
         dynamics are those of ``S_2`` times ``(s + ω)^(r−2)``. This is the
-        generalization of :class:`design.controllers.PIDSMC` (there with the
+        generalization of :class:`design.control.PIDSMC` (there with the
         default ``ω = λ1/λ3``).
 
     Notes

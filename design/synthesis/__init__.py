@@ -17,9 +17,9 @@ gains, its low-pass filter and DOB, disturbances, weights and limits), call
 Examples
 --------
 >>> from design import IntervalPlant
->>> from design.gains import FreeGain
->>> from design.linear_controllers import PID
->>> from design.disturbances import Step
+>>> from design.control.gains import FreeGain
+>>> from design.control.linear import PID
+>>> from design.simulation.disturbances import Step
 >>> plant = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
 >>> pid = PID(FreeGain(0, 50), FreeGain(0, 50), FreeGain(0, 50), n=100)
 >>> problem = SynthesisProblem(plant, pid, disturbances=(("step", Step(0.5, 2.0)),))

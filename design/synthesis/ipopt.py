@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ..solver_info import UNAVAILABLE, SolverInfo
+from design.solver_info import UNAVAILABLE, SolverInfo
 
 __all__ = ["NLPStatus", "STATUS_TABLE", "SOLVER", "NLPSolution", "ipopt_options", "solve"]
 

@@ -4,10 +4,10 @@
 (a free gain, or a free entry of a sliding surface ``c``), with their bounds;
 :func:`gain_values` maps a vector of those entries (numbers or CasADi
 symbols) back to every gain of the controller; :func:`law_parameters` turns
-the gains into the parameters of :func:`design.laws.pid_step` or
-:func:`design.laws.sliding_coefficients` with the controller value's own
-arithmetic (:func:`design.sliding_controllers.surface_terms`,
-:func:`~design.sliding_controllers.pid_surface_terms`) — so the synthesized
+the gains into the parameters of :func:`design.control.laws.pid_step` or
+:func:`design.control.laws.sliding_coefficients` with the controller value's own
+arithmetic (:func:`design.control.sliding.surface_terms`,
+:func:`~design.control.sliding.pid_surface_terms`) — so the synthesized
 law is the simulated one; :func:`exact_gains` rounds an optimum to exact
 decimals inside the bounds.
 """
@@ -18,9 +18,9 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any, Mapping, Sequence
 
-from ..gains import FreeGain
-from ..linear_controllers import PID
-from ..sliding_controllers import MSMC, PIDSMC, SMC, pid_surface_terms, surface_terms
+from design.control.gains import FreeGain
+from design.control.linear import PID
+from design.control.sliding import MSMC, PIDSMC, SMC, pid_surface_terms, surface_terms
 
 __all__ = ["Entry", "decision_entries", "gain_values", "pid_parallel", "law_parameters", "exact_gains",
            "is_sliding"]
@@ -46,7 +46,7 @@ def is_sliding(controller: object) -> bool:
 
 
 def decision_entries(controller) -> tuple[Entry, ...]:
-    """The scalar free entries of ``controller``, in :meth:`~design.gains.Gains.free_gains` order."""
+    """The scalar free entries of ``controller``, in :meth:`~design.control.gains.Gains.free_gains` order."""
     out = []
     for name in controller.free_gains():
         value = getattr(controller, name)
@@ -109,9 +109,9 @@ def law_parameters(controller, values: Mapping[str, Any], r: int) -> tuple | dic
     Returns
     -------
     tuple or dict
-        ``(kp, ki, kd, n, u_max, kt)`` for :func:`design.laws.pid_step` (as
-        :meth:`design.linear_controllers.PID.law_params`), or the mapping of
-        :func:`design.laws.sliding_coefficients` without ``b`` (as ``sliding_params``).
+        ``(kp, ki, kd, n, u_max, kt)`` for :func:`design.control.laws.pid_step` (as
+        :meth:`design.control.linear.PID.law_params`), or the mapping of
+        :func:`design.control.laws.sliding_coefficients` without ``b`` (as ``sliding_params``).
     """
     if isinstance(controller, PID):
         kp, ki, kd = pid_parallel(controller, values)
@@ -148,7 +148,7 @@ def exact_gains(controller, entries: Sequence[Entry], x: Sequence[float], digits
     Returns
     -------
     dict
-        For :meth:`~design.gains.Gains.with_gains`: a surface ``c`` as a tuple
+        For :meth:`~design.control.gains.Gains.with_gains`: a surface ``c`` as a tuple
         with its fixed entries unchanged.
     """
     def decimal(v: float, free: FreeGain) -> Fraction:

@@ -1,7 +1,7 @@
 """The synthesis problem: what is optimized, against which plants, under which limits.
 
 A :class:`SynthesisProblem` is a validated value: the interval plant family,
-a controller value whose :class:`~design.gains.FreeGain` fields are the
+a controller value whose :class:`~design.control.gains.FreeGain` fields are the
 decision variables (their bounds are the gain bounds, their ``start`` an
 initial guess), the fixed low-pass filter and DOB, the disturbance profiles,
 reference, horizon and sample times, the cost weights (:class:`Weights`)
@@ -16,13 +16,13 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..disturbances import check_on_grid
-from ..errors import DesignError
-from ..linear_controllers import PID, LowPass
-from ..controller_values import DOB
-from ..plant import IntervalPlant
-from ..sliding_controllers import MSMC, PIDSMC, SMC
-from ..transfer import TransferFunction
+from design.simulation.disturbances import check_on_grid
+from design.errors import DesignError
+from design.control.linear import PID, LowPass
+from design.control.values import DOB
+from design.plant.interval_plant import IntervalPlant
+from design.control.sliding import MSMC, PIDSMC, SMC
+from design.plant.transfer import TransferFunction
 
 __all__ = ["Weights", "Limits", "SynthesisOptions", "CertifierVerdict", "GainConstraint", "SynthesisProblem",
            "SYNTHESIZED"]
@@ -54,7 +54,7 @@ class Weights:
     """Weights of the per-run cost ``itae·∫t|e| dt + effort·∫u² dt + chattering·Σ|u_{k+1} − u_k|``.
 
     ``e = r − y``; ``u`` is the plant input (after the low-pass filter and the
-    DOB), as :func:`design.metrics.compute_metrics` defines ``energy_u`` and
+    DOB), as :func:`design.simulation.metrics.compute_metrics` defines ``energy_u`` and
     ``tv_u``. At least one weight is > 0.
 
     Parameters
@@ -82,7 +82,7 @@ class Limits:
     ----------
     overshoot : float, optional
         Largest overshoot [% of ``|r|``] over the set-point window (before the
-        first disturbance onset), as :func:`design.metrics.compute_metrics`.
+        first disturbance onset), as :func:`design.simulation.metrics.compute_metrics`.
     settling_time : float, optional
         ``|e| <= 2 %·|r|`` from this time [s] to the end of the set-point window.
     u_max : float, optional
@@ -239,7 +239,7 @@ class SynthesisProblem:
     plant : IntervalPlant
         The family; the scenarios start as its distinct Kharitonov vertex plants.
     controller : PID, SMC, MSMC or PIDSMC
-        With at least one :class:`~design.gains.FreeGain`: the decision variables.
+        With at least one :class:`~design.control.gains.FreeGain`: the decision variables.
     lpf : LowPass, optional
     dob : DOB, optional
     disturbances : tuple of (name, profile)
@@ -345,7 +345,7 @@ class SynthesisProblem:
     def window_end(self, profile) -> float:
         """The end of a run's set-point window: its disturbance's first onset in ``(0, T)``, else ``T``.
 
-        As :func:`design.metrics.compute_metrics` windows the set-point metrics.
+        As :func:`design.simulation.metrics.compute_metrics` windows the set-point metrics.
         """
         if profile is None:
             return self.horizon

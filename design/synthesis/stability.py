@@ -20,9 +20,9 @@ from typing import Any, Sequence
 
 import sympy as sp
 
-from ..linear_controllers import PID
-from ..symbolic.characteristic import POLY_SYMBOLS, generic_characteristic
-from ..transfer import TransferFunction
+from design.control.linear import PID
+from design.symbolic.characteristic import POLY_SYMBOLS, generic_characteristic
+from design.plant.transfer import TransferFunction
 from .laws_of import pid_parallel
 
 __all__ = ["Poly", "pid_polynomials", "characteristic", "routh_column", "shifted"]

@@ -1,12 +1,12 @@
 """The sampled-data closed loop of every scenario, traced into CasADi functions of the gains.
 
 One sample of one run is the simulator's: the measurements ``m = (y, d̂, u,
-drift, e1 …)`` of the extended state, the control law of :mod:`design.laws`
-evaluated over :func:`design.laws.casadi_namespace` (the same functions the
+drift, e1 …)`` of the extended state, the control law of :mod:`design.control.laws`
+evaluated over :func:`design.control.laws.casadi_namespace` (the same functions the
 batch simulator calls on numpy arrays), and the exact sampled map
 ``[x; m]_{k+1} = z_k G`` with the matrix of
-:func:`design.engine.structure_matrix` and the exogenous columns of
-:func:`design.engine.exogenous_inputs` — nothing is re-derived here. The
+:func:`design.simulation.engine.structure_matrix` and the exogenous columns of
+:func:`design.simulation.engine.exogenous_inputs` — nothing is re-derived here. The
 sample is traced once into an SX function; ``unroll`` samples form one block
 and ``mapaccum`` chains the blocks over the horizon (``K + 1`` samples); the
 costs are accumulated in the state. ``map`` evaluates the horizon over the
@@ -16,7 +16,7 @@ Per run the accumulated quantities are
 
 - the weighted cost: the trapezoid ``∫t|e| dt`` (``|e| ≈ sqrt(e² + w²)``),
   ``∫u² dt`` and ``Σ|u_{k+1} − u_k|`` (smoothed the same way) —
-  :func:`design.metrics.compute_metrics`'s ``itae``, ``energy_u`` and ``tv_u`` —
+  :func:`design.simulation.metrics.compute_metrics`'s ``itae``, ``energy_u`` and ``tv_u`` —
   each term traced only when its weight is > 0;
 - for each limit, ``Σ_k mask_k exp(β v_k)`` of its violation ``v_k`` (overshoot
   over the set-point window, ``|e| − 2 %|r|`` after the settling time, ``|u_c| −
@@ -35,11 +35,11 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..discretize import closed_loop_matrices, discretize, sliding_rows
-from ..engine import exogenous_inputs, structure_matrix
-from ..laws import casadi_namespace, pid_step, sliding_coefficients, sliding_step, switching
-from ..linear_controllers import PID
-from ..transfer import TransferFunction
+from design.simulation.discretize import closed_loop_matrices, discretize, sliding_rows
+from design.simulation.engine import exogenous_inputs, structure_matrix
+from design.control.laws import casadi_namespace, pid_step, sliding_coefficients, sliding_step, switching
+from design.control.linear import PID
+from design.plant.transfer import TransferFunction
 from .laws_of import gain_values, is_sliding, law_parameters
 
 __all__ = ["Structure", "scenario_structure", "LoopFunction", "build_loop", "omegas_of", "LIMITS", "SHARPNESS"]
@@ -63,7 +63,7 @@ class Structure:
     Attributes
     ----------
     G : ndarray (n_z, n_e)
-        :func:`design.engine.structure_matrix` (no noise columns).
+        :func:`design.simulation.engine.structure_matrix` (no noise columns).
     u_v : float
         Feedthrough of the command to the plant input (1 without a low-pass filter).
     b : float

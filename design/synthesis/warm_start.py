@@ -23,9 +23,9 @@ import math
 
 import numpy as np
 
-from ..linear_controllers import PID
-from ..sliding_controllers import PIDSMC
-from ..transfer import TransferFunction
+from design.control.linear import PID
+from design.control.sliding import PIDSMC
+from design.plant.transfer import TransferFunction
 
 __all__ = ["classical_start", "random_starts"]
 

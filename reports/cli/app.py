@@ -28,9 +28,9 @@ import typer
 
 from design.errors import DobsmcError
 
-from ..output.folder import output_dir
-from ..study.loader import load_study
-from ..study.specs import Study
+from reports.output.folder import output_dir
+from reports.study.loader import load_study
+from reports.study.specs import Study
 from .exit_codes import EXIT_BAD_INPUT, exit_code
 
 __all__ = ["app"]
@@ -78,7 +78,7 @@ def _fail(message: object) -> NoReturn:
 
 def _load(argument: Path | str) -> Study:
     """Read the study a command names: a file, or a shipped study's name (as ``dobsmc study`` takes)."""
-    from ..study.shipped import resolve_study
+    from reports.study.shipped import resolve_study
 
     try:
         path = resolve_study(str(argument))
@@ -130,9 +130,9 @@ def study(
     --out DIR, or ./dobsmc-out without it, and names the folder on the last
     line (in "out" and "files" with --json).
     """
-    from ..output.study_files import write_study
-    from ..run.study import run_study
-    from ..study.shipped import resolve_study
+    from reports.output.study_files import write_study
+    from reports.run.study import run_study
+    from reports.study.shipped import resolve_study
     from .commands import shipped_text, study_text
 
     if list_:
@@ -171,8 +171,8 @@ def derive(
 
 def _load_text(argument: Path | str) -> tuple[Study, str]:
     """The study a command names and its text, exactly as read (for ``synthesized.toml``)."""
-    from ..study.loader import loads_study
-    from ..study.shipped import resolve_study
+    from reports.study.loader import loads_study
+    from reports.study.shipped import resolve_study
 
     try:
         path = resolve_study(str(argument))

@@ -17,17 +17,17 @@ from pathlib import Path
 
 from verify.certificate import check_certificate
 
-from ..output.folder import OutputFolder, output_dir
-from ..output.study_files import write_simulation, write_study_certificate
-from ..render import render_json, render_latex, render_text
-from ..result.study_result import StudyResult
-from ..result.verification_json import verification_report
-from ..run.derive import derive_sections
-from ..run.simulate import simulate_study
-from ..run.sample_time import sample_time_limits
-from ..run.verify import verify_study
-from ..study.specs import Study
-from ..study.summary import study_summary
+from reports.output.folder import OutputFolder, output_dir
+from reports.output.study_files import write_simulation, write_study_certificate
+from reports.render import render_json, render_latex, render_text
+from reports.result.study_result import StudyResult
+from reports.result.verification_json import verification_report
+from reports.run.derive import derive_sections
+from reports.run.simulate import simulate_study
+from reports.run.sample_time import sample_time_limits
+from reports.run.verify import verify_study
+from reports.study.specs import Study
+from reports.study.summary import study_summary
 from .exit_codes import EXIT_NOT_CERTIFIED, EXIT_OK
 from .text import legend_lines, sample_time_lines, summary_lines, verification_lines, worst_case_lines
 
@@ -205,9 +205,9 @@ def run_synth(study: Study, *, text: str, out: Path | None = None, as_json: bool
     OSError
         If the folder cannot be written.
     """
-    from ..output.synthesized_toml import write_synthesized
-    from ..result.synthesis_json import synthesis_json
-    from ..run.synth import progress_display, synthesize_study
+    from reports.output.synthesized_toml import write_synthesized
+    from reports.result.synthesis_json import synthesis_json
+    from reports.run.synth import progress_display, synthesize_study
     from .synth_text import synthesis_lines
 
     if progress:
@@ -296,7 +296,7 @@ def study_text(result: StudyResult, *, as_json: bool = False) -> str:
     computed = result.computed
     lines = summary_lines(result.study.to_json())
     if result.synthesis is not None:
-        from ..result.json_values import thaw
+        from reports.result.json_values import thaw
         from .synth_text import synthesis_lines
 
         lines += ["", "synthesized gains (the study below is the synthesized one):"]
@@ -334,7 +334,7 @@ def shipped_text(*, as_json: bool = False) -> str:
     -------
     str
     """
-    from ..study.shipped import DEFAULT_STUDY, shipped_studies
+    from reports.study.shipped import DEFAULT_STUDY, shipped_studies
 
     studies = shipped_studies()
     if as_json:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from ..result.json_values import solver_label
+from reports.result.json_values import solver_label
 
 __all__ = ["synthesis_lines", "scenario_table_lines"]
 

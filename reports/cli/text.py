@@ -9,11 +9,11 @@ from __future__ import annotations
 import math
 from typing import Any, Mapping
 
-from design.metrics import Aggregate
+from design.simulation.metrics import Aggregate
 
-from ..result.verification_json import verification_notes
-from ..run.verify import ControllerVerification
-from ..study.specs import Study
+from reports.result.verification_json import verification_notes
+from reports.run.verify import ControllerVerification
+from reports.study.specs import Study
 
 __all__ = ["summary_lines", "verification_lines", "sample_time_lines", "TABLE_COLUMNS", "worst_case_lines", "METRIC_LEGEND",
            "legend_lines"]
@@ -206,7 +206,7 @@ def worst_case_lines(agg: Aggregate) -> list[str]:
 
     Parameters
     ----------
-    agg : design.metrics.Aggregate
+    agg : design.simulation.metrics.Aggregate
         The worst case over the vertex plants (:attr:`reports.run.simulate.StudySimulation.worst_case`).
 
     Returns

@@ -27,12 +27,12 @@ from pathlib import Path
 import numpy as np
 from verify.certificate import write_certificate_file
 
-from ..result.certificate_document import study_certificate_document
-from ..result.study_result import StudyResult
-from ..run.simulate import StudySimulation
-from ..run.verify import ControllerVerification
-from ..study.errors import StudyError
-from ..study.specs import Study
+from reports.result.certificate_document import study_certificate_document
+from reports.result.study_result import StudyResult
+from reports.run.simulate import StudySimulation
+from reports.run.verify import ControllerVerification
+from reports.study.errors import StudyError
+from reports.study.specs import Study
 from .folder import OutputFolder, output_dir
 from .trajectories_file import kept_samples, trajectory_arrays
 
@@ -126,8 +126,8 @@ def study_report_content(result: StudyResult, certificate_path: Path):
     -------
     reports.render.content.ReportContent
     """
-    from ..render.content import Trajectories, equations_of, report_content
-    from ..run.derive import derive_sections
+    from reports.render.content import Trajectories, equations_of, report_content
+    from reports.run.derive import derive_sections
 
     computed = result.computed
     trajectories = None
@@ -159,8 +159,8 @@ def write_report_html(folder: OutputFolder, content) -> dict[str, str]:
     dict of str to str
         The figures drawn (SVG per figure id), for the PDF to reuse.
     """
-    from ..render.content import equations_to_json
-    from ..render.html import figure_svgs, render_html
+    from reports.render.content import equations_to_json
+    from reports.render.html import figure_svgs, render_html
 
     folder.write_json("derivation.json", equations_to_json(content.equations))
     figures = figure_svgs(content)
@@ -184,7 +184,7 @@ def write_report_pdf(folder: OutputFolder, content, figures=None) -> Path:
     Path
         The PDF's path.
     """
-    from ..render.pdf import render_pdf
+    from reports.render.pdf import render_pdf
 
     return folder.write_bytes("report.pdf", render_pdf(content, figures))
 

@@ -33,7 +33,7 @@ from typing import Any
 
 from design import exact
 
-from ..result.synthesis_json import gain_text
+from reports.result.synthesis_json import gain_text
 from .folder import OutputFolder
 
 __all__ = ["SYNTHESIZED_TOML", "synthesized_toml", "write_synthesized", "toml_value"]
@@ -371,7 +371,7 @@ def synthesized_toml(text: str, synthesis) -> str:
     ValueError
         If neither the edit nor the regeneration loads as the synthesized study (a bug).
     """
-    from ..study.loader import loads_study
+    from reports.study.loader import loads_study
 
     r = synthesis.study.plant.relative_degree
     fills = {c.index: (_summary_comment(c), dict(c.synthesis.gains)) for c in synthesis.controllers}

@@ -83,7 +83,7 @@ def labels_array(labels: Sequence[Mapping[str, Any]]) -> np.ndarray:
     Parameters
     ----------
     labels : sequence of mapping
-        One mapping per run (:meth:`design.trajectories.Trajectories.describe`).
+        One mapping per run (:meth:`design.simulation.trajectories.Trajectories.describe`).
 
     Returns
     -------
@@ -130,7 +130,7 @@ def trajectory_arrays(traj, *, full: bool = False, points: int = PLOT_POINTS) ->
 
     Parameters
     ----------
-    traj : design.trajectories.Trajectories
+    traj : design.simulation.trajectories.Trajectories
     full : bool
         Every sample in float64 (``--full-trajectories``); default float32 at
         most ``points`` samples per run.

@@ -12,7 +12,7 @@ from typing import Sequence
 
 import sympy as sp
 
-from design.polynomial import Poly, format_poly
+from design.plant.polynomial import Poly, format_poly
 from design.symbolic import s
 
 __all__ = ["Entry", "Section", "to_text", "to_latex", "render_text", "render_latex", "render_json"]

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import jinja2
 
-from ..result.study_result import StudyResult
+from reports.result.study_result import StudyResult
 from .content import ReportContent, _slug, equations_from_json, read_trajectories, report_content
 from .figures import frequency_svg, responses_svg, value_set_svg
 

@@ -4,7 +4,7 @@ sympy has no Typst printer; :func:`typst_math` is a small one for what the
 derivations of :mod:`reports.run.derive` hold — sums, products, powers,
 quotients, rationals, ``sign``/``Abs``/``tanh``/``sat`` and the toolkit's
 symbol names (``P_n``, ``S_DOB``, ``u_eq``, ``lambda1``, ``y^(2)``,
-``int_e``, ``sigma``) — and for :class:`design.polynomial.Poly`,
+``int_e``, ``sigma``) — and for :class:`design.plant.polynomial.Poly`,
 :class:`fractions.Fraction`, ``int``, ``float`` and ``str``.
 
 The output is safe to evaluate as Typst math (``eval(text, mode: "math")``):
@@ -37,7 +37,7 @@ from fractions import Fraction
 
 import sympy as sp
 
-from design.polynomial import Poly
+from design.plant.polynomial import Poly
 from design.symbolic import s
 
 __all__ = ["typst_math", "typst_string", "typst_number"]
@@ -288,7 +288,7 @@ def typst_math(value: object) -> str:
 
     Parameters
     ----------
-    value : sympy.Basic, design.polynomial.Poly, Fraction, int, float or str
+    value : sympy.Basic, design.plant.polynomial.Poly, Fraction, int, float or str
         A numeric rational function of s is shown with a monic denominator;
         a string is upright text; anything else is its ``str`` as text.
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from verify.certificate import certificate_document, certificate_entry, not_verified_entry
 
-from ..run.verify import ControllerVerification
-from ..study.specs import Study
+from reports.run.verify import ControllerVerification
+from reports.study.specs import Study
 
 __all__ = ["study_certificate_document"]
 

@@ -29,7 +29,7 @@ class RunMetrics:
     lpf, dob : bool
         Whether the controller runs with its low-pass filter / inside the DOB loop.
     metrics : tuple of (str, float or None)
-        :data:`design.metrics.METRICS` in order; None where a metric does
+        :data:`design.simulation.metrics.METRICS` in order; None where a metric does
         not exist (never settled, no DOB).
     """
 

@@ -30,9 +30,9 @@ from fractions import Fraction
 from importlib import resources
 from typing import Any, Mapping
 
-from design.plant import IntervalPlant
+from design.plant.interval_plant import IntervalPlant
 
-from ..study.errors import StudyError
+from reports.study.errors import StudyError
 from .json_values import exact_strings, fractions, freeze, thaw
 from .simulation_result import RunMetrics, SimulationResult, WorstCase
 
@@ -128,7 +128,7 @@ class PlantFamily:
 
         Parameters
         ----------
-        plant : design.plant.IntervalPlant
+        plant : design.plant.interval_plant.IntervalPlant
         """
         bounds = lambda poly: tuple((Fraction(a), Fraction(b)) for a, b in zip(poly.lower, poly.upper))
         kh = lambda poly: tuple((name, fractions(p.coeffs)) for name, p in poly.kharitonov().items())

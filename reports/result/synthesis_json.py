@@ -18,7 +18,7 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Any, Mapping
 
-from design.gains import FreeGain
+from design.control.gains import FreeGain
 
 from .json_values import exact_strings, metric_value as _finite
 from .verification_json import verify_json

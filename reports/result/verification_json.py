@@ -10,14 +10,14 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from design.controller_values import MSMC, PID, PIDSMC, SMC
+from design.control.values import MSMC, PID, PIDSMC, SMC
 from verify.certificate import counterexample_json, lyapunov_json, reaching_inputs_json, reaching_result_json
 from verify.certify import Certificate
-from verify.digital import CONTINUOUS_SCOPE, DigitalCertificate
-from verify.kharitonov import Counterexample
+from verify.digital.certify import CONTINUOUS_SCOPE, DigitalCertificate
+from verify.robust.kharitonov import Counterexample
 
-from ..run.verify import ControllerVerification, verdict_scope
-from ..study.specs import Study
+from reports.run.verify import ControllerVerification, verdict_scope
+from reports.study.specs import Study
 
 __all__ = ["verify_json", "verification_report", "verification_notes"]
 
@@ -81,7 +81,7 @@ def digital_json(d: DigitalCertificate | None, max_sample_time: dict | None = No
 
     Parameters
     ----------
-    d : verify.digital.DigitalCertificate or None
+    d : verify.digital.certify.DigitalCertificate or None
     max_sample_time : dict, optional
         The ``--max-sample-time`` result (:meth:`reports.run.sample_time.SampleTimeLimit.json`).
 

@@ -30,7 +30,7 @@ from typing import Mapping
 
 import sympy as sp
 
-from design.controller_values import MSMC, PID, PIDSMC, SMC, FreeGain, TransferFunctionController
+from design.control.values import MSMC, PID, PIDSMC, SMC, FreeGain, TransferFunctionController
 from design.errors import DesignError
 from design.symbolic import (
     characteristic_polynomial, check_relative_degree, conventional_surface, derive_sliding,
@@ -38,10 +38,10 @@ from design.symbolic import (
     pid_transfer, poly_expr, s, umeno_hori_q,
 )
 from design.symbolic.characteristic import POLY_SYMBOLS
-from design.transfer import TransferFunction
+from design.plant.transfer import TransferFunction
 
-from ..render import Entry, Section
-from ..study.builder import BuiltController, build_controllers
+from reports.render import Entry, Section
+from reports.study.builder import BuiltController, build_controllers
 
 __all__ = ["Derivation", "derive_sections", "controller_transfer"]
 
@@ -80,7 +80,7 @@ def controller_transfer(value: PID | TransferFunctionController) -> TransferFunc
 
     Parameters
     ----------
-    value : design.controller_values.PID or TransferFunctionController
+    value : design.control.values.PID or TransferFunctionController
         Parallel ``kp, ki, kd`` or ideal ``kp, ti, td`` with derivative filter
         ``n``; free gains stay symbols.
     """
@@ -199,7 +199,7 @@ def _sliding_section(study, spec: BuiltController, timings: dict) -> Section:
         lambdas = [_gain_or_none(getattr(c, k)) for k in ("lambda1", "lambda2", "lambda3")]
         omega = None
         if r > 2:
-            # the simulator's generalization (design.controllers.PIDSMC): S_r = (d/dt + ω)^(r−2) S_2, ω = λ1/λ3
+            # the simulator's generalization (design.control.PIDSMC): S_r = (d/dt + ω)^(r−2) S_2, ω = λ1/λ3
             l1, l3 = lambdas[0], lambdas[2]
             omega = sp.Symbol("omega") if l1 is None or l3 is None else (l1 / l3 if l1 > 0 else 1)
             shown = omega if isinstance(omega, sp.Symbol) else f"{float(omega):g}"

@@ -2,7 +2,7 @@
 
 :func:`max_sample_time` brackets one controller's digital loop in ``h``:
 
-- the **smallest refuted** ``h`` — falsification (:func:`verify.digital.certify_digital`
+- the **smallest refuted** ``h`` — falsification (:func:`verify.digital.certify.certify_digital`
   without the search: vertex plants, segment points, seeded box draws; a
   pole ``|z| >= 1`` is a counterexample) on a log scan, then bisection
   between the last stable and the first unstable scan point. A
@@ -30,14 +30,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from design.plant import IntervalPlant
-from verify.digital import certify_digital
-from verify.digital_falsify import sample_time_text
-from verify.digital_loop import digital_law
+from design.plant.interval_plant import IntervalPlant
+from verify.digital.certify import certify_digital
+from verify.digital.falsify import sample_time_text
+from verify.digital.loop import digital_law
 from verify.verdict import NotApplicable, Verdict
 
-from ..study.builder import BuiltController, StudyValues, build_dob
-from ..study.specs import Study
+from reports.study.builder import BuiltController, StudyValues, build_dob
+from reports.study.specs import Study
 from .verify import ControllerVerification, _observer
 
 __all__ = ["SampleTimeLimit", "max_sample_time", "sample_time_limits", "BELOW_PROBES"]
@@ -116,7 +116,7 @@ def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, s
     The smallest refuted ``h``: falsification (vertices, segment points,
     ``samples`` box draws) on 25 log-spaced sample times over ``scan``, then
     bisection between the last stable and the first unstable one. The
-    largest certified ``h``: the sound test (:func:`verify.digital.certify_digital`)
+    largest certified ``h``: the sound test (:func:`verify.digital.certify.certify_digital`)
     at the first certified of ``sample_time`` and 1/2, 1/4, 1/10, 1/100 of the
     refuted ``h`` (or of the scan's end), then bisection towards the refuted
     ``h``; then the sound test again at the fractions ``below`` of the
@@ -127,7 +127,7 @@ def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, s
     ----------
     controller : reports.study.builder.BuiltController
     plant : IntervalPlant
-    dob : verify.observer.DisturbanceObserver or None
+    dob : verify.robust.observer.DisturbanceObserver or None
     seed : int
     sample_time : float
         The study's ``h`` [s], where the certified search starts.

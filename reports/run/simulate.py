@@ -1,7 +1,7 @@
 """The simulate runner: every controller of a study on every vertex plant and the nominal plant under every disturbance.
 
 :func:`study_runs` turns a study's design values (:func:`reports.study.builder.build_study`) into the batch of
-:class:`design.simulate.Run` (controllers as configured — each with its own
+:class:`design.simulation.simulate.Run` (controllers as configured — each with its own
 LPF and DOB setting — × the Kharitonov vertex plants and the nominal plant ×
 disturbances; one run without disturbance if the study lists none). The
 nominal plant is the centre of the coefficient box, labelled
@@ -24,14 +24,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from design.controller_values import MSMC, PID, PIDSMC, SMC
-from design.disturbances import BandLimitedNoise
+from design.control.values import MSMC, PID, PIDSMC, SMC
+from design.simulation.disturbances import BandLimitedNoise
 from design.errors import DesignError
-from design.metrics import Aggregate, MetricsTable, compute_metrics, worst_case
-from design.simulate import Run, Trajectories, simulate
+from design.simulation.metrics import Aggregate, MetricsTable, compute_metrics, worst_case
+from design.simulation.simulate import Run, Trajectories, simulate
 
-from ..study.builder import BuiltController, StudyValues, build_study
-from ..study.errors import StudyError
+from reports.study.builder import BuiltController, StudyValues, build_study
+from reports.study.errors import StudyError
 
 __all__ = ["SIMULATED", "NOMINAL", "study_runs", "vertex_metrics", "StudySimulation", "simulate_study"]
 
@@ -67,7 +67,7 @@ def study_runs(values: StudyValues) -> list[Run]:
 
     Returns
     -------
-    list of design.simulate.Run
+    list of design.simulation.simulate.Run
     """
     family = values.plant
     nominal = family.nominal()
@@ -94,12 +94,12 @@ def vertex_metrics(table: MetricsTable) -> MetricsTable:
 
     Parameters
     ----------
-    table : design.metrics.MetricsTable
+    table : design.simulation.metrics.MetricsTable
         The metrics of :func:`study_runs`' batch.
 
     Returns
     -------
-    design.metrics.MetricsTable
+    design.simulation.metrics.MetricsTable
         The same columns and settings, without the runs labelled
         ``plant = "nominal"``.
     """
@@ -132,12 +132,12 @@ class StudySimulation:
 
     Attributes
     ----------
-    runs : tuple of design.simulate.Run
+    runs : tuple of design.simulation.simulate.Run
         Every vertex plant and the nominal plant (:func:`study_runs`).
-    trajectories : design.simulate.Trajectories
-    metrics : design.metrics.MetricsTable
+    trajectories : design.simulation.simulate.Trajectories
+    metrics : design.simulation.metrics.MetricsTable
         One row per run, the nominal runs included.
-    worst_case : design.metrics.Aggregate
+    worst_case : design.simulation.metrics.Aggregate
         Worst case over the vertex plants (the nominal runs excluded), by
         controller and disturbance.
     """

@@ -34,15 +34,15 @@ from typing import Mapping
 from design.errors import DobsmcError
 from verify.verdict import NotApplicable
 
-from ..result.study_result import (
+from reports.result.study_result import (
     Computed, ControllerResult, PlantFamily, SimulationResult, SkippedController, StudyInfo, StudyResult, Timings,
     freeze,
 )
-from ..result.synthesis_json import synthesis_json
-from ..result.verification_json import verification_report
-from ..study.builder import StudyValues, build_controllers, build_study
-from ..study.specs import Study
-from ..study.summary import study_summary
+from reports.result.synthesis_json import synthesis_json
+from reports.result.verification_json import verification_report
+from reports.study.builder import StudyValues, build_controllers, build_study
+from reports.study.specs import Study
+from reports.study.summary import study_summary
 from .sample_time import sample_time_limits
 from .simulate import SIMULATED, simulate_study
 from .synth import StudySynthesis, free_controllers, progress_display, synthesize_study, with_simulation

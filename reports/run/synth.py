@@ -37,16 +37,16 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any, Callable, Iterator, Mapping
 
-from design.controller_values import SMC
+from design.control.values import SMC
 from design.errors import DesignError, DobsmcError
-from design.gains import FreeGain
-from design.transfer import TransferFunction
+from design.control.gains import FreeGain
+from design.plant.transfer import TransferFunction
 from verify.certify import ReachingSpec
-from verify.observer import disturbance_observer_of
+from verify.robust.observer import disturbance_observer_of
 
-from ..study.builder import BuiltController, StudyValues, build_controller, build_study
-from ..study.errors import StudyError
-from ..study.specs import ControllerSpec, Study
+from reports.study.builder import BuiltController, StudyValues, build_controller, build_study
+from reports.study.errors import StudyError
+from reports.study.specs import ControllerSpec, Study
 from .simulate import NOMINAL, StudySimulation, simulate_study
 from . import verify as verify_runner
 from .verify import ControllerVerification
@@ -279,7 +279,7 @@ def _reaching_constraints(values: StudyValues, built: BuiltController) -> tuple:
     """The reaching condition as a synthesis constraint, for a plain SMC that declares its operating region.
 
     ``K >= K_needed`` at every vertex of the box, with ``K_needed`` the
-    verifier's own formula (:func:`verify.reaching.box_vertex_needs`, exact
+    verifier's own formula (:func:`verify.sliding.reaching.box_vertex_needs`, exact
     for the certificate, on CasADi symbols here): what ``dobsmc verify``
     then certifies. The optimizer meets ``K >= (1 + REACHING_MARGIN)·K_needed``:
     the synthesized gains are rounded to 6 significant digits (a relative
@@ -290,7 +290,7 @@ def _reaching_constraints(values: StudyValues, built: BuiltController) -> tuple:
     (:func:`reports.run.verify.reaching_spec` says why).
     """
     from design.synthesis import GainConstraint
-    from verify.reaching import box_vertex_needs
+    from verify.sliding.reaching import box_vertex_needs
 
     value = built.value
     if not isinstance(value, SMC) or value.region is None:
@@ -309,7 +309,7 @@ def _reaching_constraints(values: StudyValues, built: BuiltController) -> tuple:
         return [need * (1 + REACHING_MARGIN) - params["k"] for need, *_ in needs]
 
     return (GainConstraint(f"reaching condition K >= (1 + {REACHING_MARGIN:g})·K_needed at every box vertex "
-                           "(verify.reaching)", reaching),)
+                           "(verify.sliding.reaching)", reaching),)
 
 
 def synthesis_problem(study: Study, values: StudyValues, index: int):
@@ -433,7 +433,7 @@ def study_certifier(study: Study, values: StudyValues, index: int) -> Callable[[
     (:func:`reports.run.verify.verify_controller`, the study's
     ``[verification]`` tolerances), with the plant of a counterexample (a
     point of a generalized Kharitonov segment or a falsification draw) as a
-    :class:`design.transfer.TransferFunction`.
+    :class:`design.plant.transfer.TransferFunction`.
 
     Parameters
     ----------

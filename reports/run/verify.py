@@ -39,7 +39,7 @@ The linear certificate is of the loop without actuator saturation (``u_max``
 and anti-windup are noted in ``assumptions``), with M-SMC's smooth switching
 linearized at ``S = 0``. The reaching condition is of the controller as
 declared: ``u_max`` is proved harmless (never reached, or itself enough) or
-the claim is refused, ``lpf_tau`` is refused (:mod:`verify.reaching`).
+the claim is refused, ``lpf_tau`` is refused (:mod:`verify.sliding.reaching`).
 
 Exit codes: 0 every controller certified, 1 some not, 2 bad input.
 ``dobsmc check CERTIFICATE.json``: 0 valid, 1 invalid, 2 unreadable.
@@ -49,19 +49,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from design.controller_values import DOB, MSMC, PIDSMC, SMC, Controller
-from design.plant import IntervalPlant
+from design.control.values import DOB, MSMC, PIDSMC, SMC, Controller
+from design.plant.interval_plant import IntervalPlant
 from verify.certify import Certificate, ReachingSpec, certify
-from verify.closed_loop import closed_loop
-from verify.digital import CONTINUOUS_SCOPE, DigitalCertificate, certify_digital
-from verify.digital_loop import digital_law
+from verify.robust.closed_loop import closed_loop
+from verify.digital.certify import CONTINUOUS_SCOPE, DigitalCertificate, certify_digital
+from verify.digital.loop import digital_law
 from verify.errors import DobsmcError, VerifyError
-from verify.linear_controller import LinearController, linear_controller
-from verify.observer import disturbance_observer_of
+from verify.robust.linear_controller import LinearController, linear_controller
+from verify.robust.observer import disturbance_observer_of
 from verify.verdict import NotApplicable, Verdict
 
-from ..study.builder import BuiltController, StudyValues, build_controllers, build_dob
-from ..study.specs import ControllerSpec, Study, VerificationSpec
+from reports.study.builder import BuiltController, StudyValues, build_controllers, build_dob
+from reports.study.specs import ControllerSpec, Study, VerificationSpec
 
 __all__ = ["ControllerVerification", "reaching_spec", "verdict_scope", "verify_study", "verify_controller",
            "verify_digital", "DIGITAL_SAMPLES", "DIGITAL_PIECES"]
@@ -89,7 +89,7 @@ class ControllerVerification:
     reason : str
         Why it was not verified; required (non-empty) without a certificate,
         empty with one (the certificate carries its own reason).
-    digital : verify.digital.DigitalCertificate or None
+    digital : verify.digital.certify.DigitalCertificate or None
         The verdict on the digital loop at the study's sample time; None when
         it was not decided (then every verdict here is about the
         continuous-time loop alone).
@@ -109,7 +109,7 @@ class ControllerVerification:
             raise TypeError("ControllerVerification.certificate: must be a verify.certify.Certificate or None, "
                             f"got {type(self.certificate).__name__}")
         if self.digital is not None and not isinstance(self.digital, DigitalCertificate):
-            raise TypeError("ControllerVerification.digital: must be a verify.digital.DigitalCertificate or None, "
+            raise TypeError("ControllerVerification.digital: must be a verify.digital.certify.DigitalCertificate or None, "
                             f"got {type(self.digital).__name__}")
         if (self.certificate is None) == (not self.reason):
             raise ValueError("ControllerVerification: give a certificate, or the reason there is none — not both")
@@ -187,7 +187,7 @@ def reaching_spec(controller: BuiltController, plant: IntervalPlant, dob: bool
     """The reaching-condition inputs of a sliding-mode controller value, or why there are none.
 
     A reaching condition is checked when the controller declares its
-    operating region (:class:`design.controller_values.ReachingRegion`:
+    operating region (:class:`design.control.values.ReachingRegion`:
     ``eta`` and ``output_bounds``, and ``error_bound`` for the PID surface),
     with ``d_max`` (default 0) the bound of ``|d|``. The controller's
     ``u_max`` and low-pass filter go into the spec (the certificate is of the
@@ -265,7 +265,7 @@ def verdict_scope(controller: Controller, cert: Certificate) -> str:
 
     Parameters
     ----------
-    controller : design.controller_values.Controller
+    controller : design.control.values.Controller
         The controller value that was certified.
     cert : Certificate
         Its certificate.
@@ -340,13 +340,13 @@ def verify_study(study: Study, *, values: StudyValues | None = None, lyapunov: b
 def verify_digital(controller: BuiltController, plant: IntervalPlant, dob, sample_time: float, *,
                    seed: int, samples: int = DIGITAL_SAMPLES, pieces: tuple[int, ...] = DIGITAL_PIECES,
                    search: bool = True, name: str = "") -> DigitalCertificate:
-    """The verdict on one controller's digital loop at ``sample_time`` (:func:`verify.digital.certify_digital`).
+    """The verdict on one controller's digital loop at ``sample_time`` (:func:`verify.digital.certify.certify_digital`).
 
     Parameters
     ----------
     controller : reports.study.builder.BuiltController
     plant : IntervalPlant
-    dob : verify.observer.DisturbanceObserver or None
+    dob : verify.robust.observer.DisturbanceObserver or None
         The DOB the controller runs with.
     sample_time : float
         ``h`` [s] (read through its shortest decimal: 0.001 is 1/1000).
@@ -362,7 +362,7 @@ def verify_digital(controller: BuiltController, plant: IntervalPlant, dob, sampl
 
     Returns
     -------
-    verify.digital.DigitalCertificate
+    verify.digital.certify.DigitalCertificate
     """
     law = digital_law(controller.value, plant, lpf=controller.lpf)
     return certify_digital(plant, law, sample_time, dob=dob, samples=samples, seed=seed, pieces=pieces,
@@ -436,7 +436,7 @@ def verify_controller(spec: ControllerSpec, controller: BuiltController, *, plan
         verified, gains not given".
     plant : IntervalPlant
         The family.
-    dob : design.controller_values.DOB or None
+    dob : design.control.values.DOB or None
         The study's DOB (used when the controller runs with it).
     verification : VerificationSpec
         The study's ``[verification]`` tolerances.

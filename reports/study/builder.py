@@ -1,15 +1,15 @@
 """The builder: a study's specs → design values, built once.
 
 :func:`build_study` turns a validated :class:`~reports.study.specs.Study` into
-:class:`StudyValues` — the plant family, the DOB (:class:`design.controller_values.DOB`
+:class:`StudyValues` — the plant family, the DOB (:class:`design.control.values.DOB`
 with its one exact Q-filter), every controller as a
-:mod:`design.controller_values` value with its name, low-pass filter and DOB
+:mod:`design.control.values` value with its name, low-pass filter and DOB
 flag (:class:`BuiltController`), the disturbance profiles and the simulation
 settings. derive, simulate and verify consume these values; none of them
 reads a controller's table again. This is the one place that dispatches on
 the study's controller ``type`` strings.
 
-A gain left out of the study becomes a :class:`design.controller_values.FreeGain`
+A gain left out of the study becomes a :class:`design.control.values.FreeGain`
 within the controller's ``bounds`` (default ``[0, FREE_GAIN_UPPER]``,
 :data:`reports.study.schema.FREE_GAIN_UPPER`) and with its ``start``, if
 given: what synthesis fills in. Every error carries the full key path
@@ -21,14 +21,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from design.controller_values import (
+from design.control.values import (
     DOB, MSMC, PID, PIDSMC, SMC, Controller, FreeGain, LowPass, ReachingRegion, Strategy,
     TransferFunctionController,
 )
-from design.disturbances import check_on_grid
+from design.simulation.disturbances import check_on_grid
 from design.errors import DesignError
-from design.plant import IntervalPlant
-from design.transfer import TransferFunction
+from design.plant.interval_plant import IntervalPlant
+from design.plant.transfer import TransferFunction
 
 from . import schema
 from .disturbance_values import disturbance_from_spec

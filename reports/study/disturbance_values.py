@@ -1,14 +1,14 @@
 """The study layer's disturbance conversion: a ``[[disturbance]]`` spec → a design profile.
 
-:mod:`design.disturbances` knows only its profile values (:class:`~design.disturbances.Step`,
-:class:`~design.disturbances.Sine`, …), built from plain numbers; the mapping
+:mod:`design.simulation.disturbances` knows only its profile values (:class:`~design.simulation.disturbances.Step`,
+:class:`~design.simulation.disturbances.Sine`, …), built from plain numbers; the mapping
 from a study's :class:`reports.study.DisturbanceSpec` to those values lives
 here, in the study layer, next to the other spec → value conversions.
 """
 
 from __future__ import annotations
 
-from design.disturbances import Disturbance, Sawtooth, Sine, Square, Staircase, Step
+from design.simulation.disturbances import Disturbance, Sawtooth, Sine, Square, Staircase, Step
 from design.errors import DesignError
 
 __all__ = ["disturbance_from_spec"]
@@ -31,9 +31,9 @@ def disturbance_from_spec(spec, where: str = "disturbance") -> Disturbance:
     Returns
     -------
     Disturbance
-        A :class:`~design.disturbances.Step`, :class:`~design.disturbances.Sine`,
-        :class:`~design.disturbances.Square`, :class:`~design.disturbances.Sawtooth`
-        or :class:`~design.disturbances.Staircase`.
+        A :class:`~design.simulation.disturbances.Step`, :class:`~design.simulation.disturbances.Sine`,
+        :class:`~design.simulation.disturbances.Square`, :class:`~design.simulation.disturbances.Sawtooth`
+        or :class:`~design.simulation.disturbances.Staircase`.
 
     Raises
     ------

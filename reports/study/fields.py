@@ -3,7 +3,7 @@
 A validator is a callable ``check(value, path) -> normalized`` that raises
 :class:`~reports.study.errors.StudyError` naming ``path``, the value received and
 what is allowed. Numbers are returned as finite ``float`` (the exact decimal
-the user typed is recovered with :func:`design.polynomial.exact`, which reads
+the user typed is recovered with :func:`design.plant.polynomial.exact`, which reads
 a float through its shortest representation); lists as tuples.
 :func:`parse_table` checks one TOML table against a mapping of
 :class:`Field` (the tables themselves are in :mod:`reports.study.schema`).

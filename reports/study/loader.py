@@ -17,8 +17,8 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from design import limits
-from design.simulate import SIGNALS, memory_estimate, recorded_signals
-from design.trajectories import METRIC_TEMPORARIES
+from design.simulation.simulate import SIGNALS, memory_estimate, recorded_signals
+from design.simulation.trajectories import METRIC_TEMPORARIES
 
 from . import schema
 from .errors import StudyError, show
@@ -194,11 +194,11 @@ def parse_study(mapping: Mapping[str, Any], source: str = "<string>") -> Study:
 def check_memory(study: Study, given: Mapping[str, Any] | None = None) -> None:
     """Refuse a study whose simulation would not fit its memory budget, before anything is allocated.
 
-    The estimate (:func:`design.simulate.memory_estimate`) counts, per run
+    The estimate (:func:`design.simulation.simulate.memory_estimate`) counts, per run
     (controllers × vertex plants × disturbances, as ``dobsmc simulate`` runs
     them), every array of one value per sample the simulation and its
     metrics hold at their peak: the signals the study records
-    (:func:`design.simulate.recorded_signals`: every signal, the noise only
+    (:func:`design.simulation.simulate.recorded_signals`: every signal, the noise only
     when ``simulation.noise_std > 0``) and the metrics' temporaries.
 
     Parameters

@@ -7,7 +7,7 @@
 :class:`~reports.study.errors.StudyError` with the study's key path. ``[dob]``
 gives the nominal model ``Pn`` (default the box centre) and the Q-filter,
 generated (``q_order``, ``q_tau``) or explicit (``q_num``, ``q_den``), and
-checks that the DOB can be built (:func:`design.qfilter.check_dob_buildable`:
+checks that the DOB can be built (:func:`design.control.qfilter.check_dob_buildable`:
 Pn proper and minimum phase, Q strictly proper, stable and of relative degree
 at least Pn's). Coefficients in descending powers of s.
 """
@@ -21,8 +21,8 @@ from typing import Any, Mapping
 
 from design import DesignError, IntervalPlant, TransferFunction, dc_motor_family
 from design import limits
-from design.dc_motor import PARAMETERS
-from design.qfilter import check_dob_buildable, umeno_hori_q
+from design.plant.dc_motor import PARAMETERS
+from design.control.qfilter import check_dob_buildable, umeno_hori_q
 
 from .errors import StudyError, show
 from .fields import REQUIRED, Field, choice, integer, number, number_list, number_or_list, parse_table

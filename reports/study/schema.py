@@ -314,7 +314,7 @@ CONTROLLER_COMMON: Mapping[str, Field] = MappingProxyType({
 })
 
 #: The declared operating region of the sliding-mode reaching-condition
-#: certificate (verify.reaching): given together, they make ``dobsmc verify``
+#: certificate (verify.sliding.reaching): given together, they make ``dobsmc verify``
 #: check S·Ṡ <= −eta·|S| over the box, the region and |d| <= d_max.
 _REACHING: dict[str, Field] = {
     "eta": Field(_GT0, doc="reaching rate eta of S·dS/dt <= -eta·|S| (reaching certificate)"),

@@ -8,7 +8,7 @@ validated at construction against :mod:`reports.study.schema` (so a spec
 built by hand is checked like one read from a file); the loader
 (:mod:`reports.study.loader`) builds them from TOML.
 
-Numbers are kept as floats in the specs; :func:`design.polynomial.exact`
+Numbers are kept as floats in the specs; :func:`design.plant.polynomial.exact`
 recovers the decimal the user typed exactly (``0.1622`` → ``811/5000``).
 """
 

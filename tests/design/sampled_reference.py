@@ -16,8 +16,8 @@ import numpy as np
 from scipy import signal
 from scipy.integrate import solve_ivp
 
-from design.controllers import PID, PIDSMC, SMC, MSMC
-from design.disturbances import evaluate
+from design.control import PID, PIDSMC, SMC, MSMC
+from design.simulation.disturbances import evaluate
 
 
 def _ss(num, den):

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from design import IntervalPlant, IntervalPoly, Poly, TransferFunction, exact
-from design.polynomial import coefficient_sequence, exact_tuple
+from design.plant.polynomial import coefficient_sequence, exact_tuple
 from verify import (
     closed_loop, decide_segments, falsify, interval_hurwitz, is_hurwitz, max_real_root, pid,
     routh_hurwitz, routh_table, segment_hurwitz, transfer_function,
 )
-from verify.roots import imaginary_axis_roots
-from verify.routh import coefficients
+from verify.robust.roots import imaginary_axis_roots
+from verify.robust.routh import coefficients
 
 #: Values that are not a 1-d sequence of numbers.
 NOT_A_SEQUENCE = {

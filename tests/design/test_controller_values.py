@@ -4,9 +4,9 @@ from fractions import Fraction
 
 import pytest
 
-from design.controller_values import DOB, MSMC, PID, PIDSMC, SMC, FreeGain, LowPass, TransferFunctionController
+from design.control.values import DOB, MSMC, PID, PIDSMC, SMC, FreeGain, LowPass, TransferFunctionController
 from design.errors import DesignError
-from design.transfer import TransferFunction
+from design.plant.transfer import TransferFunction
 
 
 def test_decimals_are_kept_exact():

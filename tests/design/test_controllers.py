@@ -5,12 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from design.controllers import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
+from design.control import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
 from design.errors import DesignError
-from design.laws import NUMPY, casadi_namespace, pid_step, sliding_step
-from design.qfilter import umeno_hori_q
-from design.discretize import sliding_rows
-from design.transfer import TransferFunction, controllable_canonical
+from design.control.laws import NUMPY, casadi_namespace, pid_step, sliding_step
+from design.control.qfilter import umeno_hori_q
+from design.simulation.discretize import sliding_rows
+from design.plant.transfer import TransferFunction, controllable_canonical
 
 PAPER = TransferFunction([88.76], [1, 24, 53.25])  # paper §IX
 

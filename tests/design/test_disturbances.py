@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from design.disturbances import (BandLimitedNoise, Sawtooth, Sine, Square, Staircase, Step, Sum,
+from design.simulation.disturbances import (BandLimitedNoise, Sawtooth, Sine, Square, Staircase, Step, Sum,
                                  check_on_grid, evaluate)
 from design.errors import DesignError
 

@@ -1,11 +1,11 @@
 """The control laws as a closed loop: one step traced in CasADi equals numpy, and is what the simulator runs.
 
 A closed-loop step is written here once over the law namespace — measurements
-from the state, the law (:mod:`design.laws`), the exact sampled map of the
-analog part (:func:`design.laws.linear_step` on the engine's discretization)
+from the state, the law (:mod:`design.control.laws`), the exact sampled map of the
+analog part (:func:`design.control.laws.linear_step` on the engine's discretization)
 — and evaluated three ways: numpy at random points, a ``casadi.Function``
 traced from ``SX`` symbols at the same points, and iterated from rest
-against :func:`design.simulate.simulate` and the independent solve_ivp
+against :func:`design.simulation.simulate.simulate` and the independent solve_ivp
 reference of :mod:`tests.design.sampled_reference`.
 """
 
@@ -14,12 +14,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from design.controllers import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
-from design.discretize import closed_loop_matrices, discretize, sliding_rows
-from design.laws import NUMPY, casadi_namespace, linear_step, lowpass_step, pid_step, sliding_step
-from design.plant import IntervalPlant
-from design.qfilter import umeno_hori_q
-from design.simulate import Run, simulate
+from design.control import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
+from design.simulation.discretize import closed_loop_matrices, discretize, sliding_rows
+from design.control.laws import NUMPY, casadi_namespace, linear_step, lowpass_step, pid_step, sliding_step
+from design.plant.interval_plant import IntervalPlant
+from design.control.qfilter import umeno_hori_q
+from design.simulation.simulate import Run, simulate
 
 from tests.design.sampled_reference import reference
 

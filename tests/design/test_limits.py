@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 
 from design import DesignError, TransferFunction, limits
-from design.qfilter import umeno_hori_q
-from design.simulate import ARRAYS_PER_RUN, memory_estimate, simulate
+from design.control.qfilter import umeno_hori_q
+from design.simulation.simulate import ARRAYS_PER_RUN, memory_estimate, simulate
 
 
 def test_magnitude_limits():
@@ -41,8 +41,8 @@ def test_memory_estimate_counts_every_array():
 
 
 def test_simulate_refuses_a_batch_beyond_its_budget_before_allocating():
-    from design.controllers import PID, Strategy
-    from design.simulate import Run
+    from design.control import PID, Strategy
+    from design.simulation.simulate import Run
 
     plant = TransferFunction([1.0], [1.0, 1.0])
     run = Run(plant, Strategy(PID(1.0, 0.0, 0.0, n=100.0)), None, 1.0, None, plant)

@@ -5,12 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from design.controllers import DOB, PID, Strategy
-from design.disturbances import Step
-from design.metrics import compute_metrics, rise_time, settling_time, worst_case
-from design.qfilter import umeno_hori_q
-from design.simulate import Run, Trajectories
-from design.transfer import TransferFunction
+from design.control import DOB, PID, Strategy
+from design.simulation.disturbances import Step
+from design.simulation.metrics import compute_metrics, rise_time, settling_time, worst_case
+from design.control.qfilter import umeno_hori_q
+from design.simulation.simulate import Run, Trajectories
+from design.plant.transfer import TransferFunction
 
 P = TransferFunction([1], [1, 1])
 

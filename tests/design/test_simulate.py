@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from design.controllers import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
-from design.disturbances import BandLimitedNoise, Sawtooth, Sine, Square, Staircase, Step
+from design.control import DOB, MSMC, PID, PIDSMC, SMC, LowPass, Strategy
+from design.simulation.disturbances import BandLimitedNoise, Sawtooth, Sine, Square, Staircase, Step
 from design.errors import DesignError
-from design.plant import IntervalPlant
-from design.qfilter import umeno_hori_q
-from design.simulate import Run, simulate
-from design.transfer import TransferFunction
+from design.plant.interval_plant import IntervalPlant
+from design.control.qfilter import umeno_hori_q
+from design.simulation.simulate import Run, simulate
+from design.plant.transfer import TransferFunction
 
 from tests.design.sampled_reference import reference
 
@@ -165,7 +165,7 @@ def test_improper_or_biproper_plant_is_rejected():
 
 def test_sum_of_sinusoids_at_two_frequencies_and_a_ramp():
     # two ω slots and a sawtooth ramp in one profile, PID with an actuator limit (clamping active)
-    from design.disturbances import Sum
+    from design.simulation.disturbances import Sum
 
     plant = SECOND.vertices()[5].tf
     dist = Sum((Sine(0.3, 5.0, start=0.05), Sine(0.2, 7.0, start=0.1), Sawtooth(0.2, 10.0, start=0.1)))

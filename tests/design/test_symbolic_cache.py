@@ -9,7 +9,7 @@ from design.symbolic import (
     characteristic_polynomial, derive_sliding, dob_loop, pid_surface, pid_transfer, umeno_hori_q,
 )
 from design.symbolic import loops, sliding
-from design.transfer import TransferFunction
+from design.plant.transfer import TransferFunction
 
 
 def test_repeated_derivations_hit_the_cache_and_return_the_same_values():

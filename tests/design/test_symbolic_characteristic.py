@@ -9,12 +9,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from design.errors import DesignError
-from design.polynomial import Poly
+from design.plant.polynomial import Poly
 from design.symbolic import (
     LOOP_KINDS, characteristic_polynomial, design_formula, generic_characteristic, pid_transfer, umeno_hori_q,
 )
 from design.symbolic.characteristic import POLY_SYMBOLS
-from design.transfer import TransferFunction
+from design.plant.transfer import TransferFunction
 
 P_TRUE = TransferFunction([26.4], [1.1, 8.0, 29.0, 21.0])
 P_NOM = TransferFunction([24], [1, 9, 26, 24])

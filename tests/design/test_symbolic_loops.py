@@ -12,7 +12,7 @@ import sympy as sp
 from design.symbolic import dob_inner_loop, dob_loop, feedback_loop, pid_transfer, umeno_hori_q
 from design.symbolic import s
 from design.symbolic.loops import SYMBOLS
-from design.transfer import TransferFunction
+from design.plant.transfer import TransferFunction
 
 RNG = np.random.default_rng(20261212)
 S_POINTS = 1j * RNG.uniform(0.05, 200.0, 7)

@@ -8,11 +8,11 @@ import pytest
 from scipy import signal
 
 from design.errors import DesignError
-from design.polynomial import Poly
+from design.plant.polynomial import Poly
 from design.symbolic import (
     bandwidth, butterworth_coefficients, check_relative_degree, explicit_q, sensitivity_crossover, umeno_hori_q,
 )
-from design.transfer import TransferFunction
+from design.plant.transfer import TransferFunction
 
 
 def mag(tf, w):

@@ -1,6 +1,6 @@
 """Sliding surfaces and equivalent controls: the paper's §IX u_eq, the corrected §XI u_eq,
 and Ṡ = 0 / the mismatch identity checked numerically on state-space realizations
-(:func:`design.transfer.controllable_canonical`, numpy), independent of the derivation."""
+(:func:`design.plant.transfer.controllable_canonical`, numpy), independent of the derivation."""
 
 import numpy as np
 import pytest
@@ -8,7 +8,7 @@ import sympy as sp
 
 from design.errors import DesignError
 from design.symbolic import conventional_surface, derive_sliding, pid_surface
-from design.transfer import TransferFunction, controllable_canonical
+from design.plant.transfer import TransferFunction, controllable_canonical
 
 RNG = np.random.default_rng(424242)
 W = TransferFunction([88.76], [1, 24, 53.25])  # paper §IX
@@ -161,7 +161,7 @@ def test_omega_generalization_factorizes_the_sliding_polynomial():
         surf = pid_surface(r, l1, l2, l3, omega=w)
         poly = surf.k_integral + sum(ci * x ** (i + 1) for i, ci in enumerate(surf.c))
         assert sp.expand(poly - (x + w) ** (r - 2) * (l3 * x**2 + l1 * x + l2)) == 0
-    # the weights of design.controllers.PIDSMC for λ = (5, 2, 1), ω = λ1/λ3 = 5: c = (27, 10, 1), λ_I = 10
+    # the weights of design.control.PIDSMC for λ = (5, 2, 1), ω = λ1/λ3 = 5: c = (27, 10, 1), λ_I = 10
     surf = pid_surface(3, 5, 2, 1, omega=5)
     assert surf.c == (27, 10, 1) and surf.k_integral == 10
 

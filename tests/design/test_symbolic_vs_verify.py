@@ -1,5 +1,5 @@
 """The two independent derivations of δ = F1·D + F2·N agree: design.symbolic (sympy, from the
-block diagram) and verify.closed_loop (hand-written exact Poly formulas, never importing design's
+block diagram) and verify.robust.closed_loop (hand-written exact Poly formulas, never importing design's
 derivations). Controllers are compared up to a common factor (verify drops the factor s of an
 unused integrator, pid_transfer keeps it)."""
 

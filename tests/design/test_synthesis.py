@@ -2,10 +2,10 @@
 
 Independent truths used here:
 
-- the batch simulator (:func:`design.simulate.simulate`) for trajectories and costs — the
+- the batch simulator (:func:`design.simulation.simulate.simulate`) for trajectories and costs — the
   transcription must reproduce it to round-off, and the local-optimality check perturbs the
   synthesized gains and re-simulates;
-- the verifier's exact closed-loop polynomial (``verify.closed_loop``) for the Routh constraints'
+- the verifier's exact closed-loop polynomial (``verify.robust.closed_loop``) for the Routh constraints'
   polynomial, and numpy's roots for stability;
 - the issue's reference figures for the paper's third-order family (24/(s³+9s²+26s+24) ±20 %,
   ITAE of a unit step plus a 0.5 step disturbance at t = 2 s, PID N = 100, gains in [0, 50]):
@@ -17,23 +17,23 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from design.controller_values import DOB, Strategy
-from design.disturbances import Sine, Step
+from design.control.values import DOB, Strategy
+from design.simulation.disturbances import Sine, Step
 from design.errors import DesignError
-from design.gains import FreeGain
-from design.linear_controllers import PID, LowPass
-from design.plant import IntervalPlant
-from design.simulate import Run, simulate
-from design.sliding_controllers import MSMC, SMC
+from design.control.gains import FreeGain
+from design.control.linear import PID, LowPass
+from design.plant.interval_plant import IntervalPlant
+from design.simulation.simulate import Run, simulate
+from design.control.sliding import MSMC, SMC
 from design.synthesis import CertifierVerdict, SynthesisOptions, SynthesisProblem, synthesize
 from design.synthesis import minimax
 from design.synthesis.laws_of import decision_entries
 from design.synthesis.stability import Poly, characteristic, pid_polynomials, routh_column, shifted
 from design.synthesis.transcription import build_loop, scenario_structure
-from design.transfer import TransferFunction
-from verify.closed_loop import closed_loop
-from verify.linear_controller import linear_controller
-from verify.observer import disturbance_observer_of
+from design.plant.transfer import TransferFunction
+from verify.robust.closed_loop import closed_loop
+from verify.robust.linear_controller import linear_controller
+from verify.robust.observer import disturbance_observer_of
 
 THIRD = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
 STEP = Step(0.5, 2.0)
@@ -311,8 +311,8 @@ def test_reaching_condition_constraint_is_met_by_the_design_and_matters():
     from fractions import Fraction
 
     from design.synthesis import GainConstraint, Weights
-    from verify.reaching import box_vertex_needs, reaching_condition
-    from verify.sliding_mode_values import OperatingRegion, SlidingSurface
+    from verify.sliding.reaching import box_vertex_needs, reaching_condition
+    from verify.sliding.values import OperatingRegion, SlidingSurface
     from verify.verdict import Verdict
 
     Y, d_max, eta = (Fraction(3, 2), Fraction(5), Fraction(20)), Fraction(1, 2), Fraction(1)

@@ -2,11 +2,11 @@
 
 The benchmark ranks designs by their worst-case ITAE over the 8 Kharitonov
 vertex plants of ``24/(s³ + 9 s² + 26 s + 24)`` ±20 % (unit step reference,
-0.5 input step at t = 2 s, PID with N = 100), evaluated by ``design.simulate``
+0.5 input step at t = 2 s, PID with N = 100), evaluated by ``design.simulation.simulate``
 at h = 1 ms; its peers optimize with faster evaluators of the same objective.
 Expected values: the figures published in issue 10, measured outside the
 toolkit (gains and worst cases, both of the digital loop at 1 ms and of the
-continuous-time loop), and ``design.simulate`` itself for the peers'
+continuous-time loop), and ``design.simulation.simulate`` itself for the peers'
 closed-form evaluator.
 """
 

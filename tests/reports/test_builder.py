@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from design.controller_values import PID, FreeGain, TransferFunctionController
+from design.control.values import PID, FreeGain, TransferFunctionController
 from reports.study.builder import build_study
 from reports.run.derive import controller_transfer, derive_sections
 from reports.run.simulate import study_runs

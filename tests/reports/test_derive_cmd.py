@@ -11,7 +11,7 @@ import pytest
 import sympy as sp
 from typer.testing import CliRunner
 
-from design.polynomial import Poly
+from design.plant.polynomial import Poly
 from design.symbolic import pid_transfer, umeno_hori_q
 from reports.render import Entry, Section, render_json, render_latex, render_text
 from reports.cli import app

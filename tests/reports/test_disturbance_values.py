@@ -8,7 +8,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from design.disturbances import Sawtooth, Sine, Square, Staircase, Step
+from design.simulation.disturbances import Sawtooth, Sine, Square, Staircase, Step
 from design.errors import DesignError
 from reports.study.disturbance_values import disturbance_from_spec
 from reports.study import DisturbanceSpec

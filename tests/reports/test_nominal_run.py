@@ -19,8 +19,8 @@ import jsonschema
 import numpy as np
 import pytest
 
-from design.metrics import METRICS, compute_metrics, worst_case
-from design.simulate import simulate
+from design.simulation.metrics import METRICS, compute_metrics, worst_case
+from design.simulation.simulate import simulate
 from reports import load_study, results_schema, run_study, write_study
 from reports.render.content import read_trajectories, report_content
 from reports.result.study_result import StudyResult

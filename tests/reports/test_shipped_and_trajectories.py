@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from design.simulate import SIGNALS, recorded_signals
+from design.simulation.simulate import SIGNALS, recorded_signals
 from reports.cli import app
 from reports.output.trajectories_file import PLOT_POINTS, kept_samples, labels_array, read_trajectories
 from reports.study.shipped import DEFAULT_STUDY, resolve_study, shipped_studies

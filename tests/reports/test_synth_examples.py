@@ -10,7 +10,7 @@ reads that result. What is checked, and against what:
   certified by its reaching condition (and the DOB's SMC honestly not
   certified, with the reason), the boundary-layer laws certified locally
   over the whole box; no digital-loop counterexample at 1 ms;
-- the reaching certificate recomputed by :func:`verify.reaching.reaching_condition`
+- the reaching certificate recomputed by :func:`verify.sliding.reaching.reaching_condition`
   at the synthesized gains (exact rationals, independent of the optimizer):
   ``k >= K_needed``;
 - the assumption that certificate rests on — the trajectories stay in the
@@ -34,11 +34,11 @@ import numpy as np
 import pytest
 from scipy.signal import cont2discrete
 
-from design.simulate import Run, simulate
-from design.transfer import TransferFunction
+from design.simulation.simulate import Run, simulate
+from design.plant.transfer import TransferFunction
 from reports import load_study
 from reports.study.builder import build_controller, build_study
-from verify.reaching import OperatingRegion, SlidingSurface, reaching_condition
+from verify.sliding.reaching import OperatingRegion, SlidingSurface, reaching_condition
 from verify.verdict import Verdict
 
 ROOT = Path(__file__).resolve().parents[2]

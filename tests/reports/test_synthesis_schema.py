@@ -2,7 +2,7 @@
 
 Each refusal is one line naming the key path and what is allowed (exit 2 on
 the command line); the accepted values reach the design values exactly
-(the bounds and starts of :class:`design.gains.FreeGain`).
+(the bounds and starts of :class:`design.control.gains.FreeGain`).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from fractions import Fraction
 import pytest
 from typer.testing import CliRunner
 
-from design.gains import FreeGain
+from design.control.gains import FreeGain
 from reports.cli import app
 from reports.study import StudyError, loads_study
 from reports.study import schema

@@ -15,7 +15,7 @@ from importlib import resources
 import pytest
 import sympy as sp
 
-from design.polynomial import Poly
+from design.plant.polynomial import Poly
 from design.symbolic import s
 from reports.render.typst_math import typst_math, typst_number, typst_string
 

@@ -270,7 +270,7 @@ def test_digital_certificate_is_rechecked_from_the_file_and_a_tampered_one_fails
     entry = next(e for e in doc["certificates"] if e["name"] == "M-SMC")
     node = entry["digital"]["lyapunov"]["nodes"][0]
     node[0][0] = "-" + node[0][0] if not node[0][0].startswith("-") else node[0][0][1:]
-    from verify.certificate_writer import sha256_of
+    from verify.certificate.writer import sha256_of
     body = {k: v for k, v in doc.items() if k != "sha256"}
     doc["sha256"] = sha256_of(body)
     bad = check_certificate(doc)

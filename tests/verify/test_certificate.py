@@ -9,7 +9,7 @@ from fractions import Fraction
 
 import pytest
 
-from design.plant import IntervalPlant
+from design.plant.interval_plant import IntervalPlant
 from verify.certificate import (
     certificate_document, certificate_entry, check_certificate, not_verified_entry, sha256_of,
     write_certificate_file,
@@ -141,10 +141,10 @@ def test_malformed_documents_are_invalid_not_crashes():
 
 def test_sliding_mode_reaching_condition_is_recorded_and_rechecked(tmp_path):
     from verify.certify import ReachingSpec
-    from design.controller_values import PIDSMC
+    from design.control.values import PIDSMC
     from verify import linear_controller
 
-    # the paper's §IX plant ±20 %; gain needed computed by verify.reaching (exact, vertex maximum)
+    # the paper's §IX plant ±20 %; gain needed computed by verify.sliding.reaching (exact, vertex maximum)
     plant = IntervalPlant.from_nominal([88.76], [1, 24, 53.25], "0.2")
     sign = certify(plant, None, margin=0, samples=0, seed=0, name="SMC",
                    reaching=ReachingSpec([1, 10], 0, 25, 1, 1, [5, 50]))

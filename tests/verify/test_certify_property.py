@@ -12,12 +12,12 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from design.plant import IntervalPlant
-from design.polynomial import Poly
+from design.plant.interval_plant import IntervalPlant
+from design.plant.polynomial import Poly
 from verify.certify import certify
 from verify import pid, transfer_function
-from verify.falsify import batch_max_real_part
-from verify.routh import is_hurwitz
+from verify.robust.falsify import batch_max_real_part
+from verify.robust.routh import is_hurwitz
 from verify.verdict import Verdict
 
 small = st.integers(1, 20)

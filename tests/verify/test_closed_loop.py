@@ -1,4 +1,4 @@
-"""Exact closed-loop families δ = F1·D + F2·N (verify.closed_loop).
+"""Exact closed-loop families δ = F1·D + F2·N (verify.robust.closed_loop).
 
 Expected values come from hand expansion (cited per case), from an
 independent sympy solution of the block diagram, from the design package's
@@ -11,15 +11,15 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from design.plant import IntervalPlant
-from design.polynomial import Poly
-from design.controller_values import MSMC, PID, PIDSMC, SMC, FreeGain
-from design.qfilter import umeno_hori_q
+from design.plant.interval_plant import IntervalPlant
+from design.plant.polynomial import Poly
+from design.control.values import MSMC, PID, PIDSMC, SMC, FreeGain
+from design.control.qfilter import umeno_hori_q
 from verify import (
     closed_loop, disturbance_observer, linear_controller, pid, sliding_mode_boundary_layer, transfer_function,
     with_low_pass, DisturbanceObserver,
 )
-from verify.closed_loop import shift
+from verify.robust.closed_loop import shift
 
 
 def binomial_q_filter(order, tau, relative_degree):
@@ -81,7 +81,7 @@ def test_unity_feedback_polynomial_by_hand():
 def test_agrees_with_the_design_packages_symbolic_derivation():
     # second implementation: design.symbolic (sympy), compared as polynomials
     from design.symbolic.characteristic import characteristic_polynomial
-    from design.transfer import TransferFunction
+    from design.plant.transfer import TransferFunction
 
     C = pid(2, "1.5", "0.3", n=100)
     cp = characteristic_polynomial(TransferFunction(C.num, C.den), lpf_tau="0.01")
@@ -130,7 +130,7 @@ def test_dob_with_exact_model_factorizes_by_hand():
 
 def test_dob_polynomial_with_model_mismatch_matches_design_symbolic():
     from design.symbolic.characteristic import characteristic_polynomial
-    from design.transfer import TransferFunction
+    from design.plant.transfer import TransferFunction
 
     P = IntervalPlant.from_nominal([24], [1, 9, 26, 24], "0.2")
     dob = disturbance_observer(P, q_order=3, q_tau="0.02")
@@ -207,8 +207,8 @@ def test_smc_boundary_layer_reproduces_paper_u_eq():
 
 
 def test_equivalent_control_agrees_with_reaching_module():
-    # second implementation: verify.reaching.equivalent_control (same u_eq, other derivation)
-    from verify.reaching import SlidingSurface, equivalent_control
+    # second implementation: verify.sliding.reaching.equivalent_control (same u_eq, other derivation)
+    from verify.sliding.reaching import SlidingSurface, equivalent_control
 
     b, den, c = Fraction(24), Poly([1, 9, 26, 24]), (Fraction(10), Fraction(25))
     ueq = equivalent_control([b], den.coeffs, SlidingSurface([1, *c]))

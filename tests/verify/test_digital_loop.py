@@ -8,15 +8,15 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from design.controller_values import DOB, MSMC, PID, PIDSMC, LowPass, Strategy
-from design.plant import IntervalPlant
-from design.simulate import Run, simulate
+from design.control.values import DOB, MSMC, PID, PIDSMC, LowPass, Strategy
+from design.plant.interval_plant import IntervalPlant
+from design.simulation.simulate import Run, simulate
 from verify import certify, linear_controller
-from verify.digital import certify_digital
-from verify.digital_falsify import digital_members, falsify_digital
-from verify.digital_loop import digital_law, expm, hybrid_loop, spectral_radius
-from verify.observer import disturbance_observer_of
-from verify.sampled_data import box_flows, check_clock_lyapunov, clock_lyapunov
+from verify.digital.certify import certify_digital
+from verify.digital.falsify import digital_members, falsify_digital
+from verify.digital.loop import digital_law, expm, hybrid_loop, spectral_radius
+from verify.robust.observer import disturbance_observer_of
+from verify.digital.clock_dependent import box_flows, check_clock_lyapunov, clock_lyapunov
 
 MOTOR = IntervalPlant.from_nominal([0.6], [0.00676, 0.1622, 0.36], 0.2)
 THIRD = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
@@ -106,8 +106,8 @@ def test_the_digital_counterexample_chatters_in_simulation_and_is_smooth_at_a_te
 def test_a_loop_stable_in_continuous_time_is_refuted_only_above_its_sampling_limit():
     # first-order plant 1/(s + 1), proportional gain k: continuous loop s + 1 + k, always stable; the
     # sampled loop's pole is z = e^{-h} − k (1 − e^{-h}) (textbook ZOH), unstable once it is < −1
-    from design.polynomial import Poly
-    from verify.digital_loop import DigitalLaw
+    from design.plant.polynomial import Poly
+    from verify.digital.loop import DigitalLaw
     from fractions import Fraction
 
     k = Fraction(50)
@@ -140,7 +140,7 @@ def test_box_corners_share_one_realization_when_the_leading_numerator_interval_c
     # other corners observable canonical form. Second method: F is affine, so the mean of the corner
     # flows is the flow of the box centre, built directly (its numerator 1/2 s + 3/2 has degree 1).
     from fractions import Fraction
-    from design.polynomial import Poly
+    from design.plant.polynomial import Poly
     law = digital_law(PID(2, 1, 0.05, n=100), THIRD)
     plant = IntervalPlant.from_bounds([[0, 1], [1, 2]], [[1, 1], [3, 4], [2, 3]])
     flows, _ = box_flows(law, plant, "0.01")

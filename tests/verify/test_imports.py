@@ -11,8 +11,8 @@ import pytest
 
 VERIFY = Path(__file__).resolve().parents[2] / "verify"
 THIRD_PARTY = {"numpy", "sympy", "cvxpy", "clarabel"}
-DESIGN_DATA = {"design.polynomial", "design.interval", "design.plant", "design.errors",
-               "design.controller_values", "design.qfilter", "design.solver_info"}
+DESIGN_DATA = {"design.plant.polynomial", "design.plant.interval", "design.plant.interval_plant", "design.errors",
+               "design.control.values", "design.control.qfilter", "design.solver_info"}
 
 
 def imported_modules(path: Path):
@@ -27,14 +27,14 @@ def imported_modules(path: Path):
             yield node.lineno, node.module
 
 
-FILES = sorted(VERIFY.glob("*.py"))
+FILES = sorted(VERIFY.rglob("*.py"))
 
 
 def test_there_are_files_to_check():
     assert len(FILES) >= 8
 
 
-@pytest.mark.parametrize("path", FILES, ids=[p.name for p in FILES])
+@pytest.mark.parametrize("path", FILES, ids=[str(p.relative_to(VERIFY)) for p in FILES])
 def test_verify_imports_only_allowed_modules(path):
     bad = []
     for line, name in imported_modules(path):
@@ -48,9 +48,9 @@ def test_verify_imports_only_allowed_modules(path):
 def test_the_scan_catches_a_forbidden_import(tmp_path):
     # the checker itself must be able to fail
     f = tmp_path / "x.py"
-    f.write_text("from design.synthesis import synthesize\nimport design.simulate\n")
+    f.write_text("from design.synthesis import synthesize\nimport design.simulation.simulate\n")
     names = [n for _, n in imported_modules(f)]
-    assert names == ["design.synthesis", "design.simulate"]
+    assert names == ["design.synthesis", "design.simulation.simulate"]
     assert not any(n in DESIGN_DATA for n in names)
 
 
@@ -58,11 +58,11 @@ def test_importing_verify_loads_no_synthesis_simulation_or_symbolic_code():
     # A second method: run the imports and look at what got loaded.
     import subprocess
 
-    code = ("import sys, verify, verify.certify, verify.certificate, verify.lyapunov, verify.reaching\n"
+    code = ("import sys, verify, verify.certify, verify.certificate, verify.lyapunov.quadratic, verify.sliding.reaching\n"
             "print(','.join(sorted(m for m in sys.modules if m.startswith('design'))))")
     root = Path(__file__).resolve().parents[2]
     out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, check=True)
     loaded = set(out.stdout.strip().split(","))
-    forbidden = {m for m in loaded if m.split(".")[1:2] and m.split(".")[1] in
-                 {"simulate", "symbolic", "controllers", "laws", "metrics", "disturbances", "discretize", "synthesis"}}
+    forbidden = {m for m in loaded if m.split(".")[1:2] and m.split(".")[1] in {"simulation", "symbolic", "synthesis"}
+                 or m == "design.control.laws"}
     assert not forbidden, f"verify pulled in {sorted(forbidden)}"

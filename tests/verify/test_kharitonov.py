@@ -13,8 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from design.errors import IntervalError
-from design.interval import IntervalPoly
-from design.polynomial import exact
+from design.plant.interval import IntervalPoly
+from design.plant.polynomial import exact
 from verify import (
     Counterexample,
     KharitonovResult,

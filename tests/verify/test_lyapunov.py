@@ -12,10 +12,10 @@ import pytest
 import scipy.linalg
 import sympy
 
-from design.plant import IntervalPlant
-from verify import lmi_solver
+from design.plant.interval_plant import IntervalPlant
+from verify.lyapunov import lmi_solver
 from verify.errors import VerifyError
-from verify.lyapunov import (
+from verify.lyapunov.quadratic import (
     ClosedLoopVertices,
     check_lyapunov,
     closed_loop_vertex_matrices,
@@ -137,8 +137,8 @@ def test_quadratic_stability_is_sufficient_not_necessary_on_the_paper_plant():
     # Kharitonov's theorem (independent method) proves the ±20 % family robustly
     # stable, yet no common quadratic Lyapunov function exists for its box
     # (confirmed infeasible by a second solver, SCS, below); at ±1 % one exists.
-    from design.interval import IntervalPoly
-    from verify.routh import is_hurwitz
+    from design.plant.interval import IntervalPoly
+    from verify.robust.routh import is_hurwitz
 
     wide = IntervalPlant.from_nominal([24], [1, 9, 26, 24], F(1, 5))
     lo, hi = wide.den.lower, wide.den.upper
@@ -333,7 +333,7 @@ def test_property_certified_families_have_stable_sampled_members():
 
 
 def test_balancing_scale_is_powers_of_two_and_a_similarity():
-    from verify.lyapunov import balancing_scale
+    from verify.lyapunov.quadratic import balancing_scale
 
     A = np.array([[0.0, 1e4, 0.0], [0.0, 0.0, 1e4], [-1e-6, -3.0, -5.0]])
     t = balancing_scale([A])
@@ -353,9 +353,9 @@ def test_dob_loop_gets_an_exact_lyapunov_certificate_after_balancing():
     # P is found, and it must (a) pass the exact re-check, (b) agree with the exact
     # generalized Kharitonov verdict (quadratic stability implies robust stability),
     # (c) satisfy the Lyapunov inequality at random interior members (convexity).
-    from design.qfilter import umeno_hori_q
+    from design.control.qfilter import umeno_hori_q
     from verify import DisturbanceObserver, closed_loop, pid
-    from verify.segments import decide_segments
+    from verify.robust.segments import decide_segments
 
     plant = IntervalPlant.from_nominal([8], [1, 4, 8], F(1, 5))
     q = umeno_hori_q(2, F(1, 50), 2)

@@ -14,9 +14,9 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from design.plant import IntervalPlant
+from design.plant.interval_plant import IntervalPlant
 from verify.errors import VerifyError
-from verify.reaching import (
+from verify.sliding.reaching import (
     OperatingRegion,
     SlidingSurface,
     equivalent_control,

@@ -7,7 +7,7 @@ r = 1, S = 10 and d = −0.5 the command saturates at 0.5, u + d = 0, S stays 10
 ``lpf_tau = 1`` (the filtered command is 0 at t = 0); the PID-surface SMC with ``u_max = 0.5``
 or ``lpf_tau = 0.5``. The property test checks every issued certificate pointwise at the
 corners of region × box × ±d_max in exact arithmetic, with Ṡ written here from the plant's
-differential equation (not from verify.reaching's Δ/needed-gain algebra).
+differential equation (not from verify.sliding.reaching's Δ/needed-gain algebra).
 """
 
 import itertools
@@ -17,12 +17,12 @@ from fractions import Fraction as F
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from design.plant import IntervalPlant
+from design.plant.interval_plant import IntervalPlant
 from reports.study import load_study
 from reports.study.builder import build_controller
 from reports.run.verify import reaching_spec, verify_study
 from verify.certificate import certificate_document, certificate_entry, check_certificate
-from verify.reaching import OperatingRegion, SlidingSurface, reaching_condition
+from verify.sliding.reaching import OperatingRegion, SlidingSurface, reaching_condition
 from verify.verdict import NotApplicable, Verdict
 
 STUDY = textwrap.dedent("""

@@ -12,7 +12,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from design.errors import InvalidCoefficientError
-from design.polynomial import Poly
+from design.plant.polynomial import Poly
 from verify import VerifyError, is_hurwitz, max_real_root, routh_hurwitz, routh_table
 
 

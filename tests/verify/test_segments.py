@@ -1,7 +1,7 @@
-"""Generalized Kharitonov segments decided exactly (verify.segments).
+"""Generalized Kharitonov segments decided exactly (verify.robust.segments).
 
 Independent answers: numpy roots on dense λ grids (for crossings that are far
-from the boundary), Kharitonov's theorem (verify.kharitonov, a different
+from the boundary), Kharitonov's theorem (verify.robust.kharitonov, a different
 theorem that must agree when F2 = 0), the edge theorem on every box edge (a
 second exact method), and hand-computed Routh conditions for boundary cases.
 """
@@ -11,12 +11,12 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from design.plant import IntervalPlant
-from design.polynomial import Poly
+from design.plant.interval_plant import IntervalPlant
+from design.plant.polynomial import Poly
 from verify import closed_loop, pid, transfer_function
-from verify.kharitonov import interval_hurwitz
-from verify.routh import is_hurwitz
-from verify.segments import box_edges, decide_segments, generalized_kharitonov_segments, segment_hurwitz
+from verify.robust.kharitonov import interval_hurwitz
+from verify.robust.routh import is_hurwitz
+from verify.robust.segments import box_edges, decide_segments, generalized_kharitonov_segments, segment_hurwitz
 from verify.verdict import Verdict
 
 

@@ -54,7 +54,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
-from ...result.study_result import StudyResult
+from reports.result.study_result import StudyResult
 
 from .sections import PLOT_POINTS, SECTIONS  # noqa: F401  (PLOT_POINTS: the plot resolution, public)
 from .formatting import format_number, format_poly

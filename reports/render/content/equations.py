@@ -85,8 +85,8 @@ def equations_of(sections: Sequence[Any]) -> tuple[EquationGroup, ...]:
     -------
     tuple of EquationGroup
     """
-    from ..derivation import _json_value, _readable, _numeric_rational  # the derivation renderer's own forms
-    from ..typst_math import typst_math
+    from reports.render.derivation import _json_value, _readable, _numeric_rational  # the derivation renderer's own forms
+    from reports.render.typst_math import typst_math
 
     groups = []
     for sec in sections:

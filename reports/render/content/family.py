@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
-from ...result.study_result import StudyResult
+from reports.result.study_result import StudyResult
 
 from .formatting import _dec, format_poly
 

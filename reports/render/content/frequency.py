@@ -11,7 +11,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ...result.study_result import StudyResult
+from reports.result.study_result import StudyResult
 
 from .formatting import format_poly
 from .equations import _slug

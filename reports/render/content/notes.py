@@ -8,7 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from ...result.study_result import StudyResult
+from reports.result.study_result import StudyResult
 
 from .formatting import format_poly
 from .verdicts import METRICS_COLUMNS, VERDICT_COLUMNS

@@ -17,7 +17,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ...result.study_result import StudyResult
+from reports.result.study_result import StudyResult
 
 from .sections import PLOT_POINTS
 from .equations import _slug
@@ -50,7 +50,7 @@ def read_trajectories(path: str | Path) -> Trajectories:
     path : str or Path
         The file, or the output folder holding it.
     """
-    from ...output.trajectories_file import read_trajectories as read_file
+    from reports.output.trajectories_file import read_trajectories as read_file
 
     time, signals, records = read_file(path)
     names = records.dtype.names

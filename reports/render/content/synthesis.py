@@ -15,8 +15,8 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any, Mapping
 
-from ...result.json_values import solver_label
-from ...result.study_result import StudyResult
+from reports.result.json_values import solver_label
+from reports.result.study_result import StudyResult
 from .formatting import format_number, format_poly
 
 __all__ = ["ScenarioRow", "SynthesisRound", "SynthesizedController", "SynthesisContent", "synthesis_content"]

@@ -8,7 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Sequence
 
-from ...result.study_result import StudyResult
+from reports.result.study_result import StudyResult
 
 from .formatting import format_number
 
@@ -20,7 +20,7 @@ class Column:
     Attributes
     ----------
     key : str
-        :data:`design.metrics.METRICS` name (``"itae"``).
+        :data:`design.simulation.metrics.METRICS` name (``"itae"``).
     title : str
     unit : str
         ``""`` when dimensionless.

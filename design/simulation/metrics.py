@@ -1,0 +1,263 @@
+"""Per-run performance metrics of simulated trajectories, and their worst case over plant members.
+
+All integrals use the trapezoidal rule on the samples. With ``e = r − y``:
+
+- ``iae = ∫|e|``, ``ise = ∫e²``, ``itae = ∫t|e|``, ``itse = ∫t e²`` over the horizon;
+- the **set-point response** metrics use the window ``[0, t_d)`` before the first
+  disturbance onset ``t_d`` (the whole horizon without disturbance):
+  ``overshoot`` [%] ``= 100·max(0, max(y·sgn r) − |r|)/|r|``,
+  ``rise_time`` 10–90 % of ``r`` (linear interpolation between samples; NaN if
+  not reached), ``settling_time`` (2 % band: the first instant after which
+  ``|e| <= 0.02|r|`` for the rest of the window; NaN if it never settles),
+  ``steady_state_error`` (mean of ``e`` over the last ``tail`` fraction of
+  the window);
+- control effort on the plant input u: ``peak_u = max|u|``, ``energy_u = ∫u²``,
+  ``tv_u = Σ|u_{k+1} − u_k|`` (total variation, the chattering index), and
+  ``hf_share_u``: the share of the power of ``u − mean(u)`` above ``cutoff`` Hz;
+- after each disturbance onset ``t_o`` (the profile's breakpoints): ``peak_dev``
+  ``= max|e|`` until the next onset, and ``recovery_time``: time from ``t_o``
+  until ``|e|`` stays within ``band·|r|`` until the next onset (NaN if never);
+  the table reports the worst (largest) over onsets;
+- ``dob_rms = sqrt(mean((d̂ − d)²))`` for runs with a DOB (NaN without).
+
+:func:`worst_case` groups runs that differ only in the plant member and
+reports the worst (max) and the spread (max − min) of every metric.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from scipy.integrate import trapezoid
+
+from design.errors import DesignError
+
+__all__ = ["METRICS", "MetricsTable", "compute_metrics", "worst_case", "rise_time", "settling_time", "Aggregate"]
+
+#: The metric names, in table order.
+METRICS = ("iae", "ise", "itae", "itse", "overshoot", "rise_time", "settling_time", "steady_state_error",
+           "peak_u", "energy_u", "tv_u", "hf_share_u", "peak_dev", "recovery_time", "dob_rms")
+
+
+def _crossing(t: np.ndarray, y: np.ndarray, level: float) -> float:
+    """First time ``y`` reaches ``level`` (from below), linearly interpolated."""
+    idx = np.nonzero(y >= level)[0]
+    if idx.size == 0:
+        return float("nan")
+    k = int(idx[0])
+    if k == 0:
+        return float(t[0])
+    y0, y1 = y[k - 1], y[k]
+    return float(t[k - 1] + (level - y0) / (y1 - y0) * (t[k] - t[k - 1]))
+
+
+def rise_time(t: np.ndarray, y: np.ndarray, r: float, low: float = 0.1, high: float = 0.9) -> float:
+    """10–90 % rise time of ``y`` towards ``r`` (NaN if ``high·r`` is never reached)."""
+    sgn = 1.0 if r >= 0 else -1.0
+    return _crossing(t, sgn * y, high * abs(r)) - _crossing(t, sgn * y, low * abs(r))
+
+
+def settling_time(t: np.ndarray, e: np.ndarray, band: float, t0: float = 0.0) -> float:
+    """Time from ``t0`` after which ``|e| <= band`` for the rest of the samples, interpolated at the last exit.
+
+    NaN if ``|e| > band`` at the last sample.
+    """
+    out = np.abs(e) > band
+    if out[-1]:
+        return float("nan")
+    idx = np.nonzero(out)[0]
+    if idx.size == 0:
+        return 0.0
+    k = int(idx[-1])
+    a0, a1 = abs(e[k]), abs(e[k + 1])
+    te = t[k] + (a0 - band) / (a0 - a1) * (t[k + 1] - t[k]) if a0 != a1 else t[k + 1]
+    return float(te - t0)
+
+
+@dataclass(frozen=True, slots=True)
+class MetricsTable:
+    """Metrics per run: ``values[i, j]`` is metric ``names[j]`` of run ``i``.
+
+    Attributes
+    ----------
+    names : tuple of str
+    values : ndarray (R, len(names))
+    labels : tuple of dict
+        Each run's description.
+    onsets : tuple of tuple of float
+        Disturbance onsets per run.
+    settings : dict
+        ``band``, ``cutoff``, ``tail`` used.
+    """
+
+    names: tuple
+    values: np.ndarray
+    labels: tuple
+    onsets: tuple
+    settings: dict
+
+    def column(self, name: str) -> np.ndarray:
+        """One metric over all runs."""
+        if name not in self.names:
+            raise DesignError("metric", f"unknown metric {name!r}; known: {', '.join(self.names)}")
+        return self.values[:, self.names.index(name)]
+
+    def as_records(self) -> list[dict]:
+        """One dict per run: labels and metrics (NaN kept)."""
+        return [{**lab, **{n: float(v) for n, v in zip(self.names, row)}} for lab, row in zip(self.labels, self.values)]
+
+
+def _onsets(run, horizon: float) -> tuple[float, ...]:
+    if run.disturbance is None:
+        return ()
+    ts = sorted({round(t, 12) for _, t in run.disturbance.breakpoints(horizon) if 0 < t < horizon})
+    return tuple(ts)
+
+
+def compute_metrics(traj, *, band: float = 0.02, cutoff: float = 50.0, tail: float = 0.05) -> MetricsTable:
+    """Metrics of every run of a :class:`design.simulation.simulate.Trajectories`.
+
+    Parameters
+    ----------
+    traj : Trajectories
+    band : float
+        Settling/recovery band as a fraction of ``|r|`` (default 2 %).
+    cutoff : float
+        Frequency [Hz] above which u's power counts as high-frequency.
+    tail : float
+        Fraction of the set-point window averaged for the steady-state error.
+    """
+    if not 0 < band < 1:
+        raise DesignError("band", f"must be in (0, 1), got {band!r}")
+    if not cutoff > 0:
+        raise DesignError("cutoff", f"must be > 0 [Hz], got {cutoff!r}")
+    if not 0 < tail <= 1:
+        raise DesignError("tail", f"must be in (0, 1], got {tail!r}")
+    for name in ("y", "u", "d_hat"):
+        if getattr(traj, name) is None:
+            raise DesignError("traj", f"metrics need the signal {name!r}; simulate with record including y, u, d_hat")
+    if traj.d is None and any(r.strategy.dob is not None for r in traj.runs):
+        raise DesignError("traj", "metrics of runs with a DOB need the signal 'd'; simulate with record including d")
+    t = np.asarray(traj.time)
+    R = len(traj.runs)
+    y = np.asarray(traj.y)
+    u = np.asarray(traj.u)
+    ref = traj.reference[:, None]
+    e = ref - y
+    vals = np.full((R, len(METRICS)), np.nan)
+    col = {n: j for j, n in enumerate(METRICS)}
+    if R == 0:
+        return MetricsTable(METRICS, vals, (), (), {"band": band, "cutoff": cutoff, "tail": tail})
+    vals[:, col["iae"]] = trapezoid(np.abs(e), t)
+    vals[:, col["ise"]] = trapezoid(e * e, t)
+    vals[:, col["itae"]] = trapezoid(t * np.abs(e), t)
+    vals[:, col["itse"]] = trapezoid(t * e * e, t)
+    vals[:, col["peak_u"]] = np.abs(u).max(axis=1)
+    vals[:, col["energy_u"]] = trapezoid(u * u, t)
+    vals[:, col["tv_u"]] = np.abs(np.diff(u, axis=1)).sum(axis=1)
+    uc = u - u.mean(axis=1, keepdims=True)
+    spec = np.abs(np.fft.rfft(uc, axis=1)) ** 2
+    freqs = np.fft.rfftfreq(t.size, d=traj.sample_time)
+    total = spec[:, 1:].sum(axis=1)
+    high = spec[:, freqs > cutoff].sum(axis=1)
+    vals[:, col["hf_share_u"]] = np.where(total > 0, high / np.where(total > 0, total, 1.0), 0.0)
+    onsets_all = []
+    for i, run in enumerate(traj.runs):
+        r = run.reference
+        ons = _onsets(run, traj.horizon)
+        onsets_all.append(ons)
+        end = int(np.searchsorted(t, ons[0], side="left")) if ons else t.size
+        end = max(end, 2)
+        tw, yw, ew = t[:end], y[i, :end], e[i, :end]
+        if r != 0:
+            sgn = 1.0 if r > 0 else -1.0
+            vals[i, col["overshoot"]] = 100.0 * max(0.0, float((sgn * yw).max()) - abs(r)) / abs(r)
+            vals[i, col["rise_time"]] = rise_time(tw, yw, r)
+            vals[i, col["settling_time"]] = settling_time(tw, ew, band * abs(r))
+        ntail = max(1, int(round(tail * end)))
+        vals[i, col["steady_state_error"]] = float(ew[-ntail:].mean())
+        if ons:
+            bounds = list(ons) + [t[-1] + traj.sample_time]
+            peaks, recs = [], []
+            for j, to in enumerate(ons):
+                a = int(np.searchsorted(t, to - 1e-12, side="left"))
+                b = int(np.searchsorted(t, bounds[j + 1] - 1e-12, side="left"))
+                seg = e[i, a:b]
+                if seg.size < 2:
+                    continue
+                peaks.append(float(np.abs(seg).max()))
+                recs.append(settling_time(t[a:b], seg, band * max(abs(r), 1e-12), t0=to))
+            if peaks:
+                vals[i, col["peak_dev"]] = max(peaks)
+                vals[i, col["recovery_time"]] = np.nan if np.any(np.isnan(recs)) else max(recs)
+        if run.strategy.dob is not None:
+            dd = np.asarray(traj.d_hat[i]) - np.asarray(traj.d[i])
+            vals[i, col["dob_rms"]] = float(np.sqrt(np.mean(dd * dd)))
+    vals.setflags(write=False)
+    return MetricsTable(METRICS, vals, tuple(traj.describe()), tuple(onsets_all),
+                        {"band": band, "cutoff": cutoff, "tail": tail})
+
+
+@dataclass(frozen=True, slots=True)
+class Aggregate:
+    """Worst case and spread of each metric over plant members.
+
+    ``keys[g]`` is the label tuple of group g; ``worst[g, j]`` the maximum of
+    metric j over the group's members (of ``|value|`` for the steady-state
+    error), ``spread[g, j]`` max − min; ``count[g]`` the members. A NaN member
+    (never settled, never reached 90 %) makes the worst case NaN.
+    """
+
+    by: tuple
+    keys: tuple
+    names: tuple
+    worst: np.ndarray
+    spread: np.ndarray
+    count: np.ndarray
+
+    def as_records(self) -> list[dict]:
+        """One dict per group."""
+        out = []
+        for key, w, s, c in zip(self.keys, self.worst, self.spread, self.count):
+            rec = dict(zip(self.by, key))
+            rec["members"] = int(c)
+            rec.update({f"{n}": float(v) for n, v in zip(self.names, w)})
+            rec.update({f"{n}_spread": float(v) for n, v in zip(self.names, s)})
+            out.append(rec)
+        return out
+
+
+def worst_case(table: MetricsTable, by: Sequence[str] = ("controller", "lpf", "dob", "disturbance")) -> Aggregate:
+    """Group runs by the labels ``by`` (everything but the plant) and take worst case and spread."""
+    by = tuple(by)
+    groups: dict = {}
+    for i, lab in enumerate(table.labels):
+        missing = [k for k in by if k not in lab]
+        if missing:
+            raise DesignError("by", f"run {i} has no label {missing[0]!r}; labels: {', '.join(lab)}")
+        groups.setdefault(tuple(lab[k] for k in by), []).append(i)
+    keys = tuple(groups)
+    vals = np.array(table.values, dtype=float)
+    sse = table.names.index("steady_state_error")
+    absvals = vals.copy()
+    absvals[:, sse] = np.abs(absvals[:, sse])
+    worst = np.full((len(keys), len(table.names)), np.nan)
+    spread = np.full_like(worst, np.nan)
+    count = np.zeros(len(keys), dtype=int)
+    for g, key in enumerate(keys):
+        idx = groups[key]
+        block = absvals[idx]
+        count[g] = len(idx)
+        all_nan = np.all(np.isnan(block), axis=0)
+        any_nan = np.any(np.isnan(block), axis=0)
+        with np.errstate(invalid="ignore"):
+            w = np.where(all_nan, np.nan, np.nanmax(np.where(np.isnan(block), -np.inf, block), axis=0))
+            lo = np.where(all_nan, np.nan, np.nanmin(np.where(np.isnan(block), np.inf, vals[idx]), axis=0))
+            hi = np.where(all_nan, np.nan, np.nanmax(np.where(np.isnan(block), -np.inf, vals[idx]), axis=0))
+        # a member that never settles makes the worst case unknown/infinite; dob_rms is NaN for all without DOB
+        w = np.where(any_nan & ~all_nan, np.nan, w)
+        worst[g] = w
+        spread[g] = hi - lo
+    return Aggregate(by, keys, table.names, worst, spread, count)

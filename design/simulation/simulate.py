@@ -1,0 +1,148 @@
+"""Batch closed-loop simulation of sampled-data controllers on plant members.
+
+The model of one run
+--------------------
+The controller is **digital**: at every sample ``t_k = k·h`` it reads the
+measurements, evaluates its law (:mod:`design.control.laws`) and holds the command
+``u_c`` constant until ``t_{k+1}`` (zero-order hold). Everything else is
+**continuous and linear** and is integrated *exactly*:
+
+- the plant ``P`` (controllable canonical realization, strictly proper);
+- the optional low-pass filter ``u_r = u_c/(τ s + 1)``;
+- the optional DOB ``d̂ = Q/Pn·(y + ν) − Q·u``, ``u = u_r − d̂`` (analog, so
+  it sees the continuous output);
+- the plant input is ``u + d`` with the disturbance ``d``; the measured
+  output is ``y + ν`` with measurement noise ``ν``.
+
+These parts form one linear system ``ẋ = A x + B_v u_c + B_w (d, ν)``, which is
+discretized per distinct structure with one matrix exponential of an
+augmented matrix: zero-order hold on ``u_c``, first-order hold on the
+piecewise-linear part of ``d`` (using its right limit at ``t_k`` and left limit
+at ``t_{k+1}``, so steps and ramps are exact when their edges are on the grid,
+which :func:`design.simulation.disturbances.check_on_grid` enforces) and on ``ν``, and
+exact sinusoid responses (from the exponential of ``A`` augmented with a
+harmonic oscillator). The result is the *exact* sampled-data trajectory, up
+to round-off: no ODE solver, no step-size control to be confused by sign().
+
+The batch
+---------
+All runs are stacked (state padded with zeros to the largest dimension) on
+a grid ``(structure g, column)``: ``g`` is a distinct discretized structure
+(plant member, LPF, DOB, measurement rows), and the columns of every
+structure are grouped into law blocks — PID (per anti-windup kind) and
+sliding (any switching function, any relative degree: surfaces are
+zero-padded) — padded to a common width with inert dummy runs. Per sample,
+one batched product ``[x; m]_{k+1} = z_k G_g`` (a small GEMM per structure)
+with ``z_k = (x_k, u_c,k, d⁺_k, Δd_k, ν_k, Δν_k, Σa·sin θ_k, Σa·cos θ_k per ω)``
+advances every run *and* yields its next measurements ``m`` (output, DOB
+estimate, plant input, model drift, output derivatives); each law block is
+evaluated once per sample on its 2-D slice. The exogenous entries of ``z``
+are gathered each sample from a small table of the distinct disturbances,
+noises and sinusoid frequencies. The only Python loop is over samples.
+
+Where it lives
+--------------
+This module is the entry point, :func:`simulate`, which validates the batch
+and its settings. The parts: :mod:`design.simulation.batch` (:class:`Run` and the grid
+layout), :mod:`design.simulation.law_blocks` (the law evaluated per block, chosen by the
+type of the controller value), :mod:`design.simulation.engine` (discretization and the
+sample loop), :mod:`design.simulation.trajectories` (:class:`Trajectories`,
+:data:`SIGNALS`, :func:`memory_estimate`); their public names are re-exported
+here.
+
+Its speed on the paper's 1,280-run matrix (10 s, h = 1 ms) is measured by
+``benchmarks/simulation.py``; the figures are in ``benchmarks/README.md``.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from typing import Sequence
+
+import numpy as np
+
+from design import limits
+from .batch import Run
+from .discretize import closed_loop_matrices
+from .engine import run_batch
+from design.errors import DesignError
+from .trajectories import ARRAYS_PER_RUN, SIGNALS, MemoryEstimate, Trajectories, memory_estimate, recorded_signals
+
+__all__ = ["Run", "Trajectories", "simulate", "closed_loop_matrices", "SIGNALS", "ARRAYS_PER_RUN",
+           "MemoryEstimate", "memory_estimate", "recorded_signals"]
+
+
+def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, progress: bool = False,
+             record: Sequence[str] = SIGNALS, chunk: int = 500,
+             memory_budget: int | None = None) -> Trajectories:
+    """Simulate a batch of closed-loop runs over ``[0, horizon]``.
+
+    Parameters
+    ----------
+    runs : sequence of Run
+        The batch (any mix of plants, strategies, disturbances).
+    horizon : float
+        Simulated time [s] (> 0, a multiple of ``sample_time``).
+    sample_time : float
+        Controller sample time ``h`` [s] (> 0), default 1 ms.
+    progress : bool
+        Show a rich progress bar (for long batches).
+    record : sequence of str
+        Signals to keep, a subset of :data:`SIGNALS` (``y, u, u_c, d,
+        d_hat, s, noise``; default all); the others are ``None`` in the
+        result and are not allocated (nor is ``noise`` when no run has
+        noise). Each costs ``8·R·(K+1)`` bytes;
+        :func:`design.simulation.metrics.compute_metrics` needs ``y``, ``u``, ``d_hat``
+        and, for runs with a DOB, ``d``.
+    chunk : int
+        Samples per block of precomputed exogenous inputs (memory/speed trade).
+    memory_budget : int, optional
+        Bytes the trajectories may take (:func:`memory_estimate` of the
+        recorded signals, :func:`recorded_signals`); default
+        :func:`design.limits.default_memory_budget`. Checked before anything
+        is allocated.
+
+    Returns
+    -------
+    Trajectories
+
+    Raises
+    ------
+    DesignError
+        Bad horizon or sample time, a disturbance edge off the sample grid, a
+        model whose order or relative degree differs from the plant's.
+    """
+    t_start = _time.perf_counter()
+    runs = tuple(runs)
+    for i, r in enumerate(runs):
+        if not isinstance(r, Run):
+            raise DesignError(f"runs[{i}]", f"must be a design.simulation.simulate.Run, got {type(r).__name__}")
+    h = float(sample_time)
+    if not (math.isfinite(h) and h > 0):
+        raise DesignError("sample_time", f"must be a finite number > 0 [s], got {sample_time!r}")
+    T = float(horizon)
+    if not (math.isfinite(T) and T > 0):
+        raise DesignError("horizon", f"must be a finite number > 0 [s], got {horizon!r}")
+    K = int(round(T / h))
+    if K < 1 or abs(K * h - T) > 1e-9 * T:
+        raise DesignError("horizon", f"must be a positive multiple of the sample time {h!r} s, got {horizon!r}")
+    record = tuple(record)
+    for name in record:
+        if name not in SIGNALS:
+            raise DesignError("record", f"unknown signal {name!r}; allowed: {', '.join(SIGNALS)}")
+    if not isinstance(chunk, int) or chunk < 1:
+        raise DesignError("chunk", f"must be an integer >= 1, got {chunk!r}")
+    R = len(runs)
+    budget = limits.default_memory_budget() if memory_budget is None else memory_budget
+    recorded = recorded_signals(record, noise=any(r.noise is not None for r in runs))
+    estimate = memory_estimate(R, K + 1, profiles=len({r.disturbance for r in runs}) or 1,
+                               arrays_per_run=len(recorded))
+    if estimate.bytes > budget:
+        raise DesignError("horizon", f"{T:g} s at sample_time {h:g} s is {estimate.describe()}; "
+                                     f"the memory budget is {limits.format_bytes(budget)}")
+    tgrid = np.arange(K + 1) * h
+    if R == 0:
+        z = np.zeros((0, K + 1))
+        return Trajectories((), tgrid, z, z, z, z, z, z, z, h, T, 0.0, 0.0, (), ())
+    return run_batch(runs, h, K, T, recorded, chunk, progress, t_start)

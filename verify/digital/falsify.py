@@ -1,0 +1,189 @@
+"""Falsification of the digital loop: plants of the box whose sampled-data loop is unstable at h.
+
+For every distinct Kharitonov vertex plant, points of the generalized
+Kharitonov segments (``λ = 1/4, 1/2, 3/4``) and a seeded uniform sample of
+the box, the digital loop of :mod:`verify.digital.loop` is built exactly and
+its monodromy ``M = J e^{F h}`` evaluated; a member with spectral radius
+``|z| >= 1 + tolerance`` is a counterexample: the digital loop at ``h`` is
+unstable at that plant. It proves nothing when it finds none; a sampled
+"stable" is never a certificate (that is :mod:`verify.digital.clock_dependent`).
+
+A counterexample's plant is an exact member of the box (vertices and
+segment points are exact; a random draw is converted to rationals and
+clipped into the box before its loop is built).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from design.plant.interval_plant import IntervalPlant
+from design.plant.polynomial import Poly, exact
+
+from .loop import DigitalLaw, hybrid_loop, spectral_radius
+from verify.errors import VerifyError
+from verify.robust.falsify import _exact_member
+from verify.robust.observer import DisturbanceObserver
+from verify.robust.segments import generalized_kharitonov_segments
+
+__all__ = ["DigitalCounterexample", "DigitalFalsification", "falsify_digital", "digital_members",
+           "SCHUR_TOLERANCE", "sample_time_text"]
+
+#: A member counts as unstable when its spectral radius is at least ``1 + SCHUR_TOLERANCE`` (round-off guard).
+SCHUR_TOLERANCE = 1e-9
+
+#: The points of each generalized Kharitonov segment that are tested.
+SEGMENT_POINTS = (Fraction(1, 4), Fraction(1, 2), Fraction(3, 4))
+
+
+def sample_time_text(h: Fraction | float) -> str:
+    """``"h = 1 ms"``-style rendering of a sample time.
+
+    Examples
+    --------
+    >>> sample_time_text(Fraction(1, 1000)), sample_time_text(Fraction(1, 10000)), sample_time_text(0.02)
+    ('h = 1 ms', 'h = 0.1 ms', 'h = 20 ms')
+    """
+    ms = float(h) * 1000
+    return f"h = {ms:.6g} ms" if ms < 1000 else f"h = {float(h):.6g} s"
+
+
+@dataclass(frozen=True, slots=True)
+class DigitalCounterexample:
+    """A plant of the box whose digital loop at ``h`` has a pole with ``|z| >= 1``.
+
+    Attributes
+    ----------
+    num, den : tuple of Fraction
+        The plant member, exact, descending powers of s.
+    source : str
+        ``"vertex N:K1/D:K2"``, ``"segment … at λ = 1/2"`` or ``"interior"``.
+    modulus : float
+        The monodromy's spectral radius ``|z|``.
+    pole : complex
+        That eigenvalue ``z``.
+    sample_time : Fraction
+        ``h`` [s].
+    """
+
+    num: tuple[Fraction, ...]
+    den: tuple[Fraction, ...]
+    source: str
+    modulus: float
+    pole: complex
+    sample_time: Fraction
+
+    @property
+    def message(self) -> str:
+        """``"the digital loop at h = 1 ms is unstable at this plant (|z| = 4.27)"``."""
+        return (f"the digital loop at {sample_time_text(self.sample_time)} is unstable at this plant "
+                f"({self.source}: |z| = {self.modulus:.6g})")
+
+
+@dataclass(frozen=True, slots=True)
+class DigitalFalsification:
+    """Outcome of :func:`falsify_digital`.
+
+    Attributes
+    ----------
+    sample_time : Fraction
+    members : int
+        Plants tested (vertices + segment points + random draws).
+    samples, seed : int
+        The random draws and their seed.
+    counterexample : DigitalCounterexample or None
+        The member with the largest ``|z|`` when it is ``>= 1 + SCHUR_TOLERANCE``.
+    max_modulus : float
+        The largest spectral radius over the members tested (numerical, informative).
+    worst_source : str
+        Which member had it.
+    """
+
+    sample_time: Fraction
+    members: int
+    samples: int
+    seed: int
+    counterexample: DigitalCounterexample | None
+    max_modulus: float
+    worst_source: str
+
+
+def digital_members(plant: IntervalPlant, *, samples: int, seed: int) -> list[tuple[Poly, Poly, str]]:
+    """The plants :func:`falsify_digital` tests: vertices, segment points, seeded draws (exact members).
+
+    Parameters
+    ----------
+    plant : IntervalPlant
+    samples : int
+        Random draws (``>= 0``).
+    seed : int
+
+    Returns
+    -------
+    list of (num, den, source)
+    """
+    out = [(v.tf.num, v.tf.den, f"vertex {v.label}") for v in plant.vertices()]
+    for seg in generalized_kharitonov_segments(plant):
+        if seg.num0 == seg.num1 and seg.den0 == seg.den1:
+            continue
+        for lam in SEGMENT_POINTS:
+            num, den = seg.member(lam)
+            out.append((num, den, f"segment {seg.label} at λ = {lam}"))
+    rng = np.random.default_rng(seed)
+    nums, dens = plant.sample(rng, samples)
+    for n_, d_ in zip(nums, dens):
+        out.append((_exact_member(n_, plant.num.lower, plant.num.upper),
+                    _exact_member(d_, plant.den.lower, plant.den.upper), "interior"))
+    return out
+
+
+def falsify_digital(plant: IntervalPlant, law: DigitalLaw, sample_time: object, *,
+                    dob: DisturbanceObserver | None = None, samples: int, seed: int,
+                    members: list | None = None) -> DigitalFalsification:
+    """Look for a plant of the box whose digital loop at ``h`` is unstable.
+
+    Parameters
+    ----------
+    plant : IntervalPlant
+    law : DigitalLaw
+        From :func:`verify.digital.loop.digital_law`.
+    sample_time : number
+        ``h`` [s], > 0 (exact: ``0.001`` is ``1/1000``).
+    dob : DisturbanceObserver, optional
+    samples : int
+        Random draws of the box (``>= 0``); vertices and segment points are always tested.
+    seed : int
+        Seed of the draws.
+    members : list, optional
+        The plants to test (:func:`digital_members`), when the caller reuses them.
+
+    Returns
+    -------
+    DigitalFalsification
+    """
+    for name, value in (("samples", samples), ("seed", seed)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise VerifyError(name, f"must be an integer >= 0, got {value!r}")
+    h = exact(sample_time, "sample_time")
+    if h <= 0:
+        raise VerifyError("sample_time", f"must be > 0, got {sample_time!r}")
+    if members is None:
+        members = digital_members(plant, samples=samples, seed=seed)
+    radii, poles = [], []
+    for num, den, _ in members:
+        rho, z = spectral_radius(hybrid_loop(law, num, den, h, dob=dob))
+        radii.append(rho if np.isfinite(rho) else float("inf"))
+        poles.append(z)
+    worst_i = int(np.argmax(radii))
+    # a vertex plant is the clearest counterexample: report the worst unstable vertex when there is one
+    vertices = [i for i, m in enumerate(members) if m[2].startswith("vertex ")]
+    unstable_vertices = [i for i in vertices if radii[i] >= 1 + SCHUR_TOLERANCE]
+    pick = max(unstable_vertices, key=lambda i: radii[i]) if unstable_vertices else worst_i
+    cx = None
+    if radii[pick] >= 1 + SCHUR_TOLERANCE:
+        num, den, source = members[pick]
+        cx = DigitalCounterexample(num.coeffs, den.coeffs, source, radii[pick], poles[pick], h)
+    return DigitalFalsification(h, len(members), samples, seed, cx, radii[worst_i], members[worst_i][2])

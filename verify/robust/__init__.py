@@ -1,0 +1,17 @@
+"""The robust-stability decision of the continuous-time loop over the whole interval family.
+
+- :mod:`.routh` — exact Routh–Hurwitz;
+- :mod:`.roots` — the largest real part of the roots, floating point, for reporting only;
+- :mod:`.kharitonov` — Kharitonov's theorem for interval polynomials;
+- :mod:`.segment_lemma` — the segment lemma: stability of a polynomial segment, exactly;
+- :mod:`.segments` — the generalized Kharitonov segments of ``δ = F1·D + F2·N`` and their decision;
+- :mod:`.linear_controller` and :mod:`.observer` — the verifier's own exact ``F1``, ``F2`` of a
+  controller and of the DOB around it, from the controller *value*;
+- :mod:`.closed_loop` — the closed loop ``δ = F1·D + F2·N`` of a plant family and controller;
+- :mod:`.falsify` — a seeded search of the box for an unstable member (refutes, never proves).
+
+May import: numpy, sympy, the standard library, :mod:`verify.errors`,
+:mod:`verify.verdict` and :mod:`design`'s plant and controller values
+(:mod:`design.plant`, :mod:`design.control` but its laws). The other
+subpackages of :mod:`verify` build on this one; it imports none of them.
+"""

@@ -1,0 +1,193 @@
+"""The segment lemma: exact decision of whether a segment of polynomials is Hurwitz.
+
+**Segment lemma** (Bhattacharyya, Chapellat & Keel, *Robust Control: The
+Parametric Approach*, 1995, Ch. 2, "the Segment Lemma"; Chapellat &
+Bhattacharyya 1989). Write ``p(jω) = e(ω²) + j·ω·o(ω²)``. A segment
+``(1 − λ)·p0 + λ·p1``, ``λ ∈ [0, 1]``, with Hurwitz endpoints and constant
+degree is Hurwitz iff no ``x = ω² > 0`` and ``λ ∈ [0, 1]`` make both parts
+vanish. Both vanish for some ``λ`` at ``x`` iff ``h = e0·o1 − e1·o0`` is zero
+at ``x`` and the vectors ``(e0, o0)``, ``(e1, o1)`` — both nonzero because the
+endpoints are Hurwitz — point in opposite directions: ``e0·e1 <= 0`` and
+``o0·o1 <= 0``. We isolate the positive real roots of ``h`` over ℚ (sympy),
+decide the signs of ``e0, e1, o0, o1`` at each root exactly (exact zero via a
+gcd; otherwise refining the isolating interval until the polynomial has no
+root in it), and never answer "Hurwitz" when a step is not proven
+(``hurwitz`` is then None).
+
+Which segments to decide, and what their stability proves for a family, is
+:mod:`verify.robust.segments`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+import sympy
+from sympy.polys.domains import QQ
+
+from design.plant.polynomial import Poly
+
+from verify.errors import VerifyError
+from .routh import is_hurwitz
+
+__all__ = ["SegmentDecision", "segment_hurwitz"]
+
+_X = sympy.Symbol("x")
+
+
+@dataclass(frozen=True, slots=True)
+class SegmentDecision:
+    """Exact outcome of :func:`segment_hurwitz`.
+
+    Attributes
+    ----------
+    hurwitz : bool or None
+        True: every member Hurwitz (proven). False: some member is not.
+        None: undecided (never reported as certified).
+    reason : str
+    crossing : (float, float) or None
+        ``(ω, λ)`` of an imaginary-axis crossing (rounded, informative).
+    unstable_lambda : Fraction or None
+        A rational ``λ ∈ [0, 1]`` whose member fails the exact Routh test.
+    """
+
+    hurwitz: bool | None
+    reason: str
+    crossing: tuple[float, float] | None = None
+    unstable_lambda: Fraction | None = None
+
+
+def _qq(values) -> list:
+    return [QQ(v.numerator, v.denominator) for v in values]
+
+
+def _even_odd(p: Poly) -> tuple[sympy.Poly, sympy.Poly]:
+    """``p(jω) = e(ω²) + j·ω·o(ω²)`` as sympy polynomials in ``x = ω²``."""
+    asc = p.ascending()
+    even = [(-1) ** (k // 2) * asc[k] for k in range(0, len(asc), 2)]
+    odd = [(-1) ** (k // 2) * asc[k] for k in range(1, len(asc), 2)]
+    to_poly = lambda c: sympy.Poly.from_list(_qq(c[::-1]) if c else [QQ(0)], _X, domain=QQ)
+    return to_poly(even), to_poly(odd)
+
+
+def _sgn(value) -> int:
+    value = sympy.Rational(value)
+    return 1 if value.is_positive else -1 if value.is_negative else 0
+
+
+def _sign_at_root(f: sympy.Poly, a, b, q: sympy.Poly) -> int:
+    """Exact sign of ``q`` at the unique root of square-free ``f`` in ``[a, b]``."""
+    if q.is_zero:
+        return 0
+    if a == b:
+        return _sgn(q.eval(a))
+    common = sympy.gcd(f, q)
+    if common.degree() > 0 and common.count_roots(a, b) > 0:
+        return 0
+    for _ in range(400):
+        if q.count_roots(a, b) == 0:
+            return _sgn(q.eval((a + b) / 2))
+        a, b = f.refine_root(a, b, eps=(b - a) / 16)
+        if a == b:
+            return _sgn(q.eval(a))
+    raise ArithmeticError("could not separate a root of q from a root of f")  # pragma: no cover
+
+
+def _lambda_candidates(f: sympy.Poly, a, b, e0, e1, o0, o1) -> tuple[float, list[Fraction]]:
+    """``ω`` of the crossing and rationals near ``λ* = e0/(e0 − e1)`` (or ``o0/(o0 − o1)``).
+
+    Larger offsets come first, so that a found member has its root clearly
+    inside the right half-plane; any candidate is re-checked by exact Routh.
+    """
+    if a != b:
+        a, b = f.refine_root(a, b, eps=sympy.Rational(1, 10**40) * max(1, abs(b)))
+    x = (a + b) / 2
+    E0, E1, O0, O1 = (sympy.Rational(q.eval(x)) for q in (e0, e1, o0, o1))
+    if E0 == E1 and O0 == O1:
+        centre = Fraction(1, 2)
+    else:
+        lam = E0 / (E0 - E1) if abs(E0 - E1) >= abs(O0 - O1) else O0 / (O0 - O1)
+        centre = Fraction(int(lam.p), int(lam.q))
+    out = []
+    for k in range(2, 130, 2):
+        step = Fraction(1, 2**k)
+        out += [centre.limit_denominator(2**k), (centre - step).limit_denominator(2**(k + 4)),
+                (centre + step).limit_denominator(2**(k + 4))]
+    out.append(centre)
+    return float(np.sqrt(float(x))), [c for c in out if 0 <= c <= 1]
+
+
+def segment_hurwitz(p0: Poly, p1: Poly) -> SegmentDecision:
+    """Decide exactly whether every ``(1 − λ)·p0 + λ·p1``, ``λ ∈ [0, 1]``, is Hurwitz.
+
+    Parameters
+    ----------
+    p0, p1 : Poly or sequence of numbers
+        Endpoints, descending powers of s. The caller guarantees that every
+        member has the same degree (degree invariance); it is checked again
+        (same degree and leading sign at both ends, otherwise undecided).
+
+    Returns
+    -------
+    SegmentDecision
+
+    Examples
+    --------
+    >>> segment_hurwitz(Poly([1, 2, 3, 1]), Poly([1, 2, 3, 5])).hurwitz
+    True
+    >>> d = segment_hurwitz(Poly([1, 8, 5, 5, 1]), Poly([1, 1, 7, 4, 11]))
+    >>> d.hurwitz, 0 < d.unstable_lambda < 1
+    (False, True)
+    """
+    p0 = p0 if isinstance(p0, Poly) else Poly(p0, "p0")
+    p1 = p1 if isinstance(p1, Poly) else Poly(p1, "p1")
+    if p0.is_zero or p1.is_zero:
+        raise VerifyError("p0" if p0.is_zero else "p1", "is the zero polynomial; stability is undefined for it")
+    if p0.degree != p1.degree or p0.leading * p1.leading <= 0:
+        return SegmentDecision(None, "endpoints differ in degree or leading sign; degree may drop")
+    if not is_hurwitz(p0):
+        return SegmentDecision(False, "endpoint λ=0 not Hurwitz (exact Routh)", None, Fraction(0))
+    if not is_hurwitz(p1):
+        return SegmentDecision(False, "endpoint λ=1 not Hurwitz (exact Routh)", None, Fraction(1))
+    if p0 == p1:
+        return SegmentDecision(True, "a single Hurwitz polynomial (exact Routh)")
+    # constant leading sign along the segment (convex combination of equal signs): degree constant
+    if p0.coeffs[-1] * p1.coeffs[-1] <= 0:  # pragma: no cover - excluded by Hurwitz endpoints
+        return SegmentDecision(None, "constant terms of opposite sign")
+    e0, o0 = _even_odd(p0)
+    e1, o1 = _even_odd(p1)
+    h = e0 * o1 - e1 * o0
+    if h.is_zero:
+        # (e1, o1) = c(ω)·(e0, o0) with c continuous, nonzero, and c(0) = p1(0)/p0(0) > 0
+        return SegmentDecision(True, "e0·o1 − e1·o0 ≡ 0: the endpoints' values are positively proportional")
+    _, factors = h.sqf_list()
+    touching = None
+    for f, _mult in factors:
+        while f.degree() > 0 and f.eval(0) == 0:
+            f = sympy.Poly(sympy.quo(f, sympy.Poly(_X, _X, domain=QQ)), _X, domain=QQ)
+        if f.degree() <= 0:
+            continue
+        for (a, b), _k in f.intervals(inf=0):
+            if b <= 0:
+                continue
+            if a < 0:
+                a = QQ(0)
+            s = [_sign_at_root(f, a, b, q) for q in (e0, e1, o0, o1)]
+            if s[0] * s[1] <= 0 and s[2] * s[3] <= 0:
+                omega, candidates = _lambda_candidates(f, a, b, e0, e1, o0, o1)
+                for lam in candidates:
+                    member = p0 * (1 - lam) + p1 * lam
+                    if not is_hurwitz(member):
+                        return SegmentDecision(False, f"imaginary-axis crossing at ω ≈ {omega:.6g}",
+                                               (omega, float(lam)), lam)
+                touching = touching or SegmentDecision(
+                    None, f"a member touches the imaginary axis at ω ≈ {omega:.6g} but no rational "
+                    "member with a root Re >= 0 was found (tangential crossing)", (omega, float("nan")))
+    if touching is not None:
+        return touching  # never certify a segment with a member on the imaginary axis
+    return SegmentDecision(True, "Hurwitz endpoints, no imaginary-axis crossing (segment lemma, exact)")
+
+
+# --------------------------------------------------------------------------- family
