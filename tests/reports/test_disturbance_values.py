@@ -41,7 +41,7 @@ def test_a_value_the_profile_rejects_names_the_study_key():
 
 
 def test_design_disturbances_does_not_know_study_specs():
-    tree = ast.parse((ROOT / "design" / "disturbances.py").read_text(encoding="utf-8"))
+    tree = ast.parse((ROOT / "design" / "simulation" / "disturbances.py").read_text(encoding="utf-8"))
     names = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)} | {
         n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
     imported = {a.name for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom)) for a in n.names}
