@@ -3,10 +3,8 @@
 A :class:`TransferFunction` is ``num(s)/den(s)`` with exact coefficients in
 descending powers of s. :func:`controllable_canonical` gives the realization
 used throughout dobsmc (:class:`StateSpace`, float). Conversion to and from
-python-control and scipy lives in :mod:`design.plant.interop`; its names
-(:func:`to_control`, :func:`from_control`, :func:`to_scipy`,
-:func:`from_scipy`, :func:`drop_negligible_leading`, :func:`frequency_scale`,
-:data:`CONVERSION_RTOL`) are re-exported here.
+python-control and scipy lives in :mod:`design.plant.interop` (which imports
+this module; :mod:`design` re-exports both).
 """
 
 from __future__ import annotations
@@ -24,13 +22,6 @@ __all__ = [
     "TransferFunction",
     "StateSpace",
     "controllable_canonical",
-    "to_control",
-    "from_control",
-    "to_scipy",
-    "from_scipy",
-    "drop_negligible_leading",
-    "frequency_scale",
-    "CONVERSION_RTOL",
 ]
 
 
@@ -166,9 +157,3 @@ def controllable_canonical(tf: TransferFunction) -> StateSpace:
     C = np.array([[b[k] - b[n] * a[k] for k in range(n)]])
     D = np.array([[b[n]]])
     return StateSpace(A, B, C, D)
-
-
-# interop re-exported under this module's name; imported last, since design.plant.interop imports TransferFunction
-from .interop import (  # noqa: E402
-    CONVERSION_RTOL, drop_negligible_leading, frequency_scale, from_control, from_scipy, to_control, to_scipy,
-)

@@ -15,7 +15,7 @@ control = pytest.importorskip("control")
 from scipy import signal
 
 from design import DCMotor, DesignError, TransferFunction, from_control, from_scipy
-from design.plant.transfer import CONVERSION_RTOL, drop_negligible_leading
+from design.plant.interop import CONVERSION_RTOL, drop_negligible_leading
 
 PAPER = {
     "third order": ([24], [1, 9, 26, 24]),

@@ -19,8 +19,8 @@ def _run_in_tmp_path(tmp_path, monkeypatch):
 
 
 @pytest.fixture(scope="session")
-def synthesized_example():
-    """``synthesized_example(stem) -> StudyResult``: :func:`reports.run_study` of ``examples/STEM.toml``, once.
+def shipped_result():
+    """``shipped_result(stem) -> StudyResult``: :func:`reports.run_study` of ``examples/STEM.toml``, once.
 
     The study runs exactly as ``dobsmc study STEM`` runs it (synthesis,
     verification, simulation; nothing written); later calls with the same
@@ -36,3 +36,9 @@ def synthesized_example():
         return done[stem]
 
     return result
+
+
+@pytest.fixture(scope="session")
+def synthesized_example(shipped_result):
+    """``synthesized_example(stem) -> StudyResult``: a shipped synthesis example's :func:`shipped_result`."""
+    return shipped_result

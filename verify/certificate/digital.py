@@ -19,10 +19,11 @@ law, DOB, ``h``) and what proves it:
 
 from __future__ import annotations
 
-from fractions import Fraction
 from typing import Any
 
 
+# _q, _qs, _f: the short names the serializers below read best with
+from .canonical import finite_float as _f, rational_string as _q, rational_strings as _qs, sha256_of
 from .fields import (
     Malformed, count, exact_keys, finite_or_none, interval_plant, optional_rational, polynomial, rational,
     rationals, text,
@@ -43,18 +44,6 @@ _KEYS = frozenset({"scope", "inputs", "inputs_sha256", "verdict", "certified", "
                    "counterexample", "lyapunov", "informative"})
 _INPUT_KEYS = frozenset({"plant", "sample_time", "law", "dob", "samples", "seed", "pieces"})
 _LAW_KEYS = frozenset({"kind", "gains", "slope", "model_num", "model_den", "lpf_tau", "description"})
-
-
-def _q(x: Fraction) -> str:
-    return str(Fraction(x))
-
-
-def _qs(xs) -> list[str]:
-    return [_q(x) for x in xs]
-
-
-def _f(x: float | None) -> float | None:
-    return None if x is None or x != x or x in (float("inf"), float("-inf")) else float(x)
 
 
 def _law_json(law: DigitalLaw | None) -> dict | None:
@@ -88,8 +77,6 @@ def digital_json(c: DigitalCertificate) -> dict:
     dict
         JSON-ready; exact numbers as rational strings.
     """
-    from .writer import sha256_of
-
     inputs = _inputs(c)
     cx = c.counterexample
     sd = c.sampled_data
@@ -145,8 +132,6 @@ def check_digital_block(block: Any, where: str) -> list[str]:
     verify.certificate.fields.Malformed
         A field with the wrong type, shape or size.
     """
-    from .writer import sha256_of
-
     block = exact_keys(block, _KEYS, "digital")
     if block["inputs_sha256"] != sha256_of(block["inputs"]):
         return [f"{where}: digital.inputs_sha256 does not match the inputs"]

@@ -22,14 +22,15 @@ with the serialization of its own recomputation.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import tomllib
 from pathlib import Path
 from typing import Any, Mapping, Sequence
-from fractions import Fraction
 
+from .canonical import canonical_json, sha256_of
+# _q, _qs, _f: the short names the serializers below read best with
+from .canonical import finite_float as _f, rational_string as _q, rational_strings as _qs
 from .digital import digital_json
 from verify.digital.certify import CONTINUOUS_SCOPE
 from verify.certify import Certificate, ReachingSpec
@@ -66,31 +67,6 @@ def dobsmc_version() -> str:
             return str(tomllib.loads(pyproject.read_text(encoding="utf-8"))["project"]["version"])
         except (OSError, KeyError, tomllib.TOMLDecodeError):
             return "unknown"
-
-
-def canonical_json(value: Any) -> str:
-    """Canonical JSON text (sorted keys, no spaces) used for the digests."""
-    return json.dumps(value, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False)
-
-
-def sha256_of(value: Any) -> str:
-    """SHA-256 (hex) of :func:`canonical_json` of ``value``."""
-    return hashlib.sha256(canonical_json(value).encode("utf-8")).hexdigest()
-
-
-def _q(x: Fraction) -> str:
-    return str(Fraction(x))
-
-
-def _qs(values: Sequence[Fraction]) -> list[str]:
-    return [_q(v) for v in values]
-
-
-def _f(x: float | None) -> float | None:
-    if x is None:
-        return None
-    x = float(x)
-    return x if x == x and abs(x) != float("inf") else None
 
 
 def reaching_inputs_json(spec: ReachingSpec | None) -> dict | None:

@@ -1,0 +1,91 @@
+"""results.json of every shipped example is what it was before the packages were split by capability.
+
+The fixtures (``fixtures/results/STEM.json.gz``) are the ``results.json``
+that ``dobsmc study STEM`` wrote with the flat layout, normalized the way
+this test normalizes a fresh result: timings dropped (they are measured,
+not computed), the study's source reduced to its file name, and the keys
+only writing fills in (``out``, ``files``) left out. Everything else — every
+verdict, reason, gain, metric and worst case — must be equal: strings,
+integers and booleans exactly, floats to 1e-9 relative (the same
+computation on another CPU may round its last bit differently; nothing the
+layout changes moves a number by that much).
+"""
+
+from __future__ import annotations
+
+import gzip
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+FIXTURES = Path(__file__).resolve().parent / "fixtures" / "results"
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+STEMS = sorted(p.name.removesuffix(".json.gz") for p in FIXTURES.glob("*.json.gz"))
+
+#: keys whose values are measured time, not results
+TIMING_KEYS = {"timings", "timing", "timings_s", "solve_time", "wall_time", "step_time"}
+#: keys only write_study fills in (the folder and the files written)
+WRITTEN_KEYS = {"out", "files"}
+
+
+def normalized(value, top: bool = True):
+    if isinstance(value, dict):
+        out = {}
+        for k, v in value.items():
+            if k in TIMING_KEYS or (top and k in WRITTEN_KEYS):
+                continue
+            if k == "source" and isinstance(v, str) and v.endswith(".toml"):
+                v = Path(v).name
+            out[k] = normalized(v, False)
+        return out
+    if isinstance(value, list):
+        return [normalized(v, False) for v in value]
+    return value
+
+
+def differences(new, old, path: str = "") -> list[str]:
+    if isinstance(new, bool) or isinstance(old, bool) or type(new) is not type(old):
+        if isinstance(new, (int, float)) and isinstance(old, (int, float)) \
+                and not isinstance(new, bool) and not isinstance(old, bool):
+            return differences(float(new), float(old), path)
+        return [] if new == old and type(new) is type(old) else [f"{path}: {new!r} != {old!r}"]
+    if isinstance(new, dict):
+        out = [f"{path}/{k}: only in {'the result' if k in new else 'the fixture'}" for k in sorted(set(new) ^ set(old))]
+        for k in sorted(set(new) & set(old)):
+            out += differences(new[k], old[k], f"{path}/{k}")
+        return out
+    if isinstance(new, list):
+        if len(new) != len(old):
+            return [f"{path}: {len(new)} items != {len(old)}"]
+        return [d for i, (a, b) in enumerate(zip(new, old)) for d in differences(a, b, f"{path}[{i}]")]
+    if isinstance(new, float):
+        return [] if math.isclose(new, old, rel_tol=1e-9, abs_tol=1e-300) else [f"{path}: {new!r} != {old!r}"]
+    return [] if new == old else [f"{path}: {new!r} != {old!r}"]
+
+
+def fixture(stem: str) -> dict:
+    with gzip.open(FIXTURES / f"{stem}.json.gz", "rt", encoding="utf-8") as f:
+        return json.load(f)
+
+
+def test_there_is_a_fixture_for_every_shipped_example():
+    assert STEMS == sorted(p.stem for p in EXAMPLES.glob("*.toml"))
+
+
+def test_the_comparison_can_fail():
+    old = {"a": [1.0, "x", True], "timings": {"total": 1.0}, "source": "/somewhere/s.toml"}
+    assert differences(normalized({"a": [1.0, "x", True], "timings": {"total": 9.0}, "source": "s.toml"}),
+                       normalized(old)) == []
+    assert differences(normalized({"a": [1.0 + 1e-6, "x", True]}), normalized({"a": [1.0, "x", True]}))
+    assert differences({"a": [1, "y", True]}, {"a": [1, "x", True]})
+    assert differences({"a": 1}, {"a": True}) and differences({"a": None}, {"a": 0.0})
+    assert differences({"a": 1, "b": 2}, {"a": 1})
+
+
+@pytest.mark.parametrize("stem", STEMS)
+def test_results_json_is_unchanged(shipped_result, stem):
+    new = normalized(json.loads(shipped_result(stem).to_text()))
+    found = differences(new, fixture(stem))
+    assert not found, f"{stem}: {len(found)} differences, the first:\n" + "\n".join(found[:20])
