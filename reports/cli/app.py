@@ -68,6 +68,15 @@ STUDY_ARG = typer.Argument(..., metavar="STUDY.toml", show_default=False,
 JSON_OPT = typer.Option(False, "--json", help="Print one JSON object instead of text.")
 OUT_HELP = ("Output folder (created if needed; default ./dobsmc-out). The files an earlier dobsmc run "
             "wrote there are removed; other files are left alone.")
+# the options several commands take, defined once so that their flags and help stay the same
+OUT_OPT = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False)
+LYAPUNOV_OPT = typer.Option(False, "--lyapunov", help="Also search common quadratic Lyapunov functions.")
+DIGITAL_CERTIFICATE_OPT = typer.Option(
+    False, "--digital-certificate",
+    help="Also search the sound whole-box certificate of the digital loop at the sample time (slower).")
+FULL_TRAJECTORIES_OPT = typer.Option(
+    False, "--full-trajectories",
+    help="Keep every sample of every signal in float64 (default: float32 at plot resolution).")
 
 
 def _fail(message: object) -> NoReturn:
@@ -107,16 +116,12 @@ def study(
         None, metavar="[STUDY.toml | NAME]", show_default=False,
         help="Study file (TOML), or the name of a shipped study (see --list); default the paper's "
              "third-order study (paper-third-order)."),
-    out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False),
+    out: Optional[Path] = OUT_OPT,
     as_json: bool = JSON_OPT,
     list_: bool = typer.Option(False, "--list", help="Name the shipped studies and exit."),
-    lyapunov: bool = typer.Option(False, "--lyapunov", help="Also search common quadratic Lyapunov functions."),
-    full_trajectories: bool = typer.Option(
-        False, "--full-trajectories",
-        help="Keep every sample of every signal in float64 (default: float32 at plot resolution)."),
-    digital_certificate: bool = typer.Option(
-        False, "--digital-certificate",
-        help="Also search the sound whole-box certificate of the digital loop at the sample time (slower)."),
+    lyapunov: bool = LYAPUNOV_OPT,
+    full_trajectories: bool = FULL_TRAJECTORIES_OPT,
+    digital_certificate: bool = DIGITAL_CERTIFICATE_OPT,
     max_sample_time: bool = typer.Option(
         False, "--max-sample-time",
         help="Per controller, the largest certified and the smallest refuted sample time of its digital loop "
@@ -189,7 +194,7 @@ def _load_text(argument: Path | str) -> tuple[Study, str]:
 @app.command()
 def synth(
     path: Path = STUDY_ARG,
-    out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False),
+    out: Optional[Path] = OUT_OPT,
     as_json: bool = JSON_OPT,
 ) -> None:
     """Synthesize every gain the study leaves out: minimax over the vertex plants, certified.
@@ -209,12 +214,10 @@ def synth(
 @app.command()
 def simulate(
     path: Path = STUDY_ARG,
-    out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False),
+    out: Optional[Path] = OUT_OPT,
     as_json: bool = JSON_OPT,
     csv: bool = typer.Option(False, "--csv", help="Write trajectories as CSV instead of NPZ."),
-    full_trajectories: bool = typer.Option(
-        False, "--full-trajectories",
-        help="Keep every sample of every signal in float64 (default: float32 at plot resolution)."),
+    full_trajectories: bool = FULL_TRAJECTORIES_OPT,
 ) -> None:
     """Simulate every controller under every disturbance; trajectories and metrics.
 
@@ -232,11 +235,9 @@ def simulate(
 def verify(
     path: Path = STUDY_ARG,
     as_json: bool = JSON_OPT,
-    out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False),
-    lyapunov: bool = typer.Option(False, "--lyapunov", help="Also search common quadratic Lyapunov functions."),
-    digital_certificate: bool = typer.Option(
-        False, "--digital-certificate",
-        help="Also search the sound whole-box certificate of the digital loop at the sample time (slower)."),
+    out: Optional[Path] = OUT_OPT,
+    lyapunov: bool = LYAPUNOV_OPT,
+    digital_certificate: bool = DIGITAL_CERTIFICATE_OPT,
     max_sample_time: bool = typer.Option(
         False, "--max-sample-time",
         help="Per controller, the largest certified and the smallest refuted sample time of its digital loop."),
