@@ -46,8 +46,18 @@ class Section:
     entries: tuple[Entry, ...]
 
 
-def _numeric_rational(expr: sp.Expr) -> tuple[Poly, Poly] | None:
-    """``(num, den)`` if ``expr`` is a rational function of s with rational coefficients."""
+def numeric_rational(expr: sp.Expr) -> tuple[Poly, Poly] | None:
+    """``(num, den)``, monic denominator, if ``expr`` is a rational function of s with rational coefficients.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+
+    Returns
+    -------
+    tuple of Poly, or None
+        None for anything else (other symbols, irrational coefficients, no s).
+    """
     if not isinstance(expr, sp.Expr) or expr.free_symbols - {s} or s not in expr.free_symbols:
         return None
     num, den = sp.fraction(sp.cancel(expr))
@@ -73,7 +83,7 @@ def to_text(value: object) -> str:
     if isinstance(value, Poly):
         return format_poly(value.coeffs)
     if isinstance(value, sp.Expr):
-        pair = _numeric_rational(value)
+        pair = numeric_rational(value)
         if pair is not None:
             num, den = pair
             if den.coeffs == (Fraction(1),):
@@ -94,7 +104,7 @@ def to_latex(value: object) -> str:
     if isinstance(value, Poly):
         value = sp.Poly([sp.Rational(c.numerator, c.denominator) for c in value.coeffs], s).as_expr()
     if isinstance(value, sp.Expr):
-        pair = _numeric_rational(value)
+        pair = numeric_rational(value)
         if pair is not None:
             num, den = (_poly_latex(p) for p in pair)
             return num if den == "1" else f"\\frac{{{num}}}{{{den}}}"
@@ -153,7 +163,7 @@ def _json_value(value: object) -> dict:
     if isinstance(value, Poly):
         out["coefficients"] = [str(c) for c in value.coeffs]
     elif isinstance(value, sp.Expr):
-        pair = _numeric_rational(value)
+        pair = numeric_rational(value)
         if pair is not None:
             out["num"] = [str(c) for c in pair[0].coeffs]
             out["den"] = [str(c) for c in pair[1].coeffs]

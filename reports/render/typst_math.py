@@ -40,6 +40,8 @@ import sympy as sp
 from design.plant.polynomial import Poly
 from design.symbolic import s
 
+from .derivation import numeric_rational
+
 __all__ = ["typst_math", "typst_string", "typst_number"]
 
 #: Typst's names of the Greek letters (math mode).
@@ -180,22 +182,6 @@ def _join(terms: list[tuple[bool, str]]) -> str:
     return out
 
 
-def _rational_function(expr: sp.Expr) -> tuple[list[Fraction], list[Fraction]] | None:
-    """``(num, den)`` coefficients (monic denominator) if ``expr`` is a rational function of s with rational coefficients."""
-    if expr.free_symbols != {s}:
-        return None
-    num, den = sp.fraction(sp.cancel(expr))
-    try:
-        pn, pd = sp.Poly(num, s), sp.Poly(den, s)
-    except sp.PolynomialError:
-        return None
-    if not all(c.is_Rational for c in pn.all_coeffs() + pd.all_coeffs()):
-        return None
-    lead = pd.LC()
-    conv = lambda p: [Fraction(int(c.p), int(c.q)) for c in (p * (1 / lead)).all_coeffs()]  # noqa: E731
-    return conv(pn), conv(pd)
-
-
 def _atom_needs_parens(expr: sp.Expr) -> bool:
     """Whether ``expr`` needs parentheses as a factor of a product."""
     return isinstance(expr, sp.Add) or (expr.is_Number and expr < 0)
@@ -315,11 +301,11 @@ def typst_math(value: object) -> str:
         return typst_string(value)
     if isinstance(value, sp.Basic):
         if isinstance(value, sp.Expr):
-            pair = _rational_function(value)
+            pair = numeric_rational(value)
             if pair is not None:
                 num, den = pair
-                if den == [Fraction(1)]:
-                    return _poly(num)
-                return f"({_poly(num)})/({_poly(den)})"
+                if den.coeffs == (Fraction(1),):
+                    return _poly(num.coeffs)
+                return f"({_poly(num.coeffs)})/({_poly(den.coeffs)})"
         return _Printer().print(value)
     return typst_string(str(value))

@@ -85,7 +85,7 @@ def equations_of(sections: Sequence[Any]) -> tuple[EquationGroup, ...]:
     -------
     tuple of EquationGroup
     """
-    from reports.render.derivation import _json_value, _readable, _numeric_rational  # the derivation renderer's own forms
+    from reports.render.derivation import _json_value, _readable, numeric_rational  # the derivation renderer's own forms
     from reports.render.typst_math import typst_math
 
     groups = []
@@ -96,7 +96,7 @@ def equations_of(sections: Sequence[Any]) -> tuple[EquationGroup, ...]:
             mathml = None
             if isinstance(e.value, sp.Basic):
                 value = e.value
-                pair = _numeric_rational(value) if isinstance(value, sp.Expr) else None
+                pair = numeric_rational(value) if isinstance(value, sp.Expr) else None
                 if pair is not None:
                     from design.symbolic import s as s_sym
                     n, d = pair
