@@ -49,6 +49,7 @@ from design.simulation.disturbances import evaluate  # noqa: E402
 from design.simulation.discretize import sliding_rows  # noqa: E402
 from design.simulation.simulate import SIGNALS, closed_loop_matrices, simulate  # noqa: E402
 from paper_matrix import paper_runs  # noqa: E402
+from readme_block import write_block  # noqa: E402
 
 HORIZON, H = 10.0, 1e-3
 
@@ -258,7 +259,6 @@ def main(argv=None):
 
 def _write_readme(results, per_run, rows, summary, timeout, n_runs):
     path = HERE / "README.md"
-    text = path.read_text(encoding="utf-8") if path.exists() else ""
     start, end = "<!-- simulation:begin -->", "<!-- simulation:end -->"
     lines = [start, "", f"Measured {time.strftime('%Y-%m-%d')} with `benchmarks/simulation.py --write-readme` "
              f"({platform.machine()}, {mp.cpu_count()} CPUs, numpy {np.__version__}).", "",
@@ -279,12 +279,7 @@ def _write_readme(results, per_run, rows, summary, timeout, n_runs):
         lines.append(f"| {name} | {cell(t_pc)} | {ratio(t_pc)} | {cell(t_ls)} | {ratio(t_ls)} | {dy:.1e} |")
     lines += [""] + [f"- {s}" for s in summary] + ["", end]
     block = "\n".join(lines)
-    if start in text and end in text:
-        text = text[: text.index(start)] + block + text[text.index(end) + len(end):]
-    else:
-        text = text.rstrip() + "\n\n" + block + "\n"
-    path.write_text(text, encoding="utf-8")
-    print(f"wrote {path}")
+    write_block(path, start, end, block)
 
 
 if __name__ == "__main__":

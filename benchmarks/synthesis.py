@@ -93,6 +93,7 @@ from design.simulation.metrics import compute_metrics  # noqa: E402
 from design.plant.interval_plant import IntervalPlant  # noqa: E402
 from design.simulation.simulate import Run, simulate  # noqa: E402
 from design.plant.transfer import TransferFunction  # noqa: E402
+from readme_block import write_block  # noqa: E402
 
 #: The paper's third-order family, every coefficient ±20 %.
 FAMILY = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
@@ -882,7 +883,6 @@ def main(argv=None):
 
 def _write_readme(machine: str, maxfev: int, check, lines: list[str]) -> None:
     path = HERE / "README.md"
-    text = path.read_text(encoding="utf-8") if path.exists() else ""
     start, end = "<!-- synthesis:begin -->", "<!-- synthesis:end -->"
     block = [start, "", f"Measured {time.strftime('%Y-%m-%d')} with `benchmarks/synthesis.py --write-readme` "
              f"({machine}; Nelder-Mead maxfev {maxfev}).", "",
@@ -891,12 +891,7 @@ def _write_readme(machine: str, maxfev: int, check, lines: list[str]) -> None:
                  for (name, (_, _, ref)), got in zip(PUBLISHED.items(), check)) + "."]
     block += lines + ["", end]
     block = "\n".join(block)
-    if start in text and end in text:
-        text = text[: text.index(start)] + block + text[text.index(end) + len(end):]
-    else:
-        text = text.rstrip() + "\n\n" + block + "\n"
-    path.write_text(text, encoding="utf-8")
-    print(f"wrote {path}")
+    write_block(path, start, end, block)
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ import pytest
 
 BENCHMARKS = pathlib.Path(__file__).resolve().parents[1] / "benchmarks"
 SCRIPTS = sorted(BENCHMARKS.glob("*.py"))
+LIBRARIES = ("paper_matrix", "readme_block")  # imported by the others, no main() of their own
 
 
 def test_there_are_benchmarks():
@@ -20,5 +21,5 @@ def test_benchmark_imports_and_has_a_main(path, monkeypatch):
     spec = importlib.util.spec_from_file_location(f"benchmark_{path.stem}", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)  # top level only: work runs under `if __name__ == "__main__"`
-    if path.stem != "paper_matrix":  # a library of the others
+    if path.stem not in LIBRARIES:
         assert callable(getattr(module, "main", None)), f"{path.name} has no main()"
