@@ -11,21 +11,14 @@ import pytest
 
 from design.plant.interval_plant import IntervalPlant
 from verify.certificate import (
-    certificate_document, certificate_entry, check_certificate, not_verified_entry, sha256_of,
+    certificate_document, certificate_entry, check_certificate, not_verified_entry,
     write_certificate_file,
 )
 from verify.certify import certify
 from verify import disturbance_observer, pid, transfer_function
 from verify.verdict import Verdict
 
-
-def rehash(doc):
-    """What a careful forger does: recompute both digests after editing."""
-    for entry in doc["certificates"]:
-        entry["inputs_sha256"] = sha256_of(entry["inputs"])
-    body = {k: v for k, v in doc.items() if k != "sha256"}
-    doc["sha256"] = sha256_of(body)
-    return doc
+from tests.verify.forger import rehash
 
 
 @pytest.fixture(scope="module")

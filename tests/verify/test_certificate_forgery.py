@@ -20,17 +20,9 @@ from verify.certificate import (
     MAX_JSON_DEPTH, CertificateUnreadable, check_certificate, json_nesting_depth, parse_certificate, sha256_of,
 )
 
+from tests.verify.forger import rehash
+
 EXAMPLES = sorted((Path(__file__).resolve().parents[2] / "examples").glob("*.toml"))
-
-
-def rehash(doc):
-    """What a careful forger does: recompute both digests after editing."""
-    for entry in doc["certificates"]:
-        if isinstance(entry, dict) and "inputs" in entry:
-            entry["inputs_sha256"] = sha256_of(entry["inputs"])
-    body = {k: v for k, v in doc.items() if k != "sha256"}
-    doc["sha256"] = sha256_of(body)
-    return doc
 
 
 @pytest.fixture(scope="module")
@@ -213,6 +205,7 @@ def test_renamed_entry(written):
     invalid(doc, "duplicate name")
 
 
+# spelled out, not looped: each forgery edits one claim of a fresh copy and names the refusal it expects
 def test_unknown_fields_are_not_allowed(written):
     doc = copy.deepcopy(written[("paper-third-order", False)])
     doc["certificates"][0]["robust_margin"] = "10"

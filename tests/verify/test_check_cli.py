@@ -10,16 +10,10 @@ import pytest
 from reports.study import load_study
 from reports.result.certificate_document import study_certificate_document
 from reports.run.verify import verify_study
-from verify.certificate import sha256_of
+
+from tests.verify.forger import rehash
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "paper-smc-motor.toml"
-
-
-def rehash(doc):
-    for entry in doc["certificates"]:
-        entry["inputs_sha256"] = sha256_of(entry["inputs"])
-    doc["sha256"] = sha256_of({k: v for k, v in doc.items() if k != "sha256"})
-    return doc
 
 
 @pytest.fixture(scope="module")
