@@ -341,19 +341,21 @@ def test_reaching_condition_constraint_is_met_by_the_design_and_matters():
     assert held.controller.k >= cert.k_needed
 
 
-def test_the_round_limit_with_a_counterexample_left_is_not_certified():
+def _against_one_stubborn_counterexample(max_rounds: int):
+    """A free PID synthesized against a stub certifier that always returns the same plant."""
     hard = TransferFunction([30.0], [1.0, 9.0, 26.0, 24.0])
     problem = SynthesisProblem(THIRD, free_pid(), disturbances=(("step", STEP),), horizon=4.0)
-    res = synthesize(problem, certifier=lambda c: CertifierVerdict(False, "stub: fails", hard),
-                     options=SynthesisOptions(starts=1, max_rounds=1))
+    return synthesize(problem, certifier=lambda c: CertifierVerdict(False, "stub: fails", hard),
+                      options=SynthesisOptions(starts=1, max_rounds=max_rounds))
+
+
+def test_the_round_limit_with_a_counterexample_left_is_not_certified():
+    res = _against_one_stubborn_counterexample(max_rounds=1)
     assert res.certified is False and "round limit 1" in res.reason
     assert len(res.rounds) == 1 and len(res.scenario_costs) == 8  # the plant left over did not join
 
 
 def test_a_counterexample_that_does_not_change_the_design_ends_the_rounds():
-    hard = TransferFunction([30.0], [1.0, 9.0, 26.0, 24.0])
-    problem = SynthesisProblem(THIRD, free_pid(), disturbances=(("step", STEP),), horizon=4.0)
-    res = synthesize(problem, certifier=lambda c: CertifierVerdict(False, "stub: fails", hard),
-                     options=SynthesisOptions(starts=1, max_rounds=6))
+    res = _against_one_stubborn_counterexample(max_rounds=6)
     assert res.certified is False and "persists" in res.reason
     assert [r.scenarios for r in res.rounds] == [8, 9]  # the plant joined once; returned again, it ends the rounds
