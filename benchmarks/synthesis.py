@@ -374,6 +374,7 @@ class ContinuousLoopITAE:
     closed by C. numpy polynomial algebra, then one two-input ``lsim`` per plant.
     """
 
+    # the fields of SampledLoopITAE: the two evaluate one problem, each its own way, and are compared
     plants: Sequence[TransferFunction]
     dob: DOB | None
     h: float = H

@@ -36,6 +36,7 @@ class VerifyError(DobsmcError):
     >>> str(VerifyError("coeffs[0]", "leading coefficient is 0"))
     'coeffs[0]: leading coefficient is 0'
     """
+    # alike in docstring only: DesignError and VerifyError are two packages' bases of one DobsmcError
 
 
 class EdgeTheoremLimit(VerifyError):

@@ -255,6 +255,8 @@ def from_scipy(sys, *, rtol: float = CONVERSION_RTOL) -> TransferFunction:
     DesignError
         Naming ``sys`` (not a scipy LTI system, discrete time, not SISO) or ``rtol``.
     """
+    # the docstring repeats from_control's (each converter documents its own arguments); the shared
+    # work is _check_rtol and _from_rows, the checks of the system differ with its library
     from scipy import signal
 
     tol = _check_rtol(rtol)

@@ -108,6 +108,7 @@ class _Periodic:
     offset: float = 0.0
 
     def __post_init__(self):
+        # alike in shape only: each profile checks its own fields, in their order, with the one _finite
         object.__setattr__(self, "amplitude", _finite(self.amplitude, "amplitude"))
         object.__setattr__(self, "frequency", _finite(self.frequency, "frequency", positive=True))
         object.__setattr__(self, "start", _finite(self.start, "start", nonneg=True))

@@ -126,6 +126,8 @@ def atomic_write(path: str | os.PathLike, write: Callable[[BinaryIO], Any], *,
     OSError
         If the file cannot be written (the temporary file is removed).
     """
+    # the docstring repeats atomic_write_path's on purpose (each public function documents its own
+    # arguments); the shared work is _install, the two differ in how ``write`` fills the file
     def to_path(tmp: Path) -> None:
         with open(tmp, "wb") as fh:
             write(fh)

@@ -301,6 +301,7 @@ def typst_math(value: object) -> str:
         return typst_string(value)
     if isinstance(value, sp.Basic):
         if isinstance(value, sp.Expr):
+            # alike in shape only with derivation.to_text: one reading of the quotient, Typst's own notation
             pair = numeric_rational(value)
             if pair is not None:
                 num, den = pair

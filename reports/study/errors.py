@@ -39,6 +39,8 @@ class StudyError(DobsmcError):
     'controller[1].kp: must be a finite number >= 0, got "abc"'
     """
 
+    # the docstring repeats DobsmcError's on purpose (each error class documents itself); the behaviour is
+    # inherited, only the message is folded onto one line here
     def __init__(self, field: str, message: str):
         super().__init__(field, " ".join(str(message).split()))
 

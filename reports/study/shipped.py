@@ -127,6 +127,7 @@ def resolve_study(argument: str | None) -> Path:
     >>> resolve_study("my/study.toml").as_posix()
     'my/study.toml'
     """
+    # alike in docstring only: shipped_study_path looks up a name, this decides what an argument means
     if argument is None:
         return shipped_study_path(DEFAULT_STUDY)
     if "/" in argument or "\\" in argument or argument.endswith(".toml"):

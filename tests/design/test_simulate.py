@@ -16,6 +16,8 @@ from tests.design.sampled_reference import reference
 SECOND = IntervalPlant.from_nominal([88.76], [1, 24, 53.25], 0.2)
 THIRD = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
 
+# the test's own profiles (onset 0.1 s, for short horizons), not benchmarks/paper_matrix.py's: tests do not
+# import the hand-run benchmarks
 DISTURBANCES = {
     "step": Step(0.5, start=0.1),
     "sine": Sine(0.5, 5.0, start=0.1),

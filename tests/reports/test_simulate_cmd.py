@@ -19,6 +19,7 @@ def _study(tmp_path, body):
     return p
 
 
+# spelled out, not shared: each test file writes the study it is about (here a step on a second-order box)
 BASE = """
 name = "t"
 [plant]

@@ -83,6 +83,7 @@ def test_schema_defaults_are_the_synthesis_defaults():
     assert Weights(**spec.weights) == Weights() and Limits(**spec.limits) == Limits()
 
 
+# spelled out, one row a case: each pairs a study text with the exact message the loader must give
 REFUSED = {
     "bounds of a given gain": (PID_FREE + "kp = 2.0\nbounds = { kp = [0, 5] }\n", "controller[0].bounds.kp: kp is given"),
     "start of a given gain": (PID_FREE + "ki = 1.0\nstart = { ki = 3 }\n", "controller[0].start.ki: ki is given"),

@@ -32,6 +32,7 @@ num = [1, 1, 6]
 den = [1, 1, 9, 3]
 '''
 
+# spelled out, not shared: each test file writes the study it is about (here the third-order box, two PIDs)
 STABLE = '''
 name = "stable"
 [plant]

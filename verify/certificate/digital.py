@@ -132,6 +132,8 @@ def check_digital_block(block: Any, where: str) -> list[str]:
     verify.certificate.fields.Malformed
         A field with the wrong type, shape or size.
     """
+    # alike in docstring only: check_lyapunov_block re-proves another block; the field readers are shared
+    # (verify.certificate.fields)
     block = exact_keys(block, _KEYS, "digital")
     if block["inputs_sha256"] != sha256_of(block["inputs"]):
         return [f"{where}: digital.inputs_sha256 does not match the inputs"]

@@ -56,6 +56,8 @@ def imaginary_axis_roots(
     >>> imaginary_axis_roots([1, 1, 0])      # s (s + 1)
     (0j,)
     """
+    # the Parameters repeat routh.py's (each public function documents its own); the reading is shared:
+    # routh.coefficients
     values = coefficients(coeffs, field)
     ascending = values[::-1]
     real_part = sympy.Integer(0)

@@ -376,6 +376,7 @@ def reaching_condition(
     if verdict is Verdict.CERTIFIED and s0 is not None:
         distance = s0 if phi is None else max(s0 - phi, Fraction(0))
         time_bound = distance / rate
+    # one keyword a field of ReachingCertificate: the lines alike in shape are its field list, not logic
     return ReachingCertificate(
         verdict=verdict,
         reason=reason,
