@@ -52,13 +52,14 @@ from __future__ import annotations
 import math
 import os
 import re
+from dataclasses import dataclass
 
 from .errors import DobsmcError
 
 __all__ = [
     "MAX_MAGNITUDE", "MIN_MAGNITUDE", "MAX_INTEGER", "MAX_Q_ORDER", "Q_COEFFICIENT_RANGE",
     "MAX_TEXT_BYTES", "MAX_NESTING", "MAX_DIGITS", "MEMORY_FRACTION", "MAGNITUDE_ALLOWED", "LimitError",
-    "magnitude_problem", "check_nesting", "check_text", "default_memory_budget", "format_bytes",
+    "NestingScan", "magnitude_problem", "scan_nesting", "check_nesting", "check_text", "default_memory_budget", "format_bytes",
 ]
 
 MAX_MAGNITUDE = 1e12
@@ -147,41 +148,80 @@ def check_text(text: str | bytes, what: str, *, limit_bytes: int = MAX_TEXT_BYTE
                              f"{format_bytes(limit_bytes)}")
 
 
-def check_nesting(text: str, what: str, *, limit: int = MAX_NESTING, syntax: str = "toml") -> None:
-    """Raise :class:`LimitError` if brackets or braces nest deeper than ``limit``, before parsing.
+@dataclass(frozen=True, slots=True)
+class NestingScan:
+    """Where a pre-parse scan of brackets and number literals stopped (:func:`scan_nesting`).
+
+    Parameters
+    ----------
+    depth : int
+        Deepest nesting of ``[`` / ``{`` seen; ``limit + 1`` if the scan
+        stopped because the nesting went deeper than ``limit``.
+    line : int
+        Line (counted from 1) where the scan stopped: the offending line, or
+        the last line of a text within the limits.
+    field : str
+        TOML key path in force where the scan stopped (``table.key``; empty
+        for JSON and before the first key).
+    long_number : bool
+        True if the scan stopped at a number literal of more than
+        ``max_digits`` digits.
+    """
+
+    depth: int
+    line: int
+    field: str
+    long_number: bool
+
+
+def scan_nesting(text: str, *, limit: int = MAX_NESTING, syntax: str = "toml",
+                 max_digits: int | None = MAX_DIGITS) -> NestingScan:
+    """Scan ``text`` for nesting depth and long number literals before it is parsed.
 
     Counts ``[`` / ``{`` outside strings (and outside ``#`` comments for TOML),
-    in one linear pass. TOML basic and literal strings, single-line and
+    in one linear pass with no recursion, and stops at the first problem: the
+    nesting going deeper than ``limit``, or a run of more than ``max_digits``
+    digits outside strings. TOML basic and literal strings, single-line and
     multi-line, are skipped; for JSON only ``"`` strings exist (a stray
     ``'`` or ``#`` in JSON is a syntax error the parser reports at that
-    point, before any nesting after it). Also refuses number literals of
-    more than :data:`MAX_DIGITS` digits.
+    point, before any nesting after it). A closing bracket without an
+    opening one does not lower the depth below 0, so unbalanced text cannot
+    hide nesting that follows it. The same scan serves study files
+    (:func:`check_nesting`) and certificate files
+    (:func:`verify.certificate.reader.json_nesting_depth`).
 
     Parameters
     ----------
     text : str
-        The input, not yet parsed.
-    what : str
-        What it is, for the message (a path).
+        The input, not yet parsed (need not be valid).
     limit : int
         Deepest nesting allowed.
     syntax : {"toml", "json"}
         The input's syntax.
+    max_digits : int or None
+        Longest run of digits allowed outside strings; None checks none.
+
+    Returns
+    -------
+    NestingScan
+        The deepest nesting seen and where the scan stopped.
 
     Examples
     --------
-    >>> check_nesting("a = [[1, 2], [3]]", "study.toml")
-    >>> try:
-    ...     check_nesting("a = " + "[" * 100 + "]" * 100, "study.toml")
-    ... except LimitError as e:
-    ...     print(e)
-    a: brackets nest 65 deep (line 1 of study.toml); at most 64 levels are allowed
+    >>> scan_nesting('{"a": [1, [2, "]]]"]]}', syntax="json").depth
+    3
+    >>> scan_nesting("a = 1\\nb = [[[1]]]", limit=2)
+    NestingScan(depth=3, line=2, field='b', long_number=False)
     """
     if syntax not in ("toml", "json"):
         raise ValueError(f'syntax: must be "toml" or "json", got {syntax!r}')
     toml = syntax == "toml"
-    depth, i, n, line, digits = 0, 0, len(text), 1, 0
+    depth, deepest, i, n, line, digits = 0, 0, 0, len(text), 1, 0
     table, key, counts = "", "", {}
+
+    def stop(long_number: bool) -> NestingScan:
+        return NestingScan(deepest, line, ".".join(p for p in (table, key) if p), long_number)
+
     while i < n:
         c = text[i]
         if toml and depth == 0 and (i == 0 or text[i - 1] == "\n"):
@@ -201,10 +241,8 @@ def check_nesting(text: str, what: str, *, limit: int = MAX_NESTING, syntax: str
                 key = assignment.group(1).replace(" ", "")
         if c.isdigit():
             digits += 1
-            if digits > MAX_DIGITS:
-                field = ".".join(p for p in (table, key) if p)
-                raise LimitError(field, f"a number literal of more than {MAX_DIGITS} digits "
-                                        f"(line {line} of {what}); {MAGNITUDE_ALLOWED}")
+            if max_digits is not None and digits > max_digits:
+                return stop(True)
             i += 1
             continue
         if c != "_":
@@ -213,10 +251,10 @@ def check_nesting(text: str, what: str, *, limit: int = MAX_NESTING, syntax: str
             line += 1
         elif c in "[{":
             depth += 1
-            if depth > limit:
-                field = ".".join(p for p in (table, key) if p)
-                raise LimitError(field, f"brackets nest {depth} deep (line {line} of {what}); "
-                                        f"at most {limit} levels are allowed")
+            if depth > deepest:
+                deepest = depth
+                if deepest > limit:
+                    return stop(False)
         elif c in "]}":
             depth = max(0, depth - 1)
         elif c == "#" and toml:
@@ -241,6 +279,43 @@ def check_nesting(text: str, what: str, *, limit: int = MAX_NESTING, syntax: str
             i = j + len(quote)
             continue
         i += 1
+    return stop(False)
+
+
+def check_nesting(text: str, what: str, *, limit: int = MAX_NESTING, syntax: str = "toml") -> None:
+    """Raise :class:`LimitError` if brackets or braces nest deeper than ``limit``, before parsing.
+
+    The scan is :func:`scan_nesting`: ``[`` / ``{`` outside strings (and
+    outside ``#`` comments for TOML), in one linear pass. Also refuses
+    number literals of more than :data:`MAX_DIGITS` digits.
+
+    Parameters
+    ----------
+    text : str
+        The input, not yet parsed.
+    what : str
+        What it is, for the message (a path).
+    limit : int
+        Deepest nesting allowed.
+    syntax : {"toml", "json"}
+        The input's syntax.
+
+    Examples
+    --------
+    >>> check_nesting("a = [[1, 2], [3]]", "study.toml")
+    >>> try:
+    ...     check_nesting("a = " + "[" * 100 + "]" * 100, "study.toml")
+    ... except LimitError as e:
+    ...     print(e)
+    a: brackets nest 65 deep (line 1 of study.toml); at most 64 levels are allowed
+    """
+    scan = scan_nesting(text, limit=limit, syntax=syntax, max_digits=MAX_DIGITS)
+    if scan.long_number:
+        raise LimitError(scan.field, f"a number literal of more than {MAX_DIGITS} digits "
+                                     f"(line {scan.line} of {what}); {MAGNITUDE_ALLOWED}")
+    if scan.depth > limit:
+        raise LimitError(scan.field, f"brackets nest {scan.depth} deep (line {scan.line} of {what}); "
+                                     f"at most {limit} levels are allowed")
 
 
 def default_memory_budget() -> int:

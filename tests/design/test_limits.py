@@ -48,3 +48,37 @@ def test_simulate_refuses_a_batch_beyond_its_budget_before_allocating():
     run = Run(plant, Strategy(PID(1.0, 0.0, 0.0, n=100.0)), None, 1.0, None, plant)
     with pytest.raises(DesignError, match="memory budget"):
         simulate([run], horizon=1e6, sample_time=1e-3, memory_budget=10**6)
+
+
+def _parsed_depth(value) -> int:
+    # an independent count: the depth of the parsed JSON value, by recursion
+    if isinstance(value, dict):
+        return 1 + max((_parsed_depth(v) for v in value.values()), default=0)
+    if isinstance(value, list):
+        return 1 + max((_parsed_depth(v) for v in value), default=0)
+    return 0
+
+
+@pytest.mark.parametrize("text", ['{"a": [1, [2, "]]]"]]}', '[[], {"b": {"c": ["[{"]}}]', '"\\"[["', "3",
+                                  '{"x": [[[[[]]]]], "y": {}}'])
+def test_one_nesting_scan_serves_studies_and_certificates(text):
+    import json
+
+    from verify.certificate import json_nesting_depth
+
+    depth = _parsed_depth(json.loads(text))
+    assert limits.scan_nesting(text, syntax="json").depth == json_nesting_depth(text) == depth
+    limits.check_nesting(text, "t", limit=depth, syntax="json")
+    if depth:
+        with pytest.raises(limits.LimitError, match=f"nest {depth} deep"):
+            limits.check_nesting(text, "t", limit=depth - 1, syntax="json")
+        assert json_nesting_depth(text, limit=depth - 1) == depth
+
+
+def test_unmatched_closing_brackets_cannot_hide_nesting():
+    from verify.certificate import MAX_JSON_DEPTH, CertificateUnreadable, json_nesting_depth, parse_certificate
+
+    text = "]" * 100 + "[" * 100
+    assert json_nesting_depth(text) == MAX_JSON_DEPTH + 1
+    with pytest.raises(CertificateUnreadable, match="nested deeper"):
+        parse_certificate(text)

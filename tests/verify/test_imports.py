@@ -12,7 +12,7 @@ import pytest
 VERIFY = Path(__file__).resolve().parents[2] / "verify"
 THIRD_PARTY = {"numpy", "sympy", "cvxpy", "clarabel"}
 DESIGN_DATA = {"design.plant.polynomial", "design.plant.interval", "design.plant.interval_plant", "design.errors",
-               "design.control.values", "design.control.qfilter", "design.solver_info"}
+               "design.control.values", "design.control.qfilter", "design.solver_info", "design.limits"}
 
 
 def imported_modules(path: Path):

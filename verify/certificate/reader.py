@@ -15,6 +15,8 @@ import json
 from pathlib import Path
 from typing import Any
 
+from design.limits import scan_nesting
+
 __all__ = [
     "MAX_JSON_DEPTH", "MAX_NUMBER_CHARS", "MAX_CERTIFICATE_BYTES", "CertificateUnreadable",
     "json_nesting_depth", "parse_certificate", "load_certificate",
@@ -38,7 +40,10 @@ def json_nesting_depth(text: str, limit: int = MAX_JSON_DEPTH) -> int:
 
     Brackets inside strings are skipped (with their escapes). The scan stops
     as soon as the depth exceeds ``limit`` and returns ``limit + 1``, so a
-    hostile file costs one linear pass and no recursion.
+    hostile file costs one linear pass and no recursion. It is the scan
+    study files get (:func:`design.limits.scan_nesting`), without its digit
+    limit: a certificate's number literals are bounded by
+    :data:`MAX_NUMBER_CHARS` when they are parsed.
 
     Parameters
     ----------
@@ -59,27 +64,7 @@ def json_nesting_depth(text: str, limit: int = MAX_JSON_DEPTH) -> int:
     >>> json_nesting_depth("[" * 100000, limit=64)
     65
     """
-    depth = deepest = 0
-    in_string = escaped = False
-    for ch in text:
-        if in_string:
-            if escaped:
-                escaped = False
-            elif ch == "\\":
-                escaped = True
-            elif ch == '"':
-                in_string = False
-        elif ch == '"':
-            in_string = True
-        elif ch in "[{":
-            depth += 1
-            if depth > deepest:
-                deepest = depth
-                if deepest > limit:
-                    return limit + 1
-        elif ch in "]}":
-            depth -= 1
-    return deepest
+    return scan_nesting(text, limit=limit, syntax="json", max_digits=None).depth
 
 
 def _reject_constant(name: str) -> None:
