@@ -503,6 +503,7 @@ def certifier(with_dob: bool, *, margin=0, samples: int = 2000, seed: int = 0):
     study: margin 0, 2,000 samples, seed 0), with the DOB when ``with_dob``.
     """
     from design.synthesis import CertifierVerdict
+    from reports.study.schema import BALANCING_SWEEPS, FALSIFICATION_EDGE_FRACTION
     from verify.certify import certify
     from verify.robust.linear_controller import linear_controller
     from verify.robust.observer import disturbance_observer_of
@@ -511,7 +512,8 @@ def certifier(with_dob: bool, *, margin=0, samples: int = 2000, seed: int = 0):
 
     def decide(value):
         cert = certify(FAMILY, linear_controller(value, FAMILY), dob=observer, margin=margin,
-                       samples=samples, seed=seed)
+                       samples=samples, seed=seed, edge_fraction=FALSIFICATION_EDGE_FRACTION,
+                       balancing_sweeps=BALANCING_SWEEPS)
         cx = cert.counterexample
         plant = None if cx is None or cx.num is None else TransferFunction(cx.num, cx.den)
         return CertifierVerdict(cert.certified, cert.reason, plant)

@@ -21,6 +21,7 @@ import time
 import numpy as np
 
 from design.plant.interval_plant import IntervalPlant
+from reports.study.schema import BALANCING_SWEEPS, FALSIFICATION_EDGE_FRACTION
 from verify.certificate import certificate_document, certificate_entry, check_certificate
 from verify.certify import certify
 from verify import closed_loop, disturbance_observer, pid
@@ -44,13 +45,13 @@ def main() -> None:
     loop = closed_loop(plant, C, dob=dob)
     print(f"plant 24/(s^3 + 9 s^2 + 26 s + 24) ±20 %, PID (2, 1.5, 0.3, n = 100) + DOB (Q = 1/(0.02 s + 1)^3)")
     print(f"closed-loop degree {loop.degree}")
-    t, cert = timed(lambda: certify(plant, C, dob=dob, margin=0, samples=2000, seed=0))
+    t, cert = timed(lambda: certify(plant, C, dob=dob, margin=0, samples=2000, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS))
     print(f"certify, end to end (margin 0, 2000 samples):      {t * 1000:8.1f} ms  -> {cert.verdict.value}")
     t, _ = timed(lambda: decide_segments(loop, margin=0))
     print(f"  exact generalized Kharitonov segments only:      {t * 1000:8.1f} ms")
-    t, _ = timed(lambda: falsify(loop, samples=2000, seed=0, margin=0))
+    t, _ = timed(lambda: falsify(loop, samples=2000, seed=0, margin=0, edge_fraction=FALSIFICATION_EDGE_FRACTION))
     print(f"  falsification only (2000 samples, batched):      {t * 1000:8.1f} ms")
-    t, c2 = timed(lambda: certify(plant, C, dob=dob, margin="0.1", samples=2000, seed=0), repeat=3)
+    t, c2 = timed(lambda: certify(plant, C, dob=dob, margin="0.1", samples=2000, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS), repeat=3)
     print(f"certify with margin 0.1 (edge theorem, 80 edges):   {t * 1000:8.1f} ms  -> {c2.verdict.value}")
     doc = certificate_document([certificate_entry(cert, kind="pid")])
     t, res = timed(lambda: check_certificate(doc))
@@ -105,10 +106,10 @@ def quality() -> None:
     loop = closed_loop(plant, pid(2, "1.5", "0.3", n=100), dob=dob)
     vertices = closed_loop_vertex_matrices(plant, loop.F2.coeffs, loop.F1.coeffs)
     mats = [np.array([[float(x) for x in row] for row in A]) for A in vertices.matrices]
-    t = np.array([float(x) for x in balancing_scale(mats)])
+    t = np.array([float(x) for x in balancing_scale(mats, sweeps=BALANCING_SWEEPS)])
     raw = lmi_solver.solve_common_lyapunov(mats)
     balanced = lmi_solver.solve_common_lyapunov([A * t[None, :] / t[:, None] for A in mats])
-    lyap = quadratic_stability(vertices, margin="1/1000000")
+    lyap = quadratic_stability(vertices, margin="1/1000000", balancing_sweeps=BALANCING_SWEEPS)
     print("common quadratic Lyapunov function, 8/(s^2 + 4 s + 8) ±20 %, PID + DOB (Q = 1/(0.02 s + 1)^2):")
     print(f"  SDP margin t*, realization as is:   {raw.margin_found:.3g} ({raw.status.value})")
     print(f"  SDP margin t*, balanced:            {balanced.margin_found:.3g} ({balanced.status.value})")

@@ -21,6 +21,7 @@ from design.errors import DesignError, DobsmcError, ImproperPlantError, join_pat
 from design.limits import LimitError
 from design.plant.interval_plant import IntervalPlant
 from reports.study.errors import StudyError
+from reports.study.schema import BALANCING_SWEEPS, FALSIFICATION_EDGE_FRACTION
 from verify.certify import EDGE_THEOREM_NOT_RUN, certify
 from verify.errors import EdgeTheoremLimit, VerifyError
 from verify.robust.segments import MAX_EDGE_PARAMETERS, box_edges
@@ -108,7 +109,7 @@ def test_too_many_edges_is_its_own_error_and_certify_reports_it_as_not_run():
     with pytest.raises(EdgeTheoremLimit, match="edge theorem is limited"):
         box_edges(wide)
     # the zero controller: δ = D, stable for every plant, so nothing but the limit decides
-    cert = certify(wide, transfer_function([0], [1]), margin="1/100", samples=0, seed=0)
+    cert = certify(wide, transfer_function([0], [1]), margin="1/100", samples=0, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
     assert cert.method == EDGE_THEOREM_NOT_RUN and cert.verdict is Verdict.NOT_CERTIFIED
     assert "edge theorem is limited" in cert.reason
 
@@ -123,7 +124,7 @@ def test_a_bug_in_the_segment_decision_propagates_from_certify(monkeypatch, bug)
 
     monkeypatch.setattr(CERTIFY, "decide_segments", broken)
     with pytest.raises(type(bug), match="an injected bug"):
-        certify(PLANT, _controller(), margin=0, samples=10, seed=0)
+        certify(PLANT, _controller(), margin=0, samples=10, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
 
 
 @pytest.mark.parametrize("bug", BUGS, ids=lambda e: type(e).__name__)
@@ -133,7 +134,7 @@ def test_a_bug_in_the_batched_roots_propagates_from_certify(monkeypatch, bug):
 
     monkeypatch.setattr(FALSIFY, "batch_max_real_part", broken)
     with pytest.raises(type(bug), match="an injected bug"):
-        certify(PLANT, _controller(), margin=0, samples=10, seed=0)
+        certify(PLANT, _controller(), margin=0, samples=10, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
 
 
 def test_a_bug_propagates_from_verify_study(monkeypatch):

@@ -200,17 +200,17 @@ class Certificate:
         return None if self.segments is None else self.segments.vertices_alone_pass
 
 
-def _lyapunov(loop: ClosedLoop, lmi_margin: Fraction) -> LyapunovOutcome:
+def _lyapunov(loop: ClosedLoop, lmi_margin: Fraction, balancing_sweeps: int) -> LyapunovOutcome:
     try:
         vertices = closed_loop_vertex_matrices(loop.plant, loop.F2.coeffs, loop.F1.coeffs)
     except VerifyError as e:  # the realization's documented refusal: improper plant or controller
         return LyapunovOutcome.not_applicable(str(e))
-    return LyapunovOutcome.of(quadratic_stability(vertices, margin=lmi_margin))
+    return LyapunovOutcome.of(quadratic_stability(vertices, margin=lmi_margin, balancing_sweeps=balancing_sweeps))
 
 
 def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: DisturbanceObserver | None = None,
-            margin: object, samples: int, seed: int, lmi_margin: object | None = None,
-            reaching: ReachingSpec | None = None, name: str = "") -> Certificate:
+            margin: object, samples: int, seed: int, edge_fraction: float, balancing_sweeps: int,
+            lmi_margin: object | None = None, reaching: ReachingSpec | None = None, name: str = "") -> Certificate:
     """Decide whether ``controller`` stabilizes every plant of the box.
 
     Parameters
@@ -232,6 +232,15 @@ def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: D
         Random members drawn for falsification (``>= 0``).
     seed : int
         Seed of those draws.
+    edge_fraction : float
+        Share of those draws taken on Kharitonov edges (``0..1``;
+        :func:`verify.robust.falsify.falsify`).
+    balancing_sweeps : int
+        Passes of the balancing before the Lyapunov search
+        (:func:`verify.lyapunov.realization.balancing_scale`'s ``sweeps``).
+        Like ``margin``, ``samples`` and ``seed`` they have no default; the
+        study schema (:mod:`reports.study.schema`) holds the values the
+        study runner passes.
     lmi_margin : number, optional
         If given (``> 0``), also search a common quadratic Lyapunov function
         with ``P ≽ lmi_margin·I`` (supplementary; needs a strictly proper
@@ -258,7 +267,8 @@ def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: D
     --------
     >>> from verify import pid
     >>> P = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
-    >>> cert = certify(P, pid(2, 1.5, 0.3, n=100), margin=0, samples=200, seed=0)
+    >>> cert = certify(P, pid(2, 1.5, 0.3, n=100), margin=0, samples=200, seed=0,
+    ...                edge_fraction=0.25, balancing_sweeps=20)
     >>> cert.verdict, cert.certified, cert.vertices_alone_pass
     (<Verdict.CERTIFIED: 'certified'>, True, True)
     """
@@ -289,7 +299,7 @@ def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: D
     timings["closed_loop"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    falsification = falsify(loop, samples=samples, seed=seed, margin=alpha)
+    falsification = falsify(loop, samples=samples, seed=seed, margin=alpha, edge_fraction=edge_fraction)
     timings["falsification"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
@@ -303,7 +313,7 @@ def certify(plant: IntervalPlant, controller: LinearController | None, *, dob: D
     lyapunov = None
     if lmi is not None:
         t0 = time.perf_counter()
-        lyapunov = _lyapunov(loop, lmi)
+        lyapunov = _lyapunov(loop, lmi, balancing_sweeps)
         timings["lyapunov"] = time.perf_counter() - t0
     lyapunov_certified = lyapunov is not None and lyapunov.is_certified
 

@@ -37,6 +37,7 @@ from verify.digital.loop import digital_law
 from verify.verdict import NotApplicable, Verdict
 
 from reports.study.builder import BuiltController, StudyValues, build_dob
+from reports.study.schema import BALANCING_SWEEPS
 from reports.study.specs import Study
 from .verify import ControllerVerification, _observer
 
@@ -151,13 +152,15 @@ def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, s
     if isinstance(law, NotApplicable):
         return SampleTimeLimit(None, None, law.reason)
     unstable = lambda h: certify_digital(plant, law, _short(h), dob=dob, samples=samples, seed=seed,  # noqa: E731
-                                         search=False).verdict is Verdict.COUNTEREXAMPLE
+                                         balancing_sweeps=BALANCING_SWEEPS, search=False).verdict \
+        is Verdict.COUNTEREXAMPLE
     probes: dict[float, bool] = {}
 
     def certified(h: float) -> bool:
         h = _short(h)
         if h not in probes:
-            probes[h] = certify_digital(plant, law, h, dob=dob, samples=samples, seed=seed, pieces=pieces).certified
+            probes[h] = certify_digital(plant, law, h, dob=dob, samples=samples, seed=seed, pieces=pieces,
+                                        balancing_sweeps=BALANCING_SWEEPS).certified
         return probes[h]
 
     grid = np.geomspace(scan[0], scan[1], 25)

@@ -61,6 +61,7 @@ from verify.robust.observer import disturbance_observer_of
 from verify.verdict import NotApplicable, Verdict
 
 from reports.study.builder import BuiltController, StudyValues, build_controllers, build_dob
+from reports.study.schema import BALANCING_SWEEPS, FALSIFICATION_EDGE_FRACTION
 from reports.study.specs import ControllerSpec, Study, VerificationSpec
 
 __all__ = ["ControllerVerification", "reaching_spec", "verdict_scope", "verify_study", "verify_controller",
@@ -366,7 +367,7 @@ def verify_digital(controller: BuiltController, plant: IntervalPlant, dob, sampl
     """
     law = digital_law(controller.value, plant, lpf=controller.lpf)
     return certify_digital(plant, law, sample_time, dob=dob, samples=samples, seed=seed, pieces=pieces,
-                           search=search, name=name)
+                           balancing_sweeps=BALANCING_SWEEPS, search=search, name=name)
 
 
 _Planned = tuple  # (spec, built, linear or NotApplicable or None, reaching spec or NotApplicable or None)
@@ -397,7 +398,8 @@ def _certified(planned: _Planned, plant: IntervalPlant, dob, v, lyapunov: bool) 
     if isinstance(linear, NotApplicable):
         return ControllerVerification.not_verified(spec, built, linear)
     cert = certify(plant, linear, dob=dob if spec.dob else None, margin=v.margin, samples=v.samples,
-                   seed=v.seed, lmi_margin=v.lmi_margin if lyapunov else None,
+                   seed=v.seed, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS,
+                   lmi_margin=v.lmi_margin if lyapunov else None,
                    reaching=reaching if isinstance(reaching, ReachingSpec) else None, name=spec.name)
     scope = verdict_scope(built.value, cert)
     if scope != "global" and cert.certified:

@@ -27,6 +27,7 @@ __all__ = [
     "REQUIRED", "OPTIONAL", "Field", "Context", "ControllerType", "DisturbanceType",
     "CONTROLLER_COMMON", "CONTROLLER_TYPES", "DISTURBANCE_COMMON",
     "DISTURBANCE_TYPES", "SIMULATION", "VERIFICATION", "SYNTHESIS", "SYNTHESIS_WEIGHTS", "SYNTHESIS_LIMITS",
+    "FALSIFICATION_EDGE_FRACTION", "BALANCING_SWEEPS",
     "DERIVATIVE_FILTER", "BOUNDARY_LAYER", "FREE_GAIN_UPPER", "FREE_GAIN_POSITIVE_LOWER", "POSITIVE_GAINS",
     "gain_bounds_table", "gain_start_table", "check_gain_tables",
 ]
@@ -461,6 +462,19 @@ VERIFICATION: Mapping[str, Field] = MappingProxyType({
     "seed": Field(integer(0), 0, doc="seed of the falsification draws"),
     "lmi_margin": Field(_GT0, 1e-6, doc="P >= lmi_margin·I in Lyapunov certificates"),
 })
+
+#: Share of the falsification draws taken on Kharitonov edges
+#: (:func:`verify.robust.falsify.falsify`'s ``edge_fraction``). Like ``samples``
+#: it can change a verdict (a counterexample found or not); unlike the
+#: ``[verification]`` keys it is the same for every study, so it is not a
+#: study key and results.json and certificate files do not record it.
+FALSIFICATION_EDGE_FRACTION = 0.25
+
+#: Passes of the power-of-two balancing before a Lyapunov SDP
+#: (:func:`verify.lyapunov.realization.balancing_scale`'s ``sweeps``): it decides
+#: the similarity the solver sees, so it can decide whether a Lyapunov function
+#: is found. The same for every study, like :data:`FALSIFICATION_EDGE_FRACTION`.
+BALANCING_SWEEPS = 20
 
 
 #: ``[synthesis.weights]``: the cost of one run (reference step plus one disturbance),

@@ -9,6 +9,7 @@ import pytest
 
 from design import IntervalPlant, IntervalPoly, Poly, TransferFunction, exact
 from design.plant.polynomial import coefficient_sequence, exact_tuple
+from reports.study.schema import FALSIFICATION_EDGE_FRACTION
 from verify import (
     closed_loop, decide_segments, falsify, interval_hurwitz, is_hurwitz, max_real_root, pid,
     routh_hurwitz, routh_table, segment_hurwitz, transfer_function,
@@ -128,12 +129,12 @@ def test_closed_loop_dob_and_loop_consumers_check_their_arguments():
     P = IntervalPlant.fixed([1], [1, 1])
     check_refused(lambda: closed_loop(P, pid(1, n=100), dob="yes"), "dob")
     check_refused(lambda: decide_segments(None, margin=0), "loop")
-    check_refused(lambda: falsify(None, samples=1, seed=0, margin=0), "loop")
+    check_refused(lambda: falsify(None, samples=1, seed=0, margin=0, edge_fraction=FALSIFICATION_EDGE_FRACTION), "loop")
     loop = closed_loop(P, pid(1, n=100))
     for name, kwargs in (("samples", dict(samples=-1, seed=0)), ("samples", dict(samples=1.5, seed=0)),
                          ("samples", dict(samples=True, seed=0)), ("seed", dict(samples=1, seed=None)),
                          ("edge_fraction", dict(samples=1, seed=0, edge_fraction=2))):
-        check_refused(lambda: falsify(loop, margin=0, **kwargs), name)
+        check_refused(lambda: falsify(loop, margin=0, **{"edge_fraction": FALSIFICATION_EDGE_FRACTION, **kwargs}), name)
     check_refused(lambda: decide_segments(loop, margin=-1), "margin")
     check_refused(lambda: decide_segments(loop, margin=0, samples_per_segment=np.array(3)), "samples_per_segment")
 

@@ -10,6 +10,7 @@ from fractions import Fraction
 import pytest
 
 from design.plant.interval_plant import IntervalPlant
+from reports.study.schema import BALANCING_SWEEPS, FALSIFICATION_EDGE_FRACTION
 from verify.certificate import (
     certificate_document, certificate_entry, check_certificate, not_verified_entry, sha256_of,
     write_certificate_file,
@@ -32,13 +33,13 @@ def rehash(doc):
 def documents():
     third = IntervalPlant.from_nominal([24], [1, 9, 26, 24], "0.2")
     dob = disturbance_observer(third, q_order=3, q_tau="0.02")
-    certified = certify(third, pid(2, "1.5", "0.3", n=100), dob=dob, margin=0, samples=200, seed=1, name="PID+DOB")
+    certified = certify(third, pid(2, "1.5", "0.3", n=100), dob=dob, margin=0, samples=200, seed=1, name="PID+DOB", edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
     fooling = IntervalPlant.from_bounds([[4.8, 11.2], [0.8, 3.2]], [[1, 1], [2.4, 5.6], [4, 16], [1.6, 2.4]])
-    refuted = certify(fooling, transfer_function([1, 1, 6], [1, 1, 9, 3]), margin=0, samples=200, seed=1, name="TF")
+    refuted = certify(fooling, transfer_function([1, 1, 6], [1, 1, 9, 3]), margin=0, samples=200, seed=1, name="TF", edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
     small = IntervalPlant.from_bounds([[1, 2]], [[1, 1], [2, 3], [1, 2]])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        lyap = certify(small, pid(2, 1, n=100), margin=0, samples=100, seed=0, lmi_margin="1/1000000", name="PI")
+        lyap = certify(small, pid(2, 1, n=100), margin=0, samples=100, seed=0, lmi_margin="1/1000000", name="PI", edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
     assert certified.verdict is Verdict.CERTIFIED
     assert refuted.verdict is Verdict.COUNTEREXAMPLE
     assert lyap.lyapunov.verdict is Verdict.CERTIFIED
@@ -147,15 +148,15 @@ def test_sliding_mode_reaching_condition_is_recorded_and_rechecked(tmp_path):
     # the paper's §IX plant ±20 %; gain needed computed by verify.sliding.reaching (exact, vertex maximum)
     plant = IntervalPlant.from_nominal([88.76], [1, 24, 53.25], "0.2")
     sign = certify(plant, None, margin=0, samples=0, seed=0, name="SMC",
-                   reaching=ReachingSpec([1, 10], 0, 25, 1, 1, [5, 50]))
+                   reaching=ReachingSpec([1, 10], 0, 25, 1, 1, [5, 50]), edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
     assert sign.verdict is Verdict.CERTIFIED and sign.loop is None
     weak = certify(plant, None, margin=0, samples=0, seed=0, name="weak SMC",
-                   reaching=ReachingSpec([1, 10], 0, 5, 1, 1, [5, 50]))
+                   reaching=ReachingSpec([1, 10], 0, 5, 1, 1, [5, 50]), edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
     assert weak.verdict is Verdict.NOT_CERTIFIED and "switching gain" in weak.reason
     law = linear_controller(PIDSMC(5.0, 2.0, 1.0, 40.0, 0.05), plant)
     both = certify(plant, law, margin=0, samples=100, seed=0, name="PID-SMC",
                    reaching=ReachingSpec([1, 5], 2, 40, 1, 1, [5, 50], error_bound=2, switching="sat",
-                                         boundary_layer="0.05", initial_surface=3))
+                                         boundary_layer="0.05", initial_surface=3), edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
     assert both.verdict is Verdict.CERTIFIED and "reaching" in both.method
     doc = certificate_document([certificate_entry(c, kind=k) for c, k in
                                 ((sign, "smc"), (weak, "smc"), (both, "pidsmc"))])

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from design.plant.interval_plant import IntervalPlant
 from design.plant.polynomial import Poly
+from reports.study.schema import BALANCING_SWEEPS, FALSIFICATION_EDGE_FRACTION
 from verify.certify import certify
 from verify import pid, transfer_function
 from verify.robust.falsify import batch_max_real_part
@@ -53,7 +54,7 @@ def members(plant, F1, F2, rng, count):
 @given(families())
 def test_certified_means_stable_samples_and_counterexamples_are_real(family):
     plant, C = family
-    cert = certify(plant, C, margin=0, samples=100, seed=0)
+    cert = certify(plant, C, margin=0, samples=100, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
     F1, F2 = cert.loop.F1.to_float(), cert.loop.F2.to_float()
     if cert.verdict is Verdict.CERTIFIED:
         worst = batch_max_real_part(members(plant, F1, F2, np.random.default_rng(0), 2000))
@@ -87,7 +88,7 @@ def dob_families(draw):
 @given(dob_families())
 def test_dob_loops_certified_means_stable_samples(family):
     plant, C, dob = family
-    cert = certify(plant, C, dob=dob, margin=0, samples=100, seed=0)
+    cert = certify(plant, C, dob=dob, margin=0, samples=100, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
     F1, F2 = cert.loop.F1.to_float(), cert.loop.F2.to_float()
     if cert.verdict is Verdict.CERTIFIED:
         worst = batch_max_real_part(members(plant, F1, F2, np.random.default_rng(1), 2000))

@@ -11,6 +11,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from design.control.values import DOB, MSMC, PID, PIDSMC, LowPass, Strategy
 from design.plant.interval_plant import IntervalPlant
 from design.simulation.simulate import Run, simulate
+from reports.study.schema import BALANCING_SWEEPS, FALSIFICATION_EDGE_FRACTION
 from verify import certify, linear_controller
 from verify.digital.certify import certify_digital
 from verify.digital.falsify import digital_members, falsify_digital
@@ -73,7 +74,7 @@ def test_dc_motor_sliding_loops_certified_continuous_yet_unstable_at_1_ms():
     # sampled loop is about z = 1 − (K/φ)·b·h, |z| > 1 once (K/φ)·b·h > 2.
     dob = disturbance_observer_of(DOB.umeno_hori(MOTOR.nominal(), 2, 0.01))
     for value in (MSMC((5,), 2, "sigmoid", 0.05), PIDSMC(5, 2, 1, 2, 0.05)):
-        cont = certify(MOTOR, linear_controller(value, MOTOR), dob=dob, margin=0, samples=100, seed=0)
+        cont = certify(MOTOR, linear_controller(value, MOTOR), dob=dob, margin=0, samples=100, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
         assert cont.certified
         fals = falsify_digital(MOTOR, digital_law(value, MOTOR), "0.001", dob=dob, samples=20, seed=0)
         cx = fals.counterexample
@@ -123,7 +124,7 @@ def test_a_loop_stable_in_continuous_time_is_refuted_only_above_its_sampling_lim
 
 def test_the_whole_box_certificate_rechecks_exactly_and_a_tampered_node_fails():
     law = digital_law(PID(2, 1.5, 0.05, n=100), MOTOR)
-    result = clock_lyapunov(law, MOTOR, "0.001", pieces=(1,))
+    result = clock_lyapunov(law, MOTOR, "0.001", pieces=(1,), balancing_sweeps=BALANCING_SWEEPS)
     assert result.certified
     flows, jump = box_flows(law, MOTOR, "0.001")
     assert check_clock_lyapunov(flows, jump, "0.001", result.nodes) is None
@@ -157,7 +158,7 @@ def test_the_certificate_never_holds_above_the_scanned_stability_limit(b, a1, a0
     family = IntervalPlant.from_nominal([round(b, 3)], [1, round(a1, 3), round(a0, 3)], round(tol, 3))
     law = digital_law(PID(round(kp, 3), round(ki, 3), 0, n=100), family)
     h = f"{10 ** logh:.3g}"
-    cert = certify_digital(family, law, h, samples=30, seed=1, pieces=(1,))
+    cert = certify_digital(family, law, h, samples=30, seed=1, pieces=(1,), balancing_sweeps=BALANCING_SWEEPS)
     if cert.certified:
         members = digital_members(family, samples=200, seed=2)
         worst = max(spectral_radius(hybrid_loop(law, n, d, h))[0] for n, d, _ in members)

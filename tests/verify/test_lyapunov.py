@@ -13,6 +13,7 @@ import scipy.linalg
 import sympy
 
 from design.plant.interval_plant import IntervalPlant
+from reports.study.schema import BALANCING_SWEEPS
 from verify.lyapunov import lmi_solver
 from verify.errors import VerifyError
 from verify.lyapunov.quadratic import (
@@ -53,7 +54,7 @@ def _numeric_lyapunov_ok(mats, P, margin):
 def test_single_stable_matrix_certified_and_scipy_P_passes_exact_check():
     # companion matrix of s^2 + 3 s + 2 = (s + 1)(s + 2): eigenvalues −1, −2
     A = [[0, 1], [-2, -3]]
-    cert = quadratic_stability([A], margin=MARGIN)
+    cert = quadratic_stability([A], margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
     assert cert.verdict is Verdict.CERTIFIED
     assert cert.solver.name == "CLARABEL" and cert.solver.version not in ("", "unavailable")
     assert all(isinstance(x, Fraction) for row in cert.P for x in row)
@@ -70,14 +71,14 @@ def test_single_stable_matrix_certified_and_scipy_P_passes_exact_check():
 
 def test_unstable_matrix_not_certified():
     # eigenvalues 1 and −2: no P ≻ 0 can exist (Lyapunov's theorem)
-    cert = quadratic_stability([[[1, 0], [0, -2]]], margin=MARGIN)
+    cert = quadratic_stability([[[1, 0], [0, -2]]], margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
     assert cert.verdict is Verdict.NOT_CERTIFIED
     assert "sufficient, not necessary" in cert.reason
 
 
 def test_marginally_stable_matrix_not_certified():
     # harmonic oscillator, eigenvalues ±j: AᵀP + PA = 0 for P = I, never ≺ 0
-    cert = quadratic_stability([[[0, 1], [-1, 0]]], margin=MARGIN)
+    cert = quadratic_stability([[[0, 1], [-1, 0]]], margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
     assert cert.verdict is Verdict.NOT_CERTIFIED
 
 
@@ -88,7 +89,7 @@ def test_family_with_negative_definite_symmetric_parts_is_certified():
     # A = −I + S with S skew-symmetric: AᵀI + I A = −2I, so P = I is a common
     # quadratic Lyapunov function (Khalil, Nonlinear Systems, 3rd ed., Ex. 4.2 idea)
     mats = [[[-1, k], [-k, -1]] for k in (-5, 0, 3, 7)] + [[[-2, 1], [-1, -3]]]
-    cert = quadratic_stability(mats, margin=MARGIN)
+    cert = quadratic_stability(mats, margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
     assert cert.verdict is Verdict.CERTIFIED
     assert cert.vertex_count == 5
     assert _numeric_lyapunov_ok(mats, cert.P, MARGIN)
@@ -108,7 +109,7 @@ def test_stable_vertices_with_unstable_convex_combination_have_no_common_P():
         assert np.linalg.eigvals(np.array(A, float)).real.max() < 0
     mid = (np.array(A1, float) + np.array(A2, float)) / 2
     assert np.linalg.eigvals(mid).real.max() == pytest.approx(4.0)
-    cert = quadratic_stability([A1, A2], margin=MARGIN)
+    cert = quadratic_stability([A1, A2], margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
     assert cert.verdict is Verdict.NOT_CERTIFIED
     assert "no common quadratic Lyapunov function" in cert.reason
     assert "sufficient, not necessary" in cert.reason
@@ -121,7 +122,7 @@ def test_interval_plant_with_gain_is_certified_and_samples_are_stable():
     plant = IntervalPlant.from_bounds([[1, 1]], [[1, 1], [3, 4], [2, 3]])
     cl = closed_loop_vertex_matrices(plant, [2], [1])
     assert len(cl.matrices) == 4
-    cert = quadratic_stability(cl, margin=MARGIN)
+    cert = quadratic_stability(cl, margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
     assert cert.verdict is Verdict.CERTIFIED
     # second method: the same P decreases along sampled members (numerically)
     rng = np.random.default_rng(5)
@@ -145,7 +146,7 @@ def test_quadratic_stability_is_sufficient_not_necessary_on_the_paper_plant():
     delta = IntervalPoly(lo[:3] + (lo[3] + wide.num.lower[0],), hi[:3] + (hi[3] + wide.num.upper[0],))
     assert all(is_hurwitz(k) for k in delta.kharitonov().values())
     cl = closed_loop_vertex_matrices(wide, [1], [1])
-    cert = quadratic_stability(cl, margin=MARGIN)
+    cert = quadratic_stability(cl, margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
     assert cert.verdict is Verdict.NOT_CERTIFIED and cert.verdict is not Verdict.COUNTEREXAMPLE
     assert "sufficient, not necessary" in cert.reason
     cvxpy = pytest.importorskip("cvxpy")
@@ -155,7 +156,7 @@ def test_quadratic_stability_is_sufficient_not_necessary_on_the_paper_plant():
     problem.solve(solver="SCS")
     assert problem.status in ("infeasible", "infeasible_inaccurate")
     narrow = IntervalPlant.from_nominal([24], [1, 9, 26, 24], F(1, 100))
-    cert = quadratic_stability(closed_loop_vertex_matrices(narrow, [1], [1]), margin=MARGIN)
+    cert = quadratic_stability(closed_loop_vertex_matrices(narrow, [1], [1]), margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
     assert cert.verdict is Verdict.CERTIFIED and cert.vertex_count == 16
 
 
@@ -163,7 +164,7 @@ def test_unstable_vertex_is_not_certified():
     # 1/(s^2 + a1 s + 1) with a1 ∈ [−1, 2] and unit gain: a1 = −1 is unstable
     plant = IntervalPlant.from_bounds([[1, 1]], [[1, 1], [-1, 2], [1, 1]])
     cl = closed_loop_vertex_matrices(plant, [1], [1])
-    cert = quadratic_stability(cl, margin=MARGIN)
+    cert = quadratic_stability(cl, margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
     assert cert.verdict is Verdict.NOT_CERTIFIED
 
 
@@ -172,7 +173,7 @@ def test_unstable_vertex_is_not_certified():
 
 def test_exact_recheck_rejects_tampered_P():
     A = [[0, 1], [-2, -3]]
-    cert = quadratic_stability([A], margin=MARGIN)
+    cert = quadratic_stability([A], margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
     assert check_lyapunov([A], cert.P, MARGIN)
     tampered = [list(row) for row in cert.P]
     tampered[1][1] = -tampered[1][1]
@@ -204,7 +205,7 @@ def test_solver_inaccurate_is_never_certified(monkeypatch):
         return lmi_solver._RawAnswer("optimal_inaccurate", np.eye(2), 0.5, 7, "x", "y")
 
     monkeypatch.setattr(lmi_solver, "_run", fake_run)
-    cert = quadratic_stability([[[-1, 0], [0, -1]]], margin=MARGIN)
+    cert = quadratic_stability([[[-1, 0], [0, -1]]], margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
     assert cert.verdict is Verdict.NOT_CERTIFIED
     assert cert.solver.status == "optimal_inaccurate"
     assert check_lyapunov([[[-1, 0], [0, -1]]], [[1, 0], [0, 1]], MARGIN)  # the P was fine
@@ -217,7 +218,7 @@ def test_unknown_solver_status_defaults_to_failure(monkeypatch, status):
     )
     sol = lmi_solver.solve_common_lyapunov([np.eye(2) * -1])
     assert sol.status is lmi_solver.LMIStatus.FAILED
-    assert quadratic_stability([[[-1, 0], [0, -1]]], margin=MARGIN).verdict is Verdict.NOT_CERTIFIED
+    assert quadratic_stability([[[-1, 0], [0, -1]]], margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS).verdict is Verdict.NOT_CERTIFIED
 
 
 def test_optimal_with_bad_P_fails_exact_check(monkeypatch):
@@ -226,7 +227,7 @@ def test_optimal_with_bad_P_fails_exact_check(monkeypatch):
         lmi_solver, "_run",
         lambda m: lmi_solver._RawAnswer("optimal", np.array([[1.0, 0.0], [0.0, -1.0]]), 0.5, 1, "x", "y"),
     )
-    cert = quadratic_stability([[[-1, 0], [0, -1]]], margin=MARGIN)
+    cert = quadratic_stability([[[-1, 0], [0, -1]]], margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
     assert cert.verdict is Verdict.NOT_CERTIFIED
     assert "exact re-check" in cert.reason and "pivot 1" in cert.reason
 
@@ -289,15 +290,15 @@ def test_biproper_plant_is_rejected():
 
 def test_bad_margin_and_empty_input_are_rejected():
     with pytest.raises(VerifyError, match="^margin"):
-        quadratic_stability([[[-1]]], margin=0)
+        quadratic_stability([[[-1]]], margin=0, balancing_sweeps=BALANCING_SWEEPS)
     with pytest.raises(VerifyError, match="^vertex_matrices"):
-        quadratic_stability([], margin=MARGIN)
+        quadratic_stability([], margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
     with pytest.raises(VerifyError, match=r"^vertex_matrices\[0\]"):
         check_lyapunov([[[1, 2]]], [[1]], MARGIN)
 
 
 def test_result_is_frozen():
-    cert = quadratic_stability([[[-1]]], margin=MARGIN)
+    cert = quadratic_stability([[[-1]]], margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
     with pytest.raises(AttributeError):
         cert.verdict = Verdict.CERTIFIED
     assert isinstance(closed_loop_vertex_matrices(IntervalPlant.fixed([1], [1, 1]), [1], [1]), ClosedLoopVertices)
@@ -316,7 +317,7 @@ def test_property_certified_families_have_stable_sampled_members():
         plant = IntervalPlant.from_nominal([int(rng.integers(1, 10))], nominal, tol)
         kp, ki = F(int(rng.integers(1, 20)), 10), F(int(rng.integers(0, 10)), 10)
         cl = closed_loop_vertex_matrices(plant, [kp, ki], [1, 0])
-        cert = quadratic_stability(cl, margin=MARGIN)
+        cert = quadratic_stability(cl, margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
         if cert.verdict is not Verdict.CERTIFIED:
             continue
         certified += 1
@@ -336,7 +337,7 @@ def test_balancing_scale_is_powers_of_two_and_a_similarity():
     from verify.lyapunov.quadratic import balancing_scale
 
     A = np.array([[0.0, 1e4, 0.0], [0.0, 0.0, 1e4], [-1e-6, -3.0, -5.0]])
-    t = balancing_scale([A])
+    t = balancing_scale([A], sweeps=BALANCING_SWEEPS)
     assert all(x > 0 and (x.numerator & (x.numerator - 1)) == 0 and (x.denominator & (x.denominator - 1)) == 0
                for x in map(F, t))
     tf = np.array([float(x) for x in t])
@@ -363,7 +364,7 @@ def test_dob_loop_gets_an_exact_lyapunov_certificate_after_balancing():
     dob = DisturbanceObserver(plant.nominal().num, plant.nominal().den, nq, dq)
     loop = closed_loop(plant, pid(2, F(3, 2), F(3, 10), n=100), dob=dob)
     vertices = closed_loop_vertex_matrices(plant, loop.F2.coeffs, loop.F1.coeffs)
-    cert = quadratic_stability(vertices, margin=F(1, 10**6))
+    cert = quadratic_stability(vertices, margin=F(1, 10**6), balancing_sweeps=BALANCING_SWEEPS)
     assert cert.verdict is Verdict.CERTIFIED, cert.reason
     assert check_lyapunov(vertices, cert.P, F(1, 10**6))
     assert decide_segments(loop, margin=0).verdict is Verdict.CERTIFIED

@@ -108,7 +108,8 @@ class DigitalCertificate:
 
 def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sample_time: object, *,
                     dob: DisturbanceObserver | None = None, samples: int, seed: int,
-                    pieces: tuple[int, ...] = (1, 2, 4), search: bool = True, name: str = "") -> DigitalCertificate:
+                    pieces: tuple[int, ...] = (1, 2, 4), balancing_sweeps: int, search: bool = True,
+                    name: str = "") -> DigitalCertificate:
     """Decide the digital loop of ``law`` at ``h`` over the box.
 
     Parameters
@@ -124,6 +125,9 @@ def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sampl
         Random draws of the falsification and their seed.
     pieces : tuple of int
         Linear pieces of the clock-dependent Lyapunov function tried.
+    balancing_sweeps : int
+        Passes of the balancing before the search
+        (:func:`verify.lyapunov.realization.balancing_scale`'s ``sweeps``).
     search : bool
         Search the whole-box certificate when falsification finds nothing
         (False: falsification only, the verdict is then at best not certified).
@@ -153,7 +157,7 @@ def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sampl
                                   "(dobsmc verify --digital-certificate searches it)",
                                   law, dob, samples, seed, tuple(pieces), fals, None, name, timings)
     t0 = time.perf_counter()
-    result = clock_lyapunov(law, plant, h, dob=dob, pieces=pieces)
+    result = clock_lyapunov(law, plant, h, dob=dob, pieces=pieces, balancing_sweeps=balancing_sweeps)
     timings["sampled_data"] = time.perf_counter() - t0
     if result.certified:
         return DigitalCertificate(plant, h, Verdict.CERTIFIED, METHOD, f"{scope} certified: {result.reason}",

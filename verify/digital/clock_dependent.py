@@ -233,7 +233,7 @@ def _unbalanced(P: Matrix, T) -> Matrix:
 
 
 def clock_lyapunov(law: DigitalLaw, plant: IntervalPlant, h: object, *, dob: DisturbanceObserver | None = None,
-                   pieces: Sequence[int] = (1, 2, 4)) -> SampledDataResult:
+                   pieces: Sequence[int] = (1, 2, 4), balancing_sweeps: int) -> SampledDataResult:
     """Search and exactly re-check a clock-dependent Lyapunov function of the digital loop over the box.
 
     Parameters
@@ -246,6 +246,9 @@ def clock_lyapunov(law: DigitalLaw, plant: IntervalPlant, h: object, *, dob: Dis
     pieces : sequence of int
         The numbers of linear pieces of ``P(τ)`` tried, in order (more pieces:
         less conservative, a larger SDP).
+    balancing_sweeps : int
+        Passes of the balancing of ``F`` and ``J``
+        (:func:`verify.lyapunov.realization.balancing_scale`'s ``sweeps``).
 
     Returns
     -------
@@ -257,7 +260,7 @@ def clock_lyapunov(law: DigitalLaw, plant: IntervalPlant, h: object, *, dob: Dis
     fl = [np.array(F, dtype=float) for F in flows]
     J = np.array(jump, dtype=float)
     # a power-of-two diagonal T balances T⁻¹FT and T⁻¹JT; the nodes are mapped back exactly, P = T⁻¹P'T⁻¹
-    T = balancing_scale(fl + [J])
+    T = balancing_scale(fl + [J], sweeps=balancing_sweeps)
     t = np.array([float(x) for x in T])
     fl = [F * t[None, :] / t[:, None] for F in fl]
     J = J * t[None, :] / t[:, None]

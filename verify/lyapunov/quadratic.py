@@ -232,7 +232,7 @@ def _rationalize(P: Sequence[Sequence[float]], denominator: int) -> Matrix:
     return tuple(tuple(row) for row in out)
 
 
-def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertificate:
+def quadratic_stability(vertex_matrices, *, margin: object, balancing_sweeps: int) -> LyapunovCertificate:
     """Certify quadratic stability: one ``P`` for every vertex matrix, re-checked exactly.
 
     The realization is first balanced by a diagonal power-of-two similarity
@@ -260,6 +260,8 @@ def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertifica
         search's normalization ``P ⪯ I`` (then ``t*`` bounds the decay rate
         of ``xᵀPx`` from below); the exact re-check itself needs no
         normalization and is a proof for any margin ``> 0``.
+    balancing_sweeps : int
+        Passes of the balancing (:func:`balancing_scale`'s ``sweeps``).
 
     Returns
     -------
@@ -267,10 +269,10 @@ def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertifica
 
     Examples
     --------
-    >>> cert = quadratic_stability([[[-1, 3], [0, -1]]], margin="1/1000")
+    >>> cert = quadratic_stability([[[-1, 3], [0, -1]]], margin="1/1000", balancing_sweeps=20)
     >>> cert.verdict.value
     'certified'
-    >>> cert = quadratic_stability([[[-1, 10], [0, -1]], [[-1, 0], [10, -1]]], margin="1/1000")
+    >>> cert = quadratic_stability([[[-1, 10], [0, -1]], [[-1, 0], [10, -1]]], margin="1/1000", balancing_sweeps=20)
     >>> cert.verdict.value, "sufficient, not necessary" in cert.reason
     ('not_certified', True)
     """
@@ -280,7 +282,7 @@ def quadratic_stability(vertex_matrices, *, margin: object) -> LyapunovCertifica
     mats = tuple(dict.fromkeys(given))
     m = positive_margin(margin)
     floats = [np.array([[float(x) for x in row] for row in A]) for A in mats]
-    scale = balancing_scale(floats)
+    scale = balancing_scale(floats, sweeps=balancing_sweeps)
     attempts = [scale] if all(t == 1 for t in scale) else [scale, (1,) * len(scale)]
     first = None
     for t in attempts:

@@ -257,7 +257,7 @@ def closed_loop_vertex_matrices(
     )
 
 
-def balancing_scale(matrices: Sequence[np.ndarray], sweeps: int = 20) -> tuple[int | Fraction, ...]:
+def balancing_scale(matrices: Sequence[np.ndarray], *, sweeps: int) -> tuple[int | Fraction, ...]:
     """Diagonal power-of-two scaling ``T`` that balances ``T⁻¹ A T`` (Osborne's iteration).
 
     Closed loops with a DOB have entries from 1 to 10⁶ in their companion
@@ -270,13 +270,18 @@ def balancing_scale(matrices: Sequence[np.ndarray], sweeps: int = 20) -> tuple[i
     matrices : sequence of (n, n) float arrays
         Balanced on their entrywise mean magnitude.
     sweeps : int
-        Largest number of passes over the rows.
+        Largest number of passes over the rows (``>= 0``). It decides the
+        similarity the SDP solver sees, so it can change whether a
+        Lyapunov function is found: the study runner passes the schema's
+        :data:`reports.study.schema.BALANCING_SWEEPS`.
 
     Returns
     -------
     tuple of int or Fraction
         The diagonal of ``T``, powers of two.
     """
+    if isinstance(sweeps, bool) or not isinstance(sweeps, (int, np.integer)) or sweeps < 0:
+        raise VerifyError("sweeps", f"must be an integer >= 0, got {sweeps!r}")
     M = np.mean([np.abs(A) for A in matrices], axis=0)
     n = M.shape[0]
     exponents = np.zeros(n, dtype=int)

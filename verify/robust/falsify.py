@@ -94,7 +94,7 @@ def _exact_member(values: np.ndarray, lower, upper) -> Poly:
 
 
 def falsify(loop: ClosedLoop, *, samples: int, seed: int, margin: object,
-            edge_fraction: float = 0.25) -> Falsification:
+            edge_fraction: float) -> Falsification:
     """Sample the box and return an exactly confirmed unstable member, if one is found.
 
     Parameters
@@ -111,6 +111,8 @@ def falsify(loop: ClosedLoop, *, samples: int, seed: int, margin: object,
         ``[verification]`` table holds the defaults).
     edge_fraction : float
         Share of the random samples drawn on Kharitonov edges (``0..1``).
+        Required, like ``samples``: the study runner passes the schema's
+        :data:`reports.study.schema.FALSIFICATION_EDGE_FRACTION`.
 
     Returns
     -------
