@@ -10,24 +10,13 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from reports.result.json_values import solver_label
+from reports.result.synthesis_phrases import bounds_phrase, gain_phrase, round_verdict
 
 __all__ = ["synthesis_lines", "scenario_table_lines"]
 
 
 def _num(x: Any, fmt: str = "{:.6g}") -> str:
     return "—" if x is None else fmt.format(x)
-
-
-def _gain(value: Any) -> str:
-    return "[" + ", ".join(value) + "]" if isinstance(value, list) else str(value)
-
-
-def _bounds(value: Any) -> str:
-    if value is None:
-        return "fixed"
-    if isinstance(value[0], list):
-        return "[" + ", ".join(_bounds(v) for v in value) + "]"
-    return f"[{value[0]}, {value[1]}]"
 
 
 def scenario_table_lines(scenarios: list[Mapping[str, Any]]) -> list[str]:
@@ -54,12 +43,14 @@ def scenario_table_lines(scenarios: list[Mapping[str, Any]]) -> list[str]:
 
 
 def _controller_lines(c: Mapping[str, Any]) -> list[str]:
+    # the controller's verdict names its kind (counterexample, not certified); the report's table only
+    # says certified or not: two phrasings on purpose, not one helper
     verdict = "certified" if c["certified"] else c["verdict"].replace("_", " ")
     lines = [f"{c['name']} ({c['type']}{', with DOB' if c['dob'] else ''}): {verdict} — {c['reason']}"]
     if not c["success"]:
         lines.append(f"  the synthesis FAILED (IPOPT status {c['status']}): {c['synthesis_reason']}")
-    lines.append("  gains: " + ", ".join(f"{k} = {_gain(v)}" for k, v in c["gains"].items())
-                 + "   (bounds " + ", ".join(f"{k} {_bounds(v)}" for k, v in c["bounds"].items()) + ")")
+    lines.append("  gains: " + ", ".join(f"{k} = {gain_phrase(v)}" for k, v in c["gains"].items())
+                 + "   (bounds " + ", ".join(f"{k} {bounds_phrase(v)}" for k, v in c["bounds"].items()) + ")")
     obj = c["objective"]
     w = obj["weights"]
     terms = " + ".join(f"{v:g}·{k.upper() if k == 'itae' else k}" for k, v in w.items() if v)
@@ -76,8 +67,7 @@ def _controller_lines(c: Mapping[str, Any]) -> list[str]:
         lines.append(f"  surrogate: {c['surrogate']}")
     lines.append(f"  rounds ({len(c['rounds'])}):")
     for r in c["rounds"]:
-        cert = {True: "continuous loop certified, no digital counterexample", False: "not certified",
-                None: "not checked"}[r["certified"]]
+        cert = round_verdict(r["certified"])
         cx = "" if r["counterexample"] is None else "; counterexample added: num=[" + ", ".join(
             r["counterexample"]["num"]) + "], den=[" + ", ".join(r["counterexample"]["den"]) + "]"
         lines.append(f"    {r['index']}: {r['scenarios']} scenarios, worst {_num(r['worst_cost'])}, {r['status']}, "

@@ -16,6 +16,7 @@ from fractions import Fraction
 from typing import Any, Mapping
 
 from reports.result.json_values import solver_label
+from reports.result.synthesis_phrases import bounds_phrase, gain_phrase, round_verdict
 from reports.result.study_result import StudyResult
 from .formatting import format_number, format_poly
 
@@ -150,16 +151,8 @@ class SynthesisContent:
     controllers: tuple[SynthesizedController, ...]
 
 
-def _gain(value: Any) -> str:
-    return "[" + ", ".join(value) + "]" if isinstance(value, (list, tuple)) else str(value)
-
-
-def _bounds(value: Any) -> str:
-    if value is None:
-        return "fixed"
-    if isinstance(value[0], (list, tuple)) or value[0] is None:
-        return "[" + ", ".join(_bounds(v) for v in value) + "]"
-    return f"[{format_number(float(value[0]))}, {format_number(float(value[1]))}]"
+def _bound(x: Any) -> str:
+    return format_number(float(x))
 
 
 def _objective(c: Mapping[str, Any]) -> str:
@@ -186,8 +179,7 @@ def _scenarios(sim: Mapping[str, Any]) -> tuple[tuple[str, ...], tuple[ScenarioR
 
 
 def _round(r: Mapping[str, Any]) -> SynthesisRound:
-    verdict = {True: "continuous loop certified, no digital counterexample", False: "not certified",
-               None: "not checked"}[r["certified"]]
+    verdict = round_verdict(r["certified"])
     cx = r["counterexample"]
     added = "—" if cx is None else (f"({format_poly([Fraction(x) for x in cx['num']])}) / "
                                     f"({format_poly([Fraction(x) for x in cx['den']])})")
@@ -205,8 +197,8 @@ def _controller(c: Mapping[str, Any]) -> SynthesizedController:
     timings = ", ".join(f"{k} {v:.2f} s" for k, v in c["timings"].items() if v)
     return SynthesizedController(
         controller=c["name"], type=c["type"], dob=c["dob"],
-        gains=tuple((k, _gain(v)) for k, v in c["gains"].items()),
-        bounds=tuple((k, _bounds(v)) for k, v in c["bounds"].items()),
+        gains=tuple((k, gain_phrase(v)) for k, v in c["gains"].items()),
+        bounds=tuple((k, bounds_phrase(v, _bound)) for k, v in c["bounds"].items()),
         certified=c["certified"], success=c["success"], status=c["status"], reason=c["reason"],
         objective=_objective(c), worst_cost=format_number(c["objective"]["worst_cost"]),
         warm_start_cost=format_number(c["warm_start_cost"]), worst_itae=format_number(sim["worst_itae"]),
