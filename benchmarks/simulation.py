@@ -2,7 +2,7 @@
 
 Run by hand (never in the test suite)::
 
-    /work/venv/bin/python benchmarks/simulation.py [--repeat 3] [--timeout 60] [--write-readme]
+    .venv/bin/python benchmarks/simulation.py [--repeat 3] [--timeout 60] [--write-readme]
 
 1. The paper's full matrix (:mod:`paper_matrix`: 16 vertex plants × 4
    controllers × LPF off/on × DOB off/on × 5 disturbances = 1,280 runs, 10 s,
