@@ -45,13 +45,17 @@ def main() -> None:
     loop = closed_loop(plant, C, dob=dob)
     print(f"plant 24/(s^3 + 9 s^2 + 26 s + 24) ±20 %, PID (2, 1.5, 0.3, n = 100) + DOB (Q = 1/(0.02 s + 1)^3)")
     print(f"closed-loop degree {loop.degree}")
-    t, cert = timed(lambda: certify(plant, C, dob=dob, margin=0, samples=2000, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS))
+    t, cert = timed(lambda: certify(plant, C, dob=dob, margin=0, samples=2000, seed=0,
+                                    edge_fraction=FALSIFICATION_EDGE_FRACTION,
+                                    balancing_sweeps=BALANCING_SWEEPS))
     print(f"certify, end to end (margin 0, 2000 samples):      {t * 1000:8.1f} ms  -> {cert.verdict.value}")
     t, _ = timed(lambda: decide_segments(loop, margin=0))
     print(f"  exact generalized Kharitonov segments only:      {t * 1000:8.1f} ms")
     t, _ = timed(lambda: falsify(loop, samples=2000, seed=0, margin=0, edge_fraction=FALSIFICATION_EDGE_FRACTION))
     print(f"  falsification only (2000 samples, batched):      {t * 1000:8.1f} ms")
-    t, c2 = timed(lambda: certify(plant, C, dob=dob, margin="0.1", samples=2000, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS), repeat=3)
+    t, c2 = timed(lambda: certify(plant, C, dob=dob, margin="0.1", samples=2000, seed=0,
+                                  edge_fraction=FALSIFICATION_EDGE_FRACTION,
+                                  balancing_sweeps=BALANCING_SWEEPS), repeat=3)
     print(f"certify with margin 0.1 (edge theorem, 80 edges):   {t * 1000:8.1f} ms  -> {c2.verdict.value}")
     doc = certificate_document([certificate_entry(cert, kind="pid")])
     t, res = timed(lambda: check_certificate(doc))

@@ -27,6 +27,9 @@ from verify.errors import EdgeTheoremLimit, VerifyError
 from verify.robust.segments import MAX_EDGE_PARAMETERS, box_edges
 from verify.verdict import Verdict
 
+#: The verifier settings the study schema fixes for every study (not [verification] keys).
+FIXED = {"edge_fraction": FALSIFICATION_EDGE_FRACTION, "balancing_sweeps": BALANCING_SWEEPS}
+
 # the modules themselves (``verify.certify`` the attribute is the function re-exported by ``verify``)
 CERTIFY = importlib.import_module("verify.certify")
 FALSIFY = importlib.import_module("verify.robust.falsify")
@@ -109,7 +112,7 @@ def test_too_many_edges_is_its_own_error_and_certify_reports_it_as_not_run():
     with pytest.raises(EdgeTheoremLimit, match="edge theorem is limited"):
         box_edges(wide)
     # the zero controller: δ = D, stable for every plant, so nothing but the limit decides
-    cert = certify(wide, transfer_function([0], [1]), margin="1/100", samples=0, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+    cert = certify(wide, transfer_function([0], [1]), margin="1/100", samples=0, seed=0, **FIXED)
     assert cert.method == EDGE_THEOREM_NOT_RUN and cert.verdict is Verdict.NOT_CERTIFIED
     assert "edge theorem is limited" in cert.reason
 
@@ -124,7 +127,7 @@ def test_a_bug_in_the_segment_decision_propagates_from_certify(monkeypatch, bug)
 
     monkeypatch.setattr(CERTIFY, "decide_segments", broken)
     with pytest.raises(type(bug), match="an injected bug"):
-        certify(PLANT, _controller(), margin=0, samples=10, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+        certify(PLANT, _controller(), margin=0, samples=10, seed=0, **FIXED)
 
 
 @pytest.mark.parametrize("bug", BUGS, ids=lambda e: type(e).__name__)
@@ -134,7 +137,7 @@ def test_a_bug_in_the_batched_roots_propagates_from_certify(monkeypatch, bug):
 
     monkeypatch.setattr(FALSIFY, "batch_max_real_part", broken)
     with pytest.raises(type(bug), match="an injected bug"):
-        certify(PLANT, _controller(), margin=0, samples=10, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+        certify(PLANT, _controller(), margin=0, samples=10, seed=0, **FIXED)
 
 
 def test_a_bug_propagates_from_verify_study(monkeypatch):

@@ -19,6 +19,9 @@ from verify.certify import certify
 from verify import disturbance_observer, pid, transfer_function
 from verify.verdict import Verdict
 
+#: The verifier settings the study schema fixes for every study (not [verification] keys).
+FIXED = {"edge_fraction": FALSIFICATION_EDGE_FRACTION, "balancing_sweeps": BALANCING_SWEEPS}
+
 
 def rehash(doc):
     """What a careful forger does: recompute both digests after editing."""
@@ -33,13 +36,13 @@ def rehash(doc):
 def documents():
     third = IntervalPlant.from_nominal([24], [1, 9, 26, 24], "0.2")
     dob = disturbance_observer(third, q_order=3, q_tau="0.02")
-    certified = certify(third, pid(2, "1.5", "0.3", n=100), dob=dob, margin=0, samples=200, seed=1, name="PID+DOB", edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+    certified = certify(third, pid(2, "1.5", "0.3", n=100), dob=dob, margin=0, samples=200, seed=1, name="PID+DOB", **FIXED)
     fooling = IntervalPlant.from_bounds([[4.8, 11.2], [0.8, 3.2]], [[1, 1], [2.4, 5.6], [4, 16], [1.6, 2.4]])
-    refuted = certify(fooling, transfer_function([1, 1, 6], [1, 1, 9, 3]), margin=0, samples=200, seed=1, name="TF", edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+    refuted = certify(fooling, transfer_function([1, 1, 6], [1, 1, 9, 3]), margin=0, samples=200, seed=1, name="TF", **FIXED)
     small = IntervalPlant.from_bounds([[1, 2]], [[1, 1], [2, 3], [1, 2]])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        lyap = certify(small, pid(2, 1, n=100), margin=0, samples=100, seed=0, lmi_margin="1/1000000", name="PI", edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+        lyap = certify(small, pid(2, 1, n=100), margin=0, samples=100, seed=0, lmi_margin="1/1000000", name="PI", **FIXED)
     assert certified.verdict is Verdict.CERTIFIED
     assert refuted.verdict is Verdict.COUNTEREXAMPLE
     assert lyap.lyapunov.verdict is Verdict.CERTIFIED
@@ -148,15 +151,15 @@ def test_sliding_mode_reaching_condition_is_recorded_and_rechecked(tmp_path):
     # the paper's §IX plant ±20 %; gain needed computed by verify.sliding.reaching (exact, vertex maximum)
     plant = IntervalPlant.from_nominal([88.76], [1, 24, 53.25], "0.2")
     sign = certify(plant, None, margin=0, samples=0, seed=0, name="SMC",
-                   reaching=ReachingSpec([1, 10], 0, 25, 1, 1, [5, 50]), edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+                   reaching=ReachingSpec([1, 10], 0, 25, 1, 1, [5, 50]), **FIXED)
     assert sign.verdict is Verdict.CERTIFIED and sign.loop is None
     weak = certify(plant, None, margin=0, samples=0, seed=0, name="weak SMC",
-                   reaching=ReachingSpec([1, 10], 0, 5, 1, 1, [5, 50]), edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+                   reaching=ReachingSpec([1, 10], 0, 5, 1, 1, [5, 50]), **FIXED)
     assert weak.verdict is Verdict.NOT_CERTIFIED and "switching gain" in weak.reason
     law = linear_controller(PIDSMC(5.0, 2.0, 1.0, 40.0, 0.05), plant)
     both = certify(plant, law, margin=0, samples=100, seed=0, name="PID-SMC",
                    reaching=ReachingSpec([1, 5], 2, 40, 1, 1, [5, 50], error_bound=2, switching="sat",
-                                         boundary_layer="0.05", initial_surface=3), edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+                                         boundary_layer="0.05", initial_surface=3), **FIXED)
     assert both.verdict is Verdict.CERTIFIED and "reaching" in both.method
     doc = certificate_document([certificate_entry(c, kind=k) for c, k in
                                 ((sign, "smc"), (weak, "smc"), (both, "pidsmc"))])

@@ -21,6 +21,9 @@ from verify.robust.falsify import batch_max_real_part
 from verify.robust.routh import is_hurwitz
 from verify.verdict import Verdict
 
+#: The verifier settings the study schema fixes for every study (not [verification] keys).
+FIXED = {"edge_fraction": FALSIFICATION_EDGE_FRACTION, "balancing_sweeps": BALANCING_SWEEPS}
+
 small = st.integers(1, 20)
 width = st.sampled_from([Fraction(0), Fraction(1, 10), Fraction(1, 4), Fraction(1, 2), Fraction(9, 10)])
 
@@ -54,7 +57,7 @@ def members(plant, F1, F2, rng, count):
 @given(families())
 def test_certified_means_stable_samples_and_counterexamples_are_real(family):
     plant, C = family
-    cert = certify(plant, C, margin=0, samples=100, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+    cert = certify(plant, C, margin=0, samples=100, seed=0, **FIXED)
     F1, F2 = cert.loop.F1.to_float(), cert.loop.F2.to_float()
     if cert.verdict is Verdict.CERTIFIED:
         worst = batch_max_real_part(members(plant, F1, F2, np.random.default_rng(0), 2000))
@@ -88,7 +91,7 @@ def dob_families(draw):
 @given(dob_families())
 def test_dob_loops_certified_means_stable_samples(family):
     plant, C, dob = family
-    cert = certify(plant, C, dob=dob, margin=0, samples=100, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+    cert = certify(plant, C, dob=dob, margin=0, samples=100, seed=0, **FIXED)
     F1, F2 = cert.loop.F1.to_float(), cert.loop.F2.to_float()
     if cert.verdict is Verdict.CERTIFIED:
         worst = batch_max_real_part(members(plant, F1, F2, np.random.default_rng(1), 2000))

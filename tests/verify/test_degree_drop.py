@@ -22,6 +22,9 @@ from reports.study.schema import BALANCING_SWEEPS, FALSIFICATION_EDGE_FRACTION
 from verify import certify, closed_loop, disturbance_observer, falsify, interval_hurwitz, pid
 from verify.errors import VerifyError
 
+#: The verifier settings the study schema fixes for every study (not [verification] keys).
+FIXED = {"edge_fraction": FALSIFICATION_EDGE_FRACTION, "balancing_sweeps": BALANCING_SWEEPS}
+
 DEN = [[1, 1], [7, 11], [20, 30], [19, 29]]
 THIRD = [[1, 1], [9, 9], [26, 26], [24, 24]]
 
@@ -75,7 +78,7 @@ def test_generalized_kharitonov_certifies_and_dense_sampling_agrees(gains):
     num_bounds = [[-0.2, 0.5], [1, 2]]
     P = IntervalPlant.from_bounds(num_bounds, DEN)
     kp, ki, kd, n = gains
-    cert = certify(P, pid(kp, ki, kd, n=n), samples=200, seed=1, margin=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+    cert = certify(P, pid(kp, ki, kd, n=n), samples=200, seed=1, margin=0, **FIXED)
     assert cert.verdict.is_certified
     assert "[-0.2, 0.5] contains 0" in cert.reason and "degree invariance of δ" in cert.reason
     assert "generalized Kharitonov theorem applies" in cert.reason
@@ -88,9 +91,9 @@ def test_degree_drop_family_with_an_unstable_member_gets_a_confirmed_counterexam
     # (n1 s + 1)/(s^3 + 9 s^2 + 26 s + 24): n1 < 0 puts a zero in the right half-plane
     C = (50, 50, 10, 20)
     stable_part = IntervalPlant.from_bounds([[0, 0.5], [1, 1]], THIRD)
-    assert certify(stable_part, pid(*C[:3], n=C[3]), samples=200, seed=0, margin=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS).verdict.is_certified
+    assert certify(stable_part, pid(*C[:3], n=C[3]), samples=200, seed=0, margin=0, **FIXED).verdict.is_certified
     P = IntervalPlant.from_bounds([[-0.5, 0.5], [1, 1]], THIRD)
-    cert = certify(P, pid(*C[:3], n=C[3]), samples=200, seed=0, margin=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+    cert = certify(P, pid(*C[:3], n=C[3]), samples=200, seed=0, margin=0, **FIXED)
     assert cert.verdict.value == "counterexample"
     num = [float(c) for c in cert.counterexample.num]
     den = [float(c) for c in cert.counterexample.den]
@@ -112,7 +115,7 @@ def test_dob_on_a_degree_drop_family_counterexample_confirmed_by_roots():
     P = IntervalPlant.from_bounds([[-0.2, 0.5], [1, 2]], DEN)
     dob = disturbance_observer(P, q_order=3, q_tau=Fraction(1, 20))
     C = pid(2, 1, 0.5, n=20)
-    cert = certify(P, C, dob=dob, samples=200, seed=0, margin=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+    cert = certify(P, C, dob=dob, samples=200, seed=0, margin=0, **FIXED)
     assert cert.verdict.value == "counterexample"
     num = np.array([float(c) for c in cert.counterexample.num])
     den = np.array([float(c) for c in cert.counterexample.den])
@@ -138,7 +141,7 @@ def test_ill_posed_loop_is_refused_naming_the_numerator_coefficient():
     assert "ranges over [0.75, 1.25], which excludes 0" in loop.degree_invariance()
     nums, dens = dense_members([[-0.5, 0.5], [1, 1], [1, 1], [1, 1]], THIRD, 2000, seed=3)
     truth = max(np.roots(np.polyadd(d, 0.5 * a)).real.max() for a, d in zip(nums, dens)) < 0
-    assert certify(P, pid("0.5", n=100), samples=100, seed=0, margin=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS).verdict.is_certified == truth
+    assert certify(P, pid("0.5", n=100), samples=100, seed=0, margin=0, **FIXED).verdict.is_certified == truth
 
 
 def test_vertex_plants_and_falsification_with_a_zero_leading_vertex():
@@ -155,5 +158,5 @@ def test_vertex_plants_and_falsification_with_a_zero_leading_vertex():
 
 def test_margin_uses_the_edge_theorem_with_the_same_degree_statement():
     P = IntervalPlant.from_bounds([[-0.2, 0.5], [1, 2]], DEN)
-    cert = certify(P, pid(2, 1, 0.5, n=20), samples=50, seed=0, margin="0.01", edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+    cert = certify(P, pid(2, 1, 0.5, n=20), samples=50, seed=0, margin="0.01", **FIXED)
     assert cert.verdict.is_certified and "edge theorem" in cert.reason and "contains 0" in cert.reason

@@ -19,6 +19,9 @@ from verify.digital.loop import digital_law, expm, hybrid_loop, spectral_radius
 from verify.robust.observer import disturbance_observer_of
 from verify.digital.clock_dependent import box_flows, check_clock_lyapunov, clock_lyapunov
 
+#: The verifier settings the study schema fixes for every study (not [verification] keys).
+FIXED = {"edge_fraction": FALSIFICATION_EDGE_FRACTION, "balancing_sweeps": BALANCING_SWEEPS}
+
 MOTOR = IntervalPlant.from_nominal([0.6], [0.00676, 0.1622, 0.36], 0.2)
 THIRD = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
 
@@ -74,7 +77,7 @@ def test_dc_motor_sliding_loops_certified_continuous_yet_unstable_at_1_ms():
     # sampled loop is about z = 1 − (K/φ)·b·h, |z| > 1 once (K/φ)·b·h > 2.
     dob = disturbance_observer_of(DOB.umeno_hori(MOTOR.nominal(), 2, 0.01))
     for value in (MSMC((5,), 2, "sigmoid", 0.05), PIDSMC(5, 2, 1, 2, 0.05)):
-        cont = certify(MOTOR, linear_controller(value, MOTOR), dob=dob, margin=0, samples=100, seed=0, edge_fraction=FALSIFICATION_EDGE_FRACTION, balancing_sweeps=BALANCING_SWEEPS)
+        cont = certify(MOTOR, linear_controller(value, MOTOR), dob=dob, margin=0, samples=100, seed=0, **FIXED)
         assert cont.certified
         fals = falsify_digital(MOTOR, digital_law(value, MOTOR), "0.001", dob=dob, samples=20, seed=0)
         cx = fals.counterexample

@@ -156,7 +156,8 @@ def test_quadratic_stability_is_sufficient_not_necessary_on_the_paper_plant():
     problem.solve(solver="SCS")
     assert problem.status in ("infeasible", "infeasible_inaccurate")
     narrow = IntervalPlant.from_nominal([24], [1, 9, 26, 24], F(1, 100))
-    cert = quadratic_stability(closed_loop_vertex_matrices(narrow, [1], [1]), margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS)
+    cert = quadratic_stability(closed_loop_vertex_matrices(narrow, [1], [1]), margin=MARGIN,
+                               balancing_sweeps=BALANCING_SWEEPS)
     assert cert.verdict is Verdict.CERTIFIED and cert.vertex_count == 16
 
 
@@ -218,7 +219,8 @@ def test_unknown_solver_status_defaults_to_failure(monkeypatch, status):
     )
     sol = lmi_solver.solve_common_lyapunov([np.eye(2) * -1])
     assert sol.status is lmi_solver.LMIStatus.FAILED
-    assert quadratic_stability([[[-1, 0], [0, -1]]], margin=MARGIN, balancing_sweeps=BALANCING_SWEEPS).verdict is Verdict.NOT_CERTIFIED
+    assert quadratic_stability([[[-1, 0], [0, -1]]], margin=MARGIN,
+                               balancing_sweeps=BALANCING_SWEEPS).verdict is Verdict.NOT_CERTIFIED
 
 
 def test_optimal_with_bad_P_fails_exact_check(monkeypatch):
