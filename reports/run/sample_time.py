@@ -31,7 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from design.plant.interval_plant import IntervalPlant
-from verify.digital.certify import certify_digital
+from design.plant.polynomial import exact
+from verify.digital.certify import DigitalCertificate, certify_digital
 from verify.digital.falsify import sample_time_text
 from verify.digital.loop import digital_law
 from verify.verdict import NotApplicable, Verdict
@@ -110,8 +111,9 @@ def _ms(hs) -> str:
 
 
 def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, seed: int, sample_time: float,
-                    samples: int = 50, scan: tuple[float, float] = (1e-5, 0.1), bisections: int = 5,
-                    pieces: tuple[int, ...] = (1,), below: tuple[float, ...] = BELOW_PROBES) -> SampleTimeLimit:
+                    decided: DigitalCertificate | None = None, samples: int = 50,
+                    scan: tuple[float, float] = (1e-5, 0.1), bisections: int = 5, pieces: tuple[int, ...] = (1,),
+                    below: tuple[float, ...] = BELOW_PROBES) -> SampleTimeLimit:
     """The largest certified and the smallest refuted sample time of a controller's digital loop.
 
     The smallest refuted ``h``: falsification (vertices, segment points,
@@ -124,6 +126,15 @@ def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, s
     result, because certification is not monotone in ``h`` (see the module
     docstring). Every sound-test run is recorded.
 
+    At the study's own ``h`` the search takes the study's verdict
+    (``decided``) instead of deciding it again with its own settings, so the
+    bracket and the verdict table cannot disagree there: a counterexample
+    at ``sample_time`` refutes it (the smallest refuted ``h`` is then at
+    most ``sample_time``), and a verdict whose whole-box search ran is the
+    sound test's answer at ``sample_time`` (a probe). A falsification-only
+    verdict without a counterexample leaves the sound test at
+    ``sample_time`` to the search.
+
     Parameters
     ----------
     controller : reports.study.builder.BuiltController
@@ -132,6 +143,9 @@ def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, s
     seed : int
     sample_time : float
         The study's ``h`` [s], where the certified search starts.
+    decided : verify.digital.certify.DigitalCertificate, optional
+        The study's verdict on this digital loop at ``sample_time`` (the
+        verification row's ``digital``); None decides ``sample_time`` here too.
     samples : int
         Box draws per falsification.
     scan : (float, float)
@@ -148,16 +162,24 @@ def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, s
     -------
     SampleTimeLimit
     """
+    if decided is not None and decided.sample_time != exact(sample_time, "sample_time"):
+        raise ValueError(f"decided: a verdict at h = {decided.sample_time} s, not at the study's "
+                         f"sample_time {sample_time!r} s")
     law = digital_law(controller.value, plant, lpf=controller.lpf)
     if isinstance(law, NotApplicable):
         return SampleTimeLimit(None, None, law.reason)
+    refuted_here = decided is not None and decided.verdict is Verdict.COUNTEREXAMPLE
+    # the sound test's answer at the study's h when the verdict ran it (the study's h keeps its exact value,
+    # every other h is shortened); a refuted h is never probed: it is the top of the certified search
+    probes: dict[float, bool] = {}
+    if not refuted_here and decided is not None and decided.sampled_data is not None:
+        probes[sample_time] = decided.certified
     unstable = lambda h: certify_digital(plant, law, _short(h), dob=dob, samples=samples, seed=seed,  # noqa: E731
                                          balancing_sweeps=BALANCING_SWEEPS, search=False).verdict \
         is Verdict.COUNTEREXAMPLE
-    probes: dict[float, bool] = {}
 
     def certified(h: float) -> bool:
-        h = _short(h)
+        h = h if h == sample_time else _short(h)
         if h not in probes:
             probes[h] = certify_digital(plant, law, h, dob=dob, samples=samples, seed=seed, pieces=pieces,
                                         balancing_sweeps=BALANCING_SWEEPS).certified
@@ -173,6 +195,9 @@ def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, s
                 lo, hi = (lo, mid) if unstable(mid) else (mid, hi)
             h_bad = _short(hi)
             break
+    from_verdict = refuted_here and (h_bad is None or h_bad > sample_time)
+    if from_verdict:  # the verdict's counterexample at the study's h is a fact the scan missed
+        h_bad = sample_time
     top = h_bad if h_bad is not None else scan[1]
     tries = [h for h in (sample_time, top / 2, top / 4, top / 10, top / 100) if h < top]
     h_ok = next((h for h in tries if certified(h)), None)
@@ -198,9 +223,14 @@ def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, s
         else:
             head += f"; certified too at every h probed below it ({_ms(smaller)})" if smaller else \
                 "; no smaller h probed"
-    tail = (f"unstable at a plant of the box from {sample_time_text(h_bad)} (the smallest h with a "
-            "counterexample: log scan, then bisection)" if h_bad is not None else
-            f"no counterexample found for h in [{scan[0] * 1000:.3g}, {scan[1] * 1000:.3g}] ms")
+    if from_verdict:
+        tail = (f"unstable at a plant of the box at the study's {sample_time_text(h_bad)} (the digital verdict's "
+                "counterexample; the log scan and bisection found none below it)")
+    elif h_bad is not None:
+        tail = (f"unstable at a plant of the box from {sample_time_text(h_bad)} (the smallest h with a "
+                "counterexample: log scan, then bisection)")
+    else:
+        tail = f"no counterexample found for h in [{scan[0] * 1000:.3g}, {scan[1] * 1000:.3g}] ms"
     return SampleTimeLimit(h_ok, h_bad, f"{head}; {tail}", limit.probes, limit.scan)
 
 
@@ -212,7 +242,9 @@ def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...]
     ----------
     study : Study
     results : tuple of reports.run.verify.ControllerVerification
-        From :func:`reports.run.verify.verify_study` (their design values are searched).
+        From :func:`reports.run.verify.verify_study` (their design values are
+        searched; each one's ``digital`` verdict at the study's ``h`` is taken
+        as the search's answer there, see :func:`max_sample_time`).
     values : reports.study.builder.StudyValues, optional
         The study's design values (its DOB is built here otherwise).
 
@@ -224,5 +256,6 @@ def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...]
     """
     observer = _observer(build_dob(study) if values is None else values.dob)
     return {r.spec.name: max_sample_time(r.controller, study.plant.family, observer if r.spec.dob else None,
-                                         seed=study.verification.seed, sample_time=study.simulation.sample_time)
+                                         seed=study.verification.seed, sample_time=study.simulation.sample_time,
+                                         decided=r.digital)
             for r in results if r.digital is not None}

@@ -182,3 +182,57 @@ def test_search_on_a_monotone_oracle_brackets_its_limit(monkeypatch):
     assert 5e-4 / 1.08 <= limit.certified_h_max <= 5e-4
     assert limit.not_certified_below == () and "certified too at every h probed below it" in limit.reason
     assert all(ok == (h <= 5e-4) for h, ok in limit.probes)
+
+
+def _decided(verdict: Verdict, h: float, searched: bool):
+    """A study's digital verdict at ``h`` as the verification row carries it."""
+    from design.plant.polynomial import exact
+
+    return SimpleNamespace(verdict=verdict, certified=verdict is Verdict.CERTIFIED, sample_time=exact(h),
+                           sampled_data=object() if searched else None)
+
+
+def test_the_study_h_takes_the_verdicts_whole_box_answer(monkeypatch):
+    # the search's own settings would not certify 1 ms (certified only below 0.5 ms); the study's verdict,
+    # with its own settings, did: the bracket must say what the verdict table says at 1 ms
+    controller = _stub(monkeypatch, lambda h: h <= 5e-4, lambda h: h >= 3e-3)
+    decided = _decided(Verdict.CERTIFIED, 1e-3, searched=True)
+    limit = search.max_sample_time(controller, None, None, seed=0, sample_time=1e-3, decided=decided)
+    assert dict(limit.probes)[1e-3] is True and limit.certified_h_max >= 1e-3
+    refused = _decided(Verdict.NOT_CERTIFIED, 1e-3, searched=True)
+    controller = _stub(monkeypatch, lambda h: h <= 2e-3, lambda h: h >= 3e-3)
+    limit = search.max_sample_time(controller, None, None, seed=0, sample_time=1e-3, decided=refused)
+    assert dict(limit.probes)[1e-3] is False
+    # a falsification-only verdict decides no sound-test probe: the search runs it
+    fals = _decided(Verdict.NOT_CERTIFIED, 1e-3, searched=False)
+    limit = search.max_sample_time(controller, None, None, seed=0, sample_time=1e-3, decided=fals)
+    assert dict(limit.probes)[1e-3] is True
+    with pytest.raises(ValueError, match="decided"):
+        search.max_sample_time(controller, None, None, seed=0, sample_time=2e-3, decided=fals)
+
+
+def test_a_counterexample_at_the_study_h_bounds_the_smallest_refuted_h(monkeypatch):
+    # the search's falsification finds nothing below 3 ms; the study's verdict has a counterexample at 1 ms
+    controller = _stub(monkeypatch, lambda h: h <= 5e-4, lambda h: h >= 3e-3)
+    decided = _decided(Verdict.COUNTEREXAMPLE, 1e-3, searched=False)
+    limit = search.max_sample_time(controller, None, None, seed=0, sample_time=1e-3, decided=decided)
+    assert limit.counterexample_h_min == 1e-3 and "the digital verdict's counterexample" in limit.reason
+    assert 1e-3 not in dict(limit.probes) and limit.certified_h_max < 1e-3
+
+
+def test_the_bracket_agrees_with_the_verdict_at_the_study_h():
+    # the real path: verify_study decides the study's h with the whole-box search, sample_time_limits brackets it
+    from reports.run.sample_time import sample_time_limits
+    from reports.run.verify import verify_study
+    from reports.study.loader import loads_study
+
+    study = loads_study(MOTOR_MSMC)
+    rows = verify_study(study, digital="certify")
+    limits = sample_time_limits(study, rows)
+    h = study.simulation.sample_time
+    for r in rows:
+        limit = limits[r.spec.name]
+        assert r.digital.sampled_data is not None  # the verdict ran the sound test at h
+        assert dict(limit.probes)[h] == r.digital.certified
+        if r.digital.certified:
+            assert limit.certified_h_max >= h
