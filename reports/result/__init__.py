@@ -1,7 +1,7 @@
 """The study result as a value and its JSON forms.
 
 - :mod:`~reports.result.study_result` — :class:`StudyResult`, ``results.json`` and its shipped JSON Schema;
-- :mod:`~reports.result.simulation_result` — the simulation's metrics and worst cases in it;
+- :mod:`~reports.result.simulation_result` — the simulation's metrics, worst cases and skipped controllers in it;
 - :mod:`~reports.result.json_values` — frozen JSON values and exact strings;
 - :mod:`~reports.result.verification_json` — ``verify --json`` and the controller rows of ``results.json``;
 - :mod:`~reports.result.certificate_document` — the ``certificate.json`` document of a study.

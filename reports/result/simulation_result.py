@@ -1,20 +1,37 @@
 """The simulation part of a :class:`~reports.result.study_result.StudyResult`: metrics per run and worst cases.
 
 Read from :meth:`reports.run.simulate.StudySimulation.payload` (the data of
-``metrics.json``) and written back in the same flat records.
+``metrics.json``) and written back in the same flat records, with the
+controllers that were not simulated (:class:`SkippedController`, listed in
+``results.json``'s ``simulation`` block and at its top level).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Mapping
+from typing import Any, Mapping
 
 from .json_values import freeze, metric_value, thaw
 
-if TYPE_CHECKING:
-    from .study_result import SkippedController
+__all__ = ["RunMetrics", "WorstCase", "SimulationResult", "SkippedController"]
 
-__all__ = ["RunMetrics", "WorstCase", "SimulationResult"]
+
+@dataclass(frozen=True, slots=True)
+class SkippedController:
+    """A controller that was not simulated, and why.
+
+    Attributes
+    ----------
+    name, type, reason : str
+    """
+
+    name: str
+    type: str
+    reason: str
+
+    def to_json(self) -> dict:
+        """``{"name", "type", "reason"}``."""
+        return {"name": self.name, "type": self.type, "reason": self.reason}
 
 
 @dataclass(frozen=True, slots=True)
@@ -129,7 +146,7 @@ class SimulationResult:
     wall_time: float
     step_time: float
 
-    def to_json(self, skipped: tuple["SkippedController", ...] = ()) -> dict:
+    def to_json(self, skipped: tuple[SkippedController, ...] = ()) -> dict:
         """The JSON data, as :meth:`reports.run.simulate.StudySimulation.payload` and ``skipped``.
 
         Parameters

@@ -34,7 +34,7 @@ from design.plant.interval_plant import IntervalPlant
 
 from reports.study.errors import StudyError
 from .json_values import exact_strings, fractions, freeze, thaw
-from .simulation_result import RunMetrics, SimulationResult, WorstCase
+from .simulation_result import RunMetrics, SimulationResult, SkippedController, WorstCase
 
 __all__ = ["RESULTS_FORMAT", "RESULTS_SCHEMA", "REPORTS_NOTE", "StudyResult", "StudyInfo", "PlantFamily",
            "VertexPlantResult", "ControllerResult", "SimulationResult", "RunMetrics", "WorstCase",
@@ -187,24 +187,6 @@ class ControllerResult:
                               doc="A plant of the box with an unstable closed loop, or None.")
     lyapunov = property(lambda self: self.row.get("lyapunov"), doc="The Lyapunov search's verdict, or None.")
     reaching = property(lambda self: self.row.get("reaching"), doc="The reaching condition's numbers, or None.")
-
-
-@dataclass(frozen=True, slots=True)
-class SkippedController:
-    """A controller that was not simulated, and why.
-
-    Attributes
-    ----------
-    name, type, reason : str
-    """
-
-    name: str
-    type: str
-    reason: str
-
-    def to_json(self) -> dict:
-        """``{"name", "type", "reason"}``."""
-        return {"name": self.name, "type": self.type, "reason": self.reason}
 
 
 @dataclass(frozen=True, slots=True)
