@@ -11,7 +11,9 @@
   controller (re-checkable with ``dobsmc check``);
 - :func:`write_study`: all of a :class:`~reports.result.study_result.StudyResult`'s
   files, ``results.json`` last (format ``dobsmc-results/1`` — the source of
-  truth for any report).
+  truth for any report). It computes nothing: the certificate document and
+  the derivations are the result's (:func:`reports.run.study.run_study`
+  computed them), and this only serializes and renders them.
 
 Every file is written atomically into an open :class:`~reports.output.folder.OutputFolder`
 (:mod:`reports.output.folder`: the files of an earlier dobsmc run there are removed).
@@ -106,7 +108,11 @@ def write_study_certificate(folder: OutputFolder, study: Study, results: tuple[C
     Path
         The certificate's path.
     """
-    document = study_certificate_document(study, results)
+    return _write_certificate_document(folder, study_certificate_document(study, results))
+
+
+def _write_certificate_document(folder: OutputFolder, document) -> Path:
+    """Write a ``certificate.json`` document atomically into an open output folder; its path."""
     return folder.write_path("certificate.json", lambda tmp: write_certificate_file(tmp, document))
 
 
@@ -116,8 +122,8 @@ def study_report_content(result: StudyResult, certificate_path: Path):
     Parameters
     ----------
     result : StudyResult
-        With ``computed`` (the trajectories are read from memory, the
-        derivation recomputed from the study).
+        With ``computed`` (the trajectories and the derivations are read from
+        memory; nothing is recomputed).
     certificate_path : Path
         The ``certificate.json`` written (the source of truth for the
         certificate section and the value sets).
@@ -127,7 +133,6 @@ def study_report_content(result: StudyResult, certificate_path: Path):
     reports.render.content.ReportContent
     """
     from reports.render.content import Trajectories, equations_of, report_content
-    from reports.run.derive import derive_sections
 
     computed = result.computed
     trajectories = None
@@ -137,7 +142,7 @@ def study_report_content(result: StudyResult, certificate_path: Path):
                    if getattr(traj, k, None) is not None}
         trajectories = Trajectories(traj.time, signals, tuple(traj.describe()))
     certificate = json.loads(Path(certificate_path).read_text(encoding="utf-8"))
-    equations = equations_of(derive_sections(computed.study).sections)
+    equations = equations_of(computed.derivation.sections)
     return report_content(result, trajectories=trajectories, certificate=certificate, equations=equations)
 
 
@@ -195,7 +200,9 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
     Parameters
     ----------
     result : StudyResult
-        From :func:`reports.run.study.run_study` (its ``computed`` values are written).
+        From :func:`reports.run.study.run_study`: its ``computed`` values — the
+        trajectories, the certificate document, the derivations — are written
+        and rendered as they are; nothing is computed here.
     out : Path or None
         Output directory (created); None is
         :data:`reports.output.folder.DEFAULT_OUT` (``./dobsmc-out``). Files an
@@ -215,7 +222,8 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
     ------
     StudyError
         Naming ``computed`` when ``result`` was read from JSON (it has no
-        certificates or trajectories to write); nothing is written.
+        certificates or trajectories to write), or ``computed.derivation`` /
+        ``computed.certificate`` when the result lacks them; nothing is written.
     OSError
         If the folder cannot be written.
     """
@@ -223,12 +231,16 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
     if computed is None:
         raise StudyError("computed", "is None: a result read from results.json has no certificates or "
                                      "trajectories to write; run the study")
+    for name in ("derivation", "certificate"):
+        if getattr(computed, name) is None:
+            raise StudyError(f"computed.{name}", "is None: the result carries no report content to write; "
+                                                 "run the study with reports.run_study")
     result.to_text()  # a value JSON cannot hold fails here, before anything is written
     folder_path = output_dir(out)
     with OutputFolder(folder_path, command="study", study=computed.study.name) as folder:
         if computed.simulation is not None:
             write_simulation(folder, computed.simulation, full_trajectories=full_trajectories)
-        certificate_path = write_study_certificate(folder, computed.study, computed.verification)
+        certificate_path = _write_certificate_document(folder, computed.certificate)
         content = study_report_content(result, certificate_path)
         figures = write_report_html(folder, content)
         write_report_pdf(folder, content, figures)

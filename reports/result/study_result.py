@@ -222,12 +222,21 @@ class Computed:
         With the trajectories (``trajectories.npz``).
     synthesis : reports.run.synth.StudySynthesis or None
         The synthesis of the gains the study left out (None: every gain given).
+    derivation : reports.run.derive.Derivation or None
+        The study's symbolic derivations (the report's equations and
+        ``derivation.json``); None: not derived.
+    certificate : mapping or None
+        The ``certificate.json`` document of :attr:`verification`
+        (:func:`reports.result.certificate_document.study_certificate_document`);
+        None: not made.
     """
 
     study: Any
     verification: tuple
     simulation: Any
     synthesis: Any = None
+    derivation: Any = None
+    certificate: Mapping[str, Any] | None = None
 
 
 @dataclass(frozen=True, slots=True)

@@ -41,7 +41,7 @@ from design.symbolic.characteristic import POLY_SYMBOLS
 from design.plant.transfer import TransferFunction
 
 from reports.render import Entry, Section
-from reports.study.builder import BuiltController, build_controllers
+from reports.study.builder import BuiltController, StudyValues, build_controllers
 
 __all__ = ["Derivation", "derive_sections", "controller_transfer"]
 
@@ -246,12 +246,16 @@ def _sliding_section(study, spec: BuiltController, timings: dict) -> Section:
     return Section(f"{spec.name} ({spec.type})", entries)
 
 
-def derive_sections(study) -> Derivation:
+def derive_sections(study, values: StudyValues | None = None) -> Derivation:
     """The derivations of a study as data, and the time each took.
 
     Parameters
     ----------
     study : reports.study.specs.Study
+    values : reports.study.builder.StudyValues, optional
+        The study's design values, when the caller has built them
+        (:func:`reports.study.builder.build_study`); its controllers are built
+        here otherwise.
 
     Returns
     -------
@@ -266,7 +270,7 @@ def derive_sections(study) -> Derivation:
     sections = [_plant_section(study)]
     if study.dob is not None:
         sections += _dob_sections(study, timings)
-    for spec in build_controllers(study):
+    for spec in build_controllers(study) if values is None else values.controllers:
         if isinstance(spec.value, (PID, TransferFunctionController)):
             sections.append(_linear_controller_section(study, spec, timings))
         else:

@@ -1,7 +1,15 @@
 """The study runner: the whole flow of a study — summary, certificates, simulation — as one frozen result.
 
 :func:`run_study` computes the :class:`~reports.result.study_result.StudyResult`
-(nothing printed, nothing written). *Everything is validated first*: the
+(nothing printed, nothing written) in one pass down the flow: load (the
+caller's) → build (:func:`reports.study.builder.build_study`, once: every
+runner below receives these values and verify's observer of the study's DOB,
+:func:`reports.run.verify.observer_of`, built once too) → synthesize →
+certify → simulate → the result, which also carries the report content that
+is computed rather than written — the symbolic derivations
+(:func:`reports.run.derive.derive_sections`) and the ``certificate.json``
+document (:func:`reports.result.certificate_document.study_certificate_document`)
+— so that writing and rendering only read the result. *Everything is validated first*: the
 study file, every controller's closed loop (buildable DOB, degree
 invariance) and every run of the simulation batch; bad input raises
 :class:`~reports.study.errors.StudyError` (exit 2, one line). Every fully
@@ -34,19 +42,21 @@ from typing import Mapping
 from design.errors import DobsmcError
 from verify.verdict import NotApplicable
 
+from reports.result.certificate_document import study_certificate_document
 from reports.result.study_result import (
     Computed, ControllerResult, PlantFamily, SimulationResult, SkippedController, StudyInfo, StudyResult, Timings,
     freeze,
 )
 from reports.result.synthesis_json import synthesis_json
 from reports.result.verification_json import verification_report
-from reports.study.builder import StudyValues, build_controllers, build_study
+from reports.study.builder import StudyValues, build_study
 from reports.study.specs import Study
 from reports.study.summary import study_summary
+from .derive import derive_sections
 from .sample_time import sample_time_limits
 from .simulate import SIMULATED, simulate_study
 from .synth import StudySynthesis, free_controllers, progress_display, synthesize_study, with_simulation
-from .verify import ControllerVerification, verify_study
+from .verify import ControllerVerification, observer_of, verify_study
 
 __all__ = ["simulated_controllers", "run_study"]
 
@@ -90,7 +100,11 @@ def simulated_controllers(study: Study, values: StudyValues, reasons: Mapping[st
 
 def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, digital: str = "falsify",
               max_sample_time: bool = False) -> StudyResult:
-    """Run the whole flow of a loaded study: certify, simulate; nothing printed, nothing written.
+    """Run the whole flow of a loaded study once: build, synthesize, certify, simulate; nothing printed or written.
+
+    The study's design values are built once and passed to every runner
+    (the synthesis's filled controllers are those values with their gains
+    filled in); the result carries everything the files and reports need.
 
     Parameters
     ----------
@@ -112,8 +126,9 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
     Returns
     -------
     StudyResult
-        With :attr:`~reports.result.study_result.StudyResult.computed` (the certificates
-        and trajectories :func:`reports.output.study_files.write_study` writes); ``out`` None, no files.
+        With :attr:`~reports.result.study_result.StudyResult.computed` (the certificates,
+        trajectories, derivations and certificate document
+        :func:`reports.output.study_files.write_study` writes); ``out`` None, no files.
 
     Raises
     ------
@@ -129,16 +144,17 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
     """
     start = time.perf_counter()
     values = build_study(study)
+    observer = observer_of(values.dob)
     synthesis, failed = None, {}
     if free_controllers(values):
         if progress:
             with progress_display(f"synthesizing {study.name}") as say:
-                synthesis = synthesize_study(study, values, progress=say, simulate=False)
+                synthesis = synthesize_study(study, values, progress=say, simulate=False, observer=observer)
         else:
-            synthesis = synthesize_study(study, values, simulate=False)
-        study, values, failed = _designed(synthesis)
+            synthesis = synthesize_study(study, values, simulate=False, observer=observer)
+        study, values, failed = _designed(synthesis, values)
     synthesized = time.perf_counter()
-    verification = _verification(study, values, synthesis, failed, lyapunov, digital)
+    verification = _verification(study, values, observer, synthesis, failed, lyapunov, digital)
     limits = sample_time_limits(study, verification, values=values) if max_sample_time else {}
     verified = time.perf_counter()
     to_simulate, skipped = simulated_controllers(study, values, failed)
@@ -148,24 +164,27 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
         simulation = simulate_study(sim_study, values=sim_values, progress=progress)
     if synthesis is not None:  # the synthesized controllers' ITAE from this simulation, not a second one
         synthesis = with_simulation(synthesis, simulation)
+    simulated = time.perf_counter()
+    derivation = derive_sections(study, values)  # the report's content: computed here, only written later
+    certificate = study_certificate_document(study, verification)
     done = time.perf_counter()
     report = verification_report(study, verification, {k: v.json() for k, v in limits.items()} or None)
     return StudyResult(
-        study=StudyInfo(study.name, study.source, freeze(study_summary(study))),
+        study=StudyInfo(study.name, study.source, freeze(study_summary(study, values))),
         family=PlantFamily.of(study.plant.family),
         controllers=tuple(ControllerResult(freeze(row)) for row in report["controllers"]),
         notes=tuple(report["notes"]),
         simulation=None if simulation is None else SimulationResult.from_json(simulation.payload()),
         skipped=tuple(SkippedController(s["name"], s["type"], s["reason"]) for s in skipped),
-        timings=Timings(verified - synthesized, None if simulation is None else done - verified, done - start,
+        timings=Timings(verified - synthesized, None if simulation is None else simulated - verified, done - start,
                         None if synthesis is None else synthesized - start),
         synthesis=None if synthesis is None else freeze(synthesis_json(synthesis)),
-        computed=Computed(study, verification, simulation, synthesis),
+        computed=Computed(study, verification, simulation, synthesis, derivation, certificate),
     )
 
 
-def _verification(study: Study, values: StudyValues, synthesis: StudySynthesis | None, failed: Mapping[str, str],
-                  lyapunov: bool, digital: str) -> tuple[ControllerVerification, ...]:
+def _verification(study: Study, values: StudyValues, observer, synthesis: StudySynthesis | None,
+                  failed: Mapping[str, str], lyapunov: bool, digital: str) -> tuple[ControllerVerification, ...]:
     """Every controller's verification; a synthesized one's is the synthesis's final verdict (not decided twice)
     unless more is asked (a Lyapunov search, the digital loop's whole-box certificate)."""
     again = synthesis is None or lyapunov or digital != "falsify"
@@ -177,7 +196,7 @@ def _verification(study: Study, values: StudyValues, synthesis: StudySynthesis |
             subset = verify_study(dataclasses.replace(study, controllers=tuple(study.controllers[i] for i in others)),
                                   values=dataclasses.replace(values, controllers=tuple(values.controllers[i]
                                                                                        for i in others)),
-                                  lyapunov=lyapunov, digital=digital)
+                                  observer=observer, lyapunov=lyapunov, digital=digital)
         except DobsmcError as e:  # located in the subset: name the controller's place in the study
             match = re.match(r"controller\[(\d+)\]", e.field)
             if match is None:
@@ -193,11 +212,12 @@ def _verification(study: Study, values: StudyValues, synthesis: StudySynthesis |
     return tuple(out)
 
 
-def _designed(synthesis: StudySynthesis) -> tuple[Study, StudyValues, dict[str, str]]:
+def _designed(synthesis: StudySynthesis, values: StudyValues) -> tuple[Study, StudyValues, dict[str, str]]:
     """The synthesized study for verification and simulation: every gain filled in where the solver succeeded.
 
     A controller whose synthesis failed keeps its free gains (no design to
-    certify or simulate); the mapping names it with the reason.
+    certify or simulate): its table as written and its value as built,
+    ``values`` (the study's, with the free gains); the mapping names it with the reason.
     """
     failed = {c.name: f"synthesis failed: the solver did not converge (IPOPT: {c.synthesis.status}); "
                       "no design to certify or simulate" for c in synthesis.controllers if not c.success}
@@ -205,8 +225,7 @@ def _designed(synthesis: StudySynthesis) -> tuple[Study, StudyValues, dict[str, 
         return synthesis.filled, synthesis.values, {}
     keep = {c.index for c in synthesis.controllers if not c.success}
     specs = tuple(synthesis.study.controllers[i] if i in keep else s for i, s in enumerate(synthesis.filled.controllers))
-    built = build_controllers(synthesis.study)
-    values = tuple(built[i] if i in keep else v for i, v in enumerate(synthesis.values.controllers))
+    controllers = tuple(values.controllers[i] if i in keep else v for i, v in enumerate(synthesis.values.controllers))
     return (dataclasses.replace(synthesis.filled, controllers=specs),
-            dataclasses.replace(synthesis.values, controllers=values), failed)
+            dataclasses.replace(synthesis.values, controllers=controllers), failed)
 

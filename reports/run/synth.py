@@ -12,7 +12,9 @@ region the reaching condition as a constraint — and calls :func:`design.synthe
 with a certifier that is verify's certification of that controller
 (:func:`reports.run.verify.verify_controller`: exact segments over the whole
 box, with the reaching condition when the controller declares its region;
-then a falsification of the digital loop at the study's sample time). The
+then a falsification of the digital loop at the study's sample time), with
+verify's observer of the study's DOB built once for the whole study
+(:func:`reports.run.verify.observer_of`; the study runner passes its own). The
 final verdict of each synthesized controller is ``dobsmc verify``'s: the
 continuous-time loop and the digital loop (:func:`reports.run.verify.verify_digital`).
 ``design`` never imports ``verify``: the certifier is passed in.
@@ -24,7 +26,10 @@ every vertex plant under every disturbance, and its per-scenario ITAE and
 worst case are what ``dobsmc simulate`` reports for the synthesized study.
 
 :attr:`StudySynthesis.filled` is the study with every synthesized gain filled
-in (what ``DIR/synthesized.toml`` loads as, :mod:`reports.output.synthesized_toml`).
+in (what ``DIR/synthesized.toml`` loads as, :mod:`reports.output.synthesized_toml`);
+:attr:`StudySynthesis.values` are the design values the runner was given with
+those gains filled in (:meth:`design.control.gains.Gains.with_gains`: equal to
+a build of the filled tables, without building the study again).
 """
 
 from __future__ import annotations
@@ -42,9 +47,8 @@ from design.errors import DesignError, DobsmcError
 from design.control.gains import FreeGain
 from design.plant.transfer import TransferFunction
 from verify.certify import ReachingSpec
-from verify.robust.observer import disturbance_observer_of
 
-from reports.study.builder import BuiltController, StudyValues, build_controller, build_study
+from reports.study.builder import BuiltController, StudyValues, build_study
 from reports.study.errors import StudyError
 from reports.study.specs import ControllerSpec, Study
 from .simulate import NOMINAL, StudySimulation, simulate_study
@@ -360,17 +364,19 @@ class _Certifier:
     falsification of the digital loop at the study's sample time (a plant
     whose digital loop is unstable is a counterexample too). The final
     verdict (:meth:`verification`) is ``dobsmc verify``'s default: both
-    loops, the digital one falsified.
+    loops, the digital one falsified. ``observer`` is verify's observer of
+    the study's DOB (:func:`reports.run.verify.observer_of`), built once per
+    study by the caller.
     """
 
-    __slots__ = ("spec", "built", "index", "study", "values", "_continuous", "_digital", "_observer")
+    __slots__ = ("spec", "built", "index", "study", "values", "observer", "_continuous", "_digital")
 
     def __init__(self, spec: ControllerSpec, built: BuiltController, index: int, study: Study,
-                 values: StudyValues) -> None:
+                 values: StudyValues, observer) -> None:
         self.spec, self.built, self.index, self.study, self.values = spec, built, index, study, values
+        self.observer = observer
         self._continuous: list[tuple[Any, ControllerVerification]] = []
         self._digital: list[tuple[Any, bool, Any]] = []
-        self._observer = None
 
     def _candidate(self, value) -> BuiltController:
         return dataclasses.replace(self.built, value=value)
@@ -382,7 +388,7 @@ class _Certifier:
                 return result
         result = verify_runner.verify_controller(self.spec, self._candidate(value), plant=self.values.plant,
                                                  dob=self.values.dob, verification=self.study.verification,
-                                                 index=self.index)
+                                                 index=self.index, observer=self.observer)
         self._continuous.append((value, result))
         return result
 
@@ -391,9 +397,8 @@ class _Certifier:
         for seen, searched, result in self._digital:
             if seen == value and searched == search:
                 return result
-        if self._observer is None and self.values.dob is not None and self.spec.dob:
-            self._observer = disturbance_observer_of(self.values.dob)
-        result = verify_runner.verify_digital(self._candidate(value), self.values.plant, self._observer,
+        observer = self.observer if self.spec.dob else None
+        result = verify_runner.verify_digital(self._candidate(value), self.values.plant, observer,
                                               self.study.simulation.sample_time, seed=self.study.verification.seed,
                                               search=search, name=self.spec.name)
         self._digital.append((value, search, result))
@@ -426,7 +431,7 @@ class _Certifier:
                                       "digital loop")
 
 
-def study_certifier(study: Study, values: StudyValues, index: int) -> Callable[[Any], Any]:
+def study_certifier(study: Study, values: StudyValues, index: int, observer=None) -> Callable[[Any], Any]:
     """The certifier of controller ``index``: ``certifier(value) -> design.synthesis.CertifierVerdict``.
 
     verify's certification of the controller with the candidate gains
@@ -440,12 +445,17 @@ def study_certifier(study: Study, values: StudyValues, index: int) -> Callable[[
     study : Study
     values : reports.study.builder.StudyValues
     index : int
+    observer : verify.robust.observer.DisturbanceObserver, optional
+        verify's observer of the study's DOB (:func:`reports.run.verify.observer_of`),
+        when the caller has built it; built here otherwise.
 
     Returns
     -------
     callable
     """
-    return _Certifier(study.controllers[index], values.controllers[index], index, study, values)
+    if observer is None:
+        observer = verify_runner.observer_of(values.dob)
+    return _Certifier(study.controllers[index], values.controllers[index], index, study, values, observer)
 
 
 def _final(certifier: _Certifier, value) -> ControllerVerification:
@@ -467,13 +477,29 @@ def _filled_spec(spec: ControllerSpec, gains: Mapping[str, Any]) -> ControllerSp
     return dataclasses.replace(spec, params=params, bounds={}, start={})
 
 
+def _filled_controller(built: BuiltController, filled: ControllerSpec, gains: Mapping[str, Any]) -> BuiltController:
+    """The built controller with its synthesized gains filled in: the value of its filled table ``filled``.
+
+    The gains are read from ``filled.params`` (the numbers ``synthesized.toml``
+    holds) and filled in with :meth:`~design.control.gains.Gains.with_gains`, so
+    the value equals what :func:`reports.study.builder.build_controller` builds
+    from ``filled``; the study is not built again.
+    """
+    try:
+        value = built.value.with_gains({name: filled.params[name] for name in gains})
+    except DesignError as e:
+        raise e.at(built.path) from e
+    return dataclasses.replace(built, value=value)
+
+
 def _scenarios(simulation: StudySimulation, name: str) -> tuple[ScenarioITAE, ...]:
     return tuple(ScenarioITAE(str(r["plant"]), str(r["disturbance"]), float(r["itae"]))
                  for r in simulation.metrics.as_records() if r["controller"] == name and r["plant"] != NOMINAL)
 
 
 def synthesize_study(study: Study, values: StudyValues | None = None, progress: Progress | None = None, *,
-                     synthesize: Callable[..., Any] | None = None, simulate: bool = True) -> StudySynthesis:
+                     synthesize: Callable[..., Any] | None = None, simulate: bool = True,
+                     observer=None) -> StudySynthesis:
     """Synthesize every free gain of a study, certify and re-simulate the result; nothing printed or written.
 
     Parameters
@@ -492,6 +518,10 @@ def synthesize_study(study: Study, values: StudyValues | None = None, progress: 
         caller that simulates the synthesized study itself and hands its
         simulation to :func:`with_simulation` (the controllers are then not
         simulated twice); the scenarios are empty until then.
+    observer : verify.robust.observer.DisturbanceObserver, optional
+        verify's observer of the study's DOB (:func:`reports.run.verify.observer_of`),
+        when the caller has built it; built here otherwise, once for every
+        controller and candidate certified.
 
     Returns
     -------
@@ -512,22 +542,23 @@ def synthesize_study(study: Study, values: StudyValues | None = None, progress: 
         _, _, options = _options(study)
         if synthesize is None:
             from design.synthesis import synthesize
+        if observer is None:
+            observer = verify_runner.observer_of(values.dob)
     done: list[tuple[int, Any, _Certifier]] = []
     for i in indices:
         name = values.controllers[i].name
         say = None if progress is None else (lambda message, name=name: progress(f"{name}: {message}"))
         if say is not None:
             say(f"synthesizing {', '.join(problems[i].free_gains)}")
-        certifier = _Certifier(study.controllers[i], values.controllers[i], i, study, values)
+        certifier = _Certifier(study.controllers[i], values.controllers[i], i, study, values, observer)
         done.append((i, synthesize(problems[i], certifier=certifier, options=options, progress=say), certifier))
     specs = list(study.controllers)
     for i, result, _ in done:
         specs[i] = _filled_spec(study.controllers[i], result.gains)
     filled = dataclasses.replace(study, controllers=tuple(specs))
-    r = study.plant.relative_degree
     controllers = list(values.controllers)
-    for i, _, _ in done:
-        controllers[i] = build_controller(specs[i], f"controller[{i}]", relative_degree=r)
+    for i, result, _ in done:
+        controllers[i] = _filled_controller(values.controllers[i], specs[i], result.gains)
     filled_values = dataclasses.replace(values, controllers=tuple(controllers))
     out = []
     for i, result, certifier in done:

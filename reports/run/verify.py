@@ -64,7 +64,7 @@ from reports.study.builder import BuiltController, StudyValues, build_controller
 from reports.study.specs import ControllerSpec, Study, VerificationSpec
 
 __all__ = ["ControllerVerification", "reaching_spec", "verdict_scope", "verify_study", "verify_controller",
-           "verify_digital", "DIGITAL_SAMPLES", "DIGITAL_PIECES"]
+           "verify_digital", "observer_of", "DIGITAL_SAMPLES", "DIGITAL_PIECES"]
 
 #: Random plants of the box whose digital loop is tested (besides every vertex and segment point); recorded
 #: in each certificate's digital block.
@@ -288,7 +288,7 @@ def verdict_scope(controller: Controller, cert: Certificate) -> str:
             "layer is not proven (declare eta and output_bounds for the reaching condition)")
 
 
-def verify_study(study: Study, *, values: StudyValues | None = None, lyapunov: bool = False,
+def verify_study(study: Study, *, values: StudyValues | None = None, observer=None, lyapunov: bool = False,
                  digital: str | None = "falsify") -> tuple[ControllerVerification, ...]:
     """Certify every fully specified controller of a study.
 
@@ -300,6 +300,9 @@ def verify_study(study: Study, *, values: StudyValues | None = None, lyapunov: b
         (:func:`reports.study.builder.build_study`); its DOB and controllers are
         built here otherwise. The verifier reads them as data and recomputes
         every polynomial itself.
+    observer : verify.robust.observer.DisturbanceObserver, optional
+        verify's observer of the study's DOB (:func:`observer_of`), when the
+        caller has built it; built here otherwise (None without a DOB).
     lyapunov : bool
         Also search a common quadratic Lyapunov function (``lmi_margin`` of
         the study; supplementary to the exact segment decision).
@@ -322,8 +325,9 @@ def verify_study(study: Study, *, values: StudyValues | None = None, lyapunov: b
     """
     plant = study.plant.family
     controllers = build_controllers(study) if values is None else values.controllers
-    dob_value = build_dob(study) if values is None else values.dob
-    dob = _observer(dob_value)
+    if observer is None:
+        observer = observer_of(build_dob(study) if values is None else values.dob)
+    dob = observer
     v = study.verification
     planned = [_plan(spec, built, i, plant, dob) for i, (spec, built) in enumerate(zip(study.controllers, controllers))]
     results = tuple(_certified(planned_one, plant, dob, v, lyapunov) for planned_one in planned)
@@ -407,8 +411,24 @@ def _certified(planned: _Planned, plant: IntervalPlant, dob, v, lyapunov: bool) 
     return ControllerVerification(spec, built, cert)
 
 
-def _observer(dob_value: DOB | None):
-    """verify's disturbance observer of the study's DOB value (None without one); errors located at ``dob``."""
+def observer_of(dob_value: DOB | None):
+    """verify's disturbance observer of a study's DOB value: the one place the runners build it.
+
+    Parameters
+    ----------
+    dob_value : design.control.values.DOB or None
+        The study's DOB (:attr:`reports.study.builder.StudyValues.dob`).
+
+    Returns
+    -------
+    verify.robust.observer.DisturbanceObserver or None
+        None without a DOB.
+
+    Raises
+    ------
+    DobsmcError
+        If the verifier cannot build it, located at ``dob``.
+    """
     try:
         return None if dob_value is None else disturbance_observer_of(dob_value)
     except DobsmcError as e:
@@ -417,9 +437,12 @@ def _observer(dob_value: DOB | None):
         raise e.at("dob") from e
 
 
+_observer = observer_of  # the name reports.run.sample_time and benchmarks/ import
+
+
 def verify_controller(spec: ControllerSpec, controller: BuiltController, *, plant: IntervalPlant,
                       dob: DOB | None, verification: VerificationSpec, index: int = 0,
-                      lyapunov: bool = False) -> ControllerVerification:
+                      lyapunov: bool = False, observer=None) -> ControllerVerification:
     """Certify one controller of a study, exactly as :func:`verify_study` certifies each.
 
     For a caller that certifies controller values one at a time (gain
@@ -444,6 +467,10 @@ def verify_controller(spec: ControllerSpec, controller: BuiltController, *, plan
         The controller's position in the study, to locate errors (``controller[index]``).
     lyapunov : bool
         Also search a common quadratic Lyapunov function.
+    observer : verify.robust.observer.DisturbanceObserver, optional
+        verify's observer of ``dob`` (:func:`observer_of`), when the caller
+        has built it (gain synthesis builds it once per study, not once per
+        candidate); built here otherwise.
 
     Returns
     -------
@@ -455,5 +482,6 @@ def verify_controller(spec: ControllerSpec, controller: BuiltController, *, plan
         For a loop that cannot be built or is not degree invariant, naming
         ``controller[index]`` or ``dob``.
     """
-    observer = _observer(dob)
+    if observer is None:
+        observer = observer_of(dob)
     return _certified(_plan(spec, controller, index, plant, observer), plant, observer, verification, lyapunov)

@@ -13,7 +13,7 @@ from typing import Any, Mapping
 
 from design import Poly
 
-from .builder import build_controllers
+from .builder import StudyValues, build_controllers
 from .specs import Study
 
 __all__ = ["study_summary"]
@@ -44,12 +44,16 @@ def _bounds(lower, upper) -> dict[str, list]:
     }
 
 
-def study_summary(study: Study) -> dict[str, Any]:
+def study_summary(study: Study, values: StudyValues | None = None) -> dict[str, Any]:
     """What a study contains, as JSON-ready data.
 
     Parameters
     ----------
     study : Study
+    values : reports.study.builder.StudyValues, optional
+        The study's design values, when the caller has built them
+        (:func:`reports.study.builder.build_study`; they name each
+        controller's ``missing_gains``); its controllers are built here otherwise.
 
     Returns
     -------
@@ -76,6 +80,7 @@ def study_summary(study: Study) -> dict[str, Any]:
     >>> study_summary(s)["vertices"]["count"]
     8
     """
+    built_controllers = build_controllers(study) if values is None else values.controllers
     family = study.plant.family
     vertices = family.vertices()
     nominal = family.nominal()
@@ -111,7 +116,7 @@ def study_summary(study: Study) -> dict[str, Any]:
                 "name": c.name, "type": c.type, "dob": c.dob, "lpf_tau": c.lpf_tau, "u_max": c.u_max,
                 "params": _plain(c.params), "missing_gains": list(built.value.free_gains()),
             }
-            for c, built in zip(study.controllers, build_controllers(study))
+            for c, built in zip(study.controllers, built_controllers)
         ],
         "disturbances": [
             {"name": d.name, "type": d.type, "start": d.start, "offset": d.offset, "params": _plain(d.params)}
