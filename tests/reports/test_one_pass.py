@@ -9,7 +9,9 @@ calls of :func:`reports.study.builder.build_controllers` and of
 for one whose gains are synthesized, and for one whose synthesis fails (the
 controller keeps its free gains). The counter replaces the functions at
 their source *and* in every loaded module that imported them by name, so a
-call site cannot slip past it.
+call site cannot slip past it. Synthesis fills the gains into the values
+already built; that this equals a build of the filled table is checked for
+every controller type (decimal and non-decimal gains).
 
 :func:`reports.write_study` only serializes and renders what the result
 holds: with the derivations and the certificate document's builder made to
@@ -159,3 +161,14 @@ def test_write_study_only_writes_what_the_result_holds(tmp_path, monkeypatch):
         assert (tmp_path / "out" / name).is_file(), name
     certificate = json.loads((tmp_path / "out" / "certificate.json").read_text(encoding="utf-8"))
     assert [e["name"] for e in certificate["certificates"]] == [c.name for c in result.controllers]
+
+
+@pytest.mark.parametrize("name", ["derivation", "certificate"])
+def test_write_study_refuses_a_result_without_its_report_content(name, tmp_path):
+    from reports import StudyError
+
+    result = run_study(load_study(EXAMPLES / "paper-smc-motor.toml"))
+    bare = dataclasses.replace(result, computed=dataclasses.replace(result.computed, **{name: None}))
+    with pytest.raises(StudyError, match=f"^computed.{name}: is None"):
+        write_study(bare, tmp_path / "out")
+    assert not (tmp_path / "out").exists()
