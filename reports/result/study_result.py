@@ -34,7 +34,7 @@ from design.plant.interval_plant import IntervalPlant
 
 from reports.study.errors import StudyError
 from .json_values import exact_strings, fractions, freeze, thaw
-from .simulation_result import RunMetrics, SimulationResult, WorstCase
+from .simulation_result import RunMetrics, SimulationResult, SkippedController, WorstCase
 
 __all__ = ["RESULTS_FORMAT", "RESULTS_SCHEMA", "REPORTS_NOTE", "StudyResult", "StudyInfo", "PlantFamily",
            "VertexPlantResult", "ControllerResult", "SimulationResult", "RunMetrics", "WorstCase",
@@ -190,24 +190,6 @@ class ControllerResult:
 
 
 @dataclass(frozen=True, slots=True)
-class SkippedController:
-    """A controller that was not simulated, and why.
-
-    Attributes
-    ----------
-    name, type, reason : str
-    """
-
-    name: str
-    type: str
-    reason: str
-
-    def to_json(self) -> dict:
-        """``{"name", "type", "reason"}``."""
-        return {"name": self.name, "type": self.type, "reason": self.reason}
-
-
-@dataclass(frozen=True, slots=True)
 class Timings:
     """Wall-clock seconds per stage of the study.
 
@@ -240,12 +222,21 @@ class Computed:
         With the trajectories (``trajectories.npz``).
     synthesis : reports.run.synth.StudySynthesis or None
         The synthesis of the gains the study left out (None: every gain given).
+    derivation : reports.run.derive.Derivation or None
+        The study's symbolic derivations (the report's equations and
+        ``derivation.json``); None: not derived.
+    certificate : mapping or None
+        The ``certificate.json`` document of :attr:`verification`
+        (:func:`reports.result.certificate_document.study_certificate_document`);
+        None: not made.
     """
 
     study: Any
     verification: tuple
     simulation: Any
     synthesis: Any = None
+    derivation: Any = None
+    certificate: Mapping[str, Any] | None = None
 
 
 @dataclass(frozen=True, slots=True)
