@@ -34,7 +34,7 @@ BISECTIONS = 6
 def main(paths: list[str]) -> None:
     """Print the table for the given studies (default: every shipped example)."""
     from reports.run.sample_time import max_sample_time
-    from reports.run.verify import _observer
+    from reports.run.verify import observer_of
     from reports.study.builder import build_controllers, build_dob
     from reports.study.loader import load_study
     from verify.digital.loop import digital_law
@@ -45,7 +45,7 @@ def main(paths: list[str]) -> None:
     for path in paths:
         study = load_study(path)
         plant = study.plant.family
-        dob = _observer(build_dob(study))
+        dob = observer_of(build_dob(study))
         for spec, built in zip(study.controllers, build_controllers(study)):
             law = digital_law(built.value, plant, lpf=built.lpf)
             if isinstance(law, NotApplicable):

@@ -112,6 +112,9 @@ ALLOWED = {
     + _DESIGN_VALUES,
     "verify.certificate": ("verify",) + _DESIGN_VALUES,
     "reports": ("reports", "design", "verify"),
+    "reports.study": ("design", "reports.study"),
+    "reports.run": ("design", "verify", "reports.study", "reports.result", "reports.render", "reports.run"),
+    "reports.result": ("design", "verify", "reports.study", "reports.run", "reports.result"),
 }
 
 

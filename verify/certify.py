@@ -25,12 +25,12 @@ from typing import Mapping
 from design.plant.interval_plant import IntervalPlant
 from design.plant.polynomial import exact, exact_tuple
 
+from verify.lyapunov.quadratic import LyapunovOutcome, closed_loop_vertex_matrices, quadratic_stability
 from verify.robust.closed_loop import ClosedLoop, DisturbanceObserver, LinearController, closed_loop
-from .errors import EdgeTheoremLimit, VerifyError
 from verify.robust.falsify import Falsification, falsify
 from verify.robust.kharitonov import Counterexample
-from verify.lyapunov.quadratic import LyapunovOutcome, closed_loop_vertex_matrices, quadratic_stability
 from verify.robust.segments import SegmentAnalysis, decide_segments
+from .errors import EdgeTheoremLimit, VerifyError
 from .verdict import NotApplicable, Verdict
 
 __all__ = ["ReachingSpec", "Certificate", "certify", "NotApplicable", "EDGE_THEOREM_NOT_RUN"]

@@ -20,8 +20,8 @@ from dataclasses import dataclass, field, replace
 from fractions import Fraction
 
 from design.errors import DesignError
-from .gains import FreeGain, Gains, actuator_limit, as_float, gain, is_free, number, optional_number
 from design.plant.transfer import TransferFunction
+from .gains import FreeGain, Gains, actuator_limit, as_float, gain, is_free, number, optional_number
 
 __all__ = ["PID", "TransferFunctionController", "LowPass"]
 

@@ -27,8 +27,8 @@ from math import comb
 from typing import Sequence
 
 from design.errors import DesignError
-from .gains import FreeGain, Gains, actuator_limit, as_float, gain, number, optional_number, surface_entries
 from design.plant.transfer import TransferFunction
+from .gains import FreeGain, Gains, actuator_limit, as_float, gain, number, optional_number, surface_entries
 
 __all__ = ["SMC", "MSMC", "PIDSMC", "ReachingRegion", "surface_terms", "pid_surface_terms"]
 

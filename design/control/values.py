@@ -34,11 +34,11 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from design.errors import DesignError
+from design.plant.transfer import TransferFunction
 from .gains import FreeGain
 from .linear import PID, LowPass, TransferFunctionController
 from .qfilter import check_dob_buildable, umeno_hori_q
 from .sliding import MSMC, PIDSMC, SMC, ReachingRegion
-from design.plant.transfer import TransferFunction
 
 __all__ = ["FreeGain", "PID", "SMC", "MSMC", "PIDSMC", "TransferFunctionController", "ReachingRegion",
            "LowPass", "DOB", "Strategy", "Controller", "SimulatedController"]

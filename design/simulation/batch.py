@@ -27,11 +27,11 @@ from typing import Sequence
 import numpy as np
 
 from design.control import Strategy
+from design.errors import DesignError
+from design.plant.transfer import TransferFunction
 from .discretize import closed_loop_matrices, sliding_rows, tf_key
 from .disturbances import BandLimitedNoise, Disturbance
-from design.errors import DesignError
 from .law_blocks import block_key, block_order
-from design.plant.transfer import TransferFunction
 
 __all__ = ["Run", "Layout", "lay_out"]
 

@@ -27,9 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .discretize import tf_key
 from design.control.laws import NUMPY, SWITCHING_KINDS, pid_step, sliding_coefficients, sliding_step, switching
 from design.control.linear import PID
+from .discretize import tf_key
 
 __all__ = ["block_key", "block_order", "LawBlock", "PIDBlock", "SlidingBlock", "MixedSwitching"]
 

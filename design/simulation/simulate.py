@@ -63,10 +63,10 @@ from typing import Sequence
 import numpy as np
 
 from design import limits
+from design.errors import DesignError
 from .batch import Run
 from .discretize import closed_loop_matrices
 from .engine import run_batch
-from design.errors import DesignError
 from .trajectories import ARRAYS_PER_RUN, SIGNALS, MemoryEstimate, Trajectories, memory_estimate, recorded_signals
 
 __all__ = ["Run", "Trajectories", "simulate", "closed_loop_matrices", "SIGNALS", "ARRAYS_PER_RUN",

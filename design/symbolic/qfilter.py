@@ -27,9 +27,9 @@ import numpy as np
 import sympy as sp
 
 from design import limits
+from design.control.qfilter import umeno_hori_q as rational_q
 from design.errors import DesignError
 from design.plant.polynomial import Poly, exact
-from design.control.qfilter import umeno_hori_q as rational_q
 from design.plant.transfer import TransferFunction
 from ._common import poly_expr, s
 

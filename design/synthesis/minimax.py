@@ -37,14 +37,14 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-from design.control.values import Strategy
-from design.simulation.discretize import tf_key
-from design.errors import DesignError
 from design.control.linear import PID
+from design.control.values import Strategy
+from design.errors import DesignError
+from design.plant.transfer import TransferFunction
+from design.simulation.discretize import tf_key
 from design.simulation.metrics import compute_metrics
 from design.simulation.simulate import Run, simulate
 from design.solver_info import SolverInfo
-from design.plant.transfer import TransferFunction
 from .compiled import compile_functions
 from .ipopt import ipopt_options, solve
 from .laws_of import decision_entries, exact_gains, gain_values, law_parameters

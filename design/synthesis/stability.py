@@ -21,8 +21,8 @@ from typing import Any, Sequence
 import sympy as sp
 
 from design.control.linear import PID
-from design.symbolic.characteristic import POLY_SYMBOLS, generic_characteristic
 from design.plant.transfer import TransferFunction
+from design.symbolic.characteristic import POLY_SYMBOLS, generic_characteristic
 from .laws_of import pid_parallel
 
 __all__ = ["Poly", "pid_polynomials", "characteristic", "routh_column", "shifted"]

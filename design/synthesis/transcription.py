@@ -35,11 +35,11 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from design.simulation.discretize import closed_loop_matrices, discretize, sliding_rows
-from design.simulation.engine import exogenous_inputs, structure_matrix
 from design.control.laws import casadi_namespace, pid_step, sliding_coefficients, sliding_step, switching
 from design.control.linear import PID
 from design.plant.transfer import TransferFunction
+from design.simulation.discretize import closed_loop_matrices, discretize, sliding_rows
+from design.simulation.engine import exogenous_inputs, structure_matrix
 from .laws_of import gain_values, is_sliding, law_parameters
 
 __all__ = ["Structure", "scenario_structure", "LoopFunction", "build_loop", "omegas_of", "LIMITS", "SHARPNESS"]

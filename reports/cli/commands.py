@@ -23,8 +23,8 @@ from reports.render import render_json, render_latex, render_text
 from reports.result.study_result import StudyResult
 from reports.result.verification_json import verification_report
 from reports.run.derive import derive_sections
-from reports.run.simulate import simulate_study
 from reports.run.sample_time import sample_time_limits
+from reports.run.simulate import simulate_study
 from reports.run.verify import verify_study
 from reports.study.specs import Study
 from reports.study.summary import study_summary

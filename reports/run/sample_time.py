@@ -40,7 +40,7 @@ from verify.verdict import NotApplicable, Verdict
 from reports.study.builder import BuiltController, StudyValues, build_dob
 from reports.study.schema import BALANCING_SWEEPS
 from reports.study.specs import Study
-from .verify import ControllerVerification, _observer
+from .verify import ControllerVerification, observer_of
 
 __all__ = ["SampleTimeLimit", "max_sample_time", "sample_time_limits", "BELOW_PROBES"]
 
@@ -235,7 +235,7 @@ def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, s
 
 
 def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...], *,
-                       values: StudyValues | None = None) -> dict[str, SampleTimeLimit]:
+                       values: StudyValues | None = None, observer=None) -> dict[str, SampleTimeLimit]:
     """:func:`max_sample_time` of every verified controller of a study, by name.
 
     Parameters
@@ -247,6 +247,9 @@ def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...]
         as the search's answer there, see :func:`max_sample_time`).
     values : reports.study.builder.StudyValues, optional
         The study's design values (its DOB is built here otherwise).
+    observer : verify.robust.observer.DisturbanceObserver, optional
+        verify's observer of the study's DOB (:func:`reports.run.verify.observer_of`),
+        when the caller has built it; built here otherwise.
 
     Returns
     -------
@@ -254,7 +257,8 @@ def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...]
         Controllers whose digital loop was not decided (``digital`` None)
         are left out.
     """
-    observer = _observer(build_dob(study) if values is None else values.dob)
+    if observer is None:
+        observer = observer_of(build_dob(study) if values is None else values.dob)
     return {r.spec.name: max_sample_time(r.controller, study.plant.family, observer if r.spec.dob else None,
                                          seed=study.verification.seed, sample_time=study.simulation.sample_time,
                                          decided=r.digital)

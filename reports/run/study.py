@@ -155,7 +155,7 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
         study, values, failed = _designed(synthesis, values)
     synthesized = time.perf_counter()
     verification = _verification(study, values, observer, synthesis, failed, lyapunov, digital)
-    limits = sample_time_limits(study, verification, values=values) if max_sample_time else {}
+    limits = sample_time_limits(study, verification, values=values, observer=observer) if max_sample_time else {}
     verified = time.perf_counter()
     to_simulate, skipped = simulated_controllers(study, values, failed)
     simulation = None

@@ -51,8 +51,8 @@ from verify.certify import ReachingSpec
 from reports.study.builder import BuiltController, StudyValues, build_study
 from reports.study.errors import StudyError
 from reports.study.specs import ControllerSpec, Study
-from .simulate import NOMINAL, StudySimulation, simulate_study
 from . import verify as verify_runner
+from .simulate import NOMINAL, StudySimulation, simulate_study
 from .verify import ControllerVerification
 
 __all__ = ["ScenarioITAE", "ControllerSynthesis", "StudySynthesis", "synthesis_problem", "study_certifier",

@@ -53,7 +53,7 @@ from design.control.values import DOB, MSMC, PIDSMC, SMC, Controller
 from design.plant.interval_plant import IntervalPlant
 from verify.certify import Certificate, ReachingSpec, certify
 from verify.robust.closed_loop import closed_loop
-from verify.digital.certify import CONTINUOUS_SCOPE, DigitalCertificate, certify_digital
+from verify.digital.certify import DigitalCertificate, certify_digital
 from verify.digital.loop import digital_law
 from verify.errors import DobsmcError, VerifyError
 from verify.robust.linear_controller import LinearController, linear_controller
@@ -437,9 +437,6 @@ def observer_of(dob_value: DOB | None):
         if e.field:
             raise
         raise e.at("dob") from e
-
-
-_observer = observer_of  # the name reports.run.sample_time and benchmarks/ import
 
 
 def verify_controller(spec: ControllerSpec, controller: BuiltController, *, plant: IntervalPlant,

@@ -8,6 +8,9 @@
 - :mod:`~reports.study.builder` (with :mod:`~reports.study.disturbance_values`) — specs → design values, once;
 - :mod:`~reports.study.summary` — what a study contains, as plain data;
 - :mod:`~reports.study.errors` — :class:`StudyError`.
+
+May import: :mod:`design` only (the values the builder makes); never :mod:`verify`
+or the rest of :mod:`reports`, which all build on this package.
 """
 
 from .errors import StudyError

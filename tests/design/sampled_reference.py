@@ -16,7 +16,7 @@ import numpy as np
 from scipy import signal
 from scipy.integrate import solve_ivp
 
-from design.control import PID, PIDSMC, SMC, MSMC
+from design.control import PID
 from design.simulation.disturbances import evaluate
 
 

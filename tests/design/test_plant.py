@@ -1,6 +1,5 @@
 """Interval plants, vertex plants, DC motor family and interop."""
 
-import itertools
 from fractions import Fraction as F
 
 import numpy as np

@@ -73,6 +73,7 @@ def test_run_study_builds_the_controllers_once(stem, monkeypatch):
         assert result.computed.synthesis is not None and result.computed.synthesis.controllers
 
 
+# spelled out, not shared: each test file writes the study it is about (here every type, gains left free)
 EVERY_TYPE = """
 name = "every type with free gains"
 [plant]

@@ -30,8 +30,14 @@ from typing import Any, Mapping
 
 from design.plant.interval_plant import IntervalPlant
 
-from .digital import check_digital_block
+from verify.certify import EDGE_THEOREM_NOT_RUN
 from verify.digital.certify import CONTINUOUS_SCOPE
+from verify.errors import DobsmcError, EdgeTheoremLimit
+from verify.robust.closed_loop import DisturbanceObserver, LinearController, closed_loop, shift
+from verify.robust.routh import is_hurwitz
+from verify.robust.segments import decide_segments
+from verify.verdict import Verdict
+from .digital import check_digital_block
 from .fields import (
     Malformed, count, differs, exact_keys, finite_or_none, interval_plant, optional_rational, polynomial,
     rational, reaching_spec, text,
@@ -41,12 +47,6 @@ from .reader import load_certificate
 from .writer import (
     FORMAT, INFORMATIVE_NOTE, closed_loop_json, reaching_result_json, segments_json, sha256_of, vertices_json,
 )
-from verify.certify import EDGE_THEOREM_NOT_RUN
-from verify.robust.closed_loop import DisturbanceObserver, LinearController, closed_loop, shift
-from verify.errors import DobsmcError, EdgeTheoremLimit
-from verify.robust.routh import is_hurwitz
-from verify.robust.segments import decide_segments
-from verify.verdict import Verdict
 
 __all__ = ["CheckResult", "check_certificate", "REACHING_METHOD"]
 

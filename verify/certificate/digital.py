@@ -23,17 +23,17 @@ from typing import Any
 
 
 # _q, _qs, _f: the short names the serializers below read best with
+from verify.digital.certify import DigitalCertificate, digital_scope
+from verify.digital.clock_dependent import METHOD, box_flows, check_clock_lyapunov
+from verify.digital.falsify import SCHUR_TOLERANCE
+from verify.digital.loop import DigitalLaw, hybrid_loop, spectral_radius
+from verify.robust.observer import DisturbanceObserver
+from verify.verdict import Verdict
 from .canonical import finite_float as _f, rational_string as _q, rational_strings as _qs, sha256_of
 from .fields import (
     Malformed, count, exact_keys, finite_or_none, interval_plant, optional_rational, polynomial, rational,
     rationals, text,
 )
-from verify.digital.certify import DigitalCertificate, digital_scope
-from verify.digital.falsify import SCHUR_TOLERANCE
-from verify.digital.loop import DigitalLaw, hybrid_loop, spectral_radius
-from verify.robust.observer import DisturbanceObserver
-from verify.digital.clock_dependent import METHOD, box_flows, check_clock_lyapunov
-from verify.verdict import Verdict
 
 __all__ = ["digital_json", "check_digital_block", "DIGITAL_NOTE"]
 

@@ -17,10 +17,10 @@ from typing import Any, Mapping
 
 from design.plant.interval_plant import IntervalPlant
 
-from .fields import Malformed, count, exact_keys, finite_or_none, optional_rational, rational, rationals, text
 from verify.errors import VerifyError
 from verify.lyapunov.quadratic import certified_reason, check_decay_rate, check_lyapunov, closed_loop_vertex_matrices
 from verify.verdict import Verdict
+from .fields import Malformed, count, exact_keys, finite_or_none, optional_rational, rational, rationals, text
 
 __all__ = ["check_lyapunov_block"]
 

@@ -30,15 +30,15 @@ from typing import Any, Mapping, Sequence
 
 from .canonical import canonical_json, sha256_of
 # _q, _qs, _f: the short names the serializers below read best with
-from .canonical import finite_float as _f, rational_string as _q, rational_strings as _qs
-from .digital import digital_json
-from verify.digital.certify import CONTINUOUS_SCOPE
 from verify.certify import Certificate, ReachingSpec
+from verify.digital.certify import CONTINUOUS_SCOPE
 from verify.errors import VerifyError
-from verify.robust.kharitonov import Counterexample
 from verify.lyapunov.quadratic import LyapunovOutcome
+from verify.robust.kharitonov import Counterexample
 from verify.sliding.reaching import ReachingCertificate
 from verify.verdict import Verdict
+from .canonical import finite_float as _f, rational_string as _q, rational_strings as _qs
+from .digital import digital_json
 
 __all__ = [
     "FORMAT", "INFORMATIVE_NOTE", "dobsmc_version", "canonical_json", "sha256_of",

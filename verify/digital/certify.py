@@ -23,11 +23,11 @@ from typing import Mapping
 from design.plant.interval_plant import IntervalPlant
 from design.plant.polynomial import exact
 
+from verify.robust.observer import DisturbanceObserver
+from verify.verdict import NotApplicable, Verdict
+from .clock_dependent import METHOD, SampledDataResult, clock_lyapunov
 from .falsify import DigitalCounterexample, DigitalFalsification, falsify_digital, sample_time_text
 from .loop import DigitalLaw
-from verify.robust.observer import DisturbanceObserver
-from .clock_dependent import METHOD, SampledDataResult, clock_lyapunov
-from verify.verdict import NotApplicable, Verdict
 
 __all__ = ["DigitalCertificate", "certify_digital", "CONTINUOUS_SCOPE", "digital_scope", "FALSIFICATION_METHOD"]
 

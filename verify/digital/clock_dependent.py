@@ -66,12 +66,12 @@ import numpy as np
 from design.plant.interval_plant import IntervalPlant
 from design.plant.polynomial import Poly, exact
 
-from .loop import DigitalLaw, hybrid_loop
 from verify.errors import VerifyError
-from verify.lyapunov.lmi_solver import LMIStatus, solve_clock_lyapunov
 from verify.lyapunov.exact import positive_definite_pivots
+from verify.lyapunov.lmi_solver import LMIStatus, solve_clock_lyapunov
 from verify.lyapunov.realization import balancing_scale, normalized_box
 from verify.robust.observer import DisturbanceObserver
+from .loop import DigitalLaw, hybrid_loop
 
 __all__ = ["SampledDataResult", "box_flows", "check_clock_lyapunov", "clock_lyapunov", "METHOD"]
 

@@ -23,11 +23,11 @@ import numpy as np
 from design.plant.interval_plant import IntervalPlant
 from design.plant.polynomial import Poly, exact
 
-from .loop import DigitalLaw, hybrid_loop, spectral_radius
 from verify.errors import VerifyError
 from verify.robust.falsify import _exact_member
 from verify.robust.observer import DisturbanceObserver
 from verify.robust.segments import generalized_kharitonov_segments
+from .loop import DigitalLaw, hybrid_loop, spectral_radius
 
 __all__ = ["DigitalCounterexample", "DigitalFalsification", "falsify_digital", "digital_members",
            "SCHUR_TOLERANCE", "sample_time_text"]

@@ -52,7 +52,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
-from math import comb
 from typing import Sequence
 
 import numpy as np

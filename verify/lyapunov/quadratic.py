@@ -50,8 +50,9 @@ import numpy as np
 
 from design.solver_info import SolverInfo
 
-from . import lmi_solver
 from verify.errors import VerifyError
+from verify.verdict import Verdict
+from . import lmi_solver
 from .exact import (
     check_decay_rate, check_lyapunov, exact_check_reason, exact_matrices, largest_proved_decay_rate,
     positive_definite_pivots, positive_margin,
@@ -59,7 +60,6 @@ from .exact import (
 from .realization import (
     ClosedLoopVertices, Matrix, NormalizedBox, balancing_scale, closed_loop_vertex_matrices, normalized_box,
 )
-from verify.verdict import Verdict
 
 __all__ = [
     "NormalizedBox",

@@ -19,8 +19,8 @@ import numpy as np
 
 from design.plant.polynomial import Poly, exact
 
-from .closed_loop import ClosedLoop, shift
 from verify.errors import VerifyError
+from .closed_loop import ClosedLoop, shift
 from .kharitonov import Counterexample
 from .roots import max_real_root
 from .routh import is_hurwitz

@@ -25,9 +25,9 @@ from design.plant.interval import IntervalPoly
 from design.plant.polynomial import Poly, exact, exact_tuple
 
 from verify.errors import VerifyError
+from verify.verdict import Verdict
 from .roots import max_real_root
 from .routh import is_hurwitz
-from verify.verdict import Verdict
 
 __all__ = ["Counterexample", "KharitonovResult", "interval_hurwitz"]
 

@@ -39,13 +39,13 @@ import numpy as np
 from design.plant.interval_plant import IntervalPlant
 from design.plant.polynomial import Poly, exact
 
-from .closed_loop import ClosedLoop, shift
 from verify.errors import EdgeTheoremLimit, VerifyError
+from verify.verdict import Verdict
+from .closed_loop import ClosedLoop, shift
 from .kharitonov import Counterexample
 from .roots import max_real_root
 from .routh import is_hurwitz
 from .segment_lemma import SegmentDecision, segment_hurwitz
-from verify.verdict import Verdict
 
 __all__ = [
     "SegmentDecision", "segment_hurwitz", "Segment", "SegmentResult", "VertexResult",

@@ -89,13 +89,13 @@ from design.plant.interval_plant import IntervalPlant
 from design.plant.polynomial import exact
 
 from verify.errors import VerifyError
-from .saturation import command_bound as command_bound_of, input_limits, saturated_input_level
 from verify.robust.routh import is_hurwitz
+from verify.verdict import Verdict
+from .saturation import command_bound as command_bound_of, input_limits, saturated_input_level
 from .values import (
     EquivalentControl, OperatingRegion, ReachingCertificate, SlidingSurface, equivalent_control,
     equivalent_control_normalized, normalized_nominal,
 )
-from verify.verdict import Verdict
 
 __all__ = [
     "SlidingSurface",

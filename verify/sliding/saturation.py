@@ -41,8 +41,8 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Sequence
 
-from .values import EquivalentControl, SlidingSurface
 from verify.verdict import Verdict
+from .values import EquivalentControl, SlidingSurface
 
 __all__ = ["InputLimitDecision", "saturated_input_level", "command_bound", "input_limits", "number_text"]
 

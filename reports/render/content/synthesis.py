@@ -16,8 +16,8 @@ from fractions import Fraction
 from typing import Any, Mapping
 
 from reports.result.json_values import solver_label
-from reports.result.synthesis_phrases import bounds_phrase, gain_phrase, round_verdict
 from reports.result.study_result import StudyResult
+from reports.result.synthesis_phrases import bounds_phrase, gain_phrase, round_verdict
 from .formatting import format_number, format_poly
 
 __all__ = ["ScenarioRow", "SynthesisRound", "SynthesizedController", "SynthesisContent", "synthesis_content"]
