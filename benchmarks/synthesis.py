@@ -86,13 +86,14 @@ from scipy.linalg import expm
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
+sys.path.insert(0, str(HERE))
 
 from design.control.values import DOB, MSMC, PID, FreeGain, Strategy  # noqa: E402
+from design.plant.interval_plant import IntervalPlant  # noqa: E402
+from design.plant.transfer import TransferFunction  # noqa: E402
 from design.simulation.disturbances import Step  # noqa: E402
 from design.simulation.metrics import compute_metrics  # noqa: E402
-from design.plant.interval_plant import IntervalPlant  # noqa: E402
 from design.simulation.simulate import Run, simulate  # noqa: E402
-from design.plant.transfer import TransferFunction  # noqa: E402
 from readme_block import write_block  # noqa: E402
 
 #: The paper's third-order family, every coefficient ±20 %.

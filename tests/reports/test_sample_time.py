@@ -31,6 +31,7 @@ from verify.verdict import Verdict
 
 runner = CliRunner()
 
+# spelled out, not shared: each test file writes the study it is about (here the motor's M-SMC at 0.1 ms)
 MOTOR_MSMC = '''
 name = "DC motor M-SMC, digital"
 [plant]
