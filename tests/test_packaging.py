@@ -102,13 +102,15 @@ def test_installed_simulate(installed_dobsmc, tmp_path):
 
 
 def test_installed_study(installed_dobsmc, tmp_path):
+    # a study file by path, --out and --json (the third-order study itself runs without argument, below)
     out = tmp_path / "study"
-    result = installed_dobsmc.run("study", THIRD_ORDER, "--out", out, "--json")
-    # The plain sign-SMC inside the DOB loop has no certificate: exit 1 (README).
-    assert result.returncode == 1, result.stderr
+    result = installed_dobsmc.run("study", ROOT / "examples" / "paper-smc-motor.toml", "--out", out, "--json")
+    assert result.returncode == 0, result.stderr  # the shipped SMC is certified over its region
     assert "Traceback" not in result.stderr
+    printed = json.loads(result.stdout)
+    assert printed["out"] == str(out) and (out / "results.json").is_file()
     results = json.loads((out / "results.json").read_text())
-    assert results
+    assert results["study"]["name"] == printed["study"]["name"]
     assert installed_dobsmc.run("check", out / "certificate.json").returncode == 0
 
 
@@ -154,6 +156,7 @@ def test_installed_study_without_argument_runs_the_default_study(installed_dobsm
     assert results["study"]["name"] == "third-order interval plant"
     size = sum(p.stat().st_size for p in out.iterdir() if p.is_file())
     assert size < 5 * 2**20, f"the default study's folder holds {size / 2**20:.1f} MiB; at most 5 MiB"
+    assert installed_dobsmc.run("check", out / "certificate.json", cwd=tmp_path).returncode == 0
 
 
 def test_installed_study_by_name_and_unknown_name(installed_dobsmc, tmp_path):
