@@ -59,7 +59,8 @@ from .errors import DobsmcError
 __all__ = [
     "MAX_MAGNITUDE", "MIN_MAGNITUDE", "MAX_INTEGER", "MAX_Q_ORDER", "Q_COEFFICIENT_RANGE",
     "MAX_TEXT_BYTES", "MAX_NESTING", "MAX_DIGITS", "MEMORY_FRACTION", "MAGNITUDE_ALLOWED", "LimitError",
-    "NestingScan", "magnitude_problem", "scan_nesting", "check_nesting", "check_text", "default_memory_budget", "format_bytes",
+    "NestingScan", "magnitude_problem", "scan_nesting", "check_nesting", "check_text", "default_memory_budget",
+    "format_bytes",
 ]
 
 MAX_MAGNITUDE = 1e12

@@ -110,8 +110,8 @@ class ControllerVerification:
             raise TypeError("ControllerVerification.certificate: must be a verify.certify.Certificate or None, "
                             f"got {type(self.certificate).__name__}")
         if self.digital is not None and not isinstance(self.digital, DigitalCertificate):
-            raise TypeError("ControllerVerification.digital: must be a verify.digital.certify.DigitalCertificate or None, "
-                            f"got {type(self.digital).__name__}")
+            raise TypeError("ControllerVerification.digital: must be a verify.digital.certify.DigitalCertificate "
+                            f"or None, got {type(self.digital).__name__}")
         if (self.certificate is None) == (not self.reason):
             raise ValueError("ControllerVerification: give a certificate, or the reason there is none — not both")
 
