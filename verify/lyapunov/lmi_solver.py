@@ -41,7 +41,7 @@ from design.solver_info import UNAVAILABLE, SolverInfo
 from verify.errors import VerifyError
 
 __all__ = ["LMIStatus", "LMISolution", "STATUS_TABLE", "SOLVER", "solve_common_lyapunov", "ClockLyapunovSolution",
-           "solve_clock_lyapunov"]
+           "solve_clock_lyapunov", "ContractionSolution", "solve_contraction"]
 
 #: The solver, always named explicitly (never cvxpy's automatic choice).
 SOLVER = "CLARABEL"
@@ -326,3 +326,102 @@ def solve_clock_lyapunov(flows: Sequence[np.ndarray], jump: np.ndarray, h: float
                       None if iterations is None else int(iterations), elapsed)
     message = (f"solver {raw}, margin t* = {t_value:.3g}" if t_value is not None else f"solver {raw}")
     return ClockLyapunovSolution(status, nodes, t_value, info, message)
+
+
+@dataclass(frozen=True, slots=True)
+class ContractionSolution:
+    """A candidate quadratic form for one box of the digital loop's proof (:func:`solve_contraction`).
+
+    Attributes
+    ----------
+    P : ndarray or None
+        Symmetric ``n × n``; None when the solver returned no point.
+    margin_found : float or None
+        The solver's ``t*``.
+    status : str
+        Clarabel's status.
+    seconds : float
+    """
+
+    P: np.ndarray | None
+    margin_found: float | None
+    status: str
+    seconds: float
+
+
+def _svec_maps(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(U, W, svec(I))``: ``vec(P) = U x`` and ``svec(S) = W vec(S)`` in Clarabel's scaled upper-triangle order."""
+    index = [(i, j) for j in range(n) for i in range(j + 1)]
+    U = np.zeros((n * n, len(index)))
+    W = np.zeros((len(index), n * n))
+    for k, (i, j) in enumerate(index):
+        U[i + j * n, k] = U[j + i * n, k] = 1.0
+        if i == j:
+            W[k, i + j * n] = 1.0
+        else:
+            W[k, i + j * n] = W[k, j + i * n] = np.sqrt(2) / 2
+    return U, W, np.array([1.0 if i == j else 0.0 for i, j in index])
+
+
+def solve_contraction(deltas: Sequence[np.ndarray], h: float, decay: float, *, floor: float = 1e-7
+                      ) -> ContractionSolution:
+    """A quadratic form that contracts every vertex monodromy of a box, from Clarabel directly.
+
+    The vertex monodromies ``A_v = I + h Δ_v`` are given in the δ-operator
+    form ``Δ_v = (A_v − I)/h``, so that margins of order ``h`` stay visible:
+    ``P − A_vᵀPA_v = −h (Δ_vᵀP + PΔ_v + h Δ_vᵀPΔ_v)``. The problem is
+
+    ``max t`` s.t. ``−(Δ_vᵀP + PΔ_v + h Δ_vᵀPΔ_v) − decay·P ⪰ t I`` for every
+    ``v``, ``floor·I ⪯ P ⪯ I``,
+
+    which asks ``V = χᵀPχ`` to drop by at least the factor ``1 − h·decay`` per
+    sample at every vertex. Linear in ``P`` for the fixed ``decay``; built as
+    a conic problem for Clarabel without a modelling layer (the proof calls
+    it once per box). A candidate only: the proof is
+    :func:`verify.digital.enclosure.contraction_failure`.
+
+    Parameters
+    ----------
+    deltas : sequence of (n, n) arrays
+    h : float
+    decay : float
+        ``>= 0``.
+    floor : float
+        Smallest eigenvalue allowed to ``P`` (``> 0``).
+
+    Returns
+    -------
+    ContractionSolution
+    """
+    start = time.perf_counter()
+    try:
+        import clarabel
+        from scipy import sparse
+    except ImportError:  # pragma: no cover - clarabel is a declared dependency
+        return ContractionSolution(None, None, "clarabel_unavailable", 0.0)
+    n = deltas[0].shape[0]
+    U, W, s_eye = _svec_maps(n)
+    m = len(s_eye)
+    eye = np.eye(n)
+    rows = []
+    for D in deltas:
+        L = -(np.kron(eye, D.T) + np.kron(D.T, eye) + h * np.kron(D.T, D.T)) - decay * np.eye(n * n)
+        rows.append(np.hstack([-(W @ L @ U), s_eye[:, None]]))  # s = svec(L(P)) − t svec(I) ⪰ 0
+    rows.append(np.hstack([W @ U, np.zeros((m, 1))]))  # s = svec(I) − svec(P) ⪰ 0
+    rows.append(np.hstack([-(W @ U), np.zeros((m, 1))]))  # s = svec(P) − floor svec(I) ⪰ 0
+    A = sparse.csc_matrix(np.vstack(rows))
+    b = np.concatenate([np.zeros(m * len(deltas)), s_eye, -floor * s_eye])
+    q = np.zeros(m + 1)
+    q[-1] = -1.0
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    cones = [clarabel.PSDTriangleConeT(n)] * (len(deltas) + 2)
+    try:
+        sol = clarabel.DefaultSolver(sparse.csc_matrix((m + 1, m + 1)), q, A, b, cones, settings).solve()
+    except Exception as e:  # noqa: BLE001 - a solver failure is a missing candidate, never a verdict
+        return ContractionSolution(None, None, f"solver_error: {e}", time.perf_counter() - start)
+    x = np.array(sol.x, dtype=float)
+    if x.shape != (m + 1,) or not np.all(np.isfinite(x)):
+        return ContractionSolution(None, None, str(sol.status), time.perf_counter() - start)
+    P = (U @ x[:m]).reshape(n, n, order="F")
+    return ContractionSolution((P + P.T) / 2, float(x[m]), str(sol.status), time.perf_counter() - start)
