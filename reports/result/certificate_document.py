@@ -30,5 +30,6 @@ def study_certificate_document(study: Study, results: tuple[ControllerVerificati
         if r.certificate is None:
             entries.append(not_verified_entry(r.spec.name, r.spec.type, r.reason, digital=r.digital))
         else:
-            entries.append(certificate_entry(r.certificate, kind=r.spec.type, digital=r.digital))
+            entries.append(certificate_entry(r.certificate, kind=r.spec.type, digital=r.digital,
+                                             controller=r.controller.value, lpf=r.controller.lpf))
     return certificate_document(entries, study=study.name)

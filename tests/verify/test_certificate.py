@@ -48,7 +48,10 @@ def test_written_file_checks_valid(documents, tmp_path):
     path = write_certificate_file(tmp_path / "certificate.json", documents)
     result = check_certificate(path)
     assert result.valid, result.problems
-    assert result.checked == ("PID+DOB: certified", "TF: counterexample", "PI: certified", "SMC: not_certified")
+    assert tuple(c.split(" (")[0] for c in result.checked) == (
+        "PID+DOB: certified", "TF: counterexample", "PI: certified", "SMC: not_certified")
+    assert "re-proved: closed loop, vertex and segment decisions exact" in result.checked[0]
+    assert result.checked[3].endswith("(continuous-time loop; not verified; nothing claimed)")
 
 
 def test_file_holds_exact_inputs_and_results(documents):

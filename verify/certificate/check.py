@@ -37,6 +37,7 @@ from verify.robust.closed_loop import DisturbanceObserver, LinearController, clo
 from verify.robust.routh import is_hurwitz
 from verify.robust.segments import decide_segments
 from verify.verdict import Verdict
+from .controller import entry_loop
 from .digital import check_digital_block
 from .fields import (
     Malformed, count, differs, exact_keys, finite_or_none, interval_plant, optional_rational, polynomial,
@@ -63,7 +64,8 @@ class CheckResult:
     problems : tuple of str
         What failed (empty when valid).
     checked : tuple of str
-        ``"name: verdict"`` of every certificate re-checked.
+        One line per entry: ``"name: verdict (continuous-time loop; re-proved: …)"`` and, with a digital
+        block, ``"; digital loop at h = …: verdict (re-proved: …; informative figures not checked)"``.
     """
 
     valid: bool
@@ -123,24 +125,44 @@ def _check_counterexample(cx: Any, plant: IntervalPlant, loop, margin: Fraction,
     return []
 
 
-def _check_entry(entry: Any, where: str) -> list[str]:
+def _check_entry(entry: Any, where: str) -> tuple[list[str], str]:
+    """The problems of one entry, and what its digital block's re-check re-proved ("" without one)."""
     if not isinstance(entry, Mapping):
         raise Malformed("must be an object")
     # the loop each verdict is about: the entry's own is the continuous-time loop; "digital" is the loop
     # at the sample time, re-checked by its own rules (verify.certificate.digital)
     entry = dict(entry)
     scoped: list[str] = []
+    reproved = ""
     if "scope" in entry and entry.pop("scope") != CONTINUOUS_SCOPE:
         scoped.append(f"{where}: an entry's scope must be {CONTINUOUS_SCOPE!r}")
     if "digital" in entry:
         digital = entry.pop("digital")
-        scoped += check_digital_block(digital, where)
+        # the digital block is bound to this entry: its law and DOB are rebuilt from the entry's own inputs
+        # (the controller parameters, which _check_continuous_entry binds to the entry's Nc/Dc)
+        digital_check = check_digital_block(digital, where, entry_loop(entry.get("inputs"), entry.get("type")))
+        scoped += digital_check.problems
+        reproved = digital_check.reproved
         # both verdicts are about the same family: a digital block proved on another box is not this entry's
         own, theirs = entry.get("inputs"), digital.get("inputs") if isinstance(digital, Mapping) else None
         if isinstance(own, Mapping) and "plant" in own and isinstance(theirs, Mapping) \
                 and theirs.get("plant") != own["plant"]:
             scoped.append(f"{where}: digital.inputs.plant is not the entry's plant box")
-    return scoped + _check_continuous_entry(entry, where)
+    return scoped + _check_continuous_entry(entry, where), reproved
+
+
+def _continuous_reproved(entry: Mapping[str, Any]) -> str:
+    """What the re-check of an entry's continuous-time part re-proves, for the summary line."""
+    if entry.get("method") is None:
+        return "not verified; nothing claimed"
+    parts = []
+    if entry.get("closed_loop") is not None:
+        parts.append("closed loop, vertex and segment decisions exact")
+    if entry.get("reaching") is not None:
+        parts.append("reaching condition")
+    if isinstance(entry.get("lyapunov"), Mapping) and entry["lyapunov"].get("P") is not None:
+        parts.append("Lyapunov P exact")
+    return "re-proved: " + ", ".join(parts + ["method, verdict, reason"])
 
 
 def _check_continuous_entry(entry: Mapping[str, Any], where: str) -> list[str]:
@@ -177,8 +199,8 @@ def _check_continuous_entry(entry: Mapping[str, Any], where: str) -> list[str]:
 
     c = inputs["controller"]
     linear = isinstance(c, Mapping) and "num" in c
-    c = exact_keys(c, frozenset({"name", "type", "num", "den", "description"} if linear else {"name", "type"}),
-              "inputs.controller")
+    c = exact_keys(c, frozenset({"name", "type", "num", "den", "description", "parameters"} if linear
+                                else {"name", "type"}), "inputs.controller")
     if c["name"] != name or c["type"] != kind:
         problems.append(f"{where}: the entry's name or type differs from its inputs' controller")
     info = exact_keys(entry["informative"], frozenset({"note", *_INFORMATIVE_FLOATS, "falsification_samples",
@@ -209,6 +231,13 @@ def _check_continuous_entry(entry: Mapping[str, Any], where: str) -> list[str]:
 
     controller = LinearController(polynomial(c["num"], "inputs.controller.num"), polynomial(c["den"], "inputs.controller.den"),
                                   kind, text(c["description"], "inputs.controller.description"))
+    if c["parameters"] is not None:
+        # the parameters the digital law is rebuilt from must give this loop's Nc/Dc
+        rebuilt = entry_loop(inputs, kind).linear
+        differ = [k for k in ("num", "den", "description") if getattr(rebuilt, k) != getattr(controller, k)]
+        if differ:
+            problems.append(f"{where}: inputs.controller.parameters do not give the entry's controller "
+                            f"({', '.join(differ)} differ)")
     d = inputs["dob"]
     dob = None
     if d is not None:
@@ -319,6 +348,7 @@ def check_certificate(source: str | Path | Mapping[str, Any]) -> CheckResult:
         problems.append("certificates: must be a non-empty list")
         entries = []
     names: dict[str, int] = {}
+    sample_times: dict[str, str] = {}  # a study has one sample time: every digital block is at it
     for i, entry in enumerate(entries):
         where = f"certificates[{i}]"
         try:
@@ -330,14 +360,21 @@ def check_certificate(source: str | Path | Mapping[str, Any]) -> CheckResult:
                         problems.append(f"{where}: duplicate name (also certificates[{names[name]}]); names "
                                         "must be unique")
                     names.setdefault(name, i)
-            problems += _check_entry(entry, where)
-            line = f"{str(entry.get('name'))[:60]}: {str(entry.get('verdict'))[:40]}"
-            digital = entry.get("digital") if isinstance(entry, Mapping) else None
+            entry_problems, digital_reproved = _check_entry(entry, where)
+            problems += entry_problems
+            line = (f"{str(entry.get('name'))[:60]}: {str(entry.get('verdict'))[:40]} ({CONTINUOUS_SCOPE}; "
+                    f"{_continuous_reproved(entry)})")
+            digital = entry.get("digital")
             if isinstance(digital, Mapping):
-                line += (f" ({CONTINUOUS_SCOPE}); {str(digital.get('scope'))[:60]}: "
-                         f"{str(digital.get('verdict'))[:40]}")
+                line += f"; {str(digital.get('scope'))[:60]}: {str(digital.get('verdict'))[:40]} ({digital_reproved})"
+                inputs = digital.get("inputs")
+                if isinstance(inputs, Mapping):
+                    sample_times.setdefault(str(inputs.get("sample_time"))[:40], where)
             checked.append(line)
         except (Malformed, DobsmcError, RecursionError) as e:  # a malformed field, or inputs dobsmc refuses
             detail = " ".join(str(e).split())[:300]
             problems.append(f"{where}: malformed or inconsistent: {detail}")
+    if len(sample_times) > 1:
+        problems.append(f"digital blocks at different sample times {sorted(sample_times)} "
+                        f"({', '.join(sample_times.values())}); a study's digital loops share its one sample time")
     return CheckResult(not problems, tuple(problems), tuple(checked))

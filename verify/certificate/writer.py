@@ -6,7 +6,9 @@ A certificate file (``certificate.json``) holds one or more certificates::
      "certificates": [ {...}, ... ], "sha256": "<of the canonical JSON of the rest>"}
 
 Each certificate holds its exact **inputs** — the plant's coefficient bounds,
-the controller's ``Nc/Dc`` (low-pass filter folded in), the DOB's ``Pn`` and
+the controller's ``Nc/Dc`` (low-pass filter folded in) and the parameters of
+its value (:mod:`verify.certificate.controller`; both loops are rebuilt from
+them), the DOB's ``Pn`` and
 ``Q``, the margin and the falsification and LMI settings — as rational strings
 (``"811/5000"``), the SHA-256 of their canonical JSON, and the **results**:
 method, ``F1`` and ``F2``, per-vertex and per-segment exact results, the
@@ -38,6 +40,7 @@ from verify.robust.kharitonov import Counterexample
 from verify.sliding.reaching import ReachingCertificate
 from verify.verdict import Verdict
 from .canonical import finite_float as _f, rational_string as _q, rational_strings as _qs
+from .controller import controller_parameters_json, entry_loop
 from .digital import digital_json
 
 __all__ = [
@@ -113,7 +116,7 @@ def reaching_result_json(result: ReachingCertificate | None) -> dict | None:
 
 
 
-def _inputs(cert: Certificate, kind: str) -> dict:
+def _inputs(cert: Certificate, kind: str, controller, lpf) -> dict:
     loop = cert.loop
     P = cert.plant
     dob = None if loop is None else loop.dob
@@ -122,7 +125,8 @@ def _inputs(cert: Certificate, kind: str) -> dict:
                   "den_lower": _qs(P.den.lower), "den_upper": _qs(P.den.upper)},
         "controller": {"name": cert.name, "type": kind} if loop is None else {
             "name": cert.name, "type": kind, "num": _qs(loop.controller.num.coeffs),
-            "den": _qs(loop.controller.den.coeffs), "description": loop.controller.description},
+            "den": _qs(loop.controller.den.coeffs), "description": loop.controller.description,
+            "parameters": None if controller is None else controller_parameters_json(controller, lpf)},
         "reaching": reaching_inputs_json(cert.reaching_spec),
         "dob": None if dob is None else {"pn_num": _qs(dob.pn_num.coeffs), "pn_den": _qs(dob.pn_den.coeffs),
                                          "q_num": _qs(dob.q_num.coeffs), "q_den": _qs(dob.q_den.coeffs)},
@@ -212,7 +216,7 @@ def segments_json(seg) -> list | None:
             for r in seg.segments]
 
 
-def certificate_entry(cert: Certificate, *, kind: str, digital=None) -> dict:
+def certificate_entry(cert: Certificate, *, kind: str, digital=None, controller=None, lpf=None) -> dict:
     """The JSON object of one certificate.
 
     Parameters
@@ -223,14 +227,34 @@ def certificate_entry(cert: Certificate, *, kind: str, digital=None) -> dict:
         The controller's study type (``pid``, ``tf``, ``msmc``, …).
     digital : verify.digital.certify.DigitalCertificate, optional
         The verdict on the digital loop at the sample time, recorded as the
-        entry's ``"digital"`` block (:func:`verify.certificate.digital.digital_json`).
+        entry's ``"digital"`` block (:func:`verify.certificate.digital.digital_json`);
+        it must be the digital loop of ``controller`` (the block is bound to
+        the entry: the re-check rebuilds its law from the entry's parameters).
+    controller : design.control.values.Controller, optional
+        The controller value ``cert`` is of; its parameters are recorded as
+        ``inputs.controller.parameters`` (:mod:`verify.certificate.controller`),
+        from which the re-check rebuilds both loops. Without it a linear
+        entry records ``"parameters": null`` and no digital law can be bound to it.
+    lpf : design.control.values.LowPass, optional
+        The controller's low-pass filter.
 
     Returns
     -------
     dict
         JSON-ready; exact numbers as rational strings.
+
+    Raises
+    ------
+    VerifyError
+        If ``controller`` does not give the certificate's ``Nc/Dc``, or
+        ``digital`` is not the digital loop of the entry's controller and DOB.
     """
-    inputs = _inputs(cert, kind)
+    inputs = _inputs(cert, kind, controller, lpf)
+    if cert.loop is not None and controller is not None:
+        rebuilt = entry_loop(inputs, kind).linear
+        if rebuilt is None or rebuilt != cert.loop.controller:
+            raise VerifyError("controller", "the controller value does not give the certificate's linear "
+                                            "controller Nc/Dc")
     seg = cert.segments
     loop = cert.loop
     entry = {
@@ -260,7 +284,7 @@ def certificate_entry(cert: Certificate, *, kind: str, digital=None) -> dict:
         },
     }
     if digital is not None:
-        entry["digital"] = digital_json(digital)
+        entry["digital"] = digital_json(digital, entry_loop(inputs, kind))
     return entry
 
 
@@ -285,7 +309,7 @@ def not_verified_entry(name: str, kind: str, reason: str, digital=None) -> dict:
              "inputs_sha256": sha256_of(inputs), "verdict": Verdict.NOT_CERTIFIED.value, "certified": False,
              "method": None, "reason": reason, "counterexample": None}
     if digital is not None:
-        entry["digital"] = digital_json(digital)
+        entry["digital"] = digital_json(digital, entry_loop(inputs, kind))
     return entry
 
 

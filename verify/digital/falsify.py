@@ -30,7 +30,7 @@ from verify.robust.segments import generalized_kharitonov_segments
 from .loop import DigitalLaw, hybrid_loop, spectral_radius
 
 __all__ = ["DigitalCounterexample", "DigitalFalsification", "falsify_digital", "digital_members",
-           "SCHUR_TOLERANCE", "sample_time_text"]
+           "digital_member_count", "SCHUR_TOLERANCE", "sample_time_text"]
 
 #: A member counts as unstable when its spectral radius is at least ``1 + SCHUR_TOLERANCE`` (round-off guard).
 SCHUR_TOLERANCE = 1e-9
@@ -111,6 +111,29 @@ class DigitalFalsification:
     worst_source: str
 
 
+def _proper_segments(plant: IntervalPlant) -> list:
+    """The generalized Kharitonov segments that are not a single point."""
+    return [seg for seg in generalized_kharitonov_segments(plant)
+            if not (seg.num0 == seg.num1 and seg.den0 == seg.den1)]
+
+
+def digital_member_count(plant: IntervalPlant, *, samples: int) -> int:
+    """How many plants :func:`digital_members` returns, without drawing them (exact).
+
+    Parameters
+    ----------
+    plant : IntervalPlant
+    samples : int
+        Random draws (``>= 0``).
+
+    Returns
+    -------
+    int
+        Vertices + 3 points of every segment that is not a point + ``samples``.
+    """
+    return len(plant.vertices()) + len(SEGMENT_POINTS) * len(_proper_segments(plant)) + samples
+
+
 def digital_members(plant: IntervalPlant, *, samples: int, seed: int) -> list[tuple[Poly, Poly, str]]:
     """The plants :func:`falsify_digital` tests: vertices, segment points, seeded draws (exact members).
 
@@ -126,9 +149,7 @@ def digital_members(plant: IntervalPlant, *, samples: int, seed: int) -> list[tu
     list of (num, den, source)
     """
     out = [(v.tf.num, v.tf.den, f"vertex {v.label}") for v in plant.vertices()]
-    for seg in generalized_kharitonov_segments(plant):
-        if seg.num0 == seg.num1 and seg.den0 == seg.den1:
-            continue
+    for seg in _proper_segments(plant):
         for lam in SEGMENT_POINTS:
             num, den = seg.member(lam)
             out.append((num, den, f"segment {seg.label} at λ = {lam}"))
