@@ -11,7 +11,9 @@ import pytest
 
 VERIFY = Path(__file__).resolve().parents[2] / "verify"
 THIRD_PARTY = {"numpy", "sympy", "cvxpy", "clarabel"}
-DESIGN_DATA = {"design.plant.polynomial", "design.plant.interval", "design.plant.interval_plant", "design.errors",
+# design.plant.transfer: the TransferFunction value (a sliding law's model), which the certificate re-check rebuilds
+DESIGN_DATA = {"design.plant.polynomial", "design.plant.interval", "design.plant.interval_plant",
+               "design.plant.transfer", "design.errors",
                "design.control.values", "design.control.qfilter", "design.solver_info", "design.limits"}
 
 

@@ -34,7 +34,8 @@ This package's ``__init__`` is the public face; each job lives in its own module
 - :mod:`verify.certificate.fields` — exact key sets and rational fields;
 - :mod:`verify.certificate.check` — the re-check of an entry and a document;
 - :mod:`verify.certificate.lyapunov` — the exact re-check of a Lyapunov block;
-- :mod:`verify.certificate.digital` — the digital-loop block and its re-check.
+- :mod:`verify.certificate.controller` — an entry's controller parameters, from which both loops are rebuilt;
+- :mod:`verify.certificate.digital` — the digital-loop block, bound to its entry, and its re-check.
 
 May import: numpy, sympy, the standard library, every other part of
 :mod:`verify` (it records and re-proves their results) and :mod:`design`'s

@@ -203,7 +203,8 @@ def entry_loop(inputs: Any, kind: str) -> EntryLoop:
     dob = None
     if d is not None:
         d = exact_keys(d, frozenset({"pn_num", "pn_den", "q_num", "q_den"}), "inputs.dob")
-        dob = DisturbanceObserver(*(polynomial(d[k], f"inputs.dob.{k}") for k in ("pn_num", "pn_den", "q_num", "q_den")))
+        dob = DisturbanceObserver(*(polynomial(d[k], f"inputs.dob.{k}")
+                                    for k in ("pn_num", "pn_den", "q_num", "q_den")))
     if parameters is None:
         return EntryLoop(NotApplicable(NO_LAW_RECORDED), dob, "dob" in inputs, None)
     if "plant" not in inputs:
