@@ -53,8 +53,10 @@ from typing import Any, Callable, Mapping
 # _q, _qs, _f: the short names the serializers below read best with
 from design.plant.interval_plant import IntervalPlant
 
-from verify.digital.certify import FALSIFICATION_METHOD, DigitalCertificate, digital_scope
+from verify.digital.certify import FALSIFICATION_METHOD, SUBDIVISION_METHOD, DigitalCertificate, digital_scope
 from verify.digital.clock_dependent import METHOD, box_flows, check_clock_lyapunov
+from verify.digital.enclosure import PRECISION, affine_flow, contraction_failure
+from verify.digital.subdivision import box_of_path, covering_failure, member_scale
 from verify.digital.falsify import SCHUR_TOLERANCE, DigitalCounterexample, digital_member_count
 from verify.digital.loop import DigitalLaw, hybrid_loop, spectral_radius
 from verify.errors import VerifyError
@@ -99,8 +101,11 @@ class ProofKind:
         ``summary(proof) -> str``: the certified reason's sentence, from the
         proof's re-proved fields.
     json : callable
-        ``json(sampled_data) -> dict``: the writer's record of the search's
-        result (:attr:`verify.digital.certify.DigitalCertificate.sampled_data`).
+        ``json(certificate) -> dict``: the writer's record of the proof
+        (from the :class:`verify.digital.certify.DigitalCertificate`).
+    partial : bool
+        The proof is also recorded, and re-proved, when the verdict is
+        ``not_certified`` (what was proven before the budget ran out).
     """
 
     method: str
@@ -109,9 +114,11 @@ class ProofKind:
     check: Callable[..., list[str]]
     summary: Callable[[Mapping[str, Any]], str]
     json: Callable[[Any], dict]
+    partial: bool = False
 
 
-def _clock_json(sd) -> dict:
+def _clock_json(c) -> dict:
+    sd = c.sampled_data
     return {"pieces": sd.pieces, "vertex_count": sd.vertex_count,
             "nodes": [[_qs(row) for row in P] for P in sd.nodes]}
 
@@ -144,10 +151,114 @@ def _clock_check(lyap: Any, law: DigitalLaw, plant: IntervalPlant, h: Fraction,
     return problems
 
 
+_SUBDIVISION_KEYS = frozenset({"coordinates", "precision", "leaves", "open", "uncovered"})
+_LEAF_KEYS = frozenset({"path", "excluded", "form"})
+
+
+def _subdivision_json(c) -> dict:
+    sub = c.subdivision
+    flow = affine_flow(c.law, c.plant, c.sample_time, dob=c.dob)
+    record = {"coordinates": list(flow.names), "precision": PRECISION,
+              "leaves": [{"path": b.path, "excluded": b.excluded,
+                          "form": None if b.form is None else [_qs(Fraction(x) for x in row) for row in b.form]}
+                         for b in sub.leaves],
+              "open": [b.path for b in sub.open]}
+    record["uncovered"] = _q(_uncovered(record, flow.lower, flow.upper))
+    return record
+
+
+def _leaf_counts(proof: Mapping[str, Any]) -> tuple[int, int]:
+    excluded = sum(1 for leaf in proof["leaves"] if leaf["excluded"] is True)
+    return len(proof["leaves"]) - excluded, excluded
+
+
+def _uncovered(proof: Mapping[str, Any], lower, upper) -> Fraction:
+    """The share of the normalized box's volume in the open sub-boxes, exact."""
+    total = Fraction(0)
+    for path in proof["open"]:
+        lo, hi = box_of_path(lower, upper, path)
+        v = Fraction(1)
+        for a, b, A, B in zip(lo, hi, lower, upper):
+            if B > A:
+                v *= (b - a) / (B - A)
+        total += v
+    return total
+
+
+def _subdivision_summary(proof: Mapping[str, Any]) -> str:
+    proven, excluded = _leaf_counts(proof)
+    tail = f" ({excluded} sub-box(es) hold no member of the family)" if excluded else ""
+    if not proof["open"]:
+        return (f"every plant of the box: {proven} sub-box(es), each with its own quadratic form that decreases at "
+                f"every sample, proven in ball arithmetic{tail}")
+    share = float(Fraction(proof["uncovered"])) * 100
+    return (f"the proof's budget ran out: {proven} sub-box(es) proven{tail}, {len(proof['open'])} left, "
+            f"{share:.3g} % of the normalized box's volume not covered")
+
+
+def _subdivision_check(proof: Any, law: DigitalLaw, plant: IntervalPlant, h: Fraction,
+                       dob: DisturbanceObserver | None) -> list[str]:
+    proof = exact_keys(proof, _SUBDIVISION_KEYS, "digital.subdivision")
+    for key in ("leaves", "open"):
+        if not isinstance(proof[key], list):
+            raise Malformed(f"digital.subdivision.{key}: must be a list")
+    if isinstance(proof["precision"], bool) or not isinstance(proof["precision"], int) or \
+            not 53 <= proof["precision"] <= 4096:
+        raise Malformed("digital.subdivision.precision: must be an integer of bits from 53 to 4096")
+    flow = affine_flow(law, plant, h, dob=dob)
+    if proof["coordinates"] != list(flow.names):
+        return [f"digital.subdivision.coordinates must be {list(flow.names)}"]
+    leaves = [exact_keys(leaf, _LEAF_KEYS, f"digital.subdivision.leaves[{i}]") for i, leaf in enumerate(proof["leaves"])]
+    paths = []
+    for i, leaf in enumerate(leaves):
+        paths.append(text(leaf["path"], f"digital.subdivision.leaves[{i}].path") if leaf["path"] != "" else "")
+        if not isinstance(leaf["excluded"], bool):
+            raise Malformed(f"digital.subdivision.leaves[{i}].excluded: must be true or false")
+    for i, path in enumerate(proof["open"]):
+        if not isinstance(path, str):
+            raise Malformed(f"digital.subdivision.open[{i}]: must be a bisection path")
+    try:
+        why = covering_failure(paths + list(proof["open"]))
+    except VerifyError as e:
+        raise Malformed(f"digital.subdivision: {e}") from e
+    if why is not None:
+        return [f"digital.subdivision: {why}"]
+    problems = []
+    n = flow.size
+    for i, (leaf, path) in enumerate(zip(leaves, paths)):
+        try:
+            lo, hi = box_of_path(flow.lower, flow.upper, path)
+        except VerifyError as e:
+            raise Malformed(f"digital.subdivision.leaves[{i}].path: {e}") from e
+        if leaf["excluded"]:
+            if leaf["form"] is not None:
+                problems.append(f"digital.subdivision.leaves[{i}]: an excluded sub-box with a form")
+            elif member_scale(plant, flow.den_count, lo, hi) is not None:
+                problems.append(f"digital.subdivision.leaves[{i}] ({path or 'the box'}) is excluded, but it holds "
+                                "members of the family")
+            continue
+        form = leaf["form"]
+        if not isinstance(form, list) or len(form) != n:
+            raise Malformed(f"digital.subdivision.leaves[{i}].form: must be a {n}×{n} matrix")
+        S = [rationals(row, f"digital.subdivision.leaves[{i}].form") for row in form]
+        if any(len(row) != n for row in S):
+            raise Malformed(f"digital.subdivision.leaves[{i}].form: must be a {n}×{n} matrix")
+        failure = contraction_failure(flow, lo, hi, S, precision=proof["precision"])
+        if failure is not None:
+            problems.append(f"digital.subdivision.leaves[{i}] ({path or 'the box'}): the quadratic form fails the "
+                            f"ball-arithmetic re-proof: {failure}")
+    uncovered = _uncovered(proof, flow.lower, flow.upper)
+    if rational(proof["uncovered"], "digital.subdivision.uncovered") != uncovered:
+        problems.append(f"digital.subdivision.uncovered must be {_q(uncovered)} (the open sub-boxes' share of the box)")
+    return problems
+
+
 #: The proof kinds of a certified digital block, by method.
 PROOF_KINDS: dict[str, ProofKind] = {
     METHOD: ProofKind(METHOD, "lyapunov", "clock-dependent Lyapunov function", _clock_check, _clock_summary,
                       _clock_json),
+    SUBDIVISION_METHOD: ProofKind(SUBDIVISION_METHOD, "subdivision", "subdivision proof", _subdivision_check,
+                                  _subdivision_summary, _subdivision_json, partial=True),
 }
 
 
@@ -184,11 +295,13 @@ def digital_reason(verdict: Verdict, method: str | None, h: Fraction, *, law_rea
         return counterexample.message
     if method == FALSIFICATION_METHOD:
         return (f"{scope} not certified: falsification only (vertices, segment points, box samples; its figures are "
-                "informative); the whole-box certificate was not searched (dobsmc verify --digital-certificate "
-                "searches it)")
+                "informative); the whole-box proof was skipped (--no-digital-proof; without it the loop is "
+                "proven over the whole box)")
     kind = PROOF_KINDS[method]
     if verdict is Verdict.CERTIFIED:
         return f"{scope} certified: {kind.summary(proof)}"
+    if kind.partial and proof is not None:
+        return f"{scope} not certified: {kind.summary(proof)}"
     return (f"{scope} not certified: no {kind.name} passed the exact re-check (the condition is sufficient, not "
             "necessary; the search's figures are informative)")
 
@@ -242,8 +355,9 @@ def digital_json(c: DigitalCertificate, loop: EntryLoop) -> dict:
     fals = c.falsification
     proofs = {kind.key: None for kind in PROOF_KINDS.values()}
     proof = None
-    if c.verdict is Verdict.CERTIFIED:
-        proof = proofs[PROOF_KINDS[c.method].key] = PROOF_KINDS[c.method].json(sd)
+    kind = PROOF_KINDS.get(c.method)
+    if kind is not None and (c.verdict is Verdict.CERTIFIED or (kind.partial and c.verdict is Verdict.NOT_CERTIFIED)):
+        proof = proofs[kind.key] = kind.json(c)
     reason = digital_reason(c.verdict, c.method, c.sample_time, counterexample=cx, proof=proof,
                             law_reason=loop.law.reason if bound is None else None)
     return {
@@ -407,7 +521,7 @@ def _check(block: Mapping[str, Any], verdict: Verdict, method: Any, loop: EntryL
                         "points and box samples of the inputs)")
 
     # the method follows from the verdict and the proof kind
-    allowed = ({None} if law is None else {FALSIFICATION_METHOD} if verdict is Verdict.COUNTEREXAMPLE
+    allowed = ({None} if law is None else {FALSIFICATION_METHOD, SUBDIVISION_METHOD} if verdict is Verdict.COUNTEREXAMPLE
                else set(PROOF_KINDS) if verdict is Verdict.CERTIFIED else {FALSIFICATION_METHOD, *PROOF_KINDS})
     if method not in allowed:
         return problems + [f"digital.method {str(method)[:80]!r} does not go with verdict {verdict.value} "
@@ -415,7 +529,8 @@ def _check(block: Mapping[str, Any], verdict: Verdict, method: Any, loop: EntryL
     if law is None and verdict is not Verdict.NOT_CERTIFIED:
         return problems + ["a digital verdict other than not_certified without a discrete law"]
     for kind in PROOF_KINDS.values():
-        if block[kind.key] is not None and not (verdict is Verdict.CERTIFIED and method == kind.method):
+        recorded_for = {Verdict.CERTIFIED, Verdict.NOT_CERTIFIED} if kind.partial else {Verdict.CERTIFIED}
+        if block[kind.key] is not None and not (verdict in recorded_for and method == kind.method):
             problems.append(f"digital.{kind.key}: a proof recorded for a digital loop it does not certify")
     cx = block["counterexample"]
     if cx is not None and verdict is not Verdict.COUNTEREXAMPLE:
@@ -428,6 +543,12 @@ def _check(block: Mapping[str, Any], verdict: Verdict, method: Any, loop: EntryL
         if proof is None:
             return problems + [f"a certified digital loop needs its proof (digital.{kind.key})"]
         problems += kind.check(proof, law, plant, h, dob)
+        if kind.partial and proof.get("open"):
+            problems.append(f"a certified digital loop with sub-boxes left open (digital.{kind.key}.open)")
+    elif verdict is Verdict.NOT_CERTIFIED and method in PROOF_KINDS and PROOF_KINDS[method].partial:
+        proof = block[PROOF_KINDS[method].key]
+        if proof is not None:
+            problems += PROOF_KINDS[method].check(proof, law, plant, h, dob)
     elif verdict is Verdict.COUNTEREXAMPLE:
         if cx is None:
             return problems + ["a digital counterexample verdict needs the counterexample"]

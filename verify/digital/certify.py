@@ -3,10 +3,13 @@
 :func:`certify_digital` decides the loop that runs (:mod:`verify.digital.loop`):
 first it falsifies it at the vertex plants, the generalized Kharitonov
 segments' points and a seeded sample of the box (:mod:`verify.digital.falsify`);
-a pole with ``|z| >= 1`` is a counterexample. Otherwise it searches the
-sound whole-box certificate (:mod:`verify.digital.clock_dependent`), which is issued
-only after its exact re-check. Anything else is ``NOT_CERTIFIED`` with the
-reason — a sampled "stable" never certifies.
+a pole with ``|z| >= 1`` is a counterexample. Otherwise it proves it over the
+whole box by subdivision (:mod:`verify.digital.subdivision`: one quadratic
+form per sub-box, each proven in ball arithmetic on an enclosure of the
+monodromy), which may also end in a counterexample at an exact member of the
+family. Anything else is ``NOT_CERTIFIED`` with the reason — a sampled
+"stable" never certifies. (The clock-dependent certificate of
+:mod:`verify.digital.clock_dependent` is kept for the files that carry one.)
 
 Every verdict names its scope, :attr:`DigitalCertificate.scope`:
 ``"digital loop at h = 1 ms"``; the continuous certificate's scope is
@@ -25,11 +28,20 @@ from design.plant.polynomial import exact
 
 from verify.robust.observer import DisturbanceObserver
 from verify.verdict import NotApplicable, Verdict
-from .clock_dependent import METHOD, SampledDataResult, clock_lyapunov
+from .clock_dependent import SampledDataResult
+from .enclosure import affine_flow
 from .falsify import DigitalCounterexample, DigitalFalsification, falsify_digital, sample_time_text
 from .loop import DigitalLaw
+from .subdivision import METHOD as SUBDIVISION_METHOD, Subdivision, prove_subdivision
 
-__all__ = ["DigitalCertificate", "certify_digital", "CONTINUOUS_SCOPE", "digital_scope", "FALSIFICATION_METHOD"]
+__all__ = ["DigitalCertificate", "certify_digital", "CONTINUOUS_SCOPE", "digital_scope", "FALSIFICATION_METHOD",
+           "SUBDIVISION_METHOD", "MAX_BOXES", "TIME_LIMIT"]
+
+#: Sub-boxes the proof may examine per controller (its budget, with :data:`TIME_LIMIT`).
+MAX_BOXES = 400
+
+#: Seconds the proof may take per controller.
+TIME_LIMIT = 120.0
 
 #: The scope of every continuous-time certificate.
 CONTINUOUS_SCOPE = "continuous-time loop"
@@ -67,12 +79,15 @@ class DigitalCertificate:
     samples, seed : int
         Falsification draws.
     pieces : tuple of int
-        The numbers of Lyapunov pieces tried.
+        The numbers of pieces of a clock-dependent Lyapunov function (files that carry one).
     falsification : DigitalFalsification or None
     sampled_data : SampledDataResult or None
-        The whole-box certificate search (None when a counterexample was found first).
+        A clock-dependent certificate search (None for the subdivision proof).
     name : str
     timings : mapping of str to float
+    subdivision : Subdivision or None
+        The whole-box proof by subdivision (None when falsification found a counterexample first, or was all
+        that ran).
     """
 
     plant: IntervalPlant
@@ -89,6 +104,7 @@ class DigitalCertificate:
     sampled_data: SampledDataResult | None
     name: str = ""
     timings: Mapping[str, float] = field(default_factory=dict)
+    subdivision: Subdivision | None = None
 
     @property
     def certified(self) -> bool:
@@ -102,14 +118,16 @@ class DigitalCertificate:
 
     @property
     def counterexample(self) -> DigitalCounterexample | None:
-        """The plant whose digital loop is unstable, if one was found."""
+        """The plant whose digital loop is unstable, if one was found (by falsification or by the proof's search)."""
+        if self.subdivision is not None and self.subdivision.counterexample is not None:
+            return self.subdivision.counterexample
         return None if self.falsification is None else self.falsification.counterexample
 
 
 def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sample_time: object, *,
                     dob: DisturbanceObserver | None = None, samples: int, seed: int,
-                    pieces: tuple[int, ...] = (1, 2, 4), balancing_sweeps: int, search: bool = True,
-                    name: str = "") -> DigitalCertificate:
+                    pieces: tuple[int, ...] = (1, 2), balancing_sweeps: int, search: bool = True,
+                    max_boxes: int = MAX_BOXES, time_limit: float = TIME_LIMIT, name: str = "") -> DigitalCertificate:
     """Decide the digital loop of ``law`` at ``h`` over the box.
 
     Parameters
@@ -124,13 +142,15 @@ def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sampl
     samples, seed : int
         Random draws of the falsification and their seed.
     pieces : tuple of int
-        Linear pieces of the clock-dependent Lyapunov function tried.
+        Recorded in the inputs (the clock-dependent certificate's pieces; unused by the subdivision proof).
     balancing_sweeps : int
-        Passes of the balancing before the search
+        Passes of the balancing of the coordinates the proof's forms are searched in
         (:func:`verify.lyapunov.realization.balancing_scale`'s ``sweeps``).
     search : bool
-        Search the whole-box certificate when falsification finds nothing
+        Prove the loop over the whole box when falsification finds nothing
         (False: falsification only, the verdict is then at best not certified).
+    max_boxes, time_limit : int, float
+        The proof's budget: sub-boxes examined and seconds.
     name : str
 
     Returns
@@ -153,15 +173,18 @@ def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sampl
               f"stable digital loop (largest |z| = {fals.max_modulus:.6g}, {fals.worst_source})")
     if not search:
         return DigitalCertificate(plant, h, Verdict.NOT_CERTIFIED, FALSIFICATION_METHOD,
-                                  f"{scope} not certified: {tested}; the whole-box certificate was not searched "
-                                  "(dobsmc verify --digital-certificate searches it)",
+                                  f"{scope} not certified: {tested}; the whole-box proof was skipped",
                                   law, dob, samples, seed, tuple(pieces), fals, None, name, timings)
     t0 = time.perf_counter()
-    result = clock_lyapunov(law, plant, h, dob=dob, pieces=pieces, balancing_sweeps=balancing_sweeps)
-    timings["sampled_data"] = time.perf_counter() - t0
-    if result.certified:
-        return DigitalCertificate(plant, h, Verdict.CERTIFIED, METHOD, f"{scope} certified: {result.reason}",
-                                  law, dob, samples, seed, tuple(pieces), fals, result, name, timings)
-    return DigitalCertificate(plant, h, Verdict.NOT_CERTIFIED, METHOD,
-                              f"{scope} not certified: {result.reason}; {tested}",
-                              law, dob, samples, seed, tuple(pieces), fals, result, name, timings)
+    sub = prove_subdivision(affine_flow(law, plant, h, dob=dob), plant, max_boxes=max_boxes, time_limit=time_limit,
+                            balancing_sweeps=balancing_sweeps)
+    timings["proof"] = time.perf_counter() - t0
+    timings["proof_sdp"] = sub.sdp_seconds
+    if sub.certified:
+        verdict, reason = Verdict.CERTIFIED, f"{scope} certified: {sub.reason}"
+    elif sub.counterexample is not None:
+        verdict, reason = Verdict.COUNTEREXAMPLE, sub.counterexample.message
+    else:
+        verdict, reason = Verdict.NOT_CERTIFIED, f"{scope} not certified: {sub.reason}; {tested}"
+    return DigitalCertificate(plant, h, verdict, SUBDIVISION_METHOD, reason, law, dob, samples, seed, tuple(pieces),
+                              fals, None, name, timings, sub)
