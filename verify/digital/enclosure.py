@@ -289,9 +289,15 @@ def enclose(flow: AffineFlow, lower: Sequence[Fraction], upper: Sequence[Fractio
 def ball_positive_definite(Q) -> int | None:
     """Whether every symmetric matrix in the ball matrix ``Q`` is positive definite.
 
-    Gaussian elimination without pivoting in ball arithmetic: each computed
-    pivot's ball contains the exact pivot of every matrix in ``Q``, and a
-    symmetric matrix is positive definite iff all its pivots are positive.
+    Elimination on wide balls loses everything on an ill-conditioned matrix
+    (each small pivot multiplies the radii), so the test is split: with
+    ``C`` the exact symmetric part of ``Q``'s midpoints and ``σ`` an upper
+    bound of the Frobenius norm of every deviation ``Q' − C`` (the radii plus
+    the midpoints' asymmetry), Weyl's inequality gives
+    ``λ_min(Q') >= λ_min(C) − σ``; so ``C − σI ≻ 0`` suffices, and it is
+    decided by Gaussian elimination on a *point* matrix in ball arithmetic
+    (only rounding in the radii; a symmetric matrix is positive definite iff
+    all its pivots are positive).
 
     Parameters
     ----------
@@ -303,7 +309,19 @@ def ball_positive_definite(Q) -> int | None:
         None when proven; otherwise the index of the first pivot whose ball is not positive.
     """
     n = Q.nrows()
-    A = [[Q[i, j] for j in range(n)] for i in range(n)]
+    mids = [[Q[i, j].mid() for j in range(n)] for i in range(n)]
+    square = 0
+    A = [[None] * n for _ in range(n)]
+    for i in range(n):
+        for j in range(n):
+            c = (mids[i][j] + mids[j][i]) / 2
+            A[i][j] = c
+            deviation = Q[i, j].rad() + (mids[i][j] - c).abs_upper()
+            square = square + deviation * deviation
+    sigma = (square ** 0.5 if n else square)
+    sigma = sigma.abs_upper() if hasattr(sigma, "abs_upper") else sigma
+    for i in range(n):
+        A[i][i] = A[i][i] - sigma
     for k in range(n):
         pivot = A[k][k]
         if not pivot > 0:

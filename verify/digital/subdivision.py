@@ -293,7 +293,7 @@ def _form(P: np.ndarray, D: np.ndarray) -> np.ndarray | None:
 
 
 def prove_subdivision(flow: AffineFlow, plant: IntervalPlant, *, max_boxes: int, time_limit: float,
-                      balancing_sweeps: int) -> Subdivision:
+                      balancing_sweeps: int, hints: Sequence[SubBox] = ()) -> Subdivision:
     """Prove the digital loop Schur stable for every member of the family, one sub-box at a time.
 
     Parameters
@@ -308,6 +308,11 @@ def prove_subdivision(flow: AffineFlow, plant: IntervalPlant, *, max_boxes: int,
         Seconds; the search stops at the first sub-box after it.
     balancing_sweeps : int
         Passes of the power-of-two balancing of the coordinates the forms are searched in.
+    hints : sequence of SubBox
+        The leaves of an earlier search of the same family (another ``h``,
+        or a cached run): when their paths tile the box, the search starts
+        from them, each sub-box trying its recorded form first. They only
+        propose; every sub-box is proven again.
 
     Returns
     -------
@@ -323,6 +328,11 @@ def prove_subdivision(flow: AffineFlow, plant: IntervalPlant, *, max_boxes: int,
     T = np.array([float(t) for t in balancing_scale(mats, sweeps=balancing_sweeps)])
     D = 1.0 / T  # χ̃ = diag(D) χ is the balanced state
     stack: list[tuple[str, tuple, tuple, np.ndarray | None]] = [("", tuple(full_lo), tuple(full_hi), None)]
+    if hints and covering_failure([b.path for b in hints]) is None:
+        stack = []
+        for b in reversed(hints):
+            lo, hi = box_of_path(full_lo, full_hi, b.path)
+            stack.append((b.path, lo, hi, None if b.form is None else np.array(b.form, dtype=float)))
     leaves: list[SubBox] = []
     visited = 0
     sdp_seconds = 0.0
