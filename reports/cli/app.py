@@ -71,9 +71,15 @@ OUT_HELP = ("Output folder (created if needed; default ./dobsmc-out). The files 
 # the options several commands take, defined once so that their flags and help stay the same
 OUT_OPT = typer.Option(None, "--out", metavar="DIR", help=OUT_HELP, show_default=False)
 LYAPUNOV_OPT = typer.Option(False, "--lyapunov", help="Also search common quadratic Lyapunov functions.")
+NO_DIGITAL_PROOF_OPT = typer.Option(
+    False, "--no-digital-proof",
+    help="Skip the whole-box proof of the digital loop at the sample time: the digital loop is only tested "
+         "(falsified at the vertex, segment and sampled plants), so no controller is certified (exit 1); a "
+         "digital counterexample is still found.")
 DIGITAL_CERTIFICATE_OPT = typer.Option(
     False, "--digital-certificate",
-    help="Also search the sound whole-box certificate of the digital loop at the sample time (slower).")
+    help="The default, kept for old scripts (no effect): the digital loop at the sample time is proven over "
+         "the whole box.")
 FULL_TRAJECTORIES_OPT = typer.Option(
     False, "--full-trajectories",
     help="Keep every sample of every signal in float64 (default: float32 at plot resolution).")
@@ -83,6 +89,14 @@ def _fail(message: object) -> NoReturn:
     text = " ".join(str(message).split()) or "invalid input"
     typer.echo(f"error: {text}", err=True)
     raise typer.Exit(EXIT_BAD_INPUT)
+
+
+def _digital_mode(no_digital_proof: bool, digital_certificate: bool) -> str:
+    """The runners' ``digital`` mode: ``"certify"`` (the default), ``"falsify"`` with ``--no-digital-proof``."""
+    if no_digital_proof and digital_certificate:
+        _fail("--no-digital-proof and --digital-certificate contradict each other: --digital-certificate asks for "
+              "the whole-box proof of the digital loop (the default), --no-digital-proof skips it")
+    return "falsify" if no_digital_proof else "certify"
 
 
 def _load(argument: Path | str) -> Study:
@@ -121,6 +135,7 @@ def study(
     list_: bool = typer.Option(False, "--list", help="Name the shipped studies and exit."),
     lyapunov: bool = LYAPUNOV_OPT,
     full_trajectories: bool = FULL_TRAJECTORIES_OPT,
+    no_digital_proof: bool = NO_DIGITAL_PROOF_OPT,
     digital_certificate: bool = DIGITAL_CERTIFICATE_OPT,
     max_sample_time: bool = typer.Option(
         False, "--max-sample-time",
@@ -129,7 +144,12 @@ def study(
 ) -> None:
     """Run the whole flow: summary, certificates and simulation of every controller.
 
-    Without an argument, runs the shipped third-order study of the paper;
+    A controller is certified when both loops are proven: the continuous-time
+    loop and the digital loop at the study's sample time (proven over the
+    whole box; --no-digital-proof skips that proof, and a controller whose
+    continuous-time loop is certified is then "continuous-time loop
+    certified; digital loop tested, not proven", exit 1). Without an
+    argument, runs the shipped third-order study of the paper;
     NAME runs a shipped study (--list names them). Writes results.json,
     certificate.json, trajectories.npz, metrics.csv and metrics.json into
     --out DIR, or ./dobsmc-out without it, and names the folder on the last
@@ -145,12 +165,12 @@ def study(
             _fail("--list takes no study argument")
         typer.echo(shipped_text(as_json=as_json))
         raise typer.Exit(0)
+    digital = _digital_mode(no_digital_proof, digital_certificate)
     study_ = _load(resolve_study(None) if name_or_path is None else name_or_path)
 
     def command() -> tuple[int, str]:
         result = write_study(run_study(study_, progress=not as_json and sys.stderr.isatty(), lyapunov=lyapunov,
-                                       digital="certify" if digital_certificate else "falsify",
-                                       max_sample_time=max_sample_time),
+                                       digital=digital, max_sample_time=max_sample_time),
                              out, full_trajectories=full_trajectories)
         return exit_code(result.certified), study_text(result, as_json=as_json)
 
@@ -196,19 +216,26 @@ def synth(
     path: Path = STUDY_ARG,
     out: Optional[Path] = OUT_OPT,
     as_json: bool = JSON_OPT,
+    no_digital_proof: bool = NO_DIGITAL_PROOF_OPT,
+    digital_certificate: bool = DIGITAL_CERTIFICATE_OPT,
 ) -> None:
     """Synthesize every gain the study leaves out: minimax over the vertex plants, certified.
 
-    Writes synthesized.toml (the study with the gains filled in, its
-    comments kept) and synthesis.json into --out DIR, or ./dobsmc-out
-    without it. Exit 0 every synthesized controller certified, 1 not
-    certified or the solver failed, 2 bad input.
+    Each candidate is certified as dobsmc verify certifies it: the
+    continuous-time loop and the digital loop at the study's sample time,
+    both proven (--no-digital-proof skips the digital proof: no controller is
+    then certified); a counterexample plant of either loop joins the
+    scenarios of the next round. Writes synthesized.toml (the study with the
+    gains filled in, its comments kept) and synthesis.json into --out DIR, or
+    ./dobsmc-out without it. Exit 0 every synthesized controller certified,
+    1 not certified or the solver failed, 2 bad input.
     """
     from .commands import run_synth
 
+    digital = _digital_mode(no_digital_proof, digital_certificate)
     study_, text = _load_text(path)
     _run(run_synth, output_dir(out), study=study_, text=text, out=out, as_json=as_json,
-         progress=not as_json and sys.stderr.isatty())
+         progress=not as_json and sys.stderr.isatty(), digital=digital)
 
 
 @app.command()
@@ -237,6 +264,7 @@ def verify(
     as_json: bool = JSON_OPT,
     out: Optional[Path] = OUT_OPT,
     lyapunov: bool = LYAPUNOV_OPT,
+    no_digital_proof: bool = NO_DIGITAL_PROOF_OPT,
     digital_certificate: bool = DIGITAL_CERTIFICATE_OPT,
     max_sample_time: bool = typer.Option(
         False, "--max-sample-time",
@@ -246,14 +274,18 @@ def verify(
 
     Both loops are decided: the continuous-time loop, and the digital loop at
     the study's sample time (falsified at the vertex, segment and sampled
-    plants; with --digital-certificate also certified over the whole box).
-    Writes certificate.json into --out DIR, or ./dobsmc-out without it, and
-    names the folder on the last line (in "out" and "files" with --json).
+    plants, then proven over the whole box). Certified (exit 0) means both
+    are proven. --no-digital-proof skips the digital proof: a controller
+    whose continuous-time loop is certified is then "continuous-time loop
+    certified; digital loop tested, not proven" (exit 1). Writes
+    certificate.json into --out DIR, or ./dobsmc-out without it, and names
+    the folder on the last line (in "out" and "files" with --json).
     """
     from .commands import run_verify
 
+    digital = _digital_mode(no_digital_proof, digital_certificate)
     _run(run_verify, output_dir(out), study=_load(path), as_json=as_json, out=out, lyapunov=lyapunov,
-         digital="certify" if digital_certificate else "falsify", max_sample_time=max_sample_time)
+         digital=digital, max_sample_time=max_sample_time)
 
 
 def _read_certificate(path: Path) -> dict[str, Any]:

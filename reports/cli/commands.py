@@ -6,7 +6,8 @@ text to print — plain, or one JSON object with ``--json`` — and
 ``./dobsmc-out``) follow :mod:`reports.output`.
 
 Exit codes (:mod:`reports.cli.exit_codes`): ``verify`` 0 every controller
-certified, 1 some not; ``check`` 0 valid, 1 invalid; ``simulate`` 0; bad
+certified (the continuous-time loop and the digital loop at the sample time
+both proven), 1 some not; ``check`` 0 valid, 1 invalid; ``simulate`` 0; bad
 input raises :class:`~reports.study.errors.StudyError` (exit 2, nothing written).
 """
 
@@ -25,7 +26,7 @@ from reports.result.verification_json import verification_report
 from reports.run.derive import derive_sections
 from reports.run.sample_time import sample_time_limits
 from reports.run.simulate import simulate_study
-from reports.run.verify import verify_study
+from reports.run.verify import digital_search, verify_study
 from reports.study.specs import Study
 from reports.study.summary import study_summary
 from .exit_codes import EXIT_NOT_CERTIFIED, EXIT_OK
@@ -119,7 +120,7 @@ def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: 
 
 
 def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool = False,
-               digital: str = "falsify", max_sample_time: bool = False) -> tuple[int, str]:
+               digital: str = "certify", max_sample_time: bool = False) -> tuple[int, str]:
     """Run ``dobsmc verify`` on a loaded study.
 
     Parameters
@@ -134,9 +135,11 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
         (:class:`reports.output.folder.OutputFolder`).
     lyapunov : bool
         Also search Lyapunov certificates.
-    digital : {"falsify", "certify"}
+    digital : {"certify", "falsify"}
         How the digital loop at the sample time is decided
-        (:func:`reports.run.verify.verify_study`).
+        (:func:`reports.run.verify.verify_study`): ``"certify"`` (default)
+        proves it over the whole box, ``"falsify"`` (``--no-digital-proof``)
+        tests it only, and no controller is then certified.
     max_sample_time : bool
         Also find, per controller, the largest certified and the smallest
         refuted sample time (:func:`reports.run.sample_time.sample_time_limits`).
@@ -171,7 +174,7 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
 
 
 def run_synth(study: Study, *, text: str, out: Path | None = None, as_json: bool = False,
-              progress: bool = False) -> tuple[int, str]:
+              progress: bool = False, digital: str = "certify") -> tuple[int, str]:
     """Run ``dobsmc synth``: synthesize every free gain, write ``synthesized.toml``; return ``(exit_code, text)``.
 
     Parameters
@@ -189,11 +192,15 @@ def run_synth(study: Study, *, text: str, out: Path | None = None, as_json: bool
         with ``study``, ``source``, ``out`` and ``files``).
     progress : bool
         Show the synthesis's progress on stderr.
+    digital : {"certify", "falsify"}
+        How each candidate's digital loop at the sample time is decided
+        (:func:`reports.run.synth.synthesize_study`'s ``digital_proof``):
+        ``"falsify"`` (``--no-digital-proof``) skips its proof.
 
     Returns
     -------
     (int, str)
-        0 every synthesized controller certified (or nothing to synthesize),
+        0 every synthesized controller certified (both loops proven; or nothing to synthesize),
         1 a controller not certified or its solver failed; the text to print.
         ``synthesized.toml`` is written unless a solver failed (then
         ``synthesis.json`` alone records the status and the best point found).
@@ -210,11 +217,12 @@ def run_synth(study: Study, *, text: str, out: Path | None = None, as_json: bool
     from reports.run.synth import progress_display, synthesize_study
     from .synth_text import synthesis_lines
 
+    proof = digital_search(digital)
     if progress:
         with progress_display(f"synthesizing {study.name}") as say:
-            result = synthesize_study(study, progress=say)
+            result = synthesize_study(study, progress=say, digital_proof=proof)
     else:
-        result = synthesize_study(study)
+        result = synthesize_study(study, digital_proof=proof)
     data = synthesis_json(result)
     folder_path = output_dir(out)
     failed = [c.name for c in result.controllers if not c.success]

@@ -12,7 +12,7 @@ from typing import Any, Mapping
 from design.simulation.metrics import Aggregate
 
 from reports.result.verification_json import verification_notes
-from reports.run.verify import ControllerVerification
+from reports.run.verify import SKIP_FLAG, ControllerVerification
 from reports.study.specs import Study
 
 __all__ = ["summary_lines", "verification_lines", "sample_time_lines", "TABLE_COLUMNS", "worst_case_lines", "METRIC_LEGEND",
@@ -109,10 +109,10 @@ def _text(results: tuple[ControllerVerification, ...]) -> list[str]:
     for r in results:
         c = r.certificate
         if c is None:
-            lines.append(f"{r.spec.name} ({r.spec.type}): not certified — {r.why}")
+            lines.append(f"{r.spec.name} ({r.spec.type}): {r.status_text} — {r.why}")
             lines += _digital_lines(r)
             continue
-        lines.append(f"{r.spec.name} ({r.spec.type}): {_said(r.verdict)} — {r.why}")
+        lines.append(f"{r.spec.name} ({r.spec.type}): {r.status_text} — {r.why}")
         lines.append(f"  continuous-time loop: {_said(c.verdict)}")
         lines.append(f"  method: {c.method}")
         if c.counterexample is not None:
@@ -141,10 +141,14 @@ def _digital_lines(r: ControllerVerification) -> list[str]:
     if d is None:
         return []
     lines = [f"  {d.scope}: {_said(d.verdict)}" + ("" if d.method is None else f" (method: {d.method})")]
+    if r.digital_proof_skipped and d.law is not None and d.verdict.value != "counterexample":
+        lines.append(f"  digital proof skipped ({SKIP_FLAG}): {d.scope} tested, not proven")
     cx = d.counterexample
     if cx is not None and d.verdict.value == "counterexample":
         lines.append(f"  digital counterexample ({cx.source}): num={[float(x) for x in cx.num]}, "
                      f"den={[float(x) for x in cx.den]}, |z| = {cx.modulus:.6g} (pole {cx.pole:.6g})")
+    if r.to_prove:
+        lines.append(f"  to prove it: {r.to_prove}")
     return lines
 
 

@@ -131,7 +131,7 @@ def _verdict_blocks(content) -> list[dict]:
     lead = ["controller", "DOB", "LPF τ [s]", "verdict", "how", "scope"]
     rows, best = [], []
     for r in v.rows:
-        verdict = "certified" if r.certified else r.verdict.replace("_", " ")
+        verdict = r.status_text  # certified only when both loops are proven
         rows.append([r.controller, "yes" if r.dob else "no", _text(r.lpf_tau), verdict, r.how, r.scope]
                     + [c.text for c in r.cells])
         best.append([False] * len(lead) + [c.best for c in r.cells])

@@ -178,8 +178,29 @@ class ControllerResult:
 
     name = property(lambda self: self.row["name"], doc="The controller's name.")
     type = property(lambda self: self.row["type"], doc="Its type (pid, smc, msmc, pidsmc, tf).")
-    certified = property(lambda self: self.row["certified"], doc="True iff the verdict is certified.")
+    certified = property(lambda self: self.row["certified"],
+                         doc="True iff both loops are proven (the continuous-time loop and the digital loop at h).")
     verdict = property(lambda self: self.row["verdict"], doc="certified, counterexample or not_certified.")
+
+    @property
+    def status(self) -> str:
+        """``certified``, ``counterexample``, ``continuous_only`` or ``not_certified``
+        (:class:`reports.run.verify.Status`; a row written before the field existed: from its verdict)."""
+        status = self.row.get("status")
+        if status is not None:
+            return status
+        continuous = (self.row.get("continuous") or {}).get("certified", self.verdict == "certified")
+        digital = (self.row.get("digital") or {}).get("verdict")
+        if self.verdict == "counterexample" or digital == "counterexample":
+            return "counterexample"
+        if not continuous:
+            return "not_certified"
+        return "certified" if digital == "certified" else "continuous_only"
+
+    @property
+    def status_text(self) -> str:
+        """The status in words (``status_text``; the status with underscores as spaces for an older row)."""
+        return self.row.get("status_text") or self.status.replace("_", " ")
     method = property(lambda self: self.row["method"], doc="The method that decided it (None: not verified).")
     scope = property(lambda self: self.row["scope"], doc="What a certified verdict covers.")
     reason = property(lambda self: self.row["reason"], doc="Why: the verdict's reason.")

@@ -17,7 +17,7 @@ __all__ = ["ROUND_VERDICTS", "gain_phrase", "bounds_phrase", "round_verdict"]
 
 #: What a refinement round's ``certified`` (True, False or None) says.
 ROUND_VERDICTS: Mapping[bool | None, str] = MappingProxyType({
-    True: "continuous loop certified, no digital counterexample",
+    True: "certified: the continuous-time loop and the digital loop at h proven",
     False: "not certified",
     None: "not checked",
 })

@@ -1,5 +1,15 @@
 """The JSON of a study's verification: ``dobsmc verify --json`` and the controller rows of ``results.json``.
 
+Each row's ``certified`` is true only when both loops are proven — the
+continuous-time loop and the digital loop at the study's sample time;
+``status`` names the state (:class:`reports.run.verify.Status`:
+``"certified"``, ``"counterexample"``, ``"continuous_only"`` — the
+continuous-time loop certified, the digital loop tested, not proven —, or
+``"not_certified"``), ``status_text`` says it in words, and
+``digital_proof`` says whether the digital loop's whole-box proof was
+``"searched"`` or ``"skipped"`` (``--no-digital-proof``; null when the
+digital loop was not decided).
+
 :func:`verification_report` is the object ``dobsmc verify --json`` prints
 and :class:`reports.result.study_result.StudyResult` stores per controller.
 Exact values come from the certificate file's serializers
@@ -114,17 +124,19 @@ def verify_json(results: tuple[ControllerVerification, ...], max_sample_times: d
     Returns
     -------
     dict
-        Per controller, the verdict over both loops (``certified``,
-        ``verdict``, ``reason``), then ``continuous`` (the continuous-time
-        loop's verdict; ``method`` and ``counterexample`` at the top level
-        are its, as before) and ``digital`` (the loop at the sample time, or
-        null).
+        Per controller, the verdict over both loops (``certified``: both
+        proven; ``verdict``; ``status``, ``status_text``; ``digital_proof``:
+        ``"searched"``, ``"skipped"`` or null; ``reason``), then
+        ``continuous`` (the continuous-time loop's verdict; ``method`` and
+        ``counterexample`` at the top level are its, as before) and
+        ``digital`` (the loop at the sample time, or null).
     """
     rows = []
     for r in results:
         c = r.certificate
         row = {"name": r.spec.name, "type": r.spec.type, "certified": r.certified,
-               "verdict": r.verdict.value,
+               "verdict": r.verdict.value, "status": r.status.value, "status_text": r.status_text,
+               "digital_proof": None if r.digital is None else ("skipped" if r.digital_proof_skipped else "searched"),
                "method": None if c is None else c.method,
                "reason": r.why,
                "counterexample": None if c is None else _cx_json(c.counterexample),

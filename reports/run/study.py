@@ -15,7 +15,8 @@ invariance) and every run of the simulation batch; bad input raises
 :class:`~reports.study.errors.StudyError` (exit 2, one line). Every fully
 specified controller is certified over the whole plant family
 (:func:`reports.run.verify.verify_study`, the study's ``[verification]``
-tolerances); every controller whose gains are all given and whose type the
+tolerances): its continuous-time loop and its digital loop at the study's
+sample time, both proven for "certified"; every controller whose gains are all given and whose type the
 simulator runs (pid, smc, msmc, pidsmc) is simulated on every Kharitonov
 vertex plant under every disturbance
 (:func:`reports.run.simulate.simulate_study`); the others are listed as
@@ -56,7 +57,7 @@ from .derive import derive_sections
 from .sample_time import sample_time_limits
 from .simulate import SIMULATED, simulate_study
 from .synth import StudySynthesis, free_controllers, progress_display, synthesize_study, with_simulation
-from .verify import ControllerVerification, observer_of, verify_study
+from .verify import ControllerVerification, digital_search, observer_of, verify_study
 
 __all__ = ["simulated_controllers", "run_study"]
 
@@ -98,7 +99,7 @@ def simulated_controllers(study: Study, values: StudyValues, reasons: Mapping[st
             dataclasses.replace(values, controllers=tuple(c for _, c in keep))), skipped
 
 
-def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, digital: str = "falsify",
+def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, digital: str = "certify",
               max_sample_time: bool = False) -> StudyResult:
     """Run the whole flow of a loaded study once: build, synthesize, certify, simulate; nothing printed or written.
 
@@ -113,10 +114,14 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
         Show the synthesis's progress and a progress bar on stderr while simulating.
     lyapunov : bool
         Also search common quadratic Lyapunov functions (:func:`reports.run.verify.verify_study`).
-    digital : {"falsify", "certify"}
-        How the digital loop at the study's sample time is decided
-        (:func:`reports.run.verify.verify_study`); ``"certify"`` also decides
-        the synthesized controllers again (the synthesis falsifies only).
+    digital : {"certify", "falsify"}
+        How the digital loop at the study's sample time is decided, for the
+        synthesis's certifier and the verification alike
+        (:func:`reports.run.verify.verify_study`): ``"certify"`` (default)
+        falsifies it and proves it over the whole box; ``"falsify"`` skips the
+        proof (``dobsmc study --no-digital-proof``), so no controller is then
+        certified — its continuous-time loop at best
+        (:attr:`reports.run.verify.Status.CONTINUOUS_ONLY`).
     max_sample_time : bool
         Also bracket every controller's digital loop in ``h``
         (:func:`reports.run.sample_time.sample_time_limits`: the largest
@@ -141,17 +146,21 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
     >>> result = run_study(load_study("examples/paper-third-order.toml"))  # doctest: +SKIP
     >>> [(c.name, c.certified) for c in result.controllers]  # doctest: +SKIP
     [('PID', True), ('SMC', False), ('M-SMC', True), ('PID-SMC', True)]
+    >>> [c.row["status"] for c in result.controllers]  # doctest: +SKIP
+    ['certified', 'not_certified', 'certified', 'certified']
     """
     start = time.perf_counter()
+    proof = digital_search(digital)
     values = build_study(study)
     observer = observer_of(values.dob)
     synthesis, failed = None, {}
     if free_controllers(values):
         if progress:
             with progress_display(f"synthesizing {study.name}") as say:
-                synthesis = synthesize_study(study, values, progress=say, simulate=False, observer=observer)
+                synthesis = synthesize_study(study, values, progress=say, simulate=False, observer=observer,
+                                             digital_proof=proof)
         else:
-            synthesis = synthesize_study(study, values, simulate=False, observer=observer)
+            synthesis = synthesize_study(study, values, simulate=False, observer=observer, digital_proof=proof)
         study, values, failed = _designed(synthesis, values)
     synthesized = time.perf_counter()
     verification = _verification(study, values, observer, synthesis, failed, lyapunov, digital)
@@ -185,9 +194,9 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
 
 def _verification(study: Study, values: StudyValues, observer, synthesis: StudySynthesis | None,
                   failed: Mapping[str, str], lyapunov: bool, digital: str) -> tuple[ControllerVerification, ...]:
-    """Every controller's verification; a synthesized one's is the synthesis's final verdict (not decided twice)
-    unless more is asked (a Lyapunov search, the digital loop's whole-box certificate)."""
-    again = synthesis is None or lyapunov or digital != "falsify"
+    """Every controller's verification; a synthesized one's is the synthesis's final verdict (not decided twice:
+    the synthesis decides the digital loop as ``digital`` asks) unless more is asked (a Lyapunov search)."""
+    again = synthesis is None or lyapunov
     done = {} if again else {c.index: c.verification for c in synthesis.controllers if c.success}
     others = [i for i in range(len(study.controllers)) if i not in done]
     decided = {}

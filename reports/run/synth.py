@@ -12,12 +12,19 @@ region the reaching condition as a constraint — and calls :func:`design.synthe
 with a certifier that is verify's certification of that controller
 (:func:`reports.run.verify.verify_controller`: exact segments over the whole
 box, with the reaching condition when the controller declares its region;
-then a falsification of the digital loop at the study's sample time), with
+then the digital loop at the study's sample time, falsified and proven over
+the whole box by default, :func:`reports.run.verify.verify_digital`), with
 verify's observer of the study's DOB built once for the whole study
-(:func:`reports.run.verify.observer_of`; the study runner passes its own). The
-final verdict of each synthesized controller is ``dobsmc verify``'s: the
-continuous-time loop and the digital loop (:func:`reports.run.verify.verify_digital`).
-``design`` never imports ``verify``: the certifier is passed in.
+(:func:`reports.run.verify.observer_of`; the study runner passes its own). A
+counterexample plant of either loop — the continuous-time loop's or the
+digital loop's (:attr:`verify.digital.certify.DigitalCertificate.counterexample`)
+— joins the scenarios of the next round. A candidate, and the synthesized
+controller, is certified only when both loops are proven
+(:attr:`reports.run.verify.Status.CERTIFIED`); ``digital_proof=False``
+(``dobsmc synth --no-digital-proof``) skips the digital loop's proof, so the
+result is at best "continuous-time loop certified; digital loop tested, not
+proven". The final verdict of each synthesized controller is ``dobsmc
+verify``'s. ``design`` never imports ``verify``: the certifier is passed in.
 
 Every figure reported comes from the real batch simulator at the study's
 sample time (:func:`reports.run.simulate.simulate_study`), not from the
@@ -47,6 +54,7 @@ from design.errors import DesignError, DobsmcError
 from design.control.gains import FreeGain
 from design.plant.transfer import TransferFunction
 from verify.certify import ReachingSpec
+from verify.verdict import Verdict
 
 from reports.study.builder import BuiltController, StudyValues, build_study
 from reports.study.errors import StudyError
@@ -130,7 +138,7 @@ class ControllerSynthesis:
 
     @property
     def certified(self) -> bool:
-        """True iff the synthesized controller is certified over the whole family."""
+        """True iff the synthesized controller is certified over the whole family: both loops proven."""
         return self.verification.certified
 
     @property
@@ -361,20 +369,24 @@ class _Certifier:
 
     Each round's verdict is the continuous-time loop's (exact, over the whole
     box, with its counterexample plant) and, when that is certified, the
-    falsification of the digital loop at the study's sample time (a plant
-    whose digital loop is unstable is a counterexample too). The final
-    verdict (:meth:`verification`) is ``dobsmc verify``'s default: both
-    loops, the digital one falsified. ``observer`` is verify's observer of
-    the study's DOB (:func:`reports.run.verify.observer_of`), built once per
-    study by the caller.
+    digital loop's at the study's sample time: falsified, then (``digital_proof``,
+    the default) proven over the whole box. A plant whose digital loop is
+    unstable is a counterexample too and joins the scenarios. A candidate is
+    certified only when both loops are proven. The final verdict
+    (:meth:`verification`) is ``dobsmc verify``'s with the same
+    ``digital_proof``. ``observer`` is verify's observer of the study's DOB
+    (:func:`reports.run.verify.observer_of`), built once per study by the
+    caller.
     """
 
-    __slots__ = ("spec", "built", "index", "study", "values", "observer", "_continuous", "_digital")
+    __slots__ = ("spec", "built", "index", "study", "values", "observer", "digital_proof", "_continuous",
+                 "_digital")
 
     def __init__(self, spec: ControllerSpec, built: BuiltController, index: int, study: Study,
-                 values: StudyValues, observer) -> None:
+                 values: StudyValues, observer, digital_proof: bool = True) -> None:
         self.spec, self.built, self.index, self.study, self.values = spec, built, index, study, values
         self.observer = observer
+        self.digital_proof = bool(digital_proof)
         self._continuous: list[tuple[Any, ControllerVerification]] = []
         self._digital: list[tuple[Any, bool, Any]] = []
 
@@ -405,10 +417,11 @@ class _Certifier:
         return result
 
     def verification(self, value) -> ControllerVerification:
-        """The final verdict on ``value``: both loops, as ``dobsmc verify`` decides them by default
-        (the digital loop falsified)."""
+        """The final verdict on ``value``: both loops, as ``dobsmc verify`` decides them (the digital
+        loop proven over the whole box unless ``digital_proof`` is False)."""
         result = self.continuous(value)
-        return dataclasses.replace(result, digital=self.digital(value, search=False))
+        return dataclasses.replace(result, digital=self.digital(value, search=self.digital_proof),
+                                   digital_proof_skipped=not self.digital_proof)
 
     def __call__(self, value):
         from design.synthesis import CertifierVerdict
@@ -416,22 +429,23 @@ class _Certifier:
         try:
             result = self.continuous(value)
             cert = result.certificate
-            if not result.certified:
+            if not result.continuous_verdict.is_certified:
                 counterexample = None
                 if cert is not None and cert.counterexample is not None and cert.counterexample.num is not None:
                     counterexample = TransferFunction(cert.counterexample.num, cert.counterexample.den)
-                return CertifierVerdict(False, result.why, counterexample)
-            digital = self.digital(value, search=False)
+                return CertifierVerdict(False, result.continuous_why, counterexample)
+            both = self.verification(value)
         except DobsmcError as e:  # these gains give a loop verify cannot build: not certified, say why
             return CertifierVerdict(False, f"the loop of these gains cannot be certified: {e}")
+        digital = both.digital
         cx = digital.counterexample
-        if cx is not None:
+        if digital.verdict is Verdict.COUNTEREXAMPLE and cx is not None:  # the plant joins the scenarios
             return CertifierVerdict(False, digital.reason, TransferFunction(cx.num, cx.den))
-        return CertifierVerdict(True, f"{result.why}; {digital.scope}: no plant of the box tested has an unstable "
-                                      "digital loop")
+        return CertifierVerdict(both.certified, both.why)
 
 
-def study_certifier(study: Study, values: StudyValues, index: int, observer=None) -> Callable[[Any], Any]:
+def study_certifier(study: Study, values: StudyValues, index: int, observer=None, *,
+                    digital_proof: bool = True) -> Callable[[Any], Any]:
     """The certifier of controller ``index``: ``certifier(value) -> design.synthesis.CertifierVerdict``.
 
     verify's certification of the controller with the candidate gains
@@ -448,6 +462,10 @@ def study_certifier(study: Study, values: StudyValues, index: int, observer=None
     observer : verify.robust.observer.DisturbanceObserver, optional
         verify's observer of the study's DOB (:func:`reports.run.verify.observer_of`),
         when the caller has built it; built here otherwise.
+    digital_proof : bool
+        Prove the digital loop at the study's sample time over the whole box
+        (default); False decides it by falsification alone (``--no-digital-proof``),
+        and no candidate is then certified.
 
     Returns
     -------
@@ -455,7 +473,8 @@ def study_certifier(study: Study, values: StudyValues, index: int, observer=None
     """
     if observer is None:
         observer = verify_runner.observer_of(values.dob)
-    return _Certifier(study.controllers[index], values.controllers[index], index, study, values, observer)
+    return _Certifier(study.controllers[index], values.controllers[index], index, study, values, observer,
+                      digital_proof)
 
 
 def _final(certifier: _Certifier, value) -> ControllerVerification:
@@ -499,7 +518,7 @@ def _scenarios(simulation: StudySimulation, name: str) -> tuple[ScenarioITAE, ..
 
 def synthesize_study(study: Study, values: StudyValues | None = None, progress: Progress | None = None, *,
                      synthesize: Callable[..., Any] | None = None, simulate: bool = True,
-                     observer=None) -> StudySynthesis:
+                     observer=None, digital_proof: bool = True) -> StudySynthesis:
     """Synthesize every free gain of a study, certify and re-simulate the result; nothing printed or written.
 
     Parameters
@@ -522,6 +541,12 @@ def synthesize_study(study: Study, values: StudyValues | None = None, progress: 
         verify's observer of the study's DOB (:func:`reports.run.verify.observer_of`),
         when the caller has built it; built here otherwise, once for every
         controller and candidate certified.
+    digital_proof : bool
+        Prove each candidate's digital loop at the study's sample time over
+        the whole box (default). False (``dobsmc synth --no-digital-proof``)
+        decides it by falsification alone: a digital counterexample still
+        joins the scenarios, but no controller is then certified (its
+        continuous-time loop at best, :attr:`reports.run.verify.Status.CONTINUOUS_ONLY`).
 
     Returns
     -------
@@ -550,7 +575,8 @@ def synthesize_study(study: Study, values: StudyValues | None = None, progress: 
         say = None if progress is None else (lambda message, name=name: progress(f"{name}: {message}"))
         if say is not None:
             say(f"synthesizing {', '.join(problems[i].free_gains)}")
-        certifier = _Certifier(study.controllers[i], values.controllers[i], i, study, values, observer)
+        certifier = _Certifier(study.controllers[i], values.controllers[i], i, study, values, observer,
+                               digital_proof)
         done.append((i, synthesize(problems[i], certifier=certifier, options=options, progress=say), certifier))
     specs = list(study.controllers)
     for i, result, _ in done:

@@ -30,10 +30,19 @@ by :mod:`reports.output.study_files`, the command glue and text are in
    it is supplementary — the verdict comes from the exact segment decision,
    which is necessary and sufficient — and its rational ``P`` is recorded and
    re-checked by ``dobsmc check``.
-5. The digital loop at the study's sample time is falsified
-   (``--digital-certificate``: also certified over the whole box;
-   :func:`verify_digital`); ``--max-sample-time`` brackets it in ``h``
-   (:mod:`reports.run.sample_time`).
+5. The digital loop at the study's sample time ``h`` — the loop that runs —
+   is decided too (:func:`verify_digital`): falsified at the vertex, segment
+   and sampled plants, then proven over the whole box (the default;
+   ``--no-digital-proof`` skips the proof, and the loop is then tested, not
+   proven; ``--digital-certificate`` is accepted as the default's old name);
+   ``--max-sample-time`` brackets it in ``h`` (:mod:`reports.run.sample_time`).
+
+"Certified" means both loops are proven: the continuous-time loop and the
+digital loop at ``h`` (:attr:`ControllerVerification.status`, one of
+:class:`Status`). A controller whose continuous-time loop is certified and
+whose digital loop is only tested (not proven, or the proof skipped) is
+:attr:`Status.CONTINUOUS_ONLY`: not certified, exit 1, and the reason says
+what would prove it. A counterexample of either loop is a counterexample.
 
 The linear certificate is of the loop without actuator saturation (``u_max``
 and anti-windup are noted in ``assumptions``), with M-SMC's smooth switching
@@ -41,12 +50,13 @@ linearized at ``S = 0``. The reaching condition is of the controller as
 declared: ``u_max`` is proved harmless (never reached, or itself enough) or
 the claim is refused, ``lpf_tau`` is refused (:mod:`verify.sliding.reaching`).
 
-Exit codes: 0 every controller certified, 1 some not, 2 bad input.
+Exit codes: 0 every controller certified (both loops proven), 1 some not, 2 bad input.
 ``dobsmc check CERTIFICATE.json``: 0 valid, 1 invalid, 2 unreadable.
 """
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, replace
 
 from design.control.values import DOB, MSMC, PIDSMC, SMC, Controller
@@ -64,8 +74,8 @@ from reports.study.builder import BuiltController, StudyValues, build_controller
 from reports.study.schema import BALANCING_SWEEPS, FALSIFICATION_EDGE_FRACTION
 from reports.study.specs import ControllerSpec, Study, VerificationSpec
 
-__all__ = ["ControllerVerification", "reaching_spec", "verdict_scope", "verify_study", "verify_controller",
-           "verify_digital", "observer_of", "DIGITAL_SAMPLES", "DIGITAL_PIECES"]
+__all__ = ["ControllerVerification", "Status", "SKIP_FLAG", "DIGITAL_MODES", "reaching_spec", "verdict_scope", "verify_study", "verify_controller",
+           "verify_digital", "digital_search", "observer_of", "DIGITAL_SAMPLES", "DIGITAL_PIECES"]
 
 #: Random plants of the box whose digital loop is tested (besides every vertex and segment point); recorded
 #: in each certificate's digital block.
@@ -73,6 +83,65 @@ DIGITAL_SAMPLES = 200
 
 #: Linear pieces of the clock-dependent Lyapunov function tried for the digital loop's certificate.
 DIGITAL_PIECES = (1, 2)
+
+#: The command-line flag that skips the digital loop's whole-box proof (named wherever the proof was skipped).
+SKIP_FLAG = "--no-digital-proof"
+
+#: How :func:`verify_study` decides the digital loop at ``h``: ``"certify"`` (falsify, then prove over the
+#: whole box; the default) or ``"falsify"`` (falsification alone: the proof skipped, :data:`SKIP_FLAG`).
+DIGITAL_MODES = ("certify", "falsify")
+
+
+class Status(enum.Enum):
+    """What is known of one controller: both loops proven, a counterexample, or how far it got.
+
+    ``CERTIFIED``
+        The continuous-time loop and the digital loop at the study's sample
+        time ``h`` are both proven over the whole box.
+    ``COUNTEREXAMPLE``
+        A plant of the box makes the continuous-time loop or the digital loop
+        at ``h`` unstable.
+    ``CONTINUOUS_ONLY``
+        The continuous-time loop is certified; the digital loop at ``h`` was
+        tested (no counterexample) but not proven — its whole-box proof did
+        not succeed, was skipped (:data:`SKIP_FLAG`), or it was not decided.
+        Not certified.
+    ``NOT_CERTIFIED``
+        The continuous-time loop is neither certified nor refuted.
+
+    The value is the JSON name (``"continuous_only"``); :attr:`text` the
+    words the text and the reports print.
+
+    Examples
+    --------
+    >>> Status.CONTINUOUS_ONLY.value, Status.CONTINUOUS_ONLY.is_certified
+    ('continuous_only', False)
+    >>> Status.CERTIFIED.text
+    'certified'
+    """
+
+    CERTIFIED = "certified"
+    COUNTEREXAMPLE = "counterexample"
+    CONTINUOUS_ONLY = "continuous_only"
+    NOT_CERTIFIED = "not_certified"
+
+    @property
+    def is_certified(self) -> bool:
+        """True only for :attr:`CERTIFIED`: the JSON ``certified`` flag, exit code 0."""
+        return self is Status.CERTIFIED
+
+    @property
+    def text(self) -> str:
+        """The status in words: ``"continuous-time loop certified; digital loop tested, not proven"``."""
+        return _STATUS_TEXT[self]
+
+
+_STATUS_TEXT = {
+    Status.CERTIFIED: "certified",
+    Status.COUNTEREXAMPLE: "counterexample",
+    Status.CONTINUOUS_ONLY: "continuous-time loop certified; digital loop tested, not proven",
+    Status.NOT_CERTIFIED: "not certified",
+}
 
 
 @dataclass(frozen=True, slots=True)
@@ -92,8 +161,12 @@ class ControllerVerification:
         empty with one (the certificate carries its own reason).
     digital : verify.digital.certify.DigitalCertificate or None
         The verdict on the digital loop at the study's sample time; None when
-        it was not decided (then every verdict here is about the
-        continuous-time loop alone).
+        it was not decided (then the controller is at best
+        :attr:`Status.CONTINUOUS_ONLY`).
+    digital_proof_skipped : bool
+        True when the digital loop was decided by falsification alone
+        because its whole-box proof was skipped (:data:`SKIP_FLAG`); the
+        status text and the reason name the flag.
     """
 
     spec: ControllerSpec
@@ -101,6 +174,7 @@ class ControllerVerification:
     certificate: Certificate | None
     reason: str = ""
     digital: DigitalCertificate | None = None
+    digital_proof_skipped: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.controller, BuiltController):
@@ -114,6 +188,9 @@ class ControllerVerification:
                             f"or None, got {type(self.digital).__name__}")
         if (self.certificate is None) == (not self.reason):
             raise ValueError("ControllerVerification: give a certificate, or the reason there is none — not both")
+        if not isinstance(self.digital_proof_skipped, bool):
+            raise TypeError("ControllerVerification.digital_proof_skipped: must be a bool, "
+                            f"got {type(self.digital_proof_skipped).__name__}")
 
     @classmethod
     def not_verified(cls, spec: ControllerSpec, controller: BuiltController,
@@ -143,36 +220,88 @@ class ControllerVerification:
         return self.reason if self.certificate is None else self.certificate.reason
 
     @property
-    def verdict(self) -> Verdict:
-        """The controller's verdict: the continuous-time loop's, refuted by a digital counterexample.
+    def status(self) -> Status:
+        """Both loops at once (:class:`Status`): certified only when both are proven.
 
-        ``COUNTEREXAMPLE`` when either loop has one (so the exit code counts a
-        digital loop that is unstable at some plant of the box as not
-        certified); otherwise the continuous-time loop's verdict. Whether the
-        digital loop is *certified* is :attr:`digital`'s own verdict, which
-        the reason names (:attr:`why`).
+        ``COUNTEREXAMPLE`` when either loop has one; ``CERTIFIED`` when the
+        continuous-time loop is certified and the digital loop at ``h`` is
+        certified (:attr:`verify.verdict.Verdict.CERTIFIED`);
+        ``CONTINUOUS_ONLY`` when the continuous-time loop is certified and
+        the digital loop is not proven (or not decided); ``NOT_CERTIFIED``
+        otherwise.
         """
         c = self.continuous_verdict
-        if self.digital is not None and self.digital.verdict is Verdict.COUNTEREXAMPLE:
-            return Verdict.COUNTEREXAMPLE
-        return c
+        d = None if self.digital is None else self.digital.verdict
+        if c is Verdict.COUNTEREXAMPLE or d is Verdict.COUNTEREXAMPLE:
+            return Status.COUNTEREXAMPLE
+        if c is not Verdict.CERTIFIED:
+            return Status.NOT_CERTIFIED
+        return Status.CERTIFIED if d is Verdict.CERTIFIED else Status.CONTINUOUS_ONLY
+
+    @property
+    def status_text(self) -> str:
+        """The status in words, with the digital loop's sample time and the skip flag when it was used.
+
+        ``"continuous-time loop certified; digital proof skipped (--no-digital-proof): digital loop at
+        h = 1 ms tested, not proven"``.
+        """
+        status = self.status
+        if status is not Status.CONTINUOUS_ONLY:
+            return status.text
+        if self.digital is None:
+            return "continuous-time loop certified; digital loop at h not decided"
+        tested = f"{self.digital.scope} tested, not proven"
+        if self.digital_proof_skipped:
+            return f"continuous-time loop certified; digital proof skipped ({SKIP_FLAG}): {tested}"
+        return f"continuous-time loop certified; {tested}"
+
+    @property
+    def verdict(self) -> Verdict:
+        """The controller's verdict over both loops (:attr:`status` as a :class:`verify.verdict.Verdict`).
+
+        ``CERTIFIED`` only when both loops are proven, ``COUNTEREXAMPLE``
+        when either has one, ``NOT_CERTIFIED`` otherwise (a
+        :attr:`Status.CONTINUOUS_ONLY` controller is not certified).
+        """
+        status = self.status
+        if status is Status.CONTINUOUS_ONLY:
+            return Verdict.NOT_CERTIFIED
+        return Verdict(status.value)
 
     @property
     def certified(self) -> bool:
-        """True iff the continuous-time loop is certified and no digital counterexample was found."""
-        return self.verdict.is_certified
+        """True iff both loops are proven: the continuous-time loop and the digital loop at ``h``."""
+        return self.status.is_certified
+
+    @property
+    def to_prove(self) -> str:
+        """What would prove a :attr:`Status.CONTINUOUS_ONLY` controller; ``""`` for any other status."""
+        if self.status is not Status.CONTINUOUS_ONLY:
+            return ""
+        if self.digital is None:
+            return "decide the digital loop at h with its whole-box proof (dobsmc verify)"
+        if self.digital_proof_skipped:
+            return f"run without {SKIP_FLAG} to search the digital loop's whole-box proof"
+        if self.digital.law is None:
+            return "the digital loop at h has no linear model to prove (see its reason)"
+        return ("the digital loop's whole-box proof was searched and did not succeed; a proof at this h "
+                "(or a smaller h, --max-sample-time) would certify it")
 
     @property
     def why(self) -> str:
-        """The reason of the verdict, naming the loop each part is about."""
+        """The reason of the verdict, naming the loop each part is about (and, for
+        :attr:`Status.CONTINUOUS_ONLY`, what would prove it)."""
         if self.digital is None:
-            return self.continuous_why
-        c = self.continuous_verdict
-        head = {Verdict.CERTIFIED: "the continuous loop is certified",
-                Verdict.COUNTEREXAMPLE: "the continuous loop has a counterexample",
-                Verdict.NOT_CERTIFIED: "the continuous loop is not certified"}[c]
-        return f"{head} ({self.continuous_why}); {self.digital.reason}"
-
+            why = self.continuous_why
+        else:
+            c = self.continuous_verdict
+            head = {Verdict.CERTIFIED: "the continuous loop is certified",
+                    Verdict.COUNTEREXAMPLE: "the continuous loop has a counterexample",
+                    Verdict.NOT_CERTIFIED: "the continuous loop is not certified"}[c]
+            why = f"{head} ({self.continuous_why}); {self.digital.reason}"
+        if self.status is Status.CONTINUOUS_ONLY:
+            why = f"{why}; to prove it: {self.to_prove}"
+        return why
 
 
 def _at(error: DobsmcError, index: int) -> DobsmcError:
@@ -290,7 +419,7 @@ def verdict_scope(controller: Controller, cert: Certificate) -> str:
 
 
 def verify_study(study: Study, *, values: StudyValues | None = None, observer=None, lyapunov: bool = False,
-                 digital: str | None = "falsify") -> tuple[ControllerVerification, ...]:
+                 digital: str | None = "certify") -> tuple[ControllerVerification, ...]:
     """Certify every fully specified controller of a study.
 
     Parameters
@@ -307,12 +436,14 @@ def verify_study(study: Study, *, values: StudyValues | None = None, observer=No
     lyapunov : bool
         Also search a common quadratic Lyapunov function (``lmi_margin`` of
         the study; supplementary to the exact segment decision).
-    digital : {"falsify", "certify"} or None
+    digital : {"certify", "falsify"} or None
         The digital loop at the study's sample time (``[simulation]
-        sample_time``; :func:`verify_digital`): ``"falsify"`` looks for a
-        plant whose digital loop is unstable (about 0.2 s per controller);
-        ``"certify"`` also searches the sound whole-box certificate (seconds to
-        tens of seconds per controller); None leaves it undecided.
+        sample_time``; :func:`verify_digital`): ``"certify"`` (the default)
+        looks for a plant whose digital loop is unstable and then searches
+        the sound whole-box proof; ``"falsify"`` skips the proof (the
+        command line's :data:`SKIP_FLAG`; about 0.2 s per controller), so a
+        controller is at best :attr:`Status.CONTINUOUS_ONLY`; None leaves the
+        digital loop undecided (likewise at best ``CONTINUOUS_ONLY``).
 
     Returns
     -------
@@ -334,12 +465,39 @@ def verify_study(study: Study, *, values: StudyValues | None = None, observer=No
     results = tuple(_certified(planned_one, plant, dob, v, lyapunov) for planned_one in planned)
     if digital is None:
         return results
-    if digital not in ("falsify", "certify"):
-        raise ValueError(f"digital: must be 'falsify', 'certify' or None, got {digital!r}")
+    search = digital_search(digital)
     h = study.simulation.sample_time
     return tuple(replace(r, digital=verify_digital(r.controller, plant, dob if r.spec.dob else None, h,
-                                                   seed=v.seed, name=r.spec.name, search=digital == "certify"))
+                                                   seed=v.seed, name=r.spec.name, search=search),
+                         digital_proof_skipped=not search)
                  for r in results)
+
+
+def digital_search(digital: str) -> bool:
+    """Whether a digital mode (:data:`DIGITAL_MODES`) searches the whole-box proof.
+
+    Parameters
+    ----------
+    digital : {"certify", "falsify"}
+
+    Returns
+    -------
+    bool
+        True for ``"certify"``, False for ``"falsify"`` (the proof skipped).
+
+    Raises
+    ------
+    ValueError
+        For any other value.
+
+    Examples
+    --------
+    >>> digital_search("certify"), digital_search("falsify")
+    (True, False)
+    """
+    if digital not in DIGITAL_MODES:
+        raise ValueError(f"digital: must be 'certify', 'falsify' or None, got {digital!r}")
+    return digital == "certify"
 
 
 def verify_digital(controller: BuiltController, plant: IntervalPlant, dob, sample_time: float, *,
@@ -362,7 +520,8 @@ def verify_digital(controller: BuiltController, plant: IntervalPlant, dob, sampl
     pieces : tuple of int
         Lyapunov pieces tried.
     search : bool
-        Search the whole-box certificate (False: falsification only).
+        Search the whole-box certificate (False: falsification only, the
+        reason then names :data:`SKIP_FLAG`).
     name : str
 
     Returns
@@ -370,8 +529,15 @@ def verify_digital(controller: BuiltController, plant: IntervalPlant, dob, sampl
     verify.digital.certify.DigitalCertificate
     """
     law = digital_law(controller.value, plant, lpf=controller.lpf)
-    return certify_digital(plant, law, sample_time, dob=dob, samples=samples, seed=seed, pieces=pieces,
-                           balancing_sweeps=BALANCING_SWEEPS, search=search, name=name)
+    result = certify_digital(plant, law, sample_time, dob=dob, samples=samples, seed=seed, pieces=pieces,
+                             balancing_sweeps=BALANCING_SWEEPS, search=search, name=name)
+    if not search and _SEARCH_HINT in result.reason:  # the proof is the default now: name the flag that skipped it
+        result = replace(result, reason=result.reason.replace(_SEARCH_HINT, f"(skipped: {SKIP_FLAG})"))
+    return result
+
+
+#: How verify.digital's falsification-only reason names the proof's search (its old opt-in flag).
+_SEARCH_HINT = "(dobsmc verify --digital-certificate searches it)"
 
 
 _Planned = tuple  # (spec, built, linear or NotApplicable or None, reaching spec or NotApplicable or None)
@@ -442,12 +608,14 @@ def observer_of(dob_value: DOB | None):
 def verify_controller(spec: ControllerSpec, controller: BuiltController, *, plant: IntervalPlant,
                       dob: DOB | None, verification: VerificationSpec, index: int = 0,
                       lyapunov: bool = False, observer=None) -> ControllerVerification:
-    """Certify one controller of a study, exactly as :func:`verify_study` certifies each.
+    """Certify one controller's continuous-time loop, exactly as :func:`verify_study` certifies each.
 
     For a caller that certifies controller values one at a time (gain
     synthesis certifies each candidate): the same loop construction, the
     same reaching condition when the controller declares its region, the
-    same verdict scope.
+    same verdict scope. The digital loop is not decided here (``digital``
+    None, so the result is at best :attr:`Status.CONTINUOUS_ONLY`): add it
+    with :func:`verify_digital`, as :func:`verify_study` does.
 
     Parameters
     ----------

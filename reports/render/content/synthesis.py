@@ -57,8 +57,8 @@ class SynthesisRound:
         IPOPT's status.
     iterations : str
     verdict : str
-        The certifier's answer after the round: the continuous-time loop
-        certified and no digital counterexample, ``"not certified"`` or ``"not checked"``.
+        The certifier's answer after the round: both loops proven (the
+        continuous-time loop and the digital loop at h), ``"not certified"`` or ``"not checked"``.
     counterexample : str
         The plant added to the scenarios, or ``"—"``.
     """

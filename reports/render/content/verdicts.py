@@ -70,6 +70,17 @@ METRICS_COLUMNS = (
     Column("recovery_time", "Trec", "s"), Column("dob_rms", "DOB rms", ""),
 )
 
+#: The verdict cell's words per status (``results.json``'s ``status``).
+STATUS_LABELS = {
+    "certified": "certified",
+    "counterexample": "counterexample",
+    "continuous_only": "continuous-time loop certified; digital loop tested, not proven",
+    "not_certified": "not certified",
+}
+
+#: The verdict cell's words for ``continuous_only`` when the digital proof was skipped.
+SKIPPED_LABEL = "continuous-time loop certified; digital proof skipped (--no-digital-proof): tested, not proven"
+
 #: Metrics for which None means "never within the window" (worse than any value), not "does not apply".
 _NONE_IS_WORST = {"settling_time", "recovery_time", "rise_time"}
 
@@ -86,8 +97,17 @@ class VerdictRow:
     lpf_tau : str or None
         The low-pass filter's time constant [s] as printed, None without.
     certified : bool
+        Both loops proven (the continuous-time loop and the digital loop at
+        ``h``): the only green verdict, and the only rows whose values can be
+        marked best.
     verdict : str
         ``certified``, ``counterexample`` or ``not_certified``.
+    status : str
+        ``certified``, ``counterexample``, ``continuous_only`` or
+        ``not_certified`` (:class:`reports.run.verify.Status`).
+    status_text : str
+        The verdict cell's words: :data:`STATUS_LABELS`, naming
+        ``--no-digital-proof`` when the digital proof was skipped.
     how : str
         ``"segments"``, ``"Lyapunov"``, ``"reaching"``, ``"vertices"`` or
         ``"—"`` (not certified).
@@ -112,6 +132,8 @@ class VerdictRow:
     lpf_tau: str | None
     certified: bool
     verdict: str
+    status: str
+    status_text: str
     how: str
     method: str
     scope: str
@@ -227,8 +249,9 @@ def _sample_times(result: StudyResult) -> SampleTimeTable | None:
     if not rows:
         return None
     footnote = (f"“certified (whole-box test)” at the study's h = {_ms(h_study)} ms: the search ran the whole-box "
-                "test there; the verdict table's digital loop is decided by falsification alone unless the study "
-                "runs with --digital-certificate (then certificate.json records the certificate)."
+                "test there; the verdict table's digital loop was decided by falsification alone, because the "
+                "study ran with --no-digital-proof (without it the proof is searched and certificate.json "
+                "records it)."
                 if falsified_only else "")
     return SampleTimeTable(_ms(h_study), tuple(rows), SAMPLE_TIME_NOTE, footnote)
 
@@ -345,12 +368,18 @@ def _verdicts(result: StudyResult) -> VerdictTable:
                 acc[col.key] = v if col.key not in acc else _worse(col.key, acc[col.key], v)
     names = [c.name for c in result.controllers]
     values = [[worst[n].get(col.key) if n in worst else None for col in VERDICT_COLUMNS] for n in names]
-    simulated_values = [v for n, v in zip(names, values) if n in worst]
-    marked = iter(_mark_best(VERDICT_COLUMNS, simulated_values))
+    # only a certified controller (both loops proven) can be best: the others' values are printed, never marked
+    eligible = [v for c, v in zip(result.controllers, values) if c.name in worst and c.certified]
+    marked = iter(_mark_best(VERDICT_COLUMNS, eligible))
     rows = []
     for c, vals in zip(result.controllers, values):
         simulated = c.name in worst
-        cells = tuple(next(marked)) if simulated else tuple(Cell("—", None) for _ in VERDICT_COLUMNS)
+        if simulated and c.certified:
+            cells = tuple(next(marked))
+        elif simulated:
+            cells = tuple(Cell(format_number(v), v) for v in vals)
+        else:
+            cells = tuple(Cell("—", None) for _ in VERDICT_COLUMNS)
         lpf = c.row.get("lpf_tau")
         continuous = (c.row.get("continuous") or {}).get("certified", c.certified)
         scope, detail = _scope(c.scope) if continuous else "—", c.scope or ""
@@ -364,14 +393,23 @@ def _verdicts(result: StudyResult) -> VerdictTable:
             detail = f"{detail}; {digital['reason']}" if detail else digital["reason"]
         rows.append(VerdictRow(
             controller=c.name, type=c.type, dob=bool(c.row.get("dob")), lpf_tau=None if lpf is None else format_number(lpf),
-            certified=bool(c.certified), verdict=c.verdict, how=_how(c.method) if c.certified else "—",
+            certified=bool(c.certified), verdict=c.verdict, status=c.status, status_text=_status_label(c),
+            how=_how(c.method) if continuous else "—",
             method=c.method or "", scope=scope, scope_detail=detail,
             reason=c.reason or "", cells=cells, simulated=simulated))
     members = sim.worst_case[0].members if sim is not None and sim.worst_case else 0
     dists = sorted({w.disturbance for w in sim.worst_case}) if sim is not None else []
     note = (f"worst case over {members} vertex plants × {len(dists)} disturbances "
-            f"({', '.join(dists)}); best value per column in bold" if sim is not None else "nothing was simulated")
+            f"({', '.join(dists)}); best value per column among the certified controllers (both loops proven) "
+            "in bold" if sim is not None else "nothing was simulated")
     return VerdictTable(VERDICT_COLUMNS, tuple(rows), note, _sample_times(result))
+
+
+def _status_label(c) -> str:
+    """The verdict cell's words of one controller row (:data:`STATUS_LABELS`, :data:`SKIPPED_LABEL`)."""
+    if c.status == "continuous_only" and c.row.get("digital_proof") == "skipped":
+        return SKIPPED_LABEL
+    return STATUS_LABELS.get(c.status, c.status.replace("_", " "))
 
 
 def _metrics(result: StudyResult) -> MetricsTable:
