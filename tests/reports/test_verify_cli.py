@@ -78,13 +78,14 @@ def write(tmp_path: Path, text: str, name: str = "study.toml") -> Path:
 
 def test_third_order_example_json(tmp_path):
     out = tmp_path / "out"
-    result = runner.invoke(app, ["verify", str(THIRD_ORDER), "--json", "--out", str(out)])
+    result = runner.invoke(app, ["verify", str(THIRD_ORDER), "--json", "--no-digital-proof", "--out", str(out)])
     assert result.exit_code == 1, result.stderr  # the plain SMC has no linear loop: not certified
     data = json.loads(result.stdout)
     rows = {r["name"]: r for r in data["controllers"]}
     assert set(rows) == set(["PID", "SMC", "M-SMC", "PID-SMC", "PID, no DOB", "PID + LPF", "M-SMC, no DOB", "M-SMC + LPF"])
-    for name in ("PID", "M-SMC", "PID-SMC"):
-        assert rows[name]["certified"] is True and rows[name]["counterexample"] is None
+    for name in ("PID", "M-SMC", "PID-SMC"):  # the digital proof skipped: the continuous-time loop alone is certified
+        assert rows[name]["continuous"]["certified"] is True and rows[name]["counterexample"] is None
+        assert rows[name]["certified"] is False and rows[name]["status"] == "continuous_only"
         assert "generalized Kharitonov" in rows[name]["method"]
     assert rows["SMC"]["certified"] is False and "not a linear loop" in rows["SMC"]["reason"]
     assert (out / "certificate.json").exists()
@@ -105,7 +106,7 @@ def test_stable_study_exit_0_and_check(tmp_path):
 
 
 def test_counterexample_where_vertices_pass(tmp_path):
-    result = runner.invoke(app, ["verify", str(write(tmp_path, FOOLING)), "--json"])
+    result = runner.invoke(app, ["verify", str(write(tmp_path, FOOLING)), "--json", "--no-digital-proof"])
     assert result.exit_code == 1
     row = json.loads(result.stdout)["controllers"][0]
     assert row["certified"] is False and row["verdict"] == "counterexample"
@@ -119,13 +120,13 @@ def test_counterexample_where_vertices_pass(tmp_path):
     roots = np.roots(delta)
     assert np.max(roots.real) > 0 and cx["root"][0] >= 0
     assert np.min(np.abs(roots - complex(*cx["root"]))) < 1e-6
-    text = runner.invoke(app, ["verify", str(write(tmp_path, FOOLING))])
+    text = runner.invoke(app, ["verify", str(write(tmp_path, FOOLING)), "--no-digital-proof"])
     assert "checking vertices alone would have passed" in text.stdout
 
 
 def test_gains_left_out_are_reported_not_certified(tmp_path):
     text = FOOLING.replace('type = "tf"\nname = "lag"\nnum = [1, 1, 6]\nden = [1, 1, 9, 3]', 'type = "pid"\nkp = 1.0')
-    result = runner.invoke(app, ["verify", str(write(tmp_path, text)), "--json"])
+    result = runner.invoke(app, ["verify", str(write(tmp_path, text)), "--json", "--no-digital-proof"])
     assert result.exit_code == 1
     row = json.loads(result.stdout)["controllers"][0]
     assert row["certified"] is False and row["method"] is None
@@ -136,7 +137,7 @@ def test_gains_left_out_are_reported_not_certified(tmp_path):
 def test_bad_input_exit_2_one_line_no_certificate(tmp_path, case):
     text, key = BAD[case]
     out = tmp_path / "out"
-    result = runner.invoke(app, ["verify", str(write(tmp_path, text)), "--json", "--out", str(out)])
+    result = runner.invoke(app, ["verify", str(write(tmp_path, text)), "--json", "--no-digital-proof", "--out", str(out)])
     assert result.exit_code == 2, result.stdout
     lines = result.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and key in lines[0], lines
@@ -146,7 +147,7 @@ def test_bad_input_exit_2_one_line_no_certificate(tmp_path, case):
 
 def test_check_tampered_is_exit_1_and_unreadable_is_exit_2(tmp_path):
     out = tmp_path / "out"
-    assert runner.invoke(app, ["verify", str(write(tmp_path, FOOLING)), "--out", str(out)]).exit_code == 1
+    assert runner.invoke(app, ["verify", str(write(tmp_path, FOOLING)), "--no-digital-proof", "--out", str(out)]).exit_code == 1
     path = out / "certificate.json"
     doc = json.loads(path.read_text())
     doc["certificates"][0]["counterexample"]["root"][1] += 1e-9
@@ -179,9 +180,11 @@ def test_plain_smc_with_declared_region_is_certified_by_its_reaching_condition()
     # The needed gain 3.78226 of 88.76/(s^2+24s+53.25) ±10 % is derived by hand in
     # tests/verify/test_reaching.py; the example gives K = 4 >= 3.78226.
     out = runner.invoke(app, ["verify", str(SMC_MOTOR), "--json"])
-    assert out.exit_code == 0, out.output
+    # the reaching condition certifies the continuous-time loop; the digital sign law has no linear loop to
+    # prove (it chatters at h), so the controller is continuous-time only: exit 1
+    assert out.exit_code == 1, out.output
     row = json.loads(out.stdout)["controllers"][0]
-    assert row["certified"] is True
+    assert row["continuous"]["certified"] is True and row["status"] == "continuous_only"
     assert row["reaching"]["k_needed"] == pytest.approx(3.78226, abs=1e-5)
     assert row["reaching"]["reaching_time_bound"] == pytest.approx(10.0)  # |S(0)|/η = 10/1
 
@@ -190,7 +193,7 @@ def test_reaching_condition_not_claimed_inside_the_dob_loop(tmp_path):
     text = SMC_MOTOR.read_text() + "\n[dob]\nq_order = 2\nq_tau = 0.01\n"
     study = tmp_path / "smc-dob.toml"
     study.write_text(text)
-    out = runner.invoke(app, ["verify", str(study), "--json"])
+    out = runner.invoke(app, ["verify", str(study), "--json", "--no-digital-proof"])
     assert out.exit_code == 1
     row = json.loads(out.stdout)["controllers"][0]
     assert row["certified"] is False and "DOB" in row["reason"]
@@ -199,17 +202,18 @@ def test_reaching_condition_not_claimed_inside_the_dob_loop(tmp_path):
 def test_reaching_keys_are_validated(tmp_path):
     study = tmp_path / "bad.toml"
     study.write_text(SMC_MOTOR.read_text().replace("eta = 1.0", "eta = -1.0"))
-    out = runner.invoke(app, ["verify", str(study)])
+    out = runner.invoke(app, ["verify", str(study), "--no-digital-proof"])
     assert out.exit_code == 2
     assert "controller[0].eta" in out.stderr
 
 
 def test_nonlinear_laws_certified_through_a_linear_loop_say_the_result_is_local():
-    out = runner.invoke(app, ["verify", str(ROOT / "examples" / "paper-second-order.toml"), "--json"])
+    out = runner.invoke(app, ["verify", str(ROOT / "examples" / "paper-second-order.toml"), "--json",
+                                    "--no-digital-proof"])
     rows = {r["type"]: r for r in json.loads(out.stdout)["controllers"]}
     assert rows["pid"]["scope"] == "global"
     for kind in ("msmc", "pidsmc"):
-        if rows[kind]["certified"]:
+        if rows[kind]["continuous"]["certified"]:
             assert rows[kind]["scope"].startswith("local") and "local" in rows[kind]["reason"]
 
 
@@ -242,7 +246,7 @@ def test_dc_motor_sliding_loop_is_refuted_at_1_ms_and_the_exit_code_counts_it(tm
     # the continuous loop is certified (GKT), the digital loop at h = 1 ms has a vertex plant with |z| > 1
     # (tests/verify/test_digital_loop.py confirms it by simulation and by 1 − (K/φ)·b·h)
     result = runner.invoke(app, ["verify", str(write(tmp_path, MOTOR.replace("SAMPLE", "0.001"))), "--json",
-                                 "--out", str(tmp_path / "o")])
+                                 "--no-digital-proof", "--out", str(tmp_path / "o")])
     assert result.exit_code == 1, result.stderr
     rows = {r["name"]: r for r in json.loads(result.stdout)["controllers"]}
     msmc = rows["M-SMC"]
@@ -252,7 +256,8 @@ def test_dc_motor_sliding_loop_is_refuted_at_1_ms_and_the_exit_code_counts_it(tm
     assert d["counterexample"]["source"].startswith("vertex") and d["counterexample"]["modulus"] > 1
     assert msmc["certified"] is False and msmc["verdict"] == "counterexample"
     assert "the digital loop at h = 1 ms is unstable at this plant" in msmc["reason"]
-    assert rows["PID"]["certified"] is True and rows["PID"]["digital"]["verdict"] == "not_certified"
+    assert rows["PID"]["continuous"]["certified"] is True and rows["PID"]["digital"]["verdict"] == "not_certified"
+    assert rows["PID"]["certified"] is False and rows["PID"]["status"] == "continuous_only"  # tested, not proven
 
 
 def test_digital_certificate_is_rechecked_from_the_file_and_a_tampered_one_fails(tmp_path):
@@ -281,7 +286,8 @@ def test_digital_certificate_is_rechecked_from_the_file_and_a_tampered_one_fails
 def test_max_sample_time_brackets_the_refuted_sample_time(tmp_path):
     study = write(tmp_path, MOTOR.replace("SAMPLE", "0.001").replace('[[controller]]\ntype = "pid"\nkp = 2.0\n'
                                                                       'ki = 1.5\nkd = 0.05\n', ""))
-    result = runner.invoke(app, ["verify", str(study), "--json", "--max-sample-time", "--out", str(tmp_path / "o")])
+    result = runner.invoke(app, ["verify", str(study), "--json", "--max-sample-time", "--no-digital-proof",
+                                 "--out", str(tmp_path / "o")])
     row = json.loads(result.stdout)["controllers"][0]
     limit = row["digital"]["max_sample_time"]
     # independent: inside the layer the fast mode is z ≈ 1 − (K/φ)·b·h with b up to 0.72/0.005408, unstable
