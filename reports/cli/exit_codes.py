@@ -1,7 +1,8 @@
 """The exit codes of the ``dobsmc`` command line, defined once.
 
 ``EXIT_OK`` = 0
-    ``study``, ``verify``: every controller certified; ``synth``: every gain
+    ``study``, ``verify``: every controller certified (the continuous-time loop and the digital loop at
+    the sample time both proven); ``synth``: every gain
     certified; ``derive``, ``simulate``: done; ``check``: the certificate is
     valid.
 ``EXIT_NOT_CERTIFIED`` = 1

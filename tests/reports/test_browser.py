@@ -265,7 +265,7 @@ def report(browser, tmp_path_factory) -> Loaded:
     from reports.cli import app
 
     out = tmp_path_factory.mktemp("study")
-    result = CliRunner().invoke(app, ["study", str(STUDY), "--out", str(out)])
+    result = CliRunner().invoke(app, ["study", str(STUDY), "--no-digital-proof", "--out", str(out)])
     assert result.exit_code in (0, 1), result.output    # 1: a controller not certified
     path = out / "report.html"
     assert path.is_file(), f"dobsmc study wrote no report.html; it wrote {sorted(p.name for p in out.iterdir())}"

@@ -33,7 +33,7 @@ def test_every_example_builds_values_the_runners_consume(path):
     # every vertex plant and the nominal plant (the box centre)
     assert len(runs) == len(fixed) * (len(values.plant.vertices()) + 1) * max(1, len(values.disturbances))
     assert derive_sections(study).sections
-    assert len(verify_study(study, values=values)) == len(study.controllers)
+    assert len(verify_study(study, values=values, digital="falsify")) == len(study.controllers)
 
 
 BASE = """

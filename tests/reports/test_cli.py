@@ -155,8 +155,9 @@ def test_study_out_writes_results_and_a_certificate_that_checks(tmp_path):
     # The SMC motor example's controller is certified by its reaching condition
     # (needed gain 3.78 <= 4, derived by hand in tests/verify/test_reaching.py).
     smc_motor = THIRD_ORDER.parent / "paper-smc-motor.toml"
-    result = runner.invoke(app, ["study", str(smc_motor), "--out", str(out)])
-    assert result.exit_code == 0, result.output
+    result = runner.invoke(app, ["study", str(smc_motor), "--no-digital-proof", "--out", str(out)])
+    # 1: the reaching condition certifies the continuous-time loop; the digital loop is tested, not proven
+    assert result.exit_code == 1, result.output
     written = json.loads((out / "results.json").read_text())
     assert written["study"]["vertices"]["count"] == 8
     assert written["verification"]["controllers"][0]["certified"] is True

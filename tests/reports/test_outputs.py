@@ -138,13 +138,13 @@ def test_full_disk_is_one_line_exit_2_and_no_temp_file(tmp_path, monkeypatch):
 
 def test_second_run_leaves_only_its_own_files_and_the_users(tmp_path):
     out = tmp_path / "out"
-    first = runner.invoke(app, ["study", str(SMC_MOTOR), "--out", str(out)])
+    first = runner.invoke(app, ["study", str(SMC_MOTOR), "--no-digital-proof", "--out", str(out)])
     assert first.exit_code in (0, 1), first.stderr
     assert {"results.json", "certificate.json", "trajectories.npz", "metrics.csv", "metrics.json"} <= names(out)
     (out / "notes.txt").write_text("the user's own file\n")
     (out / "keep").mkdir()
 
-    second = runner.invoke(app, ["verify", str(DC_MOTOR), "--out", str(out)])
+    second = runner.invoke(app, ["verify", str(DC_MOTOR), "--no-digital-proof", "--out", str(out)])
     assert second.exit_code in (0, 1), second.stderr
     assert names(out) == {MANIFEST, "certificate.json", "notes.txt", "keep"}
     assert json.loads((out / "certificate.json").read_text())["study"] == read_manifest(out)["study"]
@@ -162,7 +162,7 @@ def test_study_of_another_example_replaces_the_first(tmp_path):
     out = tmp_path / "out"
     assert runner.invoke(app, ["simulate", str(SMC_MOTOR), "--out", str(out), "--csv"]).exit_code == 0
     assert "trajectories.csv" in names(out)
-    result = runner.invoke(app, ["study", str(DC_MOTOR), "--out", str(out), "--json"])
+    result = runner.invoke(app, ["study", str(DC_MOTOR), "--no-digital-proof", "--out", str(out), "--json"])
     assert result.exit_code in (0, 1), result.stderr
     data = json.loads(result.stdout)
     assert data["out"] == str(out)
@@ -239,7 +239,7 @@ def test_default_folder_in_process(tmp_path):
     assert data["out"] == str(DEFAULT_OUT) == "dobsmc-out"
     assert {Path(p).name for p in data["files"]} == {"trajectories.npz", "metrics.csv", "metrics.json"}
     assert "runs" in data and "worst_case" in data                      # the existing keys stay
-    text = runner.invoke(app, ["study", str(SMC_MOTOR)])
+    text = runner.invoke(app, ["study", str(SMC_MOTOR), "--no-digital-proof"])
     assert text.exit_code in (0, 1), text.stderr
     last = text.stdout.strip().splitlines()[-1]
     assert last.startswith("wrote dobsmc-out: ") and "results.json" in last and "certificate.json" in last

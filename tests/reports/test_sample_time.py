@@ -172,7 +172,7 @@ def test_search_names_the_smaller_h_it_did_not_certify(monkeypatch):
     table = _sample_times(result)
     assert table.rows[0].certified_h_max == "1" and table.rows[0].at_study_h == "certified (whole-box test)"
     assert table.rows[0].note.startswith("not certified at 0.01, 0.1 ms, below the largest certified h")
-    assert "--digital-certificate" in table.footnote
+    assert "--no-digital-proof" in table.footnote  # the verdict at h was falsification alone: the proof skipped
 
 
 def test_search_on_a_monotone_oracle_brackets_its_limit(monkeypatch):

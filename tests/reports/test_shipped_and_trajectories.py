@@ -131,7 +131,7 @@ def test_simulation_allocates_no_noise_without_noise():
 
 
 def test_study_text_shows_decimal_bounds_and_the_legend(tmp_path):
-    result = runner.invoke(app, ["study", str(SMC_MOTOR), "--out", str(tmp_path / "o")])
+    result = runner.invoke(app, ["study", str(SMC_MOTOR), "--no-digital-proof", "--out", str(tmp_path / "o")])
     assert result.exit_code in (0, 1), result.stderr
     text = result.stdout
     assert "[79.884, 97.636]" in text  # 88.76 ± 10 %, as decimals (the exact rationals stay in results.json)

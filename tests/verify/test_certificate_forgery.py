@@ -32,7 +32,7 @@ def written():
     for path in EXAMPLES:
         study = load_study(path)
         for lyapunov in (False, True):
-            out[(path.stem, lyapunov)] = study_certificate_document(study, verify_study(study, lyapunov=lyapunov))
+            out[(path.stem, lyapunov)] = study_certificate_document(study, verify_study(study, lyapunov=lyapunov, digital="falsify"))
     return out
 
 

@@ -19,7 +19,7 @@ EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "paper-smc-motor.to
 @pytest.fixture(scope="module")
 def document():
     study = load_study(EXAMPLE)
-    return study_certificate_document(study, verify_study(study))
+    return study_certificate_document(study, verify_study(study, digital="falsify"))
 
 
 def run(installed_dobsmc, tmp_path, text: str, name="certificate.json"):
