@@ -109,7 +109,7 @@ def test_check_reads_json(tmp_path):
 
 
 def test_study_json_summary_of_third_order_example(tmp_path):
-    result = run_module("study", str(THIRD_ORDER), "--json", "--out", str(tmp_path / "out"))
+    result = run_module("study", str(THIRD_ORDER), "--json", "--no-digital-proof", "--out", str(tmp_path / "out"))
     # Exit 1: the plain SMC (sign switching, inside the DOB loop, no declared
     # operating region) has no certificate, so not every controller is certified.
     assert result.returncode == 1, result.stderr
