@@ -61,15 +61,17 @@ from dataclasses import dataclass, replace
 
 from design.control.values import DOB, MSMC, PIDSMC, SMC, Controller
 from design.plant.interval_plant import IntervalPlant
+from design.plant.polynomial import exact
 from verify.certify import Certificate, ReachingSpec, certify
 from verify.robust.closed_loop import closed_loop
 from verify.digital.certify import DigitalCertificate, certify_digital
-from verify.digital.loop import digital_law
+from verify.digital.loop import DigitalLaw, digital_law
 from verify.errors import DobsmcError, VerifyError
 from verify.robust.linear_controller import LinearController, linear_controller
 from verify.robust.observer import disturbance_observer_of
 from verify.verdict import NotApplicable, Verdict
 
+from reports.run.proof_cache import cached_hints, proof_key, remember_proof
 from reports.study.builder import BuiltController, StudyValues, build_controllers, build_dob
 from reports.study.schema import BALANCING_SWEEPS, FALSIFICATION_EDGE_FRACTION
 from reports.study.specs import ControllerSpec, Study, VerificationSpec
@@ -529,15 +531,14 @@ def verify_digital(controller: BuiltController, plant: IntervalPlant, dob, sampl
     verify.digital.certify.DigitalCertificate
     """
     law = digital_law(controller.value, plant, lpf=controller.lpf)
+    key = proof_key(law, plant, dob, exact(sample_time, "sample_time")) if search and isinstance(law, DigitalLaw) \
+        else None
     result = certify_digital(plant, law, sample_time, dob=dob, samples=samples, seed=seed, pieces=pieces,
-                             balancing_sweeps=BALANCING_SWEEPS, search=search, name=name)
-    if not search and _SEARCH_HINT in result.reason:  # the proof is the default now: name the flag that skipped it
-        result = replace(result, reason=result.reason.replace(_SEARCH_HINT, f"(skipped: {SKIP_FLAG})"))
+                             balancing_sweeps=BALANCING_SWEEPS, search=search, name=name,
+                             hints=() if key is None else cached_hints(key))
+    if key is not None:
+        remember_proof(key, result.subdivision)
     return result
-
-
-#: How verify.digital's falsification-only reason names the proof's search (its old opt-in flag).
-_SEARCH_HINT = "(dobsmc verify --digital-certificate searches it)"
 
 
 _Planned = tuple  # (spec, built, linear or NotApplicable or None, reaching spec or NotApplicable or None)

@@ -21,7 +21,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Mapping
+from typing import Mapping, Sequence
 
 from design.plant.interval_plant import IntervalPlant
 from design.plant.polynomial import exact
@@ -127,7 +127,8 @@ class DigitalCertificate:
 def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sample_time: object, *,
                     dob: DisturbanceObserver | None = None, samples: int, seed: int,
                     pieces: tuple[int, ...] = (1, 2), balancing_sweeps: int, search: bool = True,
-                    max_boxes: int = MAX_BOXES, time_limit: float = TIME_LIMIT, name: str = "") -> DigitalCertificate:
+                    max_boxes: int = MAX_BOXES, time_limit: float = TIME_LIMIT, hints: Sequence = (),
+                    name: str = "") -> DigitalCertificate:
     """Decide the digital loop of ``law`` at ``h`` over the box.
 
     Parameters
@@ -151,6 +152,10 @@ def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sampl
         (False: falsification only, the verdict is then at best not certified).
     max_boxes, time_limit : int, float
         The proof's budget: sub-boxes examined and seconds.
+    hints : sequence of verify.digital.subdivision.SubBox
+        Leaves of an earlier proof of the same family, tried first
+        (:func:`verify.digital.subdivision.prove_subdivision`); they only
+        propose, every sub-box is proven again.
     name : str
 
     Returns
@@ -173,11 +178,11 @@ def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sampl
               f"stable digital loop (largest |z| = {fals.max_modulus:.6g}, {fals.worst_source})")
     if not search:
         return DigitalCertificate(plant, h, Verdict.NOT_CERTIFIED, FALSIFICATION_METHOD,
-                                  f"{scope} not certified: {tested}; the whole-box proof was skipped",
+                                  f"{scope} not certified: {tested}; the whole-box proof was skipped (--no-digital-proof)",
                                   law, dob, samples, seed, tuple(pieces), fals, None, name, timings)
     t0 = time.perf_counter()
     sub = prove_subdivision(affine_flow(law, plant, h, dob=dob), plant, max_boxes=max_boxes, time_limit=time_limit,
-                            balancing_sweeps=balancing_sweeps)
+                            balancing_sweeps=balancing_sweeps, hints=hints)
     timings["proof"] = time.perf_counter() - t0
     timings["proof_sdp"] = sub.sdp_seconds
     if sub.certified:

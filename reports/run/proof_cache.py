@@ -1,0 +1,109 @@
+"""A cache of the digital loop's proofs: the sub-boxes and forms of an earlier run, offered as hints.
+
+Proving the digital loop over the box (:mod:`verify.digital.subdivision`)
+spends most of its time *finding* the sub-boxes and their quadratic forms;
+proving a known partition again takes a fraction of it. So the runner keeps
+the leaves of every proof in the cache folder
+(:func:`design.synthesis.compiled.cache_folder`: ``$DOBSMC_CACHE``, else
+``~/.cache/dobsmc``), under the SHA-256 of what decides the loop (the
+discrete law, the DOB, the plant box, ``h``), and offers them as hints the
+next time. A hint only proposes: every sub-box is proven again, so a stale,
+edited or foreign cache file can cost time, never a wrong verdict. Reading
+or writing the cache never fails a run.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from fractions import Fraction
+from pathlib import Path
+
+from design.synthesis.compiled import cache_folder
+from verify.certificate.canonical import canonical_json, sha256_of
+from verify.digital.subdivision import Subdivision, SubBox
+
+__all__ = ["proof_key", "cached_hints", "remember_proof"]
+
+_FORMAT = "dobsmc-digital-proof-cache/1"
+
+
+def _q(x) -> str:
+    return str(Fraction(x))
+
+
+def proof_key(law, plant, dob, h) -> str:
+    """The SHA-256 of the inputs that decide a digital loop.
+
+    Parameters
+    ----------
+    law : verify.digital.loop.DigitalLaw
+    plant : design.plant.interval_plant.IntervalPlant
+    dob : verify.robust.observer.DisturbanceObserver or None
+    h : number
+
+    Returns
+    -------
+    str
+    """
+    poly = lambda p: None if p is None else [_q(c) for c in p.coeffs]
+    return sha256_of({
+        "format": _FORMAT,
+        "law": {"kind": law.kind, "gains": [_q(g) for g in law.gains], "slope": _q(law.slope),
+                "model_num": poly(law.model_num), "model_den": poly(law.model_den),
+                "lpf_tau": None if law.lpf_tau is None else _q(law.lpf_tau)},
+        "dob": None if dob is None else [poly(p) for p in (dob.pn_num, dob.pn_den, dob.q_num, dob.q_den)],
+        "plant": [[_q(c) for c in b] for b in (plant.num.lower, plant.num.upper, plant.den.lower, plant.den.upper)],
+        "h": _q(h),
+    })
+
+
+def _path(key: str) -> Path:
+    return cache_folder() / "digital" / f"{key}.json"
+
+
+def cached_hints(key: str) -> tuple[SubBox, ...]:
+    """The leaves remembered under ``key`` (empty when there are none or the file is unreadable).
+
+    Parameters
+    ----------
+    key : str
+
+    Returns
+    -------
+    tuple of SubBox
+    """
+    try:
+        data = json.loads(_path(key).read_text(encoding="utf-8"))
+        if data.get("format") != _FORMAT:
+            return ()
+        return tuple(SubBox(str(leaf["path"]), (), (), None if leaf["form"] is None else
+                            tuple(tuple(float(x) for x in row) for row in leaf["form"]), bool(leaf["excluded"]))
+                     for leaf in data["leaves"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return ()
+
+
+def remember_proof(key: str, result: Subdivision | None) -> None:
+    """Keep a proof's leaves (and its open sub-boxes, as leaves without a form) under ``key``.
+
+    Parameters
+    ----------
+    key : str
+    result : Subdivision or None
+        Nothing is kept for None or a search that proved nothing.
+    """
+    if result is None or not result.leaves:
+        return
+    leaves = [{"path": b.path, "excluded": b.excluded, "form": None if b.form is None else [list(r) for r in b.form]}
+              for b in (*result.leaves, *result.open)]
+    path = _path(key)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".proof-", suffix=".json")
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(canonical_json({"format": _FORMAT, "leaves": leaves}))
+        os.replace(tmp, path)
+    except OSError:
+        return
