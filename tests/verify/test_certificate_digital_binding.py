@@ -85,8 +85,8 @@ def _write(tmp_path, *flags):
 
 @pytest.fixture(scope="module")
 def searched(tmp_path_factory):
-    """The file of ``dobsmc verify --digital-certificate``."""
-    return _write(tmp_path_factory.mktemp("searched"), "--digital-certificate")
+    """The file of ``dobsmc verify`` (the digital proof is the default)."""
+    return _write(tmp_path_factory.mktemp("searched"), )
 
 
 @pytest.fixture(scope="module")
@@ -124,7 +124,7 @@ def test_the_untouched_files_are_valid_and_the_summary_says_what_was_re_proved(s
     line = check_certificate(copy.deepcopy(searched)).checked[0]
     assert line.startswith("slow PI: certified (continuous-time loop; re-proved: closed loop")
     assert ("digital loop at h = 500 ms: certified (re-proved: law and DOB rebuilt from the entry's controller"
-            in line) and "clock-dependent Lyapunov function re-checked exactly" in line
+            in line) and "subdivision proof re-proved in ball arithmetic on every sub-box" in line
     assert line.endswith("informative figures not checked)")
     # the entry records the controller parameters its two loops are rebuilt from
     params = entry(searched, "slow PI")["inputs"]["controller"]["parameters"]

@@ -106,6 +106,8 @@ class ProofKind:
     partial : bool
         The proof is also recorded, and re-proved, when the verdict is
         ``not_certified`` (what was proven before the budget ran out).
+    reproof : str
+        How ``check`` re-proves it, for its summary.
     """
 
     method: str
@@ -115,6 +117,7 @@ class ProofKind:
     summary: Callable[[Mapping[str, Any]], str]
     json: Callable[[Any], dict]
     partial: bool = False
+    reproof: str = "re-checked exactly"
 
 
 def _clock_json(c) -> dict:
@@ -258,7 +261,8 @@ PROOF_KINDS: dict[str, ProofKind] = {
     METHOD: ProofKind(METHOD, "lyapunov", "clock-dependent Lyapunov function", _clock_check, _clock_summary,
                       _clock_json),
     SUBDIVISION_METHOD: ProofKind(SUBDIVISION_METHOD, "subdivision", "subdivision proof", _subdivision_check,
-                                  _subdivision_summary, _subdivision_json, partial=True),
+                                  _subdivision_summary, _subdivision_json, partial=True,
+                                  reproof="re-proved in ball arithmetic on every sub-box, which tile the box"),
 }
 
 
@@ -416,7 +420,7 @@ def _reproved(verdict: Verdict, method: str | None, no_law: bool) -> str:
     bound = ("no discrete law (the entry binds none), scope, method, reason" if no_law else
              "law and DOB rebuilt from the entry's controller, scope, method, reason, plants tested")
     if verdict is Verdict.CERTIFIED:
-        proof = f"{PROOF_KINDS[method].name} re-checked exactly" if method in PROOF_KINDS else "no proof"
+        proof = f"{PROOF_KINDS[method].name} {PROOF_KINDS[method].reproof}" if method in PROOF_KINDS else "no proof"
     elif verdict is Verdict.COUNTEREXAMPLE:
         proof = "the counterexample plant is in the box and its |z| is recomputed"
     else:
