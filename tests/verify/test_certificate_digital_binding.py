@@ -86,13 +86,13 @@ def _write(tmp_path, *flags):
 @pytest.fixture(scope="module")
 def searched(tmp_path_factory):
     """The file of ``dobsmc verify`` (the digital proof is the default)."""
-    return _write(tmp_path_factory.mktemp("searched"), )
+    return _write(tmp_path_factory.mktemp("searched"))
 
 
 @pytest.fixture(scope="module")
 def falsified(tmp_path_factory):
-    """The file of ``dobsmc verify`` (digital falsification only)."""
-    return _write(tmp_path_factory.mktemp("falsified"))
+    """The file of ``dobsmc verify --no-digital-proof`` (digital falsification only)."""
+    return _write(tmp_path_factory.mktemp("falsified"), "--no-digital-proof")
 
 
 def entry(doc, name):
