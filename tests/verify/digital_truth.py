@@ -53,7 +53,7 @@ import scipy.linalg
 import scipy.signal
 
 __all__ = ["Law", "Observer", "analog_transfer", "zoh", "closed_loop_matrix", "spectral_radius",
-           "simulate_output", "corners", "kharitonov_segment_points", "random_members", "box_of_study",
+           "simulate_output", "Box", "corners", "kharitonov_segment_points", "random_members", "box_of_study",
            "law_of_study", "observer_of_study", "radius_of_members", "assert_no_certified_unstable",
            "FIXTURES"]
 
