@@ -35,9 +35,10 @@ from __future__ import annotations
 
 import math
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Sequence
+from typing import Iterator, Sequence
 
 import numpy as np
 
@@ -47,7 +48,7 @@ from design.plant.polynomial import Poly
 from verify.errors import VerifyError
 from verify.lyapunov.lmi_solver import solve_contraction
 from verify.lyapunov.realization import balancing_scale
-from .enclosure import AffineFlow, contraction, numeric_model
+from .enclosure import AffineFlow, Contraction, contraction, numeric_model
 from .falsify import SCHUR_TOLERANCE, DigitalCounterexample
 from .loop import hybrid_loop, spectral_radius
 
@@ -318,6 +319,42 @@ def prove_subdivision(flow: AffineFlow, plant: IntervalPlant, *, max_boxes: int,
     -------
     Subdivision
     """
+    with _single_threaded_blas():
+        return _search(flow, plant, max_boxes=max_boxes, time_limit=time_limit, balancing_sweeps=balancing_sweeps,
+                       hints=hints)
+
+
+@contextmanager
+def _single_threaded_blas() -> Iterator[None]:
+    """BLAS limited to one thread inside the block (when threadpoolctl is installed).
+
+    The search's floating-point work is on matrices of order 10: a threaded
+    BLAS only pays the threads' start and, on a loaded machine, their
+    contention (measured: ``expm_frechet`` of an 8×8 matrix 20 ms threaded
+    against 0.4 ms on one thread).
+    """
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - a declared dependency; speed only, never a verdict
+        yield
+        return
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
+
+
+def _better(a: Contraction | None, b: Contraction | None) -> bool:
+    """Whether the proof attempt ``a`` has the better form than ``b``: the larger gap on the first-order model.
+
+    The gap is what a form keeps on the sub-boxes of a split, while the
+    remainder shrinks with them (quadratically in the width).
+    """
+    if a is None:
+        return False
+    return b is None or a.gap > b.gap
+
+
+def _search(flow: AffineFlow, plant: IntervalPlant, *, max_boxes: int, time_limit: float, balancing_sweeps: int,
+            hints: Sequence[SubBox]) -> Subdivision:
     start = time.perf_counter()
     n = flow.size
     h = float(flow.h)
@@ -338,6 +375,7 @@ def prove_subdivision(flow: AffineFlow, plant: IntervalPlant, *, max_boxes: int,
     sdp_seconds = 0.0
     stop = None
     cx = None
+    recent = None  # the form of the latest proven sub-box: its neighbour often takes it as well
     while stack:
         if visited >= max_boxes:
             stop = f"the budget of {max_boxes} sub-boxes ran out"
@@ -374,15 +412,24 @@ def prove_subdivision(flow: AffineFlow, plant: IntervalPlant, *, max_boxes: int,
                 stack.append((path, lo, hi, None))
                 break
         proven = None
-        info = inherited_info = None  # the latest proof attempt's figures, which guide the split
-        candidate = inherited
-        if inherited is not None:
-            info = inherited_info = contraction(flow, lo, hi, inherited)
-            if info.failure is None:
-                proven = inherited
+        info = None  # the closest proof attempt: its form goes to the children, its figures choose the split
+        candidate = None
+        tried = []
+        for S in (inherited, recent):
+            if S is None or any(S is T_ for T_ in tried):
+                continue
+            tried.append(S)
+            attempt = contraction(flow, lo, hi, S)
+            if attempt.failure is None:
+                proven = S
+                break
+            if _better(attempt, info):
+                info, candidate = attempt, S
         slowest = min(-math.log(r) for r in radii) / h if radii[worst] < 1 else 0.0
-        # a remainder beyond the best gap any form can reach (about h·slowest) needs a smaller box, not a new form
-        hopeless = inherited_info is not None and inherited_info.remainder > 2 * h * slowest
+        # the SDP's forms leave a gap of about h·slowest/2 (the decay asked): a remainder beyond the gap an
+        # earlier form already reaches needs a smaller box, not a new form
+        hopeless = info is not None and (info.remainder > 2 * h * slowest or
+                                         (info.remainder > info.gap >= 0.4 * h * slowest))
         if proven is None and slowest > 0 and not hopeless:
             for rate in (slowest, slowest / 4):
                 t0 = time.perf_counter()
@@ -393,15 +440,18 @@ def prove_subdivision(flow: AffineFlow, plant: IntervalPlant, *, max_boxes: int,
                 S = _form(sol.P, D)
                 if S is None:
                     continue
-                info, candidate = contraction(flow, lo, hi, S), S
-                if info.failure is None:
+                attempt = contraction(flow, lo, hi, S)
+                if attempt.failure is None:
                     proven = S
                     break
+                if _better(attempt, info):
+                    info, candidate = attempt, S
         if proven is not None:
+            recent = proven
             leaves.append(SubBox(path, lo, hi, tuple(tuple(float(x) for x in row) for row in proven)))
             continue
         # split where the remainder is carried when it is what fails, else where the first-order change is largest
-        if info is not None and info.shares:
+        if info is not None and info.shares and info.gap > 0:  # a form that contracts the first-order model
             figures = info.shares if info.remainder > max(info.gap, 0.0) else info.effects
         else:
             figures = [np.abs(g).max() for g in G] or [float(b - a) for a, b in zip(lo, hi)]
