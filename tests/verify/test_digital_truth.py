@@ -83,9 +83,8 @@ def test_simulation_and_spectral_radius_agree_on_growth():
 # --------------------------------------------------------------------------- the fixture families
 
 
-@pytest.mark.xfail(strict=True, reason="no family is constructed yet: every family searched so far (second-, third- "
-                   "and two-mode fourth-order plants under PI) had its worst member on a corner or a generalized "
-                   "Kharitonov segment; strict, so adding four families makes this test fail until the mark goes")
+@pytest.mark.xfail(strict=True, reason="two families are constructed (one third-order resonant plant under PI and under PID); the same plant under PI/PID with an LPF (tau = 0.01 s) and second-order plants had their worst member on a corner or a generalized Kharitonov segment; strict, so adding four families makes this test fail until the "
+                   "mark goes")
 def test_at_least_four_families_are_constructed():
     assert len(FAMILIES) >= 4, f"only {len(FAMILIES)} families in {FIXTURES}"
 
