@@ -1,5 +1,6 @@
-"""verify/ imports only numpy, sympy, cvxpy, clarabel, the standard library and
-design's data modules (DESIGN.md, layout table): never synthesis, simulation or
+"""verify/ imports only numpy, sympy, cvxpy, clarabel (with scipy.sparse, its input format),
+python-flint (Arb ball arithmetic, where floating point must not decide), threadpoolctl (speed only),
+the standard library and design's data modules (DESIGN.md, layout table): never synthesis, simulation or
 symbolic code. Checked on the source (AST), so a lazy import inside a
 function counts too."""
 
@@ -10,7 +11,7 @@ from pathlib import Path
 import pytest
 
 VERIFY = Path(__file__).resolve().parents[2] / "verify"
-THIRD_PARTY = {"numpy", "sympy", "cvxpy", "clarabel"}
+THIRD_PARTY = {"numpy", "sympy", "cvxpy", "clarabel", "flint", "threadpoolctl", "scipy.sparse"}  # by name or top
 # design.plant.transfer: the TransferFunction value (a sliding law's model), which the certificate re-check rebuilds
 DESIGN_DATA = {"design.plant.polynomial", "design.plant.interval", "design.plant.interval_plant",
                "design.plant.transfer", "design.errors",
@@ -41,10 +42,12 @@ def test_verify_imports_only_allowed_modules(path):
     bad = []
     for line, name in imported_modules(path):
         top = name.split(".")[0]
-        if top in sys.stdlib_module_names or top in THIRD_PARTY or name in DESIGN_DATA or top == "verify":
+        if top in sys.stdlib_module_names or top in THIRD_PARTY or name in THIRD_PARTY or name in DESIGN_DATA \
+                or top == "verify":
             continue
         bad.append(f"{path.name}:{line}: import {name}")
-    assert not bad, "verify may import only numpy, sympy, cvxpy, clarabel and design's data modules:\n" + "\n".join(bad)
+    assert not bad, ("verify may import only numpy, sympy, cvxpy, clarabel, scipy.sparse, flint, threadpoolctl "
+                     "and design's data modules:\n" + "\n".join(bad))
 
 
 def test_the_scan_catches_a_forbidden_import(tmp_path):

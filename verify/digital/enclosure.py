@@ -59,7 +59,7 @@ from design.plant.polynomial import Poly, exact
 from verify.errors import VerifyError
 from verify.lyapunov.realization import normalized_box
 from verify.robust.observer import DisturbanceObserver
-from .loop import DigitalLaw, hybrid_loop
+from .loop import DigitalLaw, expm, hybrid_loop
 
 __all__ = ["AffineFlow", "affine_flow", "Enclosure", "enclose", "Contraction", "contraction", "contraction_failure",
            "ball_positive_definite", "numeric_model", "PRECISION"]
@@ -431,7 +431,8 @@ def numeric_model(flow: AffineFlow, lower: Sequence[Fraction], upper: Sequence[F
     """Floating-point first-order model of the box's monodromy in the diagonal coordinates ``T``.
 
     Only proposes: ``(M_c, [G_k])`` with ``T M(t) T⁻¹ ≈ M_c + Σ t_k G_k``,
-    from :func:`scipy.linalg.expm_frechet` at the centre.
+    the Fréchet derivatives at the centre from the exponential of
+    ``[[X, Y_k], [0, X]]`` (:func:`verify.digital.loop.expm`).
 
     Parameters
     ----------
@@ -444,8 +445,6 @@ def numeric_model(flow: AffineFlow, lower: Sequence[Fraction], upper: Sequence[F
     -------
     (ndarray, list of ndarray)
     """
-    from scipy.linalg import expm, expm_frechet
-
     h = float(flow.h)
     c = [(a + b) / 2 for a, b in zip(lower, upper)]
     r = [(b - a) / 2 for a, b in zip(lower, upper)]
@@ -455,9 +454,11 @@ def numeric_model(flow: AffineFlow, lower: Sequence[Fraction], upper: Sequence[F
     Ys = [scale(flow.slopes[k]) * h * float(rk) for k, rk in enumerate(r) if rk]
     if not Ys:
         return J @ expm(X), []
+    n = X.shape[0]
     G = []
     E = None
     for Y in Ys:
-        E, L = expm_frechet(X, Y)
-        G.append(J @ L)
+        block = expm(np.block([[X, Y], [np.zeros_like(X), X]]))
+        E = block[:n, :n]
+        G.append(J @ block[:n, n:])
     return J @ E, G

@@ -396,7 +396,7 @@ def solve_contraction(deltas: Sequence[np.ndarray], h: float, decay: float, *, f
     start = time.perf_counter()
     try:
         import clarabel
-        from scipy import sparse
+        from scipy.sparse import csc_matrix  # clarabel's input format
     except ImportError:  # pragma: no cover - clarabel is a declared dependency
         return ContractionSolution(None, None, "clarabel_unavailable", 0.0)
     n = deltas[0].shape[0]
@@ -409,7 +409,7 @@ def solve_contraction(deltas: Sequence[np.ndarray], h: float, decay: float, *, f
         rows.append(np.hstack([-(W @ L @ U), s_eye[:, None]]))  # s = svec(L(P)) − t svec(I) ⪰ 0
     rows.append(np.hstack([W @ U, np.zeros((m, 1))]))  # s = svec(I) − svec(P) ⪰ 0
     rows.append(np.hstack([-(W @ U), np.zeros((m, 1))]))  # s = svec(P) − floor svec(I) ⪰ 0
-    A = sparse.csc_matrix(np.vstack(rows))
+    A = csc_matrix(np.vstack(rows))
     b = np.concatenate([np.zeros(m * len(deltas)), s_eye, -floor * s_eye])
     q = np.zeros(m + 1)
     q[-1] = -1.0
@@ -417,7 +417,7 @@ def solve_contraction(deltas: Sequence[np.ndarray], h: float, decay: float, *, f
     settings.verbose = False
     cones = [clarabel.PSDTriangleConeT(n)] * (len(deltas) + 2)
     try:
-        sol = clarabel.DefaultSolver(sparse.csc_matrix((m + 1, m + 1)), q, A, b, cones, settings).solve()
+        sol = clarabel.DefaultSolver(csc_matrix((m + 1, m + 1)), q, A, b, cones, settings).solve()
     except Exception as e:  # noqa: BLE001 - a solver failure is a missing candidate, never a verdict
         return ContractionSolution(None, None, f"solver_error: {e}", time.perf_counter() - start)
     x = np.array(sol.x, dtype=float)
