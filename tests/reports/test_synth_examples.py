@@ -39,6 +39,7 @@ from design.plant.transfer import TransferFunction
 from reports import load_study
 from reports.study.builder import build_controller, build_study
 from verify.sliding.reaching import OperatingRegion, SlidingSurface, reaching_condition
+from reports.run.verify import Status
 from verify.verdict import Verdict
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -95,11 +96,14 @@ def test_the_examples_load_with_every_gain_of_their_law_free(stem):
 # --------------------------------------------------------------------------- verdicts
 
 
-def test_the_plain_smc_without_dob_is_certified_by_its_reaching_condition(results):
+def test_the_plain_smc_without_dob_has_its_continuous_loop_certified_by_its_reaching_condition(results):
     c = synthesis_of(results, "synth-third-order-smc", "SMC")
     assert c.success
     v = c.verification
-    assert v.continuous_verdict is Verdict.CERTIFIED and v.certified
+    # the continuous-time loop is certified; the loop that runs (the sign law at h) is not proven, so the
+    # controller is not certified
+    assert v.continuous_verdict is Verdict.CERTIFIED and not v.certified
+    assert v.status is Status.CONTINUOUS_ONLY
     assert v.certificate.reaching is not None and v.certificate.reaching.verdict is Verdict.CERTIFIED
     assert "reaching" in v.certificate.method
     # the digital sign law is not a linear loop: not certified, and no counterexample

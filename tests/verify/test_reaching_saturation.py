@@ -60,10 +60,10 @@ def verify_one(tmp_path, controller: str):
 ])
 def test_issue_counterexamples_get_no_reaching_certificate(tmp_path, base, extra, why):
     _, plain = verify_one(tmp_path, base)
-    assert plain.certified and plain.certificate.reaching.verdict is Verdict.CERTIFIED
+    assert plain.certificate.certified and plain.certificate.reaching.verdict is Verdict.CERTIFIED
     _, declared = verify_one(tmp_path, base + extra + "\n")
     rc = declared.certificate.reaching
-    assert not declared.certified and rc.verdict is Verdict.NOT_CERTIFIED
+    assert not declared.certificate.certified and rc.verdict is Verdict.NOT_CERTIFIED
     assert rc.reaching_time_bound is None
     assert why in rc.reason and why in declared.certificate.reason
 
@@ -94,7 +94,7 @@ def test_the_saturation_counterexample_holds_pointwise():
 def test_saturation_that_never_acts_keeps_the_certificate(tmp_path):
     _, r = verify_one(tmp_path, SMC + "u_max = 100.0\n")
     rc = r.certificate.reaching
-    assert r.certified and "never acts" in rc.reason
+    assert r.certificate.certified and "never acts" in rc.reason
     assert rc.command_bound <= 100 and rc.reaching_time_bound == 10
 
 
@@ -104,7 +104,7 @@ def test_a_limit_above_the_saturated_need_keeps_the_certificate(tmp_path):
     _, r = verify_one(tmp_path, SMC + "u_max = 13.0\n")
     rc = r.certificate.reaching
     assert rc.saturation_level_needed <= 13 < rc.command_bound
-    assert r.certified and "saturated command still reaches" in rc.reason
+    assert r.certificate.certified and "saturated command still reaches" in rc.reason
 
 
 def test_numerator_whose_leading_interval_contains_zero_is_refused_with_the_reason():
