@@ -252,6 +252,8 @@ class ControllerVerification:
             return status.text
         if self.digital is None:
             return "continuous-time loop certified; digital loop at h not decided"
+        if self.digital.law is None:  # no discrete linear law (a sign switching law): nothing was tested
+            return f"continuous-time loop certified; {self.digital.scope} not proven (no linear digital loop)"
         tested = f"{self.digital.scope} tested, not proven"
         if self.digital_proof_skipped:
             return f"continuous-time loop certified; digital proof skipped ({SKIP_FLAG}): {tested}"

@@ -160,7 +160,9 @@ def test_study_out_writes_results_and_a_certificate_that_checks(tmp_path):
     assert result.exit_code == 1, result.output
     written = json.loads((out / "results.json").read_text())
     assert written["study"]["vertices"]["count"] == 8
-    assert written["verification"]["controllers"][0]["certified"] is True
+    row = written["verification"]["controllers"][0]
+    assert row["certified"] is False and row["status"] == "continuous_only"
+    assert row["continuous"]["verdict"] == "certified"
     assert {"certificate.json", "trajectories.npz", "metrics.csv", "metrics.json"} <= {p.name for p in out.iterdir()}
     check = runner.invoke(app, ["check", str(out / "certificate.json")])
     assert check.exit_code == 0, check.output

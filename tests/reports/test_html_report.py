@@ -81,7 +81,7 @@ def test_verdict_table_equals_results_json(folder, saved_html):
     worst = results["simulation"]["worst_case"]
     for name, row in rows:
         cells = dict(re.findall(r'data-key="(\w+)">([^<]*)</td>', row))
-        assert ('<td class="yes">certified</td>' in row) == verdicts[name]
+        assert ('<td class="yes" data-status="certified">certified</td>' in row) == verdicts[name]
         mine = [w for w in worst if w["controller"] == name]
         for key in ("itae", "iae", "peak_u", "tv_u"):  # worst over disturbances, formatted to 4 digits
             assert cells[key] == content_mod.format_number(max(w[key] for w in mine)), (name, key)

@@ -391,15 +391,17 @@ def test_the_report_shows_the_synthesized_gains_from_the_saved_files(tmp_path):
 def test_a_declared_reaching_region_constrains_the_switching_gain(tmp_path):
     """Plain SMC on 88.76/(s²+24s+53.25) ±10 % with its region declared and k left free: a chattering
     weight pulls k down to the needed gain 3.78226 (derived by hand in tests/verify/test_reaching.py), and
-    no further — the reaching condition is met and certified."""
+    no further — the reaching condition is met and certified. That certifies the continuous-time loop; the
+    loop that runs, the sign law at h, is not a linear loop and is not proven, so synth exits 1."""
     text = (ROOT / "examples" / "paper-smc-motor.toml").read_text(encoding="utf-8")
     text = re.sub(r"^k = 4\.0.*$", "bounds = { k = [0, 20] }", text, count=1, flags=re.M)
     text += "\n[synthesis]\nsample_time = 0.01\nweights = { itae = 1.0, chattering = 0.05 }\n"
     path = tmp_path / "smc.toml"
     path.write_text(text, encoding="utf-8")
     result = runner.invoke(app, ["synth", str(path), "--json", "--out", str(tmp_path / "out")])
-    assert result.exit_code == 0, result.stdout
+    assert result.exit_code == 1, result.stdout
     (c,) = json.loads(result.stdout)["controllers"]
+    assert c["verification"]["status"] == "continuous_only"
     reaching = c["verification"]["reaching"]
     assert reaching["verdict"] == "certified"
     assert Fraction(c["gains"]["k"]) >= Fraction(reaching["k_needed_exact"])
