@@ -105,7 +105,8 @@ def test_installed_study(installed_dobsmc, tmp_path):
     # a study file by path, --out and --json (the third-order study itself runs without argument, below)
     out = tmp_path / "study"
     result = installed_dobsmc.run("study", ROOT / "examples" / "paper-smc-motor.toml", "--out", out, "--json")
-    assert result.returncode == 0, result.stderr  # the shipped SMC is certified over its region
+    # 1: the shipped SMC's continuous-time loop is certified over its region, its digital sign law is not proven
+    assert result.returncode == 1, result.stderr
     assert "Traceback" not in result.stderr
     printed = json.loads(result.stdout)
     assert printed["out"] == str(out) and (out / "results.json").is_file()
@@ -173,6 +174,8 @@ def test_installed_commands_take_a_shipped_study_by_name(installed_dobsmc, comma
     # `dobsmc study --list` names the shipped studies; every command that reads a study takes those names.
     args = [command, "paper-smc-motor"] + (["--out", str(tmp_path / "out")] if command == "verify" else [])
     result = installed_dobsmc.run(*args)
-    assert result.returncode == 0, result.stderr
-    expected = {"derive": "dobsmc derive: SMC motor", "verify": "SMC (smc): certified"}[command]
+    # verify: 1, the sign law's digital loop is not proven (the continuous-time loop is certified)
+    assert result.returncode == {"derive": 0, "verify": 1}[command], result.stderr
+    expected = {"derive": "dobsmc derive: SMC motor",
+                "verify": "SMC (smc): continuous-time loop certified; digital loop at h = 1 ms not proven"}[command]
     assert expected in result.stdout

@@ -265,7 +265,7 @@ def test_digital_certificate_is_rechecked_from_the_file_and_a_tampered_one_fails
 
     study = write(tmp_path, MOTOR.replace("SAMPLE", "0.0001"))
     out = tmp_path / "o"
-    result = runner.invoke(app, ["verify", str(study), "--json", "--digital-certificate", "--out", str(out)])
+    result = runner.invoke(app, ["verify", str(study), "--json", "--out", str(out)])
     rows = {r["name"]: r for r in json.loads(result.stdout)["controllers"]}
     assert rows["M-SMC"]["digital"]["verdict"] == "certified", rows["M-SMC"]["digital"]["reason"]
     assert rows["M-SMC"]["digital"]["scope"] == "digital loop at h = 0.1 ms"
@@ -274,13 +274,13 @@ def test_digital_certificate_is_rechecked_from_the_file_and_a_tampered_one_fails
     assert "digital loop at h = 0.1 ms: certified" in checked.stdout
     doc = json.loads((out / "certificate.json").read_text())
     entry = next(e for e in doc["certificates"] if e["name"] == "M-SMC")
-    node = entry["digital"]["lyapunov"]["nodes"][0]
-    node[0][0] = "-" + node[0][0] if not node[0][0].startswith("-") else node[0][0][1:]
+    form = entry["digital"]["subdivision"]["leaves"][0]["form"]
+    form[0][0] = "-" + form[0][0] if not form[0][0].startswith("-") else form[0][0][1:]
     from verify.certificate.writer import sha256_of
     body = {k: v for k, v in doc.items() if k != "sha256"}
     doc["sha256"] = sha256_of(body)
     bad = check_certificate(doc)
-    assert not bad.valid and any("exact re-check" in p for p in bad.problems), bad.problems
+    assert not bad.valid and any("ball-arithmetic re-proof" in p for p in bad.problems), bad.problems
 
 
 def test_max_sample_time_brackets_the_refuted_sample_time(tmp_path):
