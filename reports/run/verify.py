@@ -134,14 +134,14 @@ class Status(enum.Enum):
 
     @property
     def text(self) -> str:
-        """The status in words: ``"continuous-time loop certified; digital loop tested, not proven"``."""
+        """The status in words: ``"continuous-time loop certified; digital loop not proven"``."""
         return _STATUS_TEXT[self]
 
 
 _STATUS_TEXT = {
     Status.CERTIFIED: "certified",
     Status.COUNTEREXAMPLE: "counterexample",
-    Status.CONTINUOUS_ONLY: "continuous-time loop certified; digital loop tested, not proven",
+    Status.CONTINUOUS_ONLY: "continuous-time loop certified; digital loop not proven",
     Status.NOT_CERTIFIED: "not certified",
 }
 

@@ -74,7 +74,7 @@ METRICS_COLUMNS = (
 STATUS_LABELS = {
     "certified": "certified",
     "counterexample": "counterexample",
-    "continuous_only": "continuous-time loop certified; digital loop tested, not proven",
+    "continuous_only": "continuous-time loop certified; digital loop not proven",
     "not_certified": "not certified",
 }
 
