@@ -6,14 +6,16 @@ proving a known partition again takes a fraction of it. So the runner keeps
 the leaves of every proof in the cache folder
 (:func:`design.synthesis.compiled.cache_folder`: ``$DOBSMC_CACHE``, else
 ``~/.cache/dobsmc``), under the SHA-256 of what decides the loop (the
-discrete law, the DOB, the plant box, ``h``), and offers them as hints the
-next time. A hint only proposes: every sub-box is proven again, so a stale,
+discrete law, the DOB, the plant box, ``h``, and the prover's own source,
+so that a partition found by other code is not replayed), and offers them as
+hints the next time. A hint only proposes: every sub-box is proven again, so a stale,
 edited or foreign cache file can cost time, never a wrong verdict. Reading
 or writing the cache never fails a run.
 """
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import tempfile
@@ -22,6 +24,7 @@ from pathlib import Path
 
 from design.synthesis.compiled import cache_folder
 from verify.certificate.canonical import canonical_json, sha256_of
+from verify.digital import enclosure, subdivision
 from verify.digital.subdivision import Subdivision, SubBox
 
 __all__ = ["proof_key", "cached_hints", "remember_proof"]
@@ -31,6 +34,16 @@ _FORMAT = "dobsmc-digital-proof-cache/1"
 
 def _q(x) -> str:
     return str(Fraction(x))
+
+
+@functools.lru_cache(maxsize=1)
+def _prover_source() -> str:
+    """SHA-256 of the prover's two modules: a partition found by other code is not offered."""
+    import hashlib
+    digest = hashlib.sha256()
+    for module in (enclosure, subdivision):
+        digest.update(Path(module.__file__).read_bytes())
+    return digest.hexdigest()
 
 
 def proof_key(law, plant, dob, h) -> str:
@@ -50,6 +63,7 @@ def proof_key(law, plant, dob, h) -> str:
     poly = lambda p: None if p is None else [_q(c) for c in p.coeffs]
     return sha256_of({
         "format": _FORMAT,
+        "prover": _prover_source(),
         "law": {"kind": law.kind, "gains": [_q(g) for g in law.gains], "slope": _q(law.slope),
                 "model_num": poly(law.model_num), "model_den": poly(law.model_den),
                 "lpf_tau": None if law.lpf_tau is None else _q(law.lpf_tau)},
