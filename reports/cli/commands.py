@@ -139,7 +139,8 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
         (:func:`reports.run.verify.verify_study`).
     max_sample_time : bool
         Also find, per controller, the largest certified and the smallest
-        refuted sample time (:func:`reports.run.sample_time.sample_time_limits`).
+        refuted sample time (:func:`reports.run.sample_time.sample_time_limits`);
+        implies ``digital="certify"``.
 
     Returns
     -------
@@ -153,7 +154,8 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
     OSError
         If ``out`` cannot be written.
     """
-    results = verify_study(study, lyapunov=lyapunov, digital=digital)
+    # the search takes the verdict table's whole-box proof at the study's h as its first probe
+    results = verify_study(study, lyapunov=lyapunov, digital="certify" if max_sample_time else digital)
     limits = sample_time_limits(study, results) if max_sample_time else {}
     folder_path = output_dir(out)
     with OutputFolder(folder_path, command="verify", study=study.name) as folder:

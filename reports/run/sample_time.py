@@ -1,24 +1,39 @@
-"""The sample times a controller's digital loop is certified and refuted at (``--max-sample-time``).
+"""The sample times a controller's digital loop is proven and refuted at (``--max-sample-time``).
 
-:func:`max_sample_time` brackets one controller's digital loop in ``h``:
+:func:`max_sample_time` brackets one controller's digital loop in ``h``
+with whole-box probes (:func:`verify.digital.certify.certify_digital`:
+falsification, then the proof by subdivision); each probe ends certified,
+with a counterexample (a plant of the box whose loop has a pole
+``|z| >= 1``), or not certified (the proof's budget ran out):
 
-- the **smallest refuted** ``h`` — falsification (:func:`verify.digital.certify.certify_digital`
-  without the search: vertex plants, segment points, seeded box draws; a
-  pole ``|z| >= 1`` is a counterexample) on a log scan, then bisection
-  between the last stable and the first unstable scan point. A
-  counterexample is a fact about one plant, whatever the bisection assumed;
-- the **largest certified** ``h`` — the sound whole-box test at the first
-  certified of a few sample times, then bisection towards the refuted ``h``.
+1. **the study's h** is not probed again: the verdict table's digital
+   verdict there (``decided``, from :func:`reports.run.verify.verify_study`
+   with ``digital="certify"``) is the search's first probe, so the two
+   tables cannot disagree;
+2. **climb** — from a certified ``h``, probe ``2h, 4h, …`` up to the first
+   probe that is not certified (or :data:`SCAN_END`); from an ``h`` that
+   is not certified, probe ``h/2, h/4, …`` down to the first certified one
+   (at most :data:`DESCENTS` halvings);
+3. **bisect** — :data:`BISECTIONS` geometric bisections between the largest
+   certified ``h`` and the smallest probed ``h`` above it;
+4. **counterexample** — when no probe found one, falsification alone
+   (cheap) climbs on by doubling; then a few falsification bisections below
+   the smallest ``h`` with a counterexample.
 
-The bisections assume the answer is monotone in ``h``. For the whole-box
-test it is not: its numerics get worse as ``h`` shrinks (the LMIs' margins
-scale with ``h``, down to the solver's tolerance), so a loop certified at
-``h`` may fail the test at ``h/10``. The search therefore records every
-``h`` the sound test ran at (:attr:`SampleTimeLimit.probes`), probes a few
-``h`` below the largest certified one, and says which were not certified
-(:attr:`SampleTimeLimit.not_certified_below`): the reported ``h_max`` is
-"the largest ``h`` the search certified", not "every ``h <= h_max`` is
-certified".
+Each proof starts from the sub-boxes of the last certified probe (the
+previous one while the search climbs; ``hints`` of
+:func:`verify.digital.certify.certify_digital`): their forms are tried
+first, every sub-box is proven again. Each probe has its own budget
+(:data:`PROBE_BOXES`, :data:`PROBE_SECONDS`), and the proofs of a study's
+whole search share :data:`STUDY_SECONDS` (what one controller leaves goes to
+the next); falsification is cheap and runs regardless.
+
+What is said is what was shown: the largest certified ``h`` is the largest
+``h`` a probe certified (the proof is not monotone in ``h``: a budget can
+run out at a smaller ``h``, and those are named); the smallest
+counterexample ``h`` is "a counterexample at h = …", a fact about one plant
+at one ``h`` — never "unstable from h = …", which no finite set of probes
+shows.
 
 :func:`sample_time_limits` runs it for every controller of a study, as
 ``dobsmc verify --max-sample-time`` and ``dobsmc study --max-sample-time`` do.
@@ -26,9 +41,10 @@ certified".
 
 from __future__ import annotations
 
+import math
+import time
 from dataclasses import dataclass
-
-import numpy as np
+from fractions import Fraction
 
 from design.plant.interval_plant import IntervalPlant
 from design.plant.polynomial import exact
@@ -42,11 +58,70 @@ from reports.study.schema import BALANCING_SWEEPS
 from reports.study.specs import Study
 from .verify import ControllerVerification, observer_of
 
-__all__ = ["SampleTimeLimit", "max_sample_time", "sample_time_limits", "BELOW_PROBES"]
+__all__ = ["Probe", "SampleTimeLimit", "max_sample_time", "sample_time_limits", "limit_reason", "PROBE_BOXES",
+           "PROBE_SECONDS", "STUDY_SECONDS", "MIN_PROOF_SECONDS", "PROBE_SAMPLES", "BISECTIONS", "DESCENTS", "SCAN_END"]
 
-#: Fractions of the largest certified ``h`` at which the sound test is run again (certification is not
-#: monotone in ``h``): ``h_max/3``, ``h_max/10``, ``h_max/100`` (those inside the scanned range).
-BELOW_PROBES = (1 / 3, 1 / 10, 1 / 100)
+#: Sub-boxes each probe's proof may examine.
+PROBE_BOXES = 150
+
+#: Seconds each probe's proof may take (at most; less when the search's own budget is nearly spent).
+PROBE_SECONDS = 6.0
+
+#: Seconds the proofs of a whole study's search may take (:func:`sample_time_limits` shares them among the
+#: controllers, what one leaves goes to the next); the verdicts at the study's ``h`` come on top.
+STUDY_SECONDS = 28.0
+
+#: A proof is not started with fewer seconds left than this.
+MIN_PROOF_SECONDS = 0.5
+
+#: Random plants of each probe's falsification (besides the vertices and segment points).
+PROBE_SAMPLES = 20
+
+#: Geometric bisections between the largest certified and the smallest failed ``h``.
+BISECTIONS = 3
+
+#: Halvings below the study's ``h`` when it is not certified there.
+DESCENTS = 6
+
+#: The largest ``h`` [s] probed.
+SCAN_END = Fraction(1, 10)
+
+
+@dataclass(frozen=True, slots=True)
+class Probe:
+    """One ``h`` the search decided.
+
+    Attributes
+    ----------
+    sample_time : Fraction
+        ``h`` [s].
+    verdict : Verdict
+        ``CERTIFIED`` (proven over the whole box), ``COUNTEREXAMPLE`` or ``NOT_CERTIFIED``.
+    proof : bool
+        Whether the whole-box proof ran (False: falsification alone, or a counterexample before the proof).
+    hinted : int
+        Sub-boxes of an earlier probe the proof started from (0: none).
+    seconds : float
+        Wall time of the probe (0 for the study's ``h``, decided by the verdict table).
+    from_verdict : bool
+        True for the study's ``h``: the verdict table's digital verdict.
+    """
+
+    sample_time: Fraction
+    verdict: Verdict
+    proof: bool = True
+    hinted: int = 0
+    seconds: float = 0.0
+    from_verdict: bool = False
+
+    @property
+    def certified(self) -> bool:
+        """True only for :attr:`Verdict.CERTIFIED`."""
+        return self.verdict is Verdict.CERTIFIED
+
+    def json(self) -> dict:
+        """``{"sample_time", "certified", "verdict"}`` (seconds; the verdict's value)."""
+        return {"sample_time": float(self.sample_time), "certified": self.certified, "verdict": self.verdict.value}
 
 
 @dataclass(frozen=True, slots=True)
@@ -56,84 +131,127 @@ class SampleTimeLimit:
     Parameters
     ----------
     certified_h_max : float or None
-        The largest ``h`` [s] at which the sound whole-box test certified
-        the digital loop in this search; None if no ``h`` tried was
-        certified. Not a claim about every smaller ``h``: see
-        ``not_certified_below``.
+        The largest ``h`` [s] a probe certified over the whole box; None if
+        none did. Not a claim about every smaller ``h``: see ``not_certified_below``.
     counterexample_h_min : float or None
-        The smallest ``h`` [s] at which falsification found a plant of the
-        box whose digital loop is unstable; None if none was found up to
-        the scan's end.
+        The smallest ``h`` [s] at which a probe found a plant of the box
+        whose digital loop is unstable; None if none was found up to the scan's end.
     reason : str
-        How they were found, or why there are none.
-    probes : tuple of (float, bool)
-        Every ``h`` [s] the sound test ran at and whether it certified, in
-        increasing ``h``.
+        What was shown, in words (:func:`limit_reason`).
+    probes : tuple of Probe
+        Every ``h`` decided, increasing.
     scan : (float, float) or None
-        The range of ``h`` [s] searched; None when nothing was searched.
+        The range of ``h`` [s] the search could probe; None when nothing was searched.
+    seconds : float
+        Wall time of the search.
     """
 
     certified_h_max: float | None
     counterexample_h_min: float | None
     reason: str
-    probes: tuple[tuple[float, bool], ...] = ()
+    probes: tuple[Probe, ...] = ()
     scan: tuple[float, float] | None = None
+    seconds: float = 0.0
 
     @property
     def not_certified_below(self) -> tuple[float, ...]:
-        """The probed ``h`` [s] below :attr:`certified_h_max` that the sound test did not certify."""
+        """The probed ``h`` [s] below :attr:`certified_h_max` that were not certified."""
         if self.certified_h_max is None:
             return ()
-        return tuple(h for h, ok in self.probes if h < self.certified_h_max and not ok)
+        return tuple(float(p.sample_time) for p in self.probes
+                     if p.sample_time < self.certified_h_max and not p.certified)
 
     def json(self) -> dict:
         """``{"certified_h_max", "counterexample_h_min", "reason", "range", "probes", "not_certified_below"}``.
 
-        Sample times in seconds; ``probes`` as ``[{"sample_time", "certified"}]``.
+        Sample times in seconds; ``probes`` as ``[{"sample_time", "certified", "verdict"}]``.
         """
         out = {"certified_h_max": self.certified_h_max, "counterexample_h_min": self.counterexample_h_min,
                "reason": self.reason}
         if self.scan is not None:
             out["range"] = list(self.scan)
-        out["probes"] = [{"sample_time": h, "certified": ok} for h, ok in self.probes]
+        out["probes"] = [p.json() for p in self.probes]
         out["not_certified_below"] = list(self.not_certified_below)
         return out
 
 
-def _short(h: float) -> float:
-    """``h`` to 3 significant digits (its exact value is then a short decimal)."""
-    return float(f"{h:.3g}")
+def _short(h: float) -> Fraction:
+    """``h`` to 3 significant digits, exactly (a short decimal)."""
+    return Fraction(f"{h:.3g}")
 
 
 def _ms(hs) -> str:
     """``"0.1, 0.0527 ms"``."""
-    return ", ".join(f"{h * 1000:.3g}" for h in hs) + " ms"
+    return ", ".join(f"{float(h) * 1000:.3g}" for h in hs) + " ms"
+
+
+def limit_reason(probes: tuple[Probe, ...], sample_time: Fraction) -> str:
+    """What the probes showed, in words: the largest certified ``h`` and the smallest with a counterexample.
+
+    The counterexample is "a counterexample at h = …" (a plant at one
+    ``h``); the text adds "every h probed below it is certified" only when
+    that is so, and never says "unstable from h = …".
+
+    Parameters
+    ----------
+    probes : tuple of Probe
+        Increasing ``h``.
+    sample_time : Fraction
+        The study's ``h`` [s].
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> ps = (Probe(Fraction(1, 1000), Verdict.CERTIFIED, from_verdict=True), Probe(Fraction(2, 1000),
+    ...       Verdict.COUNTEREXAMPLE, proof=False))
+    >>> limit_reason(ps, Fraction(1, 1000))
+    "certified over the whole box up to h = 1 ms (the study's h, the verdict table's proof); a counterexample at h = 2 ms (the smallest h probed with one; every h probed below it is certified)"
+    """
+    certified = [p.sample_time for p in probes if p.certified]
+    cx = [p.sample_time for p in probes if p.verdict is Verdict.COUNTEREXAMPLE]
+    if certified:
+        top = max(certified)
+        head = f"certified over the whole box up to {sample_time_text(top)}"
+        others = [h for h in certified if h != top]
+        if top == sample_time:
+            head += " (the study's h, the verdict table's proof"
+            head += f"; also certified at {_ms(others)})" if others else ")"
+        else:
+            head += f" (also certified at {_ms(others)})" if others else ""
+        failed = [p.sample_time for p in probes if p.sample_time < top and not p.certified]
+        if failed:
+            head += (f"; not certified at {_ms(failed)} below it (the proof's budget ran out there: not every h "
+                     "below the largest certified one is certified)")
+    else:
+        head = (f"not certified over the whole box at any h probed ({_ms(p.sample_time for p in probes)})"
+                if probes else "nothing probed")
+    if cx:
+        low = min(cx)
+        tail = f"a counterexample at {sample_time_text(low)} (the smallest h probed with one"
+        below = [p for p in probes if p.sample_time < low]
+        tail += "; every h probed below it is certified)" if below and all(p.certified for p in below) else ")"
+        if low == sample_time:
+            tail += ", the verdict table's counterexample at the study's h"
+    else:
+        top = max((p.sample_time for p in probes), default=None)
+        tail = ("no counterexample found" if top is None
+                else f"no counterexample found at any h probed (up to {sample_time_text(top)})")
+    return f"{head}; {tail}"
 
 
 def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, seed: int, sample_time: float,
-                    decided: DigitalCertificate | None = None, samples: int = 50,
-                    scan: tuple[float, float] = (1e-5, 0.1), bisections: int = 5, pieces: tuple[int, ...] = (1,),
-                    below: tuple[float, ...] = BELOW_PROBES) -> SampleTimeLimit:
+                    decided: DigitalCertificate, samples: int = PROBE_SAMPLES, max_boxes: int = PROBE_BOXES,
+                    time_limit: float = PROBE_SECONDS, seconds: float,
+                    bisections: int = BISECTIONS, descents: int = DESCENTS,
+                    scan_end: object = SCAN_END) -> SampleTimeLimit:
     """The largest certified and the smallest refuted sample time of a controller's digital loop.
 
-    The smallest refuted ``h``: falsification (vertices, segment points,
-    ``samples`` box draws) on 25 log-spaced sample times over ``scan``, then
-    bisection between the last stable and the first unstable one. The
-    largest certified ``h``: the sound test (:func:`verify.digital.certify.certify_digital`)
-    at the first certified of ``sample_time`` and 1/2, 1/4, 1/10, 1/100 of the
-    refuted ``h`` (or of the scan's end), then bisection towards the refuted
-    ``h``; then the sound test again at the fractions ``below`` of the
-    result, because certification is not monotone in ``h`` (see the module
-    docstring). Every sound-test run is recorded.
-
-    At the study's own ``h`` the search takes the study's verdict
-    (``decided``) instead of deciding it again with its own settings, so the
-    bracket and the verdict table cannot disagree there: a counterexample
-    at ``sample_time`` refutes it (the smallest refuted ``h`` is then at
-    most ``sample_time``), and a verdict whose whole-box search ran is the
-    sound test's answer at ``sample_time`` (a probe). A falsification-only
-    verdict without a counterexample leaves the sound test at
-    ``sample_time`` to the search.
+    See the module docstring for the search. At the study's own ``h`` the
+    verdict table's digital verdict (``decided``) is the answer; the search
+    never decides that ``h`` again.
 
     Parameters
     ----------
@@ -141,115 +259,142 @@ def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, s
     plant : IntervalPlant
     dob : verify.robust.observer.DisturbanceObserver or None
     seed : int
+        Seed of each probe's falsification draws.
     sample_time : float
-        The study's ``h`` [s], where the certified search starts.
-    decided : verify.digital.certify.DigitalCertificate, optional
-        The study's verdict on this digital loop at ``sample_time`` (the
-        verification row's ``digital``); None decides ``sample_time`` here too.
+        The study's ``h`` [s].
+    decided : verify.digital.certify.DigitalCertificate
+        The verdict table's digital verdict at ``sample_time`` (the
+        verification row's ``digital``), decided by the whole-box proof
+        (``verify_study(..., digital="certify")``) or by a counterexample.
     samples : int
-        Box draws per falsification.
-    scan : (float, float)
-        The range of ``h`` [s] searched, ``0 < scan[0] < scan[1]``.
+        Random plants of each probe's falsification.
+    max_boxes, time_limit : int, float
+        Each probe's proof budget: sub-boxes examined, seconds.
+    seconds : float
+        The proofs of this search may take this many seconds in all (each
+        probe's ``time_limit`` is cut to what is left; no proof starts with
+        less than :data:`MIN_PROOF_SECONDS` left); falsification runs regardless.
     bisections : int
-        Steps of each bisection.
-    pieces : tuple of int
-        Lyapunov pieces of the sound test.
-    below : tuple of float
-        Fractions in (0, 1) of the largest certified ``h`` probed again
-        (those not below ``scan[0]``).
+        Geometric bisections of the certified bracket, and of the counterexample's.
+    descents : int
+        Halvings below the study's ``h`` when it is not certified there.
+    scan_end : number
+        The largest ``h`` [s] probed, > ``sample_time``.
 
     Returns
     -------
     SampleTimeLimit
+
+    Raises
+    ------
+    ValueError
+        If ``decided`` is at another ``h``, or was decided by falsification alone.
     """
-    if decided is not None and decided.sample_time != exact(sample_time, "sample_time"):
+    h0 = exact(sample_time, "sample_time")
+    end = exact(scan_end, "scan_end")
+    if decided.sample_time != h0:
         raise ValueError(f"decided: a verdict at h = {decided.sample_time} s, not at the study's "
                          f"sample_time {sample_time!r} s")
     law = digital_law(controller.value, plant, lpf=controller.lpf)
     if isinstance(law, NotApplicable):
         return SampleTimeLimit(None, None, law.reason)
-    refuted_here = decided is not None and decided.verdict is Verdict.COUNTEREXAMPLE
-    # the sound test's answer at the study's h when the verdict ran it (the study's h keeps its exact value,
-    # every other h is shortened); a refuted h is never probed: it is the top of the certified search
-    probes: dict[float, bool] = {}
-    if not refuted_here and decided is not None and decided.sampled_data is not None:
-        probes[sample_time] = decided.certified
-    unstable = lambda h: certify_digital(plant, law, _short(h), dob=dob, samples=samples, seed=seed,  # noqa: E731
-                                         balancing_sweeps=BALANCING_SWEEPS, search=False).verdict \
-        is Verdict.COUNTEREXAMPLE
+    if decided.verdict is not Verdict.COUNTEREXAMPLE and decided.subdivision is None:
+        raise ValueError("decided: a verdict without the whole-box proof (falsification alone); the search "
+                         "needs the proof at the study's h: verify_study(..., digital='certify')")
+    start = time.perf_counter()
+    probes: dict[Fraction, Probe] = {h0: Probe(h0, decided.verdict, decided.subdivision is not None,
+                                               from_verdict=True)}
+    hints = decided.subdivision.leaves if decided.certified else ()
 
-    def certified(h: float) -> bool:
-        h = h if h == sample_time else _short(h)
-        if h not in probes:
-            probes[h] = certify_digital(plant, law, h, dob=dob, samples=samples, seed=seed, pieces=pieces,
-                                        balancing_sweeps=BALANCING_SWEEPS).certified
-        return probes[h]
+    def left() -> float:
+        return seconds - (time.perf_counter() - start)
 
-    grid = np.geomspace(scan[0], scan[1], 25)
-    h_bad = None
-    for i, h in enumerate(grid):
-        if unstable(h):
-            lo, hi = (grid[i - 1] if i else scan[0] / 10), h
-            for _ in range(bisections):
-                mid = np.sqrt(lo * hi)
-                lo, hi = (lo, mid) if unstable(mid) else (mid, hi)
-            h_bad = _short(hi)
+    def can_prove() -> bool:
+        return left() >= MIN_PROOF_SECONDS
+
+    def probe(h: Fraction, proof: bool = True) -> Probe:
+        nonlocal hints
+        proof = proof and can_prove()
+        t0 = time.perf_counter()
+        cert = certify_digital(plant, law, h, dob=dob, samples=samples, seed=seed,
+                               balancing_sweeps=BALANCING_SWEEPS, search=proof, max_boxes=max_boxes,
+                               time_limit=min(time_limit, max(left(), 0.0)), hints=hints if proof else ())
+        ran = proof and cert.subdivision is not None
+        p = Probe(h, cert.verdict, ran, len(hints) if ran else 0, time.perf_counter() - t0)
+        probes[h] = p
+        if cert.certified:
+            hints = cert.subdivision.leaves
+        return p
+
+    def bracket() -> tuple[Fraction | None, Fraction | None]:
+        """The largest certified ``h`` and the smallest probed ``h`` above it (None: none)."""
+        ok = [h for h, p in probes.items() if p.certified]
+        lo = max(ok, default=None)
+        hi = min((h for h in probes if lo is None or h > lo), default=None)
+        return lo, hi
+
+    if probes[h0].certified:
+        h = 2 * h0
+        while h <= end and can_prove() and probe(h).certified:
+            h *= 2
+    else:
+        h = h0
+        for _ in range(descents):
+            h /= 2
+            if not can_prove() or probe(h).certified:
+                break
+    for _ in range(bisections):
+        lo, hi = bracket()
+        if lo is None or hi is None or not can_prove():
             break
-    from_verdict = refuted_here and (h_bad is None or h_bad > sample_time)
-    if from_verdict:  # the verdict's counterexample at the study's h is a fact the scan missed
-        h_bad = sample_time
-    top = h_bad if h_bad is not None else scan[1]
-    tries = [h for h in (sample_time, top / 2, top / 4, top / 10, top / 100) if h < top]
-    h_ok = next((h for h in tries if certified(h)), None)
-    if h_ok is not None:
-        lo, hi = h_ok, top
+        mid = _short(math.sqrt(lo * hi))
+        if not lo < mid < hi or mid in probes:
+            break
+        probe(mid)
+    if not any(p.verdict is Verdict.COUNTEREXAMPLE for p in probes.values()):
+        h = 2 * max(probes)
+        while h <= end and probe(h, proof=False).verdict is not Verdict.COUNTEREXAMPLE:
+            h *= 2
+    cx = [h for h, p in probes.items() if p.verdict is Verdict.COUNTEREXAMPLE]
+    if cx:  # refine the smallest counterexample h by falsification between it and the probe below it
         for _ in range(bisections):
-            mid = np.sqrt(lo * hi)
-            lo, hi = (mid, hi) if certified(mid) else (lo, mid)
-        h_ok = _short(lo)
-        for f in below:
-            if h_ok * f >= scan[0]:
-                certified(h_ok * f)
-    limit = SampleTimeLimit(h_ok, h_bad, "", tuple(sorted(probes.items())), (float(scan[0]), float(scan[1])))
-    if h_ok is None:
-        head = f"not certified over the whole box at any h tried ({_ms(sorted(probes))})"
-    else:
-        head = (f"certified over the whole box (sound test) up to {sample_time_text(h_ok)}, the largest h the "
-                f"bisection ({bisections} steps) certified")
-        failed, smaller = limit.not_certified_below, [h for h, _ in limit.probes if h < h_ok]
-        if failed:
-            head += (f"; not certified at {_ms(failed)} below it: the whole-box test is not monotone in h (its "
-                     "numerics get worse as h shrinks), so not every h below h_max is certified")
-        else:
-            head += f"; certified too at every h probed below it ({_ms(smaller)})" if smaller else \
-                "; no smaller h probed"
-    if from_verdict:
-        tail = (f"unstable at a plant of the box at the study's {sample_time_text(h_bad)} (the digital verdict's "
-                "counterexample; the log scan and bisection found none below it)")
-    elif h_bad is not None:
-        tail = (f"unstable at a plant of the box from {sample_time_text(h_bad)} (the smallest h with a "
-                "counterexample: log scan, then bisection)")
-    else:
-        tail = f"no counterexample found for h in [{scan[0] * 1000:.3g}, {scan[1] * 1000:.3g}] ms"
-    return SampleTimeLimit(h_ok, h_bad, f"{head}; {tail}", limit.probes, limit.scan)
+            low = min(cx)
+            below = max((h for h in probes if h < low), default=None)
+            if below is None or low / below < Fraction(11, 10):
+                break
+            mid = _short(math.sqrt(below * low))
+            if not below < mid < low or mid in probes:
+                break
+            if probe(mid, proof=False).verdict is Verdict.COUNTEREXAMPLE:
+                cx.append(mid)
+    ordered = tuple(probes[h] for h in sorted(probes))
+    lo = max((p.sample_time for p in ordered if p.certified), default=None)
+    low = min(cx, default=None)
+    return SampleTimeLimit(None if lo is None else float(lo), None if low is None else float(low),
+                           limit_reason(ordered, h0), ordered, (float(min(probes)), float(end)),
+                           time.perf_counter() - start)
 
 
 def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...], *,
-                       values: StudyValues | None = None, observer=None) -> dict[str, SampleTimeLimit]:
+                       values: StudyValues | None = None, observer=None,
+                       seconds: float = STUDY_SECONDS) -> dict[str, SampleTimeLimit]:
     """:func:`max_sample_time` of every verified controller of a study, by name.
 
     Parameters
     ----------
     study : Study
     results : tuple of reports.run.verify.ControllerVerification
-        From :func:`reports.run.verify.verify_study` (their design values are
-        searched; each one's ``digital`` verdict at the study's ``h`` is taken
-        as the search's answer there, see :func:`max_sample_time`).
+        From :func:`reports.run.verify.verify_study` with ``digital="certify"``
+        (their design values are searched; each one's ``digital`` verdict is
+        the search's answer at the study's ``h``).
     values : reports.study.builder.StudyValues, optional
         The study's design values (its DOB is built here otherwise).
     observer : verify.robust.observer.DisturbanceObserver, optional
         verify's observer of the study's DOB (:func:`reports.run.verify.observer_of`),
         when the caller has built it; built here otherwise.
+    seconds : float
+        The proofs of the whole search may take this many seconds: each
+        controller in turn gets an equal share of what is left.
 
     Returns
     -------
@@ -259,7 +404,16 @@ def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...]
     """
     if observer is None:
         observer = observer_of(build_dob(study) if values is None else values.dob)
-    return {r.spec.name: max_sample_time(r.controller, study.plant.family, observer if r.spec.dob else None,
-                                         seed=study.verification.seed, sample_time=study.simulation.sample_time,
-                                         decided=r.digital)
-            for r in results if r.digital is not None}
+    plant = study.plant.family
+    todo = [r for r in results if r.digital is not None]
+    linear = sum(1 for r in todo if r.digital.law is not None)  # the loops searched (the others return at once)
+    start, out = time.perf_counter(), {}
+    for r in todo:
+        share = 0.0
+        if r.digital.law is not None:
+            share = max(seconds - (time.perf_counter() - start), 0.0) / linear
+            linear -= 1
+        out[r.spec.name] = max_sample_time(r.controller, plant, observer if r.spec.dob else None,
+                                           seed=study.verification.seed, sample_time=study.simulation.sample_time,
+                                           decided=r.digital, seconds=share)
+    return out

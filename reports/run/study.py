@@ -121,7 +121,9 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
         Also bracket every controller's digital loop in ``h``
         (:func:`reports.run.sample_time.sample_time_limits`: the largest
         certified and the smallest refuted sample time), carried in its
-        verification row's ``digital.max_sample_time``.
+        verification row's ``digital.max_sample_time``; it implies
+        ``digital="certify"`` (the search's probe at the study's ``h`` is the
+        verdict table's proof).
 
     Returns
     -------
@@ -154,6 +156,8 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
             synthesis = synthesize_study(study, values, simulate=False, observer=observer)
         study, values, failed = _designed(synthesis, values)
     synthesized = time.perf_counter()
+    if max_sample_time:  # the search takes the verdict table's whole-box proof at the study's h as its first probe
+        digital = "certify"
     verification = _verification(study, values, observer, synthesis, failed, lyapunov, digital)
     limits = sample_time_limits(study, verification, values=values, observer=observer) if max_sample_time else {}
     verified = time.perf_counter()

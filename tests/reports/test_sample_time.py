@@ -4,9 +4,11 @@ One small study (the DC motor's M-SMC with the DOB at h = 0.1 ms, one
 controller, no disturbance) runs through ``dobsmc study --max-sample-time``
 and, as a second path, ``dobsmc verify --max-sample-time --json``; the two
 must carry the same numbers. The smallest refuted ``h`` is also checked
-against the hand formula of the layer's fast mode, the search's bisections
-against a stub oracle whose answer is known (monotone and not monotone in
-``h``), and the report's cells against results.json's numbers.
+against the hand formula of the layer's fast mode, and the report's cells
+against results.json's numbers. With fake probe outcomes: the words (a
+counterexample at one ``h``, never "unstable from"), the study's ``h``
+taken from the verdict table and never decided again, and the sub-boxes
+handed from probe to probe.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import copy
 import io
 import json
 import re
+from fractions import Fraction
 from types import SimpleNamespace
 
 import jsonschema
@@ -87,7 +90,8 @@ def test_results_json_validates_and_carries_what_verify_prints(runs):
     assert probes == sorted(probes) and limit["certified_h_max"] in probes
     assert limit["not_certified_below"] == [p["sample_time"] for p in limit["probes"]
                                             if p["sample_time"] < limit["certified_h_max"] and not p["certified"]]
-    assert limit["range"] == [1e-5, 0.1]
+    assert limit["range"] == [probes[0], 0.1]
+    assert "a counterexample at h = " in limit["reason"] and "unstable from" not in limit["reason"]
 
 
 def test_old_results_without_the_limits_stay_valid_and_render_without_the_table(runs):
@@ -137,103 +141,149 @@ def test_pdf_report_shows_both_sample_times_in_ms(runs):
     assert "|z| ≥ 1" in section
 
 
-def _stub(monkeypatch, certified, unstable):
-    """Replace the search's decisions by a known oracle: certified(h), unstable(h) (h in seconds)."""
-    def certify_digital(plant, law, h, *, search=True, **_):
-        h = float(h)
-        if unstable(h):
-            return SimpleNamespace(verdict=Verdict.COUNTEREXAMPLE, certified=False)
-        ok = search and certified(h)
-        return SimpleNamespace(verdict=Verdict.CERTIFIED if ok else Verdict.NOT_CERTIFIED, certified=ok)
+H0 = Fraction(1, 1000)
+
+
+def _fake(monkeypatch, outcome):
+    """Replace the probes by ``outcome(h) -> Verdict`` (h in seconds); return the calls ``(h, search, hints)``.
+
+    A certified fake probe's leaves are ``("leaf at <h>",)``, so a test can see which probe's leaves the next
+    one was handed.
+    """
+    calls = []
+
+    def certify_digital(plant, law, h, *, search=True, hints=(), **_):
+        h = Fraction(h)
+        calls.append((h, search, tuple(hints)))
+        verdict = outcome(float(h))
+        if verdict is not Verdict.COUNTEREXAMPLE and not search:
+            verdict = Verdict.NOT_CERTIFIED  # falsification alone never certifies
+        sub = SimpleNamespace(leaves=(f"leaf at {float(h):.3g}",)) if search and verdict is not \
+            Verdict.COUNTEREXAMPLE else None
+        return SimpleNamespace(verdict=verdict, certified=verdict is Verdict.CERTIFIED, subdivision=sub)
 
     monkeypatch.setattr(search, "certify_digital", certify_digital)
     monkeypatch.setattr(search, "digital_law", lambda value, plant, lpf=None: object())
-    return SimpleNamespace(value=None, lpf=None)
+    return calls
 
 
-def test_search_names_the_smaller_h_it_did_not_certify(monkeypatch):
-    # certified only on [0.2 ms, 1 ms] (a test whose numerics fail below 0.2 ms), unstable from 3 ms
-    controller = _stub(monkeypatch, lambda h: 2e-4 <= h <= 1e-3, lambda h: h >= 3e-3)
-    limit = search.max_sample_time(controller, None, None, seed=0, sample_time=1e-3)
-    # the scan's grid ratio is 1e4^(1/24) ≈ 1.47; 5 bisections in log leave 1.47^(1/32) ≈ 1.012, 3 digits kept
-    assert 3e-3 <= limit.counterexample_h_min <= 3e-3 * 1.013
-    assert limit.certified_h_max == 1e-3  # every h above 1 ms fails: the bisection stays at the study's h
-    probes = dict(limit.probes)
-    assert probes[3.33e-4] is True and probes[1e-4] is False and probes[1e-5] is False
-    assert limit.not_certified_below == (1e-5, 1e-4)
-    assert "not certified at 0.01, 0.1 ms below it" in limit.reason and "not monotone in h" in limit.reason
-    row = {"name": "X", "type": "pid", "certified": True, "verdict": "certified", "method": None, "reason": "",
-           "scope": "global", "counterexample": None,
-           "digital": {"scope": "digital loop at h = 1 ms", "sample_time": 1e-3, "verdict": "not_certified",
-                       "reason": "", "max_sample_time": limit.json()}}
-    result = SimpleNamespace(controllers=[SimpleNamespace(name="X", row=row)])
-    from reports.render.content.verdicts import _sample_times
-
-    table = _sample_times(result)
-    assert table.rows[0].certified_h_max == "1" and table.rows[0].at_study_h == "certified (whole-box test)"
-    assert table.rows[0].note.startswith("not certified at 0.01, 0.1 ms, below the largest certified h")
-    assert "--digital-certificate" in table.footnote
+def _decided(verdict: Verdict, h: Fraction = H0, proof: bool = True):
+    """The verdict table's digital verdict at ``h`` (a row's ``digital``), with the leaves of its proof."""
+    sub = SimpleNamespace(leaves=("leaf at the study's h",)) if proof else None
+    return SimpleNamespace(verdict=verdict, certified=verdict is Verdict.CERTIFIED, sample_time=h, subdivision=sub)
 
 
-def test_search_on_a_monotone_oracle_brackets_its_limit(monkeypatch):
-    controller = _stub(monkeypatch, lambda h: h <= 5e-4, lambda h: h >= 3e-3)
-    limit = search.max_sample_time(controller, None, None, seed=0, sample_time=1e-3)
-    # starts at 1 ms, 1.5 ms, 0.75 ms (not certified), 0.3 ms (certified), then 5 log-bisections towards 3 ms:
-    # the result lies within a factor 10^(1/32) ≈ 1.075 below 0.5 ms
-    assert 5e-4 / 1.08 <= limit.certified_h_max <= 5e-4
-    assert limit.not_certified_below == () and "certified too at every h probed below it" in limit.reason
-    assert all(ok == (h <= 5e-4) for h, ok in limit.probes)
+CONTROLLER = SimpleNamespace(value=None, lpf=None)
 
 
-def _decided(verdict: Verdict, h: float, searched: bool):
-    """A study's digital verdict at ``h`` as the verification row carries it."""
-    from design.plant.polynomial import exact
-
-    return SimpleNamespace(verdict=verdict, certified=verdict is Verdict.CERTIFIED, sample_time=exact(h),
-                           sampled_data=object() if searched else None)
+def _search(decided, seconds=60.0):
+    return search.max_sample_time(CONTROLLER, None, None, seed=0, sample_time=1e-3, decided=decided, seconds=seconds)
 
 
-def test_the_study_h_takes_the_verdicts_whole_box_answer(monkeypatch):
-    # the search's own settings would not certify 1 ms (certified only below 0.5 ms); the study's verdict,
-    # with its own settings, did: the bracket must say what the verdict table says at 1 ms
-    controller = _stub(monkeypatch, lambda h: h <= 5e-4, lambda h: h >= 3e-3)
-    decided = _decided(Verdict.CERTIFIED, 1e-3, searched=True)
-    limit = search.max_sample_time(controller, None, None, seed=0, sample_time=1e-3, decided=decided)
-    assert dict(limit.probes)[1e-3] is True and limit.certified_h_max >= 1e-3
-    refused = _decided(Verdict.NOT_CERTIFIED, 1e-3, searched=True)
-    controller = _stub(monkeypatch, lambda h: h <= 2e-3, lambda h: h >= 3e-3)
-    limit = search.max_sample_time(controller, None, None, seed=0, sample_time=1e-3, decided=refused)
-    assert dict(limit.probes)[1e-3] is False
-    # a falsification-only verdict decides no sound-test probe: the search runs it
-    fals = _decided(Verdict.NOT_CERTIFIED, 1e-3, searched=False)
-    limit = search.max_sample_time(controller, None, None, seed=0, sample_time=1e-3, decided=fals)
-    assert dict(limit.probes)[1e-3] is True
+def _monotone(limit, cx):
+    """Certified below ``limit``, a counterexample from ``cx``, not certified between."""
+    return lambda h: (Verdict.CERTIFIED if h <= limit else Verdict.COUNTEREXAMPLE if h >= cx
+                      else Verdict.NOT_CERTIFIED)
+
+
+def test_the_study_h_is_never_decided_again(monkeypatch):
+    # the fake would refute 1 ms; the verdict table certified it: the search takes the table's answer
+    calls = _fake(monkeypatch, lambda h: Verdict.COUNTEREXAMPLE if h == 1e-3 or h >= 3e-3 else
+                  Verdict.CERTIFIED if h <= 2.2e-3 else Verdict.NOT_CERTIFIED)
+    limit = _search(_decided(Verdict.CERTIFIED))
+    assert calls and all(h != H0 for h, _, _ in calls)
+    first = limit.probes[[p.sample_time for p in limit.probes].index(H0)]
+    assert first.from_verdict and first.certified and limit.certified_h_max >= 1e-3
+    # a counterexample in the table: the smallest counterexample h is at most the study's h, not re-decided
+    calls = _fake(monkeypatch, _monotone(4e-4, 2e-3))
+    limit = _search(_decided(Verdict.COUNTEREXAMPLE, proof=False))
+    assert all(h != H0 for h, _, _ in calls) and limit.counterexample_h_min <= 1e-3
+    assert 4e-4 / 1.2 <= limit.certified_h_max <= 4e-4
+    # a verdict of falsification alone is no answer at h: the search refuses it instead of deciding h itself
+    with pytest.raises(ValueError, match="falsification alone"):
+        _search(_decided(Verdict.NOT_CERTIFIED, proof=False))
     with pytest.raises(ValueError, match="decided"):
-        search.max_sample_time(controller, None, None, seed=0, sample_time=2e-3, decided=fals)
+        search.max_sample_time(CONTROLLER, None, None, seed=0, sample_time=2e-3, decided=_decided(Verdict.CERTIFIED),
+                               seconds=60.0)
 
 
-def test_a_counterexample_at_the_study_h_bounds_the_smallest_refuted_h(monkeypatch):
-    # the search's falsification finds nothing below 3 ms; the study's verdict has a counterexample at 1 ms
-    controller = _stub(monkeypatch, lambda h: h <= 5e-4, lambda h: h >= 3e-3)
-    decided = _decided(Verdict.COUNTEREXAMPLE, 1e-3, searched=False)
-    limit = search.max_sample_time(controller, None, None, seed=0, sample_time=1e-3, decided=decided)
-    assert limit.counterexample_h_min == 1e-3 and "the digital verdict's counterexample" in limit.reason
-    assert 1e-3 not in dict(limit.probes) and limit.certified_h_max < 1e-3
+def test_each_probe_starts_from_the_last_certified_probes_leaves(monkeypatch):
+    calls = _fake(monkeypatch, _monotone(5e-3, 1.2e-2))
+    limit = _search(_decided(Verdict.CERTIFIED))
+    proofs = [(h, hints) for h, proof, hints in calls if proof]
+    assert proofs[0] == (2 * H0, ("leaf at the study's h",))  # the verdict table's proof hints the first probe
+    last = "leaf at the study's h"
+    for h, hints in proofs:
+        assert hints == (last,)  # the previous certified probe's leaves, not a failed one's
+        if float(h) <= 5e-3:
+            last = f"leaf at {float(h):.3g}"
+    # climbs 2, 4, 8 ms (8 not certified), then bisects between 4 and 8 ms: within 2^(1/8) below 5 ms
+    assert [float(h) for h, _ in proofs[:3]] == [2e-3, 4e-3, 8e-3]
+    assert 5e-3 / 2 ** (1 / 8) <= limit.certified_h_max <= 5e-3
+    assert limit.counterexample_h_min is not None and limit.counterexample_h_min >= 1.2e-2
 
 
-def test_the_bracket_agrees_with_the_verdict_at_the_study_h():
-    # the real path: verify_study decides the study's h with the whole-box search, sample_time_limits brackets it
+def test_without_time_left_no_proof_runs_only_falsification(monkeypatch):
+    calls = _fake(monkeypatch, _monotone(5e-3, 1.2e-2))
+    limit = _search(_decided(Verdict.CERTIFIED), seconds=0.0)
+    assert calls and not any(proof for _, proof, _ in calls)
+    assert limit.certified_h_max == 1e-3 and limit.counterexample_h_min is not None
+
+
+def _probes(*pairs):
+    """Probes from ``(h in ms, verdict)``; the study's h is 1 ms."""
+    return tuple(search.Probe(Fraction(str(h)) / 1000, v, from_verdict=h == 1) for h, v in pairs)
+
+
+C, X, N = Verdict.CERTIFIED, Verdict.COUNTEREXAMPLE, Verdict.NOT_CERTIFIED
+
+
+@pytest.mark.parametrize("pairs, every_smaller", [
+    (((1, C), (2, C), (2.5, X)), True),       # every smaller h probed certified
+    (((1, C), (2, N), (4, X)), False),        # 2 ms not certified: the counterexample is one h, no more
+    (((0.5, N), (1, C), (2, X)), False),      # a smaller h not certified, below the certified ones
+    (((0.25, N), (0.5, N), (1, X)), False),   # nothing certified, the table's counterexample at the study's h
+])
+def test_a_counterexample_is_said_at_one_h_never_from_it(pairs, every_smaller):
+    text = search.limit_reason(_probes(*pairs), H0)
+    low = min(h for h, v in pairs if v is X)
+    assert f"a counterexample at h = {low:g} ms (the smallest h probed with one" in text
+    assert "unstable from" not in text and "unstable for" not in text
+    assert ("every h probed below it is certified" in text) is every_smaller
+
+
+def test_the_words_name_what_was_not_certified_below_and_when_nothing_was_found():
+    text = search.limit_reason(_probes((0.5, N), (1, C), (2, C), (4, N), (8, N)), H0)
+    assert text.startswith("certified over the whole box up to h = 2 ms (also certified at 1 ms)")
+    assert "not certified at 0.5 ms below it" in text
+    assert "no counterexample found at any h probed (up to h = 8 ms)" in text
+    text = search.limit_reason(_probes((0.5, N), (1, N)), H0)
+    assert text.startswith("not certified over the whole box at any h probed (0.5, 1 ms)")
+
+
+def test_the_bracket_agrees_with_the_verdict_at_the_study_h(monkeypatch):
+    # the real path: verify_study decides the study's h with the whole-box proof, sample_time_limits brackets
+    # it without deciding that h again (a spy on the real certify_digital)
     from reports.run.sample_time import sample_time_limits
     from reports.run.verify import verify_study
     from reports.study.loader import loads_study
 
     study = loads_study(MOTOR_MSMC)
     rows = verify_study(study, digital="certify")
-    limits = sample_time_limits(study, rows)
-    h = study.simulation.sample_time
+    real, seen = search.certify_digital, []
+
+    def spy(plant, law, h, **kw):
+        seen.append((Fraction(h), len(kw.get("hints", ()))))
+        return real(plant, law, h, **kw)
+
+    monkeypatch.setattr(search, "certify_digital", spy)
+    limits = sample_time_limits(study, rows, seconds=10.0)
+    h = Fraction(1, 10000)
+    assert seen and all(s != h for s, _ in seen)
     for r in rows:
         limit = limits[r.spec.name]
-        assert r.digital.sampled_data is not None  # the verdict ran the sound test at h
-        assert dict(limit.probes)[h] == r.digital.certified
+        at_h = next(p for p in limit.probes if p.sample_time == h)
+        assert at_h.from_verdict and at_h.verdict is r.digital.verdict
         if r.digital.certified:
-            assert limit.certified_h_max >= h
+            assert limit.certified_h_max >= float(h)
+            assert seen[0] == (2 * h, len(r.digital.subdivision.leaves))  # the table's proof hints the climb

@@ -21,7 +21,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Mapping
+from typing import Mapping, Sequence
 
 from design.plant.interval_plant import IntervalPlant
 from design.plant.polynomial import exact
@@ -32,7 +32,7 @@ from .clock_dependent import SampledDataResult
 from .enclosure import affine_flow
 from .falsify import DigitalCounterexample, DigitalFalsification, falsify_digital, sample_time_text
 from .loop import DigitalLaw
-from .subdivision import METHOD as SUBDIVISION_METHOD, Subdivision, prove_subdivision
+from .subdivision import METHOD as SUBDIVISION_METHOD, SubBox, Subdivision, prove_subdivision
 
 __all__ = ["DigitalCertificate", "certify_digital", "CONTINUOUS_SCOPE", "digital_scope", "FALSIFICATION_METHOD",
            "SUBDIVISION_METHOD", "MAX_BOXES", "TIME_LIMIT"]
@@ -127,7 +127,8 @@ class DigitalCertificate:
 def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sample_time: object, *,
                     dob: DisturbanceObserver | None = None, samples: int, seed: int,
                     pieces: tuple[int, ...] = (1, 2), balancing_sweeps: int, search: bool = True,
-                    max_boxes: int = MAX_BOXES, time_limit: float = TIME_LIMIT, name: str = "") -> DigitalCertificate:
+                    max_boxes: int = MAX_BOXES, time_limit: float = TIME_LIMIT, name: str = "",
+                    hints: Sequence[SubBox] = ()) -> DigitalCertificate:
     """Decide the digital loop of ``law`` at ``h`` over the box.
 
     Parameters
@@ -152,6 +153,11 @@ def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sampl
     max_boxes, time_limit : int, float
         The proof's budget: sub-boxes examined and seconds.
     name : str
+    hints : sequence of SubBox
+        Sub-boxes of an earlier proof of the same family (e.g. at another
+        ``h``) that the proof starts from when they tile the box
+        (:func:`verify.digital.subdivision.prove_subdivision`'s ``hints``);
+        they only propose, every sub-box is proven again.
 
     Returns
     -------
@@ -177,7 +183,7 @@ def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sampl
                                   law, dob, samples, seed, tuple(pieces), fals, None, name, timings)
     t0 = time.perf_counter()
     sub = prove_subdivision(affine_flow(law, plant, h, dob=dob), plant, max_boxes=max_boxes, time_limit=time_limit,
-                            balancing_sweeps=balancing_sweeps)
+                            balancing_sweeps=balancing_sweeps, hints=hints)
     timings["proof"] = time.perf_counter() - t0
     timings["proof_sdp"] = sub.sdp_seconds
     if sub.certified:
