@@ -125,7 +125,8 @@ def study(
     max_sample_time: bool = typer.Option(
         False, "--max-sample-time",
         help="Per controller, the largest certified and the smallest refuted sample time of its digital loop "
-             "(in results.json and the reports)."),
+             "(in results.json and the reports); implies --digital-certificate (its proof at the study's h is "
+             "the search's first probe)."),
 ) -> None:
     """Run the whole flow: summary, certificates and simulation of every controller.
 
@@ -240,7 +241,8 @@ def verify(
     digital_certificate: bool = DIGITAL_CERTIFICATE_OPT,
     max_sample_time: bool = typer.Option(
         False, "--max-sample-time",
-        help="Per controller, the largest certified and the smallest refuted sample time of its digital loop."),
+        help="Per controller, the largest certified and the smallest refuted sample time of its digital loop; "
+             "implies --digital-certificate (its proof at the study's h is the search's first probe)."),
 ) -> None:
     """Certify every fully specified controller over the whole plant family.
 

@@ -181,10 +181,12 @@ class SampleTimeTable:
 #: What the sample-time table's two columns mean.
 SAMPLE_TIME_NOTE = ("Largest certified h: the largest sample time at which the sound whole-box test certified the "
                     "digital loop (the command held over each sample, the controller's discrete laws and filters) "
-                    "stable for every plant of the box, found by bisection. Smallest counterexample h: the smallest "
-                    "sample time at which a plant of the box has an unstable digital loop (a pole with |z| ≥ 1). "
-                    "Between the two neither was shown. The whole-box test is not monotone in h (its numerics get "
-                    "worse as h shrinks): the note names the smaller sample times it did not certify.")
+                    "stable for every plant of the box, found by doubling from the study's h, then bisection; at "
+                    "the study's h it is the verdict table's answer. Smallest counterexample h: the smallest "
+                    "sample time probed at which a plant of the box has an unstable digital loop (a pole with "
+                    "|z| ≥ 1): a counterexample at that h, not a claim about the h around it. Between the two "
+                    "neither was shown. The proof has a budget per sample time: the note names the smaller sample "
+                    "times it did not certify.")
 
 
 def _ms(h: float | None) -> str:
@@ -213,7 +215,7 @@ def _sample_times(result: StudyResult) -> SampleTimeTable | None:
         failed = limit.get("not_certified_below", [])
         if failed:
             note = (f"not certified at {', '.join(_ms(h) for h in failed)} ms, below the largest certified h "
-                    "(the test is not monotone in h)")
+                    "(the proof's budget ran out there)")
         elif h_max is None:
             note = (f"not certified at any h tried ({', '.join(_ms(h) for h in sorted(probed))} ms)" if probed
                     else limit["reason"])
