@@ -37,7 +37,7 @@ def _ms(h) -> str:
 
 def main(argv: list[str]) -> None:
     """Print the table for the given studies."""
-    from benchmarks.stability_limit import stability_limit
+    from stability_limit import stability_limit
     from reports.run.sample_time import STUDY_SECONDS, sample_time_limits
     from reports.run.verify import observer_of, verify_study
     from reports.study.builder import build_dob
@@ -83,5 +83,6 @@ def main(argv: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    sys.path.insert(0, str(ROOT))  # the checkout's packages (and benchmarks.stability_limit), not an installed copy
+    sys.path.insert(0, str(ROOT))  # the checkout's packages, not an installed copy
+    sys.path.insert(0, str(ROOT / "benchmarks"))  # stability_limit
     main(sys.argv[1:])

@@ -2,6 +2,7 @@
 
 import importlib.util
 import pathlib
+import sys
 
 import pytest
 
@@ -19,6 +20,7 @@ def test_benchmark_imports_and_has_a_main(path, monkeypatch):
     monkeypatch.syspath_prepend(str(BENCHMARKS))
     spec = importlib.util.spec_from_file_location(f"benchmark_{path.stem}", path)
     module = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, spec.name, module)  # as an import would (dataclasses look their module up)
     spec.loader.exec_module(module)  # top level only: work runs under `if __name__ == "__main__"`
     if path.stem not in LIBRARIES:
         assert callable(getattr(module, "main", None)), f"{path.name} has no main()"
