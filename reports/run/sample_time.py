@@ -15,7 +15,10 @@ with a counterexample (a plant of the box whose loop has a pole
    is not certified, probe ``h/2, h/4, …`` down to the first certified one
    (at most :data:`DESCENTS` halvings);
 3. **bisect** — :data:`BISECTIONS` geometric bisections between the largest
-   certified ``h`` and the smallest probed ``h`` above it;
+   certified ``h`` and the smallest probed ``h`` above it, none lower than
+   :data:`TARGET` of the smallest counterexample ``h`` while that lies in
+   the bracket (a probe that ends in a counterexample is cheap and not
+   counted);
 4. **counterexample** — when no probe found one, falsification alone
    (cheap) climbs on by doubling; then a few falsification bisections below
    the smallest ``h`` with a counterexample.
@@ -59,7 +62,7 @@ from reports.study.specs import Study
 from .verify import ControllerVerification, observer_of
 
 __all__ = ["Probe", "SampleTimeLimit", "max_sample_time", "sample_time_limits", "limit_reason", "PROBE_BOXES",
-           "PROBE_SECONDS", "STUDY_SECONDS", "MIN_PROOF_SECONDS", "PROBE_SAMPLES", "BISECTIONS", "DESCENTS", "SCAN_END"]
+           "PROBE_SECONDS", "STUDY_SECONDS", "MIN_PROOF_SECONDS", "PROBE_SAMPLES", "BISECTIONS", "DESCENTS", "SCAN_END", "TARGET"]
 
 #: Sub-boxes each probe's proof may examine.
 PROBE_BOXES = 150
@@ -82,6 +85,10 @@ BISECTIONS = 3
 
 #: Halvings below the study's ``h`` when it is not certified there.
 DESCENTS = 6
+
+#: A bisection probes no lower than this fraction of the smallest counterexample ``h`` while that lies in its
+#: bracket (a certificate there is within this fraction of the stability limit, which is at most that ``h``).
+TARGET = 0.81
 
 #: The largest ``h`` [s] probed.
 SCAN_END = Fraction(1, 10)
@@ -343,14 +350,20 @@ def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, s
             h /= 2
             if not can_prove() or probe(h).certified:
                 break
-    for _ in range(bisections):
+    steps = 0
+    for _ in range(3 * bisections):  # a counterexample probe (cheap: falsification finds it) is not a step
         lo, hi = bracket()
-        if lo is None or hi is None or not can_prove():
+        if steps >= bisections or lo is None or hi is None or not can_prove():
             break
         mid = _short(math.sqrt(lo * hi))
+        cx = [h for h, p in probes.items() if p.verdict is Verdict.COUNTEREXAMPLE]
+        if cx:  # never below the h that would be within TARGET of the smallest counterexample h
+            target = _short(float(min(cx)) * TARGET)
+            if lo < target < hi and mid < target:
+                mid = target
         if not lo < mid < hi or mid in probes:
             break
-        probe(mid)
+        steps += probe(mid).verdict is not Verdict.COUNTEREXAMPLE
     if not any(p.verdict is Verdict.COUNTEREXAMPLE for p in probes.values()):
         h = 2 * max(probes)
         while h <= end and probe(h, proof=False).verdict is not Verdict.COUNTEREXAMPLE:
@@ -394,7 +407,8 @@ def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...]
         when the caller has built it; built here otherwise.
     seconds : float
         The proofs of the whole search may take this many seconds: each
-        controller in turn gets an equal share of what is left.
+        controller in turn, cheapest proof at the study's ``h`` first, gets
+        an equal share of what is left.
 
     Returns
     -------
@@ -408,7 +422,8 @@ def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...]
     todo = [r for r in results if r.digital is not None]
     linear = sum(1 for r in todo if r.digital.law is not None)  # the loops searched (the others return at once)
     start, out = time.perf_counter(), {}
-    for r in todo:
+    # the cheapest proofs at the study's h first: what their share leaves goes to the costlier ones
+    for r in sorted(todo, key=lambda r: r.digital.timings.get("proof", 0.0)):
         share = 0.0
         if r.digital.law is not None:
             share = max(seconds - (time.perf_counter() - start), 0.0) / linear
@@ -416,4 +431,4 @@ def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...]
         out[r.spec.name] = max_sample_time(r.controller, plant, observer if r.spec.dob else None,
                                            seed=study.verification.seed, sample_time=study.simulation.sample_time,
                                            decided=r.digital, seconds=share)
-    return out
+    return {r.spec.name: out[r.spec.name] for r in todo}

@@ -287,3 +287,16 @@ def test_the_bracket_agrees_with_the_verdict_at_the_study_h(monkeypatch):
         if r.digital.certified:
             assert limit.certified_h_max >= float(h)
             assert seen[0] == (2 * h, len(r.digital.subdivision.leaves))  # the table's proof hints the climb
+
+
+def test_the_bisection_aims_at_a_fraction_of_the_counterexample_h(monkeypatch):
+    # certified up to 1.15 ms, a counterexample from 1.4 ms. After 2 ms refutes, a bisection probes no lower
+    # than 0.81 of the smallest counterexample h: 1.62 ms (0.81 × 2; refutes: cheap, not counted), then
+    # 1.31 ms (0.81 × 1.62; not certified), then geometric midpoints: 1.14 ms certified, 1.22 ms not
+    calls = _fake(monkeypatch, _monotone(1.15e-3, 1.4e-3))
+    limit = _search(_decided(Verdict.CERTIFIED))
+    assert [float(h) for h, proof, _ in calls if proof] == [2e-3, 1.62e-3, 1.31e-3, 1.14e-3, 1.22e-3]
+    assert limit.certified_h_max == 1.14e-3
+    # falsification alone then bisects between 1.31 and 1.62 ms: 1.46 ms refutes, 1.38 ms does not
+    assert [float(h) for h, proof, _ in calls if not proof] == [1.46e-3, 1.38e-3]
+    assert limit.counterexample_h_min == 1.46e-3
