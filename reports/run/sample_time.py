@@ -72,7 +72,7 @@ PROBE_SECONDS = 6.0
 
 #: Seconds the proofs of a whole study's search may take (:func:`sample_time_limits` shares them among the
 #: controllers, what one leaves goes to the next); the verdicts at the study's ``h`` come on top.
-STUDY_SECONDS = 28.0
+STUDY_SECONDS = 24.0
 
 #: A proof is not started with fewer seconds left than this.
 MIN_PROOF_SECONDS = 0.5
