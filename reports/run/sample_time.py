@@ -62,7 +62,8 @@ from reports.study.specs import Study
 from .verify import ControllerVerification, observer_of
 
 __all__ = ["Probe", "SampleTimeLimit", "max_sample_time", "sample_time_limits", "limit_reason", "PROBE_BOXES",
-           "PROBE_SECONDS", "STUDY_SECONDS", "MIN_PROOF_SECONDS", "PROBE_SAMPLES", "BISECTIONS", "DESCENTS", "SCAN_END", "TARGET"]
+           "PROBE_SECONDS", "STUDY_SECONDS", "MIN_PROOF_SECONDS", "PROBE_SAMPLES", "BISECTIONS", "DESCENTS",
+           "SCAN_END", "TARGET"]
 
 #: Sub-boxes each probe's proof may examine.
 PROBE_BOXES = 150
@@ -212,10 +213,12 @@ def limit_reason(probes: tuple[Probe, ...], sample_time: Fraction) -> str:
 
     Examples
     --------
+    >>> import textwrap
     >>> ps = (Probe(Fraction(1, 1000), Verdict.CERTIFIED, from_verdict=True), Probe(Fraction(2, 1000),
     ...       Verdict.COUNTEREXAMPLE, proof=False))
-    >>> limit_reason(ps, Fraction(1, 1000))
-    "certified over the whole box up to h = 1 ms (the study's h, the verdict table's proof); a counterexample at h = 2 ms (the smallest h probed with one; every h probed below it is certified)"
+    >>> print(textwrap.fill(limit_reason(ps, Fraction(1, 1000)), 100))
+    certified over the whole box up to h = 1 ms (the study's h, the verdict table's proof); a
+    counterexample at h = 2 ms (the smallest h probed with one; every h probed below it is certified)
     """
     certified = [p.sample_time for p in probes if p.certified]
     cx = [p.sample_time for p in probes if p.verdict is Verdict.COUNTEREXAMPLE]
