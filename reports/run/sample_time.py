@@ -19,17 +19,20 @@ with a counterexample (a plant of the box whose loop has a pole
    :data:`TARGET` of the smallest counterexample ``h`` while that lies in
    the bracket (a probe that ends in a counterexample is cheap and not
    counted);
-4. **counterexample** — when no probe found one, falsification alone
-   (cheap) climbs on by doubling; then a few falsification bisections below
-   the smallest ``h`` with a counterexample.
+4. **counterexample** — before the bisection of step 3: when no probe found
+   one, falsification alone (cheap) climbs on by doubling; then a few
+   falsification bisections below the smallest ``h`` with a counterexample
+   (a bracket's top is only a probe whose proof ran or that found a
+   counterexample).
 
 Each proof starts from the sub-boxes of the last certified probe (the
 previous one while the search climbs; ``hints`` of
 :func:`verify.digital.certify.certify_digital`): their forms are tried
 first, every sub-box is proven again. Each probe has its own budget
 (:data:`PROBE_BOXES`, :data:`PROBE_SECONDS`), and the proofs of a study's
-whole search share :data:`STUDY_SECONDS` (what one controller leaves goes to
-the next); falsification is cheap and runs regardless.
+whole search share :data:`STUDY_SECONDS`, each controller in proportion to
+its proof's time at the study's ``h`` (what one leaves goes to the next);
+falsification is cheap and runs regardless.
 
 What is said is what was shown: the largest certified ``h`` is the largest
 ``h`` a probe certified (the proof is not monotone in ``h``: a budget can
@@ -69,7 +72,7 @@ __all__ = ["Probe", "SampleTimeLimit", "max_sample_time", "sample_time_limits", 
 PROBE_BOXES = 150
 
 #: Seconds each probe's proof may take (at most; less when the search's own budget is nearly spent).
-PROBE_SECONDS = 6.0
+PROBE_SECONDS = 12.0
 
 #: Seconds the proofs of a whole study's search may take (:func:`sample_time_limits` shares them among the
 #: controllers, what one leaves goes to the next); the verdicts at the study's ``h`` come on top.
@@ -163,11 +166,11 @@ class SampleTimeLimit:
 
     @property
     def not_certified_below(self) -> tuple[float, ...]:
-        """The probed ``h`` [s] below :attr:`certified_h_max` that were not certified."""
+        """The ``h`` [s] below :attr:`certified_h_max` where the proof ran and did not certify."""
         if self.certified_h_max is None:
             return ()
         return tuple(float(p.sample_time) for p in self.probes
-                     if p.sample_time < self.certified_h_max and not p.certified)
+                     if p.sample_time < self.certified_h_max and p.proof and not p.certified)
 
     def json(self) -> dict:
         """``{"certified_h_max", "counterexample_h_min", "reason", "range", "probes", "not_certified_below"}``.
@@ -231,7 +234,7 @@ def limit_reason(probes: tuple[Probe, ...], sample_time: Fraction) -> str:
             head += f"; also certified at {_ms(others)})" if others else ")"
         else:
             head += f" (also certified at {_ms(others)})" if others else ""
-        failed = [p.sample_time for p in probes if p.sample_time < top and not p.certified]
+        failed = [p.sample_time for p in probes if p.sample_time < top and p.proof and not p.certified]
         if failed:
             head += (f"; not certified at {_ms(failed)} below it (the proof's budget ran out there: not every h "
                      "below the largest certified one is certified)")
@@ -336,12 +339,18 @@ def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, s
             hints = cert.subdivision.leaves
         return p
 
+    def settled(p: Probe) -> bool:
+        """Decided for the bracket: the proof ran, or a counterexample was found (falsification alone is not)."""
+        return p.proof or p.verdict is Verdict.COUNTEREXAMPLE
+
     def bracket() -> tuple[Fraction | None, Fraction | None]:
-        """The largest certified ``h`` and the smallest probed ``h`` above it (None: none)."""
-        ok = [h for h, p in probes.items() if p.certified]
-        lo = max(ok, default=None)
-        hi = min((h for h in probes if lo is None or h > lo), default=None)
+        """The largest certified ``h`` and the smallest settled ``h`` above it (None: none)."""
+        lo = max((h for h, p in probes.items() if p.certified), default=None)
+        hi = min((h for h, p in probes.items() if settled(p) and (lo is None or h > lo)), default=None)
         return lo, hi
+
+    def counterexamples() -> list[Fraction]:
+        return [h for h, p in probes.items() if p.verdict is Verdict.COUNTEREXAMPLE]
 
     if probes[h0].certified:
         h = 2 * h0
@@ -353,36 +362,37 @@ def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, s
             h /= 2
             if not can_prove() or probe(h).certified:
                 break
+    if not counterexamples():  # falsification alone (cheap) climbs on to a counterexample
+        h = 2 * max(probes)
+        while h <= end and probe(h, proof=False).verdict is not Verdict.COUNTEREXAMPLE:
+            h *= 2
+    for _ in range(bisections):  # and refines the smallest one, before the proofs aim below it
+        cx = counterexamples()
+        if not cx:
+            break
+        low = min(cx)
+        below = max((h for h, p in probes.items() if h < low), default=None)
+        if below is None or low / below < Fraction(11, 10):
+            break
+        mid = _short(math.sqrt(below * low))
+        if not below < mid < low or mid in probes:
+            break
+        probe(mid, proof=False)
     steps = 0
     for _ in range(3 * bisections):  # a counterexample probe (cheap: falsification finds it) is not a step
         lo, hi = bracket()
         if steps >= bisections or lo is None or hi is None or not can_prove():
             break
         mid = _short(math.sqrt(lo * hi))
-        cx = [h for h, p in probes.items() if p.verdict is Verdict.COUNTEREXAMPLE]
+        cx = counterexamples()
         if cx:  # never below the h that would be within TARGET of the smallest counterexample h
             target = _short(float(min(cx)) * TARGET)
             if lo < target < hi and mid < target:
                 mid = target
-        if not lo < mid < hi or mid in probes:
+        if not lo < mid < hi or (mid in probes and settled(probes[mid])):
             break
         steps += probe(mid).verdict is not Verdict.COUNTEREXAMPLE
-    if not any(p.verdict is Verdict.COUNTEREXAMPLE for p in probes.values()):
-        h = 2 * max(probes)
-        while h <= end and probe(h, proof=False).verdict is not Verdict.COUNTEREXAMPLE:
-            h *= 2
-    cx = [h for h, p in probes.items() if p.verdict is Verdict.COUNTEREXAMPLE]
-    if cx:  # refine the smallest counterexample h by falsification between it and the probe below it
-        for _ in range(bisections):
-            low = min(cx)
-            below = max((h for h in probes if h < low), default=None)
-            if below is None or low / below < Fraction(11, 10):
-                break
-            mid = _short(math.sqrt(below * low))
-            if not below < mid < low or mid in probes:
-                break
-            if probe(mid, proof=False).verdict is Verdict.COUNTEREXAMPLE:
-                cx.append(mid)
+    cx = counterexamples()
     ordered = tuple(probes[h] for h in sorted(probes))
     lo = max((p.sample_time for p in ordered if p.certified), default=None)
     low = min(cx, default=None)
@@ -411,7 +421,8 @@ def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...]
     seconds : float
         The proofs of the whole search may take this many seconds: each
         controller in turn, cheapest proof at the study's ``h`` first, gets
-        an equal share of what is left.
+        a share of what is left in proportion to the time of that proof (at
+        least :data:`MIN_PROOF_SECONDS`).
 
     Returns
     -------
@@ -423,14 +434,19 @@ def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...]
         observer = observer_of(build_dob(study) if values is None else values.dob)
     plant = study.plant.family
     todo = [r for r in results if r.digital is not None]
-    linear = sum(1 for r in todo if r.digital.law is not None)  # the loops searched (the others return at once)
+    # a loop's share is in proportion to its proof's time at the study's h (its probes cost about as much), the
+    # cheapest first: what their share leaves goes to the costlier ones; the loops not searched get none
+    weight = [0.0 if r.digital.law is None else max(r.digital.timings.get("proof", 0.0), MIN_PROOF_SECONDS)
+              for r in todo]
+    order = sorted(range(len(todo)), key=lambda i: weight[i])
+    remaining = sum(weight)
     start, out = time.perf_counter(), {}
-    # the cheapest proofs at the study's h first: what their share leaves goes to the costlier ones
-    for r in sorted(todo, key=lambda r: r.digital.timings.get("proof", 0.0)):
+    for i in order:
+        r = todo[i]
         share = 0.0
-        if r.digital.law is not None:
-            share = max(seconds - (time.perf_counter() - start), 0.0) / linear
-            linear -= 1
+        if weight[i] > 0:
+            share = max(seconds - (time.perf_counter() - start), 0.0) * weight[i] / remaining
+            remaining -= weight[i]
         out[r.spec.name] = max_sample_time(r.controller, plant, observer if r.spec.dob else None,
                                            seed=study.verification.seed, sample_time=study.simulation.sample_time,
                                            decided=r.digital, seconds=share)

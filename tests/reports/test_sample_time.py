@@ -290,13 +290,35 @@ def test_the_bracket_agrees_with_the_verdict_at_the_study_h(monkeypatch):
 
 
 def test_the_bisection_aims_at_a_fraction_of_the_counterexample_h(monkeypatch):
-    # certified up to 1.15 ms, a counterexample from 1.4 ms. After 2 ms refutes, a bisection probes no lower
-    # than 0.81 of the smallest counterexample h: 1.62 ms (0.81 × 2; refutes: cheap, not counted), then
-    # 1.31 ms (0.81 × 1.62; not certified), then geometric midpoints: 1.14 ms certified, 1.22 ms not
+    # certified up to 1.15 ms, a counterexample from 1.4 ms. 2 ms refutes; falsification alone (cheap) then
+    # refines it first: 1.41 ms refutes, 1.19 and 1.3 ms do not (not settled: no proof ran there). The proofs
+    # bisect [1, 1.41] ms: 1.19 ms fails, then not the midpoint 1.09 ms but 0.81 × 1.41 = 1.14 ms (within 0.81
+    # of the limit, which is at most 1.41 ms): certified; then 1.16 ms fails
     calls = _fake(monkeypatch, _monotone(1.15e-3, 1.4e-3))
     limit = _search(_decided(Verdict.CERTIFIED))
-    assert [float(h) for h, proof, _ in calls if proof] == [2e-3, 1.62e-3, 1.31e-3, 1.14e-3, 1.22e-3]
-    assert limit.certified_h_max == 1.14e-3
-    # falsification alone then bisects between 1.31 and 1.62 ms: 1.46 ms refutes, 1.38 ms does not
-    assert [float(h) for h, proof, _ in calls if not proof] == [1.46e-3, 1.38e-3]
-    assert limit.counterexample_h_min == 1.46e-3
+    assert [float(h) for h, proof, _ in calls if not proof] == [1.41e-3, 1.19e-3, 1.3e-3]
+    assert [float(h) for h, proof, _ in calls if proof] == [2e-3, 1.19e-3, 1.14e-3, 1.16e-3]
+    assert limit.certified_h_max == 1.14e-3 and limit.counterexample_h_min == 1.41e-3
+    assert limit.not_certified_below == ()  # falsification alone below 1.14 ms would not count; none here
+
+
+def test_the_study_budget_goes_to_the_costlier_proofs(monkeypatch):
+    # shares in proportion to each verdict's proof time at the study's h, cheapest first; what the first leaves
+    # (here all of it: the fake search is instant) goes to the next; a loop that is not searched gets none
+    seen = {}
+
+    def fake(controller, plant, dob, *, decided, seconds, **_):
+        seen[decided.name] = seconds
+        return decided.name
+
+    monkeypatch.setattr(search, "max_sample_time", fake)
+    row = lambda name, law, proof: SimpleNamespace(  # noqa: E731
+        spec=SimpleNamespace(name=name, dob=False), controller=None,
+        digital=SimpleNamespace(name=name, law=law, timings={"proof": proof} if proof else {}))
+    rows = (row("costly", object(), 3.0), row("not linear", None, None), row("cheap", object(), 1.0))
+    study = SimpleNamespace(plant=SimpleNamespace(family=None), verification=SimpleNamespace(seed=0),
+                            simulation=SimpleNamespace(sample_time=1e-3))
+    out = search.sample_time_limits(study, rows, observer=object(), seconds=8.0)
+    assert list(out) == ["costly", "not linear", "cheap"]  # the rows' order, whatever the search's
+    assert seen["not linear"] == 0.0 and seen["cheap"] == pytest.approx(2.0, abs=0.01)
+    assert seen["costly"] == pytest.approx(8.0, abs=0.05)
