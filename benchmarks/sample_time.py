@@ -6,7 +6,8 @@ For every controller with a linear digital loop of the given studies
 * ``certified`` and ``counterexample`` — what ``dobsmc verify
   --max-sample-time`` finds (:func:`reports.run.sample_time.sample_time_limits`
   on the verdicts of ``verify_study(..., digital="certify")``, the command's
-  own settings, or ``--study-seconds S`` for a larger proof budget);
+  own settings and budget (:func:`reports.run.sample_time.search_seconds` of
+  the verdicts' time), or ``--study-seconds S`` for another proof budget);
 * ``limit`` — the independent limit of :mod:`benchmarks.stability_limit`
   (a scan over ``h`` with an optimizer of the largest ``|z|`` over the box);
 * ``ratio`` — certified / limit (>= 0.8 is the goal for every controller
@@ -38,13 +39,14 @@ def _ms(h) -> str:
 def main(argv: list[str]) -> None:
     """Print the table for the given studies."""
     from stability_limit import stability_limit
-    from reports.run.sample_time import STUDY_SECONDS, sample_time_limits
+    from reports.run.sample_time import sample_time_limits, search_seconds
     from reports.run.verify import observer_of, verify_study
     from reports.study.builder import build_dob
     from reports.study.loader import load_study
 
     parser = argparse.ArgumentParser()
-    parser.add_argument("--study-seconds", type=float, default=STUDY_SECONDS)
+    parser.add_argument("--study-seconds", type=float, default=None,
+                        help="proof budget of each study's search (default: the command's, search_seconds)")
     parser.add_argument("--no-limit", action="store_true", help="skip the independent limit (fast)")
     parser.add_argument("studies", nargs="*")
     args = parser.parse_args(argv)
@@ -58,7 +60,8 @@ def main(argv: list[str]) -> None:
         t0 = time.perf_counter()
         rows = verify_study(study, digital="certify")
         t1 = time.perf_counter()
-        limits = sample_time_limits(study, rows, seconds=args.study_seconds)
+        budget = search_seconds(t1 - t0) if args.study_seconds is None else args.study_seconds
+        limits = sample_time_limits(study, rows, seconds=budget)
         t2 = time.perf_counter()
         for r in rows:
             lim = limits.get(r.spec.name)

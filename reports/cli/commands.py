@@ -13,6 +13,7 @@ input raises :class:`~reports.study.errors.StudyError` (exit 2, nothing written)
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
 from verify.certificate import check_certificate
@@ -23,7 +24,7 @@ from reports.render import render_json, render_latex, render_text
 from reports.result.study_result import StudyResult
 from reports.result.verification_json import verification_report
 from reports.run.derive import derive_sections
-from reports.run.sample_time import sample_time_limits
+from reports.run.sample_time import sample_time_limits, search_seconds
 from reports.run.simulate import simulate_study
 from reports.run.verify import verify_study
 from reports.study.specs import Study
@@ -155,8 +156,10 @@ def run_verify(study: Study, *, as_json: bool, out: Path | None, lyapunov: bool 
         If ``out`` cannot be written.
     """
     # the search takes the verdict table's whole-box proof at the study's h as its first probe
+    start = time.perf_counter()
     results = verify_study(study, lyapunov=lyapunov, digital="certify" if max_sample_time else digital)
-    limits = sample_time_limits(study, results) if max_sample_time else {}
+    limits = sample_time_limits(study, results, seconds=search_seconds(time.perf_counter() - start)) \
+        if max_sample_time else {}
     folder_path = output_dir(out)
     with OutputFolder(folder_path, command="verify", study=study.name) as folder:
         path = write_study_certificate(folder, study, results)

@@ -65,7 +65,7 @@ from reports.study.specs import Study
 from .verify import ControllerVerification, observer_of
 
 __all__ = ["Probe", "SampleTimeLimit", "max_sample_time", "sample_time_limits", "limit_reason", "PROBE_BOXES",
-           "PROBE_SECONDS", "STUDY_SECONDS", "MIN_PROOF_SECONDS", "PROBE_SAMPLES", "BISECTIONS", "DESCENTS",
+           "PROBE_SECONDS", "STUDY_SECONDS", "COMMAND_SECONDS", "MIN_STUDY_SECONDS", "search_seconds", "MIN_SHARE_WEIGHT", "MIN_PROOF_SECONDS", "PROBE_SAMPLES", "BISECTIONS", "DESCENTS",
            "SCAN_END", "TARGET"]
 
 #: Sub-boxes each probe's proof may examine.
@@ -74,9 +74,21 @@ PROBE_BOXES = 150
 #: Seconds each probe's proof may take (at most; less when the search's own budget is nearly spent).
 PROBE_SECONDS = 12.0
 
-#: Seconds the proofs of a whole study's search may take (:func:`sample_time_limits` shares them among the
-#: controllers, what one leaves goes to the next); the verdicts at the study's ``h`` come on top.
+#: Seconds the proofs of a whole study's search may take by default (:func:`sample_time_limits` shares them
+#: among the controllers, what one leaves goes to the next); the verdicts at the study's ``h`` come on top.
+#: ``dobsmc verify`` passes :func:`search_seconds` instead.
 STUDY_SECONDS = 24.0
+
+#: Seconds from the start of ``dobsmc verify --max-sample-time``'s runner by which the search's proofs are to
+#: be done (:func:`search_seconds`): the verdicts at the study's ``h`` take their time first.
+COMMAND_SECONDS = 50.0
+
+#: The least proof budget of a study's search, however long the verdicts took.
+MIN_STUDY_SECONDS = 10.0
+
+#: The least weight of a loop's share of :data:`STUDY_SECONDS` (its proof's seconds at the study's ``h``
+#: otherwise): a cheap proof at the study's ``h`` still costs a few times more near the limit.
+MIN_SHARE_WEIGHT = 2.0
 
 #: A proof is not started with fewer seconds left than this.
 MIN_PROOF_SECONDS = 0.5
@@ -401,6 +413,28 @@ def max_sample_time(controller: BuiltController, plant: IntervalPlant, dob, *, s
                            time.perf_counter() - start)
 
 
+def search_seconds(spent: float) -> float:
+    """The proof budget of a study's search when the verdicts took ``spent`` seconds.
+
+    What is left of :data:`COMMAND_SECONDS`, at least :data:`MIN_STUDY_SECONDS`.
+
+    Parameters
+    ----------
+    spent : float
+        Seconds the command has run so far.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> search_seconds(20.0), search_seconds(45.0)
+    (30.0, 10.0)
+    """
+    return max(COMMAND_SECONDS - spent, MIN_STUDY_SECONDS)
+
+
 def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...], *,
                        values: StudyValues | None = None, observer=None,
                        seconds: float = STUDY_SECONDS) -> dict[str, SampleTimeLimit]:
@@ -422,7 +456,7 @@ def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...]
         The proofs of the whole search may take this many seconds: each
         controller in turn, cheapest proof at the study's ``h`` first, gets
         a share of what is left in proportion to the time of that proof (at
-        least :data:`MIN_PROOF_SECONDS`).
+        least :data:`MIN_SHARE_WEIGHT`).
 
     Returns
     -------
@@ -436,7 +470,7 @@ def sample_time_limits(study: Study, results: tuple[ControllerVerification, ...]
     todo = [r for r in results if r.digital is not None]
     # a loop's share is in proportion to its proof's time at the study's h (its probes cost about as much), the
     # cheapest first: what their share leaves goes to the costlier ones; the loops not searched get none
-    weight = [0.0 if r.digital.law is None else max(r.digital.timings.get("proof", 0.0), MIN_PROOF_SECONDS)
+    weight = [0.0 if r.digital.law is None else max(r.digital.timings.get("proof", 0.0), MIN_SHARE_WEIGHT)
               for r in todo]
     order = sorted(range(len(todo)), key=lambda i: weight[i])
     remaining = sum(weight)

@@ -315,10 +315,12 @@ def test_the_study_budget_goes_to_the_costlier_proofs(monkeypatch):
     row = lambda name, law, proof: SimpleNamespace(  # noqa: E731
         spec=SimpleNamespace(name=name, dob=False), controller=None,
         digital=SimpleNamespace(name=name, law=law, timings={"proof": proof} if proof else {}))
-    rows = (row("costly", object(), 3.0), row("not linear", None, None), row("cheap", object(), 1.0))
+    rows = (row("costly", object(), 6.0), row("not linear", None, None), row("cheap", object(), 1.0))
     study = SimpleNamespace(plant=SimpleNamespace(family=None), verification=SimpleNamespace(seed=0),
                             simulation=SimpleNamespace(sample_time=1e-3))
     out = search.sample_time_limits(study, rows, observer=object(), seconds=8.0)
     assert list(out) == ["costly", "not linear", "cheap"]  # the rows' order, whatever the search's
+    # weights 6 and 2 (1 s is raised to MIN_SHARE_WEIGHT = 2 s): the cheap one's share is 8 × 2/8
+    assert search.MIN_SHARE_WEIGHT == 2.0
     assert seen["not linear"] == 0.0 and seen["cheap"] == pytest.approx(2.0, abs=0.01)
     assert seen["costly"] == pytest.approx(8.0, abs=0.05)
