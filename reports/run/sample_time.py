@@ -64,9 +64,9 @@ from reports.study.schema import BALANCING_SWEEPS
 from reports.study.specs import Study
 from .verify import ControllerVerification, observer_of
 
-__all__ = ["Probe", "SampleTimeLimit", "max_sample_time", "sample_time_limits", "limit_reason", "PROBE_BOXES",
-           "PROBE_SECONDS", "STUDY_SECONDS", "COMMAND_SECONDS", "MIN_STUDY_SECONDS", "search_seconds", "MIN_SHARE_WEIGHT", "MIN_PROOF_SECONDS", "PROBE_SAMPLES", "BISECTIONS", "DESCENTS",
-           "SCAN_END", "TARGET"]
+__all__ = ["Probe", "SampleTimeLimit", "max_sample_time", "sample_time_limits", "limit_reason", "search_seconds",
+           "PROBE_BOXES", "PROBE_SECONDS", "STUDY_SECONDS", "COMMAND_SECONDS", "MIN_STUDY_SECONDS",
+           "MIN_SHARE_WEIGHT", "MIN_PROOF_SECONDS", "PROBE_SAMPLES", "BISECTIONS", "DESCENTS", "SCAN_END", "TARGET"]
 
 #: Sub-boxes each probe's proof may examine.
 PROBE_BOXES = 150
@@ -143,8 +143,9 @@ class Probe:
         return self.verdict is Verdict.CERTIFIED
 
     def json(self) -> dict:
-        """``{"sample_time", "certified", "verdict"}`` (seconds; the verdict's value)."""
-        return {"sample_time": float(self.sample_time), "certified": self.certified, "verdict": self.verdict.value}
+        """``{"sample_time", "certified", "verdict", "proof"}`` (seconds; the verdict's value; the proof ran)."""
+        return {"sample_time": float(self.sample_time), "certified": self.certified, "verdict": self.verdict.value,
+                "proof": self.proof}
 
 
 @dataclass(frozen=True, slots=True)
@@ -187,7 +188,7 @@ class SampleTimeLimit:
     def json(self) -> dict:
         """``{"certified_h_max", "counterexample_h_min", "reason", "range", "probes", "not_certified_below"}``.
 
-        Sample times in seconds; ``probes`` as ``[{"sample_time", "certified", "verdict"}]``.
+        Sample times in seconds; ``probes`` as ``[{"sample_time", "certified", "verdict", "proof"}]``.
         """
         out = {"certified_h_max": self.certified_h_max, "counterexample_h_min": self.counterexample_h_min,
                "reason": self.reason}

@@ -88,8 +88,8 @@ def test_results_json_validates_and_carries_what_verify_prints(runs):
     assert limit["certified_h_max"] < limit["counterexample_h_min"]
     probes = [p["sample_time"] for p in limit["probes"]]
     assert probes == sorted(probes) and limit["certified_h_max"] in probes
-    assert limit["not_certified_below"] == [p["sample_time"] for p in limit["probes"]
-                                            if p["sample_time"] < limit["certified_h_max"] and not p["certified"]]
+    assert limit["not_certified_below"] == [p["sample_time"] for p in limit["probes"] if p["proof"]
+                                            and p["sample_time"] < limit["certified_h_max"] and not p["certified"]]
     assert limit["range"] == [probes[0], 0.1]
     assert "a counterexample at h = " in limit["reason"] and "unstable from" not in limit["reason"]
 
