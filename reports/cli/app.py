@@ -91,11 +91,14 @@ def _fail(message: object) -> NoReturn:
     raise typer.Exit(EXIT_BAD_INPUT)
 
 
-def _digital_mode(no_digital_proof: bool, digital_certificate: bool) -> str:
+def _digital_mode(no_digital_proof: bool, digital_certificate: bool, max_sample_time: bool = False) -> str:
     """The runners' ``digital`` mode: ``"certify"`` (the default), ``"falsify"`` with ``--no-digital-proof``."""
     if no_digital_proof and digital_certificate:
         _fail("--no-digital-proof and --digital-certificate contradict each other: --digital-certificate asks for "
               "the whole-box proof of the digital loop (the default), --no-digital-proof skips it")
+    if no_digital_proof and max_sample_time:
+        _fail("--no-digital-proof and --max-sample-time contradict each other: the largest certified sample time "
+              "is found by the whole-box proof, which --no-digital-proof skips")
     return "falsify" if no_digital_proof else "certify"
 
 
@@ -140,7 +143,8 @@ def study(
     max_sample_time: bool = typer.Option(
         False, "--max-sample-time",
         help="Per controller, the largest certified and the smallest refuted sample time of its digital loop "
-             "(in results.json and the reports)."),
+             "(in results.json and the reports); its first probe is the whole-box proof at the study's h "
+             "(not with --no-digital-proof)."),
 ) -> None:
     """Run the whole flow: summary, certificates and simulation of every controller.
 
@@ -165,7 +169,7 @@ def study(
             _fail("--list takes no study argument")
         typer.echo(shipped_text(as_json=as_json))
         raise typer.Exit(0)
-    digital = _digital_mode(no_digital_proof, digital_certificate)
+    digital = _digital_mode(no_digital_proof, digital_certificate, max_sample_time)
     study_ = _load(resolve_study(None) if name_or_path is None else name_or_path)
 
     def command() -> tuple[int, str]:
@@ -268,7 +272,8 @@ def verify(
     digital_certificate: bool = DIGITAL_CERTIFICATE_OPT,
     max_sample_time: bool = typer.Option(
         False, "--max-sample-time",
-        help="Per controller, the largest certified and the smallest refuted sample time of its digital loop."),
+        help="Per controller, the largest certified and the smallest refuted sample time of its digital loop; "
+             "its first probe is the whole-box proof at the study's h (not with --no-digital-proof)."),
 ) -> None:
     """Certify every fully specified controller over the whole plant family.
 
@@ -283,7 +288,7 @@ def verify(
     """
     from .commands import run_verify
 
-    digital = _digital_mode(no_digital_proof, digital_certificate)
+    digital = _digital_mode(no_digital_proof, digital_certificate, max_sample_time)
     _run(run_verify, output_dir(out), study=_load(path), as_json=as_json, out=out, lyapunov=lyapunov,
          digital=digital, max_sample_time=max_sample_time)
 
