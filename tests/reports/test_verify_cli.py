@@ -286,8 +286,7 @@ def test_digital_certificate_is_rechecked_from_the_file_and_a_tampered_one_fails
 def test_max_sample_time_brackets_the_refuted_sample_time(tmp_path):
     study = write(tmp_path, MOTOR.replace("SAMPLE", "0.001").replace('[[controller]]\ntype = "pid"\nkp = 2.0\n'
                                                                       'ki = 1.5\nkd = 0.05\n', ""))
-    result = runner.invoke(app, ["verify", str(study), "--json", "--max-sample-time", "--no-digital-proof",
-                                 "--out", str(tmp_path / "o")])
+    result = runner.invoke(app, ["verify", str(study), "--json", "--max-sample-time", "--out", str(tmp_path / "o")])
     row = json.loads(result.stdout)["controllers"][0]
     limit = row["digital"]["max_sample_time"]
     # independent: inside the layer the fast mode is z ≈ 1 − (K/φ)·b·h with b up to 0.72/0.005408, unstable
@@ -295,3 +294,5 @@ def test_max_sample_time_brackets_the_refuted_sample_time(tmp_path):
     h_pred = 2 / (40 * 0.72 / 0.005408)
     assert limit["counterexample_h_min"] == pytest.approx(h_pred, rel=0.1)
     assert limit["certified_h_max"] is None or limit["certified_h_max"] < limit["counterexample_h_min"]
+    refused = runner.invoke(app, ["verify", str(study), "--max-sample-time", "--no-digital-proof"])
+    assert refused.exit_code == 2 and "contradict" in refused.stderr
