@@ -8,6 +8,12 @@ proposes the forms, and the time of the checker's re-proof of every leaf
 (:func:`verify.digital.enclosure.contraction_failure` on the recorded forms,
 as ``dobsmc check`` runs it).
 
+The peer, measured in the same run: scipy (``scipy.linalg.expm`` and
+``numpy.linalg.eigvals``) computing ``|z|`` of ``J·e^{F h}`` at the 244 plants
+the falsification tests (vertices, segment points, 200 draws) — what sampling
+costs, which refutes but never proves. The ratio is the proof's wall time over
+that sampling's.
+
 Run by hand: ``.venv/bin/python benchmarks/digital_proof.py [STUDY.toml ...] [--h H] [--max-boxes N]``
 (default: the shipped third-order and DC-motor studies at their own sample time).
 """
@@ -41,6 +47,19 @@ def main(argv: list[str]) -> None:
     from verify.digital.loop import digital_law
     from verify.verdict import NotApplicable
     from verify.digital.subdivision import prove_subdivision
+    from verify.digital.falsify import digital_members
+    from verify.digital.loop import hybrid_loop
+    import numpy as np
+    from scipy.linalg import expm
+
+    def sampled(law, dob_, members):
+        """scipy's |z| at every member (the peer)."""
+        t = time.perf_counter()
+        for num, den, _ in members:
+            loop = hybrid_loop(law, num, den, h, dob=dob_)
+            F, J = loop.float_matrices()
+            np.max(np.abs(np.linalg.eigvals(J @ expm(F * float(h)))))
+        return time.perf_counter() - t
 
     paths = args.studies or [str(ROOT / "reports" / "examples" / name) for name in DEFAULT]
     for path in paths:
@@ -50,8 +69,9 @@ def main(argv: list[str]) -> None:
         dob = observer_of(build_dob(study))
         print(f"\n{study.name} at h = {float(h):g} s")
         print(f"{'controller':18} {'verdict':>15} {'proven':>6} {'visited':>7} {'time [s]':>8} {'SDP [s]':>7} "
-              f"{'cpu [s]':>7} {'check [s]':>9}")
-        total = 0.0
+              f"{'cpu [s]':>7} {'check [s]':>9} {'scipy 244 [s]':>13} {'ratio':>6}")
+        total = peer_total = 0.0
+        members = digital_members(plant, samples=200, seed=study.verification.seed)
         for spec, built in zip(study.controllers, build_controllers(study)):
             law = digital_law(built.value, plant, lpf=built.lpf)
             if isinstance(law, NotApplicable):
@@ -69,9 +89,13 @@ def main(argv: list[str]) -> None:
                                           precision=PRECISION) is not None)
             check = time.perf_counter() - t1
             flag = "" if not bad else f"  ({bad} leaves FAIL the re-check)"
+            peer = sampled(law, dob if spec.dob else None, members)
+            peer_total += peer
             print(f"{spec.name[:18]:18} {verdict:>15} {sub.proven:6d} {sub.visited:7d} {seconds:8.2f} "
-                  f"{sub.sdp_seconds:7.2f} {cpu:7.2f} {check:9.2f}{flag}", flush=True)
-        print(f"{'total':18} {'':>15} {'':>6} {'':>7} {total:8.2f}")
+                  f"{sub.sdp_seconds:7.2f} {cpu:7.2f} {check:9.2f} {peer:13.2f} {seconds / peer:6.1f}{flag}",
+                  flush=True)
+        print(f"{'total':18} {'':>15} {'':>6} {'':>7} {total:8.2f} {'':>7} {'':>7} {'':>9} {peer_total:13.2f} "
+              f"{total / peer_total:6.1f}")
 
 
 if __name__ == "__main__":
