@@ -1,8 +1,9 @@
 """Truth at the limit: the shipped studies' digital loops at h = 1 ms, as ``dobsmc study`` decides them.
 
-On the DC motor the sliding laws' digital loops are unstable at 1 ms (the motor's electrical pole
-``R/L`` is fast against ``1/h`` at the box's corner ``N:K2=K4/D:K4``), so M-SMC and PID-SMC stay
-counterexamples, while every PID is certified in both loops. On the third-order study
+On the DC motor the sliding laws' digital loops are unstable at 1 ms (inside the boundary layer the
+switching term's gain times ``b/a_n``, up to ``0.72/0.005408``, pushes the fast mode out of the unit
+circle from h ≈ 0.38 ms: benchmarks/README.md), so M-SMC and PID-SMC stay counterexamples, while every
+PID is certified in both loops. On the third-order study
 every controller with a linear digital loop is certified in both loops. Each certified digital loop is
 then sampled by an independent model of the loop (:mod:`tests.verify.digital_truth`: scipy's ZOH and
 its own discrete PID), which must find every member stable.
