@@ -208,8 +208,8 @@ def _certificate_blocks(content) -> list[dict]:
     blocks = [_table(["controller", "verdict", "method", "segments", "deg δ", "inputs sha256"], rows,
                      caption=f"{c.file}" + (f", sha256 {c.sha256[:16]}…" if c.sha256 else ""),
                      widths=["auto", "auto", "1fr", "1fr", "auto", "auto"])]  # both texts wrap
-    blocks += [{"kind": "paragraph", "text": f"Re-check the certificate from its own contents (exact arithmetic, "
-                                            f"no trust in this report): run, in the output folder,"},
+    blocks += [{"kind": "paragraph", "text": "Re-check the certificate from its own contents (exact arithmetic, "
+                                            "no trust in this report): run, in the output folder,"},
                {"kind": "code", "text": c.command}]
     return blocks
 

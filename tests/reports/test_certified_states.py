@@ -20,7 +20,6 @@ from dataclasses import replace
 from fractions import Fraction
 
 import jsonschema
-import pytest
 from typer.testing import CliRunner
 
 import reports.run.verify as verify_runner

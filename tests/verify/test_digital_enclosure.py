@@ -9,7 +9,6 @@
 * :func:`ball_positive_definite` against matrices whose eigenvalues are known exactly.
 """
 
-import itertools
 from fractions import Fraction
 
 import numpy as np
@@ -19,11 +18,10 @@ from scipy.linalg import expm
 from design.control.values import DOB, PID, PIDSMC
 from design.plant.interval_plant import IntervalPlant
 from verify.digital.enclosure import (
-    affine_flow, ball_positive_definite, contraction_failure, enclose, numeric_model,
+    affine_flow, ball_positive_definite, enclose,
 )
 from verify.digital.loop import digital_law
-from verify.digital.subdivision import _form, box_of_path
-from verify.lyapunov.lmi_solver import solve_contraction
+from verify.digital.subdivision import box_of_path
 from verify.lyapunov.realization import balancing_scale
 from verify.robust.observer import disturbance_observer_of
 

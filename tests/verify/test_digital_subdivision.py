@@ -12,7 +12,6 @@ import copy
 import json
 from fractions import Fraction
 
-import numpy as np
 import pytest
 from typer.testing import CliRunner
 
