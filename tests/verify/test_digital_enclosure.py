@@ -124,3 +124,22 @@ def test_ball_positive_definite_on_matrices_with_known_eigenvalues(eigenvalues, 
             assert ball_positive_definite(wide) is not None
     finally:
         flint.ctx.prec = old
+
+
+def test_instability_is_proven_only_off_the_unit_disc():
+    """Exact truths: a PI loop with |z| = 1.485 (and its instability proven), a stable one (|z| = 0.46, not proven),
+    and a loop whose monodromy has the eigenvalue 1 exactly (the plant 1/s with a zero controller: marginal, so not
+    proven unstable although no eigenvalue is inside the disc either)."""
+    from design.plant.polynomial import Poly
+    from verify.digital.enclosure import instability_proven
+    from verify.digital.loop import DigitalLaw, hybrid_loop, spectral_radius
+
+    fast = hybrid_loop(DigitalLaw("pid", (Fraction(6), Fraction(6), Fraction(0), Fraction(100))),
+                       Poly([Fraction(11, 10)]), Poly([1, Fraction(9, 10)]), Fraction(1, 2))
+    slow = hybrid_loop(DigitalLaw("pid", (Fraction(2), Fraction(2), Fraction(0), Fraction(100))),
+                       Poly([1]), Poly([1, 1]), Fraction(1, 2))
+    marginal = hybrid_loop(DigitalLaw("pid", (Fraction(0), Fraction(0), Fraction(0), Fraction(100))),
+                           Poly([1]), Poly([1, 0]), Fraction(1, 10))
+    assert spectral_radius(fast)[0] > 1.4 and instability_proven(fast)
+    assert spectral_radius(slow)[0] < 0.5 and not instability_proven(slow)
+    assert abs(spectral_radius(marginal)[0] - 1) < 1e-12 and not instability_proven(marginal)

@@ -55,7 +55,7 @@ from design.plant.interval_plant import IntervalPlant
 
 from verify.digital.certify import FALSIFICATION_METHOD, SUBDIVISION_METHOD, DigitalCertificate, digital_scope
 from verify.digital.clock_dependent import METHOD, box_flows, check_clock_lyapunov
-from verify.digital.enclosure import PRECISION, affine_flow, contraction_failure
+from verify.digital.enclosure import PRECISION, affine_flow, contraction_failure, instability_proven
 from verify.digital.subdivision import box_of_path, covering_failure, member_scale
 from verify.digital.falsify import SCHUR_TOLERANCE, DigitalCounterexample, digital_member_count
 from verify.digital.loop import DigitalLaw, hybrid_loop, spectral_radius
@@ -422,7 +422,8 @@ def _reproved(verdict: Verdict, method: str | None, no_law: bool) -> str:
     if verdict is Verdict.CERTIFIED:
         proof = f"{PROOF_KINDS[method].name} {PROOF_KINDS[method].reproof}" if method in PROOF_KINDS else "no proof"
     elif verdict is Verdict.COUNTEREXAMPLE:
-        proof = "the counterexample plant is in the box and its |z| is recomputed"
+        proof = ("the counterexample plant is in the box, its |z| recomputed and its instability proven in ball "
+                 "arithmetic")
     else:
         proof = "nothing claimed"
     return f"re-proved: {bound}; {proof}; informative figures not checked"
@@ -568,9 +569,12 @@ def _check(block: Mapping[str, Any], verdict: Verdict, method: Any, loop: EntryL
             finite_or_none(x, f"digital.counterexample.pole[{i}]")
         if not (plant.num.contains(num) and plant.den.contains(den)):
             return problems + ["the digital counterexample plant is not inside the box"]
-        rho, _ = spectral_radius(hybrid_loop(law, num, den, h, dob=dob))
+        loop_at = hybrid_loop(law, num, den, h, dob=dob)
+        rho, _ = spectral_radius(loop_at)
         if rho < 1 + SCHUR_TOLERANCE:
             return problems + [f"the digital counterexample's loop is stable (|z| = {rho:.6g})"]
+        if not instability_proven(loop_at):
+            return problems + ["the digital counterexample's instability is not proven in ball arithmetic"]
         if cx["modulus"] is None or abs(rho - cx["modulus"]) > 1e-6 * rho:
             return problems + [f"the digital counterexample's |z| = {cx['modulus']} differs from its "
                                f"recomputation {rho:.6g}"]

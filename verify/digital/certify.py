@@ -19,19 +19,19 @@ Every verdict names its scope, :attr:`DigitalCertificate.scope`:
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from typing import Mapping, Sequence
 
 from design.plant.interval_plant import IntervalPlant
-from design.plant.polynomial import exact
+from design.plant.polynomial import Poly, exact
 
 from verify.robust.observer import DisturbanceObserver
 from verify.verdict import NotApplicable, Verdict
 from .clock_dependent import SampledDataResult
-from .enclosure import affine_flow
+from .enclosure import affine_flow, instability_proven
 from .falsify import DigitalCounterexample, DigitalFalsification, falsify_digital, sample_time_text
-from .loop import DigitalLaw
+from .loop import DigitalLaw, hybrid_loop
 from .subdivision import METHOD as SUBDIVISION_METHOD, Subdivision, prove_subdivision
 
 __all__ = ["DigitalCertificate", "certify_digital", "CONTINUOUS_SCOPE", "digital_scope", "FALSIFICATION_METHOD",
@@ -171,9 +171,12 @@ def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sampl
     t0 = time.perf_counter()
     fals = falsify_digital(plant, law, h, dob=dob, samples=samples, seed=seed)
     timings["falsification"] = time.perf_counter() - t0
-    if fals.counterexample is not None:
-        return DigitalCertificate(plant, h, Verdict.COUNTEREXAMPLE, FALSIFICATION_METHOD, fals.counterexample.message,
+    cx = fals.counterexample
+    if cx is not None and instability_proven(hybrid_loop(law, Poly(list(cx.num)), Poly(list(cx.den)), h, dob=dob)):
+        return DigitalCertificate(plant, h, Verdict.COUNTEREXAMPLE, FALSIFICATION_METHOD, cx.message,
                                   law, dob, samples, seed, tuple(pieces), fals, None, name, timings)
+    if cx is not None:  # |z| >= 1 in floating point but not proven: no counterexample is claimed
+        fals = replace(fals, counterexample=None)
     tested = (f"every one of the {fals.members} plants tested (vertices, segment points, box samples) has a "
               f"stable digital loop (largest |z| = {fals.max_modulus:.6g}, {fals.worst_source})")
     if not search:

@@ -62,7 +62,7 @@ from verify.robust.observer import DisturbanceObserver
 from .loop import DigitalLaw, expm, hybrid_loop
 
 __all__ = ["AffineFlow", "affine_flow", "Enclosure", "enclose", "Contraction", "contraction", "contraction_failure",
-           "ball_positive_definite", "numeric_model", "PRECISION"]
+           "ball_positive_definite", "numeric_model", "instability_proven", "PRECISION"]
 
 #: Bits of the ball arithmetic (Arb's working precision) of every enclosure and proof.
 PRECISION = 128
@@ -462,3 +462,31 @@ def numeric_model(flow: AffineFlow, lower: Sequence[Fraction], upper: Sequence[F
         E = block[:n, :n]
         G.append(J @ block[:n, n:])
     return J @ E, G
+
+
+def instability_proven(loop, *, precision: int = PRECISION) -> bool:
+    """Whether the digital loop of one plant is *proven* unstable: an eigenvalue of ``J·e^{Fh}`` off the unit disc.
+
+    The monodromy is evaluated in ball arithmetic from the loop's exact
+    ``F``, ``J`` and ``h``, and its eigenvalues are enclosed by Arb's
+    certified eigenvalue solver (which isolates simple eigenvalues, and
+    returns indeterminate enclosures when it cannot); the loop is proven
+    unstable when some enclosure lies entirely outside the unit circle.
+
+    Parameters
+    ----------
+    loop : verify.digital.loop.HybridLoop
+    precision : int
+
+    Returns
+    -------
+    bool
+        False when instability is not proven (the loop may still be unstable).
+    """
+    with _precision(precision) as flint:
+        F = _arb_matrix(flint, loop.F)
+        J = _arb_matrix(flint, loop.J)
+        h = flint.arb(flint.fmpq(loop.h.numerator, loop.h.denominator))
+        M = J * (F * h).exp()
+        eigenvalues = flint.acb_mat(M).eig(nonstop=True)
+        return any(abs(z) > 1 for z in eigenvalues)

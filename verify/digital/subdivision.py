@@ -48,7 +48,7 @@ from design.plant.polynomial import Poly
 from verify.errors import VerifyError
 from verify.lyapunov.lmi_solver import solve_contraction
 from verify.lyapunov.realization import balancing_scale
-from .enclosure import AffineFlow, Contraction, contraction, numeric_model
+from .enclosure import AffineFlow, Contraction, contraction, instability_proven, numeric_model
 from .falsify import SCHUR_TOLERANCE, DigitalCounterexample
 from .loop import hybrid_loop, spectral_radius
 
@@ -269,8 +269,9 @@ def _counterexample(plant, flow, p, source) -> DigitalCounterexample | None:
     if member is None:
         return None
     num, den = member
-    rho, z = spectral_radius(hybrid_loop(flow.law, num, den, flow.h, dob=flow.dob))
-    if not rho >= 1 + SCHUR_TOLERANCE:
+    loop = hybrid_loop(flow.law, num, den, flow.h, dob=flow.dob)
+    rho, z = spectral_radius(loop)
+    if not rho >= 1 + SCHUR_TOLERANCE or not instability_proven(loop):
         return None
     return DigitalCounterexample(num.coeffs, den.coeffs, source, rho, z, flow.h)
 
