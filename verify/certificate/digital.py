@@ -211,7 +211,8 @@ def _subdivision_check(proof: Any, law: DigitalLaw, plant: IntervalPlant, h: Fra
     flow = affine_flow(law, plant, h, dob=dob)
     if proof["coordinates"] != list(flow.names):
         return [f"digital.subdivision.coordinates must be {list(flow.names)}"]
-    leaves = [exact_keys(leaf, _LEAF_KEYS, f"digital.subdivision.leaves[{i}]") for i, leaf in enumerate(proof["leaves"])]
+    leaves = [exact_keys(leaf, _LEAF_KEYS, f"digital.subdivision.leaves[{i}]")
+              for i, leaf in enumerate(proof["leaves"])]
     paths = []
     for i, leaf in enumerate(leaves):
         paths.append(text(leaf["path"], f"digital.subdivision.leaves[{i}].path") if leaf["path"] != "" else "")
@@ -526,7 +527,8 @@ def _check(block: Mapping[str, Any], verdict: Verdict, method: Any, loop: EntryL
                         "points and box samples of the inputs)")
 
     # the method follows from the verdict and the proof kind
-    allowed = ({None} if law is None else {FALSIFICATION_METHOD, SUBDIVISION_METHOD} if verdict is Verdict.COUNTEREXAMPLE
+    allowed = ({None} if law is None
+               else {FALSIFICATION_METHOD, SUBDIVISION_METHOD} if verdict is Verdict.COUNTEREXAMPLE
                else set(PROOF_KINDS) if verdict is Verdict.CERTIFIED else {FALSIFICATION_METHOD, *PROOF_KINDS})
     if method not in allowed:
         return problems + [f"digital.method {str(method)[:80]!r} does not go with verdict {verdict.value} "

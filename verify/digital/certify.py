@@ -181,7 +181,8 @@ def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sampl
               f"stable digital loop (largest |z| = {fals.max_modulus:.6g}, {fals.worst_source})")
     if not search:
         return DigitalCertificate(plant, h, Verdict.NOT_CERTIFIED, FALSIFICATION_METHOD,
-                                  f"{scope} not certified: {tested}; the whole-box proof was skipped (--no-digital-proof)",
+                                  f"{scope} not certified: {tested}; the whole-box proof was skipped "
+                                  "(--no-digital-proof)",
                                   law, dob, samples, seed, tuple(pieces), fals, None, name, timings)
     t0 = time.perf_counter()
     sub = prove_subdivision(affine_flow(law, plant, h, dob=dob), plant, max_boxes=max_boxes, time_limit=time_limit,

@@ -191,7 +191,8 @@ def covering_failure(paths: Sequence[str]) -> str | None:
 
     def walk(prefix: tuple, group: list) -> str | None:
         if not group:
-            return f"the sub-boxes do not cover the box: {'.'.join(f'{k}{chr(43) if u else chr(45)}' for k, u in prefix) or 'the box'} is missing"
+            missing = ".".join(f"{k}{'+' if u else '-'}" for k, u in prefix) or "the box"
+            return f"the sub-boxes do not cover the box: {missing} is missing"
         if any(len(s) == len(prefix) for s in group):
             return None if len(group) == 1 else "the sub-boxes overlap: a sub-box contains others"
         axes = {s[len(prefix)][0] for s in group}
