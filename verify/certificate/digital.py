@@ -56,7 +56,7 @@ from design.plant.interval_plant import IntervalPlant
 from verify.digital.certify import FALSIFICATION_METHOD, SUBDIVISION_METHOD, DigitalCertificate, digital_scope
 from verify.digital.clock_dependent import METHOD, box_flows, check_clock_lyapunov
 from verify.digital.enclosure import PRECISION, affine_flow, contraction_failure, instability_proven
-from verify.digital.subdivision import box_of_path, covering_failure, member_scale
+from verify.digital.subdivision import box_of_path, covering_failure, member_scale, proof_summary
 from verify.digital.falsify import SCHUR_TOLERANCE, DigitalCounterexample, digital_member_count
 from verify.digital.loop import DigitalLaw, hybrid_loop, spectral_radius
 from verify.errors import VerifyError
@@ -190,13 +190,8 @@ def _uncovered(proof: Mapping[str, Any], lower, upper) -> Fraction:
 
 def _subdivision_summary(proof: Mapping[str, Any]) -> str:
     proven, excluded = _leaf_counts(proof)
-    tail = f" ({excluded} sub-box(es) hold no member of the family)" if excluded else ""
-    if not proof["open"]:
-        return (f"every plant of the box: {proven} sub-box(es), each with its own quadratic form that decreases at "
-                f"every sample, proven in ball arithmetic{tail}")
-    share = float(Fraction(proof["uncovered"])) * 100
-    return (f"the proof's budget ran out: {proven} sub-box(es) proven{tail}, {len(proof['open'])} left, "
-            f"{share:.3g} % of the normalized box's volume not covered")
+    summary = proof_summary(proven, excluded, len(proof["open"]), float(Fraction(proof["uncovered"])))
+    return summary if not proof["open"] else f"the proof's budget ran out: {summary}"
 
 
 def _subdivision_check(proof: Any, law: DigitalLaw, plant: IntervalPlant, h: Fraction,

@@ -36,7 +36,7 @@ from __future__ import annotations
 import math
 import time
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Iterator, Sequence
 
@@ -52,7 +52,8 @@ from .enclosure import AffineFlow, Contraction, contraction, instability_proven,
 from .falsify import SCHUR_TOLERANCE, DigitalCounterexample
 from .loop import hybrid_loop, spectral_radius
 
-__all__ = ["SubBox", "Subdivision", "prove_subdivision", "box_of_path", "covering_failure", "member_scale",
+__all__ = ["SubBox", "Subdivision", "prove_subdivision", "proof_summary", "box_of_path", "covering_failure",
+           "member_scale",
            "METHOD"]
 
 #: The method's name in certificates.
@@ -117,7 +118,6 @@ class Subdivision:
     uncovered: float
     seconds: float = 0.0
     sdp_seconds: float = 0.0
-    timings: dict = field(default_factory=dict)
 
     @property
     def proven(self) -> int:
@@ -277,6 +277,33 @@ def _counterexample(plant, flow, p, source) -> DigitalCounterexample | None:
     return DigitalCounterexample(num.coeffs, den.coeffs, source, rho, z, flow.h)
 
 
+def proof_summary(proven: int, excluded: int, open_count: int, uncovered: float) -> str:
+    """The sentence that says what a subdivision proved (the search's reason and the certificate's, alike).
+
+    Parameters
+    ----------
+    proven, excluded, open_count : int
+        Sub-boxes proven, holding no member, and left open.
+    uncovered : float
+        Share of the normalized box's volume in the open sub-boxes.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> proof_summary(2, 0, 1, 0.25)
+    "2 sub-box(es) proven, 1 left, 25 % of the normalized box's volume not covered"
+    """
+    tail = f" ({excluded} sub-box(es) hold no member of the family)" if excluded else ""
+    if not open_count:
+        return (f"every plant of the box: {proven} sub-box(es), each with its own quadratic form that decreases at "
+                f"every sample, proven in ball arithmetic{tail}")
+    return (f"{proven} sub-box(es) proven{tail}, {open_count} left, {100 * uncovered:.3g} % of the normalized box's "
+            "volume not covered")
+
+
 def _volume(lo, hi, full_lo, full_hi) -> float:
     v = 1.0
     for a, b, A, B in zip(lo, hi, full_lo, full_hi):
@@ -367,11 +394,12 @@ def _search(flow: AffineFlow, plant: IntervalPlant, *, max_boxes: int, time_limi
     T = np.array([float(t) for t in balancing_scale(mats, sweeps=balancing_sweeps)])
     D = 1.0 / T  # χ̃ = diag(D) χ is the balanced state
     stack: list[tuple[str, tuple, tuple, np.ndarray | None]] = [("", tuple(full_lo), tuple(full_hi), None)]
-    if hints and covering_failure([b.path for b in hints]) is None:
-        stack = []
-        for b in reversed(hints):
-            lo, hi = box_of_path(full_lo, full_hi, b.path)
-            stack.append((b.path, lo, hi, None if b.form is None else np.array(b.form, dtype=float)))
+    try:  # hints only propose: paths that do not tile this box, or name a coordinate it cannot split, are ignored
+        if hints and covering_failure([b.path for b in hints]) is None:
+            stack = [(b.path, *box_of_path(full_lo, full_hi, b.path), None if b.form is None else
+                      np.array(b.form, dtype=float)) for b in reversed(hints)]
+    except VerifyError:
+        pass
     leaves: list[SubBox] = []
     visited = 0
     sdp_seconds = 0.0
@@ -466,15 +494,7 @@ def _search(flow: AffineFlow, plant: IntervalPlant, *, max_boxes: int, time_limi
     uncovered = sum(_volume(b.lower, b.upper, full_lo, full_hi) for b in open_boxes)
     seconds = time.perf_counter() - start
     proven_count = sum(1 for b in leaves if not b.excluded)
-    excluded = len(leaves) - proven_count
-    tail = f" ({excluded} sub-box(es) hold no member of the family)" if excluded else ""
-    if cx is not None:
-        reason = cx.message
-    elif not open_boxes:
-        reason = (f"every plant of the box: {proven_count} sub-box(es), each with its own quadratic form that "
-                  f"decreases at every sample, proven in ball arithmetic{tail}")
-    else:
-        reason = (f"{stop}: {proven_count} sub-box(es) proven{tail}, {len(open_boxes)} left, "
-                  f"{100 * uncovered:.3g} % of the normalized box's volume not covered")
+    summary = proof_summary(proven_count, len(leaves) - proven_count, len(open_boxes), uncovered)
+    reason = cx.message if cx is not None else summary if not open_boxes else f"{stop}: {summary}"
     return Subdivision(cx is None and not open_boxes, tuple(leaves), open_boxes, cx, reason, visited, uncovered,
                        seconds, sdp_seconds)

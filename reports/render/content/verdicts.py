@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from reports.result.study_result import StudyResult
+from reports.run.verify import Status
 
 from .formatting import format_number
 
@@ -70,13 +71,8 @@ METRICS_COLUMNS = (
     Column("recovery_time", "Trec", "s"), Column("dob_rms", "DOB rms", ""),
 )
 
-#: The verdict cell's words per status (``results.json``'s ``status``).
-STATUS_LABELS = {
-    "certified": "certified",
-    "counterexample": "counterexample",
-    "continuous_only": "continuous-time loop certified; digital loop not proven",
-    "not_certified": "not certified",
-}
+#: The verdict cell's words per status (``results.json``'s ``status``): the runner's own words.
+STATUS_LABELS = {status.value: status.text for status in Status}
 
 #: The verdict cell's words for ``continuous_only`` when the digital proof was skipped.
 SKIPPED_LABEL = "continuous-time loop certified; digital proof skipped (--no-digital-proof): tested, not proven"
