@@ -1,130 +1,54 @@
-"""Figures of a report: matplotlib drawings of :mod:`reports.render.content`'s figure data, as SVG strings.
+"""Figures of a report: SVG drawings of :mod:`reports.render.content`'s figure data, as strings.
 
-Drawing only: every number comes from the content model. Each function
-returns one self-contained ``<svg>`` element (no XML prolog, no external
-reference) with the figure's stable id, fit for inline HTML and for Typst's
-``image`` (text stays ``<text>`` in DejaVu Sans, ``svg.fonttype = "none"``:
-a third of the size of glyph paths; Chromium and Typst both render it — Typst
-finds DejaVu Sans among the system fonts or in matplotlib's ``mpl-data/fonts/ttf``). matplotlib runs on its Agg/SVG backends through
-:class:`matplotlib.figure.Figure` — pyplot's global state is never touched.
+Drawing only: every number, every axis range and every marked peak comes
+from the content model. Each function returns one self-contained ``<svg>``
+element (no XML prolog, no external reference, no metadata) with the
+figure's stable id, an accessible name (``<title>`` and
+``aria-labelledby``), sizes in points, fit for inline HTML and for Typst's
+``image``. The SVG is written directly by :mod:`reports.render.svgplot`
+(milliseconds per figure, no font lookup, no global state).
+
+Text sizes are chosen for print: the PDF places each figure at a width
+(:mod:`reports.render.pdf`) at which the smallest text, :data:`TICK` pt in
+a :data:`WIDTH` pt wide figure, prints at 7 pt or more.
 """
 
 from __future__ import annotations
 
-import io
-import re
-
-import matplotlib
 import numpy as np
-from matplotlib.backends.backend_svg import FigureCanvasSVG
-from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
 
-from .content import FrequencyFigure, ResponseFigure, ResponseGroup, ValueSetFigure
+from . import svgplot as sp
+from .content import FrequencyFigure, OverlayFigure, ResponseGroup, ValueSetFigure
 
-__all__ = ["responses_svg", "response_svg", "frequency_svg", "value_set_svg", "WIDTH"]
+__all__ = ["responses_svg", "overlay_svg", "frequency_svg", "value_set_svg", "figure_svgs", "WIDTH", "TICK"]
 
-#: Figure width [inch]; heights follow from the panels.
-WIDTH = 6.4
+#: Figure width [pt] (6.4 in); heights follow from the panels.
+WIDTH = 460.8
+#: Tick labels and legends [pt]: the smallest text of every figure.
+TICK = 7.5
+#: Axis labels and row names [pt].
+LABEL = 8.0
+#: Panel titles [pt].
+TITLE = 8.5
 
-_STYLE = {
-    "svg.fonttype": "none", "svg.hashsalt": "dobsmc", "font.family": "DejaVu Sans", "font.size": 8.5, "axes.titlesize": 9, "axes.labelsize": 8.5,
-    "legend.fontsize": 7.5, "xtick.labelsize": 7.5, "ytick.labelsize": 7.5, "axes.grid": True, "grid.alpha": 0.3,
-    "lines.linewidth": 1.1, "path.simplify": True, "path.simplify_threshold": 0.5, "savefig.dpi": 72,
-}
 _BAND = "#9ecae1"
 _LINE = "#08519c"
 _OWN = "#3182bd"
 _TRUTH = "#d62728"
 _REF = "#555555"
+_ONSET = "#888888"
+_MARK = "#a50026"
+
+_QUANTITY_TITLES = {"output": "output y", "control": "control u", "dob": "DOB estimate d̂ and true d"}
 
 
-def _svg(fig: Figure, fig_id: str) -> str:
-    """The figure as one inline ``<svg>`` element with ``id`` and a ``role``."""
-    buf = io.StringIO()
-    with matplotlib.rc_context(_STYLE):
-        FigureCanvasSVG(fig)
-        fig.savefig(buf, format="svg", metadata={"Date": None})
-    text = buf.getvalue()
-    text = text[text.index("<svg"):]
-    text = re.sub(r"<metadata>.*?</metadata>\s*", "", text, flags=re.S)
-    text = _DECIMALS.sub(r"\1", text)  # 0.1 pt is finer than any screen or print needs
-    text = " ".join(line.strip() for line in text.splitlines()).replace("> <", "><")
-    # ids unique in a page holding many figures: drop the ids nothing refers to, prefix the others
-    used = set(re.findall(r'(?:href="#|url\(#)([\w.-]+)', text))
-    text = re.sub(r'\sid="([^"]+)"', lambda m: m.group(0) if m.group(1) in used else "", text)
-    short = {old: f"{fig_id}-{k}" for k, old in enumerate(sorted(used))}
-    text = re.sub(r'(id="|href="#|url\(#)([\w.-]+)', lambda m: m.group(1) + short.get(m.group(2), m.group(2)), text)
-    return text.replace("<svg ", f'<svg id="{fig_id}" role="img" ', 1)
-
-
-_DECIMALS = re.compile(r"(\d\.\d)\d+(?![^(<]*\))")  # not inside transforms: glyph scale(0.015625) must stay
-
-
-def _figure(height: float, *, top: float = 0.5, bottom: float = 0.45, left: float = 0.62, right: float = 0.12,
-            hspace: float = 0.12, wspace: float = 0.25) -> Figure:
-    """A figure with fixed margins [inch] (no layout engine: one draw, predictable sizes)."""
-    with matplotlib.rc_context(_STYLE):
-        fig = Figure(figsize=(WIDTH, height))
-        fig.subplots_adjust(left=left / WIDTH, right=1 - right / WIDTH, bottom=bottom / height, top=1 - top / height,
-                            hspace=hspace, wspace=wspace)
-        return fig
-
-
-def response_svg(fig_data: ResponseFigure) -> str:
-    """Output, control signal and DOB estimate of one controller under one disturbance (stacked panels).
-
-    Parameters
-    ----------
-    fig_data : reports.render.content.ResponseFigure
-
-    Returns
-    -------
-    str
-        An ``<svg>`` element with ``id = fig_data.id``.
-    """
-    with matplotlib.rc_context(_STYLE):
-        n = len(fig_data.panels)
-        fig = _figure(1.3 * n + 1.05, top=0.62)
-        axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
-        t = fig_data.time
-        handles: dict[str, object] = {}
-        for ax, p in zip(axes, fig_data.panels):
-            b = p.band
-            handles["envelope"] = ax.fill_between(t, b.low, b.high, color=_BAND, alpha=0.7, linewidth=0)
-            if p.quantity == "control" and b.line_low is not None:
-                handles["own"] = ax.fill_between(t, b.line_low, b.line_high, color=_OWN, alpha=0.85, linewidth=0)
-            elif p.quantity == "output" and b.line is not None:
-                (handles["line"],) = ax.plot(t, b.line, color=_LINE)
-            if p.quantity == "dob":
-                if b.line is not None:
-                    (handles["dhat"],) = ax.plot(t, b.line, color=_LINE)
-                if p.truth is not None:
-                    (handles["truth"],) = ax.plot(t, p.truth, color=_TRUTH, linestyle="--", linewidth=1.0)
-            if p.reference is not None:
-                handles["ref"] = ax.axhline(p.reference, color=_REF, linestyle=":", linewidth=0.9)
-            if fig_data.disturbance_start is not None:
-                handles["onset"] = ax.axvline(fig_data.disturbance_start, color="#888888", linewidth=0.7,
-                                              linestyle="-.")
-            if p.quantity == "control":
-                lo, hi = float(np.percentile(b.low, 0.5)), float(np.percentile(b.high, 99.5))
-                pad = 0.12 * max(hi - lo, 1e-6)
-                ax.set_ylim(lo - pad, hi + pad)
-            ax.set_ylabel({"output": "output y", "control": "control u", "dob": "d and d̂"}.get(p.quantity, p.ylabel))
-            ax.margins(x=0)
-        axes[-1].set_xlabel("time t [s]")
-        drawn = fig_data.line_name
-        names = {"envelope": f"min/max over {fig_data.plants} plants", "line": f"output, {drawn}",
-                 "own": f"u of the {drawn} (band: chattering)", "dhat": f"estimate d̂, {drawn}",
-                 "truth": "true disturbance d", "ref": "reference r", "onset": "disturbance onset"}
-        keys = [k for k in names if k in handles]
-        fig.legend([handles[k] for k in keys], [names[k] for k in keys], loc="upper left",
-                   bbox_to_anchor=(0.62 / WIDTH, 1 - 0.2 / fig.get_figheight()), ncols=3, frameon=False,
-                   handlelength=1.6, columnspacing=1.0)
-        fig.suptitle(f"{fig_data.controller}, {fig_data.disturbance} disturbance — drawn plant: "
-                     f"{fig_data.line_label.split(' (')[0]}", x=0.62 / WIDTH, y=1 - 0.04 / fig.get_figheight(),
-                     ha="left", va="top", fontsize=9)
-        return _svg(fig, fig_data.id)
+def _time_axis(time: np.ndarray) -> tuple[float, float]:
+    """The time range of the bin centres, each end moved to a round tick within 2 % of the span."""
+    lo, hi = float(time[0]), float(time[-1])
+    if not hi > lo:
+        return lo, lo + 1.0
+    ticks = sp.nice_ticks(lo - 0.02 * (hi - lo), hi + 0.02 * (hi - lo), n=5)
+    return min(lo, ticks[0]), max(hi, ticks[-1])
 
 
 def responses_svg(group: ResponseGroup) -> str:
@@ -140,59 +64,119 @@ def responses_svg(group: ResponseGroup) -> str:
         An ``<svg>`` element with ``id = group.id``.
     """
     quantities = ("output", "control", "dob")
-    with matplotlib.rc_context(_STYLE):
-        rows = len(group.figures)
-        fig = _figure(1.05 * rows + 0.95, top=0.55, left=0.78, right=0.1, hspace=0.16, wspace=0.3)
-        axes = fig.subplots(rows, 3, sharex=True, squeeze=False)
-        handles: dict[str, object] = {}
-        for r, f in enumerate(group.figures):
-            panels = {p.quantity: p for p in f.panels}
-            for col, q in enumerate(quantities):
-                ax = axes[r, col]
-                ax.margins(x=0)
-                ax.grid(False)
-                ax.tick_params(length=2, pad=1.5)
-                ax.yaxis.set_major_locator(MaxNLocator(3))
-                if r == 0:
-                    ax.set_title({"output": "output y", "control": "control u",
-                                  "dob": "DOB estimate d̂ and true d"}[q], fontsize=8.5)
-                if col == 0:
-                    ax.set_ylabel(f.controller, fontsize=8.5, fontweight="bold")
-                p = panels.get(q)
-                if p is None:
-                    ax.text(0.5, 0.5, "no DOB", transform=ax.transAxes, ha="center", va="center", color="#888888")
-                    ax.set_yticks([])
-                    continue
-                b = p.band
-                handles["envelope"] = ax.fill_between(f.time, b.low, b.high, color=_BAND, alpha=0.75, linewidth=0)
-                if q == "control" and b.line_low is not None:
-                    handles["own"] = ax.fill_between(f.time, b.line_low, b.line_high, color=_OWN, alpha=0.9,
-                                                     linewidth=0)
-                    lo, hi = float(np.percentile(b.low, 0.5)), float(np.percentile(b.high, 99.5))
-                    pad = 0.12 * max(hi - lo, 1e-6)
-                    ax.set_ylim(lo - pad, hi + pad)
-                elif b.line is not None:
-                    (handles["line" if q == "output" else "dhat"],) = ax.plot(f.time, b.line, color=_LINE,
-                                                                            linewidth=0.9)
-                if p.truth is not None:
-                    (handles["truth"],) = ax.plot(f.time, p.truth, color=_TRUTH, linestyle="--", linewidth=0.8)
-                if p.reference is not None:
-                    handles["ref"] = ax.axhline(p.reference, color=_REF, linestyle=":", linewidth=0.8)
-                if f.disturbance_start is not None:
-                    handles["onset"] = ax.axvline(f.disturbance_start, color="#888888", linewidth=0.6,
-                                                  linestyle="-.")
-        for ax in axes[-1]:
-            ax.set_xlabel("time t [s]")
-        plants = group.figures[0].plants
-        drawn = group.figures[0].line_name if len({f.line_name for f in group.figures}) == 1 else "drawn plant"
-        names = {"envelope": f"min/max over {plants} plants", "line": f"y, {drawn}",
-                 "own": f"u, {drawn} (band = chattering)", "dhat": f"d̂, {drawn}", "truth": "true d",
-                 "ref": "reference r", "onset": "disturbance onset"}
-        keys = [k for k in names if k in handles]
-        fig.legend([handles[k] for k in keys], [names[k] for k in keys], loc="upper left", ncols=4, frameon=False,
-                   bbox_to_anchor=(0.5 / WIDTH, 1 - 0.02 / fig.get_figheight()), handlelength=1.5, columnspacing=0.9,
-                   fontsize=7.2)
-        return _svg(fig, group.id)
+    figs = group.figures
+    plants = figs[0].plants
+    drawn = figs[0].line_name if len({f.line_name for f in figs}) == 1 else "drawn plant"
+    panels = [p for f in figs for p in f.panels]
+    has = {q: any(p.quantity == q for p in panels) for q in quantities}
+    entries = [(f"min/max over {plants} plants", {"fill": _BAND, "opacity": 0.75}),
+               (f"y, {drawn}", {"line": _LINE})]
+    if has["control"]:
+        entries.append((f"u, {drawn} (darker band: its chattering)", {"fill": _OWN, "opacity": 0.45, "line": _LINE}))
+    if has["dob"]:
+        entries += [(f"d̂, {drawn}", {"line": _LINE}), ("true d", {"line": _TRUTH, "dash": "3 1.5"})]
+    if any(p.reference is not None for p in panels):
+        entries.append(("reference r", {"line": _REF, "dash": "1 1.5"}))
+    if any(f.disturbance_start is not None for f in figs):
+        entries.append(("disturbance onset", {"line": _ONSET, "dash": "4 1.5 1 1.5", "width": 0.8}))
+    if any(p.marks for p in panels):
+        entries.append(("peak beyond the axis or between samples, its value", {"marker": _MARK}))
+    body: list[str] = []
+    legend, legend_h = sp.legend(entries, 8, 4, WIDTH - 16, size=TICK)
+    body.append(legend)
+    col_w = (WIDTH - 14) / 3
+    left, panel_h, row_title, row_gap = 27.0, 50.0, 11.0, 5.0
+    top = 4 + legend_h + 6 + TITLE + 2
+    xlim = _time_axis(figs[0].time)
+    for col, q in enumerate(quantities):
+        body.append(sp.text(8 + col * col_w + left + (col_w - left - 4) / 2, top - 3, _QUANTITY_TITLES[q],
+                            size=TITLE, anchor="middle", weight="bold"))
+    y = top
+    for r, f in enumerate(figs):
+        last = r == len(figs) - 1
+        body.append(sp.text(8, y + LABEL, f.controller, size=LABEL, weight="bold"))
+        y += row_title
+        by = {p.quantity: p for p in f.panels}
+        for col, q in enumerate(quantities):
+            x0 = 8 + col * col_w + left
+            p = by.get(q)
+            if p is None:
+                ax = sp.Axes(x0, y, col_w - left - 4, panel_h, xlim, (0.0, 1.0))
+                body.append(sp.frame(ax, size=TICK, yticks=[], xlabels=last, grid=False))
+                body.append(sp.text(ax.x + ax.width / 2, y + panel_h / 2 + 3, "no DOB" if q == "dob" else "—",
+                                    size=LABEL, anchor="middle", fill="#888888"))
+                continue
+            ax = sp.Axes(x0, y, col_w - left - 4, panel_h, xlim, p.limits)
+            body.append(sp.frame(ax, size=TICK, xlabels=last))
+            b = p.band
+            body.append(sp.band(ax, f.time, b.low, b.high, color=_BAND, opacity=0.75))
+            if q == "control" and b.line_low is not None:
+                body.append(sp.band(ax, f.time, b.line_low, b.line_high, color=_OWN, opacity=0.45))
+            if b.line is not None:
+                body.append(sp.path(ax, f.time, b.line, color=_LINE, width=0.9))
+            if p.truth is not None:
+                body.append(sp.path(ax, f.time, p.truth, color=_TRUTH, width=0.8, dash="3 1.5"))
+            if p.reference is not None:
+                body.append(sp.hline(ax, p.reference, color=_REF, dash="1 1.5"))
+            if f.disturbance_start is not None:
+                body.append(sp.vline(ax, f.disturbance_start, color=_ONSET, width=0.6, dash="4 1.5 1 1.5"))
+            for m in p.marks:
+                body.append(sp.marker(ax, m.time, m.value, m.label, size=TICK, color=_MARK))
+        y += panel_h + row_gap
+    for col in range(3):
+        body.append(sp.text(8 + col * col_w + left + (col_w - left - 4) / 2, y + 2 * TICK + 3, "time t [s]",
+                            size=LABEL, anchor="middle"))
+    height = y + 2 * TICK + 8
+    title = (f"Time responses under the {group.disturbance} disturbance: output, control signal and DOB estimate "
+             f"of {len(figs)} controllers ({', '.join(f.controller for f in figs)}), min/max over {plants} plants")
+    return sp.document(group.id, WIDTH, height, title, body)
+
+
+def overlay_svg(fig: OverlayFigure) -> str:
+    """The output of every controller on one axis, one panel per plant (nominal, worst vertex), side by side.
+
+    Parameters
+    ----------
+    fig : reports.render.content.OverlayFigure
+
+    Returns
+    -------
+    str
+        An ``<svg>`` element with ``id = fig.id``.
+    """
+    n = len(fig.panels)
+    left, gap, panel_h = 30.0, 14.0, 170.0
+    width = (WIDTH - 8 - left - (n - 1) * (gap + left)) / n
+    xlim = _time_axis(fig.time)
+    top = 6 + TITLE + 3
+    body: list[str] = []
+    for k, p in enumerate(fig.panels):
+        x0 = 8 + left + k * (width + gap + left)
+        ax = sp.Axes(x0, top, width, panel_h, xlim, fig.limits)
+        body.append(sp.text(x0, top - 4, p.title, size=TITLE, weight="bold"))
+        body.append(sp.frame(ax, size=TICK, yticks=sp.nice_ticks(*fig.limits, n=5)))
+        if fig.reference is not None:
+            body.append(sp.hline(ax, fig.reference, color=_REF, dash="1 1.5"))
+        if fig.disturbance_start is not None:
+            body.append(sp.vline(ax, fig.disturbance_start, color=_ONSET, width=0.6, dash="4 1.5 1 1.5"))
+        for j, line in enumerate(p.lines):
+            body.append(sp.path(ax, fig.time, line, color=sp.PALETTE[j % len(sp.PALETTE)],
+                                dash=sp.DASHES[j % len(sp.DASHES)], width=1.1 if j < 8 else 1.3))
+        body.append(sp.text(x0 + width / 2, top + panel_h + 2 * TICK + 4, "time t [s]", size=LABEL, anchor="middle"))
+        if k == 0:
+            body.append(sp.text(x0 - 22, top + panel_h / 2, "output y", size=LABEL, anchor="middle", rotate=True))
+    entries = [(c, {"line": sp.PALETTE[j % len(sp.PALETTE)], "dash": sp.DASHES[j % len(sp.DASHES)],
+                    "width": 1.4}) for j, c in enumerate(fig.controllers)]
+    if fig.reference is not None:
+        entries.append(("reference r", {"line": _REF, "dash": "1 1.5"}))
+    if fig.disturbance_start is not None:
+        entries.append(("disturbance onset", {"line": _ONSET, "dash": "4 1.5 1 1.5", "width": 0.8}))
+    legend_y = top + panel_h + 2 * TICK + 12
+    legend, legend_h = sp.legend(entries, 8 + left, legend_y, WIDTH - 16 - left, size=TICK, swatch=20)
+    body.append(legend)
+    title = (f"Output y of every controller under the {fig.disturbance} disturbance, on "
+             + " and on ".join(p.title for p in fig.panels))
+    return sp.document(fig.id, WIDTH, legend_y + legend_h + 4, title, body)
 
 
 def frequency_svg(fig_data: FrequencyFigure) -> str:
@@ -207,24 +191,37 @@ def frequency_svg(fig_data: FrequencyFigure) -> str:
     str
         An ``<svg>`` element with ``id = fig_data.id``.
     """
-    with matplotlib.rc_context(_STYLE):
-        fig = _figure(3.4, top=0.3, bottom=1.05, wspace=0.3)
-        axes = fig.subplots(1, 2, sharex=True)
-        colors = matplotlib.colormaps["viridis"](np.linspace(0, 0.9, len(fig_data.labels)))
-        for ax, data, title in ((axes[0], fig_data.s_db, "|S_DOB(jω)|: d → y"),
-                                (axes[1], fig_data.t_db, "|T_DOB(jω)|: noise → y")):
-            for row, label, color in zip(data, fig_data.labels, colors):
-                ax.semilogx(fig_data.omega, row, color=color, linewidth=0.9, label=label)
-            ax.set_title(title, loc="left")
-            ax.set_xlabel("frequency ω [rad/s]")
-            ax.set_ylabel("magnitude [dB]")
-            ax.margins(x=0)
-        axes[1].set_ylim(max(float(np.min(fig_data.t_db)), -120.0), float(np.max(fig_data.t_db)) + 5)
-        axes[0].set_ylim(max(float(np.min(fig_data.s_db)), -120.0), float(np.max(fig_data.s_db)) + 5)
-        handles, labels = axes[0].get_legend_handles_labels()
-        fig.legend(handles, labels, loc="lower center", ncols=4, fontsize=7, frameon=False,
-                   title="vertex plant (numerator / denominator Kharitonov polynomials)", title_fontsize=7.5)
-        return _svg(fig, fig_data.id)
+    left, gap, panel_h = 34.0, 12.0, 150.0
+    width = (WIDTH - 8 - 2 * left - gap) / 2
+    omega = np.asarray(fig_data.omega, dtype=float)
+    xlim = (float(omega[0]), float(omega[-1]))
+    top = 6 + TITLE + 3
+    body: list[str] = []
+    n = len(fig_data.labels)
+    for k, (data, title) in enumerate(((fig_data.s_db, "|S_DOB(jω)|: d → y"),
+                                       (fig_data.t_db, "|T_DOB(jω)|: noise → y"))):
+        data = np.asarray(data, dtype=float)
+        lo, hi = max(float(np.min(data)), -120.0), float(np.max(data)) + 5
+        x0 = 8 + left + k * (width + gap + left)
+        ax = sp.Axes(x0, top, width, panel_h, xlim, (lo, hi), xlog=True)
+        body.append(sp.text(x0, top - 4, title, size=TITLE, weight="bold"))
+        body.append(sp.frame(ax, size=TICK, yticks=sp.nice_ticks(lo, hi, n=5)))
+        for j, row in enumerate(data):
+            body.append(sp.path(ax, omega, row, color=sp.PALETTE[j % len(sp.PALETTE)], width=0.9,
+                                dash=sp.DASHES[j % len(sp.DASHES)]))
+        body.append(sp.text(x0 + width / 2, top + panel_h + 2 * TICK + 4, "frequency ω [rad/s]", size=LABEL,
+                            anchor="middle"))
+        body.append(sp.text(x0 - 26, top + panel_h / 2, "magnitude [dB]", size=LABEL, anchor="middle", rotate=True))
+    legend_y = top + panel_h + 2 * TICK + 10
+    body.append(sp.text(8 + left, legend_y + TICK, "vertex plant (numerator / denominator Kharitonov polynomials)",
+                        size=TICK, weight="bold"))
+    entries = [(lab, {"line": sp.PALETTE[j % len(sp.PALETTE)], "dash": sp.DASHES[j % len(sp.DASHES)]})
+               for j, lab in enumerate(fig_data.labels)]
+    legend, legend_h = sp.legend(entries, 8 + left, legend_y + TICK + 3, WIDTH - 16 - left, size=TICK, swatch=18)
+    body.append(legend)
+    title = (f"DOB sensitivity over frequency: |S_DOB(jω)| and |T_DOB(jω)| in dB for the {n} vertex plants, "
+             f"Q = {fig_data.q_text}")
+    return sp.document(fig_data.id, WIDTH, legend_y + TICK + 3 + legend_h + 4, title, body)
 
 
 def value_set_svg(fig_data: ValueSetFigure) -> str:
@@ -239,20 +236,53 @@ def value_set_svg(fig_data: ValueSetFigure) -> str:
     str
         An ``<svg>`` element with ``id = fig_data.id``.
     """
-    with matplotlib.rc_context(_STYLE):
-        fig = _figure(3.0, top=0.3, right=2.45)
-        ax = fig.subplots()
-        colors = matplotlib.colormaps["plasma"](np.linspace(0, 0.85, len(fig_data.omegas)))
-        for poly, w, d, color in zip(fig_data.polygons, fig_data.omegas, fig_data.distances, colors):
-            ax.fill(poly[:, 0], poly[:, 1], color=color, alpha=0.35, linewidth=0)
-            ax.plot(poly[:, 0], poly[:, 1], color=color, linewidth=1.0, label=f"ω = {w:g} rad/s (distance {d:.2f})")
-        ax.plot([0], [0], marker="x", color="black", markersize=8, markeredgewidth=1.8, linestyle="none",
-                label="origin")
-        ax.axhline(0, color="#888888", linewidth=0.6)
-        ax.axvline(0, color="#888888", linewidth=0.6)
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.set_xlabel("Re δ(jω) / |centre|")
-        ax.set_ylabel("Im δ(jω) / |centre|")
-        ax.set_title(f"{fig_data.controller}: value set of δ(jω) over the box", loc="left")
-        ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize=7)
-        return _svg(fig, fig_data.id)
+    size, left, top = 180.0, 38.0, 6 + TITLE + 5
+    pts = np.vstack([np.asarray(p, dtype=float) for p in fig_data.polygons] + [np.zeros((1, 2))])
+    (x_lo, y_lo), (x_hi, y_hi) = pts.min(axis=0), pts.max(axis=0)
+    half = 0.55 * max(x_hi - x_lo, y_hi - y_lo, 1e-9)  # equal aspect: one scale for both axes
+    cx, cy = (x_lo + x_hi) / 2, (y_lo + y_hi) / 2
+    ax = sp.Axes(8 + left, top, size, size, (cx - half, cx + half), (cy - half, cy + half))
+    colors = [sp.PALETTE[(j + 1) % len(sp.PALETTE)] for j in range(len(fig_data.omegas))]
+    body = [sp.text(8 + left, top - 5, f"{fig_data.controller}: value set of δ(jω) over the box", size=TITLE,
+                    weight="bold"),
+            sp.frame(ax, size=TICK), sp.hline(ax, 0.0, color=_ONSET, width=0.6), sp.vline(ax, 0.0, color=_ONSET,
+                                                                                          width=0.6)]
+    for poly, color in zip(fig_data.polygons, colors):
+        poly = np.asarray(poly, dtype=float)
+        body.append(sp.polygon(ax, poly[:, 0], poly[:, 1], fill=color, opacity=0.3, stroke=color))
+    ox, oy = float(ax.px(0.0)), float(ax.py(0.0))
+    body.append(f'<path stroke="#000" stroke-width="1.8" d="M {ox - 4:.1f} {oy - 4:.1f} l 8 8 M {ox - 4:.1f} '
+                f'{oy + 4:.1f} l 8 -8"/>')
+    body.append(sp.text(ax.x + size / 2, top + size + 2 * TICK + 4, "Re δ(jω) / |centre|", size=LABEL,
+                        anchor="middle"))
+    body.append(sp.text(ax.x - 30, top + size / 2, "Im δ(jω) / |centre|", size=LABEL, anchor="middle", rotate=True))
+    entries = [(f"ω = {w:g} rad/s (distance {d:.2f})", {"fill": c, "opacity": 0.5, "line": c})
+               for w, d, c in zip(fig_data.omegas, fig_data.distances, colors)]
+    lx = ax.x + size + 14
+    legend_rows = []
+    for k, e in enumerate(entries + [("origin", {"line": "#000", "width": 1.8})]):
+        markup, _ = sp.legend([e], lx, top + 20 + k * TICK * 1.6, WIDTH - lx - 4, size=TICK)
+        legend_rows.append(markup)
+    body += legend_rows
+    title = (f"Value set of δ(jω) of {fig_data.controller} over the plant box at "
+             f"{len(fig_data.omegas)} frequencies, scaled, with the origin marked")
+    return sp.document(fig_data.id, WIDTH, top + size + 2 * TICK + 10, title, body)
+
+
+def figure_svgs(content) -> dict[str, str]:
+    """Every figure of a content model as an ``<svg>`` string, keyed by figure id (the HTML's and the PDF's).
+
+    Parameters
+    ----------
+    content : reports.render.content.ReportContent
+
+    Returns
+    -------
+    dict of str to str
+    """
+    svgs = {g.id: responses_svg(g) for g in content.response_groups}
+    svgs.update({f.id: overlay_svg(f) for f in content.overlays})
+    if content.frequency is not None:
+        svgs[content.frequency.id] = frequency_svg(content.frequency)
+    svgs.update({f.id: value_set_svg(f) for f in content.value_sets})
+    return svgs

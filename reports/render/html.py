@@ -9,7 +9,7 @@ number comes from the content model.
 
 Element ids a reader or test can rely on: each section has the id of
 :data:`reports.render.content.SECTIONS`; each figure's ``<svg>`` has the
-figure's id (``fig-responses-<disturbance>``,
+figure's id (``fig-responses-<disturbance>``, ``fig-overlay-<disturbance>``,
 ``fig-dob-frequency``, ``fig-value-set-<controller>``) inside a
 ``<figure id="<figure id>-figure">``; tables ``verdict-table``,
 ``bounds-table``, ``kharitonov-table``, ``vertex-table``,
@@ -26,7 +26,7 @@ import jinja2
 
 from reports.result.study_result import StudyResult
 from .content import ReportContent, _slug, equations_from_json, read_trajectories, report_content
-from .figures import frequency_svg, responses_svg, value_set_svg
+from .figures import figure_svgs as draw_figures
 
 __all__ = ["render_html", "html_from_folder", "TEMPLATE"]
 
@@ -43,17 +43,13 @@ def _environment() -> jinja2.Environment:
 
 
 def figure_svgs(content: ReportContent) -> dict[str, str]:
-    """Every figure of the content as an ``<svg>`` string, keyed by figure id.
+    """Every figure of the content as an ``<svg>`` string, keyed by figure id (:func:`reports.render.figures.figure_svgs`).
 
     Parameters
     ----------
     content : ReportContent
     """
-    svgs = {g.id: responses_svg(g) for g in content.response_groups}
-    if content.frequency is not None:
-        svgs[content.frequency.id] = frequency_svg(content.frequency)
-    svgs.update({f.id: value_set_svg(f) for f in content.value_sets})
-    return svgs
+    return draw_figures(content)
 
 
 def render_html(content: ReportContent, svgs: dict[str, str] | None = None) -> str:

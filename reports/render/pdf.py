@@ -264,18 +264,30 @@ def _legend_blocks(content) -> list[dict]:
 
 
 def figure_svgs(content: Any) -> dict[str, str]:
-    """Every figure of a content model drawn as SVG (:mod:`reports.render.figures`), keyed by figure id.
+    """Every figure of a content model drawn as SVG (:func:`reports.render.figures.figure_svgs`), keyed by figure id.
 
     Parameters
     ----------
     content : reports.render.content.ReportContent
     """
-    from .figures import frequency_svg, responses_svg, value_set_svg
+    from .figures import figure_svgs as draw
 
-    out = {g.id: responses_svg(g) for g in content.response_groups}
-    if content.frequency is not None:
-        out[content.frequency.id] = frequency_svg(content.frequency)
-    out.update({f.id: value_set_svg(f) for f in content.value_sets})
+    return draw(content)
+
+
+#: Printed width of each kind of figure [% of the text column]: at these widths the figures' smallest text
+#: (:data:`reports.render.figures.TICK` pt in a :data:`reports.render.figures.WIDTH` pt figure) prints at >= 7 pt.
+FIGURE_WIDTHS = {"responses": 100, "overlay": 100, "frequency": 100, "value-set": 88}
+
+
+def _response_blocks(content: Any, figures: Mapping[str, str], files: dict[str, str]) -> list[dict]:
+    """Per disturbance: the response grid, then the overlay of every controller's output (when drawn)."""
+    overlays = {f.disturbance: f for f in content.overlays}
+    out = []
+    for g in content.response_groups:
+        out.append(_figure_block(g, figures, files, width=FIGURE_WIDTHS["responses"]))
+        if g.disturbance in overlays:
+            out.append(_figure_block(overlays[g.disturbance], figures, files, width=FIGURE_WIDTHS["overlay"]))
     return out
 
 
@@ -303,9 +315,10 @@ def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tupl
         "synthesis": _synthesis_blocks,
         "family": _family_blocks,
         "equations": _equation_blocks,
-        "responses": lambda c: [_figure_block(f, figures, files, width=76) for f in c.response_groups],  # one per disturbance
-        "frequency": lambda c: [_figure_block(c.frequency, figures, files)],
-        "value-sets": lambda c: [_figure_block(f, figures, files, width=80) for f in c.value_sets],
+        "responses": lambda c: _response_blocks(c, figures, files),  # per disturbance: grid, overlay
+        "frequency": lambda c: [_figure_block(c.frequency, figures, files, width=FIGURE_WIDTHS["frequency"])],
+        "value-sets": lambda c: [_figure_block(f, figures, files, width=FIGURE_WIDTHS["value-set"])
+                                 for f in c.value_sets],
         "certificate": _certificate_blocks,
         "paper-differences": _difference_blocks,
         "metrics": _metrics_blocks,

@@ -32,7 +32,10 @@ The model, section by section (each :class:`ReportContent` attribute):
 ``responses`` : tuple of :class:`ResponseFigure`
     Per disturbance, per controller: output envelope (min/max over every
     simulated plant), control-signal envelope, DOB estimate against the true
-    disturbance.
+    disturbance; each panel's y range and the peaks it marks (:class:`PeakMark`).
+``overlays`` : tuple of :class:`OverlayFigure`
+    Per disturbance, the output of every controller on one axis, on the
+    nominal plant and on the worst vertex plant (the paper's Figs 18–21).
 ``frequency`` : :class:`FrequencyFigure` or None
     |S_DOB(jω)| and |T_DOB(jω)| in dB for every vertex plant (None without DOB).
 ``value_sets`` : tuple of :class:`ValueSetFigure`
@@ -62,7 +65,8 @@ from .verdicts import (Cell, Column, MetricsRow, MetricsTable, SampleTimeRow, Sa
                        _metrics, _verdicts)
 from .family import FamilyContent, PAPER_PLANTS, PaperPlant, _family
 from .equations import Equation, EquationGroup, _slug, equations_from_json, equations_of, equations_to_json  # noqa: F401  (_slug: the renderers' ids)
-from .responses import Band, ResponseFigure, ResponseGroup, ResponsePanel, Trajectories, _response_groups, _responses, read_trajectories
+from .responses import (Band, OverlayFigure, OverlayPanel, PeakMark, ResponseFigure, ResponseGroup, ResponsePanel,
+                        Trajectories, _overlays, _response_groups, _responses, read_trajectories)
 from .frequency import FrequencyFigure, ValueSetFigure, _frequency, _value_sets
 from .notes import CertificateEntry, CertificateSummary, Difference, MetricLegend, _certificate, _differences, _legend
 from .synthesis import ScenarioRow, SynthesisContent, SynthesisRound, SynthesizedController, synthesis_content
@@ -74,6 +78,7 @@ __all__ = [
     "Trajectories", "ReportContent", "report_content", "read_trajectories", "equations_of", "equations_to_json",
     "equations_from_json", "PAPER_PLANTS", "format_number", "format_poly",
     "SynthesisContent", "SynthesizedController", "SynthesisRound", "ScenarioRow", "synthesis_content",
+    "OverlayFigure", "OverlayPanel", "PeakMark",
 ]
 
 
@@ -141,6 +146,9 @@ class ReportContent:
     settings : tuple of (str, str)
         Study settings for the header (horizon, sample time, reference …).
     timings : tuple of (str, str)
+    overlays : tuple of OverlayFigure
+        Per disturbance, the output of every controller on one axis per plant
+        (nominal, worst vertex).
     """
 
     title: str
@@ -163,6 +171,7 @@ class ReportContent:
     skipped: tuple[tuple[str, str], ...]
     settings: tuple[tuple[str, str], ...]
     timings: tuple[tuple[str, str], ...] = field(default=())
+    overlays: tuple[OverlayFigure, ...] = field(default=())
 
 
 def report_content(result: StudyResult, *, trajectories: Trajectories | None = None,
@@ -227,4 +236,5 @@ def report_content(result: StudyResult, *, trajectories: Trajectories | None = N
         response_groups=_response_groups(responses), frequency=frequency,
         value_sets=value_sets, certificate=_certificate(result, certificate), differences=_differences(result),
         legend=_legend(result), variants=_variants(result),
-        skipped=tuple((s.name, s.reason) for s in result.skipped), settings=settings, timings=timings)
+        skipped=tuple((s.name, s.reason) for s in result.skipped), settings=settings, timings=timings,
+        overlays=_overlays(result, trajectories) if trajectories is not None else ())

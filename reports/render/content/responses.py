@@ -81,6 +81,30 @@ class Band:
 
 
 @dataclass(frozen=True, slots=True)
+class PeakMark:
+    """An extreme a panel marks instead of (or beside) drawing it: a clipped peak, or one between plotted samples.
+
+    Attributes
+    ----------
+    time : float
+        Where it is drawn [s] (the bin of the plotted extreme).
+    value : float
+        The extreme, signed, in the signal's units.
+    clipped : bool
+        True: the value lies outside the panel's ``limits`` (drawn at the
+        edge). False: it lies inside, but between the plotted samples (the
+        full-rate peak of the tables).
+    label : str
+        The value as the panel prints it.
+    """
+
+    time: float
+    value: float
+    clipped: bool
+    label: str
+
+
+@dataclass(frozen=True, slots=True)
 class ResponsePanel:
     """One panel of a response figure.
 
@@ -95,6 +119,11 @@ class ResponsePanel:
         The set point (output panel).
     truth : numpy.ndarray or None
         The true disturbance per bin (``"dob"`` panel).
+    limits : tuple of float
+        The y range drawn, ``(low, high)``: everything drawn, with a margin,
+        unless a peak would flatten the panel (then ``marks`` says where it is cut).
+    marks : tuple of PeakMark
+        Extremes outside ``limits`` (clipped) or missing from the plotted samples.
     """
 
     quantity: str
@@ -102,6 +131,8 @@ class ResponsePanel:
     band: Band
     reference: float | None = None
     truth: np.ndarray | None = None
+    limits: tuple[float, float] = (0.0, 1.0)
+    marks: tuple[PeakMark, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -164,6 +195,90 @@ def _reduce(x: np.ndarray, edges: np.ndarray, how: str) -> np.ndarray:
     return out.astype(np.float32)
 
 
+#: A peak is clipped when it lies more than this many robust spans (2nd–98th percentile of the band) beyond them.
+CLIP_SPANS = 1.0
+#: A full-rate peak above the plotted samples by more than this share of the panel's height is marked.
+VISIBLE = 0.02
+
+
+def _pad(lo: float, hi: float, frac: float = 0.06) -> tuple[float, float]:
+    span = hi - lo if hi > lo else max(abs(hi), 1.0)
+    return lo - frac * span, hi + frac * span
+
+
+def _range(*arrays) -> tuple[float, float]:
+    vals = [np.asarray(a, dtype=float) for a in arrays if a is not None]
+    return min(float(np.min(v)) for v in vals), max(float(np.max(v)) for v in vals)
+
+
+def control_limits(time: np.ndarray, band: Band, peak: float | None) -> tuple[tuple[float, float], tuple[PeakMark, ...]]:
+    """The y range of a control-signal panel and the extremes it marks.
+
+    Everything drawn is inside the range, and so is the full-rate peak
+    ``peak`` (signed like the plotted extreme), unless an extreme lies more
+    than :data:`CLIP_SPANS` robust spans (the band's 2nd to 98th percentile)
+    beyond them: then the axis stops just past the robust range and the
+    extreme is marked at the edge with its value (clipped). A peak inside
+    the range but visibly above every plotted sample (by more than
+    :data:`VISIBLE` of the panel's height: it fell between the samples
+    kept) is marked where it belongs.
+
+    Parameters
+    ----------
+    time : numpy.ndarray
+        Bin centres [s].
+    band : Band
+        The panel's band over every plant (and its drawn line).
+    peak : float or None
+        The largest |u| over the group's runs at full rate (``peak_u``); None: the plotted samples only.
+
+    Returns
+    -------
+    ((float, float), tuple of PeakMark)
+    """
+    lo_d, hi_d = _range(band.low, band.high, band.line_low, band.line_high, band.line)
+    i_hi, i_lo = int(np.argmax(band.high)), int(np.argmin(band.low))
+    plotted = max(abs(lo_d), abs(hi_d))
+    extra = peak is not None and peak > plotted * (1 + 1e-6) + 1e-12
+    if extra:
+        if abs(hi_d) >= abs(lo_d):
+            hi_d = float(peak)
+        else:
+            lo_d = -float(peak)
+    lo_r, hi_r = float(np.percentile(band.low, 2)), float(np.percentile(band.high, 98))
+    span = max(hi_r - lo_r, 1e-9 * max(abs(hi_r), abs(lo_r), 1.0))
+    clip_hi, clip_lo = hi_d > hi_r + CLIP_SPANS * span, lo_d < lo_r - CLIP_SPANS * span
+    lo, hi = _pad(lo_d, hi_d)
+    marks = []
+    if clip_hi:
+        hi = hi_r + 0.15 * span
+        marks.append(PeakMark(float(time[i_hi]), hi_d, True, f"{hi_d:.3g}"))
+    if clip_lo:
+        lo = lo_r - 0.15 * span
+        marks.append(PeakMark(float(time[i_lo]), lo_d, True, f"{lo_d:.3g}"))
+    if extra and not (clip_hi if abs(hi_d) >= abs(lo_d) else clip_lo) and peak - plotted > VISIBLE * (hi - lo):
+        v = hi_d if abs(hi_d) >= abs(lo_d) else lo_d
+        marks.append(PeakMark(float(time[i_hi if v > 0 else i_lo]), v, False, f"peak {v:.3g}"))
+    return (lo, hi), tuple(marks)
+
+
+def _peaks(result: StudyResult) -> dict[tuple[str, str], float]:
+    """The largest ``peak_u`` per (controller, disturbance) over every run and the tables' worst case."""
+    out: dict[tuple[str, str], float] = {}
+    sim = result.simulation
+    if sim is None:
+        return out
+    for r in sim.runs:
+        v = r.metric("peak_u")
+        if v is not None:
+            out[(r.controller, r.disturbance)] = max(out.get((r.controller, r.disturbance), 0.0), float(v))
+    for w in sim.worst_case:
+        v = dict(w.worst).get("peak_u")
+        if v is not None:
+            out[(w.controller, w.disturbance)] = max(out.get((w.controller, w.disturbance), 0.0), float(v))
+    return out
+
+
 def _responses(result: StudyResult, traj: Trajectories, points: int = PLOT_POINTS) -> tuple[ResponseFigure, ...]:
     summary = result.study.summary
     ref = summary.get("simulation", {}).get("reference")
@@ -175,6 +290,7 @@ def _responses(result: StudyResult, traj: Trajectories, points: int = PLOT_POINT
             key = (r.controller, r.disturbance)
             if v is not None and (key not in worst_iae or v > worst_iae[key][0]):
                 worst_iae[key] = (v, r.plant)
+    peaks = _peaks(result)
     edges = _bins(traj.time.size, points)
     t = _reduce(traj.time, edges, "mean")
     groups: dict[tuple[str, str], list[int]] = {}
@@ -205,7 +321,12 @@ def _responses(result: StudyResult, traj: Trajectories, points: int = PLOT_POINT
                         _reduce(line, edges, "mean"), _reduce(line, edges, "min"), _reduce(line, edges, "max"))
             truth = _reduce(np.asarray(traj.signals["d"])[line_i], edges, "mean") if q == "dob" and "d" in traj.signals \
                 else None
-            panels.append(ResponsePanel(q, ylabel, band, ref if q == "output" else None, truth))
+            reference = ref if q == "output" else None
+            if q == "control":
+                limits, marks = control_limits(t, band, peaks.get((ctrl, dist)))
+            else:
+                limits, marks = _pad(*_range(band.low, band.high, truth, None if reference is None else [reference])), ()
+            panels.append(ResponsePanel(q, ylabel, band, reference, truth, limits, marks))
         cap = (f"{ctrl} under the {dist} disturbance: band = min/max over {_envelope_of(len(idx), vertices)}; "
                f"line = {line_label}" + (" (the centre of the coefficient box)" if NOMINAL in plants else "") + ".")
         figures.append(ResponseFigure(f"fig-response-{_slug(ctrl)}-{_slug(dist)}", ctrl, dist, cap, t, tuple(panels),
@@ -234,6 +355,11 @@ class ResponseGroup:
     caption: str
 
 
+#: Why d̂ differs from d on a vertex plant (the response figures' captions).
+DOB_NOTE = ("The DOB estimates the lumped disturbance, the true d plus the model mismatch (P − Pn) acting on u, "
+            "filtered by Q: on a plant P ≠ Pn, d̂ differs from d even in steady state, so the d̂ band is wider than d.")
+
+
 def _response_groups(responses: Sequence[ResponseFigure]) -> tuple[ResponseGroup, ...]:
     by: dict[str, list[ResponseFigure]] = {}
     for f in responses:
@@ -243,8 +369,130 @@ def _response_groups(responses: Sequence[ResponseFigure]) -> tuple[ResponseGroup
         nominal = all(f.line_name == "nominal plant" for f in figs)
         line = ("the nominal plant (the centre of the coefficient box)" if nominal else
                 "the worst-IAE vertex plant of each controller (the nominal plant is not simulated)")
+        marks = [(f.controller, m) for f in figs for p in f.panels for m in p.marks]
+        clipped = [f"{c} ({m.label})" for c, m in marks if m.clipped]
+        between = [f"{c} ({m.label.removeprefix('peak ')})" for c, m in marks if not m.clipped]
+        notes = ""
+        if clipped:
+            notes += (" The u axis is cut for readability where a peak would flatten the panel; the peak is marked ▲ "
+                      f"at the edge with its value: {', '.join(clipped)}.")
+        if between:
+            notes += (" ▲ peak: the full-rate peak |u| of the tables, which falls between the plotted samples: "
+                      f"{', '.join(between)}.")
+        if any(p.quantity == "dob" for f in figs for p in f.panels):
+            notes += " " + DOB_NOTE
         out.append(ResponseGroup(f"fig-responses-{_slug(dist)}", dist, tuple(figs), (
             f"{dist} disturbance: per controller (rows) output y, control u, DOB estimate d̂ against the true d; "
             f"light band = min/max over the {_envelope_of(figs[0].plants, figs[0].vertex_plants)}, "
-            f"dark = {line}.")))
+            f"dark = {line} (for u: its mean per plotted bin as a line, its own min/max behind it as a darker band, "
+            f"which chattering widens).{notes}")))
     return tuple(out)
+
+
+@dataclass(frozen=True, slots=True)
+class OverlayPanel:
+    """One plant's outputs of every controller, on one axis.
+
+    Attributes
+    ----------
+    plant : str
+        The run's plant label (``"nominal"`` or a vertex label).
+    title : str
+        What the panel shows, e.g. ``"nominal plant (box centre)"``.
+    lines : tuple of numpy.ndarray
+        Output y per controller (in :attr:`OverlayFigure.controllers` order), mean per plotted bin.
+    """
+
+    plant: str
+    title: str
+    lines: tuple[np.ndarray, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class OverlayFigure:
+    """The output of every controller under one disturbance on one axis per plant (the paper's Figs 18–21).
+
+    Attributes
+    ----------
+    id : str
+        Stable id: ``"fig-overlay-<disturbance>"``.
+    disturbance : str
+    controllers : tuple of str
+        In the study's order; one line each.
+    time : numpy.ndarray
+        Bin centres [s].
+    panels : tuple of OverlayPanel
+        The nominal plant (when simulated), then the worst vertex plant.
+    worst_plant : str
+        The vertex plant with the largest worst-case IAE over the controllers.
+    worst_iae : float
+        That IAE [y·s] (full-rate, from the simulation's metrics).
+    worst_controller : str
+        The controller it belongs to.
+    reference : float or None
+    disturbance_start : float or None
+        [s].
+    limits : tuple of float
+        The y range drawn (every line inside).
+    caption : str
+    """
+
+    id: str
+    disturbance: str
+    controllers: tuple[str, ...]
+    time: np.ndarray
+    panels: tuple[OverlayPanel, ...]
+    worst_plant: str
+    worst_iae: float
+    worst_controller: str
+    reference: float | None
+    disturbance_start: float | None
+    limits: tuple[float, float]
+    caption: str
+
+
+def _overlays(result: StudyResult, traj: Trajectories, points: int = 2 * PLOT_POINTS) -> tuple[OverlayFigure, ...]:
+    """Per disturbance, y of every controller on the nominal plant and on the worst vertex plant.
+
+    The worst vertex plant of a disturbance is the vertex plant whose largest
+    IAE over the controllers is the largest (IAE from the full-rate metrics).
+    """
+    if result.simulation is None:
+        return ()
+    summary = result.study.summary
+    ref = summary.get("simulation", {}).get("reference")
+    starts = {d["name"]: d.get("start") for d in summary.get("disturbances", [])}
+    iae: dict[tuple[str, str], tuple[float, str]] = {}  # (disturbance, plant) -> worst IAE over controllers
+    for r in result.simulation.runs:
+        v = r.metric("iae")
+        if v is not None and r.plant != NOMINAL and v > iae.get((r.disturbance, r.plant), (-1.0, ""))[0]:
+            iae[(r.disturbance, r.plant)] = (float(v), r.controller)
+    row = {(lab["controller"], lab["disturbance"], lab["plant"]): i for i, lab in enumerate(traj.labels)}
+    order = [c.name for c in result.controllers]
+    edges = _bins(traj.time.size, points)
+    t = _reduce(traj.time, edges, "mean")
+    y = np.asarray(traj.signals["y"])
+    figures = []
+    for dist in dict.fromkeys(lab["disturbance"] for lab in traj.labels):
+        present = {c for (c, d, _) in row if d == dist}
+        ctrls = [c for c in order if c in present]
+        candidates = {p: v for (d, p), v in iae.items() if d == dist and all((c, d, p) in row for c in ctrls)}
+        if not ctrls or not candidates:
+            continue
+        worst = max(candidates, key=lambda p: candidates[p][0])
+        worst_iae, worst_ctrl = candidates[worst]
+        panels = []
+        if all((c, dist, NOMINAL) in row for c in ctrls):
+            panels.append(OverlayPanel(NOMINAL, "nominal plant (box centre)", tuple(
+                _reduce(y[row[(c, dist, NOMINAL)]], edges, "mean") for c in ctrls)))
+        panels.append(OverlayPanel(worst, f"worst vertex plant {worst}", tuple(
+            _reduce(y[row[(c, dist, worst)]], edges, "mean") for c in ctrls)))
+        lo, hi = _range(*(line for p in panels for line in p.lines), None if ref is None else [ref])
+        cap = (f"{dist} disturbance: output y of every controller on one axis, on the "
+               + ("nominal plant (left) and on the " if panels[0].plant == NOMINAL else "")
+               + f"worst vertex plant {worst}" + (" (right)" if len(panels) > 1 else "")
+               + f": the vertex plant with the largest worst-case IAE over the controllers "
+               f"({worst_iae:.3g} y·s, {worst_ctrl}); as the paper's Figs 18–21 compare the strategies.")
+        figures.append(OverlayFigure(f"fig-overlay-{_slug(dist)}", dist, tuple(ctrls), t, tuple(panels), worst,
+                                     worst_iae, worst_ctrl, ref, starts.get(dist), _pad(lo, hi), cap))
+    return tuple(figures)

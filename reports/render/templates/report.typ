@@ -112,7 +112,7 @@
     render-equations(b)
   } else if kind == "figure" {
     figure(
-      image(b.file, width: b.at("width", default: 100) * 1%),
+      image(b.file, width: b.at("width", default: 100) * 1%, alt: b.at("caption", default: none)),
       caption: b.caption,
     )
   } else if kind == "figures" {
