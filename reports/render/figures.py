@@ -146,7 +146,7 @@ def overlay_svg(fig: OverlayFigure) -> str:
     """
     n = len(fig.panels)
     left, gap, panel_h = 30.0, 14.0, 170.0
-    width = (WIDTH - 8 - left - (n - 1) * (gap + left)) / n
+    width = (WIDTH - 8 - 8 - left - (n - 1) * (gap + left)) / n
     xlim = _time_axis(fig.time)
     top = 6 + TITLE + 3
     body: list[str] = []
@@ -192,7 +192,7 @@ def frequency_svg(fig_data: FrequencyFigure) -> str:
         An ``<svg>`` element with ``id = fig_data.id``.
     """
     left, gap, panel_h = 34.0, 12.0, 150.0
-    width = (WIDTH - 8 - 2 * left - gap) / 2
+    width = (WIDTH - 8 - 12 - 2 * left - gap) / 2  # 12 pt right margin: the last decade's label
     omega = np.asarray(fig_data.omega, dtype=float)
     xlim = (float(omega[0]), float(omega[-1]))
     top = 6 + TITLE + 3
@@ -260,7 +260,7 @@ def value_set_svg(fig_data: ValueSetFigure) -> str:
                for w, d, c in zip(fig_data.omegas, fig_data.distances, colors)]
     lx = ax.x + size + 14
     legend_rows = []
-    for k, e in enumerate(entries + [("origin", {"line": "#000", "width": 1.8})]):
+    for k, e in enumerate(entries + [("origin", {"cross": "#000"})]):
         markup, _ = sp.legend([e], lx, top + 20 + k * TICK * 1.6, WIDTH - lx - 4, size=TICK)
         legend_rows.append(markup)
     body += legend_rows

@@ -43,7 +43,9 @@ def _environment() -> jinja2.Environment:
 
 
 def figure_svgs(content: ReportContent) -> dict[str, str]:
-    """Every figure of the content as an ``<svg>`` string, keyed by figure id (:func:`reports.render.figures.figure_svgs`).
+    """Every figure of the content as an ``<svg>`` string, keyed by figure id.
+
+    The same drawings as :func:`reports.render.figures.figure_svgs`.
 
     Parameters
     ----------

@@ -113,12 +113,12 @@ def log_ticks(lo: float, hi: float) -> list[float]:
 
 
 def tick_label(v: float, ticks: Sequence[float] = ()) -> str:
-    """A tick's text: as few decimals as its neighbours need; powers of ten as ``10⁻²`` past 1000.
+    """A tick's text: the decimals its axis's step needs (the same for every tick of the axis), a true minus sign.
 
     Examples
     --------
     >>> [tick_label(t, [0, 2.5, 5]) for t in (0, 2.5, 5)]
-    ['0', '2.5', '5']
+    ['0.0', '2.5', '5.0']
     >>> tick_label(-0.5, [-0.5, 0, 0.5])
     '−0.5'
     """
@@ -272,8 +272,9 @@ def legend(entries: Sequence[tuple[str, dict]], x: float, y: float, width: float
     """Legend entries laid out in rows from ``(x, y)`` within ``width``; returns the markup and its height [pt].
 
     Each entry is ``(label, style)``, the style one of ``{"line": colour,
-    "dash": …, "width": …}``, ``{"fill": colour, "opacity": …}`` or
-    ``{"marker": colour}``.
+    "dash": …, "width": …}``, ``{"fill": colour, "opacity": …}`` (with an
+    optional ``"line"`` through it), ``{"marker": colour}`` (a triangle) or
+    ``{"cross": colour}``.
     """
     out, cx, row = [], x, 0
     line_h = size * 1.45
@@ -289,6 +290,9 @@ def legend(entries: Sequence[tuple[str, dict]], x: float, y: float, width: float
             if "line" in style:
                 out.append(f'<path stroke="{style["line"]}" stroke-width="{style.get("width", 1.0):g}" '
                            f'd="M {_n(cx)} {_n(cy)} h {_n(swatch)}"/>')
+        elif "cross" in style:
+            out.append(f'<path stroke="{style["cross"]}" stroke-width="1.5" d="M {_n(cx + swatch / 2 - 3)} '
+                       f'{_n(cy - 3)} l 6 6 M {_n(cx + swatch / 2 - 3)} {_n(cy + 3)} l 6 -6"/>')
         elif "marker" in style:
             out.append(f'<path fill="{style["marker"]}" d="M {_n(cx + swatch / 2 - 2.6)} {_n(cy + 2.1)} '
                        f'l 5.2 0 l -2.6 -4.2 Z"/>')

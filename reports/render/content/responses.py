@@ -211,7 +211,8 @@ def _range(*arrays) -> tuple[float, float]:
     return min(float(np.min(v)) for v in vals), max(float(np.max(v)) for v in vals)
 
 
-def control_limits(time: np.ndarray, band: Band, peak: float | None) -> tuple[tuple[float, float], tuple[PeakMark, ...]]:
+def control_limits(time: np.ndarray, band: Band,
+                   peak: float | None) -> tuple[tuple[float, float], tuple[PeakMark, ...]]:
     """The y range of a control-signal panel and the extremes it marks.
 
     Everything drawn is inside the range, and so is the full-rate peak
@@ -319,13 +320,14 @@ def _responses(result: StudyResult, traj: Trajectories, points: int = PLOT_POINT
             line = np.asarray(traj.signals[sig])[line_i]
             band = Band(_reduce(x, edges, "min").min(axis=0), _reduce(x, edges, "max").max(axis=0),
                         _reduce(line, edges, "mean"), _reduce(line, edges, "min"), _reduce(line, edges, "max"))
-            truth = _reduce(np.asarray(traj.signals["d"])[line_i], edges, "mean") if q == "dob" and "d" in traj.signals \
-                else None
+            truth = (_reduce(np.asarray(traj.signals["d"])[line_i], edges, "mean")
+                     if q == "dob" and "d" in traj.signals else None)
             reference = ref if q == "output" else None
             if q == "control":
                 limits, marks = control_limits(t, band, peaks.get((ctrl, dist)))
             else:
-                limits, marks = _pad(*_range(band.low, band.high, truth, None if reference is None else [reference])), ()
+                drawn = (band.low, band.high, truth, None if reference is None else [reference])
+                limits, marks = _pad(*_range(*drawn)), ()
             panels.append(ResponsePanel(q, ylabel, band, reference, truth, limits, marks))
         cap = (f"{ctrl} under the {dist} disturbance: band = min/max over {_envelope_of(len(idx), vertices)}; "
                f"line = {line_label}" + (" (the centre of the coefficient box)" if NOMINAL in plants else "") + ".")
