@@ -15,6 +15,8 @@ a :data:`WIDTH` pt wide figure, prints at 7 pt or more.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import svgplot as sp
@@ -47,12 +49,16 @@ def _time_axis(time: np.ndarray) -> tuple[float, float]:
     lo, hi = float(time[0]), float(time[-1])
     if not hi > lo:
         return lo, lo + 1.0
-    ticks = sp.nice_ticks(lo - 0.02 * (hi - lo), hi + 0.02 * (hi - lo), n=5)
-    return min(lo, ticks[0]), max(hi, ticks[-1])
+    ticks = sp.nice_ticks(lo, hi, n=5)
+    step = ticks[1] - ticks[0] if len(ticks) > 1 else hi - lo
+    below, above = math.floor(lo / step + 1e-9) * step, math.ceil(hi / step - 1e-9) * step
+    return (below if lo - below <= 0.02 * (hi - lo) else lo), (above if above - hi <= 0.02 * (hi - lo) else hi)
 
 
 def responses_svg(group: ResponseGroup) -> str:
     """Every controller under one disturbance: rows = controllers, columns = output y, control u, DOB estimate.
+
+    The DOB column is left out when no controller of the group has a DOB.
 
     Parameters
     ----------
@@ -63,12 +69,12 @@ def responses_svg(group: ResponseGroup) -> str:
     str
         An ``<svg>`` element with ``id = group.id``.
     """
-    quantities = ("output", "control", "dob")
     figs = group.figures
     plants = figs[0].plants
     drawn = figs[0].line_name if len({f.line_name for f in figs}) == 1 else "drawn plant"
     panels = [p for f in figs for p in f.panels]
-    has = {q: any(p.quantity == q for p in panels) for q in quantities}
+    has = {q: any(p.quantity == q for p in panels) for q in _QUANTITY_TITLES}
+    quantities = tuple(q for q in _QUANTITY_TITLES if has[q])  # no DOB anywhere: no DOB column
     entries = [(f"min/max over {plants} plants", {"fill": _BAND, "opacity": 0.75}),
                (f"y, {drawn}", {"line": _LINE})]
     if has["control"]:
@@ -84,7 +90,7 @@ def responses_svg(group: ResponseGroup) -> str:
     body: list[str] = []
     legend, legend_h = sp.legend(entries, 8, 4, WIDTH - 16, size=TICK)
     body.append(legend)
-    col_w = (WIDTH - 14) / 3
+    col_w = (WIDTH - 14) / len(quantities)
     left, panel_h, row_title, row_gap = 27.0, 50.0, 11.0, 5.0
     top = 4 + legend_h + 6 + TITLE + 2
     xlim = _time_axis(figs[0].time)
@@ -123,7 +129,7 @@ def responses_svg(group: ResponseGroup) -> str:
             for m in p.marks:
                 body.append(sp.marker(ax, m.time, m.value, m.label, size=TICK, color=_MARK))
         y += panel_h + row_gap
-    for col in range(3):
+    for col in range(len(quantities)):
         body.append(sp.text(8 + col * col_w + left + (col_w - left - 4) / 2, y + 2 * TICK + 3, "time t [s]",
                             size=LABEL, anchor="middle"))
     height = y + 2 * TICK + 8

@@ -164,10 +164,13 @@ def text(x: float, y: float, s: str, *, size: float, anchor: str = "start", weig
 
 
 def _points(xs: np.ndarray, ys: np.ndarray) -> str:
-    pts = [f"{_n(a)} {_n(b)}" for a, b in zip(xs.tolist(), ys.tolist())]
-    # successive equal points add nothing
-    kept = [p for i, p in enumerate(pts) if i == 0 or p != pts[i - 1]]
-    return "M " + kept[0] + (" L " + " L ".join(kept[1:]) if len(kept) > 1 else " L " + kept[0])
+    """``M x y L x y x y …`` at 0.1 pt; repeated points and the inner points of level runs left out."""
+    px, py = [_n(a) for a in xs.tolist()], [_n(b) for b in ys.tolist()]
+    n = len(px)
+    level = lambda i: py[i - 1] == py[i] == py[i + 1]  # noqa: E731
+    repeated = lambda i: px[i] == px[i - 1] and py[i] == py[i - 1]  # noqa: E731
+    kept = [f"{px[i]} {py[i]}" for i in range(n) if i == 0 or i == n - 1 or not (level(i) or repeated(i))]
+    return "M " + kept[0] + " L " + " ".join(kept[1:] if len(kept) > 1 else kept)
 
 
 def path(ax: Axes, x, y, *, color: str, width: float = 1.0, dash: str = "", opacity: float = 1.0) -> str:

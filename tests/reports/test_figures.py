@@ -61,7 +61,10 @@ def test_band_is_one_closed_path_through_both_edges():
     ax = sp.Axes(0, 0, 10, 10, (0, 1), (0, 1))
     d = re.search(r' d="([^"]+)"', sp.band(ax, [0, 1], [0, 0.5], [1, 1], color="#000")).group(1)
     # high edge left to right (y = 1 -> page 0), then low edge right to left (0.5 -> 5, 0 -> 10)
-    assert d == "M 0 0 L 10 0 L 10 5 L 0 10 Z"
+    assert d == "M 0 0 L 10 0 10 5 0 10 Z"
+    # a level run keeps its ends only
+    d = re.search(r' d="([^"]+)"', sp.path(ax, [0, 0.5, 1], [1, 1, 1], color="#000")).group(1)
+    assert d == "M 0 0 L 10 0"
 
 
 def test_document_has_an_accessible_name_and_point_sizes():

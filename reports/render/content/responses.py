@@ -158,6 +158,9 @@ class ResponseFigure:
         The drawn plant in a legend: ``"nominal plant"`` or ``"drawn plant"``.
     vertex_plants : int
         Vertex plants in the envelope.
+    stride : int
+        The plotted samples are every ``stride``-th simulated sample (1: all;
+        ``trajectories.npz`` keeps plot resolution unless ``--full-trajectories``).
     """
 
     id: str
@@ -171,6 +174,7 @@ class ResponseFigure:
     disturbance_start: float | None
     line_name: str = "drawn plant"
     vertex_plants: int = 0
+    stride: int = 1
 
 
 #: The ``plant`` label of the nominal run (:data:`reports.run.simulate.NOMINAL`; the content reads saved files only).
@@ -292,6 +296,8 @@ def _responses(result: StudyResult, traj: Trajectories, points: int = PLOT_POINT
             if v is not None and (key not in worst_iae or v > worst_iae[key][0]):
                 worst_iae[key] = (v, r.plant)
     peaks = _peaks(result)
+    h = summary.get("simulation", {}).get("sample_time")
+    stride = max(1, round(float(traj.time[1] - traj.time[0]) / h)) if h and traj.time.size > 1 else 1
     edges = _bins(traj.time.size, points)
     t = _reduce(traj.time, edges, "mean")
     groups: dict[tuple[str, str], list[int]] = {}
@@ -333,7 +339,7 @@ def _responses(result: StudyResult, traj: Trajectories, points: int = PLOT_POINT
                f"line = {line_label}" + (" (the centre of the coefficient box)" if NOMINAL in plants else "") + ".")
         figures.append(ResponseFigure(f"fig-response-{_slug(ctrl)}-{_slug(dist)}", ctrl, dist, cap, t, tuple(panels),
                                       len(idx), line_label, starts.get(dist),
-                                      "nominal plant" if NOMINAL in plants else "drawn plant", vertices))
+                                      "nominal plant" if NOMINAL in plants else "drawn plant", vertices, stride))
     return tuple(figures)
 
 
@@ -362,6 +368,12 @@ DOB_NOTE = ("The DOB estimates the lumped disturbance, the true d plus the model
             "filtered by Q: on a plant P ≠ Pn, d̂ differs from d even in steady state, so the d̂ band is wider than d.")
 
 
+def _ordinal(n: int) -> str:
+    """``21st``, ``2nd``, ``13th``."""
+    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"
+
+
 def _response_groups(responses: Sequence[ResponseFigure]) -> tuple[ResponseGroup, ...]:
     by: dict[str, list[ResponseFigure]] = {}
     for f in responses:
@@ -383,8 +395,14 @@ def _response_groups(responses: Sequence[ResponseFigure]) -> tuple[ResponseGroup
                       f"{', '.join(between)}.")
         if any(p.quantity == "dob" for f in figs for p in f.panels):
             notes += " " + DOB_NOTE
+        if figs[0].stride > 1:
+            notes += (f" Drawn from every {_ordinal(figs[0].stride)} simulated sample (trajectories.npz; the tables "
+                      "use every sample): chattering faster than that can show as a slower oscillation; "
+                      "--full-trajectories keeps every sample.")
+        shown = "output y, control u" + (", DOB estimate d̂ against the true d" if any(
+            p.quantity == "dob" for f in figs for p in f.panels) else "")
         out.append(ResponseGroup(f"fig-responses-{_slug(dist)}", dist, tuple(figs), (
-            f"{dist} disturbance: per controller (rows) output y, control u, DOB estimate d̂ against the true d; "
+            f"{dist} disturbance: per controller (rows) {shown}; "
             f"light band = min/max over the {_envelope_of(figs[0].plants, figs[0].vertex_plants)}, "
             f"dark = {line} (for u: its mean per plotted bin as a line, its own min/max behind it as a darker band, "
             f"which chattering widens).{notes}")))
