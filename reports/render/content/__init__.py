@@ -65,8 +65,9 @@ from .verdicts import (Cell, Column, MetricsRow, MetricsTable, SampleTimeRow, Sa
                        _metrics, _verdicts)
 from .family import FamilyContent, PAPER_PLANTS, PaperPlant, _family
 from .equations import Equation, EquationGroup, _slug, equations_from_json, equations_of, equations_to_json  # noqa: F401  (_slug: the renderers' ids)
-from .responses import (Band, OverlayFigure, OverlayPanel, PeakMark, ResponseFigure, ResponseGroup, ResponsePanel,
-                        Trajectories, _overlays, _response_groups, _responses, read_trajectories)
+from .responses import (Band, PeakMark, ResponseFigure, ResponseGroup, ResponsePanel, Trajectories, _response_groups,
+                        _responses, read_trajectories)
+from .overlays import OverlayFigure, OverlayPanel, _overlays
 from .frequency import FrequencyFigure, ValueSetFigure, _frequency, _value_sets
 from .notes import CertificateEntry, CertificateSummary, Difference, MetricLegend, _certificate, _differences, _legend
 from .synthesis import ScenarioRow, SynthesisContent, SynthesisRound, SynthesizedController, synthesis_content
