@@ -32,6 +32,8 @@ TICK = 7.5
 LABEL = 8.0
 #: Panel titles [pt].
 TITLE = 8.5
+#: The tallest response grid [pt] (printed at the column's width it fits an A4 page with its caption).
+MAX_HEIGHT = 610.0
 
 _BAND = "#9ecae1"
 _LINE = "#08519c"
@@ -91,8 +93,10 @@ def responses_svg(group: ResponseGroup) -> str:
     legend, legend_h = sp.legend(entries, 8, 4, WIDTH - 16, size=TICK)
     body.append(legend)
     col_w = (WIDTH - 14) / len(quantities)
-    left, panel_h, row_title, row_gap = 27.0, 50.0, 11.0, 5.0
+    left, row_title, row_gap = 27.0, 11.0, 5.0
     top = 4 + legend_h + 6 + TITLE + 2
+    # rows share MAX_HEIGHT: up to 8 controllers at full height, more ones lower (the grid stays one printed page)
+    panel_h = max(24.0, min(50.0, (MAX_HEIGHT - top - 2 * TICK - 8) / len(figs) - row_title - row_gap))
     xlim = _time_axis(figs[0].time)
     for col, q in enumerate(quantities):
         body.append(sp.text(8 + col * col_w + left + (col_w - left - 4) / 2, top - 3, _QUANTITY_TITLES[q],

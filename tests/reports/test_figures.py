@@ -258,3 +258,19 @@ def test_drawing_imports_no_plotting_library():
             "print('matplotlib' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False" and "findfont" not in out.stderr
+
+
+def test_a_grid_of_twelve_controllers_fits_a_printed_page(study):
+    import dataclasses
+
+    _, _, _, content = study
+    g = content.response_groups[0]
+    typ = (ROOT / "reports/render/templates/report.typ").read_text(encoding="utf-8")
+    top_cm, bottom_cm = (float(x) for x in re.search(r"top: ([\d.]+)cm, bottom: ([\d.]+)cm", typ).groups())
+    text_height = (297 - 10 * (top_cm + bottom_cm)) / 25.4 * 72  # A4 less the top and bottom margins [pt]
+    for n in (8, 12):
+        svg = responses_svg(dataclasses.replace(g, figures=(g.figures * 2)[:n]))
+        height = float(re.match(r'<svg [^>]*height="([\d.]+)pt"', svg).group(1))
+        # printed at the full column width; a caption of about six lines (70 pt) below it
+        assert height * _column_width_pt() / WIDTH + 70 <= text_height, n
+        assert svg.count(">time t [s]</text>") == 3
