@@ -299,8 +299,9 @@ def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tupl
     content : reports.render.content.ReportContent
         The renderer-neutral content model.
     figures : mapping of str to str, optional
-        SVG text per figure id (``ResponseFigure.id``, ``FrequencyFigure.id``,
-        ``ValueSetFigure.id``); None draws them with :mod:`reports.render.figures`.
+        SVG text per figure id (``ResponseGroup.id``, ``OverlayFigure.id``,
+        ``FrequencyFigure.id``, ``ValueSetFigure.id``); None draws them with
+        :mod:`reports.render.figures`.
 
     Returns
     -------

@@ -96,15 +96,22 @@ def nice_ticks(lo: float, hi: float, n: int = 4) -> list[float]:
     [0.0, 2.5, 5.0, 7.5, 10.0]
     >>> nice_ticks(-0.3, 1.2, 3)
     [0.0, 0.5, 1.0]
+    >>> nice_ticks(-7, 8.5, 3)  # step 10 would leave one tick
+    [-5.0, 0.0, 5.0]
     """
     if not hi > lo:
         return [lo]
     raw = (hi - lo) / max(n, 1)
     mag = 10 ** math.floor(math.log10(raw))
-    step = next(m * mag for m in (1, 2, 2.5, 5, 10) if m * mag >= raw)
-    first = math.ceil(lo / step - 1e-9)
-    ticks = [round(k * step, 12) for k in range(first, int(math.floor(hi / step + 1e-9)) + 1)]
-    return [t + 0.0 for t in ticks]
+    steps = [m * mag for m in (0.5, 1, 2, 2.5, 5, 10)]
+    k = next(i for i, step in enumerate(steps) if step >= raw)
+    while True:  # the smallest nice step >= raw, or a smaller one when that leaves fewer than two ticks
+        step = steps[k]
+        first = math.ceil(lo / step - 1e-9)
+        ticks = [round(j * step, 12) + 0.0 for j in range(first, int(math.floor(hi / step + 1e-9)) + 1)]
+        if len(ticks) >= 2 or k == 0:
+            return ticks
+        k -= 1
 
 
 def log_ticks(lo: float, hi: float) -> list[float]:

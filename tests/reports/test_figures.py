@@ -35,6 +35,8 @@ def test_nice_ticks_by_hand():
     assert sp.nice_ticks(-0.3, 1.2, 3) == [0, 0.5, 1.0]
     # span 0.07 / 4 = 0.0175 -> step 0.02
     assert sp.nice_ticks(0.01, 0.08, 4) == pytest.approx([0.02, 0.04, 0.06, 0.08])
+    # span 15.5 / 3 = 5.2 -> step 10 leaves only 0 inside: the next smaller step, 5
+    assert sp.nice_ticks(-7, 8.5, 3) == [-5, 0, 5]
     assert sp.log_ticks(0.01, 1e4) == [0.01, 0.1, 1, 10, 100, 1000, 1e4]
 
 
