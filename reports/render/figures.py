@@ -217,7 +217,10 @@ def frequency_svg(fig_data: FrequencyFigure) -> str:
         body.append(sp.text(x0, top - 4, title, size=TITLE, weight="bold"))
         body.append(sp.frame(ax, size=TICK, yticks=sp.nice_ticks(lo, hi, n=5)))
         for j, row in enumerate(data):
-            body.append(sp.path(ax, omega, row, color=sp.PALETTE[j % len(sp.PALETTE)], width=0.9,
+            # below the floor a line stops at the edge where it crosses it (not drawn along the edge)
+            below = row < lo
+            cut = np.where(below & ~np.r_[True, below[:-1]], lo, np.where(below, np.nan, row))
+            body.append(sp.path(ax, omega, cut, color=sp.PALETTE[j % len(sp.PALETTE)], width=0.9,
                                 dash=sp.DASHES[j % len(sp.DASHES)]))
         body.append(sp.text(x0 + width / 2, top + panel_h + 2 * TICK + 4, "frequency ω [rad/s]", size=LABEL,
                             anchor="middle"))

@@ -83,7 +83,7 @@ class Axes:
     def py(self, v) -> np.ndarray:
         """Data y → page y [pt], clamped to the box."""
         lo, hi = self.ylim
-        v = np.clip(np.asarray(v, dtype=float), lo, hi)
+        v = np.clip(np.asarray(v, dtype=float), lo, hi)  # NaN stays NaN: a gap
         return self.y + (hi - v) / (hi - lo) * self.height
 
 
@@ -171,7 +171,15 @@ def text(x: float, y: float, s: str, *, size: float, anchor: str = "start", weig
 
 
 def _points(xs: np.ndarray, ys: np.ndarray) -> str:
-    """``M x y L x y x y …`` at 0.1 pt; repeated points and the inner points of level runs left out."""
+    """``M x y L x y x y …`` at 0.1 pt; repeated points and the inner points of level runs left out.
+
+    A NaN in ``ys`` ends the line; the next finite point starts a new one (``M``).
+    """
+    finite = np.isfinite(ys)
+    if not finite.all():
+        cuts = np.flatnonzero(np.diff(finite.astype(int)))
+        parts = np.split(np.arange(ys.size), cuts + 1)
+        return " ".join(_points(xs[k], ys[k]) for k in parts if finite[k[0]])
     px, py = [_n(a) for a in xs.tolist()], [_n(b) for b in ys.tolist()]
     n = len(px)
     level = lambda i: py[i - 1] == py[i] == py[i + 1]  # noqa: E731
@@ -181,7 +189,7 @@ def _points(xs: np.ndarray, ys: np.ndarray) -> str:
 
 
 def path(ax: Axes, x, y, *, color: str, width: float = 1.0, dash: str = "", opacity: float = 1.0) -> str:
-    """A polyline through ``(x, y)`` (values beyond ``ax.ylim`` drawn at the edge)."""
+    """A polyline through ``(x, y)`` (values beyond ``ax.ylim`` drawn at the edge, NaN left out)."""
     style = f'fill="none" stroke="{color}" stroke-width="{width:g}" stroke-linejoin="round"'
     if dash:
         style += f' stroke-dasharray="{dash}"'

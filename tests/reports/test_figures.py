@@ -67,6 +67,9 @@ def test_band_is_one_closed_path_through_both_edges():
     # a level run keeps its ends only
     d = re.search(r' d="([^"]+)"', sp.path(ax, [0, 0.5, 1], [1, 1, 1], color="#000")).group(1)
     assert d == "M 0 0 L 10 0"
+    # NaN: a gap, the line starts again after it
+    d = re.search(r' d="([^"]+)"', sp.path(ax, [0, 0.25, 0.5, 1], [0, 0.5, np.nan, 1], color="#000")).group(1)
+    assert d == "M 0 10 L 2.5 5 M 10 0 L 10 0"
 
 
 def test_document_has_an_accessible_name_and_point_sizes():
