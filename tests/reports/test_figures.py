@@ -99,7 +99,8 @@ def test_a_peak_that_would_flatten_the_panel_is_clipped_and_marked():
     (lo, hi), marks = control_limits(t, _band(high), peak=30.0)
     # the robust range is [0, 1] (2nd..98th percentile); 30 > 1 + CLIP_SPANS * 1: cut just above 1
     assert 30.0 > 1 + CLIP_SPANS
-    assert hi == pytest.approx(1.15) and lo == pytest.approx(-0.06 * 30)
+    # the side not cut keeps a margin of 6 % of the span shown, [0, 1.15]
+    assert hi == pytest.approx(1.15) and lo == pytest.approx(-0.06 * 1.15)
     assert len(marks) == 1 and marks[0].clipped and marks[0].value == 30.0 and marks[0].time == t[3]
     assert marks[0].label == "30"
 

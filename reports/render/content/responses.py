@@ -253,13 +253,14 @@ def control_limits(time: np.ndarray, band: Band,
     lo_r, hi_r = float(np.percentile(band.low, 2)), float(np.percentile(band.high, 98))
     span = max(hi_r - lo_r, 1e-9 * max(abs(hi_r), abs(lo_r), 1.0))
     clip_hi, clip_lo = hi_d > hi_r + CLIP_SPANS * span, lo_d < lo_r - CLIP_SPANS * span
-    lo, hi = _pad(lo_d, hi_d)
+    lo = lo_r - 0.15 * span if clip_lo else lo_d
+    hi = hi_r + 0.15 * span if clip_hi else hi_d
+    margin = 0.06 * (hi - lo if hi > lo else max(abs(hi), 1.0))  # on the sides not cut, of the span shown
+    lo, hi = (lo if clip_lo else lo - margin), (hi if clip_hi else hi + margin)
     marks = []
     if clip_hi:
-        hi = hi_r + 0.15 * span
         marks.append(PeakMark(float(time[i_hi]), hi_d, True, f"{hi_d:.3g}"))
     if clip_lo:
-        lo = lo_r - 0.15 * span
         marks.append(PeakMark(float(time[i_lo]), lo_d, True, f"{lo_d:.3g}"))
     if extra and not (clip_hi if abs(hi_d) >= abs(lo_d) else clip_lo) and peak - plotted > VISIBLE * (hi - lo):
         v = hi_d if abs(hi_d) >= abs(lo_d) else lo_d
