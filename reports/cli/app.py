@@ -104,14 +104,9 @@ def _digital_mode(no_digital_proof: bool, digital_certificate: bool, max_sample_
 
 def _load(argument: Path | str) -> Study:
     """Read the study a command names: a file, or a shipped study's name (as ``dobsmc study`` takes)."""
-    from reports.study.shipped import resolve_study
-
     try:
-        path = resolve_study(str(argument))
-        return load_study(path)
-    except OSError as e:
-        _fail(f"cannot read {path}: {e.strerror or e}")
-    except DobsmcError as e:  # the loader turns bad TOML, non-UTF-8 text and limits into StudyError
+        return load_study(str(argument))
+    except DobsmcError as e:  # the loader turns a missing file, bad TOML, non-UTF-8 text and limits into StudyError
         _fail(e)
 
 
@@ -161,7 +156,7 @@ def study(
     """
     from reports.output.study_files import write_study
     from reports.run.study import run_study
-    from reports.study.shipped import resolve_study
+    from reports.study.shipped import DEFAULT_STUDY
     from .commands import shipped_text, study_text
 
     if list_:
@@ -170,7 +165,7 @@ def study(
         typer.echo(shipped_text(as_json=as_json))
         raise typer.Exit(0)
     digital = _digital_mode(no_digital_proof, digital_certificate, max_sample_time)
-    study_ = _load(resolve_study(None) if name_or_path is None else name_or_path)
+    study_ = _load(DEFAULT_STUDY if name_or_path is None else name_or_path)
 
     def command() -> tuple[int, str]:
         result = write_study(run_study(study_, progress=not as_json and sys.stderr.isatty(), lyapunov=lyapunov,
@@ -201,16 +196,16 @@ def derive(
 def _load_text(argument: Path | str) -> tuple[Study, str]:
     """The study a command names and its text, exactly as read (for ``synthesized.toml``)."""
     from reports.study.loader import loads_study
-    from reports.study.shipped import resolve_study
+    from reports.study.shipped import locate_study
 
     try:
-        path = resolve_study(str(argument))
-        data = Path(path).read_bytes()
-        return loads_study(data, source=str(path)), data.decode("utf-8")
+        location = locate_study(str(argument))
+        data = location.path.read_bytes()
+        return loads_study(data, source=location.source), data.decode("utf-8")
     except OSError as e:
-        _fail(f"cannot read {path}: {e.strerror or e}")
+        _fail(f"cannot read {argument}: {e.strerror or e}")
     except UnicodeDecodeError as e:
-        _fail(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})")
+        _fail(f"{argument}: not UTF-8 text ({e.reason} at byte {e.start})")
     except DobsmcError as e:
         _fail(e)
 

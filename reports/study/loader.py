@@ -235,29 +235,55 @@ def check_memory(study: Study, given: Mapping[str, Any] | None = None) -> None:
     )
 
 
-def load_study(path: str | Path) -> Study:
-    """Read and validate a study file (TOML, UTF-8).
+def load_study(study: str | Path) -> Study:
+    """Read and validate a study: a shipped study by name, or a study file (TOML, UTF-8).
 
     Parameters
     ----------
-    path : str or Path
+    study : str or Path
+        The name of a shipped study (``"paper-smc-motor"``, as every
+        ``dobsmc`` command takes it; :func:`reports.study.shipped.shipped_studies`
+        lists them) or the path of a ``.toml`` file. A string with a path
+        separator or ending in ``.toml`` is always a path.
 
     Returns
     -------
     Study
+        Its :attr:`~reports.study.specs.Study.source` is the shipped name or
+        the path relative to the current folder
+        (:func:`reports.study.shipped.study_source`), never an absolute
+        install path.
 
     Raises
     ------
-    OSError
-        If the file cannot be read.
     StudyError
-        If it is not valid TOML or not a valid study.
+        If the name is not a shipped study's, the file cannot be read (one
+        line naming the path and the shipped names), or it is not valid TOML
+        or not a valid study.
+
+    Examples
+    --------
+    >>> load_study("paper-smc-motor").source
+    'paper-smc-motor'
+    >>> load_study("no/such/study.toml")
+    Traceback (most recent call last):
+    ...
+    reports.study.errors.StudyError: study: cannot read no/such/study.toml: No such file or directory; ...
     """
-    path = Path(path)
+    from .shipped import locate_study, shipped_studies
+
+    location = locate_study(study)
+    path = location.path
     try:
-        return loads_study(path.read_bytes(), source=str(path))
+        data = path.read_bytes()
+    except OSError as e:
+        names = ", ".join(s.name for s in shipped_studies())
+        raise StudyError("study", f"cannot read {location.source}: {e.strerror or type(e).__name__}; a study is "
+                                  f"the path of a .toml file or a shipped study's name: {names}") from e
+    try:
+        return loads_study(data, source=location.source)
     except UnicodeDecodeError as e:
-        raise StudyError("", f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from e
+        raise StudyError("", f"{location.source}: not UTF-8 text ({e.reason} at byte {e.start})") from e
 
 
 def loads_study(data: str | bytes, source: str = "<string>") -> Study:

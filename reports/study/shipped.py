@@ -10,11 +10,14 @@ its description is the study's ``name`` key.
 - :func:`shipped_study_path` finds one by name;
 - :func:`resolve_study` turns a command-line argument (nothing, a name or a
   path) into the file to load;
+- :func:`locate_study` does the same for :func:`reports.load_study` and
+  names the study as reports show it (:func:`study_source`);
 - :data:`DEFAULT_STUDY` is what ``dobsmc study`` runs without an argument.
 """
 
 from __future__ import annotations
 
+import os
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
@@ -22,7 +25,8 @@ from pathlib import Path
 
 from .errors import StudyError
 
-__all__ = ["DEFAULT_STUDY", "ShippedStudy", "shipped_studies", "shipped_study_path", "resolve_study"]
+__all__ = ["DEFAULT_STUDY", "ShippedStudy", "StudyLocation", "shipped_studies", "shipped_study_path",
+           "resolve_study", "locate_study", "study_source"]
 
 #: The shipped study ``dobsmc study`` runs without an argument: the paper's third-order interval plant.
 DEFAULT_STUDY = "paper-third-order"
@@ -130,7 +134,7 @@ def resolve_study(argument: str | None) -> Path:
     # alike in docstring only: shipped_study_path looks up a name, this decides what an argument means
     if argument is None:
         return shipped_study_path(DEFAULT_STUDY)
-    if "/" in argument or "\\" in argument or argument.endswith(".toml"):
+    if _is_path(argument):
         return Path(argument)
     names = {s.name: s.path for s in shipped_studies()}
     if argument in names:
@@ -138,3 +142,104 @@ def resolve_study(argument: str | None) -> Path:
     if Path(argument).is_file():
         return Path(argument)
     return shipped_study_path(argument)
+
+
+@dataclass(frozen=True, slots=True)
+class StudyLocation:
+    """Where a study argument points and how reports name it.
+
+    Parameters
+    ----------
+    path : Path
+        The file to read.
+    source : str
+        The study as reports and ``results.json`` name it: a shipped study's
+        name, or the path relative to the current folder (never an absolute
+        install path).
+    """
+
+    path: Path
+    source: str
+
+
+def _is_path(argument: str) -> bool:
+    return "/" in argument or "\\" in argument or argument.endswith(".toml")
+
+
+def study_source(path: str | Path, cwd: str | Path | None = None) -> str:
+    """How reports name the study file ``path``: relative to ``cwd``, or a shipped study's name.
+
+    A file inside ``cwd`` is named by its path relative to it (as typed:
+    symbolic links are not followed); a shipped file elsewhere by its shipped
+    name; any other file by its path relative to ``cwd`` (``../…``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The study file.
+    cwd : str or Path, optional
+        The folder names are relative to; default the current folder.
+
+    Returns
+    -------
+    str
+        A POSIX-style relative path, or a shipped name.
+
+    Examples
+    --------
+    >>> study_source("/home/me/studies/motor.toml", cwd="/home/me")
+    'studies/motor.toml'
+    >>> study_source(shipped_study_path("paper-dc-motor"), cwd="/nowhere")
+    'paper-dc-motor'
+    >>> study_source("/data/s.toml", cwd="/home/me")
+    '../../data/s.toml'
+    """
+    base = Path(os.path.abspath(cwd if cwd is not None else os.getcwd()))
+    full = Path(os.path.abspath(path))
+    if full.is_relative_to(base):
+        return full.relative_to(base).as_posix()
+    try:
+        shipped = full.resolve().parent == _folder().resolve() and full.suffix == ".toml"
+    except OSError:
+        shipped = False
+    if shipped:
+        return full.stem
+    return Path(os.path.relpath(full, base)).as_posix()
+
+
+def locate_study(study: str | Path) -> StudyLocation:
+    """The file a study argument of :func:`reports.load_study` means, and its name in reports.
+
+    A :class:`~pathlib.Path`, or a string with a path separator or ending in
+    ``.toml``, is a path; any other string is a shipped study's name
+    (:func:`shipped_studies`), else the path of an existing file.
+
+    Parameters
+    ----------
+    study : str or Path
+        A shipped study's name (``"paper-smc-motor"``) or the path of a study
+        file.
+
+    Returns
+    -------
+    StudyLocation
+
+    Raises
+    ------
+    StudyError
+        A string that is neither a shipped name nor a file, naming the
+        shipped studies.
+
+    Examples
+    --------
+    >>> location = locate_study("paper-smc-motor")
+    >>> location.source, location.path.name
+    ('paper-smc-motor', 'paper-smc-motor.toml')
+    """
+    if isinstance(study, str) and not _is_path(study):
+        names = {s.name: s.path for s in shipped_studies()}
+        if study in names:
+            return StudyLocation(names[study], study)
+        if not Path(study).is_file():
+            shipped_study_path(study)  # raises, naming the shipped studies
+    return StudyLocation(Path(study), study_source(study))

@@ -38,6 +38,8 @@ def normalized(value, top: bool = True):
                 continue
             if k == "source" and isinstance(v, str) and v.endswith(".toml"):
                 v = Path(v).name
+            elif k == "source" and v in STEMS:  # a shipped study named by its name (run outside the checkout)
+                v = f"{v}.toml"
             out[k] = normalized(v, False)
         return out
     if isinstance(value, list):
