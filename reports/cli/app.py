@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any, Callable, NoReturn, Optional
 
 import typer
+from typer.core import TyperCommand, TyperGroup
 
 from design.errors import DobsmcError
 
@@ -36,8 +37,31 @@ from .exit_codes import EXIT_BAD_INPUT, exit_code
 __all__ = ["app"]
 
 
+def _flags_without_metavar(params: list) -> list:
+    """Blank the type typer shows beside an on/off flag (``--json <bool>``): a flag takes no value."""
+    for param in params:
+        if getattr(param, "is_flag", False) and param.metavar is None:
+            param.metavar = ""
+    return params
+
+
+class _Group(TyperGroup):
+    """The ``dobsmc`` group: its flags (``--version``, ``--help``) shown without a value type."""
+
+    def get_params(self, ctx):  # noqa: D102 - typer's
+        return _flags_without_metavar(super().get_params(ctx))
+
+
+class _Command(TyperCommand):
+    """A ``dobsmc`` command: its flags (``--json``, ``--list``, ``--help``, …) shown without a value type."""
+
+    def get_params(self, ctx):  # noqa: D102 - typer's
+        return _flags_without_metavar(super().get_params(ctx))
+
+
 app = typer.Typer(
     name="dobsmc",
+    cls=_Group,
     help="Design and certify DOB, PID and sliding-mode controllers for interval plants.",
     add_completion=False,
     no_args_is_help=True,
@@ -122,7 +146,7 @@ def _run(command: Callable[..., tuple[int, str]], target: Optional[Path], **kwar
     raise typer.Exit(code)
 
 
-@app.command()
+@app.command(cls=_Command)
 def study(
     name_or_path: Optional[str] = typer.Argument(
         None, metavar="[STUDY.toml | NAME]", show_default=False,
@@ -141,7 +165,7 @@ def study(
              "(in results.json and the reports); its first probe is the whole-box proof at the study's h "
              "(not with --no-digital-proof)."),
 ) -> None:
-    """Run the whole flow: summary, certificates and simulation of every controller.
+    """Run the whole flow: summary, certificates, simulation and both reports of every controller.
 
     A controller is certified when both loops are proven: the continuous-time
     loop and the digital loop at the study's sample time (proven over the
@@ -149,10 +173,17 @@ def study(
     continuous-time loop is certified is then "continuous-time loop
     certified; digital loop tested, not proven", exit 1). Without an
     argument, runs the shipped third-order study of the paper;
-    NAME runs a shipped study (--list names them). Writes results.json,
-    certificate.json, trajectories.npz, metrics.csv and metrics.json into
-    --out DIR, or ./dobsmc-out without it, and names the folder on the last
-    line (in "out" and "files" with --json).
+    NAME runs a shipped study (--list names them). Exit 0 every controller
+    certified, 1 some not, 2 bad input.
+
+    Writes into --out DIR, or ./dobsmc-out without it: report.html (the
+    report, one self-contained page that opens offline), report.pdf (the
+    same report, typeset), results.json (every number of the study, the
+    source of truth for both reports), certificate.json (re-check it with
+    dobsmc check), derivation.json (the symbolic closed-loop functions),
+    trajectories.npz (the signals), metrics.csv and metrics.json (per run
+    and worst case); names the folder on the last line (in "out" and
+    "files" with --json).
     """
     from reports.output.study_files import write_study
     from reports.run.study import run_study
@@ -176,7 +207,7 @@ def study(
     _run(command, output_dir(out))
 
 
-@app.command()
+@app.command(cls=_Command)
 def derive(
     path: Path = STUDY_ARG,
     as_json: bool = JSON_OPT,
@@ -210,7 +241,7 @@ def _load_text(argument: Path | str) -> tuple[Study, str]:
         _fail(e)
 
 
-@app.command()
+@app.command(cls=_Command)
 def synth(
     path: Path = STUDY_ARG,
     out: Optional[Path] = OUT_OPT,
@@ -237,7 +268,7 @@ def synth(
          progress=not as_json and sys.stderr.isatty(), digital=digital)
 
 
-@app.command()
+@app.command(cls=_Command)
 def simulate(
     path: Path = STUDY_ARG,
     out: Optional[Path] = OUT_OPT,
@@ -257,7 +288,7 @@ def simulate(
          progress=not as_json and sys.stderr.isatty(), full_trajectories=full_trajectories)
 
 
-@app.command()
+@app.command(cls=_Command)
 def verify(
     path: Path = STUDY_ARG,
     as_json: bool = JSON_OPT,
@@ -303,7 +334,7 @@ def _read_certificate(path: Path) -> dict[str, Any]:
     return data
 
 
-@app.command()
+@app.command(cls=_Command)
 def check(
     certificate: Path = typer.Argument(
         ..., metavar="CERTIFICATE.json", help="Certificate file (JSON).", show_default=False
