@@ -11,6 +11,8 @@ from fractions import Fraction
 from typing import Any, Mapping, Sequence
 import sympy as sp
 
+from .formatting import decimal_coefficients
+
 
 @dataclass(frozen=True, slots=True)
 class Equation:
@@ -104,7 +106,8 @@ def equations_of(sections: Sequence[Any]) -> tuple[EquationGroup, ...]:
                                          for i, c in enumerate(p.coeffs))
                     value = sp.Mul(poly(n), sp.Pow(poly(d), -1, evaluate=False), evaluate=False) \
                         if d.coeffs != (Fraction(1),) else poly(n)
-                mathml = _mathml(_readable(value) if isinstance(value, sp.Expr) else value, e.label)
+                mathml = _mathml(decimal_coefficients(_readable(value)) if isinstance(value, sp.Expr) else value,
+                                 e.label)
             elif isinstance(e.value, (int, Fraction)):
                 mathml = _mathml(sp.nsimplify(e.value), e.label)
             eqs.append(Equation(e.label, data["text"], data["latex"], mathml, e.note,

@@ -8,6 +8,11 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Sequence
 
+import sympy as sp
+
+#: Significant digits of a non-integer rational printed as a decimal (the text's ``%.6g``).
+DECIMAL_DIGITS = 6
+
 
 def format_number(x: float | Fraction | None, digits: int = 4) -> str:
     """A number for reading: ``4`` significant digits, ``"—"`` for None.
@@ -64,3 +69,36 @@ def format_poly(coeffs: Sequence[Fraction], var: str = "s") -> str:
     for sign, body in terms[1:]:
         text += f" {sign} {body}"
     return text
+
+
+def decimal_coefficients(expr: sp.Basic, digits: int = DECIMAL_DIGITS) -> sp.Basic:
+    """``expr`` with every non-integer rational number shown as a decimal of ``digits`` significant digits.
+
+    For reading only (the report's MathML): a synthesized gain ``24430509/50000``
+    reads ``488.61``, as the text prints it. Integers, symbols and exponents of
+    symbols are kept; the exact rationals stay in ``derivation.json`` and
+    ``results.json``.
+
+    Parameters
+    ----------
+    expr : sympy.Basic
+    digits : int
+        Significant digits (``1 <= digits <= 15``).
+
+    Returns
+    -------
+    sympy.Basic
+
+    Examples
+    --------
+    >>> s = sp.Symbol("s")
+    >>> e = decimal_coefficients(sp.Rational(24430509, 50000) * s**2 + s / 3 + 24)
+    >>> [float(c) for c in sp.Poly(e, s).all_coeffs()]
+    [488.61, 0.333333, 24.0]
+    """
+    if not 1 <= digits <= 15:
+        raise ValueError(f"digits: must be an integer from 1 to 15, got {digits!r}")
+    exponents = {e.exp for e in expr.atoms(sp.Pow)}
+    rationals = [q for q in expr.atoms(sp.Rational) if not q.is_Integer and q not in exponents]
+    # the decimal is the rounded value itself (488.61, not the 6-digit binary float near it)
+    return expr.xreplace({q: sp.Float(f"{float(q):.{digits}g}", 15) for q in rationals}) if rationals else expr
