@@ -126,14 +126,23 @@ def _table(header, rows, *, best=None, caption: str = "", align=None, widths=Non
     return block
 
 
+#: The tone a verdict word is printed in, as the HTML colours it: green, red, amber (``tone`` in report.typ).
+VERDICT_TONES = {"certified": "ok", "counterexample": "bad", "not_certified": "bad", "continuous_only": "partial"}
+
+
+def _verdict(text: str, status: str) -> dict:
+    """A table cell holding a verdict word, coloured by its status (an unknown status is red: never green)."""
+    return {"text": text, "tone": VERDICT_TONES.get(status, "bad")}
+
+
 def _verdict_blocks(content) -> list[dict]:
     v = content.verdicts
     lead = ["controller", "DOB", "LPF τ [s]", "verdict", "how", "scope"]
     rows, best = [], []
     for r in v.rows:
         verdict = r.status_text  # certified only when both loops are proven
-        rows.append([r.controller, "yes" if r.dob else "no", _text(r.lpf_tau), verdict, r.how, r.scope]
-                    + [c.text for c in r.cells])
+        rows.append([r.controller, "yes" if r.dob else "no", _text(r.lpf_tau), _verdict(verdict, r.status), r.how,
+                     r.scope] + [c.text for c in r.cells])
         best.append([False] * len(lead) + [c.best for c in r.cells])
     # the scope column wraps (its text names both loops); an unwrapped one made the table scale to unreadable
     blocks = [_table(lead + [_unit(c) for c in v.columns], rows, best=best, caption=v.note,
@@ -203,7 +212,8 @@ def _figure_block(fig, figures: Mapping[str, str], files: dict[str, str], width:
 
 def _certificate_blocks(content) -> list[dict]:
     c = content.certificate
-    rows = [[e.controller, e.verdict.replace("_", " "), e.method or "—", e.segments or "—",
+    rows = [[e.controller, _verdict(e.verdict.replace("_", " "), "certified" if e.certified else e.verdict),
+             e.method or "—", e.segments or "—",
              _text(e.degree), e.sha256[:12] or "—"] for e in c.entries]
     blocks = [_table(["controller", "verdict", "method", "segments", "deg δ", "inputs sha256"], rows,
                      caption=f"{c.file}" + (f", sha256 {c.sha256[:16]}…" if c.sha256 else ""),
@@ -232,7 +242,8 @@ def _synthesis_blocks(content) -> list[dict]:
     sy = content.synthesis
     rows = [[s.controller, "yes" if s.dob else "no", "\n".join(f"{k} = {v}" for k, v in s.gains),
              s.worst_cost, s.warm_start_cost, s.worst_itae, str(len(s.rounds)), s.status,
-             "certified" if s.certified else "not certified"] for s in sy.controllers]
+             _verdict("certified", "certified") if s.certified else _verdict("not certified", "not_certified")]
+            for s in sy.controllers]
     blocks = [{"kind": "paragraph", "text": sy.note},
               _table(["controller", "DOB", "gains", "objective", "warm start",
                       f"worst ITAE (h = {sy.controllers[0].sample_time})", "rounds", "IPOPT", "verdict"], rows,
@@ -312,7 +323,8 @@ def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tupl
         "legend": _legend_blocks,
     }
     sections = [{"id": sid, "title": title, "blocks": builders[sid](content)} for sid, title in content.sections]
-    document = {"title": "dobsmc study report", "study": content.study_name, "subtitle": content.source,
+    # the study's name is the document's title (PDF metadata, cover, running header); the source names its file
+    document = {"title": content.study_name, "study": "dobsmc study report", "subtitle": content.source,
                 "meta": [list(kv) for kv in content.settings] + [[f"time: {k}", v] for k, v in content.timings],
                 "sections": sections}
     return document, files

@@ -31,7 +31,14 @@ def test_decimal_coefficients_round_to_six_significant_digits():
     coeffs = sp.Poly(out, x).all_coeffs()
     assert [float(c) for c in coeffs] == [488.610, 0.333333, 24.1429]  # 1/7 + 24 = 169/7 = 24.142857...
     assert decimal_coefficients(24 * x**3 + x) == 24 * x**3 + x  # integers untouched
+    # 20477.9904 (a synthesized product) rounds to the whole 20478: an integer, not "20478.0"
+    whole = decimal_coefficients(sp.Rational(204779904, 10000) * x + sp.Float(0.1234567891, 10))
+    assert whole.coeff(x, 1) == 20478 and isinstance(whole.coeff(x, 1), sp.Integer)
+    assert float(whole.coeff(x, 0)) == 0.123457
     assert decimal_coefficients(sp.sqrt(x)) == sp.sqrt(x)  # an exponent is not a coefficient
+    # with a denominator floor: 1/24 (a derivation's) stays exact, 363709/50000 (a synthesized gain) does not
+    kept = decimal_coefficients(x / 24 + sp.Rational(363709, 50000) * x**2, min_denominator=10**4)
+    assert kept.coeff(x, 1) == sp.Rational(1, 24) and float(kept.coeff(x, 2)) == 7.27418
     with pytest.raises(ValueError, match="digits"):
         decimal_coefficients(x, digits=0)
 

@@ -106,8 +106,10 @@ def equations_of(sections: Sequence[Any]) -> tuple[EquationGroup, ...]:
                                          for i, c in enumerate(p.coeffs))
                     value = sp.Mul(poly(n), sp.Pow(poly(d), -1, evaluate=False), evaluate=False) \
                         if d.coeffs != (Fraction(1),) else poly(n)
-                mathml = _mathml(decimal_coefficients(_readable(value)) if isinstance(value, sp.Expr) else value,
-                                 e.label)
+                # a numeric transfer function reads in decimals as its text does; a symbolic one keeps 1/24
+                readable = decimal_coefficients(_readable(value), min_denominator=1 if pair is not None else 10**4) \
+                    if isinstance(value, sp.Expr) else value
+                mathml = _mathml(readable, e.label)
             elif isinstance(e.value, (int, Fraction)):
                 mathml = _mathml(sp.nsimplify(e.value), e.label)
             eqs.append(Equation(e.label, data["text"], data["latex"], mathml, e.note,

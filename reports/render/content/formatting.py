@@ -71,19 +71,23 @@ def format_poly(coeffs: Sequence[Fraction], var: str = "s") -> str:
     return text
 
 
-def decimal_coefficients(expr: sp.Basic, digits: int = DECIMAL_DIGITS) -> sp.Basic:
-    """``expr`` with every non-integer rational number shown as a decimal of ``digits`` significant digits.
+def decimal_coefficients(expr: sp.Basic, digits: int = DECIMAL_DIGITS, min_denominator: int = 1) -> sp.Basic:
+    """``expr`` with every non-integer number shown as a decimal of ``digits`` significant digits.
 
     For reading only (the report's MathML): a synthesized gain ``24430509/50000``
-    reads ``488.61``, as the text prints it. Integers, symbols and exponents of
-    symbols are kept; the exact rationals stay in ``derivation.json`` and
-    ``results.json``.
+    reads ``488.61``, as the text prints it, and one that rounds to a whole
+    number reads as an integer. Integers, symbols and exponents are kept;
+    the exact rationals stay in ``derivation.json`` and ``results.json``.
 
     Parameters
     ----------
     expr : sympy.Basic
     digits : int
         Significant digits (``1 <= digits <= 15``).
+    min_denominator : int
+        Only rationals whose denominator exceeds this become decimals (floats
+        always do): ``10**4`` keeps a derivation's ``y⁽¹⁾/24`` exact and turns
+        a synthesized gain's ``363709/50000`` into ``7.27418``.
 
     Returns
     -------
@@ -99,6 +103,15 @@ def decimal_coefficients(expr: sp.Basic, digits: int = DECIMAL_DIGITS) -> sp.Bas
     if not 1 <= digits <= 15:
         raise ValueError(f"digits: must be an integer from 1 to 15, got {digits!r}")
     exponents = {e.exp for e in expr.atoms(sp.Pow)}
-    rationals = [q for q in expr.atoms(sp.Rational) if not q.is_Integer and q not in exponents]
+    numbers = [q for q in expr.atoms(sp.Rational, sp.Float)
+               if not q.is_Integer and q not in exponents and not (q.is_Float and not q.is_finite)
+               and (q.is_Float or q.q > min_denominator)]
+    return expr.xreplace({q: _rounded(q, digits) for q in numbers}) if numbers else expr
+
+
+def _rounded(q: sp.Number, digits: int) -> sp.Number:
+    """``q`` rounded to ``digits`` significant digits: an Integer when that is whole (``20478``, not ``20478.0``)."""
     # the decimal is the rounded value itself (488.61, not the 6-digit binary float near it)
-    return expr.xreplace({q: sp.Float(f"{float(q):.{digits}g}", 15) for q in rationals}) if rationals else expr
+    text = f"{float(q):.{digits}g}"
+    value = float(text)
+    return sp.Integer(int(value)) if value.is_integer() and abs(value) < 1e15 else sp.Float(text, 15)

@@ -37,8 +37,13 @@
 
 #let math-of(text) = math.equation(block: false, eval(text, mode: "math"))
 
+// verdict words in the HTML's colours: certified green, counterexample / not certified red, continuous-time only amber
+#let tones = (ok: rgb("#1a7f37"), bad: rgb("#cf222e"), partial: rgb("#9a6700"))
+
 #let cell-of(cell, best) = {
-  let body = if type(cell) == dictionary and "math" in cell { math-of(cell.math) } else { cell }
+  let body = if type(cell) == dictionary and "math" in cell { math-of(cell.math) }
+    else if type(cell) == dictionary and "tone" in cell { text(fill: tones.at(cell.tone), weight: "bold", cell.text) }
+    else { cell }
   if best { table.cell(fill: rgb("#dff0d8"), strong(body)) } else { table.cell(body) }
 }
 
