@@ -265,7 +265,7 @@ def load_study(study: str | Path) -> Study:
     --------
     >>> load_study("paper-smc-motor").source
     'paper-smc-motor'
-    >>> load_study("no/such/study.toml")
+    >>> load_study("no/such/study.toml")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
     reports.study.errors.StudyError: study: cannot read no/such/study.toml: No such file or directory; ...

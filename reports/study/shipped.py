@@ -166,6 +166,13 @@ def _is_path(argument: str) -> bool:
     return "/" in argument or "\\" in argument or argument.endswith(".toml")
 
 
+def _in_shipped_folder(path: Path) -> bool:
+    try:
+        return path.suffix == ".toml" and path.resolve().parent == _folder().resolve()
+    except OSError:
+        return False
+
+
 def study_source(path: str | Path, cwd: str | Path | None = None) -> str:
     """How reports name the study file ``path``: relative to ``cwd``, or a shipped study's name.
 
@@ -194,15 +201,16 @@ def study_source(path: str | Path, cwd: str | Path | None = None) -> str:
     >>> study_source("/data/s.toml", cwd="/home/me")
     '../../data/s.toml'
     """
-    base = Path(os.path.abspath(cwd if cwd is not None else os.getcwd()))
-    full = Path(os.path.abspath(path))
+    try:
+        base = Path(os.path.abspath(cwd if cwd is not None else os.getcwd()))
+    except OSError:  # the current folder was removed: no folder to be relative to
+        base = None
+    full = Path(os.path.abspath(path)) if base is not None or Path(path).is_absolute() else Path(path)
+    if base is None:
+        return full.stem if _in_shipped_folder(full) else Path(path).as_posix()
     if full.is_relative_to(base):
         return full.relative_to(base).as_posix()
-    try:
-        shipped = full.resolve().parent == _folder().resolve() and full.suffix == ".toml"
-    except OSError:
-        shipped = False
-    if shipped:
+    if _in_shipped_folder(full):
         return full.stem
     return Path(os.path.relpath(full, base)).as_posix()
 
