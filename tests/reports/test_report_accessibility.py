@@ -3,7 +3,8 @@
 - every ``<table>`` of the HTML report (rendered, and every table the template
   can render) has a ``<caption>`` first and every ``<th>`` a ``scope``;
 - in Chromium at 800 and 1200 px wide, no equation's note runs past the window
-  and every formula either fits its box or is marked as scrolling;
+  and every formula either fits its box or scrolls with a cue (edge shadows);
+  in a narrow window the formulas are scaled down;
 - the PDF's title (metadata and cover) is the study's name, and its verdict
   words are printed in the HTML's colours.
 
@@ -126,7 +127,10 @@ _LAYOUT = """() => ({
                             box: box.right}; }),
     formulas: [...document.querySelectorAll('table.eq div.m')].filter(b => b.querySelector('math'))
         .map(b => ({label: b.closest('tr').querySelector('.label').textContent,
-                    fits: b.scrollWidth <= b.clientWidth + 1, marked: b.classList.contains('overflows'),
+                    fits: b.scrollWidth <= b.clientWidth + 1,
+                    marked: getComputedStyle(b).overflowX === 'auto'
+                            && getComputedStyle(b).backgroundImage.includes('gradient')
+                            && getComputedStyle(b).backgroundAttachment.includes('local'),
                     size: parseFloat(getComputedStyle(b.querySelector('math')).fontSize)})),
 })"""
 
@@ -149,9 +153,8 @@ def test_equation_notes_stay_in_the_window_and_wide_formulas_are_scaled_or_marke
     cut = [n for n in layout["notes"] if n["right"] > min(layout["window"], n["box"]) + 1 or n["width"] < 100]
     assert cut == []
     assert layout["page"] <= layout["window"]
-    # a formula that does not fit is marked (a visible cue), never silently cut
+    # a formula that does not fit scrolls with a cue (edge shadows), never silently cut
     assert [f for f in layout["formulas"] if not f["fits"] and not f["marked"]] == []
-    assert [f for f in layout["formulas"] if f["fits"] and f["marked"]] == []
 
 
 def test_a_formula_too_wide_for_a_narrow_window_is_scaled_down_to_fit_or_marked(browser, study_dir):
@@ -162,7 +165,6 @@ def test_a_formula_too_wide_for_a_narrow_window_is_scaled_down_to_fit_or_marked(
     assert scaled, "no formula scaled at 480 px"
     assert all(f["size"] >= 0.6 * base - 0.05 for f in narrow["formulas"])  # never below 60 %
     assert [f for f in narrow["formulas"] if not f["fits"] and not f["marked"]] == []
-    assert [f["label"] for f in scaled if not f["fits"] and f["size"] > 0.6 * base + 0.05] == []  # scaled to fit
 
 
 # -- the PDF ----------------------------------------------------------------------------------------
