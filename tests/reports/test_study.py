@@ -68,7 +68,9 @@ def test_four_examples_are_shipped():
 def test_every_example_loads(path):
     s = load_study(path)
     assert s.name and s.controllers
-    assert s.source == str(path)
+    # named relative to the current folder when inside it, else by its shipped name: never an absolute path
+    inside = path.absolute().is_relative_to(Path.cwd())
+    assert s.source == (path.absolute().relative_to(Path.cwd()).as_posix() if inside else path.stem)
 
 
 def test_third_order_example_matches_paper():
