@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any, Callable, NoReturn, Optional
 
 import typer
+from typer.core import TyperCommand, TyperGroup
 
 from design.errors import DobsmcError
 
@@ -36,8 +37,31 @@ from .exit_codes import EXIT_BAD_INPUT, exit_code
 __all__ = ["app"]
 
 
+def _flags_without_metavar(params: list) -> list:
+    """Blank the type typer shows beside an on/off flag (``--json <bool>``): a flag takes no value."""
+    for param in params:
+        if getattr(param, "is_flag", False) and param.metavar is None:
+            param.metavar = ""
+    return params
+
+
+class _Group(TyperGroup):
+    """The ``dobsmc`` group: its flags (``--version``, ``--help``) shown without a value type."""
+
+    def get_params(self, ctx):  # noqa: D102 - typer's
+        return _flags_without_metavar(super().get_params(ctx))
+
+
+class _Command(TyperCommand):
+    """A ``dobsmc`` command: its flags (``--json``, ``--list``, ``--help``, …) shown without a value type."""
+
+    def get_params(self, ctx):  # noqa: D102 - typer's
+        return _flags_without_metavar(super().get_params(ctx))
+
+
 app = typer.Typer(
     name="dobsmc",
+    cls=_Group,
     help="Design and certify DOB, PID and sliding-mode controllers for interval plants.",
     add_completion=False,
     no_args_is_help=True,
@@ -104,14 +128,9 @@ def _digital_mode(no_digital_proof: bool, digital_certificate: bool, max_sample_
 
 def _load(argument: Path | str) -> Study:
     """Read the study a command names: a file, or a shipped study's name (as ``dobsmc study`` takes)."""
-    from reports.study.shipped import resolve_study
-
     try:
-        path = resolve_study(str(argument))
-        return load_study(path)
-    except OSError as e:
-        _fail(f"cannot read {path}: {e.strerror or e}")
-    except DobsmcError as e:  # the loader turns bad TOML, non-UTF-8 text and limits into StudyError
+        return load_study(str(argument))
+    except DobsmcError as e:  # the loader turns a missing file, bad TOML, non-UTF-8 text and limits into StudyError
         _fail(e)
 
 
@@ -127,7 +146,7 @@ def _run(command: Callable[..., tuple[int, str]], target: Optional[Path], **kwar
     raise typer.Exit(code)
 
 
-@app.command()
+@app.command(cls=_Command)
 def study(
     name_or_path: Optional[str] = typer.Argument(
         None, metavar="[STUDY.toml | NAME]", show_default=False,
@@ -146,7 +165,7 @@ def study(
              "(in results.json and the reports); its first probe is the whole-box proof at the study's h "
              "(not with --no-digital-proof)."),
 ) -> None:
-    """Run the whole flow: summary, certificates and simulation of every controller.
+    """Run the whole flow: summary, certificates, simulation and both reports of every controller.
 
     A controller is certified when both loops are proven: the continuous-time
     loop and the digital loop at the study's sample time (proven over the
@@ -154,14 +173,21 @@ def study(
     continuous-time loop is certified is then "continuous-time loop
     certified; digital loop tested, not proven", exit 1). Without an
     argument, runs the shipped third-order study of the paper;
-    NAME runs a shipped study (--list names them). Writes results.json,
-    certificate.json, trajectories.npz, metrics.csv and metrics.json into
-    --out DIR, or ./dobsmc-out without it, and names the folder on the last
-    line (in "out" and "files" with --json).
+    NAME runs a shipped study (--list names them). Exit 0 every controller
+    certified, 1 some not, 2 bad input.
+
+    Writes into --out DIR, or ./dobsmc-out without it: report.html (the
+    report, one self-contained page that opens offline), report.pdf (the
+    same report, typeset), results.json (every number of the study, the
+    source of truth for both reports), certificate.json (re-check it with
+    dobsmc check), derivation.json (the symbolic closed-loop functions),
+    trajectories.npz (the signals), metrics.csv and metrics.json (per run
+    and worst case); names the folder on the last line (in "out" and
+    "files" with --json).
     """
     from reports.output.study_files import write_study
     from reports.run.study import run_study
-    from reports.study.shipped import resolve_study
+    from reports.study.shipped import DEFAULT_STUDY
     from .commands import shipped_text, study_text
 
     if list_:
@@ -170,7 +196,7 @@ def study(
         typer.echo(shipped_text(as_json=as_json))
         raise typer.Exit(0)
     digital = _digital_mode(no_digital_proof, digital_certificate, max_sample_time)
-    study_ = _load(resolve_study(None) if name_or_path is None else name_or_path)
+    study_ = _load(DEFAULT_STUDY if name_or_path is None else name_or_path)
 
     def command() -> tuple[int, str]:
         result = write_study(run_study(study_, progress=not as_json and sys.stderr.isatty(), lyapunov=lyapunov,
@@ -181,7 +207,7 @@ def study(
     _run(command, output_dir(out))
 
 
-@app.command()
+@app.command(cls=_Command)
 def derive(
     path: Path = STUDY_ARG,
     as_json: bool = JSON_OPT,
@@ -201,21 +227,21 @@ def derive(
 def _load_text(argument: Path | str) -> tuple[Study, str]:
     """The study a command names and its text, exactly as read (for ``synthesized.toml``)."""
     from reports.study.loader import loads_study
-    from reports.study.shipped import resolve_study
+    from reports.study.shipped import locate_study
 
     try:
-        path = resolve_study(str(argument))
-        data = Path(path).read_bytes()
-        return loads_study(data, source=str(path)), data.decode("utf-8")
+        location = locate_study(str(argument))
+        data = location.path.read_bytes()
+        return loads_study(data, source=location.source), data.decode("utf-8")
     except OSError as e:
-        _fail(f"cannot read {path}: {e.strerror or e}")
+        _fail(f"cannot read {argument}: {e.strerror or e}")
     except UnicodeDecodeError as e:
-        _fail(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})")
+        _fail(f"{argument}: not UTF-8 text ({e.reason} at byte {e.start})")
     except DobsmcError as e:
         _fail(e)
 
 
-@app.command()
+@app.command(cls=_Command)
 def synth(
     path: Path = STUDY_ARG,
     out: Optional[Path] = OUT_OPT,
@@ -242,7 +268,7 @@ def synth(
          progress=not as_json and sys.stderr.isatty(), digital=digital)
 
 
-@app.command()
+@app.command(cls=_Command)
 def simulate(
     path: Path = STUDY_ARG,
     out: Optional[Path] = OUT_OPT,
@@ -262,7 +288,7 @@ def simulate(
          progress=not as_json and sys.stderr.isatty(), full_trajectories=full_trajectories)
 
 
-@app.command()
+@app.command(cls=_Command)
 def verify(
     path: Path = STUDY_ARG,
     as_json: bool = JSON_OPT,
@@ -308,7 +334,7 @@ def _read_certificate(path: Path) -> dict[str, Any]:
     return data
 
 
-@app.command()
+@app.command(cls=_Command)
 def check(
     certificate: Path = typer.Argument(
         ..., metavar="CERTIFICATE.json", help="Certificate file (JSON).", show_default=False
