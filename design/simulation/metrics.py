@@ -9,16 +9,31 @@ All integrals use the trapezoidal rule on the samples. With ``e = r − y``:
   ``rise_time`` 10–90 % of ``r`` (linear interpolation between samples; NaN if
   not reached), ``settling_time`` (2 % band: the first instant after which
   ``|e| <= 0.02|r|`` for the rest of the window; NaN if it never settles),
-  ``steady_state_error`` (mean of ``e`` over the last ``tail`` fraction of
-  the window);
+  ``error_before_disturbance`` (mean of ``e`` over the last ``tail`` fraction
+  of that window: with a disturbance, the error just before it starts, not a
+  steady state);
+- ``final_error``: mean of ``e`` over the last ``tail`` fraction of the
+  horizon (after the disturbances: what is left of them at the end);
 - control effort on the plant input u: ``peak_u = max|u|``, ``energy_u = ∫u²``,
-  ``tv_u = Σ|u_{k+1} − u_k|`` (total variation, the chattering index), and
-  ``hf_share_u``: the share of the power of ``u − mean(u)`` above ``cutoff`` Hz;
+  ``tv_u = Σ|u_{k+1} − u_k|`` (total variation), ``tv_rate_u = tv_u/(T·peak_u)``
+  [1/s] (how many times per second u sweeps its whole range, the chattering
+  index: see :data:`CHATTER_RATE`), and ``hf_share_u``: the share of the power
+  of ``u − mean(u)`` above ``cutoff`` Hz;
 - after each disturbance onset ``t_o`` (the profile's breakpoints): ``peak_dev``
   ``= max|e|`` until the next onset, and ``recovery_time``: time from ``t_o``
   until ``|e|`` stays within ``band·|r|`` until the next onset (NaN if never);
   the table reports the worst (largest) over onsets;
-- ``dob_rms = sqrt(mean((d̂ − d)²))`` for runs with a DOB (NaN without).
+- ``dob_lag_rms = sqrt(mean((d̂ − d_l)²))`` for runs with a DOB (NaN without):
+  the DOB's estimation error against what it is built to estimate, the
+  *lumped* disturbance ``d_l = Pn⁻¹P·(u + d) − u`` (:func:`lumped_disturbance`).
+  The block diagram (:mod:`design.symbolic.loops`) gives
+  ``d̂ = Q·(Pn⁻¹ y_m − u)`` with ``y = P·(u + d)``, so without noise
+  ``d̂ = Q·d_l`` and ``d̂ − d_l = (Q − 1)·d_l``: the Q filter's lag, large when
+  ``d_l`` has content above Q's bandwidth (a chattering u on a plant that is
+  not the nominal one), plus the filtered measurement noise. On the nominal
+  plant ``d_l = d``. (``d̂ − d`` is no measure of the observer: on a vertex
+  plant it is dominated by the model mismatch ``(Pn⁻¹P − 1)(u + d)``, which the
+  DOB is meant to estimate too.)
 
 :func:`worst_case` groups runs that differ only in the plant member and
 reports the worst (max) and the spread (max − min) of every metric.
@@ -34,11 +49,48 @@ from scipy.integrate import trapezoid
 
 from design.errors import DesignError
 
-__all__ = ["METRICS", "MetricsTable", "compute_metrics", "worst_case", "rise_time", "settling_time", "Aggregate"]
+__all__ = ["METRICS", "UNITS", "SIGNED", "CHATTER_RATE", "chatters", "MetricsTable", "compute_metrics", "worst_case",
+           "rise_time", "settling_time", "lumped_disturbance", "Aggregate"]
 
 #: The metric names, in table order.
-METRICS = ("iae", "ise", "itae", "itse", "overshoot", "rise_time", "settling_time", "steady_state_error",
-           "peak_u", "energy_u", "tv_u", "hf_share_u", "peak_dev", "recovery_time", "dob_rms")
+METRICS = ("iae", "ise", "itae", "itse", "overshoot", "rise_time", "settling_time", "error_before_disturbance",
+           "final_error", "peak_u", "energy_u", "tv_u", "tv_rate_u", "hf_share_u", "peak_dev", "recovery_time",
+           "dob_lag_rms")
+
+#: The one unit of each metric, as every table and legend prints it (``y``, ``u``: the study's units of the
+#: output and of the plant input; ``""``: a ratio).
+UNITS = {
+    "iae": "y·s", "ise": "y²·s", "itae": "y·s²", "itse": "y²·s²", "overshoot": "% of r", "rise_time": "s",
+    "settling_time": "s", "error_before_disturbance": "y", "final_error": "y", "peak_u": "u", "energy_u": "u²·s",
+    "tv_u": "u", "tv_rate_u": "1/s", "hf_share_u": "", "peak_dev": "y", "recovery_time": "s", "dob_lag_rms": "u",
+}
+
+#: Metrics with a sign (an error's mean): their worst case is the largest ``|value|``.
+SIGNED = ("error_before_disturbance", "final_error")
+
+#: Chattering threshold on ``tv_rate_u = TV(u)/(T·max|u|)`` [1/s], per run: a controller whose worst run over the
+#: vertex plants and disturbances exceeds it chatters. Calibrated on the shipped studies' worst runs: every smooth
+#: controller stays at or below 2.3 /s (third-order plant: PID 0.13, M-SMC 0.44, PID-SMC 0.63, M-SMC + LPF 2.24;
+#: synthesized PID 0.15, PID-SMC 0.46), every sign-switching one is at 46 /s or more (DC motor: M-SMC + LPF 46,
+#: with 66 % of u's power above 50 Hz, M-SMC, no DOB 861, M-SMC 1,080; plain SMC 1,350–1,580 everywhere).
+#: 10 /s — u sweeping its whole range ten times a second — is the gap's geometric middle, 4.5× from either
+#: side; unlike ``hf_share_u`` it needs no cutoff frequency, which a long sample time would put above Nyquist.
+CHATTER_RATE = 10.0
+
+
+def chatters(tv_rate: float | None) -> bool:
+    """Whether a worst-case ``tv_rate_u`` [1/s] is above :data:`CHATTER_RATE` (None or NaN: no).
+
+    Parameters
+    ----------
+    tv_rate : float or None
+
+    Examples
+    --------
+    >>> chatters(996.0), chatters(1.4), chatters(None)
+    (True, False, False)
+    """
+    return tv_rate is not None and tv_rate == tv_rate and tv_rate > CHATTER_RATE
 
 
 def _crossing(t: np.ndarray, y: np.ndarray, level: float) -> float:
@@ -74,6 +126,81 @@ def settling_time(t: np.ndarray, e: np.ndarray, band: float, t0: float = 0.0) ->
     a0, a1 = abs(e[k]), abs(e[k + 1])
     te = t[k] + (a0 - band) / (a0 - a1) * (t[k + 1] - t[k]) if a0 != a1 else t[k + 1]
     return float(te - t0)
+
+
+def _lumped_filter(plant, pn, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """``Pn⁻¹P = (Dn·N)/(Nn·D)`` (biproper when P and Pn share a relative degree) discretized with a zero-order
+    hold at ``h``, as ``(b, a)`` for :func:`scipy.signal.lfilter`; ``([1], [1])`` when ``P = Pn`` exactly."""
+    from scipy import signal
+
+    num, den = pn.den * plant.num, pn.num * plant.den
+    scale = den.leading
+    num, den = np.array([float(c / scale) for c in num.coeffs]), np.array([float(c / scale) for c in den.coeffs])
+    if num.size == den.size and np.array_equal(num, den):
+        return np.ones(1), np.ones(1)
+    A, B, C, D = signal.tf2ss(num, den)
+    n = A.shape[0]
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n], M[:n, n:] = A * h, B * h
+    E = _expm(M)  # [[e^{Ah}, ∫e^{Aτ}dτ B], [0, 1]]: the zero-order-hold discretization
+    b, a = signal.ss2tf(E[:n, :n], E[:n, n:], C, D)
+    return np.asarray(b, dtype=float).ravel(), np.asarray(a, dtype=float)
+
+
+def _expm(M: np.ndarray) -> np.ndarray:
+    """``e^M`` of a small matrix by scaling and squaring with an 18-term Taylor series (relative error ≈ 1e-16
+    once scaled to norm ≤ 1/2; scipy's Padé code costs ~20 ms per call here, this ~50 µs)."""
+    norm = float(np.abs(M).sum(axis=0).max())
+    k = max(0, int(np.ceil(np.log2(norm))) + 1) if norm > 0.5 else 0
+    X = M / 2.0**k
+    term, out = np.eye(M.shape[0]), np.eye(M.shape[0])
+    for j in range(1, 19):
+        term = term @ X / j
+        out = out + term
+    for _ in range(k):
+        out = out @ out
+    return out
+
+
+def lumped_disturbance(plant, pn, u: np.ndarray, d: np.ndarray, sample_time: float) -> np.ndarray:
+    """The lumped disturbance ``d_l = Pn⁻¹P·(u + d) − u`` a DOB estimates, from the recorded plant input.
+
+    The DOB sees ``y = P·(u + d)`` and forms ``Pn⁻¹ y − u``: the true
+    disturbance plus the model mismatch ``(Pn⁻¹P − 1)(u + d)``. ``Pn⁻¹P`` is
+    applied to the samples of ``u + d`` held over each sample (zero-order
+    hold; exact for a held command and for disturbance steps on the grid),
+    from rest at ``t = 0``.
+
+    Parameters
+    ----------
+    plant, pn : design.plant.transfer.TransferFunction
+        The plant member P and the DOB's nominal model Pn, of the same
+        relative degree.
+    u, d : ndarray (..., K+1)
+        Plant input and disturbance at the samples (rows: runs on this plant).
+    sample_time : float
+        ``h`` [s].
+
+    Returns
+    -------
+    ndarray, the shape of ``u``
+
+    Examples
+    --------
+    >>> from design.plant.transfer import TransferFunction
+    >>> P = TransferFunction([2], [1, 1])
+    >>> d_l = lumped_disturbance(P, P, np.ones(3), np.full(3, 0.5), 1e-3)  # P = Pn: d_l = d
+    >>> d_l.tolist()
+    [0.5, 0.5, 0.5]
+    """
+    from scipy.signal import lfilter
+
+    if plant.relative_degree != pn.relative_degree:
+        raise DesignError("pn", f"relative degree {pn.relative_degree} differs from the plant's "
+                                f"{plant.relative_degree}; Pn⁻¹P would not be proper")
+    v = np.asarray(u, dtype=float) + np.asarray(d, dtype=float)
+    b, a = _lumped_filter(plant, pn, sample_time)
+    return lfilter(b, a, v, axis=-1) - np.asarray(u, dtype=float)
 
 
 @dataclass(frozen=True, slots=True)
@@ -127,7 +254,8 @@ def compute_metrics(traj, *, band: float = 0.02, cutoff: float = 50.0, tail: flo
     cutoff : float
         Frequency [Hz] above which u's power counts as high-frequency.
     tail : float
-        Fraction of the set-point window averaged for the steady-state error.
+        Fraction of the set-point window averaged for the error before the
+        disturbance, and of the horizon for the final error.
     """
     if not 0 < band < 1:
         raise DesignError("band", f"must be in (0, 1), got {band!r}")
@@ -157,6 +285,11 @@ def compute_metrics(traj, *, band: float = 0.02, cutoff: float = 50.0, tail: flo
     vals[:, col["peak_u"]] = np.abs(u).max(axis=1)
     vals[:, col["energy_u"]] = trapezoid(u * u, t)
     vals[:, col["tv_u"]] = np.abs(np.diff(u, axis=1)).sum(axis=1)
+    span = max(float(t[-1] - t[0]), traj.sample_time)
+    peak = vals[:, col["peak_u"]]
+    vals[:, col["tv_rate_u"]] = np.where(peak > 0, vals[:, col["tv_u"]] / (span * np.where(peak > 0, peak, 1.0)), 0.0)
+    nfinal = max(1, int(round(tail * t.size)))
+    vals[:, col["final_error"]] = e[:, -nfinal:].mean(axis=1)
     uc = u - u.mean(axis=1, keepdims=True)
     spec = np.abs(np.fft.rfft(uc, axis=1)) ** 2
     freqs = np.fft.rfftfreq(t.size, d=traj.sample_time)
@@ -177,7 +310,7 @@ def compute_metrics(traj, *, band: float = 0.02, cutoff: float = 50.0, tail: flo
             vals[i, col["rise_time"]] = rise_time(tw, yw, r)
             vals[i, col["settling_time"]] = settling_time(tw, ew, band * abs(r))
         ntail = max(1, int(round(tail * end)))
-        vals[i, col["steady_state_error"]] = float(ew[-ntail:].mean())
+        vals[i, col["error_before_disturbance"]] = float(ew[-ntail:].mean())
         if ons:
             bounds = list(ons) + [t[-1] + traj.sample_time]
             peaks, recs = [], []
@@ -192,9 +325,14 @@ def compute_metrics(traj, *, band: float = 0.02, cutoff: float = 50.0, tail: flo
             if peaks:
                 vals[i, col["peak_dev"]] = max(peaks)
                 vals[i, col["recovery_time"]] = np.nan if np.any(np.isnan(recs)) else max(recs)
+    by_plant: dict = {}  # runs with a DOB, grouped by (plant, Pn): one filter per pair, over all its runs at once
+    for i, run in enumerate(traj.runs):
         if run.strategy.dob is not None:
-            dd = np.asarray(traj.d_hat[i]) - np.asarray(traj.d[i])
-            vals[i, col["dob_rms"]] = float(np.sqrt(np.mean(dd * dd)))
+            by_plant.setdefault((run.plant, run.strategy.dob.pn), []).append(i)
+    for (plant, pn), rows in by_plant.items():
+        d_l = lumped_disturbance(plant, pn, u[rows], np.asarray(traj.d)[rows], traj.sample_time)
+        dd = np.asarray(traj.d_hat)[rows] - d_l
+        vals[rows, col["dob_lag_rms"]] = np.sqrt(np.mean(dd * dd, axis=1))
     vals.setflags(write=False)
     return MetricsTable(METRICS, vals, tuple(traj.describe()), tuple(onsets_all),
                         {"band": band, "cutoff": cutoff, "tail": tail})
@@ -205,8 +343,8 @@ class Aggregate:
     """Worst case and spread of each metric over plant members.
 
     ``keys[g]`` is the label tuple of group g; ``worst[g, j]`` the maximum of
-    metric j over the group's members (of ``|value|`` for the steady-state
-    error), ``spread[g, j]`` max − min; ``count[g]`` the members. A NaN member
+    metric j over the group's members (of ``|value|`` for the :data:`SIGNED`
+    errors), ``spread[g, j]`` max − min; ``count[g]`` the members. A NaN member
     (never settled, never reached 90 %) makes the worst case NaN.
     """
 
@@ -240,9 +378,11 @@ def worst_case(table: MetricsTable, by: Sequence[str] = ("controller", "lpf", "d
         groups.setdefault(tuple(lab[k] for k in by), []).append(i)
     keys = tuple(groups)
     vals = np.array(table.values, dtype=float)
-    sse = table.names.index("steady_state_error")
     absvals = vals.copy()
-    absvals[:, sse] = np.abs(absvals[:, sse])
+    for name in SIGNED:
+        if name in table.names:
+            j = table.names.index(name)
+            absvals[:, j] = np.abs(absvals[:, j])
     worst = np.full((len(keys), len(table.names)), np.nan)
     spread = np.full_like(worst, np.nan)
     count = np.zeros(len(keys), dtype=int)
@@ -256,7 +396,7 @@ def worst_case(table: MetricsTable, by: Sequence[str] = ("controller", "lpf", "d
             w = np.where(all_nan, np.nan, np.nanmax(np.where(np.isnan(block), -np.inf, block), axis=0))
             lo = np.where(all_nan, np.nan, np.nanmin(np.where(np.isnan(block), np.inf, vals[idx]), axis=0))
             hi = np.where(all_nan, np.nan, np.nanmax(np.where(np.isnan(block), -np.inf, vals[idx]), axis=0))
-        # a member that never settles makes the worst case unknown/infinite; dob_rms is NaN for all without DOB
+        # a member that never settles makes the worst case unknown/infinite; dob_lag_rms is NaN for all without DOB
         w = np.where(any_nan & ~all_nan, np.nan, w)
         worst[g] = w
         spread[g] = hi - lo
