@@ -41,6 +41,27 @@ class Verdict(enum.Enum):
         """True only for :attr:`CERTIFIED`; the JSON ``certified`` flag."""
         return self is Verdict.CERTIFIED
 
+    @property
+    def text(self) -> str:
+        """The verdict in words, as every report, the text output and ``dobsmc check`` print it.
+
+        >>> Verdict.NOT_CERTIFIED.text
+        'not certified'
+        """
+        return self.value.replace("_", " ")
+
+    @classmethod
+    def words(cls, value: object) -> str:
+        """:attr:`text` of a JSON verdict token; anything else as given (``dobsmc check`` reads untrusted files).
+
+        >>> Verdict.words("not_certified"), Verdict.words("bogus")
+        ('not certified', 'bogus')
+        """
+        try:
+            return cls(value).text
+        except ValueError:
+            return str(value)
+
 
 @dataclass(frozen=True, slots=True)
 class NotApplicable:

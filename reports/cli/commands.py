@@ -31,7 +31,8 @@ from reports.run.verify import digital_search, verify_study
 from reports.study.specs import Study
 from reports.study.summary import study_summary
 from .exit_codes import EXIT_NOT_CERTIFIED, EXIT_OK
-from .text import legend_lines, sample_time_lines, summary_lines, verification_lines, worst_case_lines
+from .text import (legend_lines, ranking_lines, sample_time_lines, summary_lines, verification_lines,
+                   worst_case_lines)
 
 __all__ = ["derive_output", "run_simulate", "run_verify", "run_check", "run_synth", "study_text", "shipped_text"]
 
@@ -115,7 +116,7 @@ def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: 
              f"{sim.horizon:g} s at h = {sim.sample_time:g} s in {traj.wall_time:.2f} s",
              "worst case over the vertex plants:", ""]
     lines += worst_case_lines(agg)
-    lines += [""] + legend_lines(study_summary(study))
+    lines += [""] + legend_lines(study_summary(study), table.settings)
     lines += ["", f"wrote {folder_path}: " + ", ".join(names)]
     return EXIT_OK, "\n".join(lines)
 
@@ -324,8 +325,9 @@ def study_text(result: StudyResult, *, as_json: bool = False) -> str:
         lines += ["", f"simulation: {len(sim.runs)} runs, {settings['horizon']:g} s at "
                       f"h = {settings['sample_time']:g} s in {sim.wall_time:.2f} s; "
                       "worst case over the vertex plants:", ""]
-        lines += worst_case_lines(computed.simulation.worst_case)
-        lines += [""] + legend_lines(result.study.to_json())
+        lines += worst_case_lines(computed.simulation.worst_case, sim.ranking)
+        lines += [""] + ranking_lines(sim.ranking)
+        lines += [""] + legend_lines(result.study.to_json(), settings)
     for s in result.skipped:
         lines.append(f"not simulated: {s.name} ({s.type}): {s.reason}")
     missing = [n for n in ("report.html", "report.pdf") if n not in {Path(f).name for f in result.files}]

@@ -7,21 +7,24 @@ Each function renders data computed elsewhere (:func:`reports.study.summary.stud
 from __future__ import annotations
 
 import math
+import textwrap
 from typing import Any, Mapping
 
-from design.simulation.metrics import Aggregate
+from design.simulation.metrics import UNITS, Aggregate
 
+from reports.result.legend import metric_legend
+from reports.result.ranking import Ranking, is_best
 from reports.result.verification_json import verification_notes
 from reports.run.verify import SKIP_FLAG, ControllerVerification
 from reports.study.specs import Study
 
-__all__ = ["summary_lines", "verification_lines", "sample_time_lines", "TABLE_COLUMNS", "worst_case_lines", "METRIC_LEGEND",
-           "legend_lines"]
+__all__ = ["summary_lines", "verification_lines", "sample_time_lines", "TABLE_COLUMNS", "worst_case_lines",
+           "ranking_lines", "legend_lines"]
 
 
 def _said(verdict) -> str:
     """A verdict as the text says it: ``certified``, ``counterexample``, ``not certified``."""
-    return verdict.value.replace("_", " ")
+    return verdict.text
 
 
 def _decimal(x: float) -> str:
@@ -191,13 +194,15 @@ def sample_time_lines(rows: list[Mapping[str, Any]]) -> list[str]:
             + [f"  {name}: {limit['reason']}" for name, limit in found])
 
 
-#: Columns of the printed worst-case table: (metric, header, format).
+#: Columns of the printed worst-case table: (metric, header, format); the units are
+#: :data:`design.simulation.metrics.UNITS`, printed in the legend.
 TABLE_COLUMNS = (
-    ("iae", "IAE", "{:.4g}"), ("ise", "ISE", "{:.4g}"), ("itae", "ITAE", "{:.4g}"),
-    ("overshoot", "OS%", "{:.3g}"), ("settling_time", "Ts[s]", "{:.3g}"),
-    ("steady_state_error", "|ess|", "{:.2g}"), ("peak_u", "max|u|", "{:.3g}"),
-    ("tv_u", "TV(u)", "{:.4g}"), ("peak_dev", "dev", "{:.3g}"), ("recovery_time", "Trec[s]", "{:.3g}"),
-    ("dob_rms", "DOB rms", "{:.2g}"),
+    ("iae", "IAE", "{:.4g}"), ("ise", "ISE", "{:.4g}"), ("itae", "ITAE", "{:.4g}"), ("itse", "ITSE", "{:.4g}"),
+    ("overshoot", "OS", "{:.3g}"), ("rise_time", "Tr", "{:.3g}"), ("settling_time", "Ts", "{:.3g}"),
+    ("error_before_disturbance", "|e(td-)|", "{:.2g}"), ("final_error", "|e(T)|", "{:.2g}"),
+    ("peak_u", "max|u|", "{:.3g}"), ("energy_u", "∫u²", "{:.4g}"), ("tv_u", "TV(u)", "{:.4g}"),
+    ("tv_rate_u", "TVrate", "{:.3g}"), ("hf_share_u", "HF", "{:.2f}"), ("peak_dev", "dev", "{:.3g}"),
+    ("recovery_time", "Trec", "{:.3g}"), ("dob_lag_rms", "DOBlag", "{:.2g}"),
 )
 
 
@@ -205,67 +210,89 @@ def _fmt(fmt: str, v: float) -> str:
     return "—" if v is None or (isinstance(v, float) and math.isnan(v)) else fmt.format(v)
 
 
-def worst_case_lines(agg: Aggregate) -> list[str]:
+def worst_case_lines(agg: Aggregate, ranking: Ranking | None = None) -> list[str]:
     """The printed worst-case table: one row per controller and disturbance, :data:`TABLE_COLUMNS`.
 
     Parameters
     ----------
     agg : design.simulation.metrics.Aggregate
         The worst case over the vertex plants (:attr:`reports.run.simulate.StudySimulation.worst_case`).
+    ranking : reports.result.ranking.Ranking, optional
+        The study's ranking: the best value per disturbance and column gets a
+        ``*`` (ties all), a controller not ranked a footnote marker ``(1)``.
 
     Returns
     -------
     list of str
     """
     head = ["controller", "disturbance"] + [h for _, h, _ in TABLE_COLUMNS]
+    marks = {name: f" ({i})" for i, (name, _) in enumerate(ranking.excluded, start=1)} if ranking else {}
+    best_by = {d: dict(b) for d, b in ranking.by_disturbance} if ranking else {}
+    records = agg.as_records()
+    worst = {(str(r["controller"]), str(r["disturbance"])): r for r in records}
     rows = []
-    for rec in agg.as_records():
-        rows.append([str(rec["controller"]), str(rec["disturbance"])] +
-                    [_fmt(f, rec[m]) for m, _, f in TABLE_COLUMNS])
+    for rec in records:
+        name, dist = str(rec["controller"]), str(rec["disturbance"])
+        chosen = best_by.get(dist, {})
+        cells = []
+        for m, _, f in TABLE_COLUMNS:
+            text = _fmt(f, rec[m])
+            winner = chosen.get(m)
+            value = rec[m] if rec[m] is None or rec[m] == rec[m] else None
+            if winner is not None and name not in marks and is_best(m, value, _comparable_best(m, worst, winner, dist)):
+                text += "*"
+            cells.append(text)
+        rows.append([name + marks.get(name, ""), dist] + cells)
     widths = [max(len(h), *(len(r[j]) for r in rows)) if rows else len(h) for j, h in enumerate(head)]
     line = lambda cells: "  ".join(c.rjust(w) if j > 1 else c.ljust(w) for j, (c, w) in enumerate(zip(cells, widths)))
     return [line(head), line(["-" * w for w in widths])] + [line(r) for r in rows]
 
 
-#: What each column of the worst-case table means: (header, meaning with units and window).
-METRIC_LEGEND = (
-    ("IAE", "∫|e| dt, e = r − y, over the whole horizon [y·s]"),
-    ("ISE", "∫e² dt over the whole horizon [y²·s]"),
-    ("ITAE", "∫t·|e| dt over the whole horizon [y·s²]"),
-    ("OS%", "overshoot of y above |r| [% of r], set-point window"),
-    ("Ts[s]", "settling time into the 2 % band |e| <= 0.02·|r| for the rest of the set-point window [s]; "
-              "— = not settled inside that window"),
-    ("|ess|", "steady-state error: mean of e over the last 5 % of the set-point window (same units as y)"),
-    ("max|u|", "peak |u| of the plant input (after LPF and DOB) over the horizon"),
-    ("TV(u)", "total variation Σ|u[k+1] − u[k]| of the plant input over the horizon: the chattering index"),
-    ("dev", "peak |e| after a disturbance onset, until the next onset (worst over onsets)"),
-    ("Trec[s]", "recovery time: from a disturbance onset until |e| stays inside the 2 % band until the next "
-                "onset [s]; — = not recovered before the next onset"),
-    ("DOB rms", "rms of d̂ − d (DOB estimate minus the true disturbance) over the horizon; — = no DOB"),
-)
+def _comparable_best(metric: str, worst: Mapping, winner: str, dist: str) -> float | None:
+    v = worst.get((winner, dist), {}).get(metric)
+    return None if v is None or v != v else abs(v)
 
 
-def legend_lines(summary: Mapping[str, Any]) -> list[str]:
-    """The metric legend printed under the worst-case table: meaning, units and the window each metric covers.
+def ranking_lines(ranking: Ranking) -> list[str]:
+    """The ranking under the worst-case table: the best controller per metric over every disturbance, and why
+    the others are not ranked (:mod:`reports.result.ranking`).
+
+    Parameters
+    ----------
+    ranking : reports.result.ranking.Ranking
+
+    Returns
+    -------
+    list of str
+    """
+    headers = {m: h for m, h, _ in TABLE_COLUMNS}
+    best = "; ".join(f"{headers.get(m, m)}: {name}" for m, name in ranking.best if name is not None)
+    lines = ["best worst case over every disturbance (* above: per disturbance), among the controllers neither "
+             "refuted nor chattering:"]
+    lines += textwrap.wrap(best or "none ranked", 116, initial_indent="  ", subsequent_indent="  ")
+    lines += [f"  ({i}) {name}: not ranked, {why}" for i, (name, why) in enumerate(ranking.excluded, start=1)]
+    return lines
+
+
+def legend_lines(summary: Mapping[str, Any], settings: Mapping[str, Any] | None = None) -> list[str]:
+    """The metric legend printed under the worst-case table: meaning, unit and the window each metric covers.
 
     Parameters
     ----------
     summary : mapping
         As returned by :func:`reports.study.summary.study_summary` (its
         disturbances' ``start`` and the simulation's ``horizon``).
+    settings : mapping, optional
+        The metrics' settings (``band``, ``cutoff``, ``tail``; defaults when not given).
 
     Returns
     -------
     list of str
     """
     horizon = summary["simulation"]["horizon"]
-    starts = sorted({float(d["start"]) for d in summary["disturbances"]})
-    if starts and starts[0] > 0:
-        onset = ", ".join(f"{t:g}" for t in starts)
-        window = (f"the set-point window is [0, t_d), before the disturbance starts (t_d = {onset} s); "
-                  f"the horizon is [0, {horizon:g}] s")
-    else:
-        window = f"the set-point window is the whole horizon [0, {horizon:g}] s (no disturbance before it)"
-    width = max(len(h) for h, _ in METRIC_LEGEND)
-    return ["legend (worst = the largest value over the vertex plants; " + window + "):"] + [
-        f"  {h.ljust(width)}  {text}" for h, text in METRIC_LEGEND]
+    headers = {m: h for m, h, _ in TABLE_COLUMNS}
+    rows = metric_legend(summary["disturbances"], horizon, settings or {})
+    width = max(len(headers[k]) for k, _, _ in rows)
+    return ["legend (worst = the largest value over the vertex plants; y, u: the study's units of the output and "
+            "the plant input):"] + [
+        f"  {headers[k].ljust(width)}  {definition} [{UNITS[k] or '—'}]; {window}" for k, definition, window in rows]

@@ -132,20 +132,24 @@ def _verdict_blocks(content) -> list[dict]:
     rows, best = [], []
     for r in v.rows:
         verdict = r.status_text  # certified only when both loops are proven
-        rows.append([r.controller, "yes" if r.dob else "no", _text(r.lpf_tau), verdict, r.how, r.scope]
-                    + [c.text for c in r.cells])
+        rows.append([r.controller + (f" ({r.mark})" if r.mark else ""), "yes" if r.dob else "no", _text(r.lpf_tau),
+                     verdict, r.how, r.scope] + [c.text for c in r.cells])
         best.append([False] * len(lead) + [c.best for c in r.cells])
     # the scope column wraps (its text names both loops); an unwrapped one made the table scale to unreadable
     blocks = [_table(lead + [_unit(c) for c in v.columns], rows, best=best, caption=v.note,
                      align=["left"] * len(lead) + ["right"] * len(v.columns),
                      widths=["auto"] * (len(lead) - 1) + ["15%"] + ["auto"] * len(v.columns), valign="top")]
+    blocks[0]["grey"] = [bool(r.mark) for r in v.rows]  # not ranked: numbers greyed, the reason below
+    if v.footnotes:
+        blocks.append({"kind": "note", "text": " ".join(f"({mark}) {name}: not ranked (numbers greyed), {why}."
+                                                        for mark, name, why in v.footnotes)})
 
     def scope_note(r) -> str:
         head = (r.scope_detail or "").split(";")[0].strip()  # the rest (the digital loop) is in the reason
         return f" Scope: {head}." if head and head not in r.reason else ""
 
     blocks.append({"kind": "terms", "items": [
-        {"term": r.controller, "text": f"{r.method or 'not verified'}: {r.reason}" + scope_note(r)}
+        {"term": r.controller, "text": f"{r.method or r.status_text}: {r.reason}" + scope_note(r)}
         for r in v.rows]})
     if content.skipped:
         blocks.append({"kind": "note", "text": "Not simulated: " + "; ".join(f"{n} ({why})" for n, why in content.skipped)})
@@ -221,11 +225,16 @@ def _difference_blocks(content) -> list[dict]:
 
 def _metrics_blocks(content) -> list[dict]:
     m = content.metrics
-    rows = [[r.controller, r.disturbance] + [c.text for c in r.cells] for r in m.rows]
+    rows = [[r.controller + (f" ({r.mark})" if r.mark else ""), r.disturbance] + [c.text for c in r.cells]
+            for r in m.rows]
     best = [[False, False] + [c.best for c in r.cells] for r in m.rows]
-    return [_table(["controller", "disturbance"] + [_unit(c) for c in m.columns], rows, best=best, size="small",
-                   caption="worst case over the vertex plants, per disturbance; best per column and disturbance marked",
-                   align=["left", "left"] + ["right"] * len(m.columns))]
+    table = _table(["controller", "disturbance"] + [_unit(c) for c in m.columns], rows, best=best, size="small",
+                   caption="worst case over the vertex plants, per disturbance; best per column and disturbance "
+                           "marked, among the controllers neither refuted nor chattering (greyed: not ranked, see "
+                           "the verdict table's notes); TV rate, HF share and DOB lag are not ranked",
+                   align=["left", "left"] + ["right"] * len(m.columns))
+    table["grey"] = [bool(r.mark) for r in m.rows]
+    return [table]
 
 
 def _synthesis_blocks(content) -> list[dict]:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 from .json_values import freeze, metric_value, thaw
+from .ranking import Ranking, study_ranking
 
 __all__ = ["RunMetrics", "WorstCase", "SimulationResult", "SkippedController"]
 
@@ -95,8 +96,9 @@ class WorstCase:
     members : int
         The runs (vertex plants) of the group.
     worst, spread : tuple of (str, float or None)
-        Per metric, the worst value (max, of ``|e_ss|`` for the steady-state
-        error) and max − min; None where it does not exist.
+        Per metric, the worst value (max, of ``|e|`` for the signed errors
+        :data:`design.simulation.metrics.SIGNED`) and max − min; None where it
+        does not exist.
     """
 
     controller: str
@@ -138,6 +140,10 @@ class SimulationResult:
         (``sample_time``, ``horizon``) [s]; frozen JSON data.
     wall_time, step_time : float
         Seconds: the whole batch, its stepping loop.
+    ranking : reports.result.ranking.Ranking
+        The best controller per metric among those not refuted and not
+        chattering, and why the others are not ranked (:meth:`ranked`; empty
+        until the verification is known).
     """
 
     runs: tuple[RunMetrics, ...]
@@ -145,6 +151,18 @@ class SimulationResult:
     settings: Mapping[str, Any]
     wall_time: float
     step_time: float
+    ranking: Ranking = Ranking(())
+
+    def ranked(self, controllers) -> "SimulationResult":
+        """This result with its :attr:`ranking` from the controllers' verification.
+
+        Parameters
+        ----------
+        controllers : iterable of reports.result.study_result.ControllerResult
+        """
+        from dataclasses import replace
+
+        return replace(self, ranking=study_ranking(self.worst_case, controllers))
 
     def to_json(self, skipped: tuple[SkippedController, ...] = ()) -> dict:
         """The JSON data, as :meth:`reports.run.simulate.StudySimulation.payload` and ``skipped``.
@@ -157,7 +175,7 @@ class SimulationResult:
         return {"runs": [r.to_json() for r in self.runs], "worst_case": [w.to_json() for w in self.worst_case],
                 "settings": thaw(self.settings),
                 "timing": {"wall_time": self.wall_time, "step_time": self.step_time, "runs": len(self.runs)},
-                "skipped": [s.to_json() for s in skipped]}
+                **self.ranking.to_json(), "skipped": [s.to_json() for s in skipped]}
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> "SimulationResult":
@@ -169,4 +187,4 @@ class SimulationResult:
         """
         return cls(tuple(RunMetrics.from_json(r) for r in data["runs"]),
                    tuple(WorstCase.from_json(w) for w in data["worst_case"]), freeze(data["settings"]),
-                   float(data["timing"]["wall_time"]), float(data["timing"]["step_time"]))
+                   float(data["timing"]["wall_time"]), float(data["timing"]["step_time"]), Ranking.from_json(data))

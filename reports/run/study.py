@@ -182,12 +182,13 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
     certificate = study_certificate_document(study, verification)
     done = time.perf_counter()
     report = verification_report(study, verification, {k: v.json() for k, v in limits.items()} or None)
+    controllers = tuple(ControllerResult(freeze(row)) for row in report["controllers"])
     return StudyResult(
         study=StudyInfo(study.name, study.source, freeze(study_summary(study, values))),
         family=PlantFamily.of(study.plant.family),
-        controllers=tuple(ControllerResult(freeze(row)) for row in report["controllers"]),
+        controllers=controllers,
         notes=tuple(report["notes"]),
-        simulation=None if simulation is None else SimulationResult.from_json(simulation.payload()),
+        simulation=None if simulation is None else SimulationResult.from_json(simulation.payload()).ranked(controllers),
         skipped=tuple(SkippedController(s["name"], s["type"], s["reason"]) for s in skipped),
         timings=Timings(verified - synthesized, None if simulation is None else simulated - verified, done - start,
                         None if synthesis is None else synthesized - start),

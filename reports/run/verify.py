@@ -138,11 +138,11 @@ class Status(enum.Enum):
         return _STATUS_TEXT[self]
 
 
-_STATUS_TEXT = {
-    Status.CERTIFIED: "certified",
-    Status.COUNTEREXAMPLE: "counterexample",
-    Status.CONTINUOUS_ONLY: "continuous-time loop certified; digital loop not proven",
-    Status.NOT_CERTIFIED: "not certified",
+_STATUS_TEXT = {  # the verifier's words for its verdicts (Verdict.text), one more for the half-proven case
+    Status.CERTIFIED: Verdict.CERTIFIED.text,
+    Status.COUNTEREXAMPLE: Verdict.COUNTEREXAMPLE.text,
+    Status.CONTINUOUS_ONLY: f"continuous-time loop {Verdict.CERTIFIED.text}; digital loop not proven",
+    Status.NOT_CERTIFIED: Verdict.NOT_CERTIFIED.text,
 }
 
 

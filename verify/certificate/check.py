@@ -362,11 +362,12 @@ def check_certificate(source: str | Path | Mapping[str, Any]) -> CheckResult:
                     names.setdefault(name, i)
             entry_problems, digital_reproved = _check_entry(entry, where)
             problems += entry_problems
-            line = (f"{str(entry.get('name'))[:60]}: {str(entry.get('verdict'))[:40]} ({CONTINUOUS_SCOPE}; "
+            line = (f"{str(entry.get('name'))[:60]}: {Verdict.words(entry.get('verdict'))[:40]} ({CONTINUOUS_SCOPE}; "
                     f"{_continuous_reproved(entry)})")
             digital = entry.get("digital")
             if isinstance(digital, Mapping):
-                line += f"; {str(digital.get('scope'))[:60]}: {str(digital.get('verdict'))[:40]} ({digital_reproved})"
+                line += (f"; {str(digital.get('scope'))[:60]}: {Verdict.words(digital.get('verdict'))[:40]} "
+                         f"({digital_reproved})")
                 inputs = digital.get("inputs")
                 if isinstance(inputs, Mapping):
                     sample_times.setdefault(str(inputs.get("sample_time"))[:40], where)

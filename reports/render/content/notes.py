@@ -10,6 +10,9 @@ from typing import Any, Mapping
 
 from reports.result.study_result import StudyResult
 
+from design.simulation.metrics import UNITS
+from reports.result.legend import metric_legend
+
 from .formatting import format_poly
 from .verdicts import METRICS_COLUMNS, VERDICT_COLUMNS
 
@@ -165,32 +168,9 @@ def _legend(result: StudyResult) -> tuple[MetricLegend, ...]:
     summary = result.study.summary
     sim = summary.get("simulation", {})
     horizon = sim.get("horizon")
-    starts = [d.get("start") for d in summary.get("disturbances", []) if d.get("start") is not None]
-    td = min(starts) if starts else None
     settings = result.simulation.settings if result.simulation is not None else {}
-    band = settings.get("band", 0.02)
-    cutoff = settings.get("cutoff")
-    tail = settings.get("tail", 0.05)
-    whole = f"[0, {horizon:g}] s (whole horizon)" if horizon is not None else "whole horizon"
-    before = f"[0, {td:g}) s, before the first disturbance" if td is not None else whole
-    after = "from each disturbance onset to the next (worst over onsets)"
-    entries = (
-        MetricLegend("iae", "IAE", "s", "∫|e| dt, e = r − y (per unit of r)", whole),
-        MetricLegend("ise", "ISE", "s", "∫e² dt", whole),
-        MetricLegend("itae", "ITAE", "s²", "∫t·|e| dt", whole),
-        MetricLegend("overshoot", "OS", "%", "100·max(0, max y − r)/|r|", before),
-        MetricLegend("settling_time", "Ts", "s",
-                     f"first time after which |e| ≤ {band:g}·|r| for the rest of the window; — : never settles in it",
-                     before),
-        MetricLegend("steady_state_error", "|e_ss|", "units of y",
-                     f"|mean e| over the last {tail:g} of the window", before),
-        MetricLegend("peak_u", "peak |u|", "units of u", "max |u| at the plant input", whole),
-        MetricLegend("tv_u", "TV(u)", "units of u", "Σ|u_{k+1} − u_k|, the chattering index", whole),
-        MetricLegend("hf_share_u", "HF share", "—", f"share of the power of u above {cutoff} Hz", whole),
-        MetricLegend("peak_dev", "dev", "units of y", "max |e| after a disturbance onset", after),
-        MetricLegend("recovery_time", "Trec", "s",
-                     f"time from the onset until |e| stays within {band:g}·|r|; — : not within the window", after),
-        MetricLegend("dob_rms", "DOB rms", "units of d", "√mean((d̂ − d)²); — : no DOB", whole),
-    )
+    rows = metric_legend(summary.get("disturbances", []), horizon, settings)
     shown = {c.key for c in VERDICT_COLUMNS + METRICS_COLUMNS}  # the legend defines what a table shows, no more
-    return tuple(e for e in entries if e.key in shown)
+    symbols = {c.key: c.title for c in METRICS_COLUMNS}
+    return tuple(MetricLegend(key, symbols.get(key, key), UNITS[key] or "—", definition, window)
+                 for key, definition, window in rows if key in shown)

@@ -1,13 +1,21 @@
 """The verdict table (one row per controller, best value per column marked) and the worst case per disturbance.
 
+The best cells are those of ``results.json``'s ``simulation.best`` (and
+``best_by_disturbance``), chosen by :mod:`reports.result.ranking` among the
+controllers neither refuted nor chattering; a tie marks every ranked row with
+the best value. The rows left out (``not_ranked``) keep their numbers, greyed,
+with the reason in a footnote.
+
 Part of :mod:`reports.render.content` (see its docstring for the whole model).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Mapping, Sequence
 
+from design.simulation.metrics import CHATTER_RATE, UNITS
+from reports.result.ranking import RANKED, is_best, worst_over
 from reports.result.study_result import StudyResult
 from reports.run.verify import Status
 
@@ -24,14 +32,19 @@ class Column:
         :data:`design.simulation.metrics.METRICS` name (``"itae"``).
     title : str
     unit : str
-        ``""`` when dimensionless.
-    lower_is_better : bool
+        :data:`design.simulation.metrics.UNITS` (``""``: a ratio).
+    ranked : bool
+        A :data:`reports.result.ranking.RANKED` metric (its best is marked).
     """
 
     key: str
     title: str
     unit: str
-    lower_is_better: bool = True
+    ranked: bool = True
+
+
+def _column(key: str, title: str) -> Column:
+    return Column(key, title, UNITS[key], key in RANKED)
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,7 +57,7 @@ class Cell:
         As printed (``"—"``: does not exist, see the legend).
     value : float or None
     best : bool
-        The best value of its column.
+        The best value of its column among the ranked controllers.
     """
 
     text: str
@@ -53,23 +66,17 @@ class Cell:
 
 
 #: The verdict table's metric columns.
-VERDICT_COLUMNS = (
-    Column("itae", "ITAE", "s²"),
-    Column("iae", "IAE", "s"),
-    Column("overshoot", "overshoot", "%"),
-    Column("settling_time", "settling", "s"),
-    Column("recovery_time", "recovery", "s"),
-    Column("tv_u", "TV(u)", ""),
-    Column("peak_u", "peak |u|", ""),
-)
+VERDICT_COLUMNS = tuple(_column(k, t) for k, t in (
+    ("itae", "ITAE"), ("iae", "IAE"), ("overshoot", "overshoot"), ("settling_time", "settling"),
+    ("recovery_time", "recovery"), ("tv_u", "TV(u)"), ("peak_u", "peak |u|")))
 
-#: The per-disturbance table's columns.
-METRICS_COLUMNS = (
-    Column("iae", "IAE", "s"), Column("ise", "ISE", "s"), Column("itae", "ITAE", "s²"),
-    Column("overshoot", "OS", "%"), Column("settling_time", "Ts", "s"), Column("steady_state_error", "|e_ss|", ""),
-    Column("peak_u", "peak |u|", ""), Column("tv_u", "TV(u)", ""), Column("peak_dev", "dev", ""),
-    Column("recovery_time", "Trec", "s"), Column("dob_rms", "DOB rms", ""),
-)
+#: The per-disturbance table's columns: every metric.
+METRICS_COLUMNS = tuple(_column(k, t) for k, t in (
+    ("iae", "IAE"), ("ise", "ISE"), ("itae", "ITAE"), ("itse", "ITSE"), ("overshoot", "OS"),
+    ("rise_time", "Tr"), ("settling_time", "Ts"), ("error_before_disturbance", "|e(t_d⁻)|"),
+    ("final_error", "|e(T)|"), ("peak_u", "peak |u|"), ("energy_u", "∫u²"), ("tv_u", "TV(u)"),
+    ("tv_rate_u", "TV rate"), ("hf_share_u", "HF share"), ("peak_dev", "dev"), ("recovery_time", "Trec"),
+    ("dob_lag_rms", "DOB lag")))
 
 #: The verdict cell's words per status (``results.json``'s ``status``): the runner's own words.
 STATUS_LABELS = {status.value: status.text for status in Status}
@@ -77,8 +84,6 @@ STATUS_LABELS = {status.value: status.text for status in Status}
 #: The verdict cell's words for ``continuous_only`` when the digital proof was skipped.
 SKIPPED_LABEL = "continuous-time loop certified; digital proof skipped (--no-digital-proof): tested, not proven"
 
-#: Metrics for which None means "never within the window" (worse than any value), not "does not apply".
-_NONE_IS_WORST = {"settling_time", "recovery_time", "rise_time"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,8 +99,7 @@ class VerdictRow:
         The low-pass filter's time constant [s] as printed, None without.
     certified : bool
         Both loops proven (the continuous-time loop and the digital loop at
-        ``h``): the only green verdict, and the only rows whose values can be
-        marked best.
+        ``h``): the only green verdict.
     verdict : str
         ``certified``, ``counterexample`` or ``not_certified``.
     status : str
@@ -120,6 +124,11 @@ class VerdictRow:
         One per :attr:`VerdictTable.columns`.
     simulated : bool
         False: the controller was not simulated (cells all ``"—"``).
+    not_ranked : str
+        Why the row takes no part in the ranking (refuted, chattering), ``""``
+        when it does; its numbers are printed greyed.
+    mark : str
+        The row's footnote marker (``"1"``), ``""`` when ranked.
     """
 
     controller: str
@@ -137,6 +146,8 @@ class VerdictRow:
     reason: str
     cells: tuple[Cell, ...]
     simulated: bool
+    not_ranked: str = ""
+    mark: str = ""
 
 
 @dataclass(frozen=True, slots=True)
@@ -267,12 +278,15 @@ class VerdictTable:
     sample_times : SampleTimeTable or None
         The digital loops' sample-time limits (``--max-sample-time``); None
         when they were not searched.
+    footnotes : tuple of (str, str, str)
+        ``(mark, controller, reason)`` of every row not ranked.
     """
 
     columns: tuple[Column, ...]
     rows: tuple[VerdictRow, ...]
     note: str
     sample_times: SampleTimeTable | None = None
+    footnotes: tuple[tuple[str, str, str], ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -285,12 +299,15 @@ class MetricsRow:
     members : int
         Plants in the group.
     cells : tuple of Cell
+    mark : str
+        The controller's footnote marker when it is not ranked (greyed), ``""``.
     """
 
     controller: str
     disturbance: str
     members: int
     cells: tuple[Cell, ...]
+    mark: str = ""
 
 
 @dataclass(frozen=True, slots=True)
@@ -301,10 +318,13 @@ class MetricsTable:
     ----------
     columns : tuple of Column
     rows : tuple of MetricsRow
+    footnotes : tuple of (str, str, str)
+        ``(mark, controller, reason)`` of every controller not ranked (the verdict table's).
     """
 
     columns: tuple[Column, ...]
     rows: tuple[MetricsRow, ...]
+    footnotes: tuple[tuple[str, str, str], ...] = ()
 
 
 def _how(method: str | None) -> str:
@@ -328,54 +348,46 @@ def _scope(scope: str | None) -> str:
     return "global" if scope.startswith("global") else ("local" if scope.startswith("local") else scope)
 
 
-def _worse(key: str, a: float | None, b: float | None) -> float | None:
-    """The worse of two worst-case values (None: never within the window, for settling/recovery)."""
-    if key in _NONE_IS_WORST and (a is None or b is None):
-        return None
-    if a is None:
-        return b
-    if b is None:
-        return a
-    return max(a, b)
+def _cells(columns: Sequence[Column], values: Mapping[str, float | None], best: Mapping[str, float | None],
+           ranked: bool) -> tuple[Cell, ...]:
+    """One row's cells; a ranked row's value equal to its column's best value is marked."""
+    return tuple(Cell(format_number(values.get(col.key)), values.get(col.key),
+                      ranked and col.ranked and is_best(col.key, values.get(col.key), best.get(col.key)))
+                 for col in columns)
 
 
-def _mark_best(columns: Sequence[Column], values: Sequence[Sequence[float | None]]) -> list[list[Cell]]:
-    rows = [[Cell(format_number(v), v) for v in r] for r in values]
-    for j, col in enumerate(columns):
-        present = [r[j] for r in values if r[j] is not None]
-        if len(present) < 2 and len(values) > 1 and len(present) == 0:
-            continue
-        if not present:
-            continue
-        best = min(present) if col.lower_is_better else max(present)
-        for i, r in enumerate(values):
-            if r[j] is not None and r[j] == best:
-                rows[i][j] = Cell(rows[i][j].text, r[j], True)
-    return rows
+def _best_value(names: Mapping[str, str | None], worst: Mapping[str, Mapping[str, float | None]]) -> dict:
+    """The best value per metric: the worst case of the controller ``results.json`` names best."""
+    out = {}
+    for key, name in names.items():
+        if name is not None and name in worst:
+            v = worst[name].get(key)
+            out[key] = None if v is None else abs(v)
+    return out
+
+
+def _footnotes(result: StudyResult) -> tuple[tuple[str, str, str], ...]:
+    sim = result.simulation
+    if sim is None:
+        return ()
+    return tuple((str(i), name, why) for i, (name, why) in enumerate(sim.ranking.excluded, start=1))
 
 
 def _verdicts(result: StudyResult) -> VerdictTable:
-    worst: dict[str, dict[str, float | None]] = {}
     sim = result.simulation
-    if sim is not None:
-        for w in sim.worst_case:
-            acc = worst.setdefault(w.controller, {})
-            values = dict(w.worst)
-            for col in VERDICT_COLUMNS:
-                v = values.get(col.key)
-                acc[col.key] = v if col.key not in acc else _worse(col.key, acc[col.key], v)
-    names = [c.name for c in result.controllers]
-    values = [[worst[n].get(col.key) if n in worst else None for col in VERDICT_COLUMNS] for n in names]
-    # only a certified controller (both loops proven) can be best: the others' values are printed, never marked
-    eligible = [v for c, v in zip(result.controllers, values) if c.name in worst and c.certified]
-    marked = iter(_mark_best(VERDICT_COLUMNS, eligible))
+    per: dict[str, list] = {}
+    for w in (sim.worst_case if sim is not None else ()):
+        per.setdefault(w.controller, []).append(dict(w.worst))
+    worst = {n: worst_over(v, [col.key for col in VERDICT_COLUMNS] + list(RANKED)) for n, v in per.items()}
+    best = _best_value(dict(sim.ranking.best), worst) if sim is not None else {}
+    footnotes = _footnotes(result)
+    marks = {name: (mark, why) for mark, name, why in footnotes}
     rows = []
-    for c, vals in zip(result.controllers, values):
+    for c in result.controllers:
         simulated = c.name in worst
-        if simulated and c.certified:
-            cells = tuple(next(marked))
-        elif simulated:
-            cells = tuple(Cell(format_number(v), v) for v in vals)
+        mark, why = marks.get(c.name, ("", ""))
+        if simulated:
+            cells = _cells(VERDICT_COLUMNS, worst[c.name], best, not mark)
         else:
             cells = tuple(Cell("—", None) for _ in VERDICT_COLUMNS)
         lpf = c.row.get("lpf_tau")
@@ -383,24 +395,27 @@ def _verdicts(result: StudyResult) -> VerdictTable:
         scope, detail = _scope(c.scope) if continuous else "—", c.scope or ""
         digital = c.row.get("digital")
         if digital:  # every verdict names its loop: the continuous-time one, and the digital one at h
-            tag = f"{digital['scope']}: {digital['verdict'].replace('_', ' ')}"
+            tag = f"{digital['scope']}: {STATUS_LABELS.get(digital['verdict'], digital['verdict'])}"
             cx = digital.get("counterexample")
             if cx:
                 tag += f" (|z| = {cx['modulus']:.3g})"
             scope = f"{scope} (continuous-time loop); {tag}"
             detail = f"{detail}; {digital['reason']}" if detail else digital["reason"]
         rows.append(VerdictRow(
-            controller=c.name, type=c.type, dob=bool(c.row.get("dob")), lpf_tau=None if lpf is None else format_number(lpf),
+            controller=c.name, type=c.type, dob=bool(c.row.get("dob")),
+            lpf_tau=None if lpf is None else format_number(lpf),
             certified=bool(c.certified), verdict=c.verdict, status=c.status, status_text=_status_label(c),
             how=_how(c.method) if continuous else "—",
             method=c.method or "", scope=scope, scope_detail=detail,
-            reason=c.reason or "", cells=cells, simulated=simulated))
+            reason=c.reason or "", cells=cells, simulated=simulated, not_ranked=why, mark=mark))
     members = sim.worst_case[0].members if sim is not None and sim.worst_case else 0
     dists = sorted({w.disturbance for w in sim.worst_case}) if sim is not None else []
     note = (f"worst case over {members} vertex plants × {len(dists)} disturbances "
-            f"({', '.join(dists)}); best value per column among the certified controllers (both loops proven) "
-            "in bold" if sim is not None else "nothing was simulated")
-    return VerdictTable(VERDICT_COLUMNS, tuple(rows), note, _sample_times(result))
+            f"({', '.join(dists)}); best value per column in bold, among the controllers neither refuted "
+            f"(a counterexample to the continuous-time or the digital loop) nor chattering (TV(u)/(T·max|u|) above "
+            f"{CHATTER_RATE:g} /s); the others are greyed, with the reason in a footnote"
+            if sim is not None else "nothing was simulated")
+    return VerdictTable(VERDICT_COLUMNS, tuple(rows), note, _sample_times(result), footnotes)
 
 
 def _status_label(c) -> str:
@@ -414,16 +429,18 @@ def _metrics(result: StudyResult) -> MetricsTable:
     sim = result.simulation
     if sim is None:
         return MetricsTable(METRICS_COLUMNS, ())
-    rows: list[MetricsRow] = []
+    footnotes = _footnotes(result)
+    marks = {name: mark for mark, name, _ in footnotes}
     by_dist: dict[str, list] = {}
     for w in sim.worst_case:
         by_dist.setdefault(w.disturbance, []).append(w)
-    order = {w.disturbance: i for i, w in reversed(list(enumerate(sim.worst_case)))}
-    for dist in sorted(by_dist, key=order.get):
-        group = by_dist[dist]
-        vals = [[dict(w.worst).get(col.key) for col in METRICS_COLUMNS] for w in group]
-        vals = [[abs(v) if v is not None and col.key == "steady_state_error" else v
-                 for v, col in zip(r, METRICS_COLUMNS)] for r in vals]
-        for w, cells in zip(group, _mark_best(METRICS_COLUMNS, vals)):
-            rows.append(MetricsRow(w.controller, w.disturbance, w.members, tuple(cells)))
-    return MetricsTable(METRICS_COLUMNS, tuple(rows))
+    best_by = dict(sim.ranking.by_disturbance)
+    rows: list[MetricsRow] = []
+    for dist, group in by_dist.items():  # in the order first met: the study's
+        worst = {w.controller: dict(w.worst) for w in group}
+        best = _best_value(dict(best_by.get(dist, ())), worst)
+        for w in group:
+            mark = marks.get(w.controller, "")
+            rows.append(MetricsRow(w.controller, w.disturbance, w.members,
+                                   _cells(METRICS_COLUMNS, worst[w.controller], best, not mark), mark))
+    return MetricsTable(METRICS_COLUMNS, tuple(rows), footnotes)

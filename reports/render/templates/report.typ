@@ -37,15 +37,18 @@
 
 #let math-of(text) = math.equation(block: false, eval(text, mode: "math"))
 
-#let cell-of(cell, best) = {
+#let cell-of(cell, best, grey: false) = {
   let body = if type(cell) == dictionary and "math" in cell { math-of(cell.math) } else { cell }
-  if best { table.cell(fill: rgb("#dff0d8"), strong(body)) } else { table.cell(body) }
+  if best { table.cell(fill: rgb("#dff0d8"), strong(body)) }
+  else if grey { table.cell(text(fill: luma(125), body)) }
+  else { table.cell(body) }
 }
 
 #let render-table(b) = {
   let ncols = b.header.len()
   let size = if b.at("size", default: "normal") == "small" or ncols > 10 { 8pt } else if ncols > 5 { 8.5pt } else { 9.5pt }
   let best = b.at("best", default: ())
+  let grey = b.at("grey", default: ())  // rows not ranked: their numbers greyed
   let align-of = b.at("align", default: ())
   let columns = b.at("widths", default: none)
   // rows whose text wraps read better with every cell on the row's first line
@@ -60,7 +63,7 @@
       table.header(..b.header.map(h => table.cell(h))),
       ..b.rows.enumerate().map(((i, row)) => row.enumerate().map(((j, cell)) => {
         let mark = best.len() > i and best.at(i).len() > j and best.at(i).at(j)
-        cell-of(cell, mark)
+        cell-of(cell, mark, grey: grey.len() > i and grey.at(i))
       })).flatten(),
     )
   }
