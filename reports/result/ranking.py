@@ -16,7 +16,8 @@ worst case (over the vertex plants, and over the disturbances for
 :attr:`Ranking.best`; per disturbance for :attr:`Ranking.by_disturbance`).
 A metric that does not exist for a controller (no DOB) does not rank it; a
 time that was never reached (settling, recovery, rise: ``None``) is worse
-than any value. Ties are all best; :attr:`Ranking.best` names the first in the
+than any value. A best needs two ranked controllers to compare (None
+otherwise). Ties are all best; :attr:`Ranking.best` names the first in the
 study's order. The excluded rows keep their numbers; :attr:`Ranking.excluded`
 says why they are not ranked. ``results.json`` records the three
 (``simulation.best``, ``best_by_disturbance``, ``not_ranked``); the text, HTML
@@ -59,7 +60,8 @@ class Ranking:
     ----------
     best : tuple of (str, str or None)
         Per :data:`RANKED` metric, the best controller over all disturbances
-        (None: no ranked controller has the metric).
+        (None: fewer than two ranked controllers have the metric, or none
+        reached it).
     by_disturbance : tuple of (str, tuple of (str, str or None))
         The same per disturbance, in the order first met.
     excluded : tuple of (str, str)
@@ -147,7 +149,8 @@ def exclusion(status: str | None, row: Mapping[str, Any] | None, tv_rate: float 
 
 def best_values(worst: Mapping[str, Mapping[str, float | None]], ranked: Iterable[str],
                 metrics: Iterable[str] = RANKED) -> tuple[tuple[str, float | None], ...]:
-    """The best (smallest comparable) value of each metric among the ranked controllers; None: none has it.
+    """The best (smallest comparable) value of each metric among the ranked controllers; None: fewer than two have
+    it, or none reached it.
 
     Parameters
     ----------
@@ -161,8 +164,9 @@ def best_values(worst: Mapping[str, Mapping[str, float | None]], ranked: Iterabl
     out = []
     for m in metrics:
         values = [_comparable(m, worst[c].get(m)) for c in ranked]
-        values = [v for v in values if v is not None and v != float("inf")]
-        out.append((m, min(values) if values else None))
+        values = [v for v in values if v is not None]
+        finite = [v for v in values if v != float("inf")]
+        out.append((m, min(finite) if len(values) >= 2 and finite else None))  # best of one: no comparison
     return tuple(out)
 
 

@@ -7,7 +7,8 @@ import pytest
 
 from design.control import DOB, PID, Strategy
 from design.simulation.disturbances import Step
-from design.simulation.metrics import compute_metrics, rise_time, settling_time, worst_case
+from design.simulation.metrics import (CHATTER_RATE, chatters, compute_metrics, lumped_disturbance, rise_time,
+                                      settling_time, worst_case)
 from design.control.qfilter import umeno_hori_q
 from design.simulation.simulate import Run, Trajectories
 from design.plant.transfer import TransferFunction
@@ -39,7 +40,7 @@ def test_integral_criteria_of_an_exponential_error():
     assert m.column("rise_time")[0] == pytest.approx(math.log(9), abs=1e-6)
     assert m.column("settling_time")[0] == pytest.approx(math.log(50), abs=1e-6)
     assert m.column("overshoot")[0] == 0.0
-    assert abs(m.column("steady_state_error")[0]) < 1e-3
+    assert abs(m.column("error_before_disturbance")[0]) < 1e-3
 
 
 @pytest.mark.parametrize("zeta", [0.2, 0.5, 0.7])
@@ -79,15 +80,59 @@ def test_peak_deviation_and_recovery_after_an_onset():
     assert m.column("recovery_time")[0] == pytest.approx(math.log(0.3 / 0.02), abs=1e-6)
 
 
-def test_dob_estimation_error_rms():
+def test_the_dob_lag_is_measured_against_the_lumped_disturbance():
+    # on the nominal plant d_l = d; the recorded d̂ = d + 0.1 then lags d_l by 0.1 everywhere
     h = 1e-3
     t = np.arange(1001) * h
     dob = DOB(P, umeno_hori_q(2, 0.05, 1))
     run = Run(P, Strategy(PID(1.0, n=100.0), dob=dob), labels={"controller": "PID"})
     d = np.ones_like(t)
     m = compute_metrics(_traj(t, np.ones_like(t), d=d, d_hat=d + 0.1, runs=(run,)))
-    assert m.column("dob_rms")[0] == pytest.approx(0.1)
-    assert math.isnan(compute_metrics(_traj(t, np.ones_like(t))).column("dob_rms")[0])
+    assert m.column("dob_lag_rms")[0] == pytest.approx(0.1)
+    assert math.isnan(compute_metrics(_traj(t, np.ones_like(t))).column("dob_lag_rms")[0])
+
+
+def test_the_lumped_disturbance_of_a_vertex_plant_against_lsim():
+    # d_l = Pn⁻¹P(u + d) − u with P = 3/(s + 2), Pn = 2/(s + 1): Pn⁻¹P = 1.5 (s + 1)/(s + 2); scipy's lsim of
+    # that biproper system on the held input is an independent computation (it solves its own state space)
+    from scipy import signal
+
+    h = 1e-3
+    t = np.arange(3001) * h
+    u = np.where(t < 1.0, 1.0, -0.5) + 0.2 * np.sin(3 * t)
+    d = np.where(t >= 2.0, 0.4, 0.0)
+    v = u + d
+    fine = np.arange(0, 3.0 + h / 20, h / 20)  # ZOH input resolved 20 times finer than h
+    held = v[np.minimum((fine / h + 1e-9).astype(int), t.size - 1)]
+    _, out, _ = signal.lsim(([1.5, 1.5], [1.0, 2.0]), held, fine, interp=False)
+    expected = out[::20] - u
+    plant, pn = TransferFunction([3], [1, 2]), TransferFunction([2], [1, 1])
+    assert lumped_disturbance(plant, pn, u, d, h) == pytest.approx(expected, abs=1e-6)
+    assert lumped_disturbance(pn, pn, u, d, h) == pytest.approx(d, abs=1e-15)  # P = Pn: d_l = d exactly
+
+
+def test_the_tv_rate_and_the_chattering_threshold():
+    # u = sin(2π t) over T = 2 s: TV = 4 per period, 8 in all, peak 1 → 8/(2·1) = 4 sweeps per second
+    h = 1e-4
+    t = np.arange(int(2 / h) + 1) * h
+    m = compute_metrics(_traj(t, np.ones_like(t), u=np.sin(2 * np.pi * t)))
+    assert m.column("tv_rate_u")[0] == pytest.approx(4.0, rel=1e-6)
+    assert not chatters(4.0) and chatters(CHATTER_RATE * 1.01) and not chatters(float("nan"))
+    # a sign switching every sample between ±1: TV = 2 per sample, 2/h per second at peak 1
+    sw = np.where(np.arange(t.size) % 2 == 0, 1.0, -1.0)
+    assert compute_metrics(_traj(t, np.ones_like(t), u=sw)).column("tv_rate_u")[0] == pytest.approx(2 / h, rel=1e-3)
+
+
+def test_the_error_windows_before_the_disturbance_and_at_the_end():
+    # e = 0.3 on [0, 2), 0.1 on [2, 10]: the error before the disturbance (last 5 % of [0, 2)) is 0.3,
+    # the final error (last 5 % of the horizon) 0.1
+    h = 1e-3
+    t = np.arange(10001) * h
+    e = np.where(t < 2.0, 0.3, 0.1)
+    run = Run(P, Strategy(PID(1.0, n=100.0)), Step(1.0, start=2.0), labels={"controller": "PID"})
+    m = compute_metrics(_traj(t, 1 - e, runs=(run,)))
+    assert m.column("error_before_disturbance")[0] == pytest.approx(0.3)
+    assert m.column("final_error")[0] == pytest.approx(0.1)
 
 
 def test_worst_case_and_spread_over_members():
@@ -109,3 +154,53 @@ def test_helpers():
     t = np.linspace(0, 1, 11)
     assert math.isnan(rise_time(t, 0.5 * t, 1.0))
     assert math.isnan(settling_time(t, np.ones(11), 0.1))
+
+
+def _dob_batch():
+    """A PID inside a DOB on the nominal third-order plant and on a vertex-like member, a 0.5 step at 1 s."""
+    from design.simulation.simulate import simulate
+
+    pn = TransferFunction([24], [1, 9, 26, 24])
+    member = TransferFunction([28.8], [1.2, 7.2, 31.2, 19.2])
+    q = umeno_hori_q(3, "1/50", 3)
+    strategy = Strategy(PID(2.0, 1.5, 0.3, n=100.0), dob=DOB(pn, q))
+    runs = [Run(p, strategy, Step(0.5, start=1.0), labels={"controller": "PID", "plant": name})
+            for p, name in ((pn, "nominal"), (member, "member"))]
+    return simulate(runs, horizon=3.0, sample_time=1e-3), q
+
+
+def _lsim(tf, signal_values, t):
+    from scipy import signal
+
+    num = [float(c) for c in tf.num.coeffs]
+    den = [float(c) for c in tf.den.coeffs]
+    return signal.lsim((num, den), signal_values, t, interp=False)[1]  # held input: steps on the grid exact
+
+
+def test_the_dob_lag_on_the_nominal_plant_is_q_against_d():
+    # with P = Pn the lumped disturbance is d itself and d̂ = Q·d (block diagram, no noise): the metric is
+    # rms(Q·d − d), here from scipy's own simulation of Q on the step, independent of the batch simulator
+    traj, q = _dob_batch()
+    i = traj.row(0)
+    t = np.asarray(traj.time)
+    qd = _lsim(q, np.where(t >= 1.0, 0.5, 0.0), t)
+    assert np.asarray(traj.d_hat[i]) == pytest.approx(qd, abs=1e-9)
+    m = compute_metrics(traj)
+    expected = math.sqrt(np.mean((qd - np.where(t >= 1.0, 0.5, 0.0)) ** 2))
+    assert m.column("dob_lag_rms")[i] == pytest.approx(expected, rel=1e-6)
+
+
+def test_the_simulated_estimate_is_q_applied_to_the_lumped_disturbance():
+    # on a member P ≠ Pn: d̂ (the simulator's, from y) against Q·d_l (scipy's lsim of Q on d_l, which is
+    # computed from u, d and P alone); they agree up to the sampling of u, so the metric measures Q's lag
+    traj, q = _dob_batch()
+    i = traj.row(1)
+    run = traj.runs[i]
+    t = np.asarray(traj.time)
+    d_l = lumped_disturbance(run.plant, run.strategy.dob.pn, traj.u[i], traj.d[i], traj.sample_time)
+    estimate = _lsim(q, d_l, t)
+    scale = float(np.abs(d_l).max())
+    assert np.abs(np.asarray(traj.d_hat[i]) - estimate).max() < 0.02 * scale
+    # and d̂ − d is not the observer's error: on this member it stays far from 0 where d̂ − d_l is small
+    late = t > 2.5
+    assert np.abs(traj.d_hat[i][late] - traj.d[i][late]).mean() > 10 * np.abs(traj.d_hat[i][late] - d_l[late]).mean()

@@ -169,7 +169,8 @@ def _verdict_rows(html: str) -> dict[str, str]:
     return dict(re.findall(r'<tr data-controller="([^"]+)">(.*?)</tr>', table, flags=re.S))
 
 
-def test_study_continuous_only_is_exit_1_not_green_and_never_best(monkeypatch, tmp_path):
+def test_study_continuous_only_is_exit_1_not_green_but_ranked(monkeypatch, tmp_path):
+    # not proven is not refuted: the continuous-only controller is ranked (reports.result.ranking), never green
     proof_stand_in(monkeypatch, {"proven": Verdict.CERTIFIED, "tested": Verdict.NOT_CERTIFIED})
     out = tmp_path / "out"
     result = runner.invoke(app, ["study", str(write(tmp_path, TWO_PIDS)), "--out", str(out)])
@@ -181,10 +182,14 @@ def test_study_continuous_only_is_exit_1_not_green_and_never_best(monkeypatch, t
     html = _verdict_rows((out / "report.html").read_text(encoding="utf-8"))
     assert '<td class="yes" data-status="certified">certified</td>' in html["proven"]
     assert 'class="yes"' not in html["tested"] and 'data-status="continuous_only"' in html["tested"]
-    assert "best" not in html["tested"]  # not eligible, whatever its values
-    # the only certified controller: each of its simulated values is the best of its column
-    proven_cells = re.findall(r'<td class="num( best)?" data-key="(\w+)">([^<]*)</td>', html["proven"])
-    assert proven_cells and all(best for best, _, text in proven_cells if text != "—")
+    sim = results["simulation"]
+    assert sim["not_ranked"] == {}
+    # each marked cell is the smaller of the two worst cases (recomputed from the records), and the JSON names it
+    (w_proven,), (w_tested,) = ([w for w in sim["worst_case"] if w["controller"] == n] for n in ("proven", "tested"))
+    for key in ("itae", "iae", "peak_u", "tv_u"):
+        smaller = "proven" if w_proven[key] <= w_tested[key] else "tested"
+        assert sim["best"][key] == smaller, key
+        assert re.search(rf'<td class="num best" data-key="{key}">', html[smaller]), key
 
 
 def test_study_with_both_loops_proven_is_exit_0(monkeypatch, tmp_path):

@@ -19,7 +19,7 @@ import jsonschema
 import numpy as np
 import pytest
 
-from design.simulation.metrics import METRICS, compute_metrics, worst_case
+from design.simulation.metrics import METRICS, SIGNED, compute_metrics, worst_case
 from design.simulation.simulate import simulate
 from reports import load_study, results_schema, run_study, write_study
 from reports.render.content import read_trajectories, report_content
@@ -117,10 +117,11 @@ def test_the_nominal_run_is_the_box_centre(path):
 
 
 def _worst(values: list[float | None], metric: str) -> float | None:
-    """The worst case as the schema describes it: max (of |e_ss|); unknown when any member's value is."""
+    """The worst case as the schema describes it: max (of |e| for the signed errors); unknown when any member's
+    value is."""
     if any(v is None for v in values):
         return None
-    return max(abs(v) for v in values) if metric == "steady_state_error" else max(values)
+    return max(abs(v) for v in values) if metric in SIGNED else max(values)
 
 
 def test_worst_case_is_over_the_vertex_plants_only(results):

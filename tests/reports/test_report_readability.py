@@ -7,6 +7,8 @@ import sympy as sp
 from design.symbolic.sliding import conventional_surface, derive_sliding
 from reports import load_study
 from reports.render.content.notes import _legend, _segments_text
+from design.simulation.metrics import METRICS, UNITS
+from reports.cli.text import TABLE_COLUMNS, legend_lines
 from reports.render.content.verdicts import METRICS_COLUMNS, VERDICT_COLUMNS
 from reports.run.derive import derive_sections
 from reports.run.study import run_study
@@ -34,7 +36,24 @@ def test_the_legend_defines_exactly_the_metrics_the_tables_show():
     result = run_study(load_study(resolve_study("paper-smc-motor")))
     keys = [m.key for m in _legend(result)]
     assert set(keys) == {c.key for c in VERDICT_COLUMNS + METRICS_COLUMNS} and len(keys) == len(set(keys))
-    assert "hf_share_u" not in keys  # no table shows the high-frequency share
+    assert set(keys) == set(METRICS)  # the full metrics table shows every metric, rise time to HF share
+    # one unit per metric: the HTML/PDF legend and the text legend print the same, from one table
+    units = {m.key: m.unit for m in _legend(result)}
+    assert units == {k: UNITS[k] or "—" for k in METRICS}
+    text = legend_lines(result.study.to_json(), result.simulation.settings)
+    for key, header, _ in TABLE_COLUMNS:
+        (line,) = [t for t in text if t.split()[0] == header]
+        assert f"[{UNITS[key] or '—'}]" in line, key
+    assert units["iae"] == "y·s"  # once "s" in the HTML and "y·s" in the text
+
+
+def test_the_verdict_words_are_the_same_everywhere():
+    from reports.run.verify import Status
+    from verify.verdict import Verdict
+
+    assert {Verdict(s.value).text for s in Status if s is not Status.CONTINUOUS_ONLY} == {
+        "certified", "counterexample", "not certified"}
+    assert all(Status(v.value).text == v.text for v in Verdict)
 
 
 def test_s_ds_dt_is_written_with_b_and_delta_and_equals_the_derived_reaching_term():

@@ -49,7 +49,7 @@ def test_written_file_checks_valid(documents, tmp_path):
     result = check_certificate(path)
     assert result.valid, result.problems
     assert tuple(c.split(" (")[0] for c in result.checked) == (
-        "PID+DOB: certified", "TF: counterexample", "PI: certified", "SMC: not_certified")
+        "PID+DOB: certified", "TF: counterexample", "PI: certified", "SMC: not certified")
     assert "re-proved: closed loop, vertex and segment decisions exact" in result.checked[0]
     assert result.checked[3].endswith("(continuous-time loop; not verified; nothing claimed)")
 
