@@ -104,6 +104,8 @@ def test_verdict_table_values_equal_results_json(study_dir):
         starts.append(pos)
         pos += 1
     end = table.index(names[0] + " —")  # the reasons below the table start with the first name again
+    if "(1) " in table[pos:end]:  # the not-ranked footnotes come first
+        end = table.index("(1) ", pos)
     bounds = starts + [end]
     for i, c in enumerate(results["verification"]["controllers"]):
         row = " ".join(table[bounds[i]:bounds[i + 1]].split())
