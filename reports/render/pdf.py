@@ -225,16 +225,25 @@ def _difference_blocks(content) -> list[dict]:
 
 def _metrics_blocks(content) -> list[dict]:
     m = content.metrics
-    rows = [[r.controller + (f" ({r.mark})" if r.mark else ""), r.disturbance] + [c.text for c in r.cells]
-            for r in m.rows]
-    best = [[False, False] + [c.best for c in r.cells] for r in m.rows]
-    table = _table(["controller", "disturbance"] + [_unit(c) for c in m.columns], rows, best=best, size="small",
-                   caption="worst case over the vertex plants, per disturbance; best per column and disturbance "
-                           "marked, among the controllers neither refuted nor chattering (greyed: not ranked, see "
-                           "the verdict table's notes); TV rate, HF share and DOB lag are not ranked",
-                   align=["left", "left"] + ["right"] * len(m.columns))
-    table["grey"] = [bool(r.mark) for r in m.rows]
-    return [table]
+    split = [c.key for c in m.columns].index("peak_u")  # two tables: the error's metrics, then u's and after d
+    parts = (("the output's error", range(split)),
+             ("the control signal and the disturbance", range(split, len(m.columns))))
+    blocks = []
+    for title, cols in parts:
+        cols = list(cols)
+        rows = [[r.controller + (f" ({r.mark})" if r.mark else ""), r.disturbance] + [r.cells[j].text for j in cols]
+                for r in m.rows]
+        best = [[False, False] + [r.cells[j].best for j in cols] for r in m.rows]
+        table = _table(["controller", "disturbance"] + [_unit(m.columns[j]) for j in cols], rows, best=best,
+                       size="small",
+                       caption=f"{title}: worst case over the vertex plants, per disturbance; best per column and "
+                               "disturbance marked, among the controllers neither refuted nor chattering (greyed: "
+                               "not ranked, see the verdict table's notes); TV rate, HF share and DOB lag are not "
+                               "ranked",
+                       align=["left", "left"] + ["right"] * len(cols))
+        table["grey"] = [bool(r.mark) for r in m.rows]
+        blocks.append(table)
+    return blocks
 
 
 def _synthesis_blocks(content) -> list[dict]:

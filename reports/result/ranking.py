@@ -26,8 +26,9 @@ and PDF tables mark the same cells.
 Examples
 --------
 >>> worst = {"A": {"iae": 0.5, "tv_rate_u": 0.2}, "B": {"iae": 0.4, "tv_rate_u": 900.0},
-...          "C": {"iae": 0.6, "tv_rate_u": 0.3}}
->>> r = rank(worst, {"A": "certified", "B": "not_certified", "C": "counterexample"}, metrics=("iae",))
+...          "C": {"iae": 0.3, "tv_rate_u": 0.3}, "D": {"iae": 0.6, "tv_rate_u": 0.1}}
+>>> r = rank(worst, {"A": "certified", "B": "not_certified", "C": "counterexample", "D": "continuous_only"},
+...          metrics=("iae",))
 >>> r.best, [name for name, _ in r.excluded]
 ((('iae', 'A'),), ['B', 'C'])
 """
