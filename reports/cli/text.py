@@ -293,6 +293,12 @@ def legend_lines(summary: Mapping[str, Any], settings: Mapping[str, Any] | None 
     headers = {m: h for m, h, _ in TABLE_COLUMNS}
     rows = metric_legend(summary["disturbances"], horizon, settings or {})
     width = max(len(headers[k]) for k, _, _ in rows)
+    starts = sorted({float(d["start"]) for d in summary["disturbances"] if d.get("start") is not None})
+    if starts and 0 < starts[0] < horizon:
+        window = (f"the set-point window is [0, t_d), before the first disturbance starts (t_d = {starts[0]:g} s); "
+                  f"the horizon is [0, {horizon:g}] s")
+    else:
+        window = f"the set-point window is the whole horizon [0, {horizon:g}] s (no disturbance before its end)"
     return ["legend (worst = the largest value over the vertex plants; y, u: the study's units of the output and "
-            "the plant input):"] + [
+            f"the plant input; {window}):"] + [
         f"  {headers[k].ljust(width)}  {definition} [{UNITS[k] or '—'}]; {window}" for k, definition, window in rows]
