@@ -26,6 +26,7 @@ from typing import Mapping, Sequence
 from design.plant.interval_plant import IntervalPlant
 from design.plant.polynomial import Poly, exact
 
+from verify.errors import VerifyError
 from verify.robust.observer import DisturbanceObserver
 from verify.verdict import NotApplicable, Verdict
 from .clock_dependent import SampledDataResult
@@ -169,7 +170,11 @@ def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sampl
                                   None, dob, samples, seed, tuple(pieces), None, None, name)
     timings = {}
     t0 = time.perf_counter()
-    fals = falsify_digital(plant, law, h, dob=dob, samples=samples, seed=seed)
+    try:  # built once: the falsification evaluates it at every member, the proof encloses it over sub-boxes
+        flow, not_affine = affine_flow(law, plant, h, dob=dob), None
+    except VerifyError as e:
+        flow, not_affine = None, e
+    fals = falsify_digital(plant, law, h, dob=dob, samples=samples, seed=seed, flow=flow)
     timings["falsification"] = time.perf_counter() - t0
     cx = fals.counterexample
     if cx is not None and instability_proven(hybrid_loop(law, Poly(list(cx.num)), Poly(list(cx.den)), h, dob=dob)):
@@ -185,7 +190,9 @@ def certify_digital(plant: IntervalPlant, law: DigitalLaw | NotApplicable, sampl
                                   "(--no-digital-proof)",
                                   law, dob, samples, seed, tuple(pieces), fals, None, name, timings)
     t0 = time.perf_counter()
-    sub = prove_subdivision(affine_flow(law, plant, h, dob=dob), plant, max_boxes=max_boxes, time_limit=time_limit,
+    if flow is None:
+        raise not_affine
+    sub = prove_subdivision(flow, plant, max_boxes=max_boxes, time_limit=time_limit,
                             balancing_sweeps=balancing_sweeps, hints=hints)
     timings["proof"] = time.perf_counter() - t0
     timings["proof_sdp"] = sub.sdp_seconds

@@ -11,6 +11,16 @@ unstable at that plant. It proves nothing when it finds none; a sampled
 A counterexample's plant is an exact member of the box (vertices and
 segment points are exact; a random draw is converted to rationals and
 clipped into the box before its loop is built).
+
+The loop is built once per controller, not once per member: its flow is an
+exact affine function of the plant's normalized coefficients
+(:class:`verify.digital.enclosure.AffineFlow`), so each member's ``F`` is
+that function evaluated exactly (the same rationals as
+:func:`verify.digital.loop.hybrid_loop` of the member) and the monodromies
+of all members are evaluated together (:func:`verify.digital.loop.spectral_radii`,
+the same floats as one at a time). A member the decomposition does not
+realize in the same coordinates (a numerator whose leading coefficient is
+0 there) is built on its own.
 """
 
 from __future__ import annotations
@@ -27,10 +37,11 @@ from verify.errors import VerifyError
 from verify.robust.falsify import _exact_member
 from verify.robust.observer import DisturbanceObserver
 from verify.robust.segments import generalized_kharitonov_segments
-from .loop import DigitalLaw, hybrid_loop, spectral_radius
+from .enclosure import AffineFlow, affine_flow
+from .loop import DigitalLaw, hybrid_loop, spectral_radii, spectral_radius
 
 __all__ = ["DigitalCounterexample", "DigitalFalsification", "falsify_digital", "digital_members",
-           "digital_member_count", "SCHUR_TOLERANCE", "sample_time_text"]
+           "digital_member_count", "member_flows", "SCHUR_TOLERANCE", "sample_time_text"]
 
 #: A member counts as unstable when its spectral radius is at least ``1 + SCHUR_TOLERANCE`` (round-off guard).
 SCHUR_TOLERANCE = 1e-9
@@ -161,9 +172,55 @@ def digital_members(plant: IntervalPlant, *, samples: int, seed: int) -> list[tu
     return out
 
 
+def member_flows(flow: AffineFlow, members: list) -> tuple[np.ndarray, list[int]]:
+    """The float flows ``F`` of plant members from the loop's exact affine decomposition.
+
+    Member ``(num, den)`` has the normalized coefficients ``p = (den[1:]/den[0],
+    num/den[0])`` and the flow ``F(p) = F(c) + Σ_k (p_k − c_k) F_k``, evaluated
+    exactly entry by entry (only the entries that depend on ``p``) and then
+    rounded: the same floats as ``hybrid_loop(law, num, den, h).float_matrices()[0]``.
+
+    Parameters
+    ----------
+    flow : verify.digital.enclosure.AffineFlow
+    members : list of (num, den, source)
+
+    Returns
+    -------
+    (ndarray (P, n, n), list of int)
+        The flows of the members the decomposition realizes, and their
+        indices in ``members``; a member whose numerator has a lower degree
+        than the box's (another realization) is left out.
+    """
+    n, nd = flow.size, flow.den_count
+    nn = len(flow.centre) - nd
+    varying: dict[tuple[int, int], list[tuple[int, Fraction]]] = {}
+    for k, S in enumerate(flow.slopes):
+        for i in range(n):
+            for j in range(n):
+                if S[i][j]:
+                    varying.setdefault((i, j), []).append((k, S[i][j]))
+    kept = [m for m, (num, den, _) in enumerate(members) if len(num.coeffs) == nn and den.degree == nd]
+    F = np.empty((len(kept), n, n))
+    F[:] = np.array(flow.base, dtype=float)
+    centre = flow.centre
+    for row, m in enumerate(kept):
+        num, den, _ = members[m]
+        lead = den.leading
+        d = [c / lead - centre[k] for k, c in enumerate(den.coeffs[1:])] + \
+            [c / lead - centre[nd + k] for k, c in enumerate(num.coeffs)]
+        for (i, j), terms in varying.items():
+            value = flow.base[i][j]
+            for k, slope in terms:
+                if d[k]:
+                    value += d[k] * slope
+            F[row, i, j] = float(value)
+    return F, kept
+
+
 def falsify_digital(plant: IntervalPlant, law: DigitalLaw, sample_time: object, *,
                     dob: DisturbanceObserver | None = None, samples: int, seed: int,
-                    members: list | None = None) -> DigitalFalsification:
+                    members: list | None = None, flow: AffineFlow | None = None) -> DigitalFalsification:
     """Look for a plant of the box whose digital loop at ``h`` is unstable.
 
     Parameters
@@ -180,6 +237,11 @@ def falsify_digital(plant: IntervalPlant, law: DigitalLaw, sample_time: object, 
         Seed of the draws.
     members : list, optional
         The plants to test (:func:`digital_members`), when the caller reuses them.
+    flow : verify.digital.enclosure.AffineFlow, optional
+        The loop's exact affine decomposition at this ``h`` (and ``law``,
+        ``dob``), when the caller has built it; built here otherwise. Without
+        one (a loop that is not affine in the coefficients) every member's
+        loop is built on its own.
 
     Returns
     -------
@@ -193,11 +255,7 @@ def falsify_digital(plant: IntervalPlant, law: DigitalLaw, sample_time: object, 
         raise VerifyError("sample_time", f"must be > 0, got {sample_time!r}")
     if members is None:
         members = digital_members(plant, samples=samples, seed=seed)
-    radii, poles = [], []
-    for num, den, _ in members:
-        rho, z = spectral_radius(hybrid_loop(law, num, den, h, dob=dob))
-        radii.append(rho if np.isfinite(rho) else float("inf"))
-        poles.append(z)
+    radii, poles = _radii(plant, law, h, dob, members, flow)
     worst_i = int(np.argmax(radii))
     # a vertex plant is the clearest counterexample: report the worst unstable vertex when there is one
     vertices = [i for i, m in enumerate(members) if m[2].startswith("vertex ")]
@@ -208,3 +266,28 @@ def falsify_digital(plant: IntervalPlant, law: DigitalLaw, sample_time: object, 
         num, den, source = members[pick]
         cx = DigitalCounterexample(num.coeffs, den.coeffs, source, radii[pick], poles[pick], h)
     return DigitalFalsification(h, len(members), samples, seed, cx, radii[worst_i], members[worst_i][2])
+
+
+def _radii(plant, law, h, dob, members, flow) -> tuple[list[float], list[complex]]:
+    """Every member's spectral radius (``inf`` when not finite) and the eigenvalue that has it."""
+    radii: list[float | None] = [None] * len(members)
+    poles: list[complex | None] = [None] * len(members)
+    if flow is None:
+        try:
+            flow = affine_flow(law, plant, h, dob=dob)
+        except VerifyError:
+            flow = None
+    if flow is not None and (flow.law != law or flow.dob != dob or flow.h != h):
+        raise VerifyError("flow", "is the affine flow of another law, DOB or sample time")
+    if flow is not None and members:
+        F, kept = member_flows(flow, members)
+        rho, z = spectral_radii(F, np.array(flow.jump, dtype=float), h)
+        for r, m in enumerate(kept):
+            if not np.isnan(rho[r]):
+                radii[m], poles[m] = float(rho[r]), complex(z[r])
+    for m, (num, den, _) in enumerate(members):
+        if radii[m] is None:  # not realized by the decomposition, or not finite: built (and failing) as before
+            rho, z = spectral_radius(hybrid_loop(law, num, den, h, dob=dob))
+            radii[m] = rho if np.isfinite(rho) else float("inf")
+            poles[m] = z
+    return radii, poles

@@ -65,7 +65,8 @@ from verify.robust.linear_controller import _pid_surface
 from verify.robust.observer import DisturbanceObserver
 from verify.verdict import NotApplicable
 
-__all__ = ["DigitalLaw", "digital_law", "HybridLoop", "hybrid_loop", "monodromy", "expm", "spectral_radius"]
+__all__ = ["DigitalLaw", "digital_law", "HybridLoop", "hybrid_loop", "monodromy", "expm", "expm_batch",
+           "spectral_radius", "spectral_radii"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -431,6 +432,82 @@ def expm(X: np.ndarray) -> np.ndarray:
     for _ in range(s):
         E = E @ E
     return E
+
+
+def expm_batch(X: np.ndarray) -> np.ndarray:
+    """:func:`expm` of every matrix of a stack, with the same operations (so the same floats) as one at a time.
+
+    Each matrix keeps its own number of squarings (from its own 1-norm); the
+    matrices that share it are stepped together with one stacked product.
+
+    Parameters
+    ----------
+    X : ndarray (P, n, n)
+
+    Returns
+    -------
+    ndarray (P, n, n)
+
+    Examples
+    --------
+    >>> X = np.array([[[0.0, 1.0], [-1.0, 0.0]], [[0.0, 2.0], [-2.0, 0.0]]])
+    >>> bool(np.array_equal(expm_batch(X)[1], expm(X[1])))
+    True
+    """
+    X = np.asarray(X, dtype=float)
+    out = np.empty_like(X)
+    if X.shape[0] == 0:
+        return out
+    n = X.shape[-1]
+    norms = np.abs(X).sum(axis=-2).max(axis=-1) if n else np.zeros(X.shape[0])
+    squarings = np.array([max(0, int(np.ceil(np.log2(v / 0.25))) if v > 0.25 else 0) for v in norms])
+    for s in np.unique(squarings):
+        rows = np.flatnonzero(squarings == s)
+        Y = X[rows] / (2.0 ** int(s))
+        E = np.broadcast_to(np.eye(n), Y.shape).copy()
+        term = E.copy()
+        for k in range(1, 19):
+            term = term @ Y / k
+            E = E + term
+        for _ in range(int(s)):
+            E = E @ E
+        out[rows] = E
+    return out
+
+
+def spectral_radii(F: np.ndarray, J: np.ndarray, h: Fraction) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`spectral_radius` of many loops with one jump: the largest ``|z|`` of every ``J e^{F_p h}``.
+
+    Parameters
+    ----------
+    F : ndarray (P, n, n)
+        The flows (:meth:`HybridLoop.float_matrices` of each loop).
+    J : ndarray (n, n)
+        The jump they share.
+    h : Fraction
+        The sample time [s].
+
+    Returns
+    -------
+    (ndarray of float, ndarray of complex)
+        Per loop, the spectral radius and the eigenvalue that has it: the
+        same numbers as :func:`spectral_radius` of each loop; NaN for a loop
+        whose monodromy is not finite (where :func:`spectral_radius` raises).
+    """
+    with np.errstate(all="ignore"):
+        M = J @ expm_batch(F * float(h))
+    finite = np.isfinite(M).all(axis=(-2, -1))
+    rho = np.full(M.shape[0], np.nan)
+    top = np.full(M.shape[0], np.nan, dtype=complex)
+    if finite.any():
+        rows = np.flatnonzero(finite)
+        for r, z in zip(rows, np.linalg.eigvals(M[rows])):
+            # one loop's eigenvalues at a time, as spectral_radius does: numpy's vectorized |z| may differ by an
+            # ulp from Python's abs, and the same floats are wanted
+            i = int(np.argmax(np.abs(np.ascontiguousarray(z))))
+            top[r] = z[i]
+            rho[r] = float(abs(z[i]))
+    return rho, top
 
 
 def monodromy(loop: HybridLoop) -> np.ndarray:
