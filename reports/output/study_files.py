@@ -142,7 +142,8 @@ def study_report_content(result: StudyResult, certificate_path: Path):
                    if getattr(traj, k, None) is not None}
         trajectories = Trajectories(traj.time, signals, tuple(traj.describe()))
     certificate = json.loads(Path(certificate_path).read_text(encoding="utf-8"))
-    equations = equations_of(computed.derivation.sections)
+    derivation = computed.derivation
+    equations = derivation.equations if derivation.equations is not None else equations_of(derivation.sections)
     return report_content(result, trajectories=trajectories, certificate=certificate, equations=equations)
 
 

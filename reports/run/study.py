@@ -6,8 +6,9 @@ caller's) → build (:func:`reports.study.builder.build_study`, once: every
 runner below receives these values and verify's observer of the study's DOB,
 :func:`reports.run.verify.observer_of`, built once too) → synthesize →
 certify → simulate → the result, which also carries the report content that
-is computed rather than written — the symbolic derivations
-(:func:`reports.run.derive.derive_sections`) and the ``certificate.json``
+is computed rather than written — the symbolic derivations rendered as
+equations (:func:`reports.run.derive.study_derivation`, read from the cache
+folder when the same study was derived by the same code) and the ``certificate.json``
 document (:func:`reports.result.certificate_document.study_certificate_document`)
 — so that writing and rendering only read the result. *Everything is validated first*: the
 study file, every controller's closed loop (buildable DOB, degree
@@ -53,7 +54,7 @@ from reports.result.verification_json import verification_report
 from reports.study.builder import StudyValues, build_study
 from reports.study.specs import Study
 from reports.study.summary import study_summary
-from .derive import derive_sections
+from .derive import study_derivation
 from .sample_time import sample_time_limits
 from .simulate import SIMULATED, simulate_study
 from .synth import StudySynthesis, free_controllers, progress_display, synthesize_study, with_simulation
@@ -178,7 +179,7 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
     if synthesis is not None:  # the synthesized controllers' ITAE from this simulation, not a second one
         synthesis = with_simulation(synthesis, simulation)
     simulated = time.perf_counter()
-    derivation = derive_sections(study, values)  # the report's content: computed here, only written later
+    derivation = study_derivation(study, values)  # the report's equations: derived (or read) here, only written later
     certificate = study_certificate_document(study, verification)
     done = time.perf_counter()
     report = verification_report(study, verification, {k: v.json() for k, v in limits.items()} or None)

@@ -1,0 +1,133 @@
+"""A cache of a study's rendered derivation: the equations of an earlier run, keyed by what decides them.
+
+The symbolic derivation of a study (:func:`reports.run.derive.derive_sections`,
+sympy) and its rendering into equations (:func:`reports.render.content.equations_of`:
+text, LaTeX, MathML, Typst) take seconds and give the same equations every
+time for the same study and the same code. :func:`derivation_key` is the
+SHA-256 of the inputs the derivation reads — the plant family, the DOB, every
+controller's name, type, value, DOB flag and low-pass filter — and of the
+source of the ``design``, ``reports`` and ``verify`` packages and the sympy
+version, so that equations rendered by other code are never replayed.
+:func:`cached_equations` and :func:`remember_equations` read and write them in
+the cache folder (:func:`design.synthesis.compiled.cache_folder`:
+``$DOBSMC_CACHE``, else ``~/.cache/dobsmc``) as ``derivation.json``'s own
+format (:func:`reports.render.content.equations_to_json`). Reading or writing
+the cache never fails a run: an unreadable or foreign file is a miss.
+
+Unlike the digital proof's hints (:mod:`reports.run.proof_cache`), cached
+equations are not re-derived: they are report content, not a verdict, and
+no certificate reads them.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import os
+import tempfile
+from pathlib import Path
+
+from design.synthesis.compiled import cache_folder
+
+__all__ = ["derivation_key", "cached_equations", "remember_equations"]
+
+_FORMAT = "dobsmc-derivation-cache/1"
+
+#: The packages whose source is part of the key.
+_PACKAGES = ("design", "reports", "verify")
+
+
+@functools.lru_cache(maxsize=1)
+def _source_digest() -> str:
+    """SHA-256 of every Python file of the dobsmc packages (paths and contents) and the sympy version."""
+    import importlib
+
+    import sympy
+
+    digest = hashlib.sha256()
+    for name in _PACKAGES:
+        root = Path(importlib.import_module(name).__file__).parent
+        for path in sorted(root.rglob("*.py")):
+            digest.update(str(path.relative_to(root.parent)).encode())
+            digest.update(path.read_bytes())
+    digest.update(f"sympy {sympy.__version__}".encode())
+    return digest.hexdigest()
+
+
+def derivation_key(study, controllers) -> str | None:
+    """The SHA-256 of what a study's derivation reads, or None when it has no stable text form.
+
+    Parameters
+    ----------
+    study : reports.study.specs.Study
+    controllers : sequence of reports.study.builder.BuiltController
+        The study's built controllers (the derivation reads their values).
+
+    Returns
+    -------
+    str or None
+        None when a value's ``repr`` is not a stable description (it names a
+        memory address): such a study is derived every time.
+    """
+    text = repr((study.plant.family, study.dob,
+                 [(c.name, c.type, c.value, c.dob, c.lpf) for c in controllers]))
+    if " at 0x" in text:
+        return None
+    digest = hashlib.sha256()
+    for part in (_FORMAT, _source_digest(), text):
+        digest.update(part.encode())
+        digest.update(b"\0")
+    return digest.hexdigest()
+
+
+def _path(key: str) -> Path:
+    return cache_folder() / "derivation" / f"{key}.json"
+
+
+def cached_equations(key: str | None):
+    """The equation groups remembered under ``key``, or None (a miss, an unreadable or foreign file).
+
+    Parameters
+    ----------
+    key : str or None
+
+    Returns
+    -------
+    tuple of reports.render.content.EquationGroup, or None
+    """
+    if key is None:
+        return None
+    from reports.render.content.equations import equations_from_json
+
+    try:
+        data = json.loads(_path(key).read_text(encoding="utf-8"))
+        if data.get("format") != _FORMAT or data.get("key") != key:
+            return None
+        return equations_from_json(data["equations"])
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return None
+
+
+def remember_equations(key: str | None, equations) -> None:
+    """Keep the equation groups of a derivation under ``key`` (nothing for None).
+
+    Parameters
+    ----------
+    key : str or None
+    equations : sequence of reports.render.content.EquationGroup
+    """
+    if key is None:
+        return
+    from reports.render.content.equations import equations_to_json
+
+    path = _path(key)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".derivation-", suffix=".json")
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            json.dump({"format": _FORMAT, "key": key, "equations": equations_to_json(equations)}, f,
+                      ensure_ascii=False)
+        os.replace(tmp, path)
+    except OSError:
+        return
