@@ -21,6 +21,7 @@ SIGHUP) become an exception in the main thread (:func:`reports.cli.entry.main`).
 from __future__ import annotations
 
 import sys
+import time
 from pathlib import Path
 from typing import Any, Callable, NoReturn, Optional
 
@@ -32,6 +33,7 @@ from reports.output.folder import output_dir
 from reports.study.loader import load_study
 from reports.study.specs import Study
 from .exit_codes import EXIT_BAD_INPUT, exit_code
+from .timing import process_age
 
 __all__ = ["app"]
 
@@ -170,12 +172,13 @@ def study(
         typer.echo(shipped_text(as_json=as_json))
         raise typer.Exit(0)
     digital = _digital_mode(no_digital_proof, digital_certificate, max_sample_time)
+    started, imports = time.perf_counter(), process_age()  # the command's total is measured from here
     study_ = _load(resolve_study(None) if name_or_path is None else name_or_path)
 
     def command() -> tuple[int, str]:
         result = write_study(run_study(study_, progress=not as_json and sys.stderr.isatty(), lyapunov=lyapunov,
                                        digital=digital, max_sample_time=max_sample_time),
-                             out, full_trajectories=full_trajectories)
+                             out, full_trajectories=full_trajectories, started=started, imports=imports)
         return exit_code(result.certified), study_text(result, as_json=as_json)
 
     _run(command, output_dir(out))

@@ -332,7 +332,34 @@ def study_text(result: StudyResult, *, as_json: bool = False) -> str:
     if missing:
         lines += ["", f"{', '.join(missing)}: not rendered"]
     lines.append(f"wrote {result.out}: " + ", ".join(Path(f).name for f in result.files))
+    lines.append(timing_line(result.timings))
     return "\n".join(lines)
+
+
+def timing_line(t) -> str:
+    """The ``time:`` line of ``dobsmc study``: every stage that ran, the total, and the time before the command.
+
+    Parameters
+    ----------
+    t : reports.result.study_result.Timings
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from reports.result.study_result import Timings
+    >>> timing_line(Timings(1.0, 0.5, 4.0, derive=0.25, run=2.0, write=2.0, render_html=1.0, render_pdf=0.5,
+    ...                     imports=0.75))
+    'time: verify 1.00 s, simulate 0.50 s, derive 0.25 s, report.html 1.00 s, report.pdf 0.50 s, all files 2.00 s; total 4.00 s (and 0.75 s before it: interpreter start and imports)'
+    """
+    stages = (("synthesize", t.synthesize), ("verify", t.verify), ("simulate", t.simulate), ("derive", t.derive),
+              ("report.html", t.render_html), ("report.pdf", t.render_pdf), ("all files", t.write))
+    text = "time: " + ", ".join(f"{k} {v:.2f} s" for k, v in stages if v is not None) + f"; total {t.total:.2f} s"
+    if t.imports is not None:
+        text += f" (and {t.imports:.2f} s before it: interpreter start and imports)"
+    return text
 
 
 def shipped_text(*, as_json: bool = False) -> str:

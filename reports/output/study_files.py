@@ -24,6 +24,7 @@ from __future__ import annotations
 import csv as _csv
 import dataclasses
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -195,7 +196,8 @@ def write_report_pdf(folder: OutputFolder, content, figures=None) -> Path:
     return folder.write_bytes("report.pdf", render_pdf(content, figures))
 
 
-def write_study(result: StudyResult, out: Path | None = None, *, full_trajectories: bool = False) -> StudyResult:
+def write_study(result: StudyResult, out: Path | None = None, *, full_trajectories: bool = False,
+                started: float | None = None, imports: float | None = None) -> StudyResult:
     """Write a study's files into an output folder; return the result with ``out`` and ``files``.
 
     Parameters
@@ -212,12 +214,20 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
     full_trajectories : bool
         ``trajectories.npz`` with every sample in float64 (default float32 at
         plot resolution; :func:`write_simulation`).
+    started : float, optional
+        ``time.perf_counter()`` at the command's start: the result's
+        ``timings.total`` is then measured from it to the last file;
+        default the run's total plus this writing.
+    imports : float, optional
+        Seconds before the command's start (``timings.imports``).
 
     Returns
     -------
     StudyResult
-        ``result`` with ``out`` (the folder) and ``files`` (the paths,
-        ``results.json`` last), as written into ``results.json``.
+        ``result`` with ``out`` (the folder), ``files`` (the paths,
+        ``results.json`` last) and its timings completed (``write``,
+        ``render_html``, ``render_pdf``, ``total``), as written into
+        ``results.json``.
 
     Raises
     ------
@@ -236,6 +246,7 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
         if getattr(computed, name) is None:
             raise StudyError(f"computed.{name}", "is None: the result carries no report content to write; "
                                                  "run the study with reports.run_study")
+    t0 = time.perf_counter()
     result.to_text()  # a value JSON cannot hold fails here, before anything is written
     folder_path = output_dir(out)
     with OutputFolder(folder_path, command="study", study=computed.study.name) as folder:
@@ -243,9 +254,17 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
             write_simulation(folder, computed.simulation, full_trajectories=full_trajectories)
         certificate_path = _write_certificate_document(folder, computed.certificate)
         content = study_report_content(result, certificate_path)
+        t1 = time.perf_counter()
         figures = write_report_html(folder, content)
+        t2 = time.perf_counter()
         write_report_pdf(folder, content, figures)
-        final = dataclasses.replace(result, out=str(folder_path),
+        t3 = time.perf_counter()
+        t = result.timings
+        run = t.total if t.run is None else t.run
+        timings = dataclasses.replace(t, run=run, write=t3 - t0, render_html=t2 - t1, render_pdf=t3 - t2,
+                                      total=(run + t3 - t0) if started is None else t3 - started,
+                                      imports=t.imports if imports is None else imports)
+        final = dataclasses.replace(result, out=str(folder_path), timings=timings,
                                     files=tuple(str(p) for p in folder.files) + (str(folder_path / "results.json"),))
         folder.write_text("results.json", final.to_text())
     return final

@@ -220,14 +220,47 @@ class Timings:
     simulate : float or None
         None when nothing was simulated.
     total : float
+        The whole run: :func:`reports.run.study.run_study` and, once written,
+        :func:`reports.output.study_files.write_study` too (every file and both
+        reports), from the command's start when the caller gives it (``dobsmc
+        study``: from before the study file is read).
     synthesize : float or None
         None when nothing was synthesized.
+    derive : float or None
+        The derivation rendered as equations (or read from the cache).
+    run : float or None
+        :func:`reports.run.study.run_study` alone (``total`` before writing).
+    write : float or None
+        :func:`reports.output.study_files.write_study`: every file, the reports
+        included (None before writing).
+    render_html, render_pdf : float or None
+        Drawing and writing ``report.html`` (with ``derivation.json``) and
+        ``report.pdf``, parts of ``write``.
+    imports : float or None
+        Before ``total``: from the process's start to the command's (the
+        interpreter and the imports), when the platform tells the process's
+        start (Linux); None otherwise or outside the command line.
     """
 
     verify: float
     simulate: float | None
     total: float
     synthesize: float | None = None
+    derive: float | None = None
+    run: float | None = None
+    write: float | None = None
+    render_html: float | None = None
+    render_pdf: float | None = None
+    imports: float | None = None
+
+    def to_json(self) -> dict:
+        """``results.json``'s ``timings``: every stage, None when it did not run."""
+        return {k: getattr(self, k) for k in TIMING_STAGES}
+
+
+#: The stages of :class:`Timings`, in ``results.json``'s order.
+TIMING_STAGES = ("synthesize", "verify", "simulate", "derive", "run", "render_html", "render_pdf", "write", "imports",
+                 "total")
 
 
 @dataclass(frozen=True, slots=True)
@@ -325,7 +358,7 @@ class StudyResult:
             "simulation": None if self.simulation is None else self.simulation.to_json(self.skipped),
             "skipped": [s.to_json() for s in self.skipped],
             "synthesis": None if self.synthesis is None else thaw(self.synthesis),
-            "timings": {"synthesize": t.synthesize, "verify": t.verify, "simulate": t.simulate, "total": t.total},
+            "timings": t.to_json(),
             "reports": {"html": None, "pdf": None, "note": REPORTS_NOTE},
             "out": self.out,
             "files": list(self.files),
@@ -364,7 +397,7 @@ class StudyResult:
                    tuple(ControllerResult(freeze(r)) for r in ver["controllers"]), tuple(ver["notes"]),
                    None if sim is None else SimulationResult.from_json(sim),
                    tuple(SkippedController(s["name"], s["type"], s["reason"]) for s in data["skipped"]),
-                   Timings(t["verify"], t["simulate"], t["total"], t.get("synthesize")), data["out"],
+                   Timings(**{k: t.get(k) for k in TIMING_STAGES}), data["out"],
                    tuple(data["files"]), None if data.get("synthesis") is None else freeze(data["synthesis"]))
 
 

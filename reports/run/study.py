@@ -180,6 +180,7 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
         synthesis = with_simulation(synthesis, simulation)
     simulated = time.perf_counter()
     derivation = study_derivation(study, values)  # the report's equations: derived (or read) here, only written later
+    derived = time.perf_counter()
     certificate = study_certificate_document(study, verification)
     done = time.perf_counter()
     report = verification_report(study, verification, {k: v.json() for k, v in limits.items()} or None)
@@ -191,7 +192,8 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
         simulation=None if simulation is None else SimulationResult.from_json(simulation.payload()),
         skipped=tuple(SkippedController(s["name"], s["type"], s["reason"]) for s in skipped),
         timings=Timings(verified - synthesized, None if simulation is None else simulated - verified, done - start,
-                        None if synthesis is None else synthesized - start),
+                        None if synthesis is None else synthesized - start, derive=derived - simulated,
+                        run=done - start),
         synthesis=None if synthesis is None else freeze(synthesis_json(synthesis)),
         computed=Computed(study, verification, simulation, synthesis, derivation, certificate),
     )

@@ -219,7 +219,9 @@ def report_content(result: StudyResult, *, trajectories: Trajectories | None = N
     synthesized = () if t.synthesize is None else (("synthesize", f"{t.synthesize:.2f} s"),)
     timings = synthesized + (("verify", f"{t.verify:.2f} s"),
                              ("simulate", "—" if t.simulate is None else f"{t.simulate:.2f} s"),
-                             ("total", f"{t.total:.2f} s"))
+                             *((("derive", f"{t.derive:.2f} s"),) if t.derive is not None else ()),
+                             ("run before the reports", f"{t.total if t.run is None else t.run:.2f} s"),
+                             ("reports and files", "in results.json (timings: write, total)"))
     return ReportContent(
         title=f"dobsmc study: {result.study.name}", study_name=result.study.name, source=result.study.source,
         sections=tuple(s for s in SECTIONS if s[0] in present), verdicts=_verdicts(result), metrics=_metrics(result),

@@ -1,0 +1,70 @@
+"""The study's timings add up: every stage is in results.json, the reports' rendering and writing included.
+
+Timings are measured, so nothing here bounds a duration; what is checked is
+their arithmetic — the parts of a stage are within it, the total is the run
+plus the writing (or measured from the command's start, which is earlier) —
+and that the command line reports the time before the command.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from reports import load_study, run_study, write_study
+from reports.cli.commands import timing_line
+from reports.cli.timing import process_age
+from reports.result.study_result import TIMING_STAGES, StudyResult
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory):
+    result = run_study(load_study(EXAMPLES / "paper-smc-motor.toml"))
+    return result, write_study(result, tmp_path_factory.mktemp("out") / "out")
+
+
+def test_the_written_timings_hold_every_stage_and_add_up(written):
+    result, final = written
+    t = final.timings
+    assert result.timings.write is None and result.timings.run == result.timings.total  # before writing
+    assert t.run == result.timings.run and t.verify == result.timings.verify
+    assert None not in (t.derive, t.run, t.render_html, t.render_pdf, t.write)
+    assert t.render_html + t.render_pdf <= t.write
+    assert t.derive + t.verify + (t.simulate or 0) <= t.run
+    assert t.total == t.run + t.write  # no command start given: the run, then the writing
+    data = json.loads(Path(final.out, "results.json").read_text(encoding="utf-8"))
+    assert list(data["timings"]) == list(TIMING_STAGES)
+    assert data["timings"]["total"] == t.total and data["timings"]["imports"] is None
+    assert StudyResult.from_json(data).timings == t
+
+
+def test_a_command_start_before_the_run_is_the_totals_origin(tmp_path):
+    started = time.perf_counter()
+    result = run_study(load_study(EXAMPLES / "paper-smc-motor.toml"))
+    final = write_study(result, tmp_path / "out", started=started, imports=0.5)
+    assert final.timings.total >= final.timings.run + final.timings.write
+    assert final.timings.imports == 0.5
+
+
+def test_the_time_line_names_every_stage_that_ran(written):
+    _, final = written
+    line = timing_line(final.timings)
+    for word in ("verify", "derive", "report.html", "report.pdf", "all files", "total"):
+        assert f"{word} " in line
+    assert "synthesize" not in line and "before it" not in line
+
+
+def test_the_process_age_counts_the_time_before_it_was_asked():
+    if process_age() is None:
+        pytest.skip("the platform does not tell a process's start (no /proc)")
+    code = "import time; time.sleep(0.3); from reports.cli.timing import process_age; print(process_age())"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=Path(__file__).resolve().parents[2]).stdout
+    assert float(out) >= 0.3 - 0.02  # one clock tick of /proc's start time
