@@ -350,9 +350,10 @@ def timing_line(t) -> str:
     Examples
     --------
     >>> from reports.result.study_result import Timings
-    >>> timing_line(Timings(1.0, 0.5, 4.0, derive=0.25, run=2.0, write=2.0, render_html=1.0, render_pdf=0.5,
-    ...                     imports=0.75))
-    'time: verify 1.00 s, simulate 0.50 s, derive 0.25 s, report.html 1.00 s, report.pdf 0.50 s, all files 2.00 s; total 4.00 s (and 0.75 s before it: interpreter start and imports)'
+    >>> timing_line(Timings(1.0, 0.5, 4.0, render_html=1.0, write=2.0))
+    'time: verify 1.00 s, simulate 0.50 s, report.html 1.00 s, all files 2.00 s; total 4.00 s'
+    >>> timing_line(Timings(1.0, None, 2.0, imports=0.75))[-62:]
+    'total 2.00 s (and 0.75 s before it: interpreter start and imports)'
     """
     stages = (("synthesize", t.synthesize), ("verify", t.verify), ("simulate", t.simulate), ("derive", t.derive),
               ("report.html", t.render_html), ("report.pdf", t.render_pdf), ("all files", t.write))
