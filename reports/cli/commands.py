@@ -352,7 +352,7 @@ def timing_line(t) -> str:
     >>> from reports.result.study_result import Timings
     >>> timing_line(Timings(1.0, 0.5, 4.0, render_html=1.0, write=2.0))
     'time: verify 1.00 s, simulate 0.50 s, report.html 1.00 s, all files 2.00 s; total 4.00 s'
-    >>> timing_line(Timings(1.0, None, 2.0, imports=0.75))[-62:]
+    >>> timing_line(Timings(1.0, None, 2.0, imports=0.75))[-66:]
     'total 2.00 s (and 0.75 s before it: interpreter start and imports)'
     """
     stages = (("synthesize", t.synthesize), ("verify", t.verify), ("simulate", t.simulate), ("derive", t.derive),
