@@ -174,8 +174,10 @@ def segment_hurwitz(p0: Poly, p1: Poly) -> SegmentDecision:
                 continue
             if a < 0:
                 a = QQ(0)
-            s = [_sign_at_root(f, a, b, q) for q in (e0, e1, o0, o1)]
-            if s[0] * s[1] <= 0 and s[2] * s[3] <= 0:
+            # a crossing needs both sign changes: the odd parts' signs are not computed when the even parts' agree
+            crossing = _sign_at_root(f, a, b, e0) * _sign_at_root(f, a, b, e1) <= 0 and \
+                _sign_at_root(f, a, b, o0) * _sign_at_root(f, a, b, o1) <= 0
+            if crossing:
                 omega, candidates = _lambda_candidates(f, a, b, e0, e1, o0, o1)
                 for lam in candidates:
                     member = p0 * (1 - lam) + p1 * lam
