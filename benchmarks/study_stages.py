@@ -1,19 +1,29 @@
-"""Time of each stage of the default study (``dobsmc study`` with no argument).
+"""Time of each stage of the default study (``dobsmc study`` with no argument), and of the whole command.
 
-Stages: imports, load, build, derive (cold and warm), certify, simulate with
-metrics, render HTML (figures and template), render PDF, and the whole write.
-A one-process run; the numbers vary with the machine's load, so run it on a
-quiet machine.
+In one process, wall and CPU seconds (``time.process_time``, which a busy
+machine inflates less than the wall) of: the imports, load, build, the
+derivation (cold: sympy and the rendering of its equations; warm: read from
+the cache folder), the continuous-time certificates, the digital loop's
+(falsification and whole-box proof, with the proof's hints cached from the
+first run), simulation with metrics, ``run_study`` as a whole, and the write
+with its parts — ``report.html`` (figures and template, ``derivation.json``)
+and ``report.pdf``. Then the installed command itself, ``dobsmc study --out
+DIR``, in a subprocess: its wall time from outside beside the total and the
+imports it reports in ``results.json``, with a cold and a warm cache folder.
+The load average before and after is printed: on a busy machine the wall
+times are not the code's.
 
-Run by hand: ``python benchmarks/study_stages.py [OUT_DIR]`` (with dobsmc
-installed, or ``PYTHONPATH=.`` from the repository root).
+Run by hand, from the checkout with its virtual environment:
+``.venv/bin/python benchmarks/study_stages.py [--write-readme]``.
 """
 
+import os
+import platform
 import sys
-import tempfile
 import time
 
 T0 = time.perf_counter()
+C0 = time.process_time()
 from reports.output import study_files  # noqa: E402
 from reports.run.derive import derive_sections  # noqa: E402
 from reports.run.simulate import simulate_study  # noqa: E402
@@ -23,40 +33,120 @@ from reports.study import load_study  # noqa: E402
 from reports.study.builder import build_study  # noqa: E402
 from reports.study.shipped import resolve_study  # noqa: E402
 import reports.render.html, reports.render.pdf  # noqa: E401,E402,F401
-IMPORTS = time.perf_counter() - T0
+IMPORTS = (time.perf_counter() - T0, time.process_time() - C0)
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import subprocess  # noqa: E402
+import tempfile  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
 
 
 def timed(times: dict, key: str, call):
-    t = time.perf_counter()
+    """``call()``, its wall and CPU seconds recorded under ``key``."""
+    t, c = time.perf_counter(), time.process_time()
     value = call()
-    times[key] = time.perf_counter() - t
+    times[key] = (time.perf_counter() - t, time.process_time() - c)
     return value
 
 
 def stage_timer(times: dict, key: str, function):
-    """``function`` wrapped so that its wall time is recorded under ``key``."""
+    """``function`` wrapped so that its wall and CPU time are recorded under ``key``."""
     def wrapped(*args, **kwargs):
         return timed(times, key, lambda: function(*args, **kwargs))
     return wrapped
 
 
-def main(out: str | None = None) -> dict[str, float]:
+def _derive_and_render(study, values):
+    """The derivation as the report needs it: the cached runner when there is one, else sympy and the rendering."""
+    try:
+        from reports.run.derive import study_derivation
+    except ImportError:  # a checkout before the derivation was cached
+        from reports.render.content import equations_of
+        return equations_of(derive_sections(study, values).sections)
+    return study_derivation(study, values)
+
+
+def in_process() -> dict[str, tuple[float, float]]:
+    """Every stage's (wall, CPU) seconds in this process."""
     times = {"imports": IMPORTS}
     study = timed(times, "load", lambda: load_study(resolve_study(None)))
     values = timed(times, "build", lambda: build_study(study))
-    timed(times, "derive (cold)", lambda: derive_sections(study))
-    timed(times, "derive (warm)", lambda: derive_sections(study))
-    timed(times, "certify", lambda: verify_study(study, values=values))
+    timed(times, "derive + equations (cold cache)", lambda: _derive_and_render(study, values))
+    timed(times, "derive + equations (warm cache)", lambda: _derive_and_render(study, values))
+    timed(times, "certify, continuous-time loop", lambda: verify_study(study, values=values, digital=None))
+    timed(times, "certify, both loops (proof hints cold)", lambda: verify_study(study, values=values))
+    timed(times, "certify, both loops (proof hints warm)", lambda: verify_study(study, values=values))
     timed(times, "simulate + metrics", lambda: simulate_study(study, values=values))
-    result = timed(times, "run_study (certify, simulate, metrics)", lambda: run_study(study))
-    study_files.write_report_html = stage_timer(times, "render HTML (figures, template)", study_files.write_report_html)
-    study_files.write_report_pdf = stage_timer(times, "render PDF", study_files.write_report_pdf)
+    result = timed(times, "run_study (warm caches)", lambda: run_study(study))
+    study_files.write_report_html = stage_timer(times, "  report.html (figures, template)",
+                                                study_files.write_report_html)
+    study_files.write_report_pdf = stage_timer(times, "  report.pdf", study_files.write_report_pdf)
     with tempfile.TemporaryDirectory() as tmp:
-        timed(times, "write_study (every file, reports)", lambda: study_files.write_study(result, out or tmp))
-    for key, seconds in times.items():
-        print(f"{key:42s} {seconds:6.2f} s")
+        timed(times, "write_study (every file, both reports)", lambda: study_files.write_study(result, tmp))
     return times
 
 
+def command(cache: str) -> dict[str, float | None]:
+    """``dobsmc study --out DIR`` in a subprocess: its wall time, and the total and imports it reports."""
+    exe = Path(sys.executable).with_name("dobsmc")
+    with tempfile.TemporaryDirectory() as out:
+        t = time.perf_counter()
+        subprocess.run([str(exe), "study", "--out", out], env={**os.environ, "DOBSMC_CACHE": cache},
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False)
+        wall = time.perf_counter() - t
+        timings = json.loads(Path(out, "results.json").read_text(encoding="utf-8"))["timings"]
+    return {"wall": wall, "total": timings.get("total"), "imports": timings.get("imports")}
+
+
+def machine() -> str:
+    model = ""
+    try:
+        model = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo", encoding="ascii")
+                     if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return f"{platform.machine()}, {os.cpu_count()} CPUs{', ' + model if model else ''}, Python {platform.python_version()}"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--write-readme", action="store_true", help="write the table into benchmarks/README.md")
+    args = ap.parse_args()
+    load_before = os.getloadavg()
+    with tempfile.TemporaryDirectory() as cache:
+        os.environ["DOBSMC_CACHE"] = cache
+        times = in_process()
+    with tempfile.TemporaryDirectory() as cache:
+        runs = {"cold cache": command(cache), "warm cache": command(cache)}
+    load_after = os.getloadavg()
+    rows = [(k, w, c) for k, (w, c) in times.items()]
+    for k, w, c in rows:
+        print(f"{k:44s} {w:6.2f} s wall {c:6.2f} s CPU")
+    for k, r in runs.items():
+        print(f"dobsmc study ({k}): {r['wall']:.2f} s wall; it reports total {r['total']:.2f} s"
+              + ("" if r["imports"] is None else f" + {r['imports']:.2f} s before it (interpreter, imports)"))
+    load = f"load average {load_before[0]:.2f} before, {load_after[0]:.2f} after (1 min)"
+    print(load)
+    if args.write_readme:
+        from readme_block import write_block
+
+        start, end = "<!-- study-stages:begin -->", "<!-- study-stages:end -->"
+        lines = [start, "", f"Measured {time.strftime('%Y-%m-%d %H:%M')} with `benchmarks/study_stages.py "
+                 f"--write-readme` ({machine()}; {load}).", "",
+                 "| stage (default study, 360 runs) | wall [s] | CPU [s] |", "|---|---|---|"]
+        lines += [f"| {k.strip() if not k.startswith('  ') else '— ' + k.strip()} | {w:.2f} | {c:.2f} |"
+                  for k, w, c in rows]
+        lines += ["", "| `dobsmc study` | wall from outside [s] | total it reports [s] | before it: interpreter, "
+                  "imports [s] |", "|---|---|---|---|"]
+        lines += [f"| {k} | {r['wall']:.2f} | {r['total']:.2f} | "
+                  f"{'—' if r['imports'] is None else format(r['imports'], '.2f')} |" for k, r in runs.items()]
+        lines += ["", end]
+        write_block(HERE / "README.md", start, end, "\n".join(lines))
+
+
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else None)
+    sys.path.insert(0, str(HERE))
+    main()

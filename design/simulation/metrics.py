@@ -30,11 +30,25 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-from scipy.integrate import trapezoid
 
 from design.errors import DesignError
 
 __all__ = ["METRICS", "MetricsTable", "compute_metrics", "worst_case", "rise_time", "settling_time", "Aggregate"]
+
+def trapezoid(y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``∫ y dx`` over the last axis by the trapezoidal rule (scipy.integrate.trapezoid's formula, same floats).
+
+    Here so that the metrics do not import ``scipy.integrate`` (a third of a
+    second of imports, through scipy.optimize, for one line).
+
+    Examples
+    --------
+    >>> float(trapezoid(np.array([0.0, 1.0, 4.0]), np.array([0.0, 1.0, 2.0])))
+    3.0
+    """
+    d = np.diff(x)
+    return (d * (y[..., 1:] + y[..., :-1]) / 2.0).sum(axis=-1)
+
 
 #: The metric names, in table order.
 METRICS = ("iae", "ise", "itae", "itse", "overshoot", "rise_time", "settling_time", "steady_state_error",

@@ -109,3 +109,16 @@ def test_helpers():
     t = np.linspace(0, 1, 11)
     assert math.isnan(rise_time(t, 0.5 * t, 1.0))
     assert math.isnan(settling_time(t, np.ones(11), 0.1))
+
+
+def test_the_metrics_trapezoid_is_scipys_bit_for_bit():
+    # the metrics integrate without importing scipy.integrate; scipy's rule is the second method
+    from scipy.integrate import trapezoid as scipy_trapezoid
+    from design.simulation.metrics import trapezoid
+
+    rng = np.random.default_rng(11)
+    t = np.linspace(0.0, 10.0, 2001)
+    y = rng.normal(size=(7, t.size))
+    for f in (np.abs(y), y * y, t * np.abs(y)):
+        assert np.array_equal(trapezoid(f, t), scipy_trapezoid(f, t))
+    assert float(trapezoid(np.array([1.0, 3.0]), np.array([0.0, 2.0]))) == 4.0  # (1 + 3)/2 · 2
