@@ -108,7 +108,8 @@ def machine() -> str:
                      if line.startswith("model name"))
     except (OSError, StopIteration):
         pass
-    return f"{platform.machine()}, {os.cpu_count()} CPUs{', ' + model if model else ''}, Python {platform.python_version()}"
+    cpu = f", {model}" if model else ""
+    return f"{platform.machine()}, {os.cpu_count()} CPUs{cpu}, Python {platform.python_version()}"
 
 
 def main() -> None:
