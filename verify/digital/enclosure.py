@@ -45,6 +45,7 @@ ball inverse, and every rounding is inside Arb's radii. Floating point
 
 from __future__ import annotations
 
+import functools
 import itertools
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -185,7 +186,13 @@ def affine_flow(law: DigitalLaw, plant: IntervalPlant, h: object, *, dob: Distur
     VerifyError
         If the jump depends on the plant or the flow is not affine in the coefficients.
     """
-    hq = exact(h, "sample_time")
+    return _affine_flow(law, plant, exact(h, "sample_time"), dob)
+
+
+@functools.lru_cache(maxsize=32)
+def _affine_flow(law: DigitalLaw, plant: IntervalPlant, hq: Fraction, dob: DisturbanceObserver | None) -> AffineFlow:
+    """:func:`affine_flow`, built once per law, family, ``h`` and DOB (the falsification, the proof and the
+    certificate file all read it; it is exact and immutable)."""
     box = normalized_box(plant)
     lower = tuple(box.den_lower[1:]) + tuple(box.num_lower)
     upper = tuple(box.den_upper[1:]) + tuple(box.num_upper)

@@ -25,6 +25,7 @@ realize in the same coordinates (a numerator whose leading coefficient is
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -159,6 +160,12 @@ def digital_members(plant: IntervalPlant, *, samples: int, seed: int) -> list[tu
     -------
     list of (num, den, source)
     """
+    return list(_members(plant, samples, seed))
+
+
+@functools.lru_cache(maxsize=8)
+def _members(plant: IntervalPlant, samples: int, seed: int) -> tuple:
+    """:func:`digital_members`, drawn once per family, count and seed (every controller of a study tests them)."""
     out = [(v.tf.num, v.tf.den, f"vertex {v.label}") for v in plant.vertices()]
     for seg in _proper_segments(plant):
         for lam in SEGMENT_POINTS:
@@ -169,7 +176,7 @@ def digital_members(plant: IntervalPlant, *, samples: int, seed: int) -> list[tu
     for n_, d_ in zip(nums, dens):
         out.append((_exact_member(n_, plant.num.lower, plant.num.upper),
                     _exact_member(d_, plant.den.lower, plant.den.upper), "interior"))
-    return out
+    return tuple(out)
 
 
 def member_flows(flow: AffineFlow, members: list) -> tuple[np.ndarray, list[int]]:
