@@ -331,8 +331,8 @@ def study_text(result: StudyResult, *, as_json: bool = False) -> str:
     missing = [n for n in ("report.html", "report.pdf") if n not in {Path(f).name for f in result.files}]
     if missing:
         lines += ["", f"{', '.join(missing)}: not rendered"]
-    lines.append(f"wrote {result.out}: " + ", ".join(Path(f).name for f in result.files))
     lines.append(timing_line(result.timings))
+    lines.append(f"wrote {result.out}: " + ", ".join(Path(f).name for f in result.files))
     return "\n".join(lines)
 
 
