@@ -52,12 +52,17 @@ class PaperPlant:
 
 
 #: The plants the paper prints with its figures: ``(figure, num, den)`` in descending powers of s (paper.md).
+#: The DC motor (§VI, again with Fig. 22) is ``K/((Js + b)(Ls + R) + K²)`` as printed; §IX's SMC plant is the
+#: same motor divided by J·L = 0.00676 and rounded (0.6/0.00676 = 88.757…, 0.1622/0.00676 = 23.994…,
+#: 0.36/0.00676 = 53.254…), so in the DC motor's box it lies there only once scaled back.
 PAPER_PLANTS = (
     ("Fig. 16", ("9.6",), ("1.2", "4.8", "6.4")),
     ("Fig. 17", ("28.8",), ("1.2", "7.2", "20.8", "28.8")),
     ("Fig. 18, 19", ("8",), ("1", "4", "8")),
     ("Fig. 20", ("18.6",), ("1", "9.9", "23.4", "26.6")),
     ("Sec. V (nominal)", ("24",), ("1", "9", "26", "24")),
+    ("Sec. VI, Fig. 22 (DC motor)", ("0.6",), ("0.00676", "0.1622", "0.36")),
+    ("Sec. IX (SMC motor)", ("88.76",), ("1", "24", "53.25")),
 )
 
 
