@@ -20,7 +20,7 @@ from .content.diagrams import BlockDiagram, DiagramNode, DiagramSignal
 __all__ = ["diagram_svg", "diagram_svgs"]
 
 _FONT = "DejaVu Sans, Verdana, sans-serif"
-_GAP = 66  # px between neighbouring columns' edges: room for a signal label
+_MIN_GAP = 34  # px between neighbouring columns' edges (more where a signal label goes)
 _PITCH = 84  # px between rows
 _JUNCTION_R = 11
 _FILL = {"controller": "#e7f0fa", "lpf": "#eef7ea", "plant": "#f3f3f3", "inverse-model": "#fff3e0",
@@ -36,8 +36,8 @@ def _f(x: float) -> str:
 def _block_size(node: DiagramNode) -> tuple[float, float]:
     """Width and height [px] of a node (text widths estimated for DejaVu Sans)."""
     if node.kind == "block":
-        w = max(len(node.label) * 8.0, max((len(t) * 6.4 for t in node.detail), default=0)) + 22
-        return max(w, 64), 26 + 15 * len(node.detail)
+        w = max(len(node.label) * 8.6, max((len(t) * 7.0 for t in node.detail), default=0)) + 18
+        return max(w, 60), 28 + 16 * len(node.detail)
     if node.kind == "junction":
         return 2 * _JUNCTION_R, 2 * _JUNCTION_R
     if node.kind == "branch":
@@ -53,12 +53,28 @@ class _Layout:
         self.nodes = {n.id: n for n in diagram.nodes}
         columns = sorted({n.column for n in diagram.nodes} | {c for s in diagram.signals for c, _ in s.via})
         rows = sorted({n.row for n in diagram.nodes} | {r for s in diagram.signals for _, r in s.via})
-        width = {c: max((self.size[n.id][0] for n in diagram.nodes if n.column == c), default=6) for c in columns}
-        self.x, x = {}, 24.0
+        # the gap between neighbours in a row: room for the label of a signal that runs between them
+        gap: dict[tuple, float] = {}
+        for s in diagram.signals:
+            a, b = self.nodes[s.source], self.nodes[s.target]
+            if s.label and not s.via and a.row == b.row and a.column != b.column:
+                key = (a.row, min(a.column, b.column))
+                gap[key] = max(gap.get(key, _MIN_GAP), len(s.label) * 7.8 + 44)  # and a sign beside it
+        # left to right, each column as far left as every row allows (a wide block below a junction
+        # may reach under the gap beside it, so columns are not as wide as their widest node)
+        self.x, last = {}, {}
         for c in columns:
-            self.x[c] = x + width[c] / 2
-            x += width[c] + _GAP
-        self.width = x - _GAP + 24
+            here = [n for n in diagram.nodes if n.column == c]
+            x = 20.0 + max((self.size[n.id][0] / 2 for n in here), default=3)
+            for n in here:
+                if n.row in last:
+                    p = last[n.row]
+                    x = max(x, self.x[p.column] + self.size[p.id][0] / 2 + gap.get((n.row, p.column), _MIN_GAP)
+                            + self.size[n.id][0] / 2)
+            self.x[c] = x
+            for n in here:
+                last[n.row] = n
+        self.width = max(self.x[n.column] + self.size[n.id][0] / 2 for n in diagram.nodes) + 20
         top = 30.0 + (18 if rows[0] < 0 else 0)
         self.y = {r: top + (r - rows[0]) * _PITCH for r in rows}
         self.height = self.y[rows[-1]] + max(
@@ -95,8 +111,8 @@ def _node_svg(node: DiagramNode, lay: _Layout) -> str:
         fill = _FILL.get(node.id, "#f6f8fa")
         body = [f'<rect x="{_f(x - w / 2)}" y="{_f(y - h / 2)}" width="{_f(w)}" height="{_f(h)}" rx="4" '
                 f'fill="{fill}" stroke="{_INK}" stroke-width="1.2"/>',
-                _text(x, y - h / 2 + 18, node.label, size=13, weight="bold", cls="block-label")]
-        body += [_text(x, y - h / 2 + 34 + 15 * i, line, size=10.5, cls="block-detail")
+                _text(x, y - h / 2 + 19, node.label, size=14, weight="bold", cls="block-label")]
+        body += [_text(x, y - h / 2 + 36 + 16 * i, line, size=11.5, cls="block-detail")
                  for i, line in enumerate(node.detail)]
     elif node.kind == "junction":
         r = _JUNCTION_R
@@ -140,13 +156,14 @@ def _signal_svg(sig: DiagramSignal, lay: _Layout) -> str:
         seg = max(range(len(pts) - 1), key=lambda i: abs(pts[i + 1][0] - pts[i][0]) + abs(pts[i + 1][1] - pts[i][1]))
         (xa, ya), (xb, yb) = pts[seg], pts[seg + 1]
         if abs(ya - yb) < 0.5:  # horizontal: above the line
-            parts.append(_text((xa + xb) / 2, ya - 6, sig.label, size=12, cls="signal-label", fill=colour))
+            parts.append(_text((xa + xb) / 2, ya - 6, sig.label, size=13, cls="signal-label", fill=colour))
         else:  # vertical: to its left (a junction's sign goes to the right)
-            parts.append(_text(xa - 7, (ya + yb) / 2 + 4, sig.label, size=12, anchor="end", cls="signal-label",
+            parts.append(_text(xa - 7, (ya + yb) / 2 + 4, sig.label, size=13, anchor="end", cls="signal-label",
                                fill=colour))
     if sig.sign:
         x, y = pts[-1]
-        off = {"w": (-10, -8), "e": (10, -8), "n": (10, -4), "s": (10, 14)}[sig.target_side]
+        # entering from the left: upper left; from above: upper right; from the right or below: lower right
+        off = {"w": (-10, -8), "e": (10, 16), "n": (10, -4), "s": (10, 14)}[sig.target_side]
         parts.append(_text(x + off[0], y + off[1], sig.sign, size=14, weight="bold", cls="sign"))
     return (f'<g class="signal" data-source="{sig.source}" data-target="{sig.target}" data-sign="{sig.sign}" '
             f'data-kind="{sig.kind}" data-label="{escape(sig.label)}">' + "".join(parts) + "</g>")

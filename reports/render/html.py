@@ -10,7 +10,7 @@ number comes from the content model.
 Element ids a reader or test can rely on: each section has the id of
 :data:`reports.render.content.SECTIONS`; each figure's ``<svg>`` has the
 figure's id (``fig-responses-<disturbance>``,
-``fig-dob-frequency``, ``fig-value-set-<controller>``) inside a
+``fig-dob-frequency``, ``fig-value-set-<controller>``, ``fig-diagram-<structure>``) inside a
 ``<figure id="<figure id>-figure">``; tables ``verdict-table``,
 ``bounds-table``, ``kharitonov-table``, ``vertex-table``,
 ``paper-plants-table``, ``certificate-table``, ``differences-table``,
@@ -26,6 +26,7 @@ import jinja2
 
 from reports.result.study_result import StudyResult
 from .content import ReportContent, _slug, equations_from_json, read_trajectories, report_content
+from .diagrams import diagram_svgs
 from .figures import frequency_svg, responses_svg, value_set_svg
 
 __all__ = ["render_html", "html_from_folder", "TEMPLATE"]
@@ -53,6 +54,7 @@ def figure_svgs(content: ReportContent) -> dict[str, str]:
     if content.frequency is not None:
         svgs[content.frequency.id] = frequency_svg(content.frequency)
     svgs.update({f.id: value_set_svg(f) for f in content.value_sets})
+    svgs.update(diagram_svgs(content.diagrams))
     return svgs
 
 

@@ -270,12 +270,14 @@ def figure_svgs(content: Any) -> dict[str, str]:
     ----------
     content : reports.render.content.ReportContent
     """
+    from .diagrams import diagram_svgs
     from .figures import frequency_svg, responses_svg, value_set_svg
 
     out = {g.id: responses_svg(g) for g in content.response_groups}
     if content.frequency is not None:
         out[content.frequency.id] = frequency_svg(content.frequency)
     out.update({f.id: value_set_svg(f) for f in content.value_sets})
+    out.update(diagram_svgs(content.diagrams))
     return out
 
 
@@ -302,6 +304,7 @@ def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tupl
         "verdicts": _verdict_blocks,
         "synthesis": _synthesis_blocks,
         "family": _family_blocks,
+        "diagrams": lambda c: [_figure_block(d, figures, files) for d in c.diagrams],
         "equations": _equation_blocks,
         "responses": lambda c: [_figure_block(f, figures, files, width=76) for f in c.response_groups],  # one per disturbance
         "frequency": lambda c: [_figure_block(c.frequency, figures, files)],

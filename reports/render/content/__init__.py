@@ -44,6 +44,8 @@ The model, section by section (each :class:`ReportContent` attribute):
 ``legend`` : tuple of :class:`MetricLegend`
 ``variants`` : tuple of :class:`VariantGroup`
     Controllers of one type that differ only in DOB / low-pass filter.
+``diagrams`` : tuple of :class:`BlockDiagram`
+    One block diagram per loop structure the study contains (law, DOB, LPF).
 
 Section and figure ids (``SECTIONS``, ``ResponseFigure.id`` …) are stable:
 the HTML uses them as element ids, tests and the browser test locate by them.
@@ -66,6 +68,7 @@ from .responses import Band, ResponseFigure, ResponseGroup, ResponsePanel, Traje
 from .frequency import FrequencyFigure, ValueSetFigure, _frequency, _value_sets
 from .notes import CertificateEntry, CertificateSummary, Difference, MetricLegend, _certificate, _differences, _legend
 from .synthesis import ScenarioRow, SynthesisContent, SynthesisRound, SynthesizedController, synthesis_content
+from .diagrams import BlockDiagram, DiagramNode, DiagramSignal, _diagrams
 
 __all__ = [
     "SECTIONS", "Cell", "Column", "VerdictRow", "VerdictTable", "SampleTimeRow", "SampleTimeTable", "MetricsRow", "MetricsTable", "PaperPlant",
@@ -74,6 +77,7 @@ __all__ = [
     "Trajectories", "ReportContent", "report_content", "read_trajectories", "equations_of", "equations_to_json",
     "equations_from_json", "PAPER_PLANTS", "format_number", "format_poly",
     "SynthesisContent", "SynthesizedController", "SynthesisRound", "ScenarioRow", "synthesis_content",
+    "BlockDiagram", "DiagramNode", "DiagramSignal",
 ]
 
 
@@ -141,6 +145,8 @@ class ReportContent:
     settings : tuple of (str, str)
         Study settings for the header (horizon, sample time, reference …).
     timings : tuple of (str, str)
+    diagrams : tuple of BlockDiagram
+        One per loop structure (outer law, with/without DOB and LPF).
     """
 
     title: str
@@ -163,6 +169,7 @@ class ReportContent:
     skipped: tuple[tuple[str, str], ...]
     settings: tuple[tuple[str, str], ...]
     timings: tuple[tuple[str, str], ...] = field(default=())
+    diagrams: tuple[BlockDiagram, ...] = field(default=())
 
 
 def report_content(result: StudyResult, *, trajectories: Trajectories | None = None,
@@ -193,7 +200,8 @@ def report_content(result: StudyResult, *, trajectories: Trajectories | None = N
     frequency = _frequency(result, certificate)
     value_sets = _value_sets(result, certificate)
     synthesis = synthesis_content(result)
-    present = {"verdicts", "family", "certificate", "paper-differences", "legend"}
+    diagrams = _diagrams(result)
+    present = {"verdicts", "family", "certificate", "paper-differences", "legend"} | ({"diagrams"} if diagrams else set())
     if synthesis is not None:
         present.add("synthesis")
     if equations:
@@ -227,4 +235,5 @@ def report_content(result: StudyResult, *, trajectories: Trajectories | None = N
         response_groups=_response_groups(responses), frequency=frequency,
         value_sets=value_sets, certificate=_certificate(result, certificate), differences=_differences(result),
         legend=_legend(result), variants=_variants(result),
-        skipped=tuple((s.name, s.reason) for s in result.skipped), settings=settings, timings=timings)
+        skipped=tuple((s.name, s.reason) for s in result.skipped), settings=settings, timings=timings,
+        diagrams=diagrams)

@@ -143,7 +143,8 @@ class BlockDiagram:
 def _surface(type_: str, params: Mapping[str, Any], r: int) -> str:
     if type_ == "pidsmc":
         base = "S = λ1 e + λ2 ∫e + λ3 ė"
-        return base if r == 2 else f"S = (d/dt + ω)^{r - 2} (λ1 e + λ2 ∫e + λ3 ė)"
+        power = "" if r == 3 else str(r - 2).translate(str.maketrans("0123456789", "⁰¹²³⁴⁵⁶⁷⁸⁹"))
+        return base if r == 2 else f"S = (d/dt + ω){power}(λ1 e + λ2 ∫e + λ3 ė)"
     derivs = ["e", "ė", "ë"] + [f"e^({i})" for i in range(3, max(r, 3))]
     if r <= 1:
         return "S = e"

@@ -8,6 +8,7 @@ SECTIONS = (
     ("verdicts", "Verdicts"),
     ("synthesis", "Synthesized gains"),
     ("family", "The plant family"),
+    ("diagrams", "Block diagrams"),
     ("equations", "Derived equations"),
     ("responses", "Time responses"),
     ("frequency", "DOB sensitivity over frequency"),
