@@ -122,13 +122,15 @@ def test_study_json_summary_of_third_order_example(tmp_path):
     assert len(summary["vertices"]["labels"]) == 8
     assert summary["name"] == "third-order interval plant"
     assert summary["plant"]["den_bounds"]["float"][1] == [7.2, 10.8]
-    assert [c["name"] for c in summary["controllers"]] == ["PID", "SMC", "M-SMC", "PID-SMC", "PID, no DOB", "PID + LPF", "M-SMC, no DOB", "M-SMC + LPF"]  # the paper's variants: no DOB, LPF
+    assert [c["name"] for c in summary["controllers"]] == ["PID", "SMC", "M-SMC", "PID-SMC", "PID, no DOB", "PID + LPF", "M-SMC, no DOB", "M-SMC + LPF",
+        "SMC, no DOB", "SMC + LPF", "PID-SMC, no DOB", "PID-SMC + LPF"]  # the paper's variants: no DOB, LPF
     assert all(c["missing_gains"] == [] for c in summary["controllers"])
     assert len(summary["disturbances"]) == 5
     verdicts = {c["name"]: c["certified"] for c in results["verification"]["controllers"]}
     assert verdicts["SMC"] is False
-    # 8 controllers (with the no-DOB and LPF variants) × (8 vertex plants + the nominal plant) × 5 disturbances
-    assert len(results["simulation"]["runs"]) == 8 * (8 + 1) * 5 == 360
+    # 12 controllers (4 strategies, each also without DOB and with LPF) × (8 vertex plants + the nominal
+    # plant) × 5 disturbances
+    assert len(results["simulation"]["runs"]) == 12 * (8 + 1) * 5 == 540
 
 
 def test_study_synthesizes_the_gains_left_out_first(tmp_path):

@@ -153,3 +153,21 @@ def test_value_sets_exclude_the_origin(folder):
     assert {v.controller for v in c.value_sets} >= certified
     for v in c.value_sets:
         assert min(v.distances) > 0, v.controller
+
+
+def test_block_diagrams_one_per_loop_structure(folder, saved_html):
+    # the structures the study holds, from results.json's controllers: outer law × DOB × LPF
+    import xml.etree.ElementTree as ET
+
+    results = json.loads((folder / "results.json").read_text(encoding="utf-8"))
+    expected = {f"{c['type']}-{'dob' if c['dob'] else 'nodob'}" + ("-lpf" if c["lpf_tau"] is not None else "")
+                for c in results["study"]["controllers"]}
+    assert len(expected) == 12  # 4 strategies, each with the DOB, without it and with the low-pass filter
+    section = saved_html[saved_html.index('<section id="diagrams">'):]
+    section = section[: section.index("</section>")]
+    ids = re.findall(r'<figure id="fig-diagram-([a-z-]+)-figure"', section)
+    assert sorted(ids) == sorted(expected)
+    for structure in ids:
+        start = section.index(f'<svg id="fig-diagram-{structure}"')
+        svg = ET.fromstring(section[start: section.index("</svg>", start) + len("</svg>")])
+        assert svg.get("aria-labelledby") == f"fig-diagram-{structure}-title fig-diagram-{structure}-desc"

@@ -63,7 +63,7 @@ def test_study_writes_the_pdf_with_every_section(study_dir):
     pages = _text(pdf)
     body = "\n".join(pages[1:])
     titles = dict(SECTIONS)
-    for sid in ("verdicts", "family", "equations", "responses", "frequency", "value-sets", "certificate",
+    for sid in ("verdicts", "family", "diagrams", "equations", "responses", "frequency", "value-sets", "certificate",
                 "paper-differences", "metrics", "legend"):
         assert titles[sid] in body, sid
         assert titles[sid] in pages[0], f"{sid} not in the outline"

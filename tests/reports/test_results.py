@@ -164,8 +164,8 @@ def test_simulation_metrics_and_worst_cases(results):
     result = results["paper-third-order"]
     sim = result.simulation
     # controllers (with the no-DOB and LPF variants) × (vertex plants + the nominal plant) × disturbances
-    assert len(sim.runs) == 8 * (8 + 1) * 5
-    assert len(sim.worst_case) == 8 * 5 and all(w.members == 8 for w in sim.worst_case)
+    assert len(sim.runs) == 12 * (8 + 1) * 5
+    assert len(sim.worst_case) == 12 * 5 and all(w.members == 8 for w in sim.worst_case)
     # the worst case is the maximum over the group's vertex-plant runs (the IAE is never NaN here)
     for w in sim.worst_case:
         members = [r.metric("iae") for r in sim.runs

@@ -58,7 +58,9 @@ def test_the_default_study_has_the_papers_variants():
 
 PAPER_STUDIES = ("paper-third-order", "paper-second-order", "paper-dc-motor")
 VARIANTS = {"PID, no DOB": ("PID", False, None), "PID + LPF": ("PID", True, 0.01),
-            "M-SMC, no DOB": ("M-SMC", False, None), "M-SMC + LPF": ("M-SMC", True, 0.01)}
+            "M-SMC, no DOB": ("M-SMC", False, None), "M-SMC + LPF": ("M-SMC", True, 0.01),
+            "SMC, no DOB": ("SMC", False, None), "SMC + LPF": ("SMC", True, 0.01),
+            "PID-SMC, no DOB": ("PID-SMC", False, None), "PID-SMC + LPF": ("PID-SMC", True, 0.01)}
 
 
 @pytest.mark.parametrize("name", PAPER_STUDIES)

@@ -182,7 +182,7 @@ def _q_text(dob: Mapping[str, Any]) -> tuple[str, ...]:
 
 def _controller_node(type_: str, params: Mapping[str, Any], r: int) -> DiagramNode:
     if type_ == "pid":
-        return DiagramNode("controller", "block", "PID  C(s)", (_pid_formula(params),), 2, 0)
+        return DiagramNode("controller", "block", "PID C(s)", (_pid_formula(params),), 2, 0)
     if type_ == "tf":
         return DiagramNode("controller", "block", "C(s)", ("fixed transfer function",), 2, 0)
     return DiagramNode("controller", "block", f"sliding law ({_TYPE_NAMES[type_]})",
