@@ -304,7 +304,8 @@ def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tupl
         "verdicts": _verdict_blocks,
         "synthesis": _synthesis_blocks,
         "family": _family_blocks,
-        "diagrams": lambda c: [_figure_block(d, figures, files) for d in c.diagrams],
+        "diagrams": lambda c: [{"kind": "paragraph", "text": c.diagram_note}]
+                              + [_figure_block(d, figures, files) for d in c.diagrams],
         "equations": _equation_blocks,
         "responses": lambda c: [_figure_block(f, figures, files, width=76) for f in c.response_groups],  # one per disturbance
         "frequency": lambda c: [_figure_block(c.frequency, figures, files)],

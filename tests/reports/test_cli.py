@@ -122,7 +122,8 @@ def test_study_json_summary_of_third_order_example(tmp_path):
     assert len(summary["vertices"]["labels"]) == 8
     assert summary["name"] == "third-order interval plant"
     assert summary["plant"]["den_bounds"]["float"][1] == [7.2, 10.8]
-    assert [c["name"] for c in summary["controllers"]] == ["PID", "SMC", "M-SMC", "PID-SMC", "PID, no DOB", "PID + LPF", "M-SMC, no DOB", "M-SMC + LPF",
+    assert [c["name"] for c in summary["controllers"]] == [
+        "PID", "SMC", "M-SMC", "PID-SMC", "PID, no DOB", "PID + LPF", "M-SMC, no DOB", "M-SMC + LPF",
         "SMC, no DOB", "SMC + LPF", "PID-SMC, no DOB", "PID-SMC + LPF"]  # the paper's variants: no DOB, LPF
     assert all(c["missing_gains"] == [] for c in summary["controllers"])
     assert len(summary["disturbances"]) == 5

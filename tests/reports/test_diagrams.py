@@ -1,4 +1,4 @@
-"""The block diagrams: well-formed SVG, the blocks each structure needs, and junction signs that give the loop's equations.
+"""The block diagrams: well-formed SVG, the blocks each structure needs, junction signs that give the loop's equations.
 
 The sign check is independent of the drawing code: the loop is read back
 from the SVG alone (its ``data-*`` attributes), solved as a signal-flow graph

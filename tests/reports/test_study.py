@@ -79,13 +79,15 @@ def test_third_order_example_matches_paper():
     assert fam.den.lower == (Fraction(4, 5), Fraction(36, 5), Fraction(104, 5), Fraction(96, 5))
     assert [c.type for c in s.controllers] == ["pid", "smc", "msmc", "pidsmc", "pid", "pid", "msmc", "msmc",
                                                "smc", "smc", "pidsmc", "pidsmc"]
-    assert [c.name for c in s.controllers] == ["PID", "SMC", "M-SMC", "PID-SMC", "PID, no DOB", "PID + LPF", "M-SMC, no DOB", "M-SMC + LPF",
+    assert [c.name for c in s.controllers] == [
+        "PID", "SMC", "M-SMC", "PID-SMC", "PID, no DOB", "PID + LPF", "M-SMC, no DOB", "M-SMC + LPF",
         "SMC, no DOB", "SMC + LPF", "PID-SMC, no DOB", "PID-SMC + LPF"]
-    assert [c.dob for c in s.controllers] == [True, True, True, True, False, True, False, True, False, True, False, True]
+    assert [c.dob for c in s.controllers] == [True, True, True, True, False, True, False, True,
+                                              False, True, False, True]
     assert [d.type for d in s.disturbances] == ["step", "sine", "square", "sawtooth", "staircase"]
     assert s.dob.q_order == 3 and s.dob.q_relative_degree == 3
     assert s.simulation.horizon == 10.0
-    assert [c.dob for c in s.controllers].count(False) == 2  # the no-DOB variants
+    assert [c.dob for c in s.controllers].count(False) == 4  # the no-DOB variants
 
 
 def test_dc_motor_example_commented_alternative_gives_same_nominal():

@@ -82,7 +82,8 @@ def test_third_order_example_json(tmp_path):
     assert result.exit_code == 1, result.stderr  # the plain SMC has no linear loop: not certified
     data = json.loads(result.stdout)
     rows = {r["name"]: r for r in data["controllers"]}
-    assert set(rows) == set(["PID", "SMC", "M-SMC", "PID-SMC", "PID, no DOB", "PID + LPF", "M-SMC, no DOB", "M-SMC + LPF",
+    assert set(rows) == set([
+        "PID", "SMC", "M-SMC", "PID-SMC", "PID, no DOB", "PID + LPF", "M-SMC, no DOB", "M-SMC + LPF",
         "SMC, no DOB", "SMC + LPF", "PID-SMC, no DOB", "PID-SMC + LPF"])
     for name in ("PID", "M-SMC", "PID-SMC"):  # the digital proof skipped: the continuous-time loop alone is certified
         assert rows[name]["continuous"]["certified"] is True and rows[name]["counterexample"] is None

@@ -68,7 +68,7 @@ from .responses import Band, ResponseFigure, ResponseGroup, ResponsePanel, Traje
 from .frequency import FrequencyFigure, ValueSetFigure, _frequency, _value_sets
 from .notes import CertificateEntry, CertificateSummary, Difference, MetricLegend, _certificate, _differences, _legend
 from .synthesis import ScenarioRow, SynthesisContent, SynthesisRound, SynthesizedController, synthesis_content
-from .diagrams import BlockDiagram, DiagramNode, DiagramSignal, _diagrams
+from .diagrams import BlockDiagram, DiagramNode, DiagramSignal, _diagrams, diagrams_note
 
 __all__ = [
     "SECTIONS", "Cell", "Column", "VerdictRow", "VerdictTable", "SampleTimeRow", "SampleTimeTable", "MetricsRow", "MetricsTable", "PaperPlant",
@@ -147,6 +147,8 @@ class ReportContent:
     timings : tuple of (str, str)
     diagrams : tuple of BlockDiagram
         One per loop structure (outer law, with/without DOB and LPF).
+    diagram_note : str
+        What the diagrams share (signals, signs, the DOB's estimate), said once.
     """
 
     title: str
@@ -170,6 +172,7 @@ class ReportContent:
     settings: tuple[tuple[str, str], ...]
     timings: tuple[tuple[str, str], ...] = field(default=())
     diagrams: tuple[BlockDiagram, ...] = field(default=())
+    diagram_note: str = ""
 
 
 def report_content(result: StudyResult, *, trajectories: Trajectories | None = None,
@@ -201,7 +204,9 @@ def report_content(result: StudyResult, *, trajectories: Trajectories | None = N
     value_sets = _value_sets(result, certificate)
     synthesis = synthesis_content(result)
     diagrams = _diagrams(result)
-    present = {"verdicts", "family", "certificate", "paper-differences", "legend"} | ({"diagrams"} if diagrams else set())
+    present = {"verdicts", "family", "certificate", "paper-differences", "legend"}
+    if diagrams:
+        present.add("diagrams")
     if synthesis is not None:
         present.add("synthesis")
     if equations:
@@ -236,4 +241,4 @@ def report_content(result: StudyResult, *, trajectories: Trajectories | None = N
         value_sets=value_sets, certificate=_certificate(result, certificate), differences=_differences(result),
         legend=_legend(result), variants=_variants(result),
         skipped=tuple((s.name, s.reason) for s in result.skipped), settings=settings, timings=timings,
-        diagrams=diagrams)
+        diagrams=diagrams, diagram_note=diagrams_note(diagrams))

@@ -32,13 +32,13 @@ from reports.result.study_result import StudyResult
 
 from .formatting import format_number
 
-#: The paper's figure of each outer law: without LPF, with LPF (paper.md, §VIII–XV).
+#: The paper's figure of each outer law: alone, with the DOB, with the low-pass filter (paper.md, §V, §VIII–XV).
 PAPER_FIGURES = {
-    "pid": ("Fig. 4 (PID; with the DOB: Fig. 2)", "Fig. 8 (PID with low-pass filter)"),
-    "smc": ("Fig. 5 (conventional SMC)", "Fig. 9 (conventional SMC with low-pass filter)"),
-    "msmc": ("Fig. 6 (modified SMC)", "Fig. 10 (modified SMC with low-pass filter)"),
-    "pidsmc": ("Fig. 7 (PID-surface SMC)", "§XV (PID-surface SMC with low-pass filter)"),
-    "tf": ("—", "—"),
+    "pid": ("Fig. 4 (PID)", "Fig. 2 (PID with the DOB)", "Fig. 8 (PID with low-pass filter)"),
+    "smc": ("Fig. 5 (conventional SMC)",) * 2 + ("Fig. 9 (conventional SMC with low-pass filter)",),
+    "msmc": ("Fig. 6 (modified SMC)",) * 2 + ("Fig. 10 (modified SMC with low-pass filter)",),
+    "pidsmc": ("Fig. 7 (PID-surface SMC)",) * 2 + ("§XV (PID-surface SMC with low-pass filter)",),
+    "tf": ("—", "—", "—"),
 }
 
 _TYPE_NAMES = {"pid": "PID", "tf": "transfer function C(s)", "smc": "SMC", "msmc": "M-SMC",
@@ -265,20 +265,14 @@ def diagram_of(type_: str, dob: bool, lpf_tau: float | None, *, params: Mapping[
     else:
         signals.append(DiagramSignal("y-branch", "sum-e", "s", "s", "", "−", ((8, lane), (1, lane))))
     if sliding:
-        signals.append(DiagramSignal("plant", "controller", "n", "n", "plant state x: ė, …, e^(r−1) and the drift of Pn", "",
+        signals.append(DiagramSignal("plant", "controller", "n", "n",
+                                     "plant state x: ė, …, e^(r−1) and the drift of Pn", "",
                                      ((7, -1.45), (2, -1.45)), kind="state"))
     structure = f"{type_}-{'dob' if dob else 'nodob'}" + ("-lpf" if lpf else "")
     title = _TYPE_NAMES[type_] + (" + DOB" if dob else ", no DOB") + (" + LPF" if lpf else "")
-    paper = PAPER_FIGURES[type_][1 if lpf else 0]
-    parts = [f"{title}: the loop as simulated and certified."]
-    if paper != "—":
-        parts.append(f"The paper's {paper}" + ("; the DOB is its Fig. 1." if dob else "."))
-    if dob:
-        parts.append("d̂ = Q(Pn⁻¹ y − u) estimates the lumped disturbance at the plant input (d and the model "
-                     "mismatch P − Pn) and is subtracted " + ("after the low-pass filter." if lpf else "from the command."))
-    if sliding:
-        parts.append("The sliding law measures the plant state (dashed): e's derivatives and, for u_eq, "
-                     "the drift its model Pn predicts.")
+    paper = PAPER_FIGURES[type_][2 if lpf else (1 if dob else 0)]
+    with_dob = ", with the DOB of its Fig. 1" if dob and not (type_ == "pid" and not lpf) else ""
+    parts = [title + (f" — the paper's {paper}{with_dob}" if paper != "—" else "") + "."]
     if controllers:
         parts.append("Used by: " + ", ".join(controllers) + ".")
     return BlockDiagram(f"fig-diagram-{structure}", structure, type_, dob, lpf, title, " ".join(parts),
@@ -289,7 +283,8 @@ def _diagrams(result: StudyResult) -> tuple[BlockDiagram, ...]:
     """One diagram per loop structure among the study's controllers, in the study's order."""
     summary = result.study.summary
     specs = {c.get("name"): c for c in summary.get("controllers", [])}
-    r = int(summary.get("plant", {}).get("relative_degree", len(result.family.den_bounds) - len(result.family.num_bounds)))
+    fam = result.family
+    r = int(summary.get("plant", {}).get("relative_degree", len(fam.den_bounds) - len(fam.num_bounds)))
     groups: dict[tuple, list[str]] = {}
     first: dict[tuple, Mapping[str, Any]] = {}
     for c in result.controllers:
@@ -313,3 +308,34 @@ def _diagrams(result: StudyResult) -> tuple[BlockDiagram, ...]:
         seen.add(d.id)
         out.append(d)
     return tuple(out)
+
+
+def diagrams_note(diagrams: tuple[BlockDiagram, ...]) -> str:
+    """What the diagrams share, said once above them (the captions name only the structure).
+
+    Parameters
+    ----------
+    diagrams : tuple of BlockDiagram
+
+    Returns
+    -------
+    str
+        Empty without diagrams.
+    """
+    if not diagrams:
+        return ""
+    parts = ["One diagram per loop structure of this study, drawn from the loop as it is simulated and certified, "
+             "with the sign of every input at each summing junction. Signals: r reference, e = r − y error, u_c "
+             "the law's command" + (", u_r the command after the low-pass filter (LPF)" if any(d.lpf and d.dob
+                                                                                                for d in diagrams)
+                                    else "") +
+             ", u the plant input, d the disturbance (added at the plant input), y the output."]
+    if any(d.dob for d in diagrams):
+        parts.append("The DOB's estimate d̂ = Q(Pn⁻¹ y − u) is the lumped disturbance at the plant input — d plus "
+                     "the model mismatch P − Pn — so it differs from d on every plant but the nominal one; it is "
+                     "subtracted from the command"
+                     + (", after the LPF where there is one" if any(d.lpf for d in diagrams) else "") + ".")
+    if any(d.type in ("smc", "msmc", "pidsmc") for d in diagrams):
+        parts.append("A sliding law also measures the plant state (dashed): the derivatives of e and, for u_eq, "
+                     "the drift its model Pn predicts.")
+    return " ".join(parts)
