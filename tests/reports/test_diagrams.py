@@ -194,3 +194,44 @@ def test_smc_motor_is_the_dc_motor_divided_by_jl():
     # and in the SMC motor's own ±10 % box it is the nominal plant
     own = _paper_plant(*smc, _box(("88.76",), ("1", "24", "53.25"), "0.1"))
     assert own.in_box
+
+
+@pytest.mark.parametrize("lpf_tau", [None, 0.01])
+def test_drawn_dob_loop_is_the_simulators_linear_part(lpf_tau):
+    # a second, numerical check against the loop as implemented: the simulator's continuous linear part
+    # (design.simulation.discretize.closed_loop_matrices: plant, LPF, DOB filter [Q/Pn, −Q]) from the law's
+    # command u_c and from d to y and u, on a vertex plant P ≠ Pn, equals the drawn graph with the law cut out
+    from design.control.qfilter import umeno_hori_q
+    from design.plant.transfer import TransferFunction
+    from design.simulation.discretize import closed_loop_matrices
+
+    P = TransferFunction([Fraction("28.8")], [Fraction(x) for x in ("1.2", "7.2", "20.8", "28.8")])  # Fig. 17, a vertex
+    Pn = TransferFunction([24], [1, 9, 26, 24])
+    Q = umeno_hori_q(3, Fraction(2, 100), 3)
+    lin = closed_loop_matrices(P, lpf_tau, Pn, Q)
+    _, nodes, signals = _read(_svg("pid", True, lpf_tau))
+    u_c, d, s = sp.symbols("u_c d s")
+    out = {n: sp.Symbol(f"x_{n.replace('-', '_')}") for n in nodes}
+    tf = lambda t: sum(float(c) * s ** i for i, c in enumerate(reversed(t.num.coeffs))) / \
+        sum(float(c) * s ** i for i, c in enumerate(reversed(t.den.coeffs)))
+    blocks = {"lpf": 1 / (lpf_tau * s + 1) if lpf_tau else None, "plant": tf(P), "inverse-model": 1 / tf(Pn),
+              "q-filter": tf(Q)}
+    eqs = [sp.Eq(out["controller"], u_c), sp.Eq(out["d"], d)]
+    inputs = {n: [] for n in nodes}
+    for src, dst, sign, kind, _ in signals:
+        if kind == "signal":
+            inputs[dst].append((-1 if sign == "−" else 1) * out[src])
+    for n, (kind, _, _) in nodes.items():
+        if n in ("controller", "d", "r"):
+            continue
+        total = sum(inputs[n])
+        eqs.append(sp.Eq(out[n], blocks[n] * total if kind == "block" else total))
+    sol = sp.solve(eqs, [v for k, v in out.items() if k != "r"], dict=True)[0]
+    y, u = sol[out["plant"]], sol[out["u-branch"]]
+    for w in (0.3, 2.0, 40.0):
+        z = 1j * w
+        R = np.linalg.solve(z * np.eye(len(lin.A)) - lin.A, np.column_stack([lin.Bv, lin.Bw[:, 0]]))
+        sim_y = lin.rows[0] @ R
+        sim_u = lin.rows[2] @ R + np.array([lin.u_v, 0.0])
+        drawn = [complex(e.subs(s, z)) for e in (y.diff(u_c), y.diff(d), u.diff(u_c), u.diff(d))]
+        assert drawn == pytest.approx([*sim_y, *sim_u], rel=1e-9, abs=1e-12), w
