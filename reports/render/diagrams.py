@@ -36,7 +36,7 @@ def _f(x: float) -> str:
 def _block_size(node: DiagramNode) -> tuple[float, float]:
     """Width and height [px] of a node (text widths estimated for DejaVu Sans)."""
     if node.kind == "block":
-        w = max(len(node.label) * 8.6, max((len(t) * 7.0 for t in node.detail), default=0)) + 18
+        w = max(len(node.label) * 8.4, max((len(t) * 6.6 for t in node.detail), default=0)) + 20
         return max(w, 60), 28 + 16 * len(node.detail)
     if node.kind == "junction":
         return 2 * _JUNCTION_R, 2 * _JUNCTION_R

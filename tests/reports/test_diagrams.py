@@ -102,8 +102,8 @@ def test_diagram_holds_the_blocks_of_its_structure_and_no_others(type_, dob, tau
     junctions = {n for n, (kind, _, _) in nodes.items() if kind == "junction"}
     assert junctions == {"sum-e", "sum-d"} | ({"sum-u", "sum-dob"} if dob else set())
     sliding = type_ in ("smc", "msmc", "pidsmc")
-    assert nodes["controller"][1] == {"pid": "PID C(s)", "tf": "C(s)", "smc": "sliding law (SMC)", "msmc":
-                                      "sliding law (M-SMC)", "pidsmc": "sliding law (PID-surface SMC)"}[type_]
+    assert nodes["controller"][1] == {"pid": "PID C(s)", "tf": "C(s)", "smc": "SMC sliding law", "msmc":
+                                      "M-SMC sliding law", "pidsmc": "PID-SMC sliding law"}[type_]
     assert any(k == "state" for *_, k, _ in signals) == sliding  # a sliding law reads the plant state
     texts = " ".join(t for _, _, ts in nodes.values() for t in ts)
     assert ("Q(s)" in texts) == dob and ("LPF" in texts) == (tau is not None)
@@ -152,7 +152,7 @@ def test_surface_of_relative_degree_three():
     d = diagram_of("smc", False, None, relative_degree=3)
     assert "S = ë + c0 ė + c1 e" in next(n for n in d.nodes if n.id == "controller").detail
     p = diagram_of("pidsmc", False, None, relative_degree=3)
-    assert "S = (d/dt + ω)(λ1 e + λ2 ∫e + λ3 ė)" in next(n for n in p.nodes if n.id == "controller").detail
+    assert next(n for n in p.nodes if n.id == "controller").detail[:2] == ("S = (d/dt + ω)·", "(λ1 e + λ2 ∫e + λ3 ė)")
 
 
 def test_unknown_type_is_refused():

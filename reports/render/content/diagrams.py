@@ -140,16 +140,17 @@ class BlockDiagram:
     signals: tuple[DiagramSignal, ...]
 
 
-def _surface(type_: str, params: Mapping[str, Any], r: int) -> str:
+def _surface(type_: str, params: Mapping[str, Any], r: int) -> tuple[str, ...]:
+    """The surface as drawn, one or two lines (the PID surface generalized beyond relative degree 2)."""
     if type_ == "pidsmc":
-        base = "S = λ1 e + λ2 ∫e + λ3 ė"
+        base = "λ1 e + λ2 ∫e + λ3 ė"
         power = "" if r == 3 else str(r - 2).translate(str.maketrans("0123456789", "⁰¹²³⁴⁵⁶⁷⁸⁹"))
-        return base if r == 2 else f"S = (d/dt + ω){power}(λ1 e + λ2 ∫e + λ3 ė)"
+        return (f"S = {base}",) if r == 2 else (f"S = (d/dt + ω){power}·", f"({base})")
     derivs = ["e", "ė", "ë"] + [f"e^({i})" for i in range(3, max(r, 3))]
     if r <= 1:
-        return "S = e"
+        return ("S = e",)
     terms = [derivs[r - 1]] + [f"c{i} {derivs[r - 2 - i]}" for i in range(r - 1)]
-    return "S = " + " + ".join(terms)
+    return ("S = " + " + ".join(terms),)
 
 
 def _switching(type_: str, params: Mapping[str, Any]) -> str:
@@ -185,8 +186,9 @@ def _controller_node(type_: str, params: Mapping[str, Any], r: int) -> DiagramNo
         return DiagramNode("controller", "block", "PID C(s)", (_pid_formula(params),), 2, 0)
     if type_ == "tf":
         return DiagramNode("controller", "block", "C(s)", ("fixed transfer function",), 2, 0)
-    return DiagramNode("controller", "block", f"sliding law ({_TYPE_NAMES[type_]})",
-                       (_surface(type_, params, r), _switching(type_, params)), 2, 0)
+    short = {"smc": "SMC", "msmc": "M-SMC", "pidsmc": "PID-SMC"}[type_]
+    return DiagramNode("controller", "block", f"{short} sliding law",
+                       (*_surface(type_, params, r), _switching(type_, params)), 2, 0)
 
 
 def diagram_of(type_: str, dob: bool, lpf_tau: float | None, *, params: Mapping[str, Any] | None = None,
