@@ -20,6 +20,7 @@ import math
 import numpy as np
 
 from . import svgplot as sp
+from .diagrams import diagram_svgs
 from .content import FrequencyFigure, OverlayFigure, ResponseGroup, ValueSetFigure
 
 __all__ = ["responses_svg", "overlay_svg", "frequency_svg", "value_set_svg", "figure_svgs", "WIDTH", "TICK"]
@@ -298,4 +299,5 @@ def figure_svgs(content) -> dict[str, str]:
     if content.frequency is not None:
         svgs[content.frequency.id] = frequency_svg(content.frequency)
     svgs.update({f.id: value_set_svg(f) for f in content.value_sets})
+    svgs.update(diagram_svgs(content.diagrams))
     return svgs

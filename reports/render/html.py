@@ -10,7 +10,7 @@ number comes from the content model.
 Element ids a reader or test can rely on: each section has the id of
 :data:`reports.render.content.SECTIONS`; each figure's ``<svg>`` has the
 figure's id (``fig-responses-<disturbance>``, ``fig-overlay-<disturbance>``,
-``fig-dob-frequency``, ``fig-value-set-<controller>``) inside a
+``fig-dob-frequency``, ``fig-value-set-<controller>``, ``fig-diagram-<structure>``) inside a
 ``<figure id="<figure id>-figure">``; tables ``verdict-table``,
 ``bounds-table``, ``kharitonov-table``, ``vertex-table``,
 ``paper-plants-table``, ``certificate-table``, ``differences-table``,

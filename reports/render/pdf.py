@@ -344,6 +344,8 @@ def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tupl
         "verdicts": _verdict_blocks,
         "synthesis": _synthesis_blocks,
         "family": _family_blocks,
+        "diagrams": lambda c: [{"kind": "paragraph", "text": c.diagram_note}]
+                              + [_figure_block(d, figures, files) for d in c.diagrams],
         "equations": _equation_blocks,
         "responses": lambda c: _response_blocks(c, figures, files),  # per disturbance: grid, overlay
         "frequency": lambda c: [_figure_block(c.frequency, figures, files, width=FIGURE_WIDTHS["frequency"])],

@@ -47,6 +47,8 @@ The model, section by section (each :class:`ReportContent` attribute):
 ``legend`` : tuple of :class:`MetricLegend`
 ``variants`` : tuple of :class:`VariantGroup`
     Controllers of one type that differ only in DOB / low-pass filter.
+``diagrams`` : tuple of :class:`BlockDiagram`
+    One block diagram per loop structure the study contains (law, DOB, LPF).
 
 Section and figure ids (``SECTIONS``, ``ResponseFigure.id`` …) are stable:
 the HTML uses them as element ids, tests and the browser test locate by them.
@@ -71,6 +73,7 @@ from .overlays import OverlayFigure, OverlayPanel, _overlays
 from .frequency import FrequencyFigure, ValueSetFigure, _frequency, _value_sets
 from .notes import CertificateEntry, CertificateSummary, Difference, MetricLegend, _certificate, _differences, _legend
 from .synthesis import ScenarioRow, SynthesisContent, SynthesisRound, SynthesizedController, synthesis_content
+from .diagrams import BlockDiagram, DiagramNode, DiagramSignal, _diagrams, diagrams_note
 
 __all__ = [
     "SECTIONS", "Cell", "Column", "VerdictRow", "VerdictTable", "SampleTimeRow", "SampleTimeTable", "MetricsRow", "MetricsTable", "PaperPlant",
@@ -80,6 +83,7 @@ __all__ = [
     "equations_from_json", "PAPER_PLANTS", "format_number", "format_poly",
     "SynthesisContent", "SynthesizedController", "SynthesisRound", "ScenarioRow", "synthesis_content",
     "OverlayFigure", "OverlayPanel", "PeakMark",
+    "BlockDiagram", "DiagramNode", "DiagramSignal",
 ]
 
 
@@ -150,6 +154,10 @@ class ReportContent:
     overlays : tuple of OverlayFigure
         Per disturbance, the output of every controller on one axis per plant
         (nominal, worst vertex).
+    diagrams : tuple of BlockDiagram
+        One per loop structure (outer law, with/without DOB and LPF).
+    diagram_note : str
+        What the diagrams share (signals, signs, the DOB's estimate), said once.
     """
 
     title: str
@@ -173,6 +181,8 @@ class ReportContent:
     settings: tuple[tuple[str, str], ...]
     timings: tuple[tuple[str, str], ...] = field(default=())
     overlays: tuple[OverlayFigure, ...] = field(default=())
+    diagrams: tuple[BlockDiagram, ...] = field(default=())
+    diagram_note: str = ""
 
 
 def report_content(result: StudyResult, *, trajectories: Trajectories | None = None,
@@ -203,7 +213,10 @@ def report_content(result: StudyResult, *, trajectories: Trajectories | None = N
     frequency = _frequency(result, certificate)
     value_sets = _value_sets(result, certificate)
     synthesis = synthesis_content(result)
+    diagrams = _diagrams(result)
     present = {"verdicts", "family", "certificate", "paper-differences", "legend"}
+    if diagrams:
+        present.add("diagrams")
     if synthesis is not None:
         present.add("synthesis")
     if equations:
@@ -240,4 +253,5 @@ def report_content(result: StudyResult, *, trajectories: Trajectories | None = N
         value_sets=value_sets, certificate=_certificate(result, certificate), differences=_differences(result),
         legend=_legend(result), variants=_variants(result),
         skipped=tuple((s.name, s.reason) for s in result.skipped), settings=settings, timings=timings,
-        overlays=_overlays(result, trajectories) if trajectories is not None else ())
+        overlays=_overlays(result, trajectories) if trajectories is not None else (),
+        diagrams=diagrams, diagram_note=diagrams_note(diagrams))
