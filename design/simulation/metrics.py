@@ -142,23 +142,37 @@ def settling_time(t: np.ndarray, e: np.ndarray, band: float, t0: float = 0.0) ->
     return float(te - t0)
 
 
-def _lumped_filter(plant, pn, h: float) -> tuple[np.ndarray, np.ndarray]:
-    """``Pn⁻¹P = (Dn·N)/(Nn·D)`` (biproper when P and Pn share a relative degree) discretized with a zero-order
-    hold at ``h``, as ``(b, a)`` for :func:`scipy.signal.lfilter`; ``([1], [1])`` when ``P = Pn`` exactly."""
-    from scipy import signal
+def _lumped_response(plant, pn, h: float, samples: int) -> np.ndarray | None:
+    """The first ``samples`` terms of the impulse response of ``Pn⁻¹P = (Dn·N)/(Nn·D)`` discretized with a
+    zero-order hold at ``h`` (biproper when P and Pn share a relative degree); None when ``P = Pn`` exactly.
 
+    The realization is the controllable canonical form of the normalized
+    ratio (``D = b₀``, ``C = b₁.. − b₀·a₁..``, the companion ``A``), held by
+    the exponential of ``[[A h, B h], [0, 0]]``; the terms ``C A_dᵏ⁻¹ B_d`` come
+    from the columns ``A_dʲ B_d`` doubled with the squared powers of ``A_d``
+    (⌈log₂ K⌉ matrix products, not K).
+    """
     num, den = pn.den * plant.num, pn.num * plant.den
     scale = den.leading
     num, den = np.array([float(c / scale) for c in num.coeffs]), np.array([float(c / scale) for c in den.coeffs])
-    if num.size == den.size and np.array_equal(num, den):
-        return np.ones(1), np.ones(1)
-    A, B, C, D = signal.tf2ss(num, den)
-    n = A.shape[0]
+    num = np.concatenate([np.zeros(den.size - num.size), num])
+    if np.array_equal(num, den):
+        return None
+    n = den.size - 1
+    d0, c = num[0], num[1:] - num[0] * den[1:]
+    A = np.zeros((n, n))
+    A[0], A[1:, :-1] = -den[1:], np.eye(n - 1)
     M = np.zeros((n + 1, n + 1))
-    M[:n, :n], M[:n, n:] = A * h, B * h
+    M[:n, :n], M[0, n] = A * h, h
     E = _expm(M)  # [[e^{Ah}, ∫e^{Aτ}dτ B], [0, 1]]: the zero-order-hold discretization
-    b, a = signal.ss2tf(E[:n, :n], E[:n, n:], C, D)
-    return np.asarray(b, dtype=float).ravel(), np.asarray(a, dtype=float)
+    Ad, cols = E[:n, :n], E[:n, n:]
+    power = Ad
+    while cols.shape[1] < samples - 1:
+        cols = np.hstack([cols, power @ cols])
+        power = power @ power
+    g = np.empty(samples)
+    g[0], g[1:] = d0, c @ cols[:, :samples - 1]
+    return g
 
 
 def _expm(M: np.ndarray) -> np.ndarray:
@@ -207,14 +221,17 @@ def lumped_disturbance(plant, pn, u: np.ndarray, d: np.ndarray, sample_time: flo
     >>> d_l.tolist()
     [0.5, 0.5, 0.5]
     """
-    from scipy.signal import lfilter
-
     if plant.relative_degree != pn.relative_degree:
         raise DesignError("pn", f"relative degree {pn.relative_degree} differs from the plant's "
                                 f"{plant.relative_degree}; Pn⁻¹P would not be proper")
-    v = np.asarray(u, dtype=float) + np.asarray(d, dtype=float)
-    b, a = _lumped_filter(plant, pn, sample_time)
-    return lfilter(b, a, v, axis=-1) - np.asarray(u, dtype=float)
+    u = np.asarray(u, dtype=float)
+    v = u + np.asarray(d, dtype=float)
+    g = _lumped_response(plant, pn, sample_time, v.shape[-1])
+    if g is None:
+        return v - u
+    size = 1 << int(2 * v.shape[-1] - 1).bit_length()  # linear (not circular) convolution from rest
+    held = np.fft.irfft(np.fft.rfft(v, size) * np.fft.rfft(g, size), size)[..., :v.shape[-1]]
+    return held - u
 
 
 @dataclass(frozen=True, slots=True)
