@@ -308,6 +308,24 @@ def figure_svgs(content: Any) -> dict[str, str]:
 #: (:data:`reports.render.figures.TICK` pt in a :data:`reports.render.figures.WIDTH` pt figure) prints at >= 7 pt.
 FIGURE_WIDTHS = {"responses": 100, "overlay": 100, "frequency": 100, "value-set": 88}
 
+#: Sections printed on landscape pages, and those pages' side margin [cm] (``report.typ``): the widest block
+#: diagram is about 1,060 px with 10-px labels, which a portrait column (17.4 cm, 493 pt) would print at 4.6 pt.
+LANDSCAPE = {"diagrams"}
+LANDSCAPE_MARGIN_CM = 1.2
+#: The landscape text column [pt]: A4's long side less both margins.
+LANDSCAPE_COLUMN_PT = (29.7 - 2 * LANDSCAPE_MARGIN_CM) / 2.54 * 72
+#: A diagram prints at 0.75 pt per SVG px (its 10-px labels at 7.5 pt), or narrower when the column is full.
+DIAGRAM_PT_PER_PX = 0.75
+
+
+def _diagram_block(diagram, figures: Mapping[str, str], files: dict[str, str]) -> dict:
+    """A block diagram at :data:`DIAGRAM_PT_PER_PX` of its own width, as a share of the landscape column."""
+    svg = figures[diagram.id]
+    head = svg[:svg.index(">")]
+    width_px = float(head.split(' width="', 1)[1].split('"', 1)[0])
+    share = min(100.0, 100.0 * DIAGRAM_PT_PER_PX * width_px / LANDSCAPE_COLUMN_PT)
+    return {**_figure_block(diagram, figures, files), "width": round(share, 1)}
+
 
 def _response_blocks(content: Any, figures: Mapping[str, str], files: dict[str, str]) -> list[dict]:
     """Per disturbance: the response grid, then the overlay of every controller's output (when drawn)."""
@@ -345,7 +363,7 @@ def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tupl
         "synthesis": _synthesis_blocks,
         "family": _family_blocks,
         "diagrams": lambda c: [{"kind": "paragraph", "text": c.diagram_note}]
-                              + [_figure_block(d, figures, files) for d in c.diagrams],
+                              + [_diagram_block(d, figures, files) for d in c.diagrams],
         "equations": _equation_blocks,
         "responses": lambda c: _response_blocks(c, figures, files),  # per disturbance: grid, overlay
         "frequency": lambda c: [_figure_block(c.frequency, figures, files, width=FIGURE_WIDTHS["frequency"])],
@@ -356,7 +374,8 @@ def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tupl
         "metrics": _metrics_blocks,
         "legend": _legend_blocks,
     }
-    sections = [{"id": sid, "title": title, "blocks": builders[sid](content)} for sid, title in content.sections]
+    sections = [{"id": sid, "title": title, "blocks": builders[sid](content), "landscape": sid in LANDSCAPE}
+                for sid, title in content.sections]
     # the study's name is the document's title (PDF metadata, cover, running header); the source names its file
     document = {"title": content.study_name, "study": "dobsmc study report", "subtitle": content.source,
                 "meta": [list(kv) for kv in content.settings] + [[f"time: {k}", v] for k, v in content.timings],

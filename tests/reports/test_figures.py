@@ -229,7 +229,8 @@ def test_every_svg_has_an_accessible_name(study):
     svgs = re.findall(r"<svg [^>]*>\s*<title id=\"([^\"]+)\">([^<]+)</title>", html)
     assert len(svgs) == html.count("<svg ") > 10
     for tid, title in svgs:
-        assert f'aria-labelledby="{tid}"' in html and len(title) > 20
+        # the title names the figure; a diagram's label also takes its description (``"<title id> <desc id>"``)
+        assert re.search(rf'aria-labelledby="(?:[^"]* )?{re.escape(tid)}(?: [^"]*)?"', html) and len(title) > 20
 
 
 def _column_width_pt() -> float:
@@ -249,11 +250,16 @@ def test_pdf_figure_text_prints_at_7_pt_or_more(study):
     blocks = [b for s in document["sections"] for b in s["blocks"] if b["kind"] == "figure"]
     assert {b["file"] for b in blocks} == {f"{k}.svg" for k in svgs}
     column = _column_width_pt()
+    typ = (ROOT / "reports/render/templates/report.typ").read_text(encoding="utf-8")
+    landscape_cm = float(re.search(r"page\(flipped: true, margin: \(x: ([\d.]+)cm", typ).group(1))
+    landscape = (297 - 2 * 10 * landscape_cm) / 25.4 * 72  # A4's long side less the landscape pages' margins
+    in_landscape = {b["file"] for s in document["sections"] if s["landscape"] for b in s["blocks"] if "file" in b}
+    assert in_landscape == {f"{d.id}.svg" for d in content.diagrams}
     for b in blocks:
         svg = files[b["file"]]
-        width = float(re.match(r'<svg [^>]*width="([\d.]+)pt"', svg).group(1))
+        width = float(re.match(r'<svg [^>]*width="([\d.]+)(?:pt)?"', svg).group(1))
         sizes = [float(x) for x in re.findall(r'font-size="([\d.]+)"', svg)]
-        printed = b["width"] / 100 * column
+        printed = b["width"] / 100 * (landscape if b["file"] in in_landscape else column)
         assert min(sizes) * printed / width >= 7.0, (b["file"], min(sizes), printed, width)
     assert TICK * column / WIDTH >= 7.0
 

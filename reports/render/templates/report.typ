@@ -156,7 +156,10 @@
 #pagebreak()
 
 // ---- the sections ----
+// a landscape section (the block diagrams, wider than a portrait column at a readable size) gets its own pages
 #for sec in doc.sections {
-  heading(level: 1, sec.title)
-  for b in sec.blocks { render-block(b) }
+  let body = { heading(level: 1, sec.title); for b in sec.blocks { render-block(b) } }
+  if sec.at("landscape", default: false) {
+    page(flipped: true, margin: (x: 1.2cm, top: 2cm, bottom: 2cm), body)
+  } else { body }
 }
