@@ -17,7 +17,7 @@ from html import escape
 
 from .content.diagrams import BlockDiagram, DiagramNode, DiagramSignal
 
-__all__ = ["diagram_svg", "diagram_svgs"]
+__all__ = ["diagram_svg", "diagram_svgs", "diagram_width"]
 
 _FONT = "DejaVu Sans, Verdana, sans-serif"
 _MIN_GAP = 34  # px between neighbouring columns' edges (more where a signal label goes)
@@ -217,6 +217,19 @@ def diagram_svg(diagram: BlockDiagram) -> str:
     body += [_signal_svg(s, lay) for s in diagram.signals]
     body += [_node_svg(n, lay) for n in diagram.nodes]
     return head + "".join(body) + "</svg>"
+
+
+def diagram_width(diagram: BlockDiagram) -> float:
+    """The width of :func:`diagram_svg`'s drawing [px, the SVG's user units]: for a printed size.
+
+    Examples
+    --------
+    >>> from reports.render.content.diagrams import diagram_of
+    >>> d = diagram_of("pid", False, None)
+    >>> f'width="{_f(diagram_width(d))}"' in diagram_svg(d)
+    True
+    """
+    return _Layout(diagram).width
 
 
 def diagram_svgs(diagrams) -> dict[str, str]:

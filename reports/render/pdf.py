@@ -320,10 +320,9 @@ DIAGRAM_PT_PER_PX = 0.75
 
 def _diagram_block(diagram, figures: Mapping[str, str], files: dict[str, str]) -> dict:
     """A block diagram at :data:`DIAGRAM_PT_PER_PX` of its own width, as a share of the landscape column."""
-    svg = figures[diagram.id]
-    head = svg[:svg.index(">")]
-    width_px = float(head.split(' width="', 1)[1].split('"', 1)[0])
-    share = min(100.0, 100.0 * DIAGRAM_PT_PER_PX * width_px / LANDSCAPE_COLUMN_PT)
+    from .diagrams import diagram_width
+
+    share = min(100.0, 100.0 * DIAGRAM_PT_PER_PX * diagram_width(diagram) / LANDSCAPE_COLUMN_PT)
     return {**_figure_block(diagram, figures, files), "width": round(share, 1)}
 
 

@@ -240,6 +240,11 @@ class Timings:
         Before ``total``: from the process's start to the command's (the
         interpreter and the imports), when the platform tells the process's
         start (Linux); None otherwise or outside the command line.
+    worker : float or None
+        When ``verify`` and ``derive`` ran in a second process at the same
+        time as ``simulate`` (:func:`reports.run.beside.beside`): that
+        process's wall time, which overlaps ``simulate``; None when every
+        stage ran in sequence.
     """
 
     verify: float
@@ -252,6 +257,7 @@ class Timings:
     render_html: float | None = None
     render_pdf: float | None = None
     imports: float | None = None
+    worker: float | None = None
 
     def to_json(self) -> dict:
         """``results.json``'s ``timings``: every stage, None when it did not run."""
@@ -260,7 +266,7 @@ class Timings:
 
 #: The stages of :class:`Timings`, in ``results.json``'s order.
 TIMING_STAGES = ("synthesize", "verify", "simulate", "derive", "run", "render_html", "render_pdf", "write", "imports",
-                 "total")
+                 "total", "worker")
 
 
 @dataclass(frozen=True, slots=True)

@@ -54,6 +54,7 @@ from reports.result.verification_json import verification_report
 from reports.study.builder import StudyValues, build_study
 from reports.study.specs import Study
 from reports.study.summary import study_summary
+from .beside import beside
 from .derive import study_derivation
 from .sample_time import sample_time_limits
 from .simulate import SIMULATED, simulate_study
@@ -168,19 +169,31 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
     synthesized = time.perf_counter()
     if max_sample_time:  # the search takes the verdict table's whole-box proof at the study's h as its first probe
         digital = "certify"
-    verification = _verification(study, values, observer, synthesis, failed, lyapunov, digital)
-    limits = sample_time_limits(study, verification, values=values, observer=observer) if max_sample_time else {}
-    verified = time.perf_counter()
     to_simulate, skipped = simulated_controllers(study, values, failed)
-    simulation = None
-    if to_simulate is not None:
+
+    def certify_and_derive():
+        t = time.perf_counter()
+        verification = _verification(study, values, observer, synthesis, failed, lyapunov, digital)
+        limits = sample_time_limits(study, verification, values=values, observer=observer) if max_sample_time else {}
+        t_derive = time.perf_counter()
+        derivation = study_derivation(study, values)  # the report's equations: derived (or read) here, written later
+        return verification, limits, derivation, t_derive - t, time.perf_counter() - t_derive
+
+    def simulate():
+        if to_simulate is None:
+            return None, 0.0
+        t = time.perf_counter()
         sim_study, sim_values = to_simulate
-        simulation = simulate_study(sim_study, values=sim_values, progress=progress)
+        return simulate_study(sim_study, values=sim_values, progress=progress), time.perf_counter() - t
+
+    if synthesis is None and to_simulate is not None:  # independent stages: the certificates on a second core
+        (verification, limits, derivation, t_verify, t_derive), worker, (simulation, t_simulate), forked = beside(
+            certify_and_derive, simulate)
+    else:
+        verification, limits, derivation, t_verify, t_derive = certify_and_derive()
+        (simulation, t_simulate), worker, forked = simulate(), None, False
     if synthesis is not None:  # the synthesized controllers' ITAE from this simulation, not a second one
         synthesis = with_simulation(synthesis, simulation)
-    simulated = time.perf_counter()
-    derivation = study_derivation(study, values)  # the report's equations: derived (or read) here, only written later
-    derived = time.perf_counter()
     certificate = study_certificate_document(study, verification)
     done = time.perf_counter()
     report = verification_report(study, verification, {k: v.json() for k, v in limits.items()} or None)
@@ -192,9 +205,9 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
         notes=tuple(report["notes"]),
         simulation=None if simulation is None else SimulationResult.from_json(simulation.payload()).ranked(controllers),
         skipped=tuple(SkippedController(s["name"], s["type"], s["reason"]) for s in skipped),
-        timings=Timings(verified - synthesized, None if simulation is None else simulated - verified, done - start,
-                        None if synthesis is None else synthesized - start, derive=derived - simulated,
-                        run=done - start),
+        timings=Timings(t_verify, None if simulation is None else t_simulate, done - start,
+                        None if synthesis is None else synthesized - start, derive=t_derive, run=done - start,
+                        worker=worker if forked else None),
         synthesis=None if synthesis is None else freeze(synthesis_json(synthesis)),
         computed=Computed(study, verification, simulation, synthesis, derivation, certificate),
     )

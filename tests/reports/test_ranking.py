@@ -89,7 +89,8 @@ def _independent_best(data):
 @pytest.mark.parametrize("stem", ["paper-dc-motor", "paper-third-order"])
 def test_the_shipped_studies_record_the_rule(stem):
     # the DC motor: M-SMC, PID-SMC and M-SMC + LPF have digital counterexamples, SMC and M-SMC chatter;
-    # the third-order plant: plain SMC chatters (TV(u) ≈ 3.8e4 over 10 s)
+    # the third-order plant: plain SMC chatters (TV(u) ≈ 3.8e4 over 10 s), with or without the DOB, and through
+    # the low-pass filter too (TV(u) ≈ 1.8e3: the sign law's switching at 1 kHz, attenuated, not removed)
     data = _fixture(stem)
     best, out = _independent_best(data)
     sim = data["simulation"]
@@ -103,7 +104,8 @@ def test_the_shipped_studies_record_the_rule(stem):
     if stem == "paper-dc-motor":
         assert {"M-SMC", "PID-SMC", "M-SMC + LPF"} <= out and "refuted" in sim["not_ranked"]["M-SMC"]
     else:
-        assert out == {"SMC"} and sim["not_ranked"]["SMC"].startswith("chatters")
+        assert out == {"SMC", "SMC, no DOB", "SMC + LPF"}
+        assert all(sim["not_ranked"][n].startswith("chatters") for n in out)
 
 
 def test_results_json_round_trips_the_ranking_and_validates():

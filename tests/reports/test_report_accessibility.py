@@ -223,4 +223,5 @@ def test_each_verdict_cell_takes_its_tone_from_the_status_in_results_json(study_
 
 def _figure_ids(content) -> list[str]:
     ids = [g.id for g in content.response_groups] + [f.id for f in content.value_sets] + [f.id for f in content.overlays]
+    ids += [d.id for d in content.diagrams]
     return ids + ([content.frequency.id] if content.frequency is not None else [])

@@ -37,7 +37,10 @@ def test_the_written_timings_hold_every_stage_and_add_up(written):
     assert t.run == result.timings.run and t.verify == result.timings.verify
     assert None not in (t.derive, t.run, t.render_html, t.render_pdf, t.write)
     assert t.render_html + t.render_pdf <= t.write
-    assert t.derive + t.verify + (t.simulate or 0) <= t.run
+    if t.worker is None:  # in sequence: the stages are parts of the run
+        assert t.derive + t.verify + (t.simulate or 0) <= t.run
+    else:  # verify and derive in a second process beside the simulation: each branch within the run
+        assert t.derive + t.verify <= t.worker <= t.run and (t.simulate or 0) <= t.run
     assert t.total == t.run + t.write  # no command start given: the run, then the writing
     data = json.loads(Path(final.out, "results.json").read_text(encoding="utf-8"))
     assert list(data["timings"]) == list(TIMING_STAGES)
@@ -68,3 +71,32 @@ def test_the_process_age_counts_the_time_before_it_was_asked():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          cwd=Path(__file__).resolve().parents[2]).stdout
     assert float(out) >= 0.3 - 0.02  # one clock tick of /proc's start time
+
+
+def test_the_stages_beside_the_simulation_give_what_they_give_in_sequence(tmp_path, monkeypatch):
+    # the worker process is an acceleration: the same study run in sequence (DOBSMC_SERIAL) has the same results
+    from reports.run.beside import can_fork
+
+    def normalized(result):
+        data = result.to_json()
+        data.pop("timings")
+        data["simulation"].pop("timing", None)
+        return data
+
+    parallel = run_study(load_study(EXAMPLES / "paper-smc-motor.toml"))
+    monkeypatch.setenv("DOBSMC_SERIAL", "1")
+    assert not can_fork()
+    serial = run_study(load_study(EXAMPLES / "paper-smc-motor.toml"))
+    assert serial.timings.worker is None
+    assert normalized(parallel) == normalized(serial)
+    assert _without_times(parallel.computed.certificate) == _without_times(serial.computed.certificate)
+
+
+def _without_times(document):
+    """A certificate document without its informative timings (measured, so never equal twice) and the digest
+    over them."""
+    if isinstance(document, dict):
+        return {k: _without_times(v) for k, v in document.items() if k not in ("timings_s", "sha256")}
+    if isinstance(document, (list, tuple)):
+        return [_without_times(v) for v in document]
+    return document
