@@ -32,6 +32,7 @@ from verify.certificate import write_certificate_file
 
 from reports.result.certificate_document import study_certificate_document
 from reports.result.study_result import StudyResult
+from reports.run.beside import beside
 from reports.run.simulate import StudySimulation
 from reports.run.verify import ControllerVerification
 from reports.study.errors import StudyError
@@ -133,6 +134,24 @@ def study_report_content(result: StudyResult, certificate_path: Path):
     -------
     reports.render.content.ReportContent
     """
+    return report_content_of(result, json.loads(Path(certificate_path).read_text(encoding="utf-8")))
+
+
+def report_content_of(result: StudyResult, certificate):
+    """The report's content model of a fresh study result and its certificate document.
+
+    Parameters
+    ----------
+    result : StudyResult
+        With ``computed`` (the trajectories and the derivations are read from
+        memory; nothing is recomputed).
+    certificate : mapping
+        ``certificate.json``'s document, parsed.
+
+    Returns
+    -------
+    reports.render.content.ReportContent
+    """
     from reports.render.content import Trajectories, equations_of, report_content
 
     computed = result.computed
@@ -142,7 +161,6 @@ def study_report_content(result: StudyResult, certificate_path: Path):
         signals = {k: getattr(traj, k) for k in ("y", "u", "u_c", "d", "d_hat", "s")
                    if getattr(traj, k, None) is not None}
         trajectories = Trajectories(traj.time, signals, tuple(traj.describe()))
-    certificate = json.loads(Path(certificate_path).read_text(encoding="utf-8"))
     derivation = computed.derivation
     equations = derivation.equations if derivation.equations is not None else equations_of(derivation.sections)
     return report_content(result, trajectories=trajectories, certificate=certificate, equations=equations)
@@ -249,19 +267,30 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
     t0 = time.perf_counter()
     result.to_text()  # a value JSON cannot hold fails here, before anything is written
     folder_path = output_dir(out)
+    # the content reads the certificate as certificate.json will hold it (the same JSON, before it is written),
+    # so that the PDF can be typeset in a worker process while this one writes every other file
+    content = report_content_of(result, json.loads(json.dumps(computed.certificate, allow_nan=False)))
+
+    def typeset():
+        from reports.render.pdf import render_pdf
+
+        return render_pdf(content)
+
     with OutputFolder(folder_path, command="study", study=computed.study.name) as folder:
-        if computed.simulation is not None:
-            write_simulation(folder, computed.simulation, full_trajectories=full_trajectories)
-        certificate_path = _write_certificate_document(folder, computed.certificate)
-        content = study_report_content(result, certificate_path)
-        t1 = time.perf_counter()
-        figures = write_report_html(folder, content)
-        t2 = time.perf_counter()
-        write_report_pdf(folder, content, figures)
+        def other_files():
+            if computed.simulation is not None:
+                write_simulation(folder, computed.simulation, full_trajectories=full_trajectories)
+            _write_certificate_document(folder, computed.certificate)
+            start = time.perf_counter()
+            write_report_html(folder, content)
+            return time.perf_counter() - start
+
+        pdf, pdf_seconds, html_seconds, _ = beside(typeset, other_files)
+        folder.write_bytes("report.pdf", pdf)
         t3 = time.perf_counter()
         t = result.timings
         run = t.total if t.run is None else t.run
-        timings = dataclasses.replace(t, run=run, write=t3 - t0, render_html=t2 - t1, render_pdf=t3 - t2,
+        timings = dataclasses.replace(t, run=run, write=t3 - t0, render_html=html_seconds, render_pdf=pdf_seconds,
                                       total=(run + t3 - t0) if started is None else t3 - started,
                                       imports=t.imports if imports is None else imports)
         final = dataclasses.replace(result, out=str(folder_path), timings=timings,

@@ -5,6 +5,8 @@ once per session (:func:`synthesized_example`): each synthesis costs seconds
 to tens of seconds, and more than one test module needs their result.
 """
 
+import os
+import shutil
 from pathlib import Path
 
 import pytest
@@ -42,3 +44,31 @@ def shipped_result():
 def synthesized_example(shipped_result):
     """``synthesized_example(stem) -> StudyResult``: a shipped synthesis example's :func:`shipped_result`."""
     return shipped_result
+
+
+@pytest.fixture(scope="session")
+def browser():
+    """Debian's headless Chromium, launched once per session through Playwright (one Playwright per session:
+    a second ``sync_playwright`` inside the first one's event loop is refused).
+
+    Under CI (``CI=true``) a missing Chromium or Playwright is a failure, never a skip: ``.ci/run`` installs it.
+    """
+    def unavailable(reason: str):
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"{reason}; under CI the browser tests never skip (.ci/run installs chromium)")
+        pytest.skip(reason)
+
+    executable = shutil.which("chromium")
+    if executable is None:
+        unavailable("no `chromium` on PATH (apt-get install chromium)")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        unavailable("the playwright package is not installed (pip install '.[test]')")
+    with sync_playwright() as p:
+        chromium = p.chromium.launch(executable_path=executable,
+                                     args=["--no-sandbox", "--host-resolver-rules=MAP * ~NOTFOUND"])
+        try:
+            yield chromium
+        finally:
+            chromium.close()

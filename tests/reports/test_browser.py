@@ -29,8 +29,6 @@ skip: ``.ci/run`` installs Chromium.
 from __future__ import annotations
 
 import io
-import os
-import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,36 +36,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 STUDY = ROOT / "examples" / "paper-third-order.toml"
-UNDER_CI = os.environ.get("CI") == "true"
 WIDTH = 1280
 CHECKS = ("console", "network", "figures", "equations", "links", "overflow")
-
-
-def _unavailable(reason: str):
-    if UNDER_CI:
-        pytest.fail(f"{reason}; under CI the browser test never skips (.ci/run installs chromium)")
-    pytest.skip(reason)
-
-
-@pytest.fixture(scope="session")
-def browser():
-    """Debian's headless Chromium, launched once per session through Playwright."""
-    executable = shutil.which("chromium")
-    if executable is None:
-        _unavailable("no `chromium` on PATH (apt-get install chromium)")
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        _unavailable("the playwright package is not installed (pip install '.[test]')")
-    with sync_playwright() as p:
-        chromium = p.chromium.launch(
-            executable_path=executable,
-            args=["--no-sandbox", "--host-resolver-rules=MAP * ~NOTFOUND"],
-        )
-        try:
-            yield chromium
-        finally:
-            chromium.close()
 
 
 @dataclass(frozen=True)

@@ -15,9 +15,7 @@ from __future__ import annotations
 
 import io
 import json
-import os
 import re
-import shutil
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -25,7 +23,6 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 TEMPLATE = ROOT / "reports" / "render" / "templates" / "report.html.j2"
-UNDER_CI = os.environ.get("CI") == "true"
 # the HTML's colours (report.html.j2 :root): --ok, --bad, --partial
 COLOURS = {"ok": (0x1A, 0x7F, 0x37), "bad": (0xCF, 0x22, 0x2E), "partial": (0x9A, 0x67, 0x00)}
 
@@ -95,28 +92,6 @@ def test_every_table_the_template_can_render_has_a_caption_and_scoped_headers():
 
 
 # -- the HTML in a browser ---------------------------------------------------------------------------
-
-@pytest.fixture(scope="module")
-def browser():
-    executable = shutil.which("chromium")
-    if executable is None:
-        if UNDER_CI:
-            pytest.fail("no chromium on PATH under CI")
-        pytest.skip("no `chromium` on PATH (apt-get install chromium)")
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        if UNDER_CI:
-            pytest.fail("playwright is not installed under CI")
-        pytest.skip("the playwright package is not installed (pip install '.[test]')")
-    with sync_playwright() as p:
-        chromium = p.chromium.launch(executable_path=executable,
-                                     args=["--no-sandbox", "--host-resolver-rules=MAP * ~NOTFOUND"])
-        try:
-            yield chromium
-        finally:
-            chromium.close()
-
 
 _LAYOUT = """() => ({
     window: document.documentElement.clientWidth,

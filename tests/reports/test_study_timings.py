@@ -36,7 +36,12 @@ def test_the_written_timings_hold_every_stage_and_add_up(written):
     assert result.timings.write is None and result.timings.run == result.timings.total  # before writing
     assert t.run == result.timings.run and t.verify == result.timings.verify
     assert None not in (t.derive, t.run, t.render_html, t.render_pdf, t.write)
-    assert t.render_html + t.render_pdf <= t.write
+    # the PDF is typeset in a worker process while the other files are written (reports.run.beside), in sequence
+    # where there is no second CPU: each within the writing, and both in sequence
+    from reports.run.beside import can_fork
+
+    assert max(t.render_html, t.render_pdf) <= t.write
+    assert can_fork() or t.render_html + t.render_pdf <= t.write
     if t.worker is None:  # in sequence: the stages are parts of the run
         assert t.derive + t.verify + (t.simulate or 0) <= t.run
     else:  # verify and derive in a second process beside the simulation: each branch within the run
