@@ -25,6 +25,7 @@ import csv as _csv
 import dataclasses
 import json
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +33,6 @@ from verify.certificate import write_certificate_file
 
 from reports.result.certificate_document import study_certificate_document
 from reports.result.study_result import StudyResult
-from reports.run.beside import beside
 from reports.run.simulate import StudySimulation
 from reports.run.verify import ControllerVerification
 from reports.study.errors import StudyError
@@ -268,24 +268,30 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
     result.to_text()  # a value JSON cannot hold fails here, before anything is written
     folder_path = output_dir(out)
     # the content reads the certificate as certificate.json will hold it (the same JSON, before it is written),
-    # so that the PDF can be typeset in a worker process while this one writes every other file
+    # so that the PDF can be typeset while the other files are written: Typst's compiler releases the GIL, a
+    # thread is enough (a forked process would inherit Typst's thread pool without its threads, and hang)
     content = report_content_of(result, json.loads(json.dumps(computed.certificate, allow_nan=False)))
 
     def typeset():
         from reports.render.pdf import render_pdf
 
-        return render_pdf(content)
+        start = time.perf_counter()
+        return render_pdf(content), time.perf_counter() - start
 
-    with OutputFolder(folder_path, command="study", study=computed.study.name) as folder:
-        def other_files():
+    with OutputFolder(folder_path, command="study", study=computed.study.name) as folder, \
+            ThreadPoolExecutor(max_workers=1, thread_name_prefix="dobsmc-pdf") as pool:
+        pdf_job = pool.submit(typeset)
+        try:
             if computed.simulation is not None:
                 write_simulation(folder, computed.simulation, full_trajectories=full_trajectories)
             _write_certificate_document(folder, computed.certificate)
             start = time.perf_counter()
             write_report_html(folder, content)
-            return time.perf_counter() - start
-
-        pdf, pdf_seconds, html_seconds, _ = beside(typeset, other_files)
+            html_seconds = time.perf_counter() - start
+        except BaseException:
+            pdf_job.cancel()
+            raise
+        pdf, pdf_seconds = pdf_job.result()
         folder.write_bytes("report.pdf", pdf)
         t3 = time.perf_counter()
         t = result.timings

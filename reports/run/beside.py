@@ -13,9 +13,11 @@ process's open files or folders runs in it). What comes back is the value
 the same call returns here, unchanged: the computation is the same code on
 the same inputs. Anything that keeps the worker's result from arriving — no
 ``fork`` on this platform, a single usable CPU, an exception in the worker,
-a worker killed by a signal, a result that does not pickle — runs the stage
-here after the other one instead, as the study ran before: the worker is an
-acceleration, never a second source of results or of errors.
+a worker killed by a signal, a result that does not pickle, a worker that
+stalls (no CPU used for :data:`STALL` seconds: a lock or a thread pool the
+fork did not copy) — runs the stage here after the other one instead, as the
+study ran before: the worker is an acceleration, never a second source of
+results or of errors.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from __future__ import annotations
 import copyreg
 import os
 import pickle
+import select
 import signal
 import sys
 import time
@@ -53,13 +56,38 @@ def can_fork() -> bool:
         return (os.cpu_count() or 1) >= 2
 
 
-def _read_all(fd: int) -> bytes:
-    chunks = []
+#: A worker that uses no CPU for this long [s] while its result is awaited is stuck (a lock or a thread pool
+#: that the fork did not copy): it is stopped and its stage runs here. Every stage it runs computes throughout.
+STALL = 10.0
+
+
+def _cpu_ticks(pid: int) -> int | None:
+    """The process's user + system CPU time in clock ticks (Linux ``/proc``), None once it is gone."""
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        return int(fields[11]) + int(fields[12])  # utime, stime: fields 14 and 15
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def _read_result(fd: int, pid: int) -> bytes | None:
+    """Everything the worker writes until it closes the pipe; None if it stalls for :data:`STALL` seconds."""
+    chunks, ticks, still = [], _cpu_ticks(pid), time.monotonic()
     while True:
-        chunk = os.read(fd, 1 << 20)
-        if not chunk:
-            return b"".join(chunks)
-        chunks.append(chunk)
+        ready, _, _ = select.select([fd], [], [], 1.0)
+        if ready:
+            chunk = os.read(fd, 1 << 20)
+            if not chunk:
+                return b"".join(chunks)
+            chunks.append(chunk)
+            still = time.monotonic()
+            continue
+        now = _cpu_ticks(pid)
+        if now != ticks:
+            ticks, still = now, time.monotonic()
+        elif time.monotonic() - still > STALL:
+            return None
 
 
 def beside(worker: Callable[[], A], here: Callable[[], B]) -> tuple[A, float, B, bool]:
@@ -124,7 +152,10 @@ def beside(worker: Callable[[], A], here: Callable[[], B]) -> tuple[A, float, B,
             worker()  # in sequence the worker's stage came first: its error, if any, is the one to report
         raise
     try:
-        data = _read_all(read_end)
+        data = _read_result(read_end, pid)
+        if data is None:  # stuck: stop it; the stage runs here below
+            os.kill(pid, signal.SIGKILL)
+            data = b""
     finally:
         os.close(read_end)
         os.waitpid(pid, 0)

@@ -9,6 +9,7 @@ and that the command line reports the time before the command.
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import time
@@ -105,3 +106,29 @@ def _without_times(document):
     if isinstance(document, (list, tuple)):
         return [_without_times(v) for v in document]
     return document
+
+
+def test_a_worker_that_stalls_is_stopped_and_its_stage_runs_here(monkeypatch):
+    # a forked child that waits forever (here: on a lock no thread will release) gives way to the stage run here
+    import threading
+
+    from reports.run import beside as module
+
+    if not module.can_fork():
+        pytest.skip("no fork or a single CPU: the stages run in sequence")
+    monkeypatch.setattr(module, "STALL", 1.0)
+    held = threading.Lock()
+    held.acquire()
+    calls = []
+
+    def worker():
+        calls.append(os.getpid())
+        if os.getpid() != parent:
+            held.acquire()  # the child: blocks, using no CPU
+        return 42
+
+    parent = os.getpid()
+    value, seconds, mine, forked = module.beside(worker, lambda: "here")
+    assert (value, mine, forked) == (42, "here", False)
+    assert calls == [parent]  # the child's call is not seen here: only the stage run here after the stall
+    held.release()
