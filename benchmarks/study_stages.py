@@ -52,13 +52,6 @@ def timed(times: dict, key: str, call):
     return value
 
 
-def stage_timer(times: dict, key: str, function):
-    """``function`` wrapped so that its wall and CPU time are recorded under ``key``."""
-    def wrapped(*args, **kwargs):
-        return timed(times, key, lambda: function(*args, **kwargs))
-    return wrapped
-
-
 def _derive_and_render(study, values):
     """The derivation as the report needs it: the cached runner when there is one, else sympy and the rendering."""
     try:
@@ -81,11 +74,12 @@ def in_process() -> dict[str, tuple[float, float]]:
     timed(times, "certify, both loops (proof hints warm)", lambda: verify_study(study, values=values))
     timed(times, "simulate + metrics", lambda: simulate_study(study, values=values))
     result = timed(times, "run_study (warm caches)", lambda: run_study(study))
-    study_files.write_report_html = stage_timer(times, "  report.html (figures, template)",
-                                                study_files.write_report_html)
-    study_files.write_report_pdf = stage_timer(times, "  report.pdf", study_files.write_report_pdf)
     with tempfile.TemporaryDirectory() as tmp:
-        timed(times, "write_study (every file, both reports)", lambda: study_files.write_study(result, tmp))
+        final = timed(times, "write_study (every file, both reports)", lambda: study_files.write_study(result, tmp))
+    # the reports' own stages as write_study measured them (the PDF is typeset in a thread beside the rest)
+    times["  report.html (figures, template)"] = (final.timings.render_html, None)
+    times["  report.pdf (a thread, beside the other files)"] = (final.timings.render_pdf, None)
+    times["runs simulated"] = (float(len(result.simulation.runs)), None)
     return times
 
 
@@ -123,9 +117,10 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as cache:
         runs = {"cold cache": command(cache), "warm cache": command(cache)}
     load_after = os.getloadavg()
+    runs_simulated = int(times.pop("runs simulated")[0])
     rows = [(k, w, c) for k, (w, c) in times.items()]
     for k, w, c in rows:
-        print(f"{k:44s} {w:6.2f} s wall {c:6.2f} s CPU")
+        print(f"{k:44s} {w:6.2f} s wall " + ("" if c is None else f"{c:6.2f} s CPU"))
     for k, r in runs.items():
         print(f"dobsmc study ({k}): {r['wall']:.2f} s wall; it reports total {r['total']:.2f} s"
               + ("" if r["imports"] is None else f" + {r['imports']:.2f} s before it (interpreter, imports)"))
@@ -137,9 +132,9 @@ def main() -> None:
         start, end = "<!-- study-stages:begin -->", "<!-- study-stages:end -->"
         lines = [start, "", f"Measured {time.strftime('%Y-%m-%d %H:%M')} with `benchmarks/study_stages.py "
                  f"--write-readme` ({machine()}; {load}).", "",
-                 "| stage (default study, 360 runs) | wall [s] | CPU [s] |", "|---|---|---|"]
-        lines += [f"| {k.strip() if not k.startswith('  ') else '— ' + k.strip()} | {w:.2f} | {c:.2f} |"
-                  for k, w, c in rows]
+                 f"| stage (default study, {runs_simulated} runs) | wall [s] | CPU [s] |", "|---|---|---|"]
+        lines += [f"| {k.strip() if not k.startswith('  ') else '— ' + k.strip()} | {w:.2f} | "
+                  f"{'—' if c is None else format(c, '.2f')} |" for k, w, c in rows]
         lines += ["", "| `dobsmc study` | wall from outside [s] | total it reports [s] | before it: interpreter, "
                   "imports [s] |", "|---|---|---|---|"]
         lines += [f"| {k} | {r['wall']:.2f} | {r['total']:.2f} | "
