@@ -40,7 +40,7 @@ from reports.study.specs import Study
 from .folder import OutputFolder, output_dir
 from .trajectories_file import kept_samples, trajectory_arrays
 
-__all__ = ["write_simulation", "write_study_certificate", "study_report_content", "write_report_html", "write_report_pdf",
+__all__ = ["write_simulation", "write_study_certificate", "study_report_content", "write_report_html",
            "write_study"]
 
 
@@ -118,26 +118,7 @@ def _write_certificate_document(folder: OutputFolder, document) -> Path:
     return folder.write_path("certificate.json", lambda tmp: write_certificate_file(tmp, document))
 
 
-def study_report_content(result: StudyResult, certificate_path: Path):
-    """The report's content model of a fresh study result and its written ``certificate.json``.
-
-    Parameters
-    ----------
-    result : StudyResult
-        With ``computed`` (the trajectories and the derivations are read from
-        memory; nothing is recomputed).
-    certificate_path : Path
-        The ``certificate.json`` written (the source of truth for the
-        certificate section and the value sets).
-
-    Returns
-    -------
-    reports.render.content.ReportContent
-    """
-    return report_content_of(result, json.loads(Path(certificate_path).read_text(encoding="utf-8")))
-
-
-def report_content_of(result: StudyResult, certificate):
+def study_report_content(result: StudyResult, certificate):
     """The report's content model of a fresh study result and its certificate document.
 
     Parameters
@@ -166,7 +147,7 @@ def report_content_of(result: StudyResult, certificate):
     return report_content(result, trajectories=trajectories, certificate=certificate, equations=equations)
 
 
-def write_report_html(folder: OutputFolder, content) -> dict[str, str]:
+def write_report_html(folder: OutputFolder, content, figures=None) -> dict[str, str]:
     """Write ``derivation.json`` (the equations) and ``report.html`` atomically into an open output folder.
 
     ``derivation.json`` keeps the equations so that
@@ -178,40 +159,21 @@ def write_report_html(folder: OutputFolder, content) -> dict[str, str]:
     folder : reports.output.folder.OutputFolder
         Inside its ``with`` block.
     content : reports.render.content.ReportContent
+    figures : mapping of str to str, optional
+        SVG per figure id (:func:`reports.render.figures.figure_svgs`); None draws them.
 
     Returns
     -------
     dict of str to str
-        The figures drawn (SVG per figure id), for the PDF to reuse.
+        The figures (SVG per figure id), for the PDF to reuse.
     """
     from reports.render.content import equations_to_json
     from reports.render.html import figure_svgs, render_html
 
     folder.write_json("derivation.json", equations_to_json(content.equations))
-    figures = figure_svgs(content)
+    figures = figure_svgs(content) if figures is None else figures
     folder.write_text("report.html", render_html(content, figures))
     return figures
-
-
-def write_report_pdf(folder: OutputFolder, content, figures=None) -> Path:
-    """Write ``report.pdf`` (typeset with Typst, :func:`reports.render.pdf.render_pdf`) atomically into an open output folder.
-
-    Parameters
-    ----------
-    folder : reports.output.folder.OutputFolder
-        Inside its ``with`` block.
-    content : reports.render.content.ReportContent
-    figures : mapping of str to str, optional
-        SVG per figure id (the HTML report's, to draw them once); None draws them.
-
-    Returns
-    -------
-    Path
-        The PDF's path.
-    """
-    from reports.render.pdf import render_pdf
-
-    return folder.write_bytes("report.pdf", render_pdf(content, figures))
 
 
 def write_study(result: StudyResult, out: Path | None = None, *, full_trajectories: bool = False,
@@ -270,13 +232,19 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
     # the content reads the certificate as certificate.json will hold it (the same JSON, before it is written),
     # so that the PDF can be typeset while the other files are written: Typst's compiler releases the GIL, a
     # thread is enough (a forked process would inherit Typst's thread pool without its threads, and hang)
-    content = report_content_of(result, json.loads(json.dumps(computed.certificate, allow_nan=False)))
+    content = study_report_content(result, json.loads(json.dumps(computed.certificate, allow_nan=False)))
+
+    from reports.render.figures import figure_svgs
+
+    drawn = time.perf_counter()
+    figures = figure_svgs(content)  # drawn once, for both reports
+    drawing = time.perf_counter() - drawn
 
     def typeset():
         from reports.render.pdf import render_pdf
 
         start = time.perf_counter()
-        return render_pdf(content), time.perf_counter() - start
+        return render_pdf(content, figures), time.perf_counter() - start
 
     with OutputFolder(folder_path, command="study", study=computed.study.name) as folder, \
             ThreadPoolExecutor(max_workers=1, thread_name_prefix="dobsmc-pdf") as pool:
@@ -286,8 +254,8 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
                 write_simulation(folder, computed.simulation, full_trajectories=full_trajectories)
             _write_certificate_document(folder, computed.certificate)
             start = time.perf_counter()
-            write_report_html(folder, content)
-            html_seconds = time.perf_counter() - start
+            write_report_html(folder, content, figures)
+            html_seconds = drawing + time.perf_counter() - start  # the figures belong to report.html
         except BaseException:
             pdf_job.cancel()
             raise

@@ -24,11 +24,9 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
-import os
-import tempfile
 from pathlib import Path
 
-from design.synthesis.compiled import cache_folder
+from .cache_file import read_cached, write_cached
 
 __all__ = ["derivation_key", "cached_equations", "remember_equations"]
 
@@ -81,10 +79,6 @@ def derivation_key(study, controllers) -> str | None:
     return digest.hexdigest()
 
 
-def _path(key: str) -> Path:
-    return cache_folder() / "derivation" / f"{key}.json"
-
-
 def cached_equations(key: str | None):
     """The equation groups remembered under ``key``, or None (a miss, an unreadable or foreign file).
 
@@ -100,10 +94,10 @@ def cached_equations(key: str | None):
         return None
     from reports.render.content.equations import equations_from_json
 
+    data = read_cached("derivation", key, _FORMAT)
+    if data is None or data.get("key") != key:
+        return None
     try:
-        data = json.loads(_path(key).read_text(encoding="utf-8"))
-        if data.get("format") != _FORMAT or data.get("key") != key:
-            return None
         return equations_from_json(data["equations"])
     except (OSError, ValueError, KeyError, TypeError, AttributeError):
         return None
@@ -121,13 +115,5 @@ def remember_equations(key: str | None, equations) -> None:
         return
     from reports.render.content.equations import equations_to_json
 
-    path = _path(key)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".derivation-", suffix=".json")
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump({"format": _FORMAT, "key": key, "equations": equations_to_json(equations)}, f,
-                      ensure_ascii=False)
-        os.replace(tmp, path)
-    except OSError:
-        return
+    write_cached("derivation", key, json.dumps({"format": _FORMAT, "key": key,
+                                                "equations": equations_to_json(equations)}, ensure_ascii=False))

@@ -16,16 +16,14 @@ or writing the cache never fails a run.
 from __future__ import annotations
 
 import functools
-import json
-import os
-import tempfile
 from fractions import Fraction
 from pathlib import Path
 
-from design.synthesis.compiled import cache_folder
 from verify.certificate.canonical import canonical_json, sha256_of
 from verify.digital import enclosure, subdivision
 from verify.digital.subdivision import Subdivision, SubBox
+
+from .cache_file import read_cached, write_cached
 
 __all__ = ["proof_key", "cached_hints", "remember_proof"]
 
@@ -73,10 +71,6 @@ def proof_key(law, plant, dob, h) -> str:
     })
 
 
-def _path(key: str) -> Path:
-    return cache_folder() / "digital" / f"{key}.json"
-
-
 def cached_hints(key: str) -> tuple[SubBox, ...]:
     """The leaves remembered under ``key`` (empty when there are none or the file is unreadable).
 
@@ -88,10 +82,10 @@ def cached_hints(key: str) -> tuple[SubBox, ...]:
     -------
     tuple of SubBox
     """
+    data = read_cached("digital", key, _FORMAT)
+    if data is None:
+        return ()
     try:
-        data = json.loads(_path(key).read_text(encoding="utf-8"))
-        if data.get("format") != _FORMAT:
-            return ()
         return tuple(SubBox(str(leaf["path"]), (), (), None if leaf["form"] is None else
                             tuple(tuple(float(x) for x in row) for row in leaf["form"]), bool(leaf["excluded"]))
                      for leaf in data["leaves"])
@@ -112,12 +106,4 @@ def remember_proof(key: str, result: Subdivision | None) -> None:
         return
     leaves = [{"path": b.path, "excluded": b.excluded, "form": None if b.form is None else [list(r) for r in b.form]}
               for b in (*result.leaves, *result.open)]
-    path = _path(key)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".proof-", suffix=".json")
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(canonical_json({"format": _FORMAT, "leaves": leaves}))
-        os.replace(tmp, path)
-    except OSError:
-        return
+    write_cached("digital", key, canonical_json({"format": _FORMAT, "leaves": leaves}))

@@ -98,3 +98,13 @@ def test_a_value_without_a_stable_text_form_is_never_cached(cache):
     assert derivation_cache.cached_equations(None) is None
     derivation_cache.remember_equations(None, ())
     assert not (cache / "derivation").exists()
+
+
+def test_the_cache_files_are_read_only_in_their_own_format(cache):
+    from reports.run.cache_file import read_cached, write_cached
+
+    write_cached("demo", "k", '{"format": "f/1", "x": 1}')
+    assert read_cached("demo", "k", "f/1") == {"format": "f/1", "x": 1}
+    assert read_cached("demo", "k", "f/2") is None and read_cached("demo", "none", "f/1") is None
+    write_cached("demo", "list", "[1, 2]")  # valid JSON, but not an object: foreign
+    assert read_cached("demo", "list", "f/1") is None
