@@ -84,11 +84,12 @@ SIGNED = ("error_before_disturbance", "final_error")
 
 #: Chattering threshold on ``tv_rate_u = TV(u)/(T·max|u|)`` [1/s], per run: a controller whose worst run over the
 #: vertex plants and disturbances exceeds it chatters. Calibrated on the shipped studies' worst runs: every smooth
-#: controller stays at or below 2.3 /s (third-order plant: PID 0.13, M-SMC 0.44, PID-SMC 0.63, M-SMC + LPF 2.24;
-#: synthesized PID 0.15, PID-SMC 0.46), every sign-switching one is at 46 /s or more (DC motor: M-SMC + LPF 46,
-#: with 66 % of u's power above 50 Hz, M-SMC, no DOB 861, M-SMC 1,080; plain SMC 1,350–1,580 everywhere).
-#: 10 /s — u sweeping its whole range ten times a second — is the gap's geometric middle, 4.5× from either
-#: side; unlike ``hf_share_u`` it needs no cutoff frequency, which a long sample time would put above Nyquist.
+#: controller stays at or below 3.9 /s (third-order plant: PID 0.13, M-SMC 0.44, PID-SMC 0.63, M-SMC + LPF 2.24,
+#: PID-SMC + LPF 3.91; synthesized PID 0.15, PID-SMC 0.46), every sign-switching one is at 46 /s or more (DC
+#: motor: M-SMC + LPF 46, with 66 % of u's power above 50 Hz, M-SMC, no DOB 861, M-SMC 1,080; plain SMC + LPF
+#: 94–96, plain SMC 1,220–1,580 everywhere). 10 /s — u sweeping its whole range ten times a second — lies in
+#: the gap, 2.6× above the smoothest and 4.6× below the first switching one; unlike ``hf_share_u`` it needs no
+#: cutoff frequency, which a long sample time would put above Nyquist.
 CHATTER_RATE = 10.0
 
 
