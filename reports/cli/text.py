@@ -15,6 +15,7 @@ from design.simulation.metrics import UNITS, Aggregate
 from reports.result.legend import metric_legend
 from reports.result.ranking import Ranking, is_best
 from reports.result.verification_json import verification_notes
+from reports.run.robustness import LOOP
 from reports.run.verify import SKIP_FLAG, ControllerVerification
 from reports.study.specs import Study
 
@@ -135,6 +136,49 @@ def _text(results: tuple[ControllerVerification, ...]) -> list[str]:
                          f"(eta {float(rc.eta):g}, |d| <= {float(rc.d_max):g}){bound}; assumes the states stay in "
                          f"|y^(i)| <= {[float(y) for y in rc.region.output_bounds]}")
         lines += _digital_lines(r)
+        lines += robustness_lines(r.robustness)
+    return lines
+
+
+def _ratio(w, unit: str = "") -> str:
+    """A worst case's value, ``∞`` when infinite (no crossover)."""
+    return "∞" if not math.isfinite(w.value) else f"{w.value:.3g}{unit}"
+
+
+def radius_text(rob) -> str:
+    """The stability radius in words: ``ρ = 1.72: tolerates ±34.4 % where ±20 % is declared``.
+
+    Parameters
+    ----------
+    rob : reports.run.robustness.Robustness
+    """
+    rho = rob.radius.value
+    if not math.isfinite(rho):
+        return "no scaling of the box destabilizes the loop"
+    text = f"ρ = {rho:.3g} (the box scaled about its centre)"
+    if rob.tolerance is not None:
+        text = f"ρ = {rho:.3g}: tolerates ±{100 * rho * rob.tolerance:.3g} % where ±{100 * rob.tolerance:.3g} % is declared"
+    return text
+
+
+def robustness_lines(rob) -> list[str]:
+    """One controller's robust-performance lines (none without a linear loop).
+
+    Parameters
+    ----------
+    rob : reports.run.robustness.Robustness or None
+    """
+    if rob is None:
+        return []
+    lines = []
+    m = rob.margins
+    if m is None:
+        lines.append(f"  margins ({LOOP}): not computed — {rob.reason}")
+    else:
+        lines.append(f"  margins ({LOOP}, worst case over the box): Ms {_ratio(m.ms)}, Mt {_ratio(m.mt)}, "
+                     f"gain margin {_ratio(m.gain_margin)}, phase margin {_ratio(m.phase_margin, '°')}, "
+                     f"disk margin {_ratio(m.disk_margin)}")
+    lines.append(f"  stability radius: {radius_text(rob)}")
     return lines
 
 

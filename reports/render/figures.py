@@ -21,9 +21,11 @@ import numpy as np
 
 from . import svgplot as sp
 from .diagrams import diagram_svgs
-from .content import FrequencyFigure, OverlayFigure, ResponseGroup, ValueSetFigure
+from .content import (FrequencyFigure, OverlayFigure, ResponseGroup, SensitivityFigure, ValueSetFigure,
+                      ZeroExclusionFigure)
 
-__all__ = ["responses_svg", "overlay_svg", "frequency_svg", "value_set_svg", "figure_svgs", "WIDTH", "TICK"]
+__all__ = ["responses_svg", "overlay_svg", "frequency_svg", "value_set_svg", "sensitivity_svg", "zero_exclusion_svg",
+           "figure_svgs", "WIDTH", "TICK"]
 
 #: Figure width [pt] (6.4 in); heights follow from the panels.
 WIDTH = 460.8
@@ -190,6 +192,12 @@ def overlay_svg(fig: OverlayFigure) -> str:
     return sp.document(fig.id, WIDTH, legend_y + legend_h + 4, title, body)
 
 
+def _cut_below(row: np.ndarray, floor: float) -> np.ndarray:
+    """A line below the panel's floor stops at the edge where it crosses it (not drawn along the edge)."""
+    below = row < floor
+    return np.where(below & ~np.r_[True, below[:-1]], floor, np.where(below, np.nan, row))
+
+
 def frequency_svg(fig_data: FrequencyFigure) -> str:
     """|S_DOB(jω)| and |T_DOB(jω)| [dB] over ω for every vertex plant (two panels side by side).
 
@@ -217,16 +225,26 @@ def frequency_svg(fig_data: FrequencyFigure) -> str:
         ax = sp.Axes(x0, top, width, panel_h, xlim, (lo, hi), xlog=True)
         body.append(sp.text(x0, top - 4, title, size=TITLE, weight="bold"))
         body.append(sp.frame(ax, size=TICK, yticks=sp.nice_ticks(lo, hi, n=5)))
-        for j, row in enumerate(data):
-            # below the floor a line stops at the edge where it crosses it (not drawn along the edge)
-            below = row < lo
-            cut = np.where(below & ~np.r_[True, below[:-1]], lo, np.where(below, np.nan, row))
-            body.append(sp.path(ax, omega, cut, color=sp.PALETTE[j % len(sp.PALETTE)], width=0.9,
-                                dash=sp.DASHES[j % len(sp.DASHES)]))
         body.append(sp.text(x0 + width / 2, top + panel_h + 2 * TICK + 4, "frequency ω [rad/s]", size=LABEL,
                             anchor="middle"))
         body.append(sp.text(x0 - 26, top + panel_h / 2, "magnitude [dB]", size=LABEL, anchor="middle", rotate=True))
+        if fig_data.banded:
+            body.append(sp.band(ax, omega, data[0], data[1], color=_BAND, opacity=0.85))
+            body.append(sp.path(ax, omega, data[1], color=_LINE, width=0.8))
+            body.append(sp.path(ax, omega, data[0], color=_LINE, width=0.8))
+            continue
+        for j, row in enumerate(data):
+            body.append(sp.path(ax, omega, _cut_below(row, lo), color=sp.PALETTE[j % len(sp.PALETTE)], width=0.9,
+                                dash=sp.DASHES[j % len(sp.DASHES)]))
     legend_y = top + panel_h + 2 * TICK + 10
+    if fig_data.banded:
+        legend, legend_h = sp.legend([("min/max over the whole plant box", {"fill": _BAND, "opacity": 0.85,
+                                                                             "line": _LINE})],
+                                     8 + left, legend_y, WIDTH - 16 - left, size=TICK)
+        body.append(legend)
+        title = (f"DOB sensitivity over frequency: |S_DOB(jω)| and |T_DOB(jω)| in dB, the band over the whole plant "
+                 f"box, Q = {fig_data.q_text}")
+        return sp.document(fig_data.id, WIDTH, legend_y + legend_h + 4, title, body)
     body.append(sp.text(8 + left, legend_y + TICK, "vertex plant (numerator / denominator Kharitonov polynomials)",
                         size=TICK, weight="bold"))
     entries = [(lab, {"line": sp.PALETTE[j % len(sp.PALETTE)], "dash": sp.DASHES[j % len(sp.DASHES)]})
@@ -283,6 +301,110 @@ def value_set_svg(fig_data: ValueSetFigure) -> str:
     return sp.document(fig_data.id, WIDTH, top + size + 2 * TICK + 10, title, body)
 
 
+def sensitivity_svg(fig: SensitivityFigure) -> str:
+    """Outer-loop |S(jω)| and |T(jω)| [dB] of every controller: rows = controllers, columns = |S|, |T|.
+
+    Each panel: the band over the box, the nominal plant's line, the worst
+    case over the box marked with its value.
+
+    Parameters
+    ----------
+    fig : reports.render.content.SensitivityFigure
+
+    Returns
+    -------
+    str
+        An ``<svg>`` element with ``id = fig.id``.
+    """
+    omega = np.asarray(fig.omega, dtype=float)
+    xlim = (float(omega[0]), float(omega[-1]))
+    entries = [("min/max over the plant box", {"fill": _BAND, "opacity": 0.85}), ("nominal plant", {"line": _LINE}),
+               ("worst case over the box (Ms, Mt), its value", {"marker": _MARK})]
+    body: list[str] = []
+    legend, legend_h = sp.legend(entries, 8, 4, WIDTH - 16, size=TICK)
+    body.append(legend)
+    left, row_title, row_gap, gap = 30.0, 11.0, 5.0, 14.0
+    col_w = (WIDTH - 8 - 12 - gap) / 2
+    top = 4 + legend_h + 6 + TITLE + 2
+    panel_h = max(28.0, min(60.0, (MAX_HEIGHT - top - 2 * TICK - 8) / len(fig.panels) - row_title - row_gap))
+    for col, name in enumerate(("|S(jω)| [dB]", "|T(jω)| [dB]")):
+        body.append(sp.text(8 + col * (col_w + gap) + left + (col_w - left) / 2, top - 3, name, size=TITLE,
+                            anchor="middle", weight="bold"))
+    y = top
+    for r, p in enumerate(fig.panels):
+        last = r == len(fig.panels) - 1
+        body.append(sp.text(8, y + LABEL, p.controller, size=LABEL, weight="bold"))
+        y += row_title
+        for col, (low, high, line, worst) in enumerate(((p.s_min, p.s_max, p.s_nominal, p.ms),
+                                                        (p.t_min, p.t_max, p.t_nominal, p.mt))):
+            low, high, line = (np.asarray(a, dtype=float) for a in (low, high, line))
+            finite = np.concatenate([low[np.isfinite(low)], high[np.isfinite(high)]])
+            top_db = float(np.max(finite)) if finite.size else 0.0
+            lo = max(float(np.min(finite)) if finite.size else -40.0, top_db - 80.0)
+            hi = top_db + 0.15 * max(top_db - lo, 6.0)
+            if worst is not None:
+                hi = max(hi, worst[1] + 0.15 * max(hi - lo, 6.0))
+            ax = sp.Axes(8 + col * (col_w + gap) + left, y, col_w - left, panel_h, xlim, (lo, hi), xlog=True)
+            body.append(sp.frame(ax, size=TICK, yticks=sp.nice_ticks(lo, hi, n=3), xlabels=last))
+            body.append(sp.band(ax, omega, np.maximum(low, lo), high, color=_BAND, opacity=0.85))
+            body.append(sp.path(ax, omega, _cut_below(line, lo), color=_LINE, width=0.9))
+            body.append(sp.hline(ax, 0.0, color=_REF, width=0.5, dash="1 1.5"))
+            if worst is not None:
+                w, db = worst
+                body.append(sp.marker(ax, w, db, f"{10 ** (db / 20):.3g} ({db:.1f} dB)", size=TICK, color=_MARK))
+        y += panel_h + row_gap
+    for col in range(2):
+        body.append(sp.text(8 + col * (col_w + gap) + left + (col_w - left) / 2, y + 2 * TICK + 3,
+                            "frequency ω [rad/s]", size=LABEL, anchor="middle"))
+    title = (f"Outer-loop sensitivity |S(jω)| and complementary sensitivity |T(jω)| in dB of {len(fig.panels)} "
+             "controllers over the plant box, with the nominal plant and the worst case")
+    return sp.document(fig.id, WIDTH, y + 2 * TICK + 8, title, body)
+
+
+def zero_exclusion_svg(fig: ZeroExclusionFigure) -> str:
+    """ρ(ω) of every controller on one axis, the declared box (ρ = 1) dashed, each minimum marked.
+
+    Parameters
+    ----------
+    fig : reports.render.content.ZeroExclusionFigure
+
+    Returns
+    -------
+    str
+        An ``<svg>`` element with ``id = fig.id``.
+    """
+    omega = np.asarray(fig.omega, dtype=float)
+    left, top, panel_h = 34.0, 6 + TITLE + 3, 170.0
+    width = WIDTH - 8 - 12 - left
+    ax = sp.Axes(8 + left, top, width, panel_h, (float(omega[0]), float(omega[-1])), (0.0, fig.limit), xlog=True)
+    body = [sp.text(8 + left, top - 4, "zero-exclusion distance ρ(ω)", size=TITLE, weight="bold"),
+            sp.frame(ax, size=TICK, yticks=sp.nice_ticks(0.0, fig.limit, n=5)),
+            sp.hline(ax, 1.0, color=_REF, width=0.9, dash="4 2")]
+    for j, (curve, minimum) in enumerate(zip(fig.curves, fig.minima)):
+        c = np.asarray(curve, dtype=float)
+        c = np.where(np.isfinite(c), c, np.nan)
+        above = c > fig.limit  # a curve leaves the axis at its top edge (not drawn along it)
+        c = np.where(above & ~np.r_[True, above[:-1]], fig.limit, np.where(above, np.nan, c))
+        color = sp.PALETTE[j % len(sp.PALETTE)]
+        body.append(sp.path(ax, omega, c, color=color, width=1.1, dash=sp.DASHES[j % len(sp.DASHES)]))
+        if minimum is not None and minimum[1] <= fig.limit:
+            px, py = float(ax.px(minimum[0])), float(ax.py(minimum[1]))
+            body.append(f'<circle cx="{px:.1f}" cy="{py:.1f}" r="2.2" fill="{color}" stroke="#fff" '
+                        'stroke-width="0.6"/>')
+    body.append(sp.text(ax.x + width / 2, top + panel_h + 2 * TICK + 4, "frequency ω [rad/s]", size=LABEL,
+                        anchor="middle"))
+    body.append(sp.text(ax.x - 24, top + panel_h / 2, "box scaling ρ", size=LABEL, anchor="middle", rotate=True))
+    entries = [(name, {"line": sp.PALETTE[j % len(sp.PALETTE)], "dash": sp.DASHES[j % len(sp.DASHES)],
+                       "width": 1.4}) for j, name in enumerate(fig.controllers)]
+    entries.append(("declared box, ρ = 1", {"line": _REF, "dash": "4 2"}))
+    legend_y = top + panel_h + 2 * TICK + 12
+    legend, legend_h = sp.legend(entries, 8 + left, legend_y, WIDTH - 16 - left, size=TICK, swatch=20)
+    body.append(legend)
+    title = (f"Zero-exclusion distance rho(omega) of {len(fig.controllers)} controllers: the box scaling at which "
+             "the value set of the closed-loop polynomial reaches 0, with the declared box at 1")
+    return sp.document(fig.id, WIDTH, legend_y + legend_h + 4, title, body)
+
+
 def figure_svgs(content) -> dict[str, str]:
     """Every figure of a content model as an ``<svg>`` string, keyed by figure id (the HTML's and the PDF's).
 
@@ -300,4 +422,9 @@ def figure_svgs(content) -> dict[str, str]:
         svgs[content.frequency.id] = frequency_svg(content.frequency)
     svgs.update({f.id: value_set_svg(f) for f in content.value_sets})
     svgs.update(diagram_svgs(content.diagrams))
+    rob = content.robustness
+    if rob is not None and rob.sensitivity is not None:
+        svgs[rob.sensitivity.id] = sensitivity_svg(rob.sensitivity)
+    if rob is not None and rob.zero_exclusion is not None:
+        svgs[rob.zero_exclusion.id] = zero_exclusion_svg(rob.zero_exclusion)
     return svgs

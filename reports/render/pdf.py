@@ -178,6 +178,20 @@ def _verdict_blocks(content) -> list[dict]:
     return blocks
 
 
+def _robustness_blocks(content, figures: Mapping[str, str], files: dict[str, str]) -> list[dict]:
+    """The margin table, then the |S|/|T| bands and ρ(ω) (:mod:`reports.render.content.robustness`)."""
+    rb = content.robustness
+    t = rb.table
+    header = ["controller"] + [f"{title} [{unit}]" if unit else title for _, title, unit in t.columns] + ["tolerates"]
+    rows = [[r.controller, *r.cells, r.tolerated] for r in t.rows]
+    blocks = [_table(header, rows, caption=t.note, align=["left"] + ["right"] * (len(t.columns) + 1)),
+              {"kind": "terms", "items": [{"term": r.controller, "text": r.note or r.worst} for r in t.rows]}]
+    for fig in (rb.sensitivity, rb.zero_exclusion):
+        if fig is not None:
+            blocks.append(_figure_block(fig, figures, files, width=FIGURE_WIDTHS["robustness"]))
+    return blocks
+
+
 def _family_blocks(content) -> list[dict]:
     f = content.family
     blocks = [{"kind": "paragraph", "text": f"Order {f.order}, relative degree {f.relative_degree}; "
@@ -306,7 +320,7 @@ def figure_svgs(content: Any) -> dict[str, str]:
 
 #: Printed width of each kind of figure [% of the text column]: at these widths the figures' smallest text
 #: (:data:`reports.render.figures.TICK` pt in a :data:`reports.render.figures.WIDTH` pt figure) prints at >= 7 pt.
-FIGURE_WIDTHS = {"responses": 100, "overlay": 100, "frequency": 100, "value-set": 88}
+FIGURE_WIDTHS = {"responses": 100, "overlay": 100, "frequency": 100, "value-set": 88, "robustness": 100}
 
 #: Sections printed on landscape pages, and those pages' side margin [cm] (``report.typ``): the widest block
 #: diagram is about 1,060 px with 10-px labels, which a portrait column (17.4 cm, 493 pt) would print at 4.6 pt.
@@ -359,6 +373,7 @@ def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tupl
     files: dict[str, str] = {}
     builders = {
         "verdicts": _verdict_blocks,
+        "robustness": lambda c: _robustness_blocks(c, figures, files),
         "synthesis": _synthesis_blocks,
         "family": _family_blocks,
         "diagrams": lambda c: [{"kind": "paragraph", "text": c.diagram_note}]

@@ -199,12 +199,21 @@ def path(ax: Axes, x, y, *, color: str, width: float = 1.0, dash: str = "", opac
 
 
 def band(ax: Axes, x, low, high, *, color: str, opacity: float = 1.0) -> str:
-    """The filled region between ``low`` and ``high`` over ``x``: one path."""
-    x = np.asarray(x, dtype=float)
-    xs = np.concatenate([ax.px(x), ax.px(x[::-1])])
-    ys = np.concatenate([ax.py(high), ax.py(np.asarray(low)[::-1])])
+    """The filled region between ``low`` and ``high`` over ``x``: one path (one closed part per run of points
+    where both are defined; NaN leaves a gap)."""
+    x, low, high = (np.asarray(a, dtype=float) for a in (x, low, high))
+    ok = ~(np.isnan(low) | np.isnan(high))
+    if not ok.any():
+        return ""
+    edges = np.flatnonzero(np.diff(np.r_[0, ok.astype(np.int8), 0]))
+    parts = []
+    for start, stop in zip(edges[::2], edges[1::2]):
+        xr, lo, hi = x[start:stop], low[start:stop], high[start:stop]
+        xs = np.concatenate([ax.px(xr), ax.px(xr[::-1])])
+        ys = np.concatenate([ax.py(hi), ax.py(lo[::-1])])
+        parts.append(f"{_points(xs, ys)} Z")
     alpha = f' fill-opacity="{opacity:g}"' if opacity < 1 else ""
-    return f'<path fill="{color}"{alpha} stroke="none" d="{_points(xs, ys)} Z"/>'
+    return f'<path fill="{color}"{alpha} stroke="none" d="{" ".join(parts)}"/>'
 
 
 def polygon(ax: Axes, x, y, *, fill: str, opacity: float, stroke: str, width: float = 1.0) -> str:

@@ -26,6 +26,7 @@ from verify.certify import Certificate
 from verify.digital.certify import CONTINUOUS_SCOPE, DigitalCertificate
 from verify.robust.kharitonov import Counterexample
 
+from reports.run.robustness import curves_json, margins_json
 from reports.run.verify import ControllerVerification, verdict_scope
 from reports.study.specs import Study
 
@@ -157,6 +158,9 @@ def verify_json(results: tuple[ControllerVerification, ...], max_sample_times: d
             row["stability_margin_estimate"] = None if seg is None else -seg.sampled_max_real_root
             row.update(_lyapunov_json(c))
             row["reaching"] = _reaching_json(c)
+        rob = r.robustness
+        row["margins"] = None if rob is None else margins_json(rob)
+        row["frequency_response"] = None if rob is None else curves_json(rob)
         rows.append(row)
     return {"controllers": rows}
 

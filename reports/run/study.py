@@ -59,7 +59,7 @@ from .derive import study_derivation
 from .sample_time import sample_time_limits
 from .simulate import SIMULATED, simulate_study
 from .synth import StudySynthesis, free_controllers, progress_display, synthesize_study, with_simulation
-from .verify import ControllerVerification, digital_search, observer_of, verify_study
+from .verify import ControllerVerification, digital_search, observer_of, verify_study, with_robustness
 
 __all__ = ["simulated_controllers", "run_study"]
 
@@ -238,7 +238,7 @@ def _verification(study: Study, values: StudyValues, observer, synthesis: StudyS
         v = done.get(i) or decided[i]
         if v.spec.name in failed:
             v = ControllerVerification.not_verified(v.spec, v.controller, NotApplicable(failed[v.spec.name]))
-        out.append(v)
+        out.append(with_robustness(v))  # the synthesis's verdicts come without it
     return tuple(out)
 
 

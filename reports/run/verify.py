@@ -72,6 +72,7 @@ from verify.robust.observer import disturbance_observer_of
 from verify.verdict import NotApplicable, Verdict
 
 from reports.run.proof_cache import cached_hints, proof_key, remember_proof
+from reports.run.robustness import Robustness, loop_robustness
 from reports.study.builder import BuiltController, StudyValues, build_controllers, build_dob
 from reports.study.schema import BALANCING_SWEEPS, FALSIFICATION_EDGE_FRACTION
 from reports.study.specs import ControllerSpec, Study, VerificationSpec
@@ -169,6 +170,10 @@ class ControllerVerification:
         True when the digital loop was decided by falsification alone
         because its whole-box proof was skipped (:data:`SKIP_FLAG`); the
         status text and the reason name the flag.
+    robustness : reports.run.robustness.Robustness or None
+        The continuous-time loop's margins, stability radius and frequency
+        bands over the box (:func:`with_robustness`); None without a linear
+        loop, or when not computed.
     """
 
     spec: ControllerSpec
@@ -177,6 +182,7 @@ class ControllerVerification:
     reason: str = ""
     digital: DigitalCertificate | None = None
     digital_proof_skipped: bool = False
+    robustness: Robustness | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.controller, BuiltController):
@@ -190,6 +196,9 @@ class ControllerVerification:
                             f"or None, got {type(self.digital).__name__}")
         if (self.certificate is None) == (not self.reason):
             raise ValueError("ControllerVerification: give a certificate, or the reason there is none — not both")
+        if self.robustness is not None and not isinstance(self.robustness, Robustness):
+            raise TypeError("ControllerVerification.robustness: must be a reports.run.robustness.Robustness or "
+                            f"None, got {type(self.robustness).__name__}")
         if not isinstance(self.digital_proof_skipped, bool):
             raise TypeError("ControllerVerification.digital_proof_skipped: must be a bool, "
                             f"got {type(self.digital_proof_skipped).__name__}")
@@ -452,6 +461,8 @@ def verify_study(study: Study, *, values: StudyValues | None = None, observer=No
     Returns
     -------
     tuple of ControllerVerification
+        Each with its continuous-time loop's robust performance
+        (:func:`with_robustness`: worst-case margins over the box, stability radius).
 
     Raises
     ------
@@ -467,14 +478,35 @@ def verify_study(study: Study, *, values: StudyValues | None = None, observer=No
     v = study.verification
     planned = [_plan(spec, built, i, plant, dob) for i, (spec, built) in enumerate(zip(study.controllers, controllers))]
     results = tuple(_certified(planned_one, plant, dob, v, lyapunov) for planned_one in planned)
-    if digital is None:
-        return results
-    search = digital_search(digital)
-    h = study.simulation.sample_time
-    return tuple(replace(r, digital=verify_digital(r.controller, plant, dob if r.spec.dob else None, h,
-                                                   seed=v.seed, name=r.spec.name, search=search),
-                         digital_proof_skipped=not search)
-                 for r in results)
+    if digital is not None:
+        search = digital_search(digital)
+        h = study.simulation.sample_time
+        results = tuple(replace(r, digital=verify_digital(r.controller, plant, dob if r.spec.dob else None, h,
+                                                          seed=v.seed, name=r.spec.name, search=search),
+                                digital_proof_skipped=not search)
+                        for r in results)
+    return tuple(with_robustness(r) for r in results)
+
+
+def with_robustness(r: ControllerVerification) -> ControllerVerification:
+    """A verification with its continuous-time loop's robust performance (:func:`reports.run.robustness.loop_robustness`).
+
+    Unchanged without a linear loop (no certificate, or a sign switching law)
+    or when it already has it. The margins are computed only for a loop
+    certified robustly stable; any loop gets its stability radius.
+
+    Parameters
+    ----------
+    r : ControllerVerification
+
+    Returns
+    -------
+    ControllerVerification
+    """
+    c = r.certificate
+    if r.robustness is not None or c is None or c.loop is None:
+        return r
+    return replace(r, robustness=loop_robustness(c.loop, certified=c.verdict is Verdict.CERTIFIED))
 
 
 def digital_search(digital: str) -> bool:

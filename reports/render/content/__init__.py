@@ -36,8 +36,14 @@ The model, section by section (each :class:`ReportContent` attribute):
 ``overlays`` : tuple of :class:`OverlayFigure`
     Per disturbance, the output of every controller on one axis, on the
     nominal plant and on the worst vertex plant (the paper's Figs 18–21).
+``robustness`` : :class:`RobustnessContent` or None
+    Worst-case margins over the box per controller (Ms, Mt, gain, phase and
+    disk margins, stability radius), outer-loop |S| and |T| bands and the
+    zero-exclusion distance ρ(ω), all of the continuous-time loop (None when
+    no controller has a linear loop).
 ``frequency`` : :class:`FrequencyFigure` or None
-    |S_DOB(jω)| and |T_DOB(jω)| in dB for every vertex plant (None without DOB).
+    |S_DOB(jω)| and |T_DOB(jω)| in dB: the band over the box (or, without
+    the bands' data, one line per vertex plant); None without DOB.
 ``value_sets`` : tuple of :class:`ValueSetFigure`
     Per certified-linear controller, the value set of δ(jω) over the family at
     a few frequencies, and its distance from the origin.
@@ -71,6 +77,8 @@ from .responses import (Band, PeakMark, ResponseFigure, ResponseGroup, ResponseP
                         _responses, read_trajectories)
 from .overlays import OverlayFigure, OverlayPanel, _overlays
 from .frequency import FrequencyFigure, ValueSetFigure, _frequency, _value_sets
+from .robustness import (MarginRow, MarginTable, RobustnessContent, SensitivityFigure, SensitivityPanel,
+                         ZeroExclusionFigure, robustness_content)
 from .notes import CertificateEntry, CertificateSummary, Difference, MetricLegend, _certificate, _differences, _legend
 from .synthesis import ScenarioRow, SynthesisContent, SynthesisRound, SynthesizedController, synthesis_content
 from .diagrams import BlockDiagram, DiagramNode, DiagramSignal, _diagrams, diagrams_note
@@ -83,6 +91,7 @@ __all__ = [
     "equations_from_json", "PAPER_PLANTS", "format_number", "format_poly",
     "SynthesisContent", "SynthesizedController", "SynthesisRound", "ScenarioRow", "synthesis_content",
     "OverlayFigure", "OverlayPanel", "PeakMark",
+    "RobustnessContent", "MarginTable", "MarginRow", "SensitivityFigure", "SensitivityPanel", "ZeroExclusionFigure",
     "BlockDiagram", "DiagramNode", "DiagramSignal",
 ]
 
@@ -158,6 +167,8 @@ class ReportContent:
         One per loop structure (outer law, with/without DOB and LPF).
     diagram_note : str
         What the diagrams share (signals, signs, the DOB's estimate), said once.
+    robustness : RobustnessContent or None
+        The robustness-margins section (None: no controller has margins).
     """
 
     title: str
@@ -183,6 +194,7 @@ class ReportContent:
     overlays: tuple[OverlayFigure, ...] = field(default=())
     diagrams: tuple[BlockDiagram, ...] = field(default=())
     diagram_note: str = ""
+    robustness: RobustnessContent | None = None
 
 
 def report_content(result: StudyResult, *, trajectories: Trajectories | None = None,
@@ -214,7 +226,10 @@ def report_content(result: StudyResult, *, trajectories: Trajectories | None = N
     value_sets = _value_sets(result, certificate)
     synthesis = synthesis_content(result)
     diagrams = _diagrams(result)
+    robustness = robustness_content(result)
     present = {"verdicts", "family", "certificate", "paper-differences", "legend"}
+    if robustness is not None:
+        present.add("robustness")
     if diagrams:
         present.add("diagrams")
     if synthesis is not None:
@@ -254,4 +269,4 @@ def report_content(result: StudyResult, *, trajectories: Trajectories | None = N
         legend=_legend(result), variants=_variants(result),
         skipped=tuple((s.name, s.reason) for s in result.skipped), settings=settings, timings=timings,
         overlays=_overlays(result, trajectories) if trajectories is not None else (),
-        diagrams=diagrams, diagram_note=diagrams_note(diagrams))
+        diagrams=diagrams, diagram_note=diagrams_note(diagrams), robustness=robustness)

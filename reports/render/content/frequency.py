@@ -15,6 +15,7 @@ from reports.result.study_result import StudyResult
 
 from .formatting import format_poly
 from .equations import _slug
+from .robustness import dob_bands
 
 
 @dataclass(frozen=True, slots=True)
@@ -32,9 +33,13 @@ class FrequencyFigure:
     s_db, t_db : numpy.ndarray
         Shape ``(vertices, frequencies)``: 20·log10 of S_DOB = P·Pn·(1−Q)/(Pn + Q·(P − Pn))
         (disturbance to output) and T_DOB = P·Q/(Pn + Q·(P − Pn)) (sensor noise to output).
+        With bands, shape ``(2, frequencies)``: the min and the max over the box.
     q_text : str
         Q(s) as text.
     caption : str
+    banded : bool
+        True: ``s_db``/``t_db`` are the band over the whole box (``labels`` empty);
+        False: one line per vertex plant.
     """
 
     id: str
@@ -44,6 +49,7 @@ class FrequencyFigure:
     t_db: np.ndarray
     q_text: str
     caption: str
+    banded: bool = False
 
 
 def _polyval(coeffs: Sequence[Fraction], x: np.ndarray) -> np.ndarray:
@@ -72,6 +78,18 @@ def _frequency(result: StudyResult, certificate: Mapping[str, Any] | None) -> Fr
     if q is None or not dob:
         return None
     nq, dq = q
+    q_text = f"({format_poly(nq)}) / ({format_poly(dq)})"
+    bands = dob_bands(result)
+    if bands is not None:
+        omega, s_band, t_band = bands
+        db = lambda band: 20 * np.log10(np.maximum(np.asarray([band["min"], band["max"]], dtype=float), 1e-12))  # noqa: E731
+        cap = (f"|S_DOB(jω)| (disturbance d to output y) and |T_DOB(jω)| (sensor noise to y) of the DOB loop alone "
+               f"(eq. 2–3, Q = {q_text}): the band is the min and max over the whole plant box (the generalized "
+               "Kharitonov segment plants, on which the box's extremes lie). The DOB loop does not contain the outer "
+               "controller, so this holds for every controller with the DOB; the outer loops' |S| and |T| are in "
+               "the robustness margins section.")
+        return FrequencyFigure("fig-dob-frequency", omega.astype(np.float32), (), db(s_band).astype(np.float32),
+                               db(t_band).astype(np.float32), q_text, cap, banded=True)
     pn_num = [Fraction(str(x)) for x in dob["pn_num"]]
     pn_den = [Fraction(str(x)) for x in dob["pn_den"]]
     omega = np.logspace(-2, 4, 240)
@@ -84,7 +102,6 @@ def _frequency(result: StudyResult, certificate: Mapping[str, Any] | None) -> Fr
         den = Pn + Q * (P - Pn)
         s_db.append(20 * np.log10(np.abs(P * Pn * (1 - Q) / den)))
         t_db.append(20 * np.log10(np.abs(P * Q / den)))
-    q_text = f"({format_poly(nq)}) / ({format_poly(dq)})"
     cap = (f"|S_DOB(jω)| (disturbance d to output y) and |T_DOB(jω)| (sensor noise to y) of the DOB loop "
            f"(eq. 2–3), Q = {q_text}, for each of the {len(result.family.vertices)} vertex plants.")
     return FrequencyFigure("fig-dob-frequency", omega.astype(np.float32), tuple(v.label for v in result.family.vertices),
@@ -184,7 +201,9 @@ def _value_sets(result: StudyResult, certificate: Mapping[str, Any] | None) -> t
             dists.append(_origin_distance(hull))
         cap = (f"{c['name']}: value set of δ(jω) = F1·D + F2·N over the box at ω = "
                f"{', '.join(f'{w:g}' for w in omegas)} rad/s, each scaled by 1/|its centre|; "
-               f"the origin (cross) lies outside every polygon: min distance {min(dists):.3g}.")
+               f"the origin (cross) lies outside every polygon (distance {min(dists):.3g} at these "
+               f"{len(omegas)} frequencies only: the zero-exclusion distance at every frequency is in the "
+               "robustness margins section).")
         figures.append(ValueSetFigure(f"fig-value-set-{_slug(c['name'])}", c["name"], omegas, tuple(polys),
                                       tuple(dists), cap))
     return tuple(figures)

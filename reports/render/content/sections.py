@@ -6,6 +6,7 @@ Part of :mod:`reports.render.content`.
 #: The report's sections in order: ``(id, title)``. Renderers use the ids as anchors.
 SECTIONS = (
     ("verdicts", "Verdicts"),
+    ("robustness", "Robustness margins"),
     ("synthesis", "Synthesized gains"),
     ("family", "The plant family"),
     ("diagrams", "Block diagrams"),
