@@ -1,0 +1,643 @@
+"""The stability radius of a closed loop over its interval box, by zero exclusion.
+
+Scale the plant's coefficient box about its centre by ``ρ >= 0``: every
+interval ``[c − r, c + r]`` becomes ``[c − ρr, c + ρr]`` (fixed coefficients
+stay fixed; ``F1``, ``F2`` — the controller and a DOB's nominal model — do
+not change). The *stability radius* is
+
+    ``ρ* = sup{ρ : every member of the ρ-box gives a Hurwitz δ = F1·D + F2·N}``,
+
+``ρ = 1`` being the declared box.
+
+**Value set** (Tsypkin–Polyak locus; Barmish, *New Tools for Robustness of
+Linear Systems*, 1994, ch. 7; Bhattacharyya, Chapellat & Keel, *Robust
+Control: The Parametric Approach*, 1995, §1.3). At ``s = jω`` the members'
+values are the planar zonotope
+
+    ``δ(jω) = δc(jω) + ρ·Σ_i t_i·g_i(ω)``,  ``t_i ∈ [−1, 1]``,
+
+with ``δc`` the centre plant's ``δ`` and one generator per uncertain
+coefficient: ``g = r·F1(jω)·(jω)^p`` for the coefficient of ``s^p`` in ``D``,
+``r·F2(jω)·(jω)^p`` for ``N``. ``0`` lies in it iff ``ρ >= ρ(ω)``, the gauge
+of ``−δc(jω)`` with respect to ``W(ω) = {Σ t_i g_i}``; for a centrally
+symmetric planar zonotope
+
+    ``ρ(ω) = max_j |g_j × δc| / Σ_i |g_j × g_i|``
+
+over the edge normals (the generators' normals; ``a × b = Im(conj(a)·b)``).
+A collinear ``W`` (``ω = 0``, where every generator is real; a single
+uncertain coefficient) has a finite gauge only where ``−δc`` lies on its
+line: ``|⟨u, δc⟩| / Σ_i |⟨u, g_i⟩|`` for its direction ``u``.
+
+**Zero exclusion** (the same references): a family of constant degree with
+one Hurwitz member is robustly stable iff its value set excludes 0 at every
+``ω >= 0``. Hence
+
+    ``ρ* = min(ρ_lead, inf_{ω >= 0} ρ(ω))``, or 0 if the centre is not Hurwitz,
+
+with ``ρ_lead`` the scaling at which δ's leading coefficient interval first
+reaches 0 (the degree drops; beyond it members of both leading signs exist),
+capped by the scaling at which the denominator's leading interval reaches 0
+(an :class:`~design.plant.interval_plant.IntervalPlant` keeps its order).
+
+**Numerics, and what is proven.** The infimum over ``ω`` is searched on a
+dense logarithmic grid (``ω = 0`` and ``ω → ∞`` analytically: ``ρ(0)`` and
+``ρ_lead``; ``ρ`` is lower semicontinuous, so these are the limits' lower
+bounds) and every local minimum is refined (bounded Brent on ``log ω``).
+That value is floating point. Two exact claims make it sound:
+
+- *upper*: the zonotope point touching 0 at ``ω*`` fixes ``t`` (signs from
+  the touching edge, the edge's own ``t`` from the linear equation along
+  it); the member with these ``t`` in the ``ρ*·(1 + 10⁻³)`` box is shown not
+  Hurwitz by exact Routh in rational arithmetic — a refutation;
+- *lower* (``certify=True``): the ``ρ*·(1 − 10⁻³)`` box, built with exact
+  rational bounds, is certified by the 32 generalized Kharitonov segments
+  (:func:`verify.robust.segments.decide_segments`, exact segment lemma).
+
+Both scalings are rounded outward to 9 significant decimal digits, so the
+boxes the exact tests see are the ones reported.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from design.errors import DobsmcError
+from design.plant.interval_plant import IntervalPlant
+from design.plant.polynomial import Poly, exact
+
+from verify.errors import VerifyError
+from verify.verdict import Verdict
+from .closed_loop import ClosedLoop, closed_loop
+from .routh import is_hurwitz
+from .roots import max_real_root
+from .segments import decide_segments
+
+__all__ = ["StabilityRadius", "stability_radius", "zero_exclusion", "value_set_distance", "scaled_plant",
+           "relative_tolerance", "REFUTE_STEP", "CERTIFY_STEP"]
+
+#: Relative step above ρ* at which the exact unstable member is sought.
+REFUTE_STEP = 1e-3
+#: Relative step below ρ* at which the box is certified exactly.
+CERTIFY_STEP = 1e-3
+
+_GRID_PER_DECADE = 120
+_PARALLEL = 1e-12      # |g_j × g_i| <= _PARALLEL·|g_j|·|g_i|: parallel (rounding of the cross products)
+_ON_LINE = 1e-9        # |u × δc| <= _ON_LINE·|δc|: −δc on a collinear zonotope's line
+
+
+@dataclass(frozen=True, slots=True)
+class StabilityRadius:
+    """How far the plant box can be scaled about its centre before the loop loses stability.
+
+    Attributes
+    ----------
+    value : float
+        ``ρ*``, the box scaling about its centre (1 = the declared box;
+        ``math.inf`` if no scaling destabilizes the loop). Floating point.
+    lower : float
+        A scaling proven robustly stable by an exact certificate when
+        ``certified_lower``; otherwise the locus value itself.
+    upper : float
+        A scaling refuted by an exact unstable member (``math.inf`` if none).
+    certified_lower : bool
+        Whether ``lower`` carries an exact certificate.
+    num, den : tuple of float
+        The destabilizing plant at ``ρ*`` (descending powers of s): a member of
+        the ``ρ*``-box whose ``δ`` vanishes at ``jω*`` (or whose leading
+        coefficient vanishes); ``()`` if none.
+    frequency : float
+        ``ω*`` [rad/s] where the value set reaches 0: ``0.0`` for a real root,
+        ``math.inf`` for a degree drop; for an unstable centre, the ``|Im|`` of
+        its rightmost root.
+    reason : str
+        One sentence: how it was found and proven.
+    """
+
+    value: float
+    lower: float
+    upper: float
+    certified_lower: bool
+    num: tuple[float, ...]
+    den: tuple[float, ...]
+    frequency: float
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class _Box:
+    """The uncertain coefficients of a loop, as generators of its value set."""
+
+    where: tuple[tuple[str, int], ...]      # ("num" | "den", descending index) per generator
+    centre: tuple[Fraction, ...]             # per generator
+    radius: tuple[Fraction, ...]
+    generators: np.ndarray                   # (K, n + 1) float, ascending powers of s, padded to δ's degree
+    delta_centre: np.ndarray                 # (n + 1,) float, ascending
+    centre_poly: Poly                        # δ of the centre plant, exact
+    leading: float                           # δc's s^n coefficient
+    leading_generators: np.ndarray           # (K,) each generator's s^n coefficient
+
+
+def _box(loop: ClosedLoop) -> _Box:
+    plant = loop.plant
+    n = loop.degree
+    where, centre, radius, rows = [], [], [], []
+    for name, fam, F in (("num", plant.num, loop.F2), ("den", plant.den, loop.F1)):
+        m = fam.degree
+        for i, (lo, hi) in enumerate(zip(fam.lower, fam.upper)):
+            if lo == hi:
+                continue
+            r = (hi - lo) / 2
+            where.append((name, i))
+            centre.append((lo + hi) / 2)
+            radius.append(r)
+            row = np.zeros(n + 1)
+            if not F.is_zero:
+                p = m - i
+                asc = np.array([float(c) for c in F.ascending()], dtype=float) * float(r)
+                row[p:p + asc.size] = asc
+            rows.append(row)
+    centre_poly = loop.delta(plant.num.centre(), plant.den.centre())
+    dc = np.zeros(n + 1)
+    asc = [float(c) for c in centre_poly.ascending()]
+    dc[:len(asc)] = asc
+    G = np.array(rows, dtype=float).reshape(len(rows), n + 1)
+    return _Box(tuple(where), tuple(centre), tuple(radius), G, dc, centre_poly, float(dc[n]), G[:, n].copy())
+
+
+def _values(box: _Box, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``δc(jω)`` (M,) and the generators ``g_i(jω)`` (K, M), all divided by ``max(1, ω)^n`` (a common
+    positive factor per ω, which leaves the gauge unchanged and keeps high powers finite)."""
+    n = box.delta_centre.size - 1
+    m = np.maximum(1.0, omega)
+    z = 1j * omega / m
+    k = np.arange(n + 1)[:, None]
+    V = z[None, :] ** k * m[None, :] ** (k - n).astype(float)      # (n + 1, M)
+    return box.delta_centre @ V, box.generators @ V
+
+
+def _gauge(dc: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """The gauge of ``−dc`` with respect to the zonotope of the columns of ``G``, per column."""
+    M = dc.size
+    if G.shape[0] == 0:
+        return np.where(dc == 0, 0.0, np.inf)
+    absG = np.abs(G)
+    cross = (np.conj(G)[:, None, :] * G[None, :, :]).imag            # (K, K, M): g_j × g_i
+    tol = _PARALLEL * absG[:, None, :] * absG[None, :, :]
+    crossed = np.where(np.abs(cross) > tol, np.abs(cross), 0.0)
+    h = crossed.sum(axis=1)                                           # (K, M): support along normal j
+    cz = np.abs((np.conj(G) * dc[None, :]).imag)                      # (K, M): |g_j × δc|
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(h > 0, cz / np.where(h > 0, h, 1.0), 0.0)
+    full = (h > 0).any(axis=0)
+    rho_full = ratio.max(axis=0)
+    # collinear: direction of the largest generator
+    j0 = np.argmax(absG, axis=0)
+    g0 = G[j0, np.arange(M)]
+    a0 = np.abs(g0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.where(a0 > 0, g0 / np.where(a0 > 0, a0, 1.0), 1.0)
+        along = np.abs((np.conj(u) * dc).real)
+        perp = np.abs((np.conj(u) * dc).imag)
+        half = np.abs((np.conj(u)[None, :] * G).real).sum(axis=0)
+        on_line = perp <= _ON_LINE * np.abs(dc)
+        rho_col = np.where(on_line, np.where(half > 0, along / np.where(half > 0, half, 1.0),
+                                             np.where(along == 0, 0.0, np.inf)), np.inf)
+    return np.where(full, rho_full, rho_col)
+
+
+def _omega(omega: object) -> np.ndarray:
+    try:
+        w = np.asarray(omega, dtype=float)
+    except (TypeError, ValueError) as e:
+        raise VerifyError("omega", f"must be an array of frequencies [rad/s], got {type(omega).__name__}") from e
+    if w.ndim != 1:
+        raise VerifyError("omega", f"must be a 1-D array of frequencies, got shape {w.shape}")
+    if not np.all(np.isfinite(w)) or np.any(w < 0):
+        raise VerifyError("omega", "must hold finite frequencies >= 0 [rad/s]")
+    return w
+
+
+def _require_loop(loop: object) -> ClosedLoop:
+    if not isinstance(loop, ClosedLoop):
+        raise VerifyError("loop", f"must be a verify.ClosedLoop (see verify.robust.closed_loop), "
+                          f"got {type(loop).__name__}")
+    return loop
+
+
+def zero_exclusion(loop: ClosedLoop, omega: np.ndarray) -> np.ndarray:
+    """``ρ(ω)``: the box scaling at which the value set at ``jω`` first contains 0.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+        The family ``δ = F1·D + F2·N``.
+    omega : array_like, shape (M,)
+        Frequencies [rad/s], finite, ``>= 0``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (M,)
+        ``ρ(ω) >= 0`` (``inf`` where no scaling brings 0 into the value set).
+        ``ρ(ω) > 1`` at every ``ω`` ⇔ the declared value sets exclude 0. It
+        does not include the degree drop at ``ω → ∞`` (see
+        :func:`stability_radius`). Floating point.
+
+    Examples
+    --------
+    >>> from verify.robust.linear_controller import transfer_function
+    >>> P = IntervalPlant.from_bounds([[1, 3]], [[1, 1], [2, 4]])     # b/(s + a)
+    >>> zero_exclusion(closed_loop(P, transfer_function([1], [1])), [0.0])   # (3 + 2)/(1 + 1)
+    array([2.5])
+    """
+    loop = _require_loop(loop)
+    w = _omega(omega)
+    dc, G = _values(_box(loop), w)
+    return _gauge(dc, G)
+
+
+def value_set_distance(loop: ClosedLoop, omega: np.ndarray) -> np.ndarray:
+    """Euclidean distance from 0 to the declared box's value set ``{δ(jω)}``, per frequency.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+    omega : array_like, shape (M,)
+        Frequencies [rad/s], finite, ``>= 0``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (M,)
+        ``min |δ(jω)|`` over the members of the declared box (0 where the value
+        set contains 0). In δ's own units, so it grows like ``ω^deg δ``;
+        :func:`zero_exclusion` is the scale-free measure.
+
+    Examples
+    --------
+    >>> from verify.robust.linear_controller import transfer_function
+    >>> P = IntervalPlant.from_bounds([[1, 3]], [[1, 1], [2, 4]])     # δ(0) = a + b ∈ [3, 7]
+    >>> value_set_distance(closed_loop(P, transfer_function([1], [1])), [0.0])
+    array([3.])
+    """
+    loop = _require_loop(loop)
+    w = _omega(omega)
+    box = _box(loop)
+    dc = np.polyval(box.delta_centre[::-1], 1j * w)
+    G = np.array([np.polyval(g[::-1], 1j * w) for g in box.generators]).reshape(len(box.generators), w.size)
+    if G.shape[0] == 0:
+        return np.abs(dc)
+    inside = _gauge(dc, G) <= 1.0
+    z = -dc
+    absG = np.abs(G)
+    best = np.full(w.size, np.inf)
+    for j in range(G.shape[0]):
+        gj = G[j]
+        cross = (np.conj(gj)[None, :] * G).imag                        # (K, M)
+        parallel = np.abs(cross) <= _PARALLEL * absG[j][None, :] * absG
+        with np.errstate(divide="ignore", invalid="ignore"):
+            uj = np.where(absG[j] > 0, gj / np.where(absG[j] > 0, absG[j], 1.0), 1.0)
+        half = np.where(parallel, np.abs((np.conj(uj)[None, :] * G).real), 0.0).sum(axis=0)
+        for sigma in (1.0, -1.0):
+            signs = np.where(parallel, 0.0, np.sign(sigma * cross))
+            face = (signs * G).sum(axis=0)
+            # distance from z to the segment face + τ·half·uj, τ ∈ [−1, 1]
+            d = z - face
+            tau = np.clip((np.conj(uj) * d).real, -half, half)
+            best = np.minimum(best, np.abs(d - tau * uj))
+    return np.where(inside, 0.0, best)
+
+
+def relative_tolerance(plant: IntervalPlant) -> Fraction | None:
+    """The common relative tolerance ``Y`` of a box ``c·(1 ± Y)``, or None if it is not one.
+
+    Parameters
+    ----------
+    plant : IntervalPlant
+
+    Returns
+    -------
+    Fraction or None
+        ``r/|c|``, the same for every uncertain coefficient (fixed ones are
+        ignored); None if the coefficients differ, one has centre 0, or none
+        is uncertain.
+
+    Examples
+    --------
+    >>> relative_tolerance(IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2))
+    Fraction(1, 5)
+    """
+    ratios = set()
+    for fam in (plant.num, plant.den):
+        for lo, hi in zip(fam.lower, fam.upper):
+            if lo == hi:
+                continue
+            c = (lo + hi) / 2
+            if c == 0:
+                return None
+            ratios.add((hi - lo) / 2 / abs(c))
+    return ratios.pop() if len(ratios) == 1 else None
+
+
+def scaled_plant(plant: IntervalPlant, rho: object) -> IntervalPlant:
+    """The box scaled about its centre by ``ρ``, with exact rational bounds.
+
+    Parameters
+    ----------
+    plant : IntervalPlant
+    rho : number
+        ``ρ >= 0`` (read exactly, :func:`design.plant.polynomial.exact`).
+
+    Returns
+    -------
+    IntervalPlant
+        Bounds ``c ± ρ·r`` for every coefficient ``[c − r, c + r]``.
+
+    Raises
+    ------
+    design.errors.IntervalError
+        If the scaled denominator's leading interval contains 0.
+
+    Examples
+    --------
+    >>> scaled_plant(IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2), "1/2").num.lower
+    (Fraction(108, 5),)
+    """
+    rho_ = exact(rho, "rho")
+    if rho_ < 0:
+        raise VerifyError("rho", f"must be >= 0, got {rho!r}")
+
+    def bounds(fam):
+        out = []
+        for lo, hi in zip(fam.lower, fam.upper):
+            c, r = (lo + hi) / 2, (hi - lo) / 2
+            out.append([c - rho_ * r, c + rho_ * r])
+        return out
+
+    return IntervalPlant.from_bounds(bounds(plant.num), bounds(plant.den))
+
+
+def _round(x: float, up: bool) -> Fraction:
+    """``x`` rounded outward (up or down) to 9 significant decimal digits, exact."""
+    if x == 0:
+        return Fraction(0)
+    e = 8 - math.floor(math.log10(abs(x)))
+    q = Fraction(10) ** e
+    v = Fraction(x) * q
+    return Fraction(math.ceil(v) if up else math.floor(v)) / q
+
+
+def _touching(box: _Box, omega: float, rho: float) -> np.ndarray:
+    """The ``t`` of the value-set point ``δc + ρ·Σ t_i g_i`` closest to touching 0 at ``ω``."""
+    dc, G = _values(box, np.array([omega]))
+    dc, G = dc[0], G[:, 0]
+    z = -dc
+    K = G.size
+    absG = np.abs(G)
+    if K == 0:
+        return np.zeros(0)
+    cross = (np.conj(G)[:, None] * G[None, :]).imag
+    tol = _PARALLEL * absG[:, None] * absG[None, :]
+    h = np.where(np.abs(cross) > tol, np.abs(cross), 0.0).sum(axis=1)
+    t = np.zeros(K)
+    if (h > 0).any():
+        cz = (np.conj(G) * z).imag
+        ratio = np.where(h > 0, np.abs(cz) / np.where(h > 0, h, 1.0), -1.0)
+        j = int(np.argmax(ratio))
+        sigma = np.sign(cz[j]) or 1.0
+        par = np.abs(cross[j]) <= tol[j]
+        t[~par] = np.sign(sigma * cross[j][~par])
+        u = G[j] / absG[j]
+        rest = z / rho - (t[~par] * G[~par]).sum()
+        along = (np.conj(u) * G[par]).real
+        total = np.abs(along).sum()
+        tau = (np.conj(u) * rest).real / total if total > 0 else 0.0
+        t[par] = np.clip(tau, -1.0, 1.0) * np.sign(along)
+    else:
+        j = int(np.argmax(absG))
+        u = G[j] / absG[j] if absG[j] > 0 else 1.0
+        t = np.sign((np.conj(u) * G).real) * np.sign((np.conj(u) * z).real)
+    return t
+
+
+def _member(loop: ClosedLoop, box: _Box, t: np.ndarray, rho: Fraction) -> tuple[Poly, Poly]:
+    """The plant ``c + ρ·t·r`` (exact: ``t`` read through its float's decimal, clipped to [−1, 1])."""
+    num = list(loop.plant.num.centre().coeffs)
+    num = [Fraction(0)] * (loop.plant.num.degree + 1 - len(num)) + num
+    den = list(loop.plant.den.centre().coeffs)
+    for (name, i), c, r, ti in zip(box.where, box.centre, box.radius, t):
+        tf = min(Fraction(1), max(Fraction(-1), exact(float(ti), "t")))
+        (num if name == "num" else den)[i] = c + rho * tf * r
+    return Poly(num), Poly(den)
+
+
+def _member_float(loop: ClosedLoop, box: _Box, t: np.ndarray, rho: float) -> tuple[tuple[float, ...], ...]:
+    num = [float((a + b) / 2) for a, b in zip(loop.plant.num.lower, loop.plant.num.upper)]
+    den = [float((a + b) / 2) for a, b in zip(loop.plant.den.lower, loop.plant.den.upper)]
+    for (name, i), c, r, ti in zip(box.where, box.centre, box.radius, t):
+        (num if name == "num" else den)[i] = float(c) + rho * float(np.clip(ti, -1, 1)) * float(r)
+    return tuple(num), tuple(den)
+
+
+def _locus_minimum(box: _Box) -> tuple[float, float]:
+    """``(min ρ(ω), ω*)`` over ``ω ∈ [0, ∞)``: ω = 0, a dense log grid, refined local minima, and the
+    crossings of a collinear value set's line."""
+    from scipy.optimize import brentq, minimize_scalar
+
+    polys = [box.delta_centre] + [g for g in box.generators if np.any(g)]
+    mags = []
+    for p in polys:
+        nz = np.flatnonzero(p)
+        if nz.size and nz[-1] > nz[0]:
+            trimmed = p[nz[0]:nz[-1] + 1]
+            r = np.abs(np.roots(trimmed[::-1]))
+            mags.extend(r[r > 0])
+    lo = 1e-3 * min(mags) if mags else 1e-3
+    hi = 1e3 * max(mags) if mags else 1e3
+    decades = max(1.0, math.log10(hi / lo))
+    grid = np.logspace(math.log10(lo), math.log10(hi), int(decades * _GRID_PER_DECADE) + 1)
+    dc, G = _values(box, grid)
+    rho = _gauge(dc, G)
+    best_rho = float(_gauge(*_values(box, np.array([0.0])))[0])
+    best_w = 0.0
+
+    def at(logw: float) -> float:
+        v = float(_gauge(*_values(box, np.array([math.exp(logw)])))[0])
+        return v if math.isfinite(v) else 1e300
+
+    finite = np.isfinite(rho)
+    if finite.any():
+        left = np.concatenate([[np.inf], rho[:-1]])
+        right = np.concatenate([rho[1:], [np.inf]])
+        minima = np.flatnonzero(finite & (rho <= left) & (rho <= right))
+        minima = minima[np.argsort(rho[minima])][:32]
+        logs = np.log(grid)
+        for i in minima:
+            a, b = logs[max(i - 1, 0)], logs[min(i + 1, grid.size - 1)]
+            res = minimize_scalar(at, bounds=(a, b), method="bounded", options={"xatol": 1e-12 * max(1, abs(b))})
+            cand = [(float(rho[i]), float(grid[i])), (float(res.fun), float(math.exp(res.x)))]
+            for v, w in cand:
+                if v < best_rho:
+                    best_rho, best_w = v, w
+    # a collinear value set: 0 enters only where −δc crosses its line
+    absG = np.abs(G)
+    if absG.size:
+        j0 = int(np.argmax(absG.max(axis=1)))
+        perp = (np.conj(G[j0]) * dc).imag
+        scale = np.abs(G[j0]) * np.abs(dc)
+        usable = scale > 0
+        s = np.sign(perp)
+        change = np.flatnonzero(usable[:-1] & usable[1:] & (s[:-1] * s[1:] < 0) & ~finite[:-1] & ~finite[1:])
+
+        def perp_at(w: float) -> float:
+            d, g = _values(box, np.array([w]))
+            return float((np.conj(g[j0]) * d).imag[0])
+
+        for i in change:
+            w = brentq(perp_at, grid[i], grid[i + 1], xtol=1e-14 * grid[i + 1], rtol=4 * np.finfo(float).eps)
+            d, g = _values(box, np.array([w]))
+            u = g[j0, 0] / abs(g[j0, 0])
+            half = float(np.abs((np.conj(u) * g[:, 0]).real).sum())
+            if half > 0:
+                v = abs(float((np.conj(u) * d[0]).real)) / half
+                if v < best_rho:
+                    best_rho, best_w = v, float(w)
+    return best_rho, best_w
+
+
+def _leading_limits(loop: ClosedLoop, box: _Box) -> tuple[float, str]:
+    """``(ρ_lead, what)``: the smallest scaling at which δ's (or the denominator's) leading coefficient
+    interval reaches 0."""
+    total = float(np.abs(box.leading_generators).sum())
+    rho_delta = abs(box.leading) / total if total > 0 else math.inf
+    D = loop.plant.den
+    rD = (D.upper[0] - D.lower[0]) / 2
+    rho_den = float(abs(D.upper[0] + D.lower[0]) / 2 / rD) if rD > 0 else math.inf
+    if rho_den < rho_delta:
+        return rho_den, "den"
+    return rho_delta, "delta"
+
+
+def stability_radius(loop: ClosedLoop, *, certify: bool = True) -> StabilityRadius:
+    """The stability radius ``ρ*`` of the box scaling about its centre, exactly bracketed.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+        The family ``δ = F1·D + F2·N``; its box is the declared one (``ρ = 1``).
+    certify : bool
+        Certify the ``ρ*·(1 − 10⁻³)`` box exactly with the generalized
+        Kharitonov segments (``lower``, ``certified_lower``). Without it
+        ``lower`` is the locus value, not proven.
+
+    Returns
+    -------
+    StabilityRadius
+
+    Notes
+    -----
+    ``value`` is the floating-point locus minimum (module docstring);
+    ``upper`` is always backed by an exact unstable member, ``lower`` by an
+    exact certificate when ``certified_lower``. If the exact checks contradict
+    the locus (a counterexample below it), ``value`` is moved into
+    ``[lower, upper]`` and the reason says so.
+
+    Examples
+    --------
+    >>> from verify.robust.linear_controller import transfer_function
+    >>> P = IntervalPlant.from_bounds([[1, 3]], [[1, 1], [2, 4]])     # b/(s + a), k = 1
+    >>> R = stability_radius(closed_loop(P, transfer_function([1], [1])))
+    >>> round(R.value, 9), R.frequency, R.certified_lower               # (a0 + b0)/(ra + rb) = 5/2
+    (2.5, 0.0, True)
+    """
+    loop = _require_loop(loop)
+    if not isinstance(certify, bool):
+        raise VerifyError("certify", f"must be True or False, got {certify!r}")
+    box = _box(loop)
+    declared = relative_tolerance(loop.plant)
+    if not is_hurwitz(box.centre_poly):
+        root = max_real_root(box.centre_poly)
+        num, den = _member_float(loop, box, np.zeros(len(box.where)), 0.0)
+        return StabilityRadius(0.0, 0.0, 0.0, False, num, den, abs(root.imag),
+                               f"the centre plant's closed loop is not Hurwitz (exact Routh; root {root:.6g}), "
+                               "so no scaling of the box is robustly stable")
+    if not box.where:
+        return StabilityRadius(math.inf, math.inf, math.inf, True, (), (), math.inf,
+                               "the plant is fixed and its closed loop is Hurwitz (exact Routh); nothing to scale")
+    rho_lead, lead_kind = _leading_limits(loop, box)
+    rho_w, w_star = _locus_minimum(box)
+    if rho_lead <= rho_w:
+        rho_star, frequency = rho_lead, math.inf
+        t = np.zeros(len(box.where))
+        if lead_kind == "delta":
+            t = -np.sign(box.leading) * np.sign(box.leading_generators)
+        else:
+            t = np.array([-np.sign(float(c)) if w == ("den", 0) else 0.0 for w, c in zip(box.where, box.centre)])
+        how = ("δ's leading coefficient interval reaches 0 (degree drop)" if lead_kind == "delta" else
+               "the denominator's leading coefficient interval reaches 0 (the plant's order drops)")
+    else:
+        rho_star, frequency = rho_w, w_star
+        how = (f"the value set first reaches 0 at ω* = {w_star:.6g} rad/s" if w_star > 0 else
+               "the value set first reaches 0 at ω = 0 (a real root at s = 0)")
+        t = _touching(box, w_star, rho_star) if math.isfinite(rho_star) else np.zeros(len(box.where))
+    if not math.isfinite(rho_star):
+        return StabilityRadius(math.inf, math.inf, math.inf, False, (), (), math.inf,
+                               "the value set excludes 0 at every ω ≥ 0 and δ's leading coefficient keeps its "
+                               "sign for every scaling (zero-exclusion locus, floating point; not certified)")
+    num, den = _member_float(loop, box, t, rho_star)
+
+    upper, refuted = math.inf, ""
+    for step in (REFUTE_STEP, 10 * REFUTE_STEP):
+        rho_up = _round(rho_star * (1 + step), up=True)
+        n_up, d_up = _member(loop, box, t, rho_up)
+        if d_up.degree != loop.plant.den.degree:
+            continue
+        delta = loop.delta(n_up, d_up)
+        if delta.degree == loop.degree and not is_hurwitz(delta):
+            upper = float(rho_up)
+            refuted = (f"the member of the {_show(rho_up)}-box with the touching t's is not Hurwitz (exact Routh)")
+            break
+    if not refuted:
+        refuted = "no exact unstable member was found just above it"
+
+    lower, certified, proof = rho_star, False, "lower side not certified (certify=False)"
+    if certify:
+        proof = ""
+        for step in (CERTIFY_STEP, 1e-2, 1e-1, 0.5):
+            rho_lo = _round(rho_star * (1 - step), up=False)
+            try:
+                analysis = decide_segments(closed_loop(scaled_plant(loop.plant, rho_lo), loop.controller,
+                                                       dob=loop.dob), margin=0)
+            except DobsmcError as e:
+                proof = f"the {_show(rho_lo)}-box could not be certified ({e})"
+                break
+            if analysis.verdict is Verdict.CERTIFIED:
+                lower, certified = float(rho_lo), True
+                proof = (f"the {_show(rho_lo)}-box is certified by the generalized Kharitonov segments "
+                         "(exact segment lemma)") + (proof and f" ({proof})")
+                break
+            if analysis.verdict is Verdict.COUNTEREXAMPLE:
+                upper = min(upper, float(rho_lo))
+                proof = f"the segments refute the {_show(rho_lo)}-box below the locus value"
+            else:
+                proof = f"the segments did not decide the {_show(rho_lo)}-box ({analysis.reason})"
+                break
+        if not certified:
+            lower = 0.0 if upper < rho_star else rho_star
+    value = rho_star
+    if upper < value:
+        value = max(lower if certified else 0.0, upper)
+    tolerance = ""
+    if declared is not None:
+        tolerance = (f"tolerates ±{float(declared) * value * 100:.4g} % where ±{float(declared) * 100:.4g} % "
+                     "is declared; ")
+    reason = (f"{tolerance}box scaling ρ* = {value:.6g}: {how} (zero-exclusion locus: dense log grid, refined "
+              f"local minima, ω = 0 and ω → ∞ analytically); {refuted}; {proof}")
+    return StabilityRadius(float(value), float(lower), float(upper), certified, num, den, float(frequency), reason)
+
+
+def _show(x: Fraction) -> str:
+    return f"{float(x):.9g}"
