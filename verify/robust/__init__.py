@@ -8,9 +8,10 @@
 - :mod:`.linear_controller` and :mod:`.observer` — the verifier's own exact ``F1``, ``F2`` of a
   controller and of the DOB around it, from the controller *value*;
 - :mod:`.closed_loop` — the closed loop ``δ = F1·D + F2·N`` of a plant family and controller;
-- :mod:`.falsify` — a seeded search of the box for an unstable member (refutes, never proves).
+- :mod:`.falsify` — a seeded search of the box for an unstable member (refutes, never proves);
+- :mod:`.radius` — the stability radius of the box scaling (zero-exclusion locus), bracketed exactly.
 
-May import: numpy, sympy, the standard library, :mod:`verify.errors`,
+May import: numpy, scipy (:mod:`.radius`, its optimizer, lazily), sympy, the standard library, :mod:`verify.errors`,
 :mod:`verify.verdict` and :mod:`design`'s plant and controller values
 (:mod:`design.plant`, :mod:`design.control` but its laws). The other
 subpackages of :mod:`verify` build on this one; it imports none of them.

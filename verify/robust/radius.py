@@ -521,7 +521,7 @@ def _leading_limits(loop: ClosedLoop, box: _Box) -> tuple[float, str]:
     return rho_delta, "delta"
 
 
-def stability_radius(loop: ClosedLoop, *, certify: bool = True) -> StabilityRadius:
+def stability_radius(loop: ClosedLoop, *, certify: bool = False) -> StabilityRadius:
     """The stability radius ``ρ*`` of the box scaling about its centre, exactly bracketed.
 
     Parameters
@@ -531,7 +531,9 @@ def stability_radius(loop: ClosedLoop, *, certify: bool = True) -> StabilityRadi
     certify : bool
         Certify the ``ρ*·(1 − 10⁻³)`` box exactly with the generalized
         Kharitonov segments (``lower``, ``certified_lower``). Without it
-        ``lower`` is the locus value, not proven.
+        ``lower`` is the locus value, not proven. Off by default: the exact
+        segment lemma costs about 0.05–0.35 s per loop (the locus 5–30 ms)
+        on the shipped third-order study's loops.
 
     Returns
     -------
@@ -549,7 +551,7 @@ def stability_radius(loop: ClosedLoop, *, certify: bool = True) -> StabilityRadi
     --------
     >>> from verify.robust.linear_controller import transfer_function
     >>> P = IntervalPlant.from_bounds([[1, 3]], [[1, 1], [2, 4]])     # b/(s + a), k = 1
-    >>> R = stability_radius(closed_loop(P, transfer_function([1], [1])))
+    >>> R = stability_radius(closed_loop(P, transfer_function([1], [1])), certify=True)
     >>> round(R.value, 9), R.frequency, R.certified_lower               # (a0 + b0)/(ra + rb) = 5/2
     (2.5, 0.0, True)
     """
