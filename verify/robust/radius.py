@@ -41,10 +41,16 @@ capped by the scaling at which the denominator's leading interval reaches 0
 (an :class:`~design.plant.interval_plant.IntervalPlant` keeps its order).
 
 **Numerics, and what is proven.** The infimum over ``ω`` is searched on a
-dense logarithmic grid (``ω = 0`` and ``ω → ∞`` analytically: ``ρ(0)`` and
-``ρ_lead``; ``ρ`` is lower semicontinuous, so these are the limits' lower
-bounds) and every local minimum is refined (bounded Brent on ``log ω``).
-That value is floating point. Two exact claims make it sound:
+dense logarithmic grid (120 points per decade from 10⁻³ times the smallest
+to 10³ times the largest root modulus of ``δc`` and the generators; ``ω = 0``
+and ``ω → ∞`` analytically: ``ρ(0)`` and ``ρ_lead``; ``ρ`` is lower
+semicontinuous, so these bound the limits from below). Every local minimum
+of the grid below those two and within 25 % of the grid's smallest value
+is refined (bounded Brent on ``log ω``, the 16 lowest; a plateau by its
+ends); where the value set is collinear at every ``ω`` (one uncertain
+coefficient, or generators of one phase), the crossings of its line are
+found by Brent's root finder. That value is floating point and could miss a
+dip narrower than the grid. Two exact claims make it sound:
 
 - *upper*: the zonotope point touching 0 at ``ω*`` fixes ``t`` (signs from
   the touching edge, the edge's own ``t`` from the linear equation along
@@ -88,6 +94,9 @@ CERTIFY_STEP = 1e-3
 _GRID_PER_DECADE = 120
 _PARALLEL = 1e-12      # |g_j × g_i| <= _PARALLEL·|g_j|·|g_i|: parallel (rounding of the cross products)
 _ON_LINE = 1e-9        # |u × δc| <= _ON_LINE·|δc|: −δc on a collinear zonotope's line
+_TIE = 1e-9            # relative: a grid value this close to ρ(0) or ρ_lead is the analytic one
+_REFINE_BAND = 1.25    # refine the grid's local minima up to this factor above its smallest value
+_MAX_REFINED = 16
 
 
 @dataclass(frozen=True, slots=True)
@@ -442,9 +451,10 @@ def _member_float(loop: ClosedLoop, box: _Box, t: np.ndarray, rho: float) -> tup
     return tuple(num), tuple(den)
 
 
-def _locus_minimum(box: _Box) -> tuple[float, float]:
+def _locus_minimum(box: _Box, ceiling: float) -> tuple[float, float]:
     """``(min ρ(ω), ω*)`` over ``ω ∈ [0, ∞)``: ω = 0, a dense log grid, refined local minima, and the
-    crossings of a collinear value set's line."""
+    crossings of a collinear value set's line. Values within a relative ``10⁻⁹`` of ``ceiling`` (the
+    degree-drop scaling) or of ``ρ(0)`` count as ties and keep the analytic candidate."""
     from scipy.optimize import brentq, minimize_scalar
 
     polys = [box.delta_centre] + [g for g in box.generators if np.any(g)]
@@ -463,6 +473,7 @@ def _locus_minimum(box: _Box) -> tuple[float, float]:
     rho = _gauge(dc, G)
     best_rho = float(_gauge(*_values(box, np.array([0.0])))[0])
     best_w = 0.0
+    tie = (1 - _TIE) * min(best_rho, ceiling)
 
     def at(logw: float) -> float:
         v = float(_gauge(*_values(box, np.array([math.exp(logw)])))[0])
@@ -472,15 +483,16 @@ def _locus_minimum(box: _Box) -> tuple[float, float]:
     if finite.any():
         left = np.concatenate([[np.inf], rho[:-1]])
         right = np.concatenate([rho[1:], [np.inf]])
-        minima = np.flatnonzero(finite & (rho <= left) & (rho <= right))
-        minima = minima[np.argsort(rho[minima])][:32]
+        # local minima below the analytic candidates; of a plateau, its ends only
+        minima = np.flatnonzero(finite & (rho <= left) & (rho <= right) & ((rho < left) | (rho < right))
+                                & (rho < tie) & (rho <= _REFINE_BAND * np.min(rho)))
+        minima = minima[np.argsort(rho[minima])][:_MAX_REFINED]
         logs = np.log(grid)
         for i in minima:
             a, b = logs[max(i - 1, 0)], logs[min(i + 1, grid.size - 1)]
             res = minimize_scalar(at, bounds=(a, b), method="bounded", options={"xatol": 1e-12 * max(1, abs(b))})
-            cand = [(float(rho[i]), float(grid[i])), (float(res.fun), float(math.exp(res.x)))]
-            for v, w in cand:
-                if v < best_rho:
+            for v, w in ((float(rho[i]), float(grid[i])), (float(res.fun), float(math.exp(res.x)))):
+                if v < min(best_rho, tie):
                     best_rho, best_w = v, w
     # a collinear value set: 0 enters only where −δc crosses its line
     absG = np.abs(G)
@@ -503,7 +515,7 @@ def _locus_minimum(box: _Box) -> tuple[float, float]:
             half = float(np.abs((np.conj(u) * g[:, 0]).real).sum())
             if half > 0:
                 v = abs(float((np.conj(u) * d[0]).real)) / half
-                if v < best_rho:
+                if v < min(best_rho, tie):
                     best_rho, best_w = v, float(w)
     return best_rho, best_w
 
@@ -570,7 +582,7 @@ def stability_radius(loop: ClosedLoop, *, certify: bool = False) -> StabilityRad
         return StabilityRadius(math.inf, math.inf, math.inf, True, (), (), math.inf,
                                "the plant is fixed and its closed loop is Hurwitz (exact Routh); nothing to scale")
     rho_lead, lead_kind = _leading_limits(loop, box)
-    rho_w, w_star = _locus_minimum(box)
+    rho_w, w_star = _locus_minimum(box, rho_lead)
     if rho_lead <= rho_w:
         rho_star, frequency = rho_lead, math.inf
         t = np.zeros(len(box.where))
