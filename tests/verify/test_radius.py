@@ -222,3 +222,20 @@ def test_bad_input_names_the_field():
         stability_radius(loop, certify="yes")
     with pytest.raises(VerifyError, match="^rho"):
         scaled_plant(THIRD, -1)
+
+
+def test_value_set_distance_where_generators_vanish():
+    # C = (s^2 + 4)/(s + 1)^2 makes F2(2j) = 0: at ω = 2 the numerator's generators vanish, the others not
+    # (a box found by a seeded search where a zero generator's undefined edge would give a too small distance)
+    P = IntervalPlant.from_nominal(["1.13", "-0.67"], [1, "-2.19", "1.33"], "0.34")
+    loop = closed_loop(P, transfer_function([1, 0, 4], [1, 2, 1]))
+    omega = np.array([0.0, 1.0, 2.0, 5.0])
+    got = value_set_distance(loop, omega)
+    for w, d in zip(omega, got):
+        dc, G = zonotope(loop, w)
+        unit = np.abs(dc).max()
+        t = cp.Variable(G.shape[1])
+        prob = cp.Problem(cp.Minimize(cp.norm(dc / unit + G / unit @ t)), [cp.abs(t) <= 1])
+        prob.solve(solver=cp.CLARABEL)
+        assert prob.status == cp.OPTIMAL
+        assert d == pytest.approx(prob.value * unit, rel=1e-6, abs=1e-9 * unit)

@@ -313,10 +313,11 @@ def value_set_distance(loop: ClosedLoop, omega: np.ndarray) -> np.ndarray:
         for sigma in (1.0, -1.0):
             signs = np.where(parallel, 0.0, np.sign(sigma * cross))
             face = (signs * G).sum(axis=0)
-            # distance from z to the segment face + τ·half·uj, τ ∈ [−1, 1]
+            # distance from z to the edge face + τ·uj, |τ| <= half (a zero g_j has no edge)
             d = z - face
             tau = np.clip((np.conj(uj) * d).real, -half, half)
-            best = np.minimum(best, np.abs(d - tau * uj))
+            best = np.where(absG[j] > 0, np.minimum(best, np.abs(d - tau * uj)), best)
+    best = np.where(np.isinf(best), np.abs(dc), best)          # every generator zero: the value set is δc
     return np.where(inside, 0.0, best)
 
 
