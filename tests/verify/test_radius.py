@@ -239,3 +239,23 @@ def test_value_set_distance_where_generators_vanish():
         prob.solve(solver=cp.CLARABEL)
         assert prob.status == cp.OPTIMAL
         assert d == pytest.approx(prob.value * unit, rel=1e-6, abs=1e-9 * unit)
+
+
+def test_seeded_random_loops_agree_with_the_segment_certificate():
+    # random second-order boxes under random PID gains: the ρ*·(1 − 10⁻²) box certified and the
+    # ρ*·(1 + 10⁻²) box refuted (or no longer a constant-degree family) by the generalized Kharitonov theorem
+    rng = np.random.default_rng(20261221)
+    checked = 0
+    while checked < 4:
+        num = [round(float(x), 2) for x in rng.uniform(0.5, 3.0, 2)]
+        den = [1.0] + [round(float(x), 2) for x in rng.uniform(0.5, 5.0, 2)]
+        tol = [[round(float(x), 2) for x in rng.uniform(0.05, 0.5, k)] for k in (2, 3)]
+        gains = [round(float(x), 2) for x in rng.uniform(0.1, 4.0, 3)]
+        plant = IntervalPlant.from_nominal(num, den, {"num": tol[0], "den": tol[1]})
+        loop = closed_loop(plant, pid(*gains, n=20))
+        R = stability_radius(loop)
+        if not (0 < R.value < math.inf):
+            continue
+        checked += 1
+        assert gkt_stable(loop, Fraction(f"{R.value * 0.99:.6g}")), (num, den, tol, gains, R)
+        assert not gkt_stable(loop, Fraction(f"{R.value * 1.01:.6g}")), (num, den, tol, gains, R)
