@@ -9,6 +9,7 @@
   controller and of the DOB around it, from the controller *value*;
 - :mod:`.closed_loop` — the closed loop ``δ = F1·D + F2·N`` of a plant family and controller;
 - :mod:`.falsify` — a seeded search of the box for an unstable member (refutes, never proves);
+- :mod:`.value_set` — the value set at ``jω`` as a zonotope: its gauge (zero exclusion) and distance to 0;
 - :mod:`.radius` — the stability radius of the box scaling (zero-exclusion locus), bracketed exactly.
 
 May import: numpy, scipy (:mod:`.radius`, its optimizer, lazily), sympy, the standard library, :mod:`verify.errors`,

@@ -7,29 +7,17 @@ not change). The *stability radius* is
 
     ``ρ* = sup{ρ : every member of the ρ-box gives a Hurwitz δ = F1·D + F2·N}``,
 
-``ρ = 1`` being the declared box.
+``ρ = 1`` being the declared box; for a relative box ``c·(1 ± Y)`` the loop
+tolerates ``±ρ*·Y``.
 
-**Value set** (Tsypkin–Polyak locus; Barmish, *New Tools for Robustness of
-Linear Systems*, 1994, ch. 7; Bhattacharyya, Chapellat & Keel, *Robust
-Control: The Parametric Approach*, 1995, §1.3). At ``s = jω`` the members'
-values are the planar zonotope
+**Value set.** At ``s = jω`` the members' values form the zonotope
+``δc(jω) + ρ·Σ t_i g_i(ω)``, and 0 lies in it iff ``ρ >= ρ(ω)``, its gauge
+(:mod:`verify.robust.value_set`, where the formulas and degenerate cases
+are; :func:`zero_exclusion` and :func:`value_set_distance` are re-exported
+here).
 
-    ``δ(jω) = δc(jω) + ρ·Σ_i t_i·g_i(ω)``,  ``t_i ∈ [−1, 1]``,
-
-with ``δc`` the centre plant's ``δ`` and one generator per uncertain
-coefficient: ``g = r·F1(jω)·(jω)^p`` for the coefficient of ``s^p`` in ``D``,
-``r·F2(jω)·(jω)^p`` for ``N``. ``0`` lies in it iff ``ρ >= ρ(ω)``, the gauge
-of ``−δc(jω)`` with respect to ``W(ω) = {Σ t_i g_i}``; for a centrally
-symmetric planar zonotope
-
-    ``ρ(ω) = max_j |g_j × δc| / Σ_i |g_j × g_i|``
-
-over the edge normals (the generators' normals; ``a × b = Im(conj(a)·b)``).
-A collinear ``W`` (``ω = 0``, where every generator is real; a single
-uncertain coefficient) has a finite gauge only where ``−δc`` lies on its
-line: ``|⟨u, δc⟩| / Σ_i |⟨u, g_i⟩|`` for its direction ``u``.
-
-**Zero exclusion** (the same references): a family of constant degree with
+**Zero exclusion** (Barmish 1994, ch. 7; Bhattacharyya, Chapellat & Keel
+1995, §1.3): a family of constant degree with
 one Hurwitz member is robustly stable iff its value set excludes 0 at every
 ``ω >= 0``. Hence
 
@@ -55,7 +43,8 @@ dip narrower than the grid. Two exact claims make it sound:
 - *upper*: the zonotope point touching 0 at ``ω*`` fixes ``t`` (signs from
   the touching edge, the edge's own ``t`` from the linear equation along
   it); the member with these ``t`` in the ``ρ*·(1 + 10⁻³)`` box is shown not
-  Hurwitz by exact Routh in rational arithmetic — a refutation;
+  Hurwitz by exact Routh in rational arithmetic — a refutation (for a degree
+  drop: the member whose leading coefficient changes sign);
 - *lower* (``certify=True``): the ``ρ*·(1 − 10⁻³)`` box, built with exact
   rational bounds, is certified by the 32 generalized Kharitonov segments
   (:func:`verify.robust.segments.decide_segments`, exact segment lemma).
@@ -82,9 +71,10 @@ from .closed_loop import ClosedLoop, closed_loop
 from .routh import is_hurwitz
 from .roots import max_real_root
 from .segments import decide_segments
+from .value_set import ValueSet, _require_loop, value_set, value_set_distance, zero_exclusion
 
 __all__ = ["StabilityRadius", "stability_radius", "zero_exclusion", "value_set_distance", "scaled_plant",
-           "relative_tolerance", "REFUTE_STEP", "CERTIFY_STEP"]
+           "relative_tolerance", "REFUTE_STEP", "CERTIFY_STEP"]   # zero_exclusion, value_set_distance: .value_set
 
 #: Relative step above ρ* at which the exact unstable member is sought.
 REFUTE_STEP = 1e-3
@@ -92,8 +82,6 @@ REFUTE_STEP = 1e-3
 CERTIFY_STEP = 1e-3
 
 _GRID_PER_DECADE = 120
-_PARALLEL = 1e-12      # |g_j × g_i| <= _PARALLEL·|g_j|·|g_i|: parallel (rounding of the cross products)
-_ON_LINE = 1e-9        # |u × δc| <= _ON_LINE·|δc|: −δc on a collinear zonotope's line
 _TIE = 1e-9            # relative: a grid value this close to ρ(0) or ρ_lead is the analytic one
 _REFINE_BAND = 1.25    # refine the grid's local minima up to this factor above its smallest value
 _MAX_REFINED = 16
@@ -135,190 +123,6 @@ class StabilityRadius:
     den: tuple[float, ...]
     frequency: float
     reason: str
-
-
-@dataclass(frozen=True, slots=True)
-class _Box:
-    """The uncertain coefficients of a loop, as generators of its value set."""
-
-    where: tuple[tuple[str, int], ...]      # ("num" | "den", descending index) per generator
-    centre: tuple[Fraction, ...]             # per generator
-    radius: tuple[Fraction, ...]
-    generators: np.ndarray                   # (K, n + 1) float, ascending powers of s, padded to δ's degree
-    delta_centre: np.ndarray                 # (n + 1,) float, ascending
-    centre_poly: Poly                        # δ of the centre plant, exact
-    leading: float                           # δc's s^n coefficient
-    leading_generators: np.ndarray           # (K,) each generator's s^n coefficient
-
-
-def _box(loop: ClosedLoop) -> _Box:
-    plant = loop.plant
-    n = loop.degree
-    where, centre, radius, rows = [], [], [], []
-    for name, fam, F in (("num", plant.num, loop.F2), ("den", plant.den, loop.F1)):
-        m = fam.degree
-        for i, (lo, hi) in enumerate(zip(fam.lower, fam.upper)):
-            if lo == hi:
-                continue
-            r = (hi - lo) / 2
-            where.append((name, i))
-            centre.append((lo + hi) / 2)
-            radius.append(r)
-            row = np.zeros(n + 1)
-            if not F.is_zero:
-                p = m - i
-                asc = np.array([float(c) for c in F.ascending()], dtype=float) * float(r)
-                row[p:p + asc.size] = asc
-            rows.append(row)
-    centre_poly = loop.delta(plant.num.centre(), plant.den.centre())
-    dc = np.zeros(n + 1)
-    asc = [float(c) for c in centre_poly.ascending()]
-    dc[:len(asc)] = asc
-    G = np.array(rows, dtype=float).reshape(len(rows), n + 1)
-    return _Box(tuple(where), tuple(centre), tuple(radius), G, dc, centre_poly, float(dc[n]), G[:, n].copy())
-
-
-def _values(box: _Box, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``δc(jω)`` (M,) and the generators ``g_i(jω)`` (K, M), all divided by ``max(1, ω)^n`` (a common
-    positive factor per ω, which leaves the gauge unchanged and keeps high powers finite)."""
-    n = box.delta_centre.size - 1
-    m = np.maximum(1.0, omega)
-    z = 1j * omega / m
-    k = np.arange(n + 1)[:, None]
-    V = z[None, :] ** k * m[None, :] ** (k - n).astype(float)      # (n + 1, M)
-    return box.delta_centre @ V, box.generators @ V
-
-
-def _gauge(dc: np.ndarray, G: np.ndarray) -> np.ndarray:
-    """The gauge of ``−dc`` with respect to the zonotope of the columns of ``G``, per column."""
-    M = dc.size
-    if G.shape[0] == 0:
-        return np.where(dc == 0, 0.0, np.inf)
-    absG = np.abs(G)
-    cross = (np.conj(G)[:, None, :] * G[None, :, :]).imag            # (K, K, M): g_j × g_i
-    tol = _PARALLEL * absG[:, None, :] * absG[None, :, :]
-    crossed = np.where(np.abs(cross) > tol, np.abs(cross), 0.0)
-    h = crossed.sum(axis=1)                                           # (K, M): support along normal j
-    cz = np.abs((np.conj(G) * dc[None, :]).imag)                      # (K, M): |g_j × δc|
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(h > 0, cz / np.where(h > 0, h, 1.0), 0.0)
-    full = (h > 0).any(axis=0)
-    rho_full = ratio.max(axis=0)
-    # collinear: direction of the largest generator
-    j0 = np.argmax(absG, axis=0)
-    g0 = G[j0, np.arange(M)]
-    a0 = np.abs(g0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = np.where(a0 > 0, g0 / np.where(a0 > 0, a0, 1.0), 1.0)
-        along = np.abs((np.conj(u) * dc).real)
-        perp = np.abs((np.conj(u) * dc).imag)
-        half = np.abs((np.conj(u)[None, :] * G).real).sum(axis=0)
-        on_line = perp <= _ON_LINE * np.abs(dc)
-        rho_col = np.where(on_line, np.where(half > 0, along / np.where(half > 0, half, 1.0),
-                                             np.where(along == 0, 0.0, np.inf)), np.inf)
-    return np.where(full, rho_full, rho_col)
-
-
-def _omega(omega: object) -> np.ndarray:
-    try:
-        w = np.asarray(omega, dtype=float)
-    except (TypeError, ValueError) as e:
-        raise VerifyError("omega", f"must be an array of frequencies [rad/s], got {type(omega).__name__}") from e
-    if w.ndim != 1:
-        raise VerifyError("omega", f"must be a 1-D array of frequencies, got shape {w.shape}")
-    if not np.all(np.isfinite(w)) or np.any(w < 0):
-        raise VerifyError("omega", "must hold finite frequencies >= 0 [rad/s]")
-    return w
-
-
-def _require_loop(loop: object) -> ClosedLoop:
-    if not isinstance(loop, ClosedLoop):
-        raise VerifyError("loop", f"must be a verify.ClosedLoop (see verify.robust.closed_loop), "
-                          f"got {type(loop).__name__}")
-    return loop
-
-
-def zero_exclusion(loop: ClosedLoop, omega: np.ndarray) -> np.ndarray:
-    """``ρ(ω)``: the box scaling at which the value set at ``jω`` first contains 0.
-
-    Parameters
-    ----------
-    loop : ClosedLoop
-        The family ``δ = F1·D + F2·N``.
-    omega : array_like, shape (M,)
-        Frequencies [rad/s], finite, ``>= 0``.
-
-    Returns
-    -------
-    numpy.ndarray, shape (M,)
-        ``ρ(ω) >= 0`` (``inf`` where no scaling brings 0 into the value set).
-        ``ρ(ω) > 1`` at every ``ω`` ⇔ the declared value sets exclude 0. It
-        does not include the degree drop at ``ω → ∞`` (see
-        :func:`stability_radius`). Floating point.
-
-    Examples
-    --------
-    >>> from verify.robust.linear_controller import transfer_function
-    >>> P = IntervalPlant.from_bounds([[1, 3]], [[1, 1], [2, 4]])     # b/(s + a)
-    >>> zero_exclusion(closed_loop(P, transfer_function([1], [1])), [0.0])   # (3 + 2)/(1 + 1)
-    array([2.5])
-    """
-    loop = _require_loop(loop)
-    w = _omega(omega)
-    dc, G = _values(_box(loop), w)
-    return _gauge(dc, G)
-
-
-def value_set_distance(loop: ClosedLoop, omega: np.ndarray) -> np.ndarray:
-    """Euclidean distance from 0 to the declared box's value set ``{δ(jω)}``, per frequency.
-
-    Parameters
-    ----------
-    loop : ClosedLoop
-    omega : array_like, shape (M,)
-        Frequencies [rad/s], finite, ``>= 0``.
-
-    Returns
-    -------
-    numpy.ndarray, shape (M,)
-        ``min |δ(jω)|`` over the members of the declared box (0 where the value
-        set contains 0). In δ's own units, so it grows like ``ω^deg δ``;
-        :func:`zero_exclusion` is the scale-free measure.
-
-    Examples
-    --------
-    >>> from verify.robust.linear_controller import transfer_function
-    >>> P = IntervalPlant.from_bounds([[1, 3]], [[1, 1], [2, 4]])     # δ(0) = a + b ∈ [3, 7]
-    >>> value_set_distance(closed_loop(P, transfer_function([1], [1])), [0.0])
-    array([3.])
-    """
-    loop = _require_loop(loop)
-    w = _omega(omega)
-    box = _box(loop)
-    dc = np.polyval(box.delta_centre[::-1], 1j * w)
-    G = np.array([np.polyval(g[::-1], 1j * w) for g in box.generators]).reshape(len(box.generators), w.size)
-    if G.shape[0] == 0:
-        return np.abs(dc)
-    inside = _gauge(dc, G) <= 1.0
-    z = -dc
-    absG = np.abs(G)
-    best = np.full(w.size, np.inf)
-    for j in range(G.shape[0]):
-        gj = G[j]
-        cross = (np.conj(gj)[None, :] * G).imag                        # (K, M)
-        parallel = np.abs(cross) <= _PARALLEL * absG[j][None, :] * absG
-        with np.errstate(divide="ignore", invalid="ignore"):
-            uj = np.where(absG[j] > 0, gj / np.where(absG[j] > 0, absG[j], 1.0), 1.0)
-        half = np.where(parallel, np.abs((np.conj(uj)[None, :] * G).real), 0.0).sum(axis=0)
-        for sigma in (1.0, -1.0):
-            signs = np.where(parallel, 0.0, np.sign(sigma * cross))
-            face = (signs * G).sum(axis=0)
-            # distance from z to the edge face + τ·uj, |τ| <= half (a zero g_j has no edge)
-            d = z - face
-            tau = np.clip((np.conj(uj) * d).real, -half, half)
-            best = np.where(absG[j] > 0, np.minimum(best, np.abs(d - tau * uj)), best)
-    best = np.where(np.isinf(best), np.abs(dc), best)          # every generator zero: the value set is δc
-    return np.where(inside, 0.0, best)
 
 
 def relative_tolerance(plant: IntervalPlant) -> Fraction | None:
@@ -400,40 +204,7 @@ def _round(x: float, up: bool) -> Fraction:
     return Fraction(math.ceil(v) if up else math.floor(v)) / q
 
 
-def _touching(box: _Box, omega: float, rho: float) -> np.ndarray:
-    """The ``t`` of the value-set point ``δc + ρ·Σ t_i g_i`` closest to touching 0 at ``ω``."""
-    dc, G = _values(box, np.array([omega]))
-    dc, G = dc[0], G[:, 0]
-    z = -dc
-    K = G.size
-    absG = np.abs(G)
-    if K == 0:
-        return np.zeros(0)
-    cross = (np.conj(G)[:, None] * G[None, :]).imag
-    tol = _PARALLEL * absG[:, None] * absG[None, :]
-    h = np.where(np.abs(cross) > tol, np.abs(cross), 0.0).sum(axis=1)
-    t = np.zeros(K)
-    if (h > 0).any():
-        cz = (np.conj(G) * z).imag
-        ratio = np.where(h > 0, np.abs(cz) / np.where(h > 0, h, 1.0), -1.0)
-        j = int(np.argmax(ratio))
-        sigma = np.sign(cz[j]) or 1.0
-        par = np.abs(cross[j]) <= tol[j]
-        t[~par] = np.sign(sigma * cross[j][~par])
-        u = G[j] / absG[j]
-        rest = z / rho - (t[~par] * G[~par]).sum()
-        along = (np.conj(u) * G[par]).real
-        total = np.abs(along).sum()
-        tau = (np.conj(u) * rest).real / total if total > 0 else 0.0
-        t[par] = np.clip(tau, -1.0, 1.0) * np.sign(along)
-    else:
-        j = int(np.argmax(absG))
-        u = G[j] / absG[j] if absG[j] > 0 else 1.0
-        t = np.sign((np.conj(u) * G).real) * np.sign((np.conj(u) * z).real)
-    return t
-
-
-def _member(loop: ClosedLoop, box: _Box, t: np.ndarray, rho: Fraction) -> tuple[Poly, Poly]:
+def _member(loop: ClosedLoop, box: ValueSet, t: np.ndarray, rho: Fraction) -> tuple[Poly, Poly]:
     """The plant ``c + ρ·t·r`` (exact: ``t`` read through its float's decimal, clipped to [−1, 1])."""
     num = list(loop.plant.num.centre().coeffs)
     num = [Fraction(0)] * (loop.plant.num.degree + 1 - len(num)) + num
@@ -444,7 +215,7 @@ def _member(loop: ClosedLoop, box: _Box, t: np.ndarray, rho: Fraction) -> tuple[
     return Poly(num), Poly(den)
 
 
-def _member_float(loop: ClosedLoop, box: _Box, t: np.ndarray, rho: float) -> tuple[tuple[float, ...], ...]:
+def _member_float(loop: ClosedLoop, box: ValueSet, t: np.ndarray, rho: float) -> tuple[tuple[float, ...], ...]:
     num = [float((a + b) / 2) for a, b in zip(loop.plant.num.lower, loop.plant.num.upper)]
     den = [float((a + b) / 2) for a, b in zip(loop.plant.den.lower, loop.plant.den.upper)]
     for (name, i), c, r, ti in zip(box.where, box.centre, box.radius, t):
@@ -452,7 +223,7 @@ def _member_float(loop: ClosedLoop, box: _Box, t: np.ndarray, rho: float) -> tup
     return tuple(num), tuple(den)
 
 
-def _locus_minimum(box: _Box, ceiling: float) -> tuple[float, float]:
+def _locus_minimum(box: ValueSet, ceiling: float) -> tuple[float, float]:
     """``(min ρ(ω), ω*)`` over ``ω ∈ [0, ∞)``: ω = 0, a dense log grid, refined local minima, and the
     crossings of a collinear value set's line. Values within a relative ``10⁻⁹`` of ``ceiling`` (the
     degree-drop scaling) or of ``ρ(0)`` count as ties and keep the analytic candidate."""
@@ -470,14 +241,14 @@ def _locus_minimum(box: _Box, ceiling: float) -> tuple[float, float]:
     hi = 1e3 * max(mags) if mags else 1e3
     decades = max(1.0, math.log10(hi / lo))
     grid = np.logspace(math.log10(lo), math.log10(hi), int(decades * _GRID_PER_DECADE) + 1)
-    dc, G = _values(box, grid)
-    rho = _gauge(dc, G)
-    best_rho = float(_gauge(*_values(box, np.array([0.0])))[0])
+    dc, G = box.evaluate(grid)
+    rho = box.gauge(grid)
+    best_rho = float(box.gauge(np.array([0.0]))[0])
     best_w = 0.0
     tie = (1 - _TIE) * min(best_rho, ceiling)
 
     def at(logw: float) -> float:
-        v = float(_gauge(*_values(box, np.array([math.exp(logw)])))[0])
+        v = float(box.gauge(np.array([math.exp(logw)]))[0])
         return v if math.isfinite(v) else 1e300
 
     finite = np.isfinite(rho)
@@ -506,12 +277,12 @@ def _locus_minimum(box: _Box, ceiling: float) -> tuple[float, float]:
         change = np.flatnonzero(usable[:-1] & usable[1:] & (s[:-1] * s[1:] < 0) & ~finite[:-1] & ~finite[1:])
 
         def perp_at(w: float) -> float:
-            d, g = _values(box, np.array([w]))
+            d, g = box.evaluate(np.array([w]))
             return float((np.conj(g[j0]) * d).imag[0])
 
         for i in change:
             w = brentq(perp_at, grid[i], grid[i + 1], xtol=1e-14 * grid[i + 1], rtol=4 * np.finfo(float).eps)
-            d, g = _values(box, np.array([w]))
+            d, g = box.evaluate(np.array([w]))
             u = g[j0, 0] / abs(g[j0, 0])
             half = float(np.abs((np.conj(u) * g[:, 0]).real).sum())
             if half > 0:
@@ -521,7 +292,7 @@ def _locus_minimum(box: _Box, ceiling: float) -> tuple[float, float]:
     return best_rho, best_w
 
 
-def _leading_limits(loop: ClosedLoop, box: _Box) -> tuple[float, str]:
+def _leading_limits(loop: ClosedLoop, box: ValueSet) -> tuple[float, str]:
     """``(ρ_lead, what)``: the smallest scaling at which δ's (or the denominator's) leading coefficient
     interval reaches 0."""
     total = float(np.abs(box.leading_generators).sum())
@@ -571,7 +342,7 @@ def stability_radius(loop: ClosedLoop, *, certify: bool = False) -> StabilityRad
     loop = _require_loop(loop)
     if not isinstance(certify, bool):
         raise VerifyError("certify", f"must be True or False, got {certify!r}")
-    box = _box(loop)
+    box = value_set(loop)
     declared = relative_tolerance(loop.plant)
     if not is_hurwitz(box.centre_poly):
         root = max_real_root(box.centre_poly)
@@ -597,7 +368,7 @@ def stability_radius(loop: ClosedLoop, *, certify: bool = False) -> StabilityRad
         rho_star, frequency = rho_w, w_star
         how = (f"the value set first reaches 0 at ω* = {w_star:.6g} rad/s" if w_star > 0 else
                "the value set first reaches 0 at ω = 0 (a real root at s = 0)")
-        t = _touching(box, w_star, rho_star) if math.isfinite(rho_star) else np.zeros(len(box.where))
+        t = box.touching(w_star, rho_star) if math.isfinite(rho_star) else np.zeros(len(box.where))
     if not math.isfinite(rho_star):
         return StabilityRadius(math.inf, math.inf, math.inf, False, (), (), math.inf,
                                "the value set excludes 0 at every ω ≥ 0 and δ's leading coefficient keeps its "
