@@ -116,10 +116,10 @@ def test_radius_agrees_with_segment_bisection(with_dob):
         mid = (lo + hi) / 2
         mid = Fraction(round(mid * 10**6), 10**6)
         lo, hi = (mid, hi) if gkt_stable(loop, mid) else (lo, mid)
-    R = stability_radius(loop)
-    assert float(lo) <= R.value * (1 + 1e-3) and R.value <= float(hi) * (1 + 1e-3)
+    R = stability_radius(loop, certify=True)
     assert R.value == pytest.approx(float(lo + hi) / 2, rel=1e-3)
-    assert not R.certified_lower and R.upper <= R.value * (1 + 2e-3)
+    # the exact claims of both methods are consistent: a proven-stable scaling below a refuted one
+    assert R.certified_lower and R.lower < float(hi) and float(lo) < R.upper <= R.value * (1 + 2e-3)
     assert relative_tolerance(loop.plant) == Fraction(1, 5)
     assert f"tolerates ±{0.2 * R.value * 100:.4g} % where ±20 % is declared" in R.reason
 
@@ -209,6 +209,19 @@ def test_value_set_distance_is_zero_where_zero_is_inside():
     wide = closed_loop(scaled_plant(THIRD, Fraction(R.value) * Fraction(101, 100)), PID)
     assert value_set_distance(wide, np.array([R.frequency]))[0] == 0.0
     assert zero_exclusion(wide, np.array([R.frequency]))[0] < 1
+
+
+def test_relative_tolerance_only_for_a_common_relative_box():
+    assert relative_tolerance(IntervalPlant.from_nominal([24], [1, 9, 26, 24], {"num": 0.1, "den": 0.2})) is None
+    assert relative_tolerance(IntervalPlant.from_bounds([[-1, 1]], [[1, 1], [1, 2]])) is None     # centre 0
+    assert relative_tolerance(IntervalPlant.fixed([1], [1, 1])) is None
+    # fixed coefficients are ignored: only the s coefficient is uncertain, ±1/2 about 2
+    assert relative_tolerance(IntervalPlant.from_bounds([[1, 1]], [[1, 1], [1, 3], [5, 5]])) == Fraction(1, 2)
+
+
+def test_fixed_plant_has_no_radius():
+    R = stability_radius(closed_loop(IntervalPlant.fixed([1], [1, 1]), transfer_function([1], [1])))
+    assert R.value == math.inf and R.certified_lower and R.num == ()
 
 
 def test_bad_input_names_the_field():
