@@ -114,7 +114,7 @@ def test_radius_agrees_with_segment_bisection(with_dob):
     assert gkt_stable(loop, lo) and not gkt_stable(loop, hi)
     while hi - lo > Fraction(1, 1000) * lo:
         mid = (lo + hi) / 2
-        mid = Fraction(round(mid * 10**6), 10**6)
+        mid = Fraction(round(mid * 10**4), 10**4)
         lo, hi = (mid, hi) if gkt_stable(loop, mid) else (lo, mid)
     R = stability_radius(loop, certify=True)
     assert R.value == pytest.approx(float(lo + hi) / 2, rel=1e-3)
