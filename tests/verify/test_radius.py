@@ -237,6 +237,28 @@ def test_bad_input_names_the_field():
         scaled_plant(THIRD, -1)
 
 
+@pytest.mark.parametrize("with_dob", [False, True], ids=["PID", "PID+DOB"])
+def test_value_set_distance_against_kharitonov_rectangles(with_dob):
+    # D(jω) and N(jω) fill the rectangles spanned by the Kharitonov polynomials at jω (Dasgupta), so the value
+    # set is the convex hull of the 16 points F1·K_i(D) + F2·K_j(N): distance by a convex program over hull weights
+    loop = paper_loop(with_dob)
+    KD = [k.to_float() for k in loop.plant.den.kharitonov().values()]
+    KN = [loop.plant.num.padded(k) for k in loop.plant.num.kharitonov().values()]
+    omega = np.array([0.7, 3.0, 12.0])
+    got = value_set_distance(loop, omega)
+    for w, d in zip(omega, got):
+        s = 1j * w
+        f1, f2 = np.polyval(loop.F1.to_float(), s), np.polyval(loop.F2.to_float(), s)
+        pts = np.array([f1 * np.polyval(kd, s) + f2 * np.polyval([float(c) for c in kn], s) for kd in KD for kn in KN])
+        unit = np.abs(pts).max()
+        P = np.array([pts.real, pts.imag]) / unit
+        lam = cp.Variable(P.shape[1], nonneg=True)
+        prob = cp.Problem(cp.Minimize(cp.norm(P @ lam)), [cp.sum(lam) == 1])
+        prob.solve(solver=cp.CLARABEL)
+        assert prob.status == cp.OPTIMAL
+        assert d == pytest.approx(prob.value * unit, rel=1e-6, abs=1e-9 * unit)
+
+
 def test_value_set_distance_where_generators_vanish():
     # C = (s^2 + 4)/(s + 1)^2 makes F2(2j) = 0: at ω = 2 the numerator's generators vanish, the others not
     # (a box found by a seeded search where a zero generator's undefined edge would give a too small distance)
