@@ -71,7 +71,7 @@ from .closed_loop import ClosedLoop, closed_loop
 from .routh import is_hurwitz
 from .roots import max_real_root
 from .segments import decide_segments
-from .value_set import ValueSet, _require_loop, value_set, value_set_distance, zero_exclusion
+from .value_set import ValueSet, value_set, value_set_distance, zero_exclusion
 
 __all__ = ["StabilityRadius", "stability_radius", "zero_exclusion", "value_set_distance", "scaled_plant",
            "relative_tolerance", "REFUTE_STEP", "CERTIFY_STEP"]   # zero_exclusion, value_set_distance: .value_set
@@ -339,7 +339,9 @@ def stability_radius(loop: ClosedLoop, *, certify: bool = False) -> StabilityRad
     >>> round(R.value, 9), R.frequency, R.certified_lower               # (a0 + b0)/(ra + rb) = 5/2
     (2.5, 0.0, True)
     """
-    loop = _require_loop(loop)
+    if not isinstance(loop, ClosedLoop):
+        raise VerifyError("loop", f"must be a verify.ClosedLoop (see verify.robust.closed_loop), "
+                          f"got {type(loop).__name__}")
     if not isinstance(certify, bool):
         raise VerifyError("certify", f"must be True or False, got {certify!r}")
     box = value_set(loop)
