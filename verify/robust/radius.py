@@ -216,6 +216,7 @@ def _member(loop: ClosedLoop, box: ValueSet, t: np.ndarray, rho: Fraction) -> tu
 
 
 def _member_float(loop: ClosedLoop, box: ValueSet, t: np.ndarray, rho: float) -> tuple[tuple[float, ...], ...]:
+    """The plant ``c + ρ·t·r`` in floats (the reported destabilizing plant), ``(num, den)``."""
     num = [float((a + b) / 2) for a, b in zip(loop.plant.num.lower, loop.plant.num.upper)]
     den = [float((a + b) / 2) for a, b in zip(loop.plant.den.lower, loop.plant.den.upper)]
     for (name, i), c, r, ti in zip(box.where, box.centre, box.radius, t):
