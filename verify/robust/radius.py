@@ -387,7 +387,9 @@ def stability_radius(loop: ClosedLoop, *, certify: bool = False) -> StabilityRad
         delta = loop.delta(n_up, d_up)
         if delta.degree == loop.degree and not is_hurwitz(delta):
             upper = float(rho_up)
-            refuted = (f"the member of the {_show(rho_up)}-box with the touching t's is not Hurwitz (exact Routh)")
+            which = ("the t's flipping δ's leading coefficient" if frequency == math.inf else
+                     "the touching point's t's")
+            refuted = f"the member of the {_show(rho_up)}-box at {which} is not Hurwitz (exact Routh)"
             break
     if not refuted:
         refuted = "no exact unstable member was found just above it"
