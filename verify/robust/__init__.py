@@ -12,7 +12,7 @@
 - :mod:`.value_set` — the value set at ``jω`` as a zonotope: its gauge (zero exclusion) and distance to 0;
 - :mod:`.radius` — the stability radius of the box scaling (zero-exclusion locus), bracketed exactly.
 
-May import: numpy, scipy (:mod:`.radius`, its optimizer, lazily), sympy, the standard library, :mod:`verify.errors`,
+May import: numpy, sympy, the standard library, :mod:`verify.errors`,
 :mod:`verify.verdict` and :mod:`design`'s plant and controller values
 (:mod:`design.plant`, :mod:`design.control` but its laws). The other
 subpackages of :mod:`verify` build on this one; it imports none of them.

@@ -228,8 +228,6 @@ def _locus_minimum(box: ValueSet, ceiling: float) -> tuple[float, float]:
     """``(min ρ(ω), ω*)`` over ``ω ∈ [0, ∞)``: ω = 0, a dense log grid, refined local minima, and the
     crossings of a collinear value set's line. Values within a relative ``10⁻⁹`` of ``ceiling`` (the
     degree-drop scaling) or of ``ρ(0)`` count as ties and keep the analytic candidate."""
-    from scipy.optimize import brentq, minimize_scalar
-
     polys = [box.delta_centre] + [g for g in box.generators if np.any(g)]
     mags = []
     for p in polys:
@@ -248,9 +246,9 @@ def _locus_minimum(box: ValueSet, ceiling: float) -> tuple[float, float]:
     best_w = 0.0
     tie = (1 - _TIE) * min(best_rho, ceiling)
 
-    def at(logw: float) -> float:
-        v = float(box.gauge(np.array([math.exp(logw)]))[0])
-        return v if math.isfinite(v) else 1e300
+    def at(logw: np.ndarray) -> np.ndarray:
+        v = box.gauge(np.exp(logw))
+        return np.where(np.isfinite(v), v, 1e300)
 
     finite = np.isfinite(rho)
     if finite.any():
@@ -261,10 +259,10 @@ def _locus_minimum(box: ValueSet, ceiling: float) -> tuple[float, float]:
                                 & (rho < tie) & (rho <= _REFINE_BAND * np.min(rho)))
         minima = minima[np.argsort(rho[minima])][:_MAX_REFINED]
         logs = np.log(grid)
-        for i in minima:
-            a, b = logs[max(i - 1, 0)], logs[min(i + 1, grid.size - 1)]
-            res = minimize_scalar(at, bounds=(a, b), method="bounded", options={"xatol": 1e-12 * max(1, abs(b))})
-            for v, w in ((float(rho[i]), float(grid[i])), (float(res.fun), float(math.exp(res.x)))):
+        lows, highs = logs[np.maximum(minima - 1, 0)], logs[np.minimum(minima + 1, grid.size - 1)]
+        zoom_x, zoom_v = _zoom(at, lows, highs)
+        for i, x, fx in zip(minima, zoom_x, zoom_v):
+            for v, w in ((float(rho[i]), float(grid[i])), (float(fx), float(math.exp(x)))):
                 if v < min(best_rho, tie):
                     best_rho, best_w = v, w
     # a collinear value set: 0 enters only where −δc crosses its line
@@ -277,12 +275,11 @@ def _locus_minimum(box: ValueSet, ceiling: float) -> tuple[float, float]:
         s = np.sign(perp)
         change = np.flatnonzero(usable[:-1] & usable[1:] & (s[:-1] * s[1:] < 0) & ~finite[:-1] & ~finite[1:])
 
-        def perp_at(w: float) -> float:
-            d, g = box.evaluate(np.array([w]))
-            return float((np.conj(g[j0]) * d).imag[0])
+        def perp_at(w: np.ndarray) -> np.ndarray:
+            d, g = box.evaluate(w)
+            return (np.conj(g[j0]) * d).imag
 
-        for i in change:
-            w = brentq(perp_at, grid[i], grid[i + 1], xtol=1e-14 * grid[i + 1], rtol=4 * np.finfo(float).eps)
+        for w in _bisect(perp_at, grid[change], grid[change + 1]):
             d, g = box.evaluate(np.array([w]))
             u = g[j0, 0] / abs(g[j0, 0])
             half = float(np.abs((np.conj(u) * g[:, 0]).real).sum())
@@ -291,6 +288,45 @@ def _locus_minimum(box: ValueSet, ceiling: float) -> tuple[float, float]:
                 if v < min(best_rho, tie):
                     best_rho, best_w = v, float(w)
     return best_rho, best_w
+
+
+def _zoom(f, lows: np.ndarray, highs: np.ndarray, *, rounds: int = 10, points: int = 17
+          ) -> tuple[np.ndarray, np.ndarray]:
+    """Local minima of ``f`` (vectorized over its argument) in each ``[low, high]`` at once: ``points``
+    evaluations per interval and round, each round narrowing the interval to the best point's neighbours
+    (width ÷ 8 per round: 2·8⁻¹⁰ of the first width after 10 rounds). Returns ``(x, f(x))`` per interval."""
+    lows, highs = np.asarray(lows, dtype=float), np.asarray(highs, dtype=float)
+    if lows.size == 0:
+        return lows, lows
+    rows = np.arange(lows.size)
+    frac = np.linspace(0.0, 1.0, points)
+    a, b = lows.copy(), highs.copy()
+    for _ in range(rounds):
+        x = a[:, None] + (b - a)[:, None] * frac
+        k = np.argmin(f(x.ravel()).reshape(x.shape), axis=1)
+        step = (b - a) / (points - 1)
+        best = x[rows, k]
+        a, b = np.maximum(best - step, lows), np.minimum(best + step, highs)
+    x = a[:, None] + (b - a)[:, None] * frac
+    v = f(x.ravel()).reshape(x.shape)
+    k = np.argmin(v, axis=1)
+    return x[rows, k], v[rows, k]
+
+
+def _bisect(f, lows: np.ndarray, highs: np.ndarray, *, iterations: int = 60) -> np.ndarray:
+    """Sign changes of ``f`` (vectorized) in each ``[low, high]`` with ``f(low)·f(high) < 0``, by bisection:
+    ``2⁻⁶⁰`` of the first width after 60 halvings, below the float spacing of any ω here."""
+    a, b = np.asarray(lows, dtype=float).copy(), np.asarray(highs, dtype=float).copy()
+    if a.size == 0:
+        return a
+    fa = np.sign(f(a))
+    for _ in range(iterations):
+        m = (a + b) / 2
+        fm = np.sign(f(m))
+        left = fm == fa
+        a, b = np.where(left, m, a), np.where(left, b, m)
+        fa = np.where(left, fm, fa)
+    return (a + b) / 2
 
 
 def _leading_limits(loop: ClosedLoop, box: ValueSet) -> tuple[float, str]:
