@@ -1,0 +1,822 @@
+"""Worst-case frequency-domain robustness of a closed loop over the whole interval box, with rigorous bounds.
+
+For one :class:`verify.robust.closed_loop.ClosedLoop` (``δ = F1·D + F2·N``,
+plant family ``P = N/D`` with independent coefficient intervals) this module
+computes the worst case over the box of
+
+* ``Ms = sup |S(jω)|``, ``S = F1·D/δ`` (outer loop broken at the plant input,
+  ``L = (F2/F1)·P``; ``F2/F1`` is the equivalent controller, DOB and low-pass
+  filter included);
+* ``Mt = sup |T(jω)|``, ``T = F2·N/δ``;
+* the symmetric disk margin ``α = 1/sup |S − 1/2|`` (Seiler, Packard &
+  Gahinet, "An introduction to disk margins", IEEE CSM 2020), with
+  ``S − 1/2 = (F1·D − F2·N)/(2δ)``;
+* the upper gain margin: the smallest ``k > 1`` with ``1 + k·L(jω) = 0`` for
+  some ω and some plant of the box (``inf`` when ``L`` never meets ``(−1, 0)``);
+* the phase margin ``180° − |∠L(jω)|`` at ``|L(jω)| = 1``, smallest over the
+  box (``inf`` when ``|L|`` never equals 1);
+* with a DOB, its inner loop alone (paper Fig. 2 without outer controller),
+  as :mod:`reports.render.content.frequency` defines it:
+  ``S_DOB = P·Pn·(1−Q)/(Pn + Q·(P−Pn)) = N·Nn·(DQ−NQ)/(N·NQ·Dn + D·Nn·(DQ−NQ))`` and
+  ``T_DOB = P·Q/(Pn + Q·(P−Pn)) = N·NQ·Dn/(N·NQ·Dn + D·Nn·(DQ−NQ))``.
+
+Theory
+------
+Each function is ``(a·N + b·D)/(c·N + d·D)`` with fixed real polynomials
+``a, b, c, d``: at fixed ω a Möbius map of ``G = N(jω)/D(jω)``. The boundary
+of the value set ``{G(jω)}`` over the box lies in the images of the 32
+generalized Kharitonov segments (extremal property of the GKT segments:
+Bhattacharyya, Chapellat & Keel, *Robust Control: The Parametric Approach*,
+1995, ch. 8; Chapellat, Dahleh & Bhattacharyya, IEEE TAC 1990/1991, on
+gain and phase margins of interval systems). **Hypothesis**: the denominator
+``c·N + d·D`` has no zero on the imaginary axis (including ``s = ∞``, i.e.
+constant degree) for any member of the box. Then the Möbius map is analytic on
+the value set, its modulus is maximal on the boundary (maximum modulus
+principle), so the supremum over the box equals the supremum over the
+segments. The hypothesis is *proved* here, not assumed: every cell's enclosure
+of the denominator must exclude 0, or the result says ``bounded=False`` and
+why; together with one Hurwitz member (the box centre, exact Routh) it proves
+robust stability by the zero-exclusion principle. For the margins, −1 is not
+in the value set of ``L`` (robust stability), so the extreme crossing of the
+real interval ``(−1, 0)`` (resp. of the unit circle) nearest to −1 is a
+boundary point of the value set: moving from an interior point towards −1
+stays in the value set.
+
+Rigour between frequency points
+-------------------------------
+Each segment is covered by cells ``[ωc − r, ωc + r] × [λc − ρ, λc + ρ]`` on
+``ω ∈ [0, W]`` and, for the tail, ``ν = 1/ω ∈ [0, 1/W]`` with the reversed
+polynomials ``p(s) = s^n·p̃(1/s)`` (``ν = 0`` is ``ω = ∞``; the common factor
+``s^n`` cancels in every ratio). A polynomial ``p = p0 + λ·p1`` is enclosed on a
+cell by its exact Taylor expansion at the centre ``x0`` (``jωc`` or ``−jνc``):
+
+    ``|p(x) − p(x0)| <= Σ_{k>=1} |c_k| r^k + ρ·Σ_{k>=0} |c1_k| r^k``,
+    ``c_k = p^(k)(x0)/k!``.
+
+Floating point: a Taylor coefficient ``c_k = Σ_m C(k+m, k)·α_{k+m}·x0^m`` is
+an inner product of at most ``n + 1`` terms each carrying at most ``n + 3``
+roundings (coefficient rounded from its exact rational, binomial product,
+power ``x0^m``); its computed value is within ``γ_{2n+4}·Σ_m |C(k+m,k)·α_{k+m}|·|x0|^m``
+(``γ_k = k·u/(1 − k·u)``, ``u = 2^−53``; Higham, *Accuracy and Stability of
+Numerical Algorithms*, §3.1), which is added to every radius (with
+``γ_{2n+8}`` to cover the evaluation of the bound itself). The final
+combinations of a few non-negative numbers (sums, a quotient) are covered by a
+relative inflation ``η = 2^−40`` applied outwards. Cells are split (along ω
+or λ, whichever term dominates) until the rigorous bound is within ``rtol`` of
+the best value attained at an actual point (a cell centre, ``ω = 0`` or
+``ω = ∞``). Gain and phase margins use the same cells with disk enclosures of
+``L`` and ``1/L``, pruning cells whose disk misses ``(−1, 0)`` (resp. the unit
+circle); their attained values are exact per-ω solutions on the segment
+(``Im L(λ) = 0`` and ``|L(λ)| = 1`` are quadratics in λ) and the exact
+crossover frequencies of the segment ends (polynomial roots).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from math import comb
+
+import numpy as np
+
+from design.plant.polynomial import Poly
+
+from verify.errors import VerifyError
+from .closed_loop import ClosedLoop
+from .routh import is_hurwitz
+from .segments import Segment, generalized_kharitonov_segments
+
+__all__ = ["WorstCase", "RobustMargins", "robust_margins", "Envelope", "envelopes", "GAIN_MARGIN_CAP"]
+
+_U = 2.0 ** -53
+_ETA = 2.0 ** -40
+#: Gain margins above this are not resolved: a cell whose crossings all have ``k >= GAIN_MARGIN_CAP``
+#: is dismissed (``|L| <= 1/cap`` there), so a reported ``inf`` gain margin has rigorous bound ``>= cap``.
+GAIN_MARGIN_CAP = 1e6
+_MAX_ITERATIONS = 80
+_MAX_CELLS = 400_000
+_POINT_LAMBDAS = 17
+
+
+@dataclass(frozen=True, slots=True)
+class WorstCase:
+    """The worst case of one quantity over the box.
+
+    Attributes
+    ----------
+    name : str
+        ``"ms"``, ``"mt"``, ``"gain_margin"``, ``"phase_margin"``, ``"disk_margin"``, ``"s_dob"``, ``"t_dob"``.
+    value : float
+        Worst case over the box, attained at ``num/den`` (absolute: Ms as a ratio, gain margin as a ratio,
+        phase margin in degrees, disk margin α); ``nan`` when not bounded.
+    bound : float
+        Rigorous bound: ``>= value`` for peaks (ms, mt, s_dob, t_dob), ``<= value`` for margins.
+    num, den : tuple of float
+        The worst plant, descending powers of s.
+    segment : str
+        Generalized Kharitonov segment label (``""`` for none).
+    lam : float
+        Position on the segment.
+    frequency : float
+        rad/s where it is attained (``math.inf`` allowed; ``math.nan`` when the value is inf or none).
+    bounded : bool
+        False: no rigorous bound (``reason`` says why).
+    reason : str
+        One sentence: how it was bounded, or why not.
+    """
+
+    name: str
+    value: float
+    bound: float
+    num: tuple[float, ...]
+    den: tuple[float, ...]
+    segment: str
+    lam: float
+    frequency: float
+    bounded: bool = True
+    reason: str = ""
+
+
+_METHOD = ("maximum modulus of a Möbius map of G = N/D on the value set of G(jω), whose boundary lies on the "
+           "generalized Kharitonov segments (Bhattacharyya–Chapellat–Keel 1995, ch. 8; Chapellat–Dahleh–"
+           "Bhattacharyya 1990/91 for margins), bounded between frequencies by branch and bound over "
+           "(ω, λ) cells with Taylor enclosures and an explicit floating-point error term")
+
+
+@dataclass(frozen=True, slots=True)
+class RobustMargins:
+    """Worst cases over the box of one loop (:func:`robust_margins`).
+
+    Attributes
+    ----------
+    ms, mt, gain_margin, phase_margin, disk_margin : WorstCase
+    s_dob, t_dob : WorstCase or None
+        The DOB inner loop alone; None without a DOB.
+    loop : str
+    method : str
+        The theorem and the bound, one sentence.
+    """
+
+    ms: WorstCase
+    mt: WorstCase
+    gain_margin: WorstCase
+    phase_margin: WorstCase
+    disk_margin: WorstCase
+    s_dob: WorstCase | None
+    t_dob: WorstCase | None
+    loop: str = "continuous-time loop"
+    method: str = _METHOD
+
+
+# --- polynomial data of one function on the segments -------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class _Family:
+    """``(a·N + b·D)/(c·N + d·D)`` on every segment, as float Taylor matrices.
+
+    ``B[g, p]`` (g = 2·segment + domain, p ∈ num0, num1, den0, den1) is the
+    matrix with ``c_k = Σ_m B[k, m]·x0^m``; ``Babs`` its absolute value.
+    """
+
+    segments: tuple[Segment, ...]
+    B: np.ndarray
+    Babs: np.ndarray
+    gamma: float
+    dens: tuple[tuple[Poly, Poly], ...]   # exact den0, den1 per segment (for the hypothesis)
+    nums_desc: np.ndarray                 # (segments, 4, K) float, descending powers, padded
+
+
+def _taylor_matrix(alpha: np.ndarray) -> np.ndarray:
+    K = alpha.shape[-1]
+    B = np.zeros(alpha.shape[:-1] + (K, K))
+    for k in range(K):
+        for m in range(K - k):
+            B[..., k, m] = comb(k + m, k) * alpha[..., k + m]
+    return B
+
+
+def _family(segments: tuple[Segment, ...], a: Poly, b: Poly, c: Poly, d: Poly) -> _Family:
+    polys = []
+    dens = []
+    for seg in segments:
+        n0 = a * seg.num0 + b * seg.den0
+        n1 = a * (seg.num1 - seg.num0) + b * (seg.den1 - seg.den0)
+        d0 = c * seg.num0 + d * seg.den0
+        d1 = c * (seg.num1 - seg.num0) + d * (seg.den1 - seg.den0)
+        polys.append((n0, n1, d0, d1))
+        dens.append((d0, d0 + d1))
+    K = max(len(p.coeffs) for quad in polys for p in quad)
+    desc = np.zeros((len(segments), 4, K))
+    for i, quad in enumerate(polys):
+        for p, poly in enumerate(quad):
+            f = poly.to_float()
+            desc[i, p, K - len(f):] = f
+    finite = desc[..., ::-1]           # ascending powers of s
+    tail = desc                        # ascending powers of z = 1/s (p(s) = s^n p̃(z))
+    alpha = np.stack([finite, tail], axis=1).reshape(len(segments) * 2, 4, K)
+    B = _taylor_matrix(alpha)
+    n = K - 1
+    gamma = (2 * n + 8) * _U / (1 - (2 * n + 8) * _U)
+    return _Family(segments, B, np.abs(B), gamma, tuple(dens), desc)
+
+
+@dataclass(frozen=True, slots=True)
+class _Cells:
+    g: np.ndarray       # 2·segment + domain
+    x: np.ndarray       # ω (domain 0) or ν (domain 1) at the centre
+    r: np.ndarray       # half-width in ω or ν
+    lc: np.ndarray      # λ centre
+    lr: np.ndarray      # λ half-width
+
+
+@dataclass(frozen=True, slots=True)
+class _Enclosure:
+    """Per cell: centre values ``An``, ``Ad`` of numerator and denominator, ``f0 = An/Ad``; rigorous radii
+    ``Rn``, ``Rd`` (``|num(x) − An| <= Rn``) and ``Rh`` of the centred form ``|num(x) − f0·den(x)| <= Rh``, so that
+    ``|f(x) − f0| <= Rh/(|Ad| − Rd)``; ``tw``, ``tl`` the ω- and λ-parts of ``Rh`` (for splitting)."""
+
+    An: np.ndarray
+    Ad: np.ndarray
+    f0: np.ndarray
+    Rn: np.ndarray
+    Rd: np.ndarray
+    Rh: np.ndarray
+    tw: np.ndarray
+    tl: np.ndarray
+    H1: np.ndarray
+    Hl: np.ndarray
+    Rq: np.ndarray
+    r: np.ndarray
+    lr: np.ndarray
+
+    def peak_upper(self) -> np.ndarray:
+        """Rigorous upper bound of ``|f|`` on each cell, second order in the cell size.
+
+        ``h = num − f0·den = H1·(jt) + Hl·δλ + q`` with ``|q| <= Rq``, ``|t| <= r``, ``|δλ| <= lr``; with
+        ``den = Ad + e``, ``|e| <= Rd``: ``|f − f0 − (H1·jt + Hl·δλ)/Ad| <= (|H1|·r + |Hl|·lr)·Rd/(|Ad|·lo) + Rq/lo``
+        (``lo = |Ad| − Rd``), and ``|f0 + a·t + b·δλ|`` is convex, so its maximum is at a corner.
+        """
+        absd = np.abs(self.Ad)
+        lo = absd - self.Rd - _ETA * (absd + self.Rd)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            a = 1j * self.H1 * self.r / self.Ad
+            b = self.Hl * self.lr / self.Ad
+            corner = np.maximum(np.maximum(np.abs(self.f0 + a + b), np.abs(self.f0 + a - b)),
+                                np.maximum(np.abs(self.f0 - a + b), np.abs(self.f0 - a - b)))
+            eps = ((np.abs(self.H1) * self.r + np.abs(self.Hl) * self.lr) * self.Rd / (absd * lo)
+                   + self.Rq / lo)
+            up = (corner * (1 + 4 * _ETA) + eps * (1 + 4 * _ETA))
+        return np.where(lo > 0, up, np.inf)
+
+    def radius(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(|Ad| − Rd)`` rounded down, and the rigorous radius of ``f`` around ``f0`` (inf where ``den`` may vanish)."""
+        absd = np.abs(self.Ad)
+        lo = absd - self.Rd - _ETA * (absd + self.Rd)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rad = np.where(lo > 0, self.Rh / lo * (1 + 4 * _ETA) + 4 * _ETA * np.abs(self.f0), np.inf)
+        return lo, rad
+
+    def inverse_radius(self) -> tuple[np.ndarray, np.ndarray]:
+        """Centre and rigorous radius of ``1/f`` (``|1/f − 1/f0| = |h|/(|f0|·|num|)``; inf where ``num`` may vanish)."""
+        absn = np.abs(self.An)
+        lo = absn - self.Rn - _ETA * (absn + self.Rn)
+        af = np.abs(self.f0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = np.where(af > 0, 1 / np.where(af > 0, self.f0, 1), 0)
+            rad = np.where((lo > 0) & (af > 0), self.Rh / (lo * af) * (1 + 8 * _ETA) + 4 * _ETA * np.abs(c),
+                           np.inf)
+        return c, rad
+
+
+def _initial_cells(nseg: int, W: float, low: float) -> _Cells:
+    edges = np.concatenate([[0.0], np.geomspace(low, W, 40)])
+    tail = np.concatenate([[0.0], np.geomspace(1e-4 / W, 1.0 / W, 6)])
+    pts = np.linspace(0.0, 1.0, _POINT_LAMBDAS)
+    g, x, r, lc, lr = [], [], [], [], []
+    for s in range(nseg):
+        for dom, e in ((0, edges), (1, tail)):
+            m = len(e) - 1
+            g.append(np.full(m, 2 * s + dom))
+            x.append((e[1:] + e[:-1]) / 2)
+            r.append((e[1:] - e[:-1]) / 2)
+            lc.append(np.full(m, 0.5))
+            lr.append(np.full(m, 0.5))
+            # point cells: ω = 0 (dom 0) and ω = ∞ (dom 1) at a λ grid
+            g.append(np.full(len(pts), 2 * s + dom))
+            x.append(np.zeros(len(pts)))
+            r.append(np.zeros(len(pts)))
+            lc.append(pts)
+            lr.append(np.zeros(len(pts)))
+    return _Cells(*(np.concatenate(v) for v in (g, x, r, lc, lr)))
+
+
+def _enclose(fam: _Family, cells: _Cells) -> _Enclosure:
+    """Centre values and rigorous enclosures on every cell (see :class:`_Enclosure`)."""
+    K = fam.B.shape[-1]
+    M = len(cells.x)
+    dom = cells.g % 2
+    y = np.where(dom == 0, cells.x, -cells.x)                # x0 = j·y
+    powers = np.ones((M, K))
+    for m in range(1, K):
+        powers[:, m] = powers[:, m - 1] * y
+    jpow = np.array([1, 1j, -1, -1j])[np.arange(K) % 4]
+    V = powers * jpow
+    Vabs = np.abs(powers)
+    C = np.empty((M, 4 * K), dtype=complex)
+    E = np.empty((M, 4 * K))
+    order = np.argsort(cells.g, kind="stable")
+    groups, starts = np.unique(cells.g[order], return_index=True)
+    bounds = np.append(starts, M)
+    for g, a, b in zip(groups, bounds[:-1], bounds[1:]):
+        idx = order[a:b]
+        C[idx] = V[idx] @ fam.B[g].reshape(4 * K, K).T
+        E[idx] = Vabs[idx] @ fam.Babs[g].reshape(4 * K, K).T
+    C = C.reshape(M, 4, K)
+    E = fam.gamma * E.reshape(M, 4, K)
+    rp = cells.r[:, None] ** np.arange(K)                     # r^k, r^0 = 1
+    lc, lr = cells.lc[:, None], cells.lr
+    n0, n1, d0, d1 = C[:, 0], C[:, 1], C[:, 2], C[:, 3]
+    num, den = n0 + lc * n1, d0 + lc * d1
+    err_num = E[:, 0] + lc * E[:, 1] + 2 * _U * (np.abs(n0) + lc * np.abs(n1))
+    err_den = E[:, 2] + lc * E[:, 3] + 2 * _U * (np.abs(d0) + lc * np.abs(d1))
+    An, Ad = num[:, 0], den[:, 0]
+
+    def radius(c, c1, err, err1):
+        return ((np.abs(c[:, 1:]) * rp[:, 1:]).sum(axis=1) + lr * ((np.abs(c1) + err1) * rp).sum(axis=1)
+                + (err * rp).sum(axis=1)) * (1 + _ETA)
+
+    Rn = radius(num, n1, err_num, E[:, 1])
+    Rd = radius(den, d1, err_den, E[:, 3])
+    absd = np.abs(Ad)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        f0 = np.where(absd > 0, An / np.where(absd > 0, Ad, 1), 0)
+    af = np.abs(f0)[:, None]
+    h = num - f0[:, None] * den                               # h(x0) = 0 up to rounding
+    h1 = n1 - f0[:, None] * d1
+    err_h = err_num + af * err_den + 4 * _U * (np.abs(num) + af * np.abs(den))
+    err_h1 = E[:, 1] + af * E[:, 3] + 4 * _U * (np.abs(n1) + af * np.abs(d1))
+    tw = (np.abs(h[:, 1:]) * rp[:, 1:]).sum(axis=1)
+    tl = lr * (np.abs(h1) * rp).sum(axis=1)
+    rest = np.abs(h[:, 0]) + (err_h * rp).sum(axis=1) + lr * (err_h1 * rp).sum(axis=1)
+    Rh = (tw + tl + rest) * (1 + _ETA)
+    # the linear part h1·(jt) + hl·δλ and what is left: |h − linear| <= Rq
+    H1 = h[:, 1] if K > 1 else np.zeros(M, dtype=complex)
+    Hl = h1[:, 0]
+    Rq = (rest + (np.abs(h[:, 2:]) * rp[:, 2:]).sum(axis=1) + lr * (np.abs(h1[:, 1:]) * rp[:, 1:]).sum(axis=1)) \
+        * (1 + _ETA)
+    return _Enclosure(An, Ad, f0, Rn, Rd, Rh, tw, tl, H1, Hl, Rq, cells.r, cells.lr)
+
+
+def _split(cells: _Cells, sel: np.ndarray, along_omega: np.ndarray) -> _Cells:
+    g, x, r, lc, lr = (v[sel] for v in (cells.g, cells.x, cells.r, cells.lc, cells.lr))
+    w = along_omega[sel]
+    h = r / 2
+    hl = lr / 2
+    x1 = np.where(w, x - h, x)
+    x2 = np.where(w, x + h, x)
+    r2 = np.where(w, h, r)
+    l1 = np.where(w, lc, lc - hl)
+    l2 = np.where(w, lc, lc + hl)
+    lr2 = np.where(w, lr, hl)
+    return _Cells(np.concatenate([g, g]), np.concatenate([x1, x2]), np.concatenate([r2, r2]),
+                  np.concatenate([l1, l2]), np.concatenate([lr2, lr2]))
+
+
+def _omega(g: int, x: float) -> float:
+    if g % 2 == 0:
+        return float(x)
+    return math.inf if x == 0 else 1.0 / float(x)
+
+
+def _plant_at(seg: Segment, lam: float) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    def mix(p0: Poly, p1: Poly) -> tuple[float, ...]:
+        a, b = p0.to_float(), p1.to_float()
+        k = max(len(a), len(b))
+        a = np.concatenate([np.zeros(k - len(a)), a])
+        b = np.concatenate([np.zeros(k - len(b)), b])
+        out = (1 - lam) * a + lam * b
+        nz = np.flatnonzero(out)
+        return tuple(float(v) for v in (out[nz[0]:] if len(nz) else out[-1:]))
+    return mix(seg.num0, seg.num1), mix(seg.den0, seg.den1)
+
+
+def _not_bounded(name: str, seg: Segment | None, lam: float, frequency: float, reason: str) -> WorstCase:
+    num, den = _plant_at(seg, lam) if seg is not None else ((), ())
+    return WorstCase(name, math.nan, math.nan, num, den, seg.label if seg is not None else "", lam, frequency,
+                     False, reason)
+
+
+def _peak(name: str, fam: _Family, W: float, low: float, rtol: float) -> WorstCase:
+    """sup |f| over the segments by branch and bound (rigorous upper bound, attained lower value)."""
+    cells = _initial_cells(len(fam.segments), W, low)
+    best, best_at = -1.0, None
+    dismissed = 0.0
+    evaluated = 0
+    for _ in range(_MAX_ITERATIONS):
+        enc = _enclose(fam, cells)
+        evaluated += len(cells.x)
+        lo_den, rad = enc.radius()
+        val = np.where(np.abs(enc.Ad) > 0, np.abs(enc.f0), np.inf)
+        upper = np.minimum((val + rad) * (1 + 2 * _ETA), enc.peak_upper())
+        i = int(np.argmax(val))
+        if val[i] > best:
+            best = float(val[i])
+            best_at = (int(cells.g[i]), float(cells.x[i]), float(cells.lc[i]))
+        done = (upper <= best * (1 + rtol)) | ((cells.r == 0) & (cells.lr == 0) & np.isfinite(upper))
+        if np.any(done):
+            dismissed = max(dismissed, float(np.max(upper[done])))
+        keep = ~done
+        if not np.any(keep):
+            g, x, lam = best_at
+            seg = fam.segments[g // 2]
+            num, den = _plant_at(seg, lam)
+            bound = max(dismissed, best)
+            return WorstCase(name, best, bound, num, den, seg.label, lam, _omega(g, x), True,
+                             f"branch and bound on {evaluated} (ω, λ) cells over {len(fam.segments)} generalized "
+                             f"Kharitonov segments; every denominator enclosure excludes 0, bound within "
+                             f"rtol = {rtol:g} of the attained value")
+        if not np.isfinite(best) or evaluated + 2 * int(keep.sum()) > _MAX_CELLS:
+            break
+        cells = _split(cells, keep, enc.tw >= enc.tl)
+    k = np.flatnonzero(keep)
+    zero = k[lo_den[k] <= 0]
+    j = zero[np.argmin(lo_den[zero])] if len(zero) else k[np.argmax(upper[k])]
+    g, x, lam = int(cells.g[j]), float(cells.x[j]), float(cells.lc[j])
+    seg = fam.segments[g // 2]
+    w = _omega(g, x)
+    where = f"near ω = {w:.6g} rad/s on segment {seg.label} (λ ≈ {lam:.4g})"
+    if len(zero):
+        why = (f"the denominator's enclosure still contains 0 after {evaluated} cells {where}: the loop may not be "
+               "robustly stable (a box member with a closed-loop pole on or near the imaginary axis), no bound")
+    else:
+        why = (f"the cell budget ({_MAX_CELLS}) ran out before the bound came within rtol = {rtol:g} of the "
+               f"attained value {best:.6g} ({len(k)} cells open, the worst {where}, bound {upper[j]:.6g})")
+    return _not_bounded(name, seg, lam, w, why)
+
+
+# --- gain and phase margins ---------------------------------------------------------------------------
+
+
+def _gm_lower(c, rad, inverse: bool):
+    """Lower bound of the gain margin over crossings of (−1, 0) in the disk (inf: none)."""
+    with np.errstate(invalid="ignore"):
+        h = np.sqrt(np.maximum(rad ** 2 - c.imag ** 2, 0))
+        hit = np.abs(c.imag) <= rad
+        if not inverse:     # L = −t, t ∈ (0, 1), GM = 1/t
+            t_hi = np.minimum(1.0, -c.real + h)
+            t_lo = -c.real - h
+            empty = ~hit | (t_hi <= 0) | (t_lo >= 1)
+            with np.errstate(divide="ignore"):
+                lb = np.where(empty, np.inf, 1.0 / np.maximum(t_hi, 1e-300))
+        else:               # 1/L = −u, u > 1, GM = u
+            u_hi = -c.real + h
+            u_lo = -c.real - h
+            empty = ~hit | (u_hi <= 1)
+            lb = np.where(empty, np.inf, np.maximum(1.0, u_lo))
+    return np.where(np.isfinite(rad), lb, 1.0)
+
+
+def _pm_lower(c, rad):
+    """Lower bound of the phase margin [deg] over points of the unit circle in the disk (inf: none)."""
+    with np.errstate(invalid="ignore"):
+        absc = np.abs(c)
+        hit = np.abs(absc - 1) <= rad
+        dist = np.clip((np.abs(c + 1) - rad) / 2, 0, 1)
+        lb = np.where(hit, np.degrees(2 * np.arcsin(dist)), np.inf)
+    return np.where(np.isfinite(rad), lb, 0.0)
+
+
+def _crossings(fam: _Family, g: np.ndarray, omega: np.ndarray, kind: str):
+    """Exact points on the segment at each ω: Im L(λ) = 0 (kind "gm") or |L(λ)| = 1 ("pm"), λ ∈ [0, 1].
+
+    Returns arrays (index into inputs, λ, margin value).
+    """
+    seg = g // 2
+    K = fam.nums_desc.shape[-1]
+    s = (1j * omega[:, None]) ** np.arange(K - 1, -1, -1)
+    vals = np.einsum("mpk,mk->mp", fam.nums_desc[seg], s)         # n0, n1, d0, d1 at jω
+    n0, n1, d0, d1 = vals.T
+    if kind == "gm":
+        q2 = (n1 * np.conj(d1)).imag
+        q1 = (n1 * np.conj(d0) + n0 * np.conj(d1)).imag
+        q0 = (n0 * np.conj(d0)).imag
+    else:
+        q2 = np.abs(n1) ** 2 - np.abs(d1) ** 2
+        q1 = 2 * ((n0 * np.conj(n1)).real - (d0 * np.conj(d1)).real)
+        q0 = np.abs(n0) ** 2 - np.abs(d0) ** 2
+    idx, lams = [], []
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = q1 ** 2 - 4 * q2 * q0
+        sq = np.sqrt(np.maximum(disc, 0))
+        small = np.abs(q2) <= 1e-14 * (np.abs(q1) + np.abs(q0))
+        quad = ~small & (disc >= 0)
+        lin = small & (np.abs(q1) > 0)
+        for root in ((-q1 - sq) / (2 * q2), (-q1 + sq) / (2 * q2)):
+            ok = quad & (root >= 0) & (root <= 1)
+            idx.append(np.flatnonzero(ok))
+            lams.append(root[ok])
+        root = -q0 / q1
+        ok = lin & (root >= 0) & (root <= 1)
+        idx.append(np.flatnonzero(ok))
+        lams.append(root[ok])
+    idx = np.concatenate(idx)
+    lam = np.concatenate(lams)
+    L = (n0[idx] + lam * n1[idx]) / (d0[idx] + lam * d1[idx])
+    if kind == "gm":
+        good = (L.real < 0) & (L.real > -1) & (np.abs(L.imag) <= 1e-9 * np.abs(L))
+        return idx[good], lam[good], -1.0 / L.real[good]
+    good = np.abs(np.abs(L) - 1) <= 1e-9
+    return idx[good], lam[good], 180.0 - np.degrees(np.abs(np.angle(L[good])))
+
+
+def _vertex_crossings(fam: _Family, kind: str):
+    """Exact crossover frequencies of the segment end plants (roots of a real polynomial in ω)."""
+    out = []
+    seen = set()
+    K = fam.nums_desc.shape[-1]
+    jp = 1j ** np.arange(K - 1, -1, -1)
+    for i in range(len(fam.segments)):
+        n0, n1, d0, d1 = fam.nums_desc[i]
+        for lam in (0.0, 1.0):
+            num, den = n0 + lam * n1, d0 + lam * d1
+            key = (num.tobytes(), den.tobytes())
+            if key in seen:
+                continue
+            seen.add(key)
+            nw, dw = num * jp, den * jp          # p(jω) as a polynomial in ω
+            if kind == "gm":
+                poly = np.polymul(nw, np.conj(dw)).imag
+            else:
+                poly = np.polysub(np.polymul(nw, np.conj(nw)), np.polymul(dw, np.conj(dw))).real
+            nz = np.flatnonzero(np.abs(poly) > 0)
+            if len(nz) == 0 or len(nz) == 1 and nz[0] == len(poly) - 1:
+                continue
+            roots = np.roots(poly[nz[0]:])
+            w = roots.real[(np.abs(roots.imag) <= 1e-9 * (1 + np.abs(roots))) & (roots.real >= 0)]
+            for om in w:
+                if np.polyval(den, 1j * om) == 0:
+                    continue
+                L = np.polyval(num, 1j * om) / np.polyval(den, 1j * om)
+                if kind == "gm":
+                    if -1 < L.real < 0:
+                        out.append((-1.0 / L.real, i, lam, float(om)))
+                else:
+                    out.append((180.0 - math.degrees(abs(np.angle(L))), i, lam, float(om)))
+    return out
+
+
+def _margin(name: str, fam: _Family, W: float, low: float, rtol: float) -> WorstCase:
+    kind = "gm" if name == "gain_margin" else "pm"
+    cells = _initial_cells(len(fam.segments), W, low)
+    best, best_at = math.inf, None
+    for v, i, lam, om in _vertex_crossings(fam, kind):
+        if v < best:
+            best, best_at = v, (i, lam, om)
+    dismissed = math.inf
+    evaluated = 0
+    cap = GAIN_MARGIN_CAP if kind == "gm" else math.inf
+    for _ in range(_MAX_ITERATIONS):
+        enc = _enclose(fam, cells)
+        evaluated += len(cells.x)
+        c = enc.f0
+        _, rad = enc.radius()
+        ci, radi = enc.inverse_radius()
+        if kind == "gm":
+            lb = np.maximum(_gm_lower(c, rad, False), _gm_lower(ci, radi, True))
+        else:
+            lb = np.maximum(_pm_lower(c, rad), _pm_lower(ci, radi))
+        live = np.isfinite(lb)
+        if np.any(live):
+            om = np.array([_omega(int(g), x) for g, x in zip(cells.g[live], cells.x[live])])
+            fin = np.isfinite(om)
+            if np.any(fin):
+                gl = cells.g[live][fin]
+                idx, lam, v = _crossings(fam, gl, om[fin], kind)
+                if len(v):
+                    j = int(np.argmin(v))
+                    if v[j] < best:
+                        best, best_at = float(v[j]), (int(gl[idx[j]]) // 2, float(lam[j]), float(om[fin][idx[j]]))
+        target = min(best, cap)
+        done = (lb >= target / (1 + rtol)) | ((cells.r == 0) & (cells.lr == 0))
+        point = (cells.r == 0) & (cells.lr == 0)
+        if np.any(done & live & ~point):
+            dismissed = min(dismissed, float(np.min(lb[done & live & ~point])))
+        keep = ~done
+        if not np.any(keep):
+            bound = min(dismissed, best)
+            how = (f"branch and bound on {evaluated} (ω, λ) cells over {len(fam.segments)} generalized Kharitonov "
+                   f"segments with disk enclosures of L and 1/L")
+            if best_at is None:
+                what = ("no box member's L(jω) meets (−1, 0)" if kind == "gm" else
+                        "no box member has |L(jω)| = 1")
+                if kind == "gm" and math.isfinite(bound):
+                    what += f" with gain margin below {bound:.6g} (crossings with L in (−1/cap, 0) not resolved)"
+                return WorstCase(name, math.inf, bound, (), (), "", math.nan, math.nan, True, f"{what}: {how}")
+            i, lam, om = best_at
+            seg = fam.segments[i]
+            num, den = _plant_at(seg, lam)
+            return WorstCase(name, best, bound, num, den, seg.label, lam, om, True,
+                             f"{how}; bound within rtol = {rtol:g} of the exact crossing attained on the segment")
+        if evaluated + 2 * int(keep.sum()) > _MAX_CELLS:
+            break
+        cells = _split(cells, keep, enc.tw >= enc.tl)
+    return _not_bounded(name, None, math.nan, math.nan,
+                        f"the enclosures of L could not decide {int(keep.sum())} cells after {evaluated} cells "
+                        f"(a crossing close to −1: the loop may not be robustly stable)")
+
+
+# --- the public functions -----------------------------------------------------------------------------
+
+
+def _frequency_scale(loop: ClosedLoop, extra: list[Poly]) -> tuple[float, float]:
+    centre = loop.plant.nominal()
+    polys = [loop.delta(centre.num, centre.den), centre.num, centre.den, loop.F1, loop.F2] + extra
+    mags = np.concatenate([np.abs(p.roots()) for p in polys if p.degree > 0] + [np.array([1.0])])
+    mags = mags[mags > 1e-9]
+    return float(max(1.0, 4 * mags.max())), float(min(1e-3, mags.min() / 100))
+
+
+def _centre_hurwitz(F1: Poly, F2: Poly, loop: ClosedLoop) -> bool:
+    centre = loop.plant.nominal()
+    return is_hurwitz(F1 * centre.den + F2 * centre.num)
+
+
+def robust_margins(loop: ClosedLoop, *, rtol: float = 1e-3) -> RobustMargins:
+    """Worst-case Ms, Mt, gain, phase and disk margins (and DOB peaks) over the whole box, rigorously bounded.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+        The loop ``δ = F1·D + F2·N``; see the module docstring for the functions.
+    rtol : float
+        Relative gap allowed between the attained value and the rigorous bound (``0 < rtol < 1``).
+
+    Returns
+    -------
+    RobustMargins
+
+    Examples
+    --------
+    >>> from design.plant.interval_plant import IntervalPlant
+    >>> from verify.robust.closed_loop import closed_loop
+    >>> from verify.robust.linear_controller import transfer_function
+    >>> P = IntervalPlant.from_bounds([[1, 2]], [[1, 1], [1, 3]])      # b/(s + a)
+    >>> m = robust_margins(closed_loop(P, transfer_function([2], [1])))
+    >>> round(m.mt.value, 6)                                            # 2·2/(1 + 2·2)
+    0.8
+    >>> m.mt.frequency, m.ms.frequency
+    (0.0, inf)
+    """
+    if not isinstance(loop, ClosedLoop):
+        raise VerifyError("loop", f"must be a verify.ClosedLoop (see verify.robust.closed_loop), "
+                          f"got {type(loop).__name__}")
+    if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not 0 < rtol < 1:
+        raise VerifyError("rtol", f"must be a number in (0, 1), got {rtol!r}")
+    segments = generalized_kharitonov_segments(loop.plant)
+    F1, F2 = loop.F1, loop.F2
+    zero = Poly([0])
+    extra = [] if loop.dob is None else [loop.dob.q_den]
+    W, low = _frequency_scale(loop, extra)
+    stable = _centre_hurwitz(F1, F2, loop)
+
+    def unstable(name: str, what: str) -> WorstCase:
+        return _not_bounded(name, None, math.nan, math.nan,
+                            f"the box centre's {what} is not Hurwitz (exact Routh): the peaks and margins of an "
+                            "unstable loop are not closed-loop properties")
+
+    if not stable:
+        ms, mt, gm, pm, dm = (unstable(n, "closed loop δ = F1·D + F2·N")
+                              for n in ("ms", "mt", "gain_margin", "phase_margin", "disk_margin"))
+    else:
+        ms = _peak("ms", _family(segments, zero, F1, F2, F1), W, low, rtol)
+        if not ms.bounded:
+            ms_fail = ms.reason
+            mt = _not_bounded("mt", None, math.nan, math.nan, ms_fail)
+            dm = _not_bounded("disk_margin", None, math.nan, math.nan, ms_fail)
+            gm = _not_bounded("gain_margin", None, math.nan, math.nan, ms_fail)
+            pm = _not_bounded("phase_margin", None, math.nan, math.nan, ms_fail)
+        else:
+            mt = _peak("mt", _family(segments, F2, zero, F2, F1), W, low, rtol)
+            dm = _disk_margin(_peak("disk_margin", _family(segments, -F2, F1, F2 * 2, F1 * 2), W, low, rtol))
+            L = _family(segments, F2, zero, zero, F1)
+            gm = _margin("gain_margin", L, W, low, rtol)
+            pm = _margin("phase_margin", L, W, low, rtol)
+    s_dob = t_dob = None
+    if loop.dob is not None:
+        o = loop.dob
+        c, d = o.pn_den * o.q_num, o.pn_num * (o.q_den - o.q_num)
+        if not _centre_hurwitz(d, c, loop):
+            s_dob = unstable("s_dob", "DOB inner loop N·NQ·Dn + D·Nn·(DQ − NQ)")
+            t_dob = unstable("t_dob", "DOB inner loop N·NQ·Dn + D·Nn·(DQ − NQ)")
+        else:
+            s_dob = _peak("s_dob", _family(segments, d, zero, c, d), W, low, rtol)
+            t_dob = _peak("t_dob", _family(segments, c, zero, c, d), W, low, rtol)
+    return RobustMargins(ms, mt, gm, pm, dm, s_dob, t_dob)
+
+
+def _disk_margin(peak: WorstCase) -> WorstCase:
+    """α = 1/sup|S − 1/2|: the smallest α is at the largest peak; the rigorous lower bound is 1/(upper bound)."""
+    if not peak.bounded:
+        return peak
+    return WorstCase("disk_margin", 1.0 / peak.value, 1.0 / peak.bound * (1 - _ETA), peak.num, peak.den,
+                     peak.segment, peak.lam, peak.frequency, True,
+                     f"α = 1/sup|S − 1/2| with S − 1/2 = (F1·D − F2·N)/(2δ): {peak.reason}")
+
+
+# --- envelopes for figures ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Envelope:
+    """Bands of |S|, |T| (and |S_DOB|, |T_DOB|) over the box at display frequencies.
+
+    Sampled, for display only (not a bound): each generalized Kharitonov
+    segment at ``points_per_segment`` values of λ. The maximum over the box is
+    on the segments (maximum modulus principle, see the module docstring); the
+    minimum is on them only where the function has no zero in the value set
+    of ``G(jω)`` (minimum modulus needs a zero-free domain), so ``*_min`` is the
+    minimum over the segment plants, not always over the box.
+
+    Attributes
+    ----------
+    omega : numpy.ndarray
+        rad/s.
+    s_min, s_max, t_min, t_max : numpy.ndarray
+        |S|, |T| min/max over the sampled segment plants (absolute, not dB).
+    s_nominal, t_nominal : numpy.ndarray
+        At the box centre plant.
+    s_dob_min, s_dob_max, t_dob_min, t_dob_max : numpy.ndarray or None
+        The DOB inner loop's |S_DOB|, |T_DOB|; None without a DOB.
+    """
+
+    omega: np.ndarray
+    s_min: np.ndarray
+    s_max: np.ndarray
+    t_min: np.ndarray
+    t_max: np.ndarray
+    s_nominal: np.ndarray
+    t_nominal: np.ndarray
+    s_dob_min: np.ndarray | None = None
+    s_dob_max: np.ndarray | None = None
+    t_dob_min: np.ndarray | None = None
+    t_dob_max: np.ndarray | None = None
+
+
+def envelopes(loop: ClosedLoop, omega: np.ndarray, *, points_per_segment: int = 33) -> Envelope:
+    """Sampled bands of |S|, |T| (and the DOB's) over the segment plants, for figures.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+    omega : array_like
+        Frequencies [rad/s], >= 0.
+    points_per_segment : int
+        λ samples per segment (>= 2).
+
+    Returns
+    -------
+    Envelope
+
+    Examples
+    --------
+    >>> from design.plant.interval_plant import IntervalPlant
+    >>> from verify.robust.closed_loop import closed_loop
+    >>> from verify.robust.linear_controller import transfer_function
+    >>> P = IntervalPlant.from_bounds([[1, 2]], [[1, 1], [1, 3]])
+    >>> e = envelopes(closed_loop(P, transfer_function([2], [1])), [0.0])
+    >>> float(e.t_min[0]), float(e.t_max[0])                            # 2/(3 + 2), 4/(1 + 4)
+    (0.4, 0.8)
+    """
+    if not isinstance(loop, ClosedLoop):
+        raise VerifyError("loop", f"must be a verify.ClosedLoop, got {type(loop).__name__}")
+    if isinstance(points_per_segment, bool) or not isinstance(points_per_segment, int) or points_per_segment < 2:
+        raise VerifyError("points_per_segment", f"must be an integer >= 2, got {points_per_segment!r}")
+    w = np.asarray(omega, dtype=float).ravel()
+    if w.size == 0 or not np.all(np.isfinite(w)) or np.any(w < 0):
+        raise VerifyError("omega", "must be a non-empty array of finite frequencies >= 0 rad/s")
+    s = 1j * w
+    lams = np.linspace(0.0, 1.0, points_per_segment)
+    nums, dens = [], []
+    for seg in generalized_kharitonov_segments(loop.plant):
+        for p0, p1, out in ((seg.num0, seg.num1, nums), (seg.den0, seg.den1, dens)):
+            v0, v1 = np.polyval(p0.to_float(), s), np.polyval(p1.to_float(), s)
+            out.append(v0[None, :] + lams[:, None] * (v1 - v0)[None, :])
+    Nv, Dv = np.concatenate(nums), np.concatenate(dens)
+    centre = loop.plant.nominal()
+    Nc, Dc = np.polyval(centre.num.to_float(), s), np.polyval(centre.den.to_float(), s)
+    f1, f2 = np.polyval(loop.F1.to_float(), s), np.polyval(loop.F2.to_float(), s)
+
+    def mag(a, b, c, d, N, D):
+        return np.abs((a * N + b * D) / (c * N + d * D))
+
+    S, T = mag(0, f1, f2, f1, Nv, Dv), mag(f2, 0, f2, f1, Nv, Dv)
+    fields = dict(s_min=S.min(0), s_max=S.max(0), t_min=T.min(0), t_max=T.max(0),
+                  s_nominal=mag(0, f1, f2, f1, Nc, Dc), t_nominal=mag(f2, 0, f2, f1, Nc, Dc))
+    if loop.dob is not None:
+        o = loop.dob
+        c = np.polyval((o.pn_den * o.q_num).to_float(), s)
+        d = np.polyval((o.pn_num * (o.q_den - o.q_num)).to_float(), s)
+        Sd, Td = mag(d, 0, c, d, Nv, Dv), mag(c, 0, c, d, Nv, Dv)
+        fields.update(s_dob_min=Sd.min(0), s_dob_max=Sd.max(0), t_dob_min=Td.min(0), t_dob_max=Td.max(0))
+    return Envelope(w, **fields)
