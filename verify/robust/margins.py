@@ -92,7 +92,7 @@ _U = 2.0 ** -53
 _ETA = 2.0 ** -40
 #: Gain margins above this are not resolved: a cell whose crossings all have ``k >= GAIN_MARGIN_CAP``
 #: is dismissed (``|L| <= 1/cap`` there), so a reported ``inf`` gain margin has rigorous bound ``>= cap``.
-GAIN_MARGIN_CAP = 1e6
+GAIN_MARGIN_CAP = 1e3
 _MAX_ITERATIONS = 80
 _MAX_CELLS = 400_000
 _POINT_LAMBDAS = 17
@@ -611,7 +611,7 @@ def _margin(name: str, fam: _Family, W: float, low: float, rtol: float) -> Worst
                 what = ("no box member's L(jω) meets (−1, 0)" if kind == "gm" else
                         "no box member has |L(jω)| = 1")
                 if kind == "gm" and math.isfinite(bound):
-                    what += f" with gain margin below {bound:.6g} (crossings with L in (−1/cap, 0) not resolved)"
+                    what += f" with gain margin below {bound:.6g} (crossings with L in (−1/{GAIN_MARGIN_CAP:g}, 0) are not resolved)"
                 return WorstCase(name, math.inf, bound, (), (), "", math.nan, math.nan, True, f"{what}: {how}")
             i, lam, om = best_at
             seg = fam.segments[i]
