@@ -92,7 +92,7 @@ _U = 2.0 ** -53
 _ETA = 2.0 ** -40
 #: Gain margins above this are not resolved: a cell whose crossings all have ``k >= GAIN_MARGIN_CAP``
 #: is dismissed (``|L| <= 1/cap`` there), so a reported ``inf`` gain margin has rigorous bound ``>= cap``.
-GAIN_MARGIN_CAP = 1e3
+GAIN_MARGIN_CAP = 1e6
 _MAX_ITERATIONS = 80
 _MAX_CELLS = 400_000
 _POINT_LAMBDAS = 17
@@ -185,6 +185,7 @@ class _Family:
     gamma: float
     dens: tuple[tuple[Poly, Poly], ...]   # exact den0, den1 per segment (for the hypothesis)
     nums_desc: np.ndarray                 # (segments, 4, K) float, descending powers, padded
+    exact: tuple[tuple[Poly, Poly, Poly, Poly], ...]   # n0, n1, d0, d1 per segment
 
 
 def _taylor_matrix(alpha: np.ndarray) -> np.ndarray:
@@ -218,7 +219,7 @@ def _family(segments: tuple[Segment, ...], a: Poly, b: Poly, c: Poly, d: Poly) -
     B = _taylor_matrix(alpha)
     n = K - 1
     gamma = (2 * n + 8) * _U / (1 - (2 * n + 8) * _U)
-    return _Family(segments, B, np.abs(B), gamma, tuple(dens), desc)
+    return _Family(segments, B, np.abs(B), gamma, tuple(dens), desc, tuple(polys))
 
 
 @dataclass(frozen=True, slots=True)
@@ -566,6 +567,77 @@ def _vertex_crossings(fam: _Family, kind: str):
     return out
 
 
+@dataclass(frozen=True, slots=True)
+class _PhaseCrossing:
+    """``Q(ω, λ) = Im(n(jω)·conj(d(jω)))/ω = Q0 + λ·Q1 + λ²·Q2``, real polynomials in ω (ν = 1/ω in the tail,
+    reversed: ``Q(ω) = ω^q·Q̃(ν)``); a phase crossing of ``L = n/d`` at ω > 0 needs ``Q = 0``."""
+
+    B: np.ndarray        # (2·segments, 3, K, K) Taylor matrices at a real point
+    Babs: np.ndarray
+    gamma: float
+
+
+def _mirror(p: Poly) -> Poly:
+    """``p(−s)``."""
+    n = p.degree
+    return Poly([c if (n - i) % 2 == 0 else -c for i, c in enumerate(p.coeffs)])
+
+
+def _phase_crossing(fam: _Family) -> _PhaseCrossing:
+    rows = []
+    for n0, n1, d0, d1 in fam.exact:
+        m0, m1 = _mirror(d0), _mirror(d1)
+        quad = []
+        for X in (n0 * m0, n1 * m0 + n0 * m1, n1 * m1):      # X(s) = n(s)·d(−s), X(jω) = n·conj(d)
+            asc = X.ascending()
+            # Im X(jω) = Σ_{i odd} c_i (−1)^((i−1)/2) ω^i; divided by ω: ascending coefficients in ω
+            q = [float(asc[i]) * (-1) ** ((i - 1) // 2) if i % 2 == 1 else 0.0 for i in range(1, len(asc))]
+            quad.append(q or [0.0])
+        rows.append(quad)
+    K = max(len(q) for quad in rows for q in quad)
+    asc = np.zeros((len(rows), 3, K))
+    for i, quad in enumerate(rows):
+        for k, q in enumerate(quad):
+            asc[i, k, :len(q)] = q
+    tail = asc[..., ::-1]                                   # ascending in ν
+    alpha = np.stack([asc, tail], axis=1).reshape(len(rows) * 2, 3, K)
+    B = _taylor_matrix(alpha)
+    n = K - 1
+    return _PhaseCrossing(B, np.abs(B), (2 * n + 8) * _U / (1 - (2 * n + 8) * _U))
+
+
+def _no_phase_crossing(pc: _PhaseCrossing, cells: _Cells) -> np.ndarray:
+    """True where the enclosure of ``Q`` on the cell excludes 0 (no phase crossing of L at ω > 0 there)."""
+    K = pc.B.shape[-1]
+    M = len(cells.x)
+    powers = np.ones((M, K))
+    for m in range(1, K):
+        powers[:, m] = powers[:, m - 1] * cells.x
+    C = np.empty((M, 3 * K))
+    E = np.empty((M, 3 * K))
+    order = np.argsort(cells.g, kind="stable")
+    groups, starts = np.unique(cells.g[order], return_index=True)
+    bounds = np.append(starts, M)
+    for g, a, b in zip(groups, bounds[:-1], bounds[1:]):
+        idx = order[a:b]
+        C[idx] = powers[idx] @ pc.B[g].reshape(3 * K, K).T
+        E[idx] = powers[idx] @ pc.Babs[g].reshape(3 * K, K).T
+    C = C.reshape(M, 3, K)
+    E = pc.gamma * E.reshape(M, 3, K)
+    rp = cells.r[:, None] ** np.arange(K)
+    lc, lr = cells.lc[:, None], cells.lr
+    q0, q1, q2 = C[:, 0], C[:, 1], C[:, 2]
+    centre = q0 + lc * q1 + lc * lc * q2                    # Q(·, λc), Taylor coefficients
+    slope = q1 + 2 * lc * q2                                 # ∂Q/∂λ at λc
+    err = E[:, 0] + lc * E[:, 1] + lc * lc * E[:, 2] + 4 * _U * (np.abs(q0) + lc * np.abs(q1) + lc * lc * np.abs(q2))
+    err_s = E[:, 1] + 2 * lc * E[:, 2] + 2 * _U * (np.abs(q1) + 2 * lc * np.abs(q2))
+    radius = ((np.abs(centre[:, 1:]) * rp[:, 1:]).sum(axis=1) + (err * rp).sum(axis=1)
+              + lr * ((np.abs(slope) + err_s) * rp).sum(axis=1)
+              + lr * lr * ((np.abs(q2) + E[:, 2]) * rp).sum(axis=1)) * (1 + _ETA)
+    value = np.abs(centre[:, 0])
+    return value - _ETA * value > radius
+
+
 def _margin(name: str, fam: _Family, W: float, low: float, rtol: float) -> WorstCase:
     kind = "gm" if name == "gain_margin" else "pm"
     cells = _initial_cells(len(fam.segments), W, low)
@@ -576,6 +648,7 @@ def _margin(name: str, fam: _Family, W: float, low: float, rtol: float) -> Worst
     dismissed = math.inf
     evaluated = 0
     cap = GAIN_MARGIN_CAP if kind == "gm" else math.inf
+    pc = _phase_crossing(fam) if kind == "gm" else None
     for _ in range(_MAX_ITERATIONS):
         enc = _enclose(fam, cells)
         evaluated += len(cells.x)
@@ -584,6 +657,14 @@ def _margin(name: str, fam: _Family, W: float, low: float, rtol: float) -> Worst
         ci, radi = enc.inverse_radius()
         if kind == "gm":
             lb = np.maximum(_gm_lower(c, rad, False), _gm_lower(ci, radi, True))
+            lb = np.where(_no_phase_crossing(pc, cells), np.inf, lb)
+            point = (cells.r == 0) & (cells.lr == 0)
+            # ω = 0 and ω = ∞ (Q divides Im L by ω): L there is real, a crossing when it lies in (−1, 0)
+            real = point & (c.real > -1) & (c.real < 0) & (np.abs(c.imag) <= 1e-12 * np.abs(c))
+            for j in np.flatnonzero(real):
+                v = -1.0 / c.real[j] * (1 + 1e-12)
+                if v < best:
+                    best, best_at = v, (int(cells.g[j]) // 2, float(cells.lc[j]), _omega(int(cells.g[j]), 0.0))
         else:
             lb = np.maximum(_pm_lower(c, rad), _pm_lower(ci, radi))
         live = np.isfinite(lb)
