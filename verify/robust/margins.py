@@ -77,6 +77,7 @@ import math
 from dataclasses import dataclass
 from math import comb
 
+import flint
 import numpy as np
 
 from design.plant.polynomial import Poly
@@ -95,7 +96,7 @@ _ETA = 2.0 ** -40
 GAIN_MARGIN_CAP = 1e6
 _MAX_ITERATIONS = 80
 _MAX_CELLS = 400_000
-_POINT_LAMBDAS = 17
+_POINT_LAMBDAS = 3
 
 
 @dataclass(frozen=True, slots=True)
@@ -173,53 +174,82 @@ class RobustMargins:
 
 @dataclass(frozen=True, slots=True)
 class _Family:
-    """``(a·N + b·D)/(c·N + d·D)`` on every segment, as float Taylor matrices.
+    """``(a·N + b·D)/(c·N + d·D)`` on every segment: ``num = n0 + λ·n1``, ``den = d0 + λ·d1``.
 
-    ``B[g, p]`` (g = 2·segment + domain, p ∈ num0, num1, den0, den1) is the
-    matrix with ``c_k = Σ_m B[k, m]·x0^m``; ``Babs`` its absolute value.
+    ``alpha[g, p]`` (g = 2·segment + domain, p ∈ n0, n1, d0, d1): float
+    coefficients, ascending in s (domain 0) or in z = 1/s (domain 1).
     """
 
     segments: tuple[Segment, ...]
-    B: np.ndarray
-    Babs: np.ndarray
-    gamma: float
-    dens: tuple[tuple[Poly, Poly], ...]   # exact den0, den1 per segment (for the hypothesis)
+    alpha: np.ndarray                     # (2·segments, 4, K) ascending coefficients (in s, or in z = 1/s)
     nums_desc: np.ndarray                 # (segments, 4, K) float, descending powers, padded
-    exact: tuple[tuple[Poly, Poly, Poly, Poly], ...]   # n0, n1, d0, d1 per segment
+    exact: tuple[tuple[flint.fmpq_poly, ...], ...]   # n0, n1, d0, d1 per segment, exact
 
 
-def _taylor_matrix(alpha: np.ndarray) -> np.ndarray:
-    K = alpha.shape[-1]
-    B = np.zeros(alpha.shape[:-1] + (K, K))
-    for k in range(K):
-        for m in range(K - k):
-            B[..., k, m] = comb(k + m, k) * alpha[..., k + m]
-    return B
+def _taylor(alpha: np.ndarray, y: np.ndarray, *, imaginary: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Taylor coefficients ``c_k = p^(k)(x0)/k! = Σ_i C(i, k)·α_i·x0^(i−k)`` at ``x0 = j·y`` (or ``y``) and their
+    rounding bounds ``γ·Σ_i |C(i, k)·α_i|·|x0|^(i−k)`` (module docstring).
+
+    ``alpha``: (M, P, K) ascending coefficients per cell; returns two arrays (M, P, K).
+    """
+    M, _, K = alpha.shape
+    powers = np.ones((M, K))
+    for m in range(1, K):
+        powers[:, m] = powers[:, m - 1] * y
+    shift = _SHIFT[K]                                   # (K, K): index i − k, or −1 below the diagonal
+    T = np.where(shift >= 0, powers[:, np.clip(shift, 0, None)], 0.0) * _BINOMIAL[K]   # (M, K, K) real
+    Tabs = np.abs(T)
+    if imaginary:
+        T = T * _JPOW[K]
+    C = np.matmul(alpha, np.swapaxes(T, 1, 2))
+    n = K - 1
+    gamma = (2 * n + 8) * _U / (1 - (2 * n + 8) * _U)
+    E = gamma * np.matmul(np.abs(alpha), np.swapaxes(Tabs, 1, 2))
+    return C, E
+
+
+class _Tables(dict):
+    def __init__(self, make):
+        super().__init__()
+        self.make = make
+
+    def __missing__(self, K):
+        value = self[K] = self.make(K)
+        return value
+
+
+_SHIFT = _Tables(lambda K: np.arange(K)[None, :] - np.arange(K)[:, None])
+_BINOMIAL = _Tables(lambda K: np.array([[comb(i, k) if i >= k else 0 for i in range(K)] for k in range(K)], float))
+_JPOW = _Tables(lambda K: np.array([1, 1j, -1, -1j])[np.clip(_SHIFT[K], 0, None) % 4])
+
+
+def _flint(p: Poly) -> flint.fmpq_poly:
+    return flint.fmpq_poly([flint.fmpq(c.numerator, c.denominator) for c in p.ascending()])
+
+
+def _floats(p: flint.fmpq_poly) -> np.ndarray:
+    """Descending float coefficients, each the correctly rounded value of the exact rational."""
+    coeffs = [int(c.p) / int(c.q) for c in p.coeffs()] or [0.0]
+    return np.array(coeffs[::-1], dtype=float)
 
 
 def _family(segments: tuple[Segment, ...], a: Poly, b: Poly, c: Poly, d: Poly) -> _Family:
+    a, b, c, d = (_flint(p) for p in (a, b, c, d))
     polys = []
-    dens = []
     for seg in segments:
-        n0 = a * seg.num0 + b * seg.den0
-        n1 = a * (seg.num1 - seg.num0) + b * (seg.den1 - seg.den0)
-        d0 = c * seg.num0 + d * seg.den0
-        d1 = c * (seg.num1 - seg.num0) + d * (seg.den1 - seg.den0)
-        polys.append((n0, n1, d0, d1))
-        dens.append((d0, d0 + d1))
-    K = max(len(p.coeffs) for quad in polys for p in quad)
+        N0, N1, D0, D1 = (_flint(p) for p in (seg.num0, seg.num1, seg.den0, seg.den1))
+        dN, dD = N1 - N0, D1 - D0
+        polys.append((a * N0 + b * D0, a * dN + b * dD, c * N0 + d * D0, c * dN + d * dD))
+    floats = [[_floats(p) for p in quad] for quad in polys]
+    K = max(len(f) for quad in floats for f in quad)
     desc = np.zeros((len(segments), 4, K))
-    for i, quad in enumerate(polys):
-        for p, poly in enumerate(quad):
-            f = poly.to_float()
+    for i, quad in enumerate(floats):
+        for p, f in enumerate(quad):
             desc[i, p, K - len(f):] = f
     finite = desc[..., ::-1]           # ascending powers of s
     tail = desc                        # ascending powers of z = 1/s (p(s) = s^n p̃(z))
     alpha = np.stack([finite, tail], axis=1).reshape(len(segments) * 2, 4, K)
-    B = _taylor_matrix(alpha)
-    n = K - 1
-    gamma = (2 * n + 8) * _U / (1 - (2 * n + 8) * _U)
-    return _Family(segments, B, np.abs(B), gamma, tuple(dens), desc, tuple(polys))
+    return _Family(segments, alpha, desc, tuple(polys))
 
 
 @dataclass(frozen=True, slots=True)
@@ -314,27 +344,11 @@ def _initial_cells(nseg: int, W: float, low: float) -> _Cells:
 
 def _enclose(fam: _Family, cells: _Cells) -> _Enclosure:
     """Centre values and rigorous enclosures on every cell (see :class:`_Enclosure`)."""
-    K = fam.B.shape[-1]
-    M = len(cells.x)
     dom = cells.g % 2
     y = np.where(dom == 0, cells.x, -cells.x)                # x0 = j·y
-    powers = np.ones((M, K))
-    for m in range(1, K):
-        powers[:, m] = powers[:, m - 1] * y
-    jpow = np.array([1, 1j, -1, -1j])[np.arange(K) % 4]
-    V = powers * jpow
-    Vabs = np.abs(powers)
-    C = np.empty((M, 4 * K), dtype=complex)
-    E = np.empty((M, 4 * K))
-    order = np.argsort(cells.g, kind="stable")
-    groups, starts = np.unique(cells.g[order], return_index=True)
-    bounds = np.append(starts, M)
-    for g, a, b in zip(groups, bounds[:-1], bounds[1:]):
-        idx = order[a:b]
-        C[idx] = V[idx] @ fam.B[g].reshape(4 * K, K).T
-        E[idx] = Vabs[idx] @ fam.Babs[g].reshape(4 * K, K).T
-    C = C.reshape(M, 4, K)
-    E = fam.gamma * E.reshape(M, 4, K)
+    C, E = _taylor(fam.alpha[cells.g], y, imaginary=True)
+    K = C.shape[-1]
+    M = len(cells.x)
     rp = cells.r[:, None] ** np.arange(K)                     # r^k, r^0 = 1
     lc, lr = cells.lc[:, None], cells.lr
     n0, n1, d0, d1 = C[:, 0], C[:, 1], C[:, 2], C[:, 3]
@@ -572,15 +586,12 @@ class _PhaseCrossing:
     """``Q(ω, λ) = Im(n(jω)·conj(d(jω)))/ω = Q0 + λ·Q1 + λ²·Q2``, real polynomials in ω (ν = 1/ω in the tail,
     reversed: ``Q(ω) = ω^q·Q̃(ν)``); a phase crossing of ``L = n/d`` at ω > 0 needs ``Q = 0``."""
 
-    B: np.ndarray        # (2·segments, 3, K, K) Taylor matrices at a real point
-    Babs: np.ndarray
-    gamma: float
+    alpha: np.ndarray    # (2·segments, 3, K) ascending coefficients of Q0, Q1, Q2 (in ω, or in ν)
 
 
-def _mirror(p: Poly) -> Poly:
+def _mirror(p: flint.fmpq_poly) -> flint.fmpq_poly:
     """``p(−s)``."""
-    n = p.degree
-    return Poly([c if (n - i) % 2 == 0 else -c for i, c in enumerate(p.coeffs)])
+    return flint.fmpq_poly([c if i % 2 == 0 else -c for i, c in enumerate(p.coeffs())])
 
 
 def _phase_crossing(fam: _Family) -> _PhaseCrossing:
@@ -589,9 +600,9 @@ def _phase_crossing(fam: _Family) -> _PhaseCrossing:
         m0, m1 = _mirror(d0), _mirror(d1)
         quad = []
         for X in (n0 * m0, n1 * m0 + n0 * m1, n1 * m1):      # X(s) = n(s)·d(−s), X(jω) = n·conj(d)
-            asc = X.ascending()
+            asc = _floats(X)[::-1]
             # Im X(jω) = Σ_{i odd} c_i (−1)^((i−1)/2) ω^i; divided by ω: ascending coefficients in ω
-            q = [float(asc[i]) * (-1) ** ((i - 1) // 2) if i % 2 == 1 else 0.0 for i in range(1, len(asc))]
+            q = [asc[i] * (-1) ** ((i - 1) // 2) if i % 2 == 1 else 0.0 for i in range(1, len(asc))]
             quad.append(q or [0.0])
         rows.append(quad)
     K = max(len(q) for quad in rows for q in quad)
@@ -600,30 +611,13 @@ def _phase_crossing(fam: _Family) -> _PhaseCrossing:
         for k, q in enumerate(quad):
             asc[i, k, :len(q)] = q
     tail = asc[..., ::-1]                                   # ascending in ν
-    alpha = np.stack([asc, tail], axis=1).reshape(len(rows) * 2, 3, K)
-    B = _taylor_matrix(alpha)
-    n = K - 1
-    return _PhaseCrossing(B, np.abs(B), (2 * n + 8) * _U / (1 - (2 * n + 8) * _U))
+    return _PhaseCrossing(np.stack([asc, tail], axis=1).reshape(len(rows) * 2, 3, K))
 
 
 def _no_phase_crossing(pc: _PhaseCrossing, cells: _Cells) -> np.ndarray:
     """True where the enclosure of ``Q`` on the cell excludes 0 (no phase crossing of L at ω > 0 there)."""
-    K = pc.B.shape[-1]
-    M = len(cells.x)
-    powers = np.ones((M, K))
-    for m in range(1, K):
-        powers[:, m] = powers[:, m - 1] * cells.x
-    C = np.empty((M, 3 * K))
-    E = np.empty((M, 3 * K))
-    order = np.argsort(cells.g, kind="stable")
-    groups, starts = np.unique(cells.g[order], return_index=True)
-    bounds = np.append(starts, M)
-    for g, a, b in zip(groups, bounds[:-1], bounds[1:]):
-        idx = order[a:b]
-        C[idx] = powers[idx] @ pc.B[g].reshape(3 * K, K).T
-        E[idx] = powers[idx] @ pc.Babs[g].reshape(3 * K, K).T
-    C = C.reshape(M, 3, K)
-    E = pc.gamma * E.reshape(M, 3, K)
+    C, E = _taylor(pc.alpha[cells.g], cells.x, imaginary=False)
+    K = C.shape[-1]
     rp = cells.r[:, None] ** np.arange(K)
     lc, lr = cells.lc[:, None], cells.lr
     q0, q1, q2 = C[:, 0], C[:, 1], C[:, 2]
@@ -669,7 +663,9 @@ def _margin(name: str, fam: _Family, W: float, low: float, rtol: float) -> Worst
             lb = np.maximum(_pm_lower(c, rad), _pm_lower(ci, radi))
         live = np.isfinite(lb)
         if np.any(live):
-            om = np.array([_omega(int(g), x) for g, x in zip(cells.g[live], cells.x[live])])
+            xs, dom = cells.x[live], cells.g[live] % 2
+            with np.errstate(divide="ignore"):
+                om = np.where(dom == 0, xs, 1.0 / xs)
             fin = np.isfinite(om)
             if np.any(fin):
                 gl = cells.g[live][fin]
