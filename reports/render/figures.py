@@ -228,10 +228,11 @@ def frequency_svg(fig_data: FrequencyFigure) -> str:
         body.append(sp.text(x0 + width / 2, top + panel_h + 2 * TICK + 4, "frequency ω [rad/s]", size=LABEL,
                             anchor="middle"))
         body.append(sp.text(x0 - 26, top + panel_h / 2, "magnitude [dB]", size=LABEL, anchor="middle", rotate=True))
-        if fig_data.banded:
-            body.append(sp.band(ax, omega, data[0], data[1], color=_BAND, opacity=0.85))
-            body.append(sp.path(ax, omega, data[1], color=_LINE, width=0.8))
-            body.append(sp.path(ax, omega, data[0], color=_LINE, width=0.8))
+        if fig_data.banded:  # below the floor the band ends (not drawn along the edge)
+            high = np.where(data[1] < lo, np.nan, data[1])
+            body.append(sp.band(ax, omega, np.maximum(data[0], lo), high, color=_BAND, opacity=0.85))
+            body.append(sp.path(ax, omega, _cut_below(data[1], lo), color=_LINE, width=0.8))
+            body.append(sp.path(ax, omega, _cut_below(data[0], lo), color=_LINE, width=0.8))
             continue
         for j, row in enumerate(data):
             body.append(sp.path(ax, omega, _cut_below(row, lo), color=sp.PALETTE[j % len(sp.PALETTE)], width=0.9,

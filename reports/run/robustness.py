@@ -51,6 +51,8 @@ MARGIN_KEYS = ("ms", "mt", "gain_margin", "phase_margin", "disk_margin", "stabil
 
 #: Frequencies of the display curves (log-spaced).
 CURVE_POINTS = 96
+#: Frequencies of the zero-exclusion curve (exact and cheap at each one; its dips are narrow).
+ZERO_EXCLUSION_POINTS = 240
 
 
 @dataclass(frozen=True, slots=True)
@@ -65,9 +67,11 @@ class Robustness:
     envelope : verify.robust.margins.Envelope or None
         The display bands on :attr:`omega` (None with :attr:`margins`).
     omega : numpy.ndarray
-        Display frequencies [rad/s].
+        Display frequencies of the bands [rad/s].
+    zero_exclusion_omega : numpy.ndarray
+        Frequencies of ρ(ω) [rad/s]: denser, and through the radius's own frequency.
     zero_exclusion : numpy.ndarray
-        ρ(ω) on :attr:`omega`.
+        ρ(ω) on :attr:`zero_exclusion_omega`.
     tolerance : float or None
         The box's relative half-width when every uncertain coefficient has the
         same one (``0.2`` for ±20 %), else None.
@@ -79,6 +83,7 @@ class Robustness:
     radius: Any
     envelope: Any
     omega: np.ndarray
+    zero_exclusion_omega: np.ndarray
     zero_exclusion: np.ndarray
     tolerance: float | None
     reason: str = ""
@@ -171,12 +176,15 @@ def loop_robustness(loop: ClosedLoop, *, certified: bool) -> Robustness:
 
     omega = frequency_grid(loop)
     radius = stability_radius(loop)
-    rho = zero_exclusion(loop, omega)
+    rho_omega = frequency_grid(loop, ZERO_EXCLUSION_POINTS)
+    if 0 < radius.frequency < math.inf:  # the curve passes through its minimum: the radius the report marks
+        rho_omega = np.unique(np.r_[rho_omega, radius.frequency])
+    rho = zero_exclusion(loop, rho_omega)
     tolerance = uniform_tolerance(loop)
     if not certified:
-        return Robustness(None, radius, None, omega, rho, tolerance,
+        return Robustness(None, radius, None, omega, rho_omega, rho, tolerance,
                           "the loop is not certified robustly stable over the box: no worst case over it")
-    return Robustness(robust_margins(loop), radius, envelopes(loop, omega), omega, rho, tolerance)
+    return Robustness(robust_margins(loop), radius, envelopes(loop, omega), omega, rho_omega, rho, tolerance)
 
 
 def _plant(num, den) -> dict:
@@ -250,14 +258,14 @@ def margins_json(rob: Robustness) -> dict:
 
 
 def _curve(values) -> list[float | None]:
-    """Five significant digits; an infinite value (ρ(ω) where the box does not move δ(jω)) as null."""
-    return [float(f"{v:.5g}") if math.isfinite(v) else None for v in np.asarray(values, dtype=float)]
+    """Four significant digits (display data); an infinite value (ρ(ω) where the box does not move δ(jω)) as null."""
+    return [float(f"{v:.4g}") if math.isfinite(v) else None for v in np.asarray(values, dtype=float)]
 
 
 def curves_json(rob: Robustness) -> dict:
     """A verification row's ``frequency_response`` object: the display curves.
 
-    ``{"loop", "omega", "zero_exclusion", "s", "t", "s_dob", "t_dob"}``, each
+    ``{"loop", "omega", "zero_exclusion_omega", "zero_exclusion", "s", "t", "s_dob", "t_dob"}``, each
     band ``{"min", "max", "nominal"}`` of absolute magnitudes (null without
     margins, the DOB's null without a DOB).
 
@@ -270,8 +278,10 @@ def curves_json(rob: Robustness) -> dict:
     dict
     """
     env = rob.envelope
-    out: dict[str, Any] = {"loop": LOOP, "omega": _curve(rob.omega), "zero_exclusion": _curve(rob.zero_exclusion),
-                           "s": None, "t": None, "s_dob": None, "t_dob": None}
+    out: dict[str, Any] = {"loop": LOOP, "omega": _curve(rob.omega),
+                           "zero_exclusion_omega": _curve(rob.zero_exclusion_omega),
+                           "zero_exclusion": _curve(rob.zero_exclusion), "s": None, "t": None, "s_dob": None,
+                           "t_dob": None}
     if env is None:
         return out
     out["s"] = {"min": _curve(env.s_min), "max": _curve(env.s_max), "nominal": _curve(env.s_nominal)}

@@ -226,15 +226,19 @@ def robustness_content(result: StudyResult) -> RobustnessContent | None:
             "the generalized Kharitonov segment plants (sampled along each segment; the box's extremes lie on "
             "them), the line the nominal plant, the marker the worst case over the box (Ms, Mt) with its value, "
             "at the plant results.json names. A curve below the panel's floor (80 dB under its top) is cut."))
+    rho_omega = _common_grid([f.get("zero_exclusion_omega", f["omega"]) for _, _, f in with_curves])
+    radius_frequencies = [m["stability_radius"].get("frequency") for _, m, _ in with_curves]
+    rho_omega = np.unique(np.r_[rho_omega, [w for w in radius_frequencies
+                                            if isinstance(w, float) and rho_omega[0] <= w <= rho_omega[-1]]])
     names, curves, minima = [], [], []
     for name, m, f in with_curves:
         names.append(name)
-        curves.append(_on(omega, f["omega"], f["zero_exclusion"]).astype(np.float32))
-        minima.append(_point_linear(m["stability_radius"], omega))
+        curves.append(_on(rho_omega, f.get("zero_exclusion_omega", f["omega"]), f["zero_exclusion"]).astype(np.float32))
+        minima.append(_point_linear(m["stability_radius"], rho_omega))
     finite = np.concatenate([c[np.isfinite(c)] for c in curves])
     low = float(finite.min()) if finite.size else 1.0
     limit = max(1.2, min(max(2.0, 4 * low), float(finite.max()) * 1.05 if finite.size else 4.0))
-    zero = ZeroExclusionFigure("fig-zero-exclusion", omega.astype(np.float32), tuple(names), tuple(curves),
+    zero = ZeroExclusionFigure("fig-zero-exclusion", rho_omega.astype(np.float32), tuple(names), tuple(curves),
                                tuple(minima), float(limit), (
         "Zero-exclusion distance ρ(ω) of each controller's continuous-time loop: the scaling of the plant box "
         "about its centre at which the value set of δ(jω) = F1·D + F2·N first reaches 0 (exact at each of "
