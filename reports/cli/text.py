@@ -157,7 +157,8 @@ def radius_text(rob) -> str:
         return "no scaling of the box destabilizes the loop"
     text = f"ρ = {rho:.3g} (the box scaled about its centre)"
     if rob.tolerance is not None:
-        text = f"ρ = {rho:.3g}: tolerates ±{100 * rho * rob.tolerance:.3g} % where ±{100 * rob.tolerance:.3g} % is declared"
+        tol = 100 * rob.tolerance
+        text = f"ρ = {rho:.3g}: tolerates ±{rho * tol:.3g} % where ±{tol:.3g} % is declared"
     return text
 
 

@@ -243,7 +243,8 @@ def margins_json(rob: Robustness) -> dict:
     out = {}
     if rob.margins is None:
         for key in MARGIN_KEYS[:-1]:
-            out[key] = {"value": None, "infinite": False, "bound": None, "bounded": False, "plant": None, "segment": None, "lam": None,
+            out[key] = {"value": None, "infinite": False, "bound": None, "bounded": False, "plant": None,
+                        "segment": None, "lam": None,
                         "frequency": None, "loop": LOOP, "reason": rob.reason}
     else:
         for key in MARGIN_KEYS[:-1]:

@@ -77,7 +77,7 @@ from reports.study.builder import BuiltController, StudyValues, build_controller
 from reports.study.schema import BALANCING_SWEEPS, FALSIFICATION_EDGE_FRACTION
 from reports.study.specs import ControllerSpec, Study, VerificationSpec
 
-__all__ = ["ControllerVerification", "Status", "SKIP_FLAG", "DIGITAL_MODES", "reaching_spec", "verdict_scope", "verify_study", "verify_controller",
+__all__ = ["ControllerVerification", "Status", "SKIP_FLAG", "DIGITAL_MODES", "reaching_spec", "verdict_scope", "verify_study", "with_robustness", "verify_controller",
            "verify_digital", "digital_search", "observer_of", "DIGITAL_SAMPLES", "DIGITAL_PIECES"]
 
 #: Random plants of the box whose digital loop is tested (besides every vertex and segment point); recorded
@@ -489,7 +489,8 @@ def verify_study(study: Study, *, values: StudyValues | None = None, observer=No
 
 
 def with_robustness(r: ControllerVerification) -> ControllerVerification:
-    """A verification with its continuous-time loop's robust performance (:func:`reports.run.robustness.loop_robustness`).
+    """A verification with its continuous-time loop's robust performance
+    (:func:`reports.run.robustness.loop_robustness`).
 
     Unchanged without a linear loop (no certificate, or a sign switching law)
     or when it already has it. The margins are computed only for a loop
