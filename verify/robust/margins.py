@@ -188,24 +188,41 @@ class _Family:
 
 def _taylor(alpha: np.ndarray, y: np.ndarray, *, imaginary: bool) -> tuple[np.ndarray, np.ndarray]:
     """Taylor coefficients ``c_k = p^(k)(x0)/k! = Σ_i C(i, k)·α_i·x0^(i−k)`` at ``x0 = j·y`` (or ``y``) and their
-    rounding bounds ``γ·Σ_i |C(i, k)·α_i|·|x0|^(i−k)`` (module docstring).
+    rounding bounds ``γ·Σ_i C(i, k)·|α_i|·|y|^(i−k)``, ``γ = γ_{3n+12}`` (module docstring).
 
+    Computed as ``c_k = (Σ_i C(i, k)·j^(i−k)·(α_i·y^i)) / y^k``: one matrix product for all cells (the
+    powers, products, the sum and the division take at most ``3n + 12`` roundings per term).
     ``alpha``: (M, P, K) ascending coefficients per cell; returns two arrays (M, P, K).
     """
-    M, _, K = alpha.shape
+    M, P, K = alpha.shape
+    ay = np.abs(y)
+    scaled = ay >= 1e-20
+    safe = np.where(scaled, y, 1.0)
     powers = np.ones((M, K))
     for m in range(1, K):
-        powers[:, m] = powers[:, m - 1] * y
-    shift = _SHIFT[K]                                   # (K, K): index i − k, or −1 below the diagonal
-    T = np.where(shift >= 0, powers[:, np.clip(shift, 0, None)], 0.0) * _BINOMIAL[K]   # (M, K, K) real
-    Tabs = np.abs(T)
-    if imaginary:
-        T = T * _JPOW[K]
-    C = np.matmul(alpha, np.swapaxes(T, 1, 2))
+        powers[:, m] = powers[:, m - 1] * safe
+    beta = (alpha * powers[:, None, :]).reshape(M * P, K)
+    if imaginary:                                                  # G[k, i] = C(i, k)·j^(i−k), real matmuls
+        G = _BINOMIAL[K] * _JPOW[K]
+        C = (beta @ G.real.T + 1j * (beta @ G.imag.T)).reshape(M, P, K) / powers[:, None, :]
+    else:
+        C = (beta @ _BINOMIAL[K].T).reshape(M, P, K) / powers[:, None, :]
+    E = (np.abs(beta) @ _BINOMIAL[K].T).reshape(M, P, K) / np.abs(powers)[:, None, :]
+    small = np.flatnonzero(~scaled)
+    if len(small):                                                 # y = 0 or tiny: the direct sum
+        shift = _SHIFT[K]
+        pw = np.ones((len(small), K))
+        for m in range(1, K):
+            pw[:, m] = pw[:, m - 1] * y[small]
+        T = np.where(shift >= 0, pw[:, np.clip(shift, 0, None)], 0.0) * _BINOMIAL[K]
+        Tabs = np.abs(T)
+        if imaginary:
+            T = T * _JPOW[K]
+        C[small] = np.matmul(alpha[small], np.swapaxes(T, 1, 2))
+        E[small] = np.matmul(np.abs(alpha[small]), np.swapaxes(Tabs, 1, 2))
     n = K - 1
-    gamma = (2 * n + 8) * _U / (1 - (2 * n + 8) * _U)
-    E = gamma * np.matmul(np.abs(alpha), np.swapaxes(Tabs, 1, 2))
-    return C, E
+    gamma = (3 * n + 12) * _U / (1 - (3 * n + 12) * _U)
+    return C, gamma * E
 
 
 class _Tables(dict):
@@ -321,7 +338,7 @@ class _Enclosure:
 
 
 def _initial_cells(nseg: int, W: float, low: float) -> _Cells:
-    edges = np.concatenate([[0.0], np.geomspace(low, W, 40)])
+    edges = np.concatenate([[0.0], np.geomspace(low, W, 24)])
     tail = np.concatenate([[0.0], np.geomspace(1e-4 / W, 1.0 / W, 6)])
     pts = np.linspace(0.0, 1.0, _POINT_LAMBDAS)
     g, x, r, lc, lr = [], [], [], [], []
