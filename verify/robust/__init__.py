@@ -8,10 +8,12 @@
 - :mod:`.linear_controller` and :mod:`.observer` — the verifier's own exact ``F1``, ``F2`` of a
   controller and of the DOB around it, from the controller *value*;
 - :mod:`.closed_loop` — the closed loop ``δ = F1·D + F2·N`` of a plant family and controller;
-- :mod:`.falsify` — a seeded search of the box for an unstable member (refutes, never proves).
+- :mod:`.falsify` — a seeded search of the box for an unstable member (refutes, never proves);
+- :mod:`.margins` — worst-case Ms, Mt, gain, phase and disk margins (and the DOB loop's peaks) over the
+  box, rigorously bounded between frequencies (branch and bound on the generalized Kharitonov segments).
 
-May import: numpy, sympy, the standard library, :mod:`verify.errors`,
-:mod:`verify.verdict` and :mod:`design`'s plant and controller values
+May import: numpy, sympy, python-flint (exact products in :mod:`.margins`), the standard
+library, :mod:`verify.errors`, :mod:`verify.verdict` and :mod:`design`'s plant and controller values
 (:mod:`design.plant`, :mod:`design.control` but its laws). The other
 subpackages of :mod:`verify` build on this one; it imports none of them.
 """

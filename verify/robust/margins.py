@@ -53,13 +53,16 @@ cell by its exact Taylor expansion at the centre ``x0`` (``jωc`` or ``−jνc``
     ``|p(x) − p(x0)| <= Σ_{k>=1} |c_k| r^k + ρ·Σ_{k>=0} |c1_k| r^k``,
     ``c_k = p^(k)(x0)/k!``.
 
-Floating point: a Taylor coefficient ``c_k = Σ_m C(k+m, k)·α_{k+m}·x0^m`` is
-an inner product of at most ``n + 1`` terms each carrying at most ``n + 3``
-roundings (coefficient rounded from its exact rational, binomial product,
-power ``x0^m``); its computed value is within ``γ_{2n+4}·Σ_m |C(k+m,k)·α_{k+m}|·|x0|^m``
-(``γ_k = k·u/(1 − k·u)``, ``u = 2^−53``; Higham, *Accuracy and Stability of
-Numerical Algorithms*, §3.1), which is added to every radius (with
-``γ_{2n+8}`` to cover the evaluation of the bound itself). The final
+Floating point: the coefficients are the correctly rounded values of the
+exact rational products (python-flint), and a Taylor coefficient
+``c_k = Σ_i C(i, k)·α_i·x0^(i−k)`` is computed as
+``(Σ_i C(i, k)·j^(i−k)·(α_i·y^i))/y^k`` (``x0 = j·y``): each term carries at
+most ``3n + 12`` roundings (coefficient, powers, products, the sum of at most
+``n + 1`` terms, the division), so the computed value is within
+``γ_{3n+12}·Σ_i C(i, k)·|α_i|·|y|^(i−k)`` of the exact one (``γ_k = k·u/(1 − k·u)``,
+``u = 2^−53``; Higham, *Accuracy and Stability of Numerical Algorithms*,
+§3.1, the standard bound for Horner-type sums ``γ_{2n}·Σ|a_i||ω|^i``
+generalized to derivatives), which is added to every radius. The final
 combinations of a few non-negative numbers (sums, a quotient) are covered by a
 relative inflation ``η = 2^−40`` applied outwards. Cells are split (along ω
 or λ, whichever term dominates) until the rigorous bound is within ``rtol`` of
@@ -318,7 +321,7 @@ class _Enclosure:
         return np.where(lo > 0, up, np.inf)
 
     def radius(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(|Ad| − Rd)`` rounded down, and the rigorous radius of ``f`` around ``f0`` (inf where ``den`` may vanish)."""
+        """``|Ad| − Rd`` rounded down, and the rigorous radius of ``f`` around ``f0`` (inf where den may vanish)."""
         absd = np.abs(self.Ad)
         lo = absd - self.Rd - _ETA * (absd + self.Rd)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -590,10 +593,10 @@ def _vertex_crossings(fam: _Family, kind: str):
                 if np.polyval(den, 1j * om) == 0:
                     continue
                 L = np.polyval(num, 1j * om) / np.polyval(den, 1j * om)
-                if kind == "gm":
-                    if -1 < L.real < 0:
+                if kind == "gm":     # a root of the crossing polynomial, checked on L itself
+                    if -1 < L.real < 0 and abs(L.imag) <= 1e-9 * abs(L):
                         out.append((-1.0 / L.real, i, lam, float(om)))
-                else:
+                elif abs(abs(L) - 1) <= 1e-9:
                     out.append((180.0 - math.degrees(abs(np.angle(L))), i, lam, float(om)))
     return out
 
@@ -705,7 +708,8 @@ def _margin(name: str, fam: _Family, W: float, low: float, rtol: float) -> Worst
                 what = ("no box member's L(jω) meets (−1, 0)" if kind == "gm" else
                         "no box member has |L(jω)| = 1")
                 if kind == "gm" and math.isfinite(bound):
-                    what += f" with gain margin below {bound:.6g} (crossings with L in (−1/{GAIN_MARGIN_CAP:g}, 0) are not resolved)"
+                    what += (f" with gain margin below {bound:.6g} (crossings with L in (−1/{GAIN_MARGIN_CAP:g}, 0) "
+                             "are not resolved)")
                 return WorstCase(name, math.inf, bound, (), (), "", math.nan, math.nan, True, f"{what}: {how}")
             i, lam, om = best_at
             seg = fam.segments[i]
