@@ -229,9 +229,14 @@ def test_not_robustly_stable_family_is_not_bounded():
         assert "contains 0" in wc.reason
 
 
-def test_unstable_centre_is_not_bounded():
-    m = robust_margins(closed_loop(_third_order(), transfer_function([20], [1])))   # 9·26 < 24·21
-    assert not m.ms.bounded and "not Hurwitz" in m.ms.reason
+def test_unstable_family_without_axis_crossing_is_not_bounded():
+    # C = −2 (positive feedback): δ(0) = D(0) − 48·N(0) ∈ [19.2 − 48·28.8, 28.8 − 48·19.2] < 0 for every member,
+    # so every member has a real root in s > 0 (δ(0) < 0 < δ(+∞)); the enclosures alone cannot tell, the exact
+    # Routh test of the segment ends does.
+    m = robust_margins(closed_loop(_third_order(), transfer_function([-2], [1])))
+    for key in ("ms", "mt", "gain_margin", "phase_margin", "disk_margin"):
+        wc = getattr(m, key)
+        assert not wc.bounded and "not Hurwitz" in wc.reason and "segment" in wc.reason
 
 
 def test_bad_rtol_names_the_field():

@@ -86,7 +86,7 @@ import numpy as np
 from design.plant.polynomial import Poly
 
 from verify.errors import VerifyError
-from .closed_loop import ClosedLoop
+from .closed_loop import ClosedLoop, _leading_range
 from .routh import is_hurwitz
 from .segments import Segment, generalized_kharitonov_segments
 
@@ -735,9 +735,23 @@ def _frequency_scale(loop: ClosedLoop, extra: list[Poly]) -> tuple[float, float]
     return float(max(1.0, 4 * mags.max())), float(min(1e-3, mags.min() / 100))
 
 
-def _centre_hurwitz(F1: Poly, F2: Poly, loop: ClosedLoop) -> bool:
-    centre = loop.plant.nominal()
-    return is_hurwitz(F1 * centre.den + F2 * centre.num)
+def _unstable_end(segments: tuple[Segment, ...], c: Poly, d: Poly) -> str | None:
+    """The first segment end ``num/den`` whose ``c·num + d·den`` is not Hurwitz (exact Routh), or None.
+
+    Once the enclosures show that no segment member has a root on the imaginary axis (nor at ∞), every
+    segment is Hurwitz or not as a whole; one end per segment decides, and by the generalized Kharitonov
+    theorem the whole box is then robustly stable, which puts the pole of every Möbius map outside the
+    value set of G(jω)."""
+    seen = set()
+    for seg in segments:
+        for num, den, end in ((seg.num0, seg.den0, "λ = 0"), (seg.num1, seg.den1, "λ = 1")):
+            key = (num.coeffs, den.coeffs)
+            if key in seen:
+                continue
+            seen.add(key)
+            if not is_hurwitz(c * num + d * den):
+                return f"segment {seg.label} at {end}"
+    return None
 
 
 def robust_margins(loop: ClosedLoop, *, rtol: float = 1e-3) -> RobustMargins:
@@ -776,40 +790,47 @@ def robust_margins(loop: ClosedLoop, *, rtol: float = 1e-3) -> RobustMargins:
     zero = Poly([0])
     extra = [] if loop.dob is None else [loop.dob.q_den]
     W, low = _frequency_scale(loop, extra)
-    stable = _centre_hurwitz(F1, F2, loop)
 
-    def unstable(name: str, what: str) -> WorstCase:
+    def unstable(name: str, what: str, where: str) -> WorstCase:
         return _not_bounded(name, None, math.nan, math.nan,
-                            f"the box centre's {what} is not Hurwitz (exact Routh): the peaks and margins of an "
-                            "unstable loop are not closed-loop properties")
+                            f"the {what} of the plant at {where} is not Hurwitz (exact Routh), and no member has a "
+                            "closed-loop pole on the imaginary axis: no member is stable, and the peaks and "
+                            "margins of an unstable loop are not closed-loop properties")
 
-    if not stable:
-        ms, mt, gm, pm, dm = (unstable(n, "closed loop δ = F1·D + F2·N")
-                              for n in ("ms", "mt", "gain_margin", "phase_margin", "disk_margin"))
+    names = ("ms", "mt", "gain_margin", "phase_margin", "disk_margin")
+    ms = _peak("ms", _family(segments, zero, F1, F2, F1), W, low, rtol)
+    bad = _unstable_end(segments, F2, F1) if ms.bounded else None
+    if not ms.bounded:
+        ms, mt, gm, pm, dm = (_not_bounded(n, None, math.nan, math.nan, ms.reason) if n != "ms" else ms
+                              for n in names)
+    elif bad is not None:
+        ms, mt, gm, pm, dm = (unstable(n, "closed loop δ = F1·D + F2·N", bad) for n in names)
     else:
-        ms = _peak("ms", _family(segments, zero, F1, F2, F1), W, low, rtol)
-        if not ms.bounded:
-            ms_fail = ms.reason
-            mt = _not_bounded("mt", None, math.nan, math.nan, ms_fail)
-            dm = _not_bounded("disk_margin", None, math.nan, math.nan, ms_fail)
-            gm = _not_bounded("gain_margin", None, math.nan, math.nan, ms_fail)
-            pm = _not_bounded("phase_margin", None, math.nan, math.nan, ms_fail)
-        else:
-            mt = _peak("mt", _family(segments, F2, zero, F2, F1), W, low, rtol)
-            dm = _disk_margin(_peak("disk_margin", _family(segments, -F2, F1, F2 * 2, F1 * 2), W, low, rtol))
-            L = _family(segments, F2, zero, zero, F1)
-            gm = _margin("gain_margin", L, W, low, rtol)
-            pm = _margin("phase_margin", L, W, low, rtol)
+        mt = _peak("mt", _family(segments, F2, zero, F2, F1), W, low, rtol)
+        dm = _disk_margin(_peak("disk_margin", _family(segments, -F2, F1, F2 * 2, F1 * 2), W, low, rtol))
+        L = _family(segments, F2, zero, zero, F1)
+        gm = _margin("gain_margin", L, W, low, rtol)
+        pm = _margin("phase_margin", L, W, low, rtol)
     s_dob = t_dob = None
     if loop.dob is not None:
         o = loop.dob
         c, d = o.pn_den * o.q_num, o.pn_num * (o.q_den - o.q_num)
-        if not _centre_hurwitz(d, c, loop):
-            s_dob = unstable("s_dob", "DOB inner loop N·NQ·Dn + D·Nn·(DQ − NQ)")
-            t_dob = unstable("t_dob", "DOB inner loop N·NQ·Dn + D·Nn·(DQ − NQ)")
+        degree, lo, hi = _leading_range(d, loop.plant.den, c, loop.plant.num)
+        inner = "DOB inner loop N·NQ·Dn + D·Nn·(DQ − NQ)"
+        if lo <= 0 <= hi:
+            why = (f"the {inner} has an s^{degree} coefficient ranging over [{float(lo):g}, {float(hi):g}], which "
+                   "contains 0: its degree drops inside the box, no bound")
+            s_dob = _not_bounded("s_dob", None, math.nan, math.nan, why)
+            t_dob = _not_bounded("t_dob", None, math.nan, math.nan, why)
         else:
             s_dob = _peak("s_dob", _family(segments, d, zero, c, d), W, low, rtol)
-            t_dob = _peak("t_dob", _family(segments, c, zero, c, d), W, low, rtol)
+            bad_dob = _unstable_end(segments, c, d) if s_dob.bounded else None
+            if not s_dob.bounded:
+                t_dob = _not_bounded("t_dob", None, math.nan, math.nan, s_dob.reason)
+            elif bad_dob is not None:
+                s_dob, t_dob = unstable("s_dob", inner, bad_dob), unstable("t_dob", inner, bad_dob)
+            else:
+                t_dob = _peak("t_dob", _family(segments, c, zero, c, d), W, low, rtol)
     return RobustMargins(ms, mt, gm, pm, dm, s_dob, t_dob)
 
 
