@@ -21,6 +21,7 @@ from verify.robust.closed_loop import closed_loop
 from verify.robust.linear_controller import linear_controller, pid, transfer_function
 from verify.robust.margins import GAIN_MARGIN_CAP, envelopes, robust_margins
 from verify.robust.observer import disturbance_observer
+from verify.robust.segments import generalized_kharitonov_segments
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "reports" / "examples"
 PEAKS = ("ms", "mt", "s_dob", "t_dob")
@@ -81,7 +82,15 @@ def _members(plant, n, seed):
     dens = [np.array([float(v) for v in pair]) for pair in itertools.product(*zip(plant.den.lower, plant.den.upper))]
     vn = np.array([a for a in nums for _ in dens])
     vd = np.array([b for _ in nums for b in dens])
-    return np.vstack([N, vn]), np.vstack([D, vd])
+    # and 11 points on every generalized Kharitonov segment (where the extremes are)
+    sn, sd = [], []
+    for seg in generalized_kharitonov_segments(plant):
+        n0, n1 = (np.pad(p.to_float(), (N.shape[1] - len(p.coeffs), 0)) for p in (seg.num0, seg.num1))
+        d0, d1 = seg.den0.to_float(), seg.den1.to_float()
+        for lam in np.linspace(0, 1, 11):
+            sn.append((1 - lam) * n0 + lam * n1)
+            sd.append((1 - lam) * d0 + lam * d1)
+    return np.vstack([N, vn, sn]), np.vstack([D, vd, sd])
 
 
 def _functions(loop):
@@ -98,7 +107,7 @@ def _functions(loop):
 def _sampled(loop, n, seed):
     """Sampled sup of each peak, sampled inf of GM and PM (grid + local refinement), one pass."""
     N, D = _members(loop.plant, n, seed)
-    w = np.concatenate([[0.0], np.geomspace(1e-3, 1e4, 1500)])
+    w = np.concatenate([[0.0], np.geomspace(1e-3, 1e4, 2000)])
     s = 1j * w
     Nw = N @ (s[None, :] ** np.arange(N.shape[1] - 1, -1, -1)[:, None])
     Dw = D @ (s[None, :] ** np.arange(D.shape[1] - 1, -1, -1)[:, None])
@@ -157,7 +166,7 @@ def _loops():
 def test_dense_sampling_never_beats_the_bound(name):
     loop = _loops()[name]
     m = robust_margins(loop)
-    sampled = _sampled(loop, 1500, seed=7)
+    sampled = _sampled(loop, 2000, seed=7)
     for key, wc in (("ms", m.ms), ("mt", m.mt), ("s_dob", m.s_dob), ("t_dob", m.t_dob)):
         if wc is None:
             assert key not in sampled
@@ -166,7 +175,7 @@ def test_dense_sampling_never_beats_the_bound(name):
         assert sampled[key] <= wc.bound, (key, sampled[key], wc.bound)
         assert wc.value <= wc.bound <= wc.value * (1 + 1e-3) * (1 + 1e-12)
         # the sampled worst case is close to the reported one (the bound is not loose)
-        assert sampled[key] >= wc.value * (1 - 2e-2), (key, sampled[key], wc.value)
+        assert sampled[key] >= wc.value * (1 - 1e-2), (key, sampled[key], wc.value)
     assert m.disk_margin.bounded
     assert 1 / sampled["disk"] >= m.disk_margin.bound
     assert m.disk_margin.bound <= m.disk_margin.value <= m.disk_margin.bound * (1 + 2e-3)
@@ -176,7 +185,7 @@ def test_dense_sampling_never_beats_the_bound(name):
         assert sampled[key] >= wc.bound, (key, sampled[key], wc.bound)
         assert wc.bound <= wc.value
         if math.isfinite(sampled[key]):
-            assert sampled[key] <= wc.value * (1 + 2e-2), (key, sampled[key], wc.value)
+            assert sampled[key] <= wc.value * (1 + 1e-2), (key, sampled[key], wc.value)
 
 
 # --- the reported worst plant attains the value ------------------------------------------------
