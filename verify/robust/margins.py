@@ -77,7 +77,7 @@ crossover frequencies of the segment ends (polynomial roots).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from math import comb
 
 import flint
@@ -806,6 +806,8 @@ def robust_margins(loop: ClosedLoop, *, rtol: float = 1e-3) -> RobustMargins:
     elif bad is not None:
         ms, mt, gm, pm, dm = (unstable(n, "closed loop δ = F1·D + F2·N", bad) for n in names)
     else:
+        ms = replace(ms, reason=f"{ms.reason}; with the exact Routh test of the segment ends this proves robust "
+                     "stability (zero exclusion), the hypothesis of the maximum-modulus argument")
         mt = _peak("mt", _family(segments, F2, zero, F2, F1), W, low, rtol)
         dm = _disk_margin(_peak("disk_margin", _family(segments, -F2, F1, F2 * 2, F1 * 2), W, low, rtol))
         L = _family(segments, F2, zero, zero, F1)
