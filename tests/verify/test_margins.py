@@ -304,7 +304,7 @@ def test_paper_third_order_all_controllers_bounded():
 
 
 def _random_cells(nseg, W, rng, n):
-    from verify.robust.margins import _Cells
+    from verify.robust.enclosures import Cells
     g = rng.integers(0, 2 * nseg, n)
     tail = g % 2 == 1
     width = 10.0 ** rng.uniform(-4, 0, n)                     # relative cell sizes from 1e-4 to 1
@@ -313,21 +313,21 @@ def _random_cells(nseg, W, rng, n):
     x = np.maximum(x, r)                                      # keep ω, ν >= 0 inside the cell
     lr = rng.uniform(0, 0.5, n)
     lc = rng.uniform(lr, 1 - lr)
-    return _Cells(g, x, r, lc, lr)
+    return Cells(g, x, r, lc, lr)
 
 
 def test_enclosures_contain_every_point_of_their_cell():
     # Rigour check of the branch and bound's building block, independent of its search: random cells of
     # every size, 40 random points in each, the function evaluated by numpy polyval on the segment plant.
-    from verify.robust.margins import _enclose, _family, _no_phase_crossing, _phase_crossing
+    from verify.robust.enclosures import enclose, family, no_phase_crossing, phase_crossing
     from design.plant.polynomial import Poly
     loop = _loops()["third-order PID + DOB"]
     segments = generalized_kharitonov_segments(loop.plant)
     zero = Poly([0])
     W = 400.0
     rng = np.random.default_rng(3)
-    fams = {"S": _family(segments, zero, loop.F1, loop.F2, loop.F1),
-            "L": _family(segments, loop.F2, zero, zero, loop.F1)}
+    fams = {"S": family(segments, zero, loop.F1, loop.F2, loop.F1),
+            "L": family(segments, loop.F2, zero, zero, loop.F1)}
     cells = _random_cells(len(segments), W, rng, 300)
     t = rng.uniform(-1, 1, (300, 40))
     u = rng.uniform(-1, 1, (300, 40))
@@ -340,7 +340,7 @@ def test_enclosures_contain_every_point_of_their_cell():
         s = 1j * omega
         ev = [np.array([np.polyval(desc[i, p], s[i]) for i in range(len(s))]) for p in range(4)]
         values[name] = (ev[0] + lams * ev[1]) / (ev[2] + lams * ev[3])
-        enc = _enclose(fam, cells)
+        enc = enclose(fam, cells)
         upper = enc.peak_upper()
         _, rad = enc.radius()
         f = values[name]
@@ -351,7 +351,7 @@ def test_enclosures_contain_every_point_of_their_cell():
         assert np.sum(np.isfinite(upper)) > 100                # most cells give a finite bound (not vacuous)
         assert np.sum(np.isfinite(radi)) > 100
     # where the phase-crossing polynomial is declared zero-free, Im L keeps one sign over the cell
-    quiet = _no_phase_crossing(_phase_crossing(fams["L"]), cells)
+    quiet = no_phase_crossing(phase_crossing(fams["L"]), cells)
     assert 20 < np.sum(quiet) < len(quiet)
     im = np.sign(values["L"].imag[quiet])
     assert np.all(im == im[:, :1])

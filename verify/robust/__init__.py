@@ -10,9 +10,10 @@
 - :mod:`.closed_loop` — the closed loop ``δ = F1·D + F2·N`` of a plant family and controller;
 - :mod:`.falsify` — a seeded search of the box for an unstable member (refutes, never proves);
 - :mod:`.margins` — worst-case Ms, Mt, gain, phase and disk margins (and the DOB loop's peaks) over the
-  box, rigorously bounded between frequencies (branch and bound on the generalized Kharitonov segments).
+  box, rigorously bounded between frequencies (branch and bound on the generalized Kharitonov segments;
+  its cell enclosures in :mod:`.enclosures`).
 
-May import: numpy, sympy, python-flint (exact products in :mod:`.margins`), the standard
+May import: numpy, sympy, python-flint (exact products in :mod:`.enclosures`), the standard
 library, :mod:`verify.errors`, :mod:`verify.verdict` and :mod:`design`'s plant and controller values
 (:mod:`design.plant`, :mod:`design.control` but its laws). The other
 subpackages of :mod:`verify` build on this one; it imports none of them.

@@ -44,7 +44,7 @@ stays in the value set.
 
 Rigour between frequency points
 -------------------------------
-Each segment is covered by cells ``[ωc − r, ωc + r] × [λc − ρ, λc + ρ]`` on
+Each segment is covered by cells (:mod:`verify.robust.enclosures`) ``[ωc − r, ωc + r] × [λc − ρ, λc + ρ]`` on
 ``ω ∈ [0, W]`` and, for the tail, ``ν = 1/ω ∈ [0, 1/W]`` with the reversed
 polynomials ``p(s) = s^n·p̃(1/s)`` (``ν = 0`` is ``ω = ∞``; the common factor
 ``s^n`` cancels in every ratio). A polynomial ``p = p0 + λ·p1`` is enclosed on a
@@ -78,28 +78,25 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from math import comb
 
-import flint
 import numpy as np
 
 from design.plant.polynomial import Poly
 
 from verify.errors import VerifyError
 from .closed_loop import ClosedLoop, _leading_range
+from .enclosures import (ETA, Family, cell_frequency, enclose, family, initial_cells, no_phase_crossing,
+                         phase_crossing, split_cells)
 from .routh import is_hurwitz
 from .segments import Segment, generalized_kharitonov_segments
 
 __all__ = ["WorstCase", "RobustMargins", "robust_margins", "Envelope", "envelopes", "GAIN_MARGIN_CAP"]
 
-_U = 2.0 ** -53
-_ETA = 2.0 ** -40
 #: Gain margins above this are not resolved: a cell whose crossings all have ``k >= GAIN_MARGIN_CAP``
 #: is dismissed (``|L| <= 1/cap`` there), so a reported ``inf`` gain margin has rigorous bound ``>= cap``.
 GAIN_MARGIN_CAP = 1e6
 _MAX_ITERATIONS = 80
 _MAX_CELLS = 400_000
-_POINT_LAMBDAS = 3
 
 
 @dataclass(frozen=True, slots=True)
@@ -172,258 +169,6 @@ class RobustMargins:
     method: str = _METHOD
 
 
-# --- polynomial data of one function on the segments -------------------------------------------------
-
-
-@dataclass(frozen=True, slots=True)
-class _Family:
-    """``(a·N + b·D)/(c·N + d·D)`` on every segment: ``num = n0 + λ·n1``, ``den = d0 + λ·d1``.
-
-    ``alpha[g, p]`` (g = 2·segment + domain, p ∈ n0, n1, d0, d1): float
-    coefficients, ascending in s (domain 0) or in z = 1/s (domain 1).
-    """
-
-    segments: tuple[Segment, ...]
-    alpha: np.ndarray                     # (2·segments, 4, K) ascending coefficients (in s, or in z = 1/s)
-    nums_desc: np.ndarray                 # (segments, 4, K) float, descending powers, padded
-    exact: tuple[tuple[flint.fmpq_poly, ...], ...]   # n0, n1, d0, d1 per segment, exact
-
-
-def _taylor(alpha: np.ndarray, y: np.ndarray, *, imaginary: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Taylor coefficients ``c_k = p^(k)(x0)/k! = Σ_i C(i, k)·α_i·x0^(i−k)`` at ``x0 = j·y`` (or ``y``) and their
-    rounding bounds ``γ·Σ_i C(i, k)·|α_i|·|y|^(i−k)``, ``γ = γ_{3n+12}`` (module docstring).
-
-    Computed as ``c_k = (Σ_i C(i, k)·j^(i−k)·(α_i·y^i)) / y^k``: one matrix product for all cells (the
-    powers, products, the sum and the division take at most ``3n + 12`` roundings per term).
-    ``alpha``: (M, P, K) ascending coefficients per cell; returns two arrays (M, P, K).
-    """
-    M, P, K = alpha.shape
-    ay = np.abs(y)
-    scaled = ay >= 1e-20
-    safe = np.where(scaled, y, 1.0)
-    powers = np.ones((M, K))
-    for m in range(1, K):
-        powers[:, m] = powers[:, m - 1] * safe
-    beta = (alpha * powers[:, None, :]).reshape(M * P, K)
-    if imaginary:                                                  # G[k, i] = C(i, k)·j^(i−k), real matmuls
-        G = _BINOMIAL[K] * _JPOW[K]
-        C = (beta @ G.real.T + 1j * (beta @ G.imag.T)).reshape(M, P, K) / powers[:, None, :]
-    else:
-        C = (beta @ _BINOMIAL[K].T).reshape(M, P, K) / powers[:, None, :]
-    E = (np.abs(beta) @ _BINOMIAL[K].T).reshape(M, P, K) / np.abs(powers)[:, None, :]
-    small = np.flatnonzero(~scaled)
-    if len(small):                                                 # y = 0 or tiny: the direct sum
-        shift = _SHIFT[K]
-        pw = np.ones((len(small), K))
-        for m in range(1, K):
-            pw[:, m] = pw[:, m - 1] * y[small]
-        T = np.where(shift >= 0, pw[:, np.clip(shift, 0, None)], 0.0) * _BINOMIAL[K]
-        Tabs = np.abs(T)
-        if imaginary:
-            T = T * _JPOW[K]
-        C[small] = np.matmul(alpha[small], np.swapaxes(T, 1, 2))
-        E[small] = np.matmul(np.abs(alpha[small]), np.swapaxes(Tabs, 1, 2))
-    n = K - 1
-    gamma = (3 * n + 12) * _U / (1 - (3 * n + 12) * _U)
-    return C, gamma * E
-
-
-class _Tables(dict):
-    def __init__(self, make):
-        super().__init__()
-        self.make = make
-
-    def __missing__(self, K):
-        value = self[K] = self.make(K)
-        return value
-
-
-_SHIFT = _Tables(lambda K: np.arange(K)[None, :] - np.arange(K)[:, None])
-_BINOMIAL = _Tables(lambda K: np.array([[comb(i, k) if i >= k else 0 for i in range(K)] for k in range(K)], float))
-_JPOW = _Tables(lambda K: np.array([1, 1j, -1, -1j])[np.clip(_SHIFT[K], 0, None) % 4])
-
-
-def _flint(p: Poly) -> flint.fmpq_poly:
-    return flint.fmpq_poly([flint.fmpq(c.numerator, c.denominator) for c in p.ascending()])
-
-
-def _floats(p: flint.fmpq_poly) -> np.ndarray:
-    """Descending float coefficients, each the correctly rounded value of the exact rational."""
-    coeffs = [int(c.p) / int(c.q) for c in p.coeffs()] or [0.0]
-    return np.array(coeffs[::-1], dtype=float)
-
-
-def _family(segments: tuple[Segment, ...], a: Poly, b: Poly, c: Poly, d: Poly) -> _Family:
-    a, b, c, d = (_flint(p) for p in (a, b, c, d))
-    polys = []
-    for seg in segments:
-        N0, N1, D0, D1 = (_flint(p) for p in (seg.num0, seg.num1, seg.den0, seg.den1))
-        dN, dD = N1 - N0, D1 - D0
-        polys.append((a * N0 + b * D0, a * dN + b * dD, c * N0 + d * D0, c * dN + d * dD))
-    floats = [[_floats(p) for p in quad] for quad in polys]
-    K = max(len(f) for quad in floats for f in quad)
-    desc = np.zeros((len(segments), 4, K))
-    for i, quad in enumerate(floats):
-        for p, f in enumerate(quad):
-            desc[i, p, K - len(f):] = f
-    finite = desc[..., ::-1]           # ascending powers of s
-    tail = desc                        # ascending powers of z = 1/s (p(s) = s^n p̃(z))
-    alpha = np.stack([finite, tail], axis=1).reshape(len(segments) * 2, 4, K)
-    return _Family(segments, alpha, desc, tuple(polys))
-
-
-@dataclass(frozen=True, slots=True)
-class _Cells:
-    g: np.ndarray       # 2·segment + domain
-    x: np.ndarray       # ω (domain 0) or ν (domain 1) at the centre
-    r: np.ndarray       # half-width in ω or ν
-    lc: np.ndarray      # λ centre
-    lr: np.ndarray      # λ half-width
-
-
-@dataclass(frozen=True, slots=True)
-class _Enclosure:
-    """Per cell: centre values ``An``, ``Ad`` of numerator and denominator, ``f0 = An/Ad``; rigorous radii
-    ``Rn``, ``Rd`` (``|num(x) − An| <= Rn``) and ``Rh`` of the centred form ``|num(x) − f0·den(x)| <= Rh``, so that
-    ``|f(x) − f0| <= Rh/(|Ad| − Rd)``; ``tw``, ``tl`` the ω- and λ-parts of ``Rh`` (for splitting)."""
-
-    An: np.ndarray
-    Ad: np.ndarray
-    f0: np.ndarray
-    Rn: np.ndarray
-    Rd: np.ndarray
-    Rh: np.ndarray
-    tw: np.ndarray
-    tl: np.ndarray
-    H1: np.ndarray
-    Hl: np.ndarray
-    Rq: np.ndarray
-    r: np.ndarray
-    lr: np.ndarray
-
-    def peak_upper(self) -> np.ndarray:
-        """Rigorous upper bound of ``|f|`` on each cell, second order in the cell size.
-
-        ``h = num − f0·den = H1·(jt) + Hl·δλ + q`` with ``|q| <= Rq``, ``|t| <= r``, ``|δλ| <= lr``; with
-        ``den = Ad + e``, ``|e| <= Rd``: ``|f − f0 − (H1·jt + Hl·δλ)/Ad| <= (|H1|·r + |Hl|·lr)·Rd/(|Ad|·lo) + Rq/lo``
-        (``lo = |Ad| − Rd``), and ``|f0 + a·t + b·δλ|`` is convex, so its maximum is at a corner.
-        """
-        absd = np.abs(self.Ad)
-        lo = absd - self.Rd - _ETA * (absd + self.Rd)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            a = 1j * self.H1 * self.r / self.Ad
-            b = self.Hl * self.lr / self.Ad
-            corner = np.maximum(np.maximum(np.abs(self.f0 + a + b), np.abs(self.f0 + a - b)),
-                                np.maximum(np.abs(self.f0 - a + b), np.abs(self.f0 - a - b)))
-            eps = ((np.abs(self.H1) * self.r + np.abs(self.Hl) * self.lr) * self.Rd / (absd * lo)
-                   + self.Rq / lo)
-            up = (corner * (1 + 4 * _ETA) + eps * (1 + 4 * _ETA))
-        return np.where(lo > 0, up, np.inf)
-
-    def radius(self) -> tuple[np.ndarray, np.ndarray]:
-        """``|Ad| − Rd`` rounded down, and the rigorous radius of ``f`` around ``f0`` (inf where den may vanish)."""
-        absd = np.abs(self.Ad)
-        lo = absd - self.Rd - _ETA * (absd + self.Rd)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            rad = np.where(lo > 0, self.Rh / lo * (1 + 4 * _ETA) + 4 * _ETA * np.abs(self.f0), np.inf)
-        return lo, rad
-
-    def inverse_radius(self) -> tuple[np.ndarray, np.ndarray]:
-        """Centre and rigorous radius of ``1/f`` (``|1/f − 1/f0| = |h|/(|f0|·|num|)``; inf where ``num`` may vanish)."""
-        absn = np.abs(self.An)
-        lo = absn - self.Rn - _ETA * (absn + self.Rn)
-        af = np.abs(self.f0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            c = np.where(af > 0, 1 / np.where(af > 0, self.f0, 1), 0)
-            rad = np.where((lo > 0) & (af > 0), self.Rh / (lo * af) * (1 + 8 * _ETA) + 4 * _ETA * np.abs(c),
-                           np.inf)
-        return c, rad
-
-
-def _initial_cells(nseg: int, W: float, low: float) -> _Cells:
-    edges = np.concatenate([[0.0], np.geomspace(low, W, 24)])
-    tail = np.concatenate([[0.0], np.geomspace(1e-4 / W, 1.0 / W, 6)])
-    pts = np.linspace(0.0, 1.0, _POINT_LAMBDAS)
-    g, x, r, lc, lr = [], [], [], [], []
-    for s in range(nseg):
-        for dom, e in ((0, edges), (1, tail)):
-            m = len(e) - 1
-            g.append(np.full(m, 2 * s + dom))
-            x.append((e[1:] + e[:-1]) / 2)
-            r.append((e[1:] - e[:-1]) / 2)
-            lc.append(np.full(m, 0.5))
-            lr.append(np.full(m, 0.5))
-            # point cells: ω = 0 (dom 0) and ω = ∞ (dom 1) at a λ grid
-            g.append(np.full(len(pts), 2 * s + dom))
-            x.append(np.zeros(len(pts)))
-            r.append(np.zeros(len(pts)))
-            lc.append(pts)
-            lr.append(np.zeros(len(pts)))
-    return _Cells(*(np.concatenate(v) for v in (g, x, r, lc, lr)))
-
-
-def _enclose(fam: _Family, cells: _Cells) -> _Enclosure:
-    """Centre values and rigorous enclosures on every cell (see :class:`_Enclosure`)."""
-    dom = cells.g % 2
-    y = np.where(dom == 0, cells.x, -cells.x)                # x0 = j·y
-    C, E = _taylor(fam.alpha[cells.g], y, imaginary=True)
-    K = C.shape[-1]
-    M = len(cells.x)
-    rp = cells.r[:, None] ** np.arange(K)                     # r^k, r^0 = 1
-    lc, lr = cells.lc[:, None], cells.lr
-    n0, n1, d0, d1 = C[:, 0], C[:, 1], C[:, 2], C[:, 3]
-    num, den = n0 + lc * n1, d0 + lc * d1
-    err_num = E[:, 0] + lc * E[:, 1] + 2 * _U * (np.abs(n0) + lc * np.abs(n1))
-    err_den = E[:, 2] + lc * E[:, 3] + 2 * _U * (np.abs(d0) + lc * np.abs(d1))
-    An, Ad = num[:, 0], den[:, 0]
-
-    def radius(c, c1, err, err1):
-        return ((np.abs(c[:, 1:]) * rp[:, 1:]).sum(axis=1) + lr * ((np.abs(c1) + err1) * rp).sum(axis=1)
-                + (err * rp).sum(axis=1)) * (1 + _ETA)
-
-    Rn = radius(num, n1, err_num, E[:, 1])
-    Rd = radius(den, d1, err_den, E[:, 3])
-    absd = np.abs(Ad)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        f0 = np.where(absd > 0, An / np.where(absd > 0, Ad, 1), 0)
-    af = np.abs(f0)[:, None]
-    h = num - f0[:, None] * den                               # h(x0) = 0 up to rounding
-    h1 = n1 - f0[:, None] * d1
-    err_h = err_num + af * err_den + 4 * _U * (np.abs(num) + af * np.abs(den))
-    err_h1 = E[:, 1] + af * E[:, 3] + 4 * _U * (np.abs(n1) + af * np.abs(d1))
-    tw = (np.abs(h[:, 1:]) * rp[:, 1:]).sum(axis=1)
-    tl = lr * (np.abs(h1) * rp).sum(axis=1)
-    rest = np.abs(h[:, 0]) + (err_h * rp).sum(axis=1) + lr * (err_h1 * rp).sum(axis=1)
-    Rh = (tw + tl + rest) * (1 + _ETA)
-    # the linear part h1·(jt) + hl·δλ and what is left: |h − linear| <= Rq
-    H1 = h[:, 1] if K > 1 else np.zeros(M, dtype=complex)
-    Hl = h1[:, 0]
-    Rq = (rest + (np.abs(h[:, 2:]) * rp[:, 2:]).sum(axis=1) + lr * (np.abs(h1[:, 1:]) * rp[:, 1:]).sum(axis=1)) \
-        * (1 + _ETA)
-    return _Enclosure(An, Ad, f0, Rn, Rd, Rh, tw, tl, H1, Hl, Rq, cells.r, cells.lr)
-
-
-def _split(cells: _Cells, sel: np.ndarray, along_omega: np.ndarray) -> _Cells:
-    g, x, r, lc, lr = (v[sel] for v in (cells.g, cells.x, cells.r, cells.lc, cells.lr))
-    w = along_omega[sel]
-    h = r / 2
-    hl = lr / 2
-    x1 = np.where(w, x - h, x)
-    x2 = np.where(w, x + h, x)
-    r2 = np.where(w, h, r)
-    l1 = np.where(w, lc, lc - hl)
-    l2 = np.where(w, lc, lc + hl)
-    lr2 = np.where(w, lr, hl)
-    return _Cells(np.concatenate([g, g]), np.concatenate([x1, x2]), np.concatenate([r2, r2]),
-                  np.concatenate([l1, l2]), np.concatenate([lr2, lr2]))
-
-
-def _omega(g: int, x: float) -> float:
-    if g % 2 == 0:
-        return float(x)
-    return math.inf if x == 0 else 1.0 / float(x)
-
-
 def _plant_at(seg: Segment, lam: float) -> tuple[tuple[float, ...], tuple[float, ...]]:
     def mix(p0: Poly, p1: Poly) -> tuple[float, ...]:
         a, b = p0.to_float(), p1.to_float()
@@ -442,18 +187,18 @@ def _not_bounded(name: str, seg: Segment | None, lam: float, frequency: float, r
                      False, reason)
 
 
-def _peak(name: str, fam: _Family, W: float, low: float, rtol: float) -> WorstCase:
+def _peak(name: str, fam: Family, W: float, low: float, rtol: float) -> WorstCase:
     """sup |f| over the segments by branch and bound (rigorous upper bound, attained lower value)."""
-    cells = _initial_cells(len(fam.segments), W, low)
+    cells = initial_cells(len(fam.segments), W, low)
     best, best_at = -1.0, None
     dismissed = 0.0
     evaluated = 0
     for _ in range(_MAX_ITERATIONS):
-        enc = _enclose(fam, cells)
+        enc = enclose(fam, cells)
         evaluated += len(cells.x)
         lo_den, rad = enc.radius()
         val = np.where(np.abs(enc.Ad) > 0, np.abs(enc.f0), np.inf)
-        upper = np.minimum((val + rad) * (1 + 2 * _ETA), enc.peak_upper())
+        upper = np.minimum((val + rad) * (1 + 2 * ETA), enc.peak_upper())
         i = int(np.argmax(val))
         if val[i] > best:
             best = float(val[i])
@@ -467,19 +212,19 @@ def _peak(name: str, fam: _Family, W: float, low: float, rtol: float) -> WorstCa
             seg = fam.segments[g // 2]
             num, den = _plant_at(seg, lam)
             bound = max(dismissed, best)
-            return WorstCase(name, best, bound, num, den, seg.label, lam, _omega(g, x), True,
+            return WorstCase(name, best, bound, num, den, seg.label, lam, cell_frequency(g, x), True,
                              f"branch and bound on {evaluated} (ω, λ) cells over {len(fam.segments)} generalized "
                              f"Kharitonov segments; every denominator enclosure excludes 0, bound within "
                              f"rtol = {rtol:g} of the attained value")
         if not np.isfinite(best) or evaluated + 2 * int(keep.sum()) > _MAX_CELLS:
             break
-        cells = _split(cells, keep, enc.tw >= enc.tl)
+        cells = split_cells(cells, keep, enc.tw >= enc.tl)
     k = np.flatnonzero(keep)
     zero = k[lo_den[k] <= 0]
     j = zero[np.argmin(lo_den[zero])] if len(zero) else k[np.argmax(upper[k])]
     g, x, lam = int(cells.g[j]), float(cells.x[j]), float(cells.lc[j])
     seg = fam.segments[g // 2]
-    w = _omega(g, x)
+    w = cell_frequency(g, x)
     where = f"near ω = {w:.6g} rad/s on segment {seg.label} (λ ≈ {lam:.4g})"
     if len(zero):
         why = (f"the denominator's enclosure still contains 0 after {evaluated} cells {where}: the loop may not be "
@@ -522,7 +267,7 @@ def _pm_lower(c, rad):
     return np.where(np.isfinite(rad), lb, 0.0)
 
 
-def _crossings(fam: _Family, g: np.ndarray, omega: np.ndarray, kind: str):
+def _crossings(fam: Family, g: np.ndarray, omega: np.ndarray, kind: str):
     """Exact points on the segment at each ω: Im L(λ) = 0 (kind "gm") or |L(λ)| = 1 ("pm"), λ ∈ [0, 1].
 
     Returns arrays (index into inputs, λ, margin value).
@@ -565,7 +310,7 @@ def _crossings(fam: _Family, g: np.ndarray, omega: np.ndarray, kind: str):
     return idx[good], lam[good], 180.0 - np.degrees(np.abs(np.angle(L[good])))
 
 
-def _vertex_crossings(fam: _Family, kind: str):
+def _vertex_crossings(fam: Family, kind: str):
     """Exact crossover frequencies of the segment end plants (roots of a real polynomial in ω)."""
     out = []
     seen = set()
@@ -601,60 +346,9 @@ def _vertex_crossings(fam: _Family, kind: str):
     return out
 
 
-@dataclass(frozen=True, slots=True)
-class _PhaseCrossing:
-    """``Q(ω, λ) = Im(n(jω)·conj(d(jω)))/ω = Q0 + λ·Q1 + λ²·Q2``, real polynomials in ω (ν = 1/ω in the tail,
-    reversed: ``Q(ω) = ω^q·Q̃(ν)``); a phase crossing of ``L = n/d`` at ω > 0 needs ``Q = 0``."""
-
-    alpha: np.ndarray    # (2·segments, 3, K) ascending coefficients of Q0, Q1, Q2 (in ω, or in ν)
-
-
-def _mirror(p: flint.fmpq_poly) -> flint.fmpq_poly:
-    """``p(−s)``."""
-    return flint.fmpq_poly([c if i % 2 == 0 else -c for i, c in enumerate(p.coeffs())])
-
-
-def _phase_crossing(fam: _Family) -> _PhaseCrossing:
-    rows = []
-    for n0, n1, d0, d1 in fam.exact:
-        m0, m1 = _mirror(d0), _mirror(d1)
-        quad = []
-        for X in (n0 * m0, n1 * m0 + n0 * m1, n1 * m1):      # X(s) = n(s)·d(−s), X(jω) = n·conj(d)
-            asc = _floats(X)[::-1]
-            # Im X(jω) = Σ_{i odd} c_i (−1)^((i−1)/2) ω^i; divided by ω: ascending coefficients in ω
-            q = [asc[i] * (-1) ** ((i - 1) // 2) if i % 2 == 1 else 0.0 for i in range(1, len(asc))]
-            quad.append(q or [0.0])
-        rows.append(quad)
-    K = max(len(q) for quad in rows for q in quad)
-    asc = np.zeros((len(rows), 3, K))
-    for i, quad in enumerate(rows):
-        for k, q in enumerate(quad):
-            asc[i, k, :len(q)] = q
-    tail = asc[..., ::-1]                                   # ascending in ν
-    return _PhaseCrossing(np.stack([asc, tail], axis=1).reshape(len(rows) * 2, 3, K))
-
-
-def _no_phase_crossing(pc: _PhaseCrossing, cells: _Cells) -> np.ndarray:
-    """True where the enclosure of ``Q`` on the cell excludes 0 (no phase crossing of L at ω > 0 there)."""
-    C, E = _taylor(pc.alpha[cells.g], cells.x, imaginary=False)
-    K = C.shape[-1]
-    rp = cells.r[:, None] ** np.arange(K)
-    lc, lr = cells.lc[:, None], cells.lr
-    q0, q1, q2 = C[:, 0], C[:, 1], C[:, 2]
-    centre = q0 + lc * q1 + lc * lc * q2                    # Q(·, λc), Taylor coefficients
-    slope = q1 + 2 * lc * q2                                 # ∂Q/∂λ at λc
-    err = E[:, 0] + lc * E[:, 1] + lc * lc * E[:, 2] + 4 * _U * (np.abs(q0) + lc * np.abs(q1) + lc * lc * np.abs(q2))
-    err_s = E[:, 1] + 2 * lc * E[:, 2] + 2 * _U * (np.abs(q1) + 2 * lc * np.abs(q2))
-    radius = ((np.abs(centre[:, 1:]) * rp[:, 1:]).sum(axis=1) + (err * rp).sum(axis=1)
-              + lr * ((np.abs(slope) + err_s) * rp).sum(axis=1)
-              + lr * lr * ((np.abs(q2) + E[:, 2]) * rp).sum(axis=1)) * (1 + _ETA)
-    value = np.abs(centre[:, 0])
-    return value - _ETA * value > radius
-
-
-def _margin(name: str, fam: _Family, W: float, low: float, rtol: float) -> WorstCase:
+def _margin(name: str, fam: Family, W: float, low: float, rtol: float) -> WorstCase:
     kind = "gm" if name == "gain_margin" else "pm"
-    cells = _initial_cells(len(fam.segments), W, low)
+    cells = initial_cells(len(fam.segments), W, low)
     best, best_at = math.inf, None
     for v, i, lam, om in _vertex_crossings(fam, kind):
         if v < best:
@@ -662,23 +356,23 @@ def _margin(name: str, fam: _Family, W: float, low: float, rtol: float) -> Worst
     dismissed = math.inf
     evaluated = 0
     cap = GAIN_MARGIN_CAP if kind == "gm" else math.inf
-    pc = _phase_crossing(fam) if kind == "gm" else None
+    pc = phase_crossing(fam) if kind == "gm" else None
     for _ in range(_MAX_ITERATIONS):
-        enc = _enclose(fam, cells)
+        enc = enclose(fam, cells)
         evaluated += len(cells.x)
         c = enc.f0
         _, rad = enc.radius()
         ci, radi = enc.inverse_radius()
         if kind == "gm":
             lb = np.maximum(_gm_lower(c, rad, False), _gm_lower(ci, radi, True))
-            lb = np.where(_no_phase_crossing(pc, cells), np.inf, lb)
+            lb = np.where(no_phase_crossing(pc, cells), np.inf, lb)
             point = (cells.r == 0) & (cells.lr == 0)
             # ω = 0 and ω = ∞ (Q divides Im L by ω): L there is real, a crossing when it lies in (−1, 0)
             real = point & (c.real > -1) & (c.real < 0) & (np.abs(c.imag) <= 1e-12 * np.abs(c))
             for j in np.flatnonzero(real):
                 v = -1.0 / c.real[j] * (1 + 1e-12)
                 if v < best:
-                    best, best_at = v, (int(cells.g[j]) // 2, float(cells.lc[j]), _omega(int(cells.g[j]), 0.0))
+                    best, best_at = v, (int(cells.g[j]) // 2, float(cells.lc[j]), cell_frequency(int(cells.g[j]), 0.0))
         else:
             lb = np.maximum(_pm_lower(c, rad), _pm_lower(ci, radi))
         live = np.isfinite(lb)
@@ -718,7 +412,7 @@ def _margin(name: str, fam: _Family, W: float, low: float, rtol: float) -> Worst
                              f"{how}; bound within rtol = {rtol:g} of the exact crossing attained on the segment")
         if evaluated + 2 * int(keep.sum()) > _MAX_CELLS:
             break
-        cells = _split(cells, keep, enc.tw >= enc.tl)
+        cells = split_cells(cells, keep, enc.tw >= enc.tl)
     return _not_bounded(name, None, math.nan, math.nan,
                         f"the enclosures of L could not decide {int(keep.sum())} cells after {evaluated} cells "
                         f"(a crossing close to −1: the loop may not be robustly stable)")
@@ -798,7 +492,7 @@ def robust_margins(loop: ClosedLoop, *, rtol: float = 1e-3) -> RobustMargins:
                             "margins of an unstable loop are not closed-loop properties")
 
     names = ("ms", "mt", "gain_margin", "phase_margin", "disk_margin")
-    ms = _peak("ms", _family(segments, zero, F1, F2, F1), W, low, rtol)
+    ms = _peak("ms", family(segments, zero, F1, F2, F1), W, low, rtol)
     bad = _unstable_end(segments, F2, F1) if ms.bounded else None
     if not ms.bounded:
         ms, mt, gm, pm, dm = (_not_bounded(n, None, math.nan, math.nan, ms.reason) if n != "ms" else ms
@@ -808,9 +502,9 @@ def robust_margins(loop: ClosedLoop, *, rtol: float = 1e-3) -> RobustMargins:
     else:
         ms = replace(ms, reason=f"{ms.reason}; with the exact Routh test of the segment ends this proves robust "
                      "stability (zero exclusion), the hypothesis of the maximum-modulus argument")
-        mt = _peak("mt", _family(segments, F2, zero, F2, F1), W, low, rtol)
-        dm = _disk_margin(_peak("disk_margin", _family(segments, -F2, F1, F2 * 2, F1 * 2), W, low, rtol))
-        L = _family(segments, F2, zero, zero, F1)
+        mt = _peak("mt", family(segments, F2, zero, F2, F1), W, low, rtol)
+        dm = _disk_margin(_peak("disk_margin", family(segments, -F2, F1, F2 * 2, F1 * 2), W, low, rtol))
+        L = family(segments, F2, zero, zero, F1)
         gm = _margin("gain_margin", L, W, low, rtol)
         pm = _margin("phase_margin", L, W, low, rtol)
     s_dob = t_dob = None
@@ -825,14 +519,14 @@ def robust_margins(loop: ClosedLoop, *, rtol: float = 1e-3) -> RobustMargins:
             s_dob = _not_bounded("s_dob", None, math.nan, math.nan, why)
             t_dob = _not_bounded("t_dob", None, math.nan, math.nan, why)
         else:
-            s_dob = _peak("s_dob", _family(segments, d, zero, c, d), W, low, rtol)
+            s_dob = _peak("s_dob", family(segments, d, zero, c, d), W, low, rtol)
             bad_dob = _unstable_end(segments, c, d) if s_dob.bounded else None
             if not s_dob.bounded:
                 t_dob = _not_bounded("t_dob", None, math.nan, math.nan, s_dob.reason)
             elif bad_dob is not None:
                 s_dob, t_dob = unstable("s_dob", inner, bad_dob), unstable("t_dob", inner, bad_dob)
             else:
-                t_dob = _peak("t_dob", _family(segments, c, zero, c, d), W, low, rtol)
+                t_dob = _peak("t_dob", family(segments, c, zero, c, d), W, low, rtol)
     return RobustMargins(ms, mt, gm, pm, dm, s_dob, t_dob)
 
 
@@ -840,7 +534,7 @@ def _disk_margin(peak: WorstCase) -> WorstCase:
     """α = 1/sup|S − 1/2|: the smallest α is at the largest peak; the rigorous lower bound is 1/(upper bound)."""
     if not peak.bounded:
         return peak
-    return WorstCase("disk_margin", 1.0 / peak.value, 1.0 / peak.bound * (1 - _ETA), peak.num, peak.den,
+    return WorstCase("disk_margin", 1.0 / peak.value, 1.0 / peak.bound * (1 - ETA), peak.num, peak.den,
                      peak.segment, peak.lam, peak.frequency, True,
                      f"α = 1/sup|S − 1/2| with S − 1/2 = (F1·D − F2·N)/(2δ): {peak.reason}")
 
