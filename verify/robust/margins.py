@@ -33,19 +33,24 @@ gain and phase margins of interval systems). **Hypothesis**: the denominator
 constant degree) for any member of the box. Then the Möbius map is analytic on
 the value set, its modulus is maximal on the boundary (maximum modulus
 principle), so the supremum over the box equals the supremum over the
-segments. The hypothesis is *proved* here, not assumed: every cell's enclosure
-of the denominator must exclude 0, or the result says ``bounded=False`` and
-why; together with one Hurwitz member (the box centre, exact Routh) it proves
-robust stability by the zero-exclusion principle. For the margins, −1 is not
-in the value set of ``L`` (robust stability), so the extreme crossing of the
-real interval ``(−1, 0)`` (resp. of the unit circle) nearest to −1 is a
+segments (where ``D(jω)`` may vanish, ``G`` is read on the Riemann sphere,
+on which a Möbius map is a homeomorphism). The hypothesis is *proved* here,
+not assumed: every cell's enclosure of the denominator must exclude 0 on every
+segment, or the result says ``bounded=False`` and why; then no segment member
+has a pole on the axis, so each segment is Hurwitz iff one of its ends is, the
+exact Routh test of the segment ends decides them, and by the generalized
+Kharitonov theorem the whole box is then Hurwitz (no member has a zero of the
+denominator on the axis). A family with an unstable segment end is not
+bounded either (its peaks are not closed-loop gains). For the margins, −1 is
+not in the value set of ``L`` (robust stability), so the extreme crossing of
+the real interval ``(−1, 0)`` (resp. of the unit circle) nearest to −1 is a
 boundary point of the value set: moving from an interior point towards −1
 stays in the value set.
 
 Rigour between frequency points
 -------------------------------
-Each segment is covered by cells (:mod:`verify.robust.enclosures`) ``[ωc − r, ωc + r] × [λc − ρ, λc + ρ]`` on
-``ω ∈ [0, W]`` and, for the tail, ``ν = 1/ω ∈ [0, 1/W]`` with the reversed
+Each segment is covered by cells ``[ωc − r, ωc + r] × [λc − ρ, λc + ρ]``
+(:mod:`verify.robust.enclosures`) on ``ω ∈ [0, W]`` and, for the tail, ``ν = 1/ω ∈ [0, 1/W]`` with the reversed
 polynomials ``p(s) = s^n·p̃(1/s)`` (``ν = 0`` is ``ω = ∞``; the common factor
 ``s^n`` cancels in every ratio). A polynomial ``p = p0 + λ·p1`` is enclosed on a
 cell by its exact Taylor expansion at the centre ``x0`` (``jωc`` or ``−jνc``):
@@ -64,13 +69,22 @@ most ``3n + 12`` roundings (coefficient, powers, products, the sum of at most
 §3.1, the standard bound for Horner-type sums ``γ_{2n}·Σ|a_i||ω|^i``
 generalized to derivatives), which is added to every radius. The final
 combinations of a few non-negative numbers (sums, a quotient) are covered by a
-relative inflation ``η = 2^−40`` applied outwards. Cells are split (along ω
+relative inflation ``η = 2^−40`` applied outwards. The peak bound on a cell is
+second order in its size: ``h = num − f0·den`` (``f0`` the centre value) is
+split into its linear part and a remainder, and ``|f0 + linear/den(x0)|`` is
+maximized at a corner of the cell (it is convex). Cells are split (along ω
 or λ, whichever term dominates) until the rigorous bound is within ``rtol`` of
 the best value attained at an actual point (a cell centre, ``ω = 0`` or
 ``ω = ∞``). Gain and phase margins use the same cells with disk enclosures of
 ``L`` and ``1/L``, pruning cells whose disk misses ``(−1, 0)`` (resp. the unit
-circle); their attained values are exact per-ω solutions on the segment
-(``Im L(λ) = 0`` and ``|L(λ)| = 1`` are quadratics in λ) and the exact
+circle). A phase crossing at ``ω > 0`` needs ``Im(n·conj(d))/ω = 0`` (``L = n/d``),
+a real polynomial in ω quadratic in λ, so a cell where its enclosure excludes
+0 is pruned too (which decides the tail, where ``L → 0`` along the real axis
+for an even relative degree); ``L`` at ``ω = 0`` and ``ω = ∞`` is real and is
+taken as a crossing where it lies in ``(−1, 0)``. Gain margins above
+:data:`GAIN_MARGIN_CAP` are not resolved (a reported ``inf`` has that
+rigorous bound). The attained margins are exact per-ω solutions on the
+segment (``Im L(λ) = 0`` and ``|L(λ)| = 1`` are quadratics in λ) and the exact
 crossover frequencies of the segment ends (polynomial roots).
 """
 
