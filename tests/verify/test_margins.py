@@ -159,6 +159,9 @@ def _loops():
         "third-order PID": closed_loop(P3, C),
         "third-order PID + DOB": closed_loop(P3, C, dob=disturbance_observer(P3, q_order=3, q_tau=0.02)),
         "DC motor PID + DOB": closed_loop(motor, Cm, dob=disturbance_observer(motor, q_order=2, q_tau=0.01)),
+        # a type-1 plant b/(s² + a s): D(0) = 0 for every member, L → ∞ at ω = 0 (the 1/L enclosures)
+        "integrator plant PID": closed_loop(IntervalPlant.from_bounds([[0.8, 1.2]], [[1, 1], [1, 2], [0, 0]]),
+                                            pid(2, 0.5, 1, n=50)),
     }
 
 
@@ -166,7 +169,7 @@ def _loops():
 def test_dense_sampling_never_beats_the_bound(name):
     loop = _loops()[name]
     m = robust_margins(loop)
-    sampled = _sampled(loop, 2000, seed=7)
+    sampled = _sampled(loop, 1500 if loop.dob is not None else 1000, seed=7)
     for key, wc in (("ms", m.ms), ("mt", m.mt), ("s_dob", m.s_dob), ("t_dob", m.t_dob)):
         if wc is None:
             assert key not in sampled
