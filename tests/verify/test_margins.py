@@ -128,20 +128,35 @@ def _sampled(loop, n, seed):
     f1, f2 = loop.F1.to_float(), loop.F2.to_float()
     with np.errstate(divide="ignore", invalid="ignore"):
         L = np.polyval(f2, s) * Nw / (np.polyval(f1, s) * Dw)
-    gm, pm = math.inf, math.inf
-    for i in range(len(N)):
-        def Lat(x, i=i):
-            z = 1j * x
-            return np.polyval(f2, z) * np.polyval(N[i], z) / (np.polyval(f1, z) * np.polyval(D[i], z))
-        row = L[i, 1:]
-        for j in np.flatnonzero(np.diff(np.sign(row.imag)) != 0):
-            x = brentq(lambda x: Lat(x).imag, w[j + 1], w[j + 2])
-            v = Lat(x)
-            if -1 < v.real < 0:
-                gm = min(gm, -1 / v.real)
-        for j in np.flatnonzero(np.diff(np.sign(np.abs(row) - 1)) != 0):
-            x = brentq(lambda x: abs(Lat(x)) - 1, w[j + 1], w[j + 2])
-            pm = min(pm, 180 - math.degrees(abs(np.angle(Lat(x)))))
+    row = L[:, 1:]
+
+    def Lat(x, i):
+        z = 1j * x
+        return np.polyval(f2, z) * np.polyval(N[i], z) / (np.polyval(f1, z) * np.polyval(D[i], z))
+
+    def refined(g, estimate, crossing, value):
+        """brentq on the 30 most critical grid crossings (sign changes of g between grid points)."""
+        i, j = np.nonzero(np.sign(g[:, :-1]) != np.sign(g[:, 1:]))
+        est = estimate(i, j)
+        keep = np.isfinite(est)
+        i, j, est = i[keep], j[keep], est[keep]
+        best = math.inf
+        for k in np.argsort(est)[:30]:
+            x = brentq(lambda x: crossing(Lat(x, i[k])), w[j[k] + 1], w[j[k] + 2])
+            best = min(best, value(Lat(x, i[k])))
+        return best
+
+    def gm_estimate(i, j):
+        re = row.real[i, j]
+        return np.where((re > -1) & (re < 0), -1 / re, np.inf)
+
+    def pm_estimate(i, j):
+        return 180 - np.degrees(np.abs(np.angle(row[i, j])))
+
+    gm = refined(row.imag, gm_estimate, lambda v: v.imag,
+                 lambda v: -1 / v.real if -1 < v.real < 0 else math.inf)
+    pm = refined(np.abs(row) - 1, pm_estimate, lambda v: abs(v) - 1,
+                 lambda v: 180 - math.degrees(abs(np.angle(v))))
     out["gain_margin"], out["phase_margin"] = gm, pm
     return out
 
@@ -169,7 +184,7 @@ def _loops():
 def test_dense_sampling_never_beats_the_bound(name):
     loop = _loops()[name]
     m = robust_margins(loop)
-    sampled = _sampled(loop, 1500 if loop.dob is not None else 1000, seed=7)
+    sampled = _sampled(loop, 1500, seed=7)
     for key, wc in (("ms", m.ms), ("mt", m.mt), ("s_dob", m.s_dob), ("t_dob", m.t_dob)):
         if wc is None:
             assert key not in sampled
