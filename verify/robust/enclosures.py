@@ -18,7 +18,7 @@ where ``L = n/d`` is real at ``ω > 0``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from math import comb
 
 import flint
@@ -172,6 +172,10 @@ class Enclosure:
     Rq: np.ndarray
     r: np.ndarray
     lr: np.ndarray
+
+    def take(self, idx: np.ndarray) -> "Enclosure":
+        """The enclosures of the cells ``idx`` only."""
+        return Enclosure(*(getattr(self, f.name)[idx] for f in fields(self)))
 
     def peak_upper(self) -> np.ndarray:
         """Rigorous upper bound of ``|f|`` on each cell, second order in the cell size.

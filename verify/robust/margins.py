@@ -99,7 +99,7 @@ from design.plant.polynomial import Poly
 
 from verify.errors import VerifyError
 from .closed_loop import ClosedLoop, _leading_range
-from .enclosures import (ETA, Family, cell_frequency, enclose, family, initial_cells, no_phase_crossing,
+from .enclosures import (ETA, Cells, Family, cell_frequency, enclose, family, initial_cells, no_phase_crossing,
                          phase_crossing, split_cells)
 from .routh import is_hurwitz
 from .segments import Segment, generalized_kharitonov_segments
@@ -203,41 +203,74 @@ def _not_bounded(name: str, seg: Segment | None, lam: float, frequency: float, r
 
 def _peak(name: str, fam: Family, W: float, low: float, rtol: float) -> WorstCase:
     """sup |f| over the segments by branch and bound (rigorous upper bound, attained lower value)."""
-    cells = initial_cells(len(fam.segments), W, low)
-    best, best_at = -1.0, None
-    dismissed = 0.0
-    evaluated = 0
-    for _ in range(_MAX_ITERATIONS):
-        enc = enclose(fam, cells)
-        evaluated += len(cells.x)
+    return _peaks((name,), (fam,), W, low, rtol)[0]
+
+
+def _peaks(names: tuple[str, ...], fams: tuple[Family, ...], W: float, low: float,
+           rtol: float) -> list[WorstCase]:
+    """Several peaks on the same segments, their cells refined together (one set of array operations per
+    round for all of them; each has its own best value, bound and stopping rule)."""
+    segments = fams[0].segments
+    G = 2 * len(segments)
+    K = max(f.alpha.shape[-1] for f in fams)
+    alpha = np.concatenate([np.pad(f.alpha, ((0, 0), (0, 0), (0, K - f.alpha.shape[-1]))) for f in fams])
+    joint = Family(segments, alpha, fams[0].nums_desc, fams[0].exact)   # zero-padded: the same polynomials
+    one = initial_cells(len(segments), W, low)
+    Q = len(fams)
+    cells = Cells(np.concatenate([one.g + q * G for q in range(Q)]), np.tile(one.x, Q), np.tile(one.r, Q),
+                  np.tile(one.lc, Q), np.tile(one.lr, Q))
+    best = np.full(Q, -1.0)
+    best_at: list[tuple | None] = [None] * Q
+    dismissed = np.zeros(Q)
+    evaluated = np.zeros(Q, dtype=int)
+    out: list[WorstCase | None] = [None] * Q
+    for round_ in range(_MAX_ITERATIONS):
+        last = round_ == _MAX_ITERATIONS - 1
+        q_of = cells.g // G
+        enc = enclose(joint, cells)
+        evaluated += np.bincount(q_of, minlength=Q)
         lo_den, rad = enc.radius()
         val = np.where(np.abs(enc.Ad) > 0, np.abs(enc.f0), np.inf)
         upper = np.minimum((val + rad) * (1 + 2 * ETA), enc.peak_upper())
-        i = int(np.argmax(val))
-        if val[i] > best:
-            best = float(val[i])
-            best_at = (int(cells.g[i]), float(cells.x[i]), float(cells.lc[i]))
-        done = (upper <= best * (1 + rtol)) | ((cells.r == 0) & (cells.lr == 0) & np.isfinite(upper))
-        if np.any(done):
-            dismissed = max(dismissed, float(np.max(upper[done])))
-        keep = ~done
+        keep = np.zeros(len(val), dtype=bool)
+        for q in range(Q):
+            mine = np.flatnonzero(q_of == q)
+            if out[q] is not None or len(mine) == 0:
+                continue
+            i = mine[int(np.argmax(val[mine]))]
+            if val[i] > best[q]:
+                best[q] = float(val[i])
+                best_at[q] = (int(cells.g[i]) % G, float(cells.x[i]), float(cells.lc[i]))
+            point = (cells.r[mine] == 0) & (cells.lr[mine] == 0) & np.isfinite(upper[mine])
+            done = (upper[mine] <= best[q] * (1 + rtol)) | point
+            if np.any(done):
+                dismissed[q] = max(dismissed[q], float(np.max(upper[mine][done])))
+            if np.all(done):
+                g, x, lam = best_at[q]
+                seg = segments[g // 2]
+                num, den = _plant_at(seg, lam)
+                out[q] = WorstCase(names[q], float(best[q]), float(max(dismissed[q], best[q])), num, den,
+                                   seg.label, lam, cell_frequency(g, x), True,
+                                   f"branch and bound on {evaluated[q]} (ω, λ) cells over {len(segments)} "
+                                   "generalized Kharitonov segments; every denominator enclosure excludes 0, "
+                                   f"bound within rtol = {rtol:g} of the attained value")
+            elif last or not np.isfinite(best[q]) or evaluated[q] + 2 * int((~done).sum()) > _MAX_CELLS:
+                out[q] = _open_peak(names[q], segments, cells, mine[~done], lo_den, upper, G, int(evaluated[q]),
+                                    float(best[q]), rtol)
+            else:
+                keep[mine[~done]] = True
         if not np.any(keep):
-            g, x, lam = best_at
-            seg = fam.segments[g // 2]
-            num, den = _plant_at(seg, lam)
-            bound = max(dismissed, best)
-            return WorstCase(name, best, bound, num, den, seg.label, lam, cell_frequency(g, x), True,
-                             f"branch and bound on {evaluated} (ω, λ) cells over {len(fam.segments)} generalized "
-                             f"Kharitonov segments; every denominator enclosure excludes 0, bound within "
-                             f"rtol = {rtol:g} of the attained value")
-        if not np.isfinite(best) or evaluated + 2 * int(keep.sum()) > _MAX_CELLS:
             break
         cells = split_cells(cells, keep, enc.tw >= enc.tl)
-    k = np.flatnonzero(keep)
+    return out
+
+
+def _open_peak(name, segments, cells, k, lo_den, upper, G, evaluated, best, rtol) -> WorstCase:
+    """Why a peak could not be bounded: a denominator enclosure containing 0, or the cell budget."""
     zero = k[lo_den[k] <= 0]
     j = zero[np.argmin(lo_den[zero])] if len(zero) else k[np.argmax(upper[k])]
-    g, x, lam = int(cells.g[j]), float(cells.x[j]), float(cells.lc[j])
-    seg = fam.segments[g // 2]
+    g, x, lam = int(cells.g[j]) % G, float(cells.x[j]), float(cells.lc[j])
+    seg = segments[g // 2]
     w = cell_frequency(g, x)
     where = f"near ω = {w:.6g} rad/s on segment {seg.label} (λ ≈ {lam:.4g})"
     if len(zero):
@@ -360,33 +393,40 @@ def _vertex_crossings(fam: Family, kind: str):
     return out
 
 
-def _margin(name: str, fam: Family, W: float, low: float, rtol: float) -> WorstCase:
-    kind = "gm" if name == "gain_margin" else "pm"
-    cells = initial_cells(len(fam.segments), W, low)
-    best, best_at = math.inf, None
-    for v, i, lam, om in _vertex_crossings(fam, kind):
-        if v < best:
-            best, best_at = v, (i, lam, om)
-    dismissed = math.inf
-    evaluated = 0
-    cap = GAIN_MARGIN_CAP if kind == "gm" else math.inf
-    pc = phase_crossing(fam) if kind == "gm" else None
-    for _ in range(_MAX_ITERATIONS):
-        enc = enclose(fam, cells)
-        evaluated += len(cells.x)
+class _MarginSearch:
+    """The state of one margin's branch and bound (gain or phase margin of ``L = fam``)."""
+
+    def __init__(self, name: str, fam: Family, rtol: float):
+        self.name, self.fam, self.rtol = name, fam, rtol
+        self.kind = "gm" if name == "gain_margin" else "pm"
+        self.best, self.best_at = math.inf, None
+        for v, i, lam, om in _vertex_crossings(fam, self.kind):
+            if v < self.best:
+                self.best, self.best_at = v, (i, lam, om)
+        self.dismissed = math.inf
+        self.evaluated = 0
+        self.cap = GAIN_MARGIN_CAP if self.kind == "gm" else math.inf
+        self.pc = phase_crossing(fam) if self.kind == "gm" else None
+        self.result: WorstCase | None = None
+
+    def step(self, cells: Cells, enc, last: bool) -> np.ndarray:
+        """Bound, prune and look for crossings on ``cells``; the mask of cells to split (``result`` when done)."""
+        fam, kind = self.fam, self.kind
+        self.evaluated += len(cells.x)
         c = enc.f0
         _, rad = enc.radius()
         ci, radi = enc.inverse_radius()
+        point = (cells.r == 0) & (cells.lr == 0)
         if kind == "gm":
             lb = np.maximum(_gm_lower(c, rad, False), _gm_lower(ci, radi, True))
-            lb = np.where(no_phase_crossing(pc, cells), np.inf, lb)
-            point = (cells.r == 0) & (cells.lr == 0)
+            lb = np.where(no_phase_crossing(self.pc, cells), np.inf, lb)
             # ω = 0 and ω = ∞ (Q divides Im L by ω): L there is real, a crossing when it lies in (−1, 0)
             real = point & (c.real > -1) & (c.real < 0) & (np.abs(c.imag) <= 1e-12 * np.abs(c))
             for j in np.flatnonzero(real):
                 v = -1.0 / c.real[j] * (1 + 1e-12)
-                if v < best:
-                    best, best_at = v, (int(cells.g[j]) // 2, float(cells.lc[j]), cell_frequency(int(cells.g[j]), 0.0))
+                if v < self.best:
+                    g = int(cells.g[j])
+                    self.best, self.best_at = v, (g // 2, float(cells.lc[j]), cell_frequency(g, 0.0))
         else:
             lb = np.maximum(_pm_lower(c, rad), _pm_lower(ci, radi))
         live = np.isfinite(lb)
@@ -400,36 +440,64 @@ def _margin(name: str, fam: Family, W: float, low: float, rtol: float) -> WorstC
                 idx, lam, v = _crossings(fam, gl, om[fin], kind)
                 if len(v):
                     j = int(np.argmin(v))
-                    if v[j] < best:
-                        best, best_at = float(v[j]), (int(gl[idx[j]]) // 2, float(lam[j]), float(om[fin][idx[j]]))
-        target = min(best, cap)
-        done = (lb >= target / (1 + rtol)) | ((cells.r == 0) & (cells.lr == 0))
-        point = (cells.r == 0) & (cells.lr == 0)
+                    if v[j] < self.best:
+                        self.best = float(v[j])
+                        self.best_at = (int(gl[idx[j]]) // 2, float(lam[j]), float(om[fin][idx[j]]))
+        target = min(self.best, self.cap)
+        done = (lb >= target / (1 + self.rtol)) | point
         if np.any(done & live & ~point):
-            dismissed = min(dismissed, float(np.min(lb[done & live & ~point])))
+            self.dismissed = min(self.dismissed, float(np.min(lb[done & live & ~point])))
         keep = ~done
         if not np.any(keep):
-            bound = min(dismissed, best)
-            how = (f"branch and bound on {evaluated} (ω, λ) cells over {len(fam.segments)} generalized Kharitonov "
-                   f"segments with disk enclosures of L and 1/L")
-            if best_at is None:
-                what = ("no box member's L(jω) meets (−1, 0)" if kind == "gm" else
-                        "no box member has |L(jω)| = 1")
-                if kind == "gm" and math.isfinite(bound):
-                    what += (f" with gain margin below {bound:.6g} (crossings with L in (−1/{GAIN_MARGIN_CAP:g}, 0) "
-                             "are not resolved)")
-                return WorstCase(name, math.inf, bound, (), (), "", math.nan, math.nan, True, f"{what}: {how}")
-            i, lam, om = best_at
-            seg = fam.segments[i]
-            num, den = _plant_at(seg, lam)
-            return WorstCase(name, best, bound, num, den, seg.label, lam, om, True,
-                             f"{how}; bound within rtol = {rtol:g} of the exact crossing attained on the segment")
-        if evaluated + 2 * int(keep.sum()) > _MAX_CELLS:
+            self.result = self._bounded()
+        elif last or self.evaluated + 2 * int(keep.sum()) > _MAX_CELLS:
+            self.result = _not_bounded(self.name, None, math.nan, math.nan,
+                                       f"the enclosures of L could not decide {int(keep.sum())} cells after "
+                                       f"{self.evaluated} cells (a crossing close to −1: the loop may not be "
+                                       "robustly stable)")
+            keep[:] = False
+        return keep
+
+    def _bounded(self) -> WorstCase:
+        bound = min(self.dismissed, self.best)
+        how = (f"branch and bound on {self.evaluated} (ω, λ) cells over {len(self.fam.segments)} generalized "
+               "Kharitonov segments with disk enclosures of L and 1/L")
+        if self.best_at is None:
+            what = "no box member's L(jω) meets (−1, 0)" if self.kind == "gm" else "no box member has |L(jω)| = 1"
+            if self.kind == "gm" and math.isfinite(bound):
+                what += (f" with gain margin below {bound:.6g} (crossings with L in (−1/{GAIN_MARGIN_CAP:g}, 0) "
+                         "are not resolved)")
+            return WorstCase(self.name, math.inf, bound, (), (), "", math.nan, math.nan, True, f"{what}: {how}")
+        i, lam, om = self.best_at
+        seg = self.fam.segments[i]
+        num, den = _plant_at(seg, lam)
+        return WorstCase(self.name, self.best, bound, num, den, seg.label, lam, om, True,
+                         f"{how}; bound within rtol = {self.rtol:g} of the exact crossing attained on the segment")
+
+
+def _margins(names: tuple[str, ...], fam: Family, W: float, low: float, rtol: float) -> list[WorstCase]:
+    """Gain and phase margins of ``L = fam``, their cells refined together (one enclosure per round)."""
+    searches = [_MarginSearch(n, fam, rtol) for n in names]
+    G = 2 * len(fam.segments)
+    Q = len(names)
+    joint = Family(fam.segments, np.concatenate([fam.alpha] * Q), fam.nums_desc, fam.exact)
+    one = initial_cells(len(fam.segments), W, low)
+    cells = Cells(np.concatenate([one.g + q * G for q in range(Q)]), np.tile(one.x, Q), np.tile(one.r, Q),
+                  np.tile(one.lc, Q), np.tile(one.lr, Q))
+    for round_ in range(_MAX_ITERATIONS):
+        enc = enclose(joint, cells)
+        q_of = cells.g // G
+        keep = np.zeros(len(cells.x), dtype=bool)
+        for q, search in enumerate(searches):
+            if search.result is not None:
+                continue
+            mine = np.flatnonzero(q_of == q)
+            sub = Cells(cells.g[mine] % G, cells.x[mine], cells.r[mine], cells.lc[mine], cells.lr[mine])
+            keep[mine[search.step(sub, enc.take(mine), round_ == _MAX_ITERATIONS - 1)]] = True
+        if not np.any(keep):
             break
         cells = split_cells(cells, keep, enc.tw >= enc.tl)
-    return _not_bounded(name, None, math.nan, math.nan,
-                        f"the enclosures of L could not decide {int(keep.sum())} cells after {evaluated} cells "
-                        f"(a crossing close to −1: the loop may not be robustly stable)")
+    return [s.result for s in searches]
 
 
 # --- the public functions -----------------------------------------------------------------------------
@@ -506,7 +574,23 @@ def robust_margins(loop: ClosedLoop, *, rtol: float = 1e-3) -> RobustMargins:
                             "margins of an unstable loop are not closed-loop properties")
 
     names = ("ms", "mt", "gain_margin", "phase_margin", "disk_margin")
-    ms = _peak("ms", family(segments, zero, F1, F2, F1), W, low, rtol)
+    peak_names = ["ms", "mt", "disk_margin"]
+    peak_fams = [family(segments, zero, F1, F2, F1), family(segments, F2, zero, F2, F1),
+                 family(segments, -F2, F1, F2 * 2, F1 * 2)]
+    dob_why = None
+    if loop.dob is not None:
+        o = loop.dob
+        c, d = o.pn_den * o.q_num, o.pn_num * (o.q_den - o.q_num)
+        degree, lo, hi = _leading_range(d, loop.plant.den, c, loop.plant.num)
+        inner = "DOB inner loop N·NQ·Dn + D·Nn·(DQ − NQ)"
+        if lo <= 0 <= hi:
+            dob_why = (f"the {inner} has an s^{degree} coefficient ranging over [{float(lo):g}, {float(hi):g}], "
+                       "which contains 0: its degree drops inside the box, no bound")
+        else:
+            peak_names += ["s_dob", "t_dob"]
+            peak_fams += [family(segments, d, zero, c, d), family(segments, c, zero, c, d)]
+    peaks = dict(zip(peak_names, _peaks(tuple(peak_names), tuple(peak_fams), W, low, rtol)))
+    ms = peaks["ms"]
     bad = _unstable_end(segments, F2, F1) if ms.bounded else None
     if not ms.bounded:
         ms, mt, gm, pm, dm = (_not_bounded(n, None, math.nan, math.nan, ms.reason) if n != "ms" else ms
@@ -516,31 +600,21 @@ def robust_margins(loop: ClosedLoop, *, rtol: float = 1e-3) -> RobustMargins:
     else:
         ms = replace(ms, reason=f"{ms.reason}; with the exact Routh test of the segment ends this proves robust "
                      "stability (zero exclusion), the hypothesis of the maximum-modulus argument")
-        mt = _peak("mt", family(segments, F2, zero, F2, F1), W, low, rtol)
-        dm = _disk_margin(_peak("disk_margin", family(segments, -F2, F1, F2 * 2, F1 * 2), W, low, rtol))
+        mt = peaks["mt"]
+        dm = _disk_margin(peaks["disk_margin"])
         L = family(segments, F2, zero, zero, F1)
-        gm = _margin("gain_margin", L, W, low, rtol)
-        pm = _margin("phase_margin", L, W, low, rtol)
+        gm, pm = _margins(("gain_margin", "phase_margin"), L, W, low, rtol)
     s_dob = t_dob = None
-    if loop.dob is not None:
-        o = loop.dob
-        c, d = o.pn_den * o.q_num, o.pn_num * (o.q_den - o.q_num)
-        degree, lo, hi = _leading_range(d, loop.plant.den, c, loop.plant.num)
-        inner = "DOB inner loop N·NQ·Dn + D·Nn·(DQ − NQ)"
-        if lo <= 0 <= hi:
-            why = (f"the {inner} has an s^{degree} coefficient ranging over [{float(lo):g}, {float(hi):g}], which "
-                   "contains 0: its degree drops inside the box, no bound")
-            s_dob = _not_bounded("s_dob", None, math.nan, math.nan, why)
-            t_dob = _not_bounded("t_dob", None, math.nan, math.nan, why)
-        else:
-            s_dob = _peak("s_dob", family(segments, d, zero, c, d), W, low, rtol)
-            bad_dob = _unstable_end(segments, c, d) if s_dob.bounded else None
-            if not s_dob.bounded:
-                t_dob = _not_bounded("t_dob", None, math.nan, math.nan, s_dob.reason)
-            elif bad_dob is not None:
-                s_dob, t_dob = unstable("s_dob", inner, bad_dob), unstable("t_dob", inner, bad_dob)
-            else:
-                t_dob = _peak("t_dob", family(segments, c, zero, c, d), W, low, rtol)
+    if dob_why is not None:
+        s_dob = _not_bounded("s_dob", None, math.nan, math.nan, dob_why)
+        t_dob = _not_bounded("t_dob", None, math.nan, math.nan, dob_why)
+    elif loop.dob is not None:
+        s_dob, t_dob = peaks["s_dob"], peaks["t_dob"]
+        bad_dob = _unstable_end(segments, c, d) if s_dob.bounded else None
+        if not s_dob.bounded:
+            t_dob = _not_bounded("t_dob", None, math.nan, math.nan, s_dob.reason)
+        elif bad_dob is not None:
+            s_dob, t_dob = unstable("s_dob", inner, bad_dob), unstable("t_dob", inner, bad_dob)
     return RobustMargins(ms, mt, gm, pm, dm, s_dob, t_dob)
 
 
