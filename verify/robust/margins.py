@@ -512,22 +512,17 @@ def _frequency_scale(loop: ClosedLoop, extra: list[Poly]) -> tuple[float, float]
 
 
 def _unstable_end(segments: tuple[Segment, ...], c: Poly, d: Poly) -> str | None:
-    """The first segment end ``num/den`` whose ``c·num + d·den`` is not Hurwitz (exact Routh), or None.
+    """Where ``c·num + d·den`` is not Hurwitz (exact Routh) at one segment end, or None.
 
-    Once the enclosures show that no segment member has a root on the imaginary axis (nor at ∞), every
-    segment is Hurwitz or not as a whole; one end per segment decides, and by the generalized Kharitonov
-    theorem the whole box is then robustly stable, which puts the pole of every Möbius map outside the
-    value set of G(jω)."""
-    seen = set()
-    for seg in segments:
-        for num, den, end in ((seg.num0, seg.den0, "λ = 0"), (seg.num1, seg.den1, "λ = 1")):
-            key = (num.coeffs, den.coeffs)
-            if key in seen:
-                continue
-            seen.add(key)
-            if not is_hurwitz(c * num + d * den):
-                return f"segment {seg.label} at {end}"
-    return None
+    Called once the enclosures show that no segment member has a root on the imaginary axis (nor at ∞):
+    the roots move continuously along a segment, so every member of a segment has the Hurwitz status of
+    its ends, and the generalized Kharitonov segments form one connected chain (for a fixed Kharitonov
+    polynomial of N the edges K1–K3, K1–K4, K2–K3, K2–K4 of D join all four of D's, and likewise), so one
+    end decides them all; by the generalized Kharitonov theorem the whole box then has that status, and
+    when it is Hurwitz the pole of every Möbius map is outside the value set of G(jω).
+    """
+    seg = segments[0]
+    return None if is_hurwitz(c * seg.num0 + d * seg.den0) else f"segment {seg.label} at λ = 0"
 
 
 def robust_margins(loop: ClosedLoop, *, rtol: float = 1e-3) -> RobustMargins:
