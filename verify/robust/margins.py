@@ -201,15 +201,11 @@ def _not_bounded(name: str, seg: Segment | None, lam: float, frequency: float, r
                      False, reason)
 
 
-def _peak(name: str, fam: Family, W: float, low: float, rtol: float) -> WorstCase:
-    """sup |f| over the segments by branch and bound (rigorous upper bound, attained lower value)."""
-    return _peaks((name,), (fam,), W, low, rtol)[0]
-
-
 def _peaks(names: tuple[str, ...], fams: tuple[Family, ...], W: float, low: float,
            rtol: float) -> list[WorstCase]:
-    """Several peaks on the same segments, their cells refined together (one set of array operations per
-    round for all of them; each has its own best value, bound and stopping rule)."""
+    """sup |f| of several functions over the segments by branch and bound: per function a rigorous upper
+    bound and the value attained at an actual point; their cells are refined together (one set of array
+    operations per round for all), each with its own best value, bound and stopping rule."""
     segments = fams[0].segments
     G = 2 * len(segments)
     K = max(f.alpha.shape[-1] for f in fams)
