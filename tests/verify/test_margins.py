@@ -21,6 +21,7 @@ from verify.robust.closed_loop import closed_loop
 from verify.robust.linear_controller import linear_controller, pid, transfer_function
 from verify.robust.margins import GAIN_MARGIN_CAP, envelopes, robust_margins
 from verify.robust.observer import disturbance_observer
+from verify.robust.segments import generalized_kharitonov_segments
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "reports" / "examples"
 PEAKS = ("ms", "mt", "s_dob", "t_dob")
@@ -81,7 +82,15 @@ def _members(plant, n, seed):
     dens = [np.array([float(v) for v in pair]) for pair in itertools.product(*zip(plant.den.lower, plant.den.upper))]
     vn = np.array([a for a in nums for _ in dens])
     vd = np.array([b for _ in nums for b in dens])
-    return np.vstack([N, vn]), np.vstack([D, vd])
+    # and 11 points on every generalized Kharitonov segment (where the extremes are)
+    sn, sd = [], []
+    for seg in generalized_kharitonov_segments(plant):
+        n0, n1 = (np.pad(p.to_float(), (N.shape[1] - len(p.coeffs), 0)) for p in (seg.num0, seg.num1))
+        d0, d1 = seg.den0.to_float(), seg.den1.to_float()
+        for lam in np.linspace(0, 1, 11):
+            sn.append((1 - lam) * n0 + lam * n1)
+            sd.append((1 - lam) * d0 + lam * d1)
+    return np.vstack([N, vn, sn]), np.vstack([D, vd, sd])
 
 
 def _functions(loop):
@@ -98,7 +107,7 @@ def _functions(loop):
 def _sampled(loop, n, seed):
     """Sampled sup of each peak, sampled inf of GM and PM (grid + local refinement), one pass."""
     N, D = _members(loop.plant, n, seed)
-    w = np.concatenate([[0.0], np.geomspace(1e-3, 1e4, 1500)])
+    w = np.concatenate([[0.0], np.geomspace(1e-3, 1e4, 2000)])
     s = 1j * w
     Nw = N @ (s[None, :] ** np.arange(N.shape[1] - 1, -1, -1)[:, None])
     Dw = D @ (s[None, :] ** np.arange(D.shape[1] - 1, -1, -1)[:, None])
@@ -119,20 +128,35 @@ def _sampled(loop, n, seed):
     f1, f2 = loop.F1.to_float(), loop.F2.to_float()
     with np.errstate(divide="ignore", invalid="ignore"):
         L = np.polyval(f2, s) * Nw / (np.polyval(f1, s) * Dw)
-    gm, pm = math.inf, math.inf
-    for i in range(len(N)):
-        def Lat(x, i=i):
-            z = 1j * x
-            return np.polyval(f2, z) * np.polyval(N[i], z) / (np.polyval(f1, z) * np.polyval(D[i], z))
-        row = L[i, 1:]
-        for j in np.flatnonzero(np.diff(np.sign(row.imag)) != 0):
-            x = brentq(lambda x: Lat(x).imag, w[j + 1], w[j + 2])
-            v = Lat(x)
-            if -1 < v.real < 0:
-                gm = min(gm, -1 / v.real)
-        for j in np.flatnonzero(np.diff(np.sign(np.abs(row) - 1)) != 0):
-            x = brentq(lambda x: abs(Lat(x)) - 1, w[j + 1], w[j + 2])
-            pm = min(pm, 180 - math.degrees(abs(np.angle(Lat(x)))))
+    row = L[:, 1:]
+
+    def Lat(x, i):
+        z = 1j * x
+        return np.polyval(f2, z) * np.polyval(N[i], z) / (np.polyval(f1, z) * np.polyval(D[i], z))
+
+    def refined(g, estimate, crossing, value):
+        """brentq on the 30 most critical grid crossings (sign changes of g between grid points)."""
+        i, j = np.nonzero(np.sign(g[:, :-1]) != np.sign(g[:, 1:]))
+        est = estimate(i, j)
+        keep = np.isfinite(est)
+        i, j, est = i[keep], j[keep], est[keep]
+        best = math.inf
+        for k in np.argsort(est)[:30]:
+            x = brentq(lambda x: crossing(Lat(x, i[k])), w[j[k] + 1], w[j[k] + 2])
+            best = min(best, value(Lat(x, i[k])))
+        return best
+
+    def gm_estimate(i, j):
+        re = row.real[i, j]
+        return np.where((re > -1) & (re < 0), -1 / re, np.inf)
+
+    def pm_estimate(i, j):
+        return 180 - np.degrees(np.abs(np.angle(row[i, j])))
+
+    gm = refined(row.imag, gm_estimate, lambda v: v.imag,
+                 lambda v: -1 / v.real if -1 < v.real < 0 else math.inf)
+    pm = refined(np.abs(row) - 1, pm_estimate, lambda v: abs(v) - 1,
+                 lambda v: 180 - math.degrees(abs(np.angle(v))))
     out["gain_margin"], out["phase_margin"] = gm, pm
     return out
 
@@ -150,6 +174,9 @@ def _loops():
         "third-order PID": closed_loop(P3, C),
         "third-order PID + DOB": closed_loop(P3, C, dob=disturbance_observer(P3, q_order=3, q_tau=0.02)),
         "DC motor PID + DOB": closed_loop(motor, Cm, dob=disturbance_observer(motor, q_order=2, q_tau=0.01)),
+        # a type-1 plant b/(s² + a s): D(0) = 0 for every member, L → ∞ at ω = 0 (the 1/L enclosures)
+        "integrator plant PID": closed_loop(IntervalPlant.from_bounds([[0.8, 1.2]], [[1, 1], [1, 2], [0, 0]]),
+                                            pid(2, 0.5, 1, n=50)),
     }
 
 
@@ -166,7 +193,7 @@ def test_dense_sampling_never_beats_the_bound(name):
         assert sampled[key] <= wc.bound, (key, sampled[key], wc.bound)
         assert wc.value <= wc.bound <= wc.value * (1 + 1e-3) * (1 + 1e-12)
         # the sampled worst case is close to the reported one (the bound is not loose)
-        assert sampled[key] >= wc.value * (1 - 2e-2), (key, sampled[key], wc.value)
+        assert sampled[key] >= wc.value * (1 - 1e-2), (key, sampled[key], wc.value)
     assert m.disk_margin.bounded
     assert 1 / sampled["disk"] >= m.disk_margin.bound
     assert m.disk_margin.bound <= m.disk_margin.value <= m.disk_margin.bound * (1 + 2e-3)
@@ -176,7 +203,7 @@ def test_dense_sampling_never_beats_the_bound(name):
         assert sampled[key] >= wc.bound, (key, sampled[key], wc.bound)
         assert wc.bound <= wc.value
         if math.isfinite(sampled[key]):
-            assert sampled[key] <= wc.value * (1 + 2e-2), (key, sampled[key], wc.value)
+            assert sampled[key] <= wc.value * (1 + 1e-2), (key, sampled[key], wc.value)
 
 
 # --- the reported worst plant attains the value ------------------------------------------------
@@ -229,9 +256,14 @@ def test_not_robustly_stable_family_is_not_bounded():
         assert "contains 0" in wc.reason
 
 
-def test_unstable_centre_is_not_bounded():
-    m = robust_margins(closed_loop(_third_order(), transfer_function([20], [1])))   # 9·26 < 24·21
-    assert not m.ms.bounded and "not Hurwitz" in m.ms.reason
+def test_unstable_family_without_axis_crossing_is_not_bounded():
+    # C = −2 (positive feedback): δ(0) = D(0) − 48·N(0) ∈ [19.2 − 48·28.8, 28.8 − 48·19.2] < 0 for every member,
+    # so every member has a real root in s > 0 (δ(0) < 0 < δ(+∞)); the enclosures alone cannot tell, the exact
+    # Routh test of the segment ends does.
+    m = robust_margins(closed_loop(_third_order(), transfer_function([-2], [1])))
+    for key in ("ms", "mt", "gain_margin", "phase_margin", "disk_margin"):
+        wc = getattr(m, key)
+        assert not wc.bounded and "not Hurwitz" in wc.reason and "segment" in wc.reason
 
 
 def test_bad_rtol_names_the_field():
@@ -284,3 +316,60 @@ def test_paper_third_order_all_controllers_bounded():
             if wc is not None:
                 assert wc.bounded, wc.reason
                 assert (wc.value <= wc.bound) if wc.name in PEAKS else (wc.bound <= wc.value)
+
+
+# --- the enclosures themselves hold inside every cell ---------------------------------------------
+
+
+def _random_cells(nseg, W, rng, n):
+    from verify.robust.enclosures import Cells
+    g = rng.integers(0, 2 * nseg, n)
+    tail = g % 2 == 1
+    width = 10.0 ** rng.uniform(-4, 0, n)                     # relative cell sizes from 1e-4 to 1
+    x = np.where(tail, rng.uniform(0, 1 / W, n), rng.uniform(0, W, n))
+    r = np.where(tail, width / W, width * W) / 4
+    x = np.maximum(x, r)                                      # keep ω, ν >= 0 inside the cell
+    lr = rng.uniform(0, 0.5, n)
+    lc = rng.uniform(lr, 1 - lr)
+    return Cells(g, x, r, lc, lr)
+
+
+def test_enclosures_contain_every_point_of_their_cell():
+    # Rigour check of the branch and bound's building block, independent of its search: random cells of
+    # every size, 40 random points in each, the function evaluated by numpy polyval on the segment plant.
+    from verify.robust.enclosures import enclose, family, no_phase_crossing, phase_crossing
+    from design.plant.polynomial import Poly
+    loop = _loops()["third-order PID + DOB"]
+    segments = generalized_kharitonov_segments(loop.plant)
+    zero = Poly([0])
+    W = 400.0
+    rng = np.random.default_rng(3)
+    fams = {"S": family(segments, zero, loop.F1, loop.F2, loop.F1),
+            "L": family(segments, loop.F2, zero, zero, loop.F1)}
+    cells = _random_cells(len(segments), W, rng, 300)
+    t = rng.uniform(-1, 1, (300, 40))
+    u = rng.uniform(-1, 1, (300, 40))
+    xs = cells.x[:, None] + t * cells.r[:, None]
+    lams = cells.lc[:, None] + u * cells.lr[:, None]
+    omega = np.where(cells.g[:, None] % 2 == 0, xs, 1 / xs)
+    values = {}
+    for name, fam in fams.items():
+        desc = fam.nums_desc[cells.g // 2]                   # (cells, 4, K): n0, n1, d0, d1
+        s = 1j * omega
+        ev = [np.array([np.polyval(desc[i, p], s[i]) for i in range(len(s))]) for p in range(4)]
+        values[name] = (ev[0] + lams * ev[1]) / (ev[2] + lams * ev[3])
+        enc = enclose(fam, cells)
+        upper = enc.peak_upper()
+        _, rad = enc.radius()
+        f = values[name]
+        assert np.all(np.abs(f) <= upper[:, None] * (1 + 1e-12)), name
+        assert np.all(np.abs(f - enc.f0[:, None]) <= rad[:, None] * (1 + 1e-12)), name
+        ci, radi = enc.inverse_radius()
+        assert np.all(np.abs(1 / f - ci[:, None]) <= radi[:, None] * (1 + 1e-12)), name
+        assert np.sum(np.isfinite(upper)) > 100                # most cells give a finite bound (not vacuous)
+        assert np.sum(np.isfinite(radi)) > 100
+    # where the phase-crossing polynomial is declared zero-free, Im L keeps one sign over the cell
+    quiet = no_phase_crossing(phase_crossing(fams["L"]), cells)
+    assert 20 < np.sum(quiet) < len(quiet)
+    im = np.sign(values["L"].imag[quiet])
+    assert np.all(im == im[:, :1])

@@ -11,9 +11,12 @@
 - :mod:`.falsify` — a seeded search of the box for an unstable member (refutes, never proves);
 - :mod:`.value_set` — the value set at ``jω`` as a zonotope: its gauge (zero exclusion) and distance to 0;
 - :mod:`.radius` — the stability radius of the box scaling (zero-exclusion locus), bracketed exactly.
+- :mod:`.margins` — worst-case Ms, Mt, gain, phase and disk margins (and the DOB loop's peaks) over the
+  box, rigorously bounded between frequencies (branch and bound on the generalized Kharitonov segments;
+  its cell enclosures in :mod:`.enclosures`).
 
-May import: numpy, sympy, the standard library, :mod:`verify.errors`,
-:mod:`verify.verdict` and :mod:`design`'s plant and controller values
+May import: numpy, sympy, python-flint (exact products in :mod:`.enclosures`), the standard
+library, :mod:`verify.errors`, :mod:`verify.verdict` and :mod:`design`'s plant and controller values
 (:mod:`design.plant`, :mod:`design.control` but its laws). The other
 subpackages of :mod:`verify` build on this one; it imports none of them.
 """

@@ -33,19 +33,24 @@ gain and phase margins of interval systems). **Hypothesis**: the denominator
 constant degree) for any member of the box. Then the Möbius map is analytic on
 the value set, its modulus is maximal on the boundary (maximum modulus
 principle), so the supremum over the box equals the supremum over the
-segments. The hypothesis is *proved* here, not assumed: every cell's enclosure
-of the denominator must exclude 0, or the result says ``bounded=False`` and
-why; together with one Hurwitz member (the box centre, exact Routh) it proves
-robust stability by the zero-exclusion principle. For the margins, −1 is not
-in the value set of ``L`` (robust stability), so the extreme crossing of the
-real interval ``(−1, 0)`` (resp. of the unit circle) nearest to −1 is a
+segments (where ``D(jω)`` may vanish, ``G`` is read on the Riemann sphere,
+on which a Möbius map is a homeomorphism). The hypothesis is *proved* here,
+not assumed: every cell's enclosure of the denominator must exclude 0 on every
+segment, or the result says ``bounded=False`` and why; then no segment member
+has a pole on the axis, so each segment is Hurwitz iff one of its ends is, the
+exact Routh test of the segment ends decides them, and by the generalized
+Kharitonov theorem the whole box is then Hurwitz (no member has a zero of the
+denominator on the axis). A family with an unstable segment end is not
+bounded either (its peaks are not closed-loop gains). For the margins, −1 is
+not in the value set of ``L`` (robust stability), so the extreme crossing of
+the real interval ``(−1, 0)`` (resp. of the unit circle) nearest to −1 is a
 boundary point of the value set: moving from an interior point towards −1
 stays in the value set.
 
 Rigour between frequency points
 -------------------------------
-Each segment is covered by cells ``[ωc − r, ωc + r] × [λc − ρ, λc + ρ]`` on
-``ω ∈ [0, W]`` and, for the tail, ``ν = 1/ω ∈ [0, 1/W]`` with the reversed
+Each segment is covered by cells ``[ωc − r, ωc + r] × [λc − ρ, λc + ρ]``
+(:mod:`verify.robust.enclosures`) on ``ω ∈ [0, W]`` and, for the tail, ``ν = 1/ω ∈ [0, 1/W]`` with the reversed
 polynomials ``p(s) = s^n·p̃(1/s)`` (``ν = 0`` is ``ω = ∞``; the common factor
 ``s^n`` cancels in every ratio). A polynomial ``p = p0 + λ·p1`` is enclosed on a
 cell by its exact Taylor expansion at the centre ``x0`` (``jωc`` or ``−jνc``):
@@ -53,50 +58,59 @@ cell by its exact Taylor expansion at the centre ``x0`` (``jωc`` or ``−jνc``
     ``|p(x) − p(x0)| <= Σ_{k>=1} |c_k| r^k + ρ·Σ_{k>=0} |c1_k| r^k``,
     ``c_k = p^(k)(x0)/k!``.
 
-Floating point: a Taylor coefficient ``c_k = Σ_m C(k+m, k)·α_{k+m}·x0^m`` is
-an inner product of at most ``n + 1`` terms each carrying at most ``n + 3``
-roundings (coefficient rounded from its exact rational, binomial product,
-power ``x0^m``); its computed value is within ``γ_{2n+4}·Σ_m |C(k+m,k)·α_{k+m}|·|x0|^m``
-(``γ_k = k·u/(1 − k·u)``, ``u = 2^−53``; Higham, *Accuracy and Stability of
-Numerical Algorithms*, §3.1), which is added to every radius (with
-``γ_{2n+8}`` to cover the evaluation of the bound itself). The final
+Floating point: the coefficients are the correctly rounded values of the
+exact rational products (python-flint), and a Taylor coefficient
+``c_k = Σ_i C(i, k)·α_i·x0^(i−k)`` is computed as
+``(Σ_i C(i, k)·j^(i−k)·(α_i·y^i))/y^k`` (``x0 = j·y``): each term carries at
+most ``3n + 12`` roundings (coefficient, powers, products, the sum of at most
+``n + 1`` terms, the division), so the computed value is within
+``γ_{3n+12}·Σ_i C(i, k)·|α_i|·|y|^(i−k)`` of the exact one (``γ_k = k·u/(1 − k·u)``,
+``u = 2^−53``; Higham, *Accuracy and Stability of Numerical Algorithms*,
+§3.1, the standard bound for Horner-type sums ``γ_{2n}·Σ|a_i||ω|^i``
+generalized to derivatives), which is added to every radius. The final
 combinations of a few non-negative numbers (sums, a quotient) are covered by a
-relative inflation ``η = 2^−40`` applied outwards. Cells are split (along ω
+relative inflation ``η = 2^−40`` applied outwards. The peak bound on a cell is
+second order in its size: ``h = num − f0·den`` (``f0`` the centre value) is
+split into its linear part and a remainder, and ``|f0 + linear/den(x0)|`` is
+maximized at a corner of the cell (it is convex). Cells are split (along ω
 or λ, whichever term dominates) until the rigorous bound is within ``rtol`` of
 the best value attained at an actual point (a cell centre, ``ω = 0`` or
 ``ω = ∞``). Gain and phase margins use the same cells with disk enclosures of
 ``L`` and ``1/L``, pruning cells whose disk misses ``(−1, 0)`` (resp. the unit
-circle); their attained values are exact per-ω solutions on the segment
-(``Im L(λ) = 0`` and ``|L(λ)| = 1`` are quadratics in λ) and the exact
+circle). A phase crossing at ``ω > 0`` needs ``Im(n·conj(d))/ω = 0`` (``L = n/d``),
+a real polynomial in ω quadratic in λ, so a cell where its enclosure excludes
+0 is pruned too (which decides the tail, where ``L → 0`` along the real axis
+for an even relative degree); ``L`` at ``ω = 0`` and ``ω = ∞`` is real and is
+taken as a crossing where it lies in ``(−1, 0)``. Gain margins above
+:data:`GAIN_MARGIN_CAP` are not resolved (a reported ``inf`` has that
+rigorous bound). The attained margins are exact per-ω solutions on the
+segment (``Im L(λ) = 0`` and ``|L(λ)| = 1`` are quadratics in λ) and the exact
 crossover frequencies of the segment ends (polynomial roots).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from math import comb
+from dataclasses import dataclass, replace
 
-import flint
 import numpy as np
 
 from design.plant.polynomial import Poly
 
 from verify.errors import VerifyError
-from .closed_loop import ClosedLoop
+from .closed_loop import ClosedLoop, _leading_range
+from .enclosures import (ETA, Cells, Family, cell_frequency, enclose, family, initial_cells, no_phase_crossing,
+                         phase_crossing, split_cells)
 from .routh import is_hurwitz
 from .segments import Segment, generalized_kharitonov_segments
 
 __all__ = ["WorstCase", "RobustMargins", "robust_margins", "Envelope", "envelopes", "GAIN_MARGIN_CAP"]
 
-_U = 2.0 ** -53
-_ETA = 2.0 ** -40
 #: Gain margins above this are not resolved: a cell whose crossings all have ``k >= GAIN_MARGIN_CAP``
 #: is dismissed (``|L| <= 1/cap`` there), so a reported ``inf`` gain margin has rigorous bound ``>= cap``.
 GAIN_MARGIN_CAP = 1e6
 _MAX_ITERATIONS = 80
 _MAX_CELLS = 400_000
-_POINT_LAMBDAS = 3
 
 
 @dataclass(frozen=True, slots=True)
@@ -169,241 +183,6 @@ class RobustMargins:
     method: str = _METHOD
 
 
-# --- polynomial data of one function on the segments -------------------------------------------------
-
-
-@dataclass(frozen=True, slots=True)
-class _Family:
-    """``(a·N + b·D)/(c·N + d·D)`` on every segment: ``num = n0 + λ·n1``, ``den = d0 + λ·d1``.
-
-    ``alpha[g, p]`` (g = 2·segment + domain, p ∈ n0, n1, d0, d1): float
-    coefficients, ascending in s (domain 0) or in z = 1/s (domain 1).
-    """
-
-    segments: tuple[Segment, ...]
-    alpha: np.ndarray                     # (2·segments, 4, K) ascending coefficients (in s, or in z = 1/s)
-    nums_desc: np.ndarray                 # (segments, 4, K) float, descending powers, padded
-    exact: tuple[tuple[flint.fmpq_poly, ...], ...]   # n0, n1, d0, d1 per segment, exact
-
-
-def _taylor(alpha: np.ndarray, y: np.ndarray, *, imaginary: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Taylor coefficients ``c_k = p^(k)(x0)/k! = Σ_i C(i, k)·α_i·x0^(i−k)`` at ``x0 = j·y`` (or ``y``) and their
-    rounding bounds ``γ·Σ_i |C(i, k)·α_i|·|x0|^(i−k)`` (module docstring).
-
-    ``alpha``: (M, P, K) ascending coefficients per cell; returns two arrays (M, P, K).
-    """
-    M, _, K = alpha.shape
-    powers = np.ones((M, K))
-    for m in range(1, K):
-        powers[:, m] = powers[:, m - 1] * y
-    shift = _SHIFT[K]                                   # (K, K): index i − k, or −1 below the diagonal
-    T = np.where(shift >= 0, powers[:, np.clip(shift, 0, None)], 0.0) * _BINOMIAL[K]   # (M, K, K) real
-    Tabs = np.abs(T)
-    if imaginary:
-        T = T * _JPOW[K]
-    C = np.matmul(alpha, np.swapaxes(T, 1, 2))
-    n = K - 1
-    gamma = (2 * n + 8) * _U / (1 - (2 * n + 8) * _U)
-    E = gamma * np.matmul(np.abs(alpha), np.swapaxes(Tabs, 1, 2))
-    return C, E
-
-
-class _Tables(dict):
-    def __init__(self, make):
-        super().__init__()
-        self.make = make
-
-    def __missing__(self, K):
-        value = self[K] = self.make(K)
-        return value
-
-
-_SHIFT = _Tables(lambda K: np.arange(K)[None, :] - np.arange(K)[:, None])
-_BINOMIAL = _Tables(lambda K: np.array([[comb(i, k) if i >= k else 0 for i in range(K)] for k in range(K)], float))
-_JPOW = _Tables(lambda K: np.array([1, 1j, -1, -1j])[np.clip(_SHIFT[K], 0, None) % 4])
-
-
-def _flint(p: Poly) -> flint.fmpq_poly:
-    return flint.fmpq_poly([flint.fmpq(c.numerator, c.denominator) for c in p.ascending()])
-
-
-def _floats(p: flint.fmpq_poly) -> np.ndarray:
-    """Descending float coefficients, each the correctly rounded value of the exact rational."""
-    coeffs = [int(c.p) / int(c.q) for c in p.coeffs()] or [0.0]
-    return np.array(coeffs[::-1], dtype=float)
-
-
-def _family(segments: tuple[Segment, ...], a: Poly, b: Poly, c: Poly, d: Poly) -> _Family:
-    a, b, c, d = (_flint(p) for p in (a, b, c, d))
-    polys = []
-    for seg in segments:
-        N0, N1, D0, D1 = (_flint(p) for p in (seg.num0, seg.num1, seg.den0, seg.den1))
-        dN, dD = N1 - N0, D1 - D0
-        polys.append((a * N0 + b * D0, a * dN + b * dD, c * N0 + d * D0, c * dN + d * dD))
-    floats = [[_floats(p) for p in quad] for quad in polys]
-    K = max(len(f) for quad in floats for f in quad)
-    desc = np.zeros((len(segments), 4, K))
-    for i, quad in enumerate(floats):
-        for p, f in enumerate(quad):
-            desc[i, p, K - len(f):] = f
-    finite = desc[..., ::-1]           # ascending powers of s
-    tail = desc                        # ascending powers of z = 1/s (p(s) = s^n p̃(z))
-    alpha = np.stack([finite, tail], axis=1).reshape(len(segments) * 2, 4, K)
-    return _Family(segments, alpha, desc, tuple(polys))
-
-
-@dataclass(frozen=True, slots=True)
-class _Cells:
-    g: np.ndarray       # 2·segment + domain
-    x: np.ndarray       # ω (domain 0) or ν (domain 1) at the centre
-    r: np.ndarray       # half-width in ω or ν
-    lc: np.ndarray      # λ centre
-    lr: np.ndarray      # λ half-width
-
-
-@dataclass(frozen=True, slots=True)
-class _Enclosure:
-    """Per cell: centre values ``An``, ``Ad`` of numerator and denominator, ``f0 = An/Ad``; rigorous radii
-    ``Rn``, ``Rd`` (``|num(x) − An| <= Rn``) and ``Rh`` of the centred form ``|num(x) − f0·den(x)| <= Rh``, so that
-    ``|f(x) − f0| <= Rh/(|Ad| − Rd)``; ``tw``, ``tl`` the ω- and λ-parts of ``Rh`` (for splitting)."""
-
-    An: np.ndarray
-    Ad: np.ndarray
-    f0: np.ndarray
-    Rn: np.ndarray
-    Rd: np.ndarray
-    Rh: np.ndarray
-    tw: np.ndarray
-    tl: np.ndarray
-    H1: np.ndarray
-    Hl: np.ndarray
-    Rq: np.ndarray
-    r: np.ndarray
-    lr: np.ndarray
-
-    def peak_upper(self) -> np.ndarray:
-        """Rigorous upper bound of ``|f|`` on each cell, second order in the cell size.
-
-        ``h = num − f0·den = H1·(jt) + Hl·δλ + q`` with ``|q| <= Rq``, ``|t| <= r``, ``|δλ| <= lr``; with
-        ``den = Ad + e``, ``|e| <= Rd``: ``|f − f0 − (H1·jt + Hl·δλ)/Ad| <= (|H1|·r + |Hl|·lr)·Rd/(|Ad|·lo) + Rq/lo``
-        (``lo = |Ad| − Rd``), and ``|f0 + a·t + b·δλ|`` is convex, so its maximum is at a corner.
-        """
-        absd = np.abs(self.Ad)
-        lo = absd - self.Rd - _ETA * (absd + self.Rd)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            a = 1j * self.H1 * self.r / self.Ad
-            b = self.Hl * self.lr / self.Ad
-            corner = np.maximum(np.maximum(np.abs(self.f0 + a + b), np.abs(self.f0 + a - b)),
-                                np.maximum(np.abs(self.f0 - a + b), np.abs(self.f0 - a - b)))
-            eps = ((np.abs(self.H1) * self.r + np.abs(self.Hl) * self.lr) * self.Rd / (absd * lo)
-                   + self.Rq / lo)
-            up = (corner * (1 + 4 * _ETA) + eps * (1 + 4 * _ETA))
-        return np.where(lo > 0, up, np.inf)
-
-    def radius(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(|Ad| − Rd)`` rounded down, and the rigorous radius of ``f`` around ``f0`` (inf where ``den`` may vanish)."""
-        absd = np.abs(self.Ad)
-        lo = absd - self.Rd - _ETA * (absd + self.Rd)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            rad = np.where(lo > 0, self.Rh / lo * (1 + 4 * _ETA) + 4 * _ETA * np.abs(self.f0), np.inf)
-        return lo, rad
-
-    def inverse_radius(self) -> tuple[np.ndarray, np.ndarray]:
-        """Centre and rigorous radius of ``1/f`` (``|1/f − 1/f0| = |h|/(|f0|·|num|)``; inf where ``num`` may vanish)."""
-        absn = np.abs(self.An)
-        lo = absn - self.Rn - _ETA * (absn + self.Rn)
-        af = np.abs(self.f0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            c = np.where(af > 0, 1 / np.where(af > 0, self.f0, 1), 0)
-            rad = np.where((lo > 0) & (af > 0), self.Rh / (lo * af) * (1 + 8 * _ETA) + 4 * _ETA * np.abs(c),
-                           np.inf)
-        return c, rad
-
-
-def _initial_cells(nseg: int, W: float, low: float) -> _Cells:
-    edges = np.concatenate([[0.0], np.geomspace(low, W, 40)])
-    tail = np.concatenate([[0.0], np.geomspace(1e-4 / W, 1.0 / W, 6)])
-    pts = np.linspace(0.0, 1.0, _POINT_LAMBDAS)
-    g, x, r, lc, lr = [], [], [], [], []
-    for s in range(nseg):
-        for dom, e in ((0, edges), (1, tail)):
-            m = len(e) - 1
-            g.append(np.full(m, 2 * s + dom))
-            x.append((e[1:] + e[:-1]) / 2)
-            r.append((e[1:] - e[:-1]) / 2)
-            lc.append(np.full(m, 0.5))
-            lr.append(np.full(m, 0.5))
-            # point cells: ω = 0 (dom 0) and ω = ∞ (dom 1) at a λ grid
-            g.append(np.full(len(pts), 2 * s + dom))
-            x.append(np.zeros(len(pts)))
-            r.append(np.zeros(len(pts)))
-            lc.append(pts)
-            lr.append(np.zeros(len(pts)))
-    return _Cells(*(np.concatenate(v) for v in (g, x, r, lc, lr)))
-
-
-def _enclose(fam: _Family, cells: _Cells) -> _Enclosure:
-    """Centre values and rigorous enclosures on every cell (see :class:`_Enclosure`)."""
-    dom = cells.g % 2
-    y = np.where(dom == 0, cells.x, -cells.x)                # x0 = j·y
-    C, E = _taylor(fam.alpha[cells.g], y, imaginary=True)
-    K = C.shape[-1]
-    M = len(cells.x)
-    rp = cells.r[:, None] ** np.arange(K)                     # r^k, r^0 = 1
-    lc, lr = cells.lc[:, None], cells.lr
-    n0, n1, d0, d1 = C[:, 0], C[:, 1], C[:, 2], C[:, 3]
-    num, den = n0 + lc * n1, d0 + lc * d1
-    err_num = E[:, 0] + lc * E[:, 1] + 2 * _U * (np.abs(n0) + lc * np.abs(n1))
-    err_den = E[:, 2] + lc * E[:, 3] + 2 * _U * (np.abs(d0) + lc * np.abs(d1))
-    An, Ad = num[:, 0], den[:, 0]
-
-    def radius(c, c1, err, err1):
-        return ((np.abs(c[:, 1:]) * rp[:, 1:]).sum(axis=1) + lr * ((np.abs(c1) + err1) * rp).sum(axis=1)
-                + (err * rp).sum(axis=1)) * (1 + _ETA)
-
-    Rn = radius(num, n1, err_num, E[:, 1])
-    Rd = radius(den, d1, err_den, E[:, 3])
-    absd = np.abs(Ad)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        f0 = np.where(absd > 0, An / np.where(absd > 0, Ad, 1), 0)
-    af = np.abs(f0)[:, None]
-    h = num - f0[:, None] * den                               # h(x0) = 0 up to rounding
-    h1 = n1 - f0[:, None] * d1
-    err_h = err_num + af * err_den + 4 * _U * (np.abs(num) + af * np.abs(den))
-    err_h1 = E[:, 1] + af * E[:, 3] + 4 * _U * (np.abs(n1) + af * np.abs(d1))
-    tw = (np.abs(h[:, 1:]) * rp[:, 1:]).sum(axis=1)
-    tl = lr * (np.abs(h1) * rp).sum(axis=1)
-    rest = np.abs(h[:, 0]) + (err_h * rp).sum(axis=1) + lr * (err_h1 * rp).sum(axis=1)
-    Rh = (tw + tl + rest) * (1 + _ETA)
-    # the linear part h1·(jt) + hl·δλ and what is left: |h − linear| <= Rq
-    H1 = h[:, 1] if K > 1 else np.zeros(M, dtype=complex)
-    Hl = h1[:, 0]
-    Rq = (rest + (np.abs(h[:, 2:]) * rp[:, 2:]).sum(axis=1) + lr * (np.abs(h1[:, 1:]) * rp[:, 1:]).sum(axis=1)) \
-        * (1 + _ETA)
-    return _Enclosure(An, Ad, f0, Rn, Rd, Rh, tw, tl, H1, Hl, Rq, cells.r, cells.lr)
-
-
-def _split(cells: _Cells, sel: np.ndarray, along_omega: np.ndarray) -> _Cells:
-    g, x, r, lc, lr = (v[sel] for v in (cells.g, cells.x, cells.r, cells.lc, cells.lr))
-    w = along_omega[sel]
-    h = r / 2
-    hl = lr / 2
-    x1 = np.where(w, x - h, x)
-    x2 = np.where(w, x + h, x)
-    r2 = np.where(w, h, r)
-    l1 = np.where(w, lc, lc - hl)
-    l2 = np.where(w, lc, lc + hl)
-    lr2 = np.where(w, lr, hl)
-    return _Cells(np.concatenate([g, g]), np.concatenate([x1, x2]), np.concatenate([r2, r2]),
-                  np.concatenate([l1, l2]), np.concatenate([lr2, lr2]))
-
-
-def _omega(g: int, x: float) -> float:
-    if g % 2 == 0:
-        return float(x)
-    return math.inf if x == 0 else 1.0 / float(x)
-
-
 def _plant_at(seg: Segment, lam: float) -> tuple[tuple[float, ...], tuple[float, ...]]:
     def mix(p0: Poly, p1: Poly) -> tuple[float, ...]:
         a, b = p0.to_float(), p1.to_float()
@@ -422,44 +201,73 @@ def _not_bounded(name: str, seg: Segment | None, lam: float, frequency: float, r
                      False, reason)
 
 
-def _peak(name: str, fam: _Family, W: float, low: float, rtol: float) -> WorstCase:
-    """sup |f| over the segments by branch and bound (rigorous upper bound, attained lower value)."""
-    cells = _initial_cells(len(fam.segments), W, low)
-    best, best_at = -1.0, None
-    dismissed = 0.0
-    evaluated = 0
-    for _ in range(_MAX_ITERATIONS):
-        enc = _enclose(fam, cells)
-        evaluated += len(cells.x)
+def _peaks(names: tuple[str, ...], fams: tuple[Family, ...], W: float, low: float,
+           rtol: float) -> list[WorstCase]:
+    """sup |f| of several functions over the segments by branch and bound: per function a rigorous upper
+    bound and the value attained at an actual point; their cells are refined together (one set of array
+    operations per round for all), each with its own best value, bound and stopping rule."""
+    segments = fams[0].segments
+    G = 2 * len(segments)
+    K = max(f.alpha.shape[-1] for f in fams)
+    alpha = np.concatenate([np.pad(f.alpha, ((0, 0), (0, 0), (0, K - f.alpha.shape[-1]))) for f in fams])
+    joint = Family(segments, alpha, fams[0].nums_desc, fams[0].exact)   # zero-padded: the same polynomials
+    one = initial_cells(len(segments), W, low)
+    Q = len(fams)
+    cells = Cells(np.concatenate([one.g + q * G for q in range(Q)]), np.tile(one.x, Q), np.tile(one.r, Q),
+                  np.tile(one.lc, Q), np.tile(one.lr, Q))
+    best = np.full(Q, -1.0)
+    best_at: list[tuple | None] = [None] * Q
+    dismissed = np.zeros(Q)
+    evaluated = np.zeros(Q, dtype=int)
+    out: list[WorstCase | None] = [None] * Q
+    for round_ in range(_MAX_ITERATIONS):
+        last = round_ == _MAX_ITERATIONS - 1
+        q_of = cells.g // G
+        enc = enclose(joint, cells)
+        evaluated += np.bincount(q_of, minlength=Q)
         lo_den, rad = enc.radius()
         val = np.where(np.abs(enc.Ad) > 0, np.abs(enc.f0), np.inf)
-        upper = np.minimum((val + rad) * (1 + 2 * _ETA), enc.peak_upper())
-        i = int(np.argmax(val))
-        if val[i] > best:
-            best = float(val[i])
-            best_at = (int(cells.g[i]), float(cells.x[i]), float(cells.lc[i]))
-        done = (upper <= best * (1 + rtol)) | ((cells.r == 0) & (cells.lr == 0) & np.isfinite(upper))
-        if np.any(done):
-            dismissed = max(dismissed, float(np.max(upper[done])))
-        keep = ~done
+        upper = np.minimum((val + rad) * (1 + 2 * ETA), enc.peak_upper())
+        keep = np.zeros(len(val), dtype=bool)
+        for q in range(Q):
+            mine = np.flatnonzero(q_of == q)
+            if out[q] is not None or len(mine) == 0:
+                continue
+            i = mine[int(np.argmax(val[mine]))]
+            if val[i] > best[q]:
+                best[q] = float(val[i])
+                best_at[q] = (int(cells.g[i]) % G, float(cells.x[i]), float(cells.lc[i]))
+            point = (cells.r[mine] == 0) & (cells.lr[mine] == 0) & np.isfinite(upper[mine])
+            done = (upper[mine] <= best[q] * (1 + rtol)) | point
+            if np.any(done):
+                dismissed[q] = max(dismissed[q], float(np.max(upper[mine][done])))
+            if np.all(done):
+                g, x, lam = best_at[q]
+                seg = segments[g // 2]
+                num, den = _plant_at(seg, lam)
+                out[q] = WorstCase(names[q], float(best[q]), float(max(dismissed[q], best[q])), num, den,
+                                   seg.label, lam, cell_frequency(g, x), True,
+                                   f"branch and bound on {evaluated[q]} (ω, λ) cells over {len(segments)} "
+                                   "generalized Kharitonov segments; every denominator enclosure excludes 0, "
+                                   f"bound within rtol = {rtol:g} of the attained value")
+            elif last or not np.isfinite(best[q]) or evaluated[q] + 2 * int((~done).sum()) > _MAX_CELLS:
+                out[q] = _open_peak(names[q], segments, cells, mine[~done], lo_den, upper, G, int(evaluated[q]),
+                                    float(best[q]), rtol)
+            else:
+                keep[mine[~done]] = True
         if not np.any(keep):
-            g, x, lam = best_at
-            seg = fam.segments[g // 2]
-            num, den = _plant_at(seg, lam)
-            bound = max(dismissed, best)
-            return WorstCase(name, best, bound, num, den, seg.label, lam, _omega(g, x), True,
-                             f"branch and bound on {evaluated} (ω, λ) cells over {len(fam.segments)} generalized "
-                             f"Kharitonov segments; every denominator enclosure excludes 0, bound within "
-                             f"rtol = {rtol:g} of the attained value")
-        if not np.isfinite(best) or evaluated + 2 * int(keep.sum()) > _MAX_CELLS:
             break
-        cells = _split(cells, keep, enc.tw >= enc.tl)
-    k = np.flatnonzero(keep)
+        cells = split_cells(cells, keep, enc.tw >= enc.tl)
+    return out
+
+
+def _open_peak(name, segments, cells, k, lo_den, upper, G, evaluated, best, rtol) -> WorstCase:
+    """Why a peak could not be bounded: a denominator enclosure containing 0, or the cell budget."""
     zero = k[lo_den[k] <= 0]
     j = zero[np.argmin(lo_den[zero])] if len(zero) else k[np.argmax(upper[k])]
-    g, x, lam = int(cells.g[j]), float(cells.x[j]), float(cells.lc[j])
-    seg = fam.segments[g // 2]
-    w = _omega(g, x)
+    g, x, lam = int(cells.g[j]) % G, float(cells.x[j]), float(cells.lc[j])
+    seg = segments[g // 2]
+    w = cell_frequency(g, x)
     where = f"near ω = {w:.6g} rad/s on segment {seg.label} (λ ≈ {lam:.4g})"
     if len(zero):
         why = (f"the denominator's enclosure still contains 0 after {evaluated} cells {where}: the loop may not be "
@@ -502,7 +310,7 @@ def _pm_lower(c, rad):
     return np.where(np.isfinite(rad), lb, 0.0)
 
 
-def _crossings(fam: _Family, g: np.ndarray, omega: np.ndarray, kind: str):
+def _crossings(fam: Family, g: np.ndarray, omega: np.ndarray, kind: str):
     """Exact points on the segment at each ω: Im L(λ) = 0 (kind "gm") or |L(λ)| = 1 ("pm"), λ ∈ [0, 1].
 
     Returns arrays (index into inputs, λ, margin value).
@@ -545,7 +353,7 @@ def _crossings(fam: _Family, g: np.ndarray, omega: np.ndarray, kind: str):
     return idx[good], lam[good], 180.0 - np.degrees(np.abs(np.angle(L[good])))
 
 
-def _vertex_crossings(fam: _Family, kind: str):
+def _vertex_crossings(fam: Family, kind: str):
     """Exact crossover frequencies of the segment end plants (roots of a real polynomial in ω)."""
     out = []
     seen = set()
@@ -573,92 +381,48 @@ def _vertex_crossings(fam: _Family, kind: str):
                 if np.polyval(den, 1j * om) == 0:
                     continue
                 L = np.polyval(num, 1j * om) / np.polyval(den, 1j * om)
-                if kind == "gm":
-                    if -1 < L.real < 0:
+                if kind == "gm":     # a root of the crossing polynomial, checked on L itself
+                    if -1 < L.real < 0 and abs(L.imag) <= 1e-9 * abs(L):
                         out.append((-1.0 / L.real, i, lam, float(om)))
-                else:
+                elif abs(abs(L) - 1) <= 1e-9:
                     out.append((180.0 - math.degrees(abs(np.angle(L))), i, lam, float(om)))
     return out
 
 
-@dataclass(frozen=True, slots=True)
-class _PhaseCrossing:
-    """``Q(ω, λ) = Im(n(jω)·conj(d(jω)))/ω = Q0 + λ·Q1 + λ²·Q2``, real polynomials in ω (ν = 1/ω in the tail,
-    reversed: ``Q(ω) = ω^q·Q̃(ν)``); a phase crossing of ``L = n/d`` at ω > 0 needs ``Q = 0``."""
+class _MarginSearch:
+    """The state of one margin's branch and bound (gain or phase margin of ``L = fam``)."""
 
-    alpha: np.ndarray    # (2·segments, 3, K) ascending coefficients of Q0, Q1, Q2 (in ω, or in ν)
+    def __init__(self, name: str, fam: Family, rtol: float):
+        self.name, self.fam, self.rtol = name, fam, rtol
+        self.kind = "gm" if name == "gain_margin" else "pm"
+        self.best, self.best_at = math.inf, None
+        for v, i, lam, om in _vertex_crossings(fam, self.kind):
+            if v < self.best:
+                self.best, self.best_at = v, (i, lam, om)
+        self.dismissed = math.inf
+        self.evaluated = 0
+        self.cap = GAIN_MARGIN_CAP if self.kind == "gm" else math.inf
+        self.pc = phase_crossing(fam) if self.kind == "gm" else None
+        self.result: WorstCase | None = None
 
-
-def _mirror(p: flint.fmpq_poly) -> flint.fmpq_poly:
-    """``p(−s)``."""
-    return flint.fmpq_poly([c if i % 2 == 0 else -c for i, c in enumerate(p.coeffs())])
-
-
-def _phase_crossing(fam: _Family) -> _PhaseCrossing:
-    rows = []
-    for n0, n1, d0, d1 in fam.exact:
-        m0, m1 = _mirror(d0), _mirror(d1)
-        quad = []
-        for X in (n0 * m0, n1 * m0 + n0 * m1, n1 * m1):      # X(s) = n(s)·d(−s), X(jω) = n·conj(d)
-            asc = _floats(X)[::-1]
-            # Im X(jω) = Σ_{i odd} c_i (−1)^((i−1)/2) ω^i; divided by ω: ascending coefficients in ω
-            q = [asc[i] * (-1) ** ((i - 1) // 2) if i % 2 == 1 else 0.0 for i in range(1, len(asc))]
-            quad.append(q or [0.0])
-        rows.append(quad)
-    K = max(len(q) for quad in rows for q in quad)
-    asc = np.zeros((len(rows), 3, K))
-    for i, quad in enumerate(rows):
-        for k, q in enumerate(quad):
-            asc[i, k, :len(q)] = q
-    tail = asc[..., ::-1]                                   # ascending in ν
-    return _PhaseCrossing(np.stack([asc, tail], axis=1).reshape(len(rows) * 2, 3, K))
-
-
-def _no_phase_crossing(pc: _PhaseCrossing, cells: _Cells) -> np.ndarray:
-    """True where the enclosure of ``Q`` on the cell excludes 0 (no phase crossing of L at ω > 0 there)."""
-    C, E = _taylor(pc.alpha[cells.g], cells.x, imaginary=False)
-    K = C.shape[-1]
-    rp = cells.r[:, None] ** np.arange(K)
-    lc, lr = cells.lc[:, None], cells.lr
-    q0, q1, q2 = C[:, 0], C[:, 1], C[:, 2]
-    centre = q0 + lc * q1 + lc * lc * q2                    # Q(·, λc), Taylor coefficients
-    slope = q1 + 2 * lc * q2                                 # ∂Q/∂λ at λc
-    err = E[:, 0] + lc * E[:, 1] + lc * lc * E[:, 2] + 4 * _U * (np.abs(q0) + lc * np.abs(q1) + lc * lc * np.abs(q2))
-    err_s = E[:, 1] + 2 * lc * E[:, 2] + 2 * _U * (np.abs(q1) + 2 * lc * np.abs(q2))
-    radius = ((np.abs(centre[:, 1:]) * rp[:, 1:]).sum(axis=1) + (err * rp).sum(axis=1)
-              + lr * ((np.abs(slope) + err_s) * rp).sum(axis=1)
-              + lr * lr * ((np.abs(q2) + E[:, 2]) * rp).sum(axis=1)) * (1 + _ETA)
-    value = np.abs(centre[:, 0])
-    return value - _ETA * value > radius
-
-
-def _margin(name: str, fam: _Family, W: float, low: float, rtol: float) -> WorstCase:
-    kind = "gm" if name == "gain_margin" else "pm"
-    cells = _initial_cells(len(fam.segments), W, low)
-    best, best_at = math.inf, None
-    for v, i, lam, om in _vertex_crossings(fam, kind):
-        if v < best:
-            best, best_at = v, (i, lam, om)
-    dismissed = math.inf
-    evaluated = 0
-    cap = GAIN_MARGIN_CAP if kind == "gm" else math.inf
-    pc = _phase_crossing(fam) if kind == "gm" else None
-    for _ in range(_MAX_ITERATIONS):
-        enc = _enclose(fam, cells)
-        evaluated += len(cells.x)
+    def step(self, cells: Cells, enc, last: bool) -> np.ndarray:
+        """Bound, prune and look for crossings on ``cells``; the mask of cells to split (``result`` when done)."""
+        fam, kind = self.fam, self.kind
+        self.evaluated += len(cells.x)
         c = enc.f0
         _, rad = enc.radius()
         ci, radi = enc.inverse_radius()
+        point = (cells.r == 0) & (cells.lr == 0)
         if kind == "gm":
             lb = np.maximum(_gm_lower(c, rad, False), _gm_lower(ci, radi, True))
-            lb = np.where(_no_phase_crossing(pc, cells), np.inf, lb)
-            point = (cells.r == 0) & (cells.lr == 0)
+            lb = np.where(no_phase_crossing(self.pc, cells), np.inf, lb)
             # ω = 0 and ω = ∞ (Q divides Im L by ω): L there is real, a crossing when it lies in (−1, 0)
             real = point & (c.real > -1) & (c.real < 0) & (np.abs(c.imag) <= 1e-12 * np.abs(c))
             for j in np.flatnonzero(real):
                 v = -1.0 / c.real[j] * (1 + 1e-12)
-                if v < best:
-                    best, best_at = v, (int(cells.g[j]) // 2, float(cells.lc[j]), _omega(int(cells.g[j]), 0.0))
+                if v < self.best:
+                    g = int(cells.g[j])
+                    self.best, self.best_at = v, (g // 2, float(cells.lc[j]), cell_frequency(g, 0.0))
         else:
             lb = np.maximum(_pm_lower(c, rad), _pm_lower(ci, radi))
         live = np.isfinite(lb)
@@ -672,35 +436,64 @@ def _margin(name: str, fam: _Family, W: float, low: float, rtol: float) -> Worst
                 idx, lam, v = _crossings(fam, gl, om[fin], kind)
                 if len(v):
                     j = int(np.argmin(v))
-                    if v[j] < best:
-                        best, best_at = float(v[j]), (int(gl[idx[j]]) // 2, float(lam[j]), float(om[fin][idx[j]]))
-        target = min(best, cap)
-        done = (lb >= target / (1 + rtol)) | ((cells.r == 0) & (cells.lr == 0))
-        point = (cells.r == 0) & (cells.lr == 0)
+                    if v[j] < self.best:
+                        self.best = float(v[j])
+                        self.best_at = (int(gl[idx[j]]) // 2, float(lam[j]), float(om[fin][idx[j]]))
+        target = min(self.best, self.cap)
+        done = (lb >= target / (1 + self.rtol)) | point
         if np.any(done & live & ~point):
-            dismissed = min(dismissed, float(np.min(lb[done & live & ~point])))
+            self.dismissed = min(self.dismissed, float(np.min(lb[done & live & ~point])))
         keep = ~done
         if not np.any(keep):
-            bound = min(dismissed, best)
-            how = (f"branch and bound on {evaluated} (ω, λ) cells over {len(fam.segments)} generalized Kharitonov "
-                   f"segments with disk enclosures of L and 1/L")
-            if best_at is None:
-                what = ("no box member's L(jω) meets (−1, 0)" if kind == "gm" else
-                        "no box member has |L(jω)| = 1")
-                if kind == "gm" and math.isfinite(bound):
-                    what += f" with gain margin below {bound:.6g} (crossings with L in (−1/{GAIN_MARGIN_CAP:g}, 0) are not resolved)"
-                return WorstCase(name, math.inf, bound, (), (), "", math.nan, math.nan, True, f"{what}: {how}")
-            i, lam, om = best_at
-            seg = fam.segments[i]
-            num, den = _plant_at(seg, lam)
-            return WorstCase(name, best, bound, num, den, seg.label, lam, om, True,
-                             f"{how}; bound within rtol = {rtol:g} of the exact crossing attained on the segment")
-        if evaluated + 2 * int(keep.sum()) > _MAX_CELLS:
+            self.result = self._bounded()
+        elif last or self.evaluated + 2 * int(keep.sum()) > _MAX_CELLS:
+            self.result = _not_bounded(self.name, None, math.nan, math.nan,
+                                       f"the enclosures of L could not decide {int(keep.sum())} cells after "
+                                       f"{self.evaluated} cells (a crossing close to −1: the loop may not be "
+                                       "robustly stable)")
+            keep[:] = False
+        return keep
+
+    def _bounded(self) -> WorstCase:
+        bound = min(self.dismissed, self.best)
+        how = (f"branch and bound on {self.evaluated} (ω, λ) cells over {len(self.fam.segments)} generalized "
+               "Kharitonov segments with disk enclosures of L and 1/L")
+        if self.best_at is None:
+            what = "no box member's L(jω) meets (−1, 0)" if self.kind == "gm" else "no box member has |L(jω)| = 1"
+            if self.kind == "gm" and math.isfinite(bound):
+                what += (f" with gain margin below {bound:.6g} (crossings with L in (−1/{GAIN_MARGIN_CAP:g}, 0) "
+                         "are not resolved)")
+            return WorstCase(self.name, math.inf, bound, (), (), "", math.nan, math.nan, True, f"{what}: {how}")
+        i, lam, om = self.best_at
+        seg = self.fam.segments[i]
+        num, den = _plant_at(seg, lam)
+        return WorstCase(self.name, self.best, bound, num, den, seg.label, lam, om, True,
+                         f"{how}; bound within rtol = {self.rtol:g} of the exact crossing attained on the segment")
+
+
+def _margins(names: tuple[str, ...], fam: Family, W: float, low: float, rtol: float) -> list[WorstCase]:
+    """Gain and phase margins of ``L = fam``, their cells refined together (one enclosure per round)."""
+    searches = [_MarginSearch(n, fam, rtol) for n in names]
+    G = 2 * len(fam.segments)
+    Q = len(names)
+    joint = Family(fam.segments, np.concatenate([fam.alpha] * Q), fam.nums_desc, fam.exact)
+    one = initial_cells(len(fam.segments), W, low)
+    cells = Cells(np.concatenate([one.g + q * G for q in range(Q)]), np.tile(one.x, Q), np.tile(one.r, Q),
+                  np.tile(one.lc, Q), np.tile(one.lr, Q))
+    for round_ in range(_MAX_ITERATIONS):
+        enc = enclose(joint, cells)
+        q_of = cells.g // G
+        keep = np.zeros(len(cells.x), dtype=bool)
+        for q, search in enumerate(searches):
+            if search.result is not None:
+                continue
+            mine = np.flatnonzero(q_of == q)
+            sub = Cells(cells.g[mine] % G, cells.x[mine], cells.r[mine], cells.lc[mine], cells.lr[mine])
+            keep[mine[search.step(sub, enc.take(mine), round_ == _MAX_ITERATIONS - 1)]] = True
+        if not np.any(keep):
             break
-        cells = _split(cells, keep, enc.tw >= enc.tl)
-    return _not_bounded(name, None, math.nan, math.nan,
-                        f"the enclosures of L could not decide {int(keep.sum())} cells after {evaluated} cells "
-                        f"(a crossing close to −1: the loop may not be robustly stable)")
+        cells = split_cells(cells, keep, enc.tw >= enc.tl)
+    return [s.result for s in searches]
 
 
 # --- the public functions -----------------------------------------------------------------------------
@@ -714,9 +507,18 @@ def _frequency_scale(loop: ClosedLoop, extra: list[Poly]) -> tuple[float, float]
     return float(max(1.0, 4 * mags.max())), float(min(1e-3, mags.min() / 100))
 
 
-def _centre_hurwitz(F1: Poly, F2: Poly, loop: ClosedLoop) -> bool:
-    centre = loop.plant.nominal()
-    return is_hurwitz(F1 * centre.den + F2 * centre.num)
+def _unstable_end(segments: tuple[Segment, ...], c: Poly, d: Poly) -> str | None:
+    """Where ``c·num + d·den`` is not Hurwitz (exact Routh) at one segment end, or None.
+
+    Called once the enclosures show that no segment member has a root on the imaginary axis (nor at ∞):
+    the roots move continuously along a segment, so every member of a segment has the Hurwitz status of
+    its ends, and the generalized Kharitonov segments form one connected chain (for a fixed Kharitonov
+    polynomial of N the edges K1–K3, K1–K4, K2–K3, K2–K4 of D join all four of D's, and likewise), so one
+    end decides them all; by the generalized Kharitonov theorem the whole box then has that status, and
+    when it is Hurwitz the pole of every Möbius map is outside the value set of G(jω).
+    """
+    seg = segments[0]
+    return None if is_hurwitz(c * seg.num0 + d * seg.den0) else f"segment {seg.label} at λ = 0"
 
 
 def robust_margins(loop: ClosedLoop, *, rtol: float = 1e-3) -> RobustMargins:
@@ -755,40 +557,55 @@ def robust_margins(loop: ClosedLoop, *, rtol: float = 1e-3) -> RobustMargins:
     zero = Poly([0])
     extra = [] if loop.dob is None else [loop.dob.q_den]
     W, low = _frequency_scale(loop, extra)
-    stable = _centre_hurwitz(F1, F2, loop)
 
-    def unstable(name: str, what: str) -> WorstCase:
+    def unstable(name: str, what: str, where: str) -> WorstCase:
         return _not_bounded(name, None, math.nan, math.nan,
-                            f"the box centre's {what} is not Hurwitz (exact Routh): the peaks and margins of an "
-                            "unstable loop are not closed-loop properties")
+                            f"the {what} of the plant at {where} is not Hurwitz (exact Routh), and no member has a "
+                            "closed-loop pole on the imaginary axis: no member is stable, and the peaks and "
+                            "margins of an unstable loop are not closed-loop properties")
 
-    if not stable:
-        ms, mt, gm, pm, dm = (unstable(n, "closed loop δ = F1·D + F2·N")
-                              for n in ("ms", "mt", "gain_margin", "phase_margin", "disk_margin"))
-    else:
-        ms = _peak("ms", _family(segments, zero, F1, F2, F1), W, low, rtol)
-        if not ms.bounded:
-            ms_fail = ms.reason
-            mt = _not_bounded("mt", None, math.nan, math.nan, ms_fail)
-            dm = _not_bounded("disk_margin", None, math.nan, math.nan, ms_fail)
-            gm = _not_bounded("gain_margin", None, math.nan, math.nan, ms_fail)
-            pm = _not_bounded("phase_margin", None, math.nan, math.nan, ms_fail)
-        else:
-            mt = _peak("mt", _family(segments, F2, zero, F2, F1), W, low, rtol)
-            dm = _disk_margin(_peak("disk_margin", _family(segments, -F2, F1, F2 * 2, F1 * 2), W, low, rtol))
-            L = _family(segments, F2, zero, zero, F1)
-            gm = _margin("gain_margin", L, W, low, rtol)
-            pm = _margin("phase_margin", L, W, low, rtol)
-    s_dob = t_dob = None
+    names = ("ms", "mt", "gain_margin", "phase_margin", "disk_margin")
+    peak_names = ["ms", "mt", "disk_margin"]
+    peak_fams = [family(segments, zero, F1, F2, F1), family(segments, F2, zero, F2, F1),
+                 family(segments, -F2, F1, F2 * 2, F1 * 2)]
+    dob_why = None
     if loop.dob is not None:
         o = loop.dob
         c, d = o.pn_den * o.q_num, o.pn_num * (o.q_den - o.q_num)
-        if not _centre_hurwitz(d, c, loop):
-            s_dob = unstable("s_dob", "DOB inner loop N·NQ·Dn + D·Nn·(DQ − NQ)")
-            t_dob = unstable("t_dob", "DOB inner loop N·NQ·Dn + D·Nn·(DQ − NQ)")
+        degree, lo, hi = _leading_range(d, loop.plant.den, c, loop.plant.num)
+        inner = "DOB inner loop N·NQ·Dn + D·Nn·(DQ − NQ)"
+        if lo <= 0 <= hi:
+            dob_why = (f"the {inner} has an s^{degree} coefficient ranging over [{float(lo):g}, {float(hi):g}], "
+                       "which contains 0: its degree drops inside the box, no bound")
         else:
-            s_dob = _peak("s_dob", _family(segments, d, zero, c, d), W, low, rtol)
-            t_dob = _peak("t_dob", _family(segments, c, zero, c, d), W, low, rtol)
+            peak_names += ["s_dob", "t_dob"]
+            peak_fams += [family(segments, d, zero, c, d), family(segments, c, zero, c, d)]
+    peaks = dict(zip(peak_names, _peaks(tuple(peak_names), tuple(peak_fams), W, low, rtol)))
+    ms = peaks["ms"]
+    bad = _unstable_end(segments, F2, F1) if ms.bounded else None
+    if not ms.bounded:
+        ms, mt, gm, pm, dm = (_not_bounded(n, None, math.nan, math.nan, ms.reason) if n != "ms" else ms
+                              for n in names)
+    elif bad is not None:
+        ms, mt, gm, pm, dm = (unstable(n, "closed loop δ = F1·D + F2·N", bad) for n in names)
+    else:
+        ms = replace(ms, reason=f"{ms.reason}; with the exact Routh test of the segment ends this proves robust "
+                     "stability (zero exclusion), the hypothesis of the maximum-modulus argument")
+        mt = peaks["mt"]
+        dm = _disk_margin(peaks["disk_margin"])
+        L = family(segments, F2, zero, zero, F1)
+        gm, pm = _margins(("gain_margin", "phase_margin"), L, W, low, rtol)
+    s_dob = t_dob = None
+    if dob_why is not None:
+        s_dob = _not_bounded("s_dob", None, math.nan, math.nan, dob_why)
+        t_dob = _not_bounded("t_dob", None, math.nan, math.nan, dob_why)
+    elif loop.dob is not None:
+        s_dob, t_dob = peaks["s_dob"], peaks["t_dob"]
+        bad_dob = _unstable_end(segments, c, d) if s_dob.bounded else None
+        if not s_dob.bounded:
+            t_dob = _not_bounded("t_dob", None, math.nan, math.nan, s_dob.reason)
+        elif bad_dob is not None:
+            s_dob, t_dob = unstable("s_dob", inner, bad_dob), unstable("t_dob", inner, bad_dob)
     return RobustMargins(ms, mt, gm, pm, dm, s_dob, t_dob)
 
 
@@ -796,7 +613,7 @@ def _disk_margin(peak: WorstCase) -> WorstCase:
     """α = 1/sup|S − 1/2|: the smallest α is at the largest peak; the rigorous lower bound is 1/(upper bound)."""
     if not peak.bounded:
         return peak
-    return WorstCase("disk_margin", 1.0 / peak.value, 1.0 / peak.bound * (1 - _ETA), peak.num, peak.den,
+    return WorstCase("disk_margin", 1.0 / peak.value, 1.0 / peak.bound * (1 - ETA), peak.num, peak.den,
                      peak.segment, peak.lam, peak.frequency, True,
                      f"α = 1/sup|S − 1/2| with S − 1/2 = (F1·D − F2·N)/(2δ): {peak.reason}")
 
