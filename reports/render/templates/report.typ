@@ -137,21 +137,21 @@
 
 // ---- title and outline ----
 #align(center, {
-  v(1.5cm)
+  v(0.6cm)
   text(size: 20pt, weight: "bold", doc.title)
   v(0.4em)
   text(size: 14pt, doc.study)
   v(0.8em)
   if doc.at("subtitle", default: "") != "" { text(size: 10pt, fill: luma(70), doc.subtitle) }
 })
-#v(0.8cm)
+#v(0.5cm)
 #if doc.at("meta", default: ()).len() > 0 {
   align(center, {
     set text(size: 9pt)
     table(columns: 2, stroke: none, align: (right, left), ..doc.meta.map(((k, v)) => (strong(k), v)).flatten())
   })
 }
-#v(0.8cm)
+#v(0.4cm)
 #outline(depth: 2)
 #pagebreak()
 
