@@ -12,7 +12,8 @@ LPF and DOB), the way the controller runs on hardware:
 - :mod:`.engine` — the sample loop over the grid;
 - :mod:`.trajectories` — the recorded signals and their memory;
 - :mod:`.simulate` — the entry function;
-- :mod:`.metrics` — ITAE, IAE, overshoot, settling and the chattering indices of a trajectory.
+- :mod:`.metrics` — ITAE, IAE, overshoot, settling and the chattering indices of a trajectory;
+- :mod:`.interior` — the search of the coefficient box for plants worse than the vertices (a lower bound).
 
 May import: numpy, scipy, the standard library, :mod:`design.plant`,
 :mod:`design.control`, :mod:`design.errors` and :mod:`design.limits`.
