@@ -10,16 +10,18 @@ strategy × disturbance) and every searched metric at once:
 1. **space-filling samples** — a seeded Latin hypercube of ``samples`` points
    of the normalized box ``[0, 1]^k`` (``k`` the coefficients whose interval
    is not a point); every template runs on the same sample plants (common
-   random numbers), all in one :func:`design.simulation.simulate.simulate` call;
-2. **local maximization** — from the best of {the worst vertex, the best
-   sample} of each (template, metric), ``rounds`` rounds of a batched pattern
-   search: probes ``x ± δ·d`` along ``directions`` seeded orthonormal
-   directions (the coordinate axes when ``directions >= k``; shared by every
-   case), projected onto the box; the best probe that raises the metric is
-   taken, otherwise the step ``δ`` is halved. Each round is one ``simulate``
-   call for every (template, metric) at once; a run is simulated once even
-   when several cases probe it, and every run of a template counts for each
-   of its metrics.
+   random numbers);
+2. **local maximization** — ``rounds`` rounds of a batched pattern search:
+   each case's probes ``x ± δ·d`` along ``directions`` seeded orthonormal
+   directions (the coordinate axes when ``directions >= k``; the same for
+   every case), projected onto the box; the best run that raises the metric
+   is taken, otherwise the step ``δ`` (first 1/4 of the box) is halved. The
+   first round starts at each case's worst vertex and is simulated in the
+   samples' call (the cost of a call is mostly per sample step, not per run);
+   every later round starts from the best of everything so far — the worst
+   vertex, the best sample, the best probe — one call each. Every run of a
+   template counts for each of its metrics, and a run is simulated once even
+   when several cases probe it.
 
 It is a search, not a bound: the worst value found is a **lower bound on the
 true worst case** over the box (it is the metric of a plant in the box), and
@@ -136,7 +138,8 @@ class InteriorSearch:
     samples, rounds, directions, seed : int
         The settings used.
     simulations : int
-        ``simulate`` calls made (vertices when not given, samples, one per round with probes).
+        ``simulate`` calls made: the vertices when not given, the samples with the first round, one per
+        further round.
     runs : int
         Runs simulated over all calls.
     non_finite : int
@@ -448,37 +451,39 @@ def search_interior(family: IntervalPlant, templates: Sequence[Run], *, horizon:
             cache[key] = TransferFunction(list(bp.num), list(bp.den))
         return cache[key]
 
-    # ---- space-filling samples, every template on the same plants (common random numbers)
-    if samples and k:
-        pts = latin_hypercube(int(samples), k, rng)
-        plants = [plant_at(p) for p in pts]
-        pairs = [(t, p) for t in range(T) for p in plants]
-        vals = evaluate(pairs)
-        absorb(np.tile(pts, (T, 1)), np.repeat(np.arange(T), len(plants)), vals)
-
-    # ---- the batched pattern search from the best start of each case
-    step = np.full((T, M), _INITIAL_STEP)
-    for _ in range(int(rounds) if k else 0):
-        dirs = _directions(k, int(directions), rng)
-        seen: dict = {}
+    def probes(dirs: np.ndarray) -> tuple[list, list]:
+        """Each case's ``x ± δ·d``, projected onto the box; a template's duplicates and the point itself dropped."""
+        seen: set = set()
         points, owner = [], []
         for t in range(T):
             for m in range(M):
                 for d in dirs:
                     for sign in (1.0, -1.0):
                         p = np.clip(x[t, m] + sign * step[t, m] * d, 0.0, 1.0)
-                        if np.array_equal(p, x[t, m]):
-                            continue  # projected back onto the point itself: nothing to learn
                         key = (t, p.tobytes())
-                        if key not in seen:
-                            seen[key] = len(points)
-                            points.append(p)
-                            owner.append(t)
+                        if np.array_equal(p, x[t, m]) or key in seen:
+                            continue  # projected back onto the point itself, or probed already
+                        seen.add(key)
+                        points.append(p)
+                        owner.append(t)
+        return points, owner
+
+    # ---- one call: the space-filling samples, every template on the same plants (common random numbers),
+    # and the first round's probes around each case's worst vertex; then a call per further round
+    step = np.full((T, M), _INITIAL_STEP)
+    pts = latin_hypercube(int(samples), k, rng) if k else np.zeros((0, 0))
+    points = [p for _ in range(T) for p in pts]
+    owner = [t for t in range(T) for _ in range(len(pts))]
+    for r in range(max(int(rounds), 1) if k else 0):
+        if r < rounds:
+            more, more_owner = probes(_directions(k, int(directions), rng))
+            points, owner = points + more, owner + more_owner
         if not points:
             break
         vals = evaluate([(t, plant_at(p)) for t, p in zip(owner, points)])
         up = absorb(np.array(points), np.array(owner), vals)
         step = np.where(up, step, step / 2)
+        points, owner = [], []
 
     cases = []
     for t in range(T):

@@ -26,12 +26,12 @@ from reports.result.study_result import StudyResult
 from reports.result.verification_json import verification_report
 from reports.run.derive import derive_sections
 from reports.run.sample_time import sample_time_limits, search_seconds
-from reports.run.simulate import simulate_study
+from reports.run.simulate import search_payload, simulate_study
 from reports.run.verify import digital_search, verify_study
 from reports.study.specs import Study
 from reports.study.summary import study_summary
 from .exit_codes import EXIT_NOT_CERTIFIED, EXIT_OK
-from .text import (legend_lines, ranking_lines, sample_time_lines, summary_lines, verification_lines,
+from .text import (legend_lines, ranking_lines, sample_time_lines, search_lines, summary_lines, verification_lines,
                    worst_case_lines)
 
 __all__ = ["derive_output", "run_simulate", "run_verify", "run_check", "run_synth", "study_text", "shipped_text"]
@@ -116,6 +116,8 @@ def run_simulate(study, *, out: Path | None = None, as_json: bool = False, csv: 
              f"{sim.horizon:g} s at h = {sim.sample_time:g} s in {traj.wall_time:.2f} s",
              "worst case over the vertex plants:", ""]
     lines += worst_case_lines(agg)
+    if result.search is not None:
+        lines += [""] + search_lines(search_payload(result.search))
     lines += [""] + legend_lines(study_summary(study), table.settings)
     lines += ["", f"wrote {folder_path}: " + ", ".join(names)]
     return EXIT_OK, "\n".join(lines)
@@ -326,6 +328,8 @@ def study_text(result: StudyResult, *, as_json: bool = False) -> str:
                       f"h = {settings['sample_time']:g} s in {sim.wall_time:.2f} s; "
                       "worst case over the vertex plants:", ""]
         lines += worst_case_lines(computed.simulation.worst_case, sim.ranking)
+        if sim.search is not None:
+            lines += [""] + search_lines(sim.search)
         lines += [""] + ranking_lines(sim.ranking)
         lines += [""] + legend_lines(result.study.to_json(), settings)
     for s in result.skipped:

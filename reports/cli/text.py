@@ -19,7 +19,7 @@ from reports.run.verify import SKIP_FLAG, ControllerVerification
 from reports.study.specs import Study
 
 __all__ = ["summary_lines", "verification_lines", "sample_time_lines", "TABLE_COLUMNS", "worst_case_lines",
-           "ranking_lines", "legend_lines"]
+           "ranking_lines", "legend_lines", "SEARCH_LINES", "search_lines"]
 
 
 def _said(verdict) -> str:
@@ -251,6 +251,52 @@ def worst_case_lines(agg: Aggregate, ranking: Ranking | None = None) -> list[str
 def _comparable_best(metric: str, worst: Mapping, winner: str, dist: str) -> float | None:
     v = worst.get((winner, dist), {}).get(metric)
     return None if v is None or v != v else abs(v)
+
+
+#: Improved cases of the interior search printed at most (the largest relative increases; all are in results.json).
+SEARCH_LINES = 10
+
+
+def search_lines(search: Mapping[str, Any] | None) -> list[str]:
+    """The interior search under the worst-case table: one line per case above the vertices (at most
+    :data:`SEARCH_LINES`, the largest relative increases first); nothing without a search.
+
+    Parameters
+    ----------
+    search : mapping or None
+        :func:`reports.run.simulate.search_payload`'s data.
+
+    Returns
+    -------
+    list of str
+
+    Examples
+    --------
+    >>> case = {"controller": "PID", "disturbance": "step", "metric": "itae", "improved": True,
+    ...         "vertex": {"value": 2.0, "plant": "N:K1/D:K2"}, "search": {"value": 2.5, "plant": {}}}
+    >>> search_lines({"cases": [case], "labels": {"search": "search (lower bound on the true worst case)"}})[1]
+    '  PID / step: itae 2.5 (+25 %; vertices: 2 at N:K1/D:K2)'
+    """
+    if search is None:
+        return []
+    improved = [c for c in search["cases"] if c["improved"]]
+    label = search["labels"]["search"]
+    if not improved:
+        return [f"{label}: no plant of the box worse than the vertices in {len(search['cases'])} cases"]
+
+    def rise(c) -> float:
+        v, w = c["vertex"]["value"], c["search"]["value"]
+        return math.inf if v in (None, 0) else (w - v) / abs(v)
+
+    improved.sort(key=rise, reverse=True)
+    lines = [f"{label}: {len(improved)} of {len(search['cases'])} cases above the vertices"
+             + (f", the {SEARCH_LINES} largest:" if len(improved) > SEARCH_LINES else ":")]
+    for c in improved[:SEARCH_LINES]:
+        v, w = c["vertex"]["value"], c["search"]["value"]
+        up = "" if v in (None, 0) else f"+{100 * rise(c):.2g} %; "
+        lines.append(f"  {c['controller']} / {c['disturbance']}: {c['metric']} {w:.4g} "
+                     f"({up}vertices: {_fmt('{:.4g}', v)} at {c['vertex']['plant']})")
+    return lines
 
 
 def ranking_lines(ranking: Ranking) -> list[str]:

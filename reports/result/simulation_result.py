@@ -144,6 +144,11 @@ class SimulationResult:
         The best controller per metric among those not refuted and not
         chattering, and why the others are not ranked (:meth:`ranked`; empty
         until the verification is known).
+    search : mapping or None
+        The search of the box interior (:func:`reports.run.simulate.search_payload`, frozen JSON data): per
+        controller × disturbance × metric the worst vertex and the worst plant found, a lower bound on the
+        true worst case; None when the study's ``simulation.search`` is 0. The worst cases above stay the
+        vertices'.
     """
 
     runs: tuple[RunMetrics, ...]
@@ -152,6 +157,11 @@ class SimulationResult:
     wall_time: float
     step_time: float
     ranking: Ranking = Ranking(())
+    search: Mapping[str, Any] | None = None
+
+    def improved(self) -> tuple[Mapping[str, Any], ...]:
+        """The search's cases above the vertex worst case (none without a search)."""
+        return () if self.search is None else tuple(c for c in self.search["cases"] if c["improved"])
 
     def ranked(self, controllers) -> "SimulationResult":
         """This result with its :attr:`ranking` from the controllers' verification.
@@ -172,10 +182,13 @@ class SimulationResult:
         skipped : tuple of SkippedController
             The controllers not simulated (listed here too, as before the format tag).
         """
-        return {"runs": [r.to_json() for r in self.runs], "worst_case": [w.to_json() for w in self.worst_case],
-                "settings": thaw(self.settings),
-                "timing": {"wall_time": self.wall_time, "step_time": self.step_time, "runs": len(self.runs)},
-                **self.ranking.to_json(), "skipped": [s.to_json() for s in skipped]}
+        out = {"runs": [r.to_json() for r in self.runs], "worst_case": [w.to_json() for w in self.worst_case],
+               "settings": thaw(self.settings),
+               "timing": {"wall_time": self.wall_time, "step_time": self.step_time, "runs": len(self.runs)},
+               **self.ranking.to_json(), "skipped": [s.to_json() for s in skipped]}
+        if self.search is not None:
+            out["search"] = thaw(self.search)
+        return out
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> "SimulationResult":
@@ -187,4 +200,5 @@ class SimulationResult:
         """
         return cls(tuple(RunMetrics.from_json(r) for r in data["runs"]),
                    tuple(WorstCase.from_json(w) for w in data["worst_case"]), freeze(data["settings"]),
-                   float(data["timing"]["wall_time"]), float(data["timing"]["step_time"]), Ranking.from_json(data))
+                   float(data["timing"]["wall_time"]), float(data["timing"]["step_time"]), Ranking.from_json(data),
+                   None if data.get("search") is None else freeze(data["search"]))

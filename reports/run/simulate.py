@@ -15,17 +15,25 @@ table printed by :mod:`reports.cli`). Measurement noise
 (``simulation.noise_std``) is the same seeded band-limited signal in every run
 (common random numbers), band-limited to 100 Hz or a quarter of the sample
 rate, whichever is lower.
+
+With ``simulation.search > 0`` :func:`simulate_study` then searches the
+coefficient box for plants worse than the vertices
+(:func:`design.simulation.interior.search_interior`, one run template per
+controller × disturbance, the vertex metrics taken from the batch above):
+:attr:`StudySimulation.search`. The vertex worst cases are unchanged; the
+search's worst found is a lower bound on the true worst case over the box.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from design.control.values import MSMC, PID, PIDSMC, SMC
 from design.simulation.disturbances import BandLimitedNoise
+from design.simulation.interior import SEARCHED, InteriorSearch, search_interior
 from design.errors import DesignError
 from design.simulation.metrics import Aggregate, MetricsTable, compute_metrics, worst_case
 from design.simulation.simulate import Run, Trajectories, simulate
@@ -33,7 +41,11 @@ from design.simulation.simulate import Run, Trajectories, simulate
 from reports.study.builder import BuiltController, StudyValues, build_study
 from reports.study.errors import StudyError
 
-__all__ = ["SIMULATED", "NOMINAL", "study_runs", "vertex_metrics", "StudySimulation", "simulate_study"]
+__all__ = ["SIMULATED", "NOMINAL", "SEARCH_LABELS", "study_runs", "vertex_metrics", "search_templates",
+           "search_payload", "StudySimulation", "simulate_study"]
+
+#: How the two worst cases of ``simulation.search`` are named wherever they are shown.
+SEARCH_LABELS = {"vertex": "vertices", "search": "search (lower bound on the true worst case)"}
 
 #: The controller values the batch simulator runs.
 SIMULATED = (PID, SMC, MSMC, PIDSMC)
@@ -116,12 +128,76 @@ def _clean(v):
     return v
 
 
-def _payload(traj, table, agg) -> dict:
-    return {
+def _payload(traj, table, agg, search) -> dict:
+    out = {
         "runs": [{k: _clean(v) for k, v in r.items()} for r in table.as_records()],
         "worst_case": [{k: _clean(v) for k, v in r.items()} for r in agg.as_records()],
         "settings": {**table.settings, "sample_time": traj.sample_time, "horizon": traj.horizon},
         "timing": {"wall_time": traj.wall_time, "step_time": traj.step_time, "runs": len(traj.runs)},
+    }
+    if search is not None:
+        out["search"] = search_payload(search)
+    return out
+
+
+def search_templates(runs) -> list[Run]:
+    """One run template per controller × disturbance for the interior search: the nominal run without its
+    ``plant`` label (the search replaces the plant).
+
+    Parameters
+    ----------
+    runs : sequence of design.simulation.simulate.Run
+        :func:`study_runs`' batch.
+
+    Returns
+    -------
+    list of design.simulation.simulate.Run
+    """
+    return [replace(r, labels=tuple((k, v) for k, v in r.labels if k != "plant"))
+            for r in runs if r.describe().get("plant") == NOMINAL]
+
+
+def _vertex_values(templates, family, table: MetricsTable, metrics) -> np.ndarray:
+    """The table's metrics of every template on every vertex plant: ``(templates, vertices, metrics)``."""
+    rows = {(lab["controller"], lab["disturbance"], lab["plant"]): i for i, lab in enumerate(table.labels)}
+    cols = [table.names.index(m) for m in metrics]
+    values = np.asarray(table.values)
+    return np.array([[values[rows[(t.describe()["controller"], t.describe()["disturbance"], v.label)], cols]
+                      for v in family.vertices()] for t in templates]).reshape(len(templates), -1, len(cols))
+
+
+def search_payload(search: InteriorSearch) -> dict:
+    """The JSON data of an interior search (``results.json``'s ``simulation.search``).
+
+    Parameters
+    ----------
+    search : design.simulation.interior.InteriorSearch
+
+    Returns
+    -------
+    dict
+        ``{"labels", "settings", "non_finite", "timing", "cases"}``; each case
+        ``{"controller", "disturbance", "metric", "vertex": {"value", "plant"},
+        "search": {"value", "plant": {"num", "den", "coordinates"}}, "improved"}``
+        (a value that is not finite is None).
+    """
+    cases = []
+    for c in search.cases:
+        lab = c.describe()
+        cases.append({
+            "controller": lab["controller"], "disturbance": lab["disturbance"], "metric": c.metric,
+            "vertex": {"value": _clean(c.vertex_value), "plant": c.vertex_label},
+            "search": {"value": _clean(c.value), "plant": {"num": list(c.plant.num), "den": list(c.plant.den),
+                                                            "coordinates": list(c.plant.coordinates)}},
+            "improved": c.improved,
+        })
+    return {
+        "labels": dict(SEARCH_LABELS),
+        "settings": {"samples": search.samples, "rounds": search.rounds, "directions": search.directions,
+                     "seed": search.seed, "metrics": list(search.metrics), "coordinates": list(search.coordinates)},
+        "non_finite": search.non_finite,
+        "timing": {"wall_time": search.wall_time, "simulations": search.simulations, "runs": search.runs},
+        "cases": cases,
     }
 
 
@@ -140,12 +216,17 @@ class StudySimulation:
     worst_case : design.simulation.metrics.Aggregate
         Worst case over the vertex plants (the nominal runs excluded), by
         controller and disturbance.
+    search : design.simulation.interior.InteriorSearch or None
+        The search of the box interior per controller × disturbance × metric
+        (its worst found a lower bound on the true worst case); None when
+        ``simulation.search = 0``.
     """
 
     runs: tuple[Run, ...]
     trajectories: Trajectories
     metrics: MetricsTable
     worst_case: Aggregate
+    search: InteriorSearch | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "runs", tuple(self.runs))
@@ -153,6 +234,9 @@ class StudySimulation:
             if not isinstance(getattr(self, name), kind):
                 raise TypeError(f"StudySimulation.{name}: must be a {kind.__module__}.{kind.__name__}, "
                                 f"got {type(getattr(self, name)).__name__}")
+        if self.search is not None and not isinstance(self.search, InteriorSearch):
+            raise TypeError(f"StudySimulation.search: must be a design.simulation.interior.InteriorSearch or None, "
+                            f"got {type(self.search).__name__}")
 
     def payload(self) -> dict:
         """JSON-ready metrics per run, worst case, settings and timing (``metrics.json``).
@@ -160,11 +244,12 @@ class StudySimulation:
         Returns
         -------
         dict
-            ``{"runs", "worst_case", "settings", "timing"}``; a metric that
-            is not finite is None. :class:`reports.result.simulation_result.SimulationResult`
+            ``{"runs", "worst_case", "settings", "timing"}`` and, with a
+            search, ``"search"`` (:func:`search_payload`); a metric that is
+            not finite is None. :class:`reports.result.simulation_result.SimulationResult`
             reads it.
         """
-        return _payload(self.trajectories, self.metrics, self.worst_case)
+        return _payload(self.trajectories, self.metrics, self.worst_case, self.search)
 
 
 def simulate_study(study, *, values: StudyValues | None = None, progress: bool = False) -> StudySimulation:
@@ -189,7 +274,8 @@ def simulate_study(study, *, values: StudyValues | None = None, progress: bool =
         A controller that cannot be simulated, a disturbance edge off the
         sample grid, an unbuildable DOB.
     """
-    runs = study_runs(build_study(study) if values is None else values)
+    values = build_study(study) if values is None else values
+    runs = study_runs(values)
     sim = study.simulation
     try:
         traj = simulate(runs, horizon=sim.horizon, sample_time=sim.sample_time, progress=progress,
@@ -197,5 +283,16 @@ def simulate_study(study, *, values: StudyValues | None = None, progress: bool =
     except DesignError as e:  # the engine names its argument ``runs``; the study's key is ``run``
         raise (e.rebase("runs", "run") if e.field else e.at("simulation")) from e
     table = compute_metrics(traj)
+    search = None
+    if sim.search > 0:
+        templates = search_templates(runs)
+        try:
+            search = search_interior(values.plant, templates, horizon=sim.horizon, sample_time=sim.sample_time,
+                                     metrics=SEARCHED, samples=sim.search, rounds=sim.search_rounds,
+                                     directions=sim.search_directions, seed=sim.seed,
+                                     vertex_values=_vertex_values(templates, values.plant, table, SEARCHED),
+                                     memory_budget=sim.memory_budget)
+        except DesignError as e:
+            raise e.at("simulation.search") from e
     return StudySimulation(tuple(runs), traj, table,
-                           worst_case(vertex_metrics(table), by=("controller", "disturbance")))
+                           worst_case(vertex_metrics(table), by=("controller", "disturbance")), search)

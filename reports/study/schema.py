@@ -450,9 +450,13 @@ SIMULATION: Mapping[str, Field] = MappingProxyType({
     "reference": Field(number(), 1.0, doc="step reference"),
     "sample_time": Field(_GT0, 0.001, doc="output sample time [s], < horizon"),
     "noise_std": Field(_GE0, 0.0, doc="standard deviation of measurement noise"),
-    "seed": Field(integer(0), 0, doc="noise seed"),
+    "seed": Field(integer(0), 0, doc="seed of the noise and of the interior search's samples"),
     "memory_budget_gb": Field(_GT0, doc="memory the simulation may use [GB]; default a quarter of "
                                         "this machine's memory (design.limits.MEMORY_FRACTION)"),
+    "search": Field(integer(0, 1000), 4, doc="sample plants of the search of the box interior for plants worse "
+                                            "than the vertices (design.simulation.interior); 0: no search"),
+    "search_rounds": Field(integer(0, 50), 1, doc="rounds of the search's pattern steps from the best start"),
+    "search_directions": Field(integer(1, 64), 1, doc="probe directions per round (each probed both ways)"),
 })
 
 #: ``[verification]`` keys and defaults (the tolerances that can change a verdict).

@@ -172,7 +172,10 @@ class SimulationSpec:
     reference, output sample time [s] (0 < sample_time < horizon),
     measurement-noise standard deviation >= 0, its seed (integer >= 0) and
     the memory budget [GB] of the simulation (default ``None``: a quarter of
-    the machine's memory, :func:`design.limits.default_memory_budget`)."""
+    the machine's memory, :func:`design.limits.default_memory_budget`), and
+    the search of the box interior (:mod:`design.simulation.interior`):
+    ``search`` sample plants (0: no search), ``search_rounds`` rounds of
+    pattern steps along ``search_directions`` directions each."""
 
     horizon: float = schema.SIMULATION["horizon"].default
     reference: float = schema.SIMULATION["reference"].default
@@ -180,6 +183,9 @@ class SimulationSpec:
     noise_std: float = schema.SIMULATION["noise_std"].default
     seed: int = schema.SIMULATION["seed"].default
     memory_budget_gb: float | None = None
+    search: int = schema.SIMULATION["search"].default
+    search_rounds: int = schema.SIMULATION["search_rounds"].default
+    search_directions: int = schema.SIMULATION["search_directions"].default
 
     def __post_init__(self):
         for key, f in schema.SIMULATION.items():

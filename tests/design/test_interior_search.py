@@ -110,12 +110,12 @@ def test_the_value_is_the_metric_of_the_plant_reported(found):
 
 
 def test_same_seed_same_result_and_the_seed_is_used():
-    args = dict(horizon=HORIZON, sample_time=H, metrics=("itae",), samples=4, rounds=2)
+    args = dict(horizon=HORIZON, sample_time=H, metrics=("itae",), samples=8, rounds=2, directions=1)
     a = search_interior(RESONANT, [_template()], seed=5, **args)
     b = search_interior(RESONANT, [_template()], seed=5, **args)
     c = search_interior(RESONANT, [_template()], seed=6, **args)
     assert a.cases == b.cases and a.runs == b.runs
-    assert a.cases[0].plant != c.cases[0].plant  # other samples, another point
+    assert a.cases[0].plant != c.cases[0].plant  # other samples and directions, another point
 
 
 def test_never_below_the_vertex_worst_on_the_paper_family():
@@ -129,8 +129,8 @@ def test_never_below_the_vertex_worst_on_the_paper_family():
     for c in result.cases:
         assert c.value >= c.vertex_value and c.improved == (c.value > c.vertex_value)
         assert all(0.0 <= x <= 1.0 for x in c.plant.coordinates)
-    # one call for the vertices, one for the samples, one for the round
-    assert result.simulations == 3 and result.non_finite == 0
+    # one call for the vertices, one for the samples with the first round
+    assert result.simulations == 2 and result.non_finite == 0
 
 
 def test_a_monotone_metric_keeps_its_vertex():
