@@ -12,16 +12,20 @@ strategy × disturbance) and every searched metric at once:
    is not a point); every template runs on the same sample plants (common
    random numbers);
 2. **local maximization** — ``rounds`` rounds of a batched pattern search:
-   each case's probes ``x ± δ·d`` along ``directions`` seeded orthonormal
-   directions (the coordinate axes when ``directions >= k``; the same for
-   every case), projected onto the box; the best run that raises the metric
-   is taken, otherwise the step ``δ`` (first 1/4 of the box) is halved. The
-   first round starts at each case's worst vertex and is simulated in the
-   samples' call (the cost of a call is mostly per sample step, not per run);
-   every later round starts from the best of everything so far — the worst
-   vertex, the best sample, the best probe — one call each. Every run of a
-   template counts for each of its metrics, and a run is simulated once even
-   when several cases probe it.
+   probes ``x ± δ·d`` along ``directions`` seeded orthonormal directions
+   (the coordinate axes when ``directions >= k``; the same for every case),
+   projected onto the box, around each case's current point ``x`` — at most
+   ``probes`` plants a round, around the points the most cases share; a case
+   takes the best run of its template that raises its metric, otherwise its
+   step ``δ`` (first 1/4 of the box) is halved. The first round starts at each
+   case's worst vertex and is simulated in the samples' call; every later
+   round starts from the best of everything so far — the worst vertex, the
+   best sample, the best probe — one call each.
+
+Every template runs on every sample and probe plant (common random numbers):
+the cost of a ``simulate`` call is mostly per sample step and per distinct
+plant, far less per run, and every run of a template counts for each of its
+metrics.
 
 It is a search, not a bound: the worst value found is a **lower bound on the
 true worst case** over the box (it is the metric of a plant in the box), and
@@ -137,6 +141,8 @@ class InteriorSearch:
         The names of the box coordinates (``"num[0]"``, ``"den[2]"``, descending powers).
     samples, rounds, directions, seed : int
         The settings used.
+    probes : int or None
+        The probe plants per round at most (None: no limit).
     simulations : int
         ``simulate`` calls made: the vertices when not given, the samples with the first round, one per
         further round.
@@ -155,6 +161,7 @@ class InteriorSearch:
     rounds: int
     directions: int
     seed: int
+    probes: int | None
     simulations: int
     runs: int
     non_finite: int
@@ -330,8 +337,8 @@ def _directions(k: int, count: int, rng: np.random.Generator) -> np.ndarray:
 
 def search_interior(family: IntervalPlant, templates: Sequence[Run], *, horizon: float, sample_time: float = 1e-3,
                     metrics: Sequence[str] = SEARCHED, samples: int = 8, rounds: int = 3,
-                    directions: int | None = None, seed: int = 0, vertex_values: np.ndarray | None = None,
-                    memory_budget: int | None = None) -> InteriorSearch:
+                    directions: int | None = None, probes: int | None = None, seed: int = 0,
+                    vertex_values: np.ndarray | None = None, memory_budget: int | None = None) -> InteriorSearch:
     """Search the coefficient box for the plants that maximize each metric (see the module docstring).
 
     Parameters
@@ -353,6 +360,9 @@ def search_interior(family: IntervalPlant, templates: Sequence[Run], *, horizon:
     directions : int, optional
         Probe directions per round (each probed both ways, >= 1); default the
         box's dimension ``k`` (the coordinate axes: a compass search).
+    probes : int, optional
+        Probe plants per round at most (>= 1), taken around the starts that
+        the most cases share; default no limit (every case's probes).
     seed : int
         Seed of the samples and directions (>= 0).
     vertex_values : ndarray (templates, vertices, metrics), optional
@@ -391,6 +401,8 @@ def search_interior(family: IntervalPlant, templates: Sequence[Run], *, horizon:
         directions = max(k, 1)
     if isinstance(directions, bool) or not isinstance(directions, (int, np.integer)) or directions < 1:
         raise DesignError("directions", f"must be an integer >= 1, got {directions!r}")
+    if probes is not None and (isinstance(probes, bool) or not isinstance(probes, (int, np.integer)) or probes < 1):
+        raise DesignError("probes", f"must be an integer >= 1 or None, got {probes!r}")
     vertices = family.vertices()
     T, M, V = len(templates), len(metrics), len(vertices)
     rng = np.random.default_rng(seed)
@@ -451,39 +463,43 @@ def search_interior(family: IntervalPlant, templates: Sequence[Run], *, horizon:
             cache[key] = TransferFunction(list(bp.num), list(bp.den))
         return cache[key]
 
-    def probes(dirs: np.ndarray) -> tuple[list, list]:
-        """Each case's ``x ± δ·d``, projected onto the box; a template's duplicates and the point itself dropped."""
-        seen: set = set()
-        points, owner = [], []
+    def probe_points(dirs: np.ndarray) -> list[np.ndarray]:
+        """The round's probe plants ``x ± δ·d``, projected onto the box, around the distinct starts ``(x, δ)``
+        of the cases, the starts shared by the most cases first, at most ``probes`` plants."""
+        starts: dict = {}
         for t in range(T):
             for m in range(M):
-                for d in dirs:
-                    for sign in (1.0, -1.0):
-                        p = np.clip(x[t, m] + sign * step[t, m] * d, 0.0, 1.0)
-                        key = (t, p.tobytes())
-                        if np.array_equal(p, x[t, m]) or key in seen:
-                            continue  # projected back onto the point itself, or probed already
-                        seen.add(key)
-                        points.append(p)
-                        owner.append(t)
-        return points, owner
+                key = (x[t, m].tobytes(), float(step[t, m]))
+                starts.setdefault(key, [x[t, m], step[t, m], 0])[2] += 1
+        ranked = sorted(starts.values(), key=lambda s: -s[2])  # stable: ties in case order
+        seen: set = set()
+        out = []
+        for x0, delta, _ in ranked:
+            for d in dirs:
+                for sign in (1.0, -1.0):
+                    p = np.clip(x0 + sign * delta * d, 0.0, 1.0)
+                    if np.array_equal(p, x0) or p.tobytes() in seen:
+                        continue  # projected back onto its start, or probed already
+                    if probes is not None and len(out) >= probes:
+                        return out
+                    seen.add(p.tobytes())
+                    out.append(p)
+        return out
 
-    # ---- one call: the space-filling samples, every template on the same plants (common random numbers),
-    # and the first round's probes around each case's worst vertex; then a call per further round
+    # ---- one call: the space-filling samples and the first round's probes around the worst vertices, then a
+    # call per further round; every template runs on every plant (common random numbers: the cost of a call
+    # grows with its distinct plants, far less with the runs on each)
     step = np.full((T, M), _INITIAL_STEP)
-    pts = latin_hypercube(int(samples), k, rng) if k else np.zeros((0, 0))
-    points = [p for _ in range(T) for p in pts]
-    owner = [t for t in range(T) for _ in range(len(pts))]
+    points = list(latin_hypercube(int(samples), k, rng)) if k else []
     for r in range(max(int(rounds), 1) if k else 0):
         if r < rounds:
-            more, more_owner = probes(_directions(k, int(directions), rng))
-            points, owner = points + more, owner + more_owner
+            points += probe_points(_directions(k, int(directions), rng))
         if not points:
             break
-        vals = evaluate([(t, plant_at(p)) for t, p in zip(owner, points)])
-        up = absorb(np.array(points), np.array(owner), vals)
+        vals = evaluate([(t, plant_at(p)) for p in points for t in range(T)])
+        up = absorb(np.repeat(np.array(points), T, axis=0), np.tile(np.arange(T), len(points)), vals)
         step = np.where(up, step, step / 2)
-        points, owner = [], []
+        points = []
 
     cases = []
     for t in range(T):
@@ -494,8 +510,8 @@ def search_interior(family: IntervalPlant, templates: Sequence[Run], *, horizon:
             cases.append(WorstFound(templates[t].labels, metrics[m], value, box_plant(family, x[t, m]),
                                     v_value, label, bool(value > v_value)))
     return InteriorSearch(tuple(cases), metrics, names, int(samples), int(rounds), int(directions), int(seed),
-                          counters["simulations"], counters["runs"], counters["non_finite"],
-                          _time.perf_counter() - t_start)
+                          None if probes is None else int(probes), counters["simulations"], counters["runs"],
+                          counters["non_finite"], _time.perf_counter() - t_start)
 
 
 def _nan_by_definition(runs: Sequence[Run], metrics: Sequence[str]) -> np.ndarray:

@@ -194,7 +194,8 @@ def search_payload(search: InteriorSearch) -> dict:
     return {
         "labels": dict(SEARCH_LABELS),
         "settings": {"samples": search.samples, "rounds": search.rounds, "directions": search.directions,
-                     "seed": search.seed, "metrics": list(search.metrics), "coordinates": list(search.coordinates)},
+                     "probes": search.probes, "seed": search.seed, "metrics": list(search.metrics),
+                     "coordinates": list(search.coordinates)},
         "non_finite": search.non_finite,
         "timing": {"wall_time": search.wall_time, "simulations": search.simulations, "runs": search.runs},
         "cases": cases,
@@ -289,7 +290,7 @@ def simulate_study(study, *, values: StudyValues | None = None, progress: bool =
         try:
             search = search_interior(values.plant, templates, horizon=sim.horizon, sample_time=sim.sample_time,
                                      metrics=SEARCHED, samples=sim.search, rounds=sim.search_rounds,
-                                     directions=sim.search_directions, seed=sim.seed,
+                                     directions=sim.search_directions, probes=sim.search, seed=sim.seed,
                                      vertex_values=_vertex_values(templates, values.plant, table, SEARCHED),
                                      memory_budget=sim.memory_budget)
         except DesignError as e:

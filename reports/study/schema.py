@@ -453,8 +453,10 @@ SIMULATION: Mapping[str, Field] = MappingProxyType({
     "seed": Field(integer(0), 0, doc="seed of the noise and of the interior search's samples"),
     "memory_budget_gb": Field(_GT0, doc="memory the simulation may use [GB]; default a quarter of "
                                         "this machine's memory (design.limits.MEMORY_FRACTION)"),
-    "search": Field(integer(0, 1000), 4, doc="sample plants of the search of the box interior for plants worse "
-                                            "than the vertices (design.simulation.interior); 0: no search"),
+    "search": Field(integer(0, 1000), 4, doc="plants per stage of the search of the box interior for plants "
+                                            "worse than the vertices (design.simulation.interior): the "
+                                            "Latin-hypercube samples, and the probes of each round at most; "
+                                            "0: no search"),
     "search_rounds": Field(integer(0, 50), 1, doc="rounds of the search's pattern steps from the best start"),
     "search_directions": Field(integer(1, 64), 1, doc="probe directions per round (each probed both ways)"),
 })
