@@ -168,13 +168,12 @@ class InteriorSearch:
     wall_time: float
 
     def case(self, metric: str, **labels) -> WorstFound:
-        """The one case of ``metric`` whose template has the given labels.
+        """The one case of ``metric`` whose template has the label values given as keywords
+        (``controller="PID"``).
 
         Parameters
         ----------
         metric : str
-        **labels
-            Label values to match (``controller="PID"``).
 
         Raises
         ------
