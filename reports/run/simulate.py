@@ -293,7 +293,8 @@ def simulate_study(study, *, values: StudyValues | None = None, progress: bool =
                                      directions=sim.search_directions, probes=sim.search, seed=sim.seed,
                                      vertex_values=_vertex_values(templates, values.plant, table, SEARCHED),
                                      memory_budget=sim.memory_budget)
-        except DesignError as e:
-            raise e.at("simulation.search") from e
+        except DesignError as e:  # the search's batches are its own: name the key that made them
+            raise StudyError("simulation.search", f"= {sim.search}: the search's batch is refused "
+                                                  f"({e.field}: {e.detail}); lower it or set 0") from e
     return StudySimulation(tuple(runs), traj, table,
                            worst_case(vertex_metrics(table), by=("controller", "disturbance")), search)

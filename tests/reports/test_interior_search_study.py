@@ -158,3 +158,12 @@ def test_the_text_says_what_the_search_is(tmp_path, searched):
 def test_the_study_simulation_refuses_a_search_of_the_wrong_type(unsearched):
     with pytest.raises(TypeError, match="StudySimulation.search"):
         dataclasses.replace(unsearched, search="none")
+
+
+def test_a_search_batch_over_the_memory_budget_names_the_key():
+    # 1.5 s at 2 ms: 751 samples; the main batch (2 controllers × 9 plants × 10 arrays) takes 1.1 MB, the
+    # search's (at least 200 sample plants × 2 controllers × 2 signals × 751 × 8 B = 4.8 MB) does not fit in 2 MB
+    s = study("search = 200\nmemory_budget_gb = 0.002\n")
+    with pytest.raises(StudyError) as info:
+        simulate_study(s)
+    assert info.value.field == "simulation.search" and "memory budget" in info.value.detail
