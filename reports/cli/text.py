@@ -97,7 +97,9 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
     sim = summary["simulation"]
     lines.append(
         f"simulation: horizon {sim['horizon']:g} s, reference {sim['reference']:g}, "
-        f"sample time {sim['sample_time']:g} s, noise std {sim['noise_std']:g}, seed {sim['seed']}"
+        f"sample time {sim['sample_time']:g} s, noise std {sim['noise_std']:g}, seed {sim['seed']}, "
+        + (f"interior search {sim['search']} plants × {sim['search_rounds']} round(s)" if sim.get("search")
+           else "no interior search")
     )
     ver = summary["verification"]
     lines.append(
