@@ -176,7 +176,7 @@ def search_payload(search: InteriorSearch) -> dict:
     Returns
     -------
     dict
-        ``{"labels", "settings", "non_finite", "timing", "cases"}``; each case
+        ``{"labels", "settings", "non_finite", "simulations", "runs", "timing", "cases"}``; each case
         ``{"controller", "disturbance", "metric", "vertex": {"value", "plant"},
         "search": {"value", "plant": {"num", "den", "coordinates"}}, "improved"}``
         (a value that is not finite is None).
@@ -196,8 +196,8 @@ def search_payload(search: InteriorSearch) -> dict:
         "settings": {"samples": search.samples, "rounds": search.rounds, "directions": search.directions,
                      "probes": search.probes, "seed": search.seed, "metrics": list(search.metrics),
                      "coordinates": list(search.coordinates)},
-        "non_finite": search.non_finite,
-        "timing": {"wall_time": search.wall_time, "simulations": search.simulations, "runs": search.runs},
+        "non_finite": search.non_finite, "simulations": search.simulations, "runs": search.runs,
+        "timing": {"wall_time": search.wall_time},
         "cases": cases,
     }
 

@@ -114,6 +114,7 @@ def test_results_json_round_trips_the_ranking_and_validates():
                                                         "total": 2.0}})
     data["study"]["source"] = "paper-dc-motor.toml"
     data["simulation"]["timing"] = {"wall_time": 1.0, "step_time": 0.5, "runs": len(data["simulation"]["runs"])}
+    data["simulation"]["search"]["timing"] = {"wall_time": 0.5}  # measured, so not in the fixture either
     result = StudyResult.from_json(data)
     assert isinstance(result.simulation.ranking, Ranking)
     again = result.to_json()
