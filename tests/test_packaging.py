@@ -156,8 +156,9 @@ def test_installed_study_without_argument_runs_the_default_study(installed_dobsm
     results = json.loads((out / "results.json").read_text())
     assert results["study"]["name"] == "third-order interval plant"
     size = sum(p.stat().st_size for p in out.iterdir() if p.is_file())
-    # 540 runs (12 controllers × 9 plants × 5 disturbances) at plot resolution, both reports: about 7 MiB
-    assert size < 7.5 * 2**20, f"the default study's folder holds {size / 2**20:.1f} MiB; at most 7.5 MiB"
+    # 540 runs (12 controllers × 9 plants × 5 disturbances) at plot resolution, both reports, the margins' curves
+    # (0.13 MiB) and the interior search's cases (0.1 MiB in results.json and in metrics.json): about 7.5 MiB
+    assert size < 8 * 2**20, f"the default study's folder holds {size / 2**20:.1f} MiB; at most 8 MiB"
     assert installed_dobsmc.run("check", out / "certificate.json", cwd=tmp_path).returncode == 0
 
 

@@ -267,6 +267,18 @@ def _metrics_blocks(content) -> list[dict]:
                        align=["left", "left"] + ["right"] * len(cols))
         table["grey"] = [bool(r.mark) for r in m.rows]
         blocks.append(table)
+    se = content.search
+    if se is not None:
+        blocks += [{"kind": "heading", "level": 2,
+                    "text": "Beyond the vertices: the worst plants a search of the box found"},
+                   {"kind": "paragraph", "text": se.note}]
+        if se.rows:
+            blocks.append(_table(["controller", "disturbance", "metric", se.labels[0], se.labels[1], "increase",
+                                  "plant found"],
+                                 [[r.controller, r.disturbance, r.metric, r.vertex, r.search, r.increase, r.plant]
+                                  for r in se.rows], size="small",
+                                 align=["left", "left", "left", "right", "right", "right", "left"],
+                                 widths=["auto"] * 6 + ["1fr"]))
     return blocks
 
 

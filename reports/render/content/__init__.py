@@ -77,6 +77,7 @@ from .responses import (Band, PeakMark, ResponseFigure, ResponseGroup, ResponseP
                         _responses, read_trajectories)
 from .overlays import OverlayFigure, OverlayPanel, _overlays
 from .frequency import FrequencyFigure, ValueSetFigure, _frequency, _value_sets
+from .search import SearchRow, SearchTable, search_table
 from .robustness import (MarginRow, MarginTable, RobustnessContent, SensitivityFigure, SensitivityPanel,
                          ZeroExclusionFigure, robustness_content)
 from .notes import CertificateEntry, CertificateSummary, Difference, MetricLegend, _certificate, _differences, _legend
@@ -91,7 +92,7 @@ __all__ = [
     "equations_from_json", "PAPER_PLANTS", "format_number", "format_poly",
     "SynthesisContent", "SynthesizedController", "SynthesisRound", "ScenarioRow", "synthesis_content",
     "OverlayFigure", "OverlayPanel", "PeakMark",
-    "RobustnessContent", "MarginTable", "MarginRow", "SensitivityFigure", "SensitivityPanel", "ZeroExclusionFigure",
+    "SearchTable", "SearchRow", "RobustnessContent", "MarginTable", "MarginRow", "SensitivityFigure", "SensitivityPanel", "ZeroExclusionFigure",
     "BlockDiagram", "DiagramNode", "DiagramSignal",
 ]
 
@@ -169,6 +170,9 @@ class ReportContent:
         What the diagrams share (signals, signs, the DOB's estimate), said once.
     robustness : RobustnessContent or None
         The robustness-margins section (None: no controller has margins).
+    search : SearchTable or None
+        The worst plants the search of the box interior found beyond the
+        vertices (in the per-disturbance section; None without a search).
     """
 
     title: str
@@ -195,6 +199,7 @@ class ReportContent:
     diagrams: tuple[BlockDiagram, ...] = field(default=())
     diagram_note: str = ""
     robustness: RobustnessContent | None = None
+    search: SearchTable | None = None
 
 
 def report_content(result: StudyResult, *, trajectories: Trajectories | None = None,
@@ -269,4 +274,5 @@ def report_content(result: StudyResult, *, trajectories: Trajectories | None = N
         legend=_legend(result), variants=_variants(result),
         skipped=tuple((s.name, s.reason) for s in result.skipped), settings=settings, timings=timings,
         overlays=_overlays(result, trajectories) if trajectories is not None else (),
-        diagrams=diagrams, diagram_note=diagrams_note(diagrams), robustness=robustness)
+        diagrams=diagrams, diagram_note=diagrams_note(diagrams), robustness=robustness,
+        search=search_table(result))
