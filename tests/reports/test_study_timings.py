@@ -87,6 +87,7 @@ def test_the_stages_beside_the_simulation_give_what_they_give_in_sequence(tmp_pa
         data = result.to_json()
         data.pop("timings")
         data["simulation"].pop("timing", None)
+        (data["simulation"].get("search") or {}).pop("timing", None)  # the search's measured wall time
         return data
 
     parallel = run_study(load_study(EXAMPLES / "paper-smc-motor.toml"))

@@ -200,7 +200,9 @@ def robustness_content(result: StudyResult) -> RobustnessContent | None:
     table = MarginTable(MARGIN_COLUMNS, tuple(_row(r["name"], r.get("margins")) for r in rows), (
         "Worst case over the whole plant box of the continuous-time loop (the loop broken at the plant input, "
         "controller, DOB and low-pass filter in it): peak sensitivity Ms = max|S(jω)|, S = 1/(1 + L), "
-        "Mt = max|T(jω)|, the classical gain and phase margins, and the symmetric disk margin α "
+        "Mt = max|T(jω)|, the gain margin (the factor the loop gain can grow by before the loop fails; ∞: it "
+        "never fails by growing, though a conditionally stable loop may fail when its gain shrinks), the phase "
+        "margin, and the symmetric disk margin α "
         "(1/max|S − 1/2|; α = 2 is the ideal). The extremes over the box lie on the generalized Kharitonov "
         "segment plants; between frequency points each is bounded rigorously (interval enclosures), and the "
         "value shown is attained at the plant named in results.json. The stability radius ρ is the largest "
