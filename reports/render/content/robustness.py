@@ -207,7 +207,8 @@ def robustness_content(result: StudyResult) -> RobustnessContent | None:
         "segment plants; between frequency points each is bounded rigorously (interval enclosures), and the "
         "value shown is attained at the plant named in results.json. The stability radius ρ is the largest "
         "scaling of the box about its centre for which the loop stays robustly stable (ρ > 1: stable beyond the "
-        "declared box). The digital loop at h is not an interval family; its margins are not computed."))
+        "declared box). The digital loop at h is not an interval family; its margins are not computed."
+        + "".join(f" Note: {n}." for n in result.notes)))
     with_curves = [(r["name"], r["margins"], r["frequency_response"]) for r in rows
                    if r.get("margins") and r.get("frequency_response")]
     if not with_curves:
