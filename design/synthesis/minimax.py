@@ -5,13 +5,17 @@
 .. math::
 
     \\min_{θ, γ} γ \\quad \\text{s.t.} \\quad J_{p,d}(θ)/J_0 <= γ, \\quad
-    \\text{limits}_{p,d}(θ) <= 0, \\quad \\text{Routh}_p(θ) > 0, \\quad θ_{lo} <= θ <= θ_{hi}
+    \\text{limits}_{p,d}(θ) <= 0, \\quad \\text{Routh}_p(θ) > 0, \\quad
+    |S_q(jω_k)| <= M_s', \\quad |T_q(jω_k)| <= M_t', \\quad θ_{lo} <= θ <= θ_{hi}
 
 over every scenario plant ``p`` and disturbance ``d`` (the epigraph form of
 ``min max J``; ``J_0`` the worst cost at the classical start, so ``γ`` is
 near 1), with the runs traced by :mod:`design.synthesis.transcription`, the
-limits as smooth conservative maxima, and the Routh conditions of
-:mod:`design.synthesis.stability` (linear loops). The scenarios start as the
+limits as smooth conservative maxima, the Routh conditions of
+:mod:`design.synthesis.stability` (linear loops) and, for a PID with
+``Limits.ms_max`` or ``Limits.mt_max``, the peak-sensitivity constraints of
+:mod:`design.synthesis.sensitivity` at the generalized Kharitonov segment
+plants ``q`` on a frequency grid ``ω_k``, at ``M' = M·(1 − PEAK_MARGIN)``. The scenarios start as the
 distinct Kharitonov vertex plants. Each round solves from several starts
 (the classical start of :mod:`design.synthesis.warm_start` and seeded random
 ones; later rounds warm-start from the previous optimum), rounds the best
@@ -19,7 +23,10 @@ point to exact decimals inside the bounds and asks the certifier — a
 callable passed in, so :mod:`design` never imports :mod:`verify`. A
 counterexample plant joins the scenarios and the next round starts; the
 loop ends when the design is certified, when the certifier refuses without
-a plant, or at the round limit.
+a plant, or at the round limit. A counterexample to a peak limit (a
+verdict with a ``frequency``: the certifier's rigorous bound over the box
+exceeds the limit) adds its plant to the peak constraints' plants and its
+frequency to their grid instead.
 
 Every figure shown to a user comes from the batch simulator at the problem's
 sample time with the true law (``sign`` included): :attr:`Synthesis.simulated`.
@@ -49,6 +56,7 @@ from .compiled import compile_functions
 from .ipopt import ipopt_options, solve
 from .laws_of import decision_entries, exact_gains, gain_values, law_parameters
 from .problem import CertifierVerdict, SynthesisOptions, SynthesisProblem
+from .sensitivity import frequency_grid, loop_gain_function, segment_plants
 from .stability import characteristic, pid_polynomials, routh_column, shifted
 from .transcription import build_loop, scenario_structure, stack
 from .warm_start import classical_start, random_starts
@@ -56,6 +64,13 @@ from .warm_start import classical_start, random_starts
 __all__ = ["ScenarioCost", "Round", "Synthesis", "synthesize", "scenario_costs"]
 
 Certifier = Callable[[Any], CertifierVerdict]
+#: The relative margin of the grid's peak constraints below the limits: ``|S(jω_k)| <= (1 − PEAK_MARGIN)·ms_max``.
+#: It covers the certifier's bound tolerance (a rigorous bound within 1e-3 of the attained peak) and
+#: leaves room for the peak between grid points, so an active constraint is not refused by the re-check.
+PEAK_MARGIN = 0.01
+#: A limit is reported active when its constraint at the optimum is within this share of its scale
+#: (``|r|`` for the overshoot and settling limits, ``u_max``; the constrained peak for ``ms_max``, ``mt_max``).
+ACTIVE_TOL = 1e-3
 #: Threads of the mapped horizon over the scenario plants.
 _THREADS = max(1, min(4, os.cpu_count() or 1))
 Progress = Callable[[str], None]
@@ -158,6 +173,18 @@ class Synthesis:
         Seconds: ``build`` (tracing and solver construction), ``solve``, ``certify``, ``simulate``.
     surrogate : str or None
         How ``sign`` was smoothed for the optimization (plain SMC).
+    active_limits : tuple of str
+        The limits active at ``gains`` (``"overshoot"``, ``"settling_time"``,
+        ``"u_max"``, ``"ms_max"``, ``"mt_max"``): the constraint within
+        :data:`ACTIVE_TOL` of its bound over the optimization's scenarios and grid.
+    grid_peaks : mapping of str to float
+        ``"ms"``, ``"mt"``: the largest ``|S(jω_k)|``, ``|T(jω_k)|`` over the
+        peak constraints' plants and grid at ``gains`` (empty without peak
+        limits); a lower bound of the worst case over the box.
+    peak_plants : int
+        The plants of the peak constraints (segment plants and counterexamples; 0 without).
+    peak_frequencies : int
+        The points of their frequency grid.
     """
 
     problem: SynthesisProblem
@@ -176,6 +203,10 @@ class Synthesis:
     solver: SolverInfo
     timings: Mapping[str, float] = field(default_factory=dict)
     surrogate: str | None = None
+    active_limits: tuple = ()
+    grid_peaks: Mapping[str, float] = field(default_factory=dict)
+    peak_plants: int = 0
+    peak_frequencies: int = 0
 
     @property
     def simulated_worst(self) -> float:
@@ -203,6 +234,23 @@ class _Scenarios:
         self.plants: list[tuple[str, TransferFunction, str]] = [
             (label, tf, "vertex") for label, tf in problem.vertex_plants()]
         self._structures: dict = {}
+        peaks = bool(problem.limits.peaks)
+        self.peak_plants: list[tuple[str, TransferFunction]] = list(segment_plants(problem.plant)) if peaks else []
+        self.omegas: list[float] = [float(w) for w in frequency_grid(problem)] if peaks else []
+
+    def has_peak(self, plant: TransferFunction, omega: float) -> bool:
+        """Whether ``plant`` is a plant of the peak constraints and ``omega`` a point of their grid already."""
+        key = tf_key(plant)
+        return omega in self.omegas and any(tf_key(tf) == key for _, tf in self.peak_plants)
+
+    def add_peak(self, plant: TransferFunction, omega: float) -> None:
+        """``plant`` joins the peak constraints' plants and ``omega`` their grid."""
+        key = tf_key(plant)
+        if not any(tf_key(tf) == key for _, tf in self.peak_plants):
+            k = sum(1 for label, _ in self.peak_plants if label.startswith("counterexample")) + 1
+            self.peak_plants.append((f"counterexample {k}", plant))
+        if omega not in self.omegas:
+            self.omegas = sorted(self.omegas + [float(omega)])
 
     def has(self, plant: TransferFunction) -> bool:
         """Whether ``plant`` (the same coefficients) is a scenario already."""
@@ -359,6 +407,31 @@ def _gain_constraints(problem: SynthesisProblem, entries):
     return ca.Function("gain_constraints", [th], [ca.vertcat(*exprs)])
 
 
+def _peaks(problem: SynthesisProblem, entries, scen: _Scenarios):
+    """The peak constraints (``>= 0``) at every peak plant and grid point, and the loop gain, as SX functions.
+
+    ``|1 + L|² − 1/M_s'²`` (``|S| <= M_s'``) and ``M_t'²·|1 + L|² − |L|²``
+    (``|T| <= M_t'``), ``M' = (1 − PEAK_MARGIN)·M``; the second function is
+    :func:`design.synthesis.sensitivity.loop_gain_function`'s. None without peak limits.
+    """
+    import casadi as ca
+
+    lim = problem.limits
+    if not lim.peaks:
+        return None
+    th = ca.SX.sym("theta", len(entries))
+    gain = loop_gain_function(problem, entries, [tf for _, tf in scen.peak_plants], scen.omegas)
+    re, im = gain(th)
+    one_plus = (1 + re) ** 2 + im ** 2
+    terms = []
+    if lim.ms_max is not None:
+        terms.append(one_plus - 1 / ((1 - PEAK_MARGIN) * lim.ms_max) ** 2)
+    if lim.mt_max is not None:
+        mt = (1 - PEAK_MARGIN) * lim.mt_max
+        terms.append(mt ** 2 * one_plus - (re ** 2 + im ** 2))
+    return ca.Function("peaks", [th], [ca.vertcat(*terms)]), gain
+
+
 class _NLP:
     """The epigraph NLP of one round, built once per scenario set."""
 
@@ -404,6 +477,12 @@ class _NLP:
             g.append(self.extra(theta))
             lbg += [-np.inf] * self.extra.size1_out(0)
             ubg += [0.0] * self.extra.size1_out(0)
+        peaks = _peaks(scen.problem, entries, scen)
+        self.peaks, self.loop_gain = peaks if peaks is not None else (None, None)
+        if self.peaks is not None:
+            g.append(self.peaks(theta))
+            lbg += [0.0] * self.peaks.size1_out(0)
+            ubg += [np.inf] * self.peaks.size1_out(0)
         self.lbg, self.ubg = np.array(lbg), np.array(ubg)
         p = [self.norm_sym] + ([self.routh_scale] if self.routh_scale is not None else [])
         nlp = {"x": ca.vertcat(xi, gamma), "f": gamma, "g": ca.vertcat(*g), "p": ca.vertcat(*p)}
@@ -438,7 +517,37 @@ def _feasible(nlp: _NLP, theta: np.ndarray, tol: float = 1e-6, *, strict: bool =
         return False
     if nlp.extra is not None and np.max(np.asarray(nlp.extra(theta), dtype=float)) > (0.0 if strict else tol):
         return False
+    if nlp.peaks is not None and np.min(np.asarray(nlp.peaks(theta), dtype=float)) < -tol:
+        return False
     return True
+
+
+def _grid_peaks(nlp: "_NLP", theta: np.ndarray) -> dict[str, float]:
+    """The largest ``|S|`` and ``|T|`` over the peak constraints' plants and grid at ``theta``."""
+    if nlp.loop_gain is None:
+        return {}
+    re, im = (np.asarray(v, dtype=float).ravel() for v in nlp.loop_gain(theta))
+    one_plus = np.hypot(1 + re, im)
+    return {"ms": float(np.max(1 / one_plus)), "mt": float(np.max(np.hypot(re, im) / one_plus))}
+
+
+def _active(nlp: "_NLP", problem: SynthesisProblem, theta: np.ndarray) -> tuple[str, ...]:
+    """The limits whose constraints at ``theta`` are within :data:`ACTIVE_TOL` of their bounds."""
+    _, limits = nlp.costs(theta)
+    names = [name for name, _ in nlp.scen.loops[0].limits]
+    out = []
+    if names and limits.size:
+        worst = limits.reshape(-1, len(names)).max(axis=0)  # per run, one value per limit
+        for name, v in zip(names, worst):
+            scale = problem.limits.u_max if name == "u_max" else abs(problem.reference)
+            if v >= -ACTIVE_TOL * scale:
+                out.append(name)
+    peaks = _grid_peaks(nlp, theta)
+    for name, key in (("ms_max", "ms"), ("mt_max", "mt")):
+        bound = getattr(problem.limits, name)
+        if bound is not None and peaks[key] >= (1 - PEAK_MARGIN) * bound * (1 - ACTIVE_TOL):
+            out.append(name)
+    return tuple(out)
 
 
 def _screened(nlp: "_NLP", center: np.ndarray, entries, options: SynthesisOptions) -> list[np.ndarray]:
@@ -649,6 +758,13 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
             verdict = CertifierVerdict(False, f"{verdict.reason} (round limit {options.max_rounds} reached with "
                                               "a counterexample left)")
             break
+        if verdict.frequency is not None:
+            if scen.has_peak(counterexample, verdict.frequency):
+                verdict = CertifierVerdict(False, f"{verdict.reason} (the counterexample persists: its plant and "
+                                                  "frequency are constrained already)")
+                break
+            scen.add_peak(counterexample, verdict.frequency)
+            continue
         if scen.has(counterexample):
             verdict = CertifierVerdict(False, f"{verdict.reason} (the counterexample persists: it is already a "
                                               "scenario, and the design optimal over the scenarios fails there)")
@@ -656,7 +772,8 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
         scen.add(counterexample)
     t = time.perf_counter()
     controller = problem.controller.with_gains(best_gains)
-    final_costs, _ = nlp.costs(_theta_of(entries, best_gains))
+    final_x = _theta_of(entries, best_gains)
+    final_costs, _ = nlp.costs(final_x)
     opt_costs = tuple(ScenarioCost(scen.plants[p][1], scen.plants[p][0], scen.disturbances[d][0],
                                    scen.plants[p][2], float(final_costs[i])) for i, (p, d) in enumerate(scen.runs))
     simulated = scenario_costs(problem, controller, scen.plants) if options.simulate else ()
@@ -670,4 +787,5 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
         certified=None if verdict is None else verdict.certified, reason=reason,
         worst_cost=float(np.max(final_costs)), scenario_costs=opt_costs, simulated=simulated,
         warm_start=_entry_dict(entries, x_ws), warm_start_cost=ws_worst, rounds=tuple(rounds),
-        solver=final_info, timings=timings, surrogate=surrogate)
+        solver=final_info, timings=timings, surrogate=surrogate, active_limits=_active(nlp, problem, final_x),
+        grid_peaks=_grid_peaks(nlp, final_x), peak_plants=len(scen.peak_plants), peak_frequencies=len(scen.omegas))

@@ -87,17 +87,42 @@ class Limits:
         ``|e| <= 2 %·|r|`` from this time [s] to the end of the set-point window.
     u_max : float, optional
         ``|u_c| <= u_max`` at every sample (the controller's command).
+    ms_max : float, optional
+        Peak sensitivity ``sup_ω |S(jω)| <= ms_max`` (> 1; ``S = 1/(1 + L)``, ``L``
+        the loop gain broken at the plant input), for every plant of the box:
+        constrained on a frequency grid at the generalized Kharitonov segment
+        plants (:mod:`design.synthesis.sensitivity`) and re-checked over the
+        whole box by the certifier. Linear loops (PID) only.
+    mt_max : float, optional
+        Peak complementary sensitivity ``sup_ω |T(jω)| <= mt_max`` (> 0,
+        ``T = L/(1 + L)``), likewise. Linear loops (PID) only.
+
+    Examples
+    --------
+    >>> Limits(overshoot=20, ms_max=2.0).ms_max
+    2.0
     """
 
     overshoot: float | None = None
     settling_time: float | None = None
     u_max: float | None = None
+    ms_max: float | None = None
+    mt_max: float | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "overshoot", _finite(self.overshoot, "limits.overshoot", allow_none=True))
         object.__setattr__(self, "settling_time", _finite(self.settling_time, "limits.settling_time", strict=True,
                                                           allow_none=True))
         object.__setattr__(self, "u_max", _finite(self.u_max, "limits.u_max", strict=True, allow_none=True))
+        # |S(j∞)| = 1 for a strictly proper loop gain, so no bound <= 1 can be met
+        object.__setattr__(self, "ms_max", _finite(self.ms_max, "limits.ms_max", lower=1.0, strict=True,
+                                                   allow_none=True))
+        object.__setattr__(self, "mt_max", _finite(self.mt_max, "limits.mt_max", strict=True, allow_none=True))
+
+    @property
+    def peaks(self) -> tuple[str, ...]:
+        """The frequency-domain limits given (``"ms_max"``, ``"mt_max"``)."""
+        return tuple(name for name in ("ms_max", "mt_max") if getattr(self, name) is not None)
 
 
 @dataclass(frozen=True, slots=True)
@@ -183,11 +208,17 @@ class CertifierVerdict:
         One sentence: why.
     counterexample : TransferFunction, optional
         A plant of the family the design fails on (added to the scenarios).
+    frequency : float, optional
+        With a counterexample to a frequency-domain limit (``Limits.ms_max``,
+        ``Limits.mt_max``): the frequency [rad/s, finite, > 0] where it is
+        exceeded. The plant then joins the plants of the peak constraints and
+        the frequency their grid, not the time-domain scenarios.
     """
 
     certified: bool
     reason: str
     counterexample: TransferFunction | None = None
+    frequency: float | None = None
 
     def __post_init__(self):
         if not isinstance(self.certified, bool):
@@ -197,6 +228,10 @@ class CertifierVerdict:
         if self.counterexample is not None and not isinstance(self.counterexample, TransferFunction):
             raise DesignError("counterexample", "must be a design.TransferFunction or None, got "
                                                 f"{type(self.counterexample).__name__}")
+        if self.frequency is not None:
+            object.__setattr__(self, "frequency", _finite(self.frequency, "frequency", strict=True))
+            if self.counterexample is None:
+                raise DesignError("frequency", "needs a counterexample plant to go with it")
 
 
 @dataclass(frozen=True, slots=True)
@@ -320,6 +355,11 @@ class SynthesisProblem:
             raise DesignError("weights", f"must be a Weights, got {type(self.weights).__name__}")
         if not isinstance(self.limits, Limits):
             raise DesignError("limits", f"must be a Limits, got {type(self.limits).__name__}")
+        for name in self.limits.peaks:
+            if not isinstance(self.controller, PID):
+                raise DesignError(f"limits.{name}", f"applies to linear loops (pid) only; a "
+                                                    f"{type(self.controller).__name__} sliding-mode law has no "
+                                                    "fixed loop gain to bound")
         if self.nominal is not None and not isinstance(self.nominal, TransferFunction):
             raise DesignError("nominal", f"must be a design.TransferFunction, got {type(self.nominal).__name__}")
         if self.plant.nominal().relative_degree < 1:
