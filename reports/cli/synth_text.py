@@ -42,6 +42,34 @@ def scenario_table_lines(scenarios: list[Mapping[str, Any]]) -> list[str]:
     return [line(head)] + [line(r) for r in rows]
 
 
+def _limit_lines(c: Mapping[str, Any]) -> list[str]:
+    """The limits re-checked: the re-simulated overshoot and peak |u|, the rigorous peaks, the active ones."""
+    obj, sim, peaks = c["objective"], c["simulation"], c.get("peaks")
+    given = {k: v for k, v in obj["limits"].items() if v is not None}
+    if not given:
+        return []
+    parts = []
+    for name, value in given.items():
+        if name == "overshoot":
+            worst = _num(sim.get("worst_overshoot"), "{:.4g}")
+            parts.append(f"overshoot <= {value:g} % (re-simulated worst {worst} %)")
+        elif name == "u_max":
+            parts.append(f"|u| <= {value:g} (re-simulated worst peak |u| {_num(sim.get('worst_peak_u'), '{:.4g}')})")
+        elif name == "settling_time":
+            parts.append(f"settled by {value:g} s")
+        elif peaks is not None:
+            case = peaks["ms" if name == "ms_max" else "mt"]
+            what = "Ms" if name == "ms_max" else "Mt"
+            bound = "not bounded" if case is None or not case["bounded"] else f"<= {_num(case['bound'], '{:.4g}')}"
+            parts.append(f"{what} <= {value:g} (worst case over the box {bound}, rigorous)")
+    active = obj.get("active_limits") or []
+    verdict = ""
+    if peaks is not None:
+        verdict = {True: "; peak limits proven met", False: "; a peak limit is EXCEEDED",
+                   None: "; peak limits undecided"}[peaks["met"]]
+    return [f"  limits: {', '.join(parts)}; active at the optimum: {', '.join(active) or 'none'}{verdict}"]
+
+
 def _controller_lines(c: Mapping[str, Any]) -> list[str]:
     # the controller's verdict names its kind (counterexample, not certified); the report's table only
     # says certified or not: two phrasings on purpose, not one helper
@@ -58,6 +86,7 @@ def _controller_lines(c: Mapping[str, Any]) -> list[str]:
     lines.append(f"  objective: worst case of {terms} over {len(c['scenario_costs'])} scenario runs = "
                  f"{_num(obj['worst_cost'])} (optimization at h = {obj['sample_time']:g} s"
                  + (f"; limits {limits}" if limits else "") + f"); warm start {_num(c['warm_start_cost'])}")
+    lines += _limit_lines(c)
     s = c["solver"]
     if s is not None:
         t = c["timings"]

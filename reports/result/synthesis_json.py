@@ -15,6 +15,8 @@ text ``synthesized.toml`` holds).
 
 from __future__ import annotations
 
+import math
+
 from fractions import Fraction
 from typing import Any, Mapping
 
@@ -97,6 +99,29 @@ def _floats(mapping: Mapping[str, Any] | None) -> dict[str, Any]:
             for k, v in mapping.items()}
 
 
+def _worst_case(case) -> dict[str, Any] | None:
+    if case is None:
+        return None
+    return {"value": _finite(case.value), "bound": _finite(case.bound), "bounded": bool(case.bounded),
+            "frequency": None if not math.isfinite(case.frequency) else float(case.frequency),
+            "num": [float(x) for x in case.num], "den": [float(x) for x in case.den], "segment": str(case.segment),
+            "lam": _finite(case.lam), "reason": str(case.reason)}
+
+
+def _peaks(c) -> dict[str, Any] | None:
+    """The peak limits of one synthesized controller: the rigorous re-check and the optimization's grid."""
+    check = c.peaks
+    syn = c.synthesis
+    if check is None:
+        return None
+    grid = dict(getattr(syn, "grid_peaks", {}))
+    return {"ms_max": check.ms_max, "mt_max": check.mt_max, "met": check.met, "reason": check.reason,
+            "ms": _worst_case(check.ms), "mt": _worst_case(check.mt),
+            "grid": {"ms": _finite(grid.get("ms", math.nan)), "mt": _finite(grid.get("mt", math.nan)),
+                     "plants": int(getattr(syn, "peak_plants", 0)),
+                     "frequencies": int(getattr(syn, "peak_frequencies", 0))}}
+
+
 def controller_synthesis_json(c, *, sample_time: float, opt_sample_time: float) -> dict[str, Any]:
     """The JSON data of one :class:`reports.run.synth.ControllerSynthesis`.
 
@@ -128,9 +153,12 @@ def controller_synthesis_json(c, *, sample_time: float, opt_sample_time: float) 
         "verification": verify_json((c.verification,))["controllers"][0],
         "objective": {
             "weights": {"itae": weights.itae, "effort": weights.effort, "chattering": weights.chattering},
-            "limits": {"overshoot": limits.overshoot, "settling_time": limits.settling_time, "u_max": limits.u_max},
+            "limits": {"overshoot": limits.overshoot, "settling_time": limits.settling_time, "u_max": limits.u_max,
+                       "ms_max": limits.ms_max, "mt_max": limits.mt_max},
             "worst_cost": _finite(syn.worst_cost), "sample_time": opt_sample_time,
+            "active_limits": list(getattr(syn, "active_limits", ())),
         },
+        "peaks": _peaks(c),
         "warm_start": _floats(syn.warm_start), "warm_start_cost": _finite(syn.warm_start_cost),
         "scenario_costs": [{"label": s.label, "disturbance": s.disturbance, "source": s.source,
                             "cost": _finite(s.cost), **_tf(s.plant)} for s in syn.scenario_costs],
@@ -147,9 +175,11 @@ def controller_synthesis_json(c, *, sample_time: float, opt_sample_time: float) 
         "surrogate": syn.surrogate,
         "simulation": {
             "sample_time": sample_time,
-            "scenarios": [{"plant": s.plant, "disturbance": s.disturbance, "itae": _finite(s.itae)}
+            "scenarios": [{"plant": s.plant, "disturbance": s.disturbance, "itae": _finite(s.itae),
+                           "overshoot": _finite(s.overshoot), "peak_u": _finite(s.peak_u)}
                           for s in c.scenarios],
             "worst_itae": _finite(c.worst_itae),
+            "worst_overshoot": _finite(c.worst_overshoot), "worst_peak_u": _finite(c.worst_peak_u),
             "worst": None if worst is None else {"plant": worst.plant, "disturbance": worst.disturbance},
         },
     }

@@ -49,6 +49,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any, Callable, Iterator, Mapping
 
+from design.control.linear import PID
 from design.control.values import SMC
 from design.errors import DesignError, DobsmcError
 from design.control.gains import FreeGain
@@ -60,6 +61,7 @@ from reports.study.builder import BuiltController, StudyValues, build_study
 from reports.study.errors import StudyError
 from reports.study.specs import ControllerSpec, Study
 from . import verify as verify_runner
+from .peaks import PeakCheck, check_peaks
 from .simulate import NOMINAL, StudySimulation, simulate_study
 from .verify import ControllerVerification
 
@@ -84,11 +86,17 @@ class ScenarioITAE:
         The disturbance's name (``"none"`` without one).
     itae : float
         ``∫ t·|r − y| dt`` over the horizon, as ``dobsmc simulate`` reports it (NaN if the run diverged).
+    overshoot : float
+        [% of |r|] over the set-point window, as ``dobsmc simulate`` reports it.
+    peak_u : float
+        ``max |u|`` of the plant input.
     """
 
     plant: str
     disturbance: str
     itae: float
+    overshoot: float = math.nan
+    peak_u: float = math.nan
 
 
 @dataclass(frozen=True, slots=True)
@@ -111,6 +119,9 @@ class ControllerSynthesis:
         verify's certification of :attr:`controller` (exactly as ``dobsmc verify``).
     scenarios : tuple of ScenarioITAE
         The re-simulation on every vertex plant under every disturbance.
+    peaks : reports.run.peaks.PeakCheck or None
+        The rigorous re-check of :attr:`controller`'s ``ms_max`` / ``mt_max``
+        over the whole box (None without those limits).
     """
 
     index: int
@@ -120,6 +131,7 @@ class ControllerSynthesis:
     synthesis: Any
     verification: ControllerVerification
     scenarios: tuple[ScenarioITAE, ...]
+    peaks: PeakCheck | None = None
 
     @property
     def name(self) -> str:
@@ -140,6 +152,24 @@ class ControllerSynthesis:
     def certified(self) -> bool:
         """True iff the synthesized controller is certified over the whole family: both loops proven."""
         return self.verification.certified
+
+    @property
+    def peaks_met(self) -> bool | None:
+        """True when the frequency-domain limits are proven met (or none is given), False when one is
+        exceeded, None when undecided (:attr:`PeakCheck.met`)."""
+        return True if self.peaks is None else self.peaks.met
+
+    @property
+    def worst_overshoot(self) -> float:
+        """The largest re-simulated overshoot [% of |r|] over the scenarios (NaN when none or one diverged)."""
+        values = [s.overshoot for s in self.scenarios]
+        return max(values) if values and not any(math.isnan(v) for v in values) else math.nan
+
+    @property
+    def worst_peak_u(self) -> float:
+        """The largest re-simulated ``max |u|`` over the scenarios (NaN when none or one diverged)."""
+        values = [s.peak_u for s in self.scenarios]
+        return max(values) if values and not any(math.isnan(v) for v in values) else math.nan
 
     @property
     def worst_itae(self) -> float:
@@ -189,8 +219,9 @@ class StudySynthesis:
 
     @property
     def certified(self) -> bool:
-        """True iff every synthesized controller was synthesized successfully and is certified."""
-        return all(c.success and c.certified for c in self.controllers)
+        """True iff every synthesized controller was synthesized successfully, is certified, and its
+        frequency-domain limits are proven met (:attr:`ControllerSynthesis.peaks_met`)."""
+        return all(c.success and c.certified and c.peaks_met is True for c in self.controllers)
 
     def controller(self, name: str) -> ControllerSynthesis:
         """The synthesis of the controller named ``name``.
@@ -248,11 +279,17 @@ def free_controllers(values: StudyValues) -> tuple[int, ...]:
     return tuple(i for i, c in enumerate(values.controllers) if c.value.free_gains())
 
 
-def _options(study: Study):
+def _options(study: Study, value=None):
+    """The weights, limits and options of ``[synthesis]``; the limits for the controller ``value`` when
+    given (``ms_max`` :data:`reports.study.schema.DEFAULT_MS_MAX` for a PID that leaves it out)."""
     from design.synthesis import Limits, SynthesisOptions, Weights
+    from reports.study.schema import DEFAULT_MS_MAX
 
     s = study.synthesis
-    return (Weights(**dict(s.weights)), Limits(**dict(s.limits)),
+    limits = dict(s.limits)
+    if isinstance(value, PID) and limits.get("ms_max") is None:
+        limits["ms_max"] = DEFAULT_MS_MAX
+    return (Weights(**dict(s.weights)), Limits(**limits),
             SynthesisOptions(starts=s.starts, seed=s.seed, max_rounds=s.max_rounds, max_iter=s.max_iter,
                              decay_margin=s.decay_margin, simulate=False))  # re-simulated by the study's runner
 
@@ -350,7 +387,7 @@ def synthesis_problem(study: Study, values: StudyValues, index: int):
     built = values.controllers[index]
     path = f"controller[{index}]"
     sim = study.simulation
-    weights, limits, _ = _options(study)
+    weights, limits, _ = _options(study, built.value)
     try:
         return SynthesisProblem(values.plant, built.value, lpf=built.lpf, dob=values.dob if built.dob else None,
                                 disturbances=tuple(values.disturbances), reference=sim.reference,
@@ -361,6 +398,8 @@ def synthesis_problem(study: Study, values: StudyValues, index: int):
         if e.field == "controller":
             raise StudyError(f"{path}.type", f"{built.type!r}: {e.detail}; synthesis takes pid, smc, msmc "
                                              "and pidsmc") from e
+        if e.field in ("limits.ms_max", "limits.mt_max"):
+            raise StudyError(f"synthesis.{e.field}", f"{e.detail} ({path} is {built.type!r} with free gains)") from e
         raise _located(e, path, study) from e
 
 
@@ -379,16 +418,28 @@ class _Certifier:
     caller.
     """
 
-    __slots__ = ("spec", "built", "index", "study", "values", "observer", "digital_proof", "_continuous",
-                 "_digital")
+    __slots__ = ("spec", "built", "index", "study", "values", "observer", "digital_proof", "limits",
+                 "_continuous", "_digital", "_peaks")
 
     def __init__(self, spec: ControllerSpec, built: BuiltController, index: int, study: Study,
-                 values: StudyValues, observer, digital_proof: bool = True) -> None:
+                 values: StudyValues, observer, digital_proof: bool = True, limits=None) -> None:
         self.spec, self.built, self.index, self.study, self.values = spec, built, index, study, values
         self.observer = observer
         self.digital_proof = bool(digital_proof)
+        self.limits = limits if limits is not None else _options(study, built.value)[1]
         self._continuous: list[tuple[Any, ControllerVerification]] = []
         self._digital: list[tuple[Any, bool, Any]] = []
+        self._peaks: list[tuple[Any, PeakCheck | None]] = []
+
+    def peaks(self, value) -> PeakCheck | None:
+        """The rigorous re-check of the peak limits for ``value`` (:func:`reports.run.peaks.check_peaks`)."""
+        for seen, result in self._peaks:
+            if seen == value:
+                return result
+        result = check_peaks(self._candidate(value), self.values.plant, self.observer, self.limits.ms_max,
+                             self.limits.mt_max)
+        self._peaks.append((value, result))
+        return result
 
     def _candidate(self, value) -> BuiltController:
         return dataclasses.replace(self.built, value=value)
@@ -434,6 +485,13 @@ class _Certifier:
                 if cert is not None and cert.counterexample is not None and cert.counterexample.num is not None:
                     counterexample = TransferFunction(cert.counterexample.num, cert.counterexample.den)
                 return CertifierVerdict(False, result.continuous_why, counterexample)
+            peaks = self.peaks(value)
+            if peaks is not None and peaks.met is False:  # a peak counterexample joins the peak constraints
+                _, _, case = peaks.violation()
+                finite = math.isfinite(case.frequency) and case.frequency > 0
+                return CertifierVerdict(False, f"not certified: {peaks.reason}",
+                                        TransferFunction(case.num, case.den) if finite else None,
+                                        frequency=case.frequency if finite else None)
             both = self.verification(value)
         except DobsmcError as e:  # these gains give a loop verify cannot build: not certified, say why
             return CertifierVerdict(False, f"the loop of these gains cannot be certified: {e}")
@@ -485,6 +543,17 @@ def _final(certifier: _Certifier, value) -> ControllerVerification:
         return ControllerVerification(certifier.spec, certifier.built, None, f"the loop cannot be certified: {e}")
 
 
+def _final_peaks(certifier: _Certifier, value) -> PeakCheck | None:
+    """The final re-check of the peak limits; a loop verify cannot build leaves them undecided, with the reason."""
+    try:
+        return certifier.peaks(value)
+    except DobsmcError as e:
+        lim = certifier.limits
+        if not lim.peaks:
+            return None
+        return PeakCheck(lim.ms_max, lim.mt_max, None, None, f"not re-checked: the loop cannot be built: {e}")
+
+
 def _number(x: Fraction) -> float:
     return float(x)
 
@@ -512,7 +581,8 @@ def _filled_controller(built: BuiltController, filled: ControllerSpec, gains: Ma
 
 
 def _scenarios(simulation: StudySimulation, name: str) -> tuple[ScenarioITAE, ...]:
-    return tuple(ScenarioITAE(str(r["plant"]), str(r["disturbance"]), float(r["itae"]))
+    return tuple(ScenarioITAE(str(r["plant"]), str(r["disturbance"]), float(r["itae"]), float(r["overshoot"]),
+                              float(r["peak_u"]))
                  for r in simulation.metrics.as_records() if r["controller"] == name and r["plant"] != NOMINAL)
 
 
@@ -576,7 +646,7 @@ def synthesize_study(study: Study, values: StudyValues | None = None, progress: 
         if say is not None:
             say(f"synthesizing {', '.join(problems[i].free_gains)}")
         certifier = _Certifier(study.controllers[i], values.controllers[i], i, study, values, observer,
-                               digital_proof)
+                               digital_proof, problems[i].limits)
         done.append((i, synthesize(problems[i], certifier=certifier, options=options, progress=say), certifier))
     specs = list(study.controllers)
     for i, result, _ in done:
@@ -590,7 +660,8 @@ def synthesize_study(study: Study, values: StudyValues | None = None, progress: 
     for i, result, certifier in done:
         verification = _final(certifier, controllers[i].value)
         verification = dataclasses.replace(verification, spec=specs[i], controller=controllers[i])
-        out.append(ControllerSynthesis(i, study.controllers[i], specs[i], controllers[i], result, verification, ()))
+        out.append(ControllerSynthesis(i, study.controllers[i], specs[i], controllers[i], result, verification, (),
+                                       _final_peaks(certifier, controllers[i].value)))
     synthesis = StudySynthesis(study, filled, filled_values, tuple(out), None,
                                {"synthesize": time.perf_counter() - start})
     return with_simulation(synthesis, progress=progress) if simulate else synthesis

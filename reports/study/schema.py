@@ -485,11 +485,21 @@ SYNTHESIS_WEIGHTS: Mapping[str, Field] = MappingProxyType({
     "chattering": Field(_GE0, 0.0, doc="weight of the total variation Σ|u[k+1] − u[k]| of u"),
 })
 
-#: ``[synthesis.limits]``: constraints on every scenario run (left out: no constraint).
+#: The worst-case peak sensitivity a synthesized PID is held to when ``[synthesis.limits]`` leaves
+#: ``ms_max`` out (a common robustness target: Ms <= 2 keeps a gain margin >= 2 and a phase margin
+#: >= 29°). Sliding-mode laws have no fixed loop gain: the default does not apply to them, and a
+#: given ``ms_max`` is refused when one is synthesized.
+DEFAULT_MS_MAX = 2.0
+
+#: ``[synthesis.limits]``: constraints on every scenario run (left out: no constraint; ``ms_max``:
+#: :data:`DEFAULT_MS_MAX` for a PID).
 SYNTHESIS_LIMITS: Mapping[str, Field] = MappingProxyType({
     "overshoot": Field(_GE0, doc="overshoot of y above |r| [% of |r|]"),
     "settling_time": Field(_GT0, doc="settling time into the 2 % band [s]"),
     "u_max": Field(_GT0, doc="peak |u| of the plant input"),
+    "ms_max": Field(number(1, strict=True), doc="worst-case peak sensitivity sup|S(jω)| over the box (> 1); "
+                                                f"default {DEFAULT_MS_MAX:g} for pid controllers (linear loops only)"),
+    "mt_max": Field(_GT0, doc="worst-case peak complementary sensitivity sup|T(jω)| over the box (pid only)"),
 })
 
 #: ``[synthesis]`` keys and defaults (the options of :mod:`design.synthesis`).
@@ -497,7 +507,7 @@ SYNTHESIS: Mapping[str, Field] = MappingProxyType({
     "weights": Field(table(SYNTHESIS_WEIGHTS), {k: f.default for k, f in SYNTHESIS_WEIGHTS.items()},
                      doc="cost weights: itae, effort, chattering"),
     "limits": Field(table(SYNTHESIS_LIMITS), {k: None for k in SYNTHESIS_LIMITS},
-                    doc="constraints: overshoot [%], settling_time [s], u_max"),
+                    doc="constraints: overshoot [%], settling_time [s], u_max, ms_max, mt_max"),
     "starts": Field(integer(1, 64), 3, doc="seeded starts besides the classical warm start"),
     "seed": Field(integer(0), 0, doc="seed of the starts"),
     "max_rounds": Field(integer(1, 50), 5, doc="counterexample-guided refinement rounds at most"),

@@ -250,7 +250,9 @@ class SynthesisSpec:
         the objective is its worst case over the scenario runs.
     limits : mapping
         ``overshoot`` [% of |r|], ``settling_time`` [s], ``u_max``: constraints
-        on every scenario run; None for none.
+        on every scenario run; ``ms_max``, ``mt_max``: worst-case peaks of
+        ``|S|`` and ``|T|`` over the box (PID only; ``ms_max`` left out is
+        :data:`reports.study.schema.DEFAULT_MS_MAX` for a PID); None for none.
     starts : int
         Starts of the optimization (>= 1).
     seed : int
