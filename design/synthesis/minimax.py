@@ -410,8 +410,10 @@ def _gain_constraints(problem: SynthesisProblem, entries):
 def _peaks(problem: SynthesisProblem, entries, scen: _Scenarios):
     """The peak constraints (``>= 0``) at every peak plant and grid point, and the loop gain, as SX functions.
 
-    ``|1 + L|² − 1/M_s'²`` (``|S| <= M_s'``) and ``M_t'²·|1 + L|² − |L|²``
-    (``|T| <= M_t'``), ``M' = (1 − PEAK_MARGIN)·M``; the second function is
+    ``1 − |S|²/M_s'²`` (``|S| <= M_s'``) and ``1 − |T|²/M_t'²`` (``|T| <= M_t'``),
+    ``M' = (1 − PEAK_MARGIN)·M``, with ``|S|² = 1/|1 + L|²`` and ``|T|² = |L|²/|1 + L|²``:
+    each in ``(−∞, 1]`` and near 1 where the peak is far below its limit, so the
+    rows are scaled alike at every frequency; the second function is
     :func:`design.synthesis.sensitivity.loop_gain_function`'s. None without peak limits.
     """
     import casadi as ca
@@ -425,10 +427,9 @@ def _peaks(problem: SynthesisProblem, entries, scen: _Scenarios):
     one_plus = (1 + re) ** 2 + im ** 2
     terms = []
     if lim.ms_max is not None:
-        terms.append(one_plus - 1 / ((1 - PEAK_MARGIN) * lim.ms_max) ** 2)
+        terms.append(1 - 1 / (((1 - PEAK_MARGIN) * lim.ms_max) ** 2 * one_plus))
     if lim.mt_max is not None:
-        mt = (1 - PEAK_MARGIN) * lim.mt_max
-        terms.append(mt ** 2 * one_plus - (re ** 2 + im ** 2))
+        terms.append(1 - (re ** 2 + im ** 2) / (((1 - PEAK_MARGIN) * lim.mt_max) ** 2 * one_plus))
     return ca.Function("peaks", [th], [ca.vertcat(*terms)]), gain
 
 

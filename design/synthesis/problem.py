@@ -357,7 +357,7 @@ class SynthesisProblem:
             raise DesignError("limits", f"must be a Limits, got {type(self.limits).__name__}")
         for name in self.limits.peaks:
             if not isinstance(self.controller, PID):
-                raise DesignError(f"limits.{name}", f"applies to linear loops (pid) only; a "
+                raise DesignError(f"limits.{name}", f"applies to linear loops (pid) only; the "
                                                     f"{type(self.controller).__name__} sliding-mode law has no "
                                                     "fixed loop gain to bound")
         if self.nominal is not None and not isinstance(self.nominal, TransferFunction):
