@@ -122,6 +122,8 @@ class Round:
     counterexample : TransferFunction or None
     solver : SolverInfo
         The best start's solve.
+    frequency : float or None
+        With a counterexample to a peak limit: the frequency [rad/s] that joined the grid.
     """
 
     index: int
@@ -134,6 +136,7 @@ class Round:
     reason: str
     counterexample: TransferFunction | None
     solver: SolverInfo
+    frequency: float | None = None
 
 
 @dataclass(frozen=True)
@@ -750,7 +753,8 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
                                               f"(IPOPT: {sol.info.status}, {iterations} iterations)")
         rounds.append(Round(index, len(scen.runs), dict(best_gains), worst, sol.info.status, iterations,
                             None if verdict is None else verdict.certified,
-                            "" if verdict is None else verdict.reason, counterexample, sol.info))
+                            "" if verdict is None else verdict.reason, counterexample, sol.info,
+                            None if verdict is None else verdict.frequency))
         say(f"round {index}: worst cost {worst:.6g} over {len(scen.runs)} runs; "
             + ("no certifier" if verdict is None else ("certified" if verdict.certified else verdict.reason)))
         if verdict is None or verdict.certified or counterexample is None or not success:

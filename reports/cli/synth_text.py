@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from reports.result.json_values import solver_label
-from reports.result.synthesis_phrases import bounds_phrase, gain_phrase, round_verdict
+from reports.result.synthesis_phrases import bounds_phrase, gain_phrase, limits_phrase, round_verdict
 
 __all__ = ["synthesis_lines", "scenario_table_lines"]
 
@@ -43,31 +43,9 @@ def scenario_table_lines(scenarios: list[Mapping[str, Any]]) -> list[str]:
 
 
 def _limit_lines(c: Mapping[str, Any]) -> list[str]:
-    """The limits re-checked: the re-simulated overshoot and peak |u|, the rigorous peaks, the active ones."""
-    obj, sim, peaks = c["objective"], c["simulation"], c.get("peaks")
-    given = {k: v for k, v in obj["limits"].items() if v is not None}
-    if not given:
-        return []
-    parts = []
-    for name, value in given.items():
-        if name == "overshoot":
-            worst = _num(sim.get("worst_overshoot"), "{:.4g}")
-            parts.append(f"overshoot <= {value:g} % (re-simulated worst {worst} %)")
-        elif name == "u_max":
-            parts.append(f"|u| <= {value:g} (re-simulated worst peak |u| {_num(sim.get('worst_peak_u'), '{:.4g}')})")
-        elif name == "settling_time":
-            parts.append(f"settled by {value:g} s")
-        elif peaks is not None:
-            case = peaks["ms" if name == "ms_max" else "mt"]
-            what = "Ms" if name == "ms_max" else "Mt"
-            bound = "not bounded" if case is None or not case["bounded"] else f"<= {_num(case['bound'], '{:.4g}')}"
-            parts.append(f"{what} <= {value:g} (worst case over the box {bound}, rigorous)")
-    active = obj.get("active_limits") or []
-    verdict = ""
-    if peaks is not None:
-        verdict = {True: "; peak limits proven met", False: "; a peak limit is EXCEEDED",
-                   None: "; peak limits undecided"}[peaks["met"]]
-    return [f"  limits: {', '.join(parts)}; active at the optimum: {', '.join(active) or 'none'}{verdict}"]
+    """The limits re-checked (:func:`reports.result.synthesis_phrases.limits_phrase`), one line or none."""
+    phrase = limits_phrase(c)
+    return [f"  limits: {phrase}"] if phrase else []
 
 
 def _controller_lines(c: Mapping[str, Any]) -> list[str]:
@@ -98,7 +76,9 @@ def _controller_lines(c: Mapping[str, Any]) -> list[str]:
     for r in c["rounds"]:
         cert = round_verdict(r["certified"])
         cx = "" if r["counterexample"] is None else "; counterexample added: num=[" + ", ".join(
-            r["counterexample"]["num"]) + "], den=[" + ", ".join(r["counterexample"]["den"]) + "]"
+            r["counterexample"]["num"]) + "], den=[" + ", ".join(r["counterexample"]["den"]) + "]" + (
+            "" if r.get("frequency") is None else f" (its peak at ω = {r['frequency']:.4g} rad/s: plant and frequency "
+            "join the peak constraints)")
         lines.append(f"    {r['index']}: {r['scenarios']} scenarios, worst {_num(r['worst_cost'])}, {r['status']}, "
                      f"{_num(r['iterations'], '{}')} iterations, {cert}{cx}")
     sim = c["simulation"]

@@ -169,6 +169,7 @@ def controller_synthesis_json(c, *, sample_time: float, opt_sample_time: float) 
             "worst_cost": _finite(r.worst_cost), "status": str(r.status), "iterations": r.iterations,
             "certified": r.certified, "reason": r.reason,
             "counterexample": None if r.counterexample is None else _tf(r.counterexample),
+            "frequency": getattr(r, "frequency", None),
         } for r in syn.rounds],
         "solver": _solver(syn.solver),
         "timings": {k: _finite(v) for k, v in syn.timings.items()},

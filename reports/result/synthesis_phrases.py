@@ -1,4 +1,4 @@
-"""A synthesis's JSON values as phrases: the gains, their bounds and a round's verdict.
+"""A synthesis's JSON values as phrases: the gains, their bounds, a round's verdict and the limits re-checked.
 
 Both ``dobsmc synth``'s text (:mod:`reports.cli.synth_text`) and the
 report's "Synthesized gains" section (:mod:`reports.render.content.synthesis`)
@@ -13,7 +13,7 @@ from __future__ import annotations
 from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
-__all__ = ["ROUND_VERDICTS", "gain_phrase", "bounds_phrase", "round_verdict"]
+__all__ = ["ROUND_VERDICTS", "gain_phrase", "bounds_phrase", "round_verdict", "limits_phrase"]
 
 #: What a refinement round's ``certified`` (True, False or None) says.
 ROUND_VERDICTS: Mapping[bool | None, str] = MappingProxyType({
@@ -87,3 +87,54 @@ def round_verdict(certified: bool | None) -> str:
     'not checked'
     """
     return ROUND_VERDICTS[certified]
+
+
+def _number(x: Any, fmt: str = "{:.6g}") -> str:
+    return "—" if x is None else fmt.format(x)
+
+
+def limits_phrase(c: Mapping[str, Any]) -> str:
+    """The limits of one synthesized controller, re-checked, in words ("" without limits).
+
+    The re-simulated worst overshoot and peak ``|u|``, the rigorous worst-case
+    peaks over the box (or why they were not decided) and the limits active at
+    the optimum.
+
+    Parameters
+    ----------
+    c : mapping
+        One controller of :func:`reports.result.synthesis_json.synthesis_json`.
+
+    Returns
+    -------
+    str
+    """
+    obj, sim, peaks = c["objective"], c["simulation"], c.get("peaks")
+    given = {k: v for k, v in obj["limits"].items() if v is not None}
+    if not given:
+        return ""
+    parts = []
+    for name, value in given.items():
+        if name == "overshoot":
+            worst = _number(sim.get("worst_overshoot"), "{:.4g}")
+            parts.append(f"overshoot <= {value:g} % (re-simulated worst {worst} %)")
+        elif name == "u_max":
+            parts.append(f"|u| <= {value:g} (re-simulated worst peak |u| {_number(sim.get('worst_peak_u'), '{:.4g}')})")
+        elif name == "settling_time":
+            parts.append(f"settled by {value:g} s")
+        elif peaks is not None:
+            case = peaks["ms" if name == "ms_max" else "mt"]
+            what = "Ms" if name == "ms_max" else "Mt"
+            if case is None:
+                parts.append(f"{what} <= {value:g} ({peaks['reason']})")
+            elif not case["bounded"]:
+                parts.append(f"{what} <= {value:g} (worst case over the box not bounded: {case['reason']})")
+            else:
+                parts.append(f"{what} <= {value:g} (worst case over the box <= {_number(case['bound'], '{:.4g}')}, "
+                             "rigorous)")
+    active = obj.get("active_limits") or []
+    verdict = ""
+    if peaks is not None:
+        verdict = {True: "; peak limits proven met", False: "; a peak limit is EXCEEDED",
+                   None: "; peak limits undecided"}[peaks["met"]]
+    return f"{', '.join(parts)}; active at the optimum: {', '.join(active) or 'none'}{verdict}"

@@ -62,7 +62,9 @@ def test_synthesis_defaults_and_values():
     s = study(PID_FREE)
     assert s.synthesis == SynthesisSpec()
     assert dict(s.synthesis.weights) == {"itae": 1.0, "effort": 0.0, "chattering": 0.0}
-    assert dict(s.synthesis.limits) == {"overshoot": None, "settling_time": None, "u_max": None}
+    # ms_max left out is None here; the runner holds a PID to schema.DEFAULT_MS_MAX (tests/reports/test_synth_limits.py)
+    assert dict(s.synthesis.limits) == {"overshoot": None, "settling_time": None, "u_max": None, "ms_max": None,
+                                        "mt_max": None}
     assert (s.synthesis.starts, s.synthesis.seed, s.synthesis.max_rounds, s.synthesis.sample_time,
             s.synthesis.decay_margin) == (3, 0, 5, None, 0.0)
     t = study(PID_FREE + '[synthesis]\nstarts = 2\nseed = 7\nmax_rounds = 3\nsample_time = 0.01\n'

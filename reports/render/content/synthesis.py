@@ -17,7 +17,7 @@ from typing import Any, Mapping
 
 from reports.result.json_values import solver_label
 from reports.result.study_result import StudyResult
-from reports.result.synthesis_phrases import bounds_phrase, gain_phrase, round_verdict
+from reports.result.synthesis_phrases import bounds_phrase, gain_phrase, limits_phrase, round_verdict
 from .formatting import format_number, format_poly
 
 __all__ = ["ScenarioRow", "SynthesisRound", "SynthesizedController", "SynthesisContent", "synthesis_content"]
@@ -92,7 +92,8 @@ class SynthesizedController:
     reason : str
         The verdict's reason.
     objective : str
-        What was minimized, in words.
+        What was minimized, in words, with the limits re-checked
+        (:func:`reports.result.synthesis_phrases.limits_phrase`).
     worst_cost, warm_start_cost : str
         The objective at the synthesized gains and at the classical warm start.
     worst_itae : str
@@ -160,8 +161,9 @@ def _objective(c: Mapping[str, Any]) -> str:
     names = {"itae": "ITAE", "effort": "effort ∫u²dt", "chattering": "chattering Σ|Δu|"}
     terms = " + ".join(f"{v:g}·{names[k]}" for k, v in obj["weights"].items() if v)
     limits = ", ".join(f"{k.replace('_', ' ')} ≤ {v:g}" for k, v in obj["limits"].items() if v is not None)
+    checked = limits_phrase(c)
     return (f"worst case over {len(c['scenario_costs'])} scenario runs of {terms}, at h = {obj['sample_time']:g} s"
-            + (f"; limits {limits}" if limits else ""))
+            + (f"; limits {limits}" if limits else "") + (f"; re-checked: {checked}" if checked else ""))
 
 
 def _scenarios(sim: Mapping[str, Any]) -> tuple[tuple[str, ...], tuple[ScenarioRow, ...]]:
