@@ -10,6 +10,8 @@ gains, its low-pass filter and DOB, disturbances, weights and limits), call
 - :mod:`~design.synthesis.transcription` — the simulator's loop traced into CasADi (``mapaccum`` over
   samples, ``map`` over plants) with forward sensitivities;
 - :mod:`~design.synthesis.stability` — Routh conditions on each scenario's closed-loop polynomial;
+- :mod:`~design.synthesis.sensitivity` — the peak-sensitivity constraints ``|S| <= Ms``, ``|T| <= Mt`` of a PID
+  loop at the generalized Kharitonov segment plants on a frequency grid;
 - :mod:`~design.synthesis.warm_start` — classical starting gains and seeded random starts;
 - :mod:`~design.synthesis.ipopt` — the IPOPT adapter and its status table;
 - :mod:`~design.synthesis.minimax` — the epigraph NLP, the rounds, the result.
