@@ -57,7 +57,7 @@ __all__ = ["SEGMENT_POSITIONS", "PER_DECADE", "segment_plants", "frequency_grid"
 #: The positions ``λ`` on every generalized Kharitonov segment whose plants are constrained.
 SEGMENT_POSITIONS = (Fraction(0), Fraction(1, 2), Fraction(1))
 #: Grid points per decade of :func:`frequency_grid`.
-PER_DECADE = 20
+PER_DECADE = 10
 
 
 def _along(a: ExactPoly, b: ExactPoly, lam: Fraction) -> ExactPoly:
@@ -109,7 +109,7 @@ def _magnitudes(coeffs) -> list[float]:
     return [abs(r) for r in np.roots(c) if abs(r) > 1e-12]
 
 
-def frequency_grid(problem, per_decade: int = PER_DECADE) -> np.ndarray:
+def frequency_grid(problem, per_decade: int | None = None) -> np.ndarray:
     """The log-spaced grid [rad/s] of the peak constraints, covering the loop's bandwidth.
 
     From a tenth of the smallest to ten times the largest characteristic
@@ -121,7 +121,8 @@ def frequency_grid(problem, per_decade: int = PER_DECADE) -> np.ndarray:
     Parameters
     ----------
     problem : SynthesisProblem
-    per_decade : int
+    per_decade : int, optional
+        Default :data:`PER_DECADE`.
 
     Returns
     -------
@@ -137,6 +138,7 @@ def frequency_grid(problem, per_decade: int = PER_DECADE) -> np.ndarray:
         for part in (problem.dob.q.den, problem.dob.pn.den, problem.dob.pn.num):
             freqs += _magnitudes(part.coeffs)
     freqs = freqs or [1.0]
+    per_decade = PER_DECADE if per_decade is None else per_decade
     lo, hi = math.log10(min(freqs) / 10), math.log10(max(freqs) * 10)
     return np.logspace(lo, hi, max(2, int(math.ceil((hi - lo) * per_decade)) + 1))
 

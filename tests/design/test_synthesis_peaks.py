@@ -29,7 +29,7 @@ from design.simulation.disturbances import Step
 from design.synthesis import CertifierVerdict, Limits, SynthesisOptions, SynthesisProblem, synthesize
 from design.synthesis.laws_of import decision_entries
 from design.synthesis.minimax import PEAK_MARGIN
-from design.synthesis.sensitivity import frequency_grid, loop_gain_function, segment_plants
+from design.synthesis.sensitivity import PER_DECADE, frequency_grid, loop_gain_function, segment_plants
 from verify.robust.segments import generalized_kharitonov_segments
 
 THIRD = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
@@ -102,7 +102,7 @@ def test_the_grid_covers_the_loops_frequencies():
     grid = frequency_grid(problem)
     # nominal poles 2, 3, 4 rad/s; derivative filter 100 rad/s; Q's poles 50 rad/s
     assert grid[0] == pytest.approx(0.2) and grid[-1] == pytest.approx(1000.0)
-    assert np.all(np.diff(np.log10(grid)) <= 1 / 20 + 1e-12)
+    assert np.all(np.diff(np.log10(grid)) <= 1 / PER_DECADE + 1e-12)
 
 
 @pytest.mark.parametrize("kwargs,field", [
