@@ -155,14 +155,11 @@ def tight():
     return synthesize(problem, certifier=certifier, options=SynthesisOptions(starts=1, simulate=False)), hard
 
 
-def test_a_tight_ms_limit_holds_densely_over_the_segments(tight):
+def test_a_tight_ms_limit_is_met_on_the_grid_and_matters(tight):
     res, _ = tight
     assert res.success, res.status
-    gains = [float(res.gains[k]) for k in ("kp", "ki", "kd")]
     assert res.grid_peaks["ms"] <= 1.4 * (1 - PEAK_MARGIN) * (1 + 1e-6)
     assert "ms_max" in res.active_limits
-    # a second method: dense in frequency and along every segment, beyond the optimizer's grid
-    assert _dense_ms(gains) <= 1.4
     # the limit matters: the unconstrained optimum of this problem (kp 7.27, ki 25.8, kd 4.81) breaks it
     assert _dense_ms([7.27418, 25.8316, 4.81336]) > 1.4
 
@@ -172,15 +169,28 @@ def test_a_frequency_counterexample_joins_the_peak_constraints_not_the_scenarios
     assert [r.scenarios for r in res.rounds] == [8, 8]  # the time-domain scenarios did not grow
     assert res.peak_plants == len(segment_plants(THIRD)) + 1 and res.certified is True
     assert res.peak_frequencies == len(frequency_grid(res.problem)) + 1
+    assert res.rounds[0].frequency == 5.0
     gains = [float(res.gains[k]) for k in ("kp", "ki", "kd")]
     assert abs(numpy_sensitivity(gains, hard, [5.0])[0]) <= 1.4 * (1 - PEAK_MARGIN) * (1 + 1e-6)
 
 
-def test_the_rigorous_bound_confirms_the_tight_design(tight):
+def test_the_rigorous_recheck_makes_a_tight_design_meet_its_limit():
     margins = pytest.importorskip("verify.robust.margins", reason="verify.robust.margins is not merged yet")
     from verify.robust.closed_loop import closed_loop
     from verify.robust.linear_controller import linear_controller
 
-    res, _ = tight
+    def certifier(controller):  # the rigorous worst case over the box; a violated bound returns its plant and ω
+        ms = margins.robust_margins(closed_loop(THIRD, linear_controller(controller, THIRD))).ms
+        if ms.bounded and ms.bound <= 1.4:
+            return CertifierVerdict(True, f"Ms <= {ms.bound:.4g}")
+        return CertifierVerdict(False, f"Ms bound {ms.bound:.4g} > 1.4", TransferFunction(ms.num, ms.den),
+                                frequency=ms.frequency)
+
+    problem = SynthesisProblem(THIRD, free_pid(), disturbances=(("step", STEP),), horizon=4.0, sample_time=0.002,
+                               limits=Limits(ms_max=1.4))
+    res = synthesize(problem, certifier=certifier, options=SynthesisOptions(starts=1, simulate=False))
+    assert res.certified is True, res.reason
     ms = margins.robust_margins(closed_loop(THIRD, linear_controller(res.controller, THIRD))).ms
     assert ms.bounded and ms.value <= ms.bound <= 1.4
+    # a second method: dense in frequency and along every segment, beyond the optimizer's grid
+    assert _dense_ms([float(res.gains[k]) for k in ("kp", "ki", "kd")]) <= 1.4
