@@ -26,6 +26,18 @@ result is at best "continuous-time loop certified; digital loop tested, not
 proven". The final verdict of each synthesized controller is ``dobsmc
 verify``'s. ``design`` never imports ``verify``: the certifier is passed in.
 
+A PID is held to ``[synthesis.limits] ms_max`` (default
+:data:`reports.study.schema.DEFAULT_MS_MAX`) and ``mt_max`` when given:
+the optimizer constrains the peaks on a frequency grid
+(:mod:`design.synthesis.sensitivity`), and every candidate whose
+continuous-time loop is certified has its worst-case peaks over the whole
+box bounded rigorously (:func:`reports.run.peaks.check_peaks`); a bound
+above its limit is a counterexample whose plant and frequency join the peak
+constraints of the next round. :attr:`ControllerSynthesis.peaks` is the
+final controller's re-check, and :attr:`StudySynthesis.certified` needs it
+met (``dobsmc synth`` exits 1 otherwise); ``dobsmc verify``'s verdict is
+the loops' stability alone.
+
 Every figure reported comes from the real batch simulator at the study's
 sample time (:func:`reports.run.simulate.simulate_study`), not from the
 optimization's objective: each synthesized controller is re-simulated on
@@ -411,7 +423,10 @@ class _Certifier:
     digital loop's at the study's sample time: falsified, then (``digital_proof``,
     the default) proven over the whole box. A plant whose digital loop is
     unstable is a counterexample too and joins the scenarios. A candidate is
-    certified only when both loops are proven. The final verdict
+    certified only when both loops are proven. Between the two, the peak
+    limits of ``limits`` (``ms_max``, ``mt_max``; a PID) are bounded over the
+    box (:meth:`peaks`); a bound above its limit is answered with its plant
+    and frequency. The final verdict
     (:meth:`verification`) is ``dobsmc verify``'s with the same
     ``digital_proof``. ``observer`` is verify's observer of the study's DOB
     (:func:`reports.run.verify.observer_of`), built once per study by the
