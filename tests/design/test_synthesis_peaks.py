@@ -85,6 +85,26 @@ def test_loop_gain_is_the_block_diagrams_to_round_off(with_dob, with_lpf):
             np.testing.assert_allclose(np.abs(L[i] / (1 + L[i])), np.abs(T), rtol=1e-10, atol=0)
 
 
+def test_the_nlps_peak_rows_are_one_minus_the_squared_peaks_over_the_limits():
+    from types import SimpleNamespace
+
+    from design.synthesis.minimax import _peaks
+
+    dob = DOB.umeno_hori(THIRD.nominal(), 3, 0.02)
+    problem = SynthesisProblem(THIRD, free_pid(), dob=dob, limits=Limits(ms_max=1.8, mt_max=1.3))
+    entries = decision_entries(problem.controller)
+    plants = [tf for _, tf in segment_plants(THIRD)][:5]
+    omegas = [0.3, 2.0, 9.0, 70.0]
+    rows, _ = _peaks(problem, entries, SimpleNamespace(peak_plants=[("p", tf) for tf in plants], omegas=omegas))
+    gains = [2.5, 3.0, 0.7]
+    got = np.asarray(rows(gains), dtype=float).ravel()
+    S = np.concatenate([numpy_sensitivity(gains, tf, omegas, dob=dob) for tf in plants])
+    T = np.concatenate([numpy_complementary(gains, tf, omegas, dob=dob) for tf in plants])
+    ms, mt = (1 - PEAK_MARGIN) * 1.8, (1 - PEAK_MARGIN) * 1.3
+    expected = np.concatenate([1 - np.abs(S) ** 2 / ms ** 2, 1 - np.abs(T) ** 2 / mt ** 2])
+    np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12)
+
+
 def test_segment_plants_are_the_verifiers_segments_at_their_positions():
     ours = {(tf.num.coeffs, tf.den.coeffs) for _, tf in segment_plants(THIRD)}
     theirs = set()

@@ -80,7 +80,8 @@ def test_ms_max_is_refused_for_a_synthesized_sliding_law(tmp_path):
     assert result.exit_code == 2
     line = result.stderr.strip()
     assert result.stderr.splitlines() == [line]
-    assert line.startswith("error: synthesis.limits.ms_max: applies to linear loops (pid) only") and "controller[0]" in line
+    assert line.startswith("error: synthesis.limits.ms_max: applies to linear loops (pid) only")
+    assert "controller[0]" in line
 
 
 def test_the_default_ms_max_applies_to_a_pid_only():
