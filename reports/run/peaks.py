@@ -102,7 +102,9 @@ def check_peaks(built, plant, observer, ms_max: float | None, mt_max: float | No
 
     try:
         from verify.robust.margins import robust_margins
-    except ImportError:  # pragma: no cover - the module ships with verify
+    except ModuleNotFoundError as e:  # only the module itself missing; an import error inside it is a bug
+        if e.name != "verify.robust.margins":
+            raise
         return PeakCheck(ms_max, mt_max, None, None, "not re-checked: verify.robust.margins is not available")
     loop = closed_loop(plant, linear_controller(built.value, plant, lpf=built.lpf),
                        dob=observer if built.dob else None)
