@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from reports.result.json_values import solver_label
-from reports.result.synthesis_phrases import bounds_phrase, gain_phrase, round_verdict
+from reports.result.synthesis_phrases import bounds_phrase, gain_phrase, limits_phrase, round_verdict
 
 __all__ = ["synthesis_lines", "scenario_table_lines"]
 
@@ -42,6 +42,12 @@ def scenario_table_lines(scenarios: list[Mapping[str, Any]]) -> list[str]:
     return [line(head)] + [line(r) for r in rows]
 
 
+def _limit_lines(c: Mapping[str, Any]) -> list[str]:
+    """The limits re-checked (:func:`reports.result.synthesis_phrases.limits_phrase`), one line or none."""
+    phrase = limits_phrase(c)
+    return [f"  limits: {phrase}"] if phrase else []
+
+
 def _controller_lines(c: Mapping[str, Any]) -> list[str]:
     # the controller's verdict names its kind (counterexample, not certified); the report's table only
     # says certified or not: two phrasings on purpose, not one helper
@@ -58,6 +64,7 @@ def _controller_lines(c: Mapping[str, Any]) -> list[str]:
     lines.append(f"  objective: worst case of {terms} over {len(c['scenario_costs'])} scenario runs = "
                  f"{_num(obj['worst_cost'])} (optimization at h = {obj['sample_time']:g} s"
                  + (f"; limits {limits}" if limits else "") + f"); warm start {_num(c['warm_start_cost'])}")
+    lines += _limit_lines(c)
     s = c["solver"]
     if s is not None:
         t = c["timings"]
@@ -69,7 +76,9 @@ def _controller_lines(c: Mapping[str, Any]) -> list[str]:
     for r in c["rounds"]:
         cert = round_verdict(r["certified"])
         cx = "" if r["counterexample"] is None else "; counterexample added: num=[" + ", ".join(
-            r["counterexample"]["num"]) + "], den=[" + ", ".join(r["counterexample"]["den"]) + "]"
+            r["counterexample"]["num"]) + "], den=[" + ", ".join(r["counterexample"]["den"]) + "]" + (
+            "" if r.get("frequency") is None else f" (its peak at ω = {r['frequency']:.4g} rad/s: plant and frequency "
+            "join the peak constraints)")
         lines.append(f"    {r['index']}: {r['scenarios']} scenarios, worst {_num(r['worst_cost'])}, {r['status']}, "
                      f"{_num(r['iterations'], '{}')} iterations, {cert}{cx}")
     sim = c["simulation"]
