@@ -235,7 +235,9 @@ def _fake_digital_counterexample(monkeypatch, plant: tuple[tuple, tuple], times:
 BOX_PLANT = (("26",), ("1.1", "8", "25", "22"))
 
 SYNTH = ONE_PID.replace('kp = 2.0\nki = 1.5\nkd = 0.3\n', 'bounds = { kp = [0, 20], ki = [0, 20], kd = [0, 5] }\n') \
-    + "[synthesis]\nsample_time = 0.01\n"
+    + "[synthesis]\nsample_time = 0.01\nlimits = { ms_max = 1000.0 }\n"
+# the peak-sensitivity limit (2 by default for a PID) out of the way: these tests are about the digital loop's
+# counterexample, which the certifier asks for after the peaks (the hand-tuned PID's worst-case Ms is above 2)
 
 
 def test_the_certifier_hands_back_a_digital_counterexample_plant(monkeypatch):
