@@ -24,7 +24,7 @@ from design.control.values import Strategy
 from design.plant.transfer import TransferFunction
 from design.simulation.simulate import Run, simulate
 from reports.cli import app
-from reports.run.synth import synthesis_problem, synthesize_study
+from reports.run.synth import synthesis_problem
 from reports.study import StudyError, load_study, loads_study
 from reports.study.builder import build_study
 from reports.study.schema import DEFAULT_MS_MAX
@@ -98,9 +98,9 @@ def test_the_default_ms_max_applies_to_a_pid_only():
 
 
 @pytest.fixture(scope="module")
-def example():
-    study = load_study(EXAMPLE)
-    return study, synthesize_study(study)
+def example(synthesized_example):
+    """The shipped example and its synthesis, as ``dobsmc study`` runs it (the session's one run of it)."""
+    return load_study(EXAMPLE), synthesized_example("synth-third-order-pid").computed.synthesis
 
 
 def test_the_shipped_example_declares_sensible_limits(example):
