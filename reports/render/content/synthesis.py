@@ -185,6 +185,8 @@ def _round(r: Mapping[str, Any]) -> SynthesisRound:
     cx = r["counterexample"]
     added = "—" if cx is None else (f"({format_poly([Fraction(x) for x in cx['num']])}) / "
                                     f"({format_poly([Fraction(x) for x in cx['den']])})")
+    if cx is not None and r.get("frequency") is not None:  # a peak-limit counterexample: its plant and frequency
+        added += f", its peak at ω = {format_number(r['frequency'])} rad/s joins the peak constraints"
     return SynthesisRound(r["index"], r["scenarios"], format_number(r["worst_cost"]), r["status"],
                           "—" if r["iterations"] is None else str(r["iterations"]), verdict, added)
 
