@@ -66,6 +66,7 @@ horizon = 10.0
 
 [synthesis]
 sample_time = 0.01   # the optimization's
+limits = { ms_max = 1000.0 }   # the peak-sensitivity limit out of the way: these tests are of the command
 '''
 
 #: ±20 % of 24/(s³ + 9 s² + 26 s + 24), descending powers of s (every coefficient, the leading one too).
