@@ -40,7 +40,7 @@ import numpy as np
 
 from verify.robust.closed_loop import ClosedLoop
 
-__all__ = ["LOOP", "MARGIN_KEYS", "Robustness", "loop_robustness", "frequency_grid", "uniform_tolerance",
+__all__ = ["LOOP", "MARGIN_KEYS", "Robustness", "loop_robustness", "frequency_grid",
            "margins_json", "curves_json"]
 
 #: The loop every margin here is about.
@@ -121,40 +121,6 @@ def frequency_grid(loop: ClosedLoop, points: int = CURVE_POINTS) -> np.ndarray:
     return np.logspace(lo_dec, max(hi_dec, lo_dec + 1), points)
 
 
-def uniform_tolerance(loop: ClosedLoop) -> float | None:
-    """The box's relative half-width when every uncertain coefficient has the same one, else None.
-
-    Parameters
-    ----------
-    loop : ClosedLoop
-
-    Returns
-    -------
-    float or None
-
-    Examples
-    --------
-    >>> from design.plant.interval_plant import IntervalPlant
-    >>> from verify.robust.closed_loop import closed_loop
-    >>> from verify.robust.linear_controller import transfer_function
-    >>> uniform_tolerance(closed_loop(IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2),
-    ...                               transfer_function([1], [1])))
-    0.2
-    """
-    widths = set()
-    for poly in (loop.plant.num, loop.plant.den):
-        for lo, hi in zip(poly.lower, poly.upper):
-            if lo == hi:
-                continue
-            centre = (lo + hi) / 2
-            if centre == 0:
-                return None
-            widths.add(abs((hi - lo) / 2 / centre))
-    if len(widths) != 1:
-        return None
-    return float(widths.pop())
-
-
 def loop_robustness(loop: ClosedLoop, *, certified: bool) -> Robustness:
     """The robust performance of one loop over its box.
 
@@ -172,7 +138,7 @@ def loop_robustness(loop: ClosedLoop, *, certified: bool) -> Robustness:
     Robustness
     """
     from verify.robust.margins import envelopes, robust_margins
-    from verify.robust.radius import stability_radius, zero_exclusion
+    from verify.robust.radius import relative_tolerance, stability_radius, zero_exclusion
 
     omega = frequency_grid(loop)
     radius = stability_radius(loop)
@@ -180,7 +146,8 @@ def loop_robustness(loop: ClosedLoop, *, certified: bool) -> Robustness:
     if 0 < radius.frequency < math.inf:  # the curve passes through its minimum: the radius the report marks
         rho_omega = np.unique(np.r_[rho_omega, radius.frequency])
     rho = zero_exclusion(loop, rho_omega)
-    tolerance = uniform_tolerance(loop)
+    common = relative_tolerance(loop.plant)
+    tolerance = None if common is None else float(common)
     if not certified:
         return Robustness(None, radius, None, omega, rho_omega, rho, tolerance,
                           "the loop is not certified robustly stable over the box: no worst case over it")

@@ -176,11 +176,13 @@ def _db(values) -> np.ndarray:
         return (20 * np.log10(np.maximum(v, 1e-12))).astype(np.float32)
 
 
-def _point(entry: Mapping[str, Any], omega: np.ndarray) -> tuple[float, float] | None:
+def _point(entry: Mapping[str, Any], omega: np.ndarray, *, db: bool = True) -> tuple[float, float] | None:
+    """``(ω, value)`` of a worst case to mark (the value in dB when ``db``); None when it is not at a finite
+    frequency inside the plotted range."""
     f, v = entry.get("frequency"), entry.get("value")
     if v is None or f is None or f == "inf" or not omega[0] <= f <= omega[-1]:
         return None
-    return float(f), float(20 * math.log10(max(v, 1e-12)))
+    return float(f), float(20 * math.log10(max(v, 1e-12))) if db else float(v)
 
 
 def robustness_content(result: StudyResult) -> RobustnessContent | None:
@@ -237,7 +239,7 @@ def robustness_content(result: StudyResult) -> RobustnessContent | None:
     for name, m, f in with_curves:
         names.append(name)
         curves.append(_on(rho_omega, f.get("zero_exclusion_omega", f["omega"]), f["zero_exclusion"]).astype(np.float32))
-        minima.append(_point_linear(m["stability_radius"], rho_omega))
+        minima.append(_point(m["stability_radius"], rho_omega, db=False))
     finite = np.concatenate([c[np.isfinite(c)] for c in curves])
     low = float(finite.min()) if finite.size else 1.0
     limit = max(1.2, min(max(2.0, 4 * low), float(finite.max()) * 1.05 if finite.size else 4.0))
@@ -268,13 +270,6 @@ def _on(omega: np.ndarray, own, values) -> np.ndarray:
     nearest = np.clip(np.searchsorted(own, np.log(omega)), 0, len(own) - 1)
     out[~finite[nearest]] = np.inf
     return out
-
-
-def _point_linear(entry: Mapping[str, Any], omega: np.ndarray) -> tuple[float, float] | None:
-    f, v = entry.get("frequency"), entry.get("value")
-    if v is None or f is None or f == "inf" or not omega[0] <= f <= omega[-1]:
-        return None
-    return float(f), float(v)
 
 
 def dob_bands(result: StudyResult) -> tuple[np.ndarray, Mapping[str, Any], Mapping[str, Any]] | None:
