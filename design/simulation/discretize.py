@@ -13,8 +13,9 @@ state that the sliding laws measure. Used by :mod:`design.simulation.simulate`.
 from __future__ import annotations
 
 import mmap
+from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Iterator, Sequence
 
 import numpy as np
 from scipy.linalg import expm
@@ -22,7 +23,25 @@ from scipy.linalg import expm
 from design.errors import DesignError
 from design.plant.transfer import TransferFunction, controllable_canonical
 
-__all__ = ["closed_loop_matrices", "discretize", "sliding_rows", "big_empty", "tf_key"]
+__all__ = ["closed_loop_matrices", "discretize", "sliding_rows", "big_empty", "tf_key", "single_threaded_blas"]
+
+
+@contextmanager
+def single_threaded_blas() -> Iterator[None]:
+    """BLAS limited to one thread inside the block (threadpoolctl).
+
+    The discretization's matrix exponentials are of order 10 or less: a
+    threaded BLAS only pays its threads' start and, on a loaded machine, their
+    contention (one 10×10 ``expm`` 12–16 ms with the default OpenBLAS threads
+    against 0.02 ms on one, issue 20's measurement).
+    """
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - a declared dependency; speed only
+        yield
+        return
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
 
 
 def big_empty(shape: tuple) -> np.ndarray:

@@ -28,7 +28,7 @@ import time as _time
 import numpy as np
 
 from .batch import lay_out
-from .discretize import big_empty, discretize
+from .discretize import big_empty, discretize, single_threaded_blas
 from .disturbances import Step, check_on_grid, evaluate
 from .trajectories import Trajectories
 
@@ -195,7 +195,8 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
     real = grid_run >= 0
 
     # ---- discretization and gains G (n_g, n_z, n_e): z = (x, u_c, d+, Δd, [ν, Δν], (sin, cos) per ω)
-    discs = [discretize(lin, h, omegas) for lin in lins]
+    with single_threaded_blas():
+        discs = [discretize(lin, h, omegas) for lin in lins]
     c_v, c_d, c_nu = n_a, n_a + 1, n_a + 3
     c_sin = c_nu + (2 if any_noise else 0)
     n_z = c_sin + 2 * n_slot

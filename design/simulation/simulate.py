@@ -57,6 +57,7 @@ Its speed on the paper's 1,280-run matrix (10 s, h = 1 ms) is measured by
 from __future__ import annotations
 
 import math
+import sys
 import time as _time
 from typing import Sequence
 
@@ -69,13 +70,16 @@ from .discretize import closed_loop_matrices
 from .engine import run_batch
 from .trajectories import ARRAYS_PER_RUN, SIGNALS, MemoryEstimate, Trajectories, memory_estimate, recorded_signals
 
-__all__ = ["Run", "Trajectories", "simulate", "closed_loop_matrices", "SIGNALS", "ARRAYS_PER_RUN",
+#: The engines :func:`simulate` can use.
+ENGINES = ("auto", "compiled", "numpy")
+
+__all__ = ["Run", "Trajectories", "simulate", "ENGINES", "closed_loop_matrices", "SIGNALS", "ARRAYS_PER_RUN",
            "MemoryEstimate", "memory_estimate", "recorded_signals"]
 
 
 def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, progress: bool = False,
              record: Sequence[str] = SIGNALS, chunk: int = 500,
-             memory_budget: int | None = None) -> Trajectories:
+             memory_budget: int | None = None, engine: str = "auto") -> Trajectories:
     """Simulate a batch of closed-loop runs over ``[0, horizon]``.
 
     Parameters
@@ -102,6 +106,15 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
         recorded signals, :func:`recorded_signals`); default
         :func:`design.limits.default_memory_budget`. Checked before anything
         is allocated.
+    engine : {"auto", "compiled", "numpy"}
+        ``"compiled"``: every run's whole horizon in generated C
+        (:mod:`design.simulation.compiled`); ``"numpy"``: the reference engine
+        (:mod:`design.simulation.engine`), one Python step per sample;
+        ``"auto"`` (default): compiled, or, when no C compiler is available or
+        a library cannot be built, numpy with a one-line notice on stderr
+        (once per process and reason). The two agree to round-off
+        (``tests/design/test_compiled_engine.py``); ``Trajectories.engine``
+        says which ran.
 
     Returns
     -------
@@ -131,6 +144,8 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
     for name in record:
         if name not in SIGNALS:
             raise DesignError("record", f"unknown signal {name!r}; allowed: {', '.join(SIGNALS)}")
+    if engine not in ENGINES:
+        raise DesignError("engine", f"must be one of {', '.join(ENGINES)}, got {engine!r}")
     if not isinstance(chunk, int) or chunk < 1:
         raise DesignError("chunk", f"must be an integer >= 1, got {chunk!r}")
     R = len(runs)
@@ -145,4 +160,23 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
     if R == 0:
         z = np.zeros((0, K + 1))
         return Trajectories((), tgrid, z, z, z, z, z, z, z, h, T, 0.0, 0.0, (), ())
+    if engine != "numpy":
+        from .compiled import run_compiled
+
+        done = run_compiled(runs, h, K, T, recorded, progress, t_start)
+        if not isinstance(done, str):
+            return done
+        if engine == "compiled":
+            raise DesignError("engine", f"compiled was asked for, but {done}")
+        _notice(done)
     return run_batch(runs, h, K, T, recorded, chunk, progress, t_start)
+
+
+_noticed: set = set()
+
+
+def _notice(reason: str) -> None:
+    """One line on stderr, once per process and reason, when the numpy engine stands in for the compiled one."""
+    if reason not in _noticed:
+        _noticed.add(reason)
+        print(f"dobsmc: simulating with the numpy engine (slower): {reason}", file=sys.stderr)

@@ -62,6 +62,10 @@ class Trajectories:
         Runs are reordered onto the simulator's grid (by structure and law):
         row ``i`` is run ``input_index[i]`` of the batch passed in (and
         ``runs[i]`` is that run). Use :meth:`row` to look a run up.
+    engine : str
+        The engine that stepped the batch: ``"compiled"``
+        (:mod:`design.simulation.compiled`) or ``"numpy"``
+        (:mod:`design.simulation.engine`).
     """
 
     runs: tuple
@@ -79,6 +83,7 @@ class Trajectories:
     step_time: float
     groups: tuple
     input_index: tuple = ()
+    engine: str = "numpy"
 
     def row(self, i: int) -> int:
         """The row of the ``i``-th run passed to :func:`design.simulation.simulate.simulate`."""

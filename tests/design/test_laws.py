@@ -147,7 +147,7 @@ def test_one_mixed_sliding_block_agrees_with_the_independent_reference():
     names = ["SMC sign", "M-SMC sigmoid", "M-SMC tanh", "PID-SMC sat", "PID clamping"]
     loops = [Loop(LAWS[n]) for n in names]
     runs = [Run(PLANT, lp.strategy, None, 1.0, nominal=NOMINAL) for lp in loops]
-    tr = simulate(runs, horizon=0.3, sample_time=H)
+    tr = simulate(runs, horizon=0.3, sample_time=H, engine="numpy")  # the numpy engine's one mixed block
     assert ("sliding(mixed)", 4) in tr.groups
     for i, lp in enumerate(loops):
         y_ref, u_ref = reference(PLANT, lp.strategy, None, horizon=0.3, h=H, model=NOMINAL)

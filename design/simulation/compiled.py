@@ -1,0 +1,451 @@
+"""The batch engine's compiled path: each law traced into C, the whole horizon stepped in C.
+
+The numpy engine (:mod:`design.simulation.engine`) pays a fixed Python cost per
+*sample*; this path pays it per *batch*. For each kind of law — a
+:class:`GroupKey`: a PID of one anti-windup kind, or a sliding law of one
+switching function and surface order, with or without an actuator limit —
+the law's sample is traced into a CasADi function from
+:mod:`design.control.laws` over :func:`design.control.laws.casadi_namespace`
+(the functions the numpy engine calls on arrays, so each law has one
+definition), and CasADi generates its C. A small driver appended to it steps
+every run of the group through the whole horizon: per sample the
+measurements, the law, the recorded signals, and the exact sampled map
+``[x; m]_{k+1} = z_k G`` with the matrix of
+:func:`design.simulation.engine.structure_matrix` (a product whose dimensions
+are read at run time, so one library serves every plant order, low-pass
+filter and DOB). The exogenous inputs are read from one table per distinct
+disturbance and the signals are written straight into the result's rows: no
+padding, no dummy runs, no copies. A library is compiled once per law kind
+and cached on disk (:func:`design.codegen.build_library`); a process loads
+it once.
+
+One sample of run ``i`` at ``t_k`` (as the numpy engine):
+
+- ``m = (y, d̂, u, drift, ė …)`` from the extended state, ``e = r − (y + ν)``;
+- the law: ``u_c`` and its next state (and ``S`` for a sliding law);
+- the recorded ``y``, ``u = u_v u_c + m_u + u_ν ν``, ``u_c``, ``d̂ + d̂_ν ν``, ``S``;
+- ``[x; m]_{k+1} = (x, u_c, d⁺, Δd, [ν, Δν], Σa sin θ, Σa cos θ …) G`` (not after ``t_K``).
+
+The driver runs the runs of a group one after another, each through its
+whole horizon; the calls release the GIL, so :func:`run_compiled` splits a
+batch over threads (:data:`THREADS`). Without a C compiler it returns the
+reason, and :func:`design.simulation.simulate.simulate` falls back to the
+numpy engine with a one-line notice.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import threading
+import time as _time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from design.codegen import build_library
+from design.control.laws import casadi_namespace, pid_step, sliding_coefficients, sliding_step
+from design.control.linear import PID
+from .batch import Run
+from .discretize import closed_loop_matrices, discretize, single_threaded_blas, sliding_rows, tf_key
+from .disturbances import Step, check_on_grid, evaluate
+from .engine import exogenous_inputs, structure_matrix
+from .trajectories import Trajectories
+
+__all__ = ["GroupKey", "group_key", "law_function", "run_parameters", "run_compiled", "THREADS", "OUTPUTS"]
+
+#: Threads a batch is split over (the C calls release the GIL); at most 4, at most the machine's cores.
+THREADS = max(1, min(4, os.cpu_count() or 1))
+#: The signals the sample function returns, in order (the numpy engine's names).
+OUTPUTS = ("y", "u", "u_c", "d_hat", "s")
+#: Runs below which a batch is not split over threads.
+_SPLIT_MIN = 16
+
+
+@dataclass(frozen=True, slots=True)
+class GroupKey:
+    """The kind of law one compiled library serves.
+
+    Attributes
+    ----------
+    law : {"pid", "sliding"}
+    option : str
+        The PID's anti-windup kind, or the sliding law's switching function.
+    limited : bool
+        Whether the law has an actuator limit (some run of the group has a finite ``u_max``).
+    r : int
+        Surface terms ``e … e^(r−1)`` (the model's relative degree); 1 for a PID.
+    """
+
+    law: str
+    option: str
+    limited: bool
+    r: int
+
+    @property
+    def n_law(self) -> int:
+        """The law's state: ``(integral, derivative, e_previous)`` of a PID, ``∫e`` of a sliding law."""
+        return 3 if self.law == "pid" else 1
+
+    @property
+    def n_params(self) -> int:
+        """Per-run parameters: the reference, then the law's (see :func:`run_parameters`)."""
+        return 1 + (6 if self.law == "pid" else self.r + 5)
+
+    @property
+    def name(self) -> str:
+        """A C identifier naming the group."""
+        return f"{self.law}_{self.option}_{'lim' if self.limited else 'free'}_r{self.r}"
+
+
+def group_key(run: Run) -> GroupKey:
+    """The :class:`GroupKey` of one run.
+
+    Parameters
+    ----------
+    run : Run
+
+    Returns
+    -------
+    GroupKey
+    """
+    c = run.strategy.controller
+    if isinstance(c, PID):
+        return GroupKey("pid", c.anti_windup, c.u_max is not None, 1)
+    r = run.model.relative_degree
+    p = c.sliding_params(r)
+    return GroupKey("sliding", p["kind"], bool(np.isfinite(p["u_max"])), r)
+
+
+def run_parameters(run: Run, key: GroupKey, b: float) -> np.ndarray:
+    """The per-run inputs of the sample function: ``(r, kp, ki, kd, N, u_max, kt)`` of a PID,
+    ``(r, c_0 … c_{r−1}, λ_I, K, width, u_max, b)`` of a sliding law."""
+    c = run.strategy.controller
+    if key.law == "pid":
+        return np.array([run.reference, *c.law_params()])
+    p = c.sliding_params(key.r)
+    return np.array([run.reference, *p["c"][:key.r], p["ki"], p["k"], p["width"], p["u_max"], b])
+
+
+def law_function(key: GroupKey):
+    """One sample of the law of group ``key``, traced into a CasADi SX function.
+
+    Inputs ``(ed, drift, state, p, h)``: ``e, ė, …, e^(r−1)`` (``r`` =
+    ``key.r``; just ``e`` for a PID), the model's drift (sliding laws), the
+    law's state, the run's parameters (:func:`run_parameters`; ``p[0]``, the
+    reference, is the driver's) and the sample time. Outputs ``(u_c, S,
+    state_next)`` (``S`` is NaN for a PID).
+
+    Parameters
+    ----------
+    key : GroupKey
+
+    Returns
+    -------
+    casadi.Function
+        Named ``law``.
+    """
+    import casadi as ca
+
+    xp = casadi_namespace()
+    r = key.r
+    ed = ca.SX.sym("ed", r)
+    drift = ca.SX.sym("drift")
+    state = ca.SX.sym("state", key.n_law)
+    p = ca.SX.sym("p", key.n_params)
+    h = ca.SX.sym("h")
+    if key.law == "pid":
+        kp, ki, kd, n_f, u_max, kt = (p[1 + i] for i in range(6))
+        params = (kp, ki, kd, n_f, u_max if key.limited else None, kt)
+        u_c, nxt = pid_step(xp, ed[0], (state[0], state[1], state[2]), params, h, key.option)
+        s, state_next = ca.SX(np.nan), ca.vertcat(*nxt)
+    else:
+        c = tuple(p[1 + i] for i in range(r))
+        ki, k, width, u_max, b = (p[1 + r + i] for i in range(5))
+        coef = sliding_coefficients(xp, {"c": c, "lead": c[r - 1], "b": b, "ki": ki, "k": k, "width": width,
+                                         "u_max": u_max if key.limited else None}, r)
+        u_c, s, state_next = sliding_step(xp, [ed[j] for j in range(r)], drift, state[0], coef, h, key.option)
+    return ca.Function("law", [ed, drift, state, p, h], [u_c, s, state_next])
+
+
+_DRIVER = r"""
+#include <stdlib.h>
+#include <string.h>
+
+/* Every run of the group through samples 0 ... K (see design/simulation/compiled.py).
+   Structure s: n_of[s] states, G row-major (n_z x n_e) at Gpool + g_off[s], Q + 3 s = (u_v, u_nu, d_hat_nu).
+   Run i: structure s_of[i], parameters P + N_P i (P[0] the reference), exogenous table exo_of[i]
+   ((K + 1) x n_exo), noise table nu_of[i] ((K + 1) x 2: nu_k, nu_{k+1} - nu_k), result row row_of[i].
+   rec[j]: the j-th recorded signal (y, u, u_c, d_hat, S), (rows x (K + 1)), or NULL. */
+CASADI_SYMBOL_EXPORT int dobsmc_horizon(long long R, long long K, long long n_exo, long long noise, double h,
+        const long long* n_of, const long long* g_off, const double* Gpool, const double* Q,
+        const long long* s_of, const double* P, const double* EXO, const long long* exo_of, const double* NU,
+        const long long* nu_of, const long long* row_of, double** rec) {
+    casadi_int sz_arg, sz_res, sz_iw, sz_w;
+    if (law_work(&sz_arg, &sz_res, &sz_iw, &sz_w)) return 1;
+    long long n_max = 0;
+    for (long long i = 0; i < R; ++i) if (n_of[s_of[i]] > n_max) n_max = n_of[s_of[i]];
+    const long long ne_max = n_max + 3 + R_TERMS, nz_max = n_max + 1 + n_exo + 2;
+    const casadi_real** arg = malloc(sizeof(casadi_real*) * (sz_arg > 5 ? sz_arg : 5));
+    casadi_real** res = malloc(sizeof(casadi_real*) * (sz_res > 3 ? sz_res : 3));
+    casadi_int* iw = malloc(sizeof(casadi_int) * (sz_iw > 1 ? sz_iw : 1));
+    casadi_real* w = malloc(sizeof(casadi_real) * (sz_w > 1 ? sz_w : 1));
+    double* ext = malloc(sizeof(double) * ne_max);
+    double* nxt = malloc(sizeof(double) * ne_max);
+    double* z = malloc(sizeof(double) * nz_max);
+    casadi_real ed[R_TERMS], drift, state[N_LAW], state_next[N_LAW], u_c, s_now;
+    int failed = !(arg && res && iw && w && ext && nxt && z);
+    arg[0] = ed; arg[1] = &drift; arg[2] = state; arg[4] = &h;
+    res[0] = &u_c; res[1] = &s_now; res[2] = state_next;
+    for (long long i = 0; i < R && !failed; ++i) {
+        const long long st = s_of[i], n = n_of[st], ne = n + 3 + R_TERMS, nz = n + 1 + n_exo + 2 * noise;
+        const double* G = Gpool + g_off[st];
+        const double u_v = Q[3 * st], u_nu = Q[3 * st + 1], dh_nu = Q[3 * st + 2];
+        const double* p = P + N_P * i;
+        const double ref = p[0];
+        const double* exo = EXO + exo_of[i] * (K + 1) * n_exo;
+        const double* nu = noise ? NU + nu_of[i] * (K + 1) * 2 : 0;
+        const long long row = row_of[i] * (K + 1);
+        arg[3] = p;
+        memset(ext, 0, sizeof(double) * ne);
+        memset(state, 0, sizeof state);
+        for (long long k = 0; k <= K; ++k) {
+            const double* ex = exo + k * n_exo;
+            const double nu_k = noise ? nu[2 * k] : 0.0;
+            const double y = ext[n];
+            ed[0] = noise ? ref - (y + nu_k) : ref - y;
+            for (int j = 1; j < R_TERMS; ++j) ed[j] = ext[n + 3 + j];
+            drift = ext[n + 3];
+            if (law(arg, res, iw, w, 0)) { failed = 1; break; }
+            double u = u_v * u_c + ext[n + 2], d_hat = ext[n + 1];
+            if (noise) { u += u_nu * nu_k; d_hat += dh_nu * nu_k; }
+            if (rec[0]) rec[0][row + k] = y;
+            if (rec[1]) rec[1][row + k] = u;
+            if (rec[2]) rec[2][row + k] = u_c;
+            if (rec[3]) rec[3][row + k] = d_hat;
+            if (rec[4]) rec[4][row + k] = s_now;
+            if (k == K) break;
+            memcpy(z, ext, sizeof(double) * n);
+            z[n] = u_c; z[n + 1] = ex[0]; z[n + 2] = ex[1];
+            long long c = n + 3;
+            if (noise) { z[c] = nu_k; z[c + 1] = nu[2 * k + 1]; c += 2; }
+            for (long long j = 2; j < n_exo; ++j) z[c++] = ex[j];
+            memset(nxt, 0, sizeof(double) * ne);
+            for (long long a = 0; a < nz; ++a) {
+                const double za = z[a];
+                const double* Ga = G + a * ne;
+                for (long long j = 0; j < ne; ++j) nxt[j] += za * Ga[j];
+            }
+            double* t = ext; ext = nxt; nxt = t;
+            memcpy(state, state_next, sizeof state);
+        }
+    }
+    free(arg); free(res); free(iw); free(w); free(ext); free(nxt); free(z);
+    return failed;
+}
+"""
+
+_loaded: dict = {}
+_lock = threading.Lock()
+
+
+def _library(key: GroupKey):
+    """The loaded driver of group ``key`` (a ctypes function), or the reason it is not available (str)."""
+    with _lock:
+        if key in _loaded:
+            return _loaded[key]
+        import casadi as ca
+
+        gen = ca.CodeGenerator("law.c", {"with_header": False})
+        gen.add(law_function(key))
+        defines = f"#define R_TERMS {key.r}\n#define N_LAW {key.n_law}\n#define N_P {key.n_params}\n"
+        built = build_library(gen.dump() + defines + _DRIVER, f"sim-{key.name}")
+        if built.path is None:
+            _loaded[key] = built.detail
+            return built.detail
+        try:
+            fn = ctypes.CDLL(str(built.path)).dobsmc_horizon
+        except OSError as e:
+            _loaded[key] = f"loading {built.path} failed: {e}"
+            return _loaded[key]
+        fn.restype = ctypes.c_int
+        fn.argtypes = ([ctypes.c_longlong] * 4 + [ctypes.c_double] + [ctypes.c_void_p] * 12)
+        _loaded[key] = fn
+        return fn
+
+
+def _ptr(a: np.ndarray | None) -> int | None:
+    return None if a is None else a.ctypes.data
+
+
+def run_compiled(runs: tuple, h: float, K: int, T: float, record: tuple, progress: bool,
+                 t_start: float) -> Trajectories | str:
+    """Step one batch over ``K`` samples in compiled code (see the module docstring).
+
+    Parameters
+    ----------
+    runs : tuple of Run
+        The batch, at least one run.
+    h : float
+        Sample time [s].
+    K : int
+        Samples; the horizon is ``T = K·h``.
+    T : float
+        The horizon [s].
+    record : tuple of str
+        Signals to keep (:data:`design.simulation.trajectories.SIGNALS`).
+    progress : bool
+        Show a rich progress bar (advanced per law group).
+    t_start : float
+        ``time.perf_counter()`` at the start of the simulation, for the wall time.
+
+    Returns
+    -------
+    Trajectories or str
+        The trajectories, rows in the order of ``runs`` (``input_index`` the identity); or, when a
+        group's library cannot be built or loaded, why (the caller falls back to the numpy engine).
+    """
+    with single_threaded_blas():
+        prepared = _prepare(runs, h, K, T)
+    if isinstance(prepared, str):
+        return prepared
+    return _step(prepared, runs, h, K, T, record, progress, t_start)
+
+
+def _prepare(runs, h, K, T):
+    """The tables, structures, law groups and libraries of a batch, or why a library is not available."""
+    # ---- distinct disturbances and noises, tabulated once
+    dist_index, dists = [], {}
+    for i, r in enumerate(runs):
+        prof = r.disturbance if r.disturbance is not None else Step(0.0)
+        check_on_grid(prof, h, T, field=f"runs[{i}].disturbance")
+        dist_index.append(dists.setdefault(prof, len(dists)))
+    dist_list = list(dists)
+    noise_index, noises = [], {}
+    for r in runs:
+        noise_index.append(noises.setdefault(r.noise, len(noises)))
+    nu = np.array([np.zeros(K + 1) if nz is None else nz.samples(K + 1, h) for nz in noises])
+    any_noise = bool(np.any(nu != 0))
+    omegas = sorted({sn.omega for p in dist_list for sn in p.sinusoids()})
+    n_exo = 2 + 2 * len(omegas)
+    exo = np.ascontiguousarray(np.stack([exogenous_inputs(p, K, h, omegas) for p in dist_list]))
+    nu_table = None
+    if any_noise:
+        nu_table = np.zeros((len(noises), K + 1, 2))
+        nu_table[:, :, 0] = nu
+        nu_table[:, :-1, 1] = nu[:, 1:] - nu[:, :-1]
+
+    # ---- structures (linear part + measurement rows), law groups, each run's parameters
+    lin_cache, disc_cache, row_cache = {}, {}, {}
+    groups: dict = {}  # key -> {"runs", "structures": {skey: index}, "n", "G", "Q", "s_of", "P"}
+    for i, run in enumerate(runs):
+        st = run.strategy
+        lkey = (tf_key(run.plant), st.lpf.tau if st.lpf else None,
+                (tf_key(st.dob.pn), tf_key(st.dob.q)) if st.dob else None)
+        if lkey not in lin_cache:
+            lin_cache[lkey] = closed_loop_matrices(run.plant, st.lpf.tau if st.lpf else None,
+                                                   st.dob.pn if st.dob else None, st.dob.q if st.dob else None)
+        lin = lin_cache[lkey]
+        key = group_key(run)
+        rows, b, rkey = None, 1.0, None
+        if key.law == "sliding":
+            rkey = (tf_key(run.plant), tf_key(run.model))
+            if rkey not in row_cache:
+                row_cache[rkey] = sliding_rows(run.plant, run.model)
+            rows = row_cache[rkey]
+            b = rows[2]
+        grp = groups.setdefault(key, {"runs": [], "structures": {}, "n": [], "G": [], "Q": [], "s_of": [], "P": []})
+        skey = (lkey, rkey)
+        if skey not in grp["structures"]:
+            if lkey not in disc_cache:
+                disc_cache[lkey] = discretize(lin, h, omegas)
+            n = lin.A.shape[0]
+            grp["structures"][skey] = len(grp["G"])
+            grp["G"].append(structure_matrix(lin, disc_cache[lkey], rows, n, key.r, omegas, any_noise).ravel())
+            grp["n"].append(n)
+            grp["Q"].append((lin.u_v, lin.u_nu, lin.d_hat_nu))
+        grp["runs"].append(i)
+        grp["s_of"].append(grp["structures"][skey])
+        grp["P"].append(run_parameters(run, key, b))
+
+    libraries = {key: _library(key) for key in groups}
+    for key, lib in libraries.items():
+        if isinstance(lib, str):
+            return f"the compiled step of {key.name} is not available: {lib}"
+
+    return (dist_list, dist_index, noise_index, nu, nu_table, any_noise, n_exo, exo, groups, libraries)
+
+
+def _step(prepared, runs, h, K, T, record, progress, t_start) -> Trajectories:
+    """Every run through the horizon, in the compiled drivers (threads over parts of the law groups)."""
+    dist_list, dist_index, noise_index, nu, nu_table, any_noise, n_exo, exo, groups, libraries = prepared
+    R = len(runs)
+    tgrid = np.arange(K + 1) * h
+
+    # ---- outputs, run-major, in the order of the runs
+    rec = {name: np.empty((R, K + 1)) for name in OUTPUTS if name in record}
+    ptrs = (ctypes.c_void_p * 5)(*[_ptr(rec.get(name)) for name in OUTPUTS])
+    dist_arr = np.array(dist_index, dtype=np.int64)
+    noise_arr = np.array(noise_index, dtype=np.int64)
+    nu_ptr = _ptr(nu_table)
+
+    jobs = []
+    for key, grp in groups.items():
+        idx = np.array(grp["runs"], dtype=np.int64)
+        sizes = np.array([g.size for g in grp["G"]], dtype=np.int64)
+        shared = (np.array(grp["n"], dtype=np.int64), np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64),
+                  np.concatenate(grp["G"]), np.ascontiguousarray(np.array(grp["Q"], dtype=float)))
+        s_of = np.array(grp["s_of"], dtype=np.int64)
+        P = np.ascontiguousarray(np.array(grp["P"], dtype=float))
+        n_part = THREADS if idx.size >= _SPLIT_MIN else 1
+        for part in np.array_split(np.arange(idx.size), n_part):
+            if part.size:
+                sl = slice(int(part[0]), int(part[-1]) + 1)
+                own = tuple(np.ascontiguousarray(a[sl]) for a in (s_of, P, dist_arr[idx], noise_arr[idx], idx))
+                jobs.append((libraries[key], part.size, shared, own))
+
+    bar = None
+    if progress:
+        from .engine import _progress
+        bar = _progress(True, len(jobs))
+    t_loop = _time.perf_counter()
+
+    def run_job(job):
+        fn, n_runs, (n_of, g_off, G, Q), (s_of, P, ex_of, nz_of, rows) = job
+        status = fn(n_runs, K, n_exo, int(any_noise), h, _ptr(n_of), _ptr(g_off), _ptr(G), _ptr(Q), _ptr(s_of),
+                    _ptr(P), _ptr(exo), _ptr(ex_of), nu_ptr, _ptr(nz_of), _ptr(rows),
+                    ctypes.cast(ptrs, ctypes.c_void_p))
+        if status:
+            raise RuntimeError("the compiled law failed")  # pragma: no cover - no failing path
+        return n_runs
+
+    if len(jobs) > 1 and THREADS > 1:
+        with ThreadPoolExecutor(THREADS) as pool:
+            for done, _ in enumerate(pool.map(run_job, jobs), 1):
+                if bar is not None:
+                    bar[0].update(bar[1], completed=done)
+    else:
+        for done, job in enumerate(jobs, 1):
+            run_job(job)
+            if bar is not None:
+                bar[0].update(bar[1], completed=done)
+    if bar is not None:
+        bar[0].stop()
+    t_steps = _time.perf_counter()
+
+    for arr in rec.values():
+        arr.setflags(write=False)
+    NU = D = None
+    if "noise" in record and any_noise:
+        NU = nu[noise_arr]
+        NU.setflags(write=False)
+    if "d" in record:
+        D = np.array([evaluate(p, tgrid) for p in dist_list])[dist_arr]
+        D.setflags(write=False)
+    tgrid.setflags(write=False)
+    t_end = _time.perf_counter()
+    info = tuple((f"{key.law}({key.option})", len(grp["runs"])) for key, grp in groups.items())
+    return Trajectories(tuple(runs), tgrid, rec.get("y"), rec.get("u"), rec.get("u_c"), D, rec.get("d_hat"),
+                        rec.get("s"), NU, h, T, t_end - t_start, t_steps - t_loop, info, tuple(range(R)),
+                        engine="compiled")
