@@ -22,7 +22,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["cache_folder", "compiler", "Library", "build_library", "FLAGS"]
+__all__ = ["cache_folder", "compiler", "Library", "build_library", "library_path", "FLAGS"]
 
 #: The compiler flags of every library (part of its name's digest).
 FLAGS = ("-O2", "-fPIC", "-shared")
@@ -61,7 +61,12 @@ class Library:
     detail: str
 
 
-def build_library(source: str, name: str) -> Library:
+def library_path(name: str, digest: str) -> Path:
+    """The cached library ``<name>-<digest>.so`` in :func:`cache_folder` (it may not exist yet)."""
+    return cache_folder() / f"{name}-{digest}.so"
+
+
+def build_library(source: str, name: str, *, digest: str | None = None) -> Library:
     """``source`` compiled into a cached shared library named ``<name>-<digest>.so`` (see the module docstring).
 
     Parameters
@@ -70,14 +75,19 @@ def build_library(source: str, name: str) -> Library:
         The C source (self-contained; linked with ``-lm``).
     name : str
         A prefix for the library's name.
+    digest : str, optional
+        The name's digest; default the SHA-256 of ``source`` and :data:`FLAGS`. A caller that can
+        name its library without generating the source (a digest of everything the source is
+        generated from) finds a cached library with :func:`library_path` first.
 
     Returns
     -------
     Library
     """
-    digest = hashlib.sha256((source + " ".join(FLAGS)).encode()).hexdigest()[:20]
-    folder = cache_folder()
-    library = folder / f"{name}-{digest}.so"
+    if digest is None:
+        digest = hashlib.sha256((source + " ".join(FLAGS)).encode()).hexdigest()[:20]
+    library = library_path(name, digest)
+    folder = library.parent
     if library.exists():
         return Library(library, str(library))
     cc = compiler()

@@ -36,15 +36,17 @@ numpy engine with a one-line notice.
 from __future__ import annotations
 
 import ctypes
+import hashlib
 import os
 import threading
 import time as _time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from design.codegen import build_library
+from design.codegen import FLAGS, build_library, library_path
 from design.control.laws import casadi_namespace, pid_step, sliding_coefficients, sliding_step
 from design.control.linear import PID
 from .batch import Run
@@ -250,24 +252,49 @@ _loaded: dict = {}
 _lock = threading.Lock()
 
 
+def _digest(key: GroupKey) -> str:
+    """The digest of everything a group's C is generated from: the laws, this module, the flags, CasADi's version.
+
+    It names the cached library, so a warm cache loads it without importing CasADi; a changed law,
+    driver or CasADi can never load a stale library.
+    """
+    from importlib.metadata import PackageNotFoundError, version
+
+    from design.control import laws
+
+    h = hashlib.sha256()
+    for path in (laws.__file__, __file__):
+        h.update(Path(path).read_bytes())
+    try:
+        h.update(version("casadi").encode())
+    except PackageNotFoundError:  # pragma: no cover - a declared dependency
+        h.update(b"casadi ?")
+    h.update(" ".join(FLAGS).encode() + repr(key).encode())
+    return h.hexdigest()[:20]
+
+
 def _library(key: GroupKey):
     """The loaded driver of group ``key`` (a ctypes function), or the reason it is not available (str)."""
     with _lock:
         if key in _loaded:
             return _loaded[key]
-        import casadi as ca
+        name, digest = f"sim-{key.name}", _digest(key)
+        path = library_path(name, digest)
+        if not path.exists():
+            import casadi as ca
 
-        gen = ca.CodeGenerator("law.c", {"with_header": False})
-        gen.add(law_function(key))
-        defines = f"#define R_TERMS {key.r}\n#define N_LAW {key.n_law}\n#define N_P {key.n_params}\n"
-        built = build_library(gen.dump() + defines + _DRIVER, f"sim-{key.name}")
-        if built.path is None:
-            _loaded[key] = built.detail
-            return built.detail
+            gen = ca.CodeGenerator("law.c", {"with_header": False})
+            gen.add(law_function(key))
+            defines = f"#define R_TERMS {key.r}\n#define N_LAW {key.n_law}\n#define N_P {key.n_params}\n"
+            built = build_library(gen.dump() + defines + _DRIVER, name, digest=digest)
+            if built.path is None:
+                _loaded[key] = built.detail
+                return built.detail
+            path = built.path
         try:
-            fn = ctypes.CDLL(str(built.path)).dobsmc_horizon
+            fn = ctypes.CDLL(str(path)).dobsmc_horizon
         except OSError as e:
-            _loaded[key] = f"loading {built.path} failed: {e}"
+            _loaded[key] = f"loading {path} failed: {e}"
             return _loaded[key]
         fn.restype = ctypes.c_int
         fn.argtypes = ([ctypes.c_longlong] * 4 + [ctypes.c_double] + [ctypes.c_void_p] * 12)

@@ -3,7 +3,10 @@
 Checked in a fresh interpreter (``sys.modules`` after the imports of the
 command line and after a whole run of a study with every gain given): no
 CasADi, no cvxpy, and not scipy's integrators and optimizers, which cost a
-third of a second of imports and are not used.
+third of a second of imports and are not used. The simulator's compiled laws
+are generated with CasADi once, on the first run with an empty cache
+(:mod:`design.simulation.compiled`); the whole run is checked with them
+cached, as every later run finds them.
 """
 
 from __future__ import annotations
@@ -35,8 +38,12 @@ def test_the_study_command_does_not_import_the_synthesis_solvers(study, tmp_path
     code = (CODE.replace("NAMES", repr(NOT_IMPORTED))
             .replace("RUN", repr(None if study is None else str(ROOT / "examples" / study)))
             .replace("OUT", repr(str(tmp_path / "out"))))
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=600,
-                         env={"PATH": "/usr/bin:/bin", "DOBSMC_CACHE": str(tmp_path / "cache"), "HOME": str(tmp_path)})
+    env = {"PATH": "/usr/bin:/bin", "DOBSMC_CACHE": str(tmp_path / "cache"), "HOME": str(tmp_path)}
+    if study is not None:  # the first run with an empty cache generates the compiled laws (with CasADi)
+        warm = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=600,
+                              env=env)
+        assert warm.returncode == 0, warm.stderr
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=600, env=env)
     assert out.returncode == 0, out.stderr
     imported, ran = json.loads(out.stdout.strip().splitlines()[-1])
     assert not any(imported.values()), imported
