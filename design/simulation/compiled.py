@@ -50,7 +50,7 @@ from design.codegen import FLAGS, build_library, library_path
 from design.control.laws import casadi_namespace, pid_step, sliding_coefficients, sliding_step
 from design.control.linear import PID
 from .batch import Run
-from .discretize import closed_loop_matrices, discretize, single_threaded_blas, sliding_rows, tf_key
+from .discretize import big_empty, closed_loop_matrices, discretize, single_threaded_blas, sliding_rows, tf_key
 from .disturbances import Step, check_on_grid, evaluate
 from .engine import exogenous_inputs, structure_matrix
 from .trajectories import Trajectories
@@ -179,8 +179,10 @@ _DRIVER = r"""
    Structure s: n_of[s] states, G row-major (n_z x n_e) at Gpool + g_off[s], Q + 3 s = (u_v, u_nu, d_hat_nu).
    Run i: structure s_of[i], parameters P + N_P i (P[0] the reference), exogenous table exo_of[i]
    ((K + 1) x n_exo), noise table nu_of[i] ((K + 1) x 2: nu_k, nu_{k+1} - nu_k), result row row_of[i].
-   rec[j]: the j-th recorded signal (y, u, u_c, d_hat, S), (rows x (K + 1)), or NULL. */
-CASADI_SYMBOL_EXPORT int dobsmc_horizon(long long R, long long K, long long n_exo, long long noise, double h,
+   rec[j]: the j-th recorded signal (y, u, u_c, d_hat, S), (rows x (K / every + 1)), every every-th sample,
+   or NULL. */
+CASADI_SYMBOL_EXPORT int dobsmc_horizon(long long R, long long K, long long every, long long n_exo, long long noise,
+        double h,
         const long long* n_of, const long long* g_off, const double* Gpool, const double* Q,
         const long long* s_of, const double* P, const double* EXO, const long long* exo_of, const double* NU,
         const long long* nu_of, const long long* row_of, double** rec) {
@@ -208,7 +210,7 @@ CASADI_SYMBOL_EXPORT int dobsmc_horizon(long long R, long long K, long long n_ex
         const double ref = p[0];
         const double* exo = EXO + exo_of[i] * (K + 1) * n_exo;
         const double* nu = noise ? NU + nu_of[i] * (K + 1) * 2 : 0;
-        const long long row = row_of[i] * (K + 1);
+        const long long row = row_of[i] * (K / every + 1);
         arg[3] = p;
         memset(ext, 0, sizeof(double) * ne);
         memset(state, 0, sizeof state);
@@ -222,11 +224,14 @@ CASADI_SYMBOL_EXPORT int dobsmc_horizon(long long R, long long K, long long n_ex
             if (law(arg, res, iw, w, 0)) { failed = 1; break; }
             double u = u_v * u_c + ext[n + 2], d_hat = ext[n + 1];
             if (noise) { u += u_nu * nu_k; d_hat += dh_nu * nu_k; }
-            if (rec[0]) rec[0][row + k] = y;
-            if (rec[1]) rec[1][row + k] = u;
-            if (rec[2]) rec[2][row + k] = u_c;
-            if (rec[3]) rec[3][row + k] = d_hat;
-            if (rec[4]) rec[4][row + k] = s_now;
+            if (k % every == 0) {
+                const long long at = row + k / every;
+                if (rec[0]) rec[0][at] = y;
+                if (rec[1]) rec[1][at] = u;
+                if (rec[2]) rec[2][at] = u_c;
+                if (rec[3]) rec[3][at] = d_hat;
+                if (rec[4]) rec[4][at] = s_now;
+            }
             if (k == K) break;
             memcpy(z, ext, sizeof(double) * n);
             z[n] = u_c; z[n + 1] = ex[0]; z[n + 2] = ex[1];
@@ -297,7 +302,7 @@ def _library(key: GroupKey):
             _loaded[key] = f"loading {path} failed: {e}"
             return _loaded[key]
         fn.restype = ctypes.c_int
-        fn.argtypes = ([ctypes.c_longlong] * 4 + [ctypes.c_double] + [ctypes.c_void_p] * 12)
+        fn.argtypes = ([ctypes.c_longlong] * 5 + [ctypes.c_double] + [ctypes.c_void_p] * 12)
         _loaded[key] = fn
         return fn
 
@@ -307,7 +312,7 @@ def _ptr(a: np.ndarray | None) -> int | None:
 
 
 def run_compiled(runs: tuple, h: float, K: int, T: float, record: tuple, progress: bool,
-                 t_start: float) -> Trajectories | str:
+                 t_start: float, every: int = 1) -> Trajectories | str:
     """Step one batch over ``K`` samples in compiled code (see the module docstring).
 
     Parameters
@@ -326,6 +331,8 @@ def run_compiled(runs: tuple, h: float, K: int, T: float, record: tuple, progres
         Show a rich progress bar (advanced per law group).
     t_start : float
         ``time.perf_counter()`` at the start of the simulation, for the wall time.
+    every : int
+        Record every ``every``-th sample (``K`` a multiple of it).
 
     Returns
     -------
@@ -337,7 +344,7 @@ def run_compiled(runs: tuple, h: float, K: int, T: float, record: tuple, progres
         prepared = _prepare(runs, h, K, T)
     if isinstance(prepared, str):
         return prepared
-    return _step(prepared, runs, h, K, T, record, progress, t_start)
+    return _step(prepared, runs, h, K, T, record, progress, t_start, every)
 
 
 def _prepare(runs, h, K, T):
@@ -404,14 +411,15 @@ def _prepare(runs, h, K, T):
     return (dist_list, dist_index, noise_index, nu, nu_table, any_noise, n_exo, exo, groups, libraries)
 
 
-def _step(prepared, runs, h, K, T, record, progress, t_start) -> Trajectories:
+def _step(prepared, runs, h, K, T, record, progress, t_start, every) -> Trajectories:
     """Every run through the horizon, in the compiled drivers (threads over parts of the law groups)."""
     dist_list, dist_index, noise_index, nu, nu_table, any_noise, n_exo, exo, groups, libraries = prepared
     R = len(runs)
     tgrid = np.arange(K + 1) * h
 
     # ---- outputs, run-major, in the order of the runs
-    rec = {name: np.empty((R, K + 1)) for name in OUTPUTS if name in record}
+    n_rec = K // every + 1
+    rec = {name: big_empty((R, n_rec)) for name in OUTPUTS if name in record}
     ptrs = (ctypes.c_void_p * 5)(*[_ptr(rec.get(name)) for name in OUTPUTS])
     dist_arr = np.array(dist_index, dtype=np.int64)
     noise_arr = np.array(noise_index, dtype=np.int64)
@@ -440,7 +448,7 @@ def _step(prepared, runs, h, K, T, record, progress, t_start) -> Trajectories:
 
     def run_job(job):
         fn, n_runs, (n_of, g_off, G, Q), (s_of, P, ex_of, nz_of, rows) = job
-        status = fn(n_runs, K, n_exo, int(any_noise), h, _ptr(n_of), _ptr(g_off), _ptr(G), _ptr(Q), _ptr(s_of),
+        status = fn(n_runs, K, every, n_exo, int(any_noise), h, _ptr(n_of), _ptr(g_off), _ptr(G), _ptr(Q), _ptr(s_of),
                     _ptr(P), _ptr(exo), _ptr(ex_of), nu_ptr, _ptr(nz_of), _ptr(rows),
                     ctypes.cast(ptrs, ctypes.c_void_p))
         if status:
@@ -465,14 +473,15 @@ def _step(prepared, runs, h, K, T, record, progress, t_start) -> Trajectories:
         arr.setflags(write=False)
     NU = D = None
     if "noise" in record and any_noise:
-        NU = nu[noise_arr]
+        NU = nu[noise_arr][:, ::every].copy()
         NU.setflags(write=False)
     if "d" in record:
-        D = np.array([evaluate(p, tgrid) for p in dist_list])[dist_arr]
+        D = np.array([evaluate(p, tgrid[::every]) for p in dist_list])[dist_arr]
         D.setflags(write=False)
+    tgrid = tgrid[::every].copy()
     tgrid.setflags(write=False)
     t_end = _time.perf_counter()
     info = tuple((f"{key.law}({key.option})", len(grp["runs"])) for key, grp in groups.items())
     return Trajectories(tuple(runs), tgrid, rec.get("y"), rec.get("u"), rec.get("u_c"), D, rec.get("d_hat"),
                         rec.get("s"), NU, h, T, t_end - t_start, t_steps - t_loop, info, tuple(range(R)),
-                        engine="compiled")
+                        engine="compiled", every=every)

@@ -143,7 +143,7 @@ def exogenous_inputs(profile, K: int, h: float, omegas, ks: np.ndarray | None = 
 
 
 def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int, progress: bool,
-              t_start: float) -> Trajectories:
+              t_start: float, every: int = 1) -> Trajectories:
     """Step one batch over ``K`` samples (see the module docstring).
 
     Parameters
@@ -164,6 +164,8 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
         Show a rich progress bar.
     t_start : float
         ``time.perf_counter()`` at the start of the simulation, for the wall time.
+    every : int
+        Record every ``every``-th sample (``K`` a multiple of it).
 
     Returns
     -------
@@ -233,8 +235,9 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
 
     # ---- outputs, stored time-major over the grid
     P = n_g * m
-    rec = {name: big_empty((K + 1, P)) for name in record if name in ("y", "u", "u_c", "d_hat", "s")}
-    Y, U, UC, DH, S = (rec[n].reshape(K + 1, n_g, m) if n in rec else None for n in ("y", "u", "u_c", "d_hat", "s"))
+    n_rec = K // every + 1
+    rec = {name: big_empty((n_rec, P)) for name in record if name in ("y", "u", "u_c", "d_hat", "s")}
+    Y, U, UC, DH, S = (rec[n].reshape(n_rec, n_g, m) if n in rec else None for n in ("y", "u", "u_c", "d_hat", "s"))
     if S is not None:
         S[:] = np.nan
 
@@ -271,24 +274,26 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
                 e = ref - (mm[:, :, 0] + nu_now)
             else:
                 e = ref - mm[:, :, 0]
+            kr = k // every if k % every == 0 else -1  # the recorded row, or -1
             for bi, step, a, b in steps:
                 u_k, s_k, states[bi] = step(e, mm, states[bi], h)
-                if s_k is not None and S is not None:
-                    S[k, :, a:b] = s_k
+                if s_k is not None and S is not None and kr >= 0:
+                    S[kr, :, a:b] = s_k
                 v[:, a:b] = u_k
-            if Y is not None:
-                Y[k] = mm[:, :, 0]
-            if UC is not None:
-                UC[k] = v
-            if U is not None:
-                np.multiply(u_v, v, out=U[k])
-                U[k] += mm[:, :, 2]
-                if any_noise:
-                    U[k] += u_nu * nu_now
-            if DH is not None:
-                DH[k] = mm[:, :, 1]
-                if any_noise:
-                    DH[k] += dh_nu * nu_now
+            if kr >= 0:
+                if Y is not None:
+                    Y[kr] = mm[:, :, 0]
+                if UC is not None:
+                    UC[kr] = v
+                if U is not None:
+                    np.multiply(u_v, v, out=U[kr])
+                    U[kr] += mm[:, :, 2]
+                    if any_noise:
+                        U[kr] += u_nu * nu_now
+                if DH is not None:
+                    DH[kr] = mm[:, :, 1]
+                    if any_noise:
+                        DH[kr] += dh_nu * nu_now
             if k < K:
                 z[:, :, n_a] = v
                 z[:, :, n_a + 1:] = sk
@@ -314,13 +319,15 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
 
     NU = D = None  # allocated only when recorded (and the noise only when some run has noise)
     if "noise" in record and any_noise:
-        NU = big_empty((R, K + 1))
-        np.take(nu, np.array(noise_index)[order], axis=0, out=NU)
+        NU = big_empty((R, n_rec))
+        np.take(nu[:, ::every], np.array(noise_index)[order], axis=0, out=NU)
         NU.setflags(write=False)
     if "d" in record:
-        D = big_empty((R, K + 1))
-        np.take(np.array([evaluate(p, tgrid) for p in dist_list]), np.array(dist_index)[order], axis=0, out=D)
+        D = big_empty((R, n_rec))
+        np.take(np.array([evaluate(p, tgrid[::every]) for p in dist_list]), np.array(dist_index)[order], axis=0,
+                out=D)
         D.setflags(write=False)
+    tgrid = tgrid[::every]
     tgrid.setflags(write=False)
     t_end = _time.perf_counter()
     group_info = []
@@ -328,6 +335,6 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
         group_info.append((blk.label, int(real[:, blk.start:blk.stop].sum())))
     return Trajectories(tuple(runs[i] for i in order), tgrid, view("y"), view("u"), view("u_c"), D,
                         view("d_hat"), view("s"), NU, h, T, t_end - t_start, t_end - t_loop, tuple(group_info),
-                        tuple(int(i) for i in order))
+                        tuple(int(i) for i in order), every=every)
 
 

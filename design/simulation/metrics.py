@@ -298,6 +298,9 @@ def compute_metrics(traj, *, band: float = 0.02, cutoff: float = 50.0, tail: flo
     for name in ("y", "u", "d_hat"):
         if getattr(traj, name) is None:
             raise DesignError("traj", f"metrics need the signal {name!r}; simulate with record including y, u, d_hat")
+    if getattr(traj, "every", 1) != 1:
+        raise DesignError("traj", f"metrics need every sample; these trajectories hold every {traj.every}-th "
+                                  "(simulate with every = 1)")
     if traj.d is None and any(r.strategy.dob is not None for r in traj.runs):
         raise DesignError("traj", "metrics of runs with a DOB need the signal 'd'; simulate with record including d")
     t = np.asarray(traj.time)

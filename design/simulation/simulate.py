@@ -79,7 +79,7 @@ __all__ = ["Run", "Trajectories", "simulate", "ENGINES", "closed_loop_matrices",
 
 def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, progress: bool = False,
              record: Sequence[str] = SIGNALS, chunk: int = 500,
-             memory_budget: int | None = None, engine: str = "auto") -> Trajectories:
+             memory_budget: int | None = None, engine: str = "auto", every: int = 1) -> Trajectories:
     """Simulate a batch of closed-loop runs over ``[0, horizon]``.
 
     Parameters
@@ -115,6 +115,13 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
         (once per process and reason). The two agree to round-off
         (``tests/design/test_compiled_engine.py``); ``Trajectories.engine``
         says which ran.
+    every : int
+        Record every ``every``-th sample only (default 1, all; the horizon must
+        be a multiple of ``every·sample_time``): the plant is still stepped at
+        ``sample_time``, and ``Trajectories.time`` holds the recorded
+        instants. Memory shrinks by that factor; metrics need every sample
+        (:func:`design.simulation.metrics.compute_metrics` refuses decimated
+        trajectories).
 
     Returns
     -------
@@ -144,6 +151,11 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
     for name in record:
         if name not in SIGNALS:
             raise DesignError("record", f"unknown signal {name!r}; allowed: {', '.join(SIGNALS)}")
+    if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
+        raise DesignError("every", f"must be an integer >= 1, got {every!r}")
+    every = int(every)
+    if K % every:
+        raise DesignError("every", f"the horizon's {K} samples must be a multiple of every = {every}")
     if engine not in ENGINES:
         raise DesignError("engine", f"must be one of {', '.join(ENGINES)}, got {engine!r}")
     if not isinstance(chunk, int) or chunk < 1:
@@ -151,25 +163,25 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
     R = len(runs)
     budget = limits.default_memory_budget() if memory_budget is None else memory_budget
     recorded = recorded_signals(record, noise=any(r.noise is not None for r in runs))
-    estimate = memory_estimate(R, K + 1, profiles=len({r.disturbance for r in runs}) or 1,
+    estimate = memory_estimate(R, K // every + 1, profiles=len({r.disturbance for r in runs}) or 1,
                                arrays_per_run=len(recorded))
     if estimate.bytes > budget:
         raise DesignError("horizon", f"{T:g} s at sample_time {h:g} s is {estimate.describe()}; "
                                      f"the memory budget is {limits.format_bytes(budget)}")
-    tgrid = np.arange(K + 1) * h
+    tgrid = np.arange(0, K + 1, every) * h
     if R == 0:
         z = np.zeros((0, K + 1))
         return Trajectories((), tgrid, z, z, z, z, z, z, z, h, T, 0.0, 0.0, (), ())
     if engine != "numpy":
         from .compiled import run_compiled
 
-        done = run_compiled(runs, h, K, T, recorded, progress, t_start)
+        done = run_compiled(runs, h, K, T, recorded, progress, t_start, every)
         if not isinstance(done, str):
             return done
         if engine == "compiled":
             raise DesignError("engine", f"compiled was asked for, but {done}")
         _notice(done)
-    return run_batch(runs, h, K, T, recorded, chunk, progress, t_start)
+    return run_batch(runs, h, K, T, recorded, chunk, progress, t_start, every)
 
 
 _noticed: set = set()

@@ -31,8 +31,8 @@ class Trajectories:
     ----------
     runs : tuple of design.simulation.batch.Run
         The runs, in the simulator's order (see ``input_index``).
-    time : ndarray (K+1,)
-        Sample instants ``k·h`` [s].
+    time : ndarray (K/every + 1,)
+        The recorded sample instants ``k·h`` [s] (see ``every``).
     y : ndarray (R, K+1)
         Plant output (noise-free) at the samples. This and every other
         signal of :data:`SIGNALS` is ``None`` when not recorded (``record=``);
@@ -62,6 +62,9 @@ class Trajectories:
         Runs are reordered onto the simulator's grid (by structure and law):
         row ``i`` is run ``input_index[i]`` of the batch passed in (and
         ``runs[i]`` is that run). Use :meth:`row` to look a run up.
+    every : int
+        The signals hold every ``every``-th sample (``time`` is ``k·h`` for
+        ``k = 0, every, 2·every, …, K``); 1: every sample.
     engine : str
         The engine that stepped the batch: ``"compiled"``
         (:mod:`design.simulation.compiled`) or ``"numpy"``
@@ -84,6 +87,7 @@ class Trajectories:
     groups: tuple
     input_index: tuple = ()
     engine: str = "numpy"
+    every: int = 1
 
     def row(self, i: int) -> int:
         """The row of the ``i``-th run passed to :func:`design.simulation.simulate.simulate`."""

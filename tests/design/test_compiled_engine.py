@@ -18,6 +18,7 @@ from design.errors import DesignError
 from design.plant.interval_plant import IntervalPlant
 from design.simulation import compiled
 from design.simulation.disturbances import BandLimitedNoise, Sawtooth, Sine, Square, Staircase, Step
+from design.simulation.metrics import compute_metrics
 from design.simulation.simulate import Run, simulate
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler: the compiled engine falls back to numpy")
@@ -141,3 +142,27 @@ def test_an_unknown_engine_is_refused():
     with pytest.raises(DesignError) as info:
         simulate(_batch()[:1], horizon=0.1, engine="fortran")
     assert info.value.field == "engine" and "auto, compiled, numpy" in str(info.value)
+
+
+@pytest.mark.parametrize("engine", ("numpy", "compiled"))
+def test_every_records_the_same_samples_decimated(engine):
+    # the plant is stepped at h either way: the decimated signals are the full ones' every 10th sample
+    runs = _batch()[:6]
+    full = simulate(runs, horizon=0.2, engine=engine)
+    thin = simulate(runs, horizon=0.2, engine=engine, every=10)
+    assert thin.every == 10 and thin.time.shape == (21,)
+    assert np.array_equal(thin.time, full.time[::10])
+    for signal in ("y", "u", "u_c", "d", "d_hat", "s"):
+        assert np.array_equal(getattr(thin, signal), getattr(full, signal)[:, ::10], equal_nan=True), signal
+    with pytest.raises(DesignError) as info:
+        compute_metrics(thin)
+    assert info.value.field == "traj" and "every sample" in str(info.value)
+
+
+def test_every_must_divide_the_horizon():
+    with pytest.raises(DesignError) as info:
+        simulate(_batch()[:1], horizon=0.2, every=3)
+    assert info.value.field == "every" and "multiple" in str(info.value)
+    with pytest.raises(DesignError) as info:
+        simulate(_batch()[:1], horizon=0.2, every=0)
+    assert info.value.field == "every"
