@@ -347,7 +347,7 @@ def run_compiled(runs: tuple, h: float, K: int, T: float, record: tuple, progres
     return _step(prepared, runs, h, K, T, record, progress, t_start, every)
 
 
-def _prepare(runs, h, K, T):
+def _prepare(runs, h, K, T) -> "_Prepared | str":
     """The tables, structures, law groups and libraries of a batch, or why a library is not available."""
     # ---- distinct disturbances and noises, tabulated once
     dist_index, dists = [], {}
@@ -408,12 +408,31 @@ def _prepare(runs, h, K, T):
         if isinstance(lib, str):
             return f"the compiled step of {key.name} is not available: {lib}"
 
-    return (dist_list, dist_index, noise_index, nu, nu_table, any_noise, n_exo, exo, groups, libraries)
+    return _Prepared(dist_list, dist_index, noise_index, nu, nu_table, any_noise, n_exo, exo, groups, libraries)
 
 
-def _step(prepared, runs, h, K, T, record, progress, t_start, every) -> Trajectories:
+@dataclass(frozen=True, slots=True)
+class _Prepared:
+    """A batch ready to step: the disturbance and noise tables, the law groups and their drivers."""
+
+    dist_list: list
+    dist_index: list
+    noise_index: list
+    nu: np.ndarray
+    nu_table: np.ndarray | None
+    any_noise: bool
+    n_exo: int
+    exo: np.ndarray
+    groups: dict
+    libraries: dict
+
+
+def _step(prepared: _Prepared, runs, h, K, T, record, progress, t_start, every) -> Trajectories:
     """Every run through the horizon, in the compiled drivers (threads over parts of the law groups)."""
-    dist_list, dist_index, noise_index, nu, nu_table, any_noise, n_exo, exo, groups, libraries = prepared
+    p = prepared
+    dist_list, nu, nu_table, any_noise, n_exo, exo, groups, libraries = (
+        p.dist_list, p.nu, p.nu_table, p.any_noise, p.n_exo, p.exo, p.groups, p.libraries)
+    dist_index, noise_index = p.dist_index, p.noise_index
     R = len(runs)
     tgrid = np.arange(K + 1) * h
 
