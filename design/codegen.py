@@ -25,7 +25,7 @@ from pathlib import Path
 __all__ = ["cache_folder", "compiler", "Library", "build_library", "library_path", "FLAGS"]
 
 #: The compiler flags of every library (part of its name's digest).
-FLAGS = ("-O2", "-fPIC", "-shared")
+FLAGS = ("-O2", "-ffp-contract=off", "-fPIC", "-shared")
 
 
 def cache_folder() -> Path:

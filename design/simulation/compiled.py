@@ -47,7 +47,8 @@ from pathlib import Path
 import numpy as np
 
 from design.codegen import FLAGS, build_library, library_path
-from design.control.laws import casadi_namespace, pid_step, sliding_coefficients, sliding_step
+from design.control.laws import (NUMPY, SlidingCoefficients, casadi_namespace, pid_step, sliding_coefficients,
+                                 sliding_step)
 from design.control.linear import PID
 from .batch import Run
 from .discretize import big_empty, closed_loop_matrices, discretize, single_threaded_blas, sliding_rows, tf_key
@@ -93,7 +94,7 @@ class GroupKey:
     @property
     def n_params(self) -> int:
         """Per-run parameters: the reference, then the law's (see :func:`run_parameters`)."""
-        return 1 + (6 if self.law == "pid" else self.r + 5)
+        return 1 + (6 if self.law == "pid" else self.r + 6)
 
     @property
     def name(self) -> str:
@@ -121,13 +122,16 @@ def group_key(run: Run) -> GroupKey:
 
 
 def run_parameters(run: Run, key: GroupKey, b: float) -> np.ndarray:
-    """The per-run inputs of the sample function: ``(r, kp, ki, kd, N, u_max, kt)`` of a PID,
-    ``(r, c_0 … c_{r−1}, λ_I, K, width, u_max, b)`` of a sliding law."""
+    """The per-run inputs of the law: ``(r, kp, ki, kd, N, u_max, kt)`` of a PID; ``(r, c_0 … c_{r−1}, λ_I,
+    1/(c_{r−1} b), 1/b, K sgn b, width, u_max)`` of a sliding law, its constants computed once per run by
+    :func:`design.control.laws.sliding_coefficients` over numpy, as the numpy engine computes them."""
     c = run.strategy.controller
     if key.law == "pid":
         return np.array([run.reference, *c.law_params()])
     p = c.sliding_params(key.r)
-    return np.array([run.reference, *p["c"][:key.r], p["ki"], p["k"], p["width"], p["u_max"], b])
+    coef = sliding_coefficients(NUMPY, {**p, "b": b}, key.r)
+    return np.array([run.reference, *coef.c, coef.ki, coef.gain_e, coef.gain_drift, coef.k_signed, coef.width,
+                     p["u_max"]])
 
 
 def law_function(key: GroupKey):
@@ -164,16 +168,21 @@ def law_function(key: GroupKey):
         s, state_next = ca.SX(np.nan), ca.vertcat(*nxt)
     else:
         c = tuple(p[1 + i] for i in range(r))
-        ki, k, width, u_max, b = (p[1 + r + i] for i in range(5))
-        coef = sliding_coefficients(xp, {"c": c, "lead": c[r - 1], "b": b, "ki": ki, "k": k, "width": width,
-                                         "u_max": u_max if key.limited else None}, r)
+        ki, gain_e, gain_drift, k_signed, width, u_max = (p[1 + r + i] for i in range(6))
+        coef = SlidingCoefficients(c, ki, gain_e, gain_drift, k_signed, width, u_max if key.limited else None)
         u_c, s, state_next = sliding_step(xp, [ed[j] for j in range(r)], drift, state[0], coef, h, key.option)
     return ca.Function("law", [ed, drift, state, p, h], [u_c, s, state_next])
 
 
 _DRIVER = r"""
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* The product z G accumulates each entry in the order of z with fused multiply-adds, as the
+   OpenBLAS kernels behind the numpy engine's batched product do: where the CPU has FMA (the
+   clone chosen at load time) both engines then round alike; elsewhere fma() is libm's, exact
+   and slower. Nothing else is contracted (-ffp-contract=off). */
 
 /* Every run of the group through samples 0 ... K (see design/simulation/compiled.py).
    Structure s: n_of[s] states, G row-major (n_z x n_e) at Gpool + g_off[s], Q + 3 s = (u_v, u_nu, d_hat_nu).
@@ -181,6 +190,7 @@ _DRIVER = r"""
    ((K + 1) x n_exo), noise table nu_of[i] ((K + 1) x 2: nu_k, nu_{k+1} - nu_k), result row row_of[i].
    rec[j]: the j-th recorded signal (y, u, u_c, d_hat, S), (rows x (K / every + 1)), every every-th sample,
    or NULL. */
+__attribute__((target_clones("fma", "default")))
 CASADI_SYMBOL_EXPORT int dobsmc_horizon(long long R, long long K, long long every, long long n_exo, long long noise,
         double h,
         const long long* n_of, const long long* g_off, const double* Gpool, const double* Q,
@@ -242,7 +252,7 @@ CASADI_SYMBOL_EXPORT int dobsmc_horizon(long long R, long long K, long long ever
             for (long long a = 0; a < nz; ++a) {
                 const double za = z[a];
                 const double* Ga = G + a * ne;
-                for (long long j = 0; j < ne; ++j) nxt[j] += za * Ga[j];
+                for (long long j = 0; j < ne; ++j) nxt[j] = fma(za, Ga[j], nxt[j]);
             }
             double* t = ext; ext = nxt; nxt = t;
             memcpy(state, state_next, sizeof state);
