@@ -9,7 +9,8 @@ One subpackage per capability, each importing only those before it:
 - :mod:`design.synthesis` — CasADi/IPOPT gain synthesis over the vertex plants.
 
 At the root: :mod:`design.errors` (the one error base of dobsmc),
-:mod:`design.limits` (size limits on input) and :mod:`design.solver_info`.
+:mod:`design.limits` (size limits on input), :mod:`design.solver_info` and
+:mod:`design.codegen` (generated C compiled once into the cache folder).
 This package may import numpy, scipy, sympy and casadi, never :mod:`verify`
 or :mod:`reports` (synthesis takes its certifier as an argument).
 Coefficients are in descending powers of s throughout. The plant values

@@ -88,7 +88,7 @@ def circles(graph: dict[str, set[str]]) -> list[list[str]]:
 MODULES = module_files()
 GRAPH = import_graph(MODULES)
 
-_DESIGN_BASE = ("design.errors", "design.limits", "design.solver_info")
+_DESIGN_BASE = ("design.errors", "design.limits", "design.solver_info", "design.codegen")
 _VERIFY_BASE = ("verify.errors", "verify.verdict")
 _DESIGN_VALUES = ("design.plant", "design.control.values", "design.control.gains", "design.control.linear",
                   "design.control.sliding", "design.control.qfilter", "design.control") + _DESIGN_BASE
@@ -96,7 +96,7 @@ _DESIGN_VALUES = ("design.plant", "design.control.values", "design.control.gains
 #: package (or root module) -> what its modules may import, by dotted prefix; the most specific key applies
 ALLOWED = {
     "design": _DESIGN_BASE + ("design.plant",),  # design/__init__ re-exports the plant values
-    "design.errors": (), "design.limits": ("design.errors",), "design.solver_info": (),
+    "design.errors": (), "design.limits": ("design.errors",), "design.solver_info": (), "design.codegen": (),
     "design.plant": _DESIGN_BASE + ("design.plant",),
     "design.control": _DESIGN_BASE + ("design.plant", "design.control"),
     "design.simulation": _DESIGN_BASE + ("design.plant", "design.control", "design.simulation"),

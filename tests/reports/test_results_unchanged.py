@@ -9,6 +9,12 @@ verdict, reason, gain, metric and worst case — must be equal: strings,
 integers and booleans exactly, floats to 1e-9 relative (the same
 computation on another CPU may round its last bit differently; nothing the
 layout changes moves a number by that much).
+
+The simulation's rows follow the order of the study's runs since the
+compiled engine (:mod:`design.simulation.compiled`) keeps the order passed
+in (the numpy engine's rows were in its grid's order). The fixtures of the
+paper studies were re-written once for that order, after every value was
+checked equal with the rows of both sorted.
 """
 
 from __future__ import annotations
