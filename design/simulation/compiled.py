@@ -62,8 +62,8 @@ __all__ = ["GroupKey", "group_key", "law_function", "run_parameters", "run_compi
 THREADS = max(1, min(4, os.cpu_count() or 1))
 #: The signals the sample function returns, in order (the numpy engine's names).
 OUTPUTS = ("y", "u", "u_c", "d_hat", "s")
-#: Runs below which a batch is not split over threads.
-_SPLIT_MIN = 16
+#: Run-samples of a law group below which it is not split over threads (a thread's start costs more).
+_SPLIT_MIN = 200_000
 
 
 @dataclass(frozen=True, slots=True)
@@ -224,6 +224,7 @@ CASADI_SYMBOL_EXPORT int dobsmc_horizon(long long R, long long K, long long ever
         arg[3] = p;
         memset(ext, 0, sizeof(double) * ne);
         memset(state, 0, sizeof state);
+        long long at = row, until_record = 0;  /* the next recorded column, samples until it */
         for (long long k = 0; k <= K; ++k) {
             const double* ex = exo + k * n_exo;
             const double nu_k = noise ? nu[2 * k] : 0.0;
@@ -234,14 +235,16 @@ CASADI_SYMBOL_EXPORT int dobsmc_horizon(long long R, long long K, long long ever
             if (law(arg, res, iw, w, 0)) { failed = 1; break; }
             double u = u_v * u_c + ext[n + 2], d_hat = ext[n + 1];
             if (noise) { u += u_nu * nu_k; d_hat += dh_nu * nu_k; }
-            if (k % every == 0) {
-                const long long at = row + k / every;
+            if (until_record == 0) {
                 if (rec[0]) rec[0][at] = y;
                 if (rec[1]) rec[1][at] = u;
                 if (rec[2]) rec[2][at] = u_c;
                 if (rec[3]) rec[3][at] = d_hat;
                 if (rec[4]) rec[4][at] = s_now;
+                ++at;
+                until_record = every;
             }
+            --until_record;
             if (k == K) break;
             memcpy(z, ext, sizeof(double) * n);
             z[n] = u_c; z[n + 1] = ex[0]; z[n + 2] = ex[1];
@@ -462,7 +465,7 @@ def _step(prepared: _Prepared, runs, h, K, T, record, progress, t_start, every) 
                   np.concatenate(grp["G"]), np.ascontiguousarray(np.array(grp["Q"], dtype=float)))
         s_of = np.array(grp["s_of"], dtype=np.int64)
         P = np.ascontiguousarray(np.array(grp["P"], dtype=float))
-        n_part = THREADS if idx.size >= _SPLIT_MIN else 1
+        n_part = min(THREADS, idx.size) if idx.size * (K + 1) >= _SPLIT_MIN else 1
         for part in np.array_split(np.arange(idx.size), n_part):
             if part.size:
                 sl = slice(int(part[0]), int(part[-1]) + 1)
