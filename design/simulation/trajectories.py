@@ -30,14 +30,15 @@ class Trajectories:
     Attributes
     ----------
     runs : tuple of design.simulation.batch.Run
-        The runs, in the simulator's order (see ``input_index``).
+        The runs, in the simulator's order (see ``input_index``; the compiled
+        engine keeps the order passed in).
     time : ndarray (K/every + 1,)
         The recorded sample instants ``k·h`` [s] (see ``every``).
     y : ndarray (R, K+1)
         Plant output (noise-free) at the samples. This and every other
         signal of :data:`SIGNALS` is ``None`` when not recorded (``record=``);
-        ``y``, ``u``, ``u_c``, ``d_hat``, ``s`` are read-only transposed views
-        of time-major storage.
+        every signal is read-only (the compiled engine's run-major arrays;
+        the numpy engine's transposed views of time-major storage).
     u : ndarray (R, K+1)
         Plant input (after LPF and DOB, without ``d``) just after each sample.
     u_c : ndarray (R, K+1)

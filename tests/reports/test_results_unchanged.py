@@ -6,9 +6,11 @@ this test normalizes a fresh result: timings dropped (they are measured,
 not computed), the study's source reduced to its file name, and the keys
 only writing fills in (``out``, ``files``) left out. Everything else — every
 verdict, reason, gain, metric and worst case — must be equal: strings,
-integers and booleans exactly, floats to 1e-9 relative (the same
-computation on another CPU may round its last bit differently; nothing the
-layout changes moves a number by that much).
+integers and booleans exactly, floats to 1e-9 relative or 1e-9 absolute
+(the same computation on another CPU, or summed in another order, may round
+its last bit differently, and a quantity near zero, a steady-state error of
+1e-14, is round-off itself; nothing the layout changes moves a number by that
+much).
 
 The simulation's rows follow the order of the study's runs since the
 compiled engine (:mod:`design.simulation.compiled`) keeps the order passed
@@ -32,6 +34,10 @@ STEMS = sorted(p.name.removesuffix(".json.gz") for p in FIXTURES.glob("*.json.gz
 
 #: keys whose values are measured time, not results
 TIMING_KEYS = {"timings", "timing", "timings_s", "solve_time", "wall_time", "step_time"}
+#: floats equal within 1e-9 relative, or within this absolute difference: quantities that are round-off
+#: themselves, such as the steady-state error of an integrating loop (1e-14), differ by round-off between
+#: engines that sum in another order (the metrics are in the study's units, of order 1)
+ABS_TOL = 1e-9
 #: keys only write_study fills in (the folder and the files written)
 WRITTEN_KEYS = {"out", "files"}
 
@@ -69,7 +75,7 @@ def differences(new, old, path: str = "") -> list[str]:
             return [f"{path}: {len(new)} items != {len(old)}"]
         return [d for i, (a, b) in enumerate(zip(new, old)) for d in differences(a, b, f"{path}[{i}]")]
     if isinstance(new, float):
-        return [] if math.isclose(new, old, rel_tol=1e-9, abs_tol=1e-300) else [f"{path}: {new!r} != {old!r}"]
+        return [] if math.isclose(new, old, rel_tol=1e-9, abs_tol=ABS_TOL) else [f"{path}: {new!r} != {old!r}"]
     return [] if new == old else [f"{path}: {new!r} != {old!r}"]
 
 
@@ -87,6 +93,7 @@ def test_the_comparison_can_fail():
     assert differences(normalized({"a": [1.0, "x", True], "timings": {"total": 9.0}, "source": "s.toml"}),
                        normalized(old)) == []
     assert differences(normalized({"a": [1.0 + 1e-6, "x", True]}), normalized({"a": [1.0, "x", True]}))
+    assert differences({"a": 2e-9}, {"a": 0.0}) and not differences({"a": 5e-14}, {"a": 4e-15})
     assert differences({"a": [1, "y", True]}, {"a": [1, "x", True]})
     assert differences({"a": 1}, {"a": True}) and differences({"a": None}, {"a": 0.0})
     assert differences({"a": 1, "b": 2}, {"a": 1})
