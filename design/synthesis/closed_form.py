@@ -409,7 +409,6 @@ def _outputs(Phi, Gam, C, D, prof: _Profile) -> np.ndarray:
 def _profile_costs(problem, L, G, u_v, prof: _Profile, h: float, names):
     B, P = L.shape[0], G.shape[0]
     Phi, Gam, C, D = _closed_loop(L, G, u_v)
-    n, n_w = Phi.shape[2], Gam.shape[3]
     Phi, Gam, C, D = (a.reshape(B * P, *a.shape[2:]) for a in (Phi, Gam, C, D))
     radius = np.max(np.abs(np.linalg.eigvals(Phi)), axis=1)
     costs = np.full(B * P, np.inf)
