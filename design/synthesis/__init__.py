@@ -13,6 +13,10 @@ gains, its low-pass filter and DOB, disturbances, weights and limits), call
 - :mod:`~design.synthesis.sensitivity` — the peak-sensitivity constraints ``|S| <= Ms``, ``|T| <= Mt`` of a PID
   loop at the generalized Kharitonov segment plants on a frequency grid;
 - :mod:`~design.synthesis.warm_start` — classical starting gains and seeded random starts;
+- :mod:`~design.synthesis.closed_form` — the linear loop's costs for a batch of gain vectors in closed form;
+- :mod:`~design.synthesis.screening` — the screened multistart (space-filling design, scored) and exact
+  vertex stability of candidates;
+- :mod:`~design.synthesis.bounds` — declared bounds a synthesis rule narrows (the in-layer gain rule);
 - :mod:`~design.synthesis.ipopt` — the IPOPT adapter and its status table;
 - :mod:`~design.synthesis.minimax` — the epigraph NLP, the rounds, the result.
 
@@ -35,6 +39,9 @@ from .problem import (
     SYNTHESIZED, CertifierVerdict, GainConstraint, Limits, SynthesisOptions, SynthesisProblem, Weights,
 )
 from .minimax import Round, ScenarioCost, Synthesis, scenario_costs, synthesize
+from .screening import Screening
+from .bounds import NarrowedBound
 
-__all__ = ["SynthesisProblem", "Weights", "Limits", "SynthesisOptions", "CertifierVerdict", "GainConstraint", "Synthesis", "Round",
-           "ScenarioCost", "synthesize", "scenario_costs", "NLPStatus", "SYNTHESIZED"]
+__all__ = ["SynthesisProblem", "Weights", "Limits", "SynthesisOptions", "CertifierVerdict", "GainConstraint",
+           "Synthesis", "Round", "ScenarioCost", "synthesize", "scenario_costs", "NLPStatus", "SYNTHESIZED",
+           "Screening", "NarrowedBound"]

@@ -16,9 +16,12 @@ limits as smooth conservative maxima, the Routh conditions of
 ``Limits.ms_max`` or ``Limits.mt_max``, the peak-sensitivity constraints of
 :mod:`design.synthesis.sensitivity` at the generalized Kharitonov segment
 plants ``q`` on a frequency grid ``ω_k``, at ``M' = M·(1 − PEAK_MARGIN)``. The scenarios start as the
-distinct Kharitonov vertex plants. Each round solves from several starts
-(the classical start of :mod:`design.synthesis.warm_start` and seeded random
-ones; later rounds warm-start from the previous optimum), rounds the best
+distinct Kharitonov vertex plants. Round 1 solves from the best ``SynthesisOptions.starts``
+candidates of a screened multistart (:mod:`design.synthesis.screening`: a
+seeded space-filling design over the bounds, the classical start of
+:mod:`design.synthesis.warm_start` and the nominal-optimal start, scored on
+every vertex plant by :mod:`design.synthesis.closed_form` for linear loops or
+one batched simulation); later rounds warm-start from the previous optimum, rounds the best
 point to exact decimals inside the bounds and asks the certifier — a
 callable passed in, so :mod:`design` never imports :mod:`verify`. A
 counterexample plant joins the scenarios and the next round starts; the
@@ -56,10 +59,13 @@ from .compiled import compile_functions
 from .ipopt import ipopt_options, solve
 from .laws_of import decision_entries, exact_gains, gain_values, law_parameters
 from .problem import CertifierVerdict, SynthesisOptions, SynthesisProblem
+from .closed_form import closed_form_reason
+from .bounds import narrowed_bounds
 from .sensitivity import frequency_grid, loop_gain_function, segment_plants
 from .stability import characteristic, pid_polynomials, routh_column, shifted
 from .transcription import build_loop, scenario_structure, stack
-from .warm_start import classical_start, random_starts
+from .screening import Screening, pick_starts, screen, vertex_stability
+from .warm_start import classical_start
 
 __all__ = ["ScenarioCost", "Round", "Synthesis", "synthesize", "scenario_costs"]
 
@@ -188,6 +194,17 @@ class Synthesis:
         The plants of the peak constraints (segment plants and counterexamples; 0 without).
     peak_frequencies : int
         The points of their frequency grid.
+    screening : Screening or None
+        Round 1's screened multistart (:mod:`design.synthesis.screening`): candidates scored, their
+        scores, the solved starts and how many reached the best value.
+    feasible : bool or None
+        False when no screened candidate and no solved start is stable on every vertex plant (linear
+        loops: the digital loop's spectral radius, then the continuous loop's exact Routh array);
+        True when one is; None when undecided (sliding laws).
+    infeasible_reason : str
+        With ``feasible`` False: one line saying so, with the best point found.
+    narrowed : tuple of NarrowedBound
+        Declared gain bounds a rule of the synthesis narrows (the in-layer gain rule).
     """
 
     problem: SynthesisProblem
@@ -210,6 +227,10 @@ class Synthesis:
     grid_peaks: Mapping[str, float] = field(default_factory=dict)
     peak_plants: int = 0
     peak_frequencies: int = 0
+    screening: Screening | None = None
+    feasible: bool | None = None
+    infeasible_reason: str = ""
+    narrowed: tuple = ()
 
     @property
     def simulated_worst(self) -> float:
@@ -554,18 +575,17 @@ def _active(nlp: "_NLP", problem: SynthesisProblem, theta: np.ndarray) -> tuple[
     return tuple(out)
 
 
-def _screened(nlp: "_NLP", center: np.ndarray, entries, options: SynthesisOptions) -> list[np.ndarray]:
-    """The ``starts − 1`` best of ``screen`` seeded random points by worst cost (stable ones first)."""
-    if options.starts <= 1:
-        return []
-    points = random_starts(center, entries, max(options.screen, options.starts - 1), options.seed)
-    ranked = []
-    for i, x in enumerate(points):
-        costs, limits = nlp.costs(x)
-        worst = float(np.max(costs)) if np.all(np.isfinite(costs)) else math.inf
-        ranked.append((not _feasible(nlp, x), worst, i))
-    ranked.sort()
-    return [points[i] for _, _, i in ranked[:options.starts - 1]]
+def _gain_ok(nlp: "_NLP", theta: np.ndarray, tol: float = 1e-6) -> bool:
+    """The constraints on the gains alone at ``theta``: Routh, layer, the problem's, peaks (no run traced)."""
+    if nlp.routh is not None and np.min(np.asarray(nlp.routh(theta), dtype=float)) <= 0:
+        return False
+    if nlp.layer is not None and float(nlp.layer(theta)) > nlp.layer_gain * (1 + tol):
+        return False
+    if nlp.extra is not None and np.max(np.asarray(nlp.extra(theta), dtype=float)) > tol:
+        return False
+    if nlp.peaks is not None and np.min(np.asarray(nlp.peaks(theta), dtype=float)) < -tol:
+        return False
+    return True
 
 
 def _rounded(nlp: "_NLP", problem: SynthesisProblem, entries, x: np.ndarray, *, feasible: bool) -> dict:
@@ -687,7 +707,8 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
     if not isinstance(options, SynthesisOptions):
         raise DesignError("options", f"must be a SynthesisOptions, got {type(options).__name__}")
     say = progress or (lambda message: None)
-    timings = {"build": 0.0, "solve": 0.0, "certify": 0.0, "simulate": 0.0}
+    timings = {"build": 0.0, "screen": 0.0, "solve": 0.0, "certify": 0.0, "simulate": 0.0}
+    screening, round1 = None, []
     t = time.perf_counter()
     entries = decision_entries(problem.controller)
     scen = _Scenarios(problem, entries, options)
@@ -718,7 +739,18 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
             r0 = np.abs(np.asarray(nlp.routh(best_x), dtype=float).ravel())
             routh_scale = np.where(r0 > 1e-12, r0, 1.0)
         timings["build"] += time.perf_counter() - t
-        starts = [best_x] + (_screened(nlp, x_ws, entries, options) if index == 1 else [])
+        if index == 1:
+            t = time.perf_counter()
+            count = options.screen if closed_form_reason(problem) is None else options.screen_sliding
+            ranked, origins, screening = screen(problem, entries, x_ws, count=count, seed=options.seed,
+                                                gain_feasible=lambda x: _gain_ok(nlp, x))
+            starts, start_origins = pick_starts(entries, ranked, origins, options.starts)
+            screening = dataclasses.replace(screening, origins=tuple(start_origins))
+            timings["screen"] = time.perf_counter() - t
+            say(f"screened {screening.points} candidates ({screening.scorer}): {screening.feasible} feasible, "
+                f"best worst cost {screening.scores[0]:.6g}; solving from {', '.join(start_origins)}")
+        else:
+            starts = [best_x]
         t = time.perf_counter()
         candidates = []
         iterations = 0
@@ -731,6 +763,9 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
             candidates.append((not feasible, worst if math.isfinite(worst) else math.inf, si, theta, sol))
             say(f"round {index}, start {si + 1}/{len(starts)}: {sol.info.status}, worst cost {worst:.6g}, "
                 f"{sol.info.iterations} iterations")
+        if index == 1:
+            screening = screening.with_solved([c[1] if not c[0] else math.inf for c in candidates])
+            round1 = [(c[0], c[3]) for c in candidates]
         candidates.sort(key=lambda c: (c[0], c[1], c[2]))
         infeasible, worst, _, theta, sol = candidates[0]
         timings["solve"] += time.perf_counter() - t
@@ -787,10 +822,40 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
         reason = "no certifier given" if success else f"the solver did not converge (IPOPT: {final_status})"
     else:
         reason = verdict.reason
+    feasible, infeasible_reason = _feasibility(problem, entries, screening, round1)
+    if feasible is False:
+        reason = infeasible_reason
     return Synthesis(
         problem=problem, gains=dict(best_gains), controller=controller, success=success, status=final_status,
         certified=None if verdict is None else verdict.certified, reason=reason,
         worst_cost=float(np.max(final_costs)), scenario_costs=opt_costs, simulated=simulated,
         warm_start=_entry_dict(entries, x_ws), warm_start_cost=ws_worst, rounds=tuple(rounds),
         solver=final_info, timings=timings, surrogate=surrogate, active_limits=_active(nlp, problem, final_x),
-        grid_peaks=_grid_peaks(nlp, final_x), peak_plants=len(scen.peak_plants), peak_frequencies=len(scen.omegas))
+        grid_peaks=_grid_peaks(nlp, final_x), peak_plants=len(scen.peak_plants), peak_frequencies=len(scen.omegas),
+        screening=screening, feasible=feasible, infeasible_reason=infeasible_reason,
+        narrowed=narrowed_bounds(problem, entries, options))
+
+
+def _feasibility(problem: SynthesisProblem, entries, screening: Screening | None, round1) -> tuple[bool | None, str]:
+    """Whether some screened candidate or solved start is stable on every vertex plant (see :class:`Synthesis`).
+
+    Linear loops only (else ``(None, "")``): a candidate whose digital loop is stable on every run, or a
+    feasible solved start, decides True; otherwise the solved starts' optima and the candidates of least
+    spectral radius are decided exactly (:func:`design.synthesis.screening.vertex_stability`) and, when none
+    is Hurwitz on every vertex plant, the line names the least unstable one.
+    """
+    if screening is None or closed_form_reason(problem) is not None:
+        return None, ""
+    if screening.stable > 0 or any(not infeasible for infeasible, _ in round1):
+        return True, ""
+    points = [x for _, x in round1] + list(screening.least_unstable)
+    best = None
+    for x in points:
+        stable, worst, gains = vertex_stability(problem, entries, np.asarray(x, dtype=float))
+        if stable is True:
+            return True, ""
+        if best is None or worst < best[0]:
+            best = (worst, gains)
+    gains = ", ".join(f"{k}={float(v):.6g}" for k, v in best[1].items())
+    return False, (f"no gain within the declared bounds stabilizes every vertex plant (best found: worst "
+                   f"closed-loop root real part {best[0]:+.3g} at {gains})")

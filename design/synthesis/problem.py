@@ -132,11 +132,12 @@ class SynthesisOptions:
     Parameters
     ----------
     starts : int
-        Initial points per round: the classical warm start, then ``starts − 1``
-        seeded random points inside the bounds (round 1 only; later rounds
-        start from the previous optimum).
+        IPOPT solves in round 1: from the best ``starts`` candidates of the screened
+        multistart (:mod:`design.synthesis.screening`: a seeded space-filling design
+        over the bounds, the classical start and the nominal-optimal start, scored
+        on every vertex plant); later rounds start from the previous optimum.
     seed : int
-        Seed of the random starts.
+        Seed of the space-filling design.
     max_rounds : int
         Counterexample rounds (a round is a solve and a certification).
     max_iter : int
@@ -151,8 +152,10 @@ class SynthesisOptions:
         with ``w = smoothing·|r|`` in the ITAE (it over-states the ITAE by at
         most ``w·T²/2``), and ``w = smoothing·u_max`` (or ``smoothing``) in TV(u).
     screen : int
-        Random points drawn in round 1 and ranked by their worst cost; the
-        best ``starts − 1`` are solved from (with the classical start).
+        Space-filling points scored in round 1 for a linear loop (the closed form,
+        :mod:`design.synthesis.closed_form`, about 0.3 ms per point and plant).
+    screen_sliding : int
+        The same for the sliding laws and a saturating PID (one batched simulation).
     compile : bool
         Compile the traced horizon to C (:mod:`design.synthesis.compiled`);
         the same numbers either way, faster compiled.
@@ -174,7 +177,8 @@ class SynthesisOptions:
     tol: float = 1e-6
     decay_margin: float = 0.0
     smoothing: float = 1e-6
-    screen: int = 24
+    screen: int = 128
+    screen_sliding: int = 32
     compile: bool = True
     layer_gain: float = 1.0
     simulate: bool = True
@@ -182,6 +186,7 @@ class SynthesisOptions:
     def __post_init__(self):
         _count(self.starts, "starts")
         _count(self.screen, "screen", lower=0)
+        _count(self.screen_sliding, "screen_sliding", lower=0)
         lg = self.layer_gain
         if isinstance(lg, bool) or not isinstance(lg, (int, float)) or not 0 < lg < 2:
             raise DesignError("layer_gain", f"must be a number in (0, 2), got {lg!r}")
