@@ -249,7 +249,8 @@ def screen(problem, entries, classical: np.ndarray, *, count: int, seed: int,
     if gain_feasible is not None:
         feasible = feasible & np.array([gain_feasible(x) for x in X])
     score = np.where(feasible, worst, np.inf)
-    order = np.lexsort((worst, ~feasible))
+    # feasible first, then by worst cost; among the unstable the least unstable (spectral radius) first
+    order = np.lexsort((np.zeros(len(X)) if radius is None else radius, worst, ~feasible))
     kind = ", ".join(f"{e.label} {'log' if log else 'lin'}" for e, (_, _, log) in zip(entries, _unit_maps(entries)))
     design = f"scrambled Sobol, {count} points, seed {seed} ({kind}) + classical + nominal-optimal"
     stable, least = -1, ()

@@ -251,7 +251,12 @@ def run_synth(study: Study, *, text: str, out: Path | None = None, as_json: bool
             f"synthesized (minimax over {vertices} vertex plants × {max(1, len(study.disturbances))} "
             "disturbances, refined by verify's counterexamples)", ""]
     tail = [f"synthesized.toml not written: the solver failed for {', '.join(failed)}"] if failed else []
-    lines = head + synthesis_lines(data, given) + [""] + tail + [f"wrote {folder_path}: " + ", ".join(names)]
+    body = synthesis_lines(data, given)
+    first = [line for line in body if line.startswith("synthesis: no gain")]
+    if first:  # said first, in one line each, before anything else
+        body = [line for line in body if line not in first]
+        head = first + [""] + head
+    lines = head + body + [""] + tail + [f"wrote {folder_path}: " + ", ".join(names)]
     return code, "\n".join(lines)
 
 

@@ -57,6 +57,9 @@ def _controller_lines(c: Mapping[str, Any]) -> list[str]:
         lines.append(f"  the synthesis FAILED (IPOPT status {c['status']}): {c['synthesis_reason']}")
     lines.append("  gains: " + ", ".join(f"{k} = {gain_phrase(v)}" for k, v in c["gains"].items())
                  + "   (bounds " + ", ".join(f"{k} {bounds_phrase(v)}" for k, v in c["bounds"].items()) + ")")
+    for nb in c.get("narrowed") or ():
+        lines.append(f"  bound narrowed: {nb['field']}: declared [{nb['declared'][0]:g}, {nb['declared'][1]:g}], "
+                     f"effective [{nb['effective'][0]:g}, {nb['effective'][1]:.6g}]: {nb['reason']}")
     obj = c["objective"]
     w = obj["weights"]
     terms = " + ".join(f"{v:g}·{k.upper() if k == 'itae' else k}" for k, v in w.items() if v)
@@ -65,6 +68,13 @@ def _controller_lines(c: Mapping[str, Any]) -> list[str]:
                  f"{_num(obj['worst_cost'])} (optimization at h = {obj['sample_time']:g} s"
                  + (f"; limits {limits}" if limits else "") + f"); warm start {_num(c['warm_start_cost'])}")
     lines += _limit_lines(c)
+    sc = c.get("screening")
+    if sc is not None:
+        best = "—" if not sc["best_scores"] or sc["best_scores"][0] is None else f"{sc['best_scores'][0]:.6g}"
+        lines.append(f"  search: {sc['points']} candidates screened ({sc['scorer']}, {sc['seconds']:.2f} s), "
+                     f"{sc['feasible']} feasible, best screened {best}; {len(sc['solved'])} starts solved "
+                     f"({', '.join(sc['origins'])}): {sc['reached_best']} reached the best value "
+                     f"(within {sc['tolerance']:g} relative)")
     s = c["solver"]
     if s is not None:
         t = c["timings"]
@@ -104,9 +114,11 @@ def synthesis_lines(data: Mapping[str, Any], given: list[str] | None = None) -> 
     -------
     list of str
     """
-    lines = []
+    lines = [f"synthesis: {c['infeasible_reason']}" + (f" [{c['name']}]" if len(data["controllers"]) > 1 else "")
+             for c in data["controllers"] if c.get("feasible") is False]
     for c in data["controllers"]:
-        lines += _controller_lines(c)
+        if c.get("feasible") is not False:  # no report of an unstable iterate
+            lines += _controller_lines(c)
     for name in given or ():
         lines.append(f"{name}: every gain given; nothing to synthesize")
     if not data["controllers"]:

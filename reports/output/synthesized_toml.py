@@ -348,7 +348,22 @@ def _summary_comment(c) -> list[str]:
         lines.append(f"# simulated at h = {problem.sample_time:g} s: a run diverged (no finite worst-case ITAE).")
     verdict = "certified" if c.certified else "NOT certified"
     lines.append(f"# {verdict}: {' '.join(c.verification.why.split())[:300]}")
+    screening = getattr(syn, "screening", None)
+    if screening is not None:
+        lines.append(f"# search: {search_phrase(screening)}.")
+    for nb in getattr(syn, "narrowed", ()):
+        lines.append(f"# bound narrowed: {nb.line()}.")
     return lines
+
+
+def search_phrase(screening) -> str:
+    """One phrase on a synthesis's screened multistart (:class:`design.synthesis.Screening`)."""
+    best = screening.scores[0] if screening.scores else float("inf")
+    solved = len(screening.solved)
+    return (f"{screening.points} candidates screened ({screening.scorer}, {screening.seconds:.2f} s), "
+            f"{screening.feasible} feasible, best screened worst cost {best:.6g}; {solved} start"
+            f"{'s' if solved != 1 else ''} solved ({', '.join(screening.origins)}), {screening.reached_best} "
+            f"reached the best value (within {screening.tolerance:g} relative)")
 
 
 def synthesized_toml(text: str, synthesis) -> str:

@@ -150,6 +150,10 @@ def controller_synthesis_json(c, *, sample_time: float, opt_sample_time: float) 
         "certified": c.certified, "verdict": c.verification.verdict.value,
         "method": None if cert is None else cert.method, "reason": c.verification.why,
         "synthesis_reason": str(syn.reason),
+        "feasible": getattr(syn, "feasible", None),
+        "infeasible_reason": str(getattr(syn, "infeasible_reason", "")),
+        "screening": None if getattr(syn, "screening", None) is None else syn.screening.as_dict(),
+        "narrowed": [nb.as_dict() for nb in getattr(syn, "narrowed", ())],
         "verification": verify_json((c.verification,))["controllers"][0],
         "objective": {
             "weights": {"itae": weights.itae, "effort": weights.effort, "chattering": weights.chattering},
