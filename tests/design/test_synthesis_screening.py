@@ -1,0 +1,101 @@
+"""The screened multistart (``design/synthesis/screening.py``) and the narrowed-bound rule (``bounds.py``).
+
+Expected values are independent of the code under test: the balance of a
+scrambled Sobol net (every dyadic half holds exactly half of ``2^m`` points),
+the closed-loop roots of every vertex plant by numpy from ``den + Kp·num``
+(P control of ``24/(s³ + 9 s² + 26 s + 24)`` ±20 %; Routh by hand: the
+nominal loop is stable iff ``Kp < 8.75``), the batch simulator's cost of the
+top-ranked candidate, and the in-layer gain limit computed by hand
+(``width/(|b|max·h) = 0.05/(36·1e-3) = 25/18``, the benchmark's
+``in_layer_gain_limit``).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from design.control.gains import FreeGain
+from design.control.linear import PID
+from design.control.sliding import MSMC
+from design.control.values import Strategy
+from design.plant.interval_plant import IntervalPlant
+from design.simulation.disturbances import Step
+from design.simulation.metrics import compute_metrics
+from design.simulation.simulate import Run, simulate
+from design.synthesis.bounds import narrowed_bounds
+from design.synthesis.laws_of import Entry, decision_entries
+from design.synthesis.problem import SynthesisOptions, SynthesisProblem
+from design.synthesis.screening import Screening, pick_starts, screen, space_filling, vertex_stability
+
+FAMILY = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
+
+
+def test_space_filling_is_seeded_balanced_and_log_where_bounds_span_decades():
+    entries = [Entry("kp", None, FreeGain(0, 50)), Entry("ki", None, FreeGain(1, 3))]
+    X = space_filling(entries, 64, seed=3)
+    np.testing.assert_array_equal(X, space_filling(entries, 64, seed=3))
+    assert not np.array_equal(X, space_filling(entries, 64, seed=4))
+    assert np.all((X[:, 0] >= 50e-4) & (X[:, 0] <= 50)) and np.all((X[:, 1] >= 1) & (X[:, 1] <= 3))
+    # a Sobol net: each half of each unit axis holds exactly 32 of the 64 points
+    log_u = (np.log(X[:, 0]) - math.log(50e-4)) / (math.log(50) - math.log(50e-4))
+    assert np.sum(log_u < 0.5) == 32  # kp spans four decades: log-uniform
+    assert np.sum(X[:, 1] < 2.0) == 32  # ki spans a factor 3: uniform
+
+
+def test_reached_best_counts_the_starts_within_the_relative_tolerance():
+    s = Screening("d", "closed form", 10, (1.0,), 1, tolerance=1e-3).with_solved([2.0, 1.0005, math.inf, 1.002])
+    assert s.reached_best == 1  # 1.002 > 1.0005·1.001
+    s = s.with_solved([1.0, 1.0009, 1.0011])
+    assert s.reached_best == 2
+
+
+def _vertex_roots(kp):
+    return max(float(np.max(np.roots(np.polyadd(v.tf.den.to_float(), kp * v.tf.num.to_float())).real))
+               for v in FAMILY.vertices())
+
+
+@pytest.mark.parametrize("kp", [1.0, 30.0])
+def test_vertex_stability_is_the_exact_routh_verdict_with_the_worst_root(kp):
+    problem = SynthesisProblem(FAMILY, PID(FreeGain(0, 50), 0, 0, n=100), horizon=1.0, sample_time=1e-3)
+    stable, worst, gains = vertex_stability(problem, decision_entries(problem.controller), np.array([kp]))
+    want = _vertex_roots(kp)
+    assert stable is (want < 0)
+    assert worst == pytest.approx(want, rel=1e-9)
+    assert float(gains["kp"]) == kp
+
+
+def test_screen_ranks_feasible_first_by_the_simulated_worst_cost():
+    pid = PID(FreeGain(0, 50), FreeGain(0, 50), FreeGain(0, 50), n=100)
+    problem = SynthesisProblem(FAMILY, pid, disturbances=(("step", Step(0.5, start=1.0)),), horizon=2.0,
+                               sample_time=1e-3)
+    entries = decision_entries(pid)
+    X, origins, s = screen(problem, entries, np.array([2.0, 1.0, 0.5]), count=16, seed=0)
+    assert s.points == len(X) == len(origins) == 18 and {"classical", "nominal-optimal"} <= set(origins)
+    finite = [v for v in s.scores if math.isfinite(v)]
+    assert finite == sorted(finite) and s.scores[:len(finite)] == tuple(finite) and s.feasible == len(finite)
+    # the top candidate's worst cost, by the batch simulator (a second method)
+    runs = [Run(tf, Strategy(PID(*X[0], n=100)), Step(0.5, start=1.0), 1.0) for _, tf in problem.vertex_plants()]
+    tr = simulate(runs, horizon=2.0, sample_time=1e-3, record=("y", "u", "d_hat"))
+    assert s.scores[0] == pytest.approx(float(compute_metrics(tr).column("itae").max()), rel=1e-9)
+    starts, picked = pick_starts(entries, X, origins, 3)
+    assert len(starts) == 3 and picked[0] == origins[0]
+
+
+def test_pick_starts_skips_a_candidate_in_the_basin_of_one_taken():
+    entries = [Entry("kp", None, FreeGain(1, 2))]
+    X = np.array([[1.0], [1.01], [1.5], [1.9]])
+    starts, origins = pick_starts(entries, X, ["a", "b", "c", "d"], 2)
+    assert origins == ["a", "c"]  # 1.01 is 0.01 of the box from 1.0, below the separation 0.05
+
+
+def test_the_in_layer_rule_narrows_k_and_says_so():
+    law = MSMC((10, 25), FreeGain(0, 20), "sigmoid", 0.05)
+    problem = SynthesisProblem(FAMILY, law, horizon=1.0, sample_time=1e-3)
+    (nb,) = narrowed_bounds(problem, decision_entries(law), SynthesisOptions())
+    assert nb.field == "k" and nb.declared == (0.0, 20.0)
+    assert nb.effective[1] == pytest.approx(25 / 18, rel=1e-12)  # |b|max = 28.8/0.8 = 36
+    assert "k: declared bound [0, 20] narrowed to [0, 1.38889]" in nb.line()
+    wide = MSMC((10, 25), FreeGain(0, 1), "sigmoid", 0.05)  # the rule's cap is above the declared bound
+    assert narrowed_bounds(SynthesisProblem(FAMILY, wide, horizon=1.0, sample_time=1e-3),
+                           decision_entries(wide), SynthesisOptions()) == ()
