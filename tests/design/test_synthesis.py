@@ -230,7 +230,8 @@ def test_no_stabilizing_gain_within_the_bounds_is_a_reported_failure():
     res = synthesize(problem, certifier=lambda c: calls.append(c) or CertifierVerdict(True, "stub"),
                      options=SynthesisOptions(starts=1, max_iter=100))
     assert not res.success
-    assert res.certified is False and "solver" in res.reason
+    assert res.certified is False and res.feasible is False
+    assert res.reason.startswith("no gain within the declared bounds stabilizes every vertex plant")
     assert res.status != "Solve_Succeeded"
     assert calls == []  # a failed solve is never certified
 
