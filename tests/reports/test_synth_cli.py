@@ -173,7 +173,7 @@ def test_verify_simulate_and_study_run_the_synthesized_file(synthesized, tmp_pat
     assert study.certified
 
 
-def test_no_stabilizing_gains_within_the_bounds_is_exit_1_with_the_solver_status(tmp_path):
+def test_no_stabilizing_gains_within_the_bounds_is_said_first_in_one_line_and_exit_1(tmp_path):
     # P gain >= 100 destabilizes every member (a Routh bound of P control is kp < 8.75 at the nominal plant)
     text = PID_STUDY.replace("bounds = { kp = [0, 50], ki = [0, 50], kd = [0, 50] }",
                              "bounds = { kp = [100, 101], ki = [100, 101], kd = [0, 0.01] }")
@@ -181,11 +181,24 @@ def test_no_stabilizing_gains_within_the_bounds_is_exit_1_with_the_solver_status
     path.write_text(text, encoding="utf-8")
     result = runner.invoke(app, ["synth", str(path), "--out", str(tmp_path / "out")])
     assert result.exit_code == 1, result.stderr
+    first = result.stdout.splitlines()[0]
+    m = re.fullmatch(r"synthesis: no gain within the declared bounds stabilizes every vertex plant \(best found: "
+                     r"worst closed-loop root real part \+([0-9.e+-]+) at kp=([0-9.e+-]+), ki=([0-9.e+-]+), "
+                     r"kd=([0-9.e+-]+)\)", first)
+    assert m, first
+    # the root printed, from numpy's roots of s(s + N)·D + (Nc)·N at every vertex plant (N = 100)
+    root, kp, ki, kd = (float(g) for g in m.groups())
+    nc = [kp + kd * 100, kp * 100 + ki, ki * 100]
+    family = load_study(path).plant.family
+    worst = max(float(np.max(np.roots(np.polyadd(np.polymul([1, 100, 0], v.tf.den.to_float()),
+                                                 np.polymul(nc, v.tf.num.to_float()))).real))
+                for v in family.vertices())
+    assert worst == pytest.approx(root, rel=5e-3) and worst > 0
+    assert "gains:" not in result.stdout and "rounds (" not in result.stdout  # no report of an unstable iterate
     data = json.loads((tmp_path / "out" / "synthesis.json").read_text())
     (c,) = data["controllers"]
-    assert c["success"] is False and c["certified"] is False
-    assert f"the synthesis FAILED (IPOPT status {c['status']})" in result.stdout
-    assert c["status"] and c["status"] in c["synthesis_reason"]
+    assert c["feasible"] is False and c["infeasible_reason"] == first.removeprefix("synthesis: ")
+    assert c["success"] is False and c["certified"] is False and c["status"]
     assert not (tmp_path / "out" / "synthesized.toml").exists()
     assert "synthesized.toml not written: the solver failed for PID free" in result.stdout
 
