@@ -16,9 +16,12 @@ report it at the study's sample time:
     (the screened multistart, no certifier: one round);
 (b) **best of 8** — the same with ``starts = 8``;
 (c) **DE** — ``scipy.optimize.differential_evolution`` over the same bounds
-    (seeded, ``popsize`` 10, ``--de-iter`` generations, no polish), each
-    generation one batched ``simulate`` call of the whole population × plants ×
-    disturbances; unstable or limit-violating points score ``1e6``.
+    (narrowed as the synthesis narrows them: the in-layer gain rule of a
+    boundary-layer law; seeded, ``popsize`` 10, ``--de-iter`` generations, no
+    polish), each generation one batched ``simulate`` call of the whole
+    population × plants × disturbances; limit-violating points score ``1e6``,
+    and so does a PID result whose continuous loop is not Hurwitz on every
+    vertex plant (exact Routh).
 
 Ratio = (a) / min((b), (c)); the goal is ``<= 1.001`` on every family.
 Wall times are of one run each on a shared 2-CPU machine.
@@ -49,7 +52,8 @@ from design.simulation.disturbances import Step  # noqa: E402
 from design.synthesis import SynthesisOptions, SynthesisProblem, synthesize  # noqa: E402
 from design.synthesis.laws_of import decision_entries  # noqa: E402
 from design.synthesis.problem import Limits  # noqa: E402
-from design.synthesis.screening import _simulated_scores  # noqa: E402
+from design.synthesis.bounds import narrowed_bounds  # noqa: E402
+from design.synthesis.screening import _simulated_scores, vertex_stability  # noqa: E402
 from readme_block import write_block  # noqa: E402
 
 PENALTY = 1e6
@@ -124,10 +128,16 @@ def _de(problem, iters: int) -> tuple[float, float]:
 
     entries = decision_entries(problem.controller)
     bounds = [(float(e.free.lower), float(e.free.upper)) for e in entries]
+    for nb in narrowed_bounds(problem, entries, SynthesisOptions()):  # the same feasible set as the synthesis
+        i = [e.name for e in entries].index(nb.field)
+        bounds[i] = tuple(nb.effective)
     t = time.perf_counter()
     res = differential_evolution(lambda X: worst_simulated(problem, np.asarray(X).T), bounds, popsize=10,
                                  maxiter=iters, seed=0, polish=False, vectorized=True, updating="deferred", tol=0)
-    return float(res.fun), time.perf_counter() - t
+    value = float(res.fun)
+    if isinstance(problem.controller, PID) and vertex_stability(problem, entries, np.asarray(res.x))[0] is False:
+        value = PENALTY  # a finite cost over the horizon of a loop that is not stable
+    return value, time.perf_counter() - t
 
 
 def run(names, de_iter: int) -> list[Row]:

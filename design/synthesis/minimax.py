@@ -64,7 +64,7 @@ from .bounds import narrowed_bounds
 from .sensitivity import frequency_grid, loop_gain_function, segment_plants
 from .stability import characteristic, pid_polynomials, routh_column, shifted
 from .transcription import build_loop, scenario_structure, stack
-from .screening import Screening, pick_starts, screen, vertex_stability
+from .screening import Screening, hop_start, pick_starts, screen, vertex_stability
 from .warm_start import classical_start
 
 __all__ = ["ScenarioCost", "Round", "Synthesis", "synthesize", "scenario_costs"]
@@ -743,7 +743,7 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
             t = time.perf_counter()
             count = options.screen if closed_form_reason(problem) is None else options.screen_sliding
             ranked, origins, screening = screen(problem, entries, x_ws, count=count, seed=options.seed,
-                                                gain_feasible=lambda x: _gain_ok(nlp, x))
+                                                gain_feasible=lambda x: _gain_ok(nlp, x), polish=options.polish)
             starts, start_origins = pick_starts(entries, ranked, origins, options.starts)
             screening = dataclasses.replace(screening, origins=tuple(start_origins))
             timings["screen"] = time.perf_counter() - t
@@ -763,6 +763,24 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
             candidates.append((not feasible, worst if math.isfinite(worst) else math.inf, si, theta, sol))
             say(f"round {index}, start {si + 1}/{len(starts)}: {sol.info.status}, worst cost {worst:.6g}, "
                 f"{sol.info.iterations} iterations")
+        if index == 1 and closed_form_reason(problem) is None:
+            for hop in range(options.hops):
+                best_c = min((c for c in candidates if not c[0]), key=lambda c: c[1], default=None)
+                x_hop = None if best_c is None else hop_start(problem, entries, best_c[3],
+                                                               lambda x: _gain_ok(nlp, x))
+                if x_hop is None:
+                    break
+                sol = nlp.solve(x_hop, norm, routh_scale)
+                iterations += sol.info.iterations or 0
+                theta = sol.x[:-1] * scale
+                feasible = sol.status.converged and _feasible(nlp, theta)
+                worst = float(np.max(nlp.costs(theta)[0]))
+                candidates.append((not feasible, worst if math.isfinite(worst) else math.inf, len(candidates), theta,
+                                   sol))
+                screening = dataclasses.replace(screening, origins=screening.origins + (f"hop {hop + 1}",))
+                say(f"round 1, hop {hop + 1}: {sol.info.status}, worst cost {worst:.6g}")
+                if not (feasible and worst < best_c[1]):
+                    break
         if index == 1:
             screening = screening.with_solved([c[1] if not c[0] else math.inf for c in candidates])
             round1 = [(c[0], c[3]) for c in candidates]

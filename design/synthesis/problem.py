@@ -156,6 +156,12 @@ class SynthesisOptions:
         :mod:`design.synthesis.closed_form`, about 0.3 ms per point and plant).
     screen_sliding : int
         The same for the sliding laws and a saturating PID (one batched simulation).
+    polish : int
+        Linear loops: the best ``polish`` screened candidates are improved by a batched compass
+        search on the closed form before the starts are picked (0: none).
+    hops : int
+        Linear loops: at most this many extra solves from a better neighbouring basin that a
+        compass search from the best optimum finds (:func:`design.synthesis.screening.hop_start`).
     compile : bool
         Compile the traced horizon to C (:mod:`design.synthesis.compiled`);
         the same numbers either way, faster compiled.
@@ -179,6 +185,8 @@ class SynthesisOptions:
     smoothing: float = 1e-6
     screen: int = 128
     screen_sliding: int = 32
+    polish: int = 4
+    hops: int = 2
     compile: bool = True
     layer_gain: float = 1.0
     simulate: bool = True
@@ -187,6 +195,8 @@ class SynthesisOptions:
         _count(self.starts, "starts")
         _count(self.screen, "screen", lower=0)
         _count(self.screen_sliding, "screen_sliding", lower=0)
+        _count(self.polish, "polish", lower=0)
+        _count(self.hops, "hops", lower=0)
         lg = self.layer_gain
         if isinstance(lg, bool) or not isinstance(lg, (int, float)) or not 0 < lg < 2:
             raise DesignError("layer_gain", f"must be a number in (0, 2), got {lg!r}")

@@ -18,7 +18,10 @@ points near one rule of thumb:
 - ranked feasible first (stable on every run, limits met, the gain
   constraints met), then by worst cost; :func:`pick_starts` takes the best
   ``starts``, skipping a candidate within :data:`MIN_SEPARATION` (in the mapped
-  unit cube) of one taken, so the solved starts are distinct basins where possible.
+  unit cube) of one taken, so the solved starts are distinct basins where possible;
+- after the solves (linear loops), :func:`hop_start` runs the same compass
+  search from the best optimum: a neighbouring basin it finds better is
+  solved from too (``SynthesisOptions.hops`` times at most).
 
 :func:`vertex_stability` decides the continuous closed loop of every vertex
 plant exactly (the Routh array in rationals of the exact decimal gains and
@@ -43,7 +46,7 @@ from .closed_form import closed_form_loop, closed_form_reason
 from .laws_of import exact_gains, gain_values
 from .stability import Poly, _delta, routh_column
 
-__all__ = ["Screening", "space_filling", "screen", "pick_starts", "vertex_stability", "REACHED_TOL",
+__all__ = ["Screening", "space_filling", "screen", "pick_starts", "hop_start", "vertex_stability", "REACHED_TOL",
            "MIN_SEPARATION", "LOG_SPAN"]
 
 #: A solved start *reached the best value* when its worst cost is within this relative tolerance of the best.
@@ -141,6 +144,16 @@ def to_unit(entries, X: np.ndarray) -> np.ndarray:
     return np.clip(U, 0.0, 1.0)
 
 
+def from_unit(entries, U: np.ndarray) -> np.ndarray:
+    """The inverse of :func:`to_unit`: unit-cube points to gains, inside the bounds."""
+    U = np.atleast_2d(U)
+    X = np.empty_like(U, dtype=float)
+    for i, (lo, hi, log) in enumerate(_unit_maps(entries)):
+        X[:, i] = np.exp(math.log(lo) + U[:, i] * (math.log(hi) - math.log(lo))) if log else lo + U[:, i] * (hi - lo)
+        X[:, i] = np.clip(X[:, i], float(entries[i].free.lower), float(entries[i].free.upper))
+    return X
+
+
 def space_filling(entries, count: int, seed: int) -> np.ndarray:
     """``count`` seeded scrambled-Sobol points over the entries' bounds (log-uniform where they span decades).
 
@@ -156,12 +169,7 @@ def space_filling(entries, count: int, seed: int) -> np.ndarray:
 
     if count <= 0:
         return np.zeros((0, len(entries)))
-    U = qmc.Sobol(d=len(entries), scramble=True, seed=seed).random(count)
-    X = np.empty_like(U)
-    for i, (lo, hi, log) in enumerate(_unit_maps(entries)):
-        X[:, i] = np.exp(math.log(lo) + U[:, i] * (math.log(hi) - math.log(lo))) if log else lo + U[:, i] * (hi - lo)
-        X[:, i] = np.clip(X[:, i], float(entries[i].free.lower), float(entries[i].free.upper))
-    return X
+    return from_unit(entries, qmc.Sobol(d=len(entries), scramble=True, seed=seed).random(count))
 
 
 def _simulated_scores(problem, entries, X: np.ndarray, plants) -> tuple[np.ndarray, np.ndarray]:
@@ -209,7 +217,8 @@ def _scores(problem, entries, X: np.ndarray, plants):
 
 
 def screen(problem, entries, classical: np.ndarray, *, count: int, seed: int,
-           gain_feasible: Callable[[np.ndarray], bool] | None = None) -> tuple[np.ndarray, list[str], Screening]:
+           gain_feasible: Callable[[np.ndarray], bool] | None = None,
+           polish: int = 0) -> tuple[np.ndarray, list[str], Screening]:
     """Score the candidates (see the module docstring) and rank them.
 
     Parameters
@@ -223,6 +232,9 @@ def screen(problem, entries, classical: np.ndarray, *, count: int, seed: int,
     seed : int
     gain_feasible : callable, optional
         ``gain_feasible(θ) -> bool``: the constraints on the gains alone (Routh, layer, reaching, peaks).
+    polish : int
+        Linear loops: the best ``polish`` feasible candidates are each improved by a batched
+        compass search on the closed form (:func:`_polished`) and join the candidates.
 
     Returns
     -------
@@ -248,6 +260,15 @@ def screen(problem, entries, classical: np.ndarray, *, count: int, seed: int,
     worst = costs.max(axis=1)
     if gain_feasible is not None:
         feasible = feasible & np.array([gain_feasible(x) for x in X])
+    if scorer == "closed form" and polish > 0 and np.any(feasible):
+        top = np.lexsort((worst, ~feasible))[:polish]
+        top = top[feasible[top]]
+        P, p_worst, p_radius = _polished(problem, entries, X[top], worst[top], plants, gain_feasible)
+        X = np.vstack([X, P])
+        origins += [f"polished {origins[i]}" for i in top]
+        worst = np.concatenate([worst, p_worst])
+        feasible = np.concatenate([feasible, np.isfinite(p_worst)])
+        radius = np.concatenate([radius, p_radius])
     score = np.where(feasible, worst, np.inf)
     # feasible first, then by worst cost; among the unstable the least unstable (spectral radius) first
     order = np.lexsort((np.zeros(len(X)) if radius is None else radius, worst, ~feasible))
@@ -263,6 +284,54 @@ def screen(problem, entries, classical: np.ndarray, *, count: int, seed: int,
     result = Screening(design, scorer, len(X), tuple(float(score[i]) for i in order), int(feasible.sum()),
                        seconds=time.perf_counter() - t0, stable=stable, least_unstable=least)
     return X[order], [origins[i] for i in order], result
+
+
+def _polished(problem, entries, X0: np.ndarray, worst0: np.ndarray, plants, gain_feasible,
+              *, step: float = 0.125, min_step: float = 1e-3, iterations: int = 16):
+    """A compass search from each row of ``X0`` on the worst closed-form cost, all trial points in one batch.
+
+    In the unit cube of :func:`space_filling` each point tries ``±step`` along every axis (clipped into
+    the bounds, so a bound is reached); it moves to its best improving trial, else halves its step.
+    Returns the final points, their worst costs (``inf`` infeasible) and worst spectral radii.
+    """
+    loop = closed_form_loop(problem, plants)
+    U = to_unit(entries, X0)
+    best = worst0.astype(float).copy()
+    steps = np.full(len(U), step)
+    n = U.shape[1]
+    dirs = np.vstack([np.eye(n), -np.eye(n)])
+    for _ in range(iterations):
+        live = np.nonzero(steps >= min_step)[0]
+        if live.size == 0:
+            break
+        trials = np.clip(U[live, None, :] + steps[live, None, None] * dirs[None], 0.0, 1.0)  # (L, 2n, n)
+        T = from_unit(entries, trials.reshape(-1, n))
+        out = loop.evaluate(T)
+        ok = out.feasible
+        if gain_feasible is not None:
+            ok = ok & np.array([gain_feasible(x) for x in T])
+        w = np.where(ok, out.worst, np.inf).reshape(live.size, 2 * n)
+        j = np.argmin(w, axis=1)
+        for a, i in enumerate(live):
+            if w[a, j[a]] < best[i] * (1 - 1e-9):
+                U[i], best[i] = trials[a, j[a]], w[a, j[a]]
+            else:
+                steps[i] /= 2
+    X = from_unit(entries, U)
+    out = loop.evaluate(X)
+    return X, best, out.radius.max(axis=1)
+
+
+def hop_start(problem, entries, x: np.ndarray, gain_feasible=None, *, step: float = 0.05,
+              gain: float = 1e-4) -> np.ndarray | None:
+    """A compass search (:func:`_polished`) from a solved optimum ``x``; the point it reaches when that
+    is better by more than ``gain`` (relative) on the closed-form worst cost, else None (linear loops)."""
+    plants = problem.vertex_plants()
+    out = closed_form_loop(problem, plants).evaluate(x[None, :])
+    if not out.feasible[0]:
+        return None
+    X, worst, _ = _polished(problem, entries, x[None, :], out.worst, plants, gain_feasible, step=step)
+    return X[0] if worst[0] < out.worst[0] * (1 - gain) else None
 
 
 def _refine_nominal(problem, entries, x0: np.ndarray, nominal) -> np.ndarray:
