@@ -252,3 +252,25 @@ def test_the_synthesized_designs_beat_the_hand_tuned_laws_in_the_worst_case(resu
     # the figure each synthesis reports is the simulator's
     np.testing.assert_allclose(ours, reported, rtol=1e-9)
     assert all(a < b for a, b in zip(ours, theirs)), list(zip(names, ours, theirs))
+
+
+def test_the_msmc_in_layer_cap_on_k_is_stated_in_the_text_the_json_and_synthesized_toml(results):
+    # |b|max = 28.8/0.8 = 36 over the box, h = 1 ms, epsilon = 0.1, surface leading coefficient 1:
+    # k <= 0.1/(36·1e-3) = 25/9 inside the declared [0, 50]
+    from reports.output.synthesized_toml import synthesized_toml
+    from reports.result.synthesis_json import synthesis_json
+    from reports.cli.synth_text import synthesis_lines
+
+    stem = "synth-third-order-msmc"
+    synthesis = results[stem].computed.synthesis
+    for name, _, _ in EXAMPLES[stem]:
+        (nb,) = synthesis_of(results, stem, name).synthesis.narrowed
+        assert nb.field == "k" and nb.declared == (0.0, 50.0)
+        assert nb.effective[1] == pytest.approx(25 / 9, rel=1e-12)
+    data = synthesis_json(synthesis)
+    assert [c["narrowed"][0]["effective"][1] for c in data["controllers"]] == [pytest.approx(25 / 9)] * 2
+    text = "\n".join(synthesis_lines(data))
+    assert text.count("bound narrowed: k: declared [0, 50], effective [0, 2.77778]") == 2
+    toml = synthesized_toml(path_of(stem).read_text(encoding="utf-8"), synthesis)
+    assert toml.count("# bound narrowed: k: declared bound [0, 50] narrowed to [0, 2.77778]") == 2
+    assert toml.count("# search: ") == 2
