@@ -763,7 +763,7 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
             candidates.append((not feasible, worst if math.isfinite(worst) else math.inf, si, theta, sol))
             say(f"round {index}, start {si + 1}/{len(starts)}: {sol.info.status}, worst cost {worst:.6g}, "
                 f"{sol.info.iterations} iterations")
-        if index == 1 and closed_form_reason(problem) is None:
+        if closed_form_reason(problem) is None:  # every round: its constraints may move the best basin
             for hop in range(options.hops):
                 best_c = min((c for c in candidates if not c[0]), key=lambda c: c[1], default=None)
                 x_hop = None if best_c is None else hop_start(problem, entries, best_c[3],
@@ -777,8 +777,9 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
                 worst = float(np.max(nlp.costs(theta)[0]))
                 candidates.append((not feasible, worst if math.isfinite(worst) else math.inf, len(candidates), theta,
                                    sol))
-                screening = dataclasses.replace(screening, origins=screening.origins + (f"hop {hop + 1}",))
-                say(f"round 1, hop {hop + 1}: {sol.info.status}, worst cost {worst:.6g}")
+                if index == 1:
+                    screening = dataclasses.replace(screening, origins=screening.origins + (f"hop {hop + 1}",))
+                say(f"round {index}, hop {hop + 1}: {sol.info.status}, worst cost {worst:.6g}")
                 if not (feasible and worst < best_c[1]):
                     break
         if index == 1:

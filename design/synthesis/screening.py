@@ -18,7 +18,8 @@ points near one rule of thumb:
 - ranked feasible first (stable on every run, limits met, the gain
   constraints met), then by worst cost; :func:`pick_starts` takes the best
   ``starts``, skipping a candidate within :data:`MIN_SEPARATION` (in the mapped
-  unit cube) of one taken, so the solved starts are distinct basins where possible;
+  unit cube) of one taken, so the solved starts are distinct basins where possible, and
+  always solving from the classical start;
 - after the solves (linear loops), :func:`hop_start` runs the same compass
   search from the best optimum: a neighbouring basin it finds better is
   solved from too (``SynthesisOptions.hops`` times at most).
@@ -351,20 +352,26 @@ def _refine_nominal(problem, entries, x0: np.ndarray, nominal) -> np.ndarray:
     return x if f(x) <= f(x0) else x0
 
 
-def pick_starts(entries, X: np.ndarray, origins, starts: int) -> tuple[list[np.ndarray], list[str]]:
-    """The first ``starts`` ranked candidates, at least :data:`MIN_SEPARATION` apart where possible."""
+def pick_starts(entries, X: np.ndarray, origins, starts: int,
+                keep: tuple = ("classical",)) -> tuple[list[np.ndarray], list[str]]:
+    """The ranked candidates to solve from: the first ``starts``, at least :data:`MIN_SEPARATION` apart
+    where possible, and always the candidates whose origin is in ``keep`` (the classical start: the
+    search then never loses the basin the rule of thumb starts in), replacing the last picks."""
     U = to_unit(entries, X)
+    forced = [i for i, o in enumerate(origins) if o in keep][:starts]
     chosen: list[int] = []
+    room = starts - sum(1 for i in forced)
     for i in range(len(X)):
-        if len(chosen) == starts:
+        if len(chosen) >= room:
             break
-        if all(np.max(np.abs(U[i] - U[j])) >= MIN_SEPARATION for j in chosen):
+        if i not in forced and all(np.max(np.abs(U[i] - U[j])) >= MIN_SEPARATION for j in chosen + forced):
             chosen.append(i)
     for i in range(len(X)):  # fewer distinct basins than starts: fill up in rank order
-        if len(chosen) == starts:
+        if len(chosen) >= room:
             break
-        if i not in chosen:
+        if i not in chosen and i not in forced:
             chosen.append(i)
+    chosen = sorted(chosen + forced)
     return [X[i] for i in chosen], [origins[i] for i in chosen]
 
 
