@@ -157,6 +157,26 @@ def test_synthesized_toml_is_the_study_with_the_gains_filled_in(synthesized):
     assert f"worst-case ITAE simulated at h = 0.001 s: {c['simulation']['worst_itae']:.6g}" in text
 
 
+def test_the_screened_search_is_recorded_in_the_json_and_synthesized_toml(synthesized):
+    _, out, result = synthesized
+    (c,) = json.loads(result.stdout)["controllers"]
+    sc = c["screening"]
+    assert c["feasible"] is True and c["narrowed"] == []
+    # 128 Sobol points + classical + nominal-optimal + the polished ones (at most 4), scored in closed form
+    assert sc["scorer"] == "closed form" and 130 <= sc["points"] <= 134 and 0 < sc["feasible"] <= sc["points"]
+    assert "classical" in sc["origins"] and len(sc["solved"]) == len(sc["origins"]) >= 3
+    best = min(v for v in sc["solved"] if v is not None)
+    # reached_best recounted from the solved starts' worst costs and the stated tolerance
+    assert sc["reached_best"] == sum(1 for v in sc["solved"] if v is not None and v <= best * (1 + sc["tolerance"]))
+    assert sc["reached_best"] >= 1
+    finite = [v for v in sc["best_scores"] if v is not None]
+    assert finite == sorted(finite)
+    text = (out / "synthesized.toml").read_text(encoding="utf-8")
+    assert f"# search: {sc['points']} candidates screened (closed form" in text
+    assert f"{sc['reached_best']} reached the best value (within 0.001 relative)." in text
+    assert load_study(out / "synthesized.toml").controllers[0].params  # still loads as a study
+
+
 def test_verify_simulate_and_study_run_the_synthesized_file(synthesized, tmp_path):
     _, out, result = synthesized
     (c,) = json.loads(result.stdout)["controllers"]
