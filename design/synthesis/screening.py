@@ -5,7 +5,7 @@ ranked, so IPOPT is started from the best few, not from a handful of random
 points near one rule of thumb:
 
 - a seeded **space-filling design** over the declared bounds
-  (:func:`space_filling`: a scrambled Sobol sequence, each entry mapped
+  (:func:`space_filling`: a Latin hypercube, each entry mapped
   log-uniformly when its bounds span two decades or more — a lower bound of 0
   then counts from ``upper·1e-4`` — else uniformly), plus the **classical
   start** (:mod:`design.synthesis.warm_start`) and the **nominal-optimal
@@ -75,7 +75,8 @@ class Screening:
     feasible : int
         Candidates meeting every constraint.
     origins : tuple of str
-        Where each solved start came from (``"classical"``, ``"nominal-optimal"``, ``"sobol 12"``).
+        Where each solved start came from (``"classical"``, ``"nominal-optimal"``, ``"lhs 12"``,
+        ``"polished lhs 3"``, ``"hop 1"``).
     solved : tuple of float
         The worst cost IPOPT reached from each solved start (``inf``: not feasible), in start order.
     reached_best : int
@@ -156,7 +157,10 @@ def from_unit(entries, U: np.ndarray) -> np.ndarray:
 
 
 def space_filling(entries, count: int, seed: int) -> np.ndarray:
-    """``count`` seeded scrambled-Sobol points over the entries' bounds (log-uniform where they span decades).
+    """``count`` seeded Latin-hypercube points over the entries' bounds (log-uniform where they span decades).
+
+    Each axis of the unit cube is cut into ``count`` equal strata and every stratum holds exactly one
+    point (a random permutation per axis, uniform within the stratum; ``numpy.random.default_rng(seed)``).
 
     Examples
     --------
@@ -166,11 +170,12 @@ def space_filling(entries, count: int, seed: int) -> np.ndarray:
     >>> X.shape, bool(X[:, 0].min() >= 50e-4), bool(np.all((X[:, 1] >= 1) & (X[:, 1] <= 2)))
     ((8, 2), True, True)
     """
-    from scipy.stats import qmc
-
     if count <= 0:
         return np.zeros((0, len(entries)))
-    return from_unit(entries, qmc.Sobol(d=len(entries), scramble=True, seed=seed).random(count))
+    rng = np.random.default_rng(seed)
+    n = len(entries)
+    strata = np.argsort(rng.random((n, count)), axis=1).T  # (count, n): one permutation of 0 … count−1 per axis
+    return from_unit(entries, (strata + rng.random((count, n))) / count)
 
 
 def _simulated_scores(problem, entries, X: np.ndarray, plants) -> tuple[np.ndarray, np.ndarray]:
@@ -248,7 +253,7 @@ def screen(problem, entries, classical: np.ndarray, *, count: int, seed: int,
     t0 = time.perf_counter()
     plants = problem.vertex_plants()
     X = np.vstack([classical[None, :], space_filling(entries, count, seed)])
-    origins = ["classical"] + [f"sobol {i + 1}" for i in range(count)]
+    origins = ["classical"] + [f"lhs {i + 1}" for i in range(count)]
     nominal = (("nominal", problem.plant.nominal()),)
     cost_nom, ok_nom, _, _ = _scores(problem, entries, X, nominal)
     score_nom = np.where(ok_nom, cost_nom.max(axis=1), np.inf)
@@ -274,7 +279,7 @@ def screen(problem, entries, classical: np.ndarray, *, count: int, seed: int,
     # feasible first, then by worst cost; among the unstable the least unstable (spectral radius) first
     order = np.lexsort((np.zeros(len(X)) if radius is None else radius, worst, ~feasible))
     kind = ", ".join(f"{e.label} {'log' if log else 'lin'}" for e, (_, _, log) in zip(entries, _unit_maps(entries)))
-    design = f"scrambled Sobol, {count} points, seed {seed} ({kind}) + classical + nominal-optimal"
+    design = f"Latin hypercube, {count} points, seed {seed} ({kind}) + classical + nominal-optimal"
     stable, least = -1, ()
     if radius is not None:
         from .closed_form import UNSTABLE_RADIUS

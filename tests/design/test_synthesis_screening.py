@@ -1,7 +1,7 @@
 """The screened multistart (``design/synthesis/screening.py``) and the narrowed-bound rule (``bounds.py``).
 
-Expected values are independent of the code under test: the balance of a
-scrambled Sobol net (every dyadic half holds exactly half of ``2^m`` points),
+Expected values are independent of the code under test: the strata of a
+Latin hypercube (each of the ``n`` strata of an axis holds exactly one of ``n`` points),
 the closed-loop roots of every vertex plant by numpy from ``den + Kp·num``
 (P control of ``24/(s³ + 9 s² + 26 s + 24)`` ±20 %; Routh by hand: the
 nominal loop is stable iff ``Kp < 8.75``), the batch simulator's cost of the
@@ -37,10 +37,10 @@ def test_space_filling_is_seeded_balanced_and_log_where_bounds_span_decades():
     np.testing.assert_array_equal(X, space_filling(entries, 64, seed=3))
     assert not np.array_equal(X, space_filling(entries, 64, seed=4))
     assert np.all((X[:, 0] >= 50e-4) & (X[:, 0] <= 50)) and np.all((X[:, 1] >= 1) & (X[:, 1] <= 3))
-    # a Sobol net: each half of each unit axis holds exactly 32 of the 64 points
+    # a Latin hypercube: each of the 64 strata of each unit axis holds exactly one point
     log_u = (np.log(X[:, 0]) - math.log(50e-4)) / (math.log(50) - math.log(50e-4))
-    assert np.sum(log_u < 0.5) == 32  # kp spans four decades: log-uniform
-    assert np.sum(X[:, 1] < 2.0) == 32  # ki spans a factor 3: uniform
+    assert sorted(np.floor(log_u * 64).astype(int)) == list(range(64))  # kp spans four decades: log-uniform
+    assert sorted(np.floor((X[:, 1] - 1) / 2 * 64).astype(int)) == list(range(64))  # ki a factor 3: uniform
 
 
 def test_reached_best_counts_the_starts_within_the_relative_tolerance():

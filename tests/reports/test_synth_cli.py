@@ -162,7 +162,7 @@ def test_the_screened_search_is_recorded_in_the_json_and_synthesized_toml(synthe
     (c,) = json.loads(result.stdout)["controllers"]
     sc = c["screening"]
     assert c["feasible"] is True and c["narrowed"] == []
-    # 128 Sobol points + classical + nominal-optimal + the polished ones (at most 4), scored in closed form
+    # 128 Latin-hypercube points + classical + nominal-optimal + the polished ones (at most 4), scored in closed form
     assert sc["scorer"] == "closed form" and 130 <= sc["points"] <= 134 and 0 < sc["feasible"] <= sc["points"]
     assert "classical" in sc["origins"] and len(sc["solved"]) == len(sc["origins"]) >= 3
     best = min(v for v in sc["solved"] if v is not None)
