@@ -103,7 +103,8 @@ def pid_matrix(controller: PID, entries, thetas: np.ndarray, h: float) -> np.nda
     """
     B = thetas.shape[0]
     values = gain_values(controller, entries, [thetas[:, i:i + 1] for i in range(len(entries))])
-    params = law_parameters(controller, values, 1)
+    with np.errstate(divide="ignore", invalid="ignore"):  # kt = Ki/Kp at Kp = 0: read only with an actuator limit
+        params = law_parameters(controller, values, 1)
     if params[4] is not None:
         raise DesignError("controller.u_max", "a PID with an actuator limit is not linear; no closed form")
     basis = np.eye(5)[1:]  # probe 0: the zero input; probes 1–4: the unit vectors (e, I, D, e_prev)
