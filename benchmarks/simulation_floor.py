@@ -1,0 +1,356 @@
+"""The compiled floor of the batch simulation: the same sampled-data loop as one ``numba.njit`` kernel.
+
+A library of ``benchmarks/simulation.py``. Requires numba, which is not a
+dependency of dobsmc (``pip install numba``); :data:`NUMBA` is None when it
+is missing, and :func:`simulate_floor` then raises ``RuntimeError`` saying so.
+
+What the kernel computes is the loop of :mod:`design.simulation.engine`, run
+by run instead of all runs at once, with the matrices taken from dobsmc
+itself so that both integrate the same map:
+
+- per distinct linear structure (plant, LPF, DOB) the continuous matrices
+  (:func:`design.simulation.discretize.closed_loop_matrices`), their exact
+  sampled-data maps (:func:`design.simulation.discretize.discretize`: ZOH on
+  the command, FOH on the disturbance, exact sinusoids) and the gain matrix
+  ``G`` with ``[x; m]_{k+1} = z_k G`` (:func:`design.simulation.engine.structure_matrix`,
+  here at the run's own state size and sinusoid frequencies, without padding);
+- the exogenous columns ``(d⁺_k, Δd_k, Σa·sin θ_k, Σa·cos θ_k)`` of each
+  distinct disturbance (:func:`design.simulation.engine.exogenous_inputs`),
+  tabulated chunk by chunk;
+- per sample and run: the law — the discrete PID with derivative filter N of
+  :func:`design.control.laws.pid_step` (with its actuator limit and
+  anti-windup kinds), or the sliding law of
+  :func:`design.control.laws.sliding_step` (surface, equivalent control,
+  sign / sigmoid / tanh / sat switching, limit), written out with the same
+  operations in the same order — then one small matrix-vector product
+  ``z_k G``.
+
+The kernel is serial (no ``prange``): one core, like the numpy engine.
+Floating-point sums in the matrix-vector product run in a different order
+than numpy's batched product, so the outputs agree to round-off, not bit for
+bit; ``benchmarks/simulation.py`` checks them (max abs difference ≤ 1e-12).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from design.control.linear import PID
+from design.simulation.discretize import closed_loop_matrices, discretize, sliding_rows, tf_key
+from design.simulation.disturbances import Step
+from design.simulation.engine import exogenous_inputs, structure_matrix
+
+try:  # numba is optional: the benchmark reports its absence instead of failing
+    import numba as NUMBA
+except ImportError:  # pragma: no cover - depends on the environment
+    NUMBA = None
+
+__all__ = ["NUMBA", "FloorProblem", "FloorResult", "pack", "simulate_floor", "INSTALL_HINT"]
+
+#: What to tell a user without numba.
+INSTALL_HINT = "numba is not installed; `pip install numba` (into this environment) to measure the compiled floor"
+
+_KINDS = {"sign": 0, "sigmoid": 1, "tanh": 2, "sat": 3}
+_ANTI_WINDUP = {"clamping": 0, "back_calculation": 1, "none": 2}
+CHUNK = 10_000
+
+
+@dataclass(frozen=True, slots=True)
+class FloorProblem:
+    """A batch packed for the kernel (arrays over runs, in the order the runs were given).
+
+    Parameters
+    ----------
+    GT : ndarray (R, n_e max, n_z max)
+        Each run's ``Gᵀ`` (zero padded): row ``j`` gives entry ``j`` of ``[x; m]_{k+1}``.
+    dims : ndarray (R, 3) of int
+        ``(N, n_z, n_e)``: state size, length of ``z``, length of ``[x; m]``.
+    law : ndarray (R,) of int
+        0 PID, 1 sliding.
+    kind, anti_windup : ndarray (R,) of int
+        The switching function (sign, sigmoid, tanh, sat = 0 … 3) and the PID's anti-windup kind
+        (clamping, back-calculation, none = 0 … 2).
+    pid : ndarray (R, 6)
+        ``(kp, ki, kd, n, u_max, kt)``, ``u_max = inf`` for no limit.
+    c : ndarray (R, r_max)
+        Surface coefficients, zero padded.
+    sliding : ndarray (R, 6)
+        ``(ki, gain_e, gain_drift, k_signed, width, u_max)`` (:class:`design.control.laws.SlidingCoefficients`).
+    ref, u_v : ndarray (R,)
+        Reference; feedthrough of the command to the plant input.
+    profile : ndarray (R,) of int
+        Index into ``profiles``.
+    profiles : tuple
+        The distinct disturbance profiles, with their sinusoid frequencies: ``(profile, omegas)``.
+    r_max : int
+        Terms of the surface (the largest relative degree of the sliding runs, 1 without any).
+    h : float
+        Sample time [s].
+    K : int
+        Samples of the horizon.
+    """
+
+    GT: np.ndarray
+    dims: np.ndarray
+    law: np.ndarray
+    kind: np.ndarray
+    anti_windup: np.ndarray
+    pid: np.ndarray
+    c: np.ndarray
+    sliding: np.ndarray
+    ref: np.ndarray
+    u_v: np.ndarray
+    profile: np.ndarray
+    profiles: tuple
+    r_max: int
+    h: float
+    K: int
+
+
+@dataclass(frozen=True, slots=True)
+class FloorResult:
+    """The kernel's outputs and times.
+
+    Parameters
+    ----------
+    y, u : ndarray (R, K+1) or None
+        Output and plant input at the samples (``u`` None unless asked for), in input order.
+    setup_time : float
+        Seconds to pack the batch (structures, matrix exponentials).
+    loop_time : float
+        Seconds of the kernel calls and the exogenous tables.
+    """
+
+    y: np.ndarray
+    u: np.ndarray | None
+    setup_time: float
+    loop_time: float
+
+    @property
+    def wall_time(self) -> float:
+        """``setup_time + loop_time``."""
+        return self.setup_time + self.loop_time
+
+
+def pack(runs, horizon: float, h: float) -> FloorProblem:
+    """The kernel's arrays of a batch (see :class:`FloorProblem`); matrices from dobsmc's own functions.
+
+    Parameters
+    ----------
+    runs : sequence of design.simulation.batch.Run
+    horizon : float
+        [s], a multiple of ``h``.
+    h : float
+        Sample time [s].
+
+    Returns
+    -------
+    FloorProblem
+    """
+    R = len(runs)
+    K = int(round(horizon / h))
+    profiles: dict = {}
+    prof_index = np.zeros(R, dtype=np.int64)
+    for i, r in enumerate(runs):
+        p = r.disturbance if r.disturbance is not None else Step(0.0)
+        if p not in profiles:
+            profiles[p] = (len(profiles), tuple(sorted({s.omega for s in p.sinusoids()})))
+        prof_index[i] = profiles[p][0]
+    sliding_runs = [r for r in runs if not isinstance(r.strategy.controller, PID)]
+    r_max = max([1] + [r.model.relative_degree for r in sliding_runs])
+    cache: dict = {}
+    Gs, dims = [], np.zeros((R, 3), dtype=np.int64)
+    law = np.zeros(R, dtype=np.int64)
+    kind = np.zeros(R, dtype=np.int64)
+    aw = np.zeros(R, dtype=np.int64)
+    pid = np.zeros((R, 6))
+    pid[:, 4] = np.inf
+    c = np.zeros((R, r_max))
+    sl = np.zeros((R, 6))
+    sl[:, 5] = np.inf
+    u_v = np.zeros(R)
+    for i, r in enumerate(runs):
+        st = r.strategy
+        omegas = profiles[r.disturbance if r.disturbance is not None else Step(0.0)][1]
+        model = r.model
+        compatible = model.order == r.plant.order and model.relative_degree == r.plant.relative_degree
+        key = (tf_key(r.plant), st.lpf.tau if st.lpf else None,
+               (tf_key(st.dob.pn), tf_key(st.dob.q)) if st.dob else None,
+               tf_key(model) if compatible else None, omegas)
+        if key not in cache:
+            lin = closed_loop_matrices(r.plant, st.lpf.tau if st.lpf else None, st.dob.pn if st.dob else None,
+                                       st.dob.q if st.dob else None)
+            rows = sliding_rows(r.plant, model) if compatible else None
+            N = lin.A.shape[0]
+            G = structure_matrix(lin, discretize(lin, h, omegas), rows, N, r_max, omegas, False)
+            cache[key] = (np.ascontiguousarray(G.T), N, lin.u_v, rows)
+        GT, N, uv, rows = cache[key]
+        Gs.append(GT)
+        dims[i] = (N, GT.shape[1], GT.shape[0])
+        u_v[i] = uv
+        ctrl = st.controller
+        if isinstance(ctrl, PID):
+            law[i] = 0
+            kp, ki, kd, n, u_max, kt = ctrl.law_params()
+            pid[i] = (kp, ki, kd, n, np.inf if u_max is None else u_max, 1.0 if kt is None else kt)
+            aw[i] = _ANTI_WINDUP[ctrl.anti_windup]
+        else:
+            law[i] = 1
+            p = ctrl.sliding_params(model.relative_degree)
+            b = rows[2]
+            c[i, :len(p["c"])] = p["c"]
+            # the constants of design.control.laws.sliding_coefficients, computed the same way
+            sl[i] = (p["ki"], 1.0 / (p["c"][-1] * b), 1.0 / b, p["k"] * np.sign(b), p["width"],
+                     np.inf if p["u_max"] is None else p["u_max"])
+            kind[i] = _KINDS[p["kind"]]
+    ne = max(g.shape[0] for g in Gs)
+    nz = max(g.shape[1] for g in Gs)
+    GT = np.zeros((R, ne, nz))
+    for i, g in enumerate(Gs):
+        GT[i, :g.shape[0], :g.shape[1]] = g
+    ref = np.array([r.reference for r in runs])
+    return FloorProblem(GT, dims, law, kind, aw, pid, c, sl, ref, u_v, prof_index,
+                        tuple((p, om) for p, (_, om) in profiles.items()), r_max, float(h), K)
+
+
+def _kernel_source(GT, dims, law, kind, aw, pid, c, sl, ref, u_v, prof, exo, h, k0, k1, K, Z, EXT, LS, y, u,
+                   record_u):
+    """Samples ``k0 … k1 − 1`` of every run; ``Z``, ``EXT``, ``LS`` carry the state between calls.
+
+    ``EXT[r]`` holds ``[x; m]`` at the current sample (zero at ``k = 0``), ``Z[r]`` is the
+    product's input, ``LS[r]`` the law's state (PID: integral, derivative, previous error;
+    sliding: integral of the error). ``exo[p, k − k0]`` are profile ``p``'s exogenous columns.
+    """
+    R = GT.shape[0]
+    r_max = c.shape[1]
+    for r in range(R):
+        N = dims[r, 0]
+        nz = dims[r, 1]
+        ne = dims[r, 2]
+        n_exo = nz - N - 1
+        p = prof[r]
+        for k in range(k0, k1):
+            e = ref[r] - EXT[r, N]
+            if law[r] == 0:
+                kp = pid[r, 0]
+                ki = pid[r, 1]
+                kd = pid[r, 2]
+                nn = pid[r, 3]
+                u_max = pid[r, 4]
+                integral = LS[r, 0]
+                d_now = (LS[r, 1] + kd * nn * (e - LS[r, 2])) / (1.0 + nn * h)
+                u_unsat = kp * e + integral + d_now
+                if math.isinf(u_max):
+                    uc = u_unsat
+                    integral = integral + h * ki * e
+                else:
+                    uc = min(max(u_unsat, -u_max), u_max)
+                    if aw[r] == 0:
+                        pushing = (u_unsat > u_max and e > 0) or (u_unsat < -u_max and e < 0)
+                        integral = integral + (0.0 * e if pushing else h * ki * e)
+                    elif aw[r] == 1:
+                        integral = integral + h * (ki * e + pid[r, 5] * (uc - u_unsat))
+                    else:
+                        integral = integral + h * ki * e
+                LS[r, 0] = integral
+                LS[r, 1] = d_now
+                LS[r, 2] = e
+            else:
+                lam = sl[r, 0]
+                integral = LS[r, 0]
+                s = lam * integral
+                s = s + c[r, 0] * e
+                for i in range(1, r_max):
+                    s = s + c[r, i] * EXT[r, N + 3 + i]
+                num = lam * e
+                for i in range(r_max - 1):
+                    num = num + c[r, i] * EXT[r, N + 4 + i]
+                u_eq = num * sl[r, 1] - EXT[r, N + 3] * sl[r, 2]
+                width = sl[r, 4]
+                kd_ = kind[r]
+                if kd_ == 0:
+                    sigma = 1.0 if s > 0 else (-1.0 if s < 0 else 0.0)
+                elif kd_ == 1:
+                    sigma = s / (abs(s) + width)
+                elif kd_ == 2:
+                    sigma = math.tanh(s / width)
+                else:
+                    sigma = min(max(s / width, -1.0), 1.0)
+                uc = u_eq + sl[r, 3] * sigma
+                if not math.isinf(sl[r, 5]):
+                    uc = min(max(uc, -sl[r, 5]), sl[r, 5])
+                LS[r, 0] = integral + h * e
+            y[r, k] = EXT[r, N]
+            if record_u:
+                u[r, k] = u_v[r] * uc + EXT[r, N + 2]
+            if k < K:
+                for i in range(N):
+                    Z[r, i] = EXT[r, i]
+                Z[r, N] = uc
+                for i in range(n_exo):
+                    Z[r, N + 1 + i] = exo[p, k - k0, i]
+                for j in range(ne):
+                    acc = 0.0
+                    for i in range(nz):
+                        acc += GT[r, j, i] * Z[r, i]
+                    EXT[r, j] = acc
+
+
+_KERNEL = None
+
+
+def kernel():
+    """The compiled kernel (compiled on first use; raises ``RuntimeError`` without numba)."""
+    global _KERNEL
+    if NUMBA is None:
+        raise RuntimeError(INSTALL_HINT)
+    if _KERNEL is None:
+        _KERNEL = NUMBA.njit(cache=False, fastmath=False, nogil=True)(_kernel_source)
+    return _KERNEL
+
+
+def simulate_floor(runs, *, horizon: float, sample_time: float, record=("y",)) -> FloorResult:
+    """Run a batch through the kernel (same arguments as ``simulate``; ``record`` ⊆ ``("y", "u")``).
+
+    Parameters
+    ----------
+    runs : sequence of design.simulation.batch.Run
+    horizon, sample_time : float
+        [s].
+    record : tuple of str
+        ``"y"`` always; ``"u"`` adds the plant input.
+
+    Returns
+    -------
+    FloorResult
+    """
+    unknown = set(record) - {"y", "u"}
+    if unknown:
+        raise ValueError(f"record: the floor kernel records y and u only, got {sorted(unknown)}")
+    run_kernel = kernel()
+    t0 = time.perf_counter()
+    P = pack(runs, horizon, sample_time)
+    t1 = time.perf_counter()
+    R, K = len(runs), P.K
+    y = np.empty((R, K + 1))
+    record_u = "u" in record
+    u = np.empty((R, K + 1)) if record_u else np.empty((1, 1))
+    Z = np.zeros((R, P.GT.shape[2]))
+    EXT = np.zeros((R, P.GT.shape[1]))
+    LS = np.zeros((R, 3))
+    n_p = len(P.profiles)
+    exo = np.zeros((n_p, min(CHUNK, K + 1), 4))
+    for k0 in range(0, K + 1, CHUNK):
+        k1 = min(K + 1, k0 + CHUNK)
+        ks = np.arange(k0, k1)
+        for j, (prof, omegas) in enumerate(P.profiles):
+            cols = exogenous_inputs(prof, K, P.h, omegas, ks)
+            exo[j, :k1 - k0, :cols.shape[1]] = cols
+        run_kernel(P.GT, P.dims, P.law, P.kind, P.anti_windup, P.pid, P.c, P.sliding, P.ref, P.u_v, P.profile,
+                   exo, P.h, k0, k1, K, Z, EXT, LS, y, u, record_u)
+    t2 = time.perf_counter()
+    return FloorResult(y, u if record_u else None, t1 - t0, t2 - t1)
