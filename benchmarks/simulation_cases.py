@@ -31,8 +31,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-from design.simulation.batch import Run
-
 __all__ = ["Case", "CASES", "STUDY", "study_parts", "mixed_runs", "case_runs"]
 
 #: The study the runs come from.
@@ -118,7 +116,7 @@ def study_parts():
     return controllers, vertices, tuple(values.disturbances), values.plant.nominal(), values.simulation.reference
 
 
-def mixed_runs(n: int) -> list[Run]:
+def mixed_runs(n: int) -> list:
     """``n`` runs of the study, mixed as the module docstring says.
 
     Parameters
@@ -130,6 +128,8 @@ def mixed_runs(n: int) -> list[Run]:
     -------
     list of design.simulation.batch.Run
     """
+    from design.simulation.batch import Run
+
     controllers, vertices, disturbances, nominal, reference = study_parts()
     nc, nd, nv = len(controllers), len(disturbances), len(vertices)
     period = nc * nd * nv
@@ -145,7 +145,7 @@ def mixed_runs(n: int) -> list[Run]:
     return runs
 
 
-def case_runs(name: str, quick: bool = False) -> tuple[list[Run], float, float, tuple]:
+def case_runs(name: str, quick: bool = False) -> tuple[list, float, float, tuple]:
     """The batch of a case and its settings.
 
     Parameters

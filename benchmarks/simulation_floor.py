@@ -173,40 +173,23 @@ def pack(runs, horizon: float, h: float) -> FloorProblem:
     sl = np.zeros((R, 6))
     sl[:, 5] = np.inf
     u_v = np.zeros(R)
+    memo: dict = {}  # by the identity of the run's values (alive for the whole call): skips the value keys
     for i, r in enumerate(runs):
         st = r.strategy
-        omegas = profiles[r.disturbance if r.disturbance is not None else Step(0.0)][1]
-        model = r.model
-        compatible = model.order == r.plant.order and model.relative_degree == r.plant.relative_degree
-        key = (tf_key(r.plant), st.lpf.tau if st.lpf else None,
-               (tf_key(st.dob.pn), tf_key(st.dob.q)) if st.dob else None,
-               tf_key(model) if compatible else None, omegas)
-        if key not in cache:
-            lin = closed_loop_matrices(r.plant, st.lpf.tau if st.lpf else None, st.dob.pn if st.dob else None,
-                                       st.dob.q if st.dob else None)
-            rows = sliding_rows(r.plant, model) if compatible else None
-            N = lin.A.shape[0]
-            G = structure_matrix(lin, discretize(lin, h, omegas), rows, N, r_max, omegas, False)
-            cache[key] = (np.ascontiguousarray(G.T), N, lin.u_v, rows)
-        GT, N, uv, rows = cache[key]
+        prof = r.disturbance if r.disturbance is not None else Step(0.0)
+        ident = (id(r.plant), id(st), id(r.model), id(r.disturbance))
+        if ident not in memo:
+            memo[ident] = _pack_run(r, profiles[prof][1], h, r_max, cache)
+        GT, N, uv, laws = memo[ident]
         Gs.append(GT)
         dims[i] = (N, GT.shape[1], GT.shape[0])
         u_v[i] = uv
-        ctrl = st.controller
-        if isinstance(ctrl, PID):
-            law[i] = 0
-            kp, ki, kd, n, u_max, kt = ctrl.law_params()
-            pid[i] = (kp, ki, kd, n, np.inf if u_max is None else u_max, 1.0 if kt is None else kt)
-            aw[i] = _ANTI_WINDUP[ctrl.anti_windup]
+        law[i], kind[i], aw[i] = laws[0], laws[1], laws[2]
+        if laws[0] == 0:
+            pid[i] = laws[3]
         else:
-            law[i] = 1
-            p = ctrl.sliding_params(model.relative_degree)
-            b = rows[2]
-            c[i, :len(p["c"])] = p["c"]
-            # the constants of design.control.laws.sliding_coefficients, computed the same way
-            sl[i] = (p["ki"], 1.0 / (p["c"][-1] * b), 1.0 / b, p["k"] * np.sign(b), p["width"],
-                     np.inf if p["u_max"] is None else p["u_max"])
-            kind[i] = _KINDS[p["kind"]]
+            c[i, :len(laws[3])] = laws[3]
+            sl[i] = laws[4]
     ne = max(g.shape[0] for g in Gs)
     nz = max(g.shape[1] for g in Gs)
     GT = np.zeros((R, ne, nz))
@@ -215,6 +198,37 @@ def pack(runs, horizon: float, h: float) -> FloorProblem:
     ref = np.array([r.reference for r in runs])
     return FloorProblem(GT, dims, law, kind, aw, pid, c, sl, ref, u_v, prof_index,
                         tuple((p, om) for p, (_, om) in profiles.items()), r_max, float(h), K)
+
+
+def _pack_run(r, omegas, h, r_max, cache):
+    """One run's ``(Gᵀ, N, u_v, law constants)``; the structure's matrices cached by value in ``cache``."""
+    st = r.strategy
+    model = r.model
+    compatible = model.order == r.plant.order and model.relative_degree == r.plant.relative_degree
+    key = (tf_key(r.plant), st.lpf.tau if st.lpf else None,
+           (tf_key(st.dob.pn), tf_key(st.dob.q)) if st.dob else None,
+           tf_key(model) if compatible else None, omegas)
+    if key not in cache:
+        lin = closed_loop_matrices(r.plant, st.lpf.tau if st.lpf else None, st.dob.pn if st.dob else None,
+                                   st.dob.q if st.dob else None)
+        rows = sliding_rows(r.plant, model) if compatible else None
+        N = lin.A.shape[0]
+        G = structure_matrix(lin, discretize(lin, h, omegas), rows, N, r_max, omegas, False)
+        cache[key] = (np.ascontiguousarray(G.T), N, lin.u_v, rows)
+    GT, N, uv, rows = cache[key]
+    ctrl = st.controller
+    if isinstance(ctrl, PID):
+        kp, ki, kd, n, u_max, kt = ctrl.law_params()
+        laws = (0, 0, _ANTI_WINDUP[ctrl.anti_windup],
+                (kp, ki, kd, n, np.inf if u_max is None else u_max, 1.0 if kt is None else kt))
+    else:
+        p = ctrl.sliding_params(model.relative_degree)
+        b = rows[2]
+        # the constants of design.control.laws.sliding_coefficients, computed the same way
+        laws = (1, _KINDS[p["kind"]], 0, tuple(p["c"]),
+                (p["ki"], 1.0 / (p["c"][-1] * b), 1.0 / b, p["k"] * np.sign(b), p["width"],
+                 np.inf if p["u_max"] is None else p["u_max"]))
+    return GT, N, uv, laws
 
 
 def _kernel_source(GT, dims, law, kind, aw, pid, c, sl, ref, u_v, prof, exo, h, k0, k1, K, Z, EXT, LS, y, u,
