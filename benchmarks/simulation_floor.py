@@ -65,8 +65,8 @@ class FloorProblem:
 
     Parameters
     ----------
-    GT : ndarray (R, n_e max, n_z max)
-        Each run's ``Gᵀ`` (zero padded): row ``j`` gives entry ``j`` of ``[x; m]_{k+1}``.
+    G : ndarray (R, n_z max, n_e max)
+        Each run's ``G`` (zero padded): ``[x; m]_{k+1} = z_k G``.
     dims : ndarray (R, 3) of int
         ``(N, n_z, n_e)``: state size, length of ``z``, length of ``[x; m]``.
     law : ndarray (R,) of int
@@ -94,7 +94,7 @@ class FloorProblem:
         Samples of the horizon.
     """
 
-    GT: np.ndarray
+    G: np.ndarray
     dims: np.ndarray
     law: np.ndarray
     kind: np.ndarray
@@ -180,9 +180,9 @@ def pack(runs, horizon: float, h: float) -> FloorProblem:
         ident = (id(r.plant), id(st), id(r.model), id(r.disturbance))
         if ident not in memo:
             memo[ident] = _pack_run(r, profiles[prof][1], h, r_max, cache)
-        GT, N, uv, laws = memo[ident]
-        Gs.append(GT)
-        dims[i] = (N, GT.shape[1], GT.shape[0])
+        Gi, N, uv, laws = memo[ident]
+        Gs.append(Gi)
+        dims[i] = (N, Gi.shape[0], Gi.shape[1])
         u_v[i] = uv
         law[i], kind[i], aw[i] = laws[0], laws[1], laws[2]
         if laws[0] == 0:
@@ -190,18 +190,18 @@ def pack(runs, horizon: float, h: float) -> FloorProblem:
         else:
             c[i, :len(laws[3])] = laws[3]
             sl[i] = laws[4]
-    ne = max(g.shape[0] for g in Gs)
-    nz = max(g.shape[1] for g in Gs)
-    GT = np.zeros((R, ne, nz))
+    nz = max(g.shape[0] for g in Gs)
+    ne = max(g.shape[1] for g in Gs)
+    G = np.zeros((R, nz, ne))
     for i, g in enumerate(Gs):
-        GT[i, :g.shape[0], :g.shape[1]] = g
+        G[i, :g.shape[0], :g.shape[1]] = g
     ref = np.array([r.reference for r in runs])
-    return FloorProblem(GT, dims, law, kind, aw, pid, c, sl, ref, u_v, prof_index,
+    return FloorProblem(G, dims, law, kind, aw, pid, c, sl, ref, u_v, prof_index,
                         tuple((p, om) for p, (_, om) in profiles.items()), r_max, float(h), K)
 
 
 def _pack_run(r, omegas, h, r_max, cache):
-    """One run's ``(Gᵀ, N, u_v, law constants)``; the structure's matrices cached by value in ``cache``."""
+    """One run's ``(G, N, u_v, law constants)``; the structure's matrices cached by value in ``cache``."""
     st = r.strategy
     model = r.model
     compatible = model.order == r.plant.order and model.relative_degree == r.plant.relative_degree
@@ -214,8 +214,8 @@ def _pack_run(r, omegas, h, r_max, cache):
         rows = sliding_rows(r.plant, model) if compatible else None
         N = lin.A.shape[0]
         G = structure_matrix(lin, discretize(lin, h, omegas), rows, N, r_max, omegas, False)
-        cache[key] = (np.ascontiguousarray(G.T), N, lin.u_v, rows)
-    GT, N, uv, rows = cache[key]
+        cache[key] = (np.ascontiguousarray(G), N, lin.u_v, rows)
+    Gi, N, uv, rows = cache[key]
     ctrl = st.controller
     if isinstance(ctrl, PID):
         kp, ki, kd, n, u_max, kt = ctrl.law_params()
@@ -228,18 +228,20 @@ def _pack_run(r, omegas, h, r_max, cache):
         laws = (1, _KINDS[p["kind"]], 0, tuple(p["c"]),
                 (p["ki"], 1.0 / (p["c"][-1] * b), 1.0 / b, p["k"] * np.sign(b), p["width"],
                  np.inf if p["u_max"] is None else p["u_max"]))
-    return GT, N, uv, laws
+    return Gi, N, uv, laws
 
 
-def _kernel_source(GT, dims, law, kind, aw, pid, c, sl, ref, u_v, prof, exo, h, k0, k1, K, Z, EXT, LS, y, u,
+def _kernel_source(G, dims, law, kind, aw, pid, c, sl, ref, u_v, prof, exo, h, k0, k1, K, Z, EXT, LS, y, u,
                    record_u):
     """Samples ``k0 … k1 − 1`` of every run; ``Z``, ``EXT``, ``LS`` carry the state between calls.
 
     ``EXT[r]`` holds ``[x; m]`` at the current sample (zero at ``k = 0``), ``Z[r]`` is the
     product's input, ``LS[r]`` the law's state (PID: integral, derivative, previous error;
     sliding: integral of the error). ``exo[p, k − k0]`` are profile ``p``'s exogenous columns.
+    The product ``[x; m] = z G`` runs over the rows of ``G`` (each entry summed in the order of
+    ``z``), its inner loop over the contiguous columns.
     """
-    R = GT.shape[0]
+    R = G.shape[0]
     r_max = c.shape[1]
     for r in range(R):
         N = dims[r, 0]
@@ -247,45 +249,58 @@ def _kernel_source(GT, dims, law, kind, aw, pid, c, sl, ref, u_v, prof, exo, h, 
         ne = dims[r, 2]
         n_exo = nz - N - 1
         p = prof[r]
+        g = G[r]
+        z = Z[r]
+        ext = EXT[r]
+        yr = y[r]
+        ref_r = ref[r]
+        is_pid = law[r] == 0
+        kp = pid[r, 0]
+        ki = pid[r, 1]
+        kd = pid[r, 2]
+        nn = pid[r, 3]
+        pid_max = pid[r, 4]
+        kt = pid[r, 5]
+        aw_r = aw[r]
+        lam = sl[r, 0]
+        gain_e = sl[r, 1]
+        gain_drift = sl[r, 2]
+        k_signed = sl[r, 3]
+        width = sl[r, 4]
+        sl_max = sl[r, 5]
+        kd_ = kind[r]
+        uv = u_v[r]
+        s0 = LS[r, 0]
+        s1 = LS[r, 1]
+        s2 = LS[r, 2]
         for k in range(k0, k1):
-            e = ref[r] - EXT[r, N]
-            if law[r] == 0:
-                kp = pid[r, 0]
-                ki = pid[r, 1]
-                kd = pid[r, 2]
-                nn = pid[r, 3]
-                u_max = pid[r, 4]
-                integral = LS[r, 0]
-                d_now = (LS[r, 1] + kd * nn * (e - LS[r, 2])) / (1.0 + nn * h)
-                u_unsat = kp * e + integral + d_now
-                if math.isinf(u_max):
+            e = ref_r - ext[N]
+            if is_pid:
+                d_now = (s1 + kd * nn * (e - s2)) / (1.0 + nn * h)
+                u_unsat = kp * e + s0 + d_now
+                if math.isinf(pid_max):
                     uc = u_unsat
-                    integral = integral + h * ki * e
+                    s0 = s0 + h * ki * e
                 else:
-                    uc = min(max(u_unsat, -u_max), u_max)
-                    if aw[r] == 0:
-                        pushing = (u_unsat > u_max and e > 0) or (u_unsat < -u_max and e < 0)
-                        integral = integral + (0.0 * e if pushing else h * ki * e)
-                    elif aw[r] == 1:
-                        integral = integral + h * (ki * e + pid[r, 5] * (uc - u_unsat))
+                    uc = min(max(u_unsat, -pid_max), pid_max)
+                    if aw_r == 0:
+                        pushing = (u_unsat > pid_max and e > 0) or (u_unsat < -pid_max and e < 0)
+                        s0 = s0 + (0.0 * e if pushing else h * ki * e)
+                    elif aw_r == 1:
+                        s0 = s0 + h * (ki * e + kt * (uc - u_unsat))
                     else:
-                        integral = integral + h * ki * e
-                LS[r, 0] = integral
-                LS[r, 1] = d_now
-                LS[r, 2] = e
+                        s0 = s0 + h * ki * e
+                s1 = d_now
+                s2 = e
             else:
-                lam = sl[r, 0]
-                integral = LS[r, 0]
-                s = lam * integral
+                s = lam * s0
                 s = s + c[r, 0] * e
                 for i in range(1, r_max):
-                    s = s + c[r, i] * EXT[r, N + 3 + i]
+                    s = s + c[r, i] * ext[N + 3 + i]
                 num = lam * e
                 for i in range(r_max - 1):
-                    num = num + c[r, i] * EXT[r, N + 4 + i]
-                u_eq = num * sl[r, 1] - EXT[r, N + 3] * sl[r, 2]
-                width = sl[r, 4]
-                kd_ = kind[r]
+                    num = num + c[r, i] * ext[N + 4 + i]
+                u_eq = num * gain_e - ext[N + 3] * gain_drift
                 if kd_ == 0:
                     sigma = 1.0 if s > 0 else (-1.0 if s < 0 else 0.0)
                 elif kd_ == 1:
@@ -294,24 +309,29 @@ def _kernel_source(GT, dims, law, kind, aw, pid, c, sl, ref, u_v, prof, exo, h, 
                     sigma = math.tanh(s / width)
                 else:
                     sigma = min(max(s / width, -1.0), 1.0)
-                uc = u_eq + sl[r, 3] * sigma
-                if not math.isinf(sl[r, 5]):
-                    uc = min(max(uc, -sl[r, 5]), sl[r, 5])
-                LS[r, 0] = integral + h * e
-            y[r, k] = EXT[r, N]
+                uc = u_eq + k_signed * sigma
+                if not math.isinf(sl_max):
+                    uc = min(max(uc, -sl_max), sl_max)
+                s0 = s0 + h * e
+            yr[k] = ext[N]
             if record_u:
-                u[r, k] = u_v[r] * uc + EXT[r, N + 2]
+                u[r, k] = uv * uc + ext[N + 2]
             if k < K:
                 for i in range(N):
-                    Z[r, i] = EXT[r, i]
-                Z[r, N] = uc
+                    z[i] = ext[i]
+                z[N] = uc
                 for i in range(n_exo):
-                    Z[r, N + 1 + i] = exo[p, k - k0, i]
+                    z[N + 1 + i] = exo[p, k - k0, i]
+                zi = z[0]
                 for j in range(ne):
-                    acc = 0.0
-                    for i in range(nz):
-                        acc += GT[r, j, i] * Z[r, i]
-                    EXT[r, j] = acc
+                    ext[j] = zi * g[0, j]
+                for i in range(1, nz):
+                    zi = z[i]
+                    for j in range(ne):
+                        ext[j] += zi * g[i, j]
+        LS[r, 0] = s0
+        LS[r, 1] = s1
+        LS[r, 2] = s2
 
 
 _KERNEL = None
@@ -353,8 +373,8 @@ def simulate_floor(runs, *, horizon: float, sample_time: float, record=("y",)) -
     y = np.empty((R, K + 1))
     record_u = "u" in record
     u = np.empty((R, K + 1)) if record_u else np.empty((1, 1))
-    Z = np.zeros((R, P.GT.shape[2]))
-    EXT = np.zeros((R, P.GT.shape[1]))
+    Z = np.zeros((R, P.G.shape[1]))
+    EXT = np.zeros((R, P.G.shape[2]))
     LS = np.zeros((R, 3))
     n_p = len(P.profiles)
     exo = np.zeros((n_p, min(CHUNK, K + 1), 4))
@@ -364,7 +384,7 @@ def simulate_floor(runs, *, horizon: float, sample_time: float, record=("y",)) -
         for j, (prof, omegas) in enumerate(P.profiles):
             cols = exogenous_inputs(prof, K, P.h, omegas, ks)
             exo[j, :k1 - k0, :cols.shape[1]] = cols
-        run_kernel(P.GT, P.dims, P.law, P.kind, P.anti_windup, P.pid, P.c, P.sliding, P.ref, P.u_v, P.profile,
+        run_kernel(P.G, P.dims, P.law, P.kind, P.anti_windup, P.pid, P.c, P.sliding, P.ref, P.u_v, P.profile,
                    exo, P.h, k0, k1, K, Z, EXT, LS, y, u, record_u)
     t2 = time.perf_counter()
     return FloorResult(y, u if record_u else None, t1 - t0, t2 - t1)

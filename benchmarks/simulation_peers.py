@@ -115,7 +115,7 @@ def _python_control(P, i, samples, record_u):
     import control
 
     N, nz, ne = (int(v) for v in P.dims[i])
-    GT = P.GT[i, :ne, :nz]
+    GT = P.G[i, :nz, :ne].T
     w = _exo(P, i, samples)
     n_exo = nz - N - 1
     t = np.arange(samples) * P.h
