@@ -155,18 +155,24 @@ def _child_numba(name, quick, repeat, ref):
     compile_s = time.perf_counter() - t0
     fr = simulate_floor(runs, horizon=T, sample_time=h, record=record)
     width = fr.y.shape[1]
-    diffs = {}
+    from design.control.values import SMC
+
+    sign = np.array([isinstance(r.strategy.controller, SMC) for r in runs])  # sign() switching
+    diffs, per_run = {}, {}
     for s in record:
-        mine, worst = getattr(fr, s), 0.0
+        mine = getattr(fr, s)
+        worst = np.empty(len(runs))
         for a in range(0, len(runs), 64):
             b = min(len(runs), a + 64)
-            worst = max(worst, float(np.abs(_read_rows(Path(ref) / f"{s}.bin", a, b, width) - mine[a:b]).max()))
-        diffs[s] = worst
-    fr = None
+            worst[a:b] = np.abs(_read_rows(Path(ref) / f"{s}.bin", a, b, width) - mine[a:b]).max(axis=1)
+        diffs[s], per_run[s] = float(worst.max()), worst
+    mine = fr = None
     ok = diffs["y"] <= CHECK_TOLERANCE
+    split = {"sign": float(per_run["y"][sign].max()) if sign.any() else None,
+             "other": float(per_run["y"][~sign].max()) if (~sign).any() else None}
     print(f"    numba check: max |Δy| = {diffs['y']:.2e} ({'≤' if ok else '>'} {CHECK_TOLERANCE:g}: "
-          f"{'passed' if ok else 'FAILED'})" + (f", max |Δu| = {diffs['u']:.2e}" if "u" in diffs else ""),
-          flush=True)
+          f"{'passed' if ok else 'FAILED'}; sign() SMC runs {split['sign'] or 0:.1e}, the others "
+          f"{split['other'] or 0:.1e})" + (f", max |Δu| = {diffs['u']:.2e}" if "u" in diffs else ""), flush=True)
     times, loops, setups = [], [], []
     for _ in range(repeat):
         fr = None
@@ -176,7 +182,7 @@ def _child_numba(name, quick, repeat, ref):
         loops.append(fr.loop_time)
         setups.append(fr.setup_time)
     return {"times": times, "rss_mb": _peak_rss_mb(), "hwm_mb": _hwm_mb(), "compile_s": compile_s, "check": diffs,
-            "check_ok": ok,
+            "check_ok": ok, "check_split": split,
             "loop_s": statistics.median(loops), "setup_s": statistics.median(setups),
             "numba": NUMBA.__version__}
 
