@@ -11,8 +11,8 @@ Without numba the floor's column says so (``pip install numba``) and the rest
 is measured; without python-control likewise (``pip install control``).
 
 One run measures, side by side, for every case of
-:data:`simulation_cases.CASES` (the shipped third-order study's runs, see
-:mod:`simulation_cases`; 8, 64, 320, 1,280 and 10,000 runs of 10 s at
+:data:`simulation_parts.cases.CASES` (the shipped third-order study's runs, see
+:mod:`simulation_parts.cases`; 8, 64, 320, 1,280 and 10,000 runs of 10 s at
 h = 1 ms, 8 runs of 1000 s, 8 runs at h = 1e-5, and 10,000 runs recording
 y and u):
 
@@ -20,14 +20,14 @@ y and u):
   horizon=, sample_time=, record=)``, whatever engine the checkout has
   (records ``y`` only unless the case asks for ``u``); the median wall time of
   ``--repeat`` calls after one warm-up call on a tiny batch;
-- **numba** (the floor): :func:`simulation_floor.simulate_floor`, a
+- **numba** (the floor): :func:`simulation_parts.floor.simulate_floor`, a
   ``@numba.njit`` kernel of the same sampled-data loop with dobsmc's own
   matrices (exact ZOH per structure, ``structure_matrix``), the PID and
   sliding laws written out; its wall time includes packing the batch (the
   matrix exponentials), not the one-off JIT compilation (printed apart).
   Before it is timed its ``y`` (and ``u``) is compared with dobsmc's:
   the check passes when max |Δy| ≤ 1e-12;
-- **python-control** and **scipy LSODA** (:mod:`simulation_peers`): one run
+- **python-control** and **scipy LSODA** (:mod:`simulation_parts.peers`): one run
   at a time, the first run of each controller in the case, over its first
   ``--peer-samples`` samples, extrapolated linearly to the case's samples
   and to its runs (each run costed at its own controller's measured time per
@@ -62,7 +62,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 sys.path.insert(0, str(HERE))
 
-from simulation_cases import CASES, case_runs  # noqa: E402
+from simulation_parts.cases import CASES, case_runs  # noqa: E402
 
 METHODS = ("dobsmc", "numba", "python-control", "LSODA")
 #: Cases whose dobsmc run takes minutes on the numpy engine; ``--heavy-repeat`` applies to them.
@@ -145,7 +145,7 @@ def _child_dobsmc(name, quick, repeat, ref):
 def _child_numba(name, quick, repeat, ref):
     import numpy as np
 
-    from simulation_floor import INSTALL_HINT, NUMBA, simulate_floor
+    from simulation_parts.floor import INSTALL_HINT, NUMBA, simulate_floor
 
     if NUMBA is None:
         return {"error": INSTALL_HINT}
@@ -195,8 +195,8 @@ def _child_peer(peer, name, quick, ref, peer_samples):
             import control  # noqa: F401
     except ImportError:
         return {"error": "python-control is not installed; `pip install control` to measure it"}
-    from simulation_floor import pack
-    from simulation_peers import peer_run
+    from simulation_parts.floor import pack
+    from simulation_parts.peers import peer_run
 
     runs, T, h, record = case_runs(name, quick)
     P = pack(runs, T, h)

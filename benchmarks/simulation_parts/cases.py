@@ -34,7 +34,7 @@ from pathlib import Path
 __all__ = ["Case", "CASES", "STUDY", "study_parts", "mixed_runs", "case_runs"]
 
 #: The study the runs come from.
-STUDY = Path(__file__).resolve().parent.parent / "examples" / "paper-third-order.toml"
+STUDY = Path(__file__).resolve().parents[2] / "examples" / "paper-third-order.toml"
 
 
 @dataclass(frozen=True, slots=True)

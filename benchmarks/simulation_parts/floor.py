@@ -26,9 +26,15 @@ itself so that both integrate the same map:
   ``z_k G``.
 
 The kernel is serial (no ``prange``): one core, like the numpy engine.
-Floating-point sums in the matrix-vector product run in a different order
-than numpy's batched product, so the outputs agree to round-off, not bit for
-bit; ``benchmarks/simulation.py`` checks them (max abs difference ≤ 1e-12).
+Each entry of the product is accumulated in the order of ``z`` with fused
+multiply-adds (``llvm.fma.f64``), which is what the OpenBLAS ``dgemm`` kernel
+behind numpy's batched product does on this project's machines: there the
+kernel's ``y`` and ``u`` equal dobsmc's bit for bit (the laws are the same
+IEEE operations in the same order). With plain multiply-then-add they
+differed by up to 1.5e-12 (10 s) and 1.4e-11 (1000 s) on the sign() SMC
+runs, whose switching amplifies round-off, and by at most 1.5e-13 on the
+others; with another BLAS expect agreement to round-off, not bitwise.
+``benchmarks/simulation.py`` checks it (max abs difference ≤ 1e-12).
 """
 
 from __future__ import annotations
@@ -238,8 +244,8 @@ def _kernel_source(G, dims, law, kind, aw, pid, c, sl, ref, u_v, prof, exo, h, k
     ``EXT[r]`` holds ``[x; m]`` at the current sample (zero at ``k = 0``), ``Z[r]`` is the
     product's input, ``LS[r]`` the law's state (PID: integral, derivative, previous error;
     sliding: integral of the error). ``exo[p, k − k0]`` are profile ``p``'s exogenous columns.
-    The product ``[x; m] = z G`` runs over the rows of ``G`` (each entry summed in the order of
-    ``z``), its inner loop over the contiguous columns.
+    The product ``[x; m] = z G`` runs over the rows of ``G`` (each entry accumulated in the order
+    of ``z`` with fused multiply-adds), its inner loop over the contiguous columns.
     """
     R = G.shape[0]
     r_max = c.shape[1]
@@ -328,13 +334,34 @@ def _kernel_source(G, dims, law, kind, aw, pid, c, sl, ref, u_v, prof, exo, h, k
                 for i in range(1, nz):
                     zi = z[i]
                     for j in range(ne):
-                        ext[j] += zi * g[i, j]
+                        ext[j] = FMA(zi, g[i, j], ext[j])
         LS[r, 0] = s0
         LS[r, 1] = s1
         LS[r, 2] = s2
 
 
 _KERNEL = None
+FMA = None
+
+
+def _fused_multiply_add():
+    """``fma(a, b, c) = a·b + c`` rounded once (LLVM's ``llvm.fma.f64``), as a numba intrinsic."""
+    from llvmlite import ir
+    from numba.core import cgutils, types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def fma(typingctx, a, b, c):
+        sig = types.float64(types.float64, types.float64, types.float64)
+
+        def codegen(context, builder, signature, args):
+            d = ir.DoubleType()
+            fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(d, [d, d, d]), "llvm.fma.f64")
+            return builder.call(fn, args)
+
+        return sig, codegen
+
+    return fma
 
 
 def kernel():
@@ -343,6 +370,8 @@ def kernel():
     if NUMBA is None:
         raise RuntimeError(INSTALL_HINT)
     if _KERNEL is None:
+        global FMA
+        FMA = _fused_multiply_add()
         _KERNEL = NUMBA.njit(cache=False, fastmath=False, nogil=True)(_kernel_source)
     return _KERNEL
 

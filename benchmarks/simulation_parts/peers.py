@@ -49,7 +49,7 @@ PEERS = ("python-control", "LSODA")
 
 
 def _sliding_law(P, i):
-    """The sliding law of run ``i`` of a :class:`simulation_floor.FloorProblem`, in plain Python floats."""
+    """The sliding law of run ``i`` of a :class:`simulation_parts.floor.FloorProblem`, in plain Python floats."""
     c = [float(v) for v in P.c[i]]
     lam, gain_e, gain_drift, k_signed, width, u_max = (float(v) for v in P.sliding[i])
     kind = int(P.kind[i])
@@ -259,7 +259,7 @@ def peer_run(peer: str, P, runs, i: int, samples: int, record_u: bool = False):
     Parameters
     ----------
     peer : {"python-control", "LSODA"}
-    P : simulation_floor.FloorProblem
+    P : simulation_parts.floor.FloorProblem
         The packed batch (its matrices and law constants are dobsmc's).
     runs : sequence of design.simulation.batch.Run
         The batch.
