@@ -296,6 +296,17 @@ HEADER = ["case", "runs × samples", "dobsmc [s]", "numba [s]", "dobsmc/numba", 
           "peak RSS [MB] dobsmc / numba / p-c / LSODA", "outputs", "max abs Δy numba"]
 
 
+def _cpu_name() -> str:
+    """The CPU's model name from ``/proc/cpuinfo`` (or ``platform.processor()``)."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
 def _versions():
     """Versions from the installed distributions' metadata (importing numba or control here would raise
     the driver's peak RSS, which Linux carries into every child's ``ru_maxrss``)."""
@@ -390,7 +401,7 @@ def _write_readme(rows, notes, started, load_before, load_after, versions, args,
     lines = [start, "",
              f"Measured {started} with `benchmarks/simulation.py --repeat {args.repeat} --heavy-repeat "
              f"{heavy_repeat}{' --quick' if args.quick else ''} --write-readme` ({platform.machine()}, "
-             f"{os.cpu_count()} CPUs, {platform.processor() or 'cpu'}; "
+             f"{os.cpu_count()} CPUs, {_cpu_name()}; "
              + ", ".join(f"{k} {v}" for k, v in versions.items())
              + f"; one BLAS thread; load average {load_before[0]:.2f} before, {load_after[0]:.2f} after (1 min)).",
              "", "Times are wall seconds of the whole batch (dobsmc, numba: median of the repetitions; "
@@ -402,10 +413,15 @@ def _write_readme(rows, notes, started, load_before, load_after, versions, args,
     if compile_s:
         lines.append(f"- numba's JIT compilation ({min(compile_s):.2f}–{max(compile_s):.2f} s per process) is "
                      "not in its times; its packing of the batch (dobsmc's matrices, matrix exponentials) is.")
+    per_sample = [r["numba"]["loop_s"] / (CASES[n].settings(args.quick)[0] * CASES[n].samples(args.quick)) * 1e9
+                  for n, r in notes if "loop_s" in r.get("numba", {})]
+    if per_sample:
+        lines.append(f"- numba's kernel: {min(per_sample):.0f}–{max(per_sample):.0f} ns per run and sample.")
     for p, v in peer_dy.items():
-        lines.append(f"- {p}: max |Δy| against dobsmc on the measured prefixes {v:.1e}"
-                     + (" (the same discrete map)." if p == "python-control" else
-                        " (rtol 1e-6 over each sample interval; 6e-9 at rtol 1e-10, atol 1e-13)."))
+        lines.append(f"- {p}: max |Δy| against dobsmc on the measured prefixes {v:.1e}; peak RSS of the measured "
+                     "subset, one run at a time.")
+    if heavy_repeat != args.repeat:
+        lines.append(f"- {' and '.join(HEAVY)}: {heavy_repeat} repetition(s), the others {args.repeat}.")
     lines += ["", end]
     write_block(HERE / "README.md", start, end, "\n".join(lines))
 
