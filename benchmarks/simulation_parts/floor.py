@@ -33,7 +33,8 @@ kernel's ``y`` and ``u`` equal dobsmc's bit for bit (the laws are the same
 IEEE operations in the same order). With plain multiply-then-add they
 differed by up to 1.5e-12 (10 s) and 1.4e-11 (1000 s) on the sign() SMC
 runs, whose switching amplifies round-off, and by at most 1.5e-13 on the
-others; with another BLAS expect agreement to round-off, not bitwise.
+others; with another BLAS expect agreement to round-off, not bitwise (and
+``tanh`` switching is libm's ``tanh``, numpy's may differ in the last bit).
 ``benchmarks/simulation.py`` checks it (max abs difference ≤ 1e-12).
 """
 
@@ -406,7 +407,7 @@ def simulate_floor(runs, *, horizon: float, sample_time: float, record=("y",)) -
     EXT = np.zeros((R, P.G.shape[2]))
     LS = np.zeros((R, 3))
     n_p = len(P.profiles)
-    exo = np.zeros((n_p, min(CHUNK, K + 1), 4))
+    exo = np.zeros((n_p, min(CHUNK, K + 1), max(2 + 2 * len(om) for _, om in P.profiles)))
     for k0 in range(0, K + 1, CHUNK):
         k1 = min(K + 1, k0 + CHUNK)
         ks = np.arange(k0, k1)
