@@ -145,9 +145,10 @@ def _child_dobsmc(name, quick, repeat, ref):
 def _child_numba(name, quick, repeat, ref):
     import numpy as np
 
-    from simulation_parts.floor import INSTALL_HINT, NUMBA, simulate_floor
+    from simulation_parts.floor import INSTALL_HINT, numba_module, simulate_floor
 
-    if NUMBA is None:
+    numba = numba_module()
+    if numba is None:
         return {"error": INSTALL_HINT}
     runs, T, h, record = case_runs(name, quick)
     t0 = time.perf_counter()
@@ -184,7 +185,7 @@ def _child_numba(name, quick, repeat, ref):
     return {"times": times, "rss_mb": _peak_rss_mb(), "hwm_mb": _hwm_mb(), "compile_s": compile_s, "check": diffs,
             "check_ok": ok, "check_split": split,
             "loop_s": statistics.median(loops), "setup_s": statistics.median(setups),
-            "numba": NUMBA.__version__}
+            "numba": numba.__version__}
 
 
 def _child_peer(peer, name, quick, ref, peer_samples):

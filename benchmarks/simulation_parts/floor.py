@@ -1,8 +1,10 @@
 """The compiled floor of the batch simulation: the same sampled-data loop as one ``numba.njit`` kernel.
 
 A library of ``benchmarks/simulation.py``. Requires numba, which is not a
-dependency of dobsmc (``pip install numba``); :data:`NUMBA` is None when it
-is missing, and :func:`simulate_floor` then raises ``RuntimeError`` saying so.
+dependency of dobsmc (``pip install numba``), imported only when the kernel
+is first needed (so that importing this module, as the peers do, costs no
+numba memory); :func:`numba_module` is None when it is missing, and
+:func:`simulate_floor` then raises ``RuntimeError`` saying so.
 
 What the kernel computes is the loop of :mod:`design.simulation.engine`, run
 by run instead of all runs at once, with the matrices taken from dobsmc
@@ -51,12 +53,7 @@ from design.simulation.discretize import closed_loop_matrices, discretize, slidi
 from design.simulation.disturbances import Step
 from design.simulation.engine import exogenous_inputs, structure_matrix
 
-try:  # numba is optional: the benchmark reports its absence instead of failing
-    import numba as NUMBA
-except ImportError:  # pragma: no cover - depends on the environment
-    NUMBA = None
-
-__all__ = ["NUMBA", "FloorProblem", "FloorResult", "pack", "simulate_floor", "INSTALL_HINT"]
+__all__ = ["numba_module", "FloorProblem", "FloorResult", "pack", "simulate_floor", "INSTALL_HINT"]
 
 #: What to tell a user without numba.
 INSTALL_HINT = "numba is not installed; `pip install numba` (into this environment) to measure the compiled floor"
@@ -365,15 +362,24 @@ def _fused_multiply_add():
     return fma
 
 
+def numba_module():
+    """numba, imported on first call; None when it is not installed (see :data:`INSTALL_HINT`)."""
+    try:
+        import numba
+    except ImportError:
+        return None
+    return numba
+
+
 def kernel():
     """The compiled kernel (compiled on first use; raises ``RuntimeError`` without numba)."""
-    global _KERNEL
-    if NUMBA is None:
+    global _KERNEL, FMA
+    numba = numba_module()
+    if numba is None:
         raise RuntimeError(INSTALL_HINT)
     if _KERNEL is None:
-        global FMA
         FMA = _fused_multiply_add()
-        _KERNEL = NUMBA.njit(cache=False, fastmath=False, nogil=True)(_kernel_source)
+        _KERNEL = numba.njit(cache=False, fastmath=False, nogil=True)(_kernel_source)
     return _KERNEL
 
 
