@@ -42,6 +42,7 @@ import threading
 import time as _time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -276,6 +277,12 @@ def _digest(key: GroupKey) -> str:
     It names the cached library, so a warm cache loads it without importing CasADi; a changed law,
     driver or CasADi can never load a stale library.
     """
+    return hashlib.sha256((_sources_digest() + repr(key)).encode()).hexdigest()[:20]
+
+
+@lru_cache(maxsize=1)
+def _sources_digest() -> str:
+    """The SHA-256 of the laws' and this module's source, the compiler flags and CasADi's version (once a process)."""
     from importlib.metadata import PackageNotFoundError, version
 
     from design.control import laws
@@ -287,8 +294,8 @@ def _digest(key: GroupKey) -> str:
         h.update(version("casadi").encode())
     except PackageNotFoundError:  # pragma: no cover - a declared dependency
         h.update(b"casadi ?")
-    h.update(" ".join(FLAGS).encode() + repr(key).encode())
-    return h.hexdigest()[:20]
+    h.update(" ".join(FLAGS).encode())
+    return h.hexdigest()
 
 
 def _library(key: GroupKey):
