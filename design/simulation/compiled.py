@@ -390,23 +390,39 @@ def _prepare(runs, h, K, T) -> "_Prepared | str":
         nu_table[:, :, 0] = nu
         nu_table[:, :-1, 1] = nu[:, 1:] - nu[:, :-1]
 
-    # ---- structures (linear part + measurement rows), law groups, each run's parameters
+    # ---- structures (linear part + measurement rows), law groups, each run's parameters; the values a
+    # batch shares (plants, strategies, controllers) are looked at once, by identity (alive for the call)
     lin_cache, disc_cache, row_cache = {}, {}, {}
+    by_id: dict = {}  # id(plant) -> tf_key; (id(plant), id(strategy)) -> lkey; id(controller) ... -> law values
+
+    def plant_key(tf):
+        k = by_id.get(id(tf))
+        if k is None:
+            k = by_id[id(tf)] = tf_key(tf)
+        return k
+
     groups: dict = {}  # key -> {"runs", "structures": {skey: index}, "n", "G", "Q", "s_of", "P"}
     for i, run in enumerate(runs):
         st = run.strategy
-        lkey = (tf_key(run.plant), st.lpf.tau if st.lpf else None,
-                (tf_key(st.dob.pn), tf_key(st.dob.q)) if st.dob else None)
+        ident = (id(run.plant), id(st))
+        lkey = by_id.get(ident)
+        if lkey is None:
+            lkey = by_id[ident] = (plant_key(run.plant), st.lpf.tau if st.lpf else None,
+                                   (tf_key(st.dob.pn), tf_key(st.dob.q)) if st.dob else None)
         if lkey not in lin_cache:
             lin_cache[lkey] = closed_loop_matrices(run.plant, st.lpf.tau if st.lpf else None,
                                                    st.dob.pn if st.dob else None, st.dob.q if st.dob else None)
         lin = lin_cache[lkey]
-        key = group_key(run)
+        model = run.model
+        law_id = ("law", id(st.controller), id(model))
+        key = by_id.get(law_id)
+        if key is None:
+            key = by_id[law_id] = group_key(run)
         rows, b, rkey = None, 1.0, None
         if key.law == "sliding":
-            rkey = (tf_key(run.plant), tf_key(run.model))
+            rkey = (plant_key(run.plant), plant_key(model))
             if rkey not in row_cache:
-                row_cache[rkey] = sliding_rows(run.plant, run.model)
+                row_cache[rkey] = sliding_rows(run.plant, model)
             rows = row_cache[rkey]
             b = rows[2]
         grp = groups.setdefault(key, {"runs": [], "structures": {}, "n": [], "G": [], "Q": [], "s_of": [], "P": []})
@@ -421,7 +437,11 @@ def _prepare(runs, h, K, T) -> "_Prepared | str":
             grp["Q"].append((lin.u_v, lin.u_nu, lin.d_hat_nu))
         grp["runs"].append(i)
         grp["s_of"].append(grp["structures"][skey])
-        grp["P"].append(run_parameters(run, key, b))
+        par_id = ("parameters", id(st.controller), b, run.reference)
+        par = by_id.get(par_id)
+        if par is None:
+            par = by_id[par_id] = run_parameters(run, key, b)
+        grp["P"].append(par)
 
     libraries = {key: _library(key) for key in groups}
     for key, lib in libraries.items():
