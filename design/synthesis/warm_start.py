@@ -1,4 +1,4 @@
-"""Classical starting gains on the nominal plant, and seeded random starts.
+"""Classical starting gains on the nominal plant.
 
 :func:`classical_start` is the rule a control engineer would try first:
 
@@ -13,8 +13,8 @@
   ``λ3 = 1, λ1 = 2λ, λ2 = λ²`` (a double root at ``−λ``).
 
 Each value is clipped into its free gain's bounds; a free gain's own
-``start`` wins. :func:`random_starts` draws log-uniform points within a
-factor 3 of the classical start, clipped into the bounds.
+``start`` wins. The other starts of a synthesis come from the screened
+space-filling design of :mod:`design.synthesis.screening`.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from design.control.linear import PID
 from design.control.sliding import PIDSMC
 from design.plant.transfer import TransferFunction
 
-__all__ = ["classical_start", "random_starts"]
+__all__ = ["classical_start"]
 
 
 def _pid_rule(plant: TransferFunction) -> dict[str, float]:
@@ -96,16 +96,3 @@ def classical_start(controller, plant: TransferFunction, entries) -> np.ndarray:
         v = guess.get((e.name, e.index), 1.0)
         out.append(min(max(v, float(e.free.lower)), float(e.free.upper)))
     return np.array(out)
-
-
-def random_starts(center: np.ndarray, entries, count: int, seed: int) -> list[np.ndarray]:
-    """``count`` seeded log-uniform points within a factor 3 of ``center``, clipped into the bounds."""
-    rng = np.random.default_rng(seed)
-    lo = np.array([float(e.free.lower) for e in entries])
-    hi = np.array([float(e.free.upper) for e in entries])
-    base = np.where(center > 0, center, np.maximum(hi * 1e-2, 1e-3))
-    out = []
-    for _ in range(count):
-        p = base * np.exp(rng.uniform(-math.log(3), math.log(3), size=center.size))
-        out.append(np.clip(p, lo, hi))
-    return out
