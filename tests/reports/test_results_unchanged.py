@@ -16,7 +16,10 @@ The simulation's rows follow the order of the study's runs since the
 compiled engine (:mod:`design.simulation.compiled`) keeps the order passed
 in (the numpy engine's rows were in its grid's order). The fixtures of the
 paper studies were re-written once for that order, after every value was
-checked equal with the rows of both sorted.
+checked equal with the rows of both sorted. The synthesis examples' fixtures
+were re-written when the synthesis's default search became the screened
+multistart (:mod:`design.synthesis.screening`): their gains, and everything
+simulated from them, are the new search's.
 """
 
 from __future__ import annotations
