@@ -8,14 +8,17 @@ the law's sample is traced into a CasADi function from
 :mod:`design.control.laws` over :func:`design.control.laws.casadi_namespace`
 (the functions the numpy engine calls on arrays, so each law has one
 definition), and CasADi generates its C. A small driver appended to it steps
-every run of the group through the whole horizon: per sample the
+every run of the group through the horizon, :data:`CHUNK` samples per call
+(Python is touched per chunk, not per sample): per sample the
 measurements, the law, the recorded signals, and the exact sampled map
 ``[x; m]_{k+1} = z_k G`` with the matrix of
 :func:`design.simulation.engine.structure_matrix` (a product whose dimensions
 are read at run time, so one library serves every plant order, low-pass
 filter and DOB). The exogenous inputs are read from one table per distinct
-disturbance and the signals are written straight into the result's rows: no
-padding, no dummy runs, no copies. A library is compiled once per law kind
+disturbance, tabulated a chunk at a time (so the memory is the outputs' and
+a fixed overhead, whatever the horizon), each run's state is carried from
+chunk to chunk, and the signals are written straight into the result's
+rows: no padding, no dummy runs, no copies. A library is compiled once per law kind
 and cached on disk (:func:`design.codegen.build_library`); a process loads
 it once.
 
@@ -26,8 +29,8 @@ One sample of run ``i`` at ``t_k`` (as the numpy engine):
 - the recorded ``y``, ``u = u_v u_c + m_u + u_ν ν``, ``u_c``, ``d̂ + d̂_ν ν``, ``S``;
 - ``[x; m]_{k+1} = (x, u_c, d⁺, Δd, [ν, Δν], Σa sin θ, Σa cos θ …) G`` (not after ``t_K``).
 
-The driver runs the runs of a group one after another, each through its
-whole horizon; the calls release the GIL, so :func:`run_compiled` splits a
+The driver runs the runs of a group one after another through a chunk; the
+calls release the GIL, so :func:`run_compiled` splits a
 batch over threads (:data:`THREADS`). Without a C compiler it returns the
 reason, and :func:`design.simulation.simulate.simulate` falls back to the
 numpy engine with a one-line notice.
@@ -63,6 +66,8 @@ __all__ = ["GroupKey", "group_key", "law_function", "run_parameters", "run_compi
 THREADS = max(1, min(4, os.cpu_count() or 1))
 #: The signals the sample function returns, in order (the numpy engine's names).
 OUTPUTS = ("y", "u", "u_c", "d_hat", "s")
+#: Samples per chunk: the exogenous inputs are tabulated a chunk at a time (memory), the runs' states carried.
+CHUNK = 65_536
 #: Run-samples of a law group below which it is not split over threads (a thread's start costs more).
 _SPLIT_MIN = 200_000
 
@@ -185,33 +190,35 @@ _DRIVER = r"""
    clone chosen at load time) both engines then round alike; elsewhere fma() is libm's, exact
    and slower. Nothing else is contracted (-ffp-contract=off). */
 
-/* Every run of the group through samples 0 ... K (see design/simulation/compiled.py).
+/* Every run of the group through samples k0 ... k1 - 1 of 0 ... K (see design/simulation/compiled.py).
    Structure s: n_of[s] states, G row-major (n_z x n_e) at Gpool + g_off[s], Q + 3 s = (u_v, u_nu, d_hat_nu).
    Run i: structure s_of[i], parameters P + N_P i (P[0] the reference), exogenous table exo_of[i]
-   ((K + 1) x n_exo), noise table nu_of[i] ((K + 1) x 2: nu_k, nu_{k+1} - nu_k), result row row_of[i].
+   ((k1 - k0) x n_exo: the chunk's samples), noise table nu_of[i] ((K + 1) x 2: nu_k, nu_{k+1} - nu_k),
+   result row row_of[i]; its extended state XS + xs_stride i and law state LS + N_LAW i at t_k0 (zero at
+   k0 = 0), left at t_k1 for the next chunk.
    rec[j]: the j-th recorded signal (y, u, u_c, d_hat, S), (rows x (K / every + 1)), every every-th sample,
    or NULL. */
 __attribute__((target_clones("fma", "default")))
-CASADI_SYMBOL_EXPORT int dobsmc_horizon(long long R, long long K, long long every, long long n_exo, long long noise,
-        double h,
+CASADI_SYMBOL_EXPORT int dobsmc_horizon(long long R, long long K, long long k0, long long k1, long long every,
+        long long n_exo, long long noise, double h,
         const long long* n_of, const long long* g_off, const double* Gpool, const double* Q,
         const long long* s_of, const double* P, const double* EXO, const long long* exo_of, const double* NU,
-        const long long* nu_of, const long long* row_of, double** rec) {
+        const long long* nu_of, const long long* row_of, double** rec, double* XS, long long xs_stride, double* LS) {
     casadi_int sz_arg, sz_res, sz_iw, sz_w;
     if (law_work(&sz_arg, &sz_res, &sz_iw, &sz_w)) return 1;
     long long n_max = 0;
     for (long long i = 0; i < R; ++i) if (n_of[s_of[i]] > n_max) n_max = n_of[s_of[i]];
     const long long ne_max = n_max + 3 + R_TERMS, nz_max = n_max + 1 + n_exo + 2;
+    const long long L = k1 - k0;
     const casadi_real** arg = malloc(sizeof(casadi_real*) * (sz_arg > 5 ? sz_arg : 5));
     casadi_real** res = malloc(sizeof(casadi_real*) * (sz_res > 3 ? sz_res : 3));
     casadi_int* iw = malloc(sizeof(casadi_int) * (sz_iw > 1 ? sz_iw : 1));
     casadi_real* w = malloc(sizeof(casadi_real) * (sz_w > 1 ? sz_w : 1));
-    double* ext = malloc(sizeof(double) * ne_max);
     double* nxt = malloc(sizeof(double) * ne_max);
     double* z = malloc(sizeof(double) * nz_max);
-    casadi_real ed[R_TERMS], drift, state[N_LAW], state_next[N_LAW], u_c, s_now;
-    int failed = !(arg && res && iw && w && ext && nxt && z);
-    arg[0] = ed; arg[1] = &drift; arg[2] = state; arg[4] = &h;
+    casadi_real ed[R_TERMS], drift, state_next[N_LAW], u_c, s_now;
+    int failed = !(arg && res && iw && w && nxt && z);
+    arg[0] = ed; arg[1] = &drift; arg[4] = &h;
     res[0] = &u_c; res[1] = &s_now; res[2] = state_next;
     for (long long i = 0; i < R && !failed; ++i) {
         const long long st = s_of[i], n = n_of[st], ne = n + 3 + R_TERMS, nz = n + 1 + n_exo + 2 * noise;
@@ -219,15 +226,17 @@ CASADI_SYMBOL_EXPORT int dobsmc_horizon(long long R, long long K, long long ever
         const double u_v = Q[3 * st], u_nu = Q[3 * st + 1], dh_nu = Q[3 * st + 2];
         const double* p = P + N_P * i;
         const double ref = p[0];
-        const double* exo = EXO + exo_of[i] * (K + 1) * n_exo;
+        const double* exo = EXO + exo_of[i] * L * n_exo;
         const double* nu = noise ? NU + nu_of[i] * (K + 1) * 2 : 0;
-        const long long row = row_of[i] * (K / every + 1);
+        double* ext = XS + i * xs_stride;  /* the run's [x; m] at t_k0, carried from chunk to chunk */
+        double* state = LS + i * N_LAW;
+        arg[2] = state;
         arg[3] = p;
-        memset(ext, 0, sizeof(double) * ne);
-        memset(state, 0, sizeof state);
-        long long at = row, until_record = 0;  /* the next recorded column, samples until it */
-        for (long long k = 0; k <= K; ++k) {
-            const double* ex = exo + k * n_exo;
+        /* the next recorded column and the samples until it */
+        long long at = row_of[i] * (K / every + 1) + (k0 + every - 1) / every;
+        long long until_record = (every - k0 % every) % every;
+        for (long long k = k0; k < k1; ++k) {
+            const double* ex = exo + (k - k0) * n_exo;
             const double nu_k = noise ? nu[2 * k] : 0.0;
             const double y = ext[n];
             ed[0] = noise ? ref - (y + nu_k) : ref - y;
@@ -258,11 +267,11 @@ CASADI_SYMBOL_EXPORT int dobsmc_horizon(long long R, long long K, long long ever
                 const double* Ga = G + a * ne;
                 for (long long j = 0; j < ne; ++j) nxt[j] = fma(za, Ga[j], nxt[j]);
             }
-            double* t = ext; ext = nxt; nxt = t;
-            memcpy(state, state_next, sizeof state);
+            memcpy(ext, nxt, sizeof(double) * ne);
+            memcpy(state, state_next, sizeof state_next);
         }
     }
-    free(arg); free(res); free(iw); free(w); free(ext); free(nxt); free(z);
+    free(arg); free(res); free(iw); free(w); free(nxt); free(z);
     return failed;
 }
 """
@@ -322,7 +331,8 @@ def _library(key: GroupKey):
             _loaded[key] = f"loading {path} failed: {e}"
             return _loaded[key]
         fn.restype = ctypes.c_int
-        fn.argtypes = ([ctypes.c_longlong] * 5 + [ctypes.c_double] + [ctypes.c_void_p] * 12)
+        fn.argtypes = ([ctypes.c_longlong] * 7 + [ctypes.c_double] + [ctypes.c_void_p] * 13 + [ctypes.c_longlong]
+                       + [ctypes.c_void_p])
         _loaded[key] = fn
         return fn
 
@@ -348,7 +358,7 @@ def run_compiled(runs: tuple, h: float, K: int, T: float, record: tuple, progres
     record : tuple of str
         Signals to keep (:data:`design.simulation.trajectories.SIGNALS`).
     progress : bool
-        Show a rich progress bar (advanced per law group).
+        Show a rich progress bar (advanced per chunk of :data:`CHUNK` samples).
     t_start : float
         ``time.perf_counter()`` at the start of the simulation, for the wall time.
     every : int
@@ -383,7 +393,6 @@ def _prepare(runs, h, K, T) -> "_Prepared | str":
     any_noise = bool(np.any(nu != 0))
     omegas = sorted({sn.omega for p in dist_list for sn in p.sinusoids()})
     n_exo = 2 + 2 * len(omegas)
-    exo = np.ascontiguousarray(np.stack([exogenous_inputs(p, K, h, omegas) for p in dist_list]))
     nu_table = None
     if any_noise:
         nu_table = np.zeros((len(noises), K + 1, 2))
@@ -448,7 +457,7 @@ def _prepare(runs, h, K, T) -> "_Prepared | str":
         if isinstance(lib, str):
             return f"the compiled step of {key.name} is not available: {lib}"
 
-    return _Prepared(dist_list, dist_index, noise_index, nu, nu_table, any_noise, n_exo, exo, groups, libraries)
+    return _Prepared(dist_list, dist_index, noise_index, nu, nu_table, any_noise, n_exo, omegas, groups, libraries)
 
 
 @dataclass(frozen=True, slots=True)
@@ -462,7 +471,7 @@ class _Prepared:
     nu_table: np.ndarray | None
     any_noise: bool
     n_exo: int
-    exo: np.ndarray
+    omegas: list
     groups: dict
     libraries: dict
 
@@ -470,8 +479,8 @@ class _Prepared:
 def _step(prepared: _Prepared, runs, h, K, T, record, progress, t_start, every) -> Trajectories:
     """Every run through the horizon, in the compiled drivers (threads over parts of the law groups)."""
     p = prepared
-    dist_list, nu, nu_table, any_noise, n_exo, exo, groups, libraries = (
-        p.dist_list, p.nu, p.nu_table, p.any_noise, p.n_exo, p.exo, p.groups, p.libraries)
+    dist_list, nu, nu_table, any_noise, n_exo, omegas, groups, libraries = (
+        p.dist_list, p.nu, p.nu_table, p.any_noise, p.n_exo, p.omegas, p.groups, p.libraries)
     dist_index, noise_index = p.dist_index, p.noise_index
     R = len(runs)
     tgrid = np.arange(K + 1) * h
@@ -497,35 +506,45 @@ def _step(prepared: _Prepared, runs, h, K, T, record, progress, t_start, every) 
             if part.size:
                 sl = slice(int(part[0]), int(part[-1]) + 1)
                 own = tuple(np.ascontiguousarray(a[sl]) for a in (s_of, P, dist_arr[idx], noise_arr[idx], idx))
-                jobs.append((libraries[key], part.size, shared, own))
+                n_e = int(max(grp["n"])) + 3 + key.r
+                carried = (np.zeros((part.size, n_e)), np.zeros((part.size, key.n_law)))  # [x; m] and law state
+                jobs.append((libraries[key], part.size, shared, own, carried))
 
+    chunks = range(0, K + 1, CHUNK)
     bar = None
     if progress:
         from .engine import _progress
-        bar = _progress(True, len(jobs))
+        bar = _progress(True, K + 1)
     t_loop = _time.perf_counter()
+    exo = None
 
-    def run_job(job):
-        fn, n_runs, (n_of, g_off, G, Q), (s_of, P, ex_of, nz_of, rows) = job
-        status = fn(n_runs, K, every, n_exo, int(any_noise), h, _ptr(n_of), _ptr(g_off), _ptr(G), _ptr(Q), _ptr(s_of),
-                    _ptr(P), _ptr(exo), _ptr(ex_of), nu_ptr, _ptr(nz_of), _ptr(rows),
-                    ctypes.cast(ptrs, ctypes.c_void_p))
+    def run_job(job, k0, k1):
+        fn, n_runs, (n_of, g_off, G, Q), (s_of, P, ex_of, nz_of, rows), (XS, LS) = job
+        status = fn(n_runs, K, k0, k1, every, n_exo, int(any_noise), h, _ptr(n_of), _ptr(g_off), _ptr(G), _ptr(Q),
+                    _ptr(s_of), _ptr(P), _ptr(exo), _ptr(ex_of), nu_ptr, _ptr(nz_of), _ptr(rows),
+                    ctypes.cast(ptrs, ctypes.c_void_p), _ptr(XS), XS.shape[1], _ptr(LS))
         if status:
             raise RuntimeError("the compiled law failed")  # pragma: no cover - no failing path
         return n_runs
 
-    if len(jobs) > 1 and THREADS > 1:
-        with ThreadPoolExecutor(THREADS) as pool:
-            for done, _ in enumerate(pool.map(run_job, jobs), 1):
-                if bar is not None:
-                    bar[0].update(bar[1], completed=done)
-    else:
-        for done, job in enumerate(jobs, 1):
-            run_job(job)
+    pool = ThreadPoolExecutor(THREADS) if len(jobs) > 1 and THREADS > 1 else None
+    try:
+        for k0 in chunks:  # the exogenous inputs a chunk of samples at a time: memory bounded by the outputs
+            k1 = min(K + 1, k0 + CHUNK)
+            exo = np.ascontiguousarray(np.stack([exogenous_inputs(d, K, h, omegas, np.arange(k0, k1))
+                                                 for d in dist_list]))
+            if pool is not None:
+                list(pool.map(lambda job: run_job(job, k0, k1), jobs))
+            else:
+                for job in jobs:
+                    run_job(job, k0, k1)
             if bar is not None:
-                bar[0].update(bar[1], completed=done)
-    if bar is not None:
-        bar[0].stop()
+                bar[0].update(bar[1], completed=k1)
+    finally:
+        if pool is not None:
+            pool.shutdown()
+        if bar is not None:
+            bar[0].stop()
     t_steps = _time.perf_counter()
 
     for arr in rec.values():

@@ -166,3 +166,15 @@ def test_every_must_divide_the_horizon():
     with pytest.raises(DesignError) as info:
         simulate(_batch()[:1], horizon=0.2, every=0)
     assert info.value.field == "every"
+
+
+@pytest.mark.parametrize("every", (1, 10))
+def test_chunks_carry_each_runs_state_exactly(monkeypatch, every):
+    # the horizon a chunk of samples at a time (the exogenous inputs tabulated per chunk): a chunk of 37
+    # samples, which no recording stride divides, gives the same numbers as one chunk for the whole horizon
+    runs = _batch()[::9]
+    whole = simulate(runs, horizon=0.4, engine="compiled", every=every)
+    monkeypatch.setattr(compiled, "CHUNK", 37)
+    chunked = simulate(runs, horizon=0.4, engine="compiled", every=every)
+    for signal in ("y", "u", "u_c", "d_hat", "s"):
+        assert np.array_equal(getattr(chunked, signal), getattr(whole, signal), equal_nan=True), signal
