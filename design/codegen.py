@@ -29,7 +29,8 @@ FLAGS = ("-O2", "-ffp-contract=off", "-fPIC", "-shared")
 
 
 def cache_folder() -> Path:
-    """The folder of the compiled libraries: ``$DOBSMC_CACHE``, else ``$XDG_CACHE_HOME/dobsmc``, else ``~/.cache/dobsmc``."""
+    """The folder of the compiled libraries: ``$DOBSMC_CACHE``, else ``$XDG_CACHE_HOME/dobsmc``, else
+    ``~/.cache/dobsmc``."""
     if os.environ.get("DOBSMC_CACHE"):
         return Path(os.environ["DOBSMC_CACHE"])
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")

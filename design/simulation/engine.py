@@ -199,7 +199,7 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
     # ---- discretization and gains G (n_g, n_z, n_e): z = (x, u_c, d+, Δd, [ν, Δν], (sin, cos) per ω)
     with single_threaded_blas():
         discs = [discretize(lin, h, omegas) for lin in lins]
-    c_v, c_d, c_nu = n_a, n_a + 1, n_a + 3
+    c_nu = n_a + 3
     c_sin = c_nu + (2 if any_noise else 0)
     n_z = c_sin + 2 * n_slot
     G = np.zeros((n_g, n_z, n_e))
