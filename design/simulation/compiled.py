@@ -56,8 +56,8 @@ from design.control.laws import (NUMPY, SlidingCoefficients, casadi_namespace, p
 from design.control.linear import PID
 from .batch import Run
 from .discretize import big_empty, closed_loop_matrices, discretize, single_threaded_blas, sliding_rows, tf_key
-from .disturbances import Step, check_on_grid, evaluate
-from .engine import exogenous_inputs, structure_matrix
+from .disturbances import evaluate
+from .engine import distinct_inputs, exogenous_inputs, structure_matrix
 from .trajectories import Trajectories
 
 __all__ = ["GroupKey", "group_key", "law_function", "run_parameters", "run_compiled", "THREADS", "OUTPUTS"]
@@ -380,22 +380,11 @@ def run_compiled(runs: tuple, h: float, K: int, T: float, record: tuple, progres
 def _prepare(runs, h, K, T) -> "_Prepared | str":
     """The tables, structures, law groups and libraries of a batch, or why a library is not available."""
     # ---- distinct disturbances and noises, tabulated once
-    dist_index, dists = [], {}
-    for i, r in enumerate(runs):
-        prof = r.disturbance if r.disturbance is not None else Step(0.0)
-        check_on_grid(prof, h, T, field=f"runs[{i}].disturbance")
-        dist_index.append(dists.setdefault(prof, len(dists)))
-    dist_list = list(dists)
-    noise_index, noises = [], {}
-    for r in runs:
-        noise_index.append(noises.setdefault(r.noise, len(noises)))
-    nu = np.array([np.zeros(K + 1) if nz is None else nz.samples(K + 1, h) for nz in noises])
-    any_noise = bool(np.any(nu != 0))
-    omegas = sorted({sn.omega for p in dist_list for sn in p.sinusoids()})
+    dist_list, dist_index, noise_index, nu, any_noise, omegas = distinct_inputs(runs, h, K, T)
     n_exo = 2 + 2 * len(omegas)
     nu_table = None
     if any_noise:
-        nu_table = np.zeros((len(noises), K + 1, 2))
+        nu_table = np.zeros((len(nu), K + 1, 2))
         nu_table[:, :, 0] = nu
         nu_table[:, :-1, 1] = nu[:, 1:] - nu[:, :-1]
 

@@ -32,7 +32,7 @@ from .discretize import big_empty, discretize, single_threaded_blas
 from .disturbances import Step, check_on_grid, evaluate
 from .trajectories import Trajectories
 
-__all__ = ["run_batch", "structure_matrix", "exogenous_inputs"]
+__all__ = ["run_batch", "structure_matrix", "exogenous_inputs", "distinct_inputs"]
 
 
 def _progress(enabled: bool, total: int):
@@ -142,6 +142,44 @@ def exogenous_inputs(profile, K: int, h: float, omegas, ks: np.ndarray | None = 
     return out
 
 
+def distinct_inputs(runs, h: float, K: int, T: float) -> tuple:
+    """The distinct disturbances and noises of a batch, each run's index into them, the sinusoid frequencies.
+
+    Parameters
+    ----------
+    runs : sequence of design.simulation.batch.Run
+    h : float
+        Sample time [s].
+    K : int
+        Samples of the horizon.
+    T : float
+        The horizon [s].
+
+    Returns
+    -------
+    tuple
+        ``(profiles, profile index per run, noise index per run, noise samples (n_noise, K + 1), any noise,
+        sinusoid frequencies sorted)``; no disturbance is ``Step(0)``.
+
+    Raises
+    ------
+    DesignError
+        A disturbance edge off the sample grid.
+    """
+    dist_index, dists = [], {}
+    for i, r in enumerate(runs):
+        prof = r.disturbance if r.disturbance is not None else Step(0.0)
+        check_on_grid(prof, h, T, field=f"runs[{i}].disturbance")
+        dist_index.append(dists.setdefault(prof, len(dists)))
+    dist_list = list(dists)
+    noise_index, noises = [], {}
+    for r in runs:
+        noise_index.append(noises.setdefault(r.noise, len(noises)))
+    nu = np.array([np.zeros(K + 1) if nz is None else nz.samples(K + 1, h) for nz in noises])
+    omegas = sorted({sn.omega for p in dist_list for sn in p.sinusoids()})
+    return dist_list, dist_index, noise_index, nu, bool(np.any(nu != 0)), omegas
+
+
 def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int, progress: bool,
               t_start: float, every: int = 1) -> Trajectories:
     """Step one batch over ``K`` samples (see the module docstring).
@@ -175,18 +213,8 @@ def run_batch(runs: tuple, h: float, K: int, T: float, record: tuple, chunk: int
     tgrid = np.arange(K + 1) * h
 
     # ---- distinct disturbances, noises, sinusoid frequencies
-    dist_index, dists = [], {}
-    for i, r in enumerate(runs):
-        prof = r.disturbance if r.disturbance is not None else Step(0.0)
-        check_on_grid(prof, h, T, field=f"runs[{i}].disturbance")
-        dist_index.append(dists.setdefault(prof, len(dists)))
-    dist_list = list(dists)
-    noise_index, noises = [], {}
-    for r in runs:
-        noise_index.append(noises.setdefault(r.noise, len(noises)))
-    nu = np.array([np.zeros(K + 1) if nz is None else nz.samples(K + 1, h) for nz in noises])
-    any_noise = bool(np.any(nu != 0))
-    omegas = sorted({sn.omega for p in dist_list for sn in p.sinusoids()})
+    dist_list, dist_index, noise_index, nu, any_noise, omegas = distinct_inputs(runs, h, K, T)
+    noises = range(len(nu))
     n_slot = len(omegas)
 
     # ---- linear structures, measurement rows and the grid (design.simulation.batch)
