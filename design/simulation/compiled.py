@@ -68,8 +68,8 @@ THREADS = max(1, min(4, os.cpu_count() or 1))
 OUTPUTS = ("y", "u", "u_c", "d_hat", "s")
 #: Samples per chunk: the exogenous inputs are tabulated a chunk at a time (memory), the runs' states carried.
 CHUNK = 65_536
-#: Run-samples of a law group below which it is not split over threads (a thread's start costs more).
-_SPLIT_MIN = 200_000
+#: Run-samples below which a batch, or a law group, is not split over the threads (a hand-off costs more).
+_SPLIT_MIN = 20_000
 
 
 @dataclass(frozen=True, slots=True)
@@ -337,6 +337,12 @@ def _library(key: GroupKey):
         return fn
 
 
+@lru_cache(maxsize=1)
+def _pool() -> ThreadPoolExecutor:
+    """The threads that step parts of a batch, started once a process (a start costs about a millisecond)."""
+    return ThreadPoolExecutor(THREADS, thread_name_prefix="dobsmc-sim")
+
+
 def _ptr(a: np.ndarray | None) -> int | None:
     return None if a is None else a.ctypes.data
 
@@ -516,7 +522,7 @@ def _step(prepared: _Prepared, runs, h, K, T, record, progress, t_start, every) 
             raise RuntimeError("the compiled law failed")  # pragma: no cover - no failing path
         return n_runs
 
-    pool = ThreadPoolExecutor(THREADS) if len(jobs) > 1 and THREADS > 1 else None
+    pool = _pool() if len(jobs) > 1 and THREADS > 1 and R * (K + 1) >= _SPLIT_MIN else None
     try:
         for k0 in chunks:  # the exogenous inputs a chunk of samples at a time: memory bounded by the outputs
             k1 = min(K + 1, k0 + CHUNK)
@@ -530,8 +536,6 @@ def _step(prepared: _Prepared, runs, h, K, T, record, progress, t_start, every) 
             if bar is not None:
                 bar[0].update(bar[1], completed=k1)
     finally:
-        if pool is not None:
-            pool.shutdown()
         if bar is not None:
             bar[0].stop()
     t_steps = _time.perf_counter()

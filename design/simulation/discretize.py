@@ -15,6 +15,7 @@ from __future__ import annotations
 import mmap
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Iterator, Sequence
 
 import numpy as np
@@ -33,15 +34,26 @@ def single_threaded_blas() -> Iterator[None]:
     The discretization's matrix exponentials are of order 10 or less: a
     threaded BLAS only pays its threads' start and, on a loaded machine, their
     contention (one 10×10 ``expm`` 12–16 ms with the default OpenBLAS threads
-    against 0.02 ms on one, issue 20's measurement).
+    against 0.02 ms on one, issue 20's measurement). The controller of the
+    loaded BLAS libraries is found once a process (scanning them costs about
+    2 ms).
     """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - a declared dependency; speed only
+    controller = _blas_controller()
+    if controller is None:  # pragma: no cover - a declared dependency; speed only
         yield
         return
-    with threadpool_limits(limits=1, user_api="blas"):
+    with controller.limit(limits=1, user_api="blas"):
         yield
+
+
+@lru_cache(maxsize=1)
+def _blas_controller():
+    """threadpoolctl's controller of the BLAS libraries loaded (scipy's and numpy's), or None without it."""
+    try:
+        from threadpoolctl import ThreadpoolController
+    except ImportError:  # pragma: no cover - a declared dependency
+        return None
+    return ThreadpoolController()
 
 
 def big_empty(shape: tuple) -> np.ndarray:
