@@ -64,7 +64,7 @@ __all__ = ["GroupKey", "group_key", "law_function", "run_parameters", "run_compi
 
 #: Threads a batch is split over (the C calls release the GIL); at most 4, at most the machine's cores.
 THREADS = max(1, min(4, os.cpu_count() or 1))
-#: The signals the sample function returns, in order (the numpy engine's names).
+#: The signals the compiled driver can record, in its order (the numpy engine's names).
 OUTPUTS = ("y", "u", "u_c", "d_hat", "s")
 #: Samples per chunk: the exogenous inputs are tabulated a chunk at a time (memory), the runs' states carried.
 CHUNK = 65_536
