@@ -36,7 +36,7 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 STEMS = sorted(p.name.removesuffix(".json.gz") for p in FIXTURES.glob("*.json.gz"))
 
 #: keys whose values are measured time, not results
-TIMING_KEYS = {"timings", "timing", "timings_s", "solve_time", "wall_time", "step_time"}
+TIMING_KEYS = {"timings", "timing", "timings_s", "solve_time", "wall_time", "step_time", "seconds"}
 #: floats equal within 1e-9 relative, or within this absolute difference: quantities that are round-off
 #: themselves, such as the steady-state error of an integrating loop (1e-14), differ by round-off between
 #: engines that sum in another order (the metrics are in the study's units, of order 1)
