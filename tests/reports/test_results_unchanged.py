@@ -105,5 +105,5 @@ def test_the_comparison_can_fail():
 @pytest.mark.parametrize("stem", STEMS)
 def test_results_json_is_unchanged(shipped_result, stem):
     new = normalized(json.loads(shipped_result(stem).to_text()))
-    found = differences(new, fixture(stem))
+    found = differences(new, normalized(fixture(stem)))
     assert not found, f"{stem}: {len(found)} differences, the first:\n" + "\n".join(found[:20])
