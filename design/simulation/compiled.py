@@ -198,7 +198,13 @@ _DRIVER = r"""
    k0 = 0), left at t_k1 for the next chunk.
    rec[j]: the j-th recorded signal (y, u, u_c, d_hat, S), (rows x (K / every + 1)), every every-th sample,
    or NULL. */
-__attribute__((target_clones("fma", "default")))
+#if defined(__x86_64__) && (!defined(__clang__) || __clang_major__ >= 14)
+#define DOBSMC_CLONES __attribute__((target_clones("fma", "default")))
+#else  /* elsewhere (aarch64 always has FMA) one version */
+#define DOBSMC_CLONES
+#endif
+
+DOBSMC_CLONES
 CASADI_SYMBOL_EXPORT int dobsmc_horizon(long long R, long long K, long long k0, long long k1, long long every,
         long long n_exo, long long noise, double h,
         const long long* n_of, const long long* g_off, const double* Gpool, const double* Q,
