@@ -82,7 +82,7 @@ class GroupKey:
     option : str
         The PID's anti-windup kind, or the sliding law's switching function.
     limited : bool
-        Whether the law has an actuator limit (some run of the group has a finite ``u_max``).
+        Whether the law has an actuator limit (a finite ``u_max``).
     r : int
         Surface terms ``e … e^(r−1)`` (the model's relative degree); 1 for a PID.
     """
@@ -128,9 +128,10 @@ def group_key(run: Run) -> GroupKey:
 
 
 def run_parameters(run: Run, key: GroupKey, b: float) -> np.ndarray:
-    """The per-run inputs of the law: ``(r, kp, ki, kd, N, u_max, kt)`` of a PID; ``(r, c_0 … c_{r−1}, λ_I,
-    1/(c_{r−1} b), 1/b, K sgn b, width, u_max)`` of a sliding law, its constants computed once per run by
-    :func:`design.control.laws.sliding_coefficients` over numpy, as the numpy engine computes them."""
+    """The per-run inputs of the law: ``(reference, kp, ki, kd, N, u_max, kt)`` of a PID; ``(reference,
+    c_0 … c_{r−1}, λ_I, 1/(c_{r−1} b), 1/b, K sgn b, width, u_max)`` of a sliding law, its constants computed
+    once per run by :func:`design.control.laws.sliding_coefficients` over numpy, as the numpy engine computes
+    them."""
     c = run.strategy.controller
     if key.law == "pid":
         return np.array([run.reference, *c.law_params()])
