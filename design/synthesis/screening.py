@@ -37,7 +37,7 @@ import math
 import time
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any, Callable, Mapping
+from typing import Callable
 
 import numpy as np
 
@@ -45,7 +45,7 @@ from design.control.linear import PID
 from design.control.values import Strategy
 from .closed_form import closed_form_loop, closed_form_reason
 from .laws_of import exact_gains, gain_values
-from .stability import Poly, _delta, routh_column
+from .stability import Poly, characteristic, pid_polynomials, routh_column
 
 __all__ = ["Screening", "space_filling", "screen", "pick_starts", "hop_start", "vertex_stability", "REACHED_TOL",
            "MIN_SEPARATION", "LOG_SPAN"]
@@ -380,10 +380,6 @@ def pick_starts(entries, X: np.ndarray, origins, starts: int,
     return [X[i] for i in chosen], [origins[i] for i in chosen]
 
 
-def _exact_poly(part) -> Poly:
-    return Poly([Fraction(c) for c in part.coeffs])
-
-
 def vertex_stability(problem, entries, x: np.ndarray) -> tuple[bool | None, float, dict]:
     """Whether the continuous closed loop of every vertex plant is Hurwitz at the gains ``x`` (PID).
 
@@ -403,21 +399,11 @@ def vertex_stability(problem, entries, x: np.ndarray) -> tuple[bool | None, floa
               for k, val in values.items()}
     if not isinstance(controller, PID):
         return None, math.nan, gains
-    n = Fraction(controller.n)
-    kp, ki, kd = _parallel(controller, values)
-    nc, dc = _pid_exact(kp, ki, kd, n, controller)
-    dob, lpf = problem.dob, problem.lpf
-    kind = ("dob+" if dob else "") + "controller" + ("+lpf" if lpf else "")
-    names, fn = _delta(kind)
+    nc, dc = pid_polynomials(values, controller, exact=True)
     verdict: bool | None = True
     worst = -math.inf
     for _, tf in problem.vertex_plants():
-        blocks = {"N": _exact_poly(tf.num), "D": _exact_poly(tf.den), "N_c": nc, "D_c": dc,
-                  "L": Poly([Fraction(lpf.tau), Fraction(1)]) if lpf else Poly([Fraction(1)])}
-        if dob:
-            blocks.update({"N_n": _exact_poly(dob.pn.num), "D_n": _exact_poly(dob.pn.den),
-                           "N_Q": _exact_poly(dob.q.num), "D_Q": _exact_poly(dob.q.den)})
-        delta = fn(*[blocks.get(nm, Poly([Fraction(1)])) for nm in names])
+        delta = characteristic(problem, tf, nc, dc, exact=True)
         coeffs = _trim([Fraction(c) for c in delta.c])
         worst = max(worst, float(np.max(np.roots([float(c) for c in coeffs]).real)) if len(coeffs) > 1 else -math.inf)
         decided = _hurwitz(coeffs)
@@ -451,26 +437,3 @@ def _hurwitz(coeffs) -> bool | None:
     if any(v < 0 for v in column):
         return False
     return True if all(v > 0 for v in column) else None
-
-
-def _parallel(controller: PID, values: Mapping[str, Any]):
-    kp = values["kp"]
-    if controller.form == "parallel":
-        return kp, values["ki"], values["kd"]
-    return kp, kp / values["ti"], kp * values["td"]
-
-
-def _pid_exact(kp, ki, kd, n, controller: PID):
-    """``Nc, Dc`` of :func:`design.synthesis.stability.pid_polynomials` in rationals (same factors dropped)."""
-    free = set(controller.free_gains())
-    no_i = ki == 0 and "ki" not in free and "ti" not in free
-    no_d = kd == 0 and "kd" not in free and "td" not in free
-    one = Fraction(1)
-    if no_i and no_d:
-        return Poly([kp]), Poly([one])
-    if no_d:
-        return Poly([kp, ki]), Poly([one, Fraction(0)])
-    if no_i:
-        return Poly([kp + kd * n, kp * n]), Poly([one, n])
-    return Poly([kp + kd * n, kp * n + ki, ki * n]), Poly([one, n, Fraction(0)])
-

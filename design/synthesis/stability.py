@@ -14,6 +14,8 @@ without bound over the horizon) and decided by the certifier.
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 from functools import lru_cache
 from math import comb
 from typing import Any, Sequence
@@ -29,12 +31,16 @@ __all__ = ["Poly", "pid_polynomials", "characteristic", "routh_column", "shifted
 
 
 class Poly:
-    """A polynomial with coefficients of any arithmetic type (floats or CasADi symbols), descending powers."""
+    """A polynomial with coefficients of any arithmetic type (floats, Fractions or CasADi symbols), descending powers.
+
+    Padding and accumulation start from the integer 0, so Fraction coefficients stay exact (``0.0 + Fraction``
+    would be a float) and floats and symbols are unchanged.
+    """
 
     __slots__ = ("c",)
 
     def __init__(self, coeffs: Sequence[Any]):
-        self.c = list(coeffs) or [0.0]
+        self.c = list(coeffs) or [0]
 
     @staticmethod
     def _of(other) -> "Poly":
@@ -43,8 +49,8 @@ class Poly:
     def __add__(self, other):
         o = Poly._of(other)
         n = max(len(self.c), len(o.c))
-        a = [0.0] * (n - len(self.c)) + self.c
-        b = [0.0] * (n - len(o.c)) + o.c
+        a = [0] * (n - len(self.c)) + self.c
+        b = [0] * (n - len(o.c)) + o.c
         return Poly([x + y for x, y in zip(a, b)])
 
     __radd__ = __add__
@@ -60,7 +66,7 @@ class Poly:
 
     def __mul__(self, other):
         o = Poly._of(other)
-        out = [0.0] * (len(self.c) + len(o.c) - 1)
+        out = [0] * (len(self.c) + len(o.c) - 1)
         for i, x in enumerate(self.c):
             for j, y in enumerate(o.c):
                 out[i + j] = out[i + j] + x * y
@@ -69,7 +75,7 @@ class Poly:
     __rmul__ = __mul__
 
     def __pow__(self, k: int):
-        out = Poly([1.0])
+        out = Poly([1])
         for _ in range(k):
             out = out * self
         return out
@@ -82,42 +88,56 @@ def _delta(kind: str):
     return names, sp.lambdify([POLY_SYMBOLS[n] for n in names], delta, modules=[{}])
 
 
-def pid_polynomials(values: dict, controller: PID) -> tuple[Poly, Poly]:
+def pid_polynomials(values: dict, controller: PID, *, exact: bool = False) -> tuple[Poly, Poly]:
     """``Nc, Dc`` of the PID ``Kp + Ki/s + Kd·N·s/(s + N)`` from gain values (numbers or symbols).
 
     ``Nc = (Kp + Kd N) s² + (Kp N + Ki) s + Ki N``, ``Dc = s² + N s``, as
     :func:`design.symbolic.characteristic.pid_transfer`; as the verifier
     builds it, the factor ``s`` is dropped when ``Ki`` is fixed at 0 and
-    ``s + N`` when ``Kd`` is (a free gain keeps its factor).
+    ``s + N`` when ``Kd`` is (a free gain keeps its factor, whatever its value).
+    ``exact``: the values are Fractions and ``N`` is taken as one.
     """
-    n = float(controller.n)
+    n = Fraction(controller.n) if exact else float(controller.n)
     kp, ki, kd = pid_parallel(controller, values)
-    no_i = isinstance(ki, float) and ki == 0
-    no_d = isinstance(kd, float) and kd == 0
+    free = set(controller.free_gains())
+    no_i = _fixed_zero(ki) and not free & {"ki", "ti"}
+    no_d = _fixed_zero(kd) and not free & {"kd", "td"}
+    one, zero = (Fraction(1), Fraction(0)) if exact else (1.0, 0.0)
     if no_i and no_d:
-        return Poly([kp]), Poly([1.0])
+        return Poly([kp]), Poly([one])
     if no_d:
-        return Poly([kp, ki]), Poly([1.0, 0.0])
+        return Poly([kp, ki]), Poly([one, zero])
     if no_i:
-        return Poly([kp + kd * n, kp * n]), Poly([1.0, n])
-    return Poly([kp + kd * n, kp * n + ki, ki * n]), Poly([1.0, n, 0.0])
+        return Poly([kp + kd * n, kp * n]), Poly([one, n])
+    return Poly([kp + kd * n, kp * n + ki, ki * n]), Poly([one, n, zero])
 
 
-def _poly(tf_part) -> Poly:
+def _fixed_zero(v) -> bool:
+    """Whether a gain value is the number 0 (a CasADi symbol is not)."""
+    return isinstance(v, (int, float, Fraction)) and v == 0
+
+
+def _poly(tf_part, exact: bool = False) -> Poly:
+    if exact:
+        return Poly([Fraction(v) for v in tf_part.coeffs])
     return Poly([float(v) for v in tf_part.to_float()])
 
 
-def characteristic(problem, plant: TransferFunction, nc: Poly, dc: Poly) -> Poly:
-    """``δ`` of ``plant`` in the loop of ``problem`` (its DOB and low-pass filter) with controller ``Nc/Dc``."""
+def characteristic(problem, plant: TransferFunction, nc: Poly, dc: Poly, *, exact: bool = False) -> Poly:
+    """``δ`` of ``plant`` in the loop of ``problem`` (its DOB and low-pass filter) with controller ``Nc/Dc``.
+
+    ``exact``: every block in rationals (``nc``, ``dc`` then of Fractions), so ``δ`` is exact.
+    """
     dob, lpf = problem.dob, problem.lpf
     kind = ("dob+" if dob else "") + "controller" + ("+lpf" if lpf else "")
     names, fn = _delta(kind)
-    blocks = {"N": _poly(plant.num), "D": _poly(plant.den), "N_c": nc, "D_c": dc,
-              "L": Poly([float(lpf.tau), 1.0]) if lpf else Poly([1.0])}
+    num = Fraction if exact else float
+    blocks = {"N": _poly(plant.num, exact), "D": _poly(plant.den, exact), "N_c": nc, "D_c": dc,
+              "L": Poly([num(lpf.tau), num(1)]) if lpf else Poly([num(1)])}
     if dob:
-        blocks.update({"N_n": _poly(dob.pn.num), "D_n": _poly(dob.pn.den), "N_Q": _poly(dob.q.num),
-                       "D_Q": _poly(dob.q.den)})
-    args = [blocks.get(n, Poly([1.0])) for n in names]
+        blocks.update({"N_n": _poly(dob.pn.num, exact), "D_n": _poly(dob.pn.den, exact),
+                       "N_Q": _poly(dob.q.num, exact), "D_Q": _poly(dob.q.den, exact)})
+    args = [blocks.get(n, Poly([num(1)])) for n in names]
     out = fn(*args)
     return out if isinstance(out, Poly) else Poly([out])
 
@@ -143,11 +163,11 @@ def routh_column(p: Poly) -> list:
     c = list(p.c)
     rows = [c[0::2], c[1::2]]
     width = len(rows[0])
-    rows[1] = rows[1] + [0.0] * (width - len(rows[1]))
+    rows[1] = rows[1] + [0] * (width - len(rows[1]))
     column = [rows[0][0], rows[1][0]]
     for _ in range(len(c) - 2):
         a, b = rows[-2], rows[-1]
-        new = [(b[0] * a[j + 1] - a[0] * b[j + 1]) / b[0] for j in range(width - 1)] + [0.0]
+        new = [(b[0] * a[j + 1] - a[0] * b[j + 1]) / b[0] for j in range(width - 1)] + [0]
         rows.append(new)
         column.append(new[0])
     return column
