@@ -43,7 +43,7 @@ import hashlib
 import os
 import threading
 import time as _time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -350,6 +350,36 @@ def _pool() -> ThreadPoolExecutor:
     return ThreadPoolExecutor(THREADS, thread_name_prefix="dobsmc-sim")
 
 
+if hasattr(os, "register_at_fork"):  # a forked child has none of its parent's threads: it starts its own pool
+    os.register_at_fork(after_in_child=_pool.cache_clear)
+
+
+def _run_all(pool: ThreadPoolExecutor, calls: list) -> None:
+    """Run ``calls`` (``(function, *args)``) on ``pool``; return only once every one has ended.
+
+    The threads write through raw pointers into arrays this process owns, so an
+    exception here (a failed call, or a termination signal raised in the main
+    thread while it waits) must not unwind the caller's frames, and free those
+    arrays, while a thread still writes into them.
+    """
+    futures = []
+    try:
+        for call in calls:
+            futures.append(pool.submit(*call))
+        for future in futures:
+            future.result()
+    finally:
+        late = None
+        while True:
+            try:
+                wait(futures)
+                break
+            except BaseException as error:  # noqa: BLE001 - a signal while waiting: re-raised once the threads end
+                late = late or error
+        if late is not None:
+            raise late
+
+
 def _ptr(a: np.ndarray | None) -> int | None:
     return None if a is None else a.ctypes.data
 
@@ -536,7 +566,7 @@ def _step(prepared: _Prepared, runs, h, K, T, record, progress, t_start, every) 
             exo = np.ascontiguousarray(np.stack([exogenous_inputs(d, K, h, omegas, np.arange(k0, k1))
                                                  for d in dist_list]))
             if pool is not None:
-                list(pool.map(lambda job: run_job(job, k0, k1), jobs))
+                _run_all(pool, [(run_job, job, k0, k1) for job in jobs])
             else:
                 for job in jobs:
                     run_job(job, k0, k1)
