@@ -8,12 +8,13 @@ gains, its low-pass filter and DOB, disturbances, weights and limits), call
 - :mod:`~design.synthesis.problem` — the validated problem, weights, limits, options, the certifier's verdict;
 - :mod:`~design.synthesis.laws_of` — the free gains as a decision vector and the laws' parameters of it;
 - :mod:`~design.synthesis.transcription` — the simulator's loop traced into CasADi (``mapaccum`` over
-  samples, ``map`` over plants) with forward sensitivities;
+  samples, ``map`` over plants) with forward sensitivities: the NLP of the sliding laws and the saturated PID;
 - :mod:`~design.synthesis.stability` — Routh conditions on each scenario's closed-loop polynomial;
 - :mod:`~design.synthesis.sensitivity` — the peak-sensitivity constraints ``|S| <= Ms``, ``|T| <= Mt`` of a PID
   loop at the generalized Kharitonov segment plants on a frequency grid;
 - :mod:`~design.synthesis.warm_start` — classical starting gains and seeded random starts;
-- :mod:`~design.synthesis.closed_form` — the linear loop's costs for a batch of gain vectors in closed form;
+- :mod:`~design.synthesis.closed_form` — the linear loop's costs for a batch of gain vectors in closed form,
+  and the NLP's terms with exact gradients (the NLP of a PID without actuator limit);
 - :mod:`~design.synthesis.screening` — the screened multistart (space-filling design, scored) and exact
   vertex stability of candidates;
 - :mod:`~design.synthesis.bounds` — declared bounds a synthesis rule narrows (the in-layer gain rule);

@@ -245,6 +245,84 @@ class ClosedFormLoop:
                          np.concatenate(viol, axis=1).reshape(B, len(self._profiles) * P, len(names)))
 
 
+    def terms(self, theta, *, jacobian: bool = False) -> "LoopTerms":
+        """The synthesis NLP's terms at one gain vector: costs and smooth limits per run, and their gradients.
+
+        The limits are :mod:`design.synthesis.transcription`'s smooth maxima
+        ``log(Σ_k exp(β v_k))/β`` of each limit's violation ``v_k`` over its
+        samples (a smooth, conservative bound of the largest; ``β`` =
+        ``SHARPNESS`` over ``|r|`` or ``u_max``); the costs are the exact
+        ones of :meth:`evaluate`. The gradients (``jacobian=True``) are exact
+        up to round-off: the sensitivities ``σ_i = ∂ξ/∂θ_i`` obey
+        ``σ_{i,k+1} = Φ σ_{i,k} + (∂Φ/∂θ_i) ξ_k + (∂Γ/∂θ_i) w_k``, a linear
+        system driven by the same inputs, so the closed form of the
+        augmented system ``(ξ, σ_1 … σ_n)`` gives every output's derivative
+        at every sample (``∂Φ/∂θ_i`` from the PID matrix, which is affine in
+        the gains, by a central difference of :func:`pid_matrix`). The
+        derivative of ``|x|`` at 0 is taken as 0.
+
+        Parameters
+        ----------
+        theta : array_like (n,)
+        jacobian : bool
+
+        Returns
+        -------
+        LoopTerms
+        """
+        th = np.asarray(theta, dtype=float).reshape(1, -1)
+        if th.shape[1] != len(self.entries):
+            raise DesignError("theta", f"must have {len(self.entries)} entries, got {th.shape[1]}")
+        c = self.problem.controller
+        L = pid_matrix(c, self.entries, th, self.sample_time)
+        dL = None
+        if jacobian:
+            n = th.shape[1]
+            step = _DIFF_STEP * np.maximum(1.0, np.abs(th[0]))
+            probes = np.repeat(th, 2 * n, axis=0)
+            probes[np.arange(n), np.arange(n)] += step
+            probes[n + np.arange(n), np.arange(n)] -= step
+            Lp = pid_matrix(c, self.entries, probes, self.sample_time)
+            dL = (Lp[:n] - Lp[n:]) / (2 * step)[:, None, None]
+        names = _limit_names(self.problem)
+        parts = [_profile_terms(self.problem, L, dL, G, u_v, prof, self.sample_time, names)
+                 for (G, u_v), prof in zip(self._structures, self._profiles)]
+        joined = [np.concatenate([part[i] for part in parts]) if parts[0][i] is not None else None
+                  for i in range(5)]
+        return LoopTerms(self.runs, names, *joined)
+
+
+@dataclass(frozen=True)
+class LoopTerms:
+    """The synthesis NLP's terms at one gain vector (:meth:`ClosedFormLoop.terms`).
+
+    Attributes
+    ----------
+    runs : tuple of (str, str)
+    limit_names : tuple of str
+    costs : ndarray (runs,)
+        ``inf`` where unstable.
+    limits : ndarray (runs, len(limit_names))
+        Smooth maxima of the violations (``<= 0``: met); ``inf`` where unstable.
+    radius : ndarray (runs,)
+    dcosts : ndarray (runs, n) or None
+    dlimits : ndarray (runs, len(limit_names), n) or None
+        ``nan`` where unstable.
+    """
+
+    runs: tuple
+    limit_names: tuple
+    costs: np.ndarray
+    limits: np.ndarray
+    radius: np.ndarray
+    dcosts: np.ndarray | None
+    dlimits: np.ndarray | None
+
+
+#: Relative step of the central difference of the PID matrix (affine in the gains: exact up to round-off).
+_DIFF_STEP = 1e-4
+
+
 def _limit_names(problem) -> tuple:
     return tuple(n for n in ("overshoot", "settling_time", "u_max") if getattr(problem.limits, n) is not None)
 
@@ -318,17 +396,23 @@ def closed_form_loop(problem, plants=None, *, sample_time: float | None = None) 
                           tuple(profiles))
 
 
-def _closed_loop(L: np.ndarray, G: np.ndarray, u_v: np.ndarray):
-    """``Φ (B,P,n,n)``, ``Γ (B,P,n,n_w)``, ``C (B,P,3,n)``, ``D (B,P,3,n_w)`` for outputs ``(y, u_c, u)``."""
+def _closed_loop(L: np.ndarray, G: np.ndarray, u_v: np.ndarray, *, plant: bool = True):
+    """``Φ (B,P,n,n)``, ``Γ (B,P,n,n_w)``, ``C (B,P,3,n)``, ``D (B,P,3,n_w)`` for outputs ``(y, u_c, u)``.
+
+    The four are affine in ``L``; with ``plant=False`` only their part linear in ``L``
+    (the plant's own terms left out, and ``L`` taken as it is): the derivative
+    along ``L`` when ``L`` is a derivative of the PID matrix.
+    """
     B, P = L.shape[0], G.shape[0]
     n_z, n_e = G.shape[1:]
     N = n_e - 4  # state, then m = (y, d̂, u, drift)
     n = n_e + 3
     n_w = 1 + n_z - N - 1
-    # With Ki = 0 the integral never leaves 0 (I_0 = 0 and nothing drives it): its mode at 1 is not
-    # reached, so I_{k+1} = 0 gives the same trajectories and keeps it out of the spectral radius.
     L = L.copy()
-    L[:, 1, 1] = np.where(np.all(L[:, 1, [0, 2, 3]] == 0, axis=1), 0.0, L[:, 1, 1])
+    if plant:
+        # With Ki = 0 the integral never leaves 0 (I_0 = 0 and nothing drives it): its mode at 1 is not
+        # reached, so I_{k+1} = 0 gives the same trajectories and keeps it out of the spectral radius.
+        L[:, 1, 1] = np.where(np.all(L[:, 1, [0, 2, 3]] == 0, axis=1), 0.0, L[:, 1, 1])
     Q = np.zeros((4, n))  # (e, I, D_{k−1}, e_{k−1}) from ξ (plus r in e)
     Q[0, N] = -1.0
     Q[1, n_e], Q[2, n_e + 1], Q[3, n_e + 2] = 1.0, 1.0, 1.0
@@ -336,20 +420,24 @@ def _closed_loop(L: np.ndarray, G: np.ndarray, u_v: np.ndarray):
     Lr = L[:, :, 0]  # (B, 4): the r column
     Gx, gu, Ge = G[:, :N, :], G[:, N, :], G[:, N + 1:, :]
     Phi = np.zeros((B, P, n, n))
-    Phi[:, :, :n_e, :N] = np.swapaxes(Gx, 1, 2)[None]
+    if plant:
+        Phi[:, :, :n_e, :N] = np.swapaxes(Gx, 1, 2)[None]
     Phi[:, :, :n_e, :] += gu[None, :, :, None] * LQ[:, None, 0:1, :]
     Phi[:, :, n_e:, :] = LQ[:, None, 1:, :]
     Gam = np.zeros((B, P, n, n_w))
     Gam[:, :, :n_e, 0] = gu[None] * Lr[:, None, 0:1]
     Gam[:, :, n_e:, 0] = Lr[:, None, 1:]
-    Gam[:, :, :n_e, 1:] = np.swapaxes(Ge, 1, 2)[None]
+    if plant:
+        Gam[:, :, :n_e, 1:] = np.swapaxes(Ge, 1, 2)[None]
     C = np.zeros((B, P, 3, n))
     D = np.zeros((B, P, 3, n_w))
-    C[:, :, 0, N] = 1.0
+    if plant:
+        C[:, :, 0, N] = 1.0
     C[:, :, 1, :] = LQ[:, None, 0, :]
     D[:, :, 1, 0] = Lr[:, None, 0]
     C[:, :, 2, :] = u_v[None, :, None] * C[:, :, 1, :]
-    C[:, :, 2, N + 2] += 1.0
+    if plant:
+        C[:, :, 2, N + 2] += 1.0
     D[:, :, 2, 0] = u_v[None, :] * D[:, :, 1, 0]
     return Phi, Gam, C, D
 
@@ -390,20 +478,20 @@ def _outputs(Phi, Gam, C, D, prof: _Profile) -> np.ndarray:
     E = V.shape[1]
     Bk = int(math.ceil(math.sqrt(K1)))
     J = -(-K1 // Bk)
-    Wm = np.empty((M, n, E, Bk))  # Φ^m v_e
+    Wm = np.empty((E, M, n, Bk))  # Φ^m v_e, one contiguous block per event
     cur = np.swapaxes(V, 1, 2)  # (M, n, E)
-    Wm[..., 0] = cur
+    Wm[..., 0] = np.moveaxis(cur, 2, 0)
     for m in range(1, Bk):
         cur = Phi @ cur
-        Wm[..., m] = cur
+        Wm[..., m] = np.moveaxis(cur, 2, 0)
     PhiB = np.linalg.matrix_power(Phi, Bk)
     R = np.empty((M, n_out, J, n))  # C Φ^(B j)
     R[:, :, 0] = C
     for jj in range(1, J):
         R[:, :, jj] = R[:, :, jj - 1] @ PhiB
-    T = (R.reshape(M, n_out * J, n) @ Wm.reshape(M, n, E * Bk)).reshape(M, n_out, J, E, Bk)
-    for e, ke in enumerate(offsets):
-        out[:, :, ke:] -= T[:, :, :, e, :].reshape(M, n_out, J * Bk)[:, :, :K1 - ke]
+    R = R.reshape(M, n_out * J, n)
+    for e, ke in enumerate(offsets):  # C Φ^(B j + m) v_e at sample B j + m after the event
+        out[:, :, ke:] -= (R @ Wm[e]).reshape(M, n_out, J * Bk)[:, :, :K1 - ke]
     return out
 
 
@@ -448,3 +536,109 @@ def _profile_costs(problem, L, G, u_v, prof: _Profile, h: float, names):
             else:
                 viol[idx, li] = np.abs(uc).max(axis=1) - lim.u_max
     return costs.reshape(B, P), radius.reshape(B, P), viol.reshape(B, P, len(names))
+
+
+def _augmented(Phi, Gam, C, D, dPhi, dGam, dC, dD):
+    """The closed loop of ``(ξ, σ_1 … σ_p)`` and its outputs ``(o, ∂o/∂θ_1 … ∂o/∂θ_p)`` (see ``terms``).
+
+    ``Phi (M,n,n)``, ``Gam (M,n,n_w)``, ``C (M,r,n)``, ``D (M,r,n_w)``; the
+    derivatives carry a leading axis ``p`` after ``M``.
+    """
+    M, n = Phi.shape[:2]
+    p = dPhi.shape[1]
+    r = C.shape[1]
+    na = n * (1 + p)
+    Pa = np.zeros((M, na, na))
+    Ca = np.zeros((M, r * (1 + p), na))
+    for b in range(1 + p):
+        Pa[:, b * n:(b + 1) * n, b * n:(b + 1) * n] = Phi
+        Ca[:, b * r:(b + 1) * r, b * n:(b + 1) * n] = C
+        if b:
+            Pa[:, b * n:(b + 1) * n, :n] = dPhi[:, b - 1]
+            Ca[:, b * r:(b + 1) * r, :n] = dC[:, b - 1]
+    Ga = np.concatenate([Gam[:, None], dGam], axis=1).reshape(M, na, -1)
+    Da = np.concatenate([D[:, None], dD], axis=1).reshape(M, r * (1 + p), -1)
+    return Pa, Ga, Ca, Da
+
+
+def _smooth_max(v: np.ndarray, dv: np.ndarray | None, beta: float):
+    """``log Σ_k exp(β v_k) / β`` over the last axis, and its derivative along ``dv`` (…, p, K)."""
+    if v.shape[-1] == 0:
+        return np.full(v.shape[:-1], math.log(1e-300) / beta), (None if dv is None else np.zeros(dv.shape[:-1]))
+    top = v.max(axis=-1, keepdims=True)
+    ex = np.exp(beta * (v - top))
+    total = ex.sum(axis=-1, keepdims=True)
+    value = (top + np.log(total) / beta)[..., 0]
+    if dv is None:
+        return value, None
+    weights = (ex / total)[:, None, :]
+    return value, (weights * dv).sum(axis=-1)
+
+
+def _profile_terms(problem, L, dL, G, u_v, prof: _Profile, h: float, names):
+    """:meth:`ClosedFormLoop.terms` for one disturbance: ``(costs, limits, radius, dcosts, dlimits)`` per plant."""
+    from .transcription import SHARPNESS
+
+    P = G.shape[0]
+    Phi, Gam, C, D = (a[0] for a in _closed_loop(L, G, u_v))
+    radius = np.max(np.abs(np.linalg.eigvals(Phi)), axis=1)
+    p = 0 if dL is None else dL.shape[0]
+    costs = np.full(P, np.inf)
+    limits = np.full((P, len(names)), np.inf)
+    dcosts = None if dL is None else np.full((P, p), np.nan)
+    dlimits = None if dL is None else np.full((P, len(names), p), np.nan)
+    stable = np.nonzero(radius < UNSTABLE_RADIUS)[0]
+    if stable.size == 0:
+        return costs, limits, radius, dcosts, dlimits
+    r = problem.reference
+    w = problem.weights
+    lim = problem.limits
+    rows = [0] + ([1] if lim.u_max is not None else []) + ([2] if w.effort or w.chattering else [])
+    at = {row: i for i, row in enumerate(rows)}
+    nr = len(rows)
+    Phi, Gam, C, D = Phi[stable], Gam[stable], C[stable][:, rows], D[stable][:, rows]
+    M = stable.size
+    if dL is None:
+        out = _outputs(Phi, Gam, C, D, prof)[:, :, None]  # (M, rows, 1, K+1)
+    else:
+        dPhi, dGam, dC, dD = (np.swapaxes(a, 0, 1)[stable] for a in _closed_loop(dL, G, u_v, plant=False))
+        out = _outputs(*_augmented(Phi, Gam, C, D, dPhi, dGam, dC[:, :, rows], dD[:, :, rows]), prof)
+        out = np.swapaxes(out.reshape(M, 1 + p, nr, -1), 1, 2)  # (M, rows, 1 + p, K+1)
+    K1 = prof.W.shape[0]
+    t = np.arange(K1) * h
+    y, dy = out[:, 0, 0], out[:, 0, 1:]
+    e, de = r - y, -dy
+    se = np.sign(e)
+    c = w.itae * trapezoid(t * np.abs(e), t)
+    dc = w.itae * trapezoid(t * se[:, None] * de, t)
+    if w.effort or w.chattering:
+        u, du = out[:, at[2], 0], out[:, at[2], 1:]
+        if w.effort:
+            c = c + w.effort * trapezoid(u * u, t)
+            dc = dc + w.effort * trapezoid(2 * u[:, None] * du, t)
+        if w.chattering:
+            step = np.diff(u, axis=1)
+            c = c + w.chattering * np.abs(step).sum(axis=1)
+            dc = dc + w.chattering * (np.sign(step)[:, None] * np.diff(du, axis=2)).sum(axis=2)
+    costs[stable] = np.where(np.isfinite(c), c, np.inf)
+    for li, name in enumerate(names):
+        if name == "overshoot":
+            sgn = 1.0 if r > 0 else -1.0
+            k = prof.window
+            v, dv = sgn * y[:, k] - abs(r) * (1 + lim.overshoot / 100), sgn * dy[:, :, k]
+            beta = SHARPNESS / abs(r)
+        elif name == "settling_time":
+            k = prof.settle
+            v, dv = np.abs(e[:, k]) - 0.02 * abs(r), se[:, None, k] * de[:, :, k]
+            beta = SHARPNESS / abs(r)
+        else:
+            uc, duc = out[:, at[1], 0], out[:, at[1], 1:]
+            v, dv = np.abs(uc) - lim.u_max, np.sign(uc)[:, None] * duc
+            beta = SHARPNESS / lim.u_max
+        value, grad = _smooth_max(v, None if dL is None else dv, beta)
+        limits[stable, li] = value
+        if dL is not None:
+            dlimits[stable, li] = grad
+    if dL is not None:
+        dcosts[stable] = dc
+    return costs, limits, radius, dcosts, dlimits

@@ -10,8 +10,11 @@
 
 over every scenario plant ``p`` and disturbance ``d`` (the epigraph form of
 ``min max J``; ``J_0`` the worst cost at the classical start, so ``γ`` is
-near 1), with the runs traced by :mod:`design.synthesis.transcription`, the
-limits as smooth conservative maxima, the Routh conditions of
+near 1), with the runs of a linear loop (a PID without actuator limit) in
+the closed form of :meth:`design.synthesis.closed_form.ClosedFormLoop.terms`
+(the simulator's exact costs, and exact gradients from the sensitivity
+system; nothing is transcribed) and those of the sliding laws traced by
+:mod:`design.synthesis.transcription`, the limits as smooth conservative maxima, the Routh conditions of
 :mod:`design.synthesis.stability` (linear loops) and, for a PID with
 ``Limits.ms_max`` or ``Limits.mt_max``, the peak-sensitivity constraints of
 :mod:`design.synthesis.sensitivity` at the generalized Kharitonov segment
@@ -59,11 +62,11 @@ from .compiled import compile_functions
 from .ipopt import ipopt_options, solve
 from .laws_of import decision_entries, exact_gains, gain_values, law_parameters
 from .problem import CertifierVerdict, SynthesisOptions, SynthesisProblem
-from .closed_form import closed_form_reason
+from .closed_form import closed_form_loop, closed_form_reason
 from .bounds import narrowed_bounds
 from .sensitivity import frequency_grid, loop_gain_function, segment_plants
 from .stability import characteristic, pid_polynomials, routh_column, shifted
-from .transcription import build_loop, scenario_structure, stack
+from .transcription import LIMITS, build_loop, scenario_structure, stack
 from .screening import Screening, hop_start, pick_starts, screen, vertex_stability
 from .warm_start import classical_start
 
@@ -249,12 +252,17 @@ class _Scenarios:
         self.entries = entries
         self.disturbances = list(problem.disturbances) or [("reference", None)]
         h = problem.opt_sample_time
-        loops = [build_loop(problem, entries, prof, h, smoothing=options.smoothing,
-                            tag=f"_{d}") for d, (_, prof) in enumerate(self.disturbances)]
-        functions = [f for lp in loops for f in (lp.value, lp.jacobian)]
-        self.compiled = compile_functions(functions, "dobsmc_synthesis", enabled=options.compile)
-        fs = self.compiled.functions
-        self.loops = [dataclasses.replace(lp, value=fs[2 * d], jacobian=fs[2 * d + 1]) for d, lp in enumerate(loops)]
+        #: Linear loops: the closed form of every run (no transcription); else the traced horizons.
+        self.closed_form = closed_form_reason(problem) is None
+        self.loops = None
+        if not self.closed_form:
+            loops = [build_loop(problem, entries, prof, h, smoothing=options.smoothing,
+                                tag=f"_{d}") for d, (_, prof) in enumerate(self.disturbances)]
+            functions = [f for lp in loops for f in (lp.value, lp.jacobian)]
+            fs = compile_functions(functions, "dobsmc_synthesis", enabled=options.compile).functions
+            self.loops = [dataclasses.replace(lp, value=fs[2 * d], jacobian=fs[2 * d + 1])
+                          for d, lp in enumerate(loops)]
+        self.limit_names = tuple(n for n in LIMITS if getattr(problem.limits, n) is not None)
         self.plants: list[tuple[str, TransferFunction, str]] = [
             (label, tf, "vertex") for label, tf in problem.vertex_plants()]
         self._structures: dict = {}
@@ -301,7 +309,14 @@ class _Scenarios:
         return [(p, d) for d in range(len(self.disturbances)) for p in range(len(self.plants))]
 
     def functions(self):
-        """CasADi functions ``θ -> out`` and ``θ -> (out, ∂out/∂θ)``; ``out = (costs, limits)`` per run."""
+        """``θ -> out`` and ``θ -> (out, ∂out/∂θ)``; ``out = (costs, limits)`` per run, runs then limits.
+
+        CasADi functions of the traced horizons; for linear loops numpy
+        functions of the closed form (:meth:`ClosedFormLoop.terms`) over the
+        scenario plants, with :attr:`closed_form` True.
+        """
+        if self.closed_form:
+            return self._closed_form_functions()
         import casadi as ca
 
         th = ca.MX.sym("theta", len(self.entries))
@@ -325,6 +340,22 @@ class _Scenarios:
         jac_fn = ca.Function("scenario_costs_jac", [th], [ca.vertcat(*(v for v, _ in pairs)),
                                                            ca.vertcat(*(g for _, g in pairs))])
         return value_fn, jac_fn, len(values[0]), len(values[1])
+
+
+    def _closed_form_functions(self):
+        loop = closed_form_loop(self.problem, [(label, tf) for label, tf, _ in self.plants])
+        n_runs, n_lim = len(self.runs), len(self.limit_names)
+
+        def value(theta) -> np.ndarray:
+            t = loop.terms(np.asarray(theta, dtype=float).ravel())
+            return np.concatenate([t.costs, t.limits.ravel()])
+
+        def jacobian(theta) -> tuple[np.ndarray, np.ndarray]:
+            t = loop.terms(np.asarray(theta, dtype=float).ravel(), jacobian=True)
+            return (np.concatenate([t.costs, t.limits.ravel()]),
+                    np.vstack([t.dcosts, t.dlimits.reshape(n_runs * n_lim, len(self.entries))]))
+
+        return value, jacobian, n_runs, n_runs * n_lim
 
 
 #: A run whose cost exceeds this multiple of the classical start's worst cost is treated as
@@ -369,9 +400,40 @@ def _callback(value_fn, jac_fn, n_in: int, n_out: int, n_costs: int, cap: list):
         def get_jacobian(self, name, inames, onames, opts):
             x = ca.MX.sym("x", n_in)
             nominal = ca.MX.sym("out", n_out)
-            return ca.Function(name, [x, nominal], [jac_fn(x)[1]], inames, onames, opts)
+            if isinstance(jac_fn, ca.Function):
+                return ca.Function(name, [x, nominal], [jac_fn(x)[1]], inames, onames, opts)
+            holder.append(Jacobian(f"{name}_numeric"))
+            return ca.Function(name, [x, nominal], [holder[-1](x)], inames, onames, opts)
 
-    return Costs()
+    class Jacobian(ca.Callback):
+        """``∂out/∂θ`` of a numpy ``jac_fn`` (the closed form's exact sensitivities)."""
+
+        def __init__(self, name):
+            ca.Callback.__init__(self)
+            self.construct(name, {"enable_fd": False})
+
+        def get_n_in(self):
+            return 1
+
+        def get_n_out(self):
+            return 1
+
+        def get_sparsity_in(self, i):
+            return ca.Sparsity.dense(n_in, 1)
+
+        def get_sparsity_out(self, i):
+            return ca.Sparsity.dense(n_out, n_in)
+
+        def eval(self, arg):
+            out, jac = jac_fn(np.asarray(arg[0], dtype=float).ravel())
+            if not np.all(np.isfinite(out)) or np.max(out[:n_costs]) > cap[0] or not np.all(np.isfinite(jac)):
+                jac = np.full((n_out, n_in), np.nan)
+            return [ca.DM(jac)]
+
+    holder: list = []  # the Jacobian callbacks must outlive the functions that call them
+    costs = Costs()
+    costs.holder = holder
+    return costs
 
 
 def _routh(problem: SynthesisProblem, entries, plants, alpha: float):
@@ -559,7 +621,7 @@ def _grid_peaks(nlp: "_NLP", theta: np.ndarray) -> dict[str, float]:
 def _active(nlp: "_NLP", problem: SynthesisProblem, theta: np.ndarray) -> tuple[str, ...]:
     """The limits whose constraints at ``theta`` are within :data:`ACTIVE_TOL` of their bounds."""
     _, limits = nlp.costs(theta)
-    names = [name for name, _ in nlp.scen.loops[0].limits]
+    names = list(nlp.scen.limit_names)
     out = []
     if names and limits.size:
         worst = limits.reshape(-1, len(names)).max(axis=0)  # per run, one value per limit

@@ -150,7 +150,9 @@ class SynthesisOptions:
     smoothing : float
         Relative width of the smooth absolute values: ``|e| ≈ sqrt(e² + w²)``
         with ``w = smoothing·|r|`` in the ITAE (it over-states the ITAE by at
-        most ``w·T²/2``), and ``w = smoothing·u_max`` (or ``smoothing``) in TV(u).
+        most ``w·T²/2``), and ``w = smoothing·u_max`` (or ``smoothing``) in TV(u), of the
+        traced loops (the sliding laws, the saturated PID); a linear loop's closed form
+        uses the exact ``|·|``.
     screen : int
         Space-filling points scored in round 1 for a linear loop (the closed form,
         :mod:`design.synthesis.closed_form`, about 0.3 ms per point and plant).

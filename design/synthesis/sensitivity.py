@@ -206,17 +206,36 @@ def loop_gain_function(problem, entries, plants: Sequence[TransferFunction], ome
     values = gain_values(problem.controller, entries, [th[i] for i in range(len(entries))])
     nc, dc = pid_polynomials(values, problem.controller)
     F1, F2 = loop_factors(problem, nc, dc)
-    res, ims = [], []
-    for tf in plants:
-        num, den = tf.num.to_float(), tf.den.to_float()
-        for w in omegas:
-            f1r, f1i = at_jw(F1.c, w)
-            f2r, f2i = at_jw(F2.c, w)
-            nr, ni = at_jw(num, w)
-            dr, di = at_jw(den, w)
-            ar, ai = f1r * dr - f1i * di, f1r * di + f1i * dr  # A = F1·D
-            br, bi = f2r * nr - f2i * ni, f2r * ni + f2i * nr  # B = F2·N
-            mag = ar * ar + ai * ai
-            res.append((br * ar + bi * ai) / mag)  # L = B/A = B·conj(A)/|A|²
-            ims.append((bi * ar - br * ai) / mag)
-    return ca.Function("loop_gain", [th], [ca.vertcat(*res), ca.vertcat(*ims)])
+    w = np.asarray([float(v) for v in omegas], dtype=float)
+    P, W = len(plants), w.size
+
+    def powers(n: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(Re, Im)`` of ``(jω)^k`` for descending ``k = n … 0``: ``p(jω) = powers @ coefficients``."""
+        k = np.arange(n, -1, -1)
+        wk = w[:, None] ** k[None, :]
+        return wk * np.array([1.0, 0.0, -1.0, 0.0])[k % 4], wk * np.array([0.0, 1.0, 0.0, -1.0])[k % 4]
+
+    def symbolic(poly: Poly):
+        """``(Re, Im)`` of ``poly(jω)`` at every ω (SX, W x 1), repeated for every plant (plant-major)."""
+        c = ca.vertcat(*poly.c)
+        re, im = powers(len(poly.c) - 1)
+        return ca.repmat(ca.mtimes(ca.DM(re), c), P, 1), ca.repmat(ca.mtimes(ca.DM(im), c), P, 1)
+
+    def numeric(coeffs: list) -> tuple[np.ndarray, np.ndarray]:
+        """``(Re, Im)`` of every plant's polynomial at every ω, plant-major (P·W,)."""
+        out = [[pw @ np.asarray(c, dtype=float) for pw in powers(len(c) - 1)] for c in coeffs]
+        return (np.concatenate([o[0] for o in out]) if out else np.zeros(0),
+                np.concatenate([o[1] for o in out]) if out else np.zeros(0))
+
+    f1r, f1i = symbolic(F1)
+    f2r, f2i = symbolic(F2)
+    nr, ni = (ca.DM(v) for v in numeric([tf.num.to_float() for tf in plants]))
+    dr, di = (ca.DM(v) for v in numeric([tf.den.to_float() for tf in plants]))
+    ar, ai = f1r * dr - f1i * di, f1r * di + f1i * dr  # A = F1·D
+    br, bi = f2r * nr - f2i * ni, f2r * ni + f2i * nr  # B = F2·N
+    mag = ar * ar + ai * ai
+    res = (br * ar + bi * ai) / mag  # L = B/A = B·conj(A)/|A|²
+    ims = (bi * ar - br * ai) / mag
+    if P * W == 0:
+        res = ims = ca.SX(0, 1)
+    return ca.Function("loop_gain", [th], [res, ims])

@@ -78,13 +78,19 @@ def test_traced_trajectory_equals_the_batch_simulator(case):
     assert np.max(np.abs(traced[1] - u_c)) <= 1e-9 * max(1.0, np.max(np.abs(u_c)))
 
 
+def _free_msmc():
+    return MSMC((FreeGain(1, 100), FreeGain(1, 100)), FreeGain(0, 10), "tanh", 0.1)
+
+
 def test_compiled_and_virtual_machine_agree():
-    problem = SynthesisProblem(THIRD, free_pid(), dob=dob(), disturbances=(("step", STEP),))
+    # the sliding laws are traced (a PID takes the closed form: no transcription)
+    problem = SynthesisProblem(THIRD, _free_msmc(), dob=dob(), disturbances=(("step", STEP),), horizon=3.0)
     entries = decision_entries(problem.controller)
-    theta = np.array([3.4, 3.3, 1.2])
+    theta = np.array([9.0, 21.0, 0.7])
     out = []
     for compile_ in (True, False):
         scen = minimax._Scenarios(problem, entries, SynthesisOptions(compile=compile_))
+        assert not scen.closed_form
         value, jac, _, _ = scen.functions()
         out.append((np.asarray(value(theta)).ravel(), np.asarray(jac(theta)[1])))
     assert np.allclose(out[0][0], out[1][0], rtol=1e-12, atol=0)
@@ -92,11 +98,11 @@ def test_compiled_and_virtual_machine_agree():
 
 
 def test_forward_sensitivities_match_finite_differences():
-    problem = SynthesisProblem(THIRD, free_pid(), disturbances=(("step", STEP),))
+    problem = SynthesisProblem(THIRD, _free_msmc(), disturbances=(("step", STEP),), horizon=3.0)
     entries = decision_entries(problem.controller)
     scen = minimax._Scenarios(problem, entries, SynthesisOptions(compile=False))
     value, jac, _, _ = scen.functions()
-    theta = np.array([5.0, 8.0, 1.0])
+    theta = np.array([9.0, 21.0, 0.7])
     J = np.asarray(jac(theta)[1])
     for i in range(3):
         step = 1e-6 * theta[i]
@@ -105,6 +111,35 @@ def test_forward_sensitivities_match_finite_differences():
         down[i] -= step
         fd = (np.asarray(value(up)).ravel() - np.asarray(value(down)).ravel()) / (2 * step)
         assert np.allclose(J[:, i], fd, rtol=1e-5, atol=1e-9)
+
+
+@pytest.mark.parametrize("case", ["pid", "pid+dob+limits"])
+def test_a_linear_loop_optimizes_its_closed_form_with_exact_gradients(case):
+    # no transcription: the NLP's costs are design.simulate's, and its Jacobian a central difference's
+    from design.synthesis.problem import Limits
+
+    dob_ = dob() if "dob" in case else None
+    limits = Limits(overshoot=20.0, u_max=30.0) if "limits" in case else Limits()
+    problem = SynthesisProblem(THIRD, free_pid(), dob=dob_, disturbances=(("step", STEP),), horizon=4.0,
+                               limits=limits)
+    entries = decision_entries(problem.controller)
+    scen = minimax._Scenarios(problem, entries, SynthesisOptions())
+    assert scen.closed_form and scen.loops is None
+    value, jac, n_costs, n_limits = scen.functions()
+    theta = np.array([2.0, 1.5, 0.3])
+    out, J = jac(theta)
+    assert np.allclose(out, value(theta), rtol=1e-10, atol=0)  # the augmented system sums in another order
+    assert n_limits == (2 * n_costs if "limits" in case else 0)
+    c = problem.controller.with_gains({"kp": 2.0, "ki": 1.5, "kd": 0.3})
+    simulated = [s.cost for s in minimax.scenario_costs(problem, c, scen.plants)]
+    assert np.allclose(out[:n_costs], simulated, rtol=1e-9, atol=0)
+    for i in range(3):
+        step = 1e-5 * theta[i]
+        up, down = theta.copy(), theta.copy()
+        up[i] += step
+        down[i] -= step
+        fd = (value(up) - value(down)) / (2 * step)
+        assert np.allclose(J[:, i], fd, rtol=1e-5, atol=1e-8 * np.max(np.abs(fd)))
 
 
 # --------------------------------------------------------------------------- the stability constraints
@@ -237,7 +272,8 @@ def test_no_stabilizing_gain_within_the_bounds_is_a_reported_failure():
 
 
 def test_a_counterexample_joins_the_scenarios_and_changes_the_design():
-    hard = TransferFunction([34.0], [1.0, 9.0, 26.0, 24.0])  # a stiffer gain than any vertex
+    # a weaker gain than any vertex's (19.2 ... 28.8): the slowest loop, the worst run of the first design
+    hard = TransferFunction([8.0], [1.0, 9.0, 26.0, 24.0])
     answers = [CertifierVerdict(False, "stub: fails at a plant", hard), CertifierVerdict(True, "stub: certified")]
     seen = []
 
@@ -256,6 +292,7 @@ def test_a_counterexample_joins_the_scenarios_and_changes_the_design():
     # the second design is better on the counterexample plant than the first
     first = problem.controller.with_gains(res.rounds[0].gains)
     on_hard = lambda c: minimax.scenario_costs(problem, c, [("x", hard, "counterexample")])[0].cost
+    assert on_hard(first) > res.rounds[0].worst_cost  # the counterexample was the worst run
     assert on_hard(res.controller) < on_hard(first)
 
 

@@ -19,7 +19,12 @@ paper studies were re-written once for that order, after every value was
 checked equal with the rows of both sorted. The synthesis examples' fixtures
 were re-written when the synthesis's default search became the screened
 multistart (:mod:`design.synthesis.screening`): their gains, and everything
-simulated from them, are the new search's.
+simulated from them, are the new search's. The PID example's fixture was
+re-written again when linear loops began to optimize their closed form
+(:meth:`design.synthesis.closed_form.ClosedFormLoop.terms`) instead of a
+transcription with a smoothed ``|e|``: its costs are now the simulator's exact
+ones (the PID's gains are unchanged; the PID + DOB's ``ki`` moved from
+1.76111 to 1.7611, at a lower worst-case ITAE).
 """
 
 from __future__ import annotations
