@@ -447,8 +447,14 @@ def _solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.linalg.solve(A, b[..., None])[..., 0]
 
 
-def _outputs(Phi, Gam, C, D, prof: _Profile) -> np.ndarray:
-    """The outputs of ``C``'s rows per pair, (M, n_out, K+1), of stable pairs (``Φ`` (M, n, n))."""
+def _outputs(Phi, Gam, C, D, prof: _Profile, blocks: tuple[int, int] | None = None) -> np.ndarray:
+    """The outputs of ``C``'s rows per pair, (M, n_out, K+1), of stable pairs (``Φ`` (M, n, n)).
+
+    ``blocks = (rows, states)``: ``C Φ^j`` is block-sparse in blocks of that
+    size (the augmented system of the sensitivities: output block ``b``
+    reads state blocks 0 and ``b`` only), and only its nonzero blocks are
+    multiplied (the zero ones contribute exact zeros).
+    """
     M, n = Phi.shape[0], Phi.shape[1]
     n_out = C.shape[1]
     K1 = prof.W.shape[0]
@@ -489,9 +495,21 @@ def _outputs(Phi, Gam, C, D, prof: _Profile) -> np.ndarray:
     R[:, :, 0] = C
     for jj in range(1, J):
         R[:, :, jj] = R[:, :, jj - 1] @ PhiB
-    R = R.reshape(M, n_out * J, n)
-    for e, ke in enumerate(offsets):  # C Φ^(B j + m) v_e at sample B j + m after the event
-        out[:, :, ke:] -= (R @ Wm[e]).reshape(M, n_out, J * Bk)[:, :, :K1 - ke]
+    if blocks is None:
+        R = R.reshape(M, n_out * J, n)
+        for e, ke in enumerate(offsets):  # C Φ^(B j + m) v_e at sample B j + m after the event
+            out[:, :, ke:] -= (R @ Wm[e]).reshape(M, n_out, J * Bk)[:, :, :K1 - ke]
+        return out
+    r, b = blocks
+    pairs = [(i, j) for i in range(n_out // r) for j in range(n // b)
+             if np.any(R[:, i * r:(i + 1) * r, :, j * b:(j + 1) * b])]
+    parts = {ij: np.ascontiguousarray(R[:, ij[0] * r:(ij[0] + 1) * r, :, ij[1] * b:(ij[1] + 1) * b]).reshape(
+        M, r * J, b) for ij in pairs}
+    for e, ke in enumerate(offsets):
+        T = np.zeros((M, n_out, J * Bk))
+        for (i, j), Rij in parts.items():
+            T[:, i * r:(i + 1) * r] += (Rij @ Wm[e][:, j * b:(j + 1) * b]).reshape(M, r, J * Bk)
+        out[:, :, ke:] -= T[:, :, :K1 - ke]
     return out
 
 
@@ -602,7 +620,8 @@ def _profile_terms(problem, L, dL, G, u_v, prof: _Profile, h: float, names):
         out = _outputs(Phi, Gam, C, D, prof)[:, :, None]  # (M, rows, 1, K+1)
     else:
         dPhi, dGam, dC, dD = (np.swapaxes(a, 0, 1)[stable] for a in _closed_loop(dL, G, u_v, plant=False))
-        out = _outputs(*_augmented(Phi, Gam, C, D, dPhi, dGam, dC[:, :, rows], dD[:, :, rows]), prof)
+        out = _outputs(*_augmented(Phi, Gam, C, D, dPhi, dGam, dC[:, :, rows], dD[:, :, rows]), prof,
+                       blocks=(nr, Phi.shape[1]))
         out = np.swapaxes(out.reshape(M, 1 + p, nr, -1), 1, 2)  # (M, rows, 1 + p, K+1)
     K1 = prof.W.shape[0]
     t = np.arange(K1) * h
