@@ -101,3 +101,22 @@ def installed_dobsmc(wheel, tmp_path_factory) -> Installed:
     cwd = tmp_path_factory.mktemp("user")
     assert ROOT not in cwd.parents and cwd != ROOT
     return Installed(site=site, script=script, cwd=cwd)
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "xdist_group(name): tests pytest-xdist runs on one worker")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist (``--dist loadgroup``, pyproject's addopts), keep what shares a costly fixture together.
+
+    The tests of one module share its module-scoped fixtures, so each module
+    is one group; every test that uses the session's shipped-example results
+    (``shipped_result``, ``synthesized_example``: two minutes to compute) joins
+    one group across modules, so that they are computed once, on one worker.
+    """
+    shared = {"shipped_result", "synthesized_example"}
+    for item in items:
+        names = set(getattr(item, "fixturenames", ()))
+        group = "shipped-examples" if shared & names else item.nodeid.split("::")[0]
+        item.add_marker(pytest.mark.xdist_group(group))

@@ -257,9 +257,12 @@ class ClosedFormLoop:
         ``σ_{i,k+1} = Φ σ_{i,k} + (∂Φ/∂θ_i) ξ_k + (∂Γ/∂θ_i) w_k``, a linear
         system driven by the same inputs, so the closed form of the
         augmented system ``(ξ, σ_1 … σ_n)`` gives every output's derivative
-        at every sample (``∂Φ/∂θ_i`` from the PID matrix, which is affine in
-        the gains, by a central difference of :func:`pid_matrix`). The
-        derivative of ``|x|`` at 0 is taken as 0.
+        at every sample (``∂Φ/∂θ_i`` from ``∂L/∂θ_i``, a central difference of
+        :func:`pid_matrix` with a relative step of 1e-4: exact up to
+        round-off where ``L`` is affine in the entries, as it is in the
+        parallel gains ``kp, ki, kd``; second-order accurate otherwise, e.g.
+        for a free ``ti`` of the ideal form). The derivative of ``|x|`` at 0
+        is taken as 0.
 
         Parameters
         ----------
