@@ -371,10 +371,13 @@ def _callback(value_fn, jac_fn, n_in: int, n_out: int, n_costs: int, cap: list):
     """
     import casadi as ca
 
-    class Costs(ca.Callback):
-        def __init__(self):
+    class _Dense(ca.Callback):
+        """One dense input ``θ`` (n_in) and one dense output of ``shape``, evaluated in Python."""
+
+        def __init__(self, name, shape):
             ca.Callback.__init__(self)
-            self.construct("costs", {"enable_fd": False})
+            self.shape = shape
+            self.construct(name, {"enable_fd": False})
 
         def get_n_in(self):
             return 1
@@ -386,8 +389,9 @@ def _callback(value_fn, jac_fn, n_in: int, n_out: int, n_costs: int, cap: list):
             return ca.Sparsity.dense(n_in, 1)
 
         def get_sparsity_out(self, i):
-            return ca.Sparsity.dense(n_out, 1)
+            return ca.Sparsity.dense(*self.shape)
 
+    class Costs(_Dense):
         def eval(self, arg):
             out = np.asarray(value_fn(arg[0]), dtype=float).ravel()
             if not np.all(np.isfinite(out)) or np.max(out[:n_costs]) > cap[0]:
@@ -402,27 +406,11 @@ def _callback(value_fn, jac_fn, n_in: int, n_out: int, n_costs: int, cap: list):
             nominal = ca.MX.sym("out", n_out)
             if isinstance(jac_fn, ca.Function):
                 return ca.Function(name, [x, nominal], [jac_fn(x)[1]], inames, onames, opts)
-            holder.append(Jacobian(f"{name}_numeric"))
+            holder.append(Jacobian(f"{name}_numeric", (n_out, n_in)))
             return ca.Function(name, [x, nominal], [holder[-1](x)], inames, onames, opts)
 
-    class Jacobian(ca.Callback):
+    class Jacobian(_Dense):
         """``∂out/∂θ`` of a numpy ``jac_fn`` (the closed form's exact sensitivities)."""
-
-        def __init__(self, name):
-            ca.Callback.__init__(self)
-            self.construct(name, {"enable_fd": False})
-
-        def get_n_in(self):
-            return 1
-
-        def get_n_out(self):
-            return 1
-
-        def get_sparsity_in(self, i):
-            return ca.Sparsity.dense(n_in, 1)
-
-        def get_sparsity_out(self, i):
-            return ca.Sparsity.dense(n_out, n_in)
 
         def eval(self, arg):
             out, jac = jac_fn(np.asarray(arg[0], dtype=float).ravel())
@@ -431,7 +419,7 @@ def _callback(value_fn, jac_fn, n_in: int, n_out: int, n_costs: int, cap: list):
             return [ca.DM(jac)]
 
     holder: list = []  # the Jacobian callbacks must outlive the functions that call them
-    costs = Costs()
+    costs = Costs("costs", (n_out, 1))
     costs.holder = holder
     return costs
 
