@@ -99,3 +99,28 @@ def test_the_in_layer_rule_narrows_k_and_says_so():
     wide = MSMC((10, 25), FreeGain(0, 1), "sigmoid", 0.05)  # the rule's cap is above the declared bound
     assert narrowed_bounds(SynthesisProblem(FAMILY, wide, horizon=1.0, sample_time=1e-3),
                            decision_entries(wide), SynthesisOptions()) == ()
+
+
+def test_the_nominal_optimal_start_reaches_the_nominal_optimum():
+    # the refined nominal start (200 evaluations at most), against a Nelder-Mead of 2,000 from the same point
+    from scipy.optimize import minimize
+
+    from design.synthesis.closed_form import closed_form_loop
+    from design.synthesis.screening import _refine_nominal
+
+    pid = PID(FreeGain(0, 50), FreeGain(0, 50), FreeGain(0, 50), n=100)
+    problem = SynthesisProblem(FAMILY, pid, disturbances=(("step", Step(0.5, start=1.0)),), horizon=3.0,
+                               sample_time=1e-3)
+    entries = decision_entries(pid)
+    nominal = (("nominal", FAMILY.nominal()),)
+    loop = closed_form_loop(problem, nominal)
+
+    def cost(x):
+        out = loop.evaluate(np.clip(x, 0, 50)[None, :])
+        return float(out.costs.max()) if out.feasible[0] else 1e300
+
+    x0 = np.array([2.0, 1.0, 0.5])
+    refined = _refine_nominal(problem, entries, x0, nominal)
+    nm = minimize(cost, x0, method="Nelder-Mead", bounds=[(0, 50)] * 3, options={"maxfev": 2000, "fatol": 1e-9})
+    assert cost(refined) < cost(x0)
+    assert cost(refined) <= nm.fun * (1 + 2e-3)
