@@ -322,6 +322,9 @@ class LoopTerms:
     dlimits: np.ndarray | None
 
 
+#: States up to which the powers of ``Φ`` are formed by doubling (measured: 8x faster at 10 states, 1 pair;
+#: 2-4x slower at 52, 8 pairs, where the products, not the Python loop, dominate).
+_DOUBLING_STATES = 16
 #: Relative step of the central difference of the PID matrix (affine in the gains: exact up to round-off).
 _DIFF_STEP = 1e-4
 
@@ -487,17 +490,35 @@ def _outputs(Phi, Gam, C, D, prof: _Profile, blocks: tuple[int, int] | None = No
     E = V.shape[1]
     Bk = int(math.ceil(math.sqrt(K1)))
     J = -(-K1 // Bk)
-    Wm = np.empty((E, M, n, Bk))  # Φ^m v_e, one contiguous block per event
-    cur = np.swapaxes(V, 1, 2)  # (M, n, E)
-    Wm[..., 0] = np.moveaxis(cur, 2, 0)
-    for m in range(1, Bk):
-        cur = Phi @ cur
-        Wm[..., m] = np.moveaxis(cur, 2, 0)
-    PhiB = np.linalg.matrix_power(Phi, Bk)
-    R = np.empty((M, n_out, J, n))  # C Φ^(B j)
-    R[:, :, 0] = C
-    for jj in range(1, J):
-        R[:, :, jj] = R[:, :, jj - 1] @ PhiB
+    if n <= _DOUBLING_STATES:
+        # Φ^m v_e for m < B and C Φ^(B j) for j < J by doubling (the first 2c from the first c and Φ^c):
+        # about 2·log2(B) batched products instead of 2·B, for a small state whose cost is the loop itself
+        W = np.swapaxes(V, 1, 2)[..., None]  # (M, n, E, 1)
+        power = Phi
+        while W.shape[-1] < Bk:
+            c = W.shape[-1]
+            W = np.concatenate([W, (power @ W.reshape(M, n, E * c)).reshape(M, n, E, c)], axis=3)
+            power = power @ power
+        Wm = np.ascontiguousarray(np.moveaxis(W[..., :Bk], 2, 0))  # (E, M, n, B): one block per event
+        R = C[:, :, None, :]  # (M, n_out, 1, n)
+        power = np.linalg.matrix_power(Phi, Bk)
+        while R.shape[2] < J:
+            c = R.shape[2]
+            R = np.concatenate([R, (R.reshape(M, n_out * c, n) @ power).reshape(M, n_out, c, n)], axis=2)
+            power = power @ power
+        R = np.ascontiguousarray(R[:, :, :J])
+    else:  # one power at a time (a larger state, such as the sensitivities' augmented system)
+        Wm = np.empty((E, M, n, Bk))  # Φ^m v_e, one contiguous block per event
+        cur = np.swapaxes(V, 1, 2)  # (M, n, E)
+        Wm[..., 0] = np.moveaxis(cur, 2, 0)
+        for m in range(1, Bk):
+            cur = Phi @ cur
+            Wm[..., m] = np.moveaxis(cur, 2, 0)
+        PhiB = np.linalg.matrix_power(Phi, Bk)
+        R = np.empty((M, n_out, J, n))  # C Φ^(B j)
+        R[:, :, 0] = C
+        for jj in range(1, J):
+            R[:, :, jj] = R[:, :, jj - 1] @ PhiB
     if blocks is None:
         R = R.reshape(M, n_out * J, n)
         for e, ke in enumerate(offsets):  # C Φ^(B j + m) v_e at sample B j + m after the event

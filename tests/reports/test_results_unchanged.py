@@ -23,8 +23,9 @@ simulated from them, are the new search's. The PID example's fixture was
 re-written again when linear loops began to optimize their closed form
 (:meth:`design.synthesis.closed_form.ClosedFormLoop.terms`) instead of a
 transcription with a smoothed ``|e|``: its costs are now the simulator's exact
-ones (the PID's gains are unchanged; the PID + DOB's ``ki`` moved from
-1.76111 to 1.7611, at a lower worst-case ITAE).
+ones, a little lower than the transcription's, whose smoothed ``|e|``
+over-states them (the gains are unchanged; the PID + DOB's worst case is
+0.32536615 against 0.32536705).
 """
 
 from __future__ import annotations
