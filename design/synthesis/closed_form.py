@@ -58,7 +58,7 @@ from design.errors import DesignError
 from design.simulation.engine import exogenous_inputs
 from design.simulation.metrics import trapezoid
 from .laws_of import decision_entries, gain_values, law_parameters
-from .transcription import omegas_of, scenario_structure
+from .transcription import limit_names, omegas_of, scenario_structure
 
 __all__ = ["closed_form_reason", "pid_matrix", "ClosedFormLoop", "GainCosts", "closed_form_loop", "UNSTABLE_RADIUS"]
 
@@ -234,7 +234,7 @@ class ClosedFormLoop:
             raise DesignError("thetas", f"must have shape (B, {len(self.entries)}), got {np.shape(thetas)}")
         L = pid_matrix(self.problem.controller, self.entries, th, self.sample_time)
         P = len(self.plants)
-        names = _limit_names(self.problem)
+        names = limit_names(self.problem)
         costs, radius, viol = [], [], []
         for (G, u_v), prof in zip(self._structures, self._profiles):
             c, rho, v = _profile_costs(self.problem, L, G, u_v, prof, self.sample_time, names)
@@ -287,7 +287,7 @@ class ClosedFormLoop:
             probes[n + np.arange(n), np.arange(n)] -= step
             Lp = pid_matrix(c, self.entries, probes, self.sample_time)
             dL = (Lp[:n] - Lp[n:]) / (2 * step)[:, None, None]
-        names = _limit_names(self.problem)
+        names = limit_names(self.problem)
         parts = [_profile_terms(self.problem, L, dL, G, u_v, prof, self.sample_time, names)
                  for (G, u_v), prof in zip(self._structures, self._profiles)]
         joined = [np.concatenate([part[i] for part in parts]) if parts[0][i] is not None else None
@@ -329,8 +329,6 @@ _DOUBLING_STATES = 16
 _DIFF_STEP = 1e-4
 
 
-def _limit_names(problem) -> tuple:
-    return tuple(n for n in ("overshoot", "settling_time", "u_max") if getattr(problem.limits, n) is not None)
 
 
 def closed_form_loop(problem, plants=None, *, sample_time: float | None = None) -> ClosedFormLoop:
@@ -561,11 +559,7 @@ def _profile_costs(problem, L, G, u_v, prof: _Profile, h: float, names):
         uc = out[:, at[1]] if 1 in at else None
         u = out[:, at[2]] if 2 in at else None
         e = r - y
-        c = w.itae * trapezoid(t * np.abs(e), t)
-        if w.effort:
-            c = c + w.effort * trapezoid(u * u, t)
-        if w.chattering:
-            c = c + w.chattering * np.abs(np.diff(u, axis=1)).sum(axis=1)
+        c, _ = _weighted_cost(w, t, e, u)
         costs[idx] = np.where(np.isfinite(c), c, np.inf)
         for li, name in enumerate(names):
             if name == "overshoot":
@@ -578,6 +572,28 @@ def _profile_costs(problem, L, G, u_v, prof: _Profile, h: float, names):
             else:
                 viol[idx, li] = np.abs(uc).max(axis=1) - lim.u_max
     return costs.reshape(B, P), radius.reshape(B, P), viol.reshape(B, P, len(names))
+
+
+def _weighted_cost(w, t: np.ndarray, e: np.ndarray, u: np.ndarray | None, de: np.ndarray | None = None,
+                   du: np.ndarray | None = None):
+    """The synthesis cost ``itae·ITAE + effort·∫u² + chattering·TV(u)`` per row, and its derivative along ``(de, du)``.
+
+    :func:`design.synthesis.minimax.scenario_costs`' definitions (``compute_metrics``'
+    trapezoid, the exact ``|·|``, whose derivative at 0 is taken as 0). ``e``, ``u``
+    ``(M, K+1)``; ``de``, ``du`` ``(M, p, K+1)`` or None (then the derivative is None).
+    """
+    c = w.itae * trapezoid(t * np.abs(e), t)
+    dc = None if de is None else w.itae * trapezoid(t * np.sign(e)[:, None] * de, t)
+    if w.effort:
+        c = c + w.effort * trapezoid(u * u, t)
+        if dc is not None:
+            dc = dc + w.effort * trapezoid(2 * u[:, None] * du, t)
+    if w.chattering:
+        step = np.diff(u, axis=1)
+        c = c + w.chattering * np.abs(step).sum(axis=1)
+        if dc is not None:
+            dc = dc + w.chattering * (np.sign(step)[:, None] * np.diff(du, axis=2)).sum(axis=2)
+    return c, dc
 
 
 def _augmented(Phi, Gam, C, D, dPhi, dGam, dC, dD):
@@ -652,17 +668,8 @@ def _profile_terms(problem, L, dL, G, u_v, prof: _Profile, h: float, names):
     y, dy = out[:, 0, 0], out[:, 0, 1:]
     e, de = r - y, -dy
     se = np.sign(e)
-    c = w.itae * trapezoid(t * np.abs(e), t)
-    dc = w.itae * trapezoid(t * se[:, None] * de, t)
-    if w.effort or w.chattering:
-        u, du = out[:, at[2], 0], out[:, at[2], 1:]
-        if w.effort:
-            c = c + w.effort * trapezoid(u * u, t)
-            dc = dc + w.effort * trapezoid(2 * u[:, None] * du, t)
-        if w.chattering:
-            step = np.diff(u, axis=1)
-            c = c + w.chattering * np.abs(step).sum(axis=1)
-            dc = dc + w.chattering * (np.sign(step)[:, None] * np.diff(du, axis=2)).sum(axis=2)
+    u, du = (out[:, at[2], 0], out[:, at[2], 1:]) if 2 in at else (None, None)
+    c, dc = _weighted_cost(w, t, e, u, de, du)
     costs[stable] = np.where(np.isfinite(c), c, np.inf)
     for li, name in enumerate(names):
         if name == "overshoot":

@@ -66,7 +66,7 @@ from .closed_form import closed_form_loop, closed_form_reason
 from .bounds import narrowed_bounds
 from .sensitivity import frequency_grid, loop_gain_function, segment_plants
 from .stability import characteristic, pid_polynomials, routh_column, shifted
-from .transcription import LIMITS, build_loop, scenario_structure, stack
+from .transcription import build_loop, limit_names, scenario_structure, stack
 from .screening import Screening, hop_start, pick_starts, screen, vertex_stability
 from .warm_start import classical_start
 
@@ -262,7 +262,7 @@ class _Scenarios:
             fs = compile_functions(functions, "dobsmc_synthesis", enabled=options.compile).functions
             self.loops = [dataclasses.replace(lp, value=fs[2 * d], jacobian=fs[2 * d + 1])
                           for d, lp in enumerate(loops)]
-        self.limit_names = tuple(n for n in LIMITS if getattr(problem.limits, n) is not None)
+        self.limit_names = limit_names(problem)
         self.plants: list[tuple[str, TransferFunction, str]] = [
             (label, tf, "vertex") for label, tf in problem.vertex_plants()]
         self._structures: dict = {}
@@ -791,7 +791,7 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
         timings["build"] += time.perf_counter() - t
         if index == 1:
             t = time.perf_counter()
-            count = options.screen if closed_form_reason(problem) is None else options.screen_sliding
+            count = options.screen if scen.closed_form else options.screen_sliding
             ranked, origins, screening = screen(problem, entries, x_ws, count=count, seed=options.seed,
                                                 gain_feasible=lambda x: _gain_ok(nlp, x), polish=options.polish)
             starts, start_origins = pick_starts(entries, ranked, origins, options.starts)
@@ -802,35 +802,35 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
         else:
             starts = [best_x]
         t = time.perf_counter()
-        candidates = []
+        candidates = []  # (infeasible, worst cost, order, θ, solution) per solve
         iterations = 0
-        for si, x0 in enumerate(starts):
+
+        def solved_from(x0):
+            nonlocal iterations
             sol = nlp.solve(x0, norm, routh_scale)
             iterations += sol.info.iterations or 0
             theta = sol.x[:-1] * scale
             feasible = sol.status.converged and _feasible(nlp, theta)
             worst = float(np.max(nlp.costs(theta)[0]))
-            candidates.append((not feasible, worst if math.isfinite(worst) else math.inf, si, theta, sol))
+            candidates.append((not feasible, worst if math.isfinite(worst) else math.inf, len(candidates), theta, sol))
+            return candidates[-1]
+
+        for si, x0 in enumerate(starts):
+            _, worst, _, _, sol = solved_from(x0)
             say(f"round {index}, start {si + 1}/{len(starts)}: {sol.info.status}, worst cost {worst:.6g}, "
                 f"{sol.info.iterations} iterations")
-        if closed_form_reason(problem) is None:  # every round: its constraints may move the best basin
+        if scen.closed_form:  # every round: its constraints may move the best basin
             for hop in range(options.hops):
                 best_c = min((c for c in candidates if not c[0]), key=lambda c: c[1], default=None)
                 x_hop = None if best_c is None else hop_start(problem, entries, best_c[3],
                                                                lambda x: _gain_ok(nlp, x))
                 if x_hop is None:
                     break
-                sol = nlp.solve(x_hop, norm, routh_scale)
-                iterations += sol.info.iterations or 0
-                theta = sol.x[:-1] * scale
-                feasible = sol.status.converged and _feasible(nlp, theta)
-                worst = float(np.max(nlp.costs(theta)[0]))
-                candidates.append((not feasible, worst if math.isfinite(worst) else math.inf, len(candidates), theta,
-                                   sol))
+                infeasible, worst, _, _, sol = solved_from(x_hop)
                 if index == 1:
                     screening = dataclasses.replace(screening, origins=screening.origins + (f"hop {hop + 1}",))
                 say(f"round {index}, hop {hop + 1}: {sol.info.status}, worst cost {worst:.6g}")
-                if not (feasible and worst < best_c[1]):
+                if infeasible or not worst < best_c[1]:
                     break
         if index == 1:
             screening = screening.with_solved([c[1] if not c[0] else math.inf for c in candidates])

@@ -52,7 +52,7 @@ from .laws_of import gain_values
 from .stability import Poly, _delta, _poly, pid_polynomials
 
 __all__ = ["SEGMENT_POSITIONS", "PER_DECADE", "segment_plants", "frequency_grid", "loop_factors",
-           "loop_gain_function", "at_jw"]
+           "loop_gain_function"]
 
 #: The positions ``λ`` on every generalized Kharitonov segment whose plants are constrained.
 SEGMENT_POSITIONS = (Fraction(0), Fraction(1, 2), Fraction(1))
@@ -161,25 +161,6 @@ def loop_factors(problem, nc: Poly, dc: Poly) -> tuple[Poly, Poly]:
         value = fn(*[{**blocks, "D": d, "N": n}.get(name, Poly([1.0])) for name in names])
         out.append(value if isinstance(value, Poly) else Poly([value]))
     return out[0], out[1]
-
-
-def at_jw(coeffs: Sequence, omega: float) -> tuple:
-    """``(Re p(jω), Im p(jω))`` of ``p`` with descending coefficients (numbers or symbols).
-
-    >>> at_jw([1.0, 2.0, 5.0], 3.0)  # (j3)² + 2·j3 + 5 = −4 + 6j
-    (-4.0, 6.0)
-    """
-    n = len(coeffs) - 1
-    re, im = 0.0, 0.0
-    for i, c in enumerate(coeffs):
-        k = n - i
-        w = omega ** k
-        sign = (1.0, 1.0, -1.0, -1.0)[k % 4]
-        if k % 2 == 0:
-            re = re + sign * w * c
-        else:
-            im = im + sign * w * c
-    return re, im
 
 
 def loop_gain_function(problem, entries, plants: Sequence[TransferFunction], omegas: Sequence[float]):

@@ -42,13 +42,19 @@ from design.simulation.discretize import closed_loop_matrices, discretize, slidi
 from design.simulation.engine import exogenous_inputs, structure_matrix
 from .laws_of import gain_values, is_sliding, law_parameters
 
-__all__ = ["Structure", "scenario_structure", "LoopFunction", "build_loop", "omegas_of", "LIMITS", "SHARPNESS"]
+__all__ = ["Structure", "scenario_structure", "LoopFunction", "build_loop", "omegas_of", "limit_names", "LIMITS",
+           "SHARPNESS"]
 
 #: The limits, in accumulator order.
 LIMITS = ("overshoot", "settling_time", "u_max")
 #: ``β·scale`` of the smooth maximum ``log Σ exp(β v)/β`` of a limit's violation (``scale``: ``|r|`` or ``u_max``).
 SHARPNESS = 200.0
 _EXP_CAP = 600.0  # exp(600) is finite in double precision
+
+
+def limit_names(problem) -> tuple[str, ...]:
+    """The time-domain limits ``problem`` sets, in :data:`LIMITS` order (the order of every limit row)."""
+    return tuple(name for name in LIMITS if getattr(problem.limits, name) is not None)
 
 
 def omegas_of(profile) -> list[float]:
@@ -163,9 +169,8 @@ def build_loop(problem, entries, profile, h: float, *, smoothing: float, unroll:
     K = int(round(problem.horizon / h))
     ref = problem.reference
     lim = problem.limits
-    limits = tuple((name, SHARPNESS / scale) for name, scale in (
-        ("overshoot", abs(ref)), ("settling_time", abs(ref)), ("u_max", lim.u_max or 1.0))
-        if getattr(lim, name) is not None)
+    scales = {"overshoot": abs(ref), "settling_time": abs(ref), "u_max": lim.u_max or 1.0}
+    limits = tuple((name, SHARPNESS / scales[name]) for name in limit_names(problem))
     n_acc = 1 + len(limits)
     n_th = len(entries)
 
