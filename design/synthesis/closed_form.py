@@ -58,7 +58,7 @@ from design.errors import DesignError
 from design.simulation.engine import exogenous_inputs
 from design.simulation.metrics import trapezoid
 from .laws_of import decision_entries, gain_values, law_parameters
-from .transcription import limit_names, omegas_of, scenario_structure
+from .transcription import SHARPNESS, limit_names, omegas_of, scenario_structure
 
 __all__ = ["closed_form_reason", "pid_matrix", "ClosedFormLoop", "GainCosts", "closed_form_loop", "UNSTABLE_RADIUS"]
 
@@ -635,8 +635,6 @@ def _smooth_max(v: np.ndarray, dv: np.ndarray | None, beta: float):
 
 def _profile_terms(problem, L, dL, G, u_v, prof: _Profile, h: float, names):
     """:meth:`ClosedFormLoop.terms` for one disturbance: ``(costs, limits, radius, dcosts, dlimits)`` per plant."""
-    from .transcription import SHARPNESS
-
     P = G.shape[0]
     Phi, Gam, C, D = (a[0] for a in _closed_loop(L, G, u_v))
     radius = np.max(np.abs(np.linalg.eigvals(Phi)), axis=1)
