@@ -55,7 +55,7 @@ def test_wheel_declares_the_console_script(wheel):
     with zipfile.ZipFile(wheel) as archive:
         (entry_points,) = [n for n in archive.namelist() if n.endswith(".dist-info/entry_points.txt")]
         text = archive.read(entry_points).decode()
-    assert "dobsmc = reports.cli:main" in text
+    assert "dobsmc = reports.cli:console" in text
 
 
 def test_installed_package_is_not_the_checkout(installed_dobsmc):

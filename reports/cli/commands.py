@@ -365,15 +365,15 @@ def timing_line(t) -> str:
     'time: verify 1.00 s, simulate 0.50 s, report.html 1.00 s, all files 2.00 s; total 4.00 s'
     >>> timing_line(Timings(1.0, None, 2.0, imports=0.75))[-66:]
     'total 2.00 s (and 0.75 s before it: interpreter start and imports)'
-    >>> timing_line(Timings(1.0, 0.5, 2.0, derive=0.25, worker=1.25))[:80]
-    'time: verify 1.00 s and derive 0.25 s in a second process, beside simulate 0.50 '
+    >>> timing_line(Timings(1.0, 0.5, 2.0, derive=0.25, worker=1.25))[:98]
+    'time: simulate 0.50 s, verify 1.00 s and derive 0.25 s shared with a second process (its wall 1.25'
     """
     stages = (("synthesize", t.synthesize), ("verify", t.verify), ("simulate", t.simulate), ("derive", t.derive),
               ("report.html", t.render_html), ("report.pdf", t.render_pdf), ("all files", t.write))
     parts = [f"{k} {v:.2f} s" for k, v in stages if v is not None]
     if t.worker is not None:  # verify and derive overlapped the simulation: say so, or the stages exceed the total
-        parts = [f"verify {t.verify:.2f} s and derive {t.derive:.2f} s in a second process, beside simulate "
-                 f"{t.simulate:.2f} s"] + parts[3:]  # a worker runs only without synthesis
+        parts = [f"simulate {t.simulate:.2f} s, verify {t.verify:.2f} s and derive {t.derive:.2f} s shared with a "
+                 f"second process (its wall {t.worker:.2f} s)"] + parts[3:]  # a worker runs only without synthesis
     text = "time: " + ", ".join(parts) + f"; total {t.total:.2f} s"
     if t.imports is not None:
         text += f" (and {t.imports:.2f} s before it: interpreter start and imports)"

@@ -9,6 +9,7 @@ command-line usage error is one line with the command's ``--help`` hint, exit 2.
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 from typing import NoReturn, Optional
@@ -18,7 +19,7 @@ import typer
 from .app import app
 from .exit_codes import EXIT_BAD_INPUT
 
-__all__ = ["main", "Interrupted", "INTERRUPT_SIGNALS"]
+__all__ = ["main", "console", "Interrupted", "INTERRUPT_SIGNALS"]
 
 
 class Interrupted(BaseException):
@@ -118,3 +119,29 @@ def main(argv: Optional[list[str]] = None) -> None:
                 except (ValueError, OSError):
                     pass
     sys.exit(code if isinstance(code, int) else 0)
+
+
+def console() -> NoReturn:
+    """The ``dobsmc`` console script: :func:`main`, then the process ends without the interpreter's teardown.
+
+    Once a command has returned, every file it wrote is complete and closed,
+    and what it printed is flushed here; freeing the modules and objects of a
+    study (about 0.45 s after ``dobsmc study``) would change nothing a user
+    sees. An exception that is not an exit (a bug) ends the process as Python
+    does, with its traceback.
+    """
+    try:
+        main()
+    except SystemExit as e:
+        code = e.code
+    else:  # pragma: no cover - main always exits
+        code = 0
+    if code is not None and not isinstance(code, int):  # sys.exit("message"): printed, exit 1
+        print(code, file=sys.stderr)
+        code = 1
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed or broken pipe: nothing more reaches the reader
+            pass
+    os._exit(code or 0)

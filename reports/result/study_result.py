@@ -241,10 +241,12 @@ class Timings:
         interpreter and the imports), when the platform tells the process's
         start (Linux); None otherwise or outside the command line.
     worker : float or None
-        When ``verify`` and ``derive`` ran in a second process at the same
-        time as ``simulate`` (:func:`reports.run.beside.beside`): that
+        When ``verify`` and ``derive`` were shared between a second process
+        and this one (:func:`reports.run.beside.share`: the second starts on
+        them at once, this one joins once ``simulate`` is done): that
         process's wall time, which overlaps ``simulate``; None when every
-        stage ran in sequence.
+        stage ran in sequence. ``verify`` and ``derive`` are then the sums of
+        their calls' wall times, wherever each ran.
     """
 
     verify: float

@@ -4,7 +4,10 @@ A study's certificates and its simulation do not depend on each other, and
 the machines the toolkit runs on have two cores: :func:`beside` runs the
 certificates (and the derivation) in a child process while this process
 simulates, so that the study takes the longer of the two instead of their
-sum.
+sum. :func:`share` balances the two: independent calls (one per
+controller's verification) are claimed one at a time by the worker from its
+start and by this process once its own stage has returned, so that neither
+waits for the other while a call is left.
 
 The worker is a ``fork`` of this process. It inherits everything already
 built (nothing is sent to it), runs its stage and sends the result back
@@ -30,11 +33,12 @@ import signal
 import sys
 import time
 import types
-from typing import Callable, TypeVar
+from typing import Callable, Sequence, TypeVar
 
-__all__ = ["beside", "can_fork"]
+__all__ = ["beside", "share", "can_fork"]
 
 A = TypeVar("A")
+T = TypeVar("T")
 B = TypeVar("B")
 
 
@@ -172,3 +176,70 @@ def _timed(call: Callable[[], A]) -> tuple[A, float]:
     start = time.perf_counter()
     value = call()
     return value, time.perf_counter() - start
+
+
+#: Bytes per claim of :func:`share`: one task's index, big-endian.
+_CLAIM = 4
+#: The claims are written before the fork into one pipe, which holds this many bytes at least on Linux.
+_PIPE_BYTES = 1 << 16
+
+
+def share(tasks: Sequence[Callable[[], T]], here: Callable[[], B]) -> tuple[list[T], list[float], B, float | None]:
+    """``here()`` in this process, and independent ``tasks`` shared between a forked worker and this one.
+
+    The worker starts on the tasks at once; this process joins in when
+    ``here()`` has returned. Each task runs exactly once: its index is claimed
+    from a pipe both processes read (a read of :data:`_CLAIM` bytes from a
+    Linux pipe is atomic), so that the two finish together up to one task.
+    What the worker computed comes back through :func:`beside`; a task whose
+    result does not arrive (the worker failed, stalled or could not start)
+    runs here afterwards — so an exception a task raises is raised here,
+    from the genuine call.
+
+    Parameters
+    ----------
+    tasks : sequence of callable
+        Calls that depend on nothing ``here`` or another task does; their results must pickle.
+    here : callable
+        This process's own stage.
+
+    Returns
+    -------
+    tuple
+        ``(each task's result, each task's wall seconds — both in the tasks'
+        order —, here's result, the worker's wall seconds or None when no
+        worker ran)``.
+
+    Examples
+    --------
+    >>> results, seconds, mine, worker = share([lambda: 1, lambda: 2, lambda: 3], lambda: "here")
+    >>> results, mine, len(seconds)
+    ([1, 2, 3], 'here', 3)
+    """
+    n = len(tasks)
+    if n == 0 or n * _CLAIM > _PIPE_BYTES or not can_fork():
+        mine = here()
+        done = {i: _timed(task) for i, task in enumerate(tasks)}
+        return [done[i][0] for i in range(n)], [done[i][1] for i in range(n)], mine, None
+    read_end, write_end = os.pipe()
+    try:
+        os.write(write_end, b"".join(i.to_bytes(_CLAIM, "big") for i in range(n)))
+    finally:
+        os.close(write_end)  # no writer left: an empty pipe reads as its end, and no read waits
+
+    def claimed() -> dict[int, tuple[T, float]]:
+        done = {}
+        while claim := os.read(read_end, _CLAIM):
+            i = int.from_bytes(claim, "big")
+            done[i] = _timed(tasks[i])
+        return done
+
+    try:
+        theirs, worker, (mine, ours), forked = beside(claimed, lambda: (here(), claimed()))
+    finally:
+        os.close(read_end)
+    done = {**ours, **theirs}
+    for i in range(n):  # a task claimed by a worker whose result did not arrive
+        if i not in done:
+            done[i] = _timed(tasks[i])
+    return [done[i][0] for i in range(n)], [done[i][1] for i in range(n)], mine, worker if forked else None

@@ -37,11 +37,13 @@ simulated, with the solver's status as the reason.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import re
 import time
 from typing import Mapping
 
 from design.errors import DobsmcError
+from design.simulation.discretize import single_threaded_blas
 from verify.verdict import NotApplicable
 
 from reports.result.certificate_document import study_certificate_document
@@ -54,12 +56,12 @@ from reports.result.verification_json import verification_report
 from reports.study.builder import StudyValues, build_study
 from reports.study.specs import Study
 from reports.study.summary import study_summary
-from .beside import beside
+from .beside import share
 from .derive import study_derivation
 from .sample_time import sample_time_limits
 from .simulate import SIMULATED, simulate_study
 from .synth import StudySynthesis, free_controllers, progress_display, synthesize_study, with_simulation
-from .verify import ControllerVerification, digital_search, observer_of, verify_study, with_robustness
+from .verify import ControllerVerification, digital_search, observer_of, verification_tasks, with_robustness
 
 __all__ = ["simulated_controllers", "run_study"]
 
@@ -153,6 +155,12 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
     >>> [c.row["status"] for c in result.controllers]  # doctest: +SKIP
     ['certified', 'not_certified', 'certified', 'certified']
     """
+    with single_threaded_blas():  # small matrices only: more BLAS threads would only contend with the worker
+        return _run_study(study, progress=progress, lyapunov=lyapunov, digital=digital,
+                          max_sample_time=max_sample_time)
+
+
+def _run_study(study: Study, *, progress: bool, lyapunov: bool, digital: str, max_sample_time: bool) -> StudyResult:
     start = time.perf_counter()
     proof = digital_search(digital)
     values = build_study(study)
@@ -171,13 +179,8 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
         digital = "certify"
     to_simulate, skipped = simulated_controllers(study, values, failed)
 
-    def certify_and_derive():
-        t = time.perf_counter()
-        verification = _verification(study, values, observer, synthesis, failed, lyapunov, digital)
-        limits = sample_time_limits(study, verification, values=values, observer=observer) if max_sample_time else {}
-        t_derive = time.perf_counter()
-        derivation = study_derivation(study, values)  # the report's equations: derived (or read) here, written later
-        return verification, limits, derivation, t_derive - t, time.perf_counter() - t_derive
+    tasks = (lambda: study_derivation(study, values),  # the report's equations: derived (or read) here, written later
+             *_verification_tasks(study, values, observer, synthesis, failed, lyapunov, digital))
 
     def simulate():
         if to_simulate is None:
@@ -186,12 +189,22 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
         sim_study, sim_values = to_simulate
         return simulate_study(sim_study, values=sim_values, progress=progress), time.perf_counter() - t
 
-    if synthesis is None and to_simulate is not None:  # independent stages: the certificates on a second core
-        (verification, limits, derivation, t_verify, t_derive), worker, (simulation, t_simulate), forked = beside(
-            certify_and_derive, simulate)
+    if synthesis is None and to_simulate is not None:  # the certificates shared with a second core
+        results, seconds, (simulation, t_simulate), worker = share(tasks, simulate)
     else:
-        verification, limits, derivation, t_verify, t_derive = certify_and_derive()
-        (simulation, t_simulate), worker, forked = simulate(), None, False
+        results, seconds = [], []
+        for task in tasks:
+            t = time.perf_counter()
+            results.append(task())
+            seconds.append(time.perf_counter() - t)
+        (simulation, t_simulate), worker = simulate(), None
+    derivation, verification = results[0], tuple(results[1:])
+    t_derive, t_verify = seconds[0], sum(seconds[1:])
+    limits = {}
+    if max_sample_time:
+        t = time.perf_counter()
+        limits = sample_time_limits(study, verification, values=values, observer=observer)
+        t_verify += time.perf_counter() - t
     if synthesis is not None:  # the synthesized controllers' ITAE from this simulation, not a second one
         synthesis = with_simulation(synthesis, simulation)
     certificate = study_certificate_document(study, verification)
@@ -207,39 +220,46 @@ def run_study(study: Study, *, progress: bool = False, lyapunov: bool = False, d
         skipped=tuple(SkippedController(s["name"], s["type"], s["reason"]) for s in skipped),
         timings=Timings(t_verify, None if simulation is None else t_simulate, done - start,
                         None if synthesis is None else synthesized - start, derive=t_derive, run=done - start,
-                        worker=worker if forked else None),
+                        worker=worker),
         synthesis=None if synthesis is None else freeze(synthesis_json(synthesis)),
         computed=Computed(study, verification, simulation, synthesis, derivation, certificate),
     )
 
 
-def _verification(study: Study, values: StudyValues, observer, synthesis: StudySynthesis | None,
-                  failed: Mapping[str, str], lyapunov: bool, digital: str) -> tuple[ControllerVerification, ...]:
-    """Every controller's verification; a synthesized one's is the synthesis's final verdict (not decided twice:
-    the synthesis decides the digital loop as ``digital`` asks) unless more is asked (a Lyapunov search)."""
+def _verification_tasks(study: Study, values: StudyValues, observer, synthesis: StudySynthesis | None,
+                        failed: Mapping[str, str], lyapunov: bool, digital: str) -> list:
+    """Every controller's verification as a call of its own, in the study's order; a synthesized one's is the
+    synthesis's final verdict (not decided twice: the synthesis decides the digital loop as ``digital`` asks)
+    unless more is asked (a Lyapunov search). Every loop to verify is validated here, before any call runs."""
     again = synthesis is None or lyapunov
     done = {} if again else {c.index: c.verification for c in synthesis.controllers if c.success}
     others = [i for i in range(len(study.controllers)) if i not in done]
     decided = {}
     if others:
-        try:
-            subset = verify_study(dataclasses.replace(study, controllers=tuple(study.controllers[i] for i in others)),
-                                  values=dataclasses.replace(values, controllers=tuple(values.controllers[i]
-                                                                                       for i in others)),
-                                  observer=observer, lyapunov=lyapunov, digital=digital)
-        except DobsmcError as e:  # located in the subset: name the controller's place in the study
-            match = re.match(r"controller\[(\d+)\]", e.field)
-            if match is None:
-                raise
-            raise e.rebase(match.group(0), f"controller[{others[int(match.group(1))]}]") from e
-        decided = dict(zip(others, subset))
-    out = []
-    for i in range(len(study.controllers)):
-        v = done.get(i) or decided[i]
+        subset = _rebased(others, lambda: verification_tasks(
+            dataclasses.replace(study, controllers=tuple(study.controllers[i] for i in others)),
+            values=dataclasses.replace(values, controllers=tuple(values.controllers[i] for i in others)),
+            observer=observer, lyapunov=lyapunov, digital=digital))
+        decided = {i: functools.partial(_rebased, others, task) for i, task in zip(others, subset)}
+
+    def verification(i: int) -> ControllerVerification:
+        v = done[i] if i in done else decided[i]()
         if v.spec.name in failed:
             v = ControllerVerification.not_verified(v.spec, v.controller, NotApplicable(failed[v.spec.name]))
-        out.append(with_robustness(v))  # the synthesis's verdicts come without it
-    return tuple(out)
+        return with_robustness(v)  # the synthesis's verdicts come without it
+
+    return [functools.partial(verification, i) for i in range(len(study.controllers))]
+
+
+def _rebased(others: list[int], call):
+    """``call()``, an error located in the subset of the study's controllers ``others`` located in the study."""
+    try:
+        return call()
+    except DobsmcError as e:
+        match = re.match(r"controller\[(\d+)\]", e.field)
+        if match is None:
+            raise
+        raise e.rebase(match.group(0), f"controller[{others[int(match.group(1))]}]") from e
 
 
 def _designed(synthesis: StudySynthesis, values: StudyValues) -> tuple[Study, StudyValues, dict[str, str]]:

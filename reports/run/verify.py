@@ -58,6 +58,8 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, replace
+from functools import partial
+from typing import Callable
 
 from design.control.values import DOB, MSMC, PIDSMC, SMC, Controller
 from design.plant.interval_plant import IntervalPlant
@@ -77,7 +79,8 @@ from reports.study.builder import BuiltController, StudyValues, build_controller
 from reports.study.schema import BALANCING_SWEEPS, FALSIFICATION_EDGE_FRACTION
 from reports.study.specs import ControllerSpec, Study, VerificationSpec
 
-__all__ = ["ControllerVerification", "Status", "SKIP_FLAG", "DIGITAL_MODES", "reaching_spec", "verdict_scope", "verify_study", "with_robustness", "verify_controller",
+__all__ = ["ControllerVerification", "Status", "SKIP_FLAG", "DIGITAL_MODES", "reaching_spec", "verdict_scope",
+           "verify_study", "verification_tasks", "with_robustness", "verify_controller",
            "verify_digital", "digital_search", "observer_of", "DIGITAL_SAMPLES", "DIGITAL_PIECES"]
 
 #: Random plants of the box whose digital loop is tested (besides every vertex and segment point); recorded
@@ -470,22 +473,56 @@ def verify_study(study: Study, *, values: StudyValues | None = None, observer=No
         For a loop that cannot be built or is not degree invariant, naming
         ``controller[i]`` or ``dob`` — raised before anything is certified.
     """
+    return tuple(task() for task in verification_tasks(study, values=values, observer=observer, lyapunov=lyapunov,
+                                                       digital=digital))
+
+
+def verification_tasks(study: Study, *, values: StudyValues | None = None, observer=None, lyapunov: bool = False,
+                       digital: str | None = "certify") -> tuple[Callable[[], ControllerVerification], ...]:
+    """Each controller's whole verification as a call of its own, every loop validated first.
+
+    What :func:`verify_study` computes, one call per controller (its
+    continuous-time certificate, its digital loop, its robust performance),
+    so that a caller can run the calls in any order or in two processes
+    (:func:`reports.run.beside.share`): no call depends on another.
+
+    Parameters
+    ----------
+    study, values, observer, lyapunov, digital
+        As for :func:`verify_study`.
+
+    Returns
+    -------
+    tuple of callable
+        In the study's order; each returns the controller's :class:`ControllerVerification`.
+
+    Raises
+    ------
+    StudyError
+        For a loop that cannot be built or is not degree invariant, naming
+        ``controller[i]`` or ``dob`` — raised here, before any call runs.
+    """
     plant = study.plant.family
     controllers = build_controllers(study) if values is None else values.controllers
     if observer is None:
         observer = observer_of(build_dob(study) if values is None else values.dob)
-    dob = observer
-    v = study.verification
-    planned = [_plan(spec, built, i, plant, dob) for i, (spec, built) in enumerate(zip(study.controllers, controllers))]
-    results = tuple(_certified(planned_one, plant, dob, v, lyapunov) for planned_one in planned)
-    if digital is not None:
-        search = digital_search(digital)
-        h = study.simulation.sample_time
-        results = tuple(replace(r, digital=verify_digital(r.controller, plant, dob if r.spec.dob else None, h,
-                                                          seed=v.seed, name=r.spec.name, search=search),
-                                digital_proof_skipped=not search)
-                        for r in results)
-    return tuple(with_robustness(r) for r in results)
+    search = None if digital is None else digital_search(digital)
+    planned = [_plan(spec, built, i, plant, observer) for i, (spec, built) in enumerate(zip(study.controllers,
+                                                                                          controllers))]
+    return tuple(partial(_verified, p, plant, observer, study.verification, lyapunov, search,
+                         study.simulation.sample_time) for p in planned)
+
+
+def _verified(planned: _Planned, plant: IntervalPlant, dob, v: VerificationSpec, lyapunov: bool,
+              search: bool | None, sample_time: float) -> ControllerVerification:
+    """One planned controller's verification: its continuous-time loop, its digital loop (unless ``search`` is
+    None), its robust performance."""
+    r = _certified(planned, plant, dob, v, lyapunov)
+    if search is not None:
+        r = replace(r, digital=verify_digital(r.controller, plant, dob if r.spec.dob else None, sample_time,
+                                              seed=v.seed, name=r.spec.name, search=search),
+                    digital_proof_skipped=not search)
+    return with_robustness(r)
 
 
 def with_robustness(r: ControllerVerification) -> ControllerVerification:

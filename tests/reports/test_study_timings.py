@@ -45,8 +45,9 @@ def test_the_written_timings_hold_every_stage_and_add_up(written):
     assert can_fork() or t.render_html + t.render_pdf <= t.write
     if t.worker is None:  # in sequence: the stages are parts of the run
         assert t.derive + t.verify + (t.simulate or 0) <= t.run
-    else:  # verify and derive in a second process beside the simulation: each branch within the run
-        assert t.derive + t.verify <= t.worker <= t.run and (t.simulate or 0) <= t.run
+    else:  # verify and derive shared by a second process and this one after the simulation: within both
+        assert t.worker <= t.run and (t.simulate or 0) <= t.run
+        assert t.derive + t.verify <= t.worker + t.run - (t.simulate or 0)
     assert t.total == t.run + t.write  # no command start given: the run, then the writing
     data = json.loads(Path(final.out, "results.json").read_text(encoding="utf-8"))
     assert list(data["timings"]) == list(TIMING_STAGES)
@@ -133,3 +134,50 @@ def test_a_worker_that_stalls_is_stopped_and_its_stage_runs_here(monkeypatch):
     assert (value, mine, forked) == (42, "here", False)
     assert calls == [parent]  # the child's call is not seen here: only the stage run here after the stall
     held.release()
+
+
+def test_shared_tasks_each_run_once_and_come_back_in_order(tmp_path):
+    # every call appends its index to one file (O_APPEND: whole lines), in whichever process it runs
+    from reports.run import beside as module
+
+    log = tmp_path / "calls"
+
+    def task(i):
+        def call():
+            with open(log, "a", encoding="ascii") as f:
+                f.write(f"{i} {os.getpid()}\n")
+            time.sleep(0.01)
+            return i * i
+        return call
+
+    n = 40
+    results, seconds, mine, worker = module.share([task(i) for i in range(n)], lambda: time.sleep(0.1) or "here")
+    assert results == [i * i for i in range(n)] and mine == "here" and len(seconds) == n
+    calls = [line.split() for line in log.read_text(encoding="ascii").splitlines()]
+    assert sorted(int(i) for i, _ in calls) == list(range(n))  # each exactly once
+    if module.can_fork():
+        assert worker is not None
+        assert len({pid for _, pid in calls}) == 2  # the worker ran some while here slept, and here the rest
+    else:
+        assert worker is None
+
+
+def test_a_task_whose_worker_fails_runs_here_and_its_own_error_is_raised_here():
+    from reports.run import beside as module
+
+    parent = os.getpid()
+
+    def fails_in_the_worker():
+        if os.getpid() != parent:
+            raise RuntimeError("only in the worker")
+        return "here"
+
+    tasks = [lambda: 1, fails_in_the_worker, lambda: 3]
+    results, _, _, _ = module.share(tasks, lambda: time.sleep(0.2))
+    assert results == [1, "here", 3]  # what the worker claimed and lost is computed here
+
+    def always_fails():
+        raise ValueError("a genuine error")
+
+    with pytest.raises(ValueError, match="a genuine error"):
+        module.share([lambda: 1, always_fails], lambda: None)

@@ -232,3 +232,42 @@ def test_segment_touching_the_axis_without_crossing():
     d = segment_hurwitz(member(t0), member(t1))
     assert d.hurwitz is False and d.unstable_lambda == Fraction(1, 2)
     assert member(Fraction(0)) == Poly([1, 0, 1]) * Poly([1, 1, 1])
+
+
+# --- the ball-arithmetic shortcut ------------------------------------------------------
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.integers(-6, 6), min_size=2, max_size=6), st.lists(st.integers(-6, 6), min_size=2, max_size=6),
+       st.integers(3, 6))
+def test_the_ball_shortcut_proves_only_what_the_exact_lemma_proves(roots0, roots1, degree):
+    # endpoints with known stable roots (−1 − r²/4 and complex pairs), so both are Hurwitz; the shortcut's
+    # True must be the exact lemma's True (sympy over ℚ), and a λ grid of numpy roots must not contradict it
+    from verify.robust.segment_lemma import _exact, no_crossing_in_balls
+
+    def stable(picks):
+        p = Poly([1])
+        for k in range(degree):
+            r = Fraction(picks[k % len(picks)], 4)
+            p = p * Poly([1, 1 + r * r]) if k % 2 == 0 else p * Poly([1, 2 * (1 + r * r), 1 + r * r + r])
+        return p
+
+    p0, p1 = stable(roots0), stable(roots1)
+    if p0.degree != p1.degree:
+        return
+    exact = _exact(p0, p1)
+    if no_crossing_in_balls(p0, p1):
+        assert exact.hurwitz is True, exact.reason
+        assert grid_max_real(p0.to_float(), p1.to_float(), 201) < 0
+    elif exact.hurwitz is True:  # the shortcut may give way to the exact lemma; it must then be a near case
+        assert exact.reason.startswith(("Hurwitz endpoints", "e0·o1"))
+
+
+def test_the_ball_shortcut_gives_way_on_a_crossing_and_on_a_touch():
+    from verify.robust.segment_lemma import no_crossing_in_balls
+
+    assert not no_crossing_in_balls(Poly([1, 8, 5, 5, 1]), Poly([1, 1, 7, 4, 11]))  # crosses near λ = 0.6
+    t0, t1 = Fraction(-1, 4), Fraction(1, 4)  # the touch at λ = 1/2 above: Δ3 = t²
+    member = lambda t: Poly([1, 1, 2 + 2 * t, 1 + t, 1 + 2 * t])
+    assert not no_crossing_in_balls(member(t0), member(t1))
+    assert no_crossing_in_balls(Poly([1, 4, 6, 4, 1]), Poly([1, 8, 24, 32, 16]))  # (s+1)^4 to (s+2)^4

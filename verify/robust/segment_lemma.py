@@ -8,11 +8,19 @@ degree is Hurwitz iff no ``x = ω² > 0`` and ``λ ∈ [0, 1]`` make both parts
 vanish. Both vanish for some ``λ`` at ``x`` iff ``h = e0·o1 − e1·o0`` is zero
 at ``x`` and the vectors ``(e0, o0)``, ``(e1, o1)`` — both nonzero because the
 endpoints are Hurwitz — point in opposite directions: ``e0·e1 <= 0`` and
-``o0·o1 <= 0``. We isolate the positive real roots of ``h`` over ℚ (sympy),
-decide the signs of ``e0, e1, o0, o1`` at each root exactly (exact zero via a
-gcd; otherwise refining the isolating interval until the polynomial has no
-root in it), and never answer "Hurwitz" when a step is not proven
-(``hurwitz`` is then None).
+``o0·o1 <= 0``.
+
+The common case, no crossing, is proven first in ball arithmetic
+(python-flint): Arb isolates every root of ``h`` (the integer polynomial
+``h`` times its denominator) in disjoint balls, the real ones with an exactly
+zero imaginary part, and at each real root ``x > 0`` one of the products
+``e0·e1`` or ``o0·o1``, evaluated over the root's ball, must be certainly
+positive. Whatever that cannot show — a possible crossing, a ball that
+straddles 0 — is decided exactly: the positive real roots of ``h`` isolated
+over ℚ (sympy), the signs of ``e0, e1, o0, o1`` at each root decided exactly
+(exact zero via a gcd; otherwise refining the isolating interval until the
+polynomial has no root in it). "Hurwitz" is never answered when a step is
+not proven (``hurwitz`` is then None).
 
 Which segments to decide, and what their stability proves for a family, is
 :mod:`verify.robust.segments`.
@@ -32,7 +40,7 @@ from design.plant.polynomial import Poly
 from verify.errors import VerifyError
 from .routh import is_hurwitz
 
-__all__ = ["SegmentDecision", "segment_hurwitz"]
+__all__ = ["SegmentDecision", "segment_hurwitz", "no_crossing_in_balls"]
 
 _X = sympy.Symbol("x")
 
@@ -70,6 +78,63 @@ def _even_odd(p: Poly) -> tuple[sympy.Poly, sympy.Poly]:
     odd = [(-1) ** (k // 2) * asc[k] for k in range(1, len(asc), 2)]
     to_poly = lambda c: sympy.Poly.from_list(_qq(c[::-1]) if c else [QQ(0)], _X, domain=QQ)
     return to_poly(even), to_poly(odd)
+
+
+def _flint_even_odd(p: Poly, flint) -> tuple:
+    """``p(jω) = e(ω²) + j·ω·o(ω²)`` as python-flint rational polynomials in ``x = ω²``."""
+    asc = p.ascending()
+    to_poly = lambda c: flint.fmpq_poly([flint.fmpq(v.numerator, v.denominator) for v in c])
+    return (to_poly([(-1) ** (k // 2) * asc[k] for k in range(0, len(asc), 2)]),
+            to_poly([(-1) ** (k // 2) * asc[k] for k in range(1, len(asc), 2)]))
+
+
+def no_crossing_in_balls(p0: Poly, p1: Poly) -> bool:
+    """True when ball arithmetic proves that no member of the segment has a root on the imaginary axis ``s = jω``,
+    ``ω > 0``; False when it cannot tell (a crossing, or a ball too wide), for the exact decision to settle.
+
+    Arb's complex root isolation (``arb_fmpz_poly_complex_roots``, through
+    python-flint's ``fmpz_poly.complex_roots``) encloses every root of ``h =
+    e0·o1 − e1·o0`` in disjoint balls, the real roots with an exactly zero
+    imaginary part; at each real root ``x > 0`` the segment's two vectors
+    ``(e0, o0)``, ``(e1, o1)`` are not opposite when ``e0·e1`` or ``o0·o1``
+    over the root's ball is certainly positive. Rounding only widens a ball,
+    so True is proven; the endpoints' stability is not checked here.
+
+    Parameters
+    ----------
+    p0, p1 : Poly
+        The segment's endpoints.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> no_crossing_in_balls(Poly([1, 2, 3, 1]), Poly([1, 2, 3, 5]))
+    True
+    >>> no_crossing_in_balls(Poly([1, 8, 5, 5, 1]), Poly([1, 1, 7, 4, 11]))  # it crosses
+    False
+    """
+    import flint
+
+    e0, o0 = _flint_even_odd(p0, flint)
+    e1, o1 = _flint_even_odd(p1, flint)
+    h = e0 * o1 - e1 * o0
+    if h.is_zero():
+        return False
+    pairs = tuple((flint.arb_poly(a), flint.arb_poly(b)) for a, b in ((e0, e1), (o0, o1)))
+    for root, _multiplicity in h.numer().complex_roots():
+        if not root.imag.is_zero():
+            continue  # not real: Arb sets a real root's imaginary part to exactly zero
+        x = root.real
+        if x.is_zero() or x < 0:
+            continue  # ω² = x must be positive
+        if not x > 0:
+            return False  # a ball around 0
+        if not any(a(x) * b(x) > 0 for a, b in pairs):
+            return False
+    return True
 
 
 def _sgn(value) -> int:
@@ -156,6 +221,14 @@ def segment_hurwitz(p0: Poly, p1: Poly) -> SegmentDecision:
     # constant leading sign along the segment (convex combination of equal signs): degree constant
     if p0.coeffs[-1] * p1.coeffs[-1] <= 0:  # pragma: no cover - excluded by Hurwitz endpoints
         return SegmentDecision(None, "constant terms of opposite sign")
+    if no_crossing_in_balls(p0, p1):
+        return SegmentDecision(True, "Hurwitz endpoints, no imaginary-axis crossing (segment lemma, proven in ball "
+                                     "arithmetic)")
+    return _exact(p0, p1)
+
+
+def _exact(p0: Poly, p1: Poly) -> SegmentDecision:
+    """The segment lemma decided over ℚ (sympy) for Hurwitz endpoints of one degree and leading sign."""
     e0, o0 = _even_odd(p0)
     e1, o1 = _even_odd(p1)
     h = e0 * o1 - e1 * o0
