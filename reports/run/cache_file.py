@@ -1,6 +1,6 @@
 """One JSON file per key in the cache folder: what the proof hints and the derivation's equations share.
 
-Files live in :func:`design.synthesis.compiled.cache_folder` (``$DOBSMC_CACHE``,
+Files live in :func:`design.codegen.cache_folder` (``$DOBSMC_CACHE``,
 else ``~/.cache/dobsmc``) under ``KIND/KEY.json``. A cache never fails a
 run: :func:`read_cached` gives None for a missing, unreadable or foreign file
 (another ``format``), and :func:`write_cached` writes atomically (a
@@ -15,7 +15,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from design.synthesis.compiled import cache_folder
+from design.codegen import cache_folder
 
 __all__ = ["read_cached", "write_cached"]
 

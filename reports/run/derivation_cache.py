@@ -9,7 +9,7 @@ controller's name, type, value, DOB flag and low-pass filter — and of the
 source of the ``design``, ``reports`` and ``verify`` packages and the sympy
 version, so that equations rendered by other code are never replayed.
 :func:`cached_equations` and :func:`remember_equations` read and write them in
-the cache folder (:func:`design.synthesis.compiled.cache_folder`:
+the cache folder (:func:`design.codegen.cache_folder`:
 ``$DOBSMC_CACHE``, else ``~/.cache/dobsmc``) as ``derivation.json``'s own
 format (:func:`reports.render.content.equations_to_json`). Reading or writing
 the cache never fails a run: an unreadable or foreign file is a miss.

@@ -4,7 +4,7 @@ Proving the digital loop over the box (:mod:`verify.digital.subdivision`)
 spends most of its time *finding* the sub-boxes and their quadratic forms;
 proving a known partition again takes a fraction of it. So the runner keeps
 the leaves of every proof in the cache folder
-(:func:`design.synthesis.compiled.cache_folder`: ``$DOBSMC_CACHE``, else
+(:func:`design.codegen.cache_folder`: ``$DOBSMC_CACHE``, else
 ``~/.cache/dobsmc``), under the SHA-256 of what decides the loop (the
 discrete law, the DOB, the plant box, ``h``, and the prover's own source,
 so that a partition found by other code is not replayed), and offers them as
@@ -25,7 +25,7 @@ from verify.digital.subdivision import Subdivision, SubBox
 
 from .cache_file import read_cached, write_cached
 
-__all__ = ["proof_key", "cached_hints", "remember_proof"]
+__all__ = ["proof_key", "cached_hints", "cached_seconds", "remember_proof"]
 
 _FORMAT = "dobsmc-digital-proof-cache/1"
 
@@ -93,7 +93,27 @@ def cached_hints(key: str) -> tuple[SubBox, ...]:
         return ()
 
 
-def remember_proof(key: str, result: Subdivision | None) -> None:
+def cached_seconds(key: str) -> float | None:
+    """How long the digital loop remembered under ``key`` took to decide last time [s], or None.
+
+    A runner orders its work by it (the longest first); it decides nothing.
+
+    Parameters
+    ----------
+    key : str
+
+    Returns
+    -------
+    float or None
+    """
+    data = read_cached("digital", key, _FORMAT)
+    try:
+        return None if data is None or data.get("seconds") is None else float(data["seconds"])
+    except (TypeError, ValueError):
+        return None
+
+
+def remember_proof(key: str, result: Subdivision | None, seconds: float | None = None) -> None:
     """Keep a proof's leaves (and its open sub-boxes, as leaves without a form) under ``key``.
 
     Parameters
@@ -101,9 +121,14 @@ def remember_proof(key: str, result: Subdivision | None) -> None:
     key : str
     result : Subdivision or None
         Nothing is kept for None or a search that proved nothing.
+    seconds : float, optional
+        How long the loop took to decide (:func:`cached_seconds`).
     """
     if result is None or not result.leaves:
         return
     leaves = [{"path": b.path, "excluded": b.excluded, "form": None if b.form is None else [list(r) for r in b.form]}
               for b in (*result.leaves, *result.open)]
-    write_cached("digital", key, canonical_json({"format": _FORMAT, "leaves": leaves}))
+    data = {"format": _FORMAT, "leaves": leaves}
+    if seconds is not None:
+        data["seconds"] = round(float(seconds), 3)
+    write_cached("digital", key, canonical_json(data))

@@ -179,8 +179,11 @@ def _run_study(study: Study, *, progress: bool, lyapunov: bool, digital: str, ma
         digital = "certify"
     to_simulate, skipped = simulated_controllers(study, values, failed)
 
+    verifications, expected = _verification_tasks(study, values, observer, synthesis, failed, lyapunov, digital)
+    # the longest verification first (as long as the last run's), so that the processes sharing them end together
+    order = sorted(range(len(verifications)), key=lambda i: -expected[i])
     tasks = (lambda: study_derivation(study, values),  # the report's equations: derived (or read) here, written later
-             *_verification_tasks(study, values, observer, synthesis, failed, lyapunov, digital))
+             *(verifications[i] for i in order))
 
     def simulate():
         if to_simulate is None:
@@ -198,7 +201,8 @@ def _run_study(study: Study, *, progress: bool, lyapunov: bool, digital: str, ma
             results.append(task())
             seconds.append(time.perf_counter() - t)
         (simulation, t_simulate), worker = simulate(), None
-    derivation, verification = results[0], tuple(results[1:])
+    verified = dict(zip(order, results[1:]))
+    derivation, verification = results[0], tuple(verified[i] for i in range(len(verifications)))
     t_derive, t_verify = seconds[0], sum(seconds[1:])
     limits = {}
     if max_sample_time:
@@ -227,20 +231,22 @@ def _run_study(study: Study, *, progress: bool, lyapunov: bool, digital: str, ma
 
 
 def _verification_tasks(study: Study, values: StudyValues, observer, synthesis: StudySynthesis | None,
-                        failed: Mapping[str, str], lyapunov: bool, digital: str) -> list:
-    """Every controller's verification as a call of its own, in the study's order; a synthesized one's is the
-    synthesis's final verdict (not decided twice: the synthesis decides the digital loop as ``digital`` asks)
-    unless more is asked (a Lyapunov search). Every loop to verify is validated here, before any call runs."""
+                        failed: Mapping[str, str], lyapunov: bool, digital: str) -> tuple[list, list[float]]:
+    """Every controller's verification as a call of its own, in the study's order, and the seconds each is expected
+    to take (:attr:`reports.run.verify.VerificationTask.expected`); a synthesized one's is the synthesis's final
+    verdict (not decided twice: the synthesis decides the digital loop as ``digital`` asks) unless more is asked
+    (a Lyapunov search). Every loop to verify is validated here, before any call runs."""
     again = synthesis is None or lyapunov
     done = {} if again else {c.index: c.verification for c in synthesis.controllers if c.success}
     others = [i for i in range(len(study.controllers)) if i not in done]
-    decided = {}
+    decided, expected = {}, {}
     if others:
         subset = _rebased(others, lambda: verification_tasks(
             dataclasses.replace(study, controllers=tuple(study.controllers[i] for i in others)),
             values=dataclasses.replace(values, controllers=tuple(values.controllers[i] for i in others)),
             observer=observer, lyapunov=lyapunov, digital=digital))
         decided = {i: functools.partial(_rebased, others, task) for i, task in zip(others, subset)}
+        expected = {i: task.expected for i, task in zip(others, subset)}
 
     def verification(i: int) -> ControllerVerification:
         v = done[i] if i in done else decided[i]()
@@ -248,7 +254,8 @@ def _verification_tasks(study: Study, values: StudyValues, observer, synthesis: 
             v = ControllerVerification.not_verified(v.spec, v.controller, NotApplicable(failed[v.spec.name]))
         return with_robustness(v)  # the synthesis's verdicts come without it
 
-    return [functools.partial(verification, i) for i in range(len(study.controllers))]
+    n = len(study.controllers)
+    return [functools.partial(verification, i) for i in range(n)], [expected.get(i, 0.0) for i in range(n)]
 
 
 def _rebased(others: list[int], call):

@@ -57,6 +57,7 @@ Exit codes: 0 every controller certified (both loops proven), 1 some not, 2 bad 
 from __future__ import annotations
 
 import enum
+import time
 from dataclasses import dataclass, replace
 from functools import partial
 from typing import Callable
@@ -73,14 +74,14 @@ from verify.robust.linear_controller import LinearController, linear_controller
 from verify.robust.observer import disturbance_observer_of
 from verify.verdict import NotApplicable, Verdict
 
-from reports.run.proof_cache import cached_hints, proof_key, remember_proof
+from reports.run.proof_cache import cached_hints, cached_seconds, proof_key, remember_proof
 from reports.run.robustness import Robustness, loop_robustness
 from reports.study.builder import BuiltController, StudyValues, build_controllers, build_dob
 from reports.study.schema import BALANCING_SWEEPS, FALSIFICATION_EDGE_FRACTION
 from reports.study.specs import ControllerSpec, Study, VerificationSpec
 
 __all__ = ["ControllerVerification", "Status", "SKIP_FLAG", "DIGITAL_MODES", "reaching_spec", "verdict_scope",
-           "verify_study", "verification_tasks", "with_robustness", "verify_controller",
+           "verify_study", "verification_tasks", "VerificationTask", "with_robustness", "verify_controller",
            "verify_digital", "digital_search", "observer_of", "DIGITAL_SAMPLES", "DIGITAL_PIECES"]
 
 #: Random plants of the box whose digital loop is tested (besides every vertex and segment point); recorded
@@ -478,7 +479,7 @@ def verify_study(study: Study, *, values: StudyValues | None = None, observer=No
 
 
 def verification_tasks(study: Study, *, values: StudyValues | None = None, observer=None, lyapunov: bool = False,
-                       digital: str | None = "certify") -> tuple[Callable[[], ControllerVerification], ...]:
+                       digital: str | None = "certify") -> tuple[VerificationTask, ...]:
     """Each controller's whole verification as a call of its own, every loop validated first.
 
     What :func:`verify_study` computes, one call per controller (its
@@ -493,8 +494,8 @@ def verification_tasks(study: Study, *, values: StudyValues | None = None, obser
 
     Returns
     -------
-    tuple of callable
-        In the study's order; each returns the controller's :class:`ControllerVerification`.
+    tuple of VerificationTask
+        In the study's order; each call returns the controller's :class:`ControllerVerification`.
 
     Raises
     ------
@@ -509,8 +510,34 @@ def verification_tasks(study: Study, *, values: StudyValues | None = None, obser
     search = None if digital is None else digital_search(digital)
     planned = [_plan(spec, built, i, plant, observer) for i, (spec, built) in enumerate(zip(study.controllers,
                                                                                           controllers))]
-    return tuple(partial(_verified, p, plant, observer, study.verification, lyapunov, search,
-                         study.simulation.sample_time) for p in planned)
+    h = study.simulation.sample_time
+    return tuple(VerificationTask(p[0].name, _expected_seconds(p, plant, observer, h, search),
+                                  partial(_verified, p, plant, observer, study.verification, lyapunov, search, h))
+                 for p in planned)
+
+
+@dataclass(frozen=True, slots=True)
+class VerificationTask:
+    """One controller's whole verification as a call (:func:`verification_tasks`).
+
+    Attributes
+    ----------
+    name : str
+        The controller's name.
+    expected : float
+        How long its digital loop took to decide the last time [s] (the proof
+        cache; 0 when unknown): a runner that shares the calls starts the
+        longest first, so that the two processes end together.
+    call : callable
+        Returns the :class:`ControllerVerification`.
+    """
+
+    name: str
+    expected: float
+    call: Callable[[], ControllerVerification]
+
+    def __call__(self) -> ControllerVerification:
+        return self.call()
 
 
 def _verified(planned: _Planned, plant: IntervalPlant, dob, v: VerificationSpec, lyapunov: bool,
@@ -602,15 +629,34 @@ def verify_digital(controller: BuiltController, plant: IntervalPlant, dob, sampl
     -------
     verify.digital.certify.DigitalCertificate
     """
+    start = time.perf_counter()
     law = digital_law(controller.value, plant, lpf=controller.lpf)
-    key = proof_key(law, plant, dob, exact(sample_time, "sample_time")) if search and isinstance(law, DigitalLaw) \
-        else None
+    key = _proof_key(law, plant, dob, sample_time) if search else None
     result = certify_digital(plant, law, sample_time, dob=dob, samples=samples, seed=seed, pieces=pieces,
                              balancing_sweeps=BALANCING_SWEEPS, search=search, name=name,
                              hints=() if key is None else cached_hints(key))
     if key is not None:
-        remember_proof(key, result.subdivision)
+        remember_proof(key, result.subdivision, time.perf_counter() - start)
     return result
+
+
+def _proof_key(law, plant: IntervalPlant, dob, sample_time: float) -> str | None:
+    """The proof cache's key of a digital loop (:func:`reports.run.proof_cache.proof_key`); None for a law the
+    proof does not search."""
+    return proof_key(law, plant, dob, exact(sample_time, "sample_time")) if isinstance(law, DigitalLaw) else None
+
+
+def _expected_seconds(planned: _Planned, plant: IntervalPlant, dob, sample_time: float, search: bool | None) -> float:
+    """How long a planned controller's digital loop took to decide the last time (the proof cache), else 0."""
+    spec, built = planned[:2]
+    if not search:
+        return 0.0
+    try:
+        key = _proof_key(digital_law(built.value, plant, lpf=built.lpf), plant, dob if spec.dob else None,
+                         sample_time)
+    except DobsmcError:  # decided (and reported) by the verification itself
+        return 0.0
+    return (cached_seconds(key) if key is not None else None) or 0.0
 
 
 _Planned = tuple  # (spec, built, linear or NotApplicable or None, reaching spec or NotApplicable or None)

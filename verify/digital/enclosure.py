@@ -228,6 +228,23 @@ def _arb_matrix(flint, rows) -> "object":
     return flint.arb_mat([[entry(x) for x in row] for row in rows])
 
 
+#: The flows' exact matrices as python-flint rational matrices (:func:`_rational_flow`), by the flow's identity.
+_RATIONAL: dict[int, tuple] = {}
+
+
+def _rational_flow(flow: AffineFlow, flint) -> tuple:
+    """``(F(centre), (F_k, …), J)`` of ``flow`` as ``flint.fmpq_mat`` (exact), converted once per flow."""
+    hit = _RATIONAL.get(id(flow))
+    if hit is not None and hit[0] is flow:
+        return hit[1]
+    mat = lambda rows: flint.fmpq_mat([[flint.fmpq(x.numerator, x.denominator) for x in row] for row in rows])
+    matrices = (mat(flow.base), tuple(mat(F) for F in flow.slopes), mat(flow.jump))
+    if len(_RATIONAL) >= 64:  # the flows themselves are cached by at most 32 (law, family, h, DOB)
+        _RATIONAL.clear()
+    _RATIONAL[id(flow)] = (flow, matrices)
+    return matrices
+
+
 @dataclass(frozen=True, slots=True)
 class Enclosure:
     """The monodromy of a box in coordinates ``S``: ``S M(t) S⁻¹ ∈ centre + Σ t_k slopes[k]`` (balls).
@@ -263,17 +280,22 @@ def enclose(flow: AffineFlow, lower: Sequence[Fraction], upper: Sequence[Fractio
     Enclosure
     """
     n = flow.size
-    h = flow.h
     c = [(a + b) / 2 for a, b in zip(lower, upper)]
     r = [(b - a) / 2 for a, b in zip(lower, upper)]
-    X = [[h * x for x in row] for row in flow.flow_at(c)]
     with _precision(precision) as flint:
+        q = lambda x: flint.fmpq(x.numerator, x.denominator)
+        base, slopes_q, jump = _rational_flow(flow, flint)
+        h = q(flow.h)
+        X = base  # F(c) = F(centre) + Σ (c_k − centre_k)·F_k, exact (fmpq_mat)
+        for k, (ck, mk) in enumerate(zip(c, flow.centre)):
+            if ck != mk:
+                X = X + q(ck - mk) * slopes_q[k]
         Sa = _arb_matrix(flint, S)
         Si = Sa.inv()
-        sim = lambda rows: Sa * _arb_matrix(flint, rows) * Si
-        Xt = sim(X)
-        Ys = [sim([[h * rk * x for x in row] for row in flow.slopes[k]]) for k, rk in enumerate(r) if rk]
-        Jt = sim(flow.jump)
+        sim = lambda exact_matrix: Sa * flint.arb_mat(exact_matrix) * Si  # each entry rounded into its ball
+        Xt = sim(h * X)
+        Ys = [sim((h * q(rk)) * slopes_q[k]) for k, rk in enumerate(r) if rk]
+        Jt = sim(jump)
         centre = Jt * Xt.exp()
         unit = flint.arb(0, 1)
         box = Xt

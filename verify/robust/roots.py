@@ -18,7 +18,6 @@ from fractions import Fraction
 from typing import Sequence
 
 import numpy as np
-import sympy
 
 from design.plant.polynomial import Poly
 
@@ -27,7 +26,6 @@ from .routh import coefficients, is_hurwitz
 
 __all__ = ["max_real_root", "imaginary_axis_roots"]
 
-_OMEGA = sympy.Symbol("omega", real=True)
 
 
 def imaginary_axis_roots(
@@ -60,10 +58,13 @@ def imaginary_axis_roots(
     # routh.coefficients
     values = coefficients(coeffs, field)
     ascending = values[::-1]
+    import sympy  # imported when a root is on the axis: a certified run needs none
+
+    omega = sympy.Symbol("omega", real=True)
     real_part = sympy.Integer(0)
     imaginary_part = sympy.Integer(0)
     for k, a in enumerate(ascending):
-        term = sympy.Rational(a.numerator, a.denominator) * _OMEGA**k
+        term = sympy.Rational(a.numerator, a.denominator) * omega**k
         # (jω)^k = j^k ω^k, j^k cycles through 1, j, -1, -j
         if k % 4 == 0:
             real_part += term
@@ -74,8 +75,8 @@ def imaginary_axis_roots(
         else:
             imaginary_part -= term
     common = sympy.gcd(
-        sympy.Poly(real_part, _OMEGA, domain="QQ"),
-        sympy.Poly(imaginary_part, _OMEGA, domain="QQ"),
+        sympy.Poly(real_part, omega, domain="QQ"),
+        sympy.Poly(imaginary_part, omega, domain="QQ"),
     )
     if common.degree() <= 0:
         return ()
@@ -131,6 +132,8 @@ def max_real_root(coeffs: Poly | Sequence[object], field: str = "coeffs") -> com
 
 def _refined_max_real_root(values: tuple[Fraction, ...], hurwitz: bool) -> complex:
     """Multiple-precision roots until the largest real part has Routh's sign."""
+    import sympy
+
     s = sympy.Symbol("s")
     poly = sympy.Poly([sympy.Rational(c.numerator, c.denominator) for c in values], s)
     digits = 50

@@ -31,9 +31,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 
+import functools
+from typing import TYPE_CHECKING
+
 import numpy as np
-import sympy
-from sympy.polys.domains import QQ
 
 from design.plant.polynomial import Poly
 
@@ -42,7 +43,18 @@ from .routh import is_hurwitz
 
 __all__ = ["SegmentDecision", "segment_hurwitz", "no_crossing_in_balls"]
 
-_X = sympy.Symbol("x")
+
+if TYPE_CHECKING:  # pragma: no cover
+    import sympy
+
+
+@functools.lru_cache(maxsize=1)
+def _sympy() -> tuple:
+    """``(sympy, QQ, x)``, imported on the first exact decision: a segment proven in balls needs none."""
+    import sympy
+    from sympy.polys.domains import QQ
+
+    return sympy, QQ, sympy.Symbol("x")
 
 
 @dataclass(frozen=True, slots=True)
@@ -68,11 +80,13 @@ class SegmentDecision:
 
 
 def _qq(values) -> list:
+    _, QQ, _ = _sympy()
     return [QQ(v.numerator, v.denominator) for v in values]
 
 
 def _even_odd(p: Poly) -> tuple[sympy.Poly, sympy.Poly]:
     """``p(jω) = e(ω²) + j·ω·o(ω²)`` as sympy polynomials in ``x = ω²``."""
+    sympy, QQ, _X = _sympy()
     asc = p.ascending()
     even = [(-1) ** (k // 2) * asc[k] for k in range(0, len(asc), 2)]
     odd = [(-1) ** (k // 2) * asc[k] for k in range(1, len(asc), 2)]
@@ -138,12 +152,14 @@ def no_crossing_in_balls(p0: Poly, p1: Poly) -> bool:
 
 
 def _sgn(value) -> int:
+    sympy, _, _ = _sympy()
     value = sympy.Rational(value)
     return 1 if value.is_positive else -1 if value.is_negative else 0
 
 
 def _sign_at_root(f: sympy.Poly, a, b, q: sympy.Poly) -> int:
     """Exact sign of ``q`` at the unique root of square-free ``f`` in ``[a, b]``."""
+    sympy, _, _ = _sympy()
     if q.is_zero:
         return 0
     if a == b:
@@ -166,6 +182,7 @@ def _lambda_candidates(f: sympy.Poly, a, b, e0, e1, o0, o1) -> tuple[float, list
     Larger offsets come first, so that a found member has its root clearly
     inside the right half-plane; any candidate is re-checked by exact Routh.
     """
+    sympy, _, _ = _sympy()
     if a != b:
         a, b = f.refine_root(a, b, eps=sympy.Rational(1, 10**40) * max(1, abs(b)))
     x = (a + b) / 2
@@ -229,6 +246,7 @@ def segment_hurwitz(p0: Poly, p1: Poly) -> SegmentDecision:
 
 def _exact(p0: Poly, p1: Poly) -> SegmentDecision:
     """The segment lemma decided over ℚ (sympy) for Hurwitz endpoints of one degree and leading sign."""
+    sympy, QQ, _X = _sympy()
     e0, o0 = _even_odd(p0)
     e1, o1 = _even_odd(p1)
     h = e0 * o1 - e1 * o0

@@ -1,0 +1,49 @@
+"""The digital proof's cache: the leaves of a proof offered as hints, and how long the loop took to decide.
+
+The seconds only order the work (the longest verification first when two
+processes share them, :func:`reports.run.beside.share`); they decide nothing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from reports import load_study
+from reports.run.proof_cache import cached_hints, cached_seconds, remember_proof
+from reports.run.verify import verification_tasks
+from verify.digital.subdivision import SubBox
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("DOBSMC_CACHE", str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
+def test_a_remembered_proof_gives_its_leaves_and_its_seconds(cache):
+    leaf = SubBox("0", (), (), ((1.0, 0.0), (0.0, 2.0)), False)
+    result = type("Proof", (), {"leaves": (leaf,), "open": ()})()
+    assert cached_seconds("k" * 64) is None and cached_hints("k" * 64) == ()
+    remember_proof("k" * 64, result, 1.23456)
+    assert cached_seconds("k" * 64) == 1.235  # to the millisecond
+    (hint,) = cached_hints("k" * 64)
+    assert hint.path == "0" and hint.form == ((1.0, 0.0), (0.0, 2.0))
+    remember_proof("j" * 64, result)  # no time given: none remembered
+    assert cached_seconds("j" * 64) is None
+
+
+def test_a_verification_is_expected_to_take_what_it_took_the_last_time(cache):
+    study = load_study(EXAMPLES / "paper-third-order.toml")
+    study = dataclasses.replace(study, controllers=tuple(c for c in study.controllers if c.name in ("PID", "SMC")))
+    first = verification_tasks(study)
+    assert [t.expected for t in first] == [0.0, 0.0]  # an empty cache: nothing known
+    for task in first:
+        task()
+    again = {t.name: t.expected for t in verification_tasks(study)}
+    assert again["PID"] > 0  # its proof was searched and remembered
+    assert again["SMC"] == 0.0  # a sign law: no digital proof to remember
