@@ -227,7 +227,6 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
             raise StudyError(f"computed.{name}", "is None: the result carries no report content to write; "
                                                  "run the study with reports.run_study")
     t0 = time.perf_counter()
-    result.to_text()  # a value JSON cannot hold fails here, before anything is written
     folder_path = output_dir(out)
     # the content reads the certificate as certificate.json will hold it (the same JSON, before it is written),
     # so that the PDF can be typeset while the other files are written: Typst's compiler releases the GIL, a
@@ -246,28 +245,31 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
         start = time.perf_counter()
         return render_pdf(content, figures), time.perf_counter() - start
 
-    with OutputFolder(folder_path, command="study", study=computed.study.name) as folder, \
-            ThreadPoolExecutor(max_workers=1, thread_name_prefix="dobsmc-pdf") as pool:
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="dobsmc-pdf") as pool:
         pdf_job = pool.submit(typeset)
-        try:
-            if computed.simulation is not None:
-                write_simulation(folder, computed.simulation, full_trajectories=full_trajectories)
-            _write_certificate_document(folder, computed.certificate)
-            start = time.perf_counter()
-            write_report_html(folder, content, figures)
-            html_seconds = drawing + time.perf_counter() - start  # the figures belong to report.html
-        except BaseException:
-            pdf_job.cancel()
-            raise
-        pdf, pdf_seconds = pdf_job.result()
-        folder.write_bytes("report.pdf", pdf)
-        t3 = time.perf_counter()
-        t = result.timings
-        run = t.total if t.run is None else t.run
-        timings = dataclasses.replace(t, run=run, write=t3 - t0, render_html=html_seconds, render_pdf=pdf_seconds,
-                                      total=(run + t3 - t0) if started is None else t3 - started,
-                                      imports=t.imports if imports is None else imports)
-        final = dataclasses.replace(result, out=str(folder_path), timings=timings,
-                                    files=tuple(str(p) for p in folder.files) + (str(folder_path / "results.json"),))
-        folder.write_text("results.json", final.to_text())
+        # a value JSON cannot hold fails here, before anything is written (compact: the same check, faster)
+        json.dumps(result.to_json(), allow_nan=False)
+        with OutputFolder(folder_path, command="study", study=computed.study.name) as folder:
+            try:
+                if computed.simulation is not None:
+                    write_simulation(folder, computed.simulation, full_trajectories=full_trajectories)
+                _write_certificate_document(folder, computed.certificate)
+                start = time.perf_counter()
+                write_report_html(folder, content, figures)
+                html_seconds = drawing + time.perf_counter() - start  # the figures belong to report.html
+            except BaseException:
+                pdf_job.cancel()
+                raise
+            pdf, pdf_seconds = pdf_job.result()
+            folder.write_bytes("report.pdf", pdf)
+            t3 = time.perf_counter()
+            t = result.timings
+            run = t.total if t.run is None else t.run
+            timings = dataclasses.replace(t, run=run, write=t3 - t0, render_html=html_seconds,
+                                          render_pdf=pdf_seconds,
+                                          total=(run + t3 - t0) if started is None else t3 - started,
+                                          imports=t.imports if imports is None else imports)
+            final = dataclasses.replace(result, out=str(folder_path), timings=timings,
+                                        files=tuple(str(p) for p in folder.files) + (str(folder_path / "results.json"),))
+            folder.write_text("results.json", final.to_text())
     return final

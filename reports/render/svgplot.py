@@ -180,12 +180,24 @@ def _points(xs: np.ndarray, ys: np.ndarray) -> str:
         cuts = np.flatnonzero(np.diff(finite.astype(int)))
         parts = np.split(np.arange(ys.size), cuts + 1)
         return " ".join(_points(xs[k], ys[k]) for k in parts if finite[k[0]])
-    px, py = [_n(a) for a in xs.tolist()], [_n(b) for b in ys.tolist()]
-    n = len(px)
-    level = lambda i: py[i - 1] == py[i] == py[i + 1]  # noqa: E731
-    repeated = lambda i: px[i] == px[i - 1] and py[i] == py[i - 1]  # noqa: E731
-    kept = [f"{px[i]} {py[i]}" for i in range(n) if i == 0 or i == n - 1 or not (level(i) or repeated(i))]
+    px, py = (np.rint(np.asarray(v, dtype=float) * 10).astype(np.int64) for v in (xs, ys))  # in 0.1 pt
+    keep = np.ones(px.size, dtype=bool)
+    if px.size > 2:
+        inner = slice(1, -1)
+        level = (py[:-2] == py[inner]) & (py[inner] == py[2:])
+        repeated = (px[inner] == px[:-2]) & (py[inner] == py[:-2])
+        keep[inner] = ~(level | repeated)
+    elif px.size == 2:
+        keep[1] = True
+    kept = [f"{_tenths(a)} {_tenths(b)}" for a, b in zip(px[keep].tolist(), py[keep].tolist())]
     return "M " + kept[0] + " L " + " ".join(kept[1:] if len(kept) > 1 else kept)
+
+
+def _tenths(k: int) -> str:
+    """A coordinate given in tenths as :func:`_n` writes it: ``123`` → ``12.3``, ``120`` → ``12``, ``-5`` → ``-0.5``."""
+    whole, tenth = divmod(abs(k), 10)
+    text = f"{whole}.{tenth}" if tenth else str(whole)
+    return "-" + text if k < 0 else text
 
 
 def path(ax: Axes, x, y, *, color: str, width: float = 1.0, dash: str = "", opacity: float = 1.0) -> str:

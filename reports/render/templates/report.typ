@@ -63,7 +63,8 @@
     set par(justify: false)
     table(
       columns: if columns == none { ncols } else { columns.map(w => if w == "auto" { auto } else { eval(w) }) },
-      align: (x, y) => (if align-of.len() > x and align-of.at(x) == "right" { right } else { left }) + valign,
+      // one alignment per column (an array, not a function: Typst then does not call it for every cell)
+      align: range(ncols).map(x => (if align-of.len() > x and align-of.at(x) == "right" { right } else { left }) + valign),
       fill: (x, y) => if y == 0 { luma(235) } else if calc.even(y) { luma(249) } else { none },
       table.header(..b.header.map(h => table.cell(h))),
       ..b.rows.enumerate().map(((i, row)) => row.enumerate().map(((j, cell)) => {
