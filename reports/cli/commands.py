@@ -21,10 +21,8 @@ from verify.certificate import check_certificate
 
 from reports.output.folder import OutputFolder, output_dir
 from reports.output.study_files import write_simulation, write_study_certificate
-from reports.render import render_json, render_latex, render_text
 from reports.result.study_result import StudyResult
 from reports.result.verification_json import verification_report
-from reports.run.derive import derive_sections
 from reports.run.sample_time import sample_time_limits, search_seconds
 from reports.run.simulate import search_payload, simulate_study
 from reports.run.verify import digital_search, verify_study
@@ -53,6 +51,9 @@ def derive_output(study: Study, *, latex: bool = False, as_json: bool = False) -
     -------
     str
     """
+    from reports.render import render_json, render_latex, render_text  # sympy: imported for this command only
+    from reports.run.derive import derive_sections
+
     derivation = derive_sections(study)
     title = f"dobsmc derive: {study.name}"
     if as_json:

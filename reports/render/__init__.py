@@ -6,6 +6,14 @@ text. :mod:`.derivation` renders the symbolic derivations of
 :class:`~.derivation.Entry`) as text, LaTeX or JSON.
 """
 
-from .derivation import Entry, Section, render_json, render_latex, render_text, to_latex, to_text
-
 __all__ = ["Entry", "Section", "render_json", "render_latex", "render_text", "to_latex", "to_text"]
+
+
+def __getattr__(name: str):
+    """The derivation's renderers, imported on first use: they need sympy, which the HTML and PDF reports of a
+    cached derivation do not."""
+    if name in __all__:
+        from . import derivation
+
+        return getattr(derivation, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -13,6 +13,9 @@ the cache folder (:func:`design.codegen.cache_folder`:
 ``$DOBSMC_CACHE``, else ``~/.cache/dobsmc``) as ``derivation.json``'s own
 format (:func:`reports.render.content.equations_to_json`). Reading or writing
 the cache never fails a run: an unreadable or foreign file is a miss.
+:func:`study_derivation` is the report's derivation of a study: read from
+the cache, or derived, rendered and remembered; it imports sympy (half a
+second) only to derive.
 
 Unlike the digital proof's hints (:mod:`reports.run.proof_cache`), cached
 equations are not re-derived: they are report content, not a verdict, and
@@ -24,11 +27,17 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
+import time
+from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
+from typing import Mapping
+
+from reports.study.builder import StudyValues, build_controllers
 
 from .cache_file import read_cached, write_cached
 
-__all__ = ["derivation_key", "cached_equations", "remember_equations"]
+__all__ = ["Derivation", "study_derivation", "derivation_key", "cached_equations", "remember_equations"]
 
 _FORMAT = "dobsmc-derivation-cache/1"
 
@@ -40,8 +49,7 @@ _PACKAGES = ("design", "reports", "verify")
 def _source_digest() -> str:
     """SHA-256 of every Python file of the dobsmc packages (paths and contents) and the sympy version."""
     import importlib
-
-    import sympy
+    from importlib.metadata import version
 
     digest = hashlib.sha256()
     for name in _PACKAGES:
@@ -49,7 +57,7 @@ def _source_digest() -> str:
         for path in sorted(root.rglob("*.py")):
             digest.update(str(path.relative_to(root.parent)).encode())
             digest.update(path.read_bytes())
-    digest.update(f"sympy {sympy.__version__}".encode())
+    digest.update(f"sympy {version('sympy')}".encode())  # sympy itself is imported only to derive
     return digest.hexdigest()
 
 
@@ -117,3 +125,72 @@ def remember_equations(key: str | None, equations) -> None:
 
     write_cached("derivation", key, json.dumps({"format": _FORMAT, "key": key,
                                                 "equations": equations_to_json(equations)}, ensure_ascii=False))
+
+
+@dataclass(frozen=True, slots=True)
+class Derivation:
+    """The derivations of one study.
+
+    Attributes
+    ----------
+    sections : tuple of Section or None
+        What :mod:`reports.render` renders; None when the equations were read
+        from the cache (:func:`study_derivation`), which keeps no sympy form.
+    timings : mapping of str to float
+        Seconds per part: ``"dob"`` and each controller's name
+        (:func:`study_derivation` adds ``"equations"``, the rendering, or
+        ``"cache"``, the read).
+    equations : tuple of reports.render.content.EquationGroup or None
+        The sections rendered as the report's equations
+        (:func:`reports.render.content.equations_of`); None when not rendered.
+    cached : bool
+        True when :attr:`equations` were read from the cache folder.
+    """
+
+    sections: tuple | None
+    timings: Mapping[str, float]
+    equations: tuple | None = None
+    cached: bool = False
+
+
+def study_derivation(study, values: StudyValues | None = None) -> Derivation:
+    """The report's derivation of a study: its sections rendered as equations, once per study and code.
+
+    The equations are read from the cache folder when the same study was
+    derived by the same code before (:func:`reports.run.derivation_cache.derivation_key`);
+    otherwise the sections are derived (:func:`reports.run.derive.derive_sections`), rendered
+    (:func:`reports.render.content.equations_of`) and remembered.
+
+    Parameters
+    ----------
+    study : reports.study.specs.Study
+    values : reports.study.builder.StudyValues, optional
+        The study's design values; its controllers are built here otherwise.
+
+    Returns
+    -------
+    Derivation
+        With :attr:`~Derivation.equations`; :attr:`~Derivation.sections` is
+        None when they came from the cache.
+
+    Raises
+    ------
+    DesignError
+        If a derivation is impossible (e.g. Q's relative degree below Pn's).
+    """
+    t0 = time.perf_counter()
+    controllers = build_controllers(study) if values is None else values.controllers
+    key = derivation_key(study, controllers)
+    equations = cached_equations(key)
+    if equations is not None:
+        return Derivation(None, MappingProxyType({"cache": time.perf_counter() - t0}), equations, True)
+    from reports.render.content.equations import equations_of  # sympy: only when derived
+
+    from . import derive
+
+    derivation = derive.derive_sections(study, values)
+    t1 = time.perf_counter()
+    equations = equations_of(derivation.sections)
+    remember_equations(key, equations)
+    timings = {**derivation.timings, "equations": time.perf_counter() - t1}
+    return Derivation(derivation.sections, MappingProxyType(timings), equations, False)

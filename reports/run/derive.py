@@ -27,10 +27,8 @@ What is derived, for the study's plant family ``P = N/D``:
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 from fractions import Fraction
 from types import MappingProxyType
-from typing import Mapping
 
 import sympy as sp
 
@@ -46,34 +44,9 @@ from design.plant.transfer import TransferFunction
 
 from reports.render import Entry, Section
 from reports.study.builder import BuiltController, StudyValues, build_controllers
+from .derivation_cache import Derivation, study_derivation  # the cached path needs no sympy
 
 __all__ = ["Derivation", "derive_sections", "study_derivation", "controller_transfer"]
-
-
-@dataclass(frozen=True, slots=True)
-class Derivation:
-    """The derivations of one study.
-
-    Attributes
-    ----------
-    sections : tuple of Section or None
-        What :mod:`reports.render` renders; None when the equations were read
-        from the cache (:func:`study_derivation`), which keeps no sympy form.
-    timings : mapping of str to float
-        Seconds per part: ``"dob"`` and each controller's name
-        (:func:`study_derivation` adds ``"equations"``, the rendering, or
-        ``"cache"``, the read).
-    equations : tuple of reports.render.content.EquationGroup or None
-        The sections rendered as the report's equations
-        (:func:`reports.render.content.equations_of`); None when not rendered.
-    cached : bool
-        True when :attr:`equations` were read from the cache folder.
-    """
-
-    sections: tuple[Section, ...] | None
-    timings: Mapping[str, float]
-    equations: tuple | None = None
-    cached: bool = False
 
 
 def _q_of(dob):
@@ -290,47 +263,3 @@ def derive_sections(study, values: StudyValues | None = None) -> Derivation:
         else:
             sections.append(_sliding_section(study, spec, timings))
     return Derivation(tuple(sections), MappingProxyType(timings))
-
-
-
-
-def study_derivation(study, values: StudyValues | None = None) -> Derivation:
-    """The report's derivation of a study: its sections rendered as equations, once per study and code.
-
-    The equations are read from the cache folder when the same study was
-    derived by the same code before (:func:`reports.run.derivation_cache.derivation_key`);
-    otherwise the sections are derived (:func:`derive_sections`), rendered
-    (:func:`reports.render.content.equations_of`) and remembered.
-
-    Parameters
-    ----------
-    study : reports.study.specs.Study
-    values : reports.study.builder.StudyValues, optional
-        The study's design values; its controllers are built here otherwise.
-
-    Returns
-    -------
-    Derivation
-        With :attr:`~Derivation.equations`; :attr:`~Derivation.sections` is
-        None when they came from the cache.
-
-    Raises
-    ------
-    DesignError
-        If a derivation is impossible (e.g. Q's relative degree below Pn's).
-    """
-    from reports.render.content.equations import equations_of
-    from .derivation_cache import cached_equations, derivation_key, remember_equations
-
-    t0 = time.perf_counter()
-    controllers = build_controllers(study) if values is None else values.controllers
-    key = derivation_key(study, controllers)
-    equations = cached_equations(key)
-    if equations is not None:
-        return Derivation(None, MappingProxyType({"cache": time.perf_counter() - t0}), equations, True)
-    derivation = derive_sections(study, values)
-    t1 = time.perf_counter()
-    equations = equations_of(derivation.sections)
-    remember_equations(key, equations)
-    timings = {**derivation.timings, "equations": time.perf_counter() - t1}
-    return Derivation(derivation.sections, MappingProxyType(timings), equations, False)

@@ -7,7 +7,7 @@ runner below receives these values and verify's observer of the study's DOB,
 :func:`reports.run.verify.observer_of`, built once too) → synthesize →
 certify → simulate → the result, which also carries the report content that
 is computed rather than written — the symbolic derivations rendered as
-equations (:func:`reports.run.derive.study_derivation`, read from the cache
+equations (:func:`reports.run.derivation_cache.study_derivation`, read from the cache
 folder when the same study was derived by the same code) and the ``certificate.json``
 document (:func:`reports.result.certificate_document.study_certificate_document`)
 — so that writing and rendering only read the result. *Everything is validated first*: the
@@ -57,7 +57,7 @@ from reports.study.builder import StudyValues, build_study
 from reports.study.specs import Study
 from reports.study.summary import study_summary
 from .beside import share
-from .derive import study_derivation
+from .derivation_cache import study_derivation
 from .sample_time import sample_time_limits
 from .simulate import SIMULATED, simulate_study
 from .synth import StudySynthesis, free_controllers, progress_display, synthesize_study, with_simulation

@@ -3,7 +3,9 @@
 Checked in a fresh interpreter (``sys.modules`` after the imports of the
 command line and after a whole run of a study with every gain given): no
 CasADi, no cvxpy, and not scipy's integrators and optimizers, which cost a
-third of a second of imports and are not used. The simulator's compiled laws
+third of a second of imports and are not used; and no sympy (half a second)
+once the study's derivation is in the cache folder and no loop needs the
+exact fallbacks (the segment lemma over ℚ, roots on the imaginary axis). The simulator's compiled laws
 are generated with CasADi once, on the first run with an empty cache
 (:mod:`design.simulation.compiled`); the whole run is checked with them
 cached, as every later run finds them.
@@ -19,7 +21,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-NOT_IMPORTED = ("casadi", "cvxpy", "scipy.integrate", "scipy.optimize")
+NOT_IMPORTED = ("casadi", "cvxpy", "scipy.integrate", "scipy.optimize", "sympy")
 
 CODE = """
 import json, sys
@@ -39,7 +41,7 @@ def test_the_study_command_does_not_import_the_synthesis_solvers(study, tmp_path
             .replace("RUN", repr(None if study is None else str(ROOT / "examples" / study)))
             .replace("OUT", repr(str(tmp_path / "out"))))
     env = {"PATH": "/usr/bin:/bin", "DOBSMC_CACHE": str(tmp_path / "cache"), "HOME": str(tmp_path)}
-    if study is not None:  # the first run with an empty cache generates the compiled laws (with CasADi)
+    if study is not None:  # the first run with an empty cache generates the compiled laws (CasADi), derives (sympy)
         warm = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=600,
                               env=env)
         assert warm.returncode == 0, warm.stderr

@@ -8,8 +8,10 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any, Mapping, Sequence
-import sympy as sp
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
+
+if TYPE_CHECKING:  # pragma: no cover - sympy is imported where equations are rendered from a derivation
+    import sympy as sp
 
 from .formatting import decimal_coefficients
 
@@ -71,6 +73,8 @@ _MATHML_NS = 'xmlns="http://www.w3.org/1998/Math/MathML"'
 
 
 def _mathml(expr: sp.Basic, label: str) -> str:
+    import sympy as sp
+
     body = sp.mathml(expr, printer="presentation")
     return f'<math {_MATHML_NS} display="block">{body}</math>'
 
@@ -87,6 +91,8 @@ def equations_of(sections: Sequence[Any]) -> tuple[EquationGroup, ...]:
     -------
     tuple of EquationGroup
     """
+    import sympy as sp
+
     from reports.render.derivation import _json_value, _readable, numeric_rational  # the derivation renderer's own forms
     from reports.render.typst_math import typst_math
 

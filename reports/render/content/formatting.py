@@ -6,9 +6,10 @@ Part of :mod:`reports.render.content` (see its docstring for the whole model).
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
-import sympy as sp
+if TYPE_CHECKING:  # pragma: no cover - sympy is imported where an expression is formatted
+    import sympy as sp
 
 #: Significant digits of a non-integer rational printed as a decimal (the text's ``%.6g``).
 DECIMAL_DIGITS = 6
@@ -95,11 +96,14 @@ def decimal_coefficients(expr: sp.Basic, digits: int = DECIMAL_DIGITS, min_denom
 
     Examples
     --------
+    >>> import sympy as sp
     >>> s = sp.Symbol("s")
     >>> e = decimal_coefficients(sp.Rational(24430509, 50000) * s**2 + s / 3 + 24)
     >>> [float(c) for c in sp.Poly(e, s).all_coeffs()]
     [488.61, 0.333333, 24.0]
     """
+    import sympy as sp
+
     if not 1 <= digits <= 15:
         raise ValueError(f"digits: must be an integer from 1 to 15, got {digits!r}")
     exponents = {e.exp for e in expr.atoms(sp.Pow)}
@@ -111,6 +115,8 @@ def decimal_coefficients(expr: sp.Basic, digits: int = DECIMAL_DIGITS, min_denom
 
 def _rounded(q: sp.Number, digits: int) -> sp.Number:
     """``q`` rounded to ``digits`` significant digits: an Integer when that is whole (``20478``, not ``20478.0``)."""
+    import sympy as sp
+
     # the decimal is the rounded value itself (488.61, not the 6-digit binary float near it)
     text = f"{float(q):.{digits}g}"
     value = float(text)
