@@ -270,6 +270,6 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
                                           total=(run + t3 - t0) if started is None else t3 - started,
                                           imports=t.imports if imports is None else imports)
             final = dataclasses.replace(result, out=str(folder_path), timings=timings,
-                                        files=tuple(str(p) for p in folder.files) + (str(folder_path / "results.json"),))
+                                        files=(*map(str, folder.files), str(folder_path / "results.json")))
             folder.write_text("results.json", final.to_text())
     return final

@@ -29,9 +29,11 @@
 #show figure.caption: set text(size: 9pt)
 #set figure(gap: 0.6em)
 
-// Content no wider than the column: scaled down when it would overflow.
-#let fit(body) = layout(size => {
-  let w = measure(body).width
+// Content no wider than the column: scaled down when it would overflow. Its width is that of `proxy`
+// (by default the content itself): a table's is that of its header and its widest cell per column, so that
+// a long table is not laid out once more only to be measured.
+#let fit(body, proxy: none) = layout(size => {
+  let w = measure(if proxy == none { body } else { proxy }).width
   if w > size.width { scale(size.width / w * 100%, reflow: true, body) } else { body }
 })
 
@@ -58,7 +60,7 @@
   let columns = b.at("widths", default: none)
   // rows whose text wraps read better with every cell on the row's first line
   let valign = if b.at("valign", default: "horizon") == "top" { top } else { horizon }
-  let body = {
+  let make(rows, marks) = {
     set text(size: size)
     set par(justify: false)
     table(
@@ -67,13 +69,17 @@
       align: range(ncols).map(x => (if align-of.len() > x and align-of.at(x) == "right" { right } else { left }) + valign),
       fill: (x, y) => if y == 0 { luma(235) } else if calc.even(y) { luma(249) } else { none },
       table.header(..b.header.map(h => table.cell(h))),
-      ..b.rows.enumerate().map(((i, row)) => row.enumerate().map(((j, cell)) => {
-        let mark = best.len() > i and best.at(i).len() > j and best.at(i).at(j)
-        cell-of(cell, mark, grey: grey.len() > i and grey.at(i))
+      ..rows.enumerate().map(((i, row)) => row.enumerate().map(((j, cell)) => {
+        cell-of(cell, marks(i, j), grey: grey.len() > i and grey.at(i))
       })).flatten(),
     )
   }
-  let t = fit(body)
+  let best-at(i, j) = best.len() > i and best.at(i).len() > j and best.at(i).at(j)
+  let body = make(b.rows, best-at)
+  // the widest cell of each column (by its text's length), bold as a best cell is: the table's natural width
+  let text-of(cell) = if type(cell) == dictionary { cell.at("text", default: cell.at("math", default: "")) } else { str(cell) }
+  let widest = range(ncols).map(j => b.rows.map(r => r.at(j, default: "")).sorted(key: c => text-of(c).len()).at(-1, default: ""))
+  let t = if b.rows.len() > 3 and columns == none { fit(body, proxy: make((widest,), (i, j) => true)) } else { fit(body) }
   if b.at("caption", default: "") != "" {
     figure(t, kind: table, caption: figure.caption(position: top, b.caption))
   } else { t }
