@@ -133,26 +133,28 @@ def falsify(loop: ClosedLoop, *, samples: int, seed: int, margin: object,
     # have a zero leading coefficient: every row is padded to the formal degree.
     num_row = lambda p: np.array([float(c) for c in plant.num.padded(p)])
     den_row = lambda p: np.array([float(c) for c in plant.den.padded(p)])
+    kn, kd = plant.num.kharitonov(), plant.den.kharitonov()
+    kn_rows, kd_rows = [num_row(n) for n in kn.values()], [den_row(d) for d in kd.values()]  # each row once
+    en = [(num_row(a), num_row(b)) for a, b in plant.num.kharitonov_edges().values()]
+    ed = [(den_row(a), den_row(b)) for a, b in plant.den.kharitonov_edges().values()]
     nums, dens, sources = [], [], []
-    for nl, n in plant.num.kharitonov().items():
-        for dl, d in plant.den.kharitonov().items():
-            nums.append(num_row(n))
-            dens.append(den_row(d))
+    for nl, n in zip(kn, kn_rows):
+        for dl, d in zip(kd, kd_rows):
+            nums.append(n)
+            dens.append(d)
             sources.append(f"vertex N:{nl}/D:{dl}")
     n_edge = int(samples * edge_fraction)
-    kn, kd = plant.num.kharitonov(), plant.den.kharitonov()
-    en, ed = list(plant.num.kharitonov_edges().values()), list(plant.den.kharitonov_edges().values())
     for _ in range(n_edge):
         lam = rng.random()
         if rng.random() < 0.5:
             a, b = ed[rng.integers(4)]
-            nums.append(num_row(list(kn.values())[rng.integers(4)]))
-            dens.append((1 - lam) * den_row(a) + lam * den_row(b))
+            nums.append(kn_rows[rng.integers(4)])
+            dens.append((1 - lam) * a + lam * b)
             sources.append("edge of D")
         else:
             a, b = en[rng.integers(4)]
-            nums.append((1 - lam) * num_row(a) + lam * num_row(b))
-            dens.append(den_row(list(kd.values())[rng.integers(4)]))
+            nums.append((1 - lam) * a + lam * b)
+            dens.append(kd_rows[rng.integers(4)])
             sources.append("edge of N")
     inner_n, inner_d = plant.sample(rng, samples - n_edge)
     nums += list(inner_n)

@@ -42,6 +42,7 @@ from design.plant.polynomial import Poly, exact
 from verify.errors import EdgeTheoremLimit, VerifyError
 from verify.verdict import Verdict
 from .closed_loop import ClosedLoop, shift
+from .falsify import batch_max_real_part
 from .kharitonov import Counterexample
 from .roots import max_real_root
 from .routh import is_hurwitz
@@ -259,7 +260,15 @@ def decide_segments(loop: ClosedLoop, *, margin: object, samples_per_segment: in
         segments = box_edges(plant)
         method = (f"edge theorem on all {len(segments)} box edges of δ(s − {alpha}), exact segment lemma "
                   "(margin > 0: the shifted family is not an interval family)")
-    delta = lambda num, den: shift(loop.delta(num, den), alpha)
+    closed = {}  # δ of each endpoint plant once: the 32 segments share their endpoints
+
+    def unshifted(num: Poly, den: Poly) -> Poly:
+        key = (num.coeffs, den.coeffs)
+        if key not in closed:
+            closed[key] = loop.delta(num, den)
+        return closed[key]
+
+    delta = lambda num, den: shift(unshifted(num, den), alpha)
 
     vertices = []
     for nl, n in _distinct(plant.num.kharitonov()):
@@ -272,14 +281,14 @@ def decide_segments(loop: ClosedLoop, *, margin: object, samples_per_segment: in
     counterexample = None
     undecided = []
     lams = np.linspace(0, 1, samples_per_segment)
+    members = []
     for seg in segments:
         p0, p1 = delta(seg.num0, seg.den0), delta(seg.num1, seg.den1)
         decision = segment_hurwitz(p0, p1)
         results.append(SegmentResult(seg, decision))
-        f0 = loop.delta(seg.num0, seg.den0).to_float()
-        f1 = loop.delta(seg.num1, seg.den1).to_float()
-        for lam in lams:
-            worst = max(worst, float(np.max(np.roots((1 - lam) * f0 + lam * f1).real)))
+        f0 = unshifted(seg.num0, seg.den0).to_float()
+        f1 = unshifted(seg.num1, seg.den1).to_float()
+        members += [(1 - lam) * f0 + lam * f1 for lam in lams]
         if decision.hurwitz is None:
             undecided.append(seg.label)
         elif decision.hurwitz is False and counterexample is None:
@@ -288,6 +297,8 @@ def decide_segments(loop: ClosedLoop, *, margin: object, samples_per_segment: in
             member = loop.delta(num, den)
             counterexample = Counterexample(member.coeffs, max_real_root(member), f"segment {seg.label}",
                                             num.coeffs, den.coeffs, seg.label, lam)
+    if members:  # the informative numerical margin: every sampled member's roots in one batch
+        worst = max(worst, float(batch_max_real_part(np.array(members)).max()))
     if counterexample is not None:
         verdict, reason = Verdict.COUNTEREXAMPLE, f"segment {counterexample.segment} is not Hurwitz"
     elif undecided:
