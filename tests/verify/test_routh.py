@@ -168,3 +168,25 @@ def test_routh_agrees_with_known_roots_and_numpy(factors, gain):
     roots = poly.roots()
     assume(np.min(np.abs(roots.real)) > 1e-6)
     assert (np.max(roots.real) < 0) == expected  # second method: numpy eigenvalues
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.lists(st.fractions(min_value=-20, max_value=40, max_denominator=7), min_size=1, max_size=10),
+       st.booleans())
+def test_is_hurwitz_decides_as_the_routh_table_does(coeffs, negate):
+    # is_hurwitz runs the table in python-flint's rationals; routh_hurwitz in Python's Fractions: one decision
+    assume(coeffs[0] != 0 and any(coeffs))
+    if negate:
+        coeffs = [-c for c in coeffs]
+    assert is_hurwitz(coeffs) == routh_hurwitz(coeffs).hurwitz
+
+
+@pytest.mark.parametrize("roots, stable", [
+    ([-1, -2, -3], True),                      # (s+1)(s+2)(s+3) = s³ + 6s² + 11s + 6
+    ([-1, 1j, -1j], False),                    # (s+1)(s²+1): on the axis
+    ([-0.5 + 2j, -0.5 - 2j, -4, -1e-3], True),
+    ([0.01 + 1j, 0.01 - 1j, -3], False),       # just right of the axis
+])
+def test_is_hurwitz_on_polynomials_of_known_roots(roots, stable):
+    coeffs = [Fraction(c).limit_denominator(10**9) for c in np.poly(roots).real]
+    assert is_hurwitz(coeffs) is stable and is_hurwitz([-c for c in coeffs]) is stable

@@ -207,4 +207,22 @@ def is_hurwitz(coeffs: Poly | Sequence[object], field: str = "coeffs") -> bool:
     >>> is_hurwitz([1, 2, 3, "5.999999999999"])
     True
     """
-    return routh_hurwitz(coeffs, field).hurwitz
+    values = coefficients(coeffs, field)
+    sign = -1 if values[0] < 0 else 1
+    if any(sign * c <= 0 for c in values):  # the necessary condition, as routh_hurwitz states it
+        return False
+    # the table of routh_hurwitz in python-flint's exact rationals (the same numbers, computed in C): Hurwitz
+    # iff every first-column entry is positive — they all are once the coefficients are, until one is not
+    import flint
+
+    q = [flint.fmpq(sign * c.numerator, c.denominator) for c in values]
+    above, current = q[0::2], q[1::2]
+    width = len(above)
+    current += [flint.fmpq(0)] * (width - len(current))
+    for _ in range(len(values) - 2):
+        pivot = current[0]
+        new = [above[i + 1] - above[0] * current[i + 1] / pivot for i in range(width - 1)] + [flint.fmpq(0)]
+        if not new[0] > 0:
+            return False
+        above, current = current, new
+    return True
