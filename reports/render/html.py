@@ -34,10 +34,32 @@ __all__ = ["render_html", "html_from_folder", "TEMPLATE"]
 TEMPLATE = "report.html.j2"
 
 
+class _BytecodeCache(jinja2.FileSystemBytecodeCache):
+    """jinja2's compiled templates kept in the cache folder (``jinja2/``; compiling the report's template takes
+    about 0.2 s a process); jinja2 checks each entry against the template's source. A folder that cannot be
+    read or written only costs the compile."""
+
+    def load_bytecode(self, bucket) -> None:
+        try:
+            super().load_bytecode(bucket)
+        except (OSError, ValueError, EOFError):
+            bucket.reset()
+
+    def dump_bytecode(self, bucket) -> None:
+        try:
+            Path(self.directory).mkdir(parents=True, exist_ok=True)
+            super().dump_bytecode(bucket)
+        except OSError:
+            pass
+
+
 def _environment() -> jinja2.Environment:
+    from design.codegen import cache_folder
+
     env = jinja2.Environment(loader=jinja2.PackageLoader("reports.render", "templates"),
                              autoescape=jinja2.select_autoescape(["html", "j2"]), undefined=jinja2.StrictUndefined,
-                             trim_blocks=True, lstrip_blocks=True)
+                             trim_blocks=True, lstrip_blocks=True,
+                             bytecode_cache=_BytecodeCache(str(cache_folder() / "jinja2")))
     env.globals.update(zip=zip, slug=_slug)
     return env
 
