@@ -11,11 +11,20 @@ so that a partition found by other code is not replayed), and offers them as
 hints the next time. A hint only proposes: every sub-box is proven again, so a stale,
 edited or foreign cache file can cost time, never a wrong verdict. Reading
 or writing the cache never fails a run.
+
+The shipped paper studies come with their proofs' leaves
+(``reports/examples/proof-hints/KEY.json``, the cache's own files, under the
+same keys), read when the cache folder has none: a first run searches no
+more than a second one. They are made by ``python -m
+reports.run.proof_cache`` (:func:`ship_hints`) and must be made again when
+the prover's source changes (its digest is part of every key; a test says
+so).
 """
 
 from __future__ import annotations
 
 import functools
+import os
 from fractions import Fraction
 from pathlib import Path
 
@@ -25,9 +34,35 @@ from verify.digital.subdivision import Subdivision, SubBox
 
 from .cache_file import read_cached, write_cached
 
-__all__ = ["proof_key", "cached_hints", "cached_seconds", "remember_proof"]
+__all__ = ["proof_key", "cached_hints", "cached_seconds", "remember_proof", "shipped_hints", "ship_hints",
+           "SHIPPED_HINTS"]
 
 _FORMAT = "dobsmc-digital-proof-cache/1"
+
+#: The shipped studies whose proofs' leaves ship with the package (the synthesized ones' gains, hence their
+#: keys, depend on the solver's last digits).
+SHIPPED_HINTS = ("paper-third-order", "paper-dc-motor", "paper-second-order", "paper-smc-motor")
+
+
+def shipped_hints() -> Path:
+    """The folder of the shipped proofs' leaves, ``reports/examples/proof-hints``."""
+    from importlib import resources
+
+    return Path(str(resources.files("reports") / "examples" / "proof-hints"))
+
+
+def _read(key: str) -> dict | None:
+    """The cache folder's file of ``key``, else the shipped one, else None."""
+    data = read_cached("digital", key, _FORMAT)
+    if data is not None:
+        return data
+    try:
+        import json
+
+        data = json.loads((shipped_hints() / f"{key}.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) and data.get("format") == _FORMAT else None
 
 
 def _q(x) -> str:
@@ -82,7 +117,7 @@ def cached_hints(key: str) -> tuple[SubBox, ...]:
     -------
     tuple of SubBox
     """
-    data = read_cached("digital", key, _FORMAT)
+    data = _read(key)
     if data is None:
         return ()
     try:
@@ -106,7 +141,7 @@ def cached_seconds(key: str) -> float | None:
     -------
     float or None
     """
-    data = read_cached("digital", key, _FORMAT)
+    data = _read(key)
     try:
         return None if data is None or data.get("seconds") is None else float(data["seconds"])
     except (TypeError, ValueError):
@@ -132,3 +167,73 @@ def remember_proof(key: str, result: Subdivision | None, seconds: float | None =
     if seconds is not None:
         data["seconds"] = round(float(seconds), 3)
     write_cached("digital", key, canonical_json(data))
+
+
+def ship_hints(folder: Path | None = None) -> list[Path]:
+    """Prove the digital loops of :data:`SHIPPED_HINTS` from no hints and keep their leaves in ``folder``.
+
+    The earlier files of ``folder`` (default :func:`shipped_hints`) are
+    removed first, and each study is verified with an empty cache folder of
+    its own, so that every proof is searched afresh and only its own files
+    are kept; the files it leaves are copied into ``folder``.
+
+    Parameters
+    ----------
+    folder : Path, optional
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    import shutil
+    import tempfile
+
+    from reports.study import load_study
+    from reports.study.shipped import resolve_study
+
+    from .verify import verify_study
+
+    import json
+
+    folder = shipped_hints() if folder is None else Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    for old in folder.glob("*.json"):
+        old.unlink()
+    written, index = [], {}
+    previous = os.environ.get("DOBSMC_CACHE")
+    try:
+        for name in SHIPPED_HINTS:
+            with tempfile.TemporaryDirectory(prefix="dobsmc-hints-") as tmp:
+                os.environ["DOBSMC_CACHE"] = tmp
+                study = load_study(resolve_study(name))
+                keys = {r.spec.name: _key_of(r) for r in verify_study(study)}
+                for controller, key in keys.items():
+                    path = Path(tmp) / "digital" / f"{key}.json"
+                    if key is not None and path.is_file():
+                        written.append(Path(shutil.copy(path, folder / path.name)))
+                        index.setdefault(name, {})[controller] = key
+    finally:
+        if previous is None:
+            os.environ.pop("DOBSMC_CACHE", None)
+        else:
+            os.environ["DOBSMC_CACHE"] = previous
+    (folder / INDEX).write_text(json.dumps(index, indent=1, sort_keys=True) + "\n", encoding="utf-8")
+    return [*written, folder / INDEX]
+
+
+#: The shipped folder's list of which study's controller each file proves (``{study: {controller: key}}``).
+INDEX = "index.json"
+
+
+def _key_of(verification) -> str | None:
+    """The proof cache's key of a verified controller's digital loop (None when no law was proven)."""
+    d = verification.digital
+    if d is None or d.law is None:
+        return None
+    return proof_key(d.law, d.plant, d.dob, d.sample_time)
+
+
+if __name__ == "__main__":  # python -m reports.run.proof_cache: make the shipped proofs' leaves again
+    for path in ship_hints():
+        print(path)
