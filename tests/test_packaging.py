@@ -49,6 +49,11 @@ def test_wheel_ships_every_module_and_nothing_else(wheel):
     assert shipped, "no shipped study found"
     missing = [p.name for p in shipped if f"reports/examples/{p.name}" not in names]
     assert not missing, f"shipped studies missing from {wheel.name}: {missing}"
+    # package data: the shipped studies' proof hints (reports.run.proof_cache.shipped_hints) and their index
+    hints = sorted((ROOT / "reports" / "examples" / "proof-hints").glob("*.json"))
+    assert len(hints) > 1
+    missing = [p.name for p in hints if f"reports/examples/proof-hints/{p.name}" not in names]
+    assert not missing, f"proof hints missing from {wheel.name}: {missing}"
 
 
 def test_wheel_declares_the_console_script(wheel):
