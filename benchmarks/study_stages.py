@@ -55,10 +55,13 @@ def timed(times: dict, key: str, call):
 def _derive_and_render(study, values):
     """The derivation as the report needs it: the cached runner when there is one, else sympy and the rendering."""
     try:
-        from reports.run.derive import study_derivation
-    except ImportError:  # a checkout before the derivation was cached
-        from reports.render.content import equations_of
-        return equations_of(derive_sections(study, values).sections)
+        from reports.run.derivation_cache import study_derivation
+    except ImportError:
+        try:
+            from reports.run.derive import study_derivation  # where it lived before
+        except ImportError:  # a checkout before the derivation was cached
+            from reports.render.content import equations_of
+            return equations_of(derive_sections(study, values).sections)
     return study_derivation(study, values)
 
 

@@ -284,7 +284,7 @@ class Computed:
         With the trajectories (``trajectories.npz``).
     synthesis : reports.run.synth.StudySynthesis or None
         The synthesis of the gains the study left out (None: every gain given).
-    derivation : reports.run.derive.Derivation or None
+    derivation : reports.run.derivation.Derivation or None
         The study's symbolic derivations (the report's equations and
         ``derivation.json``); None: not derived.
     certificate : mapping or None

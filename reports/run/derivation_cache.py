@@ -28,16 +28,15 @@ import functools
 import hashlib
 import json
 import time
-from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
-from typing import Mapping
 
 from reports.study.builder import StudyValues, build_controllers
 
 from .cache_file import read_cached, write_cached
+from .derivation import Derivation
 
-__all__ = ["Derivation", "study_derivation", "derivation_key", "cached_equations", "remember_equations"]
+__all__ = ["study_derivation", "derivation_key", "cached_equations", "remember_equations"]
 
 _FORMAT = "dobsmc-derivation-cache/1"
 
@@ -125,32 +124,6 @@ def remember_equations(key: str | None, equations) -> None:
 
     write_cached("derivation", key, json.dumps({"format": _FORMAT, "key": key,
                                                 "equations": equations_to_json(equations)}, ensure_ascii=False))
-
-
-@dataclass(frozen=True, slots=True)
-class Derivation:
-    """The derivations of one study.
-
-    Attributes
-    ----------
-    sections : tuple of Section or None
-        What :mod:`reports.render` renders; None when the equations were read
-        from the cache (:func:`study_derivation`), which keeps no sympy form.
-    timings : mapping of str to float
-        Seconds per part: ``"dob"`` and each controller's name
-        (:func:`study_derivation` adds ``"equations"``, the rendering, or
-        ``"cache"``, the read).
-    equations : tuple of reports.render.content.EquationGroup or None
-        The sections rendered as the report's equations
-        (:func:`reports.render.content.equations_of`); None when not rendered.
-    cached : bool
-        True when :attr:`equations` were read from the cache folder.
-    """
-
-    sections: tuple | None
-    timings: Mapping[str, float]
-    equations: tuple | None = None
-    cached: bool = False
 
 
 def study_derivation(study, values: StudyValues | None = None) -> Derivation:

@@ -44,9 +44,9 @@ from design.plant.transfer import TransferFunction
 
 from reports.render import Entry, Section
 from reports.study.builder import BuiltController, StudyValues, build_controllers
-from .derivation_cache import Derivation, study_derivation  # the cached path needs no sympy
+from .derivation import Derivation
 
-__all__ = ["Derivation", "derive_sections", "study_derivation", "controller_transfer"]
+__all__ = ["Derivation", "derive_sections", "controller_transfer"]
 
 
 def _q_of(dob):

@@ -16,15 +16,14 @@ The shipped paper studies come with their proofs' leaves
 (``reports/examples/proof-hints/KEY.json``, the cache's own files, under the
 same keys), read when the cache folder has none: a first run searches no
 more than a second one. They are made by ``python -m
-reports.run.proof_cache`` (:func:`ship_hints`) and must be made again when
-the prover's source changes (its digest is part of every key; a test says
-so).
+reports.run.ship_hints`` (:func:`reports.run.ship_hints.ship_hints`) and
+must be made again when the prover's source changes (its digest is part of
+every key; a test says so).
 """
 
 from __future__ import annotations
 
 import functools
-import os
 from fractions import Fraction
 from pathlib import Path
 
@@ -34,8 +33,8 @@ from verify.digital.subdivision import Subdivision, SubBox
 
 from .cache_file import read_cached, write_cached
 
-__all__ = ["proof_key", "cached_hints", "cached_seconds", "remember_proof", "shipped_hints", "ship_hints",
-           "SHIPPED_HINTS"]
+__all__ = ["proof_key", "cached_hints", "cached_seconds", "remember_proof", "shipped_hints", "SHIPPED_HINTS",
+           "INDEX"]
 
 _FORMAT = "dobsmc-digital-proof-cache/1"
 
@@ -169,71 +168,5 @@ def remember_proof(key: str, result: Subdivision | None, seconds: float | None =
     write_cached("digital", key, canonical_json(data))
 
 
-def ship_hints(folder: Path | None = None) -> list[Path]:
-    """Prove the digital loops of :data:`SHIPPED_HINTS` from no hints and keep their leaves in ``folder``.
-
-    The earlier files of ``folder`` (default :func:`shipped_hints`) are
-    removed first, and each study is verified with an empty cache folder of
-    its own, so that every proof is searched afresh and only its own files
-    are kept; the files it leaves are copied into ``folder``.
-
-    Parameters
-    ----------
-    folder : Path, optional
-
-    Returns
-    -------
-    list of Path
-        The files written.
-    """
-    import shutil
-    import tempfile
-
-    from reports.study import load_study
-    from reports.study.shipped import resolve_study
-
-    from .verify import verify_study
-
-    import json
-
-    folder = shipped_hints() if folder is None else Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    for old in folder.glob("*.json"):
-        old.unlink()
-    written, index = [], {}
-    previous = os.environ.get("DOBSMC_CACHE")
-    try:
-        for name in SHIPPED_HINTS:
-            with tempfile.TemporaryDirectory(prefix="dobsmc-hints-") as tmp:
-                os.environ["DOBSMC_CACHE"] = tmp
-                study = load_study(resolve_study(name))
-                keys = {r.spec.name: _key_of(r) for r in verify_study(study)}
-                for controller, key in keys.items():
-                    path = Path(tmp) / "digital" / f"{key}.json"
-                    if key is not None and path.is_file():
-                        written.append(Path(shutil.copy(path, folder / path.name)))
-                        index.setdefault(name, {})[controller] = key
-    finally:
-        if previous is None:
-            os.environ.pop("DOBSMC_CACHE", None)
-        else:
-            os.environ["DOBSMC_CACHE"] = previous
-    (folder / INDEX).write_text(json.dumps(index, indent=1, sort_keys=True) + "\n", encoding="utf-8")
-    return [*written, folder / INDEX]
-
-
 #: The shipped folder's list of which study's controller each file proves (``{study: {controller: key}}``).
 INDEX = "index.json"
-
-
-def _key_of(verification) -> str | None:
-    """The proof cache's key of a verified controller's digital loop (None when no law was proven)."""
-    d = verification.digital
-    if d is None or d.law is None:
-        return None
-    return proof_key(d.law, d.plant, d.dob, d.sample_time)
-
-
-if __name__ == "__main__":  # python -m reports.run.proof_cache: make the shipped proofs' leaves again
-    for path in ship_hints():
-        print(path)

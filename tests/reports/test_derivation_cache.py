@@ -15,7 +15,8 @@ import pytest
 
 from reports.render.content import equations_of, equations_to_json
 from reports.run import derivation_cache
-from reports.run.derive import derive_sections, study_derivation
+from reports.run.derivation_cache import study_derivation
+from reports.run.derive import derive_sections
 from reports.study import load_study
 from reports.study.builder import build_study
 

@@ -52,7 +52,7 @@ def test_a_verification_is_expected_to_take_what_it_took_the_last_time(cache):
 
 def test_the_shipped_studies_carry_their_proofs_leaves_under_the_current_keys():
     # the keys hold the prover's source digest: after a change to verify/digital/enclosure.py or
-    # subdivision.py (or to a shipped study), make them again with `python -m reports.run.proof_cache`
+    # subdivision.py (or to a shipped study), make them again with `python -m reports.run.ship_hints`
     import json
 
     from design.plant.polynomial import exact
@@ -77,7 +77,7 @@ def test_the_shipped_studies_carry_their_proofs_leaves_under_the_current_keys():
                             exact(study.simulation.sample_time, "sample_time"))
             if key != keys[spec.name] or not (shipped_hints() / f"{key}.json").is_file():
                 stale.append(f"{name}: {spec.name}")
-    assert not stale, f"stale shipped proof hints (run `python -m reports.run.proof_cache`): {', '.join(stale)}"
+    assert not stale, f"stale shipped proof hints (run `python -m reports.run.ship_hints`): {', '.join(stale)}"
     assert sum(len(k) for k in index.values()) == len(list(shipped_hints().glob("*.json"))) - 1  # no strays
 
 

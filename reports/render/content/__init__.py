@@ -3,7 +3,7 @@
 :func:`report_content` turns a :class:`~reports.result.study_result.StudyResult`
 (``results.json``), optionally the certificate document (``certificate.json``),
 the trajectories (``trajectories.npz``, read by :func:`read_trajectories`) and
-the derivation (:class:`~reports.run.derive.Derivation` sections, or the
+the derivation (:class:`~reports.run.derivation.Derivation` sections, or the
 saved equations of :func:`equations_from_json`) into a :class:`ReportContent`:
 numbers, strings and figure data (numpy arrays, decimated to plot
 resolution) — nothing in it knows HTML or Typst. Renderers only render
