@@ -26,6 +26,7 @@ results or of errors.
 from __future__ import annotations
 
 import copyreg
+import gc
 import os
 import pickle
 import select
@@ -131,7 +132,10 @@ def beside(worker: Callable[[], A], here: Callable[[], B]) -> tuple[A, float, B,
     sys.stdout.flush()
     sys.stderr.flush()
     read_end, write_end = os.pipe()
+    gc.freeze()  # what exists now is shared: neither process's collector walks (and so copies) its pages
     pid = os.fork()
+    if pid != 0:
+        gc.unfreeze()
     if pid == 0:  # the child: compute, send, end without unwinding the parent's frames
         try:
             signal.signal(signal.SIGINT, signal.SIG_DFL)
