@@ -644,6 +644,16 @@ def synthesize_study(study: Study, values: StudyValues | None = None, progress: 
         Bad input (a problem the synthesis refuses), naming the study's key;
         raised before any controller is synthesized.
     """
+    from design.simulation.discretize import single_threaded_blas
+
+    with single_threaded_blas():  # small matrices only: more BLAS threads cost CPU and no time
+        return _synthesize_study(study, values, progress, synthesize=synthesize, simulate=simulate,
+                                 observer=observer, digital_proof=digital_proof)
+
+
+def _synthesize_study(study: Study, values: StudyValues | None, progress: Progress | None, *,
+                      synthesize: Callable[..., Any] | None, simulate: bool, observer,
+                      digital_proof: bool) -> StudySynthesis:
     start = time.perf_counter()
     values = build_study(study) if values is None else values
     indices = free_controllers(values)
