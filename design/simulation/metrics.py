@@ -66,6 +66,13 @@ def trapezoid(y: np.ndarray, x: np.ndarray) -> np.ndarray:
     return (d * (y[..., 1:] + y[..., :-1]) / 2.0).sum(axis=-1)
 
 
+def _row_blocks(rows: int, samples: int, budget: int = 1 << 22) -> list[slice]:
+    """Consecutive blocks of ``rows`` whose ``samples``-long float rows take about ``budget`` bytes (at least one
+    row each)."""
+    per = max(1, budget // max(8 * samples, 1))
+    return [slice(i, min(i + per, rows)) for i in range(0, rows, per)]
+
+
 #: The metric names, in table order.
 METRICS = ("iae", "ise", "itae", "itse", "overshoot", "rise_time", "settling_time", "error_before_disturbance",
            "final_error", "peak_u", "energy_u", "tv_u", "tv_rate_u", "hf_share_u", "peak_dev", "recovery_time",
@@ -313,24 +320,30 @@ def compute_metrics(traj, *, band: float = 0.02, cutoff: float = 50.0, tail: flo
     col = {n: j for j, n in enumerate(METRICS)}
     if R == 0:
         return MetricsTable(METRICS, vals, (), (), {"band": band, "cutoff": cutoff, "tail": tail})
-    vals[:, col["iae"]] = trapezoid(np.abs(e), t)
-    vals[:, col["ise"]] = trapezoid(e * e, t)
-    vals[:, col["itae"]] = trapezoid(t * np.abs(e), t)
-    vals[:, col["itse"]] = trapezoid(t * e * e, t)
-    vals[:, col["peak_u"]] = np.abs(u).max(axis=1)
-    vals[:, col["energy_u"]] = trapezoid(u * u, t)
-    vals[:, col["tv_u"]] = np.abs(np.diff(u, axis=1)).sum(axis=1)
+    # the whole-horizon metrics a block of runs at a time: the same operations on each run (so the same floats),
+    # on temporaries that stay in the cache instead of a fresh array of every run for each step
+    freqs = np.fft.rfftfreq(t.size, d=traj.sample_time)
+    high_band = freqs > cutoff
+    for rows in _row_blocks(R, t.size):
+        eb, ub = e[rows], u[rows]
+        ae = np.abs(eb)
+        vals[rows, col["iae"]] = trapezoid(ae, t)
+        vals[rows, col["ise"]] = trapezoid(eb * eb, t)
+        vals[rows, col["itae"]] = trapezoid(t * ae, t)
+        vals[rows, col["itse"]] = trapezoid(t * eb * eb, t)
+        vals[rows, col["peak_u"]] = np.abs(ub).max(axis=1)
+        vals[rows, col["energy_u"]] = trapezoid(ub * ub, t)
+        vals[rows, col["tv_u"]] = np.abs(np.diff(ub, axis=1)).sum(axis=1)
+        uc = ub - ub.mean(axis=1, keepdims=True)
+        spec = np.abs(np.fft.rfft(uc, axis=1)) ** 2
+        total = spec[:, 1:].sum(axis=1)
+        high = spec[:, high_band].sum(axis=1)
+        vals[rows, col["hf_share_u"]] = np.where(total > 0, high / np.where(total > 0, total, 1.0), 0.0)
     span = max(float(t[-1] - t[0]), traj.sample_time)
     peak = vals[:, col["peak_u"]]
     vals[:, col["tv_rate_u"]] = np.where(peak > 0, vals[:, col["tv_u"]] / (span * np.where(peak > 0, peak, 1.0)), 0.0)
     nfinal = max(1, int(round(tail * t.size)))
     vals[:, col["final_error"]] = e[:, -nfinal:].mean(axis=1)
-    uc = u - u.mean(axis=1, keepdims=True)
-    spec = np.abs(np.fft.rfft(uc, axis=1)) ** 2
-    freqs = np.fft.rfftfreq(t.size, d=traj.sample_time)
-    total = spec[:, 1:].sum(axis=1)
-    high = spec[:, freqs > cutoff].sum(axis=1)
-    vals[:, col["hf_share_u"]] = np.where(total > 0, high / np.where(total > 0, total, 1.0), 0.0)
     onsets_all = []
     for i, run in enumerate(traj.runs):
         r = run.reference

@@ -6,9 +6,10 @@ Used by :mod:`reports.result`: exact rationals are written as strings
 
 from __future__ import annotations
 
+from collections.abc import Mapping  # not typing.Mapping: its isinstance check costs microseconds
 from fractions import Fraction
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Any
 
 __all__ = ["freeze", "thaw", "exact_strings", "fractions", "metric_value", "solver_label"]
 
