@@ -73,7 +73,7 @@ def in_process() -> dict[str, tuple[float, float]]:
     timed(times, "derive + equations (cold cache)", lambda: _derive_and_render(study, values))
     timed(times, "derive + equations (warm cache)", lambda: _derive_and_render(study, values))
     timed(times, "certify, continuous-time loop", lambda: verify_study(study, values=values, digital=None))
-    timed(times, "certify, both loops (proof hints cold)", lambda: verify_study(study, values=values))
+    timed(times, "certify, both loops (empty cache: shipped hints)", lambda: verify_study(study, values=values))
     timed(times, "certify, both loops (proof hints warm)", lambda: verify_study(study, values=values))
     timed(times, "simulate + metrics", lambda: simulate_study(study, values=values))
     result = timed(times, "run_study (warm caches)", lambda: run_study(study))
@@ -114,11 +114,15 @@ def main() -> None:
     ap.add_argument("--write-readme", action="store_true", help="write the table into benchmarks/README.md")
     args = ap.parse_args()
     load_before = os.getloadavg()
-    with tempfile.TemporaryDirectory() as cache:
+    try:  # as the command runs them: BLAS on one thread
+        from design.simulation.discretize import single_threaded_blas
+    except ImportError:  # an older checkout
+        from contextlib import nullcontext as single_threaded_blas
+    with tempfile.TemporaryDirectory() as cache, single_threaded_blas():
         os.environ["DOBSMC_CACHE"] = cache
         times = in_process()
     with tempfile.TemporaryDirectory() as cache:
-        runs = {"cold cache": command(cache), "warm cache": command(cache)}
+        runs = {"empty cache folder": command(cache), "warm cache": command(cache)}
     load_after = os.getloadavg()
     runs_simulated = int(times.pop("runs simulated")[0])
     rows = [(k, w, c) for k, (w, c) in times.items()]
