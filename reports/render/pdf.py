@@ -26,6 +26,7 @@ the same bytes.
 from __future__ import annotations
 
 import json
+import re
 import tempfile
 from importlib import resources
 from pathlib import Path
@@ -222,6 +223,23 @@ def _equation_blocks(content) -> list[dict]:
     return blocks
 
 
+#: The A4 page's text column [pt] (the template's 1.8 cm side and 2 cm top and bottom margins).
+TEXT_WIDTH, TEXT_HEIGHT = 595.3 - 2 * 51.0, 841.9 - 2 * 56.7
+
+
+def _opens_with_tall_figure(blocks: list[dict], files: Mapping[str, str]) -> bool:
+    """Whether a section's first block is a figure taller, as typeset, than 55 % of the text column: it then opens
+    a new page, so that its heading does not end the previous one alone."""
+    if not blocks or blocks[0].get("kind") != "figure":
+        return False
+    box = re.search(r'viewBox="[-\d.]+ [-\d.]+ ([\d.]+) ([\d.]+)"', files.get(blocks[0]["file"], "")[:2000])
+    if box is None:
+        return False
+    width, height = float(box.group(1)), float(box.group(2))
+    shown = TEXT_WIDTH * blocks[0].get("width", 100) / 100 * height / width
+    return shown > 0.55 * TEXT_HEIGHT
+
+
 def _figure_block(fig, figures: Mapping[str, str], files: dict[str, str], width: int = 100) -> dict:
     name = f"{fig.id}.svg"
     files[name] = figures[fig.id]
@@ -252,21 +270,25 @@ def _metrics_blocks(content) -> list[dict]:
     split = [c.key for c in m.columns].index("peak_u")  # two tables: the error's metrics, then u's and after d
     parts = (("the output's error", range(split)),
              ("the control signal and the disturbance", range(split, len(m.columns))))
+    # one table per disturbance: a table of every disturbance's rows fills a page, so that the section's heading
+    # would stand alone at the foot of the page before it
+    disturbances = list(dict.fromkeys(r.disturbance for r in m.rows))
     blocks = []
     for title, cols in parts:
         cols = list(cols)
-        rows = [[r.controller + (f" ({r.mark})" if r.mark else ""), r.disturbance] + [r.cells[j].text for j in cols]
-                for r in m.rows]
-        best = [[False, False] + [r.cells[j].best for j in cols] for r in m.rows]
-        table = _table(["controller", "disturbance"] + [_unit(m.columns[j]) for j in cols], rows, best=best,
-                       size="small",
-                       caption=f"{title}: worst case over the vertex plants, per disturbance; best per column and "
-                               "disturbance marked, among the controllers neither refuted nor chattering (greyed: "
-                               "not ranked, see the verdict table's notes); TV rate, HF share and DOB lag are not "
-                               "ranked",
-                       align=["left", "left"] + ["right"] * len(cols))
-        table["grey"] = [bool(r.mark) for r in m.rows]
-        blocks.append(table)
+        for k, disturbance in enumerate(disturbances):
+            group = [r for r in m.rows if r.disturbance == disturbance]
+            rows = [[r.controller + (f" ({r.mark})" if r.mark else "")] + [r.cells[j].text for j in cols]
+                    for r in group]
+            best = [[False] + [r.cells[j].best for j in cols] for r in group]
+            caption = (f"{title}, disturbance {disturbance}: worst case over the vertex plants; best per column "
+                       "marked, among the controllers neither refuted nor chattering (greyed: not ranked, see the "
+                       "verdict table's notes); TV rate, HF share and DOB lag are not ranked") if k == 0 else \
+                f"{title}, disturbance {disturbance}: as above"
+            table = _table(["controller"] + [_unit(m.columns[j]) for j in cols], rows, best=best, size="small",
+                           caption=caption, align=["left"] + ["right"] * len(cols))
+            table["grey"] = [bool(r.mark) for r in group]
+            blocks.append(table)
     se = content.search
     if se is not None:
         blocks += [{"kind": "heading", "level": 2,
@@ -331,8 +353,9 @@ def figure_svgs(content: Any) -> dict[str, str]:
 
 
 #: Printed width of each kind of figure [% of the text column]: at these widths the figures' smallest text
-#: (:data:`reports.render.figures.TICK` pt in a :data:`reports.render.figures.WIDTH` pt figure) prints at >= 7 pt.
-FIGURE_WIDTHS = {"responses": 100, "overlay": 100, "frequency": 100, "value-set": 88, "robustness": 100}
+#: (:data:`reports.render.figures.TICK` pt in a :data:`reports.render.figures.WIDTH` pt figure) prints at >= 7 pt;
+#: a grid of responses at 90 % fits on one page below its section's heading.
+FIGURE_WIDTHS = {"responses": 90, "overlay": 100, "frequency": 100, "value-set": 88, "robustness": 100}
 
 #: Sections printed on landscape pages, and those pages' side margin [cm] (``report.typ``): the widest block
 #: diagram is about 1,060 px with 10-px labels, which a portrait column (17.4 cm, 493 pt) would print at 4.6 pt.
@@ -402,6 +425,9 @@ def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tupl
     }
     sections = [{"id": sid, "title": title, "blocks": builders[sid](content), "landscape": sid in LANDSCAPE}
                 for sid, title in content.sections]
+    for sec in sections:  # a heading must not end a page alone above a figure too tall for the rest of it
+        if _opens_with_tall_figure(sec["blocks"], files):
+            sec["new_page"] = True
     # the study's name is the document's title (PDF metadata, cover, running header); the source names its file
     document = {"title": content.study_name, "study": "dobsmc study report", "subtitle": content.source,
                 "meta": [list(kv) for kv in content.settings] + [[f"time: {k}", v] for k, v in content.timings],

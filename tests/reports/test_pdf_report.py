@@ -175,3 +175,24 @@ def test_renders_from_saved_files_without_running(study_dir, monkeypatch):
     pages = _text(pdf)
     assert any("Time responses" in p for p in pages)
     assert len(pages) > 5
+
+
+def test_no_page_holds_a_section_heading_alone(study_dir):
+    # a heading whose first table does not fit below it used to end a page on its own (the worst-case table
+    # filled a page); every page holds more than its running header, a heading and its number
+    pages = _text(study_dir / "report.pdf")
+    titles = set(dict(SECTIONS).values())
+    for number, text in enumerate(pages[1:], start=2):
+        words = [line.strip() for line in text.splitlines() if line.strip()]
+        body = [w for w in words if w not in ("dobsmc study report", f"{number} / {len(pages)}")
+                and not w.startswith(("third-order", "DC motor", "second-order", "SMC motor"))]
+        assert not (len(body) <= 1 and any(t in " ".join(body) for t in titles)), f"page {number}: {body}"
+
+
+def test_every_figure_prints_its_smallest_text_at_7_pt_or_more():
+    from reports.render.figures import TICK, WIDTH
+    from reports.render.pdf import FIGURE_WIDTHS, TEXT_WIDTH
+
+    assert abs(TEXT_WIDTH - (21.0 - 2 * 1.8) / 2.54 * 72) < 1  # A4 less the template's 1.8 cm margins [pt]
+    for kind, percent in FIGURE_WIDTHS.items():
+        assert TICK * percent / 100 * TEXT_WIDTH / WIDTH >= 7, kind

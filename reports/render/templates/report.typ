@@ -23,7 +23,8 @@
 #set text(size: 10pt, lang: "en")
 #set par(justify: false)
 #set heading(numbering: "1.1")
-#show heading.where(level: 1): it => { v(0.6em); it; v(0.2em) }
+// spacing as block settings, not v() around the heading: a level-1 heading then sticks to what follows it
+#show heading.where(level: 1): set block(above: 1.6em, below: 0.9em, sticky: true)
 #set table(stroke: 0.4pt + luma(160), inset: (x: 4pt, y: 3pt))
 #show table.cell.where(y: 0): set text(weight: "bold")
 #show figure.caption: set text(size: 9pt)
@@ -165,7 +166,8 @@
 // ---- the sections ----
 // a landscape section (the block diagrams, wider than a portrait column at a readable size) gets its own pages
 #for sec in doc.sections {
-  let body = { heading(level: 1, sec.title); for b in sec.blocks { render-block(b) } }
+  // a section that opens with a figure too tall for the rest of the page starts on a new one with it
+  let body = { if sec.at("new_page", default: false) { pagebreak(weak: true) }; heading(level: 1, sec.title); for b in sec.blocks { render-block(b) } }
   if sec.at("landscape", default: false) {
     page(flipped: true, margin: (x: 1.2cm, top: 2cm, bottom: 2cm), body)
   } else { body }
