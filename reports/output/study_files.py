@@ -248,7 +248,8 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="dobsmc-pdf") as pool:
         pdf_job = pool.submit(typeset)
         # a value JSON cannot hold fails here, before anything is written (compact: the same check, faster)
-        json.dumps(result.to_json(), allow_nan=False)
+        data = result.to_json()
+        json.dumps(data, allow_nan=False)
         with OutputFolder(folder_path, command="study", study=computed.study.name) as folder:
             try:
                 if computed.simulation is not None:
@@ -260,6 +261,7 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
             except BaseException:
                 pdf_job.cancel()
                 raise
+            head = result.head_text(data)  # results.json but what the writing adds, while the PDF is typeset
             pdf, pdf_seconds = pdf_job.result()
             folder.write_bytes("report.pdf", pdf)
             t3 = time.perf_counter()
@@ -271,5 +273,5 @@ def write_study(result: StudyResult, out: Path | None = None, *, full_trajectori
                                           imports=t.imports if imports is None else imports)
             final = dataclasses.replace(result, out=str(folder_path), timings=timings,
                                         files=(*map(str, folder.files), str(folder_path / "results.json")))
-            folder.write_text("results.json", final.to_text())
+            folder.write_text("results.json", final.to_text(head=head))
     return final

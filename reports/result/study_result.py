@@ -266,6 +266,9 @@ class Timings:
         return {k: getattr(self, k) for k in TIMING_STAGES}
 
 
+#: ``results.json``'s keys that writing fills in, the last of :meth:`StudyResult.to_json` (its other keys come first).
+_WRITTEN_KEYS = ("timings", "reports", "out", "files")
+
 #: The stages of :class:`Timings`, in ``results.json``'s order.
 TIMING_STAGES = ("synthesize", "verify", "simulate", "derive", "run", "render_html", "render_pdf", "write", "imports",
                  "total", "worker")
@@ -357,7 +360,10 @@ class StudyResult:
         -------
         dict
         """
-        t = self.timings
+        return {**self._computed_json(), **self._written_json()}
+
+    def _computed_json(self) -> dict:
+        """:meth:`to_json`'s keys that the run decides, in order."""
         return {
             "format": RESULTS_FORMAT,
             "study": self.study.to_json(),
@@ -366,14 +372,23 @@ class StudyResult:
             "simulation": None if self.simulation is None else self.simulation.to_json(self.skipped),
             "skipped": [s.to_json() for s in self.skipped],
             "synthesis": None if self.synthesis is None else thaw(self.synthesis),
-            "timings": t.to_json(),
-            "reports": {"html": None, "pdf": None, "note": REPORTS_NOTE},
-            "out": self.out,
-            "files": list(self.files),
         }
 
-    def to_text(self) -> str:
+    def _written_json(self) -> dict:
+        """:meth:`to_json`'s keys that writing fills in (:data:`_WRITTEN_KEYS`), in order, after the others."""
+        return {"timings": self.timings.to_json(), "reports": {"html": None, "pdf": None, "note": REPORTS_NOTE},
+                "out": self.out, "files": list(self.files)}
+
+    def to_text(self, *, head: str | None = None) -> str:
         """``results.json``'s text: :meth:`to_json` as indented JSON with a final newline.
+
+        Parameters
+        ----------
+        head : str, optional
+            :meth:`head_text` of a result that differs from this one only in
+            what writing adds (timings, ``out``, ``files``), encoded ahead —
+            :func:`reports.output.study_files.write_study` encodes it while the
+            PDF is typeset; the text is the same.
 
         Raises
         ------
@@ -381,7 +396,21 @@ class StudyResult:
             If a value is not finite (never for a result built by
             :func:`reports.run.study.run_study`).
         """
-        return json.dumps(self.to_json(), indent=1, allow_nan=False) + "\n"
+        if head is None:
+            return json.dumps(self.to_json(), indent=1, allow_nan=False) + "\n"
+        tail = json.dumps(self._written_json(), indent=1, allow_nan=False)
+        return head[:-2] + ",\n" + tail[2:] + "\n"  # the two objects' entries as one object's
+
+    def head_text(self, data: dict | None = None) -> str:
+        """The indented JSON of :meth:`to_json` but for the keys writing changes (for :meth:`to_text`'s ``head``).
+
+        Parameters
+        ----------
+        data : dict, optional
+            :meth:`to_json` of this result, when the caller has it.
+        """
+        head = self._computed_json() if data is None else {k: v for k, v in data.items() if k not in _WRITTEN_KEYS}
+        return json.dumps(head, indent=1, allow_nan=False)
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> "StudyResult":

@@ -181,3 +181,12 @@ def test_a_task_whose_worker_fails_runs_here_and_its_own_error_is_raised_here():
 
     with pytest.raises(ValueError, match="a genuine error"):
         module.share([lambda: 1, always_fails], lambda: None)
+
+
+def test_results_json_encoded_ahead_is_the_same_text(written):
+    # write_study encodes results.json but for what the writing adds while the PDF is typeset, then splices
+    result, final = written
+    text = Path(final.out, "results.json").read_text(encoding="utf-8")
+    assert text == final.to_text()
+    assert final.to_text(head=result.head_text()) == text == final.to_text(head=final.head_text(final.to_json()))
+    assert json.loads(text) == final.to_json()
