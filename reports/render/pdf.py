@@ -26,7 +26,6 @@ the same bytes.
 from __future__ import annotations
 
 import json
-import re
 import tempfile
 from importlib import resources
 from pathlib import Path
@@ -223,21 +222,8 @@ def _equation_blocks(content) -> list[dict]:
     return blocks
 
 
-#: The A4 page's text column [pt] (the template's 1.8 cm side and 2 cm top and bottom margins).
-TEXT_WIDTH, TEXT_HEIGHT = 595.3 - 2 * 51.0, 841.9 - 2 * 56.7
-
-
-def _opens_with_tall_figure(blocks: list[dict], files: Mapping[str, str]) -> bool:
-    """Whether a section's first block is a figure taller, as typeset, than 55 % of the text column: it then opens
-    a new page, so that its heading does not end the previous one alone."""
-    if not blocks or blocks[0].get("kind") != "figure":
-        return False
-    box = re.search(r'viewBox="[-\d.]+ [-\d.]+ ([\d.]+) ([\d.]+)"', files.get(blocks[0]["file"], "")[:2000])
-    if box is None:
-        return False
-    width, height = float(box.group(1)), float(box.group(2))
-    shown = TEXT_WIDTH * blocks[0].get("width", 100) / 100 * height / width
-    return shown > 0.55 * TEXT_HEIGHT
+#: The A4 page's text width [pt] (the template's 1.8 cm side margins): what :data:`FIGURE_WIDTHS` are shares of.
+TEXT_WIDTH = 595.3 - 2 * 51.0
 
 
 def _figure_block(fig, figures: Mapping[str, str], files: dict[str, str], width: int = 100) -> dict:
@@ -425,9 +411,6 @@ def pdf_document(content: Any, figures: Mapping[str, str] | None = None) -> tupl
     }
     sections = [{"id": sid, "title": title, "blocks": builders[sid](content), "landscape": sid in LANDSCAPE}
                 for sid, title in content.sections]
-    for sec in sections:  # a heading must not end a page alone above a figure too tall for the rest of it
-        if _opens_with_tall_figure(sec["blocks"], files):
-            sec["new_page"] = True
     # the study's name is the document's title (PDF metadata, cover, running header); the source names its file
     document = {"title": content.study_name, "study": "dobsmc study report", "subtitle": content.source,
                 "meta": [list(kv) for kv in content.settings] + [[f"time: {k}", v] for k, v in content.timings],

@@ -37,11 +37,8 @@ DASHES = ("", "5 2", "1.5 1.5", "6 2 1.5 2", "", "5 2", "1.5 1.5", "6 2 1.5 2", 
 
 
 def _n(v: float) -> str:
-    """A coordinate: one decimal, no trailing ``.0``, no ``-0``."""
-    s = f"{v:.1f}"
-    if s.endswith(".0"):
-        s = s[:-2]
-    return "0" if s == "-0" else s
+    """A coordinate: one decimal, no trailing ``.0``, no ``-0`` (rounded to the tenth as the paths' points are)."""
+    return _tenths(round(float(v) * 10))
 
 
 @dataclass(frozen=True, slots=True)
@@ -181,20 +178,18 @@ def _points(xs: np.ndarray, ys: np.ndarray) -> str:
         parts = np.split(np.arange(ys.size), cuts + 1)
         return " ".join(_points(xs[k], ys[k]) for k in parts if finite[k[0]])
     px, py = (np.rint(np.asarray(v, dtype=float) * 10).astype(np.int64) for v in (xs, ys))  # in 0.1 pt
-    keep = np.ones(px.size, dtype=bool)
+    keep = np.ones(px.size, dtype=bool)  # the first and the last point always
     if px.size > 2:
         inner = slice(1, -1)
         level = (py[:-2] == py[inner]) & (py[inner] == py[2:])
         repeated = (px[inner] == px[:-2]) & (py[inner] == py[:-2])
         keep[inner] = ~(level | repeated)
-    elif px.size == 2:
-        keep[1] = True
     kept = [f"{_tenths(a)} {_tenths(b)}" for a, b in zip(px[keep].tolist(), py[keep].tolist())]
     return "M " + kept[0] + " L " + " ".join(kept[1:] if len(kept) > 1 else kept)
 
 
 def _tenths(k: int) -> str:
-    """A coordinate given in tenths as :func:`_n` writes it: ``123`` → ``12.3``, ``120`` → ``12``, ``-5`` → ``-0.5``."""
+    """A coordinate given in tenths: ``123`` → ``12.3``, ``120`` → ``12``, ``-5`` → ``-0.5``, ``0`` → ``0``."""
     whole, tenth = divmod(abs(k), 10)
     text = f"{whole}.{tenth}" if tenth else str(whole)
     return "-" + text if k < 0 else text

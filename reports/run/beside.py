@@ -26,7 +26,6 @@ results or of errors.
 from __future__ import annotations
 
 import copyreg
-import gc
 import os
 import pickle
 import select
@@ -132,10 +131,7 @@ def beside(worker: Callable[[], A], here: Callable[[], B]) -> tuple[A, float, B,
     sys.stdout.flush()
     sys.stderr.flush()
     read_end, write_end = os.pipe()
-    gc.freeze()  # what exists now is shared: neither process's collector walks (and so copies) its pages
     pid = os.fork()
-    if pid != 0:
-        gc.unfreeze()
     if pid == 0:  # the child: compute, send, end without unwinding the parent's frames
         try:
             signal.signal(signal.SIGINT, signal.SIG_DFL)
@@ -188,7 +184,8 @@ _CLAIM = 4
 _PIPE_BYTES = 1 << 16
 
 
-def share(tasks: Sequence[Callable[[], T]], here: Callable[[], B]) -> tuple[list[T], list[float], B, float | None]:
+def share(tasks: Sequence[Callable[[], T]], here: Callable[[], B], *, fork: bool = True
+          ) -> tuple[list[T], list[float], B, float | None]:
     """``here()`` in this process, and independent ``tasks`` shared between a forked worker and this one.
 
     The worker starts on the tasks at once; this process joins in when
@@ -206,6 +203,8 @@ def share(tasks: Sequence[Callable[[], T]], here: Callable[[], B]) -> tuple[list
         Calls that depend on nothing ``here`` or another task does; their results must pickle.
     here : callable
         This process's own stage.
+    fork : bool
+        False runs everything here: ``here()``, then the tasks in order.
 
     Returns
     -------
@@ -221,7 +220,7 @@ def share(tasks: Sequence[Callable[[], T]], here: Callable[[], B]) -> tuple[list
     ([1, 2, 3], 'here', 3)
     """
     n = len(tasks)
-    if n == 0 or n * _CLAIM > _PIPE_BYTES or not can_fork():
+    if not fork or n == 0 or n * _CLAIM > _PIPE_BYTES or not can_fork():
         mine = here()
         done = {i: _timed(task) for i, task in enumerate(tasks)}
         return [done[i][0] for i in range(n)], [done[i][1] for i in range(n)], mine, None

@@ -24,6 +24,7 @@ every key; a test says so).
 from __future__ import annotations
 
 import functools
+import json
 from fractions import Fraction
 from pathlib import Path
 
@@ -56,8 +57,6 @@ def _read(key: str) -> dict | None:
     if data is not None:
         return data
     try:
-        import json
-
         data = json.loads((shipped_hints() / f"{key}.json").read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None

@@ -192,15 +192,10 @@ def _run_study(study: Study, *, progress: bool, lyapunov: bool, digital: str, ma
         sim_study, sim_values = to_simulate
         return simulate_study(sim_study, values=sim_values, progress=progress), time.perf_counter() - t
 
-    if synthesis is None and to_simulate is not None:  # the certificates shared with a second core
-        results, seconds, (simulation, t_simulate), worker = share(tasks, simulate)
-    else:
-        results, seconds = [], []
-        for task in tasks:
-            t = time.perf_counter()
-            results.append(task())
-            seconds.append(time.perf_counter() - t)
-        (simulation, t_simulate), worker = simulate(), None
+    # the certificates shared with a second core; after a synthesis (its verdicts mostly reused) or without a
+    # simulation, in sequence
+    results, seconds, (simulation, t_simulate), worker = share(tasks, simulate,
+                                                               fork=synthesis is None and to_simulate is not None)
     verified = dict(zip(order, results[1:]))
     derivation, verification = results[0], tuple(verified[i] for i in range(len(verifications)))
     t_derive, t_verify = seconds[0], sum(seconds[1:])

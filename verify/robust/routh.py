@@ -98,21 +98,26 @@ def routh_table(
     >>> [[str(x) for x in row] for row in routh_table([1, 9, 26, 24])]
     [['1', '26'], ['9', '24'], ['70/3', '0'], ['24', '0']]
     """
-    values = coefficients(coeffs, field)
+    return tuple(tuple(row) for row in _rows(coefficients(coeffs, field), Fraction(0)))
+
+
+def _rows(values, zero):
+    """The Routh table's rows of exact coefficients ``values`` (descending), in the arithmetic of ``zero`` (Python's
+    Fractions, or python-flint's rationals); it ends after ``len(values)`` rows or at a row that starts with zero."""
     width = (len(values) + 1) // 2
-    first = list(values[0::2]) + [Fraction(0)] * (width - len(values[0::2]))
-    second = list(values[1::2]) + [Fraction(0)] * (width - len(values[1::2]))
-    rows = [tuple(first)]
-    if len(values) > 1:
-        rows.append(tuple(second))
-    while len(rows) < len(values) and rows[-1][0] != 0:
-        above, current = rows[-2], rows[-1]
+    above = list(values[0::2]) + [zero] * (width - len(values[0::2]))
+    yield above
+    if len(values) == 1:
+        return
+    current = list(values[1::2]) + [zero] * (width - len(values[1::2]))
+    yield current
+    for _ in range(len(values) - 2):
+        if current[0] == 0:
+            return
         pivot = current[0]
-        new = [
-            (pivot * above[i + 1] - above[0] * current[i + 1]) / pivot for i in range(width - 1)
-        ] + [Fraction(0)]
-        rows.append(tuple(new))
-    return tuple(rows)
+        above, current = current, [(pivot * above[i + 1] - above[0] * current[i + 1]) / pivot
+                                   for i in range(width - 1)] + [zero]
+        yield current
 
 
 @dataclass(frozen=True, slots=True)
@@ -211,18 +216,9 @@ def is_hurwitz(coeffs: Poly | Sequence[object], field: str = "coeffs") -> bool:
     sign = -1 if values[0] < 0 else 1
     if any(sign * c <= 0 for c in values):  # the necessary condition, as routh_hurwitz states it
         return False
-    # the table of routh_hurwitz in python-flint's exact rationals (the same numbers, computed in C): Hurwitz
-    # iff every first-column entry is positive — they all are once the coefficients are, until one is not
+    # routh_hurwitz's table in python-flint's exact rationals (the same numbers, computed in C): Hurwitz iff every
+    # first-column entry is positive
     import flint
 
     q = [flint.fmpq(sign * c.numerator, c.denominator) for c in values]
-    above, current = q[0::2], q[1::2]
-    width = len(above)
-    current += [flint.fmpq(0)] * (width - len(current))
-    for _ in range(len(values) - 2):
-        pivot = current[0]
-        new = [above[i + 1] - above[0] * current[i + 1] / pivot for i in range(width - 1)] + [flint.fmpq(0)]
-        if not new[0] > 0:
-            return False
-        above, current = current, new
-    return True
+    return all(row[0] > 0 for row in _rows(q, flint.fmpq(0)))

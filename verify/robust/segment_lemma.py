@@ -84,22 +84,23 @@ def _qq(values) -> list:
     return [QQ(v.numerator, v.denominator) for v in values]
 
 
-def _even_odd(p: Poly) -> tuple[sympy.Poly, sympy.Poly]:
-    """``p(jω) = e(ω²) + j·ω·o(ω²)`` as sympy polynomials in ``x = ω²``."""
-    sympy, QQ, _X = _sympy()
+def _parts(p: Poly) -> tuple[list[Fraction], list[Fraction]]:
+    """The ascending coefficients of ``e`` and ``o`` in ``p(jω) = e(ω²) + j·ω·o(ω²)``."""
     asc = p.ascending()
-    even = [(-1) ** (k // 2) * asc[k] for k in range(0, len(asc), 2)]
-    odd = [(-1) ** (k // 2) * asc[k] for k in range(1, len(asc), 2)]
+    return ([(-1) ** (k // 2) * asc[k] for k in range(0, len(asc), 2)],
+            [(-1) ** (k // 2) * asc[k] for k in range(1, len(asc), 2)])
+
+
+def _even_odd(p: Poly) -> tuple[sympy.Poly, sympy.Poly]:
+    """``e`` and ``o`` (:func:`_parts`) as sympy polynomials in ``x = ω²``."""
+    sympy, QQ, _X = _sympy()
     to_poly = lambda c: sympy.Poly.from_list(_qq(c[::-1]) if c else [QQ(0)], _X, domain=QQ)
-    return to_poly(even), to_poly(odd)
+    return tuple(to_poly(c) for c in _parts(p))
 
 
 def _flint_even_odd(p: Poly, flint) -> tuple:
-    """``p(jω) = e(ω²) + j·ω·o(ω²)`` as python-flint rational polynomials in ``x = ω²``."""
-    asc = p.ascending()
-    to_poly = lambda c: flint.fmpq_poly([flint.fmpq(v.numerator, v.denominator) for v in c])
-    return (to_poly([(-1) ** (k // 2) * asc[k] for k in range(0, len(asc), 2)]),
-            to_poly([(-1) ** (k // 2) * asc[k] for k in range(1, len(asc), 2)]))
+    """``e`` and ``o`` (:func:`_parts`) as python-flint rational polynomials in ``x = ω²``."""
+    return tuple(flint.fmpq_poly([flint.fmpq(v.numerator, v.denominator) for v in c]) for c in _parts(p))
 
 
 def no_crossing_in_balls(p0: Poly, p1: Poly) -> bool:

@@ -166,8 +166,7 @@
 // ---- the sections ----
 // a landscape section (the block diagrams, wider than a portrait column at a readable size) gets its own pages
 #for sec in doc.sections {
-  // a section that opens with a figure too tall for the rest of the page starts on a new one with it
-  let body = { if sec.at("new_page", default: false) { pagebreak(weak: true) }; heading(level: 1, sec.title); for b in sec.blocks { render-block(b) } }
+  let body = { heading(level: 1, sec.title); for b in sec.blocks { render-block(b) } }
   if sec.at("landscape", default: false) {
     page(flipped: true, margin: (x: 1.2cm, top: 2cm, bottom: 2cm), body)
   } else { body }
