@@ -287,12 +287,7 @@ class OutputFolder:
         return self.write_with(name, binary)
 
     def save_npz(self, name: str, **arrays: Any) -> Path:
-        """Write the keyword ``arrays`` as a compressed ``.npz`` atomically.
-
-        The archive ``numpy.savez_compressed`` writes (one ``KEY.npy`` per
-        array, deflated; ``numpy.load`` reads it), at zlib's fastest level:
-        half the time of its default level for 1.5 % more bytes on a study's
-        trajectories.
+        """Write the keyword ``arrays`` as a compressed ``.npz`` (``numpy.savez_compressed``) atomically.
 
         Parameters
         ----------
@@ -302,15 +297,6 @@ class OutputFolder:
         -------
         Path
         """
-        import zipfile
-
         import numpy as np
-        from numpy.lib import format as npy
 
-        def write(fh: BinaryIO) -> None:
-            with zipfile.ZipFile(fh, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1, allowZip64=True) as zf:
-                for key, value in arrays.items():
-                    with zf.open(f"{key}.npy", "w", force_zip64=True) as member:
-                        npy.write_array(member, np.asanyarray(value), allow_pickle=False)
-
-        return self.write_with(name, write)
+        return self.write_with(name, lambda fh: np.savez_compressed(fh, **arrays))

@@ -140,7 +140,7 @@ def trajectory_arrays(traj, *, full: bool = False, points: int = PLOT_POINTS) ->
     Returns
     -------
     dict of str to ndarray
-        The arrays of the ``.npz`` archive (:meth:`reports.output.folder.OutputFolder.save_npz`).
+        The keyword arguments of ``numpy.savez_compressed``.
     """
     idx, stride = kept_samples(traj.time.size, full=full, points=points)
     dtype = np.float64 if full else np.float32

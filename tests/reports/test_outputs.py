@@ -119,11 +119,11 @@ def test_names_must_be_plain(tmp_path):
 
 
 def test_full_disk_is_one_line_exit_2_and_no_temp_file(tmp_path, monkeypatch):
-    def full_disk(fh, array, **kwargs):  # the disk fills while the first array is written into the archive
-        fh.write(b"\x93NUMPY" + b"\0" * 1000)
+    def full_disk(fh, **arrays):
+        fh.write(b"PK\x03\x04" + b"\0" * 1000)
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(np.lib.format, "write_array", full_disk)
+    monkeypatch.setattr(np, "savez_compressed", full_disk)
     out = tmp_path / "out"
     result = runner.invoke(app, ["simulate", str(SMC_MOTOR), "--out", str(out)])
     assert result.exit_code == 2
