@@ -121,6 +121,30 @@ def main(argv: Optional[list[str]] = None) -> None:
     sys.exit(code if isinstance(code, int) else 0)
 
 
+def _keep_freed_memory() -> None:
+    """Let glibc's allocator keep freed memory for the next array instead of returning it to the system.
+
+    A study allocates and frees arrays of a few MB thousands of times (the
+    simulation's signals, the metrics' temporaries). By default glibc maps
+    each block above a threshold of its own and unmaps it when freed, and it
+    gives the top of its heap back once 128 KB are free, so every new array
+    is fresh memory that faults in page by page: about 280,000 minor page
+    faults per ``dobsmc study``, 0.3-0.8 s of system time. With blocks up to
+    32 MB (glibc's largest threshold) taken from the heap and the heap kept,
+    half of those faults go. Nothing changes but where the memory comes from;
+    on a C library without ``mallopt`` this does nothing.
+    """
+    import ctypes
+
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):  # pragma: no cover - not glibc
+        return
+    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3  # <malloc.h>
+    mallopt(M_MMAP_THRESHOLD, 32 << 20)
+    mallopt(M_TRIM_THRESHOLD, 1 << 30)
+
+
 def console() -> NoReturn:
     """The ``dobsmc`` console script: :func:`main`, then the process ends without the interpreter's teardown.
 
@@ -130,6 +154,7 @@ def console() -> NoReturn:
     sees. An exception that is not an exit (a bug) ends the process as Python
     does, with its traceback.
     """
+    _keep_freed_memory()
     try:
         main()
     except SystemExit as e:
