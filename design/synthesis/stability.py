@@ -14,17 +14,16 @@ without bound over the horizon) and decided by the certifier.
 
 from __future__ import annotations
 
+import json
+import re
 from fractions import Fraction
-
 from functools import lru_cache
 from math import comb
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
-import sympy as sp
-
+from design.cache_file import read_cached, source_digest, write_cached
 from design.control.linear import PID
 from design.plant.transfer import TransferFunction
-from design.symbolic.characteristic import POLY_SYMBOLS, generic_characteristic
 from .laws_of import pid_parallel
 
 __all__ = ["Poly", "pid_polynomials", "characteristic", "routh_column", "shifted"]
@@ -81,11 +80,58 @@ class Poly:
         return out
 
 
-@lru_cache(maxsize=None)
-def _delta(kind: str):
+_FORMAT = "dobsmc-characteristic-cache/1"
+
+#: What a cached expression may hold besides the block names: products, sums, differences, powers and integers.
+_EXPRESSION = re.compile(r"[A-Za-z_][A-Za-z_0-9]*|\*\*|[0-9]+|[-+*() ]")
+
+
+def _function(names: list[str], expression: str) -> Callable | None:
+    """``δ`` as a function of the blocks ``names`` from its Python expression, or None when the text holds
+    anything but those names, integers and ``+ - * ** ( )`` (a foreign or damaged cache file)."""
+    tokens = _EXPRESSION.findall(expression)
+    if "".join(tokens) != expression or not expression.strip():
+        return None
+    if any(t[0].isalpha() or t[0] == "_" for t in tokens if t not in names):
+        return None
+    return eval(f"lambda {', '.join(names)}: {expression}", {"__builtins__": {}})  # noqa: S307 - checked above
+
+
+def _derived(kind: str) -> tuple[list[str], str]:
+    """The block names and ``δ``'s Python expression, derived with sympy and printed as ``lambdify`` prints it."""
+    import inspect
+
+    import sympy as sp
+
+    from design.symbolic.characteristic import POLY_SYMBOLS, generic_characteristic
+
     delta, _, _ = generic_characteristic(kind)
     names = list(POLY_SYMBOLS)
-    return names, sp.lambdify([POLY_SYMBOLS[n] for n in names], delta, modules=[{}])
+    source = inspect.getsource(sp.lambdify([POLY_SYMBOLS[n] for n in names], delta, modules=[{}]))
+    return names, source.split("return ", 1)[1].strip()
+
+
+@lru_cache(maxsize=None)
+def _delta(kind: str) -> tuple[list[str], Callable]:
+    """The block names and ``δ`` of the loop ``kind`` as a function of polynomials in them.
+
+    The block-diagram derivation (sympy, 1-2 s with its import) is kept in
+    the cache folder under the digest of :mod:`design`'s source and the
+    sympy version, as its printed expression: a later process evaluates the
+    same expression, in the same order of operations, without sympy.
+    """
+    key = f"{kind}-{source_digest(('design',))}"
+    cached = read_cached("characteristic", key, _FORMAT)
+    if cached is not None and isinstance(cached.get("names"), list) and isinstance(cached.get("expression"), str):
+        fn = _function(cached["names"], cached["expression"])
+        if fn is not None:
+            return cached["names"], fn
+    names, expression = _derived(kind)
+    fn = _function(names, expression)
+    if fn is None:  # pragma: no cover - lambdify printed something else than a polynomial expression
+        raise RuntimeError(f"characteristic {kind}: unexpected expression {expression!r}")
+    write_cached("characteristic", key, json.dumps({"format": _FORMAT, "names": names, "expression": expression}))
+    return names, fn
 
 
 def pid_polynomials(values: dict, controller: PID, *, exact: bool = False) -> tuple[Poly, Poly]:

@@ -24,16 +24,14 @@ no certificate reads them.
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import json
 import time
-from pathlib import Path
 from types import MappingProxyType
 
+from design.cache_file import read_cached, source_digest, write_cached
 from reports.study.builder import StudyValues, build_controllers
 
-from .cache_file import read_cached, write_cached
 from .derivation import Derivation
 
 __all__ = ["study_derivation", "derivation_key", "cached_equations", "remember_equations"]
@@ -44,20 +42,9 @@ _FORMAT = "dobsmc-derivation-cache/1"
 _PACKAGES = ("design", "reports", "verify")
 
 
-@functools.lru_cache(maxsize=1)
 def _source_digest() -> str:
     """SHA-256 of every Python file of the dobsmc packages (paths and contents) and the sympy version."""
-    import importlib
-    from importlib.metadata import version
-
-    digest = hashlib.sha256()
-    for name in _PACKAGES:
-        root = Path(importlib.import_module(name).__file__).parent
-        for path in sorted(root.rglob("*.py")):
-            digest.update(str(path.relative_to(root.parent)).encode())
-            digest.update(path.read_bytes())
-    digest.update(f"sympy {version('sympy')}".encode())  # sympy itself is imported only to derive
-    return digest.hexdigest()
+    return source_digest(_PACKAGES)
 
 
 def derivation_key(study, controllers) -> str | None:

@@ -32,7 +32,7 @@ from verify.certificate.canonical import canonical_json, sha256_of
 from verify.digital import enclosure, subdivision
 from verify.digital.subdivision import Subdivision, SubBox
 
-from .cache_file import read_cached, write_cached
+from design.cache_file import read_cached, write_cached
 
 __all__ = ["proof_key", "cached_hints", "cached_seconds", "remember_proof", "shipped_hints", "SHIPPED_HINTS",
            "INDEX"]

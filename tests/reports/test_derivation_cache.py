@@ -102,7 +102,7 @@ def test_a_value_without_a_stable_text_form_is_never_cached(cache):
 
 
 def test_the_cache_files_are_read_only_in_their_own_format(cache):
-    from reports.run.cache_file import read_cached, write_cached
+    from design.cache_file import read_cached, write_cached
 
     write_cached("demo", "k", '{"format": "f/1", "x": 1}')
     assert read_cached("demo", "k", "f/1") == {"format": "f/1", "x": 1}

@@ -1,4 +1,5 @@
-"""One JSON file per key in the cache folder: what the proof hints and the derivation's equations share.
+"""One JSON file per key in the cache folder: what the proof hints, the derivation's equations and the
+synthesis' characteristic polynomials share.
 
 Files live in :func:`design.codegen.cache_folder` (``$DOBSMC_CACHE``,
 else ``~/.cache/dobsmc``) under ``KIND/KEY.json``. A cache never fails a
@@ -10,14 +11,18 @@ cannot be written.
 
 from __future__ import annotations
 
+import functools
+import hashlib
+import importlib
 import json
 import os
 import tempfile
+from importlib.metadata import version
 from pathlib import Path
 
 from design.codegen import cache_folder
 
-__all__ = ["read_cached", "write_cached"]
+__all__ = ["read_cached", "write_cached", "source_digest"]
 
 
 def _path(kind: str, key: str) -> Path:
@@ -44,3 +49,21 @@ def write_cached(kind: str, key: str, text: str) -> None:
         os.replace(tmp, path)
     except OSError:
         return
+
+
+@functools.lru_cache(maxsize=None)
+def source_digest(packages: tuple[str, ...]) -> str:
+    """SHA-256 of every Python file of ``packages`` (paths and contents) and of the sympy version.
+
+    The key of what sympy derived from this code: any edit of these packages,
+    or another sympy, derives it again. sympy is not imported here (its
+    version is read from its metadata).
+    """
+    digest = hashlib.sha256()
+    for name in packages:
+        root = Path(importlib.import_module(name).__file__).parent
+        for path in sorted(root.rglob("*.py")):
+            digest.update(str(path.relative_to(root.parent)).encode())
+            digest.update(path.read_bytes())
+    digest.update(f"sympy {version('sympy')}".encode())
+    return digest.hexdigest()
