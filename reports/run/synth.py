@@ -54,6 +54,7 @@ a build of the filled tables, without building the study again).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 from contextlib import contextmanager
@@ -658,35 +659,41 @@ def _synthesize_study(study: Study, values: StudyValues | None, progress: Progre
     values = build_study(study) if values is None else values
     indices = free_controllers(values)
     problems = {i: synthesis_problem(study, values, i) for i in indices}
+    own = synthesize is None
     if indices:
         _, _, options = _options(study)
         if synthesize is None:
             from design.synthesis import synthesize
         if observer is None:
             observer = verify_runner.observer_of(values.dob)
-    done: list[tuple[int, Any, _Certifier]] = []
-    for i in indices:
+
+    def designed(i: int) -> ControllerSynthesis:
+        """Controller ``i`` synthesized, its gains filled in, certified and its peaks re-checked: one whole task."""
         name = values.controllers[i].name
-        say = None if progress is None else (lambda message, name=name: progress(f"{name}: {message}"))
+        say = None if progress is None else (lambda message: progress(f"{name}: {message}"))
         if say is not None:
             say(f"synthesizing {', '.join(problems[i].free_gains)}")
         certifier = _Certifier(study.controllers[i], values.controllers[i], i, study, values, observer,
                                digital_proof, problems[i].limits)
-        done.append((i, synthesize(problems[i], certifier=certifier, options=options, progress=say), certifier))
+        result = synthesize(problems[i], certifier=certifier, options=options, progress=say)
+        spec = _filled_spec(study.controllers[i], result.gains)
+        controller = _filled_controller(values.controllers[i], spec, result.gains)
+        verification = dataclasses.replace(_final(certifier, controller.value), spec=spec, controller=controller)
+        return ControllerSynthesis(i, study.controllers[i], spec, controller, result, verification, (),
+                                   _final_peaks(certifier, controller.value))
+
+    # the controllers are independent problems: shared with a second core (a forked worker), each whole in one
+    # process, unless progress is shown (one display) or a caller's own synthesis function is used
+    from .beside import share
+
+    out, _, _, _ = share([functools.partial(designed, i) for i in indices], lambda: None,
+                         fork=progress is None and own)
     specs = list(study.controllers)
-    for i, result, _ in done:
-        specs[i] = _filled_spec(study.controllers[i], result.gains)
-    filled = dataclasses.replace(study, controllers=tuple(specs))
     controllers = list(values.controllers)
-    for i, result, _ in done:
-        controllers[i] = _filled_controller(values.controllers[i], specs[i], result.gains)
+    for c in out:
+        specs[c.index], controllers[c.index] = c.filled, c.controller
+    filled = dataclasses.replace(study, controllers=tuple(specs))
     filled_values = dataclasses.replace(values, controllers=tuple(controllers))
-    out = []
-    for i, result, certifier in done:
-        verification = _final(certifier, controllers[i].value)
-        verification = dataclasses.replace(verification, spec=specs[i], controller=controllers[i])
-        out.append(ControllerSynthesis(i, study.controllers[i], specs[i], controllers[i], result, verification, (),
-                                       _final_peaks(certifier, controllers[i].value)))
     synthesis = StudySynthesis(study, filled, filled_values, tuple(out), None,
                                {"synthesize": time.perf_counter() - start})
     return with_simulation(synthesis, progress=progress) if simulate else synthesis

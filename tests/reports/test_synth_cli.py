@@ -440,3 +440,34 @@ def test_a_declared_reaching_region_constrains_the_switching_gain(tmp_path):
     assert reaching["verdict"] == "certified"
     assert Fraction(c["gains"]["k"]) >= Fraction(reaching["k_needed_exact"])
     assert float(Fraction(c["gains"]["k"])) == pytest.approx(3.78226, abs=1e-4)
+
+
+def test_the_controllers_synthesized_side_by_side_give_what_they_give_in_sequence(monkeypatch):
+    # a forked worker takes one controller whole (synthesis, certificate, peaks); the result is the same as
+    # in sequence (DOBSMC_SERIAL), apart from the measured seconds
+    import reports.run.beside as beside
+    from reports.result.synthesis_json import synthesis_json
+
+    study = loads_study(PID_STUDY.replace('kp = 2.0\nki = 1.0\nkd = 0.5', 'bounds = { kp = [0, 20], ki = [0, 20], '
+                                                                          'kd = [0, 5] }'))
+    assert len([c for c in build_study(study).controllers if c.value.free_gains()]) == 2
+    forks = []
+    share = beside.share
+    monkeypatch.setattr(beside, "share", lambda *a, fork=True: forks.append(fork and beside.can_fork()) or
+                        share(*a, fork=fork))
+
+    def without_times(value):
+        if isinstance(value, dict):
+            return {k: without_times(v) for k, v in value.items()
+                    if k not in ("timings", "seconds", "solve_time", "timings_s", "sha256")}
+        if isinstance(value, (list, tuple)):
+            return [without_times(v) for v in value]
+        return value
+
+    parallel = synthesize_study(study)
+    monkeypatch.setenv("DOBSMC_SERIAL", "1")
+    serial = synthesize_study(study)
+    assert forks == [True, False]
+    assert [c.index for c in parallel.controllers] == [0, 1]
+    assert without_times(synthesis_json(parallel)) == without_times(synthesis_json(serial))
+    assert parallel.filled.controllers == serial.filled.controllers
