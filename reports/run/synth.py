@@ -56,6 +56,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import os
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -667,10 +668,13 @@ def _synthesize_study(study: Study, values: StudyValues | None, progress: Progre
         if observer is None:
             observer = verify_runner.observer_of(values.dob)
 
+    here = os.getpid()
+
     def designed(i: int) -> ControllerSynthesis:
         """Controller ``i`` synthesized, its gains filled in, certified and its peaks re-checked: one whole task."""
         name = values.controllers[i].name
-        say = None if progress is None else (lambda message: progress(f"{name}: {message}"))
+        # the display is this process's: a controller the worker synthesizes shows no messages of its own
+        say = None if progress is None or os.getpid() != here else (lambda message: progress(f"{name}: {message}"))
         if say is not None:
             say(f"synthesizing {', '.join(problems[i].free_gains)}")
         certifier = _Certifier(study.controllers[i], values.controllers[i], i, study, values, observer,
@@ -683,11 +687,13 @@ def _synthesize_study(study: Study, values: StudyValues | None, progress: Progre
                                    _final_peaks(certifier, controller.value))
 
     # the controllers are independent problems: shared with a second core (a forked worker), each whole in one
-    # process, unless progress is shown (one display) or a caller's own synthesis function is used
-    from .beside import share
+    # process, unless a caller's own synthesis function is used (its calls are then all made here)
+    from .beside import can_fork, share
 
-    out, _, _, _ = share([functools.partial(designed, i) for i in indices], lambda: None,
-                         fork=progress is None and own)
+    fork = own and len(indices) > 1 and can_fork()
+    if fork and progress is not None:
+        progress(f"synthesizing {len(indices)} controllers, two at a time")
+    out, _, _, _ = share([functools.partial(designed, i) for i in indices], lambda: None, fork=fork)
     specs = list(study.controllers)
     controllers = list(values.controllers)
     for c in out:

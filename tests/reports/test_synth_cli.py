@@ -467,7 +467,7 @@ def test_the_controllers_synthesized_side_by_side_give_what_they_give_in_sequenc
     parallel = synthesize_study(study)
     monkeypatch.setenv("DOBSMC_SERIAL", "1")
     serial = synthesize_study(study)
-    assert forks == [True, False]
+    assert forks == [True, False]  # the second: DOBSMC_SERIAL
     assert [c.index for c in parallel.controllers] == [0, 1]
     assert without_times(synthesis_json(parallel)) == without_times(synthesis_json(serial))
     assert parallel.filled.controllers == serial.filled.controllers
