@@ -63,7 +63,12 @@ def trapezoid(y: np.ndarray, x: np.ndarray) -> np.ndarray:
     3.0
     """
     d = np.diff(x)
-    return (d * (y[..., 1:] + y[..., :-1]) / 2.0).sum(axis=-1)
+    s = y[..., 1:] + y[..., :-1]
+    if s.dtype.kind != "f" or s.dtype != np.result_type(s, d):  # e.g. integer samples: the formula as written
+        return (d * s / 2.0).sum(axis=-1)
+    s *= d  # in place: the same products and quotients as d * s / 2.0, without two temporaries of y's size
+    s /= 2.0
+    return s.sum(axis=-1)
 
 
 def _row_blocks(rows: int, samples: int, budget: int = 1 << 22) -> list[slice]:
