@@ -59,7 +59,7 @@ from design.errors import DesignError
 from design.plant.interval_plant import IntervalPlant
 from design.plant.transfer import TransferFunction
 from .batch import Run
-from .metrics import trapezoid
+from .metrics import _row_blocks, trapezoid
 from .simulate import simulate
 
 __all__ = ["SEARCHED", "SEARCHABLE", "BoxPlant", "WorstFound", "InteriorSearch", "box_coordinates",
@@ -297,32 +297,36 @@ def searched_metrics(traj, metrics: Sequence[str] = SEARCHED) -> np.ndarray:
     out = np.full((len(traj.runs), len(metrics)), np.nan)
     if not traj.runs:
         return out
-    e = ref[:, None] - y
+    if any(name == "overshoot" for name in metrics):
+        onsets = np.array([_onset(r, traj.horizon) for r in traj.runs])
+        end = np.maximum(np.searchsorted(t, onsets, side="left"), 2)
+    # a block of runs at a time, as compute_metrics: the same operations per run (so the same floats) on
+    # temporaries that stay in the cache
     with np.errstate(invalid="ignore", over="ignore"):
-        for j, name in enumerate(metrics):
-            if name == "iae":
-                out[:, j] = trapezoid(np.abs(e), t)
-            elif name == "ise":
-                out[:, j] = trapezoid(e * e, t)
-            elif name == "itae":
-                out[:, j] = trapezoid(t * np.abs(e), t)
-            elif name == "itse":
-                out[:, j] = trapezoid(t * e * e, t)
-            elif name == "peak_u":
-                out[:, j] = np.abs(u).max(axis=1)
-            elif name == "energy_u":
-                out[:, j] = trapezoid(u * u, t)
-            elif name == "tv_u":
-                out[:, j] = np.abs(np.diff(u, axis=1)).sum(axis=1)
-            else:  # overshoot, before the first onset (at least two samples, as compute_metrics)
-                onsets = np.array([_onset(r, traj.horizon) for r in traj.runs])
-                end = np.maximum(np.searchsorted(t, onsets, side="left"), 2)
-                window = np.arange(t.size)[None, :] < end[:, None]
-                sgn = np.where(ref >= 0, 1.0, -1.0)[:, None]
-                peak = np.where(window, sgn * y, -np.inf).max(axis=1)
-                scale = np.abs(ref)
-                safe = np.where(scale > 0, scale, 1.0)
-                out[:, j] = np.where(scale > 0, 100.0 * np.maximum(0.0, peak - scale) / safe, np.nan)
+        for rows in _row_blocks(len(traj.runs), t.size):
+            e, ub, yb, rb = ref[rows, None] - y[rows], u[rows], y[rows], ref[rows]
+            for j, name in enumerate(metrics):
+                if name == "iae":
+                    out[rows, j] = trapezoid(np.abs(e), t)
+                elif name == "ise":
+                    out[rows, j] = trapezoid(e * e, t)
+                elif name == "itae":
+                    out[rows, j] = trapezoid(t * np.abs(e), t)
+                elif name == "itse":
+                    out[rows, j] = trapezoid(t * e * e, t)
+                elif name == "peak_u":
+                    out[rows, j] = np.abs(ub).max(axis=1)
+                elif name == "energy_u":
+                    out[rows, j] = trapezoid(ub * ub, t)
+                elif name == "tv_u":
+                    out[rows, j] = np.abs(np.diff(ub, axis=1)).sum(axis=1)
+                else:  # overshoot, before the first onset (at least two samples, as compute_metrics)
+                    window = np.arange(t.size)[None, :] < end[rows, None]
+                    sgn = np.where(rb >= 0, 1.0, -1.0)[:, None]
+                    peak = np.where(window, sgn * yb, -np.inf).max(axis=1)
+                    scale = np.abs(rb)
+                    safe = np.where(scale > 0, scale, 1.0)
+                    out[rows, j] = np.where(scale > 0, 100.0 * np.maximum(0.0, peak - scale) / safe, np.nan)
     return out
 
 
