@@ -68,6 +68,7 @@ from .sensitivity import frequency_grid, loop_gain_function, segment_plants
 from .stability import characteristic, pid_polynomials, routh_column, shifted
 from .transcription import build_loop, limit_names, scenario_structure, stack
 from .screening import Screening, hop_start, pick_starts, screen, vertex_stability
+from .infeasibility import prove_unstabilizable
 from .warm_start import classical_start
 
 __all__ = ["ScenarioCost", "Round", "Synthesis", "synthesize", "scenario_costs"]
@@ -911,7 +912,10 @@ def _feasibility(problem: SynthesisProblem, entries, screening: Screening | None
     Linear loops only (else ``(None, "")``): a candidate whose digital loop is stable on every run, or a
     feasible solved start, decides True; otherwise the solved starts' optima and the candidates of least
     spectral radius are decided exactly (:func:`design.synthesis.screening.vertex_stability`) and, when none
-    is Hurwitz on every vertex plant, the line names the least unstable one.
+    is Hurwitz on every vertex plant, the bounds as a whole
+    (:func:`design.synthesis.infeasibility.prove_unstabilizable`): True when that search meets a stabilizing
+    gain; else False, and the line says whether no gain within the bounds is *proven* to stabilize the family
+    or only none was found, and names the least unstable point found.
     """
     if screening is None or closed_form_reason(problem) is not None:
         return None, ""
@@ -925,6 +929,16 @@ def _feasibility(problem: SynthesisProblem, entries, screening: Screening | None
             return True, ""
         if best is None or worst < best[0]:
             best = (worst, gains)
-    gains = ", ".join(f"{k}={float(v):.6g}" for k, v in best[1].items())
-    return False, (f"no gain within the declared bounds stabilizes every vertex plant (best found: worst "
-                   f"closed-loop root real part {best[0]:+.3g} at {gains})")
+    found = (f"best found: worst closed-loop root real part {best[0]:+.3g} at "
+             + ", ".join(f"{k}={float(v):.6g}" for k, v in best[1].items()))
+    proof = prove_unstabilizable(problem, entries)
+    if proof is not None and proof.stabilizing is not None:
+        return True, ""
+    if proof is not None and proof.proven:
+        boxes = "1 box" if proof.boxes == 1 else f"{proof.boxes} boxes"
+        return False, (f"no gain within the declared bounds stabilizes every vertex plant (proven: the bounds are "
+                       f"covered by {boxes} in each of which a vertex plant's continuous loop fails its Routh test, "
+                       f"in ball arithmetic; {found})")
+    why = "" if proof is None else f"; not proven for the whole bounds: {proof.reason}"
+    return False, (f"no gain found within the declared bounds that stabilizes every vertex plant ({len(points)} "
+                   f"candidates decided exactly{why}; {found})")

@@ -27,7 +27,8 @@ points near one rule of thumb:
 :func:`vertex_stability` decides the continuous closed loop of every vertex
 plant exactly (the Routh array in rationals of the exact decimal gains and
 the plant's exact coefficients) and gives the largest real part of the
-roots, for the one-line verdict when no gain within the bounds stabilizes the family.
+roots, for the one-line verdict when no gain found stabilizes the family (the bounds as a whole:
+:mod:`design.synthesis.infeasibility`).
 """
 
 from __future__ import annotations

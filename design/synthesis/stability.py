@@ -134,21 +134,27 @@ def _delta(kind: str) -> tuple[list[str], Callable]:
     return names, fn
 
 
-def pid_polynomials(values: dict, controller: PID, *, exact: bool = False) -> tuple[Poly, Poly]:
+def pid_polynomials(values: dict, controller: PID, *, exact: bool = False,
+                    convert: Callable[[Fraction], Any] | None = None) -> tuple[Poly, Poly]:
     """``Nc, Dc`` of the PID ``Kp + Ki/s + Kd·N·s/(s + N)`` from gain values (numbers or symbols).
 
     ``Nc = (Kp + Kd N) s² + (Kp N + Ki) s + Ki N``, ``Dc = s² + N s``, as
     :func:`design.symbolic.characteristic.pid_transfer`; as the verifier
     builds it, the factor ``s`` is dropped when ``Ki`` is fixed at 0 and
     ``s + N`` when ``Kd`` is (a free gain keeps its factor, whatever its value).
-    ``exact``: the values are Fractions and ``N`` is taken as one.
+    ``exact``: the values are Fractions and ``N`` is taken as one. ``convert``:
+    ``N`` and the constants exactly as Fractions, mapped into the values'
+    arithmetic (balls, for instance).
     """
-    n = Fraction(controller.n) if exact else float(controller.n)
+    if convert is not None:
+        n, one, zero = (convert(Fraction(v)) for v in (controller.n, 1, 0))
+    else:
+        n = Fraction(controller.n) if exact else float(controller.n)
+        one, zero = (Fraction(1), Fraction(0)) if exact else (1.0, 0.0)
     kp, ki, kd = pid_parallel(controller, values)
     free = set(controller.free_gains())
     no_i = _fixed_zero(ki) and not free & {"ki", "ti"}
     no_d = _fixed_zero(kd) and not free & {"kd", "td"}
-    one, zero = (Fraction(1), Fraction(0)) if exact else (1.0, 0.0)
     if no_i and no_d:
         return Poly([kp]), Poly([one])
     if no_d:
@@ -163,26 +169,30 @@ def _fixed_zero(v) -> bool:
     return isinstance(v, (int, float, Fraction)) and v == 0
 
 
-def _poly(tf_part, exact: bool = False) -> Poly:
+def _poly(tf_part, exact: bool = False, convert: Callable[[Fraction], Any] | None = None) -> Poly:
+    if convert is not None:
+        return Poly([convert(Fraction(v)) for v in tf_part.coeffs])
     if exact:
         return Poly([Fraction(v) for v in tf_part.coeffs])
     return Poly([float(v) for v in tf_part.to_float()])
 
 
-def characteristic(problem, plant: TransferFunction, nc: Poly, dc: Poly, *, exact: bool = False) -> Poly:
+def characteristic(problem, plant: TransferFunction, nc: Poly, dc: Poly, *, exact: bool = False,
+                   convert: Callable[[Fraction], Any] | None = None) -> Poly:
     """``δ`` of ``plant`` in the loop of ``problem`` (its DOB and low-pass filter) with controller ``Nc/Dc``.
 
     ``exact``: every block in rationals (``nc``, ``dc`` then of Fractions), so ``δ`` is exact.
+    ``convert``: every block's exact coefficients mapped into ``nc``'s arithmetic (balls, for instance).
     """
     dob, lpf = problem.dob, problem.lpf
     kind = ("dob+" if dob else "") + "controller" + ("+lpf" if lpf else "")
     names, fn = _delta(kind)
-    num = Fraction if exact else float
-    blocks = {"N": _poly(plant.num, exact), "D": _poly(plant.den, exact), "N_c": nc, "D_c": dc,
+    num = (lambda v: convert(Fraction(v))) if convert is not None else Fraction if exact else float
+    blocks = {"N": _poly(plant.num, exact, convert), "D": _poly(plant.den, exact, convert), "N_c": nc, "D_c": dc,
               "L": Poly([num(lpf.tau), num(1)]) if lpf else Poly([num(1)])}
     if dob:
-        blocks.update({"N_n": _poly(dob.pn.num, exact), "D_n": _poly(dob.pn.den, exact),
-                       "N_Q": _poly(dob.q.num, exact), "D_Q": _poly(dob.q.den, exact)})
+        blocks.update({"N_n": _poly(dob.pn.num, exact, convert), "D_n": _poly(dob.pn.den, exact, convert),
+                       "N_Q": _poly(dob.q.num, exact, convert), "D_Q": _poly(dob.q.den, exact, convert)})
     args = [blocks.get(n, Poly([num(1)])) for n in names]
     out = fn(*args)
     return out if isinstance(out, Poly) else Poly([out])

@@ -202,9 +202,10 @@ def test_no_stabilizing_gains_within_the_bounds_is_said_first_in_one_line_and_ex
     result = runner.invoke(app, ["synth", str(path), "--out", str(tmp_path / "out")])
     assert result.exit_code == 1, result.stderr
     first = result.stdout.splitlines()[0]
-    m = re.fullmatch(r"synthesis: no gain within the declared bounds stabilizes every vertex plant \(best found: "
-                     r"worst closed-loop root real part \+([0-9.e+-]+) at kp=([0-9.e+-]+), ki=([0-9.e+-]+), "
-                     r"kd=([0-9.e+-]+)\)", first)
+    m = re.fullmatch(r"synthesis: no gain within the declared bounds stabilizes every vertex plant \(proven: the "
+                     r"bounds are covered by 1 box in each of which a vertex plant's continuous loop fails its Routh "
+                     r"test, in ball arithmetic; best found: worst closed-loop root real part \+([0-9.e+-]+) at "
+                     r"kp=([0-9.e+-]+), ki=([0-9.e+-]+), kd=([0-9.e+-]+)\)", first)
     assert m, first
     # the root printed, from numpy's roots of s(s + N)·D + (Nc)·N at every vertex plant (N = 100)
     root, kp, ki, kd = (float(g) for g in m.groups())
