@@ -17,14 +17,14 @@ coefficients, and the Routh array with them:
 - A division by a first-column entry that is not certainly positive is not
   carried out (its sign is then undecided over the box, which is split).
 
-A box that is not refuted is split in two along its widest side (breadth first) (relative
-to the declared bound); before that, the gains at its centre are decided
-exactly (:func:`design.synthesis.screening.vertex_stability`): a centre
-stable on every vertex plant ends the search, since the bounds then hold a
-stabilizing gain. The search is deterministic and stops after a budget of
-boxes, undecided. A proof therefore covers the whole box of bounds with
-refuted boxes, and only then does the synthesis say that no gain within the
-bounds stabilizes the family.
+A box that is not refuted is split in two along its widest side (relative to
+the declared bound; breadth first); before that, the gains at its centre are
+decided the same way (balls of the exact rational gains): a centre whose
+loop is certainly Hurwitz at every vertex plant ends the search, since the
+bounds then hold a stabilizing gain. The search is deterministic and stops
+after a budget of boxes, undecided. A proof therefore covers the whole box of
+bounds with refuted boxes, and only then does the synthesis say that no gain
+within the bounds stabilizes the family.
 
 Every vertex plant belongs to the family, so a gain that stabilizes the
 whole family stabilizes each of them: a refuted box holds no gain that could
@@ -38,7 +38,6 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 import flint
-import numpy as np
 
 from design.control.gains import FreeGain
 from design.control.linear import PID
@@ -48,7 +47,7 @@ from .stability import characteristic, pid_polynomials
 __all__ = ["Unstabilizable", "prove_unstabilizable", "BOX_BUDGET", "PRECISION"]
 
 #: The boxes a search examines at most before it stops undecided.
-BOX_BUDGET = 4096
+BOX_BUDGET = 1024
 #: Bits of the ball arithmetic.
 PRECISION = 128
 
@@ -83,30 +82,37 @@ def _range(lo: Fraction, hi: Fraction):
     return _ball(lo) if lo == hi else _ball(lo).union(_ball(hi))
 
 
-def _refutes(coeffs) -> bool:
-    """Whether the ball coefficients ``coeffs`` (descending) certainly fail the Routh test (see the module)."""
+def _routh(coeffs) -> bool | None:
+    """The Routh test of the ball coefficients ``coeffs`` (descending) for every polynomial they hold: False when
+    it certainly fails (see the module), True when every coefficient and first-column entry is certainly
+    positive (each polynomial is Hurwitz), None when neither."""
     c = list(coeffs)
     if not c[0] > 0:
-        return False
+        return None
     if any(a <= 0 for a in c):
-        return True
+        return False
+    certain = all(a > 0 for a in c)
     rows = [c[0::2], c[1::2]]
     width = len(rows[0])
     rows[1] = rows[1] + [flint.arb(0)] * (width - len(rows[1]))
     for _ in range(len(c) - 2):
         a, b = rows[-2], rows[-1]
         if b[0] <= 0:
-            return True
-        if not b[0] > 0:
             return False
+        if not b[0] > 0:
+            return None
         new = [(b[0] * a[j + 1] - a[0] * b[j + 1]) / b[0] for j in range(width - 1)] + [flint.arb(0)]
         if new[0] <= 0:
-            return True
+            return False
+        certain = certain and new[0] > 0
         rows.append(new)
-    return False
+    return True if certain else None
 
 
-def _refuted(problem, controller: PID, free: list[str], lower: list[Fraction], upper: list[Fraction], plants) -> bool:
+def _decided(problem, controller: PID, free: list[str], lower: list[Fraction], upper: list[Fraction], plants
+             ) -> bool | None:
+    """False when some vertex plant's loop certainly fails its Routh test for every gain of the box; True when
+    every vertex plant's loop is certainly Hurwitz for every gain of it; None otherwise."""
     values = {}
     for name in controller.gain_names():
         value = getattr(controller, name)
@@ -114,13 +120,16 @@ def _refuted(problem, controller: PID, free: list[str], lower: list[Fraction], u
     for name, lo, hi in zip(free, lower, upper):
         values[name] = _range(lo, hi)
     nc, dc = pid_polynomials(values, controller, convert=_ball)
+    stable = True
     for _, tf in plants:
         delta = characteristic(problem, tf, nc, dc, convert=_ball).c
         while len(delta) > 1 and delta[0] == 0:  # an exactly zero leading ball (a dropped factor)
             delta = delta[1:]
-        if _refutes(delta):
-            return True
-    return False
+        verdict = _routh(delta)
+        if verdict is False:
+            return False
+        stable = stable and verdict is True
+    return True if stable else None
 
 
 def prove_unstabilizable(problem, entries, *, budget: int = BOX_BUDGET) -> Unstabilizable | None:
@@ -140,8 +149,6 @@ def prove_unstabilizable(problem, entries, *, budget: int = BOX_BUDGET) -> Unsta
     Unstabilizable or None
         None when the problem is not such a loop, or a free gain's bounds are ``[0, 0]``.
     """
-    from .screening import vertex_stability
-
     controller = problem.controller
     if not isinstance(controller, PID) or closed_form_reason(problem) is not None or any(
             e.index is not None for e in entries):
@@ -166,12 +173,12 @@ def prove_unstabilizable(problem, entries, *, budget: int = BOX_BUDGET) -> Unsta
             if boxes > budget:
                 return Unstabilizable(False, boxes - 1, None,
                                       f"{boxes - 1} boxes examined, {len(queue) + 1} left undecided")
-            if _refuted(problem, controller, free, lower, upper, plants):
+            verdict = _decided(problem, controller, free, lower, upper, plants)
+            if verdict is False:
                 continue
-            centre = np.array([float((l + u) / 2) for l, u in zip(lower, upper)])
-            stable, _, gains = vertex_stability(problem, entries, centre)
-            if stable is True:
-                return Unstabilizable(False, boxes, {k: v for k, v in gains.items()},
+            centre = [(l + u) / 2 for l, u in zip(lower, upper)]
+            if verdict is True or _decided(problem, controller, free, centre, centre, plants) is True:
+                return Unstabilizable(False, boxes, dict(zip(free, lower if verdict else centre)),
                                       "a gain within the bounds stabilizes every vertex plant")
             widths = [(u - l) / s if s else Fraction(0) for l, u, s in zip(lower, upper, span)]
             k = max(range(len(widths)), key=lambda i: widths[i])
