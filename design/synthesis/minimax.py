@@ -895,6 +895,9 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
     feasible, infeasible_reason = _feasibility(problem, entries, screening, round1)
     if feasible is False:
         reason = infeasible_reason
+    elif infeasible_reason:  # feasible, by a stabilizing gain the proof's search met and no solved start reached
+        reason = f"{reason}; {infeasible_reason}"
+        infeasible_reason = ""
     return Synthesis(
         problem=problem, gains=dict(best_gains), controller=controller, success=success, status=final_status,
         certified=None if verdict is None else verdict.certified, reason=reason,
@@ -914,8 +917,9 @@ def _feasibility(problem: SynthesisProblem, entries, screening: Screening | None
     spectral radius are decided exactly (:func:`design.synthesis.screening.vertex_stability`) and, when none
     is Hurwitz on every vertex plant, the bounds as a whole
     (:func:`design.synthesis.infeasibility.prove_unstabilizable`): True when that search meets a stabilizing
-    gain; else False, and the line says whether no gain within the bounds is *proven* to stabilize the family
-    or only none was found, and names the least unstable point found.
+    gain (the line then names it, for the solver's reason); else False, and the line says whether no gain
+    within the bounds is *proven* to stabilize the family or only none was found, and names the least
+    unstable point found.
     """
     if screening is None or closed_form_reason(problem) is not None:
         return None, ""
@@ -933,7 +937,9 @@ def _feasibility(problem: SynthesisProblem, entries, screening: Screening | None
              + ", ".join(f"{k}={float(v):.6g}" for k, v in best[1].items()))
     proof = prove_unstabilizable(problem, entries)
     if proof is not None and proof.stabilizing is not None:
-        return True, ""
+        gains = ", ".join(f"{k}={float(v):.6g}" for k, v in proof.stabilizing.items())
+        return True, (f"the bounds hold a gain that stabilizes every vertex plant's continuous loop ({gains}, "
+                      f"proven in ball arithmetic), which no solved start reached")
     if proof is not None and proof.proven:
         boxes = "1 box" if proof.boxes == 1 else f"{proof.boxes} boxes"
         return False, (f"no gain within the declared bounds stabilizes every vertex plant (proven: the bounds are "

@@ -116,3 +116,21 @@ def test_whatever_the_box_a_proof_is_never_refuted_and_a_gain_found_is_stabilizi
             assert _worst_real_part(problem, gains) > 0, (box, gains)
     if proof.stabilizing is not None:
         assert _worst_real_part(problem, [float(proof.stabilizing[k]) for k in ("kp", "ki", "kd")]) < 0
+
+
+def test_a_stabilizing_gain_the_search_meets_makes_the_bounds_feasible_and_is_named():
+    # no screened candidate and no solved start was stable (a screening that found none), yet the bounds hold
+    # the paper's PID: feasible, with the gain the proof's search met in the line handed to the solver's reason
+    from design.synthesis import minimax
+    from design.synthesis.screening import Screening
+
+    problem = _problem(((0, 5), (0, 5), (0, 1)))
+    entries = decision_entries(problem.controller)
+    none_stable = Screening("test", "closed form", 1, (float("inf"),), 0, seconds=0.0, stable=0, least_unstable=())
+    unstable = np.array([5.0, 5.0, 0.0])
+    assert _worst_real_part(problem, unstable) > 0
+    feasible, line = minimax._feasibility(problem, entries, none_stable, [(True, unstable)])
+    assert feasible is True
+    assert line.startswith("the bounds hold a gain that stabilizes every vertex plant's continuous loop (kp=")
+    named = [float(part.split("=")[1]) for part in line.split("(", 1)[1].split(",")[:3]]
+    assert _worst_real_part(problem, named) < 0
