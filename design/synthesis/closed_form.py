@@ -64,8 +64,13 @@ __all__ = ["closed_form_reason", "pid_matrix", "ClosedFormLoop", "GainCosts", "c
 
 #: A pair is unstable when the spectral radius of its ``Φ`` is at least this.
 UNSTABLE_RADIUS = 1.0 - 1e-12
-#: Bytes of the trajectories held at once (the pairs are evaluated in chunks within it).
-_CHUNK_BYTES = 48 * 2 ** 20
+#: Bytes of the trajectories a batch of costs holds at once: the pairs are evaluated in chunks within it, small
+#: enough for the outputs to stay in the cache (4 MB: 134 gains x 8 plants 1.5x faster than at 48 MB, the
+#: same floats; 12 gains alike).
+_CHUNK_BYTES = 4 * 2 ** 20
+#: The same for the costs with their derivatives (the sensitivities' augmented outputs): at 4-8 MB, one or two
+#: plants a chunk, the calls cost more than the cache saves; 48 MB holds the 8 vertex plants at once.
+_TERMS_CHUNK_BYTES = 48 * 2 ** 20
 
 
 def closed_form_reason(problem) -> str | None:
@@ -653,40 +658,47 @@ def _profile_terms(problem, L, dL, G, u_v, prof: _Profile, h: float, names):
     at = {row: i for i, row in enumerate(rows)}
     nr = len(rows)
     Phi, Gam, C, D = Phi[stable], Gam[stable], C[stable][:, rows], D[stable][:, rows]
-    M = stable.size
-    if dL is None:
-        out = _outputs(Phi, Gam, C, D, prof)[:, :, None]  # (M, rows, 1, K+1)
-    else:
+    if dL is not None:
         dPhi, dGam, dC, dD = (np.swapaxes(a, 0, 1)[stable] for a in _closed_loop(dL, G, u_v, plant=False))
-        out = _outputs(*_augmented(Phi, Gam, C, D, dPhi, dGam, dC[:, :, rows], dD[:, :, rows]), prof,
-                       blocks=(nr, Phi.shape[1]))
-        out = np.swapaxes(out.reshape(M, 1 + p, nr, -1), 1, 2)  # (M, rows, 1 + p, K+1)
     K1 = prof.W.shape[0]
     t = np.arange(K1) * h
-    y, dy = out[:, 0, 0], out[:, 0, 1:]
-    e, de = r - y, -dy
-    se = np.sign(e)
-    u, du = (out[:, at[2], 0], out[:, at[2], 1:]) if 2 in at else (None, None)
-    c, dc = _weighted_cost(w, t, e, u, de, du)
-    costs[stable] = np.where(np.isfinite(c), c, np.inf)
-    for li, name in enumerate(names):
-        if name == "overshoot":
-            sgn = 1.0 if r > 0 else -1.0
-            k = prof.window
-            v, dv = sgn * y[:, k] - abs(r) * (1 + lim.overshoot / 100), sgn * dy[:, :, k]
-            beta = SHARPNESS / abs(r)
-        elif name == "settling_time":
-            k = prof.settle
-            v, dv = np.abs(e[:, k]) - 0.02 * abs(r), se[:, None, k] * de[:, :, k]
-            beta = SHARPNESS / abs(r)
+    # a chunk of plants at a time, as _profile_costs: the same operations per plant, memory bounded
+    events = len(prof.affine) + len(prof.geometric)
+    chunk = max(1, int(_TERMS_CHUNK_BYTES // (8 * K1 * nr * (1 + p) * (2 + events))))
+    for a in range(0, stable.size, chunk):
+        part = slice(a, a + chunk)
+        idx = stable[part]
+        M = idx.size
+        if dL is None:
+            out = _outputs(Phi[part], Gam[part], C[part], D[part], prof)[:, :, None]  # (M, rows, 1, K+1)
         else:
-            uc, duc = out[:, at[1], 0], out[:, at[1], 1:]
-            v, dv = np.abs(uc) - lim.u_max, np.sign(uc)[:, None] * duc
-            beta = SHARPNESS / lim.u_max
-        value, grad = _smooth_max(v, None if dL is None else dv, beta)
-        limits[stable, li] = value
+            out = _outputs(*_augmented(Phi[part], Gam[part], C[part], D[part], dPhi[part], dGam[part],
+                                       dC[part][:, :, rows], dD[part][:, :, rows]), prof, blocks=(nr, Phi.shape[1]))
+            out = np.swapaxes(out.reshape(M, 1 + p, nr, -1), 1, 2)  # (M, rows, 1 + p, K+1)
+        y, dy = out[:, 0, 0], out[:, 0, 1:]
+        e, de = r - y, -dy
+        se = np.sign(e)
+        u, du = (out[:, at[2], 0], out[:, at[2], 1:]) if 2 in at else (None, None)
+        c, dc = _weighted_cost(w, t, e, u, de, du)
+        costs[idx] = np.where(np.isfinite(c), c, np.inf)
+        for li, name in enumerate(names):
+            if name == "overshoot":
+                sgn = 1.0 if r > 0 else -1.0
+                k = prof.window
+                v, dv = sgn * y[:, k] - abs(r) * (1 + lim.overshoot / 100), sgn * dy[:, :, k]
+                beta = SHARPNESS / abs(r)
+            elif name == "settling_time":
+                k = prof.settle
+                v, dv = np.abs(e[:, k]) - 0.02 * abs(r), se[:, None, k] * de[:, :, k]
+                beta = SHARPNESS / abs(r)
+            else:
+                uc, duc = out[:, at[1], 0], out[:, at[1], 1:]
+                v, dv = np.abs(uc) - lim.u_max, np.sign(uc)[:, None] * duc
+                beta = SHARPNESS / lim.u_max
+            value, grad = _smooth_max(v, None if dL is None else dv, beta)
+            limits[idx, li] = value
+            if dL is not None:
+                dlimits[idx, li] = grad
         if dL is not None:
-            dlimits[stable, li] = grad
-    if dL is not None:
-        dcosts[stable] = dc
+            dcosts[idx] = dc
     return costs, limits, radius, dcosts, dlimits
