@@ -42,7 +42,7 @@ import flint
 from design.control.gains import FreeGain
 from design.control.linear import PID
 from .closed_form import closed_form_reason
-from .stability import characteristic, pid_polynomials
+from .stability import Poly, characteristic, pid_polynomials, routh_column
 
 __all__ = ["Unstabilizable", "prove_unstabilizable", "BOX_BUDGET", "PRECISION"]
 
@@ -85,28 +85,20 @@ def _range(lo: Fraction, hi: Fraction):
 def _routh(coeffs) -> bool | None:
     """The Routh test of the ball coefficients ``coeffs`` (descending) for every polynomial they hold: False when
     it certainly fails (see the module), True when every coefficient and first-column entry is certainly
-    positive (each polynomial is Hurwitz), None when neither."""
+    positive (each polynomial is Hurwitz), None when neither.
+
+    The column is :func:`design.synthesis.stability.routh_column`'s, in balls: a division by a ball that holds
+    0 gives an indeterminate ball, which is neither certainly positive nor certainly ``<= 0``.
+    """
     c = list(coeffs)
     if not c[0] > 0:
         return None
     if any(a <= 0 for a in c):
         return False
-    certain = all(a > 0 for a in c)
-    rows = [c[0::2], c[1::2]]
-    width = len(rows[0])
-    rows[1] = rows[1] + [flint.arb(0)] * (width - len(rows[1]))
-    for _ in range(len(c) - 2):
-        a, b = rows[-2], rows[-1]
-        if b[0] <= 0:
-            return False
-        if not b[0] > 0:
-            return None
-        new = [(b[0] * a[j + 1] - a[0] * b[j + 1]) / b[0] for j in range(width - 1)] + [flint.arb(0)]
-        if new[0] <= 0:
-            return False
-        certain = certain and new[0] > 0
-        rows.append(new)
-    return True if certain else None
+    column = routh_column(Poly(c))
+    if any(a <= 0 for a in column):
+        return False
+    return True if all(a > 0 for a in c) and all(a > 0 for a in column) else None
 
 
 def _decided(problem, controller: PID, free: list[str], lower: list[Fraction], upper: list[Fraction], plants
