@@ -608,6 +608,13 @@ def synthesize_study(study: Study, values: StudyValues | None = None, progress: 
                      observer=None, digital_proof: bool = True) -> StudySynthesis:
     """Synthesize every free gain of a study, certify and re-simulate the result; nothing printed or written.
 
+    Two or more controllers are synthesized side by side: a forked worker
+    (:func:`reports.run.beside.share`) and this process each take one
+    controller whole — its synthesis, certificate and peak re-check — with
+    the same results as in sequence (``DOBSMC_SERIAL`` set, one CPU, or a
+    ``synthesize`` of the caller's). With ``progress``, a controller the
+    worker takes shows no messages of its own.
+
     Parameters
     ----------
     study : Study
