@@ -10,7 +10,8 @@ with its parts — ``report.html`` (figures and template, ``derivation.json``)
 and ``report.pdf``. Then the installed command itself, ``dobsmc study --out
 DIR``, in a subprocess: its wall time from outside beside the total and the
 imports it reports in ``results.json``, with a cold and a warm cache folder.
-The load average before and after is printed: on a busy machine the wall
+The load average and the machine's speed (a Python loop of 10⁷ additions)
+before and after are printed: on a busy or slow machine the wall
 times are not the code's.
 
 Run by hand, from the checkout with its virtual environment:
@@ -109,11 +110,23 @@ def machine() -> str:
     return f"{platform.machine()}, {os.cpu_count()} CPUs{cpu}, Python {platform.python_version()}"
 
 
+def machine_speed() -> float:
+    """Seconds of a pure-Python loop of 10^7 additions (local variables): this machine's speed at the moment,
+    which changes by about 1.5x on the shared 2-CPU machines; compare it between runs of this script to scale
+    their wall times."""
+    t = time.perf_counter()
+    total = 0
+    for i in range(10 ** 7):
+        total += i
+    return time.perf_counter() - t
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--write-readme", action="store_true", help="write the table into benchmarks/README.md")
     args = ap.parse_args()
     load_before = os.getloadavg()
+    speed = machine_speed()
     try:  # as the command runs them: BLAS on one thread
         from design.simulation.discretize import single_threaded_blas
     except ImportError:  # an older checkout
@@ -131,7 +144,8 @@ def main() -> None:
     for k, r in runs.items():
         print(f"dobsmc study ({k}): {r['wall']:.2f} s wall; it reports total {r['total']:.2f} s"
               + ("" if r["imports"] is None else f" + {r['imports']:.2f} s before it (interpreter, imports)"))
-    load = f"load average {load_before[0]:.2f} before, {load_after[0]:.2f} after (1 min)"
+    load = (f"load average {load_before[0]:.2f} before, {load_after[0]:.2f} after (1 min); Python's 10⁷ additions "
+            f"{speed:.2f} s before, {machine_speed():.2f} s after")
     print(load)
     if args.write_readme:
         from readme_block import write_block
