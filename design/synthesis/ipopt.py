@@ -90,6 +90,10 @@ def ipopt_options(max_iter: int, tol: float) -> dict[str, Any]:
         "ipopt.sb": "yes",
         "print_time": False,
         "error_on_fail": False,
+        # an unstable iterate's costs are not finite: IPOPT steps back from it, and the decision is the
+        # synthesis's (its one-line verdict), not CasADi's warnings on the terminal
+        "show_eval_warnings": False,
+        "calc_lam_p": False,  # the parameters' multipliers are not used
     }
 
 

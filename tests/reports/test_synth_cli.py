@@ -472,3 +472,18 @@ def test_the_controllers_synthesized_side_by_side_give_what_they_give_in_sequenc
     assert [c.index for c in parallel.controllers] == [0, 1]
     assert without_times(synthesis_json(parallel)) == without_times(synthesis_json(serial))
     assert parallel.filled.controllers == serial.filled.controllers
+
+
+def test_installed_synth_of_unstabilizable_bounds_says_so_first_and_nothing_else_on_stderr(installed_dobsmc,
+                                                                                            tmp_path):
+    # IPOPT meets unstable iterates (non-finite costs): CasADi must not print its evaluation warnings on the
+    # terminal before the one-line verdict
+    path = tmp_path / "study.toml"
+    text = PID_STUDY.replace("bounds = { kp = [0, 50], ki = [0, 50], kd = [0, 50] }",
+                             "bounds = { kp = [100, 101], ki = [100, 101], kd = [0, 0.01] }")
+    path.write_text(text, encoding="utf-8")
+    result = installed_dobsmc.run("synth", path, "--out", tmp_path / "out")
+    assert result.returncode == 1
+    assert result.stderr == ""
+    assert result.stdout.splitlines()[0].startswith("synthesis: no gain within the declared bounds stabilizes every "
+                                                    "vertex plant (proven: ")
