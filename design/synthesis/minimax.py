@@ -41,12 +41,13 @@ sample time with the true law (``sign`` included): :attr:`Synthesis.simulated`.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import os
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -729,7 +730,8 @@ def scenario_costs(problem: SynthesisProblem, controller, plants, *, sample_time
 
 
 def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
-               options: SynthesisOptions | None = None, progress: Progress | None = None) -> Synthesis:
+               options: SynthesisOptions | None = None, progress: Progress | None = None,
+               run_all: Callable[[Sequence[Callable[[], Any]]], Sequence[Any]] | None = None) -> Synthesis:
     """Synthesize the free gains of ``problem`` (see the module docstring).
 
     Parameters
@@ -741,6 +743,11 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
     options : SynthesisOptions, optional
     progress : callable, optional
         Called with one line per start and per round.
+    run_all : callable, optional
+        ``run_all(calls) -> results``: how a round's independent solves (one per start) are run, each
+        result in its call's order; default one after another here. Each call depends on nothing the
+        others do (``reports.run.synth`` shares them with a forked worker process); what is done with
+        the results is the same either way.
 
     Returns
     -------
@@ -806,9 +813,9 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
         candidates = []  # (infeasible, worst cost, order, θ, solution) per solve
         iterations = 0
 
-        def solved_from(x0):
+        def solved_from(x0, sol=None):
             nonlocal iterations
-            sol = nlp.solve(x0, norm, routh_scale)
+            sol = nlp.solve(x0, norm, routh_scale) if sol is None else sol
             iterations += sol.info.iterations or 0
             theta = sol.x[:-1] * scale
             feasible = sol.status.converged and _feasible(nlp, theta)
@@ -816,8 +823,10 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
             candidates.append((not feasible, worst if math.isfinite(worst) else math.inf, len(candidates), theta, sol))
             return candidates[-1]
 
-        for si, x0 in enumerate(starts):
-            _, worst, _, _, sol = solved_from(x0)
+        solves = [functools.partial(nlp.solve, x0, norm, routh_scale) for x0 in starts]
+        solutions = run_all(solves) if run_all is not None and len(solves) > 1 else [call() for call in solves]
+        for si, (x0, solution) in enumerate(zip(starts, solutions)):
+            _, worst, _, _, sol = solved_from(x0, solution)
             say(f"round {index}, start {si + 1}/{len(starts)}: {sol.info.status}, worst cost {worst:.6g}, "
                 f"{sol.info.iterations} iterations")
         if scen.closed_form:  # every round: its constraints may move the best basin

@@ -686,7 +686,8 @@ def _synthesize_study(study: Study, values: StudyValues | None, progress: Progre
             say(f"synthesizing {', '.join(problems[i].free_gains)}")
         certifier = _Certifier(study.controllers[i], values.controllers[i], i, study, values, observer,
                                digital_proof, problems[i].limits)
-        result = synthesize(problems[i], certifier=certifier, options=options, progress=say)
+        extra = {} if starts_beside is None else {"run_all": starts_beside}
+        result = synthesize(problems[i], certifier=certifier, options=options, progress=say, **extra)
         spec = _filled_spec(study.controllers[i], result.gains)
         controller = _filled_controller(values.controllers[i], spec, result.gains)
         verification = dataclasses.replace(_final(certifier, controller.value), spec=spec, controller=controller)
@@ -698,6 +699,9 @@ def _synthesize_study(study: Study, values: StudyValues | None, progress: Progre
     from .beside import can_fork, share
 
     fork = own and len(indices) > 1 and can_fork()
+    # a controller synthesized alone shares its round's solves (one per start) with the worker instead
+    starts_beside = (lambda calls: share(calls, lambda: None)[0]) if own and len(indices) == 1 and can_fork() \
+        else None
     if fork and progress is not None:
         progress(f"synthesizing {len(indices)} controllers, two at a time")
     if fork:  # what every synthesis imports, once before the fork rather than once in each process (0.3 s)

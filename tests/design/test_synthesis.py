@@ -397,3 +397,22 @@ def test_a_counterexample_that_does_not_change_the_design_ends_the_rounds():
     res = _against_one_stubborn_counterexample(max_rounds=6)
     assert res.certified is False and "persists" in res.reason
     assert [r.scenarios for r in res.rounds] == [8, 9]  # the plant joined once; returned again, it ends the rounds
+
+
+def test_the_starts_solves_are_independent_calls_whatever_runs_them():
+    # run_all may run a round's solves anywhere and in any order (reports shares them with a forked worker):
+    # run last to first here, the result is the one of the default, first to last
+    problem = SynthesisProblem(THIRD, free_pid(), disturbances=(("step", STEP),), horizon=4.0)
+    seen = []
+
+    def backwards(calls):
+        seen.append(len(calls))
+        return [call() for call in reversed(calls)][::-1]
+
+    options = SynthesisOptions(starts=3)
+    default = synthesize(problem, options=options)
+    other = synthesize(problem, options=options, run_all=backwards)
+    assert seen and seen[0] == 3
+    assert other.gains == default.gains and other.worst_cost == default.worst_cost
+    assert other.screening.solved == default.screening.solved
+    assert [r.iterations for r in other.rounds] == [r.iterations for r in default.rounds]

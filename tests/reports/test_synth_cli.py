@@ -487,3 +487,35 @@ def test_installed_synth_of_unstabilizable_bounds_says_so_first_and_nothing_else
     assert result.stderr == ""
     assert result.stdout.splitlines()[0].startswith("synthesis: no gain within the declared bounds stabilizes every "
                                                     "vertex plant (proven: ")
+
+
+def test_a_controller_synthesized_alone_shares_its_starts_and_gives_what_it_gives_in_sequence(monkeypatch):
+    # one free controller: its round's solves (one per start) are shared with a forked worker; the same result
+    # as in sequence (DOBSMC_SERIAL), apart from the measured seconds
+    import reports.run.beside as beside
+    from reports.result.synthesis_json import synthesis_json
+
+    study = loads_study(PID_STUDY)
+    calls = []
+    share = beside.share
+    monkeypatch.setattr(beside, "share", lambda tasks, here, fork=True: calls.append(
+        (len(tasks), fork and beside.can_fork())) or share(tasks, here, fork=fork))
+
+    def without_times(value):
+        if isinstance(value, dict):
+            return {k: without_times(v) for k, v in value.items()
+                    if k not in ("timings", "seconds", "solve_time", "timings_s", "sha256")}
+        if isinstance(value, (list, tuple)):
+            return [without_times(v) for v in value]
+        return value
+
+    parallel = synthesize_study(study)
+    from design.synthesis import SynthesisOptions
+
+    shared = [n for n, forked in calls if forked]
+    assert shared and shared[0] == SynthesisOptions().starts  # round 1: one solve per start
+    monkeypatch.setenv("DOBSMC_SERIAL", "1")
+    calls.clear()
+    serial = synthesize_study(study)
+    assert not any(forked for _, forked in calls)
+    assert without_times(synthesis_json(parallel)) == without_times(synthesis_json(serial))
