@@ -160,6 +160,9 @@ def beside(worker: Callable[[], A], here: Callable[[], B]) -> tuple[A, float, B,
         if data is None:  # stuck: stop it; the stage runs here below
             os.kill(pid, signal.SIGKILL)
             data = b""
+    except BaseException:  # a signal while waiting (SIGTERM, SIGINT): the child's result is no longer wanted
+        os.kill(pid, signal.SIGKILL)
+        raise
     finally:
         os.close(read_end)
         os.waitpid(pid, 0)

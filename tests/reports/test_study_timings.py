@@ -136,6 +136,35 @@ def test_a_worker_that_stalls_is_stopped_and_its_stage_runs_here(monkeypatch):
     held.release()
 
 
+def test_a_signal_while_the_worker_runs_stops_the_worker_at_once():
+    # SIGTERM's handler raises while this process waits for the child's result: the child is stopped with it,
+    # not waited for (it would compute on, for nothing, while the command does not end)
+    import signal
+    import time
+
+    from reports.run import beside as module
+
+    if not module.can_fork():
+        pytest.skip("no fork or a single CPU: the stages run in sequence")
+
+    class Stopped(Exception):
+        pass
+
+    def interrupted(signum, frame):
+        raise Stopped
+
+    previous = signal.signal(signal.SIGALRM, interrupted)
+    signal.setitimer(signal.ITIMER_REAL, 0.3)
+    start = time.perf_counter()
+    try:
+        with pytest.raises(Stopped):
+            module.beside(lambda: time.sleep(20) or 1, lambda: "here")
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    assert time.perf_counter() - start < 5
+
+
 def test_shared_tasks_each_run_once_and_come_back_in_order(tmp_path):
     # every call appends its index to one file (O_APPEND: whole lines), in whichever process it runs
     from reports.run import beside as module
