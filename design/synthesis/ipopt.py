@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from design import stop
 from design.solver_info import UNAVAILABLE, SolverInfo
 
 __all__ = ["NLPStatus", "STATUS_TABLE", "SOLVER", "NLPSolution", "ipopt_options", "solve"]
@@ -148,6 +149,7 @@ def solve(solver, x0, lbx, ubx, lbg, ubg, p=None) -> NLPSolution:
     start = time.perf_counter()
     args = {} if p is None else {"p": p}
     out = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **args)
+    stop.raise_pending()  # a termination signal that CasADi's own check or a callback met (design.stop)
     elapsed = time.perf_counter() - start
     stats = solver.stats()
     raw = str(stats.get("return_status", "unknown"))

@@ -51,6 +51,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from design import stop
 from design.control.linear import PID
 from design.control.values import Strategy
 from design.errors import DesignError
@@ -369,9 +370,26 @@ DIVERGED = 1e6
 def _callback(value_fn, jac_fn, n_in: int, n_out: int, n_costs: int, cap: list):
     """``value_fn`` as a CasADi callback whose Jacobian is ``jac_fn`` (the forward sensitivities).
 
-    ``cap[0]`` is the largest cost accepted (see :data:`DIVERGED`).
+    ``cap[0]`` is the largest cost accepted (see :data:`DIVERGED`). CasADi turns an exception raised in a
+    callback into a failed evaluation, which IPOPT steps back from: right for a numerical failure, wrong for
+    a stop (``KeyboardInterrupt``, ``SystemExit``, a termination signal's exception — any ``BaseException``
+    that is not an ``Exception``). A stop is requested in :mod:`design.stop` instead, this and every later
+    evaluation give NaN (no exception: CasADi would print its traceback), so that IPOPT ends, and
+    :func:`design.synthesis.ipopt.solve` raises the stop when the solver returns.
     """
     import casadi as ca
+
+    def guarded(call, *args):
+        """``call(*args)``, or None once a stop is pending."""
+        if stop.pending():
+            return None
+        try:
+            return call(*args)
+        except Exception:
+            raise
+        except BaseException as error:
+            stop.request(error)
+            return None
 
     class _Dense(ca.Callback):
         """One dense input ``θ`` (n_in) and one dense output of ``shape``, evaluated in Python."""
@@ -395,7 +413,10 @@ def _callback(value_fn, jac_fn, n_in: int, n_out: int, n_costs: int, cap: list):
 
     class Costs(_Dense):
         def eval(self, arg):
-            out = np.asarray(value_fn(arg[0]), dtype=float).ravel()
+            value = guarded(value_fn, arg[0])
+            if value is None:
+                return [ca.DM(np.full(n_out, np.nan))]
+            out = np.asarray(value, dtype=float).ravel()
             if not np.all(np.isfinite(out)) or np.max(out[:n_costs]) > cap[0]:
                 out = np.full(out.shape, np.nan)
             return [ca.DM(out)]
@@ -415,7 +436,10 @@ def _callback(value_fn, jac_fn, n_in: int, n_out: int, n_costs: int, cap: list):
         """``∂out/∂θ`` of a numpy ``jac_fn`` (the closed form's exact sensitivities)."""
 
         def eval(self, arg):
-            out, jac = jac_fn(np.asarray(arg[0], dtype=float).ravel())
+            value = guarded(jac_fn, np.asarray(arg[0], dtype=float).ravel())
+            if value is None:
+                return [ca.DM(np.full((n_out, n_in), np.nan))]
+            out, jac = value
             if not np.all(np.isfinite(out)) or np.max(out[:n_costs]) > cap[0] or not np.all(np.isfinite(jac)):
                 jac = np.full((n_out, n_in), np.nan)
             return [ca.DM(jac)]

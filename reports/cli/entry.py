@@ -16,6 +16,7 @@ from typing import NoReturn, Optional
 
 import typer
 
+from design import stop
 from .app import app
 from .exit_codes import EXIT_BAD_INPUT
 
@@ -77,7 +78,9 @@ def _install_signal_handlers() -> dict:
         if state["raised"]:
             return
         state["raised"] = True
-        raise Interrupted(signum)
+        interrupted = Interrupted(signum)
+        stop.request(interrupted)  # raised again where native code (an IPOPT solve) swallowed it
+        raise interrupted
 
     previous = {}
     for signum in INTERRUPT_SIGNALS:
@@ -112,6 +115,7 @@ def main(argv: Optional[list[str]] = None) -> None:
             pass
         sys.exit(128 + e.signum)
     finally:
+        stop.clear()  # handled above; a later in-process call starts without it
         for signum, old in previous.items():
             if old is not None:
                 try:

@@ -416,3 +416,67 @@ def test_the_starts_solves_are_independent_calls_whatever_runs_them():
     assert other.gains == default.gains and other.worst_cost == default.worst_cost
     assert other.screening.solved == default.screening.solved
     assert [r.iterations for r in other.rounds] == [r.iterations for r in default.rounds]
+
+
+# --------------------------------------------------------------------------- a stop inside IPOPT's solve
+
+
+class _Stop(BaseException):
+    """A termination signal's exception (a BaseException, as the command line's)."""
+
+
+def test_a_stop_raised_inside_an_evaluation_of_the_solve_ends_the_synthesis():
+    # CasADi turns an exception raised in a Python callback into a failed evaluation: the stop must not be lost
+    from design import stop
+
+    problem = SynthesisProblem(THIRD, free_pid(), disturbances=(("step", STEP),), horizon=4.0)
+    import design.synthesis.closed_form as closed_form
+
+    calls = {"n": 0}
+    terms = closed_form.ClosedFormLoop.terms
+
+    def stopping(self, theta, **kw):
+        calls["n"] += 1
+        if calls["n"] == 12:  # inside IPOPT: the screening calls evaluate, not terms
+            raise _Stop()
+        return terms(self, theta, **kw)
+
+    closed_form.ClosedFormLoop.terms = stopping
+    try:
+        with pytest.raises(_Stop):
+            synthesize(problem, options=SynthesisOptions(starts=1))
+    finally:
+        closed_form.ClosedFormLoop.terms = terms
+        stop.clear()
+    assert calls["n"] >= 12
+
+
+def test_a_stop_that_casadis_own_signal_check_swallows_is_raised_when_the_solve_returns():
+    # a signal during IPOPT's native code runs the handler from CasADi's check, which ends the solve with
+    # NonIpopt_Exception_Thrown and drops the exception: the handler's request is raised after the call
+    import signal
+
+    import casadi as ca
+
+    from design import stop
+    from design.synthesis.ipopt import ipopt_options, solve
+
+    n = 400
+    x = ca.SX.sym("x", n)
+    f = sum((1 - x[i]) ** 2 + 100 * (x[i + 1] - x[i] ** 2) ** 2 for i in range(n - 1))
+    solver = ca.nlpsol("long", "ipopt", {"x": x, "f": f}, ipopt_options(100000, 1e-14))
+
+    def handler(signum, frame):
+        error = _Stop()
+        stop.request(error)
+        raise error
+
+    previous = signal.signal(signal.SIGALRM, handler)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.05)
+        with pytest.raises(_Stop):
+            solve(solver, [-1.2] * n, [-np.inf] * n, [np.inf] * n, [], [])
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+        stop.clear()

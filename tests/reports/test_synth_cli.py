@@ -519,3 +519,30 @@ def test_a_controller_synthesized_alone_shares_its_starts_and_gives_what_it_give
     serial = synthesize_study(study)
     assert not any(forked for _, forked in calls)
     assert without_times(synthesis_json(parallel)) == without_times(synthesis_json(serial))
+
+
+@pytest.mark.parametrize("after", [1.5, 3.0])
+def test_installed_synth_stopped_by_sigterm_during_its_solves_ends_at_once_and_writes_nothing(installed_dobsmc,
+                                                                                            tmp_path, after):
+    # IPOPT's solves run CasADi's own signal check and Python callbacks, both of which swallow the handler's
+    # exception; the stop must still end the command (before: exit 0, a traceback, synthesized.toml written)
+    import signal
+    import time
+
+    out = tmp_path / "out"
+    process = installed_dobsmc.popen("synth", "synth-third-order-pid", "--out", str(out))
+    try:
+        time.sleep(after)
+        assert process.poll() is None, "the synthesis ended before the signal"
+        process.send_signal(signal.SIGTERM)
+        stopped = time.monotonic()
+        _, stderr = process.communicate(timeout=60)
+        waited = time.monotonic() - stopped
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+    assert process.returncode == 128 + signal.SIGTERM, stderr
+    assert "Traceback" not in stderr and stderr.strip().splitlines()[-1] == "error: interrupted by SIGTERM", stderr
+    assert waited < 10
+    assert not (out / "synthesized.toml").exists() and not (out / "synthesis.json").exists()
