@@ -17,7 +17,13 @@ True
 ``import reports`` stays light.
 """
 
-from .result import RESULTS_FORMAT, StudyResult, results_schema
+import time as _time
+
+#: ``time.perf_counter()`` when this package began to import: the first of dobsmc's modules a command loads
+#: (:func:`reports.cli.timing.time_before_command`).
+_import_started = _time.perf_counter()
+
+from .result import RESULTS_FORMAT, StudyResult, results_schema  # noqa: E402
 from .study import (
     StudyError,
     ControllerSpec,

@@ -34,7 +34,7 @@ from reports.output.folder import output_dir
 from reports.study.loader import load_study
 from reports.study.specs import Study
 from .exit_codes import EXIT_BAD_INPUT, exit_code
-from .timing import process_age
+from .timing import time_before_command
 
 __all__ = ["app"]
 
@@ -198,7 +198,8 @@ def study(
         typer.echo(shipped_text(as_json=as_json))
         raise typer.Exit(0)
     digital = _digital_mode(no_digital_proof, digital_certificate, max_sample_time)
-    started, imports = time.perf_counter(), process_age()  # the command's total is measured from here
+    started = time.perf_counter()  # the command's total is measured from here
+    imports = time_before_command(started)
     study_ = _load(DEFAULT_STUDY if name_or_path is None else name_or_path)
 
     def command() -> tuple[int, str]:

@@ -11,7 +11,12 @@ from __future__ import annotations
 import os
 import time
 
-__all__ = ["process_age"]
+__all__ = ["process_age", "time_before_command", "EXEC_SLACK"]
+
+#: An interpreter starts in well under this [s]: a process older than its imports by more was started
+#: before this interpreter, by a program that then ran it in its place (``bash -c "… && dobsmc study"``
+#: execs its last command).
+EXEC_SLACK = 1.0
 
 
 def process_age() -> float | None:
@@ -30,3 +35,28 @@ def process_age() -> float | None:
     except (OSError, ValueError, IndexError, AttributeError):
         return None
     return age if age >= 0 else None
+
+
+def time_before_command(started: float) -> float | None:
+    """Seconds from the interpreter's start to ``started`` (a ``time.perf_counter()``): the process's age, or
+    the time since :mod:`reports` began to import when the process is older than that by more than
+    :data:`EXEC_SLACK` (its start time is then that of the program it replaced).
+
+    Parameters
+    ----------
+    started : float
+        ``time.perf_counter()`` at the command's start.
+
+    Returns
+    -------
+    float or None
+        None where neither is known.
+    """
+    import reports
+
+    since_imports = started - getattr(reports, "_import_started", started)
+    age = process_age()
+    if age is None:
+        return since_imports if since_imports > 0 else None
+    age -= time.perf_counter() - started  # the age at ``started``
+    return since_imports if age - since_imports > EXEC_SLACK else age
