@@ -6,9 +6,12 @@ CasADi's own check or a Python callback of the NLP, and CasADi turns the
 exception into a failed evaluation or a stopped solve
 (``NonIpopt_Exception_Thrown``): the stop would be lost, and the synthesis
 would go on and write its results. So the handler also :func:`request`\\ s
-the stop, and code that calls such a solver raises it when the call returns
-(:func:`raise_pending`); a callback that meets a pending stop fails at once
-(:func:`pending`), so that the solver ends.
+the stop, and inside :func:`deferred` (around such a call) only requests it;
+the call's end raises it (:func:`raise_pending`), and a callback that meets
+a pending stop fails at once (:func:`pending`), so that the solver ends. Where native code turns the
+stop into an error of its own (CasADi raises a ``RuntimeError`` when a
+signal lands in a callback it is constructing), the command line reads the
+stop from :func:`requested`.
 
 Examples
 --------
@@ -26,9 +29,33 @@ False
 
 from __future__ import annotations
 
-__all__ = ["request", "pending", "raise_pending", "clear"]
+from contextlib import contextmanager
+from typing import Iterator
+
+__all__ = ["request", "pending", "requested", "raise_pending", "clear", "deferred", "deferring"]
 
 _requested: list[BaseException] = []
+_depth = [0]
+
+
+@contextmanager
+def deferred() -> Iterator[None]:
+    """Inside, a signal handler that asks :func:`deferring` only requests its stop; it is raised on leaving.
+
+    For a native call that would swallow the handler's exception (and print its traceback) wherever the
+    interpreter ran the handler: an IPOPT solve, the construction of its NLP's callbacks.
+    """
+    _depth[0] += 1
+    try:
+        yield
+    finally:
+        _depth[0] -= 1
+    raise_pending()
+
+
+def deferring() -> bool:
+    """Whether the code running is inside :func:`deferred`."""
+    return _depth[0] > 0
 
 
 def request(stop: BaseException) -> None:
@@ -40,6 +67,11 @@ def request(stop: BaseException) -> None:
 def pending() -> bool:
     """Whether a stop has been requested and not cleared."""
     return bool(_requested)
+
+
+def requested() -> BaseException | None:
+    """The requested stop, or None."""
+    return _requested[0] if _requested else None
 
 
 def raise_pending() -> None:

@@ -148,8 +148,8 @@ def solve(solver, x0, lbx, ubx, lbg, ubg, p=None) -> NLPSolution:
     """
     start = time.perf_counter()
     args = {} if p is None else {"p": p}
-    out = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **args)
-    stop.raise_pending()  # a termination signal that CasADi's own check or a callback met (design.stop)
+    with stop.deferred():  # a termination signal is raised when IPOPT has returned (design.stop)
+        out = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **args)
     elapsed = time.perf_counter() - start
     stats = solver.stats()
     raw = str(stats.get("return_status", "unknown"))

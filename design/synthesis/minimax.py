@@ -587,7 +587,8 @@ class _NLP:
         self.lbg, self.ubg = np.array(lbg), np.array(ubg)
         p = [self.norm_sym] + ([self.routh_scale] if self.routh_scale is not None else [])
         nlp = {"x": ca.vertcat(xi, gamma), "f": gamma, "g": ca.vertcat(*g), "p": ca.vertcat(*p)}
-        self.solver = ca.nlpsol("synthesis", "ipopt", nlp, ipopt_options(options.max_iter, options.tol))
+        with stop.deferred():  # the construction calls the Python callbacks (design.stop)
+            self.solver = ca.nlpsol("synthesis", "ipopt", nlp, ipopt_options(options.max_iter, options.tol))
         self.lbx = np.concatenate([[float(e.free.lower) for e in entries] / scale, [-np.inf]])
         self.ubx = np.concatenate([[float(e.free.upper) for e in entries] / scale, [np.inf]])
 

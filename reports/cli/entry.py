@@ -79,7 +79,9 @@ def _install_signal_handlers() -> dict:
             return
         state["raised"] = True
         interrupted = Interrupted(signum)
-        stop.request(interrupted)  # raised again where native code (an IPOPT solve) swallowed it
+        stop.request(interrupted)
+        if stop.deferring():  # inside a native call that would swallow it: raised when the call returns
+            return
         raise interrupted
 
     previous = {}
@@ -109,11 +111,12 @@ def main(argv: Optional[list[str]] = None) -> None:
     except _CommandLineError as e:
         _usage_error(e)
     except Interrupted as e:
-        try:
-            typer.echo(f"error: interrupted by {e.name}", err=True)
-        except (OSError, ValueError):
-            pass
-        sys.exit(128 + e.signum)
+        _interrupted(e)
+    except Exception:
+        # native code (CasADi) turned the signal's exception into an error of its own: the stop is the cause
+        if isinstance(stop.requested(), Interrupted):
+            _interrupted(stop.requested())
+        raise
     finally:
         stop.clear()  # handled above; a later in-process call starts without it
         for signum, old in previous.items():
@@ -123,6 +126,15 @@ def main(argv: Optional[list[str]] = None) -> None:
                 except (ValueError, OSError):
                     pass
     sys.exit(code if isinstance(code, int) else 0)
+
+
+def _interrupted(e: Interrupted) -> NoReturn:
+    """The one line of a command stopped by a signal, and its exit code 128 + the signal number."""
+    try:
+        typer.echo(f"error: interrupted by {e.name}", err=True)
+    except (OSError, ValueError):
+        pass
+    sys.exit(128 + e.signum)
 
 
 def _keep_freed_memory() -> None:

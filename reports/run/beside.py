@@ -35,6 +35,8 @@ import time
 import types
 from typing import Callable, Sequence, TypeVar
 
+from design import stop
+
 __all__ = ["beside", "share", "can_fork"]
 
 A = TypeVar("A")
@@ -152,9 +154,9 @@ def beside(worker: Callable[[], A], here: Callable[[], B]) -> tuple[A, float, B,
         os.kill(pid, signal.SIGKILL)
         os.close(read_end)
         os.waitpid(pid, 0)
-        if isinstance(error, Exception):
+        if isinstance(error, Exception) and not stop.pending():
             worker()  # in sequence the worker's stage came first: its error, if any, is the one to report
-        raise
+        raise  # (after a requested stop, design.stop, the error is the stop's: nothing more runs)
     try:
         data = _read_result(read_end, pid)
         if data is None:  # stuck: stop it; the stage runs here below

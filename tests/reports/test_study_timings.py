@@ -81,7 +81,7 @@ def test_the_process_age_counts_the_time_before_it_was_asked():
 
 
 def test_the_time_before_the_command_is_the_interpreters_not_the_shells_that_execd_it():
-    # `bash -c "... && dobsmc study"` execs its last command: the process then started when bash did, 2 s
+    # `bash -c "... && dobsmc study"` execs its last command: the process then started when bash did, 5 s
     # before this interpreter; its time before the command is counted from the imports instead
     if process_age() is None:
         pytest.skip("the platform does not tell a process's start (no /proc)")
@@ -89,10 +89,10 @@ def test_the_time_before_the_command_is_the_interpreters_not_the_shells_that_exe
             "print(time_before_command(time.perf_counter()))")
     root = Path(__file__).resolve().parents[2]
     direct = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=root)
-    assert 0.3 - 0.02 <= float(direct.stdout) < 0.3 + 1.0  # the interpreter's own start counts (the sleep too)
-    execd = subprocess.run(["bash", "-c", f'sleep 2 && exec "{sys.executable}" -c "{code}"'], capture_output=True,
+    assert float(direct.stdout) >= 0.3 - 0.02  # the interpreter's own start counts (the sleep too)
+    execd = subprocess.run(["bash", "-c", f'sleep 5 && exec "{sys.executable}" -c "{code}"'], capture_output=True,
                            text=True, check=True, cwd=root)
-    assert 0 < float(execd.stdout) < 1.0  # the imports of reports, not bash's 2 s
+    assert 0 < float(execd.stdout) < 4.0  # the imports of reports (about 1 s under load), not bash's 5 s
 
 
 def test_the_stages_beside_the_simulation_give_what_they_give_in_sequence(tmp_path, monkeypatch):

@@ -521,11 +521,12 @@ def test_a_controller_synthesized_alone_shares_its_starts_and_gives_what_it_give
     assert without_times(synthesis_json(parallel)) == without_times(synthesis_json(serial))
 
 
-@pytest.mark.parametrize("after", [1.5, 3.0])
+@pytest.mark.parametrize("after", [1.0, 1.5, 2.0, 3.0])
 def test_installed_synth_stopped_by_sigterm_during_its_solves_ends_at_once_and_writes_nothing(installed_dobsmc,
                                                                                             tmp_path, after):
-    # IPOPT's solves run CasADi's own signal check and Python callbacks, both of which swallow the handler's
-    # exception; the stop must still end the command (before: exit 0, a traceback, synthesized.toml written)
+    # IPOPT's solves and its NLP's construction run CasADi's own signal check and Python callbacks, which swallow
+    # the handler's exception (or turn it into a RuntimeError); the stop must still end the command, at once and
+    # in one line (before: exit 0, a traceback, synthesized.toml written)
     import signal
     import time
 
@@ -543,6 +544,6 @@ def test_installed_synth_stopped_by_sigterm_during_its_solves_ends_at_once_and_w
             process.kill()
             process.communicate()
     assert process.returncode == 128 + signal.SIGTERM, stderr
-    assert "Traceback" not in stderr and stderr.strip().splitlines()[-1] == "error: interrupted by SIGTERM", stderr
+    assert stderr.strip().splitlines() == ["error: interrupted by SIGTERM"], stderr  # no CasADi traceback or warning
     assert waited < 10
     assert not (out / "synthesized.toml").exists() and not (out / "synthesis.json").exists()
