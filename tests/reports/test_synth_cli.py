@@ -521,7 +521,7 @@ def test_a_controller_synthesized_alone_shares_its_starts_and_gives_what_it_give
     assert without_times(synthesis_json(parallel)) == without_times(synthesis_json(serial))
 
 
-@pytest.mark.parametrize("after", [1.0, 1.5, 2.0, 3.0])
+@pytest.mark.parametrize("after", [1.0, 1.5, 2.0])  # the command takes 3.9 s or more
 def test_installed_synth_stopped_by_sigterm_during_its_solves_ends_at_once_and_writes_nothing(installed_dobsmc,
                                                                                             tmp_path, after):
     # IPOPT's solves and its NLP's construction run CasADi's own signal check and Python callbacks, which swallow
