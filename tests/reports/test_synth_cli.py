@@ -443,6 +443,16 @@ def test_a_declared_reaching_region_constrains_the_switching_gain(tmp_path):
     assert float(Fraction(c["gains"]["k"])) == pytest.approx(3.78226, abs=1e-4)
 
 
+def _without_times(value):
+    """A JSON value without its measured seconds (never equal twice)."""
+    if isinstance(value, dict):
+        return {k: _without_times(v) for k, v in value.items()
+                if k not in ("timings", "seconds", "solve_time", "timings_s", "sha256")}
+    if isinstance(value, (list, tuple)):
+        return [_without_times(v) for v in value]
+    return value
+
+
 def test_the_controllers_synthesized_side_by_side_give_what_they_give_in_sequence(monkeypatch):
     # a forked worker takes one controller whole (synthesis, certificate, peaks); the result is the same as
     # in sequence (DOBSMC_SERIAL), apart from the measured seconds
@@ -457,20 +467,12 @@ def test_the_controllers_synthesized_side_by_side_give_what_they_give_in_sequenc
     monkeypatch.setattr(beside, "share", lambda *a, fork=True: forks.append(fork and beside.can_fork()) or
                         share(*a, fork=fork))
 
-    def without_times(value):
-        if isinstance(value, dict):
-            return {k: without_times(v) for k, v in value.items()
-                    if k not in ("timings", "seconds", "solve_time", "timings_s", "sha256")}
-        if isinstance(value, (list, tuple)):
-            return [without_times(v) for v in value]
-        return value
-
     parallel = synthesize_study(study)
     monkeypatch.setenv("DOBSMC_SERIAL", "1")
     serial = synthesize_study(study)
     assert forks == [True, False]  # the second: DOBSMC_SERIAL
     assert [c.index for c in parallel.controllers] == [0, 1]
-    assert without_times(synthesis_json(parallel)) == without_times(synthesis_json(serial))
+    assert _without_times(synthesis_json(parallel)) == _without_times(synthesis_json(serial))
     assert parallel.filled.controllers == serial.filled.controllers
 
 
@@ -501,14 +503,6 @@ def test_a_controller_synthesized_alone_shares_its_starts_and_gives_what_it_give
     monkeypatch.setattr(beside, "share", lambda tasks, here, fork=True: calls.append(
         (len(tasks), fork and beside.can_fork())) or share(tasks, here, fork=fork))
 
-    def without_times(value):
-        if isinstance(value, dict):
-            return {k: without_times(v) for k, v in value.items()
-                    if k not in ("timings", "seconds", "solve_time", "timings_s", "sha256")}
-        if isinstance(value, (list, tuple)):
-            return [without_times(v) for v in value]
-        return value
-
     parallel = synthesize_study(study)
     from design.synthesis import SynthesisOptions
 
@@ -518,7 +512,7 @@ def test_a_controller_synthesized_alone_shares_its_starts_and_gives_what_it_give
     calls.clear()
     serial = synthesize_study(study)
     assert not any(forked for _, forked in calls)
-    assert without_times(synthesis_json(parallel)) == without_times(synthesis_json(serial))
+    assert _without_times(synthesis_json(parallel)) == _without_times(synthesis_json(serial))
 
 
 @pytest.mark.parametrize("after", [1.0, 1.5, 2.0])  # the command takes 3.9 s or more
