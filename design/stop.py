@@ -8,10 +8,10 @@ exception into a failed evaluation or a stopped solve
 would go on and write its results. So the handler also :func:`request`\\ s
 the stop, and inside :func:`deferred` (around such a call) only requests it;
 the call's end raises it (:func:`raise_pending`), and a callback that meets
-a pending stop fails at once (:func:`pending`), so that the solver ends. Where native code turns the
-stop into an error of its own (CasADi raises a ``RuntimeError`` when a
-signal lands in a callback it is constructing), the command line reads the
-stop from :func:`requested`.
+a pending stop fails at once (:func:`pending`), so that the solver ends.
+Where native code turns the stop into an error of its own (CasADi raises a
+``RuntimeError`` when a signal lands in a callback it is constructing), the
+command line reads the stop from :func:`requested`.
 
 Examples
 --------

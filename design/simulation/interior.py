@@ -59,7 +59,7 @@ from design.errors import DesignError
 from design.plant.interval_plant import IntervalPlant
 from design.plant.transfer import TransferFunction
 from .batch import Run
-from .metrics import _row_blocks, trapezoid
+from .metrics import row_blocks, trapezoid
 from .simulate import simulate
 
 __all__ = ["SEARCHED", "SEARCHABLE", "BoxPlant", "WorstFound", "InteriorSearch", "box_coordinates",
@@ -303,7 +303,7 @@ def searched_metrics(traj, metrics: Sequence[str] = SEARCHED) -> np.ndarray:
     # a block of runs at a time, as compute_metrics: the same operations per run (so the same floats) on
     # temporaries that stay in the cache
     with np.errstate(invalid="ignore", over="ignore"):
-        for rows in _row_blocks(len(traj.runs), t.size):
+        for rows in row_blocks(len(traj.runs), t.size):
             e, ub, yb, rb = ref[rows, None] - y[rows], u[rows], y[rows], ref[rows]
             for j, name in enumerate(metrics):
                 if name == "iae":

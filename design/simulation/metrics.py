@@ -71,7 +71,7 @@ def trapezoid(y: np.ndarray, x: np.ndarray) -> np.ndarray:
     return s.sum(axis=-1)
 
 
-def _row_blocks(rows: int, samples: int, budget: int = 1 << 22) -> list[slice]:
+def row_blocks(rows: int, samples: int, budget: int = 1 << 22) -> list[slice]:
     """Consecutive blocks of ``rows`` whose ``samples``-long float rows take about ``budget`` bytes (at least one
     row each)."""
     per = max(1, budget // max(8 * samples, 1))
@@ -329,7 +329,7 @@ def compute_metrics(traj, *, band: float = 0.02, cutoff: float = 50.0, tail: flo
     # on temporaries that stay in the cache instead of a fresh array of every run for each step
     freqs = np.fft.rfftfreq(t.size, d=traj.sample_time)
     high_band = freqs > cutoff
-    for rows in _row_blocks(R, t.size):
+    for rows in row_blocks(R, t.size):
         eb, ub = e[rows], u[rows]
         ae = np.abs(eb)
         vals[rows, col["iae"]] = trapezoid(ae, t)

@@ -142,15 +142,13 @@ def pid_polynomials(values: dict, controller: PID, *, exact: bool = False,
     :func:`design.symbolic.characteristic.pid_transfer`; as the verifier
     builds it, the factor ``s`` is dropped when ``Ki`` is fixed at 0 and
     ``s + N`` when ``Kd`` is (a free gain keeps its factor, whatever its value).
-    ``exact``: the values are Fractions and ``N`` is taken as one. ``convert``:
-    ``N`` and the constants exactly as Fractions, mapped into the values'
-    arithmetic (balls, for instance).
+    ``exact``: the values are Fractions and ``N`` is taken as one (``convert``
+    = ``Fraction``). ``convert``: ``N`` and the constants exactly as
+    Fractions, mapped into the values' arithmetic (balls, for instance).
     """
-    if convert is not None:
-        n, one, zero = (convert(Fraction(v)) for v in (controller.n, 1, 0))
-    else:
-        n = Fraction(controller.n) if exact else float(controller.n)
-        one, zero = (Fraction(1), Fraction(0)) if exact else (1.0, 0.0)
+    convert = Fraction if convert is None and exact else convert
+    number = (lambda v: convert(Fraction(v))) if convert is not None else float
+    n, one, zero = number(controller.n), number(1), number(0)
     kp, ki, kd = pid_parallel(controller, values)
     free = set(controller.free_gains())
     no_i = _fixed_zero(ki) and not free & {"ki", "ti"}
@@ -169,11 +167,9 @@ def _fixed_zero(v) -> bool:
     return isinstance(v, (int, float, Fraction)) and v == 0
 
 
-def _poly(tf_part, exact: bool = False, convert: Callable[[Fraction], Any] | None = None) -> Poly:
+def _poly(tf_part, convert: Callable[[Fraction], Any] | None = None) -> Poly:
     if convert is not None:
         return Poly([convert(Fraction(v)) for v in tf_part.coeffs])
-    if exact:
-        return Poly([Fraction(v) for v in tf_part.coeffs])
     return Poly([float(v) for v in tf_part.to_float()])
 
 
@@ -181,18 +177,20 @@ def characteristic(problem, plant: TransferFunction, nc: Poly, dc: Poly, *, exac
                    convert: Callable[[Fraction], Any] | None = None) -> Poly:
     """``δ`` of ``plant`` in the loop of ``problem`` (its DOB and low-pass filter) with controller ``Nc/Dc``.
 
-    ``exact``: every block in rationals (``nc``, ``dc`` then of Fractions), so ``δ`` is exact.
-    ``convert``: every block's exact coefficients mapped into ``nc``'s arithmetic (balls, for instance).
+    ``exact``: every block in rationals (``nc``, ``dc`` then of Fractions), so ``δ`` is exact (``convert`` =
+    ``Fraction``). ``convert``: every block's exact coefficients mapped into ``nc``'s arithmetic (balls, for
+    instance).
     """
     dob, lpf = problem.dob, problem.lpf
     kind = ("dob+" if dob else "") + "controller" + ("+lpf" if lpf else "")
     names, fn = _delta(kind)
-    num = (lambda v: convert(Fraction(v))) if convert is not None else Fraction if exact else float
-    blocks = {"N": _poly(plant.num, exact, convert), "D": _poly(plant.den, exact, convert), "N_c": nc, "D_c": dc,
+    convert = Fraction if convert is None and exact else convert
+    num = (lambda v: convert(Fraction(v))) if convert is not None else float
+    blocks = {"N": _poly(plant.num, convert), "D": _poly(plant.den, convert), "N_c": nc, "D_c": dc,
               "L": Poly([num(lpf.tau), num(1)]) if lpf else Poly([num(1)])}
     if dob:
-        blocks.update({"N_n": _poly(dob.pn.num, exact, convert), "D_n": _poly(dob.pn.den, exact, convert),
-                       "N_Q": _poly(dob.q.num, exact, convert), "D_Q": _poly(dob.q.den, exact, convert)})
+        blocks.update({"N_n": _poly(dob.pn.num, convert), "D_n": _poly(dob.pn.den, convert),
+                       "N_Q": _poly(dob.q.num, convert), "D_Q": _poly(dob.q.den, convert)})
     args = [blocks.get(n, Poly([num(1)])) for n in names]
     out = fn(*args)
     return out if isinstance(out, Poly) else Poly([out])

@@ -675,6 +675,17 @@ def _synthesize_study(study: Study, values: StudyValues | None, progress: Progre
         if observer is None:
             observer = verify_runner.observer_of(values.dob)
 
+    # the controllers are independent problems: shared with a second core (a forked worker), each whole in one
+    # process, unless a caller's own synthesis function is used (its calls are then all made here)
+    from design.synthesis.closed_form import closed_form_reason
+    from .beside import can_fork, share
+
+    fork = own and len(indices) > 1 and can_fork()
+    # a linear loop synthesized alone shares its round's solves (one per start) with the worker instead (a
+    # sliding law's traced loop already evaluates its scenarios on two threads)
+    alone = own and len(indices) == 1 and closed_form_reason(problems[indices[0]]) is None and can_fork()
+    starts_beside = (lambda calls: share(calls, lambda: None)[0]) if alone else None
+
     here = os.getpid()
 
     def designed(i: int) -> ControllerSynthesis:
@@ -694,16 +705,6 @@ def _synthesize_study(study: Study, values: StudyValues | None, progress: Progre
         return ControllerSynthesis(i, study.controllers[i], spec, controller, result, verification, (),
                                    _final_peaks(certifier, controller.value))
 
-    # the controllers are independent problems: shared with a second core (a forked worker), each whole in one
-    # process, unless a caller's own synthesis function is used (its calls are then all made here)
-    from design.synthesis.closed_form import closed_form_reason
-    from .beside import can_fork, share
-
-    fork = own and len(indices) > 1 and can_fork()
-    # a linear loop synthesized alone shares its round's solves (one per start) with the worker instead (a
-    # sliding law's traced loop already evaluates its scenarios on two threads)
-    alone = own and len(indices) == 1 and closed_form_reason(problems[indices[0]]) is None and can_fork()
-    starts_beside = (lambda calls: share(calls, lambda: None)[0]) if alone else None
     if fork and progress is not None:
         progress(f"synthesizing {len(indices)} controllers, two at a time")
     if fork:  # what every synthesis imports, once before the fork rather than once in each process (0.3 s)
