@@ -348,10 +348,20 @@ class _Scenarios:
     def _closed_form_functions(self):
         loop = closed_form_loop(self.problem, [(label, tf) for label, tf, _ in self.plants])
         n_runs, n_lim = len(self.runs), len(self.limit_names)
+        # IPOPT asks for the values at a trial point, then, once it is accepted, for the Jacobian there, which
+        # CasADi's nlp_jac_g pairs with the values again; the checks after a solve ask at its optimum once
+        # more. The values are a deterministic function of θ's floats, so the last few are kept by θ's bytes.
+        recent: dict[bytes, np.ndarray] = {}
 
         def value(theta) -> np.ndarray:
-            t = loop.terms(np.asarray(theta, dtype=float).ravel())
-            return np.concatenate([t.costs, t.limits.ravel()])
+            x = np.asarray(theta, dtype=float).ravel()
+            key = x.tobytes()
+            if key not in recent:
+                t = loop.terms(x)
+                if len(recent) >= _RECENT_VALUES:
+                    del recent[next(iter(recent))]
+                recent[key] = np.concatenate([t.costs, t.limits.ravel()])
+            return recent[key].copy()
 
         def jacobian(theta) -> tuple[np.ndarray, np.ndarray]:
             t = loop.terms(np.asarray(theta, dtype=float).ravel(), jacobian=True)
@@ -360,6 +370,9 @@ class _Scenarios:
 
         return value, jacobian, n_runs, n_runs * n_lim
 
+
+#: Values of the closed form kept by θ (see ``_Scenarios._closed_form_functions``).
+_RECENT_VALUES = 8
 
 #: A run whose cost exceeds this multiple of the classical start's worst cost is treated as
 #: diverged: the callback returns NaN there, so IPOPT cuts its step back instead of accepting a
