@@ -41,6 +41,7 @@ reports the worst (max) and the spread (max − min) of every metric.
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -48,8 +49,9 @@ import numpy as np
 
 from design.errors import DesignError
 
-__all__ = ["METRICS", "UNITS", "SIGNED", "CHATTER_RATE", "chatters", "MetricsTable", "compute_metrics", "worst_case",
-           "rise_time", "settling_time", "lumped_disturbance", "Aggregate"]
+__all__ = ["METRICS", "UNITS", "SIGNED", "CHATTER_RATE", "chatters", "MetricsTable", "compute_metrics",
+           "metric_settings", "worst_case", "rise_time", "settling_time", "lumped_disturbance", "Aggregate"]
+
 
 def trapezoid(y: np.ndarray, x: np.ndarray) -> np.ndarray:
     """``∫ y dx`` over the last axis by the trapezoidal rule (scipy.integrate.trapezoid's formula, same floats).
@@ -287,6 +289,31 @@ def _onsets(run, horizon: float) -> tuple[float, ...]:
     return tuple(ts)
 
 
+def metric_settings(*, band: float = 0.02, cutoff: float = 50.0, tail: float = 0.05) -> dict:
+    """The settings of :func:`compute_metrics`, checked: ``{"band", "cutoff", "tail"}``.
+
+    Raises
+    ------
+    DesignError
+        A setting out of its range (the field named).
+
+    Examples
+    --------
+    >>> metric_settings(band=0.05)
+    {'band': 0.05, 'cutoff': 50.0, 'tail': 0.05}
+    """
+    def real(v) -> bool:
+        return isinstance(v, numbers.Real) and not isinstance(v, bool)
+
+    if not (real(band) and 0 < band < 1):
+        raise DesignError("band", f"must be in (0, 1), got {band!r}")
+    if not (real(cutoff) and 0 < cutoff < np.inf):
+        raise DesignError("cutoff", f"must be > 0 [Hz], got {cutoff!r}")
+    if not (real(tail) and 0 < tail <= 1):
+        raise DesignError("tail", f"must be in (0, 1], got {tail!r}")
+    return {"band": band, "cutoff": cutoff, "tail": tail}
+
+
 def compute_metrics(traj, *, band: float = 0.02, cutoff: float = 50.0, tail: float = 0.05) -> MetricsTable:
     """Metrics of every run of a :class:`design.simulation.simulate.Trajectories`.
 
@@ -301,12 +328,7 @@ def compute_metrics(traj, *, band: float = 0.02, cutoff: float = 50.0, tail: flo
         Fraction of the set-point window averaged for the error before the
         disturbance, and of the horizon for the final error.
     """
-    if not 0 < band < 1:
-        raise DesignError("band", f"must be in (0, 1), got {band!r}")
-    if not cutoff > 0:
-        raise DesignError("cutoff", f"must be > 0 [Hz], got {cutoff!r}")
-    if not 0 < tail <= 1:
-        raise DesignError("tail", f"must be in (0, 1], got {tail!r}")
+    metric_settings(band=band, cutoff=cutoff, tail=tail)
     for name in ("y", "u", "d_hat"):
         if getattr(traj, name) is None:
             raise DesignError("traj", f"metrics need the signal {name!r}; simulate with record including y, u, d_hat")

@@ -56,10 +56,11 @@ Its speed on the paper's 1,280-run matrix (10 s, h = 1 ms) is measured by
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time as _time
-from typing import Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -67,19 +68,21 @@ from design import limits
 from design.errors import DesignError
 from .batch import Run
 from .discretize import closed_loop_matrices
-from .engine import run_batch
+from .engine import _progress, run_batch
+from .metrics import METRICS, MetricsTable, compute_metrics, metric_settings
 from .trajectories import ARRAYS_PER_RUN, SIGNALS, MemoryEstimate, Trajectories, memory_estimate, recorded_signals
 
 #: The engines :func:`simulate` can use.
 ENGINES = ("auto", "compiled", "numpy")
 
-__all__ = ["Run", "Trajectories", "simulate", "ENGINES", "closed_loop_matrices", "SIGNALS", "ARRAYS_PER_RUN",
-           "MemoryEstimate", "memory_estimate", "recorded_signals"]
+__all__ = ["Run", "Trajectories", "simulate", "ENGINES", "METRICS_BLOCK_BYTES", "closed_loop_matrices", "SIGNALS",
+           "ARRAYS_PER_RUN", "MemoryEstimate", "memory_estimate", "recorded_signals"]
 
 
 def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, progress: bool = False,
              record: Sequence[str] = SIGNALS, chunk: int = 500,
-             memory_budget: int | None = None, engine: str = "auto", every: int = 1) -> Trajectories:
+             memory_budget: int | None = None, engine: str = "auto", every: int = 1,
+             metrics: bool | Mapping = False) -> Trajectories:
     """Simulate a batch of closed-loop runs over ``[0, horizon]``.
 
     Parameters
@@ -121,7 +124,21 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
         ``sample_time``, and ``Trajectories.time`` holds the recorded
         instants. Memory shrinks by that factor; metrics need every sample
         (:func:`design.simulation.metrics.compute_metrics` refuses decimated
-        trajectories).
+        trajectories): ask for them with ``metrics``.
+    metrics : bool or mapping
+        True: also compute every run's
+        :func:`design.simulation.metrics.compute_metrics` on every sample,
+        whatever ``every`` and ``record`` (``Trajectories.metrics``); a mapping
+        gives its settings (``band``, ``cutoff``, ``tail``). The batch is then
+        simulated a block of runs at a time (:data:`METRICS_BLOCK_BYTES`): each
+        block with the signals the metrics need at full rate, its metrics
+        computed and its recorded signals kept at ``every``, then freed. So
+        the memory is the recorded signals and one block, not every signal
+        of every run at every sample. The metrics are those of
+        ``compute_metrics`` on the whole batch at full rate, to round-off (a
+        run's trajectory depends on the runs beside it only through the
+        batch's shared set-up: ``tests/design/test_streamed_metrics.py``),
+        and the rows of ``Trajectories`` are in the order passed in.
 
     Returns
     -------
@@ -160,6 +177,7 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
         raise DesignError("engine", f"must be one of {', '.join(ENGINES)}, got {engine!r}")
     if not isinstance(chunk, int) or chunk < 1:
         raise DesignError("chunk", f"must be an integer >= 1, got {chunk!r}")
+    settings = _metric_settings(metrics)
     R = len(runs)
     budget = limits.default_memory_budget() if memory_budget is None else memory_budget
     recorded = recorded_signals(record, noise=any(r.noise is not None for r in runs))
@@ -171,7 +189,13 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
     tgrid = np.arange(0, K + 1, every) * h
     if R == 0:
         z = np.zeros((0, K + 1))
-        return Trajectories((), tgrid, z, z, z, z, z, z, z, h, T, 0.0, 0.0, (), ())
+        empty = Trajectories((), tgrid, z, z, z, z, z, z, z, h, T, 0.0, 0.0, (), ())
+        if settings is None:
+            return empty
+        return dataclasses.replace(empty, metrics=compute_metrics(dataclasses.replace(empty, every=1), **settings))
+    if settings is not None:
+        return _with_metrics(runs, h, K, T, recorded, every, chunk, engine, progress, t_start, settings,
+                             budget - estimate.bytes)
     if engine != "numpy":
         from .compiled import run_compiled
 
@@ -182,6 +206,80 @@ def simulate(runs: Sequence[Run], *, horizon: float, sample_time: float = 1e-3, 
             raise DesignError("engine", f"compiled was asked for, but {done}")
         _notice(done)
     return run_batch(runs, h, K, T, recorded, chunk, progress, t_start, every)
+
+
+#: Bytes one block of runs may take at full rate with ``metrics`` (its signals and the metrics' temporaries).
+METRICS_BLOCK_BYTES = 128 * 2 ** 20
+#: Arrays of one float per sample and run that ``compute_metrics`` holds at its peak besides its inputs, for a run
+#: with a DOB (the lumped disturbance's FFT convolution): measured with tracemalloc, 115 MB for one run of 10⁶
+#: samples, 14.4 such arrays.
+METRICS_PEAK_ARRAYS = 15
+
+
+def _metric_settings(metrics) -> dict | None:
+    """``simulate``'s ``metrics`` as :func:`~design.simulation.metrics.compute_metrics`' settings, or None."""
+    if metrics is False:
+        return None
+    if metrics is True:
+        return metric_settings()
+    if not isinstance(metrics, Mapping):
+        raise DesignError("metrics", f"must be True, False or a mapping of band, cutoff, tail; got {metrics!r}")
+    unknown = sorted(set(metrics) - {"band", "cutoff", "tail"})
+    if unknown:
+        raise DesignError("metrics", f"unknown setting {unknown[0]!r}; allowed: band, cutoff, tail")
+    try:
+        return metric_settings(**metrics)
+    except DesignError as e:
+        raise e.at("metrics") from None
+
+
+def _with_metrics(runs, h, K, T, recorded, every, chunk, engine, progress, t_start, settings, room):
+    """``simulate`` with ``metrics``: a block of runs at a time, at full rate (see ``simulate``)."""
+    R = len(runs)
+    needed = {"y", "u", "d_hat"} | ({"d"} if any(r.strategy.dob is not None for r in runs) else set())
+    block_signals = tuple(n for n in SIGNALS if n in needed or n in recorded)
+    row_bytes = 8 * (K + 1) * (len(block_signals) + METRICS_PEAK_ARRAYS)
+    if row_bytes > room:
+        raise DesignError("horizon", f"{T:g} s at sample_time {h:g} s needs {limits.format_bytes(row_bytes)} "
+                                     f"for one run's metrics at full rate besides the recorded signals; the memory "
+                                     f"budget leaves {limits.format_bytes(max(room, 0))}")
+    rows = max(1, min(R, room // row_bytes, METRICS_BLOCK_BYTES // row_bytes))
+    samples = K // every + 1
+    kept = {name: np.empty((R, samples)) for name in recorded}
+    values = np.empty((R, len(METRICS)))
+    labels, onsets = [None] * R, [None] * R
+    step_time, groups, engines = 0.0, {}, []
+    bar = _progress(progress, R)
+    try:
+        for a in range(0, R, rows):
+            part = simulate(runs[a:a + rows], horizon=T, sample_time=h, record=block_signals, chunk=chunk,
+                            memory_budget=room, engine=engine)
+            table = compute_metrics(part, **settings)
+            at = a + np.asarray(part.input_index, dtype=int)  # row j of the block is run at[j] of the batch
+            for name, out in kept.items():
+                signal = getattr(part, name)  # None: the noise of a block whose runs have none, which is 0
+                out[at] = 0.0 if signal is None else signal[:, ::every]
+            values[at] = table.values
+            for j, i in enumerate(at):
+                labels[i], onsets[i] = table.labels[j], table.onsets[j]
+            step_time += part.step_time
+            for law, count in part.groups:
+                groups[law] = groups.get(law, 0) + count
+            if part.engine not in engines:
+                engines.append(part.engine)
+            if bar is not None:
+                bar[0].update(bar[1], advance=len(at))
+    finally:
+        if bar is not None:
+            bar[0].stop()
+    for out in (*kept.values(), values):
+        out.setflags(write=False)
+    names = table.names
+    signal = {name: kept.get(name) for name in SIGNALS}
+    return Trajectories(tuple(runs), np.arange(0, K + 1, every) * h, signal["y"], signal["u"], signal["u_c"],
+                        signal["d"], signal["d_hat"], signal["s"], signal["noise"], h, T,
+                        _time.perf_counter() - t_start, step_time, tuple(groups.items()), tuple(range(R)),
+                        "+".join(engines), every, MetricsTable(names, values, tuple(labels), tuple(onsets), settings))
 
 
 _noticed: set = set()

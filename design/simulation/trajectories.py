@@ -70,6 +70,11 @@ class Trajectories:
         The engine that stepped the batch: ``"compiled"``
         (:mod:`design.simulation.compiled`) or ``"numpy"``
         (:mod:`design.simulation.engine`).
+    metrics : MetricsTable or None
+        With ``simulate(..., metrics=True)``: every run's
+        :func:`design.simulation.metrics.compute_metrics`, computed on every
+        sample whatever ``every`` and the signals recorded, its rows in the
+        order of :attr:`runs`; None otherwise.
     """
 
     runs: tuple
@@ -89,6 +94,7 @@ class Trajectories:
     input_index: tuple = ()
     engine: str = "numpy"
     every: int = 1
+    metrics: object = None
 
     def row(self, i: int) -> int:
         """The row of the ``i``-th run passed to :func:`design.simulation.simulate.simulate`."""
