@@ -10,7 +10,7 @@ points near one rule of thumb:
   then counts from ``upper·1e-4`` — else uniformly), plus the **classical
   start** (:mod:`design.synthesis.warm_start`) and the **nominal-optimal
   start** (the best candidate on the nominal plant alone, refined there by
-  Nelder–Mead for linear loops);
+  the compass search of the polish for linear loops);
 - each scored on every vertex plant and disturbance by the synthesis cost:
   for linear loops by the closed form of :mod:`design.synthesis.closed_form`,
   for the sliding laws by one batched :func:`design.simulation.simulate.simulate`
@@ -342,20 +342,11 @@ def hop_start(problem, entries, x: np.ndarray, gain_feasible=None, *, step: floa
 
 
 def _refine_nominal(problem, entries, x0: np.ndarray, nominal) -> np.ndarray:
-    """Nelder–Mead on the nominal plant's closed-form cost from ``x0``, inside the bounds (200 evaluations)."""
-    from scipy.optimize import minimize
-
-    loop = closed_form_loop(problem, nominal)
-    lo = np.array([float(e.free.lower) for e in entries])
-    hi = np.array([float(e.free.upper) for e in entries])
-
-    def f(x):
-        out = loop.evaluate(np.clip(x, lo, hi)[None, :])
-        return float(out.costs.max()) if out.feasible[0] else 1e300
-
-    res = minimize(f, x0, method="Nelder-Mead", bounds=list(zip(lo, hi)), options={"maxfev": 200})
-    x = np.clip(res.x, lo, hi)
-    return x if f(x) <= f(x0) else x0
+    """The compass search of :func:`_polished` on the nominal plant's closed-form cost from ``x0`` (32 steps)."""
+    out = closed_form_loop(problem, nominal).evaluate(x0[None, :])
+    X, _, _ = _polished(problem, entries, x0[None, :], np.where(out.feasible, out.worst, np.inf), nominal, None,
+                        iterations=32)
+    return X[0]
 
 
 def pick_starts(entries, X: np.ndarray, origins, starts: int,

@@ -707,11 +707,8 @@ def _synthesize_study(study: Study, values: StudyValues | None, progress: Progre
 
     if fork and progress is not None:
         progress(f"synthesizing {len(indices)} controllers, two at a time")
-    if fork:  # what every synthesis imports, once before the fork rather than once in each process (0.3 s)
+    if fork:  # what every synthesis imports, once before the fork rather than once in each process
         import casadi  # noqa: F401
-
-        if any(closed_form_reason(problems[i]) is None for i in indices):  # the nominal start's Nelder-Mead
-            import scipy.optimize  # noqa: F401
     out, _, _, _ = share([functools.partial(designed, i) for i in indices], lambda: None, fork=fork)
     specs = list(study.controllers)
     controllers = list(values.controllers)
