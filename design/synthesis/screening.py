@@ -313,11 +313,14 @@ def _polished(problem, entries, X0: np.ndarray, worst0: np.ndarray, plants, gain
             break
         trials = np.clip(U[live, None, :] + steps[live, None, None] * dirs[None], 0.0, 1.0)  # (L, 2n, n)
         T = from_unit(entries, trials.reshape(-1, n))
-        out = loop.evaluate(T)
-        ok = out.feasible
-        if gain_feasible is not None:
-            ok = ok & np.array([gain_feasible(x) for x in T])
-        w = np.where(ok, out.worst, np.inf).reshape(live.size, 2 * n)
+        # the constraints on the gains alone first: a trial they refuse is not run (each pair's costs are
+        # computed on their own, so the others' are the same floats)
+        w = np.full(len(T), np.inf)
+        ok = np.ones(len(T), dtype=bool) if gain_feasible is None else np.array([gain_feasible(x) for x in T])
+        if np.any(ok):
+            out = loop.evaluate(T[ok])
+            w[ok] = np.where(out.feasible, out.worst, np.inf)
+        w = w.reshape(live.size, 2 * n)
         j = np.argmin(w, axis=1)
         for a, i in enumerate(live):
             if w[a, j[a]] < best[i] * (1 - 1e-9):
@@ -342,10 +345,14 @@ def hop_start(problem, entries, x: np.ndarray, gain_feasible=None, *, step: floa
 
 
 def _refine_nominal(problem, entries, x0: np.ndarray, nominal) -> np.ndarray:
-    """The compass search of :func:`_polished` on the nominal plant's closed-form cost from ``x0`` (32 steps)."""
+    """The compass search of :func:`_polished` on the nominal plant's closed-form cost from ``x0``.
+
+    64 steps down to 1e-4 of the unit cube: one plant, six trial points a step (the polish stops at 1e-3,
+    about 1 % of a gain on a log axis; IPOPT refines its points, but this one is a candidate as it ends).
+    """
     out = closed_form_loop(problem, nominal).evaluate(x0[None, :])
     X, _, _ = _polished(problem, entries, x0[None, :], np.where(out.feasible, out.worst, np.inf), nominal, None,
-                        iterations=32)
+                        iterations=64, min_step=1e-4)
     return X[0]
 
 

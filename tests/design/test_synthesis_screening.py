@@ -102,7 +102,7 @@ def test_the_in_layer_rule_narrows_k_and_says_so():
 
 
 def test_the_nominal_optimal_start_reaches_the_nominal_optimum():
-    # the refined nominal start (200 evaluations at most), against a Nelder-Mead of 2,000 from the same point
+    # the refined nominal start (a compass search of 64 steps), against a Nelder-Mead of 2,000 from the same point
     from scipy.optimize import minimize
 
     from design.synthesis.closed_form import closed_form_loop
