@@ -69,7 +69,7 @@ from .bounds import narrowed_bounds
 from .sensitivity import frequency_grid, loop_gain_function, segment_plants
 from .stability import characteristic, pid_polynomials, routh_column, shifted
 from .transcription import build_loop, limit_names, scenario_structure, stack
-from .screening import Screening, hop_start, pick_starts, screen, vertex_stability
+from .screening import JOIN_TOL, Screening, hop_start, pick_starts, screen, vertex_stability
 from .infeasibility import prove_unstabilizable
 from .warm_start import classical_start
 
@@ -463,6 +463,58 @@ def _callback(value_fn, jac_fn, n_in: int, n_out: int, n_costs: int, cap: list):
     return costs
 
 
+def _iteration_callback(nlp: "_NLP", n_x: int, n_g: int, n_p: int):
+    """IPOPT's ``iteration_callback``: stop at an iterate within :data:`JOIN_TOL` of one of ``nlp.known``.
+
+    ``nlp.known`` holds ``(x, start)`` of the round's optima a start may join (the NLP's variables: the
+    scaled gains, then the epigraph variable γ); ``nlp.joining`` says whether this solve may. On a join
+    it sets ``nlp.joined = (start, iteration)`` and returns 1, which ends IPOPT (``User_Requested_Stop``).
+    A pending stop (:mod:`design.stop`) ends it too, at the next iteration rather than at the next
+    evaluation.
+    """
+    import casadi as ca
+
+    class Iterations(ca.Callback):
+        def __init__(self):
+            ca.Callback.__init__(self)
+            self.iteration = 0
+            self.construct("joins", {})
+
+        def get_n_in(self):
+            return ca.nlpsol_n_out()
+
+        def get_n_out(self):
+            return 1
+
+        def get_name_in(self, i):
+            return ca.nlpsol_out(i)
+
+        def get_name_out(self, i):
+            return "ret"
+
+        def get_sparsity_in(self, i):
+            name = ca.nlpsol_out(i)
+            if name == "f":
+                return ca.Sparsity.scalar()
+            size = {"x": n_x, "lam_x": n_x, "g": n_g, "lam_g": n_g}.get(name, n_p)
+            return ca.Sparsity.dense(size)
+
+        def eval(self, arg):
+            if stop.pending():
+                return [1]
+            iteration, self.iteration = self.iteration, self.iteration + 1
+            if not nlp.joining or not nlp.known:
+                return [0]
+            x = np.asarray(arg[0], dtype=float).ravel()
+            for known, start in nlp.known:
+                if np.all(np.abs(x - known) <= JOIN_TOL * np.maximum(1.0, np.abs(known))):
+                    nlp.joined = (start, iteration)
+                    return [1]
+            return [0]
+
+    return Iterations()
+
+
 def _routh(problem: SynthesisProblem, entries, plants, alpha: float):
     """The Routh entries of every scenario plant's ``δ(s − α)`` as one SX function of ``θ`` (PID), else None."""
     import casadi as ca
@@ -600,8 +652,12 @@ class _NLP:
         self.lbg, self.ubg = np.array(lbg), np.array(ubg)
         p = [self.norm_sym] + ([self.routh_scale] if self.routh_scale is not None else [])
         nlp = {"x": ca.vertcat(xi, gamma), "f": gamma, "g": ca.vertcat(*g), "p": ca.vertcat(*p)}
+        self.known: list = []  # (x, start) of this round's optima a later start may join
+        self.joining, self.joined = False, None
+        self.iterations = _iteration_callback(self, n_th + 1, len(lbg), int(nlp["p"].numel()))
+        opts = {**ipopt_options(options.max_iter, options.tol), "iteration_callback": self.iterations}
         with stop.deferred():  # the construction calls the Python callbacks (design.stop)
-            self.solver = ca.nlpsol("synthesis", "ipopt", nlp, ipopt_options(options.max_iter, options.tol))
+            self.solver = ca.nlpsol("synthesis", "ipopt", nlp, opts)
         self.lbx = np.concatenate([[float(e.free.lower) for e in entries] / scale, [-np.inf]])
         self.ubx = np.concatenate([[float(e.free.upper) for e in entries] / scale, [np.inf]])
 
@@ -609,13 +665,18 @@ class _NLP:
         out = np.asarray(self.value_fn(theta), dtype=float).ravel()
         return out[:self.n_costs], out[self.n_costs:]
 
-    def solve(self, theta0: np.ndarray, norm: float, routh_scale: np.ndarray | None):
+    def solve(self, theta0: np.ndarray, norm: float, routh_scale: np.ndarray | None, *, join: bool = False):
+        """IPOPT from ``theta0``; with ``join``, stopped where it meets one of :attr:`known` (:attr:`joined`)."""
         self.cap[0] = DIVERGED * norm
         c0, _ = self.costs(theta0)
         gamma0 = float(np.max(c0)) / norm if np.all(np.isfinite(c0)) else 1e3
         x0 = np.concatenate([theta0 / self.scale, [gamma0]])
         p = [norm] + (list(routh_scale) if routh_scale is not None else [])
-        return solve(self.solver, x0, self.lbx, self.ubx, self.lbg, self.ubg, p)
+        self.joining, self.joined, self.iterations.iteration = join, None, 0
+        try:
+            return solve(self.solver, x0, self.lbx, self.ubx, self.lbg, self.ubg, p)
+        finally:
+            self.joining = False
 
 
 def _feasible(nlp: _NLP, theta: np.ndarray, tol: float = 1e-6, *, strict: bool = False) -> bool:
@@ -783,9 +844,12 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
         Called with one line per start and per round.
     run_all : callable, optional
         ``run_all(calls) -> results``: how a round's independent solves (one per start) are run, each
-        result in its call's order; default one after another here. Each call depends on nothing the
-        others do (``reports.run.synth`` shares them with a forked worker process); what is done with
-        the results is the same either way.
+        result in its call's order (``reports.run.synth`` shares them with a forked worker process). Each
+        call then depends on nothing the others do, and what is done with the results is the same
+        however ``run_all`` runs them. Without it the starts are solved one after another here, and a
+        start whose IPOPT iterate comes within :data:`~design.synthesis.screening.JOIN_TOL` of an
+        earlier start's optimum is stopped there and takes that optimum (``Screening.joined``): the same
+        optima, fewer iterations.
 
     Returns
     -------
@@ -850,23 +914,41 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
         t = time.perf_counter()
         candidates = []  # (infeasible, worst cost, order, θ, solution) per solve
         iterations = 0
+        joined = []  # (start, earlier start, iteration), numbered from 1
 
         def solved_from(x0, sol=None):
+            """The candidate of a solve from ``x0`` (``sol`` when solved elsewhere, without joins)."""
             nonlocal iterations
-            sol = nlp.solve(x0, norm, routh_scale) if sol is None else sol
+            if sol is None:
+                sol = nlp.solve(x0, norm, routh_scale, join=True)
+                if nlp.joined is not None:  # it met an earlier optimum: that optimum is its candidate
+                    start, at = nlp.joined
+                    iterations += sol.info.iterations or 0
+                    joined.append((len(candidates) + 1, start, at))
+                    infeasible, worst, _, theta, target = candidates[start - 1]
+                    candidates.append((infeasible, worst, len(candidates), theta, target))
+                    return candidates[-1], sol
             iterations += sol.info.iterations or 0
             theta = sol.x[:-1] * scale
             feasible = sol.status.converged and _feasible(nlp, theta)
             worst = float(np.max(nlp.costs(theta)[0]))
             candidates.append((not feasible, worst if math.isfinite(worst) else math.inf, len(candidates), theta, sol))
-            return candidates[-1]
+            if feasible:
+                nlp.known.append((np.asarray(sol.x, dtype=float).copy(), len(candidates)))
+            return candidates[-1], sol
 
-        solves = [functools.partial(nlp.solve, x0, norm, routh_scale) for x0 in starts]
-        solutions = run_all(solves) if run_all is not None and len(solves) > 1 else [call() for call in solves]
-        for si, (x0, solution) in enumerate(zip(starts, solutions)):
-            _, worst, _, _, sol = solved_from(x0, solution)
-            say(f"round {index}, start {si + 1}/{len(starts)}: {sol.info.status}, worst cost {worst:.6g}, "
-                f"{sol.info.iterations} iterations")
+        def said(si, candidate, sol):
+            met = f", stopped on meeting start {joined[-1][1]}'s optimum" if candidate[4] is not sol else ""
+            say(f"round {index}, start {si + 1}/{len(starts)}: {candidate[4].info.status}, worst cost "
+                f"{candidate[1]:.6g}, {sol.info.iterations} iterations{met}")
+
+        if run_all is not None and len(starts) > 1:  # solved elsewhere, each without the others: no joins
+            solutions = run_all([functools.partial(nlp.solve, x0, norm, routh_scale) for x0 in starts])
+            for si, (x0, solution) in enumerate(zip(starts, solutions)):
+                said(si, *solved_from(x0, solution))
+        else:
+            for si, x0 in enumerate(starts):
+                said(si, *solved_from(x0))
         if scen.closed_form:  # every round: its constraints may move the best basin
             for hop in range(options.hops):
                 best_c = min((c for c in candidates if not c[0]), key=lambda c: c[1], default=None)
@@ -874,14 +956,15 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
                                                                lambda x: _gain_ok(nlp, x))
                 if x_hop is None:
                     break
-                infeasible, worst, _, _, sol = solved_from(x_hop)
+                (infeasible, worst, _, _, sol), _ = solved_from(x_hop)
                 if index == 1:
                     screening = dataclasses.replace(screening, origins=screening.origins + (f"hop {hop + 1}",))
                 say(f"round {index}, hop {hop + 1}: {sol.info.status}, worst cost {worst:.6g}")
                 if infeasible or not worst < best_c[1]:
                     break
         if index == 1:
-            screening = screening.with_solved([c[1] if not c[0] else math.inf for c in candidates])
+            screening = dataclasses.replace(screening.with_solved([c[1] if not c[0] else math.inf
+                                                                   for c in candidates]), joined=tuple(joined))
             round1 = [(c[0], c[3]) for c in candidates]
         candidates.sort(key=lambda c: (c[0], c[1], c[2]))
         infeasible, worst, _, theta, sol = candidates[0]

@@ -49,7 +49,7 @@ from .laws_of import exact_gains, gain_values
 from .stability import Poly, characteristic, pid_polynomials, routh_column
 
 __all__ = ["Screening", "space_filling", "screen", "pick_starts", "hop_start", "vertex_stability", "REACHED_TOL",
-           "MIN_SEPARATION", "LOG_SPAN"]
+           "MIN_SEPARATION", "LOG_SPAN", "JOIN_TOL"]
 
 #: A solved start *reached the best value* when its worst cost is within this relative tolerance of the best.
 REACHED_TOL = 1e-3
@@ -57,6 +57,11 @@ REACHED_TOL = 1e-3
 MIN_SEPARATION = 0.05
 #: Bounds spanning at least this ratio are sampled log-uniformly.
 LOG_SPAN = 100.0
+#: A start *joins* an earlier start's optimum of the same round when an IPOPT iterate is within this of it,
+#: relative to max(1, |value|), in every scaled gain and in the epigraph variable (the worst cost): it is
+#: stopped there. Measured on the shipped PID + DOB: its second and third starts come within 1e-4 at
+#: iterations 9 and 20 of 23 and 25, then only wander in the last digits.
+JOIN_TOL = 1e-4
 
 
 @dataclass(frozen=True)
@@ -89,6 +94,10 @@ class Screening:
         Candidates whose digital loop is stable on every run (linear loops; -1 when not known).
     least_unstable : tuple of tuple of float
         With no stable candidate: the (up to 5) candidates of least spectral radius.
+    joined : tuple of (int, int, int)
+        ``(start, earlier start, iteration)``, numbered from 1 in :attr:`origins`' order: a start whose
+        IPOPT iterate came within :data:`JOIN_TOL` of an earlier start's optimum of the same round, and
+        was stopped there (it would converge to it); its solved value is that optimum's.
     """
 
     design: str
@@ -103,6 +112,7 @@ class Screening:
     seconds: float = 0.0
     stable: int = -1
     least_unstable: tuple = ()
+    joined: tuple = ()
 
     def with_solved(self, solved) -> "Screening":
         """A copy with the solved starts' worst costs and :attr:`reached_best` counted."""
@@ -119,7 +129,8 @@ class Screening:
         return {"design": self.design, "scorer": self.scorer, "points": self.points, "feasible": self.feasible,
                 "best_scores": [num(v) for v in self.scores[:10]], "origins": list(self.origins),
                 "solved": [num(v) for v in self.solved], "reached_best": self.reached_best,
-                "tolerance": self.tolerance, "seconds": self.seconds, "stable": self.stable}
+                "tolerance": self.tolerance, "seconds": self.seconds, "stable": self.stable,
+                "joined": [list(j) for j in self.joined]}
 
 
 def _unit_maps(entries):

@@ -13,7 +13,7 @@ from __future__ import annotations
 from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
-__all__ = ["ROUND_VERDICTS", "gain_phrase", "bounds_phrase", "round_verdict", "limits_phrase"]
+__all__ = ["ROUND_VERDICTS", "gain_phrase", "bounds_phrase", "round_verdict", "limits_phrase", "joined_phrase"]
 
 #: What a refinement round's ``certified`` (True, False or None) says.
 ROUND_VERDICTS: Mapping[bool | None, str] = MappingProxyType({
@@ -138,3 +138,33 @@ def limits_phrase(c: Mapping[str, Any]) -> str:
         verdict = {True: "; peak limits proven met", False: "; a peak limit is EXCEEDED",
                    None: "; peak limits undecided"}[peaks["met"]]
     return f"{', '.join(parts)}; active at the optimum: {', '.join(active) or 'none'}{verdict}"
+
+
+def joined_phrase(joined) -> str:
+    """``"; starts 2, 3 stopped at iterations 9, 20 on meeting start 1's optimum"`` for a screening's ``joined``.
+
+    ``joined`` holds ``(start, earlier start, iteration)`` (``design.synthesis.Screening.joined``, or
+    its JSON lists); ``""`` when empty.
+
+    Examples
+    --------
+    >>> joined_phrase([(2, 1, 9), (3, 1, 20)])
+    "; starts 2, 3 stopped at iterations 9, 20 on meeting start 1's optimum"
+    >>> joined_phrase([(3, 1, 20), (4, 2, 5)])
+    "; start 3 stopped at iteration 20 on meeting start 1's optimum, start 4 at iteration 5 on meeting start 2's"
+    >>> joined_phrase([])
+    ''
+    """
+    groups: dict = {}
+    for start, target, iteration in joined:
+        groups.setdefault(int(target), []).append((int(start), int(iteration)))
+    parts = []
+    for n, (target, items) in enumerate(groups.items()):
+        starts = ", ".join(str(s) for s, _ in items)
+        its = ", ".join(str(i) for _, i in items)
+        word, at = ("starts", "iterations") if len(items) > 1 else ("start", "iteration")
+        if n == 0:
+            parts.append(f"{word} {starts} stopped at {at} {its} on meeting start {target}'s optimum")
+        else:
+            parts.append(f"{word} {starts} at {at} {its} on meeting start {target}'s")
+    return "; " + ", ".join(parts) if parts else ""

@@ -682,9 +682,14 @@ def _synthesize_study(study: Study, values: StudyValues | None, progress: Progre
 
     fork = own and len(indices) > 1 and can_fork()
     # a linear loop synthesized alone shares its round's solves (one per start) with the worker instead (a
-    # sliding law's traced loop already evaluates its scenarios on two threads)
-    alone = own and len(indices) == 1 and closed_form_reason(problems[indices[0]]) is None and can_fork()
-    starts_beside = (lambda calls: share(calls, lambda: None)[0]) if alone else None
+    # sliding law's traced loop already evaluates its scenarios on two threads); its starts then know nothing
+    # of each other (no start joins another's optimum: design.synthesis.synthesize's run_all), and in sequence
+    # (DOBSMC_SERIAL, one CPU) they are run the same way, so that the results are the same
+    alone = own and len(indices) == 1 and closed_form_reason(problems[indices[0]]) is None
+    starts_beside = None
+    if alone:
+        starts_beside = ((lambda calls: share(calls, lambda: None)[0]) if can_fork() else
+                         (lambda calls: [call() for call in calls]))
 
     here = os.getpid()
 

@@ -124,3 +124,33 @@ def test_the_nominal_optimal_start_reaches_the_nominal_optimum():
     nm = minimize(cost, x0, method="Nelder-Mead", bounds=[(0, 50)] * 3, options={"maxfev": 2000, "fatol": 1e-9})
     assert cost(refined) < cost(x0)
     assert cost(refined) <= nm.fun * (1 + 2e-3)
+
+
+def test_a_start_that_meets_an_earlier_optimum_joins_it_and_the_optimum_found_is_the_same():
+    # the same problem solved twice: starts in sequence that may join an earlier start's optimum (the default),
+    # and starts run by a run_all (each without the others: no joins, every solve to its end)
+    from design.control.values import DOB
+    from design.control.qfilter import umeno_hori_q
+    from design.synthesis import SynthesisOptions, synthesize
+    from design.synthesis.problem import Limits
+
+    plant = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
+    nominal = plant.nominal()
+    pid = PID(FreeGain(0, 50), FreeGain(0, 50), FreeGain(0, 50), n=100)
+    problem = SynthesisProblem(plant, pid, dob=DOB(nominal, umeno_hori_q(3, 0.02, 3)),
+                               disturbances=(("step", Step(0.5, start=2.0)),), horizon=4.0,
+                               limits=Limits(overshoot=20.0, u_max=30.0))
+    options = SynthesisOptions(starts=4)
+    joined = synthesize(problem, options=options)
+    alone = synthesize(problem, options=options, run_all=lambda calls: [call() for call in calls])
+    assert alone.screening.joined == ()
+    assert joined.screening.joined, "on this problem the later starts meet the first one's optimum"
+    solved = joined.screening.solved
+    for start, target, iteration in joined.screening.joined:
+        assert target < start and solved[start - 1] == solved[target - 1]
+        assert 0 <= iteration
+    # the best optimum is the one every start reaches when solved to its end, to IPOPT's tolerance
+    best, best_alone = min(solved), min(alone.screening.solved)
+    assert abs(best - best_alone) <= 1e-6 * best_alone
+    assert abs(joined.worst_cost - alone.worst_cost) <= 1e-5 * alone.worst_cost
+    assert joined.rounds[0].iterations < alone.rounds[0].iterations
