@@ -6,6 +6,17 @@ the wheel from this checkout once; :func:`installed_dobsmc` installs it
 (without dependencies: the test interpreter already has them) into a private
 folder and runs its console script from a working directory outside the
 checkout, with nothing of the checkout on ``sys.path``.
+
+Before anything imports numpy, the suite pins the arithmetic of x86-64 CPUs
+with AVX2 to one path: OpenBLAS's Haswell kernels (numpy's, scipy's and
+CasADi's OpenBLAS pick a kernel by CPU) and none of numpy's AVX-512 loops.
+A result's last bits otherwise depend on the CPU: sign-law loops that
+chatter amplify a last-bit difference in the sampled plant to 1e-6 of their
+metrics (``paper-dc-motor``, OpenBLAS's Haswell against its Sandybridge
+kernels), and IPOPT's path turns on them, so the shipped examples' results
+(``tests/reports/test_results_unchanged.py``) would be the fixtures' only on
+the kind of CPU that wrote them. Subprocesses inherit the pin, which
+overrides any value already set.
 """
 
 from __future__ import annotations
@@ -19,6 +30,19 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def _pin_arithmetic() -> None:
+    try:
+        flags = Path("/proc/cpuinfo").read_text().split()
+    except OSError:
+        return
+    if {"avx2", "fma"} <= set(flags):
+        os.environ["OPENBLAS_CORETYPE"] = "Haswell"
+        os.environ["NPY_DISABLE_CPU_FEATURES"] = "X86_V4 AVX512_ICL AVX512_SPR"
+
+
+_pin_arithmetic()
 
 
 def _pip(*args: str, cwd: Path) -> None:

@@ -742,16 +742,19 @@ def _gain_ok(nlp: "_NLP", theta: np.ndarray, tol: float = 1e-6) -> bool:
 def _rounded(nlp: "_NLP", problem: SynthesisProblem, entries, x: np.ndarray, *, feasible: bool) -> dict:
     """The optimum as exact decimals that keep every constraint the optimum met.
 
-    Six significant digits, rounded to nearest; when that leaves a constraint
-    violated (an active gain constraint such as the reaching condition, or the
-    boundary layer's), the other roundings up or down of each entry at 6
-    digits, the feasible one of least worst cost; then 9, 12 and 17 digits.
+    Six significant digits: of the roundings up or down of each entry (the
+    nearest is one of them), the feasible one of least worst cost — rounding
+    to nearest alone can cost more than the solver's last digits (3e-6 of the
+    worst case on ``benchmarks/synthesis.py``'s PID), and can leave an active
+    gain constraint violated (the reaching condition, the boundary layer's);
+    when none is feasible, 9, 12 and 17 digits to nearest. With more than six
+    entries, or an optimum that is not feasible, the nearest rounding.
     """
     def ok(gains) -> bool:
         return _feasible(nlp, _theta_of(entries, gains), strict=True)
 
     nearest = exact_gains(problem.controller, entries, x)
-    if not feasible or ok(nearest):
+    if not feasible or (len(entries) > 6 and ok(nearest)):
         return nearest
     if len(entries) <= 6:
         best = None

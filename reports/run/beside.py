@@ -33,7 +33,7 @@ import signal
 import sys
 import time
 import types
-from typing import Callable, Sequence, TypeVar
+from typing import Callable, NoReturn, Sequence, TypeVar
 
 from design import stop
 
@@ -133,20 +133,21 @@ def beside(worker: Callable[[], A], here: Callable[[], B]) -> tuple[A, float, B,
     sys.stdout.flush()
     sys.stderr.flush()
     read_end, write_end = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # the child: compute, send, end without unwinding the parent's frames
-        try:
-            signal.signal(signal.SIGINT, signal.SIG_DFL)
-            signal.signal(signal.SIGTERM, signal.SIG_DFL)
-            os.close(read_end)
-            try:
-                data = pickle.dumps(_timed(worker), protocol=pickle.HIGHEST_PROTOCOL)
-            except BaseException:  # noqa: BLE001 - the parent re-runs the stage and meets the error itself
-                data = b""
-            with os.fdopen(write_end, "wb") as out:
-                out.write(data)
-        finally:
-            os._exit(0)
+    pid = None
+    try:
+        # A termination signal during the fork has its handler run in the at-fork callbacks (logging's
+        # lock release), which print its exception and drop it: deferred, it is raised here instead.
+        with stop.deferred():
+            pid = os.fork()
+            if pid == 0:
+                _child(worker, read_end, write_end)
+    except BaseException:
+        if pid is not None:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+        os.close(read_end)
+        os.close(write_end)
+        raise
     os.close(write_end)
     try:
         mine = here()
@@ -175,6 +176,23 @@ def beside(worker: Callable[[], A], here: Callable[[], B]) -> tuple[A, float, B,
     if seconds is None:
         return *_timed(worker), mine, False
     return value, seconds, mine, True
+
+
+def _child(worker: Callable[[], A], read_end: int, write_end: int) -> NoReturn:
+    """The forked child: compute, send, end without unwinding the parent's frames."""
+    try:
+        for name in ("SIGINT", "SIGTERM", "SIGHUP"):
+            if hasattr(signal, name):
+                signal.signal(getattr(signal, name), signal.SIG_DFL)
+        os.close(read_end)
+        try:
+            data = pickle.dumps(_timed(worker), protocol=pickle.HIGHEST_PROTOCOL)
+        except BaseException:  # noqa: BLE001 - the parent re-runs the stage and meets the error itself
+            data = b""
+        with os.fdopen(write_end, "wb") as out:
+            out.write(data)
+    finally:
+        os._exit(0)
 
 
 def _timed(call: Callable[[], A]) -> tuple[A, float]:

@@ -5,7 +5,10 @@ checked against ``solve_ivp`` on the same sampled-data loop in
 ``tests/design/test_simulate.py`` and ``tests/design/test_laws.py``. The
 compiled engine (:mod:`design.simulation.compiled`) evaluates the same laws,
 traced into C, and the same sampled maps in another order of summation, so
-the two agree to round-off: here to 1e-12 relative to each signal's size.
+the two agree to round-off: here to 1e-12 relative to each signal's size;
+the DOB's estimate d̂, which is y through the inverse model ``Q/Pn`` (a gain
+of 5208 at high frequency on the third-order family), to that plus what the
+engines' differences in y and u explain.
 """
 
 import numpy as np
@@ -88,7 +91,7 @@ def test_both_engines_ran_what_they_say(both):
     assert len(laws) == 9
 
 
-@pytest.mark.parametrize("signal", ("y", "u", "u_c", "d", "d_hat", "s"))
+@pytest.mark.parametrize("signal", ("y", "u", "u_c", "d", "s"))
 def test_compiled_engine_equals_the_numpy_reference_on_every_law(both, signal):
     runs, ref, fast = both
     order = np.argsort(ref.input_index)  # the numpy engine's rows back into the order passed in
@@ -96,6 +99,40 @@ def test_compiled_engine_equals_the_numpy_reference_on_every_law(both, signal):
     for name in sorted({r.describe()["law"] for r in runs}):
         rows = [i for i, r in enumerate(runs) if r.describe()["law"] == name]
         _agree(a[rows], b[rows], f"{signal} of {name}")
+
+
+def _inverse_gain(dob) -> float:
+    """The largest ``|Q/Pn|`` on the imaginary axis: the DOB's gain from y to d̂ (dense ω grid)."""
+    s = 1j * np.logspace(-3, 7, 4001)
+    q, pn = dob.q, dob.pn
+    ratio = (np.polyval(q.num.to_float(), s) * np.polyval(pn.den.to_float(), s)
+             / (np.polyval(q.den.to_float(), s) * np.polyval(pn.num.to_float(), s)))
+    return float(np.max(np.abs(ratio)))
+
+
+def test_compiled_engine_equals_the_numpy_reference_on_the_dob_estimate(both):
+    # d̂ = Q·Pn⁻¹·y − Q·u: the engines' round-off in y reaches d̂ multiplied by |Q/Pn| (5208 at high
+    # frequency for Q = 1/(0.02 s + 1)³ on 24/(s³ + …): 1/(24·0.02³)), in u by |Q| <= 1. So d̂ agrees to
+    # 1e-12 of its size plus what y's and u's own differences (each within 1e-12, above) explain.
+    runs, ref, fast = both
+    order = np.argsort(ref.input_index)
+    (ya, yb), (ua, ub), (da, db) = ((getattr(ref, k)[order], getattr(fast, k)) for k in ("y", "u", "d_hat"))
+    assert _inverse_gain(DOB(THIRD.nominal(), umeno_hori_q(3, 0.02, 3))) == pytest.approx(1 / (24 * 0.02 ** 3),
+                                                                                          rel=1e-3)
+    for name in sorted({r.describe()["law"] for r in runs}):
+        rows = [i for i, r in enumerate(runs) if r.describe()["law"] == name]
+        scale = max(1.0, float(np.nanmax(np.abs(da[rows]), initial=0.0)))
+        assert np.array_equal(np.isnan(da[rows]), np.isnan(db[rows])), name
+        for i in rows:
+            dob = runs[i].strategy.dob
+            gap = float(np.nanmax(np.abs(da[i] - db[i]), initial=0.0))
+            if dob is None:
+                assert gap <= 1e-12 * scale, f"d_hat of {name} without DOB: {gap:.3g}"
+                continue
+            explained = (_inverse_gain(dob) * float(np.max(np.abs(ya[i] - yb[i])))
+                         + float(np.max(np.abs(ua[i] - ub[i]))))
+            assert gap <= 1e-12 * scale + explained, \
+                f"d_hat of {name}: {gap:.3g} > 1e-12 × {scale:.3g} + {explained:.3g}"
 
 
 def test_compiled_engine_equals_the_numpy_reference_with_noise():

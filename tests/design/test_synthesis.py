@@ -401,7 +401,7 @@ def test_a_counterexample_that_does_not_change_the_design_ends_the_rounds():
 
 def test_the_starts_solves_are_independent_calls_whatever_runs_them():
     # run_all may run a round's solves anywhere and in any order (reports shares them with a forked worker):
-    # run last to first here, the result is the one of the default, first to last
+    # run last to first here, the result is the one of first to last
     problem = SynthesisProblem(THIRD, free_pid(), disturbances=(("step", STEP),), horizon=4.0)
     seen = []
 
@@ -409,8 +409,13 @@ def test_the_starts_solves_are_independent_calls_whatever_runs_them():
         seen.append(len(calls))
         return [call() for call in reversed(calls)][::-1]
 
+    def forwards(calls):
+        return [call() for call in calls]
+
+    # with run_all, no start knows of another (no joins: the sequential default's starts may stop on
+    # meeting an earlier optimum, so its result can differ from these in the solver's last digits)
     options = SynthesisOptions(starts=3)
-    default = synthesize(problem, options=options)
+    default = synthesize(problem, options=options, run_all=forwards)
     other = synthesize(problem, options=options, run_all=backwards)
     assert seen and seen[0] == 3
     assert other.gains == default.gains and other.worst_cost == default.worst_cost

@@ -49,22 +49,28 @@ TIMING_KEYS = {"timings", "timing", "timings_s", "solve_time", "wall_time", "ste
 ABS_TOL = 1e-9
 #: keys only write_study fills in (the folder and the files written)
 WRITTEN_KEYS = {"out", "files"}
+#: keys of the synthesis that tell IPOPT's path, not its result: the iterations each round took, which
+#: start joined which at what iteration, each start's own optimum, how many reached the best. The path
+#: turns on the last bits of the arithmetic, which differ between CPUs: on an AMD EPYC, the PID-SMC's
+#: third start passes no earlier optimum within 1e-4 and wanders 250 iterations more (628 against 379,
+#: reached_best 1 against 2) to the same gains and costs. The gains, costs and verdicts stay compared.
+SOLVER_PATH_KEYS = {"iterations", "joined", "solved", "reached_best"}
 
 
-def normalized(value, top: bool = True):
+def normalized(value, top: bool = True, synthesis: bool = False):
     if isinstance(value, dict):
         out = {}
         for k, v in value.items():
-            if k in TIMING_KEYS or (top and k in WRITTEN_KEYS):
+            if k in TIMING_KEYS or (top and k in WRITTEN_KEYS) or (synthesis and k in SOLVER_PATH_KEYS):
                 continue
             if k == "source" and isinstance(v, str) and v.endswith(".toml"):
                 v = Path(v).name
             elif k == "source" and v in STEMS:  # a shipped study named by its name (run outside the checkout)
                 v = f"{v}.toml"
-            out[k] = normalized(v, False)
+            out[k] = normalized(v, False, synthesis or (top and k == "synthesis"))
         return out
     if isinstance(value, list):
-        return [normalized(v, False) for v in value]
+        return [normalized(v, False, synthesis) for v in value]
     return value
 
 
@@ -106,6 +112,19 @@ def test_the_comparison_can_fail():
     assert differences({"a": [1, "y", True]}, {"a": [1, "x", True]})
     assert differences({"a": 1}, {"a": True}) and differences({"a": None}, {"a": 0.0})
     assert differences({"a": 1, "b": 2}, {"a": 1})
+
+
+def test_only_the_synthesis_path_is_left_out():
+    run = {"iterations": 379, "gains": {"k": 1.5}, "joined": [[3, 2, 51]], "status": "Solve_Succeeded"}
+    other = {"iterations": 628, "gains": {"k": 1.5}, "joined": [], "status": "Solve_Succeeded"}
+    assert not differences(normalized({"synthesis": {"controllers": [run]}}),
+                           normalized({"synthesis": {"controllers": [other]}}))
+    # the gains, the status, and iterations outside the synthesis stay compared
+    assert differences(normalized({"synthesis": {"controllers": [run]}}),
+                       normalized({"synthesis": {"controllers": [{**other, "gains": {"k": 1.6}}]}}))
+    assert differences(normalized({"synthesis": {"controllers": [run]}}),
+                       normalized({"synthesis": {"controllers": [{**other, "status": "Maximum_Iterations_Exceeded"}]}}))
+    assert differences(normalized({"verification": {"iterations": 3}}), normalized({"verification": {"iterations": 4}}))
 
 
 @pytest.mark.parametrize("stem", STEMS)

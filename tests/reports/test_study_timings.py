@@ -180,6 +180,49 @@ def test_a_signal_while_the_worker_runs_stops_the_worker_at_once():
     assert time.perf_counter() - start < 5
 
 
+def test_a_signal_during_the_fork_is_raised_once_the_fork_returns_and_the_child_is_stopped(monkeypatch):
+    # a termination signal that lands while os.fork runs has its handler run in the at-fork callbacks
+    # (logging's), which print its exception and drop it: the command line's handler only requests the
+    # stop inside design.stop.deferred, and beside raises it when the fork returns, the child killed
+    import signal
+
+    from design import stop
+    from reports.run import beside as module
+
+    if not module.can_fork():
+        pytest.skip("no fork or a single CPU: the stages run in sequence")
+
+    class Stopped(BaseException):
+        pass
+
+    def handler(signum, frame):  # as reports.cli.entry's
+        stop.request(Stopped())
+        if not stop.deferring():
+            raise Stopped
+
+    children, real_fork = [], os.fork
+
+    def fork_signalled():
+        os.kill(os.getpid(), signal.SIGUSR1)  # its Python handler runs before this call returns
+        pid = real_fork()
+        if pid:
+            children.append(pid)
+        return pid
+
+    monkeypatch.setattr(module.os, "fork", fork_signalled)
+    previous = signal.signal(signal.SIGUSR1, handler)
+    ran_here = []
+    try:
+        with pytest.raises(Stopped):
+            module.beside(lambda: time.sleep(20) or 1, lambda: ran_here.append(1))
+    finally:
+        signal.signal(signal.SIGUSR1, previous)
+        stop.clear()
+    assert len(children) == 1 and not ran_here  # forked, then stopped before the stage here began
+    with pytest.raises(ChildProcessError):  # killed and reaped
+        os.waitpid(children[0], os.WNOHANG)
+
+
 def test_shared_tasks_each_run_once_and_come_back_in_order(tmp_path):
     # every call appends its index to one file (O_APPEND: whole lines), in whichever process it runs
     from reports.run import beside as module
