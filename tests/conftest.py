@@ -105,6 +105,25 @@ class Installed:
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         )
 
+    @staticmethod
+    def wait_until_catching(process: subprocess.Popen, signum: int, timeout: float = 60.0) -> None:
+        """Wait until ``process`` has its handler of ``signum`` (its ``SigCgt`` mask in /proc; no wait
+        without /proc): a signal sent a fixed delay after the start can land, on a loaded machine,
+        while the interpreter is still starting and the default action ends it."""
+        import time
+
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and process.poll() is None:
+            try:
+                with open(f"/proc/{process.pid}/status", encoding="ascii") as f:
+                    caught = next(int(line.split()[1], 16) for line in f if line.startswith("SigCgt:"))
+            except (OSError, StopIteration):
+                return
+            if caught >> (signum - 1) & 1:
+                return
+            time.sleep(0.01)
+        assert process.poll() is not None, f"dobsmc installed no handler of signal {signum} in {timeout:g} s"
+
     def python(self, code: str, *args: str, cwd: Path | None = None,
                timeout: float = 600) -> subprocess.CompletedProcess:
         """Run Python code with the installed package (not the checkout) importable."""

@@ -287,10 +287,12 @@ def _wait_for(predicate, process, timeout: float = 60.0) -> bool:
 
 
 def _stop(installed, out: Path, signum: int, *, after: float | None = None, when=None):
-    """Start ``dobsmc study THIRD_ORDER --out out``; send ``signum`` after a delay or once ``when()`` holds."""
+    """Start ``dobsmc study THIRD_ORDER --out out``; send ``signum`` a delay after its handlers are in place,
+    or once ``when()`` holds."""
     process = installed.popen("study", str(THIRD_ORDER), "--out", str(out))
     try:
         if after is not None:
+            installed.wait_until_catching(process, signum)
             time.sleep(after)
         else:
             assert _wait_for(when, process), "the moment to signal never came"

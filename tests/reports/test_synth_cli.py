@@ -515,7 +515,7 @@ def test_a_controller_synthesized_alone_shares_its_starts_and_gives_what_it_give
     assert _without_times(synthesis_json(parallel)) == _without_times(synthesis_json(serial))
 
 
-@pytest.mark.parametrize("after", [1.0, 1.5, 2.0])  # the command takes 3.9 s or more
+@pytest.mark.parametrize("after", [1.0, 1.5, 2.0])  # after its handlers are in place; the command takes 3.9 s or more
 def test_installed_synth_stopped_by_sigterm_during_its_solves_ends_at_once_and_writes_nothing(installed_dobsmc,
                                                                                             tmp_path, after):
     # IPOPT's solves and its NLP's construction run CasADi's own signal check and Python callbacks, which swallow
@@ -527,6 +527,7 @@ def test_installed_synth_stopped_by_sigterm_during_its_solves_ends_at_once_and_w
     out = tmp_path / "out"
     process = installed_dobsmc.popen("synth", "synth-third-order-pid", "--out", str(out))
     try:
+        installed_dobsmc.wait_until_catching(process, signal.SIGTERM)  # under load, a fixed delay can land before it
         time.sleep(after)
         assert process.poll() is None, "the synthesis ended before the signal"
         process.send_signal(signal.SIGTERM)
