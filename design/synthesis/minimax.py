@@ -40,7 +40,6 @@ sample time with the true law (``sign`` included): :attr:`Synthesis.simulated`.
 
 from __future__ import annotations
 
-import collections
 import dataclasses
 import functools
 import itertools
@@ -62,7 +61,7 @@ from design.simulation.metrics import compute_metrics
 from design.simulation.simulate import Run, simulate
 from design.solver_info import SolverInfo
 from .compiled import compile_functions
-from .ipopt import NLPStatus, ipopt_options, solve
+from .ipopt import ipopt_options, solve
 from .laws_of import decision_entries, exact_gains, gain_values, law_parameters
 from .problem import CertifierVerdict, SynthesisOptions, SynthesisProblem
 from .closed_form import closed_form_loop, closed_form_reason
@@ -70,8 +69,7 @@ from .bounds import narrowed_bounds
 from .sensitivity import frequency_grid, loop_gain_function, segment_plants
 from .stability import characteristic, pid_polynomials, routh_column, shifted
 from .transcription import build_loop, limit_names, scenario_structure, stack
-from .screening import (JOIN_TOL, STALL_ITERATIONS, STALL_TOL, Screening, hop_start, pick_starts, screen,
-                        vertex_stability)
+from .screening import JOIN_TOL, Screening, hop_start, pick_starts, screen, vertex_stability
 from .infeasibility import prove_unstabilizable
 from .warm_start import classical_start
 
@@ -465,19 +463,14 @@ def _callback(value_fn, jac_fn, n_in: int, n_out: int, n_costs: int, cap: list):
     return costs
 
 
-#: The status of a solve stopped for a flat γ (:data:`~design.synthesis.screening.STALL_ITERATIONS`).
-STALLED = f"Stalled (worst cost moved less than {STALL_TOL:g} in {STALL_ITERATIONS} iterations)"
-
-
 def _iteration_callback(nlp: "_NLP", n_x: int, n_g: int, n_p: int):
     """IPOPT's ``iteration_callback``: stop at an iterate within :data:`JOIN_TOL` of one of ``nlp.known``.
 
     ``nlp.known`` holds ``(x, start)`` of the round's optima a start may join (the NLP's variables: the
     scaled gains, then the epigraph variable γ); ``nlp.joining`` says whether this solve may. On a join
     it sets ``nlp.joined = (start, iteration)`` and returns 1, which ends IPOPT (``User_Requested_Stop``).
-    Every solve is also stopped where γ has moved less than :data:`STALL_TOL` (relative) over the last
-    :data:`STALL_ITERATIONS` iterations (``nlp.stalled = iteration``): it is not converging. A pending
-    stop (:mod:`design.stop`) ends it too, at the next iteration rather than at the next evaluation.
+    A pending stop (:mod:`design.stop`) ends it too, at the next iteration rather than at the next
+    evaluation.
     """
     import casadi as ca
 
@@ -510,17 +503,13 @@ def _iteration_callback(nlp: "_NLP", n_x: int, n_g: int, n_p: int):
             if stop.pending():
                 return [1]
             iteration, self.iteration = self.iteration, self.iteration + 1
+            if not nlp.joining or not nlp.known:
+                return [0]
             x = np.asarray(arg[0], dtype=float).ravel()
-            if nlp.joining:
-                for known, start in nlp.known:
-                    if np.all(np.abs(x - known) <= JOIN_TOL * np.maximum(1.0, np.abs(known))):
-                        nlp.joined = (start, iteration)
-                        return [1]
-            gammas = nlp.gammas
-            gammas.append(float(x[-1]))
-            if len(gammas) == STALL_ITERATIONS and max(gammas) - min(gammas) <= STALL_TOL * max(1.0, abs(gammas[-1])):
-                nlp.stalled = iteration
-                return [1]
+            for known, start in nlp.known:
+                if np.all(np.abs(x - known) <= JOIN_TOL * np.maximum(1.0, np.abs(known))):
+                    nlp.joined = (start, iteration)
+                    return [1]
             return [0]
 
     return Iterations()
@@ -665,8 +654,6 @@ class _NLP:
         nlp = {"x": ca.vertcat(xi, gamma), "f": gamma, "g": ca.vertcat(*g), "p": ca.vertcat(*p)}
         self.known: list = []  # (x, start) of this round's optima a later start may join
         self.joining, self.joined = False, None
-        self.gammas: collections.deque = collections.deque(maxlen=STALL_ITERATIONS)  # this solve's last γ
-        self.stalled = None  # the iteration this solve was stopped at for a flat γ, or None
         self.iterations = _iteration_callback(self, n_th + 1, len(lbg), int(nlp["p"].numel()))
         opts = {**ipopt_options(options.max_iter, options.tol), "iteration_callback": self.iterations}
         with stop.deferred():  # the construction calls the Python callbacks (design.stop)
@@ -685,16 +672,11 @@ class _NLP:
         gamma0 = float(np.max(c0)) / norm if np.all(np.isfinite(c0)) else 1e3
         x0 = np.concatenate([theta0 / self.scale, [gamma0]])
         p = [norm] + (list(routh_scale) if routh_scale is not None else [])
-        self.joining, self.joined, self.stalled, self.iterations.iteration = join, None, None, 0
-        self.gammas.clear()
+        self.joining, self.joined, self.iterations.iteration = join, None, 0
         try:
-            sol = solve(self.solver, x0, self.lbx, self.ubx, self.lbg, self.ubg, p)
+            return solve(self.solver, x0, self.lbx, self.ubx, self.lbg, self.ubg, p)
         finally:
             self.joining = False
-        if self.stalled is not None:  # stopped by the callback for a flat γ: an iteration limit of its own
-            sol = dataclasses.replace(sol, status=NLPStatus.ITERATION_LIMIT,
-                                      info=dataclasses.replace(sol.info, status=STALLED))
-        return sol
 
 
 def _feasible(nlp: _NLP, theta: np.ndarray, tol: float = 1e-6, *, strict: bool = False) -> bool:
@@ -936,7 +918,6 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
         candidates = []  # (infeasible, worst cost, order, θ, solution) per solve
         iterations = 0
         joined = []  # (start, earlier start, iteration), numbered from 1
-        stalled = []  # (start, iteration), numbered from 1
 
         def solved_from(x0, sol=None):
             """The candidate of a solve from ``x0`` (``sol`` when solved elsewhere, without joins)."""
@@ -951,8 +932,6 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
                     candidates.append((infeasible, worst, len(candidates), theta, target))
                     return candidates[-1], sol
             iterations += sol.info.iterations or 0
-            if sol.info.status == STALLED:
-                stalled.append((len(candidates) + 1, sol.info.iterations))
             theta = sol.x[:-1] * scale
             feasible = sol.status.converged and _feasible(nlp, theta)
             worst = float(np.max(nlp.costs(theta)[0]))
@@ -987,8 +966,8 @@ def synthesize(problem: SynthesisProblem, *, certifier: Certifier | None = None,
                 if infeasible or not worst < best_c[1]:
                     break
         if index == 1:
-            solved = [c[1] if not c[0] else math.inf for c in candidates]
-            screening = dataclasses.replace(screening.with_solved(solved), joined=tuple(joined), stalled=tuple(stalled))
+            screening = dataclasses.replace(screening.with_solved([c[1] if not c[0] else math.inf
+                                                                   for c in candidates]), joined=tuple(joined))
             round1 = [(c[0], c[3]) for c in candidates]
         candidates.sort(key=lambda c: (c[0], c[1], c[2]))
         infeasible, worst, _, theta, sol = candidates[0]

@@ -49,7 +49,7 @@ from .laws_of import exact_gains, gain_values
 from .stability import Poly, characteristic, pid_polynomials, routh_column
 
 __all__ = ["Screening", "space_filling", "screen", "pick_starts", "hop_start", "vertex_stability", "REACHED_TOL",
-           "MIN_SEPARATION", "LOG_SPAN", "JOIN_TOL", "STALL_ITERATIONS", "STALL_TOL"]
+           "MIN_SEPARATION", "LOG_SPAN", "JOIN_TOL"]
 
 #: A solved start *reached the best value* when its worst cost is within this relative tolerance of the best.
 REACHED_TOL = 1e-3
@@ -62,12 +62,6 @@ LOG_SPAN = 100.0
 #: stopped there. Measured on the shipped PID + DOB: its second and third starts come within 1e-4 at
 #: iterations 9 and 20 of 23 and 25, then only wander in the last digits.
 JOIN_TOL = 1e-4
-#: A solve whose worst cost γ moved less than :data:`STALL_TOL` (relative) over this many IPOPT
-#: iterations is stopped: it is not converging (a start that converges settles in a few iterations once
-#: γ is flat), and ends as a start that did not converge would, after ``max_iter``.
-STALL_ITERATIONS = 60
-#: see :data:`STALL_ITERATIONS`
-STALL_TOL = 1e-5
 
 
 @dataclass(frozen=True)
@@ -104,9 +98,6 @@ class Screening:
         ``(start, earlier start, iteration)``, numbered from 1 in :attr:`origins`' order: a start whose
         IPOPT iterate came within :data:`JOIN_TOL` of an earlier start's optimum of the same round, and
         was stopped there (it would converge to it); its solved value is that optimum's.
-    stalled : tuple of (int, int)
-        ``(start, iteration)``: a start stopped because its worst cost moved less than
-        :data:`STALL_TOL` over :data:`STALL_ITERATIONS` iterations; it counts as not converged.
     """
 
     design: str
@@ -122,7 +113,6 @@ class Screening:
     stable: int = -1
     least_unstable: tuple = ()
     joined: tuple = ()
-    stalled: tuple = ()
 
     def with_solved(self, solved) -> "Screening":
         """A copy with the solved starts' worst costs and :attr:`reached_best` counted."""
@@ -140,7 +130,7 @@ class Screening:
                 "best_scores": [num(v) for v in self.scores[:10]], "origins": list(self.origins),
                 "solved": [num(v) for v in self.solved], "reached_best": self.reached_best,
                 "tolerance": self.tolerance, "seconds": self.seconds, "stable": self.stable,
-                "joined": [list(j) for j in self.joined], "stalled": [list(j) for j in self.stalled]}
+                "joined": [list(j) for j in self.joined]}
 
 
 def _unit_maps(entries):

@@ -10,8 +10,7 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from reports.result.json_values import solver_label
-from reports.result.synthesis_phrases import (bounds_phrase, gain_phrase, joined_phrase, limits_phrase, round_verdict,
-                                              stalled_phrase)
+from reports.result.synthesis_phrases import bounds_phrase, gain_phrase, joined_phrase, limits_phrase, round_verdict
 
 __all__ = ["synthesis_lines", "scenario_table_lines"]
 
@@ -75,8 +74,7 @@ def _controller_lines(c: Mapping[str, Any]) -> list[str]:
         lines.append(f"  search: {sc['points']} candidates screened ({sc['scorer']}, {sc['seconds']:.2f} s), "
                      f"{sc['feasible']} feasible, best screened {best}; {len(sc['solved'])} starts solved "
                      f"({', '.join(sc['origins'])}): {sc['reached_best']} reached the best value "
-                     f"(within {sc['tolerance']:g} relative){joined_phrase(sc.get('joined', ()))}"
-                     f"{stalled_phrase(sc.get('stalled', ()))}")
+                     f"(within {sc['tolerance']:g} relative){joined_phrase(sc.get('joined', ()))}")
     s = c["solver"]
     if s is not None:
         t = c["timings"]

@@ -34,7 +34,7 @@ from typing import Any
 from design import exact
 
 from reports.result.synthesis_json import gain_text
-from reports.result.synthesis_phrases import joined_phrase, stalled_phrase
+from reports.result.synthesis_phrases import joined_phrase
 from .folder import OutputFolder
 
 __all__ = ["SYNTHESIZED_TOML", "synthesized_toml", "write_synthesized", "toml_value"]
@@ -364,8 +364,7 @@ def search_phrase(screening) -> str:
     return (f"{screening.points} candidates screened ({screening.scorer}, {screening.seconds:.2f} s), "
             f"{screening.feasible} feasible, best screened worst cost {best:.6g}; {solved} start"
             f"{'s' if solved != 1 else ''} solved ({', '.join(screening.origins)}), {screening.reached_best} "
-            f"reached the best value (within {screening.tolerance:g} relative){joined_phrase(screening.joined)}"
-            f"{stalled_phrase(screening.stalled)}")
+            f"reached the best value (within {screening.tolerance:g} relative){joined_phrase(screening.joined)}")
 
 
 def synthesized_toml(text: str, synthesis) -> str:

@@ -13,8 +13,7 @@ from __future__ import annotations
 from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
-__all__ = ["ROUND_VERDICTS", "gain_phrase", "bounds_phrase", "round_verdict", "limits_phrase", "joined_phrase",
-           "stalled_phrase"]
+__all__ = ["ROUND_VERDICTS", "gain_phrase", "bounds_phrase", "round_verdict", "limits_phrase", "joined_phrase"]
 
 #: What a refinement round's ``certified`` (True, False or None) says.
 ROUND_VERDICTS: Mapping[bool | None, str] = MappingProxyType({
@@ -169,28 +168,3 @@ def joined_phrase(joined) -> str:
         else:
             parts.append(f"{word} {starts} at {at} {its} on meeting start {target}'s")
     return "; " + ", ".join(parts) if parts else ""
-
-
-def stalled_phrase(stalled) -> str:
-    """``"; start 3 stopped at iteration 60: its worst cost stalled (not converged)"`` for ``Screening.stalled``.
-
-    ``stalled`` holds ``(start, iteration)`` (``design.synthesis.Screening.stalled``, or its JSON lists);
-    ``""`` when empty.
-
-    Examples
-    --------
-    >>> stalled_phrase([(3, 60)])
-    '; start 3 stopped at iteration 60: its worst cost stalled (not converged)'
-    >>> stalled_phrase([(2, 75), (3, 61)])
-    '; starts 2, 3 stopped at iterations 75, 61: their worst costs stalled (not converged)'
-    >>> stalled_phrase([])
-    ''
-    """
-    items = [(int(start), int(iteration)) for start, iteration in stalled]
-    if not items:
-        return ""
-    starts = ", ".join(str(s) for s, _ in items)
-    its = ", ".join(str(i) for _, i in items)
-    if len(items) == 1:
-        return f"; start {starts} stopped at iteration {its}: its worst cost stalled (not converged)"
-    return f"; starts {starts} stopped at iterations {its}: their worst costs stalled (not converged)"

@@ -154,25 +154,3 @@ def test_a_start_that_meets_an_earlier_optimum_joins_it_and_the_optimum_found_is
     assert abs(best - best_alone) <= 1e-6 * best_alone
     assert abs(joined.worst_cost - alone.worst_cost) <= 1e-5 * alone.worst_cost
     assert joined.rounds[0].iterations < alone.rounds[0].iterations
-
-
-def test_a_solve_whose_worst_cost_stops_moving_is_stopped_as_not_converged(monkeypatch):
-    # with a window of 3 iterations and a tolerance no iterate can leave, every start is stopped at its
-    # third iteration: a start that does not converge, in sequence and under a run_all alike
-    import design.synthesis.minimax as minimax
-    from design.synthesis import SynthesisOptions, synthesize
-
-    plant = IntervalPlant.from_nominal([24], [1, 9, 26, 24], 0.2)
-    pid = PID(FreeGain(0, 50), FreeGain(0, 50), FreeGain(0, 50), n=100)
-    problem = SynthesisProblem(plant, pid, disturbances=(("step", Step(0.5, start=2.0)),), horizon=4.0)
-    options = SynthesisOptions(starts=2, hops=0)
-    normal = synthesize(problem, options=options)
-    assert normal.success and normal.screening.stalled == ()
-    monkeypatch.setattr(minimax, "STALL_ITERATIONS", 3)
-    monkeypatch.setattr(minimax, "STALL_TOL", 1e300)
-    for run_all in (None, lambda calls: [call() for call in calls]):
-        stalled = synthesize(problem, options=options, run_all=run_all)
-        assert not stalled.success and stalled.status == minimax.STALLED
-        assert stalled.screening.stalled == ((1, 2), (2, 2))  # stopped at iteration 2, the third one seen
-        assert stalled.screening.solved == (math.inf, math.inf) and stalled.screening.reached_best == 0
-        assert stalled.screening.as_dict()["stalled"] == [[1, 2], [2, 2]]

@@ -50,11 +50,11 @@ ABS_TOL = 1e-9
 #: keys only write_study fills in (the folder and the files written)
 WRITTEN_KEYS = {"out", "files"}
 #: keys of the synthesis that tell IPOPT's path, not its result: the iterations each round took, which
-#: start joined which at what iteration or stalled, each start's own optimum, how many reached the best. The path
+#: start joined which at what iteration, each start's own optimum, how many reached the best. The path
 #: turns on the last bits of the arithmetic, which differ between CPUs: on an AMD EPYC, the PID-SMC's
 #: third start passes no earlier optimum within 1e-4 and wanders 250 iterations more (628 against 379,
 #: reached_best 1 against 2) to the same gains and costs. The gains, costs and verdicts stay compared.
-SOLVER_PATH_KEYS = {"iterations", "joined", "stalled", "solved", "reached_best"}
+SOLVER_PATH_KEYS = {"iterations", "joined", "solved", "reached_best"}
 
 
 def normalized(value, top: bool = True, synthesis: bool = False):
