@@ -462,7 +462,8 @@ def _outputs(Phi, Gam, C, D, prof: _Profile, blocks: tuple[int, int] | None = No
     ``blocks = (rows, states)``: ``C Φ^j`` is block-sparse in blocks of that
     size (the augmented system of the sensitivities: output block ``b``
     reads state blocks 0 and ``b`` only), and only its nonzero blocks are
-    multiplied (the zero ones contribute exact zeros).
+    multiplied (the zero ones contribute exact zeros), those of one output
+    block in one product (their sum in its inner dimension).
     """
     M, n = Phi.shape[0], Phi.shape[1]
     n_out = C.shape[1]
@@ -528,15 +529,15 @@ def _outputs(Phi, Gam, C, D, prof: _Profile, blocks: tuple[int, int] | None = No
             out[:, :, ke:] -= (R @ Wm[e]).reshape(M, n_out, J * Bk)[:, :, :K1 - ke]
         return out
     r, b = blocks
-    pairs = [(i, j) for i in range(n_out // r) for j in range(n // b)
-             if np.any(R[:, i * r:(i + 1) * r, :, j * b:(j + 1) * b])]
-    parts = {ij: np.ascontiguousarray(R[:, ij[0] * r:(ij[0] + 1) * r, :, ij[1] * b:(ij[1] + 1) * b]).reshape(
-        M, r * J, b) for ij in pairs}
-    for e, ke in enumerate(offsets):
-        T = np.zeros((M, n_out, J * Bk))
-        for (i, j), Rij in parts.items():
-            T[:, i * r:(i + 1) * r] += (Rij @ Wm[e][:, j * b:(j + 1) * b]).reshape(M, r, J * Bk)
-        out[:, :, ke:] -= T[:, :, :K1 - ke]
+    for i in range(n_out // r):  # output block i: its nonzero state blocks side by side, one product per event
+        rows = R[:, i * r:(i + 1) * r]  # (M, r, J, n)
+        cols = [j for j in range(n // b) if np.any(rows[..., j * b:(j + 1) * b])]
+        if not cols:
+            continue
+        Ri = np.concatenate([rows[..., j * b:(j + 1) * b] for j in cols], axis=-1).reshape(M, r * J, len(cols) * b)
+        for e, ke in enumerate(offsets):
+            We = np.concatenate([Wm[e][:, j * b:(j + 1) * b] for j in cols], axis=1)  # (M, len(cols)·b, B)
+            out[:, i * r:(i + 1) * r, ke:] -= (Ri @ We).reshape(M, r, J * Bk)[:, :, :K1 - ke]
     return out
 
 
