@@ -32,17 +32,26 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _pin_arithmetic() -> None:
+def _pin_arithmetic() -> bool:
+    """Pin the arithmetic (see the module docstring); whether this CPU has AVX2 and FMA, so it was pinned."""
     try:
         flags = Path("/proc/cpuinfo").read_text().split()
     except OSError:
-        return
-    if {"avx2", "fma"} <= set(flags):
-        os.environ["OPENBLAS_CORETYPE"] = "Haswell"
-        os.environ["NPY_DISABLE_CPU_FEATURES"] = "X86_V4 AVX512_ICL AVX512_SPR"
+        return False
+    if not {"avx2", "fma"} <= set(flags):
+        return False
+    os.environ["OPENBLAS_CORETYPE"] = "Haswell"
+    os.environ["NPY_DISABLE_CPU_FEATURES"] = "X86_V4 AVX512_ICL AVX512_SPR"
+    return True
 
 
-_pin_arithmetic()
+PINNED = _pin_arithmetic()
+
+
+@pytest.fixture(scope="session")
+def arithmetic_pinned() -> bool:
+    """Whether the suite pinned the arithmetic (an x86-64 CPU with AVX2 and FMA)."""
+    return PINNED
 
 
 def _pip(*args: str, cwd: Path) -> None:

@@ -2,19 +2,13 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
 
-def _cpu_flags() -> set[str]:
-    try:
-        return set(Path("/proc/cpuinfo").read_text().split())
-    except OSError:
-        return set()
-
-
-pytestmark = pytest.mark.skipif(not {"avx2", "fma"} <= _cpu_flags(), reason="not an x86-64 CPU with AVX2 and FMA")
+@pytest.fixture(autouse=True)
+def _pinned_here(arithmetic_pinned):
+    if not arithmetic_pinned:
+        pytest.skip("not an x86-64 CPU with AVX2 and FMA: nothing is pinned")
 
 
 def test_every_openblas_loaded_runs_its_haswell_kernels():

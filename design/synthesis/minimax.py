@@ -679,10 +679,12 @@ class _NLP:
             self.joining = False
 
 
-def _feasible(nlp: _NLP, theta: np.ndarray, tol: float = 1e-6, *, strict: bool = False) -> bool:
+def _feasible(nlp: _NLP, theta: np.ndarray, tol: float = 1e-6, *, strict: bool = False,
+              values: tuple[np.ndarray, np.ndarray] | None = None) -> bool:
     """Whether ``theta`` meets the constraints: limits and the layer within ``tol``; the gain
-    constraints within ``tol``, or exactly (``<= 0``) when ``strict`` (a certifier decides them exactly)."""
-    costs, limits = nlp.costs(theta)
+    constraints within ``tol``, or exactly (``<= 0``) when ``strict`` (a certifier decides them exactly).
+    ``values``: ``nlp.costs(theta)`` when the caller has it already."""
+    costs, limits = nlp.costs(theta) if values is None else values
     if not np.all(np.isfinite(costs)):
         return False
     if limits.size and np.max(limits) > tol:
@@ -750,28 +752,34 @@ def _rounded(nlp: "_NLP", problem: SynthesisProblem, entries, x: np.ndarray, *, 
     when none is feasible, 9, 12 and 17 digits to nearest. With more than six
     entries, or an optimum that is not feasible, the nearest rounding.
     """
-    def ok(gains) -> bool:
-        return _feasible(nlp, _theta_of(entries, gains), strict=True)
+    def judged(gains) -> float | None:
+        """The worst cost at ``gains`` when they keep every constraint, else None (one evaluation)."""
+        theta = _theta_of(entries, gains)
+        values = nlp.costs(theta)
+        return float(np.max(values[0])) if _feasible(nlp, theta, strict=True, values=values) else None
 
     nearest = exact_gains(problem.controller, entries, x)
-    if not feasible or (len(entries) > 6 and ok(nearest)):
+    if not feasible or (len(entries) > 6 and judged(nearest) is not None):
         return nearest
     if len(entries) <= 6:
-        best = None
+        best, seen = None, set()
         for signs in itertools.product((-1, 1), repeat=len(entries)):
             nudged = np.array([np.nextafter(v, np.inf if sg > 0 else -np.inf) if v != 0 else v for v, sg in
                                zip(x, signs)])
             step = np.array([_ulp6(v) * sg for v, sg in zip(x, signs)])
             gains = exact_gains(problem.controller, entries, nudged + step / 2)
-            if ok(gains):
-                worst = float(np.max(nlp.costs(_theta_of(entries, gains))[0]))
-                if best is None or worst < best[0]:
-                    best = (worst, gains)
+            key = tuple(sorted(gains.items()))
+            if key in seen:  # a gain at 0, or already at 6 digits, rounds the same both ways
+                continue
+            seen.add(key)
+            worst = judged(gains)
+            if worst is not None and (best is None or worst < best[0]):
+                best = (worst, gains)
         if best is not None:
             return best[1]
     for digits in (9, 12, 17):
         gains = exact_gains(problem.controller, entries, x, digits=digits)
-        if ok(gains):
+        if judged(gains) is not None:
             return gains
     return gains
 

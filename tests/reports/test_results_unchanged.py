@@ -51,9 +51,10 @@ ABS_TOL = 1e-9
 WRITTEN_KEYS = {"out", "files"}
 #: keys of the synthesis that tell IPOPT's path, not its result: the iterations each round took, which
 #: start joined which at what iteration, each start's own optimum, how many reached the best. The path
-#: turns on the last bits of the arithmetic, which differ between CPUs: on an AMD EPYC, the PID-SMC's
-#: third start passes no earlier optimum within 1e-4 and wanders 250 iterations more (628 against 379,
-#: reached_best 1 against 2) to the same gains and costs. The gains, costs and verdicts stay compared.
+#: turns on the last bits of the arithmetic, which differ between CPUs: on an AMD EPYC without AVX-512, the
+#: PID-SMC example's third start (then with lambda2 in [0, 100]) passed no earlier optimum within 1e-4 and
+#: wandered 250 iterations more (628 against 379, reached_best 1 against 2) to the same gains and costs.
+#: The gains, costs and verdicts stay compared.
 SOLVER_PATH_KEYS = {"iterations", "joined", "solved", "reached_best"}
 
 
